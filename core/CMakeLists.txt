@@ -1,0 +1,12 @@
+# core: state layout, model (f, F, h, H, Q), the float EKF and the double reference.
+# Depends on Eigen only: no OS, no I/O.
+add_library(jt_core
+  src/model.cpp
+  src/ekf.cpp
+  src/ekf_reference.cpp
+)
+target_include_directories(jt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(jt_core PUBLIC Eigen3::Eigen)
+# Lets tests forbid heap use in the per-sample path (Eigen::internal::set_is_malloc_allowed).
+target_compile_definitions(jt_core PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+jt_set_warnings(jt_core)

@@ -1,0 +1,72 @@
+// The 25-state float EKF: static storage, no heap, no exceptions.
+//
+// Per sample: predict(dt_s), then fuse_imu() (accelerometer h1 + gyroscope h2 as six scalar
+// updates at one linearisation point), and while at rest fuse_zero_velocity() (h3). Each
+// fusion call ends by normalising q and projecting P onto the unit-norm tangent space
+// (errata item 7). The structure of F and of the H rows is exploited; the plain dense
+// equations live in EkfReference, which the tests hold this class against.
+#pragma once
+
+#include <cstdint>
+
+#include "jumptrack/core/model.hpp"
+#include "jumptrack/core/params.hpp"
+
+namespace jt {
+
+class Ekf {
+ public:
+  using Scalar = float;
+  using StateVec = model::StateVec<float>;
+  using StateMat = model::StateMat<float>;
+
+  explicit Ekf(const FilterParams& params = FilterParams());
+
+  /// Back to the configured x0 and P0; counters cleared.
+  void reset();
+  /// Replace the parameters (noise, safeguards); the state is kept.
+  void set_params(const FilterParams& params);
+
+  /// Propagate over dt_s. dt = 0 is a no-op (duplicate timestamps); NaN, negative or
+  /// dt > max_dt_s is rejected with kStatusRejectedInput and the state is left untouched.
+  unsigned predict(float dt_s);
+
+  /// Fuse one accelerometer + gyroscope sample. Axes with their bit set in
+  /// skip_accel_axes (bit i = axis i, e.g. saturated) are not fused.
+  unsigned fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
+                    unsigned skip_accel_axes = 0);
+
+  /// Fuse the pseudo-measurement v_g = 0 and/or w_s = 0 (as configured).
+  unsigned fuse_zero_velocity();
+
+  /// predict + fuse_imu (+ fuse_zero_velocity when at_rest): one sample.
+  unsigned step(float dt_s, const Vec3<float>& accel_sensor_mps2,
+                const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0);
+
+  /// Initial alignment from a rest period: tilt from the mean accelerometer reading
+  /// (corrected by the current b_a and s_a), heading zero. The rest of the state is kept.
+  void align_from_rest(const Vec3<float>& mean_accel_sensor_mps2);
+
+  const StateVec& x() const { return x_; }
+  const StateMat& P() const { return P_; }
+  void set_state(const StateVec& x, const StateMat& P) { x_ = x; P_ = P; }
+  const FilterCounters& counters() const { return counters_; }
+  const FilterParams& params() const { return params_; }
+
+ private:
+  unsigned fuse_scalar(const int* cols, const float* h_row, int nnz, float innovation,
+                       float r_var, float prior_hph, StateVec& dx);
+  void finish_update(unsigned& status);
+
+  FilterParams params_;
+  StateVec x_;
+  StateMat P_;
+  // Per-sample constants derived from params_ once.
+  Eigen::Matrix<float, 6, 1> r_imu_var_;
+  Eigen::Matrix<float, 6, 1> r_zv_var_;
+  float max_ratio_;
+  float variance_floor_;
+  FilterCounters counters_;
+};
+
+}  // namespace jt

@@ -1,0 +1,45 @@
+// The double-precision reference filter: dynamic-size matrices, written plainly from the
+// equations (dense F, full-matrix K = P H^T (H P H^T + R)^-1, Joseph-form covariance update).
+// Same model and same steps as Ekf (linearisation point, conditioning rule, variance floors,
+// quaternion normalisation and covariance projection); it differs only in precision, matrix
+// sizes and update form, so agreement with it tests the float implementation. It allocates:
+// offline use only (test oracle, performance baseline).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "jumptrack/core/params.hpp"
+#include "jumptrack/core/quaternion.hpp"
+
+namespace jt {
+
+class EkfReference {
+ public:
+  explicit EkfReference(const FilterParams& params = FilterParams());
+
+  void reset();
+  unsigned predict(double dt_s);
+  unsigned fuse_imu(const Vec3<double>& accel_sensor_mps2, const Vec3<double>& rate_sensor_radps,
+                    unsigned skip_accel_axes = 0);
+  unsigned fuse_zero_velocity();
+  unsigned step(double dt_s, const Vec3<double>& accel_sensor_mps2,
+                const Vec3<double>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0);
+  void align_from_rest(const Vec3<double>& mean_accel_sensor_mps2);
+
+  const Eigen::VectorXd& x() const { return x_; }
+  const Eigen::MatrixXd& P() const { return P_; }
+  void set_state(const Eigen::VectorXd& x, const Eigen::MatrixXd& P) { x_ = x; P_ = P; }
+  const FilterCounters& counters() const { return counters_; }
+
+ private:
+  /// Dense update z = h + H dx + noise with diagonal R; then floors and normalisation.
+  unsigned update(const Eigen::VectorXd& innovation, const Eigen::MatrixXd& H,
+                  const Eigen::VectorXd& r_var);
+
+  FilterParams params_;
+  Eigen::VectorXd x_;
+  Eigen::MatrixXd P_;
+  FilterCounters counters_;
+};
+
+}  // namespace jt

@@ -1,0 +1,91 @@
+// Filter parameters: process noise as rate-independent densities, measurement noise per
+// sample, the initial state and the numerical safeguards. Defaults are explained in
+// docs/filter.md.
+#pragma once
+
+#include "jumptrack/core/state.hpp"
+
+namespace jt {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr double kStandardGravity_mps2 = 9.80665;
+
+/// Process noise. Each entry is the density of a white noise driving a random walk, so the
+/// per-step standard deviation is density * sqrt(dt_s) and one configuration serves any rate.
+struct ProcessNoise {
+  /// sigma_w of the seed: angular-acceleration noise driving w_s (rad/s per sqrt(s)).
+  double rate_walk_radps_per_sqrts = 5.0;
+  /// sigma_a of the seed: jerk noise driving a_g (m/s^2 per sqrt(s)).
+  double accel_walk_mps2_per_sqrts = 30.0;
+  double bias_accel_walk_mps2_per_sqrts = 1e-4;
+  double bias_rate_walk_radps_per_sqrts = 1e-5;
+  double scale_accel_walk_per_sqrts = 1e-5;
+  /// The q-w cross covariance (dt/2) sigma_w^2 Xi(q) that the seed leaves out (errata item 8).
+  bool quat_rate_cross_term = true;
+};
+
+/// Measurement noise, one standard deviation per sample (errata item 5: R is 12x12 diagonal).
+struct MeasurementNoise {
+  double accel_xy_mps2 = 0.045;
+  double accel_z_mps2 = 0.07;
+  double rate_radps = 0.055 * kDegToRad;
+  /// Zero-velocity pseudo-measurement. The seed's 1e-9 is not representable against the
+  /// variances of P in float (errata item 11); 1e-4 costs nothing in accuracy.
+  double zero_velocity_mps = 1e-4;
+  double zero_rate_radps = 1e-4;
+  /// Which parts of h3 are fused at rest (errata item 10: on a foot only v = 0 holds).
+  bool fuse_zero_velocity = true;
+  bool fuse_zero_rate = true;
+};
+
+/// Initial state and 1-sigma uncertainty; defaults are the seed's x0 and P0.
+struct InitialState {
+  double x0[state::kSize] = {1, 0, 0, 0,  0, 0, 0,  0, 0, 0,  0, 0, 0,  0, 0, 0,
+                             0, 0, 0,  0, 0, 0,  1, 1, 1};
+  double sigma0[state::kSize] = {1e-6, 1e-6, 1e-6, 1e-6,  1e-6, 1e-6, 1e-6,  1e-6, 1e-6, 1e-6,
+                                 1e-6, 1e-6, 1e-6,  1e-6, 1e-6, 1e-6,
+                                 0.6, 0.6, 0.8,
+                                 5.0 * kDegToRad, 5.0 * kDegToRad, 5.0 * kDegToRad,
+                                 0.03, 0.03, 0.03};
+};
+
+/// Numerical safeguards of the float filter (errata items 9 and 11).
+struct Safeguards {
+  /// Largest accepted (H P H^T)_ii / R_i of a scalar update; above it R_i is inflated to
+  /// (H P H^T)_ii / limit. float resolves about 8e6; 1e6 keeps a margin.
+  double max_conditioning_ratio = 1e6;
+  /// Smallest variance kept on the diagonal of P (added, which keeps P positive semi-definite).
+  double variance_floor = 1e-14;
+  /// Time steps outside (0, max_dt_s] are rejected; dt = 0 fuses without predicting.
+  double max_dt_s = 1.0;
+};
+
+struct FilterParams {
+  ProcessNoise process;
+  MeasurementNoise measurement;
+  InitialState initial;
+  Safeguards safeguards;
+  double gravity_mps2 = kStandardGravity_mps2;
+};
+
+/// Status bits of one filter call; also stored per sample in the recording's estimate table.
+enum FilterStatus : unsigned {
+  kStatusOk = 0,
+  kStatusRejectedInput = 1u << 0,       ///< NaN/Inf sample or bad dt: state untouched
+  kStatusInflatedNoise = 1u << 1,       ///< a scalar update exceeded the conditioning ratio
+  kStatusRejectedUpdate = 1u << 2,      ///< a scalar update would make a variance negative
+  kStatusVarianceFloored = 1u << 3,     ///< a variance was lifted to the floor
+  kStatusSkippedSaturated = 1u << 4,    ///< a saturated accelerometer axis was not fused
+  kStatusZeroVelocity = 1u << 5,        ///< zero-velocity pseudo-measurement fused
+};
+
+/// Running counts of the events above, for logs and tests.
+struct FilterCounters {
+  unsigned long rejected_inputs = 0;
+  unsigned long inflated_updates = 0;
+  unsigned long rejected_updates = 0;
+  unsigned long floored_variances = 0;
+  unsigned long skipped_saturated = 0;
+};
+
+}  // namespace jt

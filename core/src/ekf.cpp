@@ -1,0 +1,277 @@
+#include "jumptrack/core/ekf.hpp"
+
+#include <cmath>
+
+namespace jt {
+
+using namespace state;
+
+namespace {
+
+bool all_finite(const Vec3<float>& v) { return v.allFinite(); }
+
+// Indices of P that a predict step changes through F (q, v, p); the others change only by Q.
+constexpr int kChangedByF[] = {0, 1, 2, 3, 7, 8, 9, 10, 11, 12};
+static_assert(kQuat.offset == 0 && kVel.offset == 7 && kPos.offset == 10,
+              "kChangedByF follows the state layout");
+
+}  // namespace
+
+Ekf::Ekf(const FilterParams& params) { set_params(params); reset(); }
+
+void Ekf::set_params(const FilterParams& params) {
+  params_ = params;
+  const MeasurementNoise& m = params.measurement;
+  auto sq = [](double s) { return static_cast<float>(s * s); };
+  r_imu_var_ << sq(m.accel_xy_mps2), sq(m.accel_xy_mps2), sq(m.accel_z_mps2), sq(m.rate_radps),
+      sq(m.rate_radps), sq(m.rate_radps);
+  r_zv_var_ << sq(m.zero_velocity_mps), sq(m.zero_velocity_mps), sq(m.zero_velocity_mps),
+      sq(m.zero_rate_radps), sq(m.zero_rate_radps), sq(m.zero_rate_radps);
+  max_ratio_ = static_cast<float>(params.safeguards.max_conditioning_ratio);
+  variance_floor_ = static_cast<float>(params.safeguards.variance_floor);
+}
+
+void Ekf::reset() {
+  for (int i = 0; i < kSize; ++i) x_(i) = static_cast<float>(params_.initial.x0[i]);
+  P_.setZero();
+  for (int i = 0; i < kSize; ++i) {
+    const float s = static_cast<float>(params_.initial.sigma0[i]);
+    P_(i, i) = s * s;
+  }
+  counters_ = FilterCounters();
+}
+
+unsigned Ekf::predict(float dt_s) {
+  if (!(dt_s >= 0.0f) || !std::isfinite(dt_s) ||
+      dt_s > static_cast<float>(params_.safeguards.max_dt_s)) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  if (dt_s == 0.0f) return kStatusOk;
+
+  const Vec4<float> q = x_.segment<4>(kQuat.offset);
+  const Vec3<float> w = x_.segment<3>(kRate.offset);
+  const Vec3<float> a = x_.segment<3>(kAccel.offset);
+  const Vec3<float> v = x_.segment<3>(kVel.offset);
+  const model::QuatPropagation<float> qp = model::propagate_quat<float>(q, w, dt_s);
+  const float half_dt2 = 0.5f * dt_s * dt_s;
+
+  // x = f(x)
+  x_.segment<4>(kQuat.offset) = qp.q_next;
+  x_.segment<3>(kVel.offset) = v + dt_s * a;
+  x_.segment<3>(kPos.offset) += dt_s * v + half_dt2 * a;
+
+  // P = F P F^T with F = I except F11, F12 (q rows) and the dt, dt^2/2 blocks (v, p rows):
+  // row pass (F P) then column pass ((F P) F^T), touching only the rows/columns F changes.
+  {
+    const Eigen::Matrix<float, 4, kSize> rows_q =
+        qp.J_q_q * P_.middleRows<4>(kQuat.offset) + qp.J_q_w * P_.middleRows<3>(kRate.offset);
+    P_.middleRows<3>(kPos.offset) +=
+        dt_s * P_.middleRows<3>(kVel.offset) + half_dt2 * P_.middleRows<3>(kAccel.offset);
+    P_.middleRows<3>(kVel.offset) += dt_s * P_.middleRows<3>(kAccel.offset);
+    P_.middleRows<4>(kQuat.offset) = rows_q;
+  }
+  {
+    const Eigen::Matrix<float, kSize, 4> cols_q =
+        P_.middleCols<4>(kQuat.offset) * qp.J_q_q.transpose() +
+        P_.middleCols<3>(kRate.offset) * qp.J_q_w.transpose();
+    P_.middleCols<3>(kPos.offset) +=
+        dt_s * P_.middleCols<3>(kVel.offset) + half_dt2 * P_.middleCols<3>(kAccel.offset);
+    P_.middleCols<3>(kVel.offset) += dt_s * P_.middleCols<3>(kAccel.offset);
+    P_.middleCols<4>(kQuat.offset) = cols_q;
+  }
+  // The two passes round differently: take the column-pass values for both halves.
+  for (int i : kChangedByF) P_.row(i) = P_.col(i).transpose();
+
+  // P += Q (same blocks as model::process_noise, added in place).
+  const model::StepNoise<float> s = model::step_noise<float>(params_.process, dt_s);
+  const Mat43<float> G_q = (0.5f * dt_s) * quat_xi(q);
+  const Mat4<float> Q_qq = s.rate * G_q * G_q.transpose();
+  P_.block<4, 4>(kQuat.offset, kQuat.offset) += 0.5f * (Q_qq + Q_qq.transpose());
+  if (s.cross_term) {
+    P_.block<4, 3>(kQuat.offset, kRate.offset) += s.rate * G_q;
+    P_.block<3, 4>(kRate.offset, kQuat.offset) += s.rate * G_q.transpose();
+  }
+  const float gains[3] = {1.0f, dt_s, half_dt2};
+  const int offs[3] = {kAccel.offset, kVel.offset, kPos.offset};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      const float qij = s.accel * gains[i] * gains[j];  // once per pair: P stays symmetric
+      for (int k = 0; k < 3; ++k) {
+        P_(offs[i] + k, offs[j] + k) += qij;
+        if (j != i) P_(offs[j] + k, offs[i] + k) += qij;
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    P_(kRate.offset + k, kRate.offset + k) += s.rate;
+    P_(kBiasAccel.offset + k, kBiasAccel.offset + k) += s.bias_accel;
+    P_(kBiasRate.offset + k, kBiasRate.offset + k) += s.bias_rate;
+    P_(kScaleAccel.offset + k, kScaleAccel.offset + k) += s.scale_accel;
+  }
+  return kStatusOk;
+}
+
+// One scalar update with a sparse H row (nnz entries at cols), linearised at the prior
+// state: innovation is z - h(x-) and H dx is subtracted so that the sequence of scalar
+// updates equals the batch update at one linearisation point. Symmetric rank-1 downdate
+// P -= u u^T with u = P H^T / sqrt(S): symmetric by construction. The conditioning ratio
+// uses the prior (H P H^T)_ii, as the batch reference does.
+unsigned Ekf::fuse_scalar(const int* cols, const float* h_row, int nnz, float innovation,
+                          float r_var, float prior_hph, StateVec& dx) {
+  unsigned status = kStatusOk;
+  float r_eff = r_var;
+  if (prior_hph > max_ratio_ * r_var) {
+    r_eff = prior_hph / max_ratio_;
+    ++counters_.inflated_updates;
+    status |= kStatusInflatedNoise;
+  }
+  StateVec c = P_.col(cols[0]) * h_row[0];
+  for (int k = 1; k < nnz; ++k) c.noalias() += P_.col(cols[k]) * h_row[k];
+  float hph = 0.0f, h_dx = 0.0f;
+  for (int k = 0; k < nnz; ++k) {
+    hph += h_row[k] * c(cols[k]);
+    h_dx += h_row[k] * dx(cols[k]);
+  }
+  const float S = hph + r_eff;
+  if (!(S > 0.0f) || !std::isfinite(S)) {
+    ++counters_.rejected_updates;
+    return status | kStatusRejectedUpdate;
+  }
+  const StateVec u = c / std::sqrt(S);
+  // Reject an update that would make a variance negative beyond rounding.
+  const StateVec diag_after = P_.diagonal() - u.cwiseAbs2();
+  if ((diag_after.array() < -1e-5f * P_.diagonal().array()).any()) {
+    ++counters_.rejected_updates;
+    return status | kStatusRejectedUpdate;
+  }
+  dx.noalias() += c * ((innovation - h_dx) / S);
+  P_.noalias() -= u * u.transpose();
+  return status;
+}
+
+void Ekf::finish_update(unsigned& status) {
+  // Variance floors: adding to the diagonal keeps P positive semi-definite. The quaternion
+  // block is left to the projection below, which sets its norm direction to zero on purpose.
+  for (int i = kAccel.offset; i < kSize; ++i) {
+    if (!(P_(i, i) >= variance_floor_)) {
+      P_(i, i) = variance_floor_;
+      ++counters_.floored_variances;
+      status |= kStatusVarianceFloored;
+    }
+  }
+  for (int i = kQuat.offset; i < kQuat.end(); ++i) P_(i, i) = std::max(P_(i, i), 0.0f);
+
+  // q <- q / |q|, P <- J P J^T with J = (I - qn qn^T) / |q| (errata item 7).
+  const Vec4<float> q = x_.segment<4>(kQuat.offset);
+  const float norm = q.norm();
+  const Vec4<float> qn = q / norm;
+  const Mat4<float> J = (Mat4<float>::Identity() - qn * qn.transpose()) / norm;
+  x_.segment<4>(kQuat.offset) = qn;
+  const Eigen::Matrix<float, 4, kSize> rows = J * P_.middleRows<4>(kQuat.offset);
+  P_.middleRows<4>(kQuat.offset) = rows;
+  const Eigen::Matrix<float, kSize, 4> cols = P_.middleCols<4>(kQuat.offset) * J.transpose();
+  P_.middleCols<4>(kQuat.offset) = cols;
+  P_.middleRows<4>(kQuat.offset) = cols.transpose();
+  const Mat4<float> P_qq = P_.block<4, 4>(kQuat.offset, kQuat.offset);
+  P_.block<4, 4>(kQuat.offset, kQuat.offset) = 0.5f * (P_qq + P_qq.transpose());
+}
+
+unsigned Ekf::fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
+                       unsigned skip_accel_axes) {
+  if (!all_finite(accel_sensor_mps2) || !all_finite(rate_sensor_radps)) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  unsigned status = kStatusOk;
+  const Vec4<float> q = x_.segment<4>(kQuat.offset);
+  const Vec3<float> scale = x_.segment<3>(kScaleAccel.offset);
+  const model::SpecificForce<float> sf = model::specific_force<float>(
+      q, x_.segment<3>(kAccel.offset), static_cast<float>(params_.gravity_mps2));
+  const Vec3<float> h_accel = scale.cwiseProduct(sf.force_sensor) + x_.segment<3>(kBiasAccel.offset);
+  const Vec3<float> h_rate = x_.segment<3>(kRate.offset) + x_.segment<3>(kBiasRate.offset);
+
+  // Sparse rows of H1 (q, a_g, b_a,i, s_a,i) and H2 (w_i, b_w,i), all at the prior state.
+  constexpr int kAccelNnz = 9;
+  int cols[6][kAccelNnz];
+  float rows[6][kAccelNnz];
+  int nnz[6];
+  float prior_hph[6];
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 4; ++k) { cols[i][k] = kQuat.offset + k; rows[i][k] = scale(i) * sf.J_r_q(i, k); }
+    for (int k = 0; k < 3; ++k) {
+      cols[i][4 + k] = kAccel.offset + k;
+      rows[i][4 + k] = scale(i) * sf.R_sensor_global(i, k);
+    }
+    cols[i][7] = kBiasAccel.offset + i; rows[i][7] = 1.0f;
+    cols[i][8] = kScaleAccel.offset + i; rows[i][8] = sf.force_sensor(i);
+    nnz[i] = kAccelNnz;
+    cols[3 + i][0] = kRate.offset + i; rows[3 + i][0] = 1.0f;
+    cols[3 + i][1] = kBiasRate.offset + i; rows[3 + i][1] = 1.0f;
+    nnz[3 + i] = 2;
+  }
+  for (int m = 0; m < 6; ++m) {
+    float acc = 0.0f;
+    for (int a = 0; a < nnz[m]; ++a)
+      for (int b = 0; b < nnz[m]; ++b) acc += rows[m][a] * P_(cols[m][a], cols[m][b]) * rows[m][b];
+    prior_hph[m] = acc;
+  }
+
+  StateVec dx = StateVec::Zero();
+  for (int i = 0; i < 3; ++i) {
+    if (skip_accel_axes & (1u << i)) {
+      ++counters_.skipped_saturated;
+      status |= kStatusSkippedSaturated;
+      continue;
+    }
+    status |= fuse_scalar(cols[i], rows[i], nnz[i], accel_sensor_mps2(i) - h_accel(i),
+                          r_imu_var_(i), prior_hph[i], dx);
+  }
+  for (int i = 0; i < 3; ++i) {
+    status |= fuse_scalar(cols[3 + i], rows[3 + i], nnz[3 + i], rate_sensor_radps(i) - h_rate(i),
+                          r_imu_var_(3 + i), prior_hph[3 + i], dx);
+  }
+  x_ += dx;
+  finish_update(status);
+  return status;
+}
+
+unsigned Ekf::fuse_zero_velocity() {
+  const MeasurementNoise& m = params_.measurement;
+  if (!m.fuse_zero_velocity && !m.fuse_zero_rate) return kStatusOk;
+  unsigned status = kStatusZeroVelocity;
+  StateVec dx = StateVec::Zero();
+  const float one = 1.0f;
+  for (int i = 0; i < 6; ++i) {
+    const bool is_vel = i < 3;
+    if ((is_vel && !m.fuse_zero_velocity) || (!is_vel && !m.fuse_zero_rate)) continue;
+    const int col = is_vel ? kVel.offset + i : kRate.offset + (i - 3);
+    status |= fuse_scalar(&col, &one, 1, -x_(col), r_zv_var_(i), P_(col, col), dx);
+  }
+  x_ += dx;
+  finish_update(status);
+  return status;
+}
+
+unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
+                   const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes) {
+  // Validate everything first so that a rejected sample leaves the state untouched.
+  if (!all_finite(accel_sensor_mps2) || !all_finite(rate_sensor_radps) || !(dt_s >= 0.0f) ||
+      !std::isfinite(dt_s) || dt_s > static_cast<float>(params_.safeguards.max_dt_s)) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  unsigned status = predict(dt_s);
+  status |= fuse_imu(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes);
+  if (at_rest) status |= fuse_zero_velocity();
+  return status;
+}
+
+void Ekf::align_from_rest(const Vec3<float>& mean_accel_sensor_mps2) {
+  const Vec3<float> corrected =
+      (mean_accel_sensor_mps2 - x_.segment<3>(kBiasAccel.offset))
+          .cwiseQuotient(x_.segment<3>(kScaleAccel.offset));
+  x_.segment<4>(kQuat.offset) = model::quat_from_gravity<float>(corrected);
+}
+
+}  // namespace jt

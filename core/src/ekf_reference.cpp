@@ -1,0 +1,163 @@
+#include "jumptrack/core/ekf_reference.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <vector>
+
+#include "jumptrack/core/model.hpp"
+
+namespace jt {
+
+using namespace state;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+EkfReference::EkfReference(const FilterParams& params) : params_(params) { reset(); }
+
+void EkfReference::reset() {
+  x_ = VectorXd(kSize);
+  P_ = MatrixXd::Zero(kSize, kSize);
+  for (int i = 0; i < kSize; ++i) {
+    x_(i) = params_.initial.x0[i];
+    P_(i, i) = params_.initial.sigma0[i] * params_.initial.sigma0[i];
+  }
+  counters_ = FilterCounters();
+}
+
+unsigned EkfReference::predict(double dt_s) {
+  if (!(dt_s >= 0.0) || !std::isfinite(dt_s) || dt_s > params_.safeguards.max_dt_s) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  if (dt_s == 0.0) return kStatusOk;
+  const model::StateVec<double> x = x_;
+  const MatrixXd F = model::J_f_x<double>(x, dt_s);
+  const MatrixXd Q = model::process_noise<double>(x, dt_s, params_.process);
+  x_ = model::transition<double>(x, dt_s);
+  P_ = F * P_ * F.transpose() + Q;
+  return kStatusOk;
+}
+
+unsigned EkfReference::update(const VectorXd& innovation, const MatrixXd& H, const VectorXd& r_var) {
+  unsigned status = kStatusOk;
+  const int m = static_cast<int>(innovation.size());
+  VectorXd r = r_var;
+  const MatrixXd HPHt = H * P_ * H.transpose();
+  for (int i = 0; i < m; ++i) {
+    // Conditioning rule shared with Ekf: bound (H P H^T)_ii / R_i by inflating R_i.
+    if (HPHt(i, i) > params_.safeguards.max_conditioning_ratio * r(i)) {
+      r(i) = HPHt(i, i) / params_.safeguards.max_conditioning_ratio;
+      ++counters_.inflated_updates;
+      status |= kStatusInflatedNoise;
+    }
+  }
+  const MatrixXd R = r.asDiagonal();
+  const MatrixXd S = HPHt + R;
+  const MatrixXd K = S.ldlt().solve(H * P_).transpose();  // P H^T S^-1 (S, P symmetric)
+  x_ += K * innovation;
+  const MatrixXd I_KH = MatrixXd::Identity(kSize, kSize) - K * H;
+  P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();
+
+  const double floor = params_.safeguards.variance_floor;
+  for (int i = kAccel.offset; i < kSize; ++i) {
+    if (!(P_(i, i) >= floor)) {
+      P_(i, i) = floor;
+      ++counters_.floored_variances;
+      status |= kStatusVarianceFloored;
+    }
+  }
+  const Vec4<double> q = x_.segment<4>(kQuat.offset);
+  const double norm = q.norm();
+  const Vec4<double> qn = q / norm;
+  MatrixXd J = MatrixXd::Identity(kSize, kSize);
+  J.block<4, 4>(kQuat.offset, kQuat.offset) = (Mat4<double>::Identity() - qn * qn.transpose()) / norm;
+  x_.segment<4>(kQuat.offset) = qn;
+  P_ = J * P_ * J.transpose();
+  return status;
+}
+
+unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
+                                const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes) {
+  if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  const model::StateVec<double> x = x_;
+  const Vec3<double> h1 = model::h_accel<double>(x, params_.gravity_mps2);
+  const Vec3<double> h2 = model::h_rate<double>(x);
+  const Eigen::Matrix<double, 3, kSize> H1 = model::J_haccel_x<double>(x, params_.gravity_mps2);
+  const Eigen::Matrix<double, 3, kSize> H2 = model::J_hrate_x<double>();
+  const MeasurementNoise& n = params_.measurement;
+  const double r1[3] = {n.accel_xy_mps2, n.accel_xy_mps2, n.accel_z_mps2};
+
+  std::vector<int> rows;
+  unsigned status = kStatusOk;
+  for (int i = 0; i < 3; ++i) {
+    if (skip_accel_axes & (1u << i)) {
+      ++counters_.skipped_saturated;
+      status |= kStatusSkippedSaturated;
+    } else {
+      rows.push_back(i);
+    }
+  }
+  const int m = static_cast<int>(rows.size()) + 3;
+  MatrixXd H(m, kSize);
+  VectorXd y(m), r(m);
+  int k = 0;
+  for (int i : rows) {
+    H.row(k) = H1.row(i);
+    y(k) = accel_sensor_mps2(i) - h1(i);
+    r(k) = r1[i] * r1[i];
+    ++k;
+  }
+  for (int i = 0; i < 3; ++i, ++k) {
+    H.row(k) = H2.row(i);
+    y(k) = rate_sensor_radps(i) - h2(i);
+    r(k) = n.rate_radps * n.rate_radps;
+  }
+  return status | update(y, H, r);
+}
+
+unsigned EkfReference::fuse_zero_velocity() {
+  const MeasurementNoise& n = params_.measurement;
+  if (!n.fuse_zero_velocity && !n.fuse_zero_rate) return kStatusOk;
+  const model::StateVec<double> x = x_;
+  const Eigen::Matrix<double, 6, 1> h3 = model::h_zero_velocity<double>(x);
+  const Eigen::Matrix<double, 6, kSize> H3 = model::J_hzv_x<double>();
+  std::vector<int> rows;
+  for (int i = 0; i < 6; ++i)
+    if ((i < 3 && n.fuse_zero_velocity) || (i >= 3 && n.fuse_zero_rate)) rows.push_back(i);
+  const int m = static_cast<int>(rows.size());
+  MatrixXd H(m, kSize);
+  VectorXd y(m), r(m);
+  for (int k = 0; k < m; ++k) {
+    const int i = rows[static_cast<size_t>(k)];
+    H.row(k) = H3.row(i);
+    y(k) = -h3(i);
+    const double s = i < 3 ? n.zero_velocity_mps : n.zero_rate_radps;
+    r(k) = s * s;
+  }
+  return kStatusZeroVelocity | update(y, H, r);
+}
+
+unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
+                            const Vec3<double>& rate_sensor_radps, bool at_rest,
+                            unsigned skip_accel_axes) {
+  if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite() || !(dt_s >= 0.0) ||
+      !std::isfinite(dt_s) || dt_s > params_.safeguards.max_dt_s) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  unsigned status = predict(dt_s);
+  status |= fuse_imu(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes);
+  if (at_rest) status |= fuse_zero_velocity();
+  return status;
+}
+
+void EkfReference::align_from_rest(const Vec3<double>& mean_accel_sensor_mps2) {
+  const Vec3<double> corrected = (mean_accel_sensor_mps2 - x_.segment<3>(kBiasAccel.offset))
+                                     .cwiseQuotient(x_.segment<3>(kScaleAccel.offset));
+  x_.segment<4>(kQuat.offset) = model::quat_from_gravity<double>(corrected);
+}
+
+}  // namespace jt

@@ -1,0 +1,1 @@
+# firmware: the jumptrack program (issue 3 onwards).

@@ -1,0 +1,5 @@
+jt_add_cpputest(NAME jt_core_tests
+  SOURCES test_jacobians.cpp test_ekf.cpp
+  LIBS jt_core
+  GROUPS Jacobians Errata EkfVsReference EkfSafeguards EkfAlignment
+  LONG_GROUPS EkfLong)

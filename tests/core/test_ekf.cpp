@@ -1,0 +1,345 @@
+// The float EKF against the double reference, its numerical safeguards, and the
+// filter-behaviour items of the errata (7, 9, 10, 11).
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "jumptrack/core/ekf.hpp"
+#include "jumptrack/core/ekf_reference.hpp"
+#include "synthetic_motion.hpp"
+
+#include <CppUTest/TestHarness.h>
+#include <CppUTest/TestMemoryAllocator.h>
+
+using namespace jt;
+using namespace jt::state;
+
+namespace {
+
+double attitude_error_deg(const Vec4<double>& a, const Vec4<double>& b) {
+  return quat_angle_between(a, b) / kDegToRad;
+}
+
+double min_eig_ratio(const Ekf::StateMat& P) {
+  const Eigen::MatrixXd Pd = P.cast<double>();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Pd);
+  return es.eigenvalues().minCoeff() / Pd.trace();
+}
+
+double asymmetry(const Ekf::StateMat& P) { return (P - P.transpose()).cwiseAbs().maxCoeff(); }
+
+struct Comparison {
+  double max_att_deg = 0, max_pos_m = 0;
+  long worst_step = -1;
+};
+
+// Runs both filters over the motion and records the largest float-vs-double difference.
+Comparison compare_with_reference(const std::vector<test::MotionSample>& motion,
+                                  const FilterParams& params) {
+  Ekf ekf(params);
+  EkfReference ref(params);
+  Comparison c;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    const double dt = k == 0 ? 0.0 : s.t_s - motion[k - 1].t_s;
+    ekf.step(static_cast<float>(dt), s.accel_meas_mps2.cast<float>(),
+             s.rate_meas_radps.cast<float>(), s.at_rest);
+    ref.step(dt, s.accel_meas_mps2, s.rate_meas_radps, s.at_rest);
+    const Vec4<double> qf = ekf.x().segment<4>(kQuat.offset).cast<double>();
+    const Vec4<double> qd = ref.x().segment<4>(kQuat.offset);
+    const double att = attitude_error_deg(qf, qd);
+    const double pos =
+        (ekf.x().segment<3>(kPos.offset).cast<double>() - ref.x().segment<3>(kPos.offset)).norm();
+    if (att > c.max_att_deg || pos > c.max_pos_m) c.worst_step = static_cast<long>(k);
+    c.max_att_deg = std::max(c.max_att_deg, att);
+    c.max_pos_m = std::max(c.max_pos_m, pos);
+  }
+  return c;
+}
+
+// calibrated = the filter starts from the true sensor errors with 1 % of the seed's P0 for
+// them, as it runs after calibration. Uncalibrated, position is ill-conditioned (biases and
+// scales unobservable from one pose, errata "negative result"): float and double then drift
+// apart by millimetres in position while still agreeing in attitude.
+void check_comparison(double duration_s, bool calibrated, double max_att_deg, double max_pos_m) {
+  test::MotionOptions o;
+  o.duration_s = duration_s;
+  o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
+  o.bias_rate_radps = Vec3<double>(0.01, -0.005, 0.002);
+  const auto motion = test::make_motion(o);
+  FilterParams params;
+  if (calibrated) {
+    for (int i = 0; i < 3; ++i) {
+      params.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i);
+      params.initial.x0[kBiasRate.offset + i] = o.bias_rate_radps(i);
+    }
+    for (int i = kBiasAccel.offset; i < kSize; ++i) params.initial.sigma0[i] *= 0.01;
+  }
+  const Comparison c = compare_with_reference(motion, params);
+  const std::string msg = "float vs double: max attitude " + std::to_string(c.max_att_deg) +
+                          " deg, max position " + std::to_string(c.max_pos_m * 1e3) +
+                          " mm (worst at step " + std::to_string(c.worst_step) + ")";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(c.max_att_deg <= max_att_deg, msg.c_str());
+  CHECK_TEXT(c.max_pos_m <= max_pos_m, msg.c_str());
+}
+
+}  // namespace
+
+TEST_GROUP(EkfVsReference){};
+
+// Short version for the sanitizer and qemu passes; the 60 s version is in EkfLong.
+TEST(EkfVsReference, TenSecondsAgreeEveryStep) { check_comparison(10.0, true, 0.01, 1e-3); }
+
+TEST(EkfVsReference, UncalibratedTenSecondsAttitudeAgrees) {
+  check_comparison(10.0, false, 0.01, 2e-2);
+}
+
+TEST(EkfVsReference, PredictAloneMatchesDenseForm) {
+  // The structured F P F^T + Q against the dense reference after one step from a random P.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> nd;
+  Eigen::MatrixXd A(kSize, kSize);
+  for (int i = 0; i < kSize; ++i)
+    for (int j = 0; j < kSize; ++j) A(i, j) = 0.1 * nd(rng);
+  Eigen::MatrixXd P = A * A.transpose() + 0.01 * Eigen::MatrixXd::Identity(kSize, kSize);
+  Eigen::VectorXd x(kSize);
+  for (int i = 0; i < kSize; ++i) x(i) = nd(rng);
+  x.segment<4>(0).normalize();
+  Ekf ekf;
+  EkfReference ref;
+  ekf.set_state(x.cast<float>(), P.cast<float>());
+  ref.set_state(x, P);
+  ekf.predict(0.01f);
+  ref.predict(0.01);
+  const double err = (ekf.P().cast<double>() - ref.P()).cwiseAbs().maxCoeff();
+  DOUBLES_EQUAL(0.0, err, 1e-5 * ref.P().cwiseAbs().maxCoeff());
+  DOUBLES_EQUAL(0.0, (ekf.x().cast<double>() - ref.x()).cwiseAbs().maxCoeff(), 1e-5);
+  DOUBLES_EQUAL(0.0, asymmetry(ekf.P()), 0.0);
+}
+
+TEST(EkfVsReference, ImuUpdateMatchesBatchUpdate) {
+  // Sequential scalar fusion at one linearisation point equals the dense batch update.
+  test::MotionOptions o;
+  o.duration_s = 6.0;
+  const auto motion = test::make_motion(o);
+  Ekf ekf;
+  EkfReference ref;
+  for (size_t k = 0; k < 3500; ++k) {  // into the first movement
+    const auto& s = motion[k];
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+  }
+  ref.set_state(ekf.x().cast<double>(), ekf.P().cast<double>());
+  const Ekf::StateVec x0 = ekf.x();
+  ekf.fuse_imu(Vec3<float>(0.3f, -0.2f, 9.9f), Vec3<float>(0.1f, 0.2f, -0.3f));
+  ref.fuse_imu(Vec3<double>(0.3, -0.2, 9.9), Vec3<double>(0.1, 0.2, -0.3));
+  const Eigen::VectorXd dx_f = (ekf.x() - x0).cast<double>();
+  const Eigen::VectorXd dx_d = ref.x() - x0.cast<double>();
+  CHECK(dx_d.norm() > 1e-4);
+  DOUBLES_EQUAL(0.0, (dx_f - dx_d).norm() / dx_d.norm(), 1e-3);
+  DOUBLES_EQUAL(0.0, (ekf.P().cast<double>() - ref.P()).cwiseAbs().maxCoeff(),
+                1e-4 * ref.P().cwiseAbs().maxCoeff());
+}
+
+TEST_GROUP(EkfLong){};
+
+TEST(EkfLong, SixtySecondsAgreeEveryStep) { check_comparison(60.0, true, 0.01, 1e-3); }
+
+// Ten minutes at 1 kHz, zero-velocity fusion half of the time: P symmetric and PSD to float
+// precision, nothing NaN, |q| = 1 (errata items 7 and 9).
+TEST(EkfLong, TenMinutesStayConsistent) {
+  test::MotionOptions o;
+  o.duration_s = 600.0;
+  const auto motion = test::make_motion(o);
+  Ekf ekf;
+  double worst_eig = 1.0, worst_norm = 0.0, worst_asym = 0.0;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    CHECK(ekf.x().allFinite());
+    worst_norm = std::max(worst_norm, std::abs(static_cast<double>(ekf.x().segment<4>(0).norm()) - 1.0));
+    if (k % 997 == 0) {
+      CHECK(ekf.P().allFinite());
+      worst_eig = std::min(worst_eig, min_eig_ratio(ekf.P()));
+      worst_asym = std::max(worst_asym, asymmetry(ekf.P()));
+    }
+  }
+  const std::string msg = "min eig/trace " + std::to_string(worst_eig) + ", max | |q|-1 | " +
+                          std::to_string(worst_norm) + ", rejected updates " +
+                          std::to_string(ekf.counters().rejected_updates);
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(worst_eig >= -1e-6, msg.c_str());
+  CHECK_TEXT(worst_norm <= 1e-6, msg.c_str());
+  DOUBLES_EQUAL(0.0, worst_asym, 0.0);
+  // the filter tracked the motion: attitude of the last sample within a degree of truth
+  const double att = attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), motion.back().quat);
+  CHECK_TEXT(att < 1.0, ("final attitude error " + std::to_string(att) + " deg").c_str());
+}
+
+TEST_GROUP(EkfSafeguards){};
+
+TEST(EkfSafeguards, RejectedInputsLeaveStateBitIdentical) {
+  Ekf ekf;
+  for (int k = 0; k < 100; ++k) ekf.step(1e-3f, Vec3<float>(0.1f, 0.0f, 9.8f), Vec3<float>(0.01f, 0, 0), false);
+  const Ekf::StateVec x = ekf.x();
+  const Ekf::StateMat P = ekf.P();
+  const float nan = std::nanf(""), inf = INFINITY;
+  const Vec3<float> ok(0, 0, 9.8f), bad(nan, 0, 9.8f), worse(0, inf, 0);
+  LONGS_EQUAL(kStatusRejectedInput, ekf.step(1e-3f, bad, ok, false));
+  LONGS_EQUAL(kStatusRejectedInput, ekf.step(1e-3f, ok, worse, true));
+  LONGS_EQUAL(kStatusRejectedInput, ekf.step(-1e-3f, ok, ok, false));
+  LONGS_EQUAL(kStatusRejectedInput, ekf.step(nan, ok, ok, false));
+  LONGS_EQUAL(kStatusRejectedInput, ekf.step(1e6f, ok, ok, false));
+  LONGS_EQUAL(kStatusRejectedInput, ekf.predict(inf));
+  LONGS_EQUAL(kStatusRejectedInput, ekf.fuse_imu(bad, ok));
+  CHECK(std::memcmp(x.data(), ekf.x().data(), sizeof(float) * kSize) == 0);
+  CHECK(std::memcmp(P.data(), ekf.P().data(), sizeof(float) * kSize * kSize) == 0);
+  LONGS_EQUAL(7, ekf.counters().rejected_inputs);
+}
+
+TEST(EkfSafeguards, ZeroDtFusesWithoutPredicting) {
+  Ekf ekf;
+  ekf.step(1e-3f, Vec3<float>(0, 0, 9.8f), Vec3<float>(0.5f, 0, 0), false);
+  const Ekf::StateVec before = ekf.x();
+  LONGS_EQUAL(kStatusOk, ekf.predict(0.0f));
+  CHECK(std::memcmp(before.data(), ekf.x().data(), sizeof(float) * kSize) == 0);
+  // a duplicate-timestamp sample still fuses: the rate estimate moves toward the reading
+  ekf.step(0.0f, Vec3<float>(0, 0, 9.8f), Vec3<float>(0.6f, 0, 0), false);
+  CHECK(ekf.x()(kRate.offset) > before(kRate.offset));
+}
+
+TEST(EkfSafeguards, NoHeapAllocationInSteadyState) {
+  Ekf ekf;
+  for (int k = 0; k < 10; ++k) ekf.step(1e-3f, Vec3<float>(0, 0, 9.8f), Vec3<float>(0, 0, 0), true);
+  GlobalMemoryAccountant accountant;
+  accountant.start();
+  Eigen::internal::set_is_malloc_allowed(false);  // Eigen asserts on any allocation
+  for (int k = 0; k < 1000; ++k) {
+    ekf.step(1e-3f, Vec3<float>(0.2f, 0.1f, 9.8f), Vec3<float>(0.3f, -0.2f, 0.1f), k % 2 == 0);
+    ekf.align_from_rest(Vec3<float>(0.1f, 0.0f, 9.8f));
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  accountant.stop();
+  const SimpleString report = accountant.report();
+  STRCMP_CONTAINS("has not noticed any allocations", report.asCharString());
+}
+
+TEST(EkfSafeguards, AllocationAccountantSeesAllocations) {
+  // Control for the test above: the same accountant does report a heap allocation.
+  GlobalMemoryAccountant accountant;
+  accountant.start();
+  std::vector<double>* v = new std::vector<double>(100, 1.0);
+  delete v;
+  accountant.stop();
+  const SimpleString report = accountant.report();
+  CHECK(report.contains("has not noticed") == false);
+}
+
+// Errata item 9: hard pseudo-measurements with duplicate timestamps (dt = 0) keep P PSD.
+TEST(EkfSafeguards, Item9_HardZeroVelocityAtDuplicateTimestamps) {
+  FilterParams p;
+  p.measurement.zero_velocity_mps = 1e-9;  // the seed's value, not representable in float
+  p.measurement.zero_rate_radps = 1e-9;
+  Ekf ekf(p);
+  for (int k = 0; k < 2000; ++k) {
+    const float dt = (k % 5 == 0) ? 0.0f : 1e-3f;
+    ekf.step(dt, Vec3<float>(0.05f, -0.02f, 9.81f), Vec3<float>(0.001f, 0, 0), true);
+  }
+  CHECK(ekf.x().allFinite() && ekf.P().allFinite());
+  CHECK(ekf.P().diagonal().minCoeff() >= 0.0f);
+  CHECK(min_eig_ratio(ekf.P()) >= -1e-6);
+  // the seed's sigma was handled by the conditioning rule, and the handling was counted
+  CHECK(ekf.counters().inflated_updates > 0);
+}
+
+// Errata item 10: each part of h3 is switchable: v = 0 alone leaves w unconstrained.
+TEST(EkfSafeguards, Item10_ZeroVelocityPartsSwitchable) {
+  FilterParams p;
+  p.measurement.fuse_zero_rate = false;
+  Ekf ekf(p);
+  Ekf::StateVec x = ekf.x();
+  x.segment<3>(kVel.offset) = Vec3<float>(0.5f, -0.5f, 0.2f);
+  x.segment<3>(kRate.offset) = Vec3<float>(0.3f, 0.0f, 0.0f);
+  Ekf::StateMat P = ekf.P();
+  for (int i = 0; i < 3; ++i) { P(kVel.offset + i, kVel.offset + i) = 1.0f; P(kRate.offset + i, kRate.offset + i) = 1.0f; }
+  ekf.set_state(x, P);
+  ekf.fuse_zero_velocity();
+  CHECK(ekf.x().segment<3>(kVel.offset).norm() < 1e-3f);
+  DOUBLES_EQUAL(0.3, ekf.x()(kRate.offset), 1e-6);
+  p.measurement.fuse_zero_rate = true;
+  p.measurement.fuse_zero_velocity = false;
+  ekf.set_params(p);
+  ekf.set_state(x, P);
+  ekf.fuse_zero_velocity();
+  DOUBLES_EQUAL(0.5, ekf.x()(kVel.offset), 1e-6);
+  CHECK(std::abs(ekf.x()(kRate.offset)) < 1e-3f);
+}
+
+// Errata item 11: huge process noise makes the gyro update ill-conditioned in float; the
+// ratio is bounded by inflating R, counted, and the filter stays finite with no negative
+// variance.
+TEST(EkfSafeguards, Item11_ConditioningRatioBounded) {
+  FilterParams p;
+  p.process.rate_walk_radps_per_sqrts = 100.0 / std::sqrt(1e-3);  // 100 rad/s per step
+  p.process.accel_walk_mps2_per_sqrts = 100.0 / std::sqrt(1e-3);
+  Ekf ekf(p);
+  test::MotionOptions o;
+  o.duration_s = 5.0;
+  const auto motion = test::make_motion(o);
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+  }
+  CHECK(ekf.counters().inflated_updates > 0);
+  CHECK(ekf.x().allFinite());
+  CHECK(ekf.P().diagonal().minCoeff() >= 0.0f);
+  CHECK(attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), motion.back().quat) < 2.0);
+}
+
+// Errata item 7: after every fusion |q| = 1 and the norm direction carries no variance.
+TEST(EkfSafeguards, Item7_QuaternionNormalisedAndProjected) {
+  Ekf ekf;
+  test::MotionOptions o;
+  o.duration_s = 5.0;
+  const auto motion = test::make_motion(o);
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    DOUBLES_EQUAL(1.0, ekf.x().segment<4>(0).norm(), 1e-6);
+  }
+  const Vec4<float> q = ekf.x().segment<4>(0);
+  const Mat4<float> Pqq = ekf.P().topLeftCorner<4, 4>();
+  const float along = q.dot(Pqq * q);
+  CHECK(std::abs(along) <= 1e-6f * Pqq.trace());
+}
+
+TEST_GROUP(EkfAlignment){};
+
+TEST(EkfAlignment, TiltFromGravityHeadingZero) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec4<double> q_true = quat_from_euler_zyx<double>(0.0, u(rng), 2.0 * u(rng));
+    const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, 9.80665);
+    Ekf ekf;
+    ekf.align_from_rest(f.cast<float>());
+    DOUBLES_EQUAL(0.0, attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), q_true), 1e-3);
+    EkfReference ref;
+    ref.align_from_rest(f);
+    DOUBLES_EQUAL(0.0, attitude_error_deg(ref.x().segment<4>(0), q_true), 1e-9);
+  }
+}
+
+TEST(EkfAlignment, StaticRunKeepsAttitudeAndPosition) {
+  // At rest, tilted, with zero-velocity fusion: nothing drifts.
+  const Vec4<double> q_true = quat_from_euler_zyx<double>(0.0, 0.3, -0.5);
+  const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, 9.80665);
+  Ekf ekf;
+  ekf.align_from_rest(f.cast<float>());
+  for (int k = 0; k < 20000; ++k) ekf.step(1e-3f, f.cast<float>(), Vec3<float>::Zero(), true);
+  CHECK(attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), q_true) < 0.01);
+  CHECK(ekf.x().segment<3>(kPos.offset).norm() < 1e-4f);
+}
