@@ -112,41 +112,82 @@ unsigned Ekf::predict(float dt_s) {
   return kStatusOk;
 }
 
-// One scalar update with a sparse H row (nnz entries at cols), linearised at the prior
-// state: innovation is z - h(x-) and H dx is subtracted so that the sequence of scalar
-// updates equals the batch update at one linearisation point. Symmetric rank-1 downdate
-// P -= u u^T with u = P H^T / sqrt(S): symmetric by construction. The conditioning ratio
-// uses the prior (H P H^T)_ii, as the batch reference does.
-unsigned Ekf::fuse_scalar(const int* cols, const float* h_row, int nnz, float innovation,
-                          float r_var, float prior_hph, StateVec& dx) {
+// Sequential scalar updates (R is diagonal), all linearised at the prior state: row i's
+// innovation is z_i - h_i(x-) - H_i dx, so the sequence equals the batch update at one
+// linearisation point. Each update is the symmetric rank-1 downdate P -= u u^T with
+// u = P H^T / sqrt(S). The u of later rows are computed against P less the earlier
+// downdates (kept in U), and P is touched once, by P -= U U^T: the same arithmetic as six
+// passes over P, at the memory traffic of one. The conditioning ratio uses the prior
+// (H P H^T)_ii, as the batch reference does.
+unsigned Ekf::fuse_rows(const ScalarRow* rows, int count) {
   unsigned status = kStatusOk;
-  float r_eff = r_var;
-  if (prior_hph > max_ratio_ * r_var) {
-    r_eff = prior_hph / max_ratio_;
-    ++counters_.inflated_updates;
-    status |= kStatusInflatedNoise;
+  static_assert(kMaxRows % 6 == 0, "the downdate below works in groups of six rows");
+  Eigen::Matrix<float, kSize, kMaxRows> U = Eigen::Matrix<float, kSize, kMaxRows>::Zero();
+  StateVec dx = StateVec::Zero();
+  StateVec diag = P_.diagonal();
+  int used = 0;
+  for (int r = 0; r < count; ++r) {
+    const ScalarRow& row = rows[r];
+    StateVec c = P_.col(row.cols[0]) * row.h[0];
+    for (int k = 1; k < row.nnz; ++k) c.noalias() += P_.col(row.cols[k]) * row.h[k];
+    float prior_hph = 0.0f;
+    for (int k = 0; k < row.nnz; ++k) prior_hph += row.h[k] * c(row.cols[k]);
+    for (int m = 0; m < used; ++m) {
+      float uh = 0.0f;
+      for (int k = 0; k < row.nnz; ++k) uh += U(row.cols[k], m) * row.h[k];
+      c.noalias() -= U.col(m) * uh;
+    }
+    float hph = 0.0f, h_dx = 0.0f;
+    for (int k = 0; k < row.nnz; ++k) {
+      hph += row.h[k] * c(row.cols[k]);
+      h_dx += row.h[k] * dx(row.cols[k]);
+    }
+    float r_eff = row.r_var;
+    if (prior_hph > max_ratio_ * row.r_var) {
+      r_eff = prior_hph / max_ratio_;
+      ++counters_.inflated_updates;
+      status |= kStatusInflatedNoise;
+    }
+    const float S = hph + r_eff;
+    if (!(S > 0.0f) || !std::isfinite(S)) {
+      ++counters_.rejected_updates;
+      status |= kStatusRejectedUpdate;
+      continue;
+    }
+    const StateVec u = c / std::sqrt(S);
+    // Reject an update that would make a variance negative beyond rounding.
+    const StateVec diag_after = diag - u.cwiseAbs2();
+    if ((diag_after.array() < -1e-5f * diag.array()).any()) {
+      ++counters_.rejected_updates;
+      status |= kStatusRejectedUpdate;
+      continue;
+    }
+    diag = diag_after;
+    dx.noalias() += c * ((row.innovation - h_dx) / S);
+    U.col(used++) = u;
   }
-  StateVec c = P_.col(cols[0]) * h_row[0];
-  for (int k = 1; k < nnz; ++k) c.noalias() += P_.col(cols[k]) * h_row[k];
-  float hph = 0.0f, h_dx = 0.0f;
-  for (int k = 0; k < nnz; ++k) {
-    hph += h_row[k] * c(cols[k]);
-    h_dx += h_row[k] * dx(cols[k]);
+  if (used > 0) {
+    // P -= U U^T on the lower triangle, column by column, then mirrored: half the
+    // arithmetic of the full square, and P stays exactly symmetric.
+    // Plain loops over the raw storage (column-major): the compiler vectorises the inner
+    // loop; Eigen's dynamic-length segments cost more in bookkeeping than in arithmetic.
+    float* p = P_.data();
+    for (int first = 0; first < used; first += 6) {
+      const float* u = U.data() + first * kSize;  // six columns of U (unused ones are zero)
+      for (int j = 0; j < kSize; ++j) {
+        const float a0 = u[j], a1 = u[kSize + j], a2 = u[2 * kSize + j], a3 = u[3 * kSize + j],
+                    a4 = u[4 * kSize + j], a5 = u[5 * kSize + j];
+        float* col = p + j * kSize;
+        for (int i = j; i < kSize; ++i) {
+          col[i] -= u[i] * a0 + u[kSize + i] * a1 + u[2 * kSize + i] * a2 +
+                    u[3 * kSize + i] * a3 + u[4 * kSize + i] * a4 + u[5 * kSize + i] * a5;
+        }
+      }
+    }
+    for (int j = 0; j < kSize; ++j)
+      for (int i = j + 1; i < kSize; ++i) p[i * kSize + j] = p[j * kSize + i];
   }
-  const float S = hph + r_eff;
-  if (!(S > 0.0f) || !std::isfinite(S)) {
-    ++counters_.rejected_updates;
-    return status | kStatusRejectedUpdate;
-  }
-  const StateVec u = c / std::sqrt(S);
-  // Reject an update that would make a variance negative beyond rounding.
-  const StateVec diag_after = P_.diagonal() - u.cwiseAbs2();
-  if ((diag_after.array() < -1e-5f * P_.diagonal().array()).any()) {
-    ++counters_.rejected_updates;
-    return status | kStatusRejectedUpdate;
-  }
-  dx.noalias() += c * ((innovation - h_dx) / S);
-  P_.noalias() -= u * u.transpose();
+  x_ += dx;
   return status;
 }
 
@@ -166,15 +207,75 @@ void Ekf::finish_update(unsigned& status) {
   const Vec4<float> q = x_.segment<4>(kQuat.offset);
   const float norm = q.norm();
   const Vec4<float> qn = q / norm;
-  const Mat4<float> J = (Mat4<float>::Identity() - qn * qn.transpose()) / norm;
+  // J is a scaled rank-1 correction of I: P J^T = (P - (P qn) qn^T) / |q| for the q columns.
   x_.segment<4>(kQuat.offset) = qn;
-  const Eigen::Matrix<float, 4, kSize> rows = J * P_.middleRows<4>(kQuat.offset);
-  P_.middleRows<4>(kQuat.offset) = rows;
-  const Eigen::Matrix<float, kSize, 4> cols = P_.middleCols<4>(kQuat.offset) * J.transpose();
-  P_.middleCols<4>(kQuat.offset) = cols;
-  P_.middleRows<4>(kQuat.offset) = cols.transpose();
-  const Mat4<float> P_qq = P_.block<4, 4>(kQuat.offset, kQuat.offset);
+  const float inv_norm = 1.0f / norm;
+  {
+    const StateVec p_qn = P_.middleCols<4>(kQuat.offset) * qn;
+    P_.middleCols<4>(kQuat.offset) = inv_norm * (P_.middleCols<4>(kQuat.offset) - p_qn * qn.transpose());
+  }
+  // The same from the left on the q rows; only the 4x4 block needs it again (the rest of
+  // the q rows mirrors the q columns just computed).
+  Mat4<float> P_qq = P_.block<4, 4>(kQuat.offset, kQuat.offset);
+  P_qq = inv_norm * (P_qq - qn * (qn.transpose() * P_qq));
   P_.block<4, 4>(kQuat.offset, kQuat.offset) = 0.5f * (P_qq + P_qq.transpose());
+  P_.block<4, kSize - 4>(kQuat.offset, 4) = P_.block<kSize - 4, 4>(4, kQuat.offset).transpose();
+}
+
+int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
+                  unsigned skip_accel_axes, ScalarRow* rows, unsigned& status) {
+  const Vec4<float> q = x_.segment<4>(kQuat.offset);
+  const Vec3<float> scale = x_.segment<3>(kScaleAccel.offset);
+  const model::SpecificForce<float> sf = model::specific_force<float>(
+      q, x_.segment<3>(kAccel.offset), static_cast<float>(params_.gravity_mps2));
+  const Vec3<float> h_accel = scale.cwiseProduct(sf.force_sensor) + x_.segment<3>(kBiasAccel.offset);
+  const Vec3<float> h_rate = x_.segment<3>(kRate.offset) + x_.segment<3>(kBiasRate.offset);
+
+  // Sparse rows of H1 (q, a_g, b_a,i, s_a,i) and H2 (w_i, b_w,i), all at the prior state.
+  int count = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (skip_accel_axes & (1u << i)) {
+      ++counters_.skipped_saturated;
+      status |= kStatusSkippedSaturated;
+      continue;
+    }
+    ScalarRow& row = rows[count++];
+    for (int k = 0; k < 4; ++k) { row.cols[k] = kQuat.offset + k; row.h[k] = scale(i) * sf.J_r_q(i, k); }
+    for (int k = 0; k < 3; ++k) {
+      row.cols[4 + k] = kAccel.offset + k;
+      row.h[4 + k] = scale(i) * sf.R_sensor_global(i, k);
+    }
+    row.cols[7] = kBiasAccel.offset + i; row.h[7] = 1.0f;
+    row.cols[8] = kScaleAccel.offset + i; row.h[8] = sf.force_sensor(i);
+    row.nnz = 9;
+    row.innovation = accel_sensor_mps2(i) - h_accel(i);
+    row.r_var = r_imu_var_(i);
+  }
+  for (int i = 0; i < 3; ++i) {
+    ScalarRow& row = rows[count++];
+    row.cols[0] = kRate.offset + i; row.h[0] = 1.0f;
+    row.cols[1] = kBiasRate.offset + i; row.h[1] = 1.0f;
+    row.nnz = 2;
+    row.innovation = rate_sensor_radps(i) - h_rate(i);
+    row.r_var = r_imu_var_(3 + i);
+  }
+  return count;
+}
+
+int Ekf::zero_velocity_rows(ScalarRow* rows) const {
+  const MeasurementNoise& m = params_.measurement;
+  int count = 0;
+  for (int i = 0; i < 6; ++i) {
+    const bool is_vel = i < 3;
+    if ((is_vel && !m.fuse_zero_velocity) || (!is_vel && !m.fuse_zero_rate)) continue;
+    ScalarRow& row = rows[count++];
+    row.cols[0] = is_vel ? kVel.offset + i : kRate.offset + (i - 3);
+    row.h[0] = 1.0f;
+    row.nnz = 1;
+    row.innovation = -x_(row.cols[0]);
+    row.r_var = r_zv_var_(i);
+  }
+  return count;
 }
 
 unsigned Ekf::fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
@@ -184,71 +285,18 @@ unsigned Ekf::fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& 
     return kStatusRejectedInput;
   }
   unsigned status = kStatusOk;
-  const Vec4<float> q = x_.segment<4>(kQuat.offset);
-  const Vec3<float> scale = x_.segment<3>(kScaleAccel.offset);
-  const model::SpecificForce<float> sf = model::specific_force<float>(
-      q, x_.segment<3>(kAccel.offset), static_cast<float>(params_.gravity_mps2));
-  const Vec3<float> h_accel = scale.cwiseProduct(sf.force_sensor) + x_.segment<3>(kBiasAccel.offset);
-  const Vec3<float> h_rate = x_.segment<3>(kRate.offset) + x_.segment<3>(kBiasRate.offset);
-
-  // Sparse rows of H1 (q, a_g, b_a,i, s_a,i) and H2 (w_i, b_w,i), all at the prior state.
-  constexpr int kAccelNnz = 9;
-  int cols[6][kAccelNnz];
-  float rows[6][kAccelNnz];
-  int nnz[6];
-  float prior_hph[6];
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 4; ++k) { cols[i][k] = kQuat.offset + k; rows[i][k] = scale(i) * sf.J_r_q(i, k); }
-    for (int k = 0; k < 3; ++k) {
-      cols[i][4 + k] = kAccel.offset + k;
-      rows[i][4 + k] = scale(i) * sf.R_sensor_global(i, k);
-    }
-    cols[i][7] = kBiasAccel.offset + i; rows[i][7] = 1.0f;
-    cols[i][8] = kScaleAccel.offset + i; rows[i][8] = sf.force_sensor(i);
-    nnz[i] = kAccelNnz;
-    cols[3 + i][0] = kRate.offset + i; rows[3 + i][0] = 1.0f;
-    cols[3 + i][1] = kBiasRate.offset + i; rows[3 + i][1] = 1.0f;
-    nnz[3 + i] = 2;
-  }
-  for (int m = 0; m < 6; ++m) {
-    float acc = 0.0f;
-    for (int a = 0; a < nnz[m]; ++a)
-      for (int b = 0; b < nnz[m]; ++b) acc += rows[m][a] * P_(cols[m][a], cols[m][b]) * rows[m][b];
-    prior_hph[m] = acc;
-  }
-
-  StateVec dx = StateVec::Zero();
-  for (int i = 0; i < 3; ++i) {
-    if (skip_accel_axes & (1u << i)) {
-      ++counters_.skipped_saturated;
-      status |= kStatusSkippedSaturated;
-      continue;
-    }
-    status |= fuse_scalar(cols[i], rows[i], nnz[i], accel_sensor_mps2(i) - h_accel(i),
-                          r_imu_var_(i), prior_hph[i], dx);
-  }
-  for (int i = 0; i < 3; ++i) {
-    status |= fuse_scalar(cols[3 + i], rows[3 + i], nnz[3 + i], rate_sensor_radps(i) - h_rate(i),
-                          r_imu_var_(3 + i), prior_hph[3 + i], dx);
-  }
-  x_ += dx;
+  ScalarRow rows[kMaxRows];
+  const int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
+  status |= fuse_rows(rows, count);
   finish_update(status);
   return status;
 }
 
 unsigned Ekf::fuse_zero_velocity() {
-  const MeasurementNoise& m = params_.measurement;
-  if (!m.fuse_zero_velocity && !m.fuse_zero_rate) return kStatusOk;
-  unsigned status = kStatusZeroVelocity;
-  StateVec dx = StateVec::Zero();
-  const float one = 1.0f;
-  for (int i = 0; i < 6; ++i) {
-    const bool is_vel = i < 3;
-    if ((is_vel && !m.fuse_zero_velocity) || (!is_vel && !m.fuse_zero_rate)) continue;
-    const int col = is_vel ? kVel.offset + i : kRate.offset + (i - 3);
-    status |= fuse_scalar(&col, &one, 1, -x_(col), r_zv_var_(i), P_(col, col), dx);
-  }
-  x_ += dx;
+  ScalarRow rows[kMaxRows];
+  const int count = zero_velocity_rows(rows);
+  if (count == 0) return kStatusOk;
+  unsigned status = kStatusZeroVelocity | fuse_rows(rows, count);
   finish_update(status);
   return status;
 }
@@ -262,8 +310,15 @@ unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
     return kStatusRejectedInput;
   }
   unsigned status = predict(dt_s);
-  status |= fuse_imu(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes);
-  if (at_rest) status |= fuse_zero_velocity();
+  ScalarRow rows[kMaxRows];
+  int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
+  if (at_rest) {
+    const int zv = zero_velocity_rows(rows + count);
+    if (zv > 0) status |= kStatusZeroVelocity;
+    count += zv;
+  }
+  status |= fuse_rows(rows, count);
+  finish_update(status);
   return status;
 }
 

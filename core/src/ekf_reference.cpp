@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#include <vector>
 
 #include "jumptrack/core/model.hpp"
 
@@ -76,67 +75,70 @@ unsigned EkfReference::update(const VectorXd& innovation, const MatrixXd& H, con
   return status;
 }
 
-unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
-                                const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes) {
-  if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) {
-    ++counters_.rejected_inputs;
-    return kStatusRejectedInput;
-  }
+namespace {
+void append_row(VectorXd& y, MatrixXd& H, VectorXd& r, double yi, const Eigen::RowVectorXd& Hi, double ri) {
+  const Eigen::Index m = y.size();
+  y.conservativeResize(m + 1);
+  H.conservativeResize(m + 1, kSize);
+  r.conservativeResize(m + 1);
+  y(m) = yi;
+  H.row(m) = Hi;
+  r(m) = ri;
+}
+}  // namespace
+
+void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
+                                   const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes,
+                                   VectorXd& y, MatrixXd& H, VectorXd& r, unsigned& status) {
   const model::StateVec<double> x = x_;
   const Vec3<double> h1 = model::h_accel<double>(x, params_.gravity_mps2);
   const Vec3<double> h2 = model::h_rate<double>(x);
   const Eigen::Matrix<double, 3, kSize> H1 = model::J_haccel_x<double>(x, params_.gravity_mps2);
   const Eigen::Matrix<double, 3, kSize> H2 = model::J_hrate_x<double>();
   const MeasurementNoise& n = params_.measurement;
-  const double r1[3] = {n.accel_xy_mps2, n.accel_xy_mps2, n.accel_z_mps2};
-
-  std::vector<int> rows;
-  unsigned status = kStatusOk;
+  const double sigma1[3] = {n.accel_xy_mps2, n.accel_xy_mps2, n.accel_z_mps2};
   for (int i = 0; i < 3; ++i) {
     if (skip_accel_axes & (1u << i)) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
-    } else {
-      rows.push_back(i);
+      continue;
     }
+    append_row(y, H, r, accel_sensor_mps2(i) - h1(i), H1.row(i), sigma1[i] * sigma1[i]);
   }
-  const int m = static_cast<int>(rows.size()) + 3;
-  MatrixXd H(m, kSize);
-  VectorXd y(m), r(m);
-  int k = 0;
-  for (int i : rows) {
-    H.row(k) = H1.row(i);
-    y(k) = accel_sensor_mps2(i) - h1(i);
-    r(k) = r1[i] * r1[i];
-    ++k;
+  for (int i = 0; i < 3; ++i)
+    append_row(y, H, r, rate_sensor_radps(i) - h2(i), H2.row(i), n.rate_radps * n.rate_radps);
+}
+
+void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd& r) const {
+  const MeasurementNoise& n = params_.measurement;
+  const model::StateVec<double> x = x_;
+  const Eigen::Matrix<double, 6, 1> h3 = model::h_zero_velocity<double>(x);
+  const Eigen::Matrix<double, 6, kSize> H3 = model::J_hzv_x<double>();
+  for (int i = 0; i < 6; ++i) {
+    if ((i < 3 && !n.fuse_zero_velocity) || (i >= 3 && !n.fuse_zero_rate)) continue;
+    const double s = i < 3 ? n.zero_velocity_mps : n.zero_rate_radps;
+    append_row(y, H, r, -h3(i), H3.row(i), s * s);
   }
-  for (int i = 0; i < 3; ++i, ++k) {
-    H.row(k) = H2.row(i);
-    y(k) = rate_sensor_radps(i) - h2(i);
-    r(k) = n.rate_radps * n.rate_radps;
+}
+
+unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
+                                const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes) {
+  if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
   }
+  VectorXd y, r;
+  MatrixXd H;
+  unsigned status = kStatusOk;
+  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
   return status | update(y, H, r);
 }
 
 unsigned EkfReference::fuse_zero_velocity() {
-  const MeasurementNoise& n = params_.measurement;
-  if (!n.fuse_zero_velocity && !n.fuse_zero_rate) return kStatusOk;
-  const model::StateVec<double> x = x_;
-  const Eigen::Matrix<double, 6, 1> h3 = model::h_zero_velocity<double>(x);
-  const Eigen::Matrix<double, 6, kSize> H3 = model::J_hzv_x<double>();
-  std::vector<int> rows;
-  for (int i = 0; i < 6; ++i)
-    if ((i < 3 && n.fuse_zero_velocity) || (i >= 3 && n.fuse_zero_rate)) rows.push_back(i);
-  const int m = static_cast<int>(rows.size());
-  MatrixXd H(m, kSize);
-  VectorXd y(m), r(m);
-  for (int k = 0; k < m; ++k) {
-    const int i = rows[static_cast<size_t>(k)];
-    H.row(k) = H3.row(i);
-    y(k) = -h3(i);
-    const double s = i < 3 ? n.zero_velocity_mps : n.zero_rate_radps;
-    r(k) = s * s;
-  }
+  VectorXd y, r;
+  MatrixXd H;
+  append_zero_velocity_rows(y, H, r);
+  if (y.size() == 0) return kStatusOk;
   return kStatusZeroVelocity | update(y, H, r);
 }
 
@@ -149,9 +151,15 @@ unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
     return kStatusRejectedInput;
   }
   unsigned status = predict(dt_s);
-  status |= fuse_imu(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes);
-  if (at_rest) status |= fuse_zero_velocity();
-  return status;
+  VectorXd y, r;
+  MatrixXd H;
+  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
+  if (at_rest) {
+    const Eigen::Index before = y.size();
+    append_zero_velocity_rows(y, H, r);
+    if (y.size() > before) status |= kStatusZeroVelocity;
+  }
+  return status | update(y, H, r);
 }
 
 void EkfReference::align_from_rest(const Vec3<double>& mean_accel_sensor_mps2) {

@@ -39,7 +39,8 @@ class Ekf {
   /// Fuse the pseudo-measurement v_g = 0 and/or w_s = 0 (as configured).
   unsigned fuse_zero_velocity();
 
-  /// predict + fuse_imu (+ fuse_zero_velocity when at_rest): one sample.
+  /// predict + fuse_imu (+ fuse_zero_velocity when at_rest): one sample. At rest the
+  /// twelve rows of h1, h2, h3 are fused as one update at one linearisation point.
   unsigned step(float dt_s, const Vec3<float>& accel_sensor_mps2,
                 const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0);
 
@@ -54,8 +55,20 @@ class Ekf {
   const FilterParams& params() const { return params_; }
 
  private:
-  unsigned fuse_scalar(const int* cols, const float* h_row, int nnz, float innovation,
-                       float r_var, float prior_hph, StateVec& dx);
+  /// One scalar measurement z_i = h_i(x) + noise with a sparse H row.
+  struct ScalarRow {
+    static constexpr int kMaxNnz = 9;
+    int cols[kMaxNnz];
+    float h[kMaxNnz];
+    int nnz;
+    float innovation;  ///< z_i - h_i(x-) at the prior state
+    float r_var;
+  };
+  static constexpr int kMaxRows = 12;  // h1, h2 and h3 of one sample at rest
+  int imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
+               unsigned skip_accel_axes, ScalarRow* rows, unsigned& status);
+  int zero_velocity_rows(ScalarRow* rows) const;
+  unsigned fuse_rows(const ScalarRow* rows, int count);
   void finish_update(unsigned& status);
 
   FilterParams params_;

@@ -32,6 +32,11 @@ class EkfReference {
   const FilterCounters& counters() const { return counters_; }
 
  private:
+  /// Rows of h1, h2 (imu) and h3 (zero velocity) at the current state, appended to y, H, r.
+  void append_imu_rows(const Vec3<double>& accel_sensor_mps2, const Vec3<double>& rate_sensor_radps,
+                       unsigned skip_accel_axes, Eigen::VectorXd& y, Eigen::MatrixXd& H,
+                       Eigen::VectorXd& r, unsigned& status);
+  void append_zero_velocity_rows(Eigen::VectorXd& y, Eigen::MatrixXd& H, Eigen::VectorXd& r) const;
   /// Dense update z = h + H dx + noise with diagonal R; then floors and normalisation.
   unsigned update(const Eigen::VectorXd& innovation, const Eigen::MatrixXd& H,
                   const Eigen::VectorXd& r_var);

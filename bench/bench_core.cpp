@@ -1,0 +1,85 @@
+// Per-step cost of the float EKF and of the double reference (docs/performance.md).
+// Run: build/release/bench/bench_core --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "jumptrack/core/ekf.hpp"
+#include "jumptrack/core/ekf_reference.hpp"
+
+namespace {
+
+using namespace jt;
+
+// A filter in a realistic moving state (rates, tilt, correlated P) after a warm-up.
+template <typename Filter, typename S> Filter warmed_up() {
+  Filter f;
+  for (int k = 0; k < 2000; ++k) {
+    const S t = static_cast<S>(k) * S(1e-3);
+    const Vec3<S> rate(S(0.5) * std::sin(t), S(0.3), S(-0.2) * std::cos(t));
+    const Vec3<S> accel(S(0.3) * std::sin(S(3) * t), S(0.2), S(9.8));
+    f.step(S(1e-3), accel, rate, k % 4 == 0);
+  }
+  return f;
+}
+
+template <typename Filter, typename S> void BM_Predict(benchmark::State& state) {
+  Filter f = warmed_up<Filter, S>();
+  const Filter start = f;
+  int n = 0;
+  for (auto _ : state) {
+    f.predict(S(1e-3));
+    benchmark::ClobberMemory();
+    if (++n == 1000) { state.PauseTiming(); f = start; n = 0; state.ResumeTiming(); }
+  }
+}
+
+template <typename Filter, typename S> void BM_FuseImu(benchmark::State& state) {
+  Filter f = warmed_up<Filter, S>();
+  const Vec3<S> accel(S(0.1), S(0.2), S(9.81)), rate(S(0.1), S(0.3), S(-0.2));
+  for (auto _ : state) {
+    f.fuse_imu(accel, rate);
+    benchmark::ClobberMemory();
+  }
+}
+
+template <typename Filter, typename S> void BM_FuseZeroVelocity(benchmark::State& state) {
+  Filter f = warmed_up<Filter, S>();
+  for (auto _ : state) {
+    f.fuse_zero_velocity();
+    benchmark::ClobberMemory();
+  }
+}
+
+// predict + accelerometer + gyroscope: one IMU sample while moving.
+template <typename Filter, typename S> void BM_ImuStep(benchmark::State& state) {
+  Filter f = warmed_up<Filter, S>();
+  const Vec3<S> accel(S(0.1), S(0.2), S(9.81)), rate(S(0.1), S(0.3), S(-0.2));
+  for (auto _ : state) {
+    f.step(S(1e-3), accel, rate, false);
+    benchmark::ClobberMemory();
+  }
+}
+
+// predict + accelerometer + gyroscope + zero-velocity pseudo-measurement: one sample at rest.
+template <typename Filter, typename S> void BM_ImuStepZeroVelocity(benchmark::State& state) {
+  Filter f = warmed_up<Filter, S>();
+  const Vec3<S> accel(S(0.1), S(0.2), S(9.81)), rate(S(0.001), S(0.002), S(-0.001));
+  for (auto _ : state) {
+    f.step(S(1e-3), accel, rate, true);
+    benchmark::ClobberMemory();
+  }
+}
+
+BENCHMARK_TEMPLATE(BM_Predict, Ekf, float);
+BENCHMARK_TEMPLATE(BM_FuseImu, Ekf, float);
+BENCHMARK_TEMPLATE(BM_FuseZeroVelocity, Ekf, float);
+BENCHMARK_TEMPLATE(BM_ImuStep, Ekf, float);
+BENCHMARK_TEMPLATE(BM_ImuStepZeroVelocity, Ekf, float);
+BENCHMARK_TEMPLATE(BM_Predict, EkfReference, double);
+BENCHMARK_TEMPLATE(BM_FuseImu, EkfReference, double);
+BENCHMARK_TEMPLATE(BM_FuseZeroVelocity, EkfReference, double);
+BENCHMARK_TEMPLATE(BM_ImuStep, EkfReference, double);
+BENCHMARK_TEMPLATE(BM_ImuStepZeroVelocity, EkfReference, double);
+
+}  // namespace
+
+BENCHMARK_MAIN();
