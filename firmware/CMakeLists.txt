@@ -1,1 +1,18 @@
-# firmware: the jumptrack program (issue 3 onwards).
+# firmware: the jumptrack program. jt_app holds configuration, the per-sample pipeline and
+# evaluation (tested in tests/app); the executable adds the command line.
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(jt_app STATIC
+  src/config.cpp
+  src/pipeline.cpp
+  src/eval.cpp
+)
+target_include_directories(jt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(jt_app PUBLIC jt_core jt_hal jt_recording PRIVATE tomlplusplus::tomlplusplus)
+jt_set_warnings(jt_app)
+
+add_executable(jumptrack src/main.cpp)
+target_link_libraries(jumptrack PRIVATE jt_app jt_host_sim jt_recording CLI11::CLI11)
+target_compile_definitions(jumptrack PRIVATE JT_SOFTWARE_VERSION="${PROJECT_VERSION}")
+jt_set_warnings(jumptrack)

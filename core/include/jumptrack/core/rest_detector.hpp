@@ -1,0 +1,54 @@
+// Zero-velocity (rest) detector: the SHOE / GLRT statistic of Skog et al. (2010),
+//   T = 1/W sum_window [ |a_j - g a_mean/|a_mean||^2 / sigma_a^2 + |w_j|^2 / sigma_w^2 ],
+// over a trailing window of W samples, with a minimum rest duration and hysteresis.
+// Samples should be corrected for the current bias and scale estimates before they come
+// here (the pipeline does that), since SHOE assumes calibrated readings.
+// Fixed storage, no heap, no exceptions.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "jumptrack/core/quaternion.hpp"
+
+namespace jt {
+
+struct RestDetectorParams {
+  int window_samples = 20;           ///< W (at 1 kHz: 20 ms)
+  double sigma_accel_mps2 = 0.1;     ///< accelerometer noise assumed by the statistic
+  double sigma_rate_radps = 0.02;    ///< gyroscope noise assumed by the statistic
+  double threshold = 10.0;           ///< gamma: rest while T < gamma
+  double exit_factor = 2.0;          ///< hysteresis: leave rest only when T > gamma * factor
+  double min_rest_s = 0.1;           ///< T must stay below gamma this long before rest starts
+  double gravity_mps2 = 9.80665;
+};
+
+class RestDetector {
+ public:
+  static constexpr int kMaxWindow = 256;
+
+  /// Parameters are clamped to valid ranges (window 1..kMaxWindow, positive sigmas).
+  explicit RestDetector(const RestDetectorParams& params = RestDetectorParams());
+  void reset();
+
+  /// Adds one sample (time step dt_s since the previous one) and returns the rest decision.
+  bool update(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps, float dt_s);
+
+  bool at_rest() const { return at_rest_; }
+  /// The last statistic T (NaN until the window has filled).
+  float statistic() const { return statistic_; }
+  const RestDetectorParams& params() const { return params_; }
+
+ private:
+  RestDetectorParams params_;
+  std::array<Vec3<float>, kMaxWindow> accel_{};
+  std::array<Vec3<float>, kMaxWindow> rate_{};
+  int window_ = 1;
+  int head_ = 0;
+  int filled_ = 0;
+  float below_s_ = 0.0f;  ///< how long T has been below the threshold
+  float statistic_ = 0.0f;
+  bool at_rest_ = false;
+};
+
+}  // namespace jt

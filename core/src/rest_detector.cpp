@@ -1,0 +1,62 @@
+#include "jumptrack/core/rest_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace jt {
+
+RestDetector::RestDetector(const RestDetectorParams& params) : params_(params) {
+  params_.window_samples = std::clamp(params_.window_samples, 1, kMaxWindow);
+  params_.sigma_accel_mps2 = std::max(params_.sigma_accel_mps2, 1e-9);
+  params_.sigma_rate_radps = std::max(params_.sigma_rate_radps, 1e-12);
+  params_.exit_factor = std::max(params_.exit_factor, 1.0);
+  window_ = params_.window_samples;
+  reset();
+}
+
+void RestDetector::reset() {
+  head_ = 0;
+  filled_ = 0;
+  below_s_ = 0.0f;
+  statistic_ = std::numeric_limits<float>::quiet_NaN();
+  at_rest_ = false;
+}
+
+bool RestDetector::update(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
+                          float dt_s) {
+  if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) return at_rest_;
+  accel_[static_cast<size_t>(head_)] = accel_sensor_mps2;
+  rate_[static_cast<size_t>(head_)] = rate_sensor_radps;
+  head_ = (head_ + 1) % window_;
+  filled_ = std::min(filled_ + 1, window_);
+  if (filled_ < window_) return at_rest_;
+
+  Vec3<float> mean = Vec3<float>::Zero();
+  for (int j = 0; j < window_; ++j) mean += accel_[static_cast<size_t>(j)];
+  const float mean_norm = mean.norm();
+  const Vec3<float> up = mean_norm > 0.0f ? Vec3<float>(mean / mean_norm) : Vec3<float>::UnitZ();
+  const Vec3<float> gravity = static_cast<float>(params_.gravity_mps2) * up;
+  float sum_a = 0.0f, sum_w = 0.0f;
+  for (int j = 0; j < window_; ++j) {
+    sum_a += (accel_[static_cast<size_t>(j)] - gravity).squaredNorm();
+    sum_w += rate_[static_cast<size_t>(j)].squaredNorm();
+  }
+  const float inv_var_a = static_cast<float>(1.0 / (params_.sigma_accel_mps2 * params_.sigma_accel_mps2));
+  const float inv_var_w = static_cast<float>(1.0 / (params_.sigma_rate_radps * params_.sigma_rate_radps));
+  statistic_ = (sum_a * inv_var_a + sum_w * inv_var_w) / static_cast<float>(window_);
+
+  const float enter = static_cast<float>(params_.threshold);
+  const float leave = static_cast<float>(params_.threshold * params_.exit_factor);
+  if (at_rest_) {
+    if (statistic_ > leave) { at_rest_ = false; below_s_ = 0.0f; }
+  } else if (statistic_ < enter) {
+    below_s_ += std::max(dt_s, 0.0f);
+    if (below_s_ >= static_cast<float>(params_.min_rest_s)) at_rest_ = true;
+  } else {
+    below_s_ = 0.0f;
+  }
+  return at_rest_;
+}
+
+}  // namespace jt

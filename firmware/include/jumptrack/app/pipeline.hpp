@@ -1,0 +1,54 @@
+// The per-sample pipeline of `jumptrack filter` (and later of `jumptrack run`): rest
+// detection on bias-corrected samples, the float EKF, and one estimate row per sample.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "jumptrack/app/config.hpp"
+#include "jumptrack/core/ekf.hpp"
+#include "jumptrack/core/rest_detector.hpp"
+#include "jumptrack/core/truth.hpp"
+#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/recording/rows.hpp"
+
+namespace jt::app {
+
+struct PipelineEvent {
+  std::int64_t time_ns;
+  std::string kind;
+  std::string text;
+};
+
+struct PipelineSummary {
+  std::size_t samples = 0;
+  std::size_t rest_samples = 0;
+  std::size_t rejected_samples = 0;
+  FilterCounters counters;
+};
+
+/// Sets x0 and a small P0 of the sensor-error states from known errors (the simulator's
+/// truth, or a calibration): sigma of 1 % of the seed's P0.
+void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params);
+
+class Pipeline {
+ public:
+  using EstimateFn = std::function<void(const rec::EstimateRow&)>;
+  using EventFn = std::function<void(const PipelineEvent&)>;
+
+  explicit Pipeline(const AppConfig& config);
+
+  /// Runs over a whole recording (samples in time order).
+  PipelineSummary run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
+                      const EventFn& on_event);
+
+ private:
+  void initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event);
+
+  AppConfig config_;
+  Ekf ekf_;
+  RestDetector detector_;
+};
+
+}  // namespace jt::app

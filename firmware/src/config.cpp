@@ -1,0 +1,254 @@
+#include "jumptrack/app/config.hpp"
+
+#include <toml++/toml.h>
+
+#include <functional>
+#include <map>
+#include <sstream>
+#include <vector>
+
+namespace jt::app {
+
+namespace {
+
+using state::Block;
+
+// One configuration key: how to read it from TOML, how to write it back, what it expects.
+struct Binding {
+  std::string expected;  ///< e.g. "a number", "true or false", "an array of 3 numbers"
+  std::function<bool(const toml::node&, AppConfig&)> read;
+  std::function<std::string(const AppConfig&)> write;
+};
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  std::string out = s.str();
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+
+
+template <typename Get> Binding number_key(Get get) {
+  return {"a number",
+          [get](const toml::node& n, AppConfig& c) {
+            if (auto v = n.value<double>()) { get(c) = *v; return true; }
+            return false;
+          },
+          [get](const AppConfig& c) { return fmt(get(const_cast<AppConfig&>(c))); }};
+}
+
+template <typename Get> Binding bool_key(Get get) {
+  return {"true or false",
+          [get](const toml::node& n, AppConfig& c) {
+            if (auto v = n.value_exact<bool>()) { get(c) = *v; return true; }
+            return false;
+          },
+          [get](const AppConfig& c) { return get(const_cast<AppConfig&>(c)) ? "true" : "false"; }};
+}
+
+template <typename T, typename Get> Binding integer_key(Get get) {
+  return {"an integer",
+          [get](const toml::node& n, AppConfig& c) {
+            if (auto v = n.value_exact<std::int64_t>()) {
+              if (*v < 0) return false;
+              get(c) = static_cast<T>(*v);
+              return true;
+            }
+            return false;
+          },
+          [get](const AppConfig& c) { return std::to_string(get(const_cast<AppConfig&>(c))); }};
+}
+
+template <typename Get> Binding string_key(Get get) {
+  return {"a string",
+          [get](const toml::node& n, AppConfig& c) {
+            if (auto v = n.value_exact<std::string>()) { get(c) = *v; return true; }
+            return false;
+          },
+          [get](const AppConfig& c) { return "\"" + get(const_cast<AppConfig&>(c)) + "\""; }};
+}
+
+/// Three entries of a double array (state x0 or sigma0 of one 3-block).
+Binding triple_key(double* (*get)(AppConfig&)) {
+  return {"an array of 3 numbers",
+          [get](const toml::node& n, AppConfig& c) {
+            const toml::array* a = n.as_array();
+            if (!a || a->size() != 3) return false;
+            double tmp[3];
+            for (size_t i = 0; i < 3; ++i) {
+              auto v = (*a)[i].value<double>();
+              if (!v) return false;
+              tmp[i] = *v;
+            }
+            double* dst = get(c);
+            for (int i = 0; i < 3; ++i) dst[i] = tmp[i];
+            return true;
+          },
+          [get](const AppConfig& c) {
+            const double* v = get(const_cast<AppConfig&>(c));
+            return "[" + fmt(v[0]) + ", " + fmt(v[1]) + ", " + fmt(v[2]) + "]";
+          }};
+}
+
+/// One number applied to every entry of a block of sigma0 (q, a, v, p, w).
+Binding block_sigma_key(Block block) {
+  return {"a number",
+          [block](const toml::node& n, AppConfig& c) {
+            auto v = n.value<double>();
+            if (!v || *v < 0) return false;
+            for (int i = block.offset; i < block.end(); ++i) c.filter.initial.sigma0[i] = *v;
+            return true;
+          },
+          [block](const AppConfig& c) { return fmt(c.filter.initial.sigma0[block.offset]); }};
+}
+
+#define JT_FIELD(expr) [](AppConfig & c) -> auto& { return c.expr; }
+
+const std::map<std::string, Binding>& bindings() {
+  static const std::map<std::string, Binding> b = [] {
+    std::map<std::string, Binding> m;
+    m["filter.gravity_mps2"] = number_key(JT_FIELD(filter.gravity_mps2));
+    const std::string pn = "filter.process_noise.";
+    m[pn + "rate_walk_radps_per_sqrts"] = number_key(JT_FIELD(filter.process.rate_walk_radps_per_sqrts));
+    m[pn + "accel_walk_mps2_per_sqrts"] = number_key(JT_FIELD(filter.process.accel_walk_mps2_per_sqrts));
+    m[pn + "bias_accel_walk_mps2_per_sqrts"] = number_key(JT_FIELD(filter.process.bias_accel_walk_mps2_per_sqrts));
+    m[pn + "bias_rate_walk_radps_per_sqrts"] = number_key(JT_FIELD(filter.process.bias_rate_walk_radps_per_sqrts));
+    m[pn + "scale_accel_walk_per_sqrts"] = number_key(JT_FIELD(filter.process.scale_accel_walk_per_sqrts));
+    m[pn + "quat_rate_cross_term"] = bool_key(JT_FIELD(filter.process.quat_rate_cross_term));
+    const std::string mn = "filter.measurement_noise.";
+    m[mn + "accel_xy_mps2"] = number_key(JT_FIELD(filter.measurement.accel_xy_mps2));
+    m[mn + "accel_z_mps2"] = number_key(JT_FIELD(filter.measurement.accel_z_mps2));
+    m[mn + "rate_radps"] = number_key(JT_FIELD(filter.measurement.rate_radps));
+    m[mn + "zero_velocity_mps"] = number_key(JT_FIELD(filter.measurement.zero_velocity_mps));
+    m[mn + "zero_rate_radps"] = number_key(JT_FIELD(filter.measurement.zero_rate_radps));
+    m[mn + "fuse_zero_velocity"] = bool_key(JT_FIELD(filter.measurement.fuse_zero_velocity));
+    m[mn + "fuse_zero_rate"] = bool_key(JT_FIELD(filter.measurement.fuse_zero_rate));
+    const std::string in = "filter.initial.";
+    m[in + "bias_accel_mps2"] = triple_key([](AppConfig& c) { return c.filter.initial.x0 + state::kBiasAccel.offset; });
+    m[in + "bias_rate_radps"] = triple_key([](AppConfig& c) { return c.filter.initial.x0 + state::kBiasRate.offset; });
+    m[in + "scale_accel"] = triple_key([](AppConfig& c) { return c.filter.initial.x0 + state::kScaleAccel.offset; });
+    m[in + "sigma_bias_accel_mps2"] = triple_key([](AppConfig& c) { return c.filter.initial.sigma0 + state::kBiasAccel.offset; });
+    m[in + "sigma_bias_rate_radps"] = triple_key([](AppConfig& c) { return c.filter.initial.sigma0 + state::kBiasRate.offset; });
+    m[in + "sigma_scale_accel"] = triple_key([](AppConfig& c) { return c.filter.initial.sigma0 + state::kScaleAccel.offset; });
+    m[in + "sigma_quat"] = block_sigma_key(state::kQuat);
+    m[in + "sigma_accel_mps2"] = block_sigma_key(state::kAccel);
+    m[in + "sigma_vel_mps"] = block_sigma_key(state::kVel);
+    m[in + "sigma_pos_m"] = block_sigma_key(state::kPos);
+    m[in + "sigma_rate_radps"] = block_sigma_key(state::kRate);
+    const std::string sg = "filter.safeguards.";
+    m[sg + "max_conditioning_ratio"] = number_key(JT_FIELD(filter.safeguards.max_conditioning_ratio));
+    m[sg + "variance_floor"] = number_key(JT_FIELD(filter.safeguards.variance_floor));
+    m[sg + "max_dt_s"] = number_key(JT_FIELD(filter.safeguards.max_dt_s));
+    const std::string rd = "rest_detector.";
+    m[rd + "window_samples"] = integer_key<int>(JT_FIELD(rest.window_samples));
+    m[rd + "sigma_accel_mps2"] = number_key(JT_FIELD(rest.sigma_accel_mps2));
+    m[rd + "sigma_rate_radps"] = number_key(JT_FIELD(rest.sigma_rate_radps));
+    m[rd + "threshold"] = number_key(JT_FIELD(rest.threshold));
+    m[rd + "exit_factor"] = number_key(JT_FIELD(rest.exit_factor));
+    m[rd + "min_rest_s"] = number_key(JT_FIELD(rest.min_rest_s));
+    m["init.align_from_rest"] = bool_key(JT_FIELD(init.align_from_rest));
+    m["init.gyro_bias_from_first_rest"] = bool_key(JT_FIELD(init.gyro_bias_from_first_rest));
+    m["init.duration_s"] = number_key(JT_FIELD(init.duration_s));
+    m["sim.motion"] = string_key(JT_FIELD(sim.motion));
+    m["sim.seed"] = integer_key<std::uint64_t>(JT_FIELD(sim.seed));
+    m["sim.rate_hz"] = number_key(JT_FIELD(sim.rate_hz));
+    m["sim.duration_s"] = number_key(JT_FIELD(sim.duration_s));
+    m["sim.sensor"] = string_key(JT_FIELD(sim.sensor));
+    m["sim.jumps"] = integer_key<int>(JT_FIELD(sim.jumps));
+    m["sim.jump_height_m"] = number_key(JT_FIELD(sim.jump_height_m));
+    return m;
+  }();
+  return b;
+}
+
+#undef JT_FIELD
+
+std::string where(const std::string& origin, const toml::node& n) {
+  const auto& src = n.source();
+  return origin + ":" + std::to_string(src.begin.line);
+}
+
+bool walk(const toml::table& table, const std::string& prefix, const std::string& origin,
+          AppConfig& config, std::string& error) {
+  for (const auto& [key, node] : table) {
+    const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    if (const toml::table* sub = node.as_table()) {
+      if (!walk(*sub, path, origin, config, error)) return false;
+      continue;
+    }
+    const auto& b = bindings();
+    const auto it = b.find(path);
+    if (it == b.end()) {
+      std::string known;
+      const std::string section = prefix.empty() ? "" : prefix + ".";
+      for (const auto& [name, unused] : b) {
+        (void)unused;
+        if (name.rfind(section, 0) == 0 && name.find('.', section.size()) == std::string::npos)
+          known += (known.empty() ? "" : ", ") + name.substr(section.size());
+      }
+      error = where(origin, node) + ": unknown key '" + path + "'" +
+              (known.empty() ? std::string(" (no such section)")
+                             : " (known keys in [" + prefix + "]: " + known + ")");
+      return false;
+    }
+    if (!it->second.read(node, config)) {
+      error = where(origin, node) + ": key '" + path + "' expects " + it->second.expected;
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+Result<AppConfig> parse_config(const std::string& toml_text, const std::string& origin) {
+  AppConfig config;
+  config.source_path = origin;
+  toml::table table;
+  try {
+    table = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    return Error{origin + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " +
+                 std::string(e.description())};
+  }
+  std::string error;
+  if (!walk(table, "", origin, config, error)) return Error{error};
+  if (config.sim.rate_hz <= 0) return Error{origin + ": key 'sim.rate_hz' must be > 0"};
+  if (config.filter.safeguards.max_dt_s <= 0)
+    return Error{origin + ": key 'filter.safeguards.max_dt_s' must be > 0"};
+  if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)
+    return Error{origin + ": key 'rest_detector.window_samples' must be in 1.." +
+                 std::to_string(RestDetector::kMaxWindow)};
+  return config;
+}
+
+Result<AppConfig> load_config(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return Error{"cannot read configuration file " + path + ": no such file or not readable"};
+  std::string text;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  return parse_config(text, path);
+}
+
+std::string to_toml(const AppConfig& config) {
+  // Group keys by their section, in the map's (sorted) order.
+  std::map<std::string, std::vector<std::string>> sections;
+  for (const auto& [name, b] : bindings()) {
+    const size_t dot = name.rfind('.');
+    sections[name.substr(0, dot)].push_back(name.substr(dot + 1) + " = " + b.write(config));
+  }
+  std::string out;
+  for (const auto& [section, lines] : sections) {
+    out += "[" + section + "]\n";
+    for (const auto& l : lines) out += l + "\n";
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace jt::app

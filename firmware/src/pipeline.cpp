@@ -1,0 +1,114 @@
+#include "jumptrack/app/pipeline.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace jt::app {
+
+using namespace jt::state;
+
+namespace {
+Vec3<float> vec(const float v[3]) { return Vec3<float>(v[0], v[1], v[2]); }
+}  // namespace
+
+void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params) {
+  const InitialState seed_defaults;
+  for (int i = 0; i < 3; ++i) {
+    params.initial.x0[kBiasAccel.offset + i] = errors.bias_accel_mps2[i];
+    params.initial.x0[kBiasRate.offset + i] = errors.bias_rate_radps[i];
+    params.initial.x0[kScaleAccel.offset + i] = errors.scale_accel[i];
+  }
+  for (int i = kBiasAccel.offset; i < kSize; ++i)
+    params.initial.sigma0[i] = 0.01 * seed_defaults.sigma0[i];
+}
+
+Pipeline::Pipeline(const AppConfig& config)
+    : config_(config), ekf_(config.filter), detector_(config.rest) {}
+
+void Pipeline::initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event) {
+  ekf_.reset();
+  detector_.reset();
+  if (imu.empty() || (!config_.init.align_from_rest && !config_.init.gyro_bias_from_first_rest)) return;
+  const std::int64_t end_ns =
+      imu.front().time_ns + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
+  Vec3<double> sum_a = Vec3<double>::Zero(), sum_w = Vec3<double>::Zero();
+  Vec3<double> sum_w2 = Vec3<double>::Zero();
+  std::size_t n = 0;
+  for (const auto& s : imu) {
+    if (s.time_ns > end_ns) break;
+    const Vec3<double> a = vec(s.accel_sensor_mps2).cast<double>();
+    const Vec3<double> w = vec(s.rate_sensor_radps).cast<double>();
+    if (!a.allFinite() || !w.allFinite()) continue;
+    sum_a += a;
+    sum_w += w;
+    sum_w2 += w.cwiseAbs2();
+    ++n;
+  }
+  if (n == 0) return;
+  const Vec3<double> mean_w = sum_w / static_cast<double>(n);
+  const double rate_spread =
+      std::sqrt(std::max(0.0, (sum_w2 / static_cast<double>(n) - mean_w.cwiseAbs2()).sum()));
+  if (rate_spread > 0.05) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the first %.2f s are not at rest (rate spread %.3f rad/s): initial tilt and "
+                  "gyro bias may be wrong; start recordings with the sensor held still",
+                  config_.init.duration_s, rate_spread);
+    on_event({imu.front().time_ns, "init", text});
+  }
+  Ekf::StateVec x = ekf_.x();
+  if (config_.init.gyro_bias_from_first_rest)
+    x.segment<3>(kBiasRate.offset) = mean_w.cast<float>();
+  ekf_.set_state(x, ekf_.P());
+  if (config_.init.align_from_rest)
+    ekf_.align_from_rest((sum_a / static_cast<double>(n)).cast<float>());
+}
+
+PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
+                              const EventFn& on_event) {
+  PipelineSummary summary;
+  initialise(imu, on_event);
+  std::int64_t previous_ns = imu.empty() ? 0 : imu.front().time_ns;
+  const float max_dt_s = static_cast<float>(config_.filter.safeguards.max_dt_s);
+  for (const auto& s : imu) {
+    float dt_s = static_cast<float>(static_cast<double>(s.time_ns - previous_ns) * 1e-9);
+    previous_ns = s.time_ns;
+    if (dt_s > max_dt_s) {
+      char text[160];
+      std::snprintf(text, sizeof text, "gap of %.3f s before this sample (more than max_dt_s = %.3f s): "
+                    "predicting over max_dt_s only", static_cast<double>(dt_s), static_cast<double>(max_dt_s));
+      on_event({s.time_ns, "gap", text});
+      dt_s = max_dt_s;
+    }
+    const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
+    // The detector sees samples corrected by the current bias and scale estimates.
+    const Ekf::StateVec& x = ekf_.x();
+    const Vec3<float> accel_corrected =
+        (accel - x.segment<3>(kBiasAccel.offset)).cwiseQuotient(x.segment<3>(kScaleAccel.offset));
+    const Vec3<float> rate_corrected = rate - x.segment<3>(kBiasRate.offset);
+    const bool at_rest = detector_.update(accel_corrected, rate_corrected, dt_s);
+    const unsigned skip = s.flags & (hal::kFlagSaturatedAccelX | hal::kFlagSaturatedAccelY |
+                                     hal::kFlagSaturatedAccelZ);
+    const unsigned status = ekf_.step(dt_s, accel, rate, at_rest, skip);
+    if (status & kStatusRejectedInput) {
+      ++summary.rejected_samples;
+      on_event({s.time_ns, "rejected_sample", "sample not finite or bad time step: not fused"});
+    }
+    if (s.flags & hal::kFlagGapBefore) on_event({s.time_ns, "dropped_samples", "samples lost before this one"});
+    ++summary.samples;
+    summary.rest_samples += at_rest ? 1 : 0;
+    rec::EstimateRow row;
+    row.time_ns = s.time_ns;
+    for (int i = 0; i < kSize; ++i) {
+      row.state[i] = static_cast<double>(ekf_.x()(i));
+      row.var[i] = static_cast<double>(ekf_.P()(i, i));
+    }
+    row.zero_velocity = (status & kStatusZeroVelocity) != 0;
+    row.status = status;
+    on_estimate(row);
+  }
+  summary.counters = ekf_.counters();
+  return summary;
+}
+
+}  // namespace jt::app
