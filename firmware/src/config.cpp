@@ -106,8 +106,8 @@ Binding block_sigma_key(Block block) {
 
 #define JT_FIELD(expr) [](AppConfig & c) -> auto& { return c.expr; }
 
-const std::map<std::string, Binding>& bindings() {
-  static const std::map<std::string, Binding> b = [] {
+std::map<std::string, Binding> make_bindings() {
+  {
     std::map<std::string, Binding> m;
     m["filter.gravity_mps2"] = number_key(JT_FIELD(filter.gravity_mps2));
     const std::string pn = "filter.process_noise.";
@@ -159,9 +159,12 @@ const std::map<std::string, Binding>& bindings() {
     m["sim.jumps"] = integer_key<int>(JT_FIELD(sim.jumps));
     m["sim.jump_height_m"] = number_key(JT_FIELD(sim.jump_height_m));
     return m;
-  }();
-  return b;
+  }
 }
+
+// Built at program start, not on first use: the table is constant for the program's life.
+const std::map<std::string, Binding> kBindings = make_bindings();
+const std::map<std::string, Binding>& bindings() { return kBindings; }
 
 #undef JT_FIELD
 

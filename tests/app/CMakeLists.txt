@@ -1,0 +1,4 @@
+jt_add_cpputest(NAME jt_app_tests
+  SOURCES test_config.cpp test_eval.cpp test_pipeline.cpp
+  LIBS jt_app jt_host_sim
+  GROUPS Config Eval Pipeline)

@@ -1,0 +1,81 @@
+// The pipeline on simulated recordings: ground truth from the simulator is the expectation.
+#include <vector>
+
+#include "jumptrack/app/eval.hpp"
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/host_sim/simulator.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace jt;
+using namespace jt::app;
+
+namespace {
+
+struct Run {
+  sim::SimResult sim;
+  std::vector<rec::EstimateRow> estimates;
+  PipelineSummary summary;
+};
+
+Run simulate_and_filter(const std::string& motion, bool calibrated) {
+  sim::SimOptions o;
+  o.motion = motion;
+  o.seed = 3;
+  auto s = sim::simulate(o);
+  CHECK_TEXT(s.ok, s.message.c_str());
+  Run run{s.value, {}, {}};
+  AppConfig config;
+  if (calibrated) apply_known_sensor_errors(run.sim.errors, config.filter);
+  Pipeline p(config);
+  run.summary = p.run(run.sim.imu, [&](const rec::EstimateRow& r) { run.estimates.push_back(r); },
+                      [](const PipelineEvent&) {});
+  return run;
+}
+
+}  // namespace
+
+TEST_GROUP(Pipeline){};
+
+TEST(Pipeline, RestDetectorAgreesWithTruthOnCube) {
+  Run run = simulate_and_filter("cube", true);
+  size_t tp = 0, fp = 0, fn = 0;
+  for (size_t k = 0; k < run.estimates.size(); ++k) {
+    const bool truth_rest = run.sim.truth[k].at_rest;
+    const bool detected = run.estimates[k].zero_velocity;
+    tp += truth_rest && detected;
+    fp += !truth_rest && detected;
+    fn += truth_rest && !detected;
+  }
+  const double precision = static_cast<double>(tp) / static_cast<double>(tp + fp);
+  const double recall = static_cast<double>(tp) / static_cast<double>(tp + fn);
+  const std::string msg = "precision " + std::to_string(precision) + ", recall " + std::to_string(recall);
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(precision >= 0.98, msg.c_str());
+  CHECK_TEXT(recall >= 0.95, msg.c_str());
+}
+
+TEST(Pipeline, CalibratedCubeTracksTruth) {
+  Run run = simulate_and_filter("cube", true);
+  LONGS_EQUAL(run.sim.imu.size(), run.estimates.size());
+  auto r = evaluate(run.sim.truth, run.estimates, run.sim.errors, Alignment::kFirst);
+  CHECK(r.ok());
+  const std::string msg = "orientation RMS " + std::to_string(r.value().orientation_rms_deg) +
+                          " deg, position RMS " + std::to_string(r.value().position_rms_m) + " m";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(r.value().orientation_rms_deg < 0.2, msg.c_str());
+  CHECK_TEXT(r.value().position_rms_m < 0.15, msg.c_str());
+  LONGS_EQUAL(0, run.summary.rejected_samples);
+}
+
+TEST(Pipeline, UncalibratedSeedSetupDoesNotConverge) {
+  // The seed's negative result: from x0/P0 without calibration the sensor errors are not
+  // recovered and position drifts (errata, "The seed's negative result").
+  Run run = simulate_and_filter("cube", false);
+  auto r = evaluate(run.sim.truth, run.estimates, run.sim.errors, Alignment::kFirst);
+  CHECK(r.ok());
+  double worst_scale_error = 0;
+  for (const auto& s : r.value().sensor_errors)
+    if (s.name.rfind("scale_accel", 0) == 0) worst_scale_error = std::max(worst_scale_error, std::abs(s.error));
+  CHECK(worst_scale_error > 0.02 || r.value().position_rms_m > 1.0);
+}
