@@ -88,7 +88,7 @@ int run_sim(const SimArgs& a) {
             check(w.set_meta("nominal_rate_hz", c.sim.rate_hz)) &&
             check(w.set_meta("sim_seed", static_cast<std::int64_t>(c.sim.seed))) &&
             check(w.set_meta("gravity_mps2", r.gravity_mps2)) &&
-            check(w.set_meta("config", app::to_toml(c))) &&
+            check(w.set_meta(rec::meta_key::kConfigToml, app::to_toml(c))) &&
             check(w.set_meta("software_version", JT_SOFTWARE_VERSION)) &&
             check(w.set_true_sensor_errors(r.errors));
   for (size_t i = 0; ok && i < r.jump_heights_m.size(); ++i)
@@ -126,9 +126,11 @@ int run_filter(const FilterArgs& a) {
   rec::RecordingWriter w;
   if (auto s = w.open(a.out, writer_options(a.overwrite)); !s.ok) return fail(s.message);
   if (auto s = w.copy_from(reader); !s.ok) return fail(s.message);
-  (void)w.set_meta("filter_config", app::to_toml(*cfg));
-  (void)w.set_meta("filter_software_version", JT_SOFTWARE_VERSION);
-  (void)w.set_meta("filter_calibration", a.calibration_from_truth ? "truth" : "none");
+  for (const rec::Status& s : {w.set_meta("filter_config_toml", app::to_toml(*cfg)),
+                               w.set_meta("filter_software_version", JT_SOFTWARE_VERSION),
+                               w.set_meta("filter_calibration", a.calibration_from_truth ? "truth" : "none")}) {
+    if (!s.ok) return fail(s.message);
+  }
 
   const bool progress = !a.quiet && isatty(STDERR_FILENO) && imu.value.size() > 200000;
   std::size_t done = 0;

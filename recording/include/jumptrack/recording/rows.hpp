@@ -1,0 +1,45 @@
+// Row types of the estimate, smoothed and event tables. IMU and truth rows use the shared
+// jt::hal::ImuSample and jt::TruthSample.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "jumptrack/core/state.hpp"
+
+namespace jt::rec {
+
+/// One filter output: the 25 states (jt::state layout) and the diagonal of P.
+/// double so that it serves both the float filter and the double reference.
+struct EstimateRow {
+  std::int64_t time_ns = 0;
+  double state[jt::state::kSize] = {};
+  double var[jt::state::kSize] = {};  ///< P(i,i), in the state's unit squared
+  bool zero_velocity = false;         ///< a zero-velocity update was fused at this sample
+  std::uint32_t status = 0;           ///< fusion status bits from the filter (opaque here)
+};
+
+/// One smoother output: an EstimateRow plus the rest-to-rest segment it belongs to.
+struct SmoothedRow {
+  EstimateRow row;
+  std::int64_t segment_id = 0;
+};
+
+/// Common values of Event::kind (others are allowed).
+namespace event_kind {
+constexpr const char* kGap = "gap";                         ///< samples were dropped
+constexpr const char* kSaturation = "saturation";           ///< an axis hit its full scale
+constexpr const char* kRejectedUpdate = "rejected_update";  ///< the filter refused an update
+constexpr const char* kError = "error";                     ///< anything that went wrong
+constexpr const char* kNote = "note";                       ///< informational
+}  // namespace event_kind
+
+/// Something worth noting at an instant: dropped samples, saturation, rejected updates, errors.
+struct Event {
+  std::int64_t time_ns = 0;
+  std::string kind;  ///< short machine-readable word, e.g. "gap", "saturation", "error"
+  std::string text;  ///< free text for people
+};
+
+}  // namespace jt::rec

@@ -1,0 +1,69 @@
+// The recording schema, defined once: table names, column names (with units), meta keys.
+// docs/recording-format.md describes every column; keep the two in step, and raise
+// kFormatVersion whenever a table or a column is added, removed or changes meaning.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "jumptrack/core/state.hpp"
+
+namespace jt::rec {
+
+/// Schema version written to meta.format_version. Readers refuse files with a higher version.
+constexpr int kFormatVersion = 1;
+/// Oldest format_version this build reads.
+constexpr int kOldestReadableFormatVersion = 1;
+
+enum class Table { kMeta, kImu, kTruth, kEstimate, kSmoothed, kEvent };
+constexpr Table kAllTables[] = {Table::kMeta,     Table::kImu,      Table::kTruth,
+                                Table::kEstimate, Table::kSmoothed, Table::kEvent};
+
+/// SQL type affinity of a column.
+enum class ColumnType { kInteger, kReal, kText };
+
+struct Column {
+  std::string name;  ///< carries the unit as a suffix (_ns, _mps2, _radps, _m2, ...)
+  ColumnType type;
+  bool not_null;  ///< REAL columns are nullable: NULL stands for NaN
+};
+
+/// "meta", "imu", "truth", "estimate", "smoothed", "event".
+const char* table_name(Table table);
+
+/// The columns of a table in schema order (without SQLite's implicit rowid).
+const std::vector<Column>& columns(Table table);
+
+/// Column name of state index i in estimate/smoothed, e.g. "pos_x_m", "q_w", "scale_accel_x".
+const std::string& state_column(int i);
+/// Column name of the variance P(i,i), e.g. "var_pos_x_m2", "var_rate_x_rad2ps2", "var_q_w".
+const std::string& variance_column(int i);
+
+/// Well-known meta keys. Values are TEXT; numbers are written in shortest round-trip form.
+namespace meta_key {
+constexpr const char* kFormatVersion = "format_version";    ///< integer, written by the writer
+constexpr const char* kCreatedUtc = "created_utc";          ///< ISO 8601, written by the writer
+constexpr const char* kSource = "source";                   ///< "sim", "board" or "import"
+constexpr const char* kSensorModel = "sensor_model";        ///< e.g. "ICM-42688-P", "simulated"
+constexpr const char* kNominalRateHz = "nominal_rate_hz";   ///< IMU output data rate (Hz)
+constexpr const char* kUnits = "units";                     ///< default text written by the writer
+constexpr const char* kAxisConvention = "axis_convention";  ///< default text written by the writer
+constexpr const char* kConfigToml = "config_toml";          ///< the full configuration used (TOML)
+constexpr const char* kSoftwareVersion = "software_version";
+constexpr const char* kGravity = "gravity_mps2";  ///< local gravity the simulator used
+}  // namespace meta_key
+
+/// Values of meta.source.
+namespace source {
+constexpr const char* kSim = "sim";        ///< written by the simulator (truth table filled)
+constexpr const char* kBoard = "board";    ///< logged on the board from the real IMU
+constexpr const char* kImport = "import";  ///< converted from a public dataset
+}  // namespace source
+
+/// Meta keys of jt::SensorErrors, in the order they are written (true_bias_accel_x_mps2, ...,
+/// true_scale_accel_x, ..., true_bias_rate_x_radps, ..., true_scale_rate_x, ...,
+/// true_misalignment_accel_yz_rad, _zx_rad, _xy_rad).
+const std::vector<std::string>& sensor_error_meta_keys();
+
+}  // namespace jt::rec

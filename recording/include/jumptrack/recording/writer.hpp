@@ -1,0 +1,117 @@
+// RecordingWriter: creates a recording file and appends rows in batched transactions.
+//
+//   jt::rec::RecordingWriter w;
+//   if (auto s = w.open("run.db"); !s.ok) { fprintf(stderr, "%s\n", s.message.c_str()); ... }
+//   w.set_meta(jt::rec::meta_key::kSource, "board");
+//   for (...) w.add_imu(sample);      // committed every WriterOptions::batch_rows rows
+//   w.flush();                        // commit now (e.g. once a second on the board)
+//   w.close();                        // commit and close; the destructor does this too
+//
+// Rows added since the last commit are lost if the process dies; everything committed survives
+// (WAL journal). Not thread-safe: use one writer from one thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+#include "jumptrack/core/truth.hpp"
+#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/recording/rows.hpp"
+#include "jumptrack/recording/schema.hpp"
+#include "jumptrack/recording/status.hpp"
+
+namespace jt::rec {
+
+class RecordingReader;
+
+enum class OpenMode {
+  kCreateNew,  ///< fail if the file exists (default: recordings are never overwritten by accident)
+  kOverwrite,  ///< delete an existing file (and its -wal/-shm) and start a new recording
+  kAppend,     ///< add rows to an existing recording of the current format_version
+};
+
+/// SQLite's PRAGMA synchronous. In WAL mode kNormal loses at most the last commits on power loss
+/// and never corrupts the file; kFull also syncs each commit (slower on SD cards).
+enum class Synchronous { kOff, kNormal, kFull, kExtra };
+
+struct WriterOptions {
+  OpenMode mode = OpenMode::kCreateNew;
+  Synchronous synchronous = Synchronous::kNormal;
+  /// Rows (of all tables together) per transaction; a commit happens when this many are pending.
+  /// 0 means commit only on flush() and close().
+  std::uint32_t batch_rows = 1024;
+};
+
+/// Tables copy_from() can copy.
+enum CopyTables : unsigned {
+  kCopyMeta = 1u << 0,
+  kCopyImu = 1u << 1,
+  kCopyTruth = 1u << 2,
+  kCopyEstimate = 1u << 3,
+  kCopySmoothed = 1u << 4,
+  kCopyEvent = 1u << 5,
+};
+
+class RecordingWriter {
+ public:
+  RecordingWriter();
+  ~RecordingWriter();  ///< close()s; call close() yourself to see its Status
+  RecordingWriter(RecordingWriter&&) noexcept;
+  RecordingWriter& operator=(RecordingWriter&&) noexcept;
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+
+  /// Creates (or, with kAppend, opens) the recording at `path`: schema, WAL journal, prepared
+  /// inserts. A new file gets meta format_version, created_utc, units, axis_convention and
+  /// software_version.
+  Status open(const std::string& path, const WriterOptions& options = {});
+
+  /// Inserts or replaces one meta key. format_version is managed by the writer and refused.
+  /// Doubles are stored in shortest round-trip form ("0.1", "nan", "inf").
+  Status set_meta(std::string_view key, std::string_view value);
+  Status set_meta(std::string_view key, const char* value);
+  Status set_meta(std::string_view key, double value);
+  /// Any integer type (int, std::int64_t, unsigned, bool as 0/1), written in decimal.
+  template <class I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
+  Status set_meta(std::string_view key, I value) {
+    return set_meta(key, std::string_view(std::to_string(value)));
+  }
+  /// Writes every jt::SensorErrors field as its own key (sensor_error_meta_keys()).
+  Status set_true_sensor_errors(const jt::SensorErrors& errors);
+
+  Status add_imu(const jt::hal::ImuSample& sample);
+  Status add_truth(const jt::TruthSample& truth);
+  Status add_estimate(const EstimateRow& row);
+  Status add_smoothed(const EstimateRow& row, std::int64_t segment_id);
+  Status add_event(std::int64_t time_ns, std::string_view kind, std::string_view text);
+
+  /// Copies the selected tables of `source` into this recording with INSERT ... SELECT inside
+  /// SQLite (fast: no rows pass through C++). Meta keys of the source replace keys of the same
+  /// name here, except format_version and created_utc; call set_meta() afterwards to override.
+  /// Refuses to copy a data table into one that already has rows, and a file into itself.
+  Status copy_from(const RecordingReader& source,
+                   unsigned tables = kCopyMeta | kCopyImu | kCopyTruth);
+
+  /// Commits the rows added so far.
+  Status flush();
+  /// Commits and closes. Safe to call twice; the writer can then open() another file.
+  Status close();
+
+  bool is_open() const;
+  const std::string& path() const;
+  /// Rows added but not yet committed.
+  std::uint64_t pending_rows() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The `filter` command's first step: copies meta, imu and truth of `source` into `dest`.
+Status copy_meta_truth_imu(const RecordingReader& source, RecordingWriter& dest);
+
+}  // namespace jt::rec

@@ -1,0 +1,430 @@
+#include "jumptrack/recording/reader.hpp"
+
+#include <filesystem>
+#include <set>
+#include <system_error>
+
+#include "sqlite_util.hpp"
+
+namespace jt::rec {
+
+using detail::column_real;
+using detail::Db;
+using detail::Stmt;
+
+namespace {
+
+std::string version_range() {
+  return kOldestReadableFormatVersion == kFormatVersion
+             ? std::to_string(kFormatVersion)
+             : std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion);
+}
+
+std::string text_of(sqlite3_stmt* s, int col) {
+  const unsigned char* t = sqlite3_column_text(s, col);
+  if (t == nullptr) return {};
+  return std::string(reinterpret_cast<const char*>(t),
+                     static_cast<std::size_t>(sqlite3_column_bytes(s, col)));
+}
+
+std::string all_table_names() {
+  std::vector<std::string> names;
+  for (Table t : kAllTables) names.emplace_back(table_name(t));
+  return detail::join(names);
+}
+
+void read_estimate_columns(sqlite3_stmt* s, EstimateRow& row) {
+  row.time_ns = sqlite3_column_int64(s, 0);
+  int c = 1;
+  for (double& v : row.state) v = column_real(s, c++);
+  for (double& v : row.var) v = column_real(s, c++);
+  row.zero_velocity = sqlite3_column_int64(s, c++) != 0;
+  row.status = static_cast<std::uint32_t>(sqlite3_column_int64(s, c));
+}
+
+Status not_open(const char* what) {
+  return Status::failure(std::string("RecordingReader::") + what +
+                         ": no recording is open (call open(path) first and check its Status)");
+}
+
+}  // namespace
+
+struct RecordingReader::Impl {
+  Db db;
+  std::string path;
+  int version = 0;
+
+  /// Runs SELECT <columns of t> FROM t in time order and calls `row` for each result row.
+  Status query(Table t, const std::function<bool(sqlite3_stmt*)>& row) const {
+    const std::string name = table_name(t);
+    const std::string sql = "SELECT " + detail::join(detail::column_names(t), ", ") + " FROM " +
+                            name +
+                            (t == Table::kMeta ? " ORDER BY key" : " ORDER BY time_ns, rowid");
+    auto st = detail::prepare(db.get(), sql, path + ": reading table " + name);
+    if (!st.ok) return st;
+    for (;;) {
+      const int rc = sqlite3_step(st.value.get());
+      if (rc == SQLITE_DONE) return Status::success();
+      if (rc != SQLITE_ROW) {
+        return Status::failure(path + ": reading table " + name + ": " +
+                               detail::sqlite_error(db.get(), rc));
+      }
+      if (!row(st.value.get())) return Status::success();
+    }
+  }
+
+  Status validate_tables() const {
+    for (Table t : kAllTables) {
+      auto st = detail::prepare(db.get(), "SELECT name FROM pragma_table_info(?1)",
+                                path + ": checking table " + table_name(t));
+      if (!st.ok) return st;
+      sqlite3_bind_text(st.value.get(), 1, table_name(t), -1, SQLITE_STATIC);
+      std::set<std::string> found;
+      std::vector<std::string> found_ordered;
+      while (sqlite3_step(st.value.get()) == SQLITE_ROW) {
+        found.insert(text_of(st.value.get(), 0));
+        found_ordered.push_back(text_of(st.value.get(), 0));
+      }
+      if (found.empty()) {
+        return Status::failure(path + ": table " + table_name(t) + " is missing (format_version " +
+                               std::to_string(version) + " has tables " + all_table_names() +
+                               "): the file is damaged or was not written by jumptrack");
+      }
+      std::vector<std::string> missing;
+      for (const Column& c : columns(t)) {
+        if (found.count(c.name) == 0) missing.push_back(c.name);
+      }
+      if (!missing.empty()) {
+        return Status::failure(path + ": table " + table_name(t) + " has no column " +
+                               detail::join(missing) + " (format_version " +
+                               std::to_string(version) +
+                               " expects: " + detail::join(detail::column_names(t)) +
+                               "; found: " + detail::join(found_ordered) +
+                               "): the file is damaged or was written by an incompatible build");
+      }
+    }
+    return Status::success();
+  }
+};
+
+namespace detail {
+sqlite3* Access::db(const RecordingReader& reader) {
+  return reader.impl_ ? reader.impl_->db.get() : nullptr;
+}
+}  // namespace detail
+
+RecordingReader::RecordingReader() : impl_(std::make_unique<Impl>()) {}
+RecordingReader::~RecordingReader() = default;
+RecordingReader::RecordingReader(RecordingReader&&) noexcept = default;
+RecordingReader& RecordingReader::operator=(RecordingReader&&) noexcept = default;
+
+bool RecordingReader::is_open() const { return impl_ && impl_->db != nullptr; }
+
+const std::string& RecordingReader::path() const {
+  static const std::string kNone;
+  return impl_ ? impl_->path : kNone;
+}
+
+int RecordingReader::format_version() const { return is_open() ? impl_->version : 0; }
+
+void RecordingReader::close() {
+  if (impl_) {
+    impl_->db.reset();
+    impl_->version = 0;
+  }
+}
+
+Status RecordingReader::open(const std::string& path) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  close();
+  Impl& r = *impl_;
+  r.path = path;
+
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) {
+    if (ec && ec != std::errc::no_such_file_or_directory) {
+      return Status::failure("cannot open " + path + ": " + ec.message());
+    }
+    return Status::failure("no such file: " + path);
+  }
+  if (std::filesystem::is_directory(st)) {
+    return Status::failure(path + " is a directory, not a recording: give the recording file");
+  }
+
+  sqlite3* raw = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  r.db.reset(raw);
+  if (rc != SQLITE_OK) {
+    const std::string why = detail::sqlite_error(raw, rc);
+    r.db.reset();
+    return Status::failure("cannot open " + path + " for reading: " + why +
+                           " (check the file's permissions)");
+  }
+  sqlite3_extended_result_codes(raw, 1);
+  sqlite3_busy_timeout(raw, 2000);
+
+  auto fail = [&](std::string m) {
+    r.db.reset();
+    return Status::failure(std::move(m));
+  };
+
+  // The first read of the file tells SQLite files from other files.
+  std::vector<std::string> tables;
+  {
+    auto q = detail::prepare(raw, "SELECT name FROM sqlite_master WHERE type = 'table'",
+                             path + ": listing tables");
+    if (!q.ok) {
+      return fail(path + " is not a jumptrack recording (not a SQLite database: " +
+                  detail::sqlite_error(raw, sqlite3_errcode(raw)) +
+                  "): give a .db file written by jumptrack (record, simulate or import)");
+    }
+    while ((rc = sqlite3_step(q.value.get())) == SQLITE_ROW)
+      tables.push_back(text_of(q.value.get(), 0));
+    if (rc != SQLITE_DONE) {
+      return fail(path + " is not a jumptrack recording (not a SQLite database: " +
+                  detail::sqlite_error(raw, rc) +
+                  "): give a .db file written by jumptrack (record, simulate or import)");
+    }
+  }
+  bool has_meta = false;
+  for (const std::string& t : tables) has_meta = has_meta || t == "meta";
+  if (!has_meta) {
+    return fail(path +
+                " is not a jumptrack recording (no meta.format_version): it is an SQLite "
+                "database without a meta table (tables found: " +
+                (tables.empty() ? std::string("none") : detail::join(tables)) +
+                "); give a file written by jumptrack (record, simulate or import)");
+  }
+
+  std::string version_text;
+  {
+    auto q = detail::prepare(raw, "SELECT value FROM meta WHERE key = 'format_version'",
+                             path + " is not a jumptrack recording (no meta.format_version)");
+    if (!q.ok) {
+      return fail(q.message + ": its meta table lacks the key/value columns");
+    }
+    rc = sqlite3_step(q.value.get());
+    if (rc != SQLITE_ROW) {
+      return fail(path +
+                  " is not a jumptrack recording (no meta.format_version): table meta has no "
+                  "row with key 'format_version'" +
+                  (rc == SQLITE_DONE ? std::string() : ": " + detail::sqlite_error(raw, rc)));
+    }
+    version_text = text_of(q.value.get(), 0);
+  }
+  std::int64_t version = 0;
+  if (!detail::parse_int64(version_text, version)) {
+    return fail(path + ": meta.format_version is '" + version_text +
+                "', expected an integer (supported: " + version_range() +
+                "): the file is damaged or was not written by jumptrack");
+  }
+  if (version > kFormatVersion || version < kOldestReadableFormatVersion) {
+    return fail(path + " has recording format_version " + std::to_string(version) +
+                ", but this build supports format_version " + version_range() + " only: " +
+                (version > kFormatVersion ? "use a newer jumptrack build to read it"
+                                          : "convert it with an older jumptrack build"));
+  }
+  r.version = static_cast<int>(version);
+  if (auto s = r.validate_tables(); !s.ok) return fail(s.message);
+  return Status::success();
+}
+
+Result<MetaMap> RecordingReader::read_meta() const {
+  if (!is_open()) return not_open("read_meta");
+  MetaMap meta;
+  Status s = impl_->query(Table::kMeta, [&](sqlite3_stmt* st) {
+    meta.emplace(text_of(st, 0), text_of(st, 1));
+    return true;
+  });
+  if (!s.ok) return s;
+  return meta;
+}
+
+Result<std::string> RecordingReader::get_meta(std::string_view key) const {
+  if (!is_open()) return not_open("get_meta");
+  auto q = detail::prepare(impl_->db.get(), "SELECT value FROM meta WHERE key = ?1",
+                           impl_->path + ": reading meta");
+  if (!q.ok) return Status(q);
+  sqlite3_bind_text(q.value.get(), 1, key.data(), static_cast<int>(key.size()), SQLITE_STATIC);
+  const int rc = sqlite3_step(q.value.get());
+  if (rc == SQLITE_ROW) return text_of(q.value.get(), 0);
+  if (rc != SQLITE_DONE) {
+    return Status::failure(impl_->path + ": reading meta key '" + std::string(key) +
+                           "': " + detail::sqlite_error(impl_->db.get(), rc));
+  }
+  std::vector<std::string> keys;
+  auto all = read_meta();
+  if (all.ok) {
+    for (const auto& kv : all.value) keys.push_back(kv.first);
+  }
+  return Status::failure(impl_->path + " has no meta key '" + std::string(key) +
+                         "' (keys present: " + detail::join(keys) + ")");
+}
+
+Result<double> RecordingReader::get_meta_double(std::string_view key) const {
+  auto text = get_meta(key);
+  if (!text.ok) return Status(text);
+  double v = 0.0;
+  if (!detail::parse_double(text.value, v)) {
+    return Status::failure(impl_->path + ": meta." + std::string(key) + " is '" + text.value +
+                           "', expected a number");
+  }
+  return v;
+}
+
+Result<std::int64_t> RecordingReader::get_meta_int(std::string_view key) const {
+  auto text = get_meta(key);
+  if (!text.ok) return Status(text);
+  std::int64_t v = 0;
+  if (!detail::parse_int64(text.value, v)) {
+    return Status::failure(impl_->path + ": meta." + std::string(key) + " is '" + text.value +
+                           "', expected an integer");
+  }
+  return v;
+}
+
+Result<jt::SensorErrors> RecordingReader::true_sensor_errors() const {
+  jt::SensorErrors e;
+  double* groups[] = {e.bias_accel_mps2, e.scale_accel, e.bias_rate_radps, e.scale_rate,
+                      e.misalignment_accel_rad};
+  const auto& keys = sensor_error_meta_keys();
+  std::size_t k = 0;
+  for (double* g : groups) {
+    for (int axis = 0; axis < 3; ++axis) {
+      auto v = get_meta_double(keys[k++]);
+      if (!v.ok) {
+        return Status::failure(v.message +
+                               " (true sensor errors are known only for simulated recordings)");
+      }
+      g[axis] = v.value;
+    }
+  }
+  return e;
+}
+
+Result<std::int64_t> RecordingReader::count_rows(Table table) const {
+  if (!is_open()) return not_open("count_rows");
+  const std::string name = table_name(table);
+  auto q = detail::prepare(impl_->db.get(), "SELECT count(*) FROM " + name,
+                           impl_->path + ": counting rows of " + name);
+  if (!q.ok) return Status(q);
+  const int rc = sqlite3_step(q.value.get());
+  if (rc != SQLITE_ROW) {
+    return Status::failure(impl_->path + ": counting rows of " + name + ": " +
+                           detail::sqlite_error(impl_->db.get(), rc));
+  }
+  return static_cast<std::int64_t>(sqlite3_column_int64(q.value.get(), 0));
+}
+
+Status RecordingReader::check_imu_not_empty() const {
+  auto n = count_rows(Table::kImu);
+  if (!n.ok) return n;
+  if (n.value == 0) {
+    return Status::failure(impl_->path +
+                           " has no IMU samples (table imu is empty): nothing to process; "
+                           "record, simulate or import IMU data first");
+  }
+  return Status::success();
+}
+
+Status RecordingReader::for_each_imu(
+    const std::function<bool(const jt::hal::ImuSample&)>& fn) const {
+  if (!is_open()) return not_open("for_each_imu");
+  jt::hal::ImuSample s;
+  return impl_->query(Table::kImu, [&](sqlite3_stmt* st) {
+    s.time_ns = sqlite3_column_int64(st, 0);
+    for (int i = 0; i < 3; ++i) s.accel_sensor_mps2[i] = static_cast<float>(column_real(st, 1 + i));
+    for (int i = 0; i < 3; ++i) s.rate_sensor_radps[i] = static_cast<float>(column_real(st, 4 + i));
+    s.has_temperature = sqlite3_column_type(st, 7) != SQLITE_NULL;
+    s.temperature_c = s.has_temperature ? static_cast<float>(sqlite3_column_double(st, 7)) : 0.0f;
+    s.flags = static_cast<std::uint32_t>(sqlite3_column_int64(st, 8));
+    return fn(s);
+  });
+}
+
+Status RecordingReader::for_each_truth(
+    const std::function<bool(const jt::TruthSample&)>& fn) const {
+  if (!is_open()) return not_open("for_each_truth");
+  jt::TruthSample t;
+  return impl_->query(Table::kTruth, [&](sqlite3_stmt* st) {
+    t.time_ns = sqlite3_column_int64(st, 0);
+    int c = 1;
+    for (double& v : t.quat) v = column_real(st, c++);
+    for (double& v : t.pos_global_m) v = column_real(st, c++);
+    for (double& v : t.vel_global_mps) v = column_real(st, c++);
+    for (double& v : t.accel_global_mps2) v = column_real(st, c++);
+    for (double& v : t.rate_sensor_radps) v = column_real(st, c++);
+    t.at_rest = sqlite3_column_int64(st, c) != 0;
+    return fn(t);
+  });
+}
+
+Status RecordingReader::for_each_estimate(const std::function<bool(const EstimateRow&)>& fn) const {
+  if (!is_open()) return not_open("for_each_estimate");
+  EstimateRow row;
+  return impl_->query(Table::kEstimate, [&](sqlite3_stmt* st) {
+    read_estimate_columns(st, row);
+    return fn(row);
+  });
+}
+
+Status RecordingReader::for_each_smoothed(const std::function<bool(const SmoothedRow&)>& fn) const {
+  if (!is_open()) return not_open("for_each_smoothed");
+  SmoothedRow row;
+  return impl_->query(Table::kSmoothed, [&](sqlite3_stmt* st) {
+    read_estimate_columns(st, row.row);
+    row.segment_id = sqlite3_column_int64(st, 2 * jt::state::kSize + 3);
+    return fn(row);
+  });
+}
+
+Status RecordingReader::for_each_event(const std::function<bool(const Event&)>& fn) const {
+  if (!is_open()) return not_open("for_each_event");
+  Event e;
+  return impl_->query(Table::kEvent, [&](sqlite3_stmt* st) {
+    e.time_ns = sqlite3_column_int64(st, 0);
+    e.kind = text_of(st, 1);
+    e.text = text_of(st, 2);
+    return fn(e);
+  });
+}
+
+namespace {
+template <class T, class ForEach>
+Result<std::vector<T>> collect(const RecordingReader& r, Table t, ForEach for_each) {
+  std::vector<T> rows;
+  if (r.is_open()) {
+    auto n = r.count_rows(t);
+    if (n.ok) rows.reserve(static_cast<std::size_t>(n.value));
+  }
+  Status s = for_each([&](const T& v) {
+    rows.push_back(v);
+    return true;
+  });
+  if (!s.ok) return s;
+  return rows;
+}
+}  // namespace
+
+Result<std::vector<jt::hal::ImuSample>> RecordingReader::read_imu() const {
+  return collect<jt::hal::ImuSample>(*this, Table::kImu,
+                                     [this](const auto& f) { return for_each_imu(f); });
+}
+Result<std::vector<jt::TruthSample>> RecordingReader::read_truth() const {
+  return collect<jt::TruthSample>(*this, Table::kTruth,
+                                  [this](const auto& f) { return for_each_truth(f); });
+}
+Result<std::vector<EstimateRow>> RecordingReader::read_estimates() const {
+  return collect<EstimateRow>(*this, Table::kEstimate,
+                              [this](const auto& f) { return for_each_estimate(f); });
+}
+Result<std::vector<SmoothedRow>> RecordingReader::read_smoothed() const {
+  return collect<SmoothedRow>(*this, Table::kSmoothed,
+                              [this](const auto& f) { return for_each_smoothed(f); });
+}
+Result<std::vector<Event>> RecordingReader::read_events() const {
+  return collect<Event>(*this, Table::kEvent, [this](const auto& f) { return for_each_event(f); });
+}
+
+}  // namespace jt::rec

@@ -1,0 +1,13 @@
+# Tests of the recording library (SQLite format, reader, writer, copy, CSV export).
+# SQLite is linked directly too: some tests build foreign or damaged files by hand.
+find_package(SQLite3 REQUIRED)
+jt_add_cpputest(NAME jt_recording_tests
+  SOURCES
+    recording_test_support.cpp
+    test_round_trip.cpp
+    test_errors.cpp
+    test_copy_csv.cpp
+    test_crash_safety.cpp
+  LIBS jt_recording SQLite::SQLite3
+  GROUPS RecordingRoundTrip RecordingMeta RecordingErrors RecordingCopy RecordingCsv
+         RecordingCrashSafety)
