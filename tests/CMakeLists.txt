@@ -8,4 +8,7 @@ if(JT_BUILD_TOOLS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/recording/CMakeLists.tx
 endif()
 if(JT_BUILD_TOOLS)
   add_subdirectory(app)
+  if(NOT CMAKE_CROSSCOMPILING)
+    add_subdirectory(cli)
+  endif()
 endif()

@@ -1,0 +1,3 @@
+# End-to-end tests of the jumptrack command line (native only: label "long").
+add_test(NAME jumptrack_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_cli PROPERTIES LABELS "long;cli")

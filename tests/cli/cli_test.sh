@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# End-to-end checks of the jumptrack command line: the simulate -> filter -> eval -> export
+# chain, determinism of `sim`, and the clear errors of bad input (message and exit status).
+#   cli_test.sh JUMPTRACK_BINARY
+set -uo pipefail
+J=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+failures=0
+pass=0
+check() {  # check NAME CONDITION-COMMAND...
+  local name=$1; shift
+  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
+}
+expect_error() {  # expect_error NAME EXPECTED-SUBSTRING COMMAND...
+  local name=$1 want=$2; shift 2
+  local out
+  out=$("$@" 2>&1); local rc=$?
+  if [[ $rc -ne 0 && $out == *"$want"* ]]; then pass=$((pass + 1)); else
+    echo "FAIL: $name: exit $rc, output: $out (wanted non-zero and '$want')"; failures=$((failures + 1)); fi
+}
+
+"$J" sim cube --seed 5 --duration-s 12 -o "$T/a.db" > /dev/null
+"$J" sim cube --seed 5 --duration-s 12 -o "$T/b.db" > /dev/null
+check "sim is deterministic (imu and truth tables identical)" \
+  test "$(sqlite3 "$T/a.db" 'select * from imu; select * from truth' | md5sum)" = \
+       "$(sqlite3 "$T/b.db" 'select * from imu; select * from truth' | md5sum)"
+"$J" filter "$T/a.db" -o "$T/f.db" --calibration-from-truth -q
+check "filter writes one estimate per imu sample" \
+  test "$(sqlite3 "$T/f.db" 'select count(*) from estimate')" = "$(sqlite3 "$T/a.db" 'select count(*) from imu')"
+check "filter copies the truth" \
+  test "$(sqlite3 "$T/f.db" 'select count(*) from truth')" = "$(sqlite3 "$T/a.db" 'select count(*) from truth')"
+json=$("$J" eval "$T/f.db" --json)
+check "eval --json has the documented keys" bash -c "[[ '$json' == *'\"orientation_rms_deg\"'* && '$json' == *'\"position_rms_m\"'* && '$json' == *'\"sensor_errors\"'* ]]"
+check "calibrated filter: orientation RMS below 0.5 deg" /usr/bin/python3 -c "import json,sys; sys.exit(0 if json.loads('''$json''')['orientation_rms_deg'] < 0.5 else 1)"
+"$J" export "$T/f.db" --csv "$T/csv" > /dev/null
+check "export writes imu.csv with a unit header" bash -c "head -1 '$T/csv/imu.csv' | grep -q accel_x_mps2"
+check "export writes one line per estimate plus the header" \
+  test "$(($(wc -l < "$T/csv/estimate.csv") - 1))" = "$(sqlite3 "$T/f.db" 'select count(*) from estimate')"
+
+expect_error "missing input file" "no such file" "$J" filter "$T/none.db" -o "$T/x.db"
+printf 'hello' > "$T/text.db"
+expect_error "not a recording" "not a jumptrack recording" "$J" eval "$T/text.db"
+expect_error "refuses to overwrite" "already exists" "$J" sim cube -o "$T/a.db"
+expect_error "eval without estimates" "jumptrack filter" "$J" eval "$T/a.db"
+printf '[filter.process_noise]\nrate_walk = 1\n' > "$T/bad.toml"
+expect_error "unknown configuration key" "bad.toml:2: unknown key 'filter.process_noise.rate_walk'" \
+  "$J" filter "$T/a.db" -o "$T/y.db" --config "$T/bad.toml"
+sqlite3 "$T/a.db" "update meta set value='99' where key='format_version'"
+expect_error "unsupported format version" "format_version 99" "$J" filter "$T/a.db" -o "$T/z.db"
+sqlite3 "$T/b.db" "delete from imu"
+expect_error "empty imu table" "no IMU samples" "$J" filter "$T/b.db" -o "$T/w.db"
+expect_error "unknown motion" "walk" "$J" sim walk -o "$T/v.db"
+
+echo "$pass passed, $failures failed"
+[[ $failures -eq 0 ]]

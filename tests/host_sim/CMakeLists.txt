@@ -1,0 +1,15 @@
+# host_sim tests: motions (kinematic consistency, cube and jump specification), the IMU error
+# model and the simulate() API. See cmake/JumptrackTesting.cmake.
+jt_add_cpputest(NAME jt_host_sim_tests
+  SOURCES
+    test_random.cpp
+    test_trajectory.cpp
+    test_motions.cpp
+    test_imu_model.cpp
+    test_simulator.cpp
+    test_statistics_long.cpp
+  LIBS jt_host_sim
+  GROUPS SimRandom SimTrajectory SimKinematics SimCube SimJump SimStatic SimErrorModel
+         SimSampling SimApi SimDeterminism
+  LONG_GROUPS SimStatisticsLong
+)

@@ -1,0 +1,263 @@
+// The motions against their specification: the cube shows every face down with long rests
+// between turns and ends where it started; the jump has exact ballistic flights of the
+// configured height and an impact at landing; options are validated.
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "sim_test_support.hpp"
+
+// Last: its operator-new macros must not reach the standard headers.
+#include <CppUTest/TestHarness.h>
+
+using namespace jt::sim;
+using namespace jt::sim::test;
+
+namespace {
+constexpr double kG = 9.80665;
+}
+
+TEST_GROUP(SimCube){};
+
+TEST(SimCube, EveryFaceDownAtLeastOnceWithLongRestsBetweenTurns) {
+  SimOptions o;
+  o.motion = "cube";
+  o.rate_hz = 200.0;
+  const SimResult r = run_ok(o);
+  const auto& tr = r.truth;
+  const auto rests = runs(tr.size(), [&](std::size_t i) { return tr[i].at_rest; });
+  std::set<std::string> up_axes;
+  std::vector<std::string> sequence;
+  for (const auto& [first, last] : rests) {
+    const std::string up = axis_up(quat(tr[first]));
+    CHECK_TEXT(!up.empty(), "a rest with no sensor axis vertical");
+    CHECK(axis_up(quat(tr[last])) == up);
+    up_axes.insert(up);
+    sequence.push_back(up);
+  }
+  // Six turns: initial rest, five rests between turns, final rest.
+  LONGS_EQUAL(7, rests.size());
+  LONGS_EQUAL(6, up_axes.size());  // each of +-x, +-y, +-z pointed up once, so each face down
+  for (std::size_t k = 1; k < sequence.size(); ++k) CHECK(sequence[k] != sequence[k - 1]);
+
+  const double dt = 1.0 / o.rate_hz;
+  const double initial = static_cast<double>(rests.front().second - rests.front().first) * dt;
+  CHECK(rests.front().first == 0);
+  CHECK(initial >= 3.0 - 1e-9);
+  for (std::size_t k = 1; k + 1 < rests.size(); ++k) {
+    const double len = static_cast<double>(rests[k].second - rests[k].first) * dt;
+    CHECK_TEXT(len >= 2.0, "rest between turns shorter than 2 s");
+  }
+  // Turns between rests last 1 to 3 s (lift, tip, put down), rates up to a few rad/s.
+  double max_rate = 0.0;
+  for (std::size_t k = 0; k + 1 < rests.size(); ++k) {
+    const double gap = static_cast<double>(rests[k + 1].first - rests[k].second) * dt;
+    CHECK(gap > 1.0 && gap < 3.5);
+  }
+  for (const auto& s : tr) max_rate = std::max(max_rate, rate(s).norm());
+  CHECK(max_rate > 1.0 && max_rate < 6.0);
+}
+
+TEST(SimCube, LiftsAndHandMovementsAreSmallAndItEndsNearTheStart) {
+  SimOptions o;
+  o.motion = "cube";
+  o.rate_hz = 200.0;
+  const SimResult r = run_ok(o);
+  double z_max = 0.0, horizontal_max = 0.0;
+  for (const auto& s : r.truth) {
+    z_max = std::max(z_max, s.pos_global_m[2]);
+    horizontal_max = std::max(horizontal_max, std::hypot(s.pos_global_m[0], s.pos_global_m[1]));
+    CHECK(s.pos_global_m[2] >= -1e-12);                         // never below the table
+    if (s.at_rest) CHECK(std::abs(s.pos_global_m[2]) < 1e-12);  // rests on the table
+  }
+  CHECK(z_max > 0.05 && z_max < 0.15);
+  CHECK(horizontal_max > 0.01 && horizontal_max < 0.2);
+  const auto& first = r.truth.front();
+  const auto& last = r.truth.back();
+  CHECK((pos(last) - pos(first)).norm() < 0.05);
+  CHECK(jt::quat_angle_between(quat(first), quat(last)) < 1.0 * kDeg);
+  CHECK(last.at_rest);
+}
+
+TEST(SimCube, YawedHolderStillShowsEveryFace) {
+  SimOptions o;
+  o.motion = "cube";
+  o.rate_hz = 100.0;
+  o.cube.yaw_deg = 50.0;
+  o.cube.rest_s = 2.0;
+  const SimResult r = run_ok(o);
+  std::set<std::string> up_axes;
+  for (const auto& s : r.truth) {
+    if (s.at_rest) up_axes.insert(axis_up(quat(s)));
+  }
+  LONGS_EQUAL(6, up_axes.size());
+  CHECK(up_axes.count("") == 0);
+}
+
+TEST(SimCube, BadOptionsAreRejectedWithTheName) {
+  SimOptions o;
+  o.motion = "cube";
+  o.cube.rest_s = 0.1;
+  Result<SimResult> r = simulate(o);
+  CHECK(!r.ok);
+  STRCMP_CONTAINS("cube.rest_s", r.message.c_str());
+}
+
+TEST_GROUP(SimJump){};
+
+TEST(SimJump, ApexHeightsAndExactBallisticFlight) {
+  SimOptions o;
+  o.motion = "jump";
+  const SimResult r = run_ok(o);
+  const auto& tr = r.truth;
+  // Flight = the sensor above its standing height (take-off is at standing height by default;
+  // 1 um keeps rounding noise of the pieces that end at standing height out).
+  const auto flights = runs(tr.size(), [&](std::size_t i) { return tr[i].pos_global_m[2] > 1e-6; });
+  LONGS_EQUAL(3, flights.size());
+  LONGS_EQUAL(3, r.jump_heights_m.size());
+  for (const auto& [first, last] : flights) {
+    double apex = 0.0;
+    for (std::size_t i = first; i <= last; ++i) {
+      apex = std::max(apex, tr[i].pos_global_m[2]);
+      CHECK(tr[i].accel_global_mps2[0] == 0.0);
+      CHECK(tr[i].accel_global_mps2[1] == 0.0);
+      DOUBLES_EQUAL(-kG, tr[i].accel_global_mps2[2], 1e-12);
+      CHECK(rate(tr[i]).norm() == 0.0);
+      CHECK(!tr[i].at_rest);
+    }
+    DOUBLES_EQUAL(0.3, apex, 1e-3);
+    // Flight time of a 0.3 m jump: 2 sqrt(2 h / g) = 0.4947 s.
+    DOUBLES_EQUAL(2.0 * std::sqrt(2.0 * 0.3 / kG), static_cast<double>(last - first + 1) * 1e-3,
+                  2e-3);
+  }
+  for (double h : r.jump_heights_m) DOUBLES_EQUAL(0.3, h, 1e-9);
+}
+
+TEST(SimJump, TakeoffVelocityAndAccelerationReachMinusGContinuously) {
+  Result<std::unique_ptr<Motion>> m = make_jump_motion(JumpOptions{});
+  CHECK(m.ok);
+  const std::vector<JumpEvent> jumps = m.value->jumps();
+  LONGS_EQUAL(3, jumps.size());
+  for (const JumpEvent& j : jumps) {
+    const MotionState before = m.value->evaluate(j.takeoff_s - 1e-7);
+    const MotionState after = m.value->evaluate(j.takeoff_s + 1e-7);
+    DOUBLES_EQUAL(std::sqrt(2.0 * kG * 0.3), after.vel_global_mps(2), 1e-5);
+    DOUBLES_EQUAL(-kG, before.accel_global_mps2(2), 1e-2);
+    CHECK(after.accel_global_mps2(2) == -kG);
+    const MotionState land_before = m.value->evaluate(j.touchdown_s - 1e-7);
+    const MotionState land_after = m.value->evaluate(j.touchdown_s + 1e-7);
+    CHECK(land_before.accel_global_mps2(2) == -kG);
+    DOUBLES_EQUAL(-kG, land_after.accel_global_mps2(2), 1e-2);
+    DOUBLES_EQUAL(-std::sqrt(2.0 * kG * 0.3), land_after.vel_global_mps(2), 1e-5);
+    DOUBLES_EQUAL(0.3, m.value->evaluate(j.apex_s).pos_global_m(2), 1e-12);
+  }
+}
+
+TEST(SimJump, CountermovementAndLandingImpact) {
+  SimOptions o;
+  o.motion = "jump";
+  const SimResult r = run_ok(o);
+  const auto& tr = r.truth;
+  for (const JumpEvent& j : r.jumps) {
+    const auto in = [&](double a, double b) {
+      return std::make_pair(static_cast<std::size_t>(a * 1000.0),
+                            static_cast<std::size_t>(b * 1000.0));
+    };
+    // Squat: down about 0.3 m, with a small forward pitch.
+    double z_min = 0.0, pitch_max = 0.0;
+    const auto [s0, s1] = in(j.start_s, j.takeoff_s);
+    for (std::size_t i = s0; i <= s1; ++i) {
+      z_min = std::min(z_min, tr[i].pos_global_m[2]);
+      pitch_max = std::max(pitch_max, std::acos(std::min(1.0, up_in_sensor(quat(tr[i]))(2))));
+    }
+    DOUBLES_EQUAL(-0.3, z_min, 1e-3);
+    CHECK(pitch_max > 5.0 * kDeg && pitch_max < 30.0 * kDeg);
+    // Landing: several g upward within about 50-150 ms of touchdown.
+    double a_peak = 0.0;
+    std::size_t above_g = 0;
+    const auto [l0, l1] = in(j.touchdown_s, j.end_s);
+    for (std::size_t i = l0; i <= l1; ++i) {
+      a_peak = std::max(a_peak, tr[i].accel_global_mps2[2]);
+      if (tr[i].accel_global_mps2[2] > kG) ++above_g;
+    }
+    CHECK(a_peak > 3.0 * kG && a_peak < 8.0 * kG);
+    CHECK(above_g >= 40 && above_g <= 150);
+    // Then standing again, at rest, at the start height.
+    const auto& stand =
+        tr[std::min(tr.size() - 1, static_cast<std::size_t>(j.end_s * 1000.0) + 10)];
+    CHECK(stand.at_rest);
+    DOUBLES_EQUAL(0.0, stand.pos_global_m[2], 1e-12);
+  }
+  // Rests between jumps.
+  const auto rests = runs(tr.size(), [&](std::size_t i) { return tr[i].at_rest; });
+  LONGS_EQUAL(4, rests.size());
+  for (const auto& [first, last] : rests)
+    CHECK(static_cast<double>(last - first) * 1e-3 >= 3.0 - 2e-3);
+}
+
+TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 2000.0;
+  o.jump.heights_m = {0.2, 0.35, 0.5, 0.25};
+  o.jump.takeoff_height_m = 0.05;
+  o.jump.rest_s = 2.0;
+  const SimResult r = run_ok(o);
+  const auto& tr = r.truth;
+  const auto flights = runs(tr.size(), [&](std::size_t i) {
+    return std::abs(tr[i].accel_global_mps2[2] + kG) < 1e-12 && tr[i].pos_global_m[2] > 0.05;
+  });
+  LONGS_EQUAL(4, flights.size());
+  for (std::size_t k = 0; k < flights.size(); ++k) {
+    double apex = 0.0;
+    for (std::size_t i = flights[k].first; i <= flights[k].second; ++i) {
+      apex = std::max(apex, tr[i].pos_global_m[2]);
+    }
+    DOUBLES_EQUAL(o.jump.heights_m[k], apex, 1e-3);
+    DOUBLES_EQUAL(o.jump.heights_m[k], r.jump_heights_m[k], 1e-9);
+    DOUBLES_EQUAL(std::sqrt(2.0 * kG * (o.jump.heights_m[k] - 0.05)),
+                  r.jumps[k].takeoff_velocity_mps, 1e-12);
+  }
+}
+
+TEST(SimJump, BadOptionsAreRejectedWithTheName) {
+  SimOptions o;
+  o.motion = "jump";
+  o.jump.count = 0;
+  Result<SimResult> r = simulate(o);
+  CHECK(!r.ok);
+  STRCMP_CONTAINS("jump.count", r.message.c_str());
+  o.jump.count = 2;
+  o.jump.landing_peak_g = 100.0;
+  r = simulate(o);
+  CHECK(!r.ok);
+  STRCMP_CONTAINS("landing_peak_g", r.message.c_str());
+  o.jump.landing_peak_g = 5.0;
+  o.jump.takeoff_height_m = 0.1;
+  o.jump.heights_m = {0.3};  // lands on the toes and never gets below standing
+  r = simulate(o);
+  CHECK(!r.ok);
+  STRCMP_CONTAINS("takeoff_height_m", r.message.c_str());
+  o.jump.takeoff_height_m = 0.0;
+  o.jump.heights_m = {0.3, -0.1};
+  r = simulate(o);
+  CHECK(!r.ok);
+  STRCMP_CONTAINS("height", r.message.c_str());
+}
+
+TEST_GROUP(SimStatic){};
+
+TEST(SimStatic, RestsInTheGivenOrientationForTheGivenTime) {
+  SimOptions o;
+  o.motion = "static";
+  o.still.duration_s = 4.0;
+  o.still.quat = {0.0, 1.0, 0.0, 0.0};  // upside down: sensor -z up
+  const SimResult r = run_ok(o);
+  LONGS_EQUAL(4000, r.imu.size());
+  for (const auto& s : r.truth) {
+    CHECK(s.at_rest);
+    CHECK(axis_up(quat(s)) == "-z");
+    CHECK(pos(s).norm() == 0.0 && vel(s).norm() == 0.0 && acc(s).norm() == 0.0);
+  }
+}
