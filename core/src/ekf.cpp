@@ -15,6 +15,7 @@ constexpr int kChangedByF[] = {0, 1, 2, 3, 7, 8, 9, 10, 11, 12};
 static_assert(kQuat.offset == 0 && kVel.offset == 7 && kPos.offset == 10,
               "kChangedByF follows the state layout");
 
+
 }  // namespace
 
 Ekf::Ekf(const FilterParams& params) { set_params(params); reset(); }
@@ -169,8 +170,9 @@ unsigned Ekf::fuse_rows(const ScalarRow* rows, int count) {
   if (used > 0) {
     // P -= U U^T on the lower triangle, column by column, then mirrored: half the
     // arithmetic of the full square, and P stays exactly symmetric.
-    // Plain loops over the raw storage (column-major): the compiler vectorises the inner
-    // loop; Eigen's dynamic-length segments cost more in bookkeeping than in arithmetic.
+    // P -= U U^T over the full square, column by column, in plain loops over the raw
+    // (column-major) storage that the compiler vectorises. Element (i, j) and (j, i) sum the
+    // same products in the same order, so P stays exactly symmetric.
     float* p = P_.data();
     for (int first = 0; first < used; first += 6) {
       const float* u = U.data() + first * kSize;  // six columns of U (unused ones are zero)
@@ -178,14 +180,12 @@ unsigned Ekf::fuse_rows(const ScalarRow* rows, int count) {
         const float a0 = u[j], a1 = u[kSize + j], a2 = u[2 * kSize + j], a3 = u[3 * kSize + j],
                     a4 = u[4 * kSize + j], a5 = u[5 * kSize + j];
         float* col = p + j * kSize;
-        for (int i = j; i < kSize; ++i) {
+        for (int i = 0; i < kSize; ++i) {
           col[i] -= u[i] * a0 + u[kSize + i] * a1 + u[2 * kSize + i] * a2 +
                     u[3 * kSize + i] * a3 + u[4 * kSize + i] * a4 + u[5 * kSize + i] * a5;
         }
       }
     }
-    for (int j = 0; j < kSize; ++j)
-      for (int i = j + 1; i < kSize; ++i) p[i * kSize + j] = p[j * kSize + i];
   }
   x_ += dx;
   return status;
