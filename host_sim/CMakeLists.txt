@@ -1,0 +1,13 @@
+# host_sim: motion generators and the IMU error model (issue 3); register-level chip
+# emulators come with issue 7. Host only: double precision, allocates freely.
+add_library(jt_host_sim STATIC
+  src/random.cpp
+  src/trajectory.cpp
+  src/motion.cpp
+  src/sensor_profile.cpp
+  src/imu_model.cpp
+  src/simulator.cpp
+)
+target_include_directories(jt_host_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(jt_host_sim PUBLIC jt_core jt_hal)
+jt_set_warnings(jt_host_sim)

@@ -1,0 +1,125 @@
+// The simulated motions: "cube" (the seed's calibration movement), "jump" (countermovement
+// jumps) and "static" (one long rest). docs/simulator.md describes each with its parameters.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "jumptrack/host_sim/status.hpp"
+#include "jumptrack/host_sim/trajectory.hpp"
+
+namespace jt::sim {
+
+constexpr double kStandardGravity_mps2 = 9.80665;
+
+/// Truth of one countermovement jump (times from the start of the motion).
+struct JumpEvent {
+  double start_s = 0.0;    ///< end of the standing rest before the jump
+  double lowest_s = 0.0;   ///< bottom of the countermovement
+  double takeoff_s = 0.0;  ///< acceleration reaches -g: flight begins
+  double apex_s = 0.0;
+  double touchdown_s = 0.0;    ///< flight ends at the take-off height
+  double end_s = 0.0;          ///< standing again, start of the next rest
+  double apex_height_m = 0.0;  ///< highest point of the sensor above its standing height
+  double takeoff_velocity_mps = 0.0;
+  double squat_depth_m = 0.0;            ///< lowest point of the countermovement below standing
+  double landing_depth_m = 0.0;          ///< lowest point after landing below standing
+  double landing_peak_accel_mps2 = 0.0;  ///< peak upward kinematic acceleration at landing
+};
+
+/// A motion: truth at any time t (also before 0 and after the end, where it holds still).
+class Motion {
+ public:
+  virtual ~Motion() = default;
+  virtual const std::string& name() const = 0;
+  virtual MotionState evaluate(double t_s) const = 0;
+  /// Natural length, including the final rest.
+  virtual double duration_s() const = 0;
+  /// Rests (closed intervals; the first starts at -inf, the last ends at +inf).
+  virtual std::vector<Interval> rest_intervals() const = 0;
+  /// Times where derivatives above the second may jump (see Trajectory::breakpoints).
+  virtual std::vector<double> breakpoints() const = 0;
+  /// The jumps of a "jump" motion, empty for the others.
+  virtual std::vector<JumpEvent> jumps() const { return {}; }
+};
+
+/// A Motion over a Trajectory; what the factories below build.
+class TrajectoryMotion final : public Motion {
+ public:
+  TrajectoryMotion(std::string name, Trajectory trajectory, double duration_s,
+                   std::vector<JumpEvent> jumps = {});
+  const std::string& name() const override { return name_; }
+  MotionState evaluate(double t_s) const override { return trajectory_.evaluate(t_s); }
+  double duration_s() const override { return duration_s_; }
+  std::vector<Interval> rest_intervals() const override { return trajectory_.rest_intervals(); }
+  std::vector<double> breakpoints() const override { return trajectory_.breakpoints(); }
+  std::vector<JumpEvent> jumps() const override { return jumps_; }
+
+ private:
+  std::string name_;
+  Trajectory trajectory_;
+  double duration_s_;
+  std::vector<JumpEvent> jumps_;
+};
+
+/// Shortest stretch without movement that counts as a rest (s).
+constexpr double kMinRest_s = 0.5;
+
+/// "cube": the holder starts on a table, is lifted, tipped by 90 degrees about a horizontal
+/// axis, moved a few centimetres and put down again, six times, so that the axis pointing up
+/// is +z, +y, -z, -x, -y, +x and finally +z again (every face down once). It ends where it
+/// started, in the start orientation.
+struct CubeOptions {
+  double initial_rest_s = 3.0;  ///< filters align on it
+  double rest_s = 3.0;          ///< between turns
+  double final_rest_s = 3.0;
+  /// Mean duration of a tip; the six tips take 0.86, 1.07, 0.93, 1.14, 1.0, 0.86 times this
+  /// (peak rate 1.875 * (pi/2) / duration: 2.45 rad/s at the shortest default tip).
+  double turn_duration_s = 1.4;
+  double lift_height_m = 0.08;  ///< mean lift; the six lifts are 0.75 to 1.125 times this
+  /// Heading of the holder about the vertical (deg); the tips follow the holder's axes.
+  double yaw_deg = 0.0;
+};
+
+/// "jump": quiet standing, countermovement (squat), push-off, exact ballistic flight, landing
+/// with an impact peak, settling back to standing; repeated. The sensor is on the hip.
+struct JumpOptions {
+  int count = 3;
+  double height_m = 0.3;          ///< apex of the sensor above its standing height
+  std::vector<double> heights_m;  ///< one per jump; when not empty, replaces count/height_m
+  double initial_rest_s = 3.0;
+  double rest_s = 3.0;              ///< standing between jumps and after the last
+  double squat_depth_m = 0.3;       ///< lowest point of the countermovement below standing
+  double squat_duration_s = 0.6;    ///< standing to the lowest point
+  double bottom_accel_mps2 = 15.0;  ///< upward acceleration at the lowest point
+  /// Lowest point to take-off; 0 = automatic, 1.78 (squat depth + take-off height) / v_takeoff.
+  double push_duration_s = 0.0;
+  double takeoff_height_m = 0.0;  ///< sensor at take-off above standing (v_to = sqrt(2g(h - this)))
+  /// Peak upward kinematic acceleration at landing, in g, for a 0.3 m fall (touchdown at
+  /// 2.43 m/s); proportional to the touchdown speed (a spring-like landing).
+  double landing_peak_g = 5.0;
+  double landing_rise_s = 0.03;    ///< touchdown to the impact peak (acceleration linear in t)
+  double recovery_s = 0.8;         ///< bottom of the landing back to standing
+  double lean_deg = 15.0;          ///< forward pitch at the bottom of the countermovement
+  double landing_lean_deg = 10.0;  ///< forward pitch while absorbing the landing
+  /// Sensor orientation (w, x, y, z) while standing; the person faces +x, pitch is about +y.
+  std::array<double, 4> mount_quat = {1.0, 0.0, 0.0, 0.0};
+};
+
+/// "static": the sensor lies still for the whole run.
+struct StaticOptions {
+  double duration_s = 60.0;
+  std::array<double, 4> quat = {1.0, 0.0, 0.0, 0.0};  ///< (w, x, y, z), normalised
+};
+
+Result<std::unique_ptr<Motion>> make_cube_motion(const CubeOptions& options);
+Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& options,
+                                                 double gravity_mps2 = kStandardGravity_mps2);
+Result<std::unique_ptr<Motion>> make_static_motion(const StaticOptions& options);
+
+/// "cube", "jump", "static".
+std::vector<std::string> motion_names();
+
+}  // namespace jt::sim

@@ -1,0 +1,208 @@
+#include "jumptrack/host_sim/simulator.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace jt::sim {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// Sub-streams of the user seed (the IMU model derives its own two from the seed as well).
+constexpr std::uint64_t kStreamErrors = 1;
+constexpr std::uint64_t kStreamDrops = 3;
+constexpr std::uint64_t kStreamJitter = 4;
+
+// About 9 GB of output; a run this long is better split.
+constexpr long long kMaxSamples = 50'000'000;
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+Status check(bool good, const std::string& what) {
+  return good ? Status::success() : Status::failure(what);
+}
+
+bool finite_nonneg(double x) { return std::isfinite(x) && x >= 0.0; }
+
+}  // namespace
+
+Result<std::unique_ptr<Motion>> make_motion(const SimOptions& o) {
+  if (o.motion == "cube") return make_cube_motion(o.cube);
+  if (o.motion == "jump") return make_jump_motion(o.jump, o.gravity_mps2);
+  if (o.motion == "static") return make_static_motion(o.still);
+  return Status::failure("unknown motion \"" + o.motion +
+                         "\"; valid motions: " + joined(motion_names()));
+}
+
+Result<ImuModelConfig> make_imu_config(const SimOptions& o, const SensorProfile& profile) {
+  const ImuErrorOptions& e = o.imu;
+  for (const Status& s : {
+           check(finite_nonneg(e.noise_scale),
+                 "imu.noise_scale = " + fmt(e.noise_scale) + " must be >= 0"),
+           check(finite_nonneg(e.misalignment_sigma_rad) && e.misalignment_sigma_rad <= 0.1,
+                 "imu.misalignment_sigma_rad = " + fmt(e.misalignment_sigma_rad) +
+                     " must be in [0, 0.1] (small angles)"),
+           check(finite_nonneg(e.accel_bias_walk_mps2_per_sqrts),
+                 "imu.accel_bias_walk_mps2_per_sqrts must be >= 0"),
+           check(finite_nonneg(e.gyro_bias_walk_radps_per_sqrts),
+                 "imu.gyro_bias_walk_radps_per_sqrts must be >= 0"),
+           check(finite_nonneg(e.accel_range_g) && e.accel_range_g <= 1000.0,
+                 "imu.accel_range_g = " + fmt(e.accel_range_g) +
+                     " must be in (0, 1000] (0 = the profile's)"),
+           check(finite_nonneg(e.gyro_range_dps) && e.gyro_range_dps <= 1e5,
+                 "imu.gyro_range_dps = " + fmt(e.gyro_range_dps) +
+                     " must be in (0, 1e5] (0 = the profile's)"),
+       }) {
+    if (!s.ok) return Status(s);
+  }
+  auto sigmas_ok = [](const std::optional<std::array<double, 3>>& s) {
+    if (!s) return true;
+    for (double x : *s) {
+      if (!finite_nonneg(x)) return false;
+    }
+    return true;
+  };
+  if (!sigmas_ok(e.accel_noise_sigma_mps2) || !sigmas_ok(e.gyro_noise_sigma_radps)) {
+    return Status::failure("imu noise sigmas must be finite and >= 0");
+  }
+
+  ImuModelConfig c;
+  c.gravity_mps2 = o.gravity_mps2;
+  if (e.errors) {
+    c.errors = *e.errors;
+  } else if (e.random_errors) {
+    Rng rng(derive_seed(o.seed, kStreamErrors));
+    c.errors = draw_sensor_errors(profile, e.misalignment_sigma_rad, rng);
+  }
+  const std::array<double, 3> sa = e.accel_noise_sigma_mps2
+                                       ? *e.accel_noise_sigma_mps2
+                                       : accel_noise_sigma_mps2(profile, o.rate_hz);
+  const std::array<double, 3> sg = e.gyro_noise_sigma_radps
+                                       ? *e.gyro_noise_sigma_radps
+                                       : gyro_noise_sigma_radps(profile, o.rate_hz);
+  for (std::size_t i = 0; i < 3; ++i) {
+    c.accel_noise_sigma_mps2[i] = e.noise_scale * sa[i];
+    c.gyro_noise_sigma_radps[i] = e.noise_scale * sg[i];
+  }
+  c.accel_bias_walk_mps2_per_sqrts = e.accel_bias_walk_mps2_per_sqrts;
+  c.gyro_bias_walk_radps_per_sqrts = e.gyro_bias_walk_radps_per_sqrts;
+  c.accel_full_scale_mps2 =
+      (e.accel_range_g > 0.0 ? e.accel_range_g : profile.accel_range_g) * kStandardGravity_mps2;
+  c.gyro_full_scale_radps =
+      (e.gyro_range_dps > 0.0 ? e.gyro_range_dps : profile.gyro_range_dps) * kDeg;
+  c.adc_bits = profile.adc_bits;
+  c.quantize = e.quantize;
+  c.saturate = e.saturate;
+  return c;
+}
+
+Result<SimResult> simulate(const SimOptions& o) {
+  for (const Status& s : {
+           check(std::isfinite(o.rate_hz) && o.rate_hz >= 1.0 && o.rate_hz <= 1e5,
+                 "rate_hz = " + fmt(o.rate_hz) + " is out of range; expected 1 to 100000"),
+           check(finite_nonneg(o.duration_s) && o.duration_s <= 1e6,
+                 "duration_s = " + fmt(o.duration_s) +
+                     " is out of range; expected 0 (natural length) to 1e6"),
+           check(std::isfinite(o.gravity_mps2) && o.gravity_mps2 >= 1.0 && o.gravity_mps2 <= 30.0,
+                 "gravity_mps2 = " + fmt(o.gravity_mps2) + " is out of range; expected 1 to 30"),
+           check(finite_nonneg(o.timestamp_jitter_s) && o.timestamp_jitter_s <= 1.0,
+                 "timestamp_jitter_s = " + fmt(o.timestamp_jitter_s) + " must be in [0, 1]"),
+           check(finite_nonneg(o.drop_probability) && o.drop_probability < 1.0,
+                 "drop_probability = " + fmt(o.drop_probability) + " must be in [0, 1)"),
+       }) {
+    if (!s.ok) return Status(s);
+  }
+  Result<SensorProfile> profile = find_sensor_profile(o.sensor);
+  if (!profile.ok) return Status(profile);
+  Result<std::unique_ptr<Motion>> motion = make_motion(o);
+  if (!motion.ok) return Status(motion);
+  Result<ImuModelConfig> config = make_imu_config(o, profile.value);
+  if (!config.ok) return Status(config);
+
+  SimResult r;
+  r.profile = profile.value;
+  r.imu_config = config.value;
+  r.errors = config.value.errors;
+  r.gravity_mps2 = o.gravity_mps2;
+  r.rate_hz = o.rate_hz;
+  r.motion = std::shared_ptr<const Motion>(std::move(motion.value));
+  r.jumps = r.motion->jumps();
+  for (const JumpEvent& j : r.jumps) r.jump_heights_m.push_back(j.apex_height_m);
+
+  const double duration = o.duration_s > 0.0 ? o.duration_s : r.motion->duration_s();
+  const long long n = std::max(1LL, std::llround(duration * o.rate_hz));
+  if (n > kMaxSamples) {
+    return Status::failure("duration_s * rate_hz = " + std::to_string(n) + " samples, more than " +
+                           std::to_string(kMaxSamples) + "; shorten duration_s or lower rate_hz");
+  }
+  ImuModel model(config.value, o.seed);
+  r.accel_lsb_mps2 = model.accel_lsb_mps2();
+  r.gyro_lsb_radps = model.gyro_lsb_radps();
+  Rng drop_rng(derive_seed(o.seed, kStreamDrops));
+  Rng jitter_rng(derive_seed(o.seed, kStreamJitter));
+  const bool walking = config.value.accel_bias_walk_mps2_per_sqrts > 0.0 ||
+                       config.value.gyro_bias_walk_radps_per_sqrts > 0.0;
+
+  const std::size_t expected = static_cast<std::size_t>(n);
+  r.imu.reserve(expected);
+  r.truth.reserve(expected);
+  if (walking) r.bias_history.reserve(expected);
+
+  double t_prev = 0.0;
+  bool gap = false;
+  std::int64_t last_stamp = -1;  // stamps start at >= 0 and strictly increase
+  for (long long k = 0; k < n; ++k) {
+    const std::int64_t t_ns = std::llround(static_cast<double>(k) * 1e9 / o.rate_hz);
+    const double t = static_cast<double>(t_ns) * 1e-9;
+    const MotionState state = r.motion->evaluate(t);
+    const ImuReading reading = model.measure(state, k == 0 ? 0.0 : t - t_prev);
+    t_prev = t;
+    // Both streams advance for every sample, dropped or not.
+    const double jitter_s = o.timestamp_jitter_s * jitter_rng.normal();
+    const bool dropped = k > 0 && drop_rng.uniform() < o.drop_probability;
+    if (dropped) {
+      gap = true;
+      ++r.dropped_samples;
+      continue;
+    }
+
+    jt::hal::ImuSample s;
+    std::int64_t stamp = t_ns + std::llround(jitter_s * 1e9);
+    if (stamp <= last_stamp) stamp = last_stamp + 1;
+    last_stamp = stamp;
+    s.time_ns = stamp;
+    for (int i = 0; i < 3; ++i) {
+      s.accel_sensor_mps2[i] = static_cast<float>(reading.accel_sensor_mps2[i]);
+      s.rate_sensor_radps[i] = static_cast<float>(reading.rate_sensor_radps[i]);
+    }
+    s.temperature_c = static_cast<float>(o.temperature_c);
+    s.has_temperature = true;
+    s.flags = reading.flags | (gap ? static_cast<std::uint32_t>(jt::hal::kFlagGapBefore) : 0u);
+    gap = false;
+    r.imu.push_back(s);
+    r.truth.push_back(to_truth_sample(state, t_ns));
+    if (walking) {
+      BiasSample b;
+      const jt::SensorErrors& now = model.current_errors();
+      for (int i = 0; i < 3; ++i) {
+        b.bias_accel_mps2[i] = now.bias_accel_mps2[i];
+        b.bias_rate_radps[i] = now.bias_rate_radps[i];
+      }
+      r.bias_history.push_back(b);
+    }
+  }
+  return r;
+}
+
+}  // namespace jt::sim
