@@ -157,8 +157,13 @@ unsigned Ekf::fuse_rows(const ScalarRow* rows, int count) {
     }
     const StateVec u = c / std::sqrt(S);
     // Reject an update that would make a variance negative beyond rounding.
-    const StateVec diag_after = diag - u.cwiseAbs2();
-    if ((diag_after.array() < -1e-5f * diag.array()).any()) {
+    StateVec diag_after;
+    int negative = 0;  // a plain loop: the compiler vectorises it with an OR reduction
+    for (int i = 0; i < kSize; ++i) {
+      diag_after(i) = diag(i) - u(i) * u(i);
+      negative |= diag_after(i) < -1e-5f * diag(i);
+    }
+    if (negative) {
       ++counters_.rejected_updates;
       status |= kStatusRejectedUpdate;
       continue;
