@@ -158,6 +158,8 @@ std::map<std::string, Binding> make_bindings() {
     m["sim.sensor"] = string_key(JT_FIELD(sim.sensor));
     m["sim.jumps"] = integer_key<int>(JT_FIELD(sim.jumps));
     m["sim.jump_height_m"] = number_key(JT_FIELD(sim.jump_height_m));
+    m["sim.timestamp_jitter_s"] = number_key(JT_FIELD(sim.timestamp_jitter_s));
+    m["sim.drop_probability"] = number_key(JT_FIELD(sim.drop_probability));
     return m;
   }
 }
@@ -219,6 +221,8 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   std::string error;
   if (!walk(table, "", origin, config, error)) return Error{error};
   if (config.sim.rate_hz <= 0) return Error{origin + ": key 'sim.rate_hz' must be > 0"};
+  if (config.sim.drop_probability < 0 || config.sim.drop_probability >= 1)
+    return Error{origin + ": key 'sim.drop_probability' must be in [0, 1)"};
   if (config.filter.safeguards.max_dt_s <= 0)
     return Error{origin + ": key 'filter.safeguards.max_dt_s' must be > 0"};
   if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)

@@ -47,7 +47,7 @@ rec::WriterOptions writer_options(bool overwrite) {
 struct SimArgs {
   std::string motion, out, config;
   std::optional<std::uint64_t> seed;
-  std::optional<double> rate_hz, duration_s, jump_height_m;
+  std::optional<double> rate_hz, duration_s, jump_height_m, jitter_s, drop_probability;
   std::optional<std::string> sensor;
   std::optional<int> jumps;
   bool overwrite = false;
@@ -65,6 +65,8 @@ int run_sim(const SimArgs& a) {
   if (a.sensor) c.sim.sensor = *a.sensor;
   if (a.jumps) c.sim.jumps = *a.jumps;
   if (a.jump_height_m) c.sim.jump_height_m = *a.jump_height_m;
+  if (a.jitter_s) c.sim.timestamp_jitter_s = *a.jitter_s;
+  if (a.drop_probability) c.sim.drop_probability = *a.drop_probability;
 
   sim::SimOptions o;
   o.motion = c.sim.motion;
@@ -76,6 +78,8 @@ int run_sim(const SimArgs& a) {
   o.jump.count = c.sim.jumps;
   o.jump.height_m = c.sim.jump_height_m;
   o.imu.random_errors = !a.ideal;
+  o.timestamp_jitter_s = c.sim.timestamp_jitter_s;
+  o.drop_probability = c.sim.drop_probability;
   auto result = sim::simulate(o);
   if (!result.ok) return fail(result.message);
   const sim::SimResult& r = result.value;
@@ -201,6 +205,9 @@ int main(int argc, char** argv) {
   sim->add_option("--sensor", sim_args.sensor, "mpu6050 | icm42688")->check(CLI::IsMember({"mpu6050", "icm42688"}));
   sim->add_option("--jumps", sim_args.jumps, "number of jumps (jump)")->check(CLI::PositiveNumber);
   sim->add_option("--jump-height-m", sim_args.jump_height_m, "jump height (jump, default 0.3)")->check(CLI::PositiveNumber);
+  sim->add_option("--jitter-s", sim_args.jitter_s, "1-sigma timestamp error (default 0)")->check(CLI::NonNegativeNumber);
+  sim->add_option("--drop-probability", sim_args.drop_probability, "probability that a sample is lost (default 0)")
+      ->check(CLI::Range(0.0, 0.999));
   sim->add_flag("--ideal-sensor", sim_args.ideal, "no bias, unit sensitivity (noise stays)");
   sim->add_flag("--overwrite", sim_args.overwrite, "replace an existing output file");
 

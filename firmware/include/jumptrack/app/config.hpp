@@ -28,6 +28,8 @@ struct SimConfig {
   std::string sensor = "mpu6050";
   int jumps = 3;
   double jump_height_m = 0.3;
+  double timestamp_jitter_s = 0.0;  ///< 1-sigma error of the IMU timestamps
+  double drop_probability = 0.0;    ///< each sample lost with this probability
 };
 
 struct AppConfig {
