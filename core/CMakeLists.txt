@@ -5,6 +5,7 @@ add_library(jt_core
   src/ekf.cpp
   src/ekf_reference.cpp
   src/rest_detector.cpp
+  src/smoother.cpp
 )
 target_include_directories(jt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jt_core PUBLIC Eigen3::Eigen)

@@ -1,5 +1,5 @@
 jt_add_cpputest(NAME jt_core_tests
-  SOURCES test_jacobians.cpp test_ekf.cpp
+  SOURCES test_jacobians.cpp test_ekf.cpp test_smoother.cpp
   LIBS jt_core
-  GROUPS Jacobians Errata EkfVsReference EkfSafeguards EkfAlignment
+  GROUPS Jacobians Errata EkfVsReference EkfSafeguards EkfAlignment Smoother
   LONG_GROUPS EkfLong)

@@ -1,0 +1,198 @@
+// The RTS smoother against a double reference smoother on the same history, and against
+// the truth of a synthetic motion.
+#include <Eigen/SVD>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "jumptrack/core/ekf.hpp"
+#include "jumptrack/core/model.hpp"
+#include "jumptrack/core/smoother.hpp"
+#include "synthetic_motion.hpp"
+
+#include <CppUTest/TestHarness.h>
+#include <CppUTest/TestMemoryAllocator.h>
+
+using namespace jt;
+using namespace jt::state;
+
+namespace {
+
+FilterParams calibrated_params(const test::MotionOptions& o) {
+  FilterParams p;
+  for (int i = 0; i < 3; ++i) {
+    p.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i);
+    p.initial.x0[kBiasRate.offset + i] = o.bias_rate_radps(i);
+  }
+  for (int i = kBiasAccel.offset; i < kSize; ++i) p.initial.sigma0[i] *= 0.01;
+  return p;
+}
+
+// Plain double RTS on the stored history, written separately from the smoother: dynamic
+// matrices, dense F and Q from the model, the tangent space of the attitude (the 4-vector q
+// has a zero-variance norm direction), and an SVD pseudo-inverse of the predicted covariance.
+Eigen::MatrixXd tangent_T(const Eigen::VectorXd& x) {
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(kSize - 1, kSize);
+  T.block(0, 0, 3, 4) = 2.0 * quat_xi<double>(x.segment<4>(0)).transpose();
+  T.block(3, 4, kSize - 4, kSize - 4).setIdentity();
+  return T;
+}
+Eigen::MatrixXd tangent_B(const Eigen::VectorXd& x) {
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(kSize, kSize - 1);
+  B.block(0, 0, 4, 3) = 0.5 * quat_xi<double>(x.segment<4>(0));
+  B.block(4, 3, kSize - 4, kSize - 4).setIdentity();
+  return B;
+}
+
+std::vector<Eigen::VectorXd> reference_smooth(const HistoryRing& ring, std::uint64_t first,
+                                              std::uint64_t last, const FilterParams& params) {
+  std::vector<Eigen::VectorXd> out(static_cast<size_t>(last - first + 1));
+  Ekf::StateMat Pf;
+  auto x_of = [](const HistoryEntry& e) {
+    Eigen::VectorXd x(kSize);
+    for (int i = 0; i < kSize; ++i) x(i) = e.x[i];
+    return x;
+  };
+  Eigen::VectorXd xs = x_of(ring.at(last));
+  unpack_upper(ring.at(last).P_packed, Pf);
+  Eigen::MatrixXd Ps = tangent_T(xs) * Pf.cast<double>() * tangent_T(xs).transpose();
+  out.back() = xs;
+  for (std::uint64_t k = last; k > first; --k) {
+    const HistoryEntry& e = ring.at(k - 1);
+    const double dt = ring.at(k).dt_s;
+    const Eigen::VectorXd x = x_of(e);
+    unpack_upper(e.P_packed, Pf);
+    const model::StateVec<double> xv = x;
+    const Eigen::VectorXd xp = model::transition<double>(xv, dt);
+    const Eigen::MatrixXd Tk = tangent_T(x), Tp = tangent_T(xp);
+    const Eigen::MatrixXd Pe = Tk * Pf.cast<double>() * Tk.transpose();
+    const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(xv, dt) * tangent_B(x);
+    const Eigen::MatrixXd Pp = Fe * Pe * Fe.transpose() +
+                               Tp * model::process_noise<double>(xv, dt, params.process) * Tp.transpose();
+    const Eigen::VectorXd d = Pp.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd M = d.asDiagonal() * Pp * d.asDiagonal();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::VectorXd inv = svd.singularValues();
+    for (int i = 0; i < inv.size(); ++i) inv(i) = inv(i) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(i) : 0.0;
+    const Eigen::MatrixXd C = Pe * Fe.transpose() * d.asDiagonal() * svd.matrixV() * inv.asDiagonal() *
+                              svd.matrixU().transpose() * d.asDiagonal();
+    Vec4<double> qs = xs.segment<4>(0);
+    const Vec4<double> qp = xp.segment<4>(0);
+    if (qs.dot(qp) < 0) qs = -qs;
+    Eigen::VectorXd delta(kSize - 1);
+    delta.head(3) = 2.0 * quat_xi<double>(qp).transpose() * (qs - qp);
+    delta.tail(kSize - 4) = xs.tail(kSize - 4) - xp.tail(kSize - 4);
+    const Eigen::VectorXd corr = C * delta;
+    Eigen::VectorXd xn = x;
+    // additive small-angle form here (the smoother composes quaternions): equal to first order
+    xn.segment<4>(0) = (x.segment<4>(0) + 0.5 * quat_xi<double>(x.segment<4>(0)) * corr.head(3)).normalized();
+    xn.tail(kSize - 4) += corr.tail(kSize - 4);
+    xs = xn;
+    Ps = Pe + C * (Ps - Pp) * C.transpose();
+    out[static_cast<size_t>(k - 1 - first)] = xs;
+  }
+  return out;
+}
+
+struct Forward {
+  std::vector<test::MotionSample> motion;
+  FilterParams params;
+  HistoryRing ring{20000};
+};
+
+void run_forward(Forward& f, double duration_s) {
+  test::MotionOptions o;
+  o.duration_s = duration_s;
+  o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
+  o.bias_rate_radps = Vec3<double>(0.01, -0.005, 0.002);
+  f.motion = test::make_motion(o);
+  f.params = calibrated_params(o);
+  Ekf ekf(f.params);
+  for (size_t k = 0; k < f.motion.size(); ++k) {
+    const auto& s = f.motion[k];
+    const float dt = k ? 1e-3f : 0.0f;
+    ekf.step(dt, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    f.ring.push(static_cast<std::int64_t>(k) * 1000000, dt, ekf.x(), ekf.P());
+  }
+}
+
+}  // namespace
+
+TEST_GROUP(Smoother){};
+
+TEST(Smoother, PackedHistoryRoundTripAndSize) {
+  Ekf::StateMat P;
+  for (int i = 0; i < kSize; ++i)
+    for (int j = 0; j < kSize; ++j) P(i, j) = static_cast<float>(std::min(i, j) + 0.5 * std::max(i, j));
+  float packed[kPackedSize];
+  pack_upper(P, packed);
+  Ekf::StateMat Q;
+  unpack_upper(packed, Q);
+  CHECK(P == Q);
+  CHECK(sizeof(HistoryEntry) <= 1500);  // per-step budget of the issue: <= 1.5 kB
+}
+
+TEST(Smoother, RingOverwritesOldestWithoutAllocating) {
+  HistoryRing ring(8);
+  Ekf ekf;
+  GlobalMemoryAccountant accountant;
+  accountant.start();
+  for (int k = 0; k < 20; ++k) ring.push(k, 1e-3f, ekf.x(), ekf.P());
+  accountant.stop();
+  STRCMP_CONTAINS("has not noticed any allocations", accountant.report().asCharString());
+  LONGS_EQUAL(8, ring.size());
+  LONGS_EQUAL(12, ring.oldest_index());
+  CHECK(!ring.holds(11) && ring.holds(12) && ring.holds(19) && !ring.holds(20));
+  LONGS_EQUAL(15, ring.at(15).time_ns);
+}
+
+TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
+  Forward f;
+  run_forward(f, 6.0);  // rest, movement, rest
+  const std::uint64_t first = 1500, last = 4800;  // spans a movement with rests both sides
+  std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
+  RtsSmoother smoother(f.params);
+  const SmootherStats stats = smoother.smooth(f.ring, first, last, [&](const SmoothedSample& s) {
+    got[static_cast<size_t>(s.index - first)] = s;
+  });
+  LONGS_EQUAL(last - first, stats.steps);
+  const auto ref = reference_smooth(f.ring, first, last, f.params);
+  double worst_pos = 0, worst_att = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const Eigen::VectorXd x = got[i].x.cast<double>();
+    worst_pos = std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+    worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+    CHECK(got[i].var.minCoeff() >= -1e-6f);
+  }
+  const std::string msg = "smoother vs double reference: position " + std::to_string(worst_pos * 1e3) +
+                          " mm, attitude " + std::to_string(worst_att / kDegToRad) + " deg, singular pivots " +
+                          std::to_string(stats.singular_directions);
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
+  CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
+  // the history does hold hard zero-velocity updates (v variance near R = 1e-8)
+  Ekf::StateMat P;
+  unpack_upper(f.ring.at(4500).P_packed, P);
+  CHECK(P(kVel.offset, kVel.offset) < 1e-7f);
+}
+
+TEST(Smoother, ReducesPositionErrorOfTheForwardFilter) {
+  Forward f;
+  run_forward(f, 10.0);
+  const std::uint64_t first = 0, last = f.ring.total_pushed() - 1;
+  double fwd2 = 0, smo2 = 0;
+  RtsSmoother smoother(f.params);
+  smoother.smooth(f.ring, first, last, [&](const SmoothedSample& s) {
+    const auto& truth = f.motion[static_cast<size_t>(s.index)];
+    const Vec3<double> ps = s.x.segment<3>(kPos.offset).cast<double>();
+    Vec3<double> pf;
+    for (int i = 0; i < 3; ++i) pf(i) = f.ring.at(s.index).x[kPos.offset + i];
+    smo2 += (ps - truth.pos_global_m).squaredNorm();
+    fwd2 += (pf - truth.pos_global_m).squaredNorm();
+    DOUBLES_EQUAL(1.0, s.x.segment<4>(0).norm(), 1e-5);
+  });
+  const std::string msg = "position RMS forward " + std::to_string(std::sqrt(fwd2 / static_cast<double>(last + 1)) * 1e3) +
+                          " mm, smoothed " + std::to_string(std::sqrt(smo2 / static_cast<double>(last + 1)) * 1e3) + " mm";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(smo2 < fwd2, msg.c_str());
+}
