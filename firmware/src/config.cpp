@@ -151,6 +151,9 @@ std::map<std::string, Binding> make_bindings() {
     m["init.align_from_rest"] = bool_key(JT_FIELD(init.align_from_rest));
     m["init.gyro_bias_from_first_rest"] = bool_key(JT_FIELD(init.gyro_bias_from_first_rest));
     m["init.duration_s"] = number_key(JT_FIELD(init.duration_s));
+    m["smoother.enabled"] = bool_key(JT_FIELD(smoother.enabled));
+    m["smoother.capacity_samples"] = integer_key<int>(JT_FIELD(smoother.capacity_samples));
+    m["smoother.margin_s"] = number_key(JT_FIELD(smoother.margin_s));
     m["sim.motion"] = string_key(JT_FIELD(sim.motion));
     m["sim.seed"] = integer_key<std::uint64_t>(JT_FIELD(sim.seed));
     m["sim.rate_hz"] = number_key(JT_FIELD(sim.rate_hz));
@@ -221,6 +224,8 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   std::string error;
   if (!walk(table, "", origin, config, error)) return Error{error};
   if (config.sim.rate_hz <= 0) return Error{origin + ": key 'sim.rate_hz' must be > 0"};
+  if (config.smoother.capacity_samples < 2)
+    return Error{origin + ": key 'smoother.capacity_samples' must be at least 2"};
   if (config.sim.drop_probability < 0 || config.sim.drop_probability >= 1)
     return Error{origin + ": key 'sim.drop_probability' must be in [0, 1)"};
   if (config.filter.safeguards.max_dt_s <= 0)

@@ -128,7 +128,24 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
   return r;
 }
 
-std::string eval_to_json(const EvalResult& r) {
+std::vector<rec::EstimateRow> merge_smoothed(const std::vector<rec::EstimateRow>& estimates,
+                                             const std::vector<rec::SmoothedRow>& smoothed) {
+  std::vector<rec::EstimateRow> out = estimates;
+  size_t e = 0;
+  for (const auto& s : smoothed) {  // both in time order
+    while (e < out.size() && out[e].time_ns < s.row.time_ns) ++e;
+    if (e < out.size() && out[e].time_ns == s.row.time_ns) {
+      const bool zv = out[e].zero_velocity;
+      const std::uint32_t status = out[e].status;
+      out[e] = s.row;
+      out[e].zero_velocity = zv;
+      out[e].status = status;
+    }
+  }
+  return out;
+}
+
+std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& smoothed) {
   std::string j = "{";
   auto kv = [&j](const std::string& k, const std::string& v) {
     if (j.size() > 1) j += ", ";
@@ -159,29 +176,54 @@ std::string eval_to_json(const EvalResult& r) {
           ", \"error\": " + num(s.error) + "}";
   }
   kv("sensor_errors", se + "}");
+  if (smoothed) {
+    std::string sj = eval_to_json(*smoothed);
+    kv("smoothed", sj);
+  }
   return j + "}";
 }
 
-std::string eval_to_table(const EvalResult& r) {
+std::string eval_to_table(const EvalResult& r, const std::optional<EvalResult>& smoothed) {
   char b[256];
   std::string out;
-  std::snprintf(b, sizeof b, "%-28s %12s %12s\n", "metric", "RMS", "max"); out += b;
-  std::snprintf(b, sizeof b, "%-28s %12.4f %12.4f\n", "orientation error (deg)", r.orientation_rms_deg, r.orientation_max_deg); out += b;
-  std::snprintf(b, sizeof b, "%-28s %12.4f %12.4f\n", "inclination error (deg)", r.inclination_rms_deg, r.inclination_max_deg); out += b;
-  std::snprintf(b, sizeof b, "%-28s %12.4f %12.4f\n", "position error (m)", r.position_rms_m, r.position_max_m); out += b;
-  std::snprintf(b, sizeof b, "%-28s %12.4f %12.4f\n", "velocity error (m/s)", r.velocity_rms_mps, r.velocity_max_mps); out += b;
-  std::snprintf(b, sizeof b, "%-28s %12.4f\n", "final position error (m)", r.position_final_m); out += b;
+  const EvalResult& s = smoothed ? *smoothed : r;
+  auto line = [&](const char* name, double f_rms, double f_max, double s_rms, double s_max) {
+    if (smoothed)
+      std::snprintf(b, sizeof b, "%-26s %11.4f %11.4f %11.4f %11.4f\n", name, f_rms, f_max, s_rms, s_max);
+    else
+      std::snprintf(b, sizeof b, "%-26s %11.4f %11.4f\n", name, f_rms, f_max);
+    out += b;
+  };
+  if (smoothed)
+    std::snprintf(b, sizeof b, "%-26s %11s %11s %11s %11s\n", "metric", "filt. RMS", "filt. max", "smooth RMS", "smooth max");
+  else
+    std::snprintf(b, sizeof b, "%-26s %11s %11s\n", "metric", "RMS", "max");
+  out += b;
+  line("orientation error (deg)", r.orientation_rms_deg, r.orientation_max_deg, s.orientation_rms_deg, s.orientation_max_deg);
+  line("inclination error (deg)", r.inclination_rms_deg, r.inclination_max_deg, s.inclination_rms_deg, s.inclination_max_deg);
+  line("position error (m)", r.position_rms_m, r.position_max_m, s.position_rms_m, s.position_max_m);
+  line("velocity error (m/s)", r.velocity_rms_mps, r.velocity_max_mps, s.velocity_rms_mps, s.velocity_max_mps);
+  std::snprintf(b, sizeof b, smoothed ? "%-26s %11.4f %23.4f\n" : "%-26s %11.4f\n", "final position error (m)",
+                r.position_final_m, s.position_final_m);
+  out += b;
   if (!r.rests.empty()) {
-    out += "position error at each rest (mean over the rest):\n";
-    for (const auto& rest : r.rests) {
-      std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %10.4f m\n", rest.start_s, rest.end_s, rest.position_error_m);
+    out += smoothed ? "position error at each rest (mean over the rest), filtered / smoothed:\n"
+                    : "position error at each rest (mean over the rest):\n";
+    for (size_t i = 0; i < r.rests.size(); ++i) {
+      const auto& rest = r.rests[i];
+      if (smoothed && i < s.rests.size())
+        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %10.4f m  %10.4f m\n", rest.start_s, rest.end_s,
+                      rest.position_error_m, s.rests[i].position_error_m);
+      else
+        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %10.4f m\n", rest.start_s, rest.end_s, rest.position_error_m);
       out += b;
     }
   }
   if (!r.sensor_errors.empty()) {
-    std::snprintf(b, sizeof b, "%-28s %12s %12s %12s\n", "sensor error", "estimate", "truth", "error"); out += b;
-    for (const auto& s : r.sensor_errors) {
-      std::snprintf(b, sizeof b, "%-28s %12.5f %12.5f %12.5f\n", s.name.c_str(), s.estimate, s.truth, s.error);
+    std::snprintf(b, sizeof b, "%-26s %11s %11s %11s\n", "sensor error (filtered)", "estimate", "truth", "error");
+    out += b;
+    for (const auto& e : r.sensor_errors) {
+      std::snprintf(b, sizeof b, "%-26s %11.5f %11.5f %11.5f\n", e.name.c_str(), e.estimate, e.truth, e.error);
       out += b;
     }
   }

@@ -109,6 +109,7 @@ int run_sim(const SimArgs& a) {
 struct FilterArgs {
   std::string in, out, config;
   bool overwrite = false;
+  bool no_smoother = false;
   bool calibration_from_truth = false;
   bool quiet = false;
 };
@@ -116,6 +117,7 @@ struct FilterArgs {
 int run_filter(const FilterArgs& a) {
   auto cfg = config_or_report(a.config);
   if (!cfg) return 1;
+  if (a.no_smoother) cfg->smoother.enabled = false;
   rec::RecordingReader reader;
   if (auto s = reader.open(a.in); !s.ok) return fail(s.message);
   if (auto s = reader.check_imu_not_empty(); !s.ok) return fail(s.message);
@@ -149,13 +151,18 @@ int run_filter(const FilterArgs& a) {
       },
       [&](const app::PipelineEvent& e) {
         if (write_status.ok) write_status = w.add_event(e.time_ns, e.kind, e.text);
+      },
+      [&](const app::SmoothedSegment& seg) {
+        for (const auto& row : seg.rows)
+          if (write_status.ok) write_status = w.add_smoothed(row, seg.id);
       });
   if (progress) std::fprintf(stderr, "\r%30s\r", "");
   if (!write_status.ok) { (void)w.close(); return fail(write_status.message); }
   if (auto s = w.close(); !s.ok) return fail(s.message);
   if (!a.quiet) {
-    std::printf("wrote %s: %zu estimates, %zu at rest, %zu rejected samples, %lu inflated / %lu rejected updates\n",
-                a.out.c_str(), summary.samples, summary.rest_samples, summary.rejected_samples,
+    std::printf("wrote %s: %zu estimates, %zu at rest, %zu smoothed segments, %zu rejected samples, "
+                "%lu inflated / %lu rejected updates\n",
+                a.out.c_str(), summary.samples, summary.rest_samples, summary.segments, summary.rejected_samples,
                 summary.counters.inflated_updates, summary.counters.rejected_updates);
   }
   return 0;
@@ -168,12 +175,25 @@ int run_eval(const std::string& in, bool json, const std::string& align) {
   if (!truth.ok) return fail(truth.message);
   auto estimates = reader.read_estimates();
   if (!estimates.ok) return fail(estimates.message);
+  auto smoothed = reader.read_smoothed();
+  if (!smoothed.ok) return fail(smoothed.message);
   std::optional<SensorErrors> errors;
   if (auto e = reader.true_sensor_errors(); e.ok) errors = e.value;
-  auto r = app::evaluate(truth.value, estimates.value, errors,
-                         align == "none" ? app::Alignment::kNone : app::Alignment::kFirst);
+  const app::Alignment al = align == "none" ? app::Alignment::kNone : app::Alignment::kFirst;
+  auto r = app::evaluate(truth.value, estimates.value, errors, al);
   if (!r.ok()) return fail(in + ": " + r.error());
-  std::printf("%s", json ? (app::eval_to_json(r.value()) + "\n").c_str() : app::eval_to_table(r.value()).c_str());
+  std::optional<app::EvalResult> rs;
+  if (!smoothed.value.empty()) {
+    auto merged = app::merge_smoothed(estimates.value, smoothed.value);
+    auto s = app::evaluate(truth.value, merged, errors, al);
+    if (!s.ok()) return fail(in + ": " + s.error());
+    rs = s.value();
+  }
+  if (json) {
+    std::printf("%s\n", app::eval_to_json(r.value(), rs).c_str());
+  } else {
+    std::printf("%s", app::eval_to_table(r.value(), rs).c_str());
+  }
   return 0;
 }
 
@@ -219,6 +239,7 @@ int main(int argc, char** argv) {
   filter->add_flag("--calibration-from-truth", filter_args.calibration_from_truth,
                    "start from the simulator's true sensor errors (simulated recordings only)");
   filter->add_flag("--overwrite", filter_args.overwrite, "replace an existing output file");
+  filter->add_flag("--no-smoother", filter_args.no_smoother, "forward filter only (no RTS pass, no smoothed table)");
   filter->add_flag("-q,--quiet", filter_args.quiet, "no summary or progress");
 
   std::string eval_in, eval_align = "first";

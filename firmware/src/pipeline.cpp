@@ -23,7 +23,27 @@ void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params)
 }
 
 Pipeline::Pipeline(const AppConfig& config)
-    : config_(config), ekf_(config.filter), detector_(config.rest) {}
+    : config_(config),
+      ekf_(config.filter),
+      detector_(config.rest),
+      ring_(config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1),
+      smoother_(config.filter) {}
+
+void Pipeline::close_segment(std::uint64_t first, std::uint64_t last, bool truncated,
+                             const SegmentFn& on_segment, PipelineSummary& summary) {
+  SmoothedSegment seg{static_cast<std::int64_t>(summary.segments), first, last, {}, truncated};
+  seg.rows.resize(static_cast<std::size_t>(last - first + 1));
+  smoother_.smooth(ring_, first, last, [&](const SmoothedSample& s) {
+    rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(s.index - first)];
+    row.time_ns = s.time_ns;
+    for (int i = 0; i < kSize; ++i) {
+      row.state[i] = static_cast<double>(s.x(i));
+      row.var[i] = static_cast<double>(s.var(i));
+    }
+  });
+  ++summary.segments;
+  if (on_segment) on_segment(seg);
+}
 
 void Pipeline::initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event) {
   ekf_.reset();
@@ -65,9 +85,18 @@ void Pipeline::initialise(const std::vector<hal::ImuSample>& imu, const EventFn&
 }
 
 PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
-                              const EventFn& on_event) {
+                              const EventFn& on_event, const SegmentFn& on_segment) {
   PipelineSummary summary;
   initialise(imu, on_event);
+  ring_.clear();
+  // Movement segments: open at the first moving sample (minus the margin), close once the
+  // sensor has been at rest for the margin again.
+  const bool smoothing = config_.smoother.enabled;
+  bool moving = false, open = false;
+  std::uint64_t segment_first = 0, rest_since = 0, previous_last = 0;
+  bool any_closed = false;
+  std::int64_t rest_start_ns = 0;
+  const std::int64_t margin_ns = static_cast<std::int64_t>(config_.smoother.margin_s * 1e9);
   std::int64_t previous_ns = imu.empty() ? 0 : imu.front().time_ns;
   const float max_dt_s = static_cast<float>(config_.filter.safeguards.max_dt_s);
   for (const auto& s : imu) {
@@ -106,6 +135,46 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
     row.zero_velocity = (status & kStatusZeroVelocity) != 0;
     row.status = status;
     on_estimate(row);
+
+    if (!smoothing) continue;
+    const std::uint64_t index = ring_.total_pushed();
+    ring_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P());
+    if (!at_rest && !moving) {  // a movement starts
+      moving = true;
+      if (!open) {
+        open = true;
+        // back to the margin before the movement, but not into the last smoothed segment
+        std::uint64_t first = index;
+        while (first > ring_.oldest_index() && s.time_ns - ring_.at(first - 1).time_ns <= margin_ns &&
+               (!any_closed || first - 1 > previous_last))
+          --first;
+        segment_first = first;
+      }
+    } else if (at_rest && moving) {
+      moving = false;
+      rest_since = index;
+      rest_start_ns = s.time_ns;
+    }
+    if (open && !moving && s.time_ns - rest_start_ns >= margin_ns && index >= rest_since) {
+      close_segment(segment_first, index, false, on_segment, summary);
+      open = false;
+      any_closed = true;
+      previous_last = index;
+    } else if (open && index - segment_first + 1 >= ring_.capacity()) {
+      // Longer than the ring: smooth what is held (fixed lag) and carry on with a new part.
+      char text[200];
+      std::snprintf(text, sizeof text, "movement longer than the smoother history (%zu samples): "
+                    "smoothed the last %zu samples only; raise smoother.capacity_samples",
+                    ring_.capacity(), ring_.capacity());
+      on_event({s.time_ns, "smoother_overflow", text});
+      close_segment(segment_first, index, true, on_segment, summary);
+      any_closed = true;
+      previous_last = index;
+      segment_first = index + 1;
+    }
+  }
+  if (smoothing && open && ring_.total_pushed() > segment_first + 1 && ring_.holds(segment_first)) {
+    close_segment(segment_first, ring_.total_pushed() - 1, false, on_segment, summary);  // end of run
   }
   summary.counters = ekf_.counters();
   return summary;

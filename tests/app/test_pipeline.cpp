@@ -15,6 +15,7 @@ namespace {
 struct Run {
   sim::SimResult sim;
   std::vector<rec::EstimateRow> estimates;
+  std::vector<SmoothedSegment> segments;
   PipelineSummary summary;
 };
 
@@ -24,12 +25,13 @@ Run simulate_and_filter(const std::string& motion, bool calibrated) {
   o.seed = 3;
   auto s = sim::simulate(o);
   CHECK_TEXT(s.ok, s.message.c_str());
-  Run run{s.value, {}, {}};
+  Run run{s.value, {}, {}, {}};
   AppConfig config;
   if (calibrated) apply_known_sensor_errors(run.sim.errors, config.filter);
   Pipeline p(config);
   run.summary = p.run(run.sim.imu, [&](const rec::EstimateRow& r) { run.estimates.push_back(r); },
-                      [](const PipelineEvent&) {});
+                      [](const PipelineEvent&) {},
+                      [&](const SmoothedSegment& seg) { run.segments.push_back(seg); });
   return run;
 }
 
@@ -78,4 +80,63 @@ TEST(Pipeline, UncalibratedSeedSetupDoesNotConverge) {
   for (const auto& s : r.value().sensor_errors)
     if (s.name.rfind("scale_accel", 0) == 0) worst_scale_error = std::max(worst_scale_error, std::abs(s.error));
   CHECK(worst_scale_error > 0.02 || r.value().position_rms_m > 1.0);
+}
+
+TEST(Pipeline, SmootherClosesOneSegmentPerMovement) {
+  // Every true movement of the cube (six turns and the return) lies inside one segment;
+  // segments come in order and do not overlap.
+  Run run = simulate_and_filter("cube", true);
+  LONGS_EQUAL(run.segments.size(), run.summary.segments);
+  std::uint64_t previous_last = 0;
+  for (size_t i = 0; i < run.segments.size(); ++i) {
+    const auto& seg = run.segments[i];
+    CHECK_FALSE(seg.truncated);
+    LONGS_EQUAL(seg.last - seg.first + 1, seg.rows.size());
+    if (i > 0) CHECK(seg.first > previous_last);
+    previous_last = seg.last;
+  }
+  size_t movements = 0;
+  for (size_t k = 1; k < run.sim.truth.size(); ++k) {
+    if (run.sim.truth[k - 1].at_rest && !run.sim.truth[k].at_rest) {
+      size_t end = k;
+      while (end < run.sim.truth.size() && !run.sim.truth[end].at_rest) ++end;
+      ++movements;
+      bool covered = false;
+      for (const auto& seg : run.segments) covered |= seg.first <= k && seg.last >= end - 1;
+      CHECK_TEXT(covered, ("movement at sample " + std::to_string(k) + " not inside one segment").c_str());
+    }
+  }
+  CHECK(movements >= 6);
+  CHECK(run.segments.size() <= movements + 3);  // a few spurious short segments at most
+  // smoothed rows replace the filtered ones: velocity error is lower than the forward filter's
+  std::vector<rec::SmoothedRow> smoothed;
+  for (const auto& seg : run.segments)
+    for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
+  auto f = evaluate(run.sim.truth, run.estimates, std::nullopt, Alignment::kFirst);
+  auto s = evaluate(run.sim.truth, merge_smoothed(run.estimates, smoothed), std::nullopt, Alignment::kFirst);
+  const std::string msg = "velocity RMS filtered " + std::to_string(f.value().velocity_rms_mps) + ", smoothed " +
+                          std::to_string(s.value().velocity_rms_mps);
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(s.value().velocity_rms_mps < f.value().velocity_rms_mps, msg.c_str());
+}
+
+TEST(Pipeline, MovementLongerThanTheHistoryIsSmoothedInParts) {
+  sim::SimOptions o;
+  o.motion = "cube";
+  o.seed = 3;
+  auto sim = sim::simulate(o);
+  CHECK(sim.ok);
+  AppConfig config;
+  apply_known_sensor_errors(sim.value.errors, config.filter);
+  config.smoother.capacity_samples = 500;  // shorter than one turn
+  Pipeline p(config);
+  size_t overflow_events = 0, truncated = 0;
+  p.run(sim.value.imu, [](const rec::EstimateRow&) {},
+        [&](const PipelineEvent& e) { overflow_events += e.kind == "smoother_overflow"; },
+        [&](const SmoothedSegment& seg) {
+          truncated += seg.truncated;
+          CHECK(seg.rows.size() <= 500);
+        });
+  CHECK(overflow_events > 0);
+  LONGS_EQUAL(overflow_events, truncated);
 }

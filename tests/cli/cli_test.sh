@@ -30,7 +30,12 @@ check "filter writes one estimate per imu sample" \
   test "$(sqlite3 "$T/f.db" 'select count(*) from estimate')" = "$(sqlite3 "$T/a.db" 'select count(*) from imu')"
 check "filter copies the truth" \
   test "$(sqlite3 "$T/f.db" 'select count(*) from truth')" = "$(sqlite3 "$T/a.db" 'select count(*) from truth')"
+check "filter smooths the movements (smoothed table has rows)" \
+  test "$(sqlite3 "$T/f.db" 'select count(*) > 0 from smoothed')" = 1
+"$J" filter "$T/a.db" -o "$T/n.db" --calibration-from-truth --no-smoother -q
+check "--no-smoother leaves the smoothed table empty" test "$(sqlite3 "$T/n.db" 'select count(*) from smoothed')" = 0
 json=$("$J" eval "$T/f.db" --json)
+check "eval --json reports smoothed errors beside filtered" bash -c "[[ '$json' == *'\"smoothed\": {'* ]]"
 check "eval --json has the documented keys" bash -c "[[ '$json' == *'\"orientation_rms_deg\"'* && '$json' == *'\"position_rms_m\"'* && '$json' == *'\"sensor_errors\"'* ]]"
 check "calibrated filter: orientation RMS below 0.5 deg" /usr/bin/python3 -c "import json,sys; sys.exit(0 if json.loads('''$json''')['orientation_rms_deg'] < 0.5 else 1)"
 "$J" export "$T/f.db" --csv "$T/csv" > /dev/null

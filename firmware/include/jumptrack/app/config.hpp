@@ -20,6 +20,13 @@ struct InitOptions {
   double duration_s = 0.5;
 };
 
+/// The deferred RTS pass over each movement (docs/smoother.md).
+struct SmootherConfig {
+  bool enabled = true;
+  int capacity_samples = 30000;  ///< history ring: 30 s at 1 kHz, 1.4 kB per sample
+  double margin_s = 0.2;         ///< rest included before and after each movement
+};
+
 struct SimConfig {
   std::string motion = "cube";
   std::uint64_t seed = 1;
@@ -36,6 +43,7 @@ struct AppConfig {
   FilterParams filter;
   RestDetectorParams rest;
   InitOptions init;
+  SmootherConfig smoother;
   SimConfig sim;
   std::string source_path;  ///< the file it came from ("" for defaults)
 };

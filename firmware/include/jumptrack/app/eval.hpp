@@ -42,7 +42,12 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
                             const std::vector<rec::EstimateRow>& estimates,
                             const std::optional<SensorErrors>& true_errors, Alignment alignment);
 
-std::string eval_to_json(const EvalResult& r);
-std::string eval_to_table(const EvalResult& r);
+/// The smoothed trajectory: the filtered estimates with the smoothed rows in their place.
+std::vector<rec::EstimateRow> merge_smoothed(const std::vector<rec::EstimateRow>& estimates,
+                                             const std::vector<rec::SmoothedRow>& smoothed);
+
+/// `smoothed`, when given, appears as the key "smoothed" (same keys) / a second column.
+std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& smoothed = std::nullopt);
+std::string eval_to_table(const EvalResult& r, const std::optional<EvalResult>& smoothed = std::nullopt);
 
 }  // namespace jt::app

@@ -9,6 +9,7 @@
 #include "jumptrack/app/config.hpp"
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/core/rest_detector.hpp"
+#include "jumptrack/core/smoother.hpp"
 #include "jumptrack/core/truth.hpp"
 #include "jumptrack/hal/imu_sample.hpp"
 #include "jumptrack/recording/rows.hpp"
@@ -23,6 +24,7 @@ struct PipelineEvent {
 
 struct PipelineSummary {
   std::size_t samples = 0;
+  std::size_t segments = 0;
   std::size_t rest_samples = 0;
   std::size_t rejected_samples = 0;
   FilterCounters counters;
@@ -32,23 +34,38 @@ struct PipelineSummary {
 /// truth, or a calibration): sigma of 1 % of the seed's P0.
 void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params);
 
+/// One smoothed movement: rows in time order, sample indices [first, last] of the run.
+struct SmoothedSegment {
+  std::int64_t id;
+  std::uint64_t first, last;
+  std::vector<rec::EstimateRow> rows;
+  bool truncated;  ///< longer than the history ring: only its last part was smoothed
+};
+
 class Pipeline {
  public:
   using EstimateFn = std::function<void(const rec::EstimateRow&)>;
   using EventFn = std::function<void(const PipelineEvent&)>;
+  using SegmentFn = std::function<void(const SmoothedSegment&)>;
 
   explicit Pipeline(const AppConfig& config);
 
-  /// Runs over a whole recording (samples in time order).
+  /// Runs over a whole recording (samples in time order). With the smoother enabled, each
+  /// movement (rest -> moving -> rest, plus margins) is smoothed when it closes, and handed to
+  /// on_segment; the forward filter never waits for more than that call.
   PipelineSummary run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
-                      const EventFn& on_event);
+                      const EventFn& on_event, const SegmentFn& on_segment = nullptr);
 
  private:
   void initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event);
+  void close_segment(std::uint64_t first, std::uint64_t last, bool truncated, const SegmentFn& on_segment,
+                     PipelineSummary& summary);
 
   AppConfig config_;
   Ekf ekf_;
   RestDetector detector_;
+  HistoryRing ring_;
+  RtsSmoother smoother_;
 };
 
 }  // namespace jt::app
