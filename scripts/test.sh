@@ -1,0 +1,189 @@
+#!/usr/bin/env bash
+# The full jumptrack check, as CI runs it (.ci/run). See docs/building.md.
+#
+#   1. host     Release build in build/release, every test       (ctest)
+#   2. asan     ASan+UBSan Debug(-O1) build in build/asan         (ctest -LE long)
+#   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE long)
+#   4. armhf    cross build in build/armhf, built but not run
+#
+# Environment flags (all default to running everything):
+#   JT_SKIP_DEPS=1     do not call scripts/install-deps.sh
+#   JT_SKIP_HOST=1     skip pass 1        JT_SKIP_ASAN=1     skip pass 2
+#   JT_SKIP_AARCH64=1  skip pass 3        JT_SKIP_ARMHF=1    skip pass 4
+#   JT_SKIP_CROSS=1    skip passes 3 and 4 (and the cross packages)
+#   JT_JOBS=N          build/ctest parallelism (default 2)
+#   JT_FRESH=1         delete each pass's build directory before configuring
+#   JT_CTEST_TIMEOUT=S per-test timeout in seconds for tests without their own (default 900)
+#   JT_CMAKE_ARGS="…"  extra arguments for every cmake configure
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+
+JOBS=${JT_JOBS:-2}
+CTEST_TIMEOUT=${JT_CTEST_TIMEOUT:-900}
+read -r -a EXTRA_CMAKE_ARGS <<< "${JT_CMAKE_ARGS:-}"
+flag() { [[ ${!1:-0} == 1 ]]; }
+
+SUMMARY=()          # one table line per pass
+CTEST_LINES=()      # the ctest closing lines of every pass that ran tests
+TOTAL_PASSED=0 TOTAL_FAILED=0 RAN_CTEST=0
+CURRENT_PASS=""
+CURRENT_LOG=""
+CURRENT_START=0
+RUN_START=$SECONDS
+
+fmt_time() { printf '%dm%02ds' $(($1 / 60)) $(($1 % 60)); }
+
+# record_result STATUS [NOTE]: one table line for the current pass, plus its
+# ctest closing lines ("N% tests passed, F tests failed out of T", "Total Test time").
+record_result() {
+  local status=$1 note=${2:-} closing="" n_failed n_total
+  if [[ -n $CURRENT_LOG && -f $CURRENT_LOG ]]; then
+    closing=$(grep -E '^[0-9]+% tests passed, [0-9]+ tests? failed out of [0-9]+' "$CURRENT_LOG" | tail -n 1 || true)
+    if [[ -n $closing ]]; then
+      RAN_CTEST=1
+      n_failed=$(sed -E 's/.* ([0-9]+) tests? failed out of ([0-9]+).*/\1/' <<< "$closing")
+      n_total=$(sed -E 's/.* failed out of ([0-9]+).*/\1/' <<< "$closing")
+      TOTAL_FAILED=$((TOTAL_FAILED + n_failed))
+      TOTAL_PASSED=$((TOTAL_PASSED + n_total - n_failed))
+      note="ctest: $n_total tests, $n_failed failed"
+      CTEST_LINES+=("---- ctest closing lines of pass '$CURRENT_PASS' ($CURRENT_LOG):")
+      CTEST_LINES+=("$closing")
+      CTEST_LINES+=("$(grep -E '^Total Test time' "$CURRENT_LOG" | tail -n 1 || true)")
+    fi
+  fi
+  local line
+  line=$(printf '%-8s %-7s %8s  %s' "$CURRENT_PASS" "$status" "$(fmt_time $((SECONDS - CURRENT_START)))" "$note")
+  SUMMARY+=("$line")
+  echo "---------------- pass: $line"
+  CURRENT_PASS=""
+  CURRENT_LOG=""
+}
+
+print_summary() {
+  local rc=$?
+  trap - EXIT
+  if [[ -n $CURRENT_PASS ]]; then
+    record_result FAILED "exit code $rc; see the output above"
+  fi
+  echo
+  echo "==================== jumptrack test summary ===================="
+  local line
+  for line in "${SUMMARY[@]}"; do echo "$line"; done
+  printf '%-8s %-7s %8s\n' total "$( ((rc == 0)) && echo passed || echo FAILED)" "$(fmt_time $((SECONDS - RUN_START)))"
+  echo "================================================================"
+  for line in "${CTEST_LINES[@]}"; do echo "$line"; done
+  if ((RAN_CTEST)); then
+    echo "================================================================"
+    echo "tests: $TOTAL_PASSED passed, $TOTAL_FAILED failed"
+  fi
+  exit "$rc"
+}
+trap print_summary EXIT
+
+begin_pass() {
+  CURRENT_PASS=$1
+  CURRENT_LOG=""
+  CURRENT_START=$SECONDS
+  echo
+  echo "################ pass: $1 — $2 ################"
+}
+
+# end_pass [NOTE]: the current pass succeeded.
+end_pass() { record_result passed "${1:-}"; }
+
+skipped() { SUMMARY+=("$(printf '%-8s %-7s %8s  %s' "$1" skipped - "$2")"); }
+
+# configure DIR ARGS...: (re)configure a Ninja build dir.
+configure() {
+  local dir=$1; shift
+  if flag JT_FRESH; then rm -rf "$dir"; fi
+  # A directory made by another generator cannot be reused with Ninja.
+  if [[ -f $dir/CMakeCache.txt ]] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$dir/CMakeCache.txt"; then
+    echo "[test.sh] $dir was not configured with Ninja: deleting it"
+    rm -rf "$dir"
+  fi
+  local launcher=()
+  if command -v ccache >/dev/null && [[ ${JT_CCACHE:-1} == 1 ]]; then
+    launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  fi
+  cmake -S . -B "$dir" -G Ninja "${launcher[@]}" "$@" "${EXTRA_CMAKE_ARGS[@]}"
+}
+
+build() { cmake --build "$1" -j "$JOBS"; }
+
+# run_ctest DIR LOG ARGS...: parallel ctest; a build with no tests is an error.
+run_ctest() {
+  local dir=$1 log=$2; shift 2
+  CURRENT_LOG=$log
+  rm -f "$log"
+  ctest --test-dir "$dir" --output-on-failure -j "$JOBS" --no-tests=error \
+    --timeout "$CTEST_TIMEOUT" "$@" 2>&1 | tee "$log"
+}
+
+# ---------------------------------------------------------------- packages
+if ! flag JT_SKIP_DEPS; then
+  begin_pass deps "Debian packages (scripts/install-deps.sh)"
+  if flag JT_SKIP_CROSS || { flag JT_SKIP_AARCH64 && flag JT_SKIP_ARMHF; }; then
+    scripts/install-deps.sh --host
+  else
+    scripts/install-deps.sh --host --cross
+  fi
+  end_pass "all packages installed"
+fi
+
+for tool in cmake ninja ctest; do
+  command -v "$tool" >/dev/null || { echo "[test.sh] $tool not found (run scripts/install-deps.sh)" >&2; exit 1; }
+done
+
+# ---------------------------------------------------------------- 1. host
+if flag JT_SKIP_HOST; then skipped host JT_SKIP_HOST=1; else
+  begin_pass host "Release build in build/release, all tests"
+  configure build/release -DCMAKE_BUILD_TYPE=Release
+  build build/release
+  run_ctest build/release build/release/ctest.log
+  end_pass
+fi
+
+# ---------------------------------------------------------------- 2. asan
+if flag JT_SKIP_ASAN; then skipped asan JT_SKIP_ASAN=1; else
+  begin_pass asan "AddressSanitizer + UndefinedBehaviorSanitizer in build/asan, ctest -LE long"
+  # Debug keeps assert() and eigen_assert() on; -O1 keeps Eigen-heavy tests fast.
+  configure build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+    -DJT_SANITIZE=ON -DJT_BUILD_BENCH=OFF
+  build build/asan
+  ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1} \
+  UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
+    run_ctest build/asan build/asan/ctest.log -LE long
+  end_pass
+fi
+
+# ---------------------------------------------------------------- 3. aarch64
+if flag JT_SKIP_CROSS || flag JT_SKIP_AARCH64; then skipped aarch64 "JT_SKIP_CROSS/JT_SKIP_AARCH64"; else
+  begin_pass aarch64 "cross build in build/aarch64, ctest -LE long under qemu-aarch64"
+  if ! command -v aarch64-linux-gnu-g++ >/dev/null || ! command -v qemu-aarch64 >/dev/null; then
+    echo "[test.sh] aarch64-linux-gnu-g++ or qemu-aarch64 missing (scripts/install-deps.sh --cross)" >&2; exit 1
+  fi
+  # The emulator is the toolchain file's default, spelled out here so the log shows it.
+  # LD_LIBRARY_PATH keeps the loader and libc from the same package (see the toolchain file).
+  configure build/aarch64 -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_TOOLCHAIN_FILE="$ROOT/cmake/toolchains/aarch64-linux-gnu.cmake" \
+    "-DCMAKE_CROSSCOMPILING_EMULATOR=qemu-aarch64;-L;/usr/aarch64-linux-gnu;-E;LD_LIBRARY_PATH=/usr/aarch64-linux-gnu/lib" \
+    -DJT_BUILD_BENCH=OFF
+  build build/aarch64
+  run_ctest build/aarch64 build/aarch64/ctest.log -LE long
+  end_pass
+fi
+
+# ---------------------------------------------------------------- 4. armhf
+if flag JT_SKIP_CROSS || flag JT_SKIP_ARMHF; then skipped armhf "JT_SKIP_CROSS/JT_SKIP_ARMHF"; else
+  begin_pass armhf "cross build in build/armhf (built, not run)"
+  command -v arm-linux-gnueabihf-g++ >/dev/null ||
+    { echo "[test.sh] arm-linux-gnueabihf-g++ missing (scripts/install-deps.sh --cross)" >&2; exit 1; }
+  configure build/armhf -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_TOOLCHAIN_FILE="$ROOT/cmake/toolchains/arm-linux-gnueabihf.cmake" \
+    -DJT_BUILD_BENCH=OFF
+  build build/armhf
+  end_pass "built only (not run, as intended)"
+fi
