@@ -54,7 +54,7 @@ TEST(Pipeline, RestDetectorAgreesWithTruthOnCube) {
   const std::string msg = "precision " + std::to_string(precision) + ", recall " + std::to_string(recall);
   UT_PRINT(msg.c_str());
   CHECK_TEXT(precision >= 0.98, msg.c_str());
-  CHECK_TEXT(recall >= 0.95, msg.c_str());
+  CHECK_TEXT(recall >= 0.98, msg.c_str());
 }
 
 TEST(Pipeline, CalibratedCubeTracksTruth) {
@@ -66,7 +66,7 @@ TEST(Pipeline, CalibratedCubeTracksTruth) {
                           " deg, position RMS " + std::to_string(r.value().position_rms_m) + " m";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(r.value().orientation_rms_deg < 0.2, msg.c_str());
-  CHECK_TEXT(r.value().position_rms_m < 0.15, msg.c_str());
+  CHECK_TEXT(r.value().position_rms_m < 0.03, msg.c_str());
   LONGS_EQUAL(0, run.summary.rejected_samples);
 }
 
@@ -118,6 +118,13 @@ TEST(Pipeline, SmootherClosesOneSegmentPerMovement) {
                           std::to_string(s.value().velocity_rms_mps);
   UT_PRINT(msg.c_str());
   CHECK_TEXT(s.value().velocity_rms_mps < f.value().velocity_rms_mps, msg.c_str());
+  // issue 4's accuracy targets on the cube (known sensor errors): smoothed orientation
+  // <= 0.3 deg RMS and position <= 1 cm RMS over the run
+  const std::string acc = "smoothed orientation RMS " + std::to_string(s.value().orientation_rms_deg) +
+                          " deg, position RMS " + std::to_string(s.value().position_rms_m) + " m";
+  UT_PRINT(acc.c_str());
+  CHECK_TEXT(s.value().orientation_rms_deg <= 0.3, acc.c_str());
+  CHECK_TEXT(s.value().position_rms_m <= 0.01, acc.c_str());
 }
 
 TEST(Pipeline, MovementLongerThanTheHistoryIsSmoothedInParts) {

@@ -14,12 +14,15 @@
 namespace jt {
 
 struct RestDetectorParams {
-  int window_samples = 20;           ///< W (at 1 kHz: 20 ms)
+  // Defaults measured on the simulated MPU-6050 cube and jump runs (docs/accuracy.md): a strict
+  // threshold and a short exit hysteresis, because a zero-velocity update fused while the
+  // sensor already moves costs far more than a rest sample missed.
+  int window_samples = 10;           ///< W (at 1 kHz: 10 ms)
   double sigma_accel_mps2 = 0.1;     ///< accelerometer noise assumed by the statistic
   double sigma_rate_radps = 0.02;    ///< gyroscope noise assumed by the statistic
-  double threshold = 10.0;           ///< gamma: rest while T < gamma
-  double exit_factor = 2.0;          ///< hysteresis: leave rest only when T > gamma * factor
-  double min_rest_s = 0.1;           ///< T must stay below gamma this long before rest starts
+  double threshold = 3.0;            ///< gamma: rest while T < gamma
+  double exit_factor = 1.2;          ///< hysteresis: leave rest only when T > gamma * factor
+  double min_rest_s = 0.05;          ///< T must stay below gamma this long before rest starts
   double gravity_mps2 = 9.80665;
 };
 
