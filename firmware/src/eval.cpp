@@ -104,6 +104,41 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
     }
   }
   if (in_rest && rest_n > 0) { current.position_error_m = rest_sum / static_cast<double>(rest_n); r.rests.push_back(current); }
+
+  // Heights of each movement above the mean height of the rest before it, estimated and true.
+  {
+    double rest_z_est = 0, rest_z_true = 0;
+    size_t rest_count = 0;
+    bool moving = false, seen_rest = false;
+    MovementHeight m{};
+    double peak_est = 0, peak_true = 0;
+    for (const auto& [ei, ti] : pairs) {
+      const auto& tr = truth[ti];
+      const double z_est = (R_align * (v3(estimates[ei].state + kPos.offset) - p_est0) + p_true0)(2);
+      const double z_true = tr.pos_global_m[2];
+      const double time_s = static_cast<double>(tr.time_ns) * 1e-9 - t_origin;
+      if (tr.at_rest) {
+        if (moving) {  // movement ends
+          m.end_s = time_s;
+          m.estimated_height_m = peak_est - rest_z_est;
+          m.true_height_m = peak_true - rest_z_true;
+          m.error_m = m.estimated_height_m - m.true_height_m;
+          r.movements.push_back(m);
+          moving = false;
+          rest_count = 0;
+          rest_z_est = rest_z_true = 0;
+        }
+        rest_z_est = (rest_z_est * static_cast<double>(rest_count) + z_est) / static_cast<double>(rest_count + 1);
+        rest_z_true = (rest_z_true * static_cast<double>(rest_count) + z_true) / static_cast<double>(rest_count + 1);
+        ++rest_count;
+        seen_rest = true;
+      } else if (seen_rest) {
+        if (!moving) { moving = true; m = MovementHeight{}; m.start_s = time_s; peak_est = z_est; peak_true = z_true; }
+        peak_est = std::max(peak_est, z_est);
+        peak_true = std::max(peak_true, z_true);
+      }
+    }
+  }
   const double n = static_cast<double>(pairs.size());
   r.matched = pairs.size();
   r.orientation_rms_deg = std::sqrt(s_att / n) * kRadToDeg;
@@ -168,6 +203,15 @@ std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& s
              ", \"position_error_m\": " + num(r.rests[i].position_error_m) + "}";
   }
   kv("rests", rests + "]");
+  std::string mv = "[";
+  for (size_t i = 0; i < r.movements.size(); ++i) {
+    const auto& m = r.movements[i];
+    if (i) mv += ", ";
+    mv += "{\"start_s\": " + num(m.start_s) + ", \"end_s\": " + num(m.end_s) + ", \"true_height_m\": " +
+          num(m.true_height_m) + ", \"estimated_height_m\": " + num(m.estimated_height_m) +
+          ", \"error_m\": " + num(m.error_m) + "}";
+  }
+  kv("movements", mv + "]");
   std::string se = "{";
   for (size_t i = 0; i < r.sensor_errors.size(); ++i) {
     const auto& s = r.sensor_errors[i];
@@ -216,6 +260,20 @@ std::string eval_to_table(const EvalResult& r, const std::optional<EvalResult>& 
                       rest.position_error_m, s.rests[i].position_error_m);
       else
         std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %10.4f m\n", rest.start_s, rest.end_s, rest.position_error_m);
+      out += b;
+    }
+  }
+  if (!r.movements.empty()) {
+    out += smoothed ? "highest point of each movement above the rest before it (m): true, filtered, smoothed\n"
+                    : "highest point of each movement above the rest before it (m): true, estimated\n";
+    for (size_t i = 0; i < r.movements.size(); ++i) {
+      const auto& m = r.movements[i];
+      if (smoothed && i < s.movements.size())
+        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %8.4f  %8.4f  %8.4f\n", m.start_s, m.end_s, m.true_height_m,
+                      m.estimated_height_m, s.movements[i].estimated_height_m);
+      else
+        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %8.4f  %8.4f\n", m.start_s, m.end_s, m.true_height_m,
+                      m.estimated_height_m);
       out += b;
     }
   }

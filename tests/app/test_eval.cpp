@@ -59,6 +59,8 @@ TEST(Eval, EstimateEqualToTruthGivesZero) {
   DOUBLES_EQUAL(0.0, r.value().position_max_m, 1e-12);
   DOUBLES_EQUAL(0.0, r.value().velocity_max_mps, 1e-12);
   LONGS_EQUAL(5, r.value().rests.size());
+  LONGS_EQUAL(4, r.value().movements.size());  // between the 5 rests
+  for (const auto& m : r.value().movements) DOUBLES_EQUAL(0.0, m.error_m, 1e-12);
   for (const auto& s : r.value().sensor_errors) DOUBLES_EQUAL(0.0, s.error, 0.0);
 }
 
@@ -84,6 +86,8 @@ TEST(Eval, KnownOffsetsReportedExactly) {
   DOUBLES_EQUAL(0.05, r.value().position_final_m, 1e-12);
   DOUBLES_EQUAL(0.1, r.value().velocity_max_mps, 1e-12);
   for (const auto& rest : r.value().rests) DOUBLES_EQUAL(0.05, rest.position_error_m, 1e-12);
+  // a constant height offset does not change a height above the preceding rest
+  for (const auto& m : r.value().movements) DOUBLES_EQUAL(0.0, m.error_m, 1e-12);
   DOUBLES_EQUAL(0.02, r.value().sensor_errors[0].error, 1e-15);
   // with alignment at the first sample the constant position offset disappears
   auto a = evaluate(truth, est, SensorErrors(), Alignment::kFirst);

@@ -1,4 +1,5 @@
 // The pipeline on simulated recordings: ground truth from the simulator is the expectation.
+#include <cmath>
 #include <vector>
 
 #include "jumptrack/app/eval.hpp"
@@ -146,4 +147,24 @@ TEST(Pipeline, MovementLongerThanTheHistoryIsSmoothedInParts) {
         });
   CHECK(overflow_events > 0);
   LONGS_EQUAL(overflow_events, truncated);
+}
+
+TEST(Pipeline, SmoothedJumpHeightsWithinOneCentimetre) {
+  // issue 4's jump target: the sensor's highest point in flight above its standing height,
+  // from the smoothed trajectory, within 1 cm of the simulator's truth for every jump.
+  Run run = simulate_and_filter("jump", true);
+  std::vector<rec::SmoothedRow> smoothed;
+  for (const auto& seg : run.segments)
+    for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
+  auto s = evaluate(run.sim.truth, merge_smoothed(run.estimates, smoothed), std::nullopt, Alignment::kFirst);
+  CHECK(s.ok());
+  LONGS_EQUAL(run.sim.jump_heights_m.size(), s.value().movements.size());
+  for (size_t i = 0; i < s.value().movements.size(); ++i) {
+    const auto& m = s.value().movements[i];
+    DOUBLES_EQUAL(run.sim.jump_heights_m[i], m.true_height_m, 1e-5);  // apex between samples
+    const std::string msg = "jump " + std::to_string(i) + ": true " + std::to_string(m.true_height_m) +
+                            " m, smoothed " + std::to_string(m.estimated_height_m) + " m";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(std::abs(m.error_m) <= 0.01, msg.c_str());
+  }
 }

@@ -21,6 +21,13 @@ struct RestError {
   double position_error_m;  ///< mean |p_err| over the rest phase
 };
 
+/// One movement between two rests of the truth: its highest point above the preceding rest
+/// (for `jump`: the jump height, as the sensor's apex over its standing height).
+struct MovementHeight {
+  double start_s, end_s;
+  double true_height_m, estimated_height_m, error_m;
+};
+
 struct SensorErrorRow {
   std::string name;  ///< e.g. "bias_accel_x_mps2"
   double estimate, truth, error;
@@ -33,6 +40,7 @@ struct EvalResult {
   double position_rms_m = 0, position_max_m = 0, position_final_m = 0;
   double velocity_rms_mps = 0, velocity_max_mps = 0;
   std::vector<RestError> rests;
+  std::vector<MovementHeight> movements;
   std::vector<SensorErrorRow> sensor_errors;  ///< empty when the true errors are unknown
 };
 
