@@ -4,6 +4,7 @@
 
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/core/ekf_reference.hpp"
+#include "jumptrack/core/smoother.hpp"
 
 namespace {
 
@@ -68,6 +69,32 @@ template <typename Filter, typename S> void BM_ImuStepZeroVelocity(benchmark::St
     benchmark::ClobberMemory();
   }
 }
+
+// One backward RTS step (the smoothed state and covariance of one sample), over a 2 s history
+// with a movement and zero-velocity rests. Reported per step.
+void BM_SmootherStep(benchmark::State& state) {
+  constexpr int kSteps = 2000;
+  Ekf f;
+  HistoryRing ring(kSteps);
+  for (int k = 0; k < kSteps; ++k) {
+    const float t = static_cast<float>(k) * 1e-3f;
+    const bool rest = k < 500 || k > 1500;
+    const Vec3<float> rate = rest ? Vec3<float>::Zero() : Vec3<float>(0.5f * std::sin(t), 0.3f, -0.2f);
+    const Vec3<float> accel(rest ? 0.0f : 0.3f * std::sin(3.0f * t), 0.0f, 9.8f);
+    const float dt = k ? 1e-3f : 0.0f;
+    f.step(dt, accel, rate, rest);
+    ring.push(k, dt, f.x(), f.P());
+  }
+  RtsSmoother smoother{FilterParams()};
+  float sink = 0.0f;
+  for (auto _ : state) {
+    smoother.smooth(ring, 0, kSteps - 1, [&](const SmoothedSample& s) { sink += s.x(0); });
+    benchmark::DoNotOptimize(sink);
+  }
+  state.SetItemsProcessed(state.iterations() * (kSteps - 1));
+  state.counters["bytes_per_step"] = static_cast<double>(sizeof(HistoryEntry));
+}
+BENCHMARK(BM_SmootherStep)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_TEMPLATE(BM_Predict, Ekf, float);
 BENCHMARK_TEMPLATE(BM_FuseImu, Ekf, float);

@@ -1,6 +1,6 @@
 #include "jumptrack/core/smoother.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Cholesky>
 #include <cmath>
 
 #include "jumptrack/core/model.hpp"
@@ -91,27 +91,31 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
   const ErrMat F_e = T_p * F * state_map(x_filt);
   const ErrMat P_pred = F_e * P_e * F_e.transpose() + T_p * Q * T_p.transpose();
 
-  // Gain C = P_e F_e^T P_pred^+, the pseudo-inverse from the scaled eigen-decomposition.
+  // Gain C = P_e F_e^T P_pred^-1. In the tangent space P_pred is positive definite but badly
+  // scaled (variances from 1e-14 to 1) and, under hard zero-velocity updates, nearly singular:
+  // scale it to unit diagonal and factor it with a pivoted LDLT; a pivot below a relative
+  // threshold (a direction carrying no information) gets no gain.
   ErrVec d;
   for (int i = 0; i < kErr; ++i) d(i) = P_pred(i, i) > 0.0 ? std::sqrt(P_pred(i, i)) : 1.0;
   const ErrVec d_inv = d.cwiseInverse();
   const ErrMat M = d_inv.asDiagonal() * P_pred * d_inv.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<ErrMat> eig(M);
-  const ErrVec lambda = eig.eigenvalues();
-  const double limit = kPivotThreshold * lambda.cwiseAbs().maxCoeff();
-  ErrVec lambda_inv;
+  const Eigen::LDLT<ErrMat> ldlt(M);
+  ErrMat X = ldlt.transpositionsP() * (d_inv.asDiagonal() * F_e * P_e);  // (P_e F_e^T)^T, scaled
+  ldlt.matrixL().solveInPlace(X);
+  const ErrVec D = ldlt.vectorD();
+  const double limit = kPivotThreshold * D.cwiseAbs().maxCoeff();
   int singular = 0;
   for (int i = 0; i < kErr; ++i) {
-    if (lambda(i) > limit) {
-      lambda_inv(i) = 1.0 / lambda(i);
+    if (D(i) > limit) {
+      X.row(i) /= D(i);
     } else {
-      lambda_inv(i) = 0.0;
+      X.row(i).setZero();
       ++singular;
     }
   }
-  const ErrMat& V = eig.eigenvectors();
-  const ErrMat C = (P_e * F_e.transpose() * d_inv.asDiagonal()) * V * lambda_inv.asDiagonal() *
-                   V.transpose() * d_inv.asDiagonal();
+  ldlt.matrixU().solveInPlace(X);
+  X = ldlt.transpositionsP().transpose() * X;
+  const ErrMat C = (d_inv.asDiagonal() * X).transpose();
 
   // Difference of the smoothed k+1 from the prediction, in the tangent space.
   Vec4<double> q_s = xs.segment<4>(kQuat.offset);

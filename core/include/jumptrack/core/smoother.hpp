@@ -7,9 +7,8 @@
 // norm direction carries exactly zero variance after the filter's projection (errata 7), and
 // a 25-state RTS divides by it. Attitude differences are 3-vectors (2 Xi(q)^T dq), corrections
 // are applied multiplicatively. The gain solves against the predicted P without inverting it
-// (hard zero-velocity updates make it nearly singular, errata 9): a pseudo-inverse from the
-// eigen-decomposition of its unit-diagonal scaling, directions below a relative threshold
-// dropped.
+// (hard zero-velocity updates make it nearly singular, errata 9): a pivoted LDLT of its
+// unit-diagonal scaling, pivots below a relative threshold given no gain.
 //
 // Memory: one allocation at construction (capacity entries), none per sample or per pass.
 #pragma once
@@ -85,7 +84,7 @@ class RtsSmoother {
   static constexpr int kErr = state::kSize - 1;  ///< tangent-space dimension (24)
   using ErrVec = Eigen::Matrix<double, kErr, 1>;
   using ErrMat = Eigen::Matrix<double, kErr, kErr>;
-  /// Relative eigenvalue threshold of the scaled predicted covariance (below: no information).
+  /// Relative pivot threshold of the scaled predicted covariance (below: no information).
   static constexpr double kPivotThreshold = 1e-12;
 
  private:
