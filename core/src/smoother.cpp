@@ -31,14 +31,13 @@ HistoryRing::HistoryRing(std::size_t capacity)
       capacity_(capacity > 0 ? capacity : 1) {}
 
 void HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P) {
-  HistoryEntry& e = buf_[total_ % capacity_];
+  HistoryEntry& e = buf_[static_cast<std::size_t>(total_ % capacity_)];
   e.time_ns = time_ns;
   e.dt_s = dt_s;
   for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
   pack_upper(P, e.P_packed);
   ++total_;
   if (size_ < capacity_) ++size_;
-  head_ = static_cast<std::size_t>(total_ % capacity_);
 }
 
 RtsSmoother::RtsSmoother(const FilterParams& params) : params_(params) {}

@@ -39,7 +39,7 @@ class HistoryRing {
  public:
   explicit HistoryRing(std::size_t capacity);
 
-  void clear() { size_ = 0; head_ = 0; total_ = 0; }
+  void clear() { size_ = 0; total_ = 0; }
   /// Appends one entry; overwrites the oldest when full. No allocation.
   void push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P);
 
@@ -49,13 +49,14 @@ class HistoryRing {
   std::uint64_t total_pushed() const { return total_; }
   std::uint64_t oldest_index() const { return total_ - size_; }
   bool holds(std::uint64_t index) const { return index >= oldest_index() && index < total_; }
-  const HistoryEntry& at(std::uint64_t index) const { return buf_[index % capacity_]; }
+  const HistoryEntry& at(std::uint64_t index) const {
+    return buf_[static_cast<std::size_t>(index % capacity_)];
+  }
 
  private:
   std::unique_ptr<HistoryEntry[]> buf_;
   std::size_t capacity_;
   std::size_t size_ = 0;
-  std::size_t head_ = 0;
   std::uint64_t total_ = 0;
 };
 
