@@ -15,6 +15,7 @@
 #   JT_FRESH=1         delete each pass's build directory before configuring
 #   JT_CTEST_TIMEOUT=S per-test timeout in seconds for tests without their own (default 900)
 #   JT_CMAKE_ARGS="…"  extra arguments for every cmake configure
+#   JT_CCACHE=0        do not use ccache even when it is installed
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -64,6 +65,7 @@ record_result() {
 print_summary() {
   local rc=$?
   trap - EXIT
+  local failed_pass=$CURRENT_PASS
   if [[ -n $CURRENT_PASS ]]; then
     record_result FAILED "exit code $rc; see the output above"
   fi
@@ -77,6 +79,11 @@ print_summary() {
   if ((RAN_CTEST)); then
     echo "================================================================"
     echo "tests: $TOTAL_PASSED passed, $TOTAL_FAILED failed"
+  fi
+  if ((rc != 0)); then
+    local where=""
+    [[ -z $failed_pass ]] || where=" in pass $failed_pass"
+    echo "scripts/test.sh FAILED$where (exit code $rc)"
   fi
   exit "$rc"
 }

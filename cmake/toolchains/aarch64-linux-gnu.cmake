@@ -26,8 +26,8 @@ set(CMAKE_LIBRARY_ARCHITECTURE ${JT_CROSS_TRIPLE})
 # multiarch target libraries in /usr/lib/aarch64-linux-gnu and the
 # arch-independent headers and CMake configs in /usr/include and /usr/share:
 # Eigen3Config.cmake in /usr/share/eigen3/cmake, CLI11Config.cmake in
-# /usr/share/cmake/CLI11). Host x86_64 libraries are never found because they
-# live in /usr/lib/x86_64-linux-gnu, which is not a search directory here.
+# /usr/share/cmake/CLI11). Host x86_64 libraries are not picked up because Debian puts them
+# in /usr/lib/x86_64-linux-gnu, which is not a search directory here.
 set(CMAKE_FIND_ROOT_PATH /usr/${JT_CROSS_TRIPLE} /)
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)   # tools (qemu, python, sqlite3) run on the host
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
