@@ -159,10 +159,15 @@ int run_filter(const FilterArgs& a) {
   if (progress) std::fprintf(stderr, "\r%30s\r", "");
   if (!write_status.ok) { (void)w.close(); return fail(write_status.message); }
   if (auto s = w.close(); !s.ok) return fail(s.message);
+  if (summary.rejected_segments > 0)
+    std::fprintf(stderr, "jumptrack: warning: smoothing of %zu of %zu segments was rejected as diverged "
+                 "(events 'smoother_rejected' in %s); calibrate the sensor first\n",
+                 summary.rejected_segments, summary.segments, a.out.c_str());
   if (!a.quiet) {
-    std::printf("wrote %s: %zu estimates, %zu at rest, %zu smoothed segments, %zu rejected samples, "
+    std::printf("wrote %s: %zu estimates, %zu at rest, %zu segments (%zu smoothing rejected), %zu rejected samples, "
                 "%lu inflated / %lu rejected updates\n",
-                a.out.c_str(), summary.samples, summary.rest_samples, summary.segments, summary.rejected_samples,
+                a.out.c_str(), summary.samples, summary.rest_samples, summary.segments, summary.rejected_segments,
+                summary.rejected_samples,
                 summary.counters.inflated_updates, summary.counters.rejected_updates);
   }
   return 0;

@@ -30,18 +30,42 @@ Pipeline::Pipeline(const AppConfig& config)
       smoother_(config.filter) {}
 
 void Pipeline::close_segment(std::uint64_t first, std::uint64_t last, bool truncated,
-                             const SegmentFn& on_segment, PipelineSummary& summary) {
+                             const SegmentFn& on_segment, const EventFn& on_event, PipelineSummary& summary) {
   SmoothedSegment seg{static_cast<std::int64_t>(summary.segments), first, last, {}, truncated};
   seg.rows.resize(static_cast<std::size_t>(last - first + 1));
+  // Guard: an RTS correction moves a state by a few filtered sigmas at most. A smoothed state
+  // that is not finite or lies beyond kMaxSigmas of the filtered one means the forward run was
+  // inconsistent (e.g. uncalibrated sensor errors): keep the filtered estimate and say so.
+  constexpr double kMaxSigmas = 20.0;
+  bool diverged = false;
+  char why[200] = "";
   smoother_.smooth(ring_, first, last, [&](const SmoothedSample& s) {
     rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(s.index - first)];
     row.time_ns = s.time_ns;
+    const HistoryEntry& f = ring_.at(s.index);
     for (int i = 0; i < kSize; ++i) {
       row.state[i] = static_cast<double>(s.x(i));
       row.var[i] = static_cast<double>(s.var(i));
+      const int diag = i * kSize - i * (i - 1) / 2;  // (i, i) in the packed upper triangle
+      const double sigma = std::sqrt(std::max(0.0, static_cast<double>(f.P_packed[diag])));
+      const double moved = std::abs(row.state[i] - static_cast<double>(f.x[i]));
+      if (!diverged && i >= kAccel.offset && (!std::isfinite(row.state[i]) || moved > kMaxSigmas * sigma + 1e-6)) {
+        diverged = true;
+        std::snprintf(why, sizeof why, "%s moved by %.3g, %g filtered sigmas = %.3g", state::kNames[i], moved,
+                      kMaxSigmas, kMaxSigmas * sigma);
+      }
     }
   });
   ++summary.segments;
+  if (diverged) {
+    char text[320];
+    std::snprintf(text, sizeof text, "smoothing of segment %lld rejected (%s): the filtered estimate is kept; "
+                  "the forward run is inconsistent, e.g. the sensor errors are not calibrated",
+                  static_cast<long long>(seg.id), why);
+    on_event({seg.rows.front().time_ns, "smoother_rejected", text});
+    ++summary.rejected_segments;
+    return;
+  }
   if (on_segment) on_segment(seg);
 }
 
@@ -156,7 +180,7 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
       rest_start_ns = s.time_ns;
     }
     if (open && !moving && s.time_ns - rest_start_ns >= margin_ns && index >= rest_since) {
-      close_segment(segment_first, index, false, on_segment, summary);
+      close_segment(segment_first, index, false, on_segment, on_event, summary);
       open = false;
       any_closed = true;
       previous_last = index;
@@ -167,14 +191,14 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
                     "smoothed the last %zu samples only; raise smoother.capacity_samples",
                     ring_.capacity(), ring_.capacity());
       on_event({s.time_ns, "smoother_overflow", text});
-      close_segment(segment_first, index, true, on_segment, summary);
+      close_segment(segment_first, index, true, on_segment, on_event, summary);
       any_closed = true;
       previous_last = index;
       segment_first = index + 1;
     }
   }
   if (smoothing && open && ring_.total_pushed() > segment_first + 1 && ring_.holds(segment_first)) {
-    close_segment(segment_first, ring_.total_pushed() - 1, false, on_segment, summary);  // end of run
+    close_segment(segment_first, ring_.total_pushed() - 1, false, on_segment, on_event, summary);  // end of run
   }
   summary.counters = ekf_.counters();
   return summary;

@@ -81,6 +81,12 @@ TEST(Pipeline, UncalibratedSeedSetupDoesNotConverge) {
   for (const auto& s : r.value().sensor_errors)
     if (s.name.rfind("scale_accel", 0) == 0) worst_scale_error = std::max(worst_scale_error, std::abs(s.error));
   CHECK(worst_scale_error > 0.02 || r.value().position_rms_m > 1.0);
+  // the smoother must not turn that into NaN or astronomical numbers: diverged segments are
+  // rejected (and counted), the others stay finite
+  for (const auto& seg : run.segments)
+    for (const auto& row : seg.rows)
+      for (double v : row.state) CHECK(std::isfinite(v) && std::abs(v) < 1e4);
+  CHECK(run.summary.rejected_segments + run.segments.size() == run.summary.segments);
 }
 
 TEST(Pipeline, SmootherClosesOneSegmentPerMovement) {

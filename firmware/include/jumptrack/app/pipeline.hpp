@@ -25,6 +25,7 @@ struct PipelineEvent {
 struct PipelineSummary {
   std::size_t samples = 0;
   std::size_t segments = 0;
+  std::size_t rejected_segments = 0;  ///< smoothing rejected by the divergence guard
   std::size_t rest_samples = 0;
   std::size_t rejected_samples = 0;
   FilterCounters counters;
@@ -59,7 +60,7 @@ class Pipeline {
  private:
   void initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event);
   void close_segment(std::uint64_t first, std::uint64_t last, bool truncated, const SegmentFn& on_segment,
-                     PipelineSummary& summary);
+                     const EventFn& on_event, PipelineSummary& summary);
 
   AppConfig config_;
   Ekf ekf_;
