@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace jt::app {
 
@@ -58,11 +59,10 @@ void Pipeline::close_segment(std::uint64_t first, std::uint64_t last, bool trunc
   });
   ++summary.segments;
   if (diverged) {
-    char text[320];
-    std::snprintf(text, sizeof text, "smoothing of segment %lld rejected (%s): the filtered estimate is kept; "
-                  "the forward run is inconsistent, e.g. the sensor errors are not calibrated",
-                  static_cast<long long>(seg.id), why);
-    on_event({seg.rows.front().time_ns, "smoother_rejected", text});
+    on_event({seg.rows.front().time_ns, "smoother_rejected",
+              "smoothing of segment " + std::to_string(seg.id) + " rejected (" + why +
+                  "): the filtered estimate is kept; the forward run is inconsistent, e.g. the sensor "
+                  "errors are not calibrated"});
     ++summary.rejected_segments;
     return;
   }
