@@ -12,7 +12,14 @@ target_include_directories(jt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jt_app PUBLIC jt_core jt_hal jt_recording PRIVATE tomlplusplus::tomlplusplus)
 jt_set_warnings(jt_app)
 
-add_executable(jumptrack src/main.cpp)
+add_executable(jumptrack
+  src/main.cpp
+  src/cli/common.cpp
+  src/cli/cmd_sim.cpp
+  src/cli/cmd_filter.cpp
+  src/cli/cmd_eval.cpp
+  src/cli/cmd_export.cpp
+)
 target_link_libraries(jumptrack PRIVATE jt_app jt_host_sim jt_recording CLI11::CLI11)
 target_compile_definitions(jumptrack PRIVATE JT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 jt_set_warnings(jumptrack)

@@ -1,0 +1,99 @@
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/recording/reader.hpp"
+#include "jumptrack/recording/writer.hpp"
+
+namespace jt::cli {
+namespace {
+
+struct FilterArgs {
+  std::string in, out, config;
+  bool overwrite = false;
+  bool no_smoother = false;
+  bool calibration_from_truth = false;
+  bool quiet = false;
+};
+
+int run_filter(const FilterArgs& a) {
+  auto cfg = config_or_report(a.config);
+  if (!cfg) return 1;
+  if (a.no_smoother) cfg->smoother.enabled = false;
+  rec::RecordingReader reader;
+  if (auto s = reader.open(a.in); !s.ok) return fail(s.message);
+  if (auto s = reader.check_imu_not_empty(); !s.ok) return fail(s.message);
+  if (a.calibration_from_truth) {
+    auto errors = reader.true_sensor_errors();
+    if (!errors.ok) return fail(errors.message + " (--calibration-from-truth needs a simulated recording)");
+    app::apply_known_sensor_errors(errors.value, cfg->filter);
+  }
+  auto imu = reader.read_imu();
+  if (!imu.ok) return fail(imu.message);
+
+  rec::RecordingWriter w;
+  if (auto s = w.open(a.out, writer_options(a.overwrite)); !s.ok) return fail(s.message);
+  if (auto s = w.copy_from(reader); !s.ok) return fail(s.message);
+  for (const rec::Status& s : {w.set_meta("filter_config_toml", app::to_toml(*cfg)),
+                               w.set_meta("filter_software_version", JT_SOFTWARE_VERSION),
+                               w.set_meta("filter_calibration", a.calibration_from_truth ? "truth" : "none")}) {
+    if (!s.ok) return fail(s.message);
+  }
+
+  const bool progress = !a.quiet && isatty(STDERR_FILENO) && imu.value.size() > 200000;
+  std::size_t done = 0;
+  rec::Status write_status;
+  app::Pipeline pipeline(*cfg);
+  const app::PipelineSummary summary = pipeline.run(
+      imu.value,
+      [&](const rec::EstimateRow& row) {
+        if (write_status.ok) write_status = w.add_estimate(row);
+        if (progress && (++done % 50000) == 0)
+          std::fprintf(stderr, "\rfiltering: %5.1f %%", 100.0 * static_cast<double>(done) / static_cast<double>(imu.value.size()));
+      },
+      [&](const app::PipelineEvent& e) {
+        if (write_status.ok) write_status = w.add_event(e.time_ns, e.kind, e.text);
+      },
+      [&](const app::SmoothedSegment& seg) {
+        for (const auto& row : seg.rows)
+          if (write_status.ok) write_status = w.add_smoothed(row, seg.id);
+      });
+  if (progress) std::fprintf(stderr, "\r%30s\r", "");
+  if (!write_status.ok) { (void)w.close(); return fail(write_status.message); }
+  if (auto s = w.close(); !s.ok) return fail(s.message);
+  if (summary.rejected_segments > 0)
+    std::fprintf(stderr, "jumptrack: warning: smoothing of %zu of %zu segments was rejected as diverged "
+                 "(events 'smoother_rejected' in %s); calibrate the sensor first\n",
+                 summary.rejected_segments, summary.segments, a.out.c_str());
+  if (!a.quiet) {
+    std::printf("wrote %s: %zu estimates, %zu at rest, %zu segments (%zu smoothing rejected), %zu rejected samples, "
+                "%lu inflated / %lu rejected updates\n",
+                a.out.c_str(), summary.samples, summary.rest_samples, summary.segments, summary.rejected_segments,
+                summary.rejected_samples,
+                summary.counters.inflated_updates, summary.counters.rejected_updates);
+  }
+  return 0;
+}
+
+
+}  // namespace
+
+Command add_filter(CLI::App& app) {
+  auto a = std::make_shared<FilterArgs>();
+  CLI::App* sub = app.add_subcommand("filter", "Run the EKF over a recording and write its estimates");
+  sub->add_option("input", a->in, "input recording")->required();
+  sub->add_option("-o,--output", a->out, "output recording (input's meta, imu, truth + estimates)")->required();
+  sub->add_option("--config", a->config, "TOML configuration")->check(CLI::ExistingFile);
+  sub->add_flag("--calibration-from-truth", a->calibration_from_truth,
+                   "start from the simulator's true sensor errors (simulated recordings only)");
+  sub->add_flag("--overwrite", a->overwrite, "replace an existing output file");
+  sub->add_flag("--no-smoother", a->no_smoother, "forward filter only (no RTS pass, no smoothed table)");
+  sub->add_flag("-q,--quiet", a->quiet, "no summary or progress");
+
+  return {sub, [a] { return run_filter(*a); }};
+}
+
+}  // namespace jt::cli

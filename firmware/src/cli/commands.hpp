@@ -1,0 +1,37 @@
+// The jumptrack subcommands. Each command file adds its CLI11 subcommand and returns the
+// function that runs it; main() dispatches to the one that was parsed.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "jumptrack/app/config.hpp"
+#include "jumptrack/recording/writer.hpp"
+
+#ifndef JT_SOFTWARE_VERSION
+#define JT_SOFTWARE_VERSION "0.0.0"
+#endif
+
+namespace jt::cli {
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command add_sim(CLI::App& app);
+Command add_filter(CLI::App& app);
+Command add_eval(CLI::App& app);
+Command add_export(CLI::App& app);
+
+// Shared helpers (common.cpp).
+/// Prints "jumptrack: <message>" to stderr and returns 1 (the exit code).
+int fail(const std::string& message);
+/// Loads a --config file (the defaults when empty); reports errors with file and line.
+std::optional<app::AppConfig> config_or_report(const std::string& path);
+rec::WriterOptions writer_options(bool overwrite);
+
+}  // namespace jt::cli
