@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <string>
 
+#include "jumptrack/app/segment_summary.hpp"
+
 namespace jt::app {
 
 using namespace jt::state;
@@ -28,11 +30,12 @@ Pipeline::Pipeline(const AppConfig& config)
       ekf_(config.filter),
       detector_(config.rest),
       ring_(config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1),
-      smoother_(config.filter) {}
+      smoother_(config.filter),
+      status_ring_(ring_.capacity(), 0u) {}
 
 void Pipeline::close_segment(std::uint64_t first, std::uint64_t last, bool truncated,
                              const SegmentFn& on_segment, const EventFn& on_event, PipelineSummary& summary) {
-  SmoothedSegment seg{static_cast<std::int64_t>(summary.segments), first, last, {}, truncated};
+  SmoothedSegment seg{static_cast<std::int64_t>(summary.segments), first, last, {}, truncated, true, {}};
   seg.rows.resize(static_cast<std::size_t>(last - first + 1));
   // Guard: an RTS correction moves a state by a few filtered sigmas at most. A smoothed state
   // that is not finite or lies beyond kMaxSigmas of the filtered one means the forward run was
@@ -64,8 +67,23 @@ void Pipeline::close_segment(std::uint64_t first, std::uint64_t last, bool trunc
                   "): the filtered estimate is kept; the forward run is inconsistent, e.g. the sensor "
                   "errors are not calibrated"});
     ++summary.rejected_segments;
-    return;
+    seg.smoothed = false;
+    for (std::uint64_t k = first; k <= last; ++k) {  // the filtered estimate, for the summary
+      const HistoryEntry& f = ring_.at(k);
+      rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(k - first)];
+      for (int i = 0; i < kSize; ++i) {
+        row.state[i] = static_cast<double>(f.x[i]);
+        row.var[i] = static_cast<double>(f.P_packed[i * kSize - i * (i - 1) / 2]);
+      }
+    }
   }
+  // the forward pass's fusion status of each sample (the history ring holds x and P only)
+  for (std::uint64_t k = first; k <= last; ++k) {
+    rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(k - first)];
+    row.status = status_ring_[static_cast<std::size_t>(k % status_ring_.size())];
+    row.zero_velocity = (row.status & kStatusZeroVelocity) != 0;
+  }
+  seg.summary = summarize_segment(seg.id, seg.rows, seg.smoothed, truncated);
   if (on_segment) on_segment(seg);
 }
 
@@ -116,7 +134,7 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
   // Movement segments: open at the first moving sample (minus the margin), close once the
   // sensor has been at rest for the margin again.
   const bool smoothing = config_.smoother.enabled;
-  bool moving = false, open = false;
+  bool moving = false, open = false, before_first_rest = true, first_truncated = false;
   std::uint64_t segment_first = 0, rest_since = 0, previous_last = 0;
   bool any_closed = false;
   std::int64_t rest_start_ns = 0;
@@ -163,7 +181,26 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
     if (!smoothing) continue;
     const std::uint64_t index = ring_.total_pushed();
     ring_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P());
-    if (!at_rest && !moving) {  // a movement starts
+    status_ring_[static_cast<std::size_t>(index % status_ring_.size())] = status;
+    if (before_first_rest) {
+      // The detector reports motion until its window has filled and min_rest_s has passed: a
+      // start at rest is no movement. A recording that starts moving gets its first segment
+      // (from the oldest sample held) when the first rest comes.
+      if (!at_rest) continue;
+      before_first_rest = false;
+      const double warmup_s = static_cast<double>(config_.rest.window_samples) * static_cast<double>(dt_s) +
+                              config_.rest.min_rest_s + config_.smoother.margin_s;
+      if (static_cast<double>(s.time_ns - imu.front().time_ns) * 1e-9 > warmup_s) {
+        open = true;
+        segment_first = ring_.oldest_index();
+        rest_since = index;
+        rest_start_ns = s.time_ns;
+        first_truncated = segment_first > 0;
+        if (first_truncated)
+          on_event({s.time_ns, "smoother_overflow", "the recording starts moving for longer than the smoother "
+                    "history: only its last " + std::to_string(ring_.capacity()) + " samples are smoothed"});
+      }
+    } else if (!at_rest && !moving) {  // a movement starts
       moving = true;
       if (!open) {
         open = true;
@@ -180,7 +217,8 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
       rest_start_ns = s.time_ns;
     }
     if (open && !moving && s.time_ns - rest_start_ns >= margin_ns && index >= rest_since) {
-      close_segment(segment_first, index, false, on_segment, on_event, summary);
+      close_segment(segment_first, index, first_truncated, on_segment, on_event, summary);
+      first_truncated = false;
       open = false;
       any_closed = true;
       previous_last = index;

@@ -91,6 +91,7 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
 
   std::vector<std::string> written;
   for (Table t : kAllTables) {
+    if (!reader.has_table(t)) continue;  // an older file
     const std::string name = table_name(t);
     if (options.skip_empty_tables) {
       auto n = reader.count_rows(t);

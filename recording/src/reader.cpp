@@ -56,6 +56,7 @@ struct RecordingReader::Impl {
 
   /// Runs SELECT <columns of t> FROM t in time order and calls `row` for each result row.
   Status query(Table t, const std::function<bool(sqlite3_stmt*)>& row) const {
+    if (version < first_format_version(t)) return Status::success();  // an older file: no such table
     const std::string name = table_name(t);
     const std::string sql = "SELECT " + detail::join(detail::column_names(t), ", ") + " FROM " +
                             name +
@@ -75,6 +76,7 @@ struct RecordingReader::Impl {
 
   Status validate_tables() const {
     for (Table t : kAllTables) {
+      if (version < first_format_version(t)) continue;
       auto st = detail::prepare(db.get(), "SELECT name FROM pragma_table_info(?1)",
                                 path + ": checking table " + table_name(t));
       if (!st.ok) return st;
@@ -126,6 +128,10 @@ const std::string& RecordingReader::path() const {
 }
 
 int RecordingReader::format_version() const { return is_open() ? impl_->version : 0; }
+
+bool RecordingReader::has_table(Table table) const {
+  return is_open() && impl_->version >= first_format_version(table);
+}
 
 void RecordingReader::close() {
   if (impl_) {
@@ -305,6 +311,7 @@ Result<jt::SensorErrors> RecordingReader::true_sensor_errors() const {
 
 Result<std::int64_t> RecordingReader::count_rows(Table table) const {
   if (!is_open()) return not_open("count_rows");
+  if (!has_table(table)) return static_cast<std::int64_t>(0);
   const std::string name = table_name(table);
   auto q = detail::prepare(impl_->db.get(), "SELECT count(*) FROM " + name,
                            impl_->path + ": counting rows of " + name);
@@ -390,6 +397,27 @@ Status RecordingReader::for_each_event(const std::function<bool(const Event&)>& 
   });
 }
 
+Status RecordingReader::for_each_segment(const std::function<bool(const SegmentRow&)>& fn) const {
+  if (!is_open()) return not_open("for_each_segment");
+  SegmentRow g;
+  return impl_->query(Table::kSegment, [&](sqlite3_stmt* st) {
+    int c = 0;
+    for (std::int64_t* v : {&g.start_ns, &g.end_ns, &g.segment_id, &g.samples, &g.moving_start_ns,
+                            &g.moving_end_ns})
+      *v = sqlite3_column_int64(st, c++);
+    g.duration_s = column_real(st, c++);
+    g.moving_duration_s = column_real(st, c++);
+    for (double& v : g.displacement_global_m) v = column_real(st, c++);
+    for (double& v : g.sigma_displacement_global_m) v = column_real(st, c++);
+    for (double* v : {&g.displacement_m, &g.sigma_displacement_m, &g.peak_height_m, &g.sigma_peak_height_m})
+      *v = column_real(st, c++);
+    g.peak_time_ns = sqlite3_column_int64(st, c++);
+    g.smoothed = sqlite3_column_int64(st, c++) != 0;
+    g.truncated = sqlite3_column_int64(st, c) != 0;
+    return fn(g);
+  });
+}
+
 namespace {
 template <class T, class ForEach>
 Result<std::vector<T>> collect(const RecordingReader& r, Table t, ForEach for_each) {
@@ -425,6 +453,10 @@ Result<std::vector<SmoothedRow>> RecordingReader::read_smoothed() const {
 }
 Result<std::vector<Event>> RecordingReader::read_events() const {
   return collect<Event>(*this, Table::kEvent, [this](const auto& f) { return for_each_event(f); });
+}
+Result<std::vector<SegmentRow>> RecordingReader::read_segments() const {
+  return collect<SegmentRow>(*this, Table::kSegment,
+                             [this](const auto& f) { return for_each_segment(f); });
 }
 
 }  // namespace jt::rec

@@ -98,6 +98,23 @@ std::vector<Column> make_smoothed() {
 
 std::vector<Column> make_event() { return {integer("time_ns"), text("kind"), text("text")}; }
 
+// One row per closed movement segment (SegmentRow in rows.hpp); time_ns is its first sample.
+std::vector<Column> make_segment() {
+  std::vector<Column> c{integer("time_ns"), integer("end_ns"), integer("segment_id"),
+                        integer("samples"), integer("moving_start_ns"), integer("moving_end_ns"),
+                        real("duration_s"), real("moving_duration_s")};
+  add_xyz(c, "displacement_", "_m");
+  add_xyz(c, "sigma_displacement_", "_m");
+  c.push_back(real("displacement_m"));
+  c.push_back(real("sigma_displacement_m"));
+  c.push_back(real("peak_height_m"));
+  c.push_back(real("sigma_peak_height_m"));
+  c.push_back(integer("peak_time_ns"));
+  c.push_back(integer("smoothed"));
+  c.push_back(integer("truncated"));
+  return c;
+}
+
 std::vector<std::string> make_sensor_error_keys() {
   std::vector<std::string> k;
   for (const char* a : {"x", "y", "z"}) k.push_back(std::string("true_bias_accel_") + a + "_mps2");
@@ -127,6 +144,7 @@ struct Schema {
   std::vector<Column> estimate = make_estimate();
   std::vector<Column> smoothed = make_smoothed();
   std::vector<Column> event = make_event();
+  std::vector<Column> segment = make_segment();
   std::vector<std::string> sensor_error_keys = make_sensor_error_keys();
 };
 
@@ -156,6 +174,8 @@ const char* table_name(Table table) {
       return "smoothed";
     case Table::kEvent:
       return "event";
+    case Table::kSegment:
+      return "segment";
   }
   return "?";
 }
@@ -174,6 +194,8 @@ const std::vector<Column>& columns(Table table) {
       return schema().smoothed;
     case Table::kEvent:
       return schema().event;
+    case Table::kSegment:
+      return schema().segment;
   }
   return schema().meta;
 }

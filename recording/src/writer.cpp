@@ -24,8 +24,6 @@ using detail::Stmt;
 
 namespace {
 
-constexpr int kTableCount = 6;
-
 int index_of(Table t) { return static_cast<int>(t); }
 
 const char* kDefaultUnits =
@@ -472,6 +470,29 @@ Status RecordingWriter::add_smoothed(const EstimateRow& row, std::int64_t segmen
   return w.insert_row(Table::kSmoothed);
 }
 
+Status RecordingWriter::add_segment(const SegmentRow& seg) {
+  if (!is_open()) {
+    return impl_ ? impl_->not_open("add_segment") : Status::failure("moved-from writer");
+  }
+  Impl& w = *impl_;
+  if (auto s = w.begin_if_needed(); !s.ok) return s;
+  sqlite3_stmt* st = w.prepared(Table::kSegment);
+  int c = 1;
+  for (std::int64_t v : {seg.start_ns, seg.end_ns, seg.segment_id, seg.samples, seg.moving_start_ns,
+                         seg.moving_end_ns})
+    sqlite3_bind_int64(st, c++, v);
+  bind_real(st, c++, seg.duration_s);
+  bind_real(st, c++, seg.moving_duration_s);
+  for (double v : seg.displacement_global_m) bind_real(st, c++, v);
+  for (double v : seg.sigma_displacement_global_m) bind_real(st, c++, v);
+  for (double v : {seg.displacement_m, seg.sigma_displacement_m, seg.peak_height_m, seg.sigma_peak_height_m})
+    bind_real(st, c++, v);
+  sqlite3_bind_int64(st, c++, seg.peak_time_ns);
+  sqlite3_bind_int(st, c++, seg.smoothed ? 1 : 0);
+  sqlite3_bind_int(st, c, seg.truncated ? 1 : 0);
+  return w.insert_row(Table::kSegment);
+}
+
 Status RecordingWriter::add_event(std::int64_t time_ns, std::string_view kind,
                                   std::string_view text) {
   if (!is_open())
@@ -519,11 +540,11 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
   if (!source.is_open()) {
     return Status::failure(w.path + ": copy_from: the source reader is not open: open() it first");
   }
-  if (source.format_version() != kFormatVersion) {
+  if (source.format_version() > kFormatVersion || source.format_version() < kOldestReadableFormatVersion) {
     return Status::failure(w.path + ": copy_from " + source.path() +
                            ": source has format_version " +
                            std::to_string(source.format_version()) + ", copying needs " +
-                           std::to_string(kFormatVersion));
+                           std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion));
   }
   std::error_code ec;
   if (std::filesystem::equivalent(source.path(), w.path, ec)) {
@@ -548,7 +569,7 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
   auto run = [&]() -> Status {
     if (auto s = w.begin_if_needed(); !s.ok) return s;
     for (Table t : kAllTables) {
-      if ((tables & (1u << index_of(t))) == 0) continue;
+      if ((tables & (1u << index_of(t))) == 0 || !source.has_table(t)) continue;
       const std::string name = table_name(t);
       const std::string cols = detail::join(detail::column_names(t), ", ");
       if (t == Table::kMeta) {

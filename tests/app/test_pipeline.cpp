@@ -86,7 +86,10 @@ TEST(Pipeline, UncalibratedSeedSetupDoesNotConverge) {
   for (const auto& seg : run.segments)
     for (const auto& row : seg.rows)
       for (double v : row.state) CHECK(std::isfinite(v) && std::abs(v) < 1e4);
-  CHECK(run.summary.rejected_segments + run.segments.size() == run.summary.segments);
+  LONGS_EQUAL(run.summary.segments, run.segments.size());
+  size_t rejected = 0;
+  for (const auto& seg : run.segments) rejected += seg.smoothed ? 0 : 1;
+  LONGS_EQUAL(run.summary.rejected_segments, rejected);
 }
 
 TEST(Pipeline, SmootherClosesOneSegmentPerMovement) {

@@ -42,6 +42,20 @@ check "calibrated filter: orientation RMS below 0.5 deg" /usr/bin/python3 -c "im
 check "export writes imu.csv with a unit header" bash -c "head -1 '$T/csv/imu.csv' | grep -q accel_x_mps2"
 check "export writes one line per estimate plus the header" \
   test "$(($(wc -l < "$T/csv/estimate.csv") - 1))" = "$(sqlite3 "$T/f.db" 'select count(*) from estimate')"
+"$J" segments "$T/f.db" > "$T/segments.txt"
+check "segments prints one line per segment row" \
+  test "$(grep -c ' smoothed' "$T/segments.txt")" = "$(sqlite3 "$T/f.db" 'select count(*) from segment where smoothed = 1')"
+check "filter writes a segment row per closed movement (12 s cube: at least 1)" \
+  test "$(sqlite3 "$T/f.db" 'select count(*) >= 1 from segment')" = 1
+seg_json=$("$J" segments "$T/f.db" --json)
+check "segments --json: displacement and peak height with sigmas" /usr/bin/python3 -c "
+import json, sys
+s = json.loads(sys.argv[1])['segments']
+ok = len(s) >= 1 and all(k in s[0] for k in ('start_s', 'end_s', 'duration_s', 'displacement_m', 'sigma_displacement_m', 'peak_height_m', 'sigma_peak_height_m', 'displacement_global_m'))
+ok = ok and all(g['end_s'] > g['start_s'] and g['sigma_displacement_m'] >= 0 for g in s)
+sys.exit(0 if ok else 1)" "$seg_json"
+check "--no-smoother: no segment rows, segments says why" bash -c "'$J' segments '$T/n.db' | grep -q 'no movement segments'"
+expect_error "segments of an unfiltered recording" "run \`jumptrack filter" "$J" segments "$T/a.db"
 
 expect_error "missing input file" "no such file" "$J" filter "$T/none.db" -o "$T/x.db"
 printf 'hello' > "$T/text.db"

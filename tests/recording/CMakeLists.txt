@@ -9,5 +9,5 @@ jt_add_cpputest(NAME jt_recording_tests
     test_copy_csv.cpp
     test_crash_safety.cpp
   LIBS jt_recording SQLite::SQLite3
-  GROUPS RecordingRoundTrip RecordingMeta RecordingErrors RecordingCopy RecordingCsv
+  GROUPS RecordingRoundTrip RecordingMeta RecordingErrors RecordingCopy RecordingCsv RecordingFormatVersion1
          RecordingCrashSafety)

@@ -160,7 +160,7 @@ TEST(RecordingCsv, OneFilePerTableWithUnitsInTheHeader) {
   const std::string out = dir.file("csv");
   auto files = export_csv(in, out);
   CHECK_OK(files);
-  LONGS_EQUAL(6, files.value.size());
+  LONGS_EQUAL(kTableCount, files.value.size());  // one per table, segment included
 
   const auto imu = read_lines(out + "/imu.csv");
   LONGS_EQUAL(kImuRows + 1, imu.size());

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "jumptrack/recording/csv_export.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "jumptrack/recording/writer.hpp"
 #include "recording_test_support.hpp"
@@ -189,7 +190,7 @@ TEST(RecordingErrors, UnsupportedFormatVersion) {
   STRCMP_CONTAINS((path +
                    " has recording format_version 99, but this build supports "
                    "format_version " +
-                   std::to_string(kFormatVersion))
+                   std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion))
                       .c_str(),
                   s.message.c_str());
   STRCMP_CONTAINS("newer jumptrack", s.message.c_str());
@@ -252,4 +253,57 @@ TEST(RecordingErrors, WriterReportsAMissingDirectory) {
   CHECK_FALSE(s.ok);
   STRCMP_CONTAINS(("cannot create " + path).c_str(), s.message.c_str());
   STRCMP_CONTAINS("directory exists", s.message.c_str());
+}
+
+TEST_GROUP(RecordingFormatVersion1) {
+  test::TempDir dir;
+};
+
+TEST(RecordingFormatVersion1, OlderFileWithoutSegmentTableIsReadAndCopied) {
+  // A format_version 1 file as the previous build wrote it: no segment table.
+  const std::string old_path = dir.file("v1.db");
+  make_recording(old_path);
+  run_sql(old_path, "DROP TABLE segment; UPDATE meta SET value = '1' WHERE key = 'format_version';");
+  RecordingReader r;
+  CHECK_OK(r.open(old_path));
+  LONGS_EQUAL(1, r.format_version());
+  CHECK_FALSE(r.has_table(Table::kSegment));
+  CHECK_TRUE(r.has_table(Table::kSmoothed));
+  auto n = r.count_rows(Table::kSegment);
+  CHECK_OK(n);
+  LONGS_EQUAL(0, n.value);
+  auto segs = r.read_segments();
+  CHECK_OK(segs);
+  LONGS_EQUAL(0, segs.value.size());
+  LONGS_EQUAL(1, r.read_imu().value.size());
+  // copied into a current file (what `jumptrack filter` does), which then has the table
+  const std::string new_path = dir.file("v2.db");
+  {
+    RecordingWriter w;
+    CHECK_OK(w.open(new_path));
+    CHECK_OK(w.copy_from(r, kCopyMeta | kCopyImu | kCopyTruth | kCopySegment));
+    CHECK_OK(w.close());
+  }
+  RecordingReader r2;
+  CHECK_OK(r2.open(new_path));
+  LONGS_EQUAL(kFormatVersion, r2.format_version());
+  CHECK_TRUE(r2.has_table(Table::kSegment));
+  LONGS_EQUAL(1, r2.read_imu().value.size());
+  // CSV export of the old file writes the tables it has and no segment.csv
+  CsvOptions o;
+  o.skip_empty_tables = false;
+  auto files = export_csv(old_path, dir.file("csv"), o);
+  CHECK_OK(files);
+  for (const auto& f : files.value) CHECK_TRUE(f.find("segment.csv") == std::string::npos);
+  LONGS_EQUAL(6, files.value.size());
+}
+
+TEST(RecordingFormatVersion1, OlderFileMissingAnotherTableIsStillDamaged) {
+  const std::string old_path = dir.file("v1_damaged.db");
+  make_recording(old_path);
+  run_sql(old_path, "DROP TABLE segment; DROP TABLE event; UPDATE meta SET value = '1' WHERE key = 'format_version';");
+  RecordingReader r;
+  const Status s = r.open(old_path);
+  CHECK_FALSE(s.ok);
+  STRCMP_CONTAINS("table event is missing (format_version 1", s.message.c_str());
 }

@@ -128,6 +128,59 @@ TEST(RecordingRoundTrip, EstimateAndSmoothedIdentical) {
   CHECK_TRUE(std::isnan(est.value[2].var[24]));
 }
 
+TEST(RecordingRoundTrip, SegmentsIdentical) {
+  std::vector<SegmentRow> want(3);
+  for (int i = 0; i < 3; ++i) {
+    SegmentRow& g = want[static_cast<std::size_t>(i)];
+    g.segment_id = i;
+    g.start_ns = 1'000'000'000LL * i + 7;
+    g.end_ns = g.start_ns + 2'500'000'000LL;
+    g.moving_start_ns = g.start_ns + 200'000'000;
+    g.moving_end_ns = g.end_ns - 200'000'000;
+    g.samples = 2501 + i;
+    g.duration_s = 2.5;
+    g.moving_duration_s = 2.1 + 0.1 * i;
+    for (int a = 0; a < 3; ++a) {
+      g.displacement_global_m[a] = 0.01 * (a + 1) * (i + 1) - 0.025;
+      g.sigma_displacement_global_m[a] = 1e-3 * (a + 1);
+    }
+    g.displacement_m = 0.123456789012345 * (i + 1);
+    g.sigma_displacement_m = i == 1 ? test::kNaN : 0.0017;
+    g.peak_height_m = 0.3 + 1e-4 * i;
+    g.sigma_peak_height_m = 0.0011;
+    g.peak_time_ns = g.start_ns + 1'234'567'891;
+    g.smoothed = i != 1;
+    g.truncated = i == 2;
+  }
+  {
+    RecordingWriter w;
+    CHECK_OK(w.open(path));
+    for (int i = 2; i >= 0; --i) CHECK_OK(w.add_segment(want[static_cast<std::size_t>(i)]));
+    CHECK_OK(w.close());
+  }
+  RecordingReader r;
+  CHECK_OK(r.open(path));
+  CHECK_TRUE(r.has_table(Table::kSegment));
+  auto got = r.read_segments();
+  CHECK_OK(got);
+  LONGS_EQUAL(3, got.value.size());
+  for (std::size_t i = 0; i < 3; ++i) {  // time order, every field exact
+    const SegmentRow& a = want[i];
+    const SegmentRow& b = got.value[i];
+    CHECK_TRUE(a.segment_id == b.segment_id && a.start_ns == b.start_ns && a.end_ns == b.end_ns);
+    CHECK_TRUE(a.moving_start_ns == b.moving_start_ns && a.moving_end_ns == b.moving_end_ns);
+    CHECK_TRUE(a.samples == b.samples && a.peak_time_ns == b.peak_time_ns);
+    CHECK_TRUE(a.smoothed == b.smoothed && a.truncated == b.truncated);
+    for (int k = 0; k < 3; ++k) {
+      CHECK_TRUE(same(a.displacement_global_m[k], b.displacement_global_m[k]));
+      CHECK_TRUE(same(a.sigma_displacement_global_m[k], b.sigma_displacement_global_m[k]));
+    }
+    CHECK_TRUE(same(a.duration_s, b.duration_s) && same(a.moving_duration_s, b.moving_duration_s));
+    CHECK_TRUE(same(a.displacement_m, b.displacement_m) && same(a.sigma_displacement_m, b.sigma_displacement_m));
+    CHECK_TRUE(same(a.peak_height_m, b.peak_height_m) && same(a.sigma_peak_height_m, b.sigma_peak_height_m));
+  }
+}
+
 TEST(RecordingRoundTrip, EventsIdenticalInTimeOrder) {
   {
     RecordingWriter w;
@@ -232,7 +285,7 @@ TEST(RecordingMeta, TypedValuesRoundTrip) {
   auto all = r.read_meta();
   CHECK_OK(all);
   STRCMP_EQUAL("second", all.value.at("replaced").c_str());
-  STRCMP_EQUAL("1", all.value.at(meta_key::kFormatVersion).c_str());
+  STRCMP_EQUAL(std::to_string(kFormatVersion).c_str(), all.value.at(meta_key::kFormatVersion).c_str());
   // Written by the writer itself:
   CHECK_TRUE(all.value.count(meta_key::kCreatedUtc) == 1);
   CHECK_TRUE(all.value.count(meta_key::kUnits) == 1);

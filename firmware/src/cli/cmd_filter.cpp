@@ -58,8 +58,10 @@ int run_filter(const FilterArgs& a) {
         if (write_status.ok) write_status = w.add_event(e.time_ns, e.kind, e.text);
       },
       [&](const app::SmoothedSegment& seg) {
-        for (const auto& row : seg.rows)
-          if (write_status.ok) write_status = w.add_smoothed(row, seg.id);
+        if (seg.smoothed)
+          for (const auto& row : seg.rows)
+            if (write_status.ok) write_status = w.add_smoothed(row, seg.id);
+        if (write_status.ok) write_status = w.add_segment(seg.summary);
       });
   if (progress) std::fprintf(stderr, "\r%30s\r", "");
   if (!write_status.ok) { (void)w.close(); return fail(write_status.message); }

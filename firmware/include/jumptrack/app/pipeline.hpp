@@ -35,12 +35,14 @@ struct PipelineSummary {
 /// truth, or a calibration): sigma of 1 % of the seed's P0.
 void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params);
 
-/// One smoothed movement: rows in time order, sample indices [first, last] of the run.
+/// One closed movement: rows in time order, sample indices [first, last] of the run.
 struct SmoothedSegment {
   std::int64_t id;
   std::uint64_t first, last;
-  std::vector<rec::EstimateRow> rows;
+  std::vector<rec::EstimateRow> rows;  ///< smoothed; the filtered ones when !smoothed
   bool truncated;  ///< longer than the history ring: only its last part was smoothed
+  bool smoothed;   ///< false: the RTS pass diverged and was rejected (event smoother_rejected)
+  rec::SegmentRow summary;  ///< summarize_segment() of rows
 };
 
 class Pipeline {
@@ -67,6 +69,7 @@ class Pipeline {
   RestDetector detector_;
   HistoryRing ring_;
   RtsSmoother smoother_;
+  std::vector<std::uint32_t> status_ring_;  ///< fusion status per ring entry (same indexing)
 };
 
 }  // namespace jt::app

@@ -49,6 +49,9 @@ class RecordingReader {
   bool is_open() const;
   const std::string& path() const;
   int format_version() const;  ///< of the open file; 0 when closed
+  /// Whether the open file's format_version has this table (segment: from version 2). Reading
+  /// a table the file lacks gives no rows.
+  bool has_table(Table table) const;
 
   /// All meta keys and their TEXT values.
   Result<MetaMap> read_meta() const;
@@ -69,6 +72,7 @@ class RecordingReader {
   Result<std::vector<EstimateRow>> read_estimates() const;
   Result<std::vector<SmoothedRow>> read_smoothed() const;
   Result<std::vector<Event>> read_events() const;
+  Result<std::vector<SegmentRow>> read_segments() const;
 
   /// Streaming variants: the callback returns false to stop early (still ok).
   Status for_each_imu(const std::function<bool(const jt::hal::ImuSample&)>& fn) const;
@@ -76,6 +80,7 @@ class RecordingReader {
   Status for_each_estimate(const std::function<bool(const EstimateRow&)>& fn) const;
   Status for_each_smoothed(const std::function<bool(const SmoothedRow&)>& fn) const;
   Status for_each_event(const std::function<bool(const Event&)>& fn) const;
+  Status for_each_segment(const std::function<bool(const SegmentRow&)>& fn) const;
 
   struct Impl;
 

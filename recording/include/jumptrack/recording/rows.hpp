@@ -26,6 +26,25 @@ struct SmoothedRow {
   std::int64_t segment_id = 0;
 };
 
+/// Summary of one closed movement segment: what a user reads first; needs no ground truth.
+/// Positions are global frame (z up). 1-sigma values: sqrt of the variance the segment added,
+/// P(end) - P(start) of the smoothed position (docs/recording-format.md says why).
+struct SegmentRow {
+  std::int64_t segment_id = 0;
+  std::int64_t start_ns = 0, end_ns = 0;                ///< first and last sample smoothed
+  std::int64_t moving_start_ns = 0, moving_end_ns = 0;  ///< first and last sample not at rest
+  std::int64_t samples = 0;
+  double duration_s = 0.0, moving_duration_s = 0.0;
+  double displacement_global_m[3] = {0.0, 0.0, 0.0};  ///< p(end) - p(start)
+  double sigma_displacement_global_m[3] = {0.0, 0.0, 0.0};
+  double displacement_m = 0.0, sigma_displacement_m = 0.0;  ///< |p(end) - p(start)|
+  /// Highest z in the segment above the mean z of the rest that precedes the movement.
+  double peak_height_m = 0.0, sigma_peak_height_m = 0.0;
+  std::int64_t peak_time_ns = 0;
+  bool smoothed = true;    ///< false: the RTS pass was rejected, values are the filtered ones
+  bool truncated = false;  ///< longer than the smoother history: only its last part is held
+};
+
 /// Common values of Event::kind (others are allowed).
 namespace event_kind {
 constexpr const char* kGap = "gap";                         ///< samples were dropped

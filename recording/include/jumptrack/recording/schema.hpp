@@ -12,13 +12,17 @@
 namespace jt::rec {
 
 /// Schema version written to meta.format_version. Readers refuse files with a higher version.
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: table segment added
 /// Oldest format_version this build reads.
 constexpr int kOldestReadableFormatVersion = 1;
 
-enum class Table { kMeta, kImu, kTruth, kEstimate, kSmoothed, kEvent };
-constexpr Table kAllTables[] = {Table::kMeta,     Table::kImu,      Table::kTruth,
-                                Table::kEstimate, Table::kSmoothed, Table::kEvent};
+enum class Table { kMeta, kImu, kTruth, kEstimate, kSmoothed, kEvent, kSegment };
+constexpr Table kAllTables[] = {Table::kMeta,     Table::kImu,   Table::kTruth,  Table::kEstimate,
+                                Table::kSmoothed, Table::kEvent, Table::kSegment};
+constexpr int kTableCount = static_cast<int>(sizeof kAllTables / sizeof kAllTables[0]);
+
+/// The format_version that introduced a table (files of older versions lack it).
+constexpr int first_format_version(Table table) { return table == Table::kSegment ? 2 : 1; }
 
 /// SQL type affinity of a column.
 enum class ColumnType { kInteger, kReal, kText };
@@ -29,7 +33,7 @@ struct Column {
   bool not_null;  ///< REAL columns are nullable: NULL stands for NaN
 };
 
-/// "meta", "imu", "truth", "estimate", "smoothed", "event".
+/// "meta", "imu", "truth", "estimate", "smoothed", "event", "segment".
 const char* table_name(Table table);
 
 /// The columns of a table in schema order (without SQLite's implicit rowid).

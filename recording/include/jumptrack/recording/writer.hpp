@@ -53,6 +53,7 @@ enum CopyTables : unsigned {
   kCopyEstimate = 1u << 3,
   kCopySmoothed = 1u << 4,
   kCopyEvent = 1u << 5,
+  kCopySegment = 1u << 6,
 };
 
 class RecordingWriter {
@@ -87,11 +88,13 @@ class RecordingWriter {
   Status add_estimate(const EstimateRow& row);
   Status add_smoothed(const EstimateRow& row, std::int64_t segment_id);
   Status add_event(std::int64_t time_ns, std::string_view kind, std::string_view text);
+  Status add_segment(const SegmentRow& segment);
 
   /// Copies the selected tables of `source` into this recording with INSERT ... SELECT inside
   /// SQLite (fast: no rows pass through C++). Meta keys of the source replace keys of the same
   /// name here, except format_version and created_utc; call set_meta() afterwards to override.
   /// Refuses to copy a data table into one that already has rows, and a file into itself.
+  /// Sources of an older format_version are accepted; tables they lack are skipped.
   Status copy_from(const RecordingReader& source,
                    unsigned tables = kCopyMeta | kCopyImu | kCopyTruth);
 
