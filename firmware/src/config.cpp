@@ -143,6 +143,7 @@ std::map<std::string, Binding> make_bindings() {
     m[sg + "max_dt_s"] = number_key(JT_FIELD(filter.safeguards.max_dt_s));
     const std::string rd = "rest_detector.";
     m[rd + "window_samples"] = integer_key<int>(JT_FIELD(rest.window_samples));
+    m[rd + "lookahead_samples"] = integer_key<int>(JT_FIELD(rest.lookahead_samples));
     m[rd + "sigma_accel_mps2"] = number_key(JT_FIELD(rest.sigma_accel_mps2));
     m[rd + "sigma_rate_radps"] = number_key(JT_FIELD(rest.sigma_rate_radps));
     m[rd + "threshold"] = number_key(JT_FIELD(rest.threshold));
@@ -233,6 +234,9 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)
     return Error{origin + ": key 'rest_detector.window_samples' must be in 1.." +
                  std::to_string(RestDetector::kMaxWindow)};
+  if (config.rest.lookahead_samples < 0 || config.rest.lookahead_samples > RestDetector::kMaxWindow)
+    return Error{origin + ": key 'rest_detector.lookahead_samples' must be in 0.." +
+                 std::to_string(RestDetector::kMaxWindow) + ", found " + std::to_string(config.rest.lookahead_samples)};
   return config;
 }
 

@@ -1,5 +1,6 @@
 #include "jumptrack/app/pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -141,7 +142,21 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
   const std::int64_t margin_ns = static_cast<std::int64_t>(config_.smoother.margin_s * 1e9);
   std::int64_t previous_ns = imu.empty() ? 0 : imu.front().time_ns;
   const float max_dt_s = static_cast<float>(config_.filter.safeguards.max_dt_s);
-  for (const auto& s : imu) {
+  // The detector sees samples corrected by the current bias and scale estimates.
+  const std::size_t lookahead = static_cast<std::size_t>(std::max(0, config_.rest.lookahead_samples));
+  std::size_t detector_next = 0;
+  auto feed_detector = [&](std::size_t j) {
+    const Ekf::StateVec& x = ekf_.x();
+    const Vec3<float> accel_corrected = (vec(imu[j].accel_sensor_mps2) - x.segment<3>(kBiasAccel.offset))
+                                            .cwiseQuotient(x.segment<3>(kScaleAccel.offset));
+    const Vec3<float> rate_corrected = vec(imu[j].rate_sensor_radps) - x.segment<3>(kBiasRate.offset);
+    const std::int64_t before_ns = j > 0 ? imu[j - 1].time_ns : imu[j].time_ns;
+    const float dt_s = std::min(static_cast<float>(static_cast<double>(imu[j].time_ns - before_ns) * 1e-9),
+                                static_cast<float>(config_.filter.safeguards.max_dt_s));
+    detector_.update(accel_corrected, rate_corrected, dt_s);
+  };
+  for (std::size_t k = 0; k < imu.size(); ++k) {
+    const hal::ImuSample& s = imu[k];
     float dt_s = static_cast<float>(static_cast<double>(s.time_ns - previous_ns) * 1e-9);
     previous_ns = s.time_ns;
     if (dt_s > max_dt_s) {
@@ -152,12 +167,9 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
       dt_s = max_dt_s;
     }
     const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
-    // The detector sees samples corrected by the current bias and scale estimates.
-    const Ekf::StateVec& x = ekf_.x();
-    const Vec3<float> accel_corrected =
-        (accel - x.segment<3>(kBiasAccel.offset)).cwiseQuotient(x.segment<3>(kScaleAccel.offset));
-    const Vec3<float> rate_corrected = rate - x.segment<3>(kBiasRate.offset);
-    const bool at_rest = detector_.update(accel_corrected, rate_corrected, dt_s);
+    // The detector runs `lookahead` samples ahead of the filter (see RestDetectorParams).
+    while (detector_next < imu.size() && detector_next <= k + lookahead) feed_detector(detector_next++);
+    const bool at_rest = detector_.at_rest();
     const unsigned skip = s.flags & (hal::kFlagSaturatedAccelX | hal::kFlagSaturatedAccelY |
                                      hal::kFlagSaturatedAccelZ);
     const unsigned status = ekf_.step(dt_s, accel, rate, at_rest, skip);

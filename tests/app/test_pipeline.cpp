@@ -177,3 +177,43 @@ TEST(Pipeline, SmoothedJumpHeightsWithinOneCentimetre) {
     CHECK_TEXT(std::abs(m.error_m) <= 0.01, msg.c_str());
   }
 }
+
+TEST(Pipeline, SmoothedPositionWithinOneCentimetreAtEveryRestOfTheCube) {
+  // issue 4: smoothed position error <= 1 cm at every rest of `sim cube` (known sensor errors),
+  // on three fixed seeds; smoothing must also cut the worst position error and the velocity error.
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    sim::SimOptions o;
+    o.motion = "cube";
+    o.seed = seed;
+    auto sim = sim::simulate(o);
+    CHECK(sim.ok);
+    AppConfig config;
+    apply_known_sensor_errors(sim.value.errors, config.filter);
+    Pipeline p(config);
+    std::vector<rec::EstimateRow> est;
+    std::vector<rec::SmoothedRow> smoothed;
+    p.run(sim.value.imu, [&](const rec::EstimateRow& r) { est.push_back(r); }, [](const PipelineEvent&) {},
+          [&](const SmoothedSegment& seg) {
+            if (seg.smoothed)
+              for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
+          });
+    auto f = evaluate(sim.value.truth, est, std::nullopt, Alignment::kFirst);
+    auto s = evaluate(sim.value.truth, merge_smoothed(est, smoothed), std::nullopt, Alignment::kFirst);
+    CHECK(f.ok() && s.ok());
+    CHECK(s.value().rests.size() >= 6);
+    for (const auto& rest : s.value().rests) {
+      const std::string msg = "seed " + std::to_string(seed) + ", rest at " + std::to_string(rest.start_s) +
+                              " s: smoothed position error " + std::to_string(rest.position_error_m) + " m";
+      CHECK_TEXT(rest.position_error_m <= 0.01, msg.c_str());
+    }
+    const std::string msg = "seed " + std::to_string(seed) + ": position max filtered " +
+                            std::to_string(f.value().position_max_m) + ", smoothed " +
+                            std::to_string(s.value().position_max_m) + " m; velocity RMS filtered " +
+                            std::to_string(f.value().velocity_rms_mps) + ", smoothed " +
+                            std::to_string(s.value().velocity_rms_mps) + " m/s";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(s.value().position_max_m <= 0.8 * f.value().position_max_m, msg.c_str());
+    CHECK_TEXT(s.value().velocity_rms_mps * 1.5 <= f.value().velocity_rms_mps, msg.c_str());
+    CHECK_TEXT(s.value().position_rms_m <= f.value().position_rms_m, msg.c_str());
+  }
+}

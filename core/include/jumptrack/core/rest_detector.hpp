@@ -24,6 +24,10 @@ struct RestDetectorParams {
   double exit_factor = 1.2;          ///< hysteresis: leave rest only when T > gamma * factor
   double min_rest_s = 0.05;          ///< T must stay below gamma this long before rest starts
   double gravity_mps2 = 9.80665;
+  /// Used by the caller, not by update(): the rest decision for sample k is the detector's after
+  /// sample k + lookahead, so that the window reaches past k and a movement that starts just
+  /// after k ends the rest in time. Costs that many samples of latency live.
+  int lookahead_samples = 9;  // W - 1: the window at k + 9 spans k .. k + 9
 };
 
 class RestDetector {
