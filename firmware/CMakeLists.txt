@@ -19,6 +19,7 @@ add_executable(jumptrack
   src/cli/cmd_filter.cpp
   src/cli/cmd_eval.cpp
   src/cli/cmd_export.cpp
+  src/cli/cmd_import.cpp
 )
 target_link_libraries(jumptrack PRIVATE jt_app jt_host_sim jt_recording CLI11::CLI11)
 target_compile_definitions(jumptrack PRIVATE JT_SOFTWARE_VERSION="${PROJECT_VERSION}")

@@ -8,6 +8,12 @@ add_library(jt_recording STATIC
   src/writer.cpp
   src/reader.cpp
   src/csv_export.cpp
+  src/import_common.cpp
+  src/import_pyshoe.cpp
+  src/import_xio.cpp
+  src/import_broad.cpp
+  src/import_csv.cpp
+  src/import_imutk.cpp
 )
 target_include_directories(jt_recording
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/core/include
