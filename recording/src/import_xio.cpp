@@ -29,6 +29,7 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
   ImportData d;
   TimeOrder order(true);  // repeated timestamps are a known quirk of this file: kept
   auto& t = csv.value;
+  std::int64_t repeated = 0, duplicates = 0;
   for (;;) {
     auto more = t.next();
     if (!more.ok) return Status(more);
@@ -46,6 +47,14 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
       s.accel_sensor_mps2[i] = static_cast<float>(a.value * kXioG);
       s.rate_sensor_radps[i] = static_cast<float>(g.value * (kPi / 180.0));
     }
+    if (!d.imu.empty() && d.imu.back().time_ns == s.time_ns) {
+      const auto& b = d.imu.back();
+      bool same = true;
+      for (int i = 0; i < 3; ++i)
+        same = same && b.accel_sensor_mps2[i] == s.accel_sensor_mps2[i] && b.rate_sensor_radps[i] == s.rate_sensor_radps[i];
+      ++repeated;
+      duplicates += same ? 1 : 0;
+    }
     d.imu.push_back(s);
   }
   d.meta = {
@@ -57,8 +66,9 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
        "Accelerometer * (g) x 9.81 -> accel_*_mps2 (x-io's own factor); Gyroscope * (deg/s) x pi/180 -> "
        "rate_*_radps; NGIMU sensor frame unchanged (axis up reads +1 g); Time (s) -> time_ns (round to ns)"},
       {meta_key::kImportNotes,
-       "timestamps kept as recorded: irregular (median dt 2.5 ms), some repeated (dt = 0), gaps up to ~12.5 ms; "
-       "no resampling"},
+       "timestamps kept as recorded, no resampling: irregular (median dt 2.5 ms), gaps up to ~12.5 ms, " +
+           std::to_string(repeated) + " repeated timestamps (dt = 0), " + std::to_string(duplicates) +
+           " of them exact copies of the previous row"},
       {meta_key::kTruthFields, "none (no truth rows)"},
       {meta_key::kTruthLoopClosure, "true"},
       {meta_key::kLicence, "MIT, (c) 2022 x-io Technologies (github.com/xioTechnologies/Gait-Tracking)"},

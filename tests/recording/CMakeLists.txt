@@ -8,6 +8,7 @@ jt_add_cpputest(NAME jt_recording_tests
     test_errors.cpp
     test_copy_csv.cpp
     test_crash_safety.cpp
+    test_import.cpp
   LIBS jt_recording SQLite::SQLite3
   GROUPS RecordingRoundTrip RecordingMeta RecordingErrors RecordingCopy RecordingCsv
-         RecordingCrashSafety)
+         RecordingCrashSafety ImportFormats ImportErrors ImportSharedData)
