@@ -60,6 +60,7 @@ Result<CsvTable> CsvTable::load(const std::string& path) {
   CsvTable t;
   t.path_ = path;
   t.text_ = ss.str();
+  if (t.text_.compare(0, 3, "\xEF\xBB\xBF") == 0) t.text_.erase(0, 3);  // UTF-8 BOM (spreadsheet exports)
   if (t.text_.find_first_not_of(" \t\r\n") == std::string::npos)
     return Status::failure(path + " is empty: expected a header line of column names and data rows");
   // Header: the first non-blank line.

@@ -246,6 +246,16 @@ TEST(ImportFormats, CsvReadsUnitsFromTheHeaderAndIgnoresIncrements) {
   DOUBLES_EQUAL(-1.57079633, dps.value.imu[0].rate_sensor_radps[2], 1e-6);
 }
 
+TEST(ImportFormats, AcceptsAByteOrderMarkCrlfAndBlankLines) {
+  const std::string f = dir.file("bom.csv");
+  write_text(f, std::string("\xEF\xBB\xBF") + kImutkHeader + "0.02984,33108,33329,36429,32786,32429,32499\r\n\r\n" +
+                    "0.039857,33096,33336,36437,32797,32410,32531\r\n");
+  auto r = parse_import(ImportFormat::kImutk, {f});
+  CHECK_OK(r);
+  LONGS_EQUAL(2, r.value.imu.size());
+  CHECK(r.value.imu[1].time_ns == 39857000);
+}
+
 TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
   const std::string src = dir.file("src.csv");
   write_text(src, std::string(kPyshoeHeader) + kPyshoeRows);
