@@ -169,7 +169,7 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
     const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
     // The detector runs `lookahead` samples ahead of the filter (see RestDetectorParams).
     while (detector_next < imu.size() && detector_next <= k + lookahead) feed_detector(detector_next++);
-    const bool at_rest = detector_.at_rest();
+    const bool at_rest = rest_override_.size() == imu.size() ? bool(rest_override_[k]) : detector_.at_rest();
     const unsigned skip = s.flags & (hal::kFlagSaturatedAccelX | hal::kFlagSaturatedAccelY |
                                      hal::kFlagSaturatedAccelZ);
     const unsigned status = ekf_.step(dt_s, accel, rate, at_rest, skip);

@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "commands.hpp"
@@ -16,6 +17,7 @@ struct FilterArgs {
   bool overwrite = false;
   bool no_smoother = false;
   bool calibration_from_truth = false;
+  bool rest_from_truth = false;
   bool quiet = false;
 };
 
@@ -33,13 +35,30 @@ int run_filter(const FilterArgs& a) {
   }
   auto imu = reader.read_imu();
   if (!imu.ok) return fail(imu.message);
+  std::vector<bool> rest_labels;
+  if (a.rest_from_truth) {
+    auto truth = reader.read_truth();
+    if (!truth.ok) return fail(truth.message);
+    if (truth.value.size() != imu.value.size())
+      return fail(a.in + ": --rest-from-truth needs one truth row per imu sample (found " +
+                  std::to_string(truth.value.size()) + " truth rows, " + std::to_string(imu.value.size()) +
+                  " imu samples): use a simulated recording or an import with labels (jumptrack import pyshoe|broad)");
+    for (std::size_t k = 0; k < imu.value.size(); ++k) {
+      if (truth.value[k].time_ns != imu.value[k].time_ns)
+        return fail(a.in + ": --rest-from-truth: truth row " + std::to_string(k) + " is at " +
+                    std::to_string(truth.value[k].time_ns) + " ns, imu sample at " +
+                    std::to_string(imu.value[k].time_ns) + " ns: the truth must be sampled with the imu");
+      rest_labels.push_back(truth.value[k].at_rest);
+    }
+  }
 
   rec::RecordingWriter w;
   if (auto s = w.open(a.out, writer_options(a.overwrite)); !s.ok) return fail(s.message);
   if (auto s = w.copy_from(reader); !s.ok) return fail(s.message);
   for (const rec::Status& s : {w.set_meta("filter_config_toml", app::to_toml(*cfg)),
                                w.set_meta("filter_software_version", JT_SOFTWARE_VERSION),
-                               w.set_meta("filter_calibration", a.calibration_from_truth ? "truth" : "none")}) {
+                               w.set_meta("filter_calibration", a.calibration_from_truth ? "truth" : "none"),
+                               w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector")}) {
     if (!s.ok) return fail(s.message);
   }
 
@@ -47,6 +66,7 @@ int run_filter(const FilterArgs& a) {
   std::size_t done = 0;
   rec::Status write_status;
   app::Pipeline pipeline(*cfg);
+  pipeline.set_rest_override(std::move(rest_labels));
   const app::PipelineSummary summary = pipeline.run(
       imu.value,
       [&](const rec::EstimateRow& row) {
@@ -91,6 +111,8 @@ Command add_filter(CLI::App& app) {
   sub->add_option("--config", a->config, "TOML configuration")->check(CLI::ExistingFile);
   sub->add_flag("--calibration-from-truth", a->calibration_from_truth,
                    "start from the simulator's true sensor errors (simulated recordings only)");
+  sub->add_flag("--rest-from-truth", a->rest_from_truth,
+                "zero-velocity updates where truth.at_rest is set (a dataset's own labels), not the detector's");
   sub->add_flag("--overwrite", a->overwrite, "replace an existing output file");
   sub->add_flag("--no-smoother", a->no_smoother, "forward filter only (no RTS pass, no smoothed table)");
   sub->add_flag("-q,--quiet", a->quiet, "no summary or progress");

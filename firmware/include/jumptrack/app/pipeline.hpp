@@ -59,6 +59,10 @@ class Pipeline {
   PipelineSummary run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
                       const EventFn& on_event, const SegmentFn& on_segment = nullptr);
 
+  /// Rest flags to use instead of the detector's, one per sample of the next run() (e.g. a
+  /// dataset's own zero-velocity labels, for a filter-only comparison). Empty: the detector.
+  void set_rest_override(std::vector<bool> at_rest) { rest_override_ = std::move(at_rest); }
+
  private:
   void initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event);
   void close_segment(std::uint64_t first, std::uint64_t last, bool truncated, const SegmentFn& on_segment,
@@ -70,6 +74,7 @@ class Pipeline {
   HistoryRing ring_;
   RtsSmoother smoother_;
   std::vector<std::uint32_t> status_ring_;  ///< fusion status per ring entry (same indexing)
+  std::vector<bool> rest_override_;
 };
 
 }  // namespace jt::app
