@@ -6,9 +6,10 @@ add_library(jt_core
   src/ekf_reference.cpp
   src/rest_detector.cpp
   src/smoother.cpp
+  src/calibration.cpp
 )
 target_include_directories(jt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(jt_core PUBLIC Eigen3::Eigen)
+target_link_libraries(jt_core PUBLIC Eigen3::Eigen jt_hal)
 # Lets tests forbid heap use in the per-sample path (Eigen::internal::set_is_malloc_allowed).
 target_compile_definitions(jt_core PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 jt_set_warnings(jt_core)

@@ -7,6 +7,7 @@ add_library(jt_host_sim STATIC
   src/sensor_profile.cpp
   src/imu_model.cpp
   src/simulator.cpp
+  src/pose_sequence.cpp
 )
 target_include_directories(jt_host_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jt_host_sim PUBLIC jt_core jt_hal)

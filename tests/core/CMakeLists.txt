@@ -3,3 +3,8 @@ jt_add_cpputest(NAME jt_core_tests
   LIBS jt_core
   GROUPS Jacobians Errata EkfVsReference EkfSafeguards EkfAlignment Smoother
   LONG_GROUPS EkfLong)
+# Calibration: needs the simulator for its ground truth.
+jt_add_cpputest(NAME jt_calibration_tests
+  SOURCES test_calibration.cpp
+  LIBS jt_core jt_host_sim
+  GROUPS Calibration CalibrationRealData)
