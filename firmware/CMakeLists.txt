@@ -7,6 +7,8 @@ add_library(jt_app STATIC
   src/config.cpp
   src/pipeline.cpp
   src/eval.cpp
+  src/calibration_file.cpp
+  src/live_calibration.cpp
 )
 target_include_directories(jt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jt_app PUBLIC jt_core jt_hal jt_recording PRIVATE tomlplusplus::tomlplusplus)
@@ -19,6 +21,7 @@ add_executable(jumptrack
   src/cli/cmd_filter.cpp
   src/cli/cmd_eval.cpp
   src/cli/cmd_export.cpp
+  src/cli/cmd_calibrate.cpp
 )
 target_link_libraries(jumptrack PRIVATE jt_app jt_host_sim jt_recording CLI11::CLI11)
 target_compile_definitions(jumptrack PRIVATE JT_SOFTWARE_VERSION="${PROJECT_VERSION}")

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
       jt::cli::add_filter(app),
       jt::cli::add_eval(app),
       jt::cli::add_export(app),
+      jt::cli::add_calibrate(app),
   };
 
   CLI11_PARSE(app, argc, argv);

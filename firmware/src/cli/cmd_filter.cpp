@@ -1,10 +1,16 @@
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <optional>
+#include <vector>
 #include <memory>
 #include <string>
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "jumptrack/app/calibration_file.hpp"
 #include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/core/calibration.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "jumptrack/recording/writer.hpp"
 
@@ -17,7 +23,61 @@ struct FilterArgs {
   bool no_smoother = false;
   bool calibration_from_truth = false;
   bool quiet = false;
+  std::string calibration;  ///< --calibration FILE
+  bool calibrate = false;   ///< --calibrate: from the recording's own static phases
+  double max_temperature_diff_c = 10.0;
 };
+
+// Parameters with a state set x0 and sigma0 from value and 1 sigma; the gyro bias then no longer
+// comes from the first rest (the calibration averaged every rest).
+void apply_calibration(const app::CalibrationRecord& c, FilterParams& p, app::InitOptions& init) {
+  using namespace state;
+  constexpr double kFloor = 1e-6;  // keeps P0 positive when a sigma is 0 (exact fit)
+  for (int i = 0; i < 3; ++i) {
+    const std::string a(1, "xyz"[i]);
+    if (c.estimated("bias_accel_" + a + "_mps2")) {
+      p.initial.x0[kBiasAccel.offset + i] = c.errors.bias_accel_mps2[i];
+      p.initial.sigma0[kBiasAccel.offset + i] = std::max(kFloor, c.sigma.bias_accel_mps2[i]);
+    }
+    if (c.estimated("scale_accel_" + a)) {
+      p.initial.x0[kScaleAccel.offset + i] = c.errors.scale_accel[i];
+      p.initial.sigma0[kScaleAccel.offset + i] = std::max(kFloor, c.sigma.scale_accel[i]);
+    }
+    if (c.estimated("bias_rate_" + a + "_radps")) {
+      p.initial.x0[kBiasRate.offset + i] = c.errors.bias_rate_radps[i];
+      p.initial.sigma0[kBiasRate.offset + i] = std::max(kFloor, c.sigma.bias_rate_radps[i]);
+      init.gyro_bias_from_first_rest = false;
+    }
+  }
+}
+
+// Misalignment and gyro sensitivity have no state: corrected in the samples (bias and scale stay).
+std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu) {
+  bool any = false;
+  for (int i = 0; i < 3; ++i) any = any || e.misalignment_accel_rad[i] != 0.0 || e.scale_rate[i] != 1.0;
+  if (!any) return 0;
+  for (auto& s : imu) {
+    const Eigen::Vector3d a = calib::correct_misalignment(
+        Eigen::Vector3d(s.accel_sensor_mps2[0], s.accel_sensor_mps2[1], s.accel_sensor_mps2[2]), e);
+    const Eigen::Vector3d w = calib::correct_rate_scale(
+        Eigen::Vector3d(s.rate_sensor_radps[0], s.rate_sensor_radps[1], s.rate_sensor_radps[2]), e);
+    for (int i = 0; i < 3; ++i) {
+      s.accel_sensor_mps2[i] = static_cast<float>(a(i));
+      s.rate_sensor_radps[i] = static_cast<float>(w(i));
+    }
+  }
+  return imu.size();
+}
+
+bool mean_temperature(const std::vector<hal::ImuSample>& imu, double& mean_c) {
+  double sum = 0.0;
+  double n = 0.0;
+  for (const auto& s : imu)
+    if (s.has_temperature && std::isfinite(s.temperature_c)) { sum += static_cast<double>(s.temperature_c); n += 1.0; }
+  if (n == 0.0) return false;
+  mean_c = sum / n;
+  return true;
+}
 
 int run_filter(const FilterArgs& a) {
   auto cfg = config_or_report(a.config);
@@ -26,6 +86,14 @@ int run_filter(const FilterArgs& a) {
   rec::RecordingReader reader;
   if (auto s = reader.open(a.in); !s.ok) return fail(s.message);
   if (auto s = reader.check_imu_not_empty(); !s.ok) return fail(s.message);
+  if (static_cast<int>(a.calibration_from_truth) + static_cast<int>(a.calibrate) + static_cast<int>(!a.calibration.empty()) > 1)
+    return fail("use one of --calibration FILE, --calibrate and --calibration-from-truth");
+  std::optional<app::CalibrationRecord> calibration;
+  if (!a.calibration.empty()) {
+    auto c = app::load_calibration(a.calibration);
+    if (!c.ok()) return fail(c.error());
+    calibration = c.value();
+  }
   if (a.calibration_from_truth) {
     auto errors = reader.true_sensor_errors();
     if (!errors.ok) return fail(errors.message + " (--calibration-from-truth needs a simulated recording)");
@@ -33,13 +101,37 @@ int run_filter(const FilterArgs& a) {
   }
   auto imu = reader.read_imu();
   if (!imu.ok) return fail(imu.message);
+  if (a.calibrate) {  // pass 1: calibrate from the recording's own rests
+    calib::CalibrationOptions co;
+    co.gravity_mps2 = cfg->filter.gravity_mps2;
+    auto r = calib::calibrate(imu.value, co);
+    if (!r.ok) return fail("--calibrate: " + a.in + ": " + r.message);
+    auto sensor = reader.get_meta("sensor_model");
+    calibration = app::make_record(r.value, sensor.ok ? sensor.value : "unknown", a.in);
+    if (!a.quiet)
+      std::printf("calibrated from %d static poses of %s: residual RMS %.5f m/s^2\n", r.value.poses, a.in.c_str(),
+                  r.value.residual_rms_mps2);
+  }
+  if (calibration) {
+    apply_calibration(*calibration, cfg->filter, cfg->init);
+    correct_samples(calibration->errors, imu.value);
+    double t_c = 0.0;
+    if (calibration->has_temperature && mean_temperature(imu.value, t_c) &&
+        std::abs(t_c - calibration->temperature_c) > a.max_temperature_diff_c)
+      std::fprintf(stderr, "jumptrack: warning: %s was recorded at %.1f C, the calibration at %.1f C (more than %.1f C "
+                   "apart): biases drift with temperature; calibrate at this temperature\n",
+                   a.in.c_str(), t_c, calibration->temperature_c, a.max_temperature_diff_c);
+  }
 
   rec::RecordingWriter w;
   if (auto s = w.open(a.out, writer_options(a.overwrite)); !s.ok) return fail(s.message);
   if (auto s = w.copy_from(reader); !s.ok) return fail(s.message);
   for (const rec::Status& s : {w.set_meta("filter_config_toml", app::to_toml(*cfg)),
                                w.set_meta("filter_software_version", JT_SOFTWARE_VERSION),
-                               w.set_meta("filter_calibration", a.calibration_from_truth ? "truth" : "none")}) {
+                               w.set_meta("filter_calibration", a.calibration_from_truth ? "truth"
+                                                     : a.calibrate               ? "self"
+                                                     : !a.calibration.empty()    ? a.calibration
+                                                                                 : "none")}) {
     if (!s.ok) return fail(s.message);
   }
 
@@ -89,6 +181,12 @@ Command add_filter(CLI::App& app) {
   sub->add_option("--config", a->config, "TOML configuration")->check(CLI::ExistingFile);
   sub->add_flag("--calibration-from-truth", a->calibration_from_truth,
                    "start from the simulator's true sensor errors (simulated recordings only)");
+  sub->add_option("--calibration", a->calibration, "calibration.toml of `jumptrack calibrate`: x0/P0 of b_a, s_a, b_w; "
+                  "misalignment and gyro scale corrected in the samples");
+  sub->add_flag("--calibrate", a->calibrate, "calibrate from the recording's own static poses first, then filter");
+  sub->add_option("--max-temperature-diff-c", a->max_temperature_diff_c,
+                  "warn when the recording's mean temperature is further than this from the calibration's (default 10)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--overwrite", a->overwrite, "replace an existing output file");
   sub->add_flag("--no-smoother", a->no_smoother, "forward filter only (no RTS pass, no smoothed table)");
   sub->add_flag("-q,--quiet", a->quiet, "no summary or progress");

@@ -26,6 +26,7 @@ Command add_sim(CLI::App& app);
 Command add_filter(CLI::App& app);
 Command add_eval(CLI::App& app);
 Command add_export(CLI::App& app);
+Command add_calibrate(CLI::App& app);
 
 // Shared helpers (common.cpp).
 /// Prints "jumptrack: <message>" to stderr and returns 1 (the exit code).

@@ -1,0 +1,48 @@
+// calibration.toml: the result of `jumptrack calibrate`, read by `jumptrack filter --calibration`.
+// Every parameter with its 1 sigma, the number of poses, residual RMS, g, sensor id, date and
+// temperature (docs/calibration.md lists every key). Reading rejects unknown and missing keys.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "jumptrack/app/status.hpp"
+#include "jumptrack/core/calibration.hpp"
+#include "jumptrack/core/truth.hpp"
+
+namespace jt::app {
+
+struct CalibrationRecord {
+  SensorErrors errors;  ///< the parameter values
+  SensorErrors sigma;   ///< 1 sigma of each value, same layout (scale entries: 1 sigma, not 1 + sigma)
+  /// Parameter names (jt::calib::param_name, plus "scale_rate_x" ...) held at nominal, not fitted.
+  std::vector<std::string> not_estimated;
+  int poses = 0;
+  double residual_rms_mps2 = 0.0;
+  double gravity_mps2 = 9.80665;
+  std::string sensor_id;
+  std::string date_utc;  ///< ISO 8601, e.g. 2025-03-01T12:00:00Z
+  bool has_temperature = false;
+  double temperature_c = 0.0;
+  std::string source;  ///< the recording it came from, or "live"
+
+  bool estimated(const std::string& name) const;
+};
+
+/// The record of a fit (date: now, UTC).
+CalibrationRecord make_record(const calib::CalibrationResult& result, const std::string& sensor_id,
+                              const std::string& source);
+/// The current time as ISO 8601 UTC.
+std::string utc_now_iso8601();
+
+std::string calibration_to_toml(const CalibrationRecord& record);
+/// Parses calibration TOML; errors name the origin, line, key, what was expected and found.
+Result<CalibrationRecord> parse_calibration(const std::string& toml_text, const std::string& origin);
+Result<CalibrationRecord> load_calibration(const std::string& path);
+/// Writes the file; refuses to replace an existing one unless `overwrite`.
+Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite);
+
+/// One JSON object of a fit (for `jumptrack calibrate --json`).
+std::string calibration_to_json(const CalibrationRecord& record, const calib::CalibrationResult& result);
+
+}  // namespace jt::app

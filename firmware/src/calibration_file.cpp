@@ -1,0 +1,334 @@
+#include "jumptrack/app/calibration_file.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <functional>
+#include <map>
+#include <sstream>
+
+namespace jt::app {
+
+namespace {
+
+constexpr std::int64_t kFormatVersion = 1;
+const char* const kRateScaleNames[3] = {"scale_rate_x", "scale_rate_y", "scale_rate_z"};
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  std::string out = s.str();
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+
+std::string triple(const double v[3]) { return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]"; }
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string found(const toml::node& n) {
+  if (n.is_string()) return "a string";
+  if (n.is_integer()) return "an integer";
+  if (n.is_floating_point()) return "a number";
+  if (n.is_boolean()) return "true/false";
+  if (const toml::array* a = n.as_array()) return "an array of " + std::to_string(a->size());
+  if (n.is_table()) return "a table";
+  return "something else";
+}
+
+enum class Kind { kTriple, kNumber, kInteger, kString, kStringArray };
+
+struct Key {
+  Kind kind;
+  bool required;
+  std::function<bool(const toml::node&, CalibrationRecord&, std::string&)> read;  // string: what is wrong
+};
+
+const char* expected(Kind k) {
+  switch (k) {
+    case Kind::kTriple: return "an array of 3 numbers";
+    case Kind::kNumber: return "a number";
+    case Kind::kInteger: return "an integer";
+    case Kind::kString: return "a string";
+    case Kind::kStringArray: return "an array of strings";
+  }
+  return "";
+}
+
+Key triple_key(double* (*get)(CalibrationRecord&), bool positive, bool nonneg) {
+  return {Kind::kTriple, true, [get, positive, nonneg](const toml::node& n, CalibrationRecord& r, std::string& why) {
+            const toml::array* a = n.as_array();
+            if (!a || a->size() != 3) return false;
+            double v[3];
+            for (std::size_t i = 0; i < 3; ++i) {
+              auto x = (*a)[i].value<double>();
+              if (!x || !std::isfinite(*x)) return false;
+              if (positive && !(*x > 0.0)) { why = "entries must be > 0, found " + num(*x); return false; }
+              if (nonneg && *x < 0.0) { why = "entries must be >= 0, found " + num(*x); return false; }
+              v[i] = *x;
+            }
+            std::copy(v, v + 3, get(r));
+            return true;
+          }};
+}
+
+#define JT_R(expr) [](CalibrationRecord & r) -> double* { return r.expr; }
+
+const std::map<std::string, Key>& keys() {
+  static const std::map<std::string, Key> k = [] {
+    std::map<std::string, Key> m;
+    m["calibration.format_version"] = {Kind::kInteger, true, [](const toml::node& n, CalibrationRecord&, std::string& why) {
+      auto v = n.value_exact<std::int64_t>();
+      if (!v) return false;
+      if (*v != kFormatVersion) { why = "this program reads format_version " + std::to_string(kFormatVersion) + ", found " + std::to_string(*v); return false; }
+      return true;
+    }};
+    m["calibration.sensor_id"] = {Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string&) {
+      auto v = n.value_exact<std::string>(); if (!v) return false; r.sensor_id = *v; return true; }};
+    m["calibration.source"] = {Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string&) {
+      auto v = n.value_exact<std::string>(); if (!v) return false; r.source = *v; return true; }};
+    m["calibration.date_utc"] = {Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+      auto v = n.value_exact<std::string>(); if (!v) return false;
+      int Y, M, D, h, mi, s;
+      char z = 0;
+      if (std::sscanf(v->c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &Y, &M, &D, &h, &mi, &s, &z) != 7 || z != 'Z' || v->size() != 20) {
+        why = "expects ISO 8601 UTC like 2025-03-01T12:00:00Z, found \"" + *v + "\"";
+        return false;
+      }
+      r.date_utc = *v; return true; }};
+    m["calibration.gravity_mps2"] = {Kind::kNumber, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+      auto v = n.value<double>(); if (!v) return false;
+      if (!(*v > 1.0 && *v < 30.0)) { why = "must be in (1, 30) m/s^2, found " + num(*v); return false; }
+      r.gravity_mps2 = *v; return true; }};
+    m["calibration.poses"] = {Kind::kInteger, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+      auto v = n.value_exact<std::int64_t>(); if (!v) return false;
+      if (*v < 1 || *v > 1000000) { why = "must be at least 1, found " + std::to_string(*v); return false; }
+      r.poses = static_cast<int>(*v); return true; }};
+    m["calibration.residual_rms_mps2"] = {Kind::kNumber, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+      auto v = n.value<double>(); if (!v) return false;
+      if (!(*v >= 0.0)) { why = "must be >= 0, found " + num(*v); return false; }
+      r.residual_rms_mps2 = *v; return true; }};
+    m["calibration.temperature_c"] = {Kind::kNumber, false, [](const toml::node& n, CalibrationRecord& r, std::string&) {
+      auto v = n.value<double>(); if (!v || !std::isfinite(*v)) return false;
+      r.has_temperature = true; r.temperature_c = *v; return true; }};
+    m["calibration.not_estimated"] = {Kind::kStringArray, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+      const toml::array* a = n.as_array(); if (!a) return false;
+      r.not_estimated.clear();
+      for (const auto& e : *a) {
+        auto v = e.value_exact<std::string>(); if (!v) return false;
+        bool known = std::find(std::begin(kRateScaleNames), std::end(kRateScaleNames), *v) != std::end(kRateScaleNames);
+        for (int p = 0; p < calib::kParamCount; ++p) known = known || *v == calib::param_name(p);
+        if (!known) { why = "unknown parameter name \"" + *v + "\" (names as in [accel] and [gyro], e.g. scale_accel_y)"; return false; }
+        r.not_estimated.push_back(*v);
+      }
+      return true; }};
+    m["accel.bias_mps2"] = triple_key(JT_R(errors.bias_accel_mps2), false, false);
+    m["accel.sigma_bias_mps2"] = triple_key(JT_R(sigma.bias_accel_mps2), false, true);
+    m["accel.scale"] = triple_key(JT_R(errors.scale_accel), true, false);
+    m["accel.sigma_scale"] = triple_key(JT_R(sigma.scale_accel), false, true);
+    m["accel.misalignment_rad"] = triple_key(JT_R(errors.misalignment_accel_rad), false, false);
+    m["accel.sigma_misalignment_rad"] = triple_key(JT_R(sigma.misalignment_accel_rad), false, true);
+    m["gyro.bias_radps"] = triple_key(JT_R(errors.bias_rate_radps), false, false);
+    m["gyro.sigma_bias_radps"] = triple_key(JT_R(sigma.bias_rate_radps), false, true);
+    m["gyro.scale"] = triple_key(JT_R(errors.scale_rate), true, false);
+    m["gyro.sigma_scale"] = triple_key(JT_R(sigma.scale_rate), false, true);
+    return m;
+  }();
+  return k;
+}
+
+#undef JT_R
+
+std::string line_of(const std::string& origin, const toml::node& n) {
+  return origin + ":" + std::to_string(n.source().begin.line);
+}
+
+bool walk(const toml::table& t, const std::string& prefix, const std::string& origin, CalibrationRecord& r,
+          std::vector<std::string>& seen, std::string& error) {
+  for (const auto& [key, node] : t) {
+    const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    const auto it = keys().find(path);
+    if (it == keys().end()) {
+      if (const toml::table* sub = node.as_table(); sub && prefix.empty() &&
+          (path == "calibration" || path == "accel" || path == "gyro")) {
+        if (!walk(*sub, path, origin, r, seen, error)) return false;
+        continue;
+      }
+      std::string known;
+      for (const auto& [name, unused] : keys()) {
+        (void)unused;
+        if (name.rfind(prefix + ".", 0) == 0) known += (known.empty() ? "" : ", ") + name.substr(prefix.size() + 1);
+      }
+      error = line_of(origin, node) + ": unknown key '" + path + "'" +
+              (prefix.empty() ? std::string(" (sections: [calibration], [accel], [gyro])")
+                              : " (known keys in [" + prefix + "]: " + known + ")");
+      return false;
+    }
+    std::string why;
+    if (!it->second.read(node, r, why)) {
+      error = line_of(origin, node) + ": key '" + path + "' " +
+              (why.empty() ? "expects " + std::string(expected(it->second.kind)) + ", found " + found(node) : why);
+      return false;
+    }
+    seen.push_back(path);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool CalibrationRecord::estimated(const std::string& name) const {
+  return std::find(not_estimated.begin(), not_estimated.end(), name) == not_estimated.end();
+}
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+
+CalibrationRecord make_record(const calib::CalibrationResult& res, const std::string& sensor_id,
+                              const std::string& source) {
+  CalibrationRecord r;
+  r.errors = res.errors;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    r.sigma.bias_accel_mps2[i] = res.sigma[calib::kBiasAccelX + k];
+    r.sigma.scale_accel[i] = res.sigma[calib::kScaleAccelX + k];
+    r.sigma.misalignment_accel_rad[i] = res.sigma[calib::kMisalignYZ + k];
+    r.sigma.bias_rate_radps[i] = res.sigma[calib::kBiasRateX + k];
+    r.sigma.scale_rate[i] = 0.0;
+  }
+  for (int p = 0; p < calib::kParamCount; ++p)
+    if (!res.estimated[static_cast<std::size_t>(p)]) r.not_estimated.push_back(calib::param_name(p));
+  for (const char* n : kRateScaleNames) r.not_estimated.push_back(n);  // not fitted yet
+  r.poses = res.poses;
+  r.residual_rms_mps2 = res.residual_rms_mps2;
+  r.gravity_mps2 = res.gravity_mps2;
+  r.sensor_id = sensor_id;
+  r.date_utc = utc_now_iso8601();
+  r.has_temperature = res.has_temperature;
+  r.temperature_c = res.temperature_c;
+  r.source = source;
+  return r;
+}
+
+std::string calibration_to_toml(const CalibrationRecord& r) {
+  std::string o = "# jumptrack calibration (docs/calibration.md). Model: accel = scale o (M f) + bias,\n"
+                  "# M = I + N, N symmetric with N_yz = m_yz/2, N_zx = m_zx/2, N_xy = m_xy/2; rate = scale o w + bias.\n"
+                  "# Every sigma is 1 sigma; parameters in not_estimated were held at nominal.\n";
+  o += "[calibration]\n";
+  o += "format_version = " + std::to_string(kFormatVersion) + "\n";
+  o += "sensor_id = " + quoted(r.sensor_id) + "\n";
+  o += "source = " + quoted(r.source) + "\n";
+  o += "date_utc = " + quoted(r.date_utc) + "\n";
+  o += "gravity_mps2 = " + num(r.gravity_mps2) + "\n";
+  o += "poses = " + std::to_string(r.poses) + "\n";
+  o += "residual_rms_mps2 = " + num(r.residual_rms_mps2) + "\n";
+  if (r.has_temperature) o += "temperature_c = " + num(r.temperature_c) + "\n";
+  o += "not_estimated = [";
+  for (std::size_t i = 0; i < r.not_estimated.size(); ++i) o += (i ? ", " : "") + quoted(r.not_estimated[i]);
+  o += "]\n\n[accel]\n";
+  o += "bias_mps2 = " + triple(r.errors.bias_accel_mps2) + "\n";
+  o += "sigma_bias_mps2 = " + triple(r.sigma.bias_accel_mps2) + "\n";
+  o += "scale = " + triple(r.errors.scale_accel) + "\n";
+  o += "sigma_scale = " + triple(r.sigma.scale_accel) + "\n";
+  o += "misalignment_rad = " + triple(r.errors.misalignment_accel_rad) + "  # yz, zx, xy\n";
+  o += "sigma_misalignment_rad = " + triple(r.sigma.misalignment_accel_rad) + "\n\n[gyro]\n";
+  o += "bias_radps = " + triple(r.errors.bias_rate_radps) + "\n";
+  o += "sigma_bias_radps = " + triple(r.sigma.bias_rate_radps) + "\n";
+  o += "scale = " + triple(r.errors.scale_rate) + "\n";
+  o += "sigma_scale = " + triple(r.sigma.scale_rate) + "\n";
+  return o;
+}
+
+Result<CalibrationRecord> parse_calibration(const std::string& text, const std::string& origin) {
+  toml::table table;
+  try {
+    table = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    return Error{origin + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description())};
+  }
+  CalibrationRecord r;
+  std::vector<std::string> seen;
+  std::string error;
+  if (!walk(table, "", origin, r, seen, error)) return Error{error};
+  for (const auto& [name, key] : keys())
+    if (key.required && std::find(seen.begin(), seen.end(), name) == seen.end())
+      return Error{origin + ": missing key '" + name + "' (" + expected(key.kind) +
+                   "); write the file with `jumptrack calibrate` or see docs/calibration.md"};
+  return r;
+}
+
+Result<CalibrationRecord> load_calibration(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return Error{"cannot read calibration file " + path + ": no such file or not readable"};
+  std::string text;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  return parse_calibration(text, path);
+}
+
+Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite) {
+  if (!overwrite) {
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      std::fclose(f);
+      return Error{path + " already exists; pass --overwrite to replace it"};
+    }
+  }
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return Error{"cannot write " + path + ": check that the folder exists and is writable"};
+  const std::string text = calibration_to_toml(record);
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) return Error{"writing " + path + " failed (disk full?)"};
+  return ok_status();
+}
+
+std::string calibration_to_json(const CalibrationRecord& r, const calib::CalibrationResult& res) {
+  auto js = [](double v) { return std::isfinite(v) ? num(v) : std::string("null"); };
+  auto jt3 = [&](const double v[3]) { return "[" + js(v[0]) + ", " + js(v[1]) + ", " + js(v[2]) + "]"; };
+  std::string j = "{";
+  j += "\"sensor_id\": " + quoted(r.sensor_id) + ", \"source\": " + quoted(r.source) + ", \"date_utc\": " + quoted(r.date_utc);
+  j += ", \"gravity_mps2\": " + js(r.gravity_mps2) + ", \"poses\": " + std::to_string(r.poses);
+  j += ", \"residual_rms_mps2\": " + js(r.residual_rms_mps2);
+  j += ", \"temperature_c\": " + (r.has_temperature ? js(r.temperature_c) : std::string("null"));
+  j += ", \"bias_accel_mps2\": " + jt3(r.errors.bias_accel_mps2) + ", \"sigma_bias_accel_mps2\": " + jt3(r.sigma.bias_accel_mps2);
+  j += ", \"scale_accel\": " + jt3(r.errors.scale_accel) + ", \"sigma_scale_accel\": " + jt3(r.sigma.scale_accel);
+  j += ", \"misalignment_accel_rad\": " + jt3(r.errors.misalignment_accel_rad) +
+       ", \"sigma_misalignment_accel_rad\": " + jt3(r.sigma.misalignment_accel_rad);
+  j += ", \"bias_rate_radps\": " + jt3(r.errors.bias_rate_radps) + ", \"sigma_bias_rate_radps\": " + jt3(r.sigma.bias_rate_radps);
+  j += ", \"not_estimated\": [";
+  for (std::size_t i = 0; i < r.not_estimated.size(); ++i) j += (i ? ", " : "") + quoted(r.not_estimated[i]);
+  j += "], \"condition\": " + js(res.observability.condition) + ", \"rank\": " + std::to_string(res.observability.rank);
+  j += ", \"faces_missing\": [";
+  for (std::size_t i = 0; i < res.observability.faces_missing.size(); ++i)
+    j += (i ? ", " : "") + quoted(res.observability.faces_missing[i].label());
+  j += "], \"pose_list\": [";
+  for (std::size_t i = 0; i < res.pose_info.size(); ++i) {
+    const auto& p = res.pose_info[i];
+    const double up[3] = {p.up_sensor(0), p.up_sensor(1), p.up_sensor(2)};
+    j += std::string(i ? ", " : "") + "{\"begin_s\": " + js(static_cast<double>(p.pose.begin_ns) * 1e-9) +
+         ", \"end_s\": " + js(static_cast<double>(p.pose.end_ns) * 1e-9) + ", \"samples\": " + std::to_string(p.pose.samples) +
+         ", \"up_sensor\": " + jt3(up) + ", \"face\": " + (p.is_face ? quoted(p.face.label()) : std::string("null")) +
+         ", \"residual_mps2\": " + js(p.residual_mps2) + "}";
+  }
+  return j + "]}";
+}
+
+}  // namespace jt::app

@@ -1,0 +1,163 @@
+// jumptrack calibrate: the sensor errors from static poses (docs/calibration.md).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "jumptrack/app/calibration_file.hpp"
+#include "jumptrack/app/live_calibration.hpp"
+#include "jumptrack/host_sim/pose_sequence.hpp"
+#include "jumptrack/recording/reader.hpp"
+
+namespace jt::cli {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+struct CalibrateArgs {
+  std::string in, out = "calibration.toml";
+  bool json = false, observable_only = false, misalignment = false, overwrite = false, live = false;
+  double gravity_mps2 = 9.80665, min_static_s = 1.0;
+  std::uint64_t seed = 1;
+};
+
+std::string pm(double v, double s, bool estimated, const char* f) {
+  char b[96];
+  if (!estimated) {
+    std::snprintf(b, sizeof b, f, v);
+    return std::string(b) + " (not estimated)";
+  }
+  char fs[32];
+  std::snprintf(fs, sizeof fs, "%s +- %%.2g", f);
+  std::snprintf(b, sizeof b, fs, v, s);
+  return b;
+}
+
+void print_summary(const app::CalibrationRecord& r, const calib::CalibrationResult& res) {
+  std::printf("%d static poses (g = %.5f m/s^2):\n", res.poses, res.gravity_mps2);
+  for (const auto& p : res.pose_info)
+    std::printf("  %8.2f - %8.2f s  %6d samples  up (%+.3f, %+.3f, %+.3f)  %-6s  residual %+.5f m/s^2\n",
+                static_cast<double>(p.pose.begin_ns) * 1e-9, static_cast<double>(p.pose.end_ns) * 1e-9,
+                p.pose.samples, p.up_sensor(0), p.up_sensor(1), p.up_sensor(2),
+                p.is_face ? p.face.label().c_str() : "tilted", p.residual_mps2);
+  std::string faces;
+  for (const auto& f : res.observability.faces_missing) faces += (faces.empty() ? "" : ", ") + f.label();
+  std::printf("faces missing: %s; rank %d of %d, condition %.3g\n", faces.empty() ? "none" : faces.c_str(),
+              res.observability.rank, res.observability.parameters, res.observability.condition);
+  for (int i = 0; i < 3; ++i) {
+    const char a = "xyz"[i];
+    const std::size_t k = static_cast<std::size_t>(i);
+    std::printf("  %c: bias %s m/s^2, scale %s, gyro bias %s deg/s\n", a,
+                pm(r.errors.bias_accel_mps2[i], r.sigma.bias_accel_mps2[i], res.estimated[calib::kBiasAccelX + k], "%+.5f").c_str(),
+                pm(r.errors.scale_accel[i], r.sigma.scale_accel[i], res.estimated[calib::kScaleAccelX + k], "%.6f").c_str(),
+                pm(r.errors.bias_rate_radps[i] * kRadToDeg, r.sigma.bias_rate_radps[i] * kRadToDeg,
+                   res.estimated[calib::kBiasRateX + k], "%+.5f").c_str());
+  }
+  const char* mis[3] = {"yz", "zx", "xy"};
+  for (int i = 0; i < 3; ++i)
+    std::printf("  misalignment %s: %s mrad\n", mis[i],
+                pm(r.errors.misalignment_accel_rad[i] * 1e3, r.sigma.misalignment_accel_rad[i] * 1e3,
+                   res.estimated[calib::kMisalignYZ + static_cast<std::size_t>(i)], "%+.3f").c_str());
+  std::printf("residual RMS %.5f m/s^2 (sigma used for the uncertainties %.5f m/s^2)", res.residual_rms_mps2,
+              res.sigma_residual_mps2);
+  if (res.has_temperature) std::printf(", temperature %.1f C", res.temperature_c);
+  std::printf("\n");
+}
+
+calib::CalibrationOptions fit_options(const CalibrateArgs& a) {
+  calib::CalibrationOptions o;
+  o.gravity_mps2 = a.gravity_mps2;
+  o.min_static_s = a.min_static_s;
+  o.observable_only = a.observable_only;
+  o.fit_misalignment = a.misalignment;
+  return o;
+}
+
+int finish(const CalibrateArgs& a, const calib::CalibrationResult& res, const std::string& sensor_id,
+           const std::string& source) {
+  const app::CalibrationRecord record = app::make_record(res, sensor_id, source);
+  if (auto s = app::save_calibration(a.out, record, a.overwrite); !s.ok()) return fail(s.error());
+  if (a.json) {
+    std::printf("%s\n", app::calibration_to_json(record, res).c_str());
+  } else {
+    print_summary(record, res);
+    std::printf("wrote %s\n", a.out.c_str());
+  }
+  return 0;
+}
+
+int run_recording(const CalibrateArgs& a) {
+  rec::RecordingReader reader;
+  if (auto s = reader.open(a.in); !s.ok) return fail(s.message);
+  if (auto s = reader.check_imu_not_empty(); !s.ok) return fail(s.message);
+  auto imu = reader.read_imu();
+  if (!imu.ok) return fail(imu.message);
+  auto r = calib::calibrate(imu.value, fit_options(a));
+  if (!r.ok) return fail(a.in + ": " + r.message);
+  auto sensor = reader.get_meta("sensor_model");
+  return finish(a, r.value, sensor.ok ? sensor.value : "unknown", a.in);
+}
+
+// Live: today the source is the simulated person, who turns to whatever face is asked for.
+int run_live(const CalibrateArgs& a) {
+  sim::PoseSequenceOptions po;
+  po.seed = a.seed;
+  po.gravity_mps2 = a.gravity_mps2;
+  auto source = sim::PoseSequenceSource::create(po);
+  if (!source.ok) return fail(source.message);
+  app::LiveCalibrationOptions lo;
+  lo.fit = fit_options(a);
+  app::LiveCalibration live(lo);
+  auto show = [&](const app::LiveEvent& e) {
+    if (a.json) return;
+    static int last_pct = -1;
+    if (e.kind == app::LiveEvent::kProgress) {
+      const int pct = static_cast<int>(e.progress * 100.0);
+      if (pct / 5 == last_pct / 5) return;
+      last_pct = pct;
+      const int bars = pct / 5;
+      std::printf("\r  [%.*s%*s] %3d %%", bars, "####################", 20 - bars, "", pct);
+      std::fflush(stdout);
+      return;
+    }
+    last_pct = -1;
+    if (e.kind != app::LiveEvent::kNone) std::printf("\n%s\n", e.text.c_str());
+  };
+  app::LiveEvent e = live.start();
+  show(e);
+  source.value->turn_to_face(live.requested().axis, live.requested().sign);
+  const long max_samples = 600L * 1000L;  // 10 simulated minutes
+  for (long k = 0; k < max_samples && live.phase() != app::LivePhase::kDone && live.phase() != app::LivePhase::kFailed; ++k) {
+    e = live.update(source.value->next());
+    show(e);
+    if (e.kind == app::LiveEvent::kPrompt) source.value->turn_to_face(e.face.axis, e.face.sign);
+  }
+  if (live.phase() == app::LivePhase::kFailed) return fail(live.result().message);
+  if (live.phase() != app::LivePhase::kDone) return fail("live calibration did not finish in 10 minutes");
+  return finish(a, live.result().value, "simulated " + po.sensor, "live");
+}
+
+}  // namespace
+
+Command add_calibrate(CLI::App& app) {
+  auto a = std::make_shared<CalibrateArgs>();
+  CLI::App* sub = app.add_subcommand("calibrate", "Fit accelerometer bias, scale (and misalignment) and gyro bias from static poses");
+  sub->add_option("input", a->in, "recording with the sensor held still in several orientations (all six faces)");
+  sub->add_option("-o,--output", a->out, "calibration file to write (default calibration.toml)");
+  sub->add_flag("--json", a->json, "print one JSON object instead of the summary");
+  sub->add_option("--gravity-mps2", a->gravity_mps2, "local gravity (default 9.80665)")->check(CLI::Range(1.0, 30.0));
+  sub->add_option("--min-static-s", a->min_static_s, "shortest rest that counts as a pose (default 1)")->check(CLI::Range(0.05, 600.0));
+  sub->add_flag("--observable-only", a->observable_only, "fit only what the poses determine; hold the rest at nominal");
+  sub->add_flag("--misalignment", a->misalignment, "also fit the 3 accelerometer non-orthogonality angles (needs tilted poses)");
+  sub->add_flag("--overwrite", a->overwrite, "replace an existing calibration file");
+  sub->add_flag("--live", a->live, "guide through the six faces (today: a simulated person)");
+  sub->add_option("--seed", a->seed, "--live: seed of the simulated sensor");
+  return {sub, [a] {
+            if (a->live == !a->in.empty())
+              return fail(a->live ? "calibrate --live takes no input recording" : "calibrate needs an input recording (or --live)");
+            return a->live ? run_live(*a) : run_recording(*a);
+          }};
+}
+
+}  // namespace jt::cli
