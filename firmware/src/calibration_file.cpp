@@ -85,8 +85,8 @@ Key triple_key(double* (*get)(CalibrationRecord&), bool positive, bool nonneg) {
 
 #define JT_R(expr) [](CalibrationRecord & r) -> double* { return r.expr; }
 
-const std::map<std::string, Key>& keys() {
-  static const std::map<std::string, Key> k = [] {
+std::map<std::string, Key> make_keys() {
+  {
     std::map<std::string, Key> m;
     m["calibration.format_version"] = {Kind::kInteger, true, [](const toml::node& n, CalibrationRecord&, std::string& why) {
       auto v = n.value_exact<std::int64_t>();
@@ -144,9 +144,12 @@ const std::map<std::string, Key>& keys() {
     m["gyro.scale"] = triple_key(JT_R(errors.scale_rate), true, false);
     m["gyro.sigma_scale"] = triple_key(JT_R(sigma.scale_rate), false, true);
     return m;
-  }();
-  return k;
+  }
 }
+
+// Built at program start, not on first use: the table is constant for the program's life.
+const std::map<std::string, Key> kKeys = make_keys();
+const std::map<std::string, Key>& keys() { return kKeys; }
 
 #undef JT_R
 

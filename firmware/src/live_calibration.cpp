@@ -55,9 +55,15 @@ LiveEvent LiveCalibration::update(const hal::ImuSample& s) {
   const Vec3<float> w(s.rate_sensor_radps[0], s.rate_sensor_radps[1], s.rate_sensor_radps[2]);
   const bool still = detector_.update(a, w, dt_s);
 
+  if (prompt_pending_) {  // after a pose: the next prompt, then wait until the sensor moves
+    prompt_pending_ = false;
+    LiveEvent e = prompt();
+    phase_ = LivePhase::kWaitMove;
+    return e;
+  }
   switch (phase_) {
     case LivePhase::kWaitMove:
-      if (!still) return prompt();
+      if (!still) phase_ = LivePhase::kWaitStill;
       return none;
     case LivePhase::kWaitStill:
       if (!still) return none;
@@ -109,6 +115,7 @@ LiveEvent LiveCalibration::finish_hold() {
   bool within = false;
   const calib::Face f = calib::nearest_face(p.accel_mean_sensor_mps2, options_.fit.face_tolerance_deg, within);
   phase_ = LivePhase::kWaitMove;
+  prompt_pending_ = true;
   LiveEvent e;
   e.face = f;
   if (!within) {
@@ -133,6 +140,7 @@ LiveEvent LiveCalibration::finish_hold() {
     result_.value.has_temperature = has_temperature();
     result_.value.temperature_c = temperature_c();
   }
+  prompt_pending_ = false;
   phase_ = result_.ok ? LivePhase::kDone : LivePhase::kFailed;
   e.kind = result_.ok ? LiveEvent::kDone : LiveEvent::kFailed;
   e.text = result_.ok ? "all six faces done: calibrated" : result_.message;

@@ -1,4 +1,4 @@
 jt_add_cpputest(NAME jt_app_tests
-  SOURCES test_config.cpp test_eval.cpp test_pipeline.cpp
+  SOURCES test_config.cpp test_eval.cpp test_pipeline.cpp test_calibration_file.cpp test_live_calibration.cpp
   LIBS jt_app jt_host_sim
-  GROUPS Config Eval Pipeline)
+  GROUPS Config Eval Pipeline CalibrationFile LiveCalibration)

@@ -1,7 +1,8 @@
 // `jumptrack calibrate --live`: guides a person through the six faces. A state machine fed one
 // IMU sample at a time (simulated source today, the board's driver later):
 //   prompt face -> wait until still -> hold (progress 0..1) -> pose accepted if it is a face not
-//   done yet (else rejected) -> wait for movement -> next prompt ... -> fit (calib::fit_calibration).
+//   done yet (else rejected) -> next prompt (on the next sample) -> wait for movement -> wait until
+//   still ... -> after six faces, fit (calib::fit_calibration).
 #pragma once
 
 #include <string>
@@ -56,6 +57,7 @@ class LiveCalibration {
   LiveCalibrationOptions options_;
   RestDetector detector_;
   LivePhase phase_ = LivePhase::kWaitStill;
+  bool prompt_pending_ = false;
   calib::Face requested_;
   std::vector<calib::Face> done_;
   std::vector<calib::StaticPose> poses_;
