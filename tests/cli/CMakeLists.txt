@@ -1,3 +1,5 @@
 # End-to-end tests of the jumptrack command line (native only: label "long").
 add_test(NAME jumptrack_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_cli PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_calibrate_cli PROPERTIES LABELS "long;cli")
