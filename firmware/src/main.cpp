@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
       jt::cli::add_export(app),
       jt::cli::add_segments(app),
       jt::cli::add_import(app),
+      jt::cli::add_calibrate(app),
   };
 
   CLI11_PARSE(app, argc, argv);

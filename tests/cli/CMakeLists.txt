@@ -4,3 +4,5 @@ set_tests_properties(jumptrack_cli PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_import
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/import_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
 set_tests_properties(jumptrack_import PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_calibrate_cli PROPERTIES LABELS "long;cli")

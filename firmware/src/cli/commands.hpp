@@ -28,6 +28,7 @@ Command add_eval(CLI::App& app);
 Command add_export(CLI::App& app);
 Command add_segments(CLI::App& app);
 Command add_import(CLI::App& app);
+Command add_calibrate(CLI::App& app);
 
 // Shared helpers (common.cpp).
 /// Prints "jumptrack: <message>" to stderr and returns 1 (the exit code).
