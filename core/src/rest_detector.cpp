@@ -11,6 +11,8 @@ RestDetector::RestDetector(const RestDetectorParams& params) : params_(params) {
   params_.sigma_accel_mps2 = std::max(params_.sigma_accel_mps2, 1e-9);
   params_.sigma_rate_radps = std::max(params_.sigma_rate_radps, 1e-12);
   params_.exit_factor = std::max(params_.exit_factor, 1.0);
+  params_.adaptive_window_samples = std::clamp(params_.adaptive_window_samples, 1, kMaxAdaptiveWindow);
+  params_.adaptive_factor = std::max(params_.adaptive_factor, 0.0);
   window_ = params_.window_samples;
   reset();
 }
@@ -20,7 +22,27 @@ void RestDetector::reset() {
   filled_ = 0;
   below_s_ = 0.0f;
   statistic_ = std::numeric_limits<float>::quiet_NaN();
+  threshold_ = static_cast<float>(params_.threshold);
   at_rest_ = false;
+  min_head_ = 0;
+  min_size_ = 0;
+  count_ = 0;
+}
+
+float RestDetector::rolling_min(float value) {
+  const std::uint32_t now = count_++;
+  const auto window = static_cast<std::uint32_t>(params_.adaptive_window_samples);
+  // drop entries that left the window (front), then those larger than the new value (back)
+  while (min_size_ > 0 && now - min_queue_[static_cast<size_t>(min_head_)].index >= window) {
+    min_head_ = (min_head_ + 1) % kMaxAdaptiveWindow;
+    --min_size_;
+  }
+  while (min_size_ > 0 &&
+         min_queue_[static_cast<size_t>((min_head_ + min_size_ - 1) % kMaxAdaptiveWindow)].value >= value)
+    --min_size_;
+  min_queue_[static_cast<size_t>((min_head_ + min_size_) % kMaxAdaptiveWindow)] = {now, value};
+  ++min_size_;
+  return min_queue_[static_cast<size_t>(min_head_)].value;
 }
 
 bool RestDetector::update(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
@@ -46,8 +68,11 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2, const Vec3<float
   const float inv_var_w = static_cast<float>(1.0 / (params_.sigma_rate_radps * params_.sigma_rate_radps));
   statistic_ = (sum_a * inv_var_a + sum_w * inv_var_w) / static_cast<float>(window_);
 
-  const float enter = static_cast<float>(params_.threshold);
-  const float leave = static_cast<float>(params_.threshold * params_.exit_factor);
+  threshold_ = static_cast<float>(params_.threshold);
+  if (params_.adaptive_factor > 0.0)
+    threshold_ = std::max(threshold_, static_cast<float>(params_.adaptive_factor) * rolling_min(statistic_));
+  const float enter = threshold_;
+  const float leave = threshold_ * static_cast<float>(params_.exit_factor);
   if (at_rest_) {
     if (statistic_ > leave) { at_rest_ = false; below_s_ = 0.0f; }
   } else if (statistic_ < enter) {

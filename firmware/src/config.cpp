@@ -144,10 +144,12 @@ std::map<std::string, Binding> make_bindings() {
     const std::string rd = "rest_detector.";
     m[rd + "window_samples"] = integer_key<int>(JT_FIELD(rest.window_samples));
     m[rd + "lookahead_samples"] = integer_key<int>(JT_FIELD(rest.lookahead_samples));
+    m[rd + "adaptive_window_samples"] = integer_key<int>(JT_FIELD(rest.adaptive_window_samples));
     m[rd + "sigma_accel_mps2"] = number_key(JT_FIELD(rest.sigma_accel_mps2));
     m[rd + "sigma_rate_radps"] = number_key(JT_FIELD(rest.sigma_rate_radps));
     m[rd + "threshold"] = number_key(JT_FIELD(rest.threshold));
     m[rd + "exit_factor"] = number_key(JT_FIELD(rest.exit_factor));
+    m[rd + "adaptive_factor"] = number_key(JT_FIELD(rest.adaptive_factor));
     m[rd + "min_rest_s"] = number_key(JT_FIELD(rest.min_rest_s));
     m["init.align_from_rest"] = bool_key(JT_FIELD(init.align_from_rest));
     m["init.gyro_bias_from_first_rest"] = bool_key(JT_FIELD(init.gyro_bias_from_first_rest));
@@ -234,6 +236,13 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)
     return Error{origin + ": key 'rest_detector.window_samples' must be in 1.." +
                  std::to_string(RestDetector::kMaxWindow)};
+  if (config.rest.adaptive_factor < 0)
+    return Error{origin + ": key 'rest_detector.adaptive_factor' must be >= 0 (0 = off), found " +
+                 std::to_string(config.rest.adaptive_factor)};
+  if (config.rest.adaptive_window_samples < 1 || config.rest.adaptive_window_samples > RestDetector::kMaxAdaptiveWindow)
+    return Error{origin + ": key 'rest_detector.adaptive_window_samples' must be in 1.." +
+                 std::to_string(RestDetector::kMaxAdaptiveWindow) + ", found " +
+                 std::to_string(config.rest.adaptive_window_samples)};
   if (config.rest.lookahead_samples < 0 || config.rest.lookahead_samples > RestDetector::kMaxWindow)
     return Error{origin + ": key 'rest_detector.lookahead_samples' must be in 0.." +
                  std::to_string(RestDetector::kMaxWindow) + ", found " + std::to_string(config.rest.lookahead_samples)};

@@ -28,11 +28,18 @@ struct RestDetectorParams {
   /// sample k + lookahead, so that the window reaches past k and a movement that starts just
   /// after k ends the rest in time. Costs that many samples of latency live.
   int lookahead_samples = 9;  // W - 1: the window at k + 9 spans k .. k + 9
+  /// Adaptive threshold (0 = off): gamma_k = max(threshold, adaptive_factor * min T over the
+  /// last adaptive_window_samples). The quietest moment of the last stride sets the bar, so a
+  /// runner's stance (T far above a walker's) is still found while the fixed threshold stays the
+  /// floor for slow motion and long rests.
+  double adaptive_factor = 0.0;
+  int adaptive_window_samples = 200;  ///< about one stride (1 s at 200 Hz); at most kMaxAdaptiveWindow
 };
 
 class RestDetector {
  public:
   static constexpr int kMaxWindow = 256;
+  static constexpr int kMaxAdaptiveWindow = 4096;
 
   /// Parameters are clamped to valid ranges (window 1..kMaxWindow, positive sigmas).
   explicit RestDetector(const RestDetectorParams& params = RestDetectorParams());
@@ -44,6 +51,8 @@ class RestDetector {
   bool at_rest() const { return at_rest_; }
   /// The last statistic T (NaN until the window has filled).
   float statistic() const { return statistic_; }
+  /// The threshold the last decision used (the adaptive one when enabled).
+  float threshold() const { return threshold_; }
   const RestDetectorParams& params() const { return params_; }
 
  private:
@@ -55,7 +64,17 @@ class RestDetector {
   int filled_ = 0;
   float below_s_ = 0.0f;  ///< how long T has been below the threshold
   float statistic_ = 0.0f;
+  float threshold_ = 0.0f;
   bool at_rest_ = false;
+  // Rolling minimum of T for the adaptive threshold: a monotonic queue in a fixed ring.
+  struct MinEntry {
+    std::uint32_t index;
+    float value;
+  };
+  std::array<MinEntry, kMaxAdaptiveWindow> min_queue_{};
+  int min_head_ = 0, min_size_ = 0;
+  std::uint32_t count_ = 0;
+  float rolling_min(float value);
 };
 
 }  // namespace jt
