@@ -7,6 +7,7 @@ add_library(jt_app STATIC
   src/config.cpp
   src/pipeline.cpp
   src/eval.cpp
+  src/dataset_metrics.cpp
   src/segment_summary.cpp
 )
 target_include_directories(jt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
