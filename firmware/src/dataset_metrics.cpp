@@ -187,14 +187,18 @@ BroadErrors broad_errors(const std::vector<BroadSample>& samples) {
   return r;
 }
 
+namespace {
+// ../shared/data/pyshoe_vicon_foot/trials_summary.csv, column err_shoe_m. Namespace scope: built
+// before main (a function-local static would count as a leak in the CppUTest runs).
+const std::map<std::string, double> kPyshoeErrShoeM = {
+    {"2017-11-22-11-22-03", 0.032}, {"2017-11-22-11-27-30", 0.016}, {"2017-11-22-11-30-14", 0.093},
+    {"2017-11-22-11-49-29", 0.048}, {"2017-11-27-11-13-41", 0.107}, {"2017-12-15-18-00-13", 0.029},
+    {"2018-02-22-10-09-36", 0.059}};
+}  // namespace
+
 std::optional<Published> published_pyshoe(const std::string& trial) {
-  // ../shared/data/pyshoe_vicon_foot/trials_summary.csv, column err_shoe_m.
-  static const std::map<std::string, double> err_shoe_m = {
-      {"2017-11-22-11-22-03", 0.032}, {"2017-11-22-11-27-30", 0.016}, {"2017-11-22-11-30-14", 0.093},
-      {"2017-11-22-11-49-29", 0.048}, {"2017-11-27-11-13-41", 0.107}, {"2017-12-15-18-00-13", 0.029},
-      {"2018-02-22-10-09-36", 0.059}};
-  const auto it = err_shoe_m.find(trial);
-  if (it == err_shoe_m.end()) return std::nullopt;
+  const auto it = kPyshoeErrShoeM.find(trial);
+  if (it == kPyshoeErrShoeM.end()) return std::nullopt;
   return Published{it->second, "PyShoe SHOE, per-trial optimised threshold (trials_summary.csv err_shoe_m)"};
 }
 

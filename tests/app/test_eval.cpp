@@ -1,5 +1,7 @@
 // eval: zero error when the estimate is the truth, exactly a known offset otherwise.
 #include <cmath>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "jumptrack/app/eval.hpp"
@@ -121,4 +123,77 @@ TEST(Eval, ClearErrorsWithoutTruthOrEstimates) {
   auto e = evaluate(make_truth(10), {}, std::nullopt, Alignment::kFirst);
   CHECK_FALSE(e.ok());
   STRCMP_CONTAINS("jumptrack filter", e.error().c_str());
+}
+
+TEST(Eval, NaNTruthFieldsAreNotMeasured) {
+  // An imported recording: position only (PyShoe), orientation and velocity NaN.
+  auto truth = make_truth(400);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (auto& s : truth) {
+    for (double& q : s.quat) q = nan;
+    for (double& v : s.vel_global_mps) v = nan;
+  }
+  std::vector<rec::EstimateRow> est;
+  for (const auto& s : make_truth(400)) {
+    rec::EstimateRow e = estimate_of(s);
+    e.state[kPos.offset + 2] += 0.02;  // 2 cm up, everywhere
+    est.push_back(e);
+  }
+  // a position-only truth: the position offset is aligned at the first sample, heading is not
+  truth[0].pos_global_m[0] = nan;  // and a NaN gap: alignment moves to the next finite sample
+  auto r = evaluate(truth, est, std::nullopt, Alignment::kFirst);
+  CHECK(r.ok());
+  LONGS_EQUAL(400, r.value().matched);
+  LONGS_EQUAL(0, r.value().orientation_samples);
+  LONGS_EQUAL(399, r.value().position_samples);
+  LONGS_EQUAL(0, r.value().velocity_samples);
+  CHECK_FALSE(r.value().heading_aligned);
+  CHECK(std::isnan(r.value().orientation_rms_deg));
+  CHECK(std::isnan(r.value().velocity_max_mps));
+  DOUBLES_EQUAL(0.0, r.value().position_max_m, 1e-12);
+  const std::string json = eval_to_json(r.value());
+  STRCMP_CONTAINS("\"orientation_rms_deg\": null", json.c_str());
+  STRCMP_CONTAINS("\"velocity_rms_mps\": null", json.c_str());
+  STRCMP_CONTAINS("\"position_samples\": 399", json.c_str());
+  const std::string table = eval_to_table(r.value());
+  STRCMP_CONTAINS("orientation error (deg)            n/a         n/a", table.c_str());
+  // --align none: the 2 cm offset is measured where the truth has a position
+  auto n = evaluate(truth, est, std::nullopt, Alignment::kNone);
+  DOUBLES_EQUAL(0.02, n.value().position_rms_m, 1e-12);
+}
+
+TEST(Eval, RestAgreementCountsEachSample) {
+  // truth rests at samples 0-99, 200-299 (make_truth); the estimate flags 50-249 as rest
+  const auto truth = make_truth(300);
+  std::vector<rec::EstimateRow> est;
+  for (int k = 0; k < 300; ++k) {
+    rec::EstimateRow e = estimate_of(truth[static_cast<size_t>(k)]);
+    e.zero_velocity = k >= 50 && k < 250;
+    est.push_back(e);
+  }
+  auto r = evaluate(truth, est, std::nullopt, Alignment::kFirst);
+  const RestAgreement& a = r.value().rest_agreement;
+  LONGS_EQUAL(300, a.samples);
+  LONGS_EQUAL(100, a.true_positive);   // 50-99, 200-249
+  LONGS_EQUAL(100, a.false_positive);  // 100-199
+  LONGS_EQUAL(100, a.false_negative);  // 0-49, 250-299
+  LONGS_EQUAL(0, a.true_negative);
+  DOUBLES_EQUAL(0.5, a.precision, 1e-15);
+  DOUBLES_EQUAL(0.5, a.recall, 1e-15);
+  DOUBLES_EQUAL(0.5, a.f1, 1e-15);
+  DOUBLES_EQUAL(1.0 / 3.0, a.agreement, 1e-15);
+  // Where truth.at_rest means nothing there is no agreement, no rests and no movements.
+  auto none = evaluate(truth, est, std::nullopt, EvalOptions{Alignment::kFirst, false});
+  LONGS_EQUAL(0, none.value().rest_agreement.samples);
+  CHECK(none.value().rests.empty());
+  CHECK(none.value().movements.empty());
+  STRCMP_CONTAINS("\"rest_agreement\": null", eval_to_json(none.value()).c_str());
+}
+
+TEST(Eval, TruthFieldsMetaDecidesWhetherAtRestMeansSomething) {
+  CHECK(truth_fields_include_at_rest(std::nullopt));  // the simulator writes no truth_fields
+  CHECK(truth_fields_include_at_rest(std::string("pos, at_rest")));
+  CHECK(truth_fields_include_at_rest(std::string("quat, pos, at_rest")));
+  CHECK_FALSE(truth_fields_include_at_rest(std::string("pos")));
+  CHECK_FALSE(truth_fields_include_at_rest(std::string("none (no truth rows)")));
 }

@@ -1,0 +1,236 @@
+// The dataset metrics (dataset_metrics.hpp) against values computed by hand on small synthetic
+// trajectories, and one end-to-end run per shared dataset (import, filter with
+// configs/<dataset>.toml, evaluate), skipped with a message when JT_SHARED_DATA_DIR is absent.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "jumptrack/app/config.hpp"
+#include "jumptrack/app/dataset_metrics.hpp"
+#include "jumptrack/app/eval.hpp"
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/recording/import.hpp"
+
+// Last: CppUTest redefines new/malloc for leak detection.
+#include <CppUTest/TestHarness.h>
+
+using namespace jt;
+using namespace jt::app;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Q4d yaw_quat(double yaw_rad) { return {std::cos(yaw_rad / 2), 0, 0, std::sin(yaw_rad / 2)}; }
+Q4d tilt_x_quat(double rad) { return {std::cos(rad / 2), std::sin(rad / 2), 0, 0}; }
+
+}  // namespace
+
+TEST_GROUP(DatasetMetrics){};
+
+TEST(DatasetMetrics, PyshoeArmseOfAConstantOffsetIsItsRmsOverXAndY) {
+  // Truth walks +x; the estimate is the mirror image (y -> -y undoes it) of truth + (0.03, 0.04)
+  // after the first sample, so the first positions differ only by the start.
+  std::vector<P3> truth, est;
+  for (int k = 0; k < 100; ++k) {
+    const double x = 0.02 * k;  // reaches 0.8 m at k = 40
+    truth.push_back({x + 5.0, 1.0, 0.2});
+    const double ex = x + (k > 0 ? 0.03 : 0.0), ey = k > 0 ? 0.04 : 0.0;
+    est.push_back({ex, -ey, 0.0});  // right-handed: y mirrored
+  }
+  const PyshoeArmse r = pyshoe_armse_2d(est, truth);
+  LONGS_EQUAL(100, r.samples);
+  // first sample >= 0.8 m from the start: k = 39 gives 0.78 + 0.03 = 0.81 (hypot with 0.04: 0.811)
+  LONGS_EQUAL(39, r.align_index);
+  // the rotation turns the estimate's (0.81, 0.04) onto the truth's (0.78, 0)
+  DOUBLES_EQUAL(-std::atan2(0.04, 0.81), r.rotation_rad, 1e-12);
+  // hand-computed: rotate each sample's (x + 0.03, 0.04) by that angle, error vs (x, 0)
+  double sum = 0;
+  for (int k = 1; k < 100; ++k) {
+    const double x = 0.02 * k, c = std::cos(r.rotation_rad), s = std::sin(r.rotation_rad);
+    const double ex = c * (x + 0.03) - s * 0.04 - x, ey = s * (x + 0.03) + c * 0.04;
+    sum += std::sqrt((ex * ex + ey * ey) / 2);
+  }
+  DOUBLES_EQUAL(sum / 100, r.armse_m, 1e-12);
+}
+
+TEST(DatasetMetrics, PyshoeRotationRuleRemovesAHeadingOffsetExactly) {
+  // The estimate is the truth rotated by 30 deg about z (and mirrored): ARMSE 0 after the rule.
+  std::vector<P3> truth, est;
+  const double a = 30.0 * kPi / 180.0;
+  for (int k = 0; k < 200; ++k) {
+    const double x = 0.01 * k, y = 0.3 * std::sin(0.05 * k);
+    truth.push_back({x, y, 0.1});
+    est.push_back({std::cos(a) * x - std::sin(a) * y + 2.0, -(std::sin(a) * x + std::cos(a) * y) + 3.0, 0.0});
+  }
+  const PyshoeArmse r = pyshoe_armse_2d(est, truth);
+  DOUBLES_EQUAL(0.0, r.armse_m, 1e-12);
+  DOUBLES_EQUAL(-a, r.rotation_rad, 1e-12);
+  // Without the mirror the same estimate is a reflection, which no rotation removes.
+  const PyshoeArmse m = pyshoe_armse_2d(est, truth, false);
+  CHECK(m.armse_m > 0.1);
+}
+
+TEST(DatasetMetrics, PyshoeFallsBackToSample300WhenTheEstimateStaysNear) {
+  std::vector<P3> truth, est;
+  for (int k = 0; k < 400; ++k) {
+    truth.push_back({0.001 * k, 0, 0});
+    est.push_back({0, 0.001 * k, 0});  // mirrored: -y; never 0.8 m away
+  }
+  const PyshoeArmse r = pyshoe_armse_2d(est, truth);
+  LONGS_EQUAL(300, r.align_index);
+  DOUBLES_EQUAL(kPi / 2, r.rotation_rad, 1e-12);  // (0, -0.3) onto (0.3, 0): +90 deg
+  DOUBLES_EQUAL(0.0, r.armse_m, 1e-12);
+}
+
+TEST(DatasetMetrics, LoopClosureIsTheEndToStartDistance) {
+  const LoopClosure r = loop_closure({{1, 2, 3}, {9, 9, 9}, {1 + 0.03, 2 - 0.04, 3 + 0.12}});
+  DOUBLES_EQUAL(0.13, r.displacement_m, 1e-12);
+  DOUBLES_EQUAL(0.05, r.horizontal_m, 1e-12);
+  DOUBLES_EQUAL(0.12, r.vertical_m, 1e-12);
+}
+
+TEST(DatasetMetrics, BroadAnglesOfKnownErrorQuaternions) {
+  // pure heading error of 10 deg: heading 10, inclination 0, total 10
+  const Q4d h = broad_error_quat(yaw_quat(0.3 + 10 * kPi / 180), yaw_quat(0.3));
+  DOUBLES_EQUAL(10.0, broad_heading_rad(h) * 180 / kPi, 1e-9);
+  DOUBLES_EQUAL(0.0, broad_inclination_rad(h), 1e-7);
+  DOUBLES_EQUAL(10.0, broad_total_rad(h) * 180 / kPi, 1e-9);
+  // pure tilt error of 4 deg in the global frame: inclination 4, heading 0
+  const Q4d q_opt = yaw_quat(1.0);
+  Q4d q_est{};
+  {
+    const Q4d t = tilt_x_quat(4 * kPi / 180);  // q_est = t (x) q_opt
+    q_est = {t[0] * q_opt[0] - t[3] * q_opt[3], t[1] * q_opt[0] + t[2] * q_opt[3],
+             -t[1] * q_opt[3] + t[2] * q_opt[0], t[0] * q_opt[3] + t[3] * q_opt[0]};
+  }
+  const Q4d e = broad_error_quat(q_est, q_opt);
+  DOUBLES_EQUAL(4.0, broad_inclination_rad(e) * 180 / kPi, 1e-9);
+  DOUBLES_EQUAL(0.0, broad_heading_rad(e), 1e-12);
+}
+
+TEST(DatasetMetrics, BroadInclinationOnlyDuringMovementAndHeadingAlignedFromTheFirstRest) {
+  // 100 rest samples, 100 moving with a 3 deg tilt error, 50 rest, NaN optical data in between;
+  // the estimate's heading is off by 20 deg throughout and its position frame turned with it.
+  std::vector<BroadSample> v;
+  const double off = 20 * kPi / 180;
+  for (int k = 0; k < 250; ++k) {
+    BroadSample s;
+    s.time_s = 0.01 * k;
+    s.moving = k >= 100 && k < 200;
+    const Q4d q_opt = yaw_quat(0.5);
+    const double tilt = s.moving ? 3 * kPi / 180 : 0.0;
+    const Q4d t = tilt_x_quat(tilt), z = yaw_quat(off);
+    // q_est = z (x) t (x) q_opt: tilt error in the optical global frame, then the heading offset
+    const Q4d tq{t[0] * q_opt[0] - t[3] * q_opt[3], t[1] * q_opt[0] + t[2] * q_opt[3],
+                 -t[1] * q_opt[3] + t[2] * q_opt[0], t[0] * q_opt[3] + t[3] * q_opt[0]};
+    s.q_est = {z[0] * tq[0] - z[3] * tq[3], z[0] * tq[1] - z[3] * tq[2], z[0] * tq[2] + z[3] * tq[1],
+               z[0] * tq[3] + z[3] * tq[0]};
+    s.q_opt = q_opt;
+    const P3 p_opt{1.0 + (k >= 200 ? 0.5 : 0.0), 2.0, 0.3};
+    s.p_opt = p_opt;
+    // estimate: positions relative to (10, 10, 10) in a frame turned by off; 0.1 m more x at the 2nd rest
+    const double px = p_opt[0] - 1.0 + (k >= 200 ? 0.1 : 0.0), py = p_opt[1] - 2.0;
+    s.p_est = {10 + std::cos(off) * px - std::sin(off) * py, 10 + std::sin(off) * px + std::cos(off) * py, 10};
+    if (k == 150) s.q_opt = {kNaNd, kNaNd, kNaNd, kNaNd};  // OMC dropout: not counted
+    v.push_back(s);
+  }
+  const BroadErrors r = broad_errors(v);
+  LONGS_EQUAL(99, r.movement_samples);
+  DOUBLES_EQUAL(3.0, r.inclination_rmse_deg, 1e-9);
+  DOUBLES_EQUAL(20.0, r.heading_offset_deg, 1e-9);
+  DOUBLES_EQUAL(0.0, r.heading_rmse_deg, 1e-7);
+  DOUBLES_EQUAL(3.0, r.total_rmse_deg, 1e-7);  // after the alignment only the tilt remains
+  LONGS_EQUAL(2, r.rests.size());
+  DOUBLES_EQUAL(0.0, r.rests[0].position_error_m, 1e-12);
+  DOUBLES_EQUAL(0.1, r.rests[1].position_error_m, 1e-12);
+  DOUBLES_EQUAL(2.0, r.rests[1].start_s, 1e-12);
+}
+
+TEST(DatasetMetrics, PublishedNumbersFromTheReadmes) {
+  DOUBLES_EQUAL(0.107, published_pyshoe("2017-11-27-11-13-41")->value, 0);
+  CHECK_FALSE(published_pyshoe("2099-01-01-00-00-00").has_value());
+  DOUBLES_EQUAL(0.082, published_xio("short_walk")->value, 0);
+  DOUBLES_EQUAL(1.56, published_broad_inclination("09_undisturbed_fast_rotation_with_breaks_B")->value, 0);
+  DOUBLES_EQUAL(1.61, published_broad_inclination("14_undisturbed_slow_translation_with_breaks_B")->value, 0);
+}
+
+TEST(DatasetMetrics, NoReportForTheSimulator) {
+  auto r = dataset_report({{"source", "sim"}}, {}, {rec::EstimateRow()}, std::nullopt);
+  CHECK(r.ok());
+  CHECK_FALSE(r.value().has_value());
+}
+
+// ---- End to end on the shared recordings -----------------------------------------------------
+
+namespace {
+
+/// Imports, filters with configs/<config>.toml (smoother on) and returns the dataset report;
+/// nullopt (with a message) when the shared data are absent.
+std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vector<std::string>& rel_inputs,
+                                        const std::string& config) {
+  const std::string data = JT_SHARED_DATA_DIR;
+  std::vector<std::string> inputs;
+  for (const auto& r : rel_inputs) {
+    if (!std::filesystem::exists(data + "/" + r)) {
+      std::printf("\n  skipped: %s/%s absent (the shared datasets are not here)\n", data.c_str(), r.c_str());
+      return std::nullopt;
+    }
+    inputs.push_back(data + "/" + r);
+  }
+  auto imported = rec::parse_import(format, inputs, rec::ImportOptions{});
+  CHECK_TEXT(imported.ok, imported.message.c_str());
+  auto cfg = load_config(std::string(JT_SOURCE_DIR) + "/configs/" + config + ".toml");
+  CHECK_TEXT(cfg.ok(), cfg.ok() ? "" : cfg.error().c_str());
+  Pipeline pipeline(cfg.value());
+  std::vector<rec::EstimateRow> est;
+  std::vector<rec::SmoothedRow> smoothed;
+  pipeline.run(imported.value.imu, [&](const rec::EstimateRow& row) { est.push_back(row); },
+               [](const PipelineEvent&) {},
+               [&](const SmoothedSegment& seg) {
+                 if (seg.smoothed)
+                   for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
+               });
+  std::map<std::string, std::string> meta(imported.value.meta.begin(), imported.value.meta.end());
+  auto report = dataset_report(meta, imported.value.truth, est, merge_smoothed(est, smoothed));
+  CHECK_TEXT(report.ok(), report.ok() ? "" : report.error().c_str());
+  CHECK(report.value().has_value());
+  return report.value();
+}
+
+}  // namespace
+
+TEST_GROUP(DatasetEndToEnd){};
+
+TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
+  auto r = run_shared(rec::ImportFormat::kPyshoe, {"pyshoe_vicon_foot/2017-12-15-18-00-13.csv"}, "pyshoe");
+  if (!r) return;
+  const DatasetMetric& m = r->metrics.at(0);
+  STRCMP_EQUAL("armse_2d_m", m.key.c_str());
+  CHECK(std::isfinite(m.filtered) && std::isfinite(m.smoothed));
+  // regression guard: current value 0.024 m smoothed (published err_shoe_m 0.029)
+  CHECK_TEXT(m.smoothed < 0.05, std::to_string(m.smoothed).c_str());
+  DOUBLES_EQUAL(0.029, m.published, 0);
+}
+
+TEST(DatasetEndToEnd, XioShortWalkLoopClosure) {
+  auto r = run_shared(rec::ImportFormat::kXio, {"xio_gait_tracking_ngimu/short_walk.csv"}, "xio");
+  if (!r) return;
+  const DatasetMetric& m = r->metrics.at(0);
+  STRCMP_EQUAL("final_displacement_m", m.key.c_str());
+  // regression guard: current value 0.122 m (x-io's published 0.082 m: not met)
+  CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.2, std::to_string(m.smoothed).c_str());
+}
+
+TEST(DatasetEndToEnd, BroadTrial14Inclination) {
+  auto r = run_shared(rec::ImportFormat::kBroad, {"broad_omc/14_undisturbed_slow_translation_with_breaks_B"}, "broad");
+  if (!r) return;
+  const DatasetMetric& m = r->metrics.at(0);
+  STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
+  // regression guard: current value 0.88 deg filtered (BROAD Mahony TAGP 1.61 deg)
+  CHECK_TEXT(std::isfinite(m.filtered) && m.filtered < 1.2, std::to_string(m.filtered).c_str());
+  LONGS_EQUAL(5, r->rests.size());
+}
