@@ -41,11 +41,11 @@ run() {
 # row DATASET JSON METRIC_KEY LABEL DECIMALS [SCALE]: one table row from an eval --json file
 row() {
   local dataset="$1" json="$2" key="$3" label="$4" dec="$5" scale="${6:-1}"
-  jq -r --arg k "$key" --arg ds "$dataset" --arg label "$label" --argjson d "$dec" --argjson s "$scale" '
+  jq -r --arg k "$key" --arg ds "$dataset" --arg lab "$label" --argjson d "$dec" --argjson s "$scale" '
     def f: if . == null then "n/a" else (. * $s * pow(10; $d) | round / pow(10; $d) | tostring) end;
     def r: if . == null then "n/a" else (. * 100 | round / 100 | tostring) end;
     .dataset as $x | $x.metrics[$k] as $m |
-    "| \($ds) | \($x.trial) | \($label) | \($m.filtered | f) | \($m.smoothed | f) | \($m.published | f) | \($m.ratio_filtered | r) | \($m.ratio_smoothed | r) | \($x.rejected_segments)/\($x.segments) | \(if .rest_agreement == null then "n/a" else (.rest_agreement.f1 * 1000 | round / 1000 | tostring) end) |"
+    "| \($ds) | \($x.trial) | \($lab) | \($m.filtered | f) | \($m.smoothed | f) | \($m.published | f) | \($m.ratio_filtered | r) | \($m.ratio_smoothed | r) | \($x.rejected_segments)/\($x.segments) | \(if .rest_agreement == null then "n/a" else (.rest_agreement.f1 * 1000 | round / 1000 | tostring) end) |"
   ' "$json"
 }
 
