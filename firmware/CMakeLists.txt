@@ -7,6 +7,7 @@ add_library(jt_app STATIC
   src/config.cpp
   src/pipeline.cpp
   src/eval.cpp
+  src/dataset_metrics.cpp
   src/segment_summary.cpp
   src/calibration_file.cpp
   src/live_calibration.cpp
