@@ -17,7 +17,7 @@ HOST_PKGS=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libcpputest-dev libgpiod-dev libsqlite3-dev
   libcli11-dev libtomlplusplus-dev libbenchmark-dev
-  python3-numpy python3-matplotlib sqlite3
+  python3-numpy python3-matplotlib sqlite3 jq
 )
 # Cross compilers and user-mode emulator (native packages).
 CROSS_TOOL_PKGS=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user)

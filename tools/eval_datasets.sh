@@ -29,12 +29,15 @@ fi
 
 if [[ -n "${EVAL_OUT:-}" ]]; then out="$EVAL_OUT"; mkdir -p "$out"; else out="$(mktemp -d)"; trap 'rm -rf "$out"' EXIT; fi
 
+FILTER_FLAGS=()
 # run FORMAT CONFIG NAME INPUT...: import, filter, eval --json -> $out/NAME.json
+# FILTER_FLAGS (an array) adds options to `jumptrack filter`, e.g. --rest-from-truth.
 run() {
   local format="$1" config="$2" name="$3"
   shift 3
   "$jt" import "$format" "$@" -o "$out/$name.db" --overwrite -q >/dev/null
-  "$jt" filter "$out/$name.db" -o "$out/$name.f.db" --config "$repo/configs/$config.toml" --overwrite -q 2>/dev/null
+  "$jt" filter "$out/$name.db" -o "$out/$name.f.db" --config "$repo/configs/$config.toml" --overwrite -q \
+    "${FILTER_FLAGS[@]}" 2>/dev/null
   "$jt" eval "$out/$name.f.db" --json >"$out/$name.json"
 }
 
@@ -84,6 +87,24 @@ for dir in "$data"/broad_omc/*/; do
 done
 
 echo
-echo "PyShoe with the dataset's own zero-velocity labels as the rest detector: not possible without a"
-echo "pipeline change (jumptrack filter always runs its own SHOE detector; the labels are in truth.at_rest)."
-echo "'rest F1' above is our detector's per-sample F1 against those labels (zv_shoe_opt)."
+echo "'rest F1': our detector's per-sample F1 against the dataset's labels (PyShoe zv_shoe_opt)."
+echo
+echo "PyShoe with the dataset's own zero-velocity labels (zv_shoe_opt) as the rest detector"
+echo "(jumptrack filter --rest-from-truth): the filter-only comparison."
+echo
+echo "| trial | filtered (mm) | smoothed (mm) | published err_shoe_m (mm) |"
+echo "|---|---|---|---|"
+FILTER_FLAGS=(--rest-from-truth)
+lf=() ls=()
+for csv in "$data"/pyshoe_vicon_foot/20*.csv; do
+  name="pyshoe_labels_$(basename "$csv" .csv)"
+  run pyshoe pyshoe "$name" "$csv"
+  f="$(jq '.dataset.metrics.armse_2d_m.filtered * 1000' "$out/$name.json")"
+  s="$(jq '.dataset.metrics.armse_2d_m.smoothed * 1000' "$out/$name.json")"
+  p="$(jq '.dataset.metrics.armse_2d_m.published * 1000' "$out/$name.json")"
+  lf+=("$(jq '.dataset.metrics.armse_2d_m.filtered' "$out/$name.json")")
+  ls+=("$(jq '.dataset.metrics.armse_2d_m.smoothed' "$out/$name.json")")
+  printf '| %s | %.1f | %.1f | %.0f |\n' "$(basename "$csv" .csv)" "$f" "$s" "$p"
+done
+((${#lf[@]} > 0)) && printf '| mean of %d | %.1f | %.1f | 54.9 |\n' "${#lf[@]}" "$(mean "${lf[@]}")" "$(mean "${ls[@]}")"
+FILTER_FLAGS=()
