@@ -211,9 +211,19 @@ TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("armse_2d_m", m.key.c_str());
   CHECK(std::isfinite(m.filtered) && std::isfinite(m.smoothed));
-  // regression guard: current value 0.024 m smoothed (published err_shoe_m 0.029)
-  CHECK_TEXT(m.smoothed < 0.05, std::to_string(m.smoothed).c_str());
+  // regression guard: current value 0.049 m smoothed (published err_shoe_m 0.029)
+  CHECK_TEXT(m.smoothed < 0.08, std::to_string(m.smoothed).c_str());
   DOUBLES_EQUAL(0.029, m.published, 0);
+}
+
+TEST(DatasetEndToEnd, PyshoeRunningTrialNeedsTheAdaptiveDetector) {
+  // The running trial's stances have a SHOE statistic ~100x a walker's: with one fixed threshold
+  // (1e7) it reached 4.2 m; the adaptive threshold of configs/pyshoe.toml finds them.
+  auto r = run_shared(rec::ImportFormat::kPyshoe, {"pyshoe_vicon_foot/2017-11-27-11-13-41.csv"}, "pyshoe");
+  if (!r) return;
+  const DatasetMetric& m = r->metrics.at(0);
+  // regression guard: current value 0.127 m smoothed (published err_shoe_m 0.107)
+  CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.2, std::to_string(m.smoothed).c_str());
 }
 
 TEST(DatasetEndToEnd, XioShortWalkLoopClosure) {

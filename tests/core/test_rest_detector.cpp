@@ -1,0 +1,111 @@
+// The SHOE rest detector: its statistic against the formula, hysteresis, and the adaptive
+// threshold against a brute-force rolling minimum.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "jumptrack/core/rest_detector.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace jt;
+
+namespace {
+
+constexpr float kDt = 0.005f;
+
+RestDetectorParams params() {
+  RestDetectorParams p;
+  p.window_samples = 5;
+  p.sigma_accel_mps2 = 0.01;
+  p.sigma_rate_radps = 0.001;
+  p.threshold = 100.0;
+  p.exit_factor = 1.0;
+  p.min_rest_s = 0.0;
+  return p;
+}
+
+// A sample whose statistic is exactly t: accelerometer reads g along z, rate only about x.
+bool feed(RestDetector& d, double t, const RestDetectorParams& p) {
+  const float rate = static_cast<float>(std::sqrt(t) * p.sigma_rate_radps);
+  return d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2)), Vec3<float>(rate, 0.0f, 0.0f), kDt);
+}
+
+}  // namespace
+
+TEST_GROUP(RestDetector){};
+
+TEST(RestDetector, StatisticIsTheShoeFormula) {
+  // constant samples a = (g + 0.02) z, w = (0.003, 0, 0): T = 0.02^2 / sa^2 + 0.003^2 / sw^2
+  RestDetectorParams p = params();
+  RestDetector d(p);
+  for (int k = 0; k < 5; ++k)
+    d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2 + 0.02)), Vec3<float>(0.003f, 0.0f, 0.0f), kDt);
+  DOUBLES_EQUAL(4.0 + 9.0, d.statistic(), 1e-3);
+}
+
+TEST(RestDetector, EntersAfterTheWindowAndLeavesOnMotion) {
+  RestDetectorParams p = params();
+  RestDetector d(p);
+  for (int k = 0; k < 4; ++k) CHECK_FALSE(feed(d, 1.0, p));  // window not full yet
+  CHECK_TRUE(feed(d, 1.0, p));
+  for (int k = 0; k < 5; ++k) feed(d, 1e4, p);
+  CHECK_FALSE(d.at_rest());
+}
+
+TEST(RestDetector, AdaptiveThresholdIsFactorTimesTheRollingMinimum) {
+  RestDetectorParams p = params();
+  p.window_samples = 1;  // the statistic is then the sample's own
+  p.adaptive_factor = 3.0;
+  p.adaptive_window_samples = 37;
+  RestDetector d(p);
+  std::mt19937 rng(7);
+  std::lognormal_distribution<double> stat(std::log(1e3), 2.0);
+  std::vector<double> t;
+  for (int k = 0; k < 2000; ++k) {
+    t.push_back(stat(rng));
+    feed(d, t.back(), p);
+    double m = t.back();
+    for (int j = std::max(0, k - 36); j <= k; ++j) m = std::min(m, static_cast<double>(static_cast<float>(t[j])));
+    const double want = std::max(p.threshold, p.adaptive_factor * m);
+    DOUBLES_EQUAL(want, d.threshold(), 1e-4 * want);
+  }
+}
+
+TEST(RestDetector, AdaptiveThresholdFindsARunnersStance) {
+  // Strides of 200 samples: a 20-sample stance whose statistic is 10x the fixed threshold (a
+  // runner's foot never gets as quiet as a walker's), then a swing at 1e4x.
+  RestDetectorParams p = params();
+  for (double factor : {0.0, 3.0}) {
+    p.adaptive_factor = factor;
+    p.adaptive_window_samples = 200;
+    RestDetector d(p);
+    int rest_in_stance = 0, rest_in_swing = 0;
+    for (int stride = 0; stride < 5; ++stride)
+      for (int k = 0; k < 200; ++k) {
+        const bool stance = k < 20;
+        const bool rest = feed(d, stance ? 10.0 * p.threshold : 1e4 * p.threshold, p);
+        if (stride > 0) (stance ? rest_in_stance : rest_in_swing) += rest ? 1 : 0;
+      }
+    if (factor == 0.0) {
+      LONGS_EQUAL(0, rest_in_stance);  // the fixed threshold misses every stance
+    } else {
+      CHECK(rest_in_stance >= 4 * 14);  // most of each stance (the window straddles its edges)
+    }
+    LONGS_EQUAL(0, rest_in_swing);
+  }
+}
+
+TEST(RestDetector, AdaptiveThresholdNeverDropsBelowTheFixedOne) {
+  // After a long, very quiet rest the rolling minimum is tiny: the floor keeps a slow movement
+  // (statistic 2x the fixed threshold) from counting as rest.
+  RestDetectorParams p = params();
+  p.adaptive_factor = 3.0;
+  RestDetector d(p);
+  for (int k = 0; k < 400; ++k) feed(d, 1e-3, p);
+  CHECK_TRUE(d.at_rest());
+  for (int k = 0; k < 10; ++k) feed(d, 2.0 * p.threshold, p);
+  CHECK_FALSE(d.at_rest());
+  DOUBLES_EQUAL(p.threshold, d.threshold(), 1e-3);
+}
