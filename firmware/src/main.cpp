@@ -1,4 +1,4 @@
-// jumptrack: one binary, CLI11 subcommands (docs/cli.md). Each subcommand lives in cli/cmd_*.cpp.
+// jumptrack: one binary, CLI11 subcommands (each has --help). Each lives in cli/cmd_*.cpp.
 #include <vector>
 
 #include "cli/commands.hpp"
