@@ -7,6 +7,7 @@ add_library(jt_core
   src/rest_detector.cpp
   src/smoother.cpp
   src/calibration.cpp
+  src/allan.cpp
 )
 target_include_directories(jt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(jt_core PUBLIC Eigen3::Eigen jt_hal)

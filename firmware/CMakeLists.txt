@@ -25,6 +25,7 @@ add_executable(jumptrack
   src/cli/cmd_segments.cpp
   src/cli/cmd_import.cpp
   src/cli/cmd_calibrate.cpp
+  src/cli/cmd_allan.cpp
 )
 target_link_libraries(jumptrack PRIVATE jt_app jt_host_sim jt_recording CLI11::CLI11)
 target_compile_definitions(jumptrack PRIVATE JT_SOFTWARE_VERSION="${PROJECT_VERSION}")

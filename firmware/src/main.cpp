@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       jt::cli::add_segments(app),
       jt::cli::add_import(app),
       jt::cli::add_calibrate(app),
+      jt::cli::add_allan(app),
   };
 
   CLI11_PARSE(app, argc, argv);

@@ -6,3 +6,8 @@ add_test(NAME jumptrack_import
 set_tests_properties(jumptrack_import PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_calibrate_cli PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_allan_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/allan_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_allan_cli PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_imutk_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/imutk_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
+set_tests_properties(jumptrack_imutk_cli PROPERTIES LABELS "long;cli")

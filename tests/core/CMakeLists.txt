@@ -8,3 +8,8 @@ jt_add_cpputest(NAME jt_calibration_tests
   SOURCES test_calibration.cpp
   LIBS jt_core jt_host_sim
   GROUPS Calibration CalibrationRealData)
+# Allan deviation: synthetic series and the simulator's static runs.
+jt_add_cpputest(NAME jt_allan_tests
+  SOURCES test_allan.cpp
+  LIBS jt_core jt_host_sim
+  GROUPS Allan AllanSim)
