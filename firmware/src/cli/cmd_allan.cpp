@@ -35,6 +35,21 @@ std::string num(double v) {
   return b;
 }
 
+std::string json_string(const std::string& v) {
+  std::string s = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') s += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      s += b;
+      continue;
+    }
+    s += c;
+  }
+  return s + "\"";
+}
+
 std::string json_array(const std::vector<allan::AllanPoint>& c, double allan::AllanPoint::*field) {
   std::string s = "[";
   for (std::size_t i = 0; i < c.size(); ++i) s += (i ? "," : "") + num(c[i].*field);
@@ -139,7 +154,7 @@ std::string noise_toml(const AllanArgs& a, const allan::Analysis& an, const std:
 std::string to_json(const AllanArgs& a, const allan::Analysis& an, const std::vector<NoiseKey>& keys) {
   const auto& s = an.sampling;
   std::ostringstream o;
-  o << "{\"input\":\"" << a.in << "\",\"samples\":" << an.samples << ",\"duration_s\":" << num(s.duration_s)
+  o << "{\"input\":" << json_string(a.in) << ",\"samples\":" << an.samples << ",\"duration_s\":" << num(s.duration_s)
     << ",\"rate_hz\":" << num(s.rate_hz) << ",\"tau0_s\":" << num(s.tau0_s) << ",\"dt_min_s\":" << num(s.dt_min_s)
     << ",\"dt_median_s\":" << num(s.dt_median_s) << ",\"dt_max_s\":" << num(s.dt_max_s)
     << ",\"irregular_steps\":" << s.irregular_steps
