@@ -54,8 +54,10 @@ unsigned Ekf::predict(float dt_s) {
   const Vec3<float> w = x_.segment<3>(kRate.offset);
   const Vec3<float> a = x_.segment<3>(kAccel.offset);
   const Vec3<float> v = x_.segment<3>(kVel.offset);
-  const model::QuatPropagation<float> qp = model::propagate_quat<float>(q, w, dt_s);
+  const model::QuatPropagation<float> qp = model::propagate_quat<float>(q, w, dt_s, params_.variant);
   const float half_dt2 = 0.5f * dt_s * dt_s;
+  // F21's position-acceleration entry: dt^2/2, or the seed's printed dt^2 (errata item 3).
+  const float pos_accel = params_.variant == ModelVariant::kOriginalDerivation ? dt_s * dt_s : half_dt2;
 
   // x = f(x)
   x_.segment<4>(kQuat.offset) = qp.q_next;
@@ -68,7 +70,7 @@ unsigned Ekf::predict(float dt_s) {
     const Eigen::Matrix<float, 4, kSize> rows_q =
         qp.J_q_q * P_.middleRows<4>(kQuat.offset) + qp.J_q_w * P_.middleRows<3>(kRate.offset);
     P_.middleRows<3>(kPos.offset) +=
-        dt_s * P_.middleRows<3>(kVel.offset) + half_dt2 * P_.middleRows<3>(kAccel.offset);
+        dt_s * P_.middleRows<3>(kVel.offset) + pos_accel * P_.middleRows<3>(kAccel.offset);
     P_.middleRows<3>(kVel.offset) += dt_s * P_.middleRows<3>(kAccel.offset);
     P_.middleRows<4>(kQuat.offset) = rows_q;
   }
@@ -77,7 +79,7 @@ unsigned Ekf::predict(float dt_s) {
         P_.middleCols<4>(kQuat.offset) * qp.J_q_q.transpose() +
         P_.middleCols<3>(kRate.offset) * qp.J_q_w.transpose();
     P_.middleCols<3>(kPos.offset) +=
-        dt_s * P_.middleCols<3>(kVel.offset) + half_dt2 * P_.middleCols<3>(kAccel.offset);
+        dt_s * P_.middleCols<3>(kVel.offset) + pos_accel * P_.middleCols<3>(kAccel.offset);
     P_.middleCols<3>(kVel.offset) += dt_s * P_.middleCols<3>(kAccel.offset);
     P_.middleCols<4>(kQuat.offset) = cols_q;
   }
@@ -232,7 +234,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
   const Vec4<float> q = x_.segment<4>(kQuat.offset);
   const Vec3<float> scale = x_.segment<3>(kScaleAccel.offset);
   const model::SpecificForce<float> sf = model::specific_force<float>(
-      q, x_.segment<3>(kAccel.offset), static_cast<float>(params_.gravity_mps2));
+      q, x_.segment<3>(kAccel.offset), static_cast<float>(params_.gravity_mps2), params_.variant);
   const Vec3<float> h_accel = scale.cwiseProduct(sf.force_sensor) + x_.segment<3>(kBiasAccel.offset);
   const Vec3<float> h_rate = x_.segment<3>(kRate.offset) + x_.segment<3>(kBiasRate.offset);
 
@@ -251,7 +253,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
       row.h[4 + k] = scale(i) * sf.R_sensor_global(i, k);
     }
     row.cols[7] = kBiasAccel.offset + i; row.h[7] = 1.0f;
-    row.cols[8] = kScaleAccel.offset + i; row.h[8] = sf.force_sensor(i);
+    row.cols[8] = kScaleAccel.offset + i; row.h[8] = sf.J_h_scale(i);
     row.nnz = 9;
     row.innovation = accel_sensor_mps2(i) - h_accel(i);
     row.r_var = r_imu_var_(i);

@@ -30,7 +30,7 @@ unsigned EkfReference::predict(double dt_s) {
   }
   if (dt_s == 0.0) return kStatusOk;
   const model::StateVec<double> x = x_;
-  const MatrixXd F = model::J_f_x<double>(x, dt_s);
+  const MatrixXd F = model::J_f_x<double>(x, dt_s, params_.variant);
   const MatrixXd Q = model::process_noise<double>(x, dt_s, params_.process);
   x_ = model::transition<double>(x, dt_s);
   P_ = F * P_ * F.transpose() + Q;
@@ -93,7 +93,7 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
   const model::StateVec<double> x = x_;
   const Vec3<double> h1 = model::h_accel<double>(x, params_.gravity_mps2);
   const Vec3<double> h2 = model::h_rate<double>(x);
-  const Eigen::Matrix<double, 3, kSize> H1 = model::J_haccel_x<double>(x, params_.gravity_mps2);
+  const Eigen::Matrix<double, 3, kSize> H1 = model::J_haccel_x<double>(x, params_.gravity_mps2, params_.variant);
   const Eigen::Matrix<double, 3, kSize> H2 = model::J_hrate_x<double>();
   const MeasurementNoise& n = params_.measurement;
   const double sigma1[3] = {n.accel_xy_mps2, n.accel_xy_mps2, n.accel_z_mps2};

@@ -1,7 +1,7 @@
 jt_add_cpputest(NAME jt_core_tests
-  SOURCES test_jacobians.cpp test_ekf.cpp test_smoother.cpp
+  SOURCES test_jacobians.cpp test_ekf.cpp test_smoother.cpp test_original_derivation.cpp
   LIBS jt_core
-  GROUPS Jacobians Errata EkfVsReference EkfSafeguards EkfAlignment Smoother
+  GROUPS Jacobians Errata EkfVsReference EkfSafeguards EkfAlignment Smoother OriginalDerivation
   LONG_GROUPS EkfLong)
 # Calibration: needs the simulator for its ground truth.
 jt_add_cpputest(NAME jt_calibration_tests

@@ -43,7 +43,8 @@ template <typename T> struct QuatPropagation {
 };
 
 template <typename T>
-QuatPropagation<T> propagate_quat(const Vec4<T>& q, const Vec3<T>& w, T dt_s) {
+QuatPropagation<T> propagate_quat(const Vec4<T>& q, const Vec3<T>& w, T dt_s,
+                                  ModelVariant variant = ModelVariant::kCorrected) {
   const T half_dt = T(0.5) * dt_s;
   const T theta = w.norm() * half_dt;
   const T c = std::cos(theta);
@@ -53,6 +54,12 @@ QuatPropagation<T> propagate_quat(const Vec4<T>& q, const Vec3<T>& w, T dt_s) {
   QuatPropagation<T> out;
   out.q_next = c * q + k * xi_w;
   out.J_q_q = c * Mat4<T>::Identity() + k * omega_matrix(w);
+  if (variant == ModelVariant::kOriginalDerivation) {
+    // Errata item 1, as printed: F12 = sin(|w|dt/2)/|w| Xi(q), the cos/sin factors taken as
+    // constants (kept with sinc, so w = 0 stays finite: item 2 is not part of the comparison).
+    out.J_q_w = k * xi;
+    return out;
+  }
   // dc/dw = -(dt/2)^2 sinc(theta) w ;  dk/dw = (dt/2)^3 dsinc_kernel(theta) w
   const T dc = -half_dt * half_dt * sinc(theta);
   const T dk = half_dt * half_dt * half_dt * dsinc_kernel(theta);
@@ -65,12 +72,13 @@ QuatPropagation<T> propagate_quat(const Vec4<T>& q, const Vec3<T>& w, T dt_s) {
 template <typename T> struct SpecificForce {
   Vec3<T> force_sensor;     ///< r
   Mat3<T> R_sensor_global;  ///< R_q(q) = dr/da_g
-  Mat34<T> J_r_q;           ///< dr/dq
+  Mat34<T> J_r_q;           ///< dr/dq (H11 / s_a)
+  Vec3<T> J_h_scale;        ///< dh1_i/ds_a,i: the diagonal of H13 (= r, except as printed)
 };
 
 template <typename T>
 SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mps2,
-                                T gravity_mps2) {
+                                T gravity_mps2, ModelVariant variant = ModelVariant::kCorrected) {
   // Errata item 6: gravity enters with +g on z, so an axis pointing up reads +g.
   Vec3<T> u = accel_global_mps2;
   u(2) += gravity_mps2;
@@ -79,6 +87,14 @@ SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mp
   SpecificForce<T> out;
   out.R_sensor_global = rotation_global_to_sensor(q);
   out.force_sensor = out.R_sensor_global * u;
+  out.J_h_scale = out.force_sensor;
+  if (variant == ModelVariant::kOriginalDerivation) {
+    // Errata item 4, as printed: H11 and H13 use (alpha, beta, gamma) = (a_x + g, a_y + g, a_z + g)
+    // with the seed's g_vec = [0, 0, -g]. Our h1 is the seed's with g -> -g (item 6), so the
+    // printed vector is a_g - g (1, 1, 1): gravity on x and y, and the wrong sign on z.
+    u = accel_global_mps2 - gravity_mps2 * Vec3<T>::Ones();
+    out.J_h_scale = out.R_sensor_global * u;
+  }
   // R_q(q) u = (w^2 - v.v) u + 2 (v.u) v - 2 w (v x u)
   out.J_r_q.col(0) = T(2) * (w * u - v.cross(u));
   out.J_r_q.template rightCols<3>() =
@@ -101,16 +117,19 @@ template <typename T> StateVec<T> transition(const StateVec<T>& x, T dt_s) {
   return xn;
 }
 
-/// F = df/dx (F11, F12 corrected, F21 with dt^2/2: errata items 1-3).
-template <typename T> StateMat<T> J_f_x(const StateVec<T>& x, T dt_s) {
+/// F = df/dx (F11, F12 corrected, F21 with dt^2/2: errata items 1-3; or as printed).
+template <typename T>
+StateMat<T> J_f_x(const StateVec<T>& x, T dt_s, ModelVariant variant = ModelVariant::kCorrected) {
   using namespace state;
   StateMat<T> F = StateMat<T>::Identity();
-  const QuatPropagation<T> qp = propagate_quat<T>(quat_of(x), block3(x, kRate), dt_s);
+  const QuatPropagation<T> qp = propagate_quat<T>(quat_of(x), block3(x, kRate), dt_s, variant);
   F.template block<4, 4>(kQuat.offset, kQuat.offset) = qp.J_q_q;
   F.template block<4, 3>(kQuat.offset, kRate.offset) = qp.J_q_w;
   F.template block<3, 3>(kVel.offset, kAccel.offset) = dt_s * Mat3<T>::Identity();
   F.template block<3, 3>(kPos.offset, kVel.offset) = dt_s * Mat3<T>::Identity();
-  F.template block<3, 3>(kPos.offset, kAccel.offset) = T(0.5) * dt_s * dt_s * Mat3<T>::Identity();
+  // Errata item 3: the seed prints dt^2 here; f2 integrates with dt^2/2.
+  const T pos_accel = variant == ModelVariant::kOriginalDerivation ? dt_s * dt_s : T(0.5) * dt_s * dt_s;
+  F.template block<3, 3>(kPos.offset, kAccel.offset) = pos_accel * Mat3<T>::Identity();
   return F;
 }
 
@@ -162,17 +181,18 @@ template <typename T> Vec3<T> h_accel(const StateVec<T>& x, T gravity_mps2) {
   return block3(x, kScaleAccel).cwiseProduct(sf.force_sensor) + block3(x, kBiasAccel);
 }
 
-/// H1 = dh1/dx: [s o dr/dq | s o R_q | 0 | I3 (b_a) | 0 | diag(r) (s_a)].
+/// H1 = dh1/dx: [s o dr/dq | s o R_q | 0 | I3 (b_a) | 0 | diag(r) (s_a)] (or as printed).
 template <typename T>
-Eigen::Matrix<T, 3, state::kSize> J_haccel_x(const StateVec<T>& x, T gravity_mps2) {
+Eigen::Matrix<T, 3, state::kSize> J_haccel_x(const StateVec<T>& x, T gravity_mps2,
+                                             ModelVariant variant = ModelVariant::kCorrected) {
   using namespace state;
-  const SpecificForce<T> sf = specific_force<T>(quat_of(x), block3(x, kAccel), gravity_mps2);
+  const SpecificForce<T> sf = specific_force<T>(quat_of(x), block3(x, kAccel), gravity_mps2, variant);
   const Vec3<T> s = block3(x, kScaleAccel);
   Eigen::Matrix<T, 3, kSize> H = Eigen::Matrix<T, 3, kSize>::Zero();
   H.template block<3, 4>(0, kQuat.offset) = s.asDiagonal() * sf.J_r_q;
   H.template block<3, 3>(0, kAccel.offset) = s.asDiagonal() * sf.R_sensor_global;
   H.template block<3, 3>(0, kBiasAccel.offset) = Mat3<T>::Identity();
-  H.template block<3, 3>(0, kScaleAccel.offset) = sf.force_sensor.asDiagonal();
+  H.template block<3, 3>(0, kScaleAccel.offset) = sf.J_h_scale.asDiagonal();
   return H;
 }
 

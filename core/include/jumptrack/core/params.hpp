@@ -60,7 +60,16 @@ struct Safeguards {
   double max_dt_s = 1.0;
 };
 
+/// Which Jacobians the filter linearises with (f and h themselves are the same in both).
+enum class ModelVariant {
+  kCorrected,  ///< every correction of ../shared/notes/seed-errata.md (the default)
+  /// The seed's printed F12, F21, H11 and H13 (errata items 1, 3, 4), to reproduce its result
+  /// (docs/seed-vs-calibrated.md). Everything else as kCorrected, so that it runs.
+  kOriginalDerivation,
+};
+
 struct FilterParams {
+  ModelVariant variant = ModelVariant::kCorrected;
   ProcessNoise process;
   MeasurementNoise measurement;
   InitialState initial;
