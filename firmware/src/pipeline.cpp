@@ -26,6 +26,13 @@ void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params)
     params.initial.sigma0[i] = 0.01 * seed_defaults.sigma0[i];
 }
 
+void apply_original_derivation(AppConfig& config) {
+  config.filter.variant = ModelVariant::kOriginalDerivation;
+  config.filter.initial = InitialState();  // the defaults are the seed's x0 and P0
+  config.init.align_from_rest = false;
+  config.init.gyro_bias_from_first_rest = false;
+}
+
 Pipeline::Pipeline(const AppConfig& config)
     : config_(config),
       ekf_(config.filter),

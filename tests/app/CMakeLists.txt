@@ -1,5 +1,5 @@
 jt_add_cpputest(NAME jt_app_tests
   SOURCES test_config.cpp test_eval.cpp test_pipeline.cpp test_segment_summary.cpp test_calibration_file.cpp
-          test_live_calibration.cpp
+          test_live_calibration.cpp test_seed_vs_calibrated.cpp
   LIBS jt_app jt_host_sim
-  GROUPS Config Eval Pipeline SegmentSummary CalibrationFile LiveCalibration)
+  GROUPS Config Eval Pipeline SegmentSummary CalibrationFile LiveCalibration SeedVsCalibrated)

@@ -6,3 +6,6 @@ add_test(NAME jumptrack_import
 set_tests_properties(jumptrack_import PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_calibrate_cli PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_original_derivation_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/original_derivation_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_original_derivation_cli PROPERTIES LABELS "long;cli")

@@ -27,6 +27,7 @@ struct FilterArgs {
   bool quiet = false;
   std::string calibration;  ///< --calibration FILE
   bool calibrate = false;   ///< --calibrate: from the recording's own static phases
+  bool original_derivation = false;  ///< --original-derivation: the seed's filter as printed
   double max_temperature_diff_c = 10.0;
 };
 
@@ -90,6 +91,10 @@ int run_filter(const FilterArgs& a) {
   if (auto s = reader.check_imu_not_empty(); !s.ok) return fail(s.message);
   if (static_cast<int>(a.calibration_from_truth) + static_cast<int>(a.calibrate) + static_cast<int>(!a.calibration.empty()) > 1)
     return fail("use one of --calibration FILE, --calibrate and --calibration-from-truth");
+  if (a.original_derivation && (a.calibration_from_truth || a.calibrate || !a.calibration.empty()))
+    return fail("--original-derivation is the seed's filter without calibration: it cannot be combined with "
+                "--calibration, --calibrate or --calibration-from-truth");
+  if (a.original_derivation) app::apply_original_derivation(*cfg);
   std::optional<app::CalibrationRecord> calibration;
   if (!a.calibration.empty()) {
     auto c = app::load_calibration(a.calibration);
@@ -150,7 +155,8 @@ int run_filter(const FilterArgs& a) {
                                                      : a.calibrate               ? "self"
                                                      : !a.calibration.empty()    ? a.calibration
                                                                                  : "none"),
-                               w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector")}) {
+                               w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
+                               w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")}) {
     if (!s.ok) return fail(s.message);
   }
 
@@ -208,6 +214,9 @@ Command add_filter(CLI::App& app) {
   sub->add_option("--calibration", a->calibration, "calibration.toml of `jumptrack calibrate`: x0/P0 of b_a, s_a, b_w; "
                   "misalignment and gyro scale corrected in the samples");
   sub->add_flag("--calibrate", a->calibrate, "calibrate from the recording's own static poses first, then filter");
+  sub->add_flag("--original-derivation", a->original_derivation,
+                "the seed's filter as printed (its F12, F21, H11/H13, x0 and P0; no calibration), for comparison: "
+                "docs/seed-vs-calibrated.md");
   sub->add_option("--max-temperature-diff-c", a->max_temperature_diff_c,
                   "warn when the recording's mean temperature is further than this from the calibration's (default 10)")
       ->check(CLI::NonNegativeNumber);

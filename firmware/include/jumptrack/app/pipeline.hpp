@@ -35,6 +35,11 @@ struct PipelineSummary {
 /// truth, or a calibration): sigma of 1 % of the seed's P0.
 void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params);
 
+/// The seed's filter as printed (`jumptrack filter --original-derivation`,
+/// docs/seed-vs-calibrated.md): its Jacobians (ModelVariant::kOriginalDerivation), its x0 and P0,
+/// and no initialisation from the first rest (the seed assumes q0 known, b_w = 0 +- 5 deg/s).
+void apply_original_derivation(AppConfig& config);
+
 /// One closed movement: rows in time order, sample indices [first, last] of the run.
 struct SmoothedSegment {
   std::int64_t id;

@@ -1,0 +1,165 @@
+// Issue 5, "the seed's result and ours, side by side" (docs/seed-vs-calibrated.md): on `sim cube`
+// with the default MPU-6050 profile (biases and sensitivities drawn from the seed's P0), three
+// runs against the simulator's truth:
+//   (a) the original derivation as printed (apply_original_derivation: printed F12, F21, H11/H13,
+//       the seed's x0/P0, no calibration),
+//   (b) our corrected model, uncalibrated (the defaults),
+//   (c) our model calibrated from the recording's own static poses (what `filter --calibrate` does).
+// (a) must end with wrong sensitivities or biases, (c) must meet the issue's targets; (b) is
+// reported whichever way it goes.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "jumptrack/app/calibration_file.hpp"
+#include "jumptrack/app/eval.hpp"
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/core/calibration.hpp"
+#include "jumptrack/host_sim/simulator.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace jt;
+using namespace jt::app;
+
+namespace {
+
+struct RunResult {
+  double bias_accel_error_mps2 = 0;  ///< worst axis, final filtered state
+  double bias_rate_error_dps = 0;
+  double scale_error = 0;            ///< worst axis, as a fraction (0.002 = 0.2 %)
+  double orientation_rms_deg = 0;    ///< smoothed trajectory (filtered where smoothing was rejected)
+  double position_rms_m = 0;
+  std::size_t rejected_segments = 0, segments = 0;
+};
+
+// The same as `jumptrack filter --calibrate` (cmd_filter.cpp, apply_calibration): parameters
+// with a state set x0 and sigma0 from value and 1 sigma; the gyro bias no longer comes from the
+// first rest. (No misalignment is fitted and the gyro scale is not estimated: the samples stay.)
+void apply_self_calibration(const CalibrationRecord& c, AppConfig& config) {
+  using namespace state;
+  constexpr double kFloor = 1e-6;
+  FilterParams& p = config.filter;
+  for (int i = 0; i < 3; ++i) {
+    const std::string a(1, "xyz"[i]);
+    if (c.estimated("bias_accel_" + a + "_mps2")) {
+      p.initial.x0[kBiasAccel.offset + i] = c.errors.bias_accel_mps2[i];
+      p.initial.sigma0[kBiasAccel.offset + i] = std::max(kFloor, c.sigma.bias_accel_mps2[i]);
+    }
+    if (c.estimated("scale_accel_" + a)) {
+      p.initial.x0[kScaleAccel.offset + i] = c.errors.scale_accel[i];
+      p.initial.sigma0[kScaleAccel.offset + i] = std::max(kFloor, c.sigma.scale_accel[i]);
+    }
+    if (c.estimated("bias_rate_" + a + "_radps")) {
+      p.initial.x0[kBiasRate.offset + i] = c.errors.bias_rate_radps[i];
+      p.initial.sigma0[kBiasRate.offset + i] = std::max(kFloor, c.sigma.bias_rate_radps[i]);
+      config.init.gyro_bias_from_first_rest = false;
+    }
+  }
+}
+
+RunResult run_pipeline(const sim::SimResult& sim, const AppConfig& config) {
+  Pipeline p(config);
+  std::vector<rec::EstimateRow> estimates;
+  std::vector<rec::SmoothedRow> smoothed;
+  const PipelineSummary summary = p.run(
+      sim.imu, [&](const rec::EstimateRow& r) { estimates.push_back(r); }, [](const PipelineEvent&) {},
+      [&](const SmoothedSegment& seg) {
+        if (seg.smoothed)
+          for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
+      });
+  auto filtered = evaluate(sim.truth, estimates, sim.errors, Alignment::kFirst);
+  auto merged = evaluate(sim.truth, merge_smoothed(estimates, smoothed), std::nullopt, Alignment::kFirst);
+  CHECK(filtered.ok() && merged.ok());
+  RunResult r;
+  for (const auto& e : filtered.value().sensor_errors) {
+    const double err = std::abs(e.error);
+    if (e.name.rfind("bias_accel", 0) == 0) r.bias_accel_error_mps2 = std::max(r.bias_accel_error_mps2, err);
+    if (e.name.rfind("bias_rate", 0) == 0) r.bias_rate_error_dps = std::max(r.bias_rate_error_dps, err / kDegToRad);
+    if (e.name.rfind("scale_accel", 0) == 0) r.scale_error = std::max(r.scale_error, err);
+  }
+  r.orientation_rms_deg = merged.value().orientation_rms_deg;
+  r.position_rms_m = merged.value().position_rms_m;
+  r.rejected_segments = summary.rejected_segments;
+  r.segments = summary.segments;
+  return r;
+}
+
+std::string describe(const char* name, std::uint64_t seed, const RunResult& r) {
+  char b[300];
+  std::snprintf(b, sizeof b,
+                "seed %llu %-26s worst b_a error %.4f m/s^2, b_w error %.4f deg/s, s_a error %.3f %%; "
+                "smoothed orientation RMS %.3f deg, position RMS %.4f m; %zu of %zu segments rejected",
+                static_cast<unsigned long long>(seed), name, r.bias_accel_error_mps2, r.bias_rate_error_dps,
+                100.0 * r.scale_error, r.orientation_rms_deg, r.position_rms_m, r.rejected_segments, r.segments);
+  return b;
+}
+
+}  // namespace
+
+TEST_GROUP(SeedVsCalibrated){};
+
+TEST(SeedVsCalibrated, OriginalDerivationFailsCalibratedConverges) {
+  for (std::uint64_t seed : {1u, 2u}) {
+    sim::SimOptions o;  // cube, MPU-6050: b_a, b_w, s_a drawn from the seed's P0
+    o.motion = "cube";
+    o.seed = seed;
+    auto sim = sim::simulate(o);
+    CHECK_TEXT(sim.ok, sim.message.c_str());
+
+    // (a) the original derivation
+    AppConfig seed_config;
+    apply_original_derivation(seed_config);
+    const RunResult a = run_pipeline(sim.value, seed_config);
+    UT_PRINT(describe("(a) original derivation:", seed, a).c_str());
+
+    // (b) ours, uncalibrated: reported, not asserted
+    const RunResult b = run_pipeline(sim.value, AppConfig());
+    UT_PRINT(describe("(b) corrected, uncalib.:", seed, b).c_str());
+
+    // (c) ours, calibrated from the recording (pass 1 of `filter --calibrate`)
+    AppConfig calibrated;
+    calib::CalibrationOptions co;
+    co.gravity_mps2 = calibrated.filter.gravity_mps2;
+    auto fit = calib::calibrate(sim.value.imu, co);
+    CHECK_TEXT(fit.ok, fit.message.c_str());
+    apply_self_calibration(make_record(fit.value, "mpu6050", "sim cube"), calibrated);
+    const RunResult c = run_pipeline(sim.value, calibrated);
+    UT_PRINT(describe("(c) corrected, calibrated:", seed, c).c_str());
+
+    // (a) ends with sensor errors far outside what the calibrated run reaches: a sensitivity
+    // wrong by more than 10x the 0.2 % target or an accelerometer bias by more than 10x 0.01 m/s^2
+    const std::string msg_a = describe("(a)", seed, a);
+    CHECK_TEXT(a.scale_error > 0.02 || a.bias_accel_error_mps2 > 0.1, msg_a.c_str());
+
+    // (c) meets issue 5's targets
+    const std::string msg_c = describe("(c)", seed, c);
+    CHECK_TEXT(c.bias_accel_error_mps2 <= 0.01, msg_c.c_str());
+    CHECK_TEXT(c.bias_rate_error_dps <= 0.02, msg_c.c_str());
+    CHECK_TEXT(c.scale_error <= 0.002, msg_c.c_str());
+    CHECK_TEXT(c.orientation_rms_deg <= 0.3, msg_c.c_str());
+    CHECK_TEXT(c.position_rms_m <= 0.01, msg_c.c_str());
+    LONGS_EQUAL(0, c.rejected_segments);
+  }
+}
+
+// apply_original_derivation sets exactly the seed's setup: printed Jacobians, x0/P0 of the
+// seed (equal to the InitialState defaults), and no initialisation from the first rest.
+TEST(SeedVsCalibrated, OriginalDerivationConfiguration) {
+  AppConfig c;
+  c.filter.initial.x0[state::kBiasAccel.offset] = 0.5;  // a calibration applied before is undone
+  apply_original_derivation(c);
+  CHECK(c.filter.variant == ModelVariant::kOriginalDerivation);
+  CHECK_FALSE(c.init.align_from_rest);
+  CHECK_FALSE(c.init.gyro_bias_from_first_rest);
+  const InitialState seed;
+  for (int i = 0; i < state::kSize; ++i) {
+    DOUBLES_EQUAL(seed.x0[i], c.filter.initial.x0[i], 0.0);
+    DOUBLES_EQUAL(seed.sigma0[i], c.filter.initial.sigma0[i], 0.0);
+  }
+  DOUBLES_EQUAL(0.8, c.filter.initial.sigma0[state::kBiasAccel.offset + 2], 0.0);  // the seed's gamma
+  DOUBLES_EQUAL(0.03, c.filter.initial.sigma0[state::kScaleAccel.offset], 0.0);    // kappa
+  CHECK(AppConfig().filter.variant == ModelVariant::kCorrected);
+}
