@@ -11,3 +11,6 @@ set_tests_properties(jumptrack_allan_cli PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_imutk_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/imutk_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
 set_tests_properties(jumptrack_imutk_cli PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_original_derivation_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/original_derivation_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_original_derivation_cli PROPERTIES LABELS "long;cli")
