@@ -1,7 +1,7 @@
 #include "jumptrack/core/smoother.hpp"
 
-#include <Eigen/Cholesky>
 #include <cmath>
+#include <utility>
 
 #include "jumptrack/core/model.hpp"
 
@@ -30,6 +30,15 @@ HistoryRing::HistoryRing(std::size_t capacity)
     : buf_(std::make_unique<HistoryEntry[]>(capacity > 0 ? capacity : 1)),
       capacity_(capacity > 0 ? capacity : 1) {}
 
+void unpack_upper(const float* packed, Mat25d& P) {
+  int n = 0;
+  for (int i = 0; i < kSize; ++i)
+    for (int j = i; j < kSize; ++j) {
+      P(i, j) = static_cast<double>(packed[n]);
+      P(j, i) = static_cast<double>(packed[n++]);
+    }
+}
+
 void HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P) {
   HistoryEntry& e = buf_[static_cast<std::size_t>(total_ % capacity_)];
   e.time_ns = time_ns;
@@ -43,86 +52,204 @@ void HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x,
 RtsSmoother::RtsSmoother(const FilterParams& params) : params_(params) {}
 
 namespace {
-// T(q) = blockdiag(2 Xi(q)^T, I21): state difference -> tangent difference (24 x 25).
-// B(q) = blockdiag(Xi(q) / 2, I21): tangent -> state (25 x 24). T B = I for unit q.
-using TMat = Eigen::Matrix<double, RtsSmoother::kErr, kSize>;
-using BMat = Eigen::Matrix<double, kSize, RtsSmoother::kErr>;
-TMat tangent_map(const Vec25d& x) {
-  TMat T = TMat::Zero();
-  T.block<3, 4>(0, 0) = 2.0 * quat_xi<double>(x.segment<4>(kQuat.offset)).transpose();
-  T.block<kSize - 4, kSize - 4>(3, 4).setIdentity();
-  return T;
+
+constexpr int kErr = RtsSmoother::kErr;
+using ErrVec = RtsSmoother::ErrVec;
+using ErrMat = RtsSmoother::ErrMat;
+using Mat3d = Mat3<double>;
+using Mat43d = Mat43<double>;
+
+// Tangent-space indices: the attitude error takes 0-2, every other block moves down by one
+// (the quaternion's 4 entries become 3).
+constexpr int tangent_offset(Block b) { return b.offset - 1; }
+constexpr int kEAtt = 0;
+constexpr int kEAccel = tangent_offset(kAccel);
+constexpr int kEVel = tangent_offset(kVel);
+constexpr int kEPos = tangent_offset(kPos);
+constexpr int kERate = tangent_offset(kRate);
+static_assert(kQuat.offset == 0 && kQuat.size == 4, "the tangent map replaces the first 4 entries");
+
+// Rows (and columns) of the tangent covariance that F_e changes: attitude, velocity, position.
+constexpr int kChangedByF[] = {kEAtt, kEAtt + 1, kEAtt + 2, kEVel, kEVel + 1, kEVel + 2,
+                               kEPos, kEPos + 1, kEPos + 2};
+
+// P M P^T = L D L^T with symmetric (diagonal) pivoting, M symmetric positive semi-definite.
+// Right-looking; stops when the largest remaining pivot is at or below `rel_threshold` times
+// the first (the largest): the rank-revealing rule of pivoted Cholesky (LAPACK dpstrf). Since
+// Schur-complement diagonals only shrink, every later pivot would be below the threshold too.
+struct PivotedLdlt {
+  ErrMat LD;          ///< strict lower part: L (columns < rank); diagonal: D
+  int perm[kErr];     ///< row i of the factored matrix is row perm[i] of M
+  int rank;
+};
+
+void factor_pivoted_ldlt(const ErrMat& M, double rel_threshold, PivotedLdlt& f) {
+  f.LD = M;
+  double* a = f.LD.data();  // column-major, a[j * kErr + i] = (i, j)
+  for (int i = 0; i < kErr; ++i) f.perm[i] = i;
+  double limit = 0.0;
+  f.rank = kErr;
+  for (int k = 0; k < kErr; ++k) {
+    int p = k;
+    for (int i = k + 1; i < kErr; ++i)
+      if (a[i * kErr + i] > a[p * kErr + p]) p = i;
+    const double pivot = a[p * kErr + p];
+    if (k == 0) limit = rel_threshold * pivot;
+    if (!(pivot > limit)) {  // also catches pivot <= 0 and NaN
+      f.rank = k;
+      return;
+    }
+    if (p != k) {  // symmetric swap of rows and columns k and p, on the lower triangle
+      std::swap(f.perm[k], f.perm[p]);
+      for (int j = 0; j < k; ++j) std::swap(a[j * kErr + k], a[j * kErr + p]);  // L rows
+      std::swap(a[k * kErr + k], a[p * kErr + p]);
+      for (int i = k + 1; i < p; ++i) std::swap(a[k * kErr + i], a[i * kErr + p]);
+      for (int i = p + 1; i < kErr; ++i) std::swap(a[k * kErr + i], a[p * kErr + i]);
+    }
+    // Schur complement of the trailing block (lower triangle), then L's column k.
+    double* ck = a + k * kErr;
+    const double inv_pivot = 1.0 / pivot;
+    for (int j = k + 1; j < kErr; ++j) {
+      const double s = ck[j] * inv_pivot;
+      double* cj = a + j * kErr;
+      for (int i = j; i < kErr; ++i) cj[i] -= ck[i] * s;
+    }
+    for (int i = k + 1; i < kErr; ++i) ck[i] *= inv_pivot;
+  }
 }
-BMat state_map(const Vec25d& x) {
-  BMat B = BMat::Zero();
-  B.block<4, 3>(0, 0) = 0.5 * quat_xi<double>(x.segment<4>(kQuat.offset));
-  B.block<kSize - 4, kSize - 4>(4, 3).setIdentity();
-  return B;
-}
+
 }  // namespace
 
 RtsSmoother::ErrMat RtsSmoother::to_tangent(const Vec25d& x, const Mat25d& P) {
-  const TMat T = tangent_map(x);
-  return T * P * T.transpose();
+  // T = blockdiag(2 Xi^T, I21): only the attitude rows and columns are transformed.
+  const Mat43d xi2 = 2.0 * quat_xi<double>(x.segment<4>(kQuat.offset));
+  ErrMat Pe;
+  Pe.bottomRightCorner<kErr - 3, kErr - 3>() = P.bottomRightCorner<kSize - 4, kSize - 4>();
+  const Eigen::Matrix<double, 3, kSize - 4> top = xi2.transpose() * P.block<4, kSize - 4>(0, 4);
+  Pe.topRightCorner<3, kErr - 3>() = top;
+  Pe.bottomLeftCorner<kErr - 3, 3>() = top.transpose();
+  const Mat3d att = xi2.transpose() * P.topLeftCorner<4, 4>() * xi2;
+  Pe.topLeftCorner<3, 3>() = 0.5 * (att + att.transpose());
+  return Pe;
 }
 
 Eigen::Matrix<float, kSize, 1> RtsSmoother::full_variance(const Vec25d& x, const ErrMat& Ps) {
-  const BMat B = state_map(x);
-  return (B * Ps * B.transpose()).diagonal().cast<float>();
+  // B = blockdiag(Xi / 2, I21): diag(B Ps B^T) is diag(Ps) outside the quaternion.
+  const Mat43d xi_half = 0.5 * quat_xi<double>(x.segment<4>(kQuat.offset));
+  const Mat43d xi_P = xi_half * Ps.topLeftCorner<3, 3>();
+  Eigen::Matrix<float, kSize, 1> var;
+  for (int i = 0; i < 4; ++i) var(i) = static_cast<float>(xi_P.row(i).dot(xi_half.row(i)));
+  for (int i = 4; i < kSize; ++i) var(i) = static_cast<float>(Ps(i - 1, i - 1));
+  return var;
+}
+
+void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const ProcessNoise& noise,
+                                  const ErrMat& P_e, TangentPrediction& out) {
+  const Vec4<double> q = x_filt.segment<4>(kQuat.offset);
+  const Vec3<double> a = x_filt.segment<3>(kAccel.offset), v = x_filt.segment<3>(kVel.offset);
+  const model::QuatPropagation<double> qp =
+      model::propagate_quat<double>(q, x_filt.segment<3>(kRate.offset), dt_s);
+  // x_pred = f(x_filt), written as model::transition writes it.
+  out.x_pred = x_filt;
+  out.x_pred.segment<4>(kQuat.offset) = qp.q_next;
+  out.x_pred.segment<3>(kVel.offset) = v + dt_s * a;
+  out.x_pred.segment<3>(kPos.offset) = x_filt.segment<3>(kPos.offset) + dt_s * v + 0.5 * dt_s * dt_s * a;
+
+  // F_e = T(x_pred) F B(x_filt) = I except: attitude rows [A_att | .. | A_rate (rate cols)],
+  // velocity rows + dt (accel cols), position rows + dt (vel cols) + dt^2/2 (accel cols).
+  const Mat43d xi_k = quat_xi<double>(q), xi_p = quat_xi<double>(qp.q_next);
+  const Mat3d A_att = xi_p.transpose() * qp.J_q_q * xi_k;    // (2 Xi_p^T) F11 (Xi_k / 2)
+  const Mat3d A_rate = 2.0 * xi_p.transpose() * qp.J_q_w;    // (2 Xi_p^T) F12
+  const double h = 0.5 * dt_s * dt_s;
+
+  // Row pass: FP = F_e P_e (position before velocity: both read the old rows).
+  ErrMat& FP = out.FP;
+  FP = P_e;
+  FP.middleRows<3>(kEAtt).noalias() = A_att * P_e.middleRows<3>(kEAtt);
+  FP.middleRows<3>(kEAtt).noalias() += A_rate * P_e.middleRows<3>(kERate);
+  FP.middleRows<3>(kEPos) += dt_s * P_e.middleRows<3>(kEVel) + h * P_e.middleRows<3>(kEAccel);
+  FP.middleRows<3>(kEVel) += dt_s * P_e.middleRows<3>(kEAccel);
+
+  // Column pass: P_pred = FP F_e^T.
+  ErrMat& Pp = out.P_pred;
+  Pp = FP;
+  Pp.middleCols<3>(kEAtt).noalias() = FP.middleCols<3>(kEAtt) * A_att.transpose();
+  Pp.middleCols<3>(kEAtt).noalias() += FP.middleCols<3>(kERate) * A_rate.transpose();
+  Pp.middleCols<3>(kEPos) += dt_s * FP.middleCols<3>(kEVel) + h * FP.middleCols<3>(kEAccel);
+  Pp.middleCols<3>(kEVel) += dt_s * FP.middleCols<3>(kEAccel);
+  // The passes round differently: take the column-pass values for both halves.
+  for (int i : kChangedByF) Pp.row(i) = Pp.col(i).transpose();
+
+  // + T_p Q T_p^T, the blocks of model::process_noise mapped to the tangent space: the
+  // attitude noise enters through H = 2 Xi_p^T G_q with G_q = (dt/2) Xi_k.
+  const model::StepNoise<double> s = model::step_noise<double>(noise, dt_s);
+  const Mat3d H = 2.0 * xi_p.transpose() * ((0.5 * dt_s) * xi_k);
+  const Mat3d Q_att = s.rate * H * H.transpose();
+  Pp.block<3, 3>(kEAtt, kEAtt) += 0.5 * (Q_att + Q_att.transpose());
+  if (s.cross_term) {
+    Pp.block<3, 3>(kEAtt, kERate) += s.rate * H;
+    Pp.block<3, 3>(kERate, kEAtt) += s.rate * H.transpose();
+  }
+  const double gains[3] = {1.0, dt_s, h};
+  const int offs[3] = {kEAccel, kEVel, kEPos};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int c = 0; c < 3; ++c) Pp(offs[i] + c, offs[j] + c) += s.accel * gains[i] * gains[j];
+  for (int c = 0; c < 3; ++c) {
+    Pp(kERate + c, kERate + c) += s.rate;
+    Pp(tangent_offset(kBiasAccel) + c, tangent_offset(kBiasAccel) + c) += s.bias_accel;
+    Pp(tangent_offset(kBiasRate) + c, tangent_offset(kBiasRate) + c) += s.bias_rate;
+    Pp(tangent_offset(kScaleAccel) + c, tangent_offset(kScaleAccel) + c) += s.scale_accel;
+  }
 }
 
 int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs, ErrMat& Ps) {
-  Ekf::StateVec xf;
-  Ekf::StateMat Pf;
-  for (int i = 0; i < kSize; ++i) xf(i) = k.x[i];
-  unpack_upper(k.P_packed, Pf);
   // The prediction into k+1, recomputed in double from the stored filtered state.
-  const Vec25d x_filt = xf.cast<double>();
-  const Mat25d P_filt = Pf.cast<double>();
-  const double dt = static_cast<double>(k1.dt_s);
-  const Mat25d F = model::J_f_x<double>(x_filt, dt);
-  const Vec25d x_pred = model::transition<double>(x_filt, dt);
-  const Mat25d Q = model::process_noise<double>(x_filt, dt, params_.process);
+  Vec25d x_filt;
+  for (int i = 0; i < kSize; ++i) x_filt(i) = static_cast<double>(k.x[i]);
+  Mat25d P_filt;
+  unpack_upper(k.P_packed, P_filt);
+  const ErrMat P_e = to_tangent(x_filt, P_filt);
+  TangentPrediction pr;
+  predict_tangent(x_filt, static_cast<double>(k1.dt_s), params_.process, P_e, pr);
+  const ErrMat& P_pred = pr.P_pred;
 
-  // Tangent-space forms: P_e = T P T^T, F_e = T(x_pred) F B(x_filt), P_pred,e.
-  const TMat T_k = tangent_map(x_filt), T_p = tangent_map(x_pred);
-  const ErrMat P_e = T_k * P_filt * T_k.transpose();
-  const ErrMat F_e = T_p * F * state_map(x_filt);
-  const ErrMat P_pred = F_e * P_e * F_e.transpose() + T_p * Q * T_p.transpose();
+  // Gain C = P_e F_e^T P_pred^-1, i.e. C^T = P_pred^-1 FP. In the tangent space P_pred is
+  // positive definite but badly scaled (variances from 1e-14 to 1) and, under hard
+  // zero-velocity updates, nearly singular: scale it to unit diagonal and factor it with a
+  // pivoted LDLT that stops at a relative threshold; directions past the rank carry no
+  // information and get no gain.
+  ErrVec d_inv;
+  for (int i = 0; i < kErr; ++i) d_inv(i) = P_pred(i, i) > 0.0 ? 1.0 / std::sqrt(P_pred(i, i)) : 1.0;
+  PivotedLdlt f;
+  factor_pivoted_ldlt(d_inv.asDiagonal() * P_pred * d_inv.asDiagonal(), kPivotThreshold, f);
+  const int r = f.rank;
 
-  // Gain C = P_e F_e^T P_pred^-1. In the tangent space P_pred is positive definite but badly
-  // scaled (variances from 1e-14 to 1) and, under hard zero-velocity updates, nearly singular:
-  // scale it to unit diagonal and factor it with a pivoted LDLT; a pivot below a relative
-  // threshold (a direction carrying no information) gets no gain.
-  ErrVec d;
-  for (int i = 0; i < kErr; ++i) d(i) = P_pred(i, i) > 0.0 ? std::sqrt(P_pred(i, i)) : 1.0;
-  const ErrVec d_inv = d.cwiseInverse();
-  const ErrMat M = d_inv.asDiagonal() * P_pred * d_inv.asDiagonal();
-  const Eigen::LDLT<ErrMat> ldlt(M);
-  ErrMat X = ldlt.transpositionsP() * (d_inv.asDiagonal() * F_e * P_e);  // (P_e F_e^T)^T, scaled
-  ldlt.matrixL().solveInPlace(X);
-  const ErrVec D = ldlt.vectorD();
-  const double limit = kPivotThreshold * D.cwiseAbs().maxCoeff();
-  int singular = 0;
-  for (int i = 0; i < kErr; ++i) {
-    if (D(i) > limit) {
-      X.row(i) /= D(i);
-    } else {
-      X.row(i).setZero();
-      ++singular;
-    }
+  // Right-hand sides as columns (contiguous): Y.col(i) = row perm[i] of diag(d_inv) FP.
+  ErrMat Y;
+  for (int i = 0; i < r; ++i) Y.col(i) = d_inv(f.perm[i]) * pr.FP.row(f.perm[i]).transpose();
+  // Substitutions column by column, each accumulated in a local (registers, one store).
+  for (int i = 1; i < r; ++i) {  // L Z = Y
+    ErrVec acc = Y.col(i);
+    for (int j = 0; j < i; ++j) acc -= f.LD(i, j) * Y.col(j);
+    Y.col(i) = acc;
   }
-  ldlt.matrixU().solveInPlace(X);
-  X = ldlt.transpositionsP().transpose() * X;
-  const ErrMat C = (d_inv.asDiagonal() * X).transpose();
+  for (int i = 0; i < r; ++i) Y.col(i) /= f.LD(i, i);  // D
+  for (int i = r - 2; i >= 0; --i) {  // L^T W = Z
+    ErrVec acc = Y.col(i);
+    for (int j = i + 1; j < r; ++j) acc -= f.LD(j, i) * Y.col(j);
+    Y.col(i) = acc;
+  }
+  ErrMat C = ErrMat::Zero();
+  for (int i = 0; i < r; ++i) C.col(f.perm[i]) = d_inv(f.perm[i]) * Y.col(i);
 
   // Difference of the smoothed k+1 from the prediction, in the tangent space.
   Vec4<double> q_s = xs.segment<4>(kQuat.offset);
-  const Vec4<double> q_p = x_pred.segment<4>(kQuat.offset);
+  const Vec4<double> q_p = pr.x_pred.segment<4>(kQuat.offset);
   if (q_s.dot(q_p) < 0.0) q_s = -q_s;  // same hemisphere: q and -q are one attitude
   ErrVec delta;
   delta.head<3>() = 2.0 * quat_xi<double>(q_p).transpose() * (q_s - q_p);
-  delta.tail<kErr - 3>() = xs.tail<kSize - 4>() - x_pred.tail<kSize - 4>();
+  delta.tail<kErr - 3>() = xs.tail<kSize - 4>() - pr.x_pred.tail<kSize - 4>();
   const ErrVec correction = C * delta;
 
   // Apply: attitude multiplicatively (renormalised), the rest additively.
@@ -130,9 +257,14 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
                                                quat_from_rotvec<double>(correction.head<3>()));
   xs.segment<4>(kQuat.offset) = q.normalized();
   xs.tail<kSize - 4>() = x_filt.tail<kSize - 4>() + correction.tail<kErr - 3>();
-  const ErrMat P_new = P_e + C * (Ps - P_pred) * C.transpose();
-  Ps = 0.5 * (P_new + P_new.transpose());
-  return singular;
+  // P_s = P_e + C (P_s,next - P_pred) C^T: the second product is symmetric, so only its
+  // lower triangle is computed, then mirrored.
+  const ErrMat CD = C * (Ps - P_pred);
+  Ps = P_e;
+  Ps.triangularView<Eigen::Lower>() += CD * C.transpose();
+  for (int j = 1; j < kErr; ++j)
+    for (int i = 0; i < j; ++i) Ps(i, j) = Ps(j, i);
+  return kErr - r;
 }
 
 }  // namespace jt

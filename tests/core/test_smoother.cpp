@@ -2,6 +2,7 @@
 // the truth of a synthetic motion.
 #include <Eigen/SVD>
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,11 @@ struct Forward {
   HistoryRing ring{20000};
 };
 
+// Largest |a - b| relative to the largest |b|.
+double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
+}
+
 void run_forward(Forward& f, double duration_s) {
   test::MotionOptions o;
   o.duration_s = duration_s;
@@ -195,4 +201,114 @@ TEST(Smoother, ReducesPositionErrorOfTheForwardFilter) {
                           " mm, smoothed " + std::to_string(std::sqrt(smo2 / static_cast<double>(last + 1)) * 1e3) + " mm";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(smo2 < fwd2, msg.c_str());
+}
+
+TEST(Smoother, StructuredProductsEqualDenseOnes) {
+  // to_tangent, predict_tangent and full_variance use the block structure of T, F, B and Q;
+  // here they are held against the dense products T P T^T, (T_p F B_k) P_e (...)^T + T_p Q T_p^T
+  // and B P B^T, on random states and covariances, including |w| = 0 and dt = 0.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double rates[] = {0.0, 1e-8, 1e-4, 1.0, 20.0};
+  const double dts[] = {1e-3, 1e-2, 0.0};
+  int cases = 0;
+  for (double rate : rates) {
+    for (double dt : dts) {
+      for (bool cross : {true, false}) {
+        model::StateVec<double> x;
+        for (int i = 0; i < kSize; ++i) x(i) = n01(rng);
+        x.segment<4>(0) *= (cases % 3 == 0 ? 1.0 : 1.0 + 1e-3 * n01(rng)) / x.segment<4>(0).norm();
+        Vec3<double> w(n01(rng), n01(rng), n01(rng));
+        x.segment<3>(kRate.offset) = rate * w.normalized();
+        Eigen::MatrixXd A = Eigen::MatrixXd::NullaryExpr(kSize, kSize, [&] { return n01(rng); });
+        const RtsSmoother::StateMatD P = A * A.transpose();
+        ProcessNoise noise;
+        noise.quat_rate_cross_term = cross;
+
+        const Eigen::MatrixXd Tk = tangent_T(x), Bk = tangent_B(x);
+        const RtsSmoother::ErrMat Pe = RtsSmoother::to_tangent(x, P);
+        const Eigen::MatrixXd Pe_dense = Tk * P * Tk.transpose();
+        CHECK_TEXT(rel_diff(Pe, Pe_dense) < 1e-12, "to_tangent");
+
+        RtsSmoother::TangentPrediction pr;
+        RtsSmoother::predict_tangent(x, dt, noise, Pe, pr);
+        const model::StateVec<double> xp = model::transition<double>(x, dt);
+        CHECK_TEXT(rel_diff(pr.x_pred, xp) < 1e-15, "x_pred");
+        const Eigen::MatrixXd Tp = tangent_T(xp);
+        const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(x, dt) * Bk;
+        const Eigen::MatrixXd FP_dense = Fe * Pe_dense;
+        const Eigen::MatrixXd Pp_dense =
+            FP_dense * Fe.transpose() + Tp * model::process_noise<double>(x, dt, noise) * Tp.transpose();
+        CHECK_TEXT(rel_diff(pr.FP, FP_dense) < 1e-12, "F_e P_e");
+        CHECK_TEXT(rel_diff(pr.P_pred, Pp_dense) < 1e-12, "P_pred");
+        CHECK_TEXT(pr.P_pred == pr.P_pred.transpose(), "P_pred exactly symmetric");
+
+        const Eigen::VectorXd var_dense = (Bk * Pe_dense * Bk.transpose()).diagonal();
+        const Eigen::VectorXd var = RtsSmoother::full_variance(x, Pe).cast<double>();
+        CHECK_TEXT(rel_diff(var, var_dense) < 1e-6, "full_variance (float output)");
+        ++cases;
+      }
+    }
+  }
+  LONGS_EQUAL(30, cases);
+}
+
+TEST(Smoother, RankDeficientPredictionMatchesPseudoInverse) {
+  // A direction with exactly zero predicted variance (here: the gyro bias, zero in P and no
+  // process noise) must get no gain, and the rest must equal the SVD pseudo-inverse smoother.
+  Forward f;
+  run_forward(f, 6.0);
+  f.params.process.bias_rate_walk_radps_per_sqrts = 0.0;
+  HistoryRing ring(f.ring.size());
+  for (std::uint64_t k = 0; k < f.ring.total_pushed(); ++k) {
+    const HistoryEntry& e = f.ring.at(k);
+    Ekf::StateVec x;
+    Ekf::StateMat P;
+    for (int i = 0; i < kSize; ++i) x(i) = e.x[i];
+    unpack_upper(e.P_packed, P);
+    P.middleRows<3>(kBiasRate.offset).setZero();
+    P.middleCols<3>(kBiasRate.offset).setZero();
+    ring.push(e.time_ns, e.dt_s, x, P);
+  }
+  const std::uint64_t first = 1500, last = 4800;
+  std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
+  RtsSmoother smoother(f.params);
+  const SmootherStats stats = smoother.smooth(ring, first, last, [&](const SmoothedSample& s) {
+    got[static_cast<size_t>(s.index - first)] = s;
+  });
+  LONGS_EQUAL(3 * (last - first), stats.singular_directions);
+  const auto ref = reference_smooth(ring, first, last, f.params);
+  double worst_pos = 0, worst_att = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const Eigen::VectorXd x = got[i].x.cast<double>();
+    worst_pos = std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+    worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+    CHECK(got[i].var.minCoeff() >= -1e-6f);
+    for (int k = 0; k < 3; ++k) {  // no gain: the gyro bias stays the filtered one
+      CHECK(ring.at(first + i).x[kBiasRate.offset + k] == got[i].x(kBiasRate.offset + k));
+    }
+  }
+  const std::string msg = "rank-deficient smoother vs double reference: position " +
+                          std::to_string(worst_pos * 1e3) + " mm, attitude " +
+                          std::to_string(worst_att / kDegToRad) + " deg";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
+  CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
+}
+
+TEST(Smoother, NoHeapAllocationPerStep) {
+  Forward f;
+  run_forward(f, 3.0);
+  RtsSmoother smoother(f.params);
+  float sink = 0.0f;
+  GlobalMemoryAccountant accountant;
+  accountant.start();
+  Eigen::internal::set_is_malloc_allowed(false);  // Eigen asserts on any allocation
+  const SmootherStats stats =
+      smoother.smooth(f.ring, 1000, 2500, [&](const SmoothedSample& s) { sink += s.x(0); });
+  Eigen::internal::set_is_malloc_allowed(true);
+  accountant.stop();
+  STRCMP_CONTAINS("has not noticed any allocations", accountant.report().asCharString());
+  LONGS_EQUAL(1500, stats.steps);
+  CHECK(std::isfinite(sink));
 }

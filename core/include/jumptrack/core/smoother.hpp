@@ -6,9 +6,11 @@
 // the model) and runs in the 24-dimensional tangent space of the state: the quaternion's
 // norm direction carries exactly zero variance after the filter's projection (errata 7), and
 // a 25-state RTS divides by it. Attitude differences are 3-vectors (2 Xi(q)^T dq), corrections
-// are applied multiplicatively. The gain solves against the predicted P without inverting it
-// (hard zero-velocity updates make it nearly singular, errata 9): a pivoted LDLT of its
-// unit-diagonal scaling, pivots below a relative threshold given no gain.
+// are applied multiplicatively. F, T, B and Q are never formed: their blocks are applied
+// directly (F_e is I plus the attitude rows and the dt, dt^2/2 blocks). The gain solves
+// against the predicted P without inverting it (hard zero-velocity updates make it nearly
+// singular, errata 9): a diagonally pivoted LDLT of its unit-diagonal scaling that stops at
+// the first pivot below a relative threshold; directions past that rank get no gain.
 //
 // Memory: one allocation at construction (capacity entries), none per sample or per pass.
 #pragma once
@@ -33,6 +35,8 @@ struct HistoryEntry {
 
 void pack_upper(const Ekf::StateMat& P, float* packed);
 void unpack_upper(const float* packed, Ekf::StateMat& P);
+/// The same, widened to double (the backward pass works in double).
+void unpack_upper(const float* packed, Eigen::Matrix<double, state::kSize, state::kSize>& P);
 
 /// Fixed-capacity ring of history entries (oldest overwritten when full).
 class HistoryRing {
@@ -85,19 +89,32 @@ class RtsSmoother {
   static constexpr int kErr = state::kSize - 1;  ///< tangent-space dimension (24)
   using ErrVec = Eigen::Matrix<double, kErr, 1>;
   using ErrMat = Eigen::Matrix<double, kErr, kErr>;
+  using StateVecD = Eigen::Matrix<double, state::kSize, 1>;
+  using StateMatD = Eigen::Matrix<double, state::kSize, state::kSize>;
   /// Relative pivot threshold of the scaled predicted covariance (below: no information).
   static constexpr double kPivotThreshold = 1e-12;
 
+  /// The prediction of one backward step in the tangent space (F_e = T(x_pred) F B(x_filt)).
+  struct TangentPrediction {
+    StateVecD x_pred;  ///< f(x_filt)
+    ErrMat FP;         ///< F_e P_e, the transpose of the cross covariance P_e F_e^T
+    ErrMat P_pred;     ///< F_e P_e F_e^T + T(x_pred) Q T(x_pred)^T
+  };
+
+  // The structured products of the backward pass, public so the tests can hold them
+  // against the dense products T P T^T, T F B and B P B^T.
+  /// T(q) P T(q)^T with T = blockdiag(2 Xi(q)^T, I): 25 -> 24.
+  static ErrMat to_tangent(const StateVecD& x, const StateMatD& P);
+  /// The prediction from (x_filt, P_e) over dt_s. F_e is I except the attitude rows (attitude
+  /// and rate columns) and the dt, dt^2/2 blocks of the velocity and position rows.
+  static void predict_tangent(const StateVecD& x_filt, double dt_s, const ProcessNoise& noise,
+                              const ErrMat& P_e, TangentPrediction& out);
+  /// diag(B Ps B^T): the smoothed variances of the 25 states.
+  static Eigen::Matrix<float, state::kSize, 1> full_variance(const StateVecD& x, const ErrMat& Ps);
+
  private:
   /// One backward step: from the smoothed k+1 to the smoothed k. Returns singular pivots.
-  int step(const HistoryEntry& k, const HistoryEntry& k1, Eigen::Matrix<double, state::kSize, 1>& xs,
-           ErrMat& Ps);
-  /// diag(B Ps B^T): the smoothed variances of the 25 states.
-  static Eigen::Matrix<float, state::kSize, 1> full_variance(const Eigen::Matrix<double, state::kSize, 1>& x,
-                                                             const ErrMat& Ps);
-  /// T(q) P T(q)^T with T = blockdiag(2 Xi(q)^T, I): 25 -> 24.
-  static ErrMat to_tangent(const Eigen::Matrix<double, state::kSize, 1>& x,
-                           const Eigen::Matrix<double, state::kSize, state::kSize>& P);
+  int step(const HistoryEntry& k, const HistoryEntry& k1, StateVecD& xs, ErrMat& Ps);
 
   FilterParams params_;
 };
@@ -107,13 +124,13 @@ SmootherStats RtsSmoother::smooth(const HistoryRing& ring, std::uint64_t first, 
                                   Out&& out) {
   SmootherStats stats;
   if (!ring.holds(first) || !ring.holds(last) || last < first) return stats;
-  Eigen::Matrix<double, state::kSize, 1> xs;
+  StateVecD xs;
   ErrMat Ps;
-  Ekf::StateMat Pf;
+  StateMatD Pf;
   const HistoryEntry& end = ring.at(last);
   for (int i = 0; i < state::kSize; ++i) xs(i) = static_cast<double>(end.x[i]);
   unpack_upper(end.P_packed, Pf);
-  Ps = to_tangent(xs, Pf.cast<double>());
+  Ps = to_tangent(xs, Pf);
   SmoothedSample s;
   auto emit = [&](std::uint64_t index, const HistoryEntry& e) {
     s.index = index;
