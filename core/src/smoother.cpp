@@ -1,7 +1,8 @@
 #include "jumptrack/core/smoother.hpp"
 
 #include <cmath>
-#include <utility>
+#include <limits>
+#include <utility>  // std::swap
 
 #include "jumptrack/core/model.hpp"
 
@@ -74,47 +75,76 @@ constexpr int kChangedByF[] = {kEAtt, kEAtt + 1, kEAtt + 2, kEVel, kEVel + 1, kE
                                kEPos, kEPos + 1, kEPos + 2};
 
 // P M P^T = L D L^T with symmetric (diagonal) pivoting, M symmetric positive semi-definite.
-// Right-looking; stops when the largest remaining pivot is at or below `rel_threshold` times
-// the first (the largest): the rank-revealing rule of pivoted Cholesky (LAPACK dpstrf). Since
-// Schur-complement diagonals only shrink, every later pivot would be below the threshold too.
+// Left-looking with the running diagonal of the Schur complement, as LAPACK dpstf2: each step
+// takes the largest remaining diagonal as pivot and stops when it is at or below
+// `rel_threshold` times the first (the largest of M): the rank-revealing rule of pivoted
+// Cholesky. Schur-complement diagonals only shrink, so every later pivot would be below the
+// threshold too. (Eigen::LDLT pivots on the diagonal of M as given, which for a unit-diagonal
+// M is no pivoting at all.)
 struct PivotedLdlt {
-  ErrMat LD;          ///< strict lower part: L (columns < rank); diagonal: D
-  int perm[kErr];     ///< row i of the factored matrix is row perm[i] of M
+  ErrMat LD;       ///< strict lower part of columns < rank: L; diagonal: D (rest: scratch)
+  int perm[kErr];  ///< row i of the factored matrix is row perm[i] of M
   int rank;
 };
 
+// Column k of L and D from the gathered column c = M(perm, perm[k]): the rows from kFrom
+// (k rounded down to even, so the fixed-size tail stays vectorised and packet-aligned); the
+// row below k that this includes lands in the scratch part.
+template <int kFrom>
+void ldlt_column(ErrMat& L, ErrVec& diag, int k, ErrVec& c, double limit, bool& ok) {
+  constexpr int n = kErr - kFrom;
+  auto c_t = c.tail<n>();
+  for (int j = 0; j < k; ++j) c_t -= (L(j, j) * L(k, j)) * L.col(j).tail<n>();
+  const double pivot = c(k);
+  ok = pivot > limit;  // also false for NaN
+  if (!ok) return;
+  const double inv_pivot = 1.0 / pivot;
+  diag.tail<n>() -= inv_pivot * c_t.cwiseAbs2();
+  L.col(k).tail<n>() = inv_pivot * c_t;
+  L(k, k) = pivot;
+}
+
+using LdltColumnFn = void (*)(ErrMat&, ErrVec&, int, ErrVec&, double, bool&);
+// Indexed by k / 2.
+constexpr LdltColumnFn kLdltColumn[kErr / 2] = {
+    &ldlt_column<0>,  &ldlt_column<2>,  &ldlt_column<4>,  &ldlt_column<6>,
+    &ldlt_column<8>,  &ldlt_column<10>, &ldlt_column<12>, &ldlt_column<14>,
+    &ldlt_column<16>, &ldlt_column<18>, &ldlt_column<20>, &ldlt_column<22>};
+static_assert(kErr == 24, "one kernel per even row offset");
+
 void factor_pivoted_ldlt(const ErrMat& M, double rel_threshold, PivotedLdlt& f) {
-  f.LD = M;
-  double* a = f.LD.data();  // column-major, a[j * kErr + i] = (i, j)
+  ErrMat& L = f.LD;
+  ErrVec diag = M.diagonal();  // Schur-complement diagonal, in pivoted order
   for (int i = 0; i < kErr; ++i) f.perm[i] = i;
   double limit = 0.0;
   f.rank = kErr;
   for (int k = 0; k < kErr; ++k) {
+    // Largest remaining diagonal: a vectorised max over the fixed-size vector (rows < k
+    // masked), then its first index; a compare-and-select loop is one long dependency chain.
+    ErrVec remaining = diag;
+    remaining.head(k).setConstant(-std::numeric_limits<double>::infinity());
+    const double best = remaining.maxCoeff();
     int p = k;
-    for (int i = k + 1; i < kErr; ++i)
-      if (a[i * kErr + i] > a[p * kErr + p]) p = i;
-    const double pivot = a[p * kErr + p];
-    if (k == 0) limit = rel_threshold * pivot;
-    if (!(pivot > limit)) {  // also catches pivot <= 0 and NaN
+    while (p < kErr - 1 && !(remaining(p) == best)) ++p;
+    if (k == 0) limit = rel_threshold * best;
+    if (!(best > limit)) {  // also catches pivot <= 0 and NaN
       f.rank = k;
       return;
     }
-    if (p != k) {  // symmetric swap of rows and columns k and p, on the lower triangle
+    if (p != k) {
       std::swap(f.perm[k], f.perm[p]);
-      for (int j = 0; j < k; ++j) std::swap(a[j * kErr + k], a[j * kErr + p]);  // L rows
-      std::swap(a[k * kErr + k], a[p * kErr + p]);
-      for (int i = k + 1; i < p; ++i) std::swap(a[k * kErr + i], a[i * kErr + p]);
-      for (int i = p + 1; i < kErr; ++i) std::swap(a[k * kErr + i], a[p * kErr + i]);
+      std::swap(diag(k), diag(p));
+      L.row(k).head(k).swap(L.row(p).head(k));
     }
-    // Schur complement of the trailing block (lower triangle), then L's column k.
-    double* ck = a + k * kErr;
-    const double inv_pivot = 1.0 / pivot;
-    for (int j = k + 1; j < kErr; ++j) {
-      const double s = ck[j] * inv_pivot;
-      double* cj = a + j * kErr;
-      for (int i = j; i < kErr; ++i) cj[i] -= ck[i] * s;
+    ErrVec c;
+    const double* m_col = M.data() + f.perm[k] * kErr;
+    for (int i = 0; i < kErr; ++i) c(i) = m_col[f.perm[i]];
+    bool ok = false;
+    kLdltColumn[k / 2](L, diag, k, c, limit, ok);
+    if (!ok) {
+      f.rank = k;
+      return;
     }
-    for (int i = k + 1; i < kErr; ++i) ck[i] *= inv_pivot;
   }
 }
 
@@ -162,23 +192,23 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
   const Mat3d A_rate = 2.0 * xi_p.transpose() * qp.J_q_w;    // (2 Xi_p^T) F12
   const double h = 0.5 * dt_s * dt_s;
 
-  // Row pass: FP = F_e P_e (position before velocity: both read the old rows).
-  ErrMat& FP = out.FP;
-  FP = P_e;
-  FP.middleRows<3>(kEAtt).noalias() = A_att * P_e.middleRows<3>(kEAtt);
-  FP.middleRows<3>(kEAtt).noalias() += A_rate * P_e.middleRows<3>(kERate);
-  FP.middleRows<3>(kEPos) += dt_s * P_e.middleRows<3>(kEVel) + h * P_e.middleRows<3>(kEAccel);
-  FP.middleRows<3>(kEVel) += dt_s * P_e.middleRows<3>(kEAccel);
+  // Column pass: PFt = P_e F_e^T (position before velocity: both read the old columns).
+  ErrMat& PFt = out.PFt;
+  PFt = P_e;
+  PFt.middleCols<3>(kEAtt).noalias() = P_e.middleCols<3>(kEAtt) * A_att.transpose();
+  PFt.middleCols<3>(kEAtt).noalias() += P_e.middleCols<3>(kERate) * A_rate.transpose();
+  PFt.middleCols<3>(kEPos) += dt_s * P_e.middleCols<3>(kEVel) + h * P_e.middleCols<3>(kEAccel);
+  PFt.middleCols<3>(kEVel) += dt_s * P_e.middleCols<3>(kEAccel);
 
-  // Column pass: P_pred = FP F_e^T.
+  // Row pass: P_pred = F_e PFt.
   ErrMat& Pp = out.P_pred;
-  Pp = FP;
-  Pp.middleCols<3>(kEAtt).noalias() = FP.middleCols<3>(kEAtt) * A_att.transpose();
-  Pp.middleCols<3>(kEAtt).noalias() += FP.middleCols<3>(kERate) * A_rate.transpose();
-  Pp.middleCols<3>(kEPos) += dt_s * FP.middleCols<3>(kEVel) + h * FP.middleCols<3>(kEAccel);
-  Pp.middleCols<3>(kEVel) += dt_s * FP.middleCols<3>(kEAccel);
-  // The passes round differently: take the column-pass values for both halves.
-  for (int i : kChangedByF) Pp.row(i) = Pp.col(i).transpose();
+  Pp = PFt;
+  Pp.middleRows<3>(kEAtt).noalias() = A_att * PFt.middleRows<3>(kEAtt);
+  Pp.middleRows<3>(kEAtt).noalias() += A_rate * PFt.middleRows<3>(kERate);
+  Pp.middleRows<3>(kEPos) += dt_s * PFt.middleRows<3>(kEVel) + h * PFt.middleRows<3>(kEAccel);
+  Pp.middleRows<3>(kEVel) += dt_s * PFt.middleRows<3>(kEAccel);
+  // The passes round differently: take the row-pass values for both halves.
+  for (int i : kChangedByF) Pp.col(i) = Pp.row(i).transpose();
 
   // + T_p Q T_p^T, the blocks of model::process_noise mapped to the tangent space: the
   // attitude noise enters through H = 2 Xi_p^T G_q with G_q = (dt/2) Xi_k.
@@ -214,7 +244,7 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
   predict_tangent(x_filt, static_cast<double>(k1.dt_s), params_.process, P_e, pr);
   const ErrMat& P_pred = pr.P_pred;
 
-  // Gain C = P_e F_e^T P_pred^-1, i.e. C^T = P_pred^-1 FP. In the tangent space P_pred is
+  // Gain C = P_e F_e^T P_pred^-1 = PFt P_pred^-1. In the tangent space P_pred is
   // positive definite but badly scaled (variances from 1e-14 to 1) and, under hard
   // zero-velocity updates, nearly singular: scale it to unit diagonal and factor it with a
   // pivoted LDLT that stops at a relative threshold; directions past the rank carry no
@@ -225,17 +255,18 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
   factor_pivoted_ldlt(d_inv.asDiagonal() * P_pred * d_inv.asDiagonal(), kPivotThreshold, f);
   const int r = f.rank;
 
-  // Right-hand sides as columns (contiguous): Y.col(i) = row perm[i] of diag(d_inv) FP.
+  // With the pivoted columns Y = C diag(d) P^T, Y L D L^T = PFt diag(d_inv) P^T: two
+  // substitutions from the right, column by column (contiguous, each column accumulated in
+  // a local and stored once).
   ErrMat Y;
-  for (int i = 0; i < r; ++i) Y.col(i) = d_inv(f.perm[i]) * pr.FP.row(f.perm[i]).transpose();
-  // Substitutions column by column, each accumulated in a local (registers, one store).
-  for (int i = 1; i < r; ++i) {  // L Z = Y
+  for (int i = 0; i < r; ++i) Y.col(i) = d_inv(f.perm[i]) * pr.PFt.col(f.perm[i]);
+  for (int i = 1; i < r; ++i) {  // Z L^T = R
     ErrVec acc = Y.col(i);
     for (int j = 0; j < i; ++j) acc -= f.LD(i, j) * Y.col(j);
     Y.col(i) = acc;
   }
   for (int i = 0; i < r; ++i) Y.col(i) /= f.LD(i, i);  // D
-  for (int i = r - 2; i >= 0; --i) {  // L^T W = Z
+  for (int i = r - 2; i >= 0; --i) {  // Y L = Z D^-1
     ErrVec acc = Y.col(i);
     for (int j = i + 1; j < r; ++j) acc -= f.LD(j, i) * Y.col(j);
     Y.col(i) = acc;

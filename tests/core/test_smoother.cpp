@@ -236,10 +236,10 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
         CHECK_TEXT(rel_diff(pr.x_pred, xp) < 1e-15, "x_pred");
         const Eigen::MatrixXd Tp = tangent_T(xp);
         const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(x, dt) * Bk;
-        const Eigen::MatrixXd FP_dense = Fe * Pe_dense;
+        const Eigen::MatrixXd PFt_dense = Pe_dense * Fe.transpose();
         const Eigen::MatrixXd Pp_dense =
-            FP_dense * Fe.transpose() + Tp * model::process_noise<double>(x, dt, noise) * Tp.transpose();
-        CHECK_TEXT(rel_diff(pr.FP, FP_dense) < 1e-12, "F_e P_e");
+            Fe * PFt_dense + Tp * model::process_noise<double>(x, dt, noise) * Tp.transpose();
+        CHECK_TEXT(rel_diff(pr.PFt, PFt_dense) < 1e-12, "P_e F_e^T");
         CHECK_TEXT(rel_diff(pr.P_pred, Pp_dense) < 1e-12, "P_pred");
         CHECK_TEXT(pr.P_pred == pr.P_pred.transpose(), "P_pred exactly symmetric");
 

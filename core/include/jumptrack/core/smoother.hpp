@@ -97,7 +97,7 @@ class RtsSmoother {
   /// The prediction of one backward step in the tangent space (F_e = T(x_pred) F B(x_filt)).
   struct TangentPrediction {
     StateVecD x_pred;  ///< f(x_filt)
-    ErrMat FP;         ///< F_e P_e, the transpose of the cross covariance P_e F_e^T
+    ErrMat PFt;        ///< P_e F_e^T, the cross covariance of x_k and x_pred
     ErrMat P_pred;     ///< F_e P_e F_e^T + T(x_pred) Q T(x_pred)^T
   };
 
@@ -113,6 +113,11 @@ class RtsSmoother {
   static Eigen::Matrix<float, state::kSize, 1> full_variance(const StateVecD& x, const ErrMat& Ps);
 
  private:
+  /// Asks the cache for an entry the next step reads.
+  static void prefetch(const HistoryEntry& e) {
+    const char* p = reinterpret_cast<const char*>(&e);
+    for (std::size_t off = 0; off < sizeof(HistoryEntry); off += 64) __builtin_prefetch(p + off);
+  }
   /// One backward step: from the smoothed k+1 to the smoothed k. Returns singular pivots.
   int step(const HistoryEntry& k, const HistoryEntry& k1, StateVecD& xs, ErrMat& Ps);
 
@@ -141,6 +146,7 @@ SmootherStats RtsSmoother::smooth(const HistoryRing& ring, std::uint64_t first, 
   };
   emit(last, end);
   for (std::uint64_t k = last; k > first; --k) {
+    if (k - 1 > first) prefetch(ring.at(k - 2));  // the walk runs backwards through memory
     stats.singular_directions += static_cast<std::size_t>(step(ring.at(k - 1), ring.at(k), xs, Ps));
     ++stats.steps;
     emit(k - 1, ring.at(k - 1));
