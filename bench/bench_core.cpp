@@ -71,7 +71,8 @@ template <typename Filter, typename S> void BM_ImuStepZeroVelocity(benchmark::St
 }
 
 // One backward RTS step (the smoothed state and covariance of one sample), over a 2 s history
-// with a movement and zero-velocity rests. Reported per step.
+// with a movement and zero-velocity rests. An iteration smooths the whole history (1999
+// steps); the counter time_per_step is the CPU time per backward step.
 void BM_SmootherStep(benchmark::State& state) {
   constexpr int kSteps = 2000;
   Ekf f;
@@ -92,6 +93,9 @@ void BM_SmootherStep(benchmark::State& state) {
     benchmark::DoNotOptimize(sink);
   }
   state.SetItemsProcessed(state.iterations() * (kSteps - 1));
+  // steps per CPU second, inverted: seconds per step (printed as e.g. 7.5us)
+  state.counters["time_per_step"] = benchmark::Counter(
+      kSteps - 1, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["bytes_per_step"] = static_cast<double>(sizeof(HistoryEntry));
 }
 BENCHMARK(BM_SmootherStep)->Unit(benchmark::kMillisecond);
