@@ -79,8 +79,8 @@ constexpr int kChangedByF[] = {kEAtt, kEAtt + 1, kEAtt + 2, kEVel, kEVel + 1, kE
 // takes the largest remaining diagonal as pivot and stops when it is at or below
 // `rel_threshold` times the first (the largest of M): the rank-revealing rule of pivoted
 // Cholesky. Schur-complement diagonals only shrink, so every later pivot would be below the
-// threshold too. (Eigen::LDLT pivots on the diagonal of M as given, which for a unit-diagonal
-// M is no pivoting at all.)
+// threshold too. (Eigen::LDLT is left-looking and picks pivots from the diagonal of M as
+// given, not from the Schur complement: for a unit-diagonal M that is no pivoting at all.)
 struct PivotedLdlt {
   ErrMat LD;       ///< strict lower part of columns < rank: L; diagonal: D (rest: scratch)
   int perm[kErr];  ///< row i of the factored matrix is row perm[i] of M
@@ -255,9 +255,10 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
   factor_pivoted_ldlt(d_inv.asDiagonal() * P_pred * d_inv.asDiagonal(), kPivotThreshold, f);
   const int r = f.rank;
 
-  // With the pivoted columns Y = C diag(d) P^T, Y L D L^T = PFt diag(d_inv) P^T: two
-  // substitutions from the right, column by column (contiguous, each column accumulated in
-  // a local and stored once).
+  // With the pivot permutation Pi (L D L^T = Pi M Pi^T) and Y = C diag(d) Pi^T, the gain
+  // solves Y L D L^T = R = PFt diag(d_inv) Pi^T over the first r columns: two substitutions
+  // from the right, column by column (contiguous, each accumulated in a local, stored once).
+  // Columns past the rank stay zero in C: no gain.
   ErrMat Y;
   for (int i = 0; i < r; ++i) Y.col(i) = d_inv(f.perm[i]) * pr.PFt.col(f.perm[i]);
   for (int i = 1; i < r; ++i) {  // Z L^T = R
