@@ -99,7 +99,7 @@ void ldlt_column(ErrMat& L, ErrVec& diag, int k, ErrVec& c, double limit, bool& 
   ok = pivot > limit;  // also false for NaN
   if (!ok) return;
   const double inv_pivot = 1.0 / pivot;
-  diag.tail<n>() -= inv_pivot * c_t.cwiseAbs2();
+  diag.tail<n>() -= inv_pivot * c_t.cwiseAbs2();  // rows <= k: -inf stays -inf
   L.col(k).tail<n>() = inv_pivot * c_t;
   L(k, k) = pivot;
 }
@@ -119,23 +119,23 @@ void factor_pivoted_ldlt(const ErrMat& M, double rel_threshold, PivotedLdlt& f) 
   double limit = 0.0;
   f.rank = kErr;
   for (int k = 0; k < kErr; ++k) {
-    // Largest remaining diagonal: a vectorised max over the fixed-size vector (rows < k
-    // masked), then its first index; a compare-and-select loop is one long dependency chain.
-    ErrVec remaining = diag;
-    remaining.head(k).setConstant(-std::numeric_limits<double>::infinity());
-    const double best = remaining.maxCoeff();
-    int p = k;
-    while (p < kErr - 1 && !(remaining(p) == best)) ++p;
+    // Largest remaining diagonal (eliminated rows hold -inf): a vectorised max over the
+    // fixed-size vector, then its first index. A compare-and-select loop over the rows would
+    // be one long dependency chain.
+    const double best = diag.maxCoeff();
     if (k == 0) limit = rel_threshold * best;
     if (!(best > limit)) {  // also catches pivot <= 0 and NaN
       f.rank = k;
       return;
     }
+    int p = k;
+    while (p < kErr - 1 && !(diag(p) == best)) ++p;
     if (p != k) {
       std::swap(f.perm[k], f.perm[p]);
       std::swap(diag(k), diag(p));
       L.row(k).head(k).swap(L.row(p).head(k));
     }
+    diag(k) = -std::numeric_limits<double>::infinity();  // eliminated; stays -inf below
     ErrVec c;
     const double* m_col = M.data() + f.perm[k] * kErr;
     for (int i = 0; i < kErr; ++i) c(i) = m_col[f.perm[i]];
