@@ -115,8 +115,12 @@ class RtsSmoother {
  private:
   /// Asks the cache for an entry the next step reads.
   static void prefetch(const HistoryEntry& e) {
+#if defined(__GNUC__)
     const char* p = reinterpret_cast<const char*>(&e);
     for (std::size_t off = 0; off < sizeof(HistoryEntry); off += 64) __builtin_prefetch(p + off);
+#else
+    (void)e;
+#endif
   }
   /// One backward step: from the smoothed k+1 to the smoothed k. Returns singular pivots.
   int step(const HistoryEntry& k, const HistoryEntry& k1, StateVecD& xs, ErrMat& Ps);
