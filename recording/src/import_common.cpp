@@ -256,7 +256,7 @@ Result<ImportData> parse_import(ImportFormat format, const std::vector<std::stri
     case ImportFormat::kPyshoe: r = imp::parse_pyshoe(inputs, options); break;
     case ImportFormat::kXio: r = imp::parse_xio(inputs); break;
     case ImportFormat::kBroad: r = imp::parse_broad(inputs); break;
-    case ImportFormat::kCsv: r = imp::parse_csv(inputs); break;
+    case ImportFormat::kCsv: r = imp::parse_csv(inputs, options); break;
     case ImportFormat::kImutk: r = imp::parse_imutk(inputs); break;
   }
   if (!r.ok) return r;

@@ -26,12 +26,28 @@ struct VectorColumn {
 
 }  // namespace
 
-Result<ImportData> parse_csv(const std::vector<std::string>& inputs) {
+Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const ImportOptions& options) {
   if (auto s = require_one_input(inputs, "csv"); !s.ok) return s;
   auto csv = CsvTable::load(inputs[0]);
   if (!csv.ok) return Status(csv);
   auto& t = csv.value;
-  const auto& h = t.header();
+  // --column SRC=NAME renames; every SRC must be a column of the file
+  std::vector<std::string> h = t.header();
+  std::string renamed;
+  for (const auto& [from, to] : options.csv_column_map) {
+    auto it = std::find(h.begin(), h.end(), from);
+    if (it == h.end()) {
+      std::string have;
+      for (const auto& n : t.header()) have += (have.empty() ? "" : ", ") + n;
+      return Status::failure(t.path() + ":1: --column " + from + "=" + to + ": the file has no column '" + from +
+                             "' (its columns: " + have + ")");
+    }
+    *it = to;
+    renamed += (renamed.empty() ? "" : ", ") + from + " as " + to;
+  }
+  if (!(options.csv_accel_scale > 0.0) || !(options.csv_rate_scale > 0.0) || !std::isfinite(options.csv_accel_scale) ||
+      !std::isfinite(options.csv_rate_scale))
+    return Status::failure(t.path() + ": --accel-scale and --rate-scale must be positive finite factors");
 
   int col_time_ns = -1, col_timestamp_ns = -1, col_t_s = -1, col_temp = -1, col_flags = -1;
   VectorColumn accel[3], rate[3];
@@ -87,6 +103,7 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs) {
                                          : "a gyroscope column: expected radps or dps"));
       }
       v.unit = unit;
+      v.factor *= is_accel ? options.csv_accel_scale : options.csv_rate_scale;
       s = take(v.col);
     }
     if (!s.ok) return Status(s);
@@ -158,6 +175,9 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs) {
   for (int i = 0; i < 3; ++i)
     units += "; " + h[static_cast<std::size_t>(rate[i].col)] +
              (rate[i].unit == "dps" ? " x pi/180 -> rate_radps" : " -> rate_radps");
+  if (options.csv_accel_scale != 1.0) units += "; accel x " + number_text(options.csv_accel_scale) + " (--accel-scale)";
+  if (options.csv_rate_scale != 1.0) units += "; rate x " + number_text(options.csv_rate_scale) + " (--rate-scale)";
+  if (!renamed.empty()) units += "; columns read " + renamed + " (--column)";
   units += "; axes and signs as in the file (expected: sensor frame, axis up reads +g)";
   std::string notes;
   for (int c : {col_time_ns, col_timestamp_ns, col_t_s})

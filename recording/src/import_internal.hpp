@@ -96,7 +96,7 @@ Status require_one_input(const std::vector<std::string>& inputs, std::string_vie
 Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const ImportOptions& o);
 Result<ImportData> parse_xio(const std::vector<std::string>& inputs);
 Result<ImportData> parse_broad(const std::vector<std::string>& inputs);
-Result<ImportData> parse_csv(const std::vector<std::string>& inputs);
+Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const ImportOptions& options);
 Result<ImportData> parse_imutk(const std::vector<std::string>& inputs);
 
 }  // namespace jt::rec::imp

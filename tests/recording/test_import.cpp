@@ -256,6 +256,36 @@ TEST(ImportFormats, AcceptsAByteOrderMarkCrlfAndBlankLines) {
   CHECK(r.value.imu[1].time_ns == 39857000);
 }
 
+TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
+  // A logger's own names, no units, raw counts: map them and give the LSB sizes.
+  const std::string f = dir.file("raw.csv");
+  write_text(f, "time,ax,ay,az,gx,gy,gz\n0.0,0,0,2048,16,0,0\n0.01,1024,0,2048,0,0,-32\n");
+  ImportOptions o;
+  o.csv_column_map = {{"time", "t_s"},      {"ax", "accel_x_g"},   {"ay", "accel_y_g"}, {"az", "accel_z_g"},
+                      {"gx", "gyro_x_dps"}, {"gy", "gyro_y_dps"}, {"gz", "gyro_z_dps"}};
+  o.csv_accel_scale = 1.0 / 2048.0;  // counts per g of a +-16 g range
+  o.csv_rate_scale = 1.0 / 16.0;     // counts per deg/s
+  auto r = parse_import(ImportFormat::kCsv, {f}, o);
+  CHECK_OK(r);
+  const ImportData& d = r.value;
+  LONGS_EQUAL(2, d.imu.size());
+  CHECK(d.imu[1].time_ns == 10000000);
+  DOUBLES_EQUAL(9.80665, d.imu[0].accel_sensor_mps2[2], 1e-5);       // 2048 counts = 1 g, z up
+  DOUBLES_EQUAL(0.5 * 9.80665, d.imu[1].accel_sensor_mps2[0], 1e-5);
+  const double kDegToRad = 3.14159265358979323846 / 180.0;
+  DOUBLES_EQUAL(kDegToRad, d.imu[0].rate_sensor_radps[0], 1e-7);  // 16 counts = 1 deg/s
+  DOUBLES_EQUAL(-2.0 * kDegToRad, d.imu[1].rate_sensor_radps[2], 1e-7);
+  const std::string units = meta_of(d, meta_key::kImportUnits);
+  STRCMP_CONTAINS("--accel-scale", units.c_str());
+  STRCMP_CONTAINS("ax as accel_x_g", units.c_str());
+
+  // a source column the file does not have: named, with the columns it does have
+  o.csv_column_map = {{"acc_x", "accel_x_g"}};
+  auto bad = parse_import(ImportFormat::kCsv, {f}, o);
+  CHECK_FALSE(bad.ok);
+  STRCMP_CONTAINS("--column acc_x=accel_x_g: the file has no column 'acc_x' (its columns: time, ax, ay", bad.message.c_str());
+}
+
 TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
   const std::string src = dir.file("src.csv");
   write_text(src, std::string(kPyshoeHeader) + kPyshoeRows);

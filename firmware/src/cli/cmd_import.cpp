@@ -1,6 +1,7 @@
 // jumptrack import FORMAT IN... -o OUT.db: a public dataset file -> a recording (docs/import.md).
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,8 @@ struct ImportArgs {
   std::vector<std::string> inputs;
   std::vector<std::string> meta;
   std::string rest_label = "shoe";
+  std::vector<std::string> columns;
+  std::optional<double> accel_scale, rate_scale;
   bool overwrite = false;
   bool quiet = false;
 };
@@ -25,6 +28,16 @@ int run_import(const ImportArgs& a) {
   if (!format.ok) return fail(format.message);
   rec::ImportOptions o;
   o.pyshoe_rest_label = a.rest_label;
+  if (format.value != rec::ImportFormat::kCsv && (!a.columns.empty() || a.accel_scale || a.rate_scale))
+    return fail("--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only");
+  for (const auto& kv : a.columns) {
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
+      return fail("--column '" + kv + "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)");
+    o.csv_column_map.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  if (a.accel_scale) o.csv_accel_scale = *a.accel_scale;
+  if (a.rate_scale) o.csv_rate_scale = *a.rate_scale;
   auto data = rec::parse_import(format.value, a.inputs, o);
   if (!data.ok) return fail(data.message);
   for (const auto& kv : a.meta) {
@@ -63,6 +76,12 @@ Command add_import(CLI::App& app) {
   sub->add_option("--rest-label", a->rest_label,
                   "pyshoe: zero-velocity labels for truth.at_rest (zv_<label>_opt)")
       ->check(CLI::IsMember({"shoe", "ared", "amvd", "mbgtd", "vicon"}));
+  sub->add_option("--column", a->columns,
+                  "csv: SOURCE=NAME, read column SOURCE as NAME (e.g. ax=accel_x_g, time=t_s; repeatable)");
+  sub->add_option("--accel-scale", a->accel_scale, "csv: multiply the accelerometer after its unit (e.g. m/s^2 per count)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--rate-scale", a->rate_scale, "csv: multiply the gyroscope after its unit (e.g. rad/s per count)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--meta", a->meta, "KEY=VALUE meta entry to set or replace (repeatable), e.g. sensor_model=...");
   sub->add_flag("-q,--quiet", a->quiet, "no summary");
   return {sub, [a] { return run_import(*a); }};

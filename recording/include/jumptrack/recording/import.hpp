@@ -43,6 +43,13 @@ struct ImportOptions {
   /// truth.at_rest: shoe (default: the labels behind the published err_shoe_m), ared, amvd,
   /// mbgtd or vicon.
   std::string pyshoe_rest_label = "shoe";
+  /// csv: header renames applied before the columns are recognised, e.g. {"ax", "accel_x_g"},
+  /// so that a file whose names carry no units maps onto the known names (docs/import.md#csv).
+  std::vector<std::pair<std::string, std::string>> csv_column_map;
+  /// csv: factors applied after the unit conversion, e.g. the m/s^2 per count of raw counts
+  /// (map the column to accel_x_mps2 and give the LSB here).
+  double csv_accel_scale = 1.0;
+  double csv_rate_scale = 1.0;
 };
 
 /// A parsed dataset, ready to be written.
