@@ -40,22 +40,26 @@ Run simulate_and_filter(const std::string& motion, bool calibrated) {
 
 TEST_GROUP(Pipeline){};
 
-TEST(Pipeline, RestDetectorAgreesWithTruthOnCube) {
-  Run run = simulate_and_filter("cube", true);
-  size_t tp = 0, fp = 0, fn = 0;
-  for (size_t k = 0; k < run.estimates.size(); ++k) {
-    const bool truth_rest = run.sim.truth[k].at_rest;
-    const bool detected = run.estimates[k].zero_velocity;
-    tp += truth_rest && detected;
-    fp += !truth_rest && detected;
-    fn += truth_rest && !detected;
+TEST(Pipeline, RestDetectorAgreesWithTruthOnCubeAndJump) {
+  // issue 4: per-sample precision and recall >= 0.98 against the simulator's rest flags
+  for (const char* motion : {"cube", "jump"}) {
+    Run run = simulate_and_filter(motion, true);
+    size_t tp = 0, fp = 0, fn = 0;
+    for (size_t k = 0; k < run.estimates.size(); ++k) {
+      const bool truth_rest = run.sim.truth[k].at_rest;
+      const bool detected = run.estimates[k].zero_velocity;
+      tp += truth_rest && detected;
+      fp += !truth_rest && detected;
+      fn += truth_rest && !detected;
+    }
+    const double precision = static_cast<double>(tp) / static_cast<double>(tp + fp);
+    const double recall = static_cast<double>(tp) / static_cast<double>(tp + fn);
+    const std::string msg =
+        std::string(motion) + ": precision " + std::to_string(precision) + ", recall " + std::to_string(recall);
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(precision >= 0.98, msg.c_str());
+    CHECK_TEXT(recall >= 0.98, msg.c_str());
   }
-  const double precision = static_cast<double>(tp) / static_cast<double>(tp + fp);
-  const double recall = static_cast<double>(tp) / static_cast<double>(tp + fn);
-  const std::string msg = "precision " + std::to_string(precision) + ", recall " + std::to_string(recall);
-  UT_PRINT(msg.c_str());
-  CHECK_TEXT(precision >= 0.98, msg.c_str());
-  CHECK_TEXT(recall >= 0.98, msg.c_str());
 }
 
 TEST(Pipeline, CalibratedCubeTracksTruth) {
