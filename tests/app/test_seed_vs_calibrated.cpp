@@ -35,31 +35,6 @@ struct RunResult {
   std::size_t rejected_segments = 0, segments = 0;
 };
 
-// The same as `jumptrack filter --calibrate` (cmd_filter.cpp, apply_calibration): parameters
-// with a state set x0 and sigma0 from value and 1 sigma; the gyro bias no longer comes from the
-// first rest. (No misalignment is fitted and the gyro scale is not estimated: the samples stay.)
-void apply_self_calibration(const CalibrationRecord& c, AppConfig& config) {
-  using namespace state;
-  constexpr double kFloor = 1e-6;
-  FilterParams& p = config.filter;
-  for (int i = 0; i < 3; ++i) {
-    const std::string a(1, "xyz"[i]);
-    if (c.estimated("bias_accel_" + a + "_mps2")) {
-      p.initial.x0[kBiasAccel.offset + i] = c.errors.bias_accel_mps2[i];
-      p.initial.sigma0[kBiasAccel.offset + i] = std::max(kFloor, c.sigma.bias_accel_mps2[i]);
-    }
-    if (c.estimated("scale_accel_" + a)) {
-      p.initial.x0[kScaleAccel.offset + i] = c.errors.scale_accel[i];
-      p.initial.sigma0[kScaleAccel.offset + i] = std::max(kFloor, c.sigma.scale_accel[i]);
-    }
-    if (c.estimated("bias_rate_" + a + "_radps")) {
-      p.initial.x0[kBiasRate.offset + i] = c.errors.bias_rate_radps[i];
-      p.initial.sigma0[kBiasRate.offset + i] = std::max(kFloor, c.sigma.bias_rate_radps[i]);
-      config.init.gyro_bias_from_first_rest = false;
-    }
-  }
-}
-
 RunResult run_pipeline(const sim::SimResult& sim, const AppConfig& config) {
   Pipeline p(config);
   std::vector<rec::EstimateRow> estimates;
@@ -125,7 +100,8 @@ TEST(SeedVsCalibrated, OriginalDerivationFailsCalibratedConverges) {
     co.gravity_mps2 = calibrated.filter.gravity_mps2;
     auto fit = calib::calibrate(sim.value.imu, co);
     CHECK_TEXT(fit.ok, fit.message.c_str());
-    apply_self_calibration(make_record(fit.value, "mpu6050", "sim cube"), calibrated);
+    // what `jumptrack filter --calibrate` does (no misalignment fitted: the samples stay as they are)
+    apply_calibration(make_record(fit.value, "mpu6050", "sim cube"), calibrated.filter, calibrated.init);
     const RunResult c = run_pipeline(sim.value, calibrated);
     UT_PRINT(describe("(c) corrected, calibrated:", seed, c).c_str());
 

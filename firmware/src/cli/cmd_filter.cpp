@@ -2,7 +2,6 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
-#include <vector>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,57 +29,6 @@ struct FilterArgs {
   bool original_derivation = false;  ///< --original-derivation: the seed's filter as printed
   double max_temperature_diff_c = 10.0;
 };
-
-// Parameters with a state set x0 and sigma0 from value and 1 sigma; the gyro bias then no longer
-// comes from the first rest (the calibration averaged every rest).
-void apply_calibration(const app::CalibrationRecord& c, FilterParams& p, app::InitOptions& init) {
-  using namespace state;
-  constexpr double kFloor = 1e-6;  // keeps P0 positive when a sigma is 0 (exact fit)
-  for (int i = 0; i < 3; ++i) {
-    const std::string a(1, "xyz"[i]);
-    if (c.estimated("bias_accel_" + a + "_mps2")) {
-      p.initial.x0[kBiasAccel.offset + i] = c.errors.bias_accel_mps2[i];
-      p.initial.sigma0[kBiasAccel.offset + i] = std::max(kFloor, c.sigma.bias_accel_mps2[i]);
-    }
-    if (c.estimated("scale_accel_" + a)) {
-      p.initial.x0[kScaleAccel.offset + i] = c.errors.scale_accel[i];
-      p.initial.sigma0[kScaleAccel.offset + i] = std::max(kFloor, c.sigma.scale_accel[i]);
-    }
-    if (c.estimated("bias_rate_" + a + "_radps")) {
-      p.initial.x0[kBiasRate.offset + i] = c.errors.bias_rate_radps[i];
-      p.initial.sigma0[kBiasRate.offset + i] = std::max(kFloor, c.sigma.bias_rate_radps[i]);
-      init.gyro_bias_from_first_rest = false;
-    }
-  }
-}
-
-// Misalignment and gyro sensitivity have no state: corrected in the samples (bias and scale stay).
-std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu) {
-  bool any = false;
-  for (int i = 0; i < 3; ++i) any = any || e.misalignment_accel_rad[i] != 0.0 || e.scale_rate[i] != 1.0;
-  if (!any) return 0;
-  for (auto& s : imu) {
-    const Eigen::Vector3d a = calib::correct_misalignment(
-        Eigen::Vector3d(s.accel_sensor_mps2[0], s.accel_sensor_mps2[1], s.accel_sensor_mps2[2]), e);
-    const Eigen::Vector3d w = calib::correct_rate_scale(
-        Eigen::Vector3d(s.rate_sensor_radps[0], s.rate_sensor_radps[1], s.rate_sensor_radps[2]), e);
-    for (int i = 0; i < 3; ++i) {
-      s.accel_sensor_mps2[i] = static_cast<float>(a(i));
-      s.rate_sensor_radps[i] = static_cast<float>(w(i));
-    }
-  }
-  return imu.size();
-}
-
-bool mean_temperature(const std::vector<hal::ImuSample>& imu, double& mean_c) {
-  double sum = 0.0;
-  double n = 0.0;
-  for (const auto& s : imu)
-    if (s.has_temperature && std::isfinite(s.temperature_c)) { sum += static_cast<double>(s.temperature_c); n += 1.0; }
-  if (n == 0.0) return false;
-  mean_c = sum / n;
-  return true;
-}
 
 int run_filter(const FilterArgs& a) {
   auto cfg = config_or_report(a.config);
@@ -136,10 +84,10 @@ int run_filter(const FilterArgs& a) {
                   r.value.residual_rms_mps2);
   }
   if (calibration) {
-    apply_calibration(*calibration, cfg->filter, cfg->init);
-    correct_samples(calibration->errors, imu.value);
+    app::apply_calibration(*calibration, cfg->filter, cfg->init);
+    app::correct_samples(calibration->errors, imu.value);
     double t_c = 0.0;
-    if (calibration->has_temperature && mean_temperature(imu.value, t_c) &&
+    if (calibration->has_temperature && app::mean_temperature(imu.value, t_c) &&
         std::abs(t_c - calibration->temperature_c) > a.max_temperature_diff_c)
       std::fprintf(stderr, "jumptrack: warning: %s was recorded at %.1f C, the calibration at %.1f C (more than %.1f C "
                    "apart): biases drift with temperature; calibrate at this temperature\n",

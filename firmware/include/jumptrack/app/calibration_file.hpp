@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "jumptrack/app/config.hpp"
 #include "jumptrack/app/status.hpp"
+#include "jumptrack/hal/imu_sample.hpp"
 #include "jumptrack/core/calibration.hpp"
 #include "jumptrack/core/truth.hpp"
 
@@ -41,6 +43,15 @@ Result<CalibrationRecord> parse_calibration(const std::string& toml_text, const 
 Result<CalibrationRecord> load_calibration(const std::string& path);
 /// Writes the file; refuses to replace an existing one unless `overwrite`.
 Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite);
+
+/// `jumptrack filter --calibration/--calibrate`: parameters with a state (b_a, s_a, b_w) set x0
+/// and sigma0 from value and 1 sigma; the gyro bias then no longer comes from the first rest.
+void apply_calibration(const CalibrationRecord& c, FilterParams& p, InitOptions& init);
+/// Misalignment and gyro sensitivity have no state: corrected in the samples. Returns the samples
+/// corrected (0 when there is nothing to correct).
+std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu);
+/// Mean temperature of the samples that have one; false when none has.
+bool mean_temperature(const std::vector<hal::ImuSample>& imu, double& mean_c);
 
 /// One JSON object of a fit (for `jumptrack calibrate --json`).
 std::string calibration_to_json(const CalibrationRecord& record, const calib::CalibrationResult& result);
