@@ -51,8 +51,9 @@ void collect(const std::string& motion, std::uint64_t seed, Stats& stats, std::s
     CHECK(seg.smoothed);
     const auto& g = seg.summary;
     const auto& truth = s.value.truth;
-    const auto& a = truth[seg.first];
-    const auto& b = truth[seg.last];
+    const auto first = static_cast<std::size_t>(seg.first), last = static_cast<std::size_t>(seg.last);
+    const auto& a = truth[first];
+    const auto& b = truth[last];
     for (int i = 0; i < 3; ++i) {
       const double err = g.displacement_global_m[i] - (b.pos_global_m[i] - a.pos_global_m[i]);
       stats.normalized.push_back(err / std::max(g.sigma_displacement_global_m[i], 1e-6));
@@ -62,9 +63,9 @@ void collect(const std::string& motion, std::uint64_t seed, Stats& stats, std::s
     while (first_moving < seg.rows.size() && seg.rows[first_moving].zero_velocity) ++first_moving;
     const std::size_t rest_end = std::max<std::size_t>(first_moving, 1);
     double z_ref = 0.0, z_max = -1e9;
-    for (std::size_t k = 0; k < rest_end; ++k) z_ref += truth[seg.first + k].pos_global_m[2];
+    for (std::size_t k = 0; k < rest_end; ++k) z_ref += truth[first + k].pos_global_m[2];
     z_ref /= static_cast<double>(rest_end);
-    for (std::uint64_t k = seg.first; k <= seg.last; ++k) z_max = std::max(z_max, truth[k].pos_global_m[2]);
+    for (std::size_t k = first; k <= last; ++k) z_max = std::max(z_max, truth[k].pos_global_m[2]);
     const double height_err = g.peak_height_m - (z_max - z_ref);
     stats.worst_height_error_m = std::max(stats.worst_height_error_m, std::abs(height_err));
     stats.normalized_height.push_back(height_err / std::max(g.sigma_peak_height_m, 1e-6));
