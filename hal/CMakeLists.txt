@@ -1,3 +1,10 @@
-# HAL: IMU sample type and source interface now; bus, drivers and data-ready come with issue 7.
-add_library(jt_hal INTERFACE)
-target_include_directories(jt_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# HAL: IMU sample type, register bus (Linux spidev / i2c-dev through an injectable OS seam) and
+# chip drivers (issue 7). Only Linux kernel headers: builds for aarch64 and armhf too.
+add_library(jt_hal STATIC
+  src/status.cpp
+  src/linux_os.cpp
+  src/spidev_bus.cpp
+  src/i2c_bus.cpp
+)
+target_include_directories(jt_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+jt_set_warnings(jt_hal)

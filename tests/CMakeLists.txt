@@ -1,5 +1,6 @@
 # One CppUTest binary per library; see cmake/JumptrackTesting.cmake.
 add_subdirectory(core)
+add_subdirectory(hal)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/host_sim/CMakeLists.txt)
   add_subdirectory(host_sim)
 endif()

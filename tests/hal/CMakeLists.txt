@@ -1,0 +1,8 @@
+# hal tests: the Linux buses through the fake OS seam (exact ioctl contents, errors) and the
+# chip drivers against the host_sim register-level emulators. See cmake/JumptrackTesting.cmake.
+jt_add_cpputest(NAME jt_hal_tests
+  SOURCES
+    test_buses.cpp
+  LIBS jt_hal jt_host_sim
+  GROUPS HalSpidev HalI2c
+)
