@@ -5,6 +5,8 @@ add_library(jt_hal STATIC
   src/linux_os.cpp
   src/spidev_bus.cpp
   src/i2c_bus.cpp
+  src/linux_delay.cpp
+  src/icm42688.cpp
 )
 target_include_directories(jt_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 jt_set_warnings(jt_hal)
