@@ -7,6 +7,7 @@ add_library(jt_hal STATIC
   src/i2c_bus.cpp
   src/linux_delay.cpp
   src/icm42688.cpp
+  src/mpu6050.cpp
 )
 target_include_directories(jt_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 jt_set_warnings(jt_hal)

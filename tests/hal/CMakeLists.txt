@@ -4,6 +4,7 @@ jt_add_cpputest(NAME jt_hal_tests
   SOURCES
     test_buses.cpp
     test_icm42688.cpp
+    test_mpu6050.cpp
   LIBS jt_hal jt_host_sim
-  GROUPS HalSpidev HalI2c HalIcm42688Probe HalIcm42688Config HalIcm42688Fifo
+  GROUPS HalSpidev HalI2c HalIcm42688Probe HalIcm42688Config HalIcm42688Fifo HalMpu6050
 )

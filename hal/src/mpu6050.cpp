@@ -1,0 +1,138 @@
+#include "jumptrack/hal/mpu6050.hpp"
+
+#include <cerrno>
+
+namespace jt::hal {
+
+using namespace mpu6050;
+
+namespace {
+constexpr float kStandardGravity_mps2 = 9.80665f;
+constexpr float kDegToRad = 3.14159265358979323846f / 180.0f;
+constexpr std::uint32_t kResetWait_us = 100000;  // hal-facts: wait 100 ms after 0x80
+// 131 / 65.5 / 32.8 / 16.4 LSB/dps and 16384 / 8192 / 4096 / 2048 LSB/g (hal-facts, datasheet)
+constexpr float kGyroLsbPerDps[4] = {131.0f, 65.5f, 32.8f, 16.4f};
+
+std::int16_t be16(const std::uint8_t* p) {
+  return static_cast<std::int16_t>(static_cast<std::uint16_t>((p[0] << 8) | p[1]));
+}
+}  // namespace
+
+Status Mpu6050::tag(Status s) const {
+  s.chip = kChipName;
+  return s;
+}
+
+Status Mpu6050::fail(ErrorCode code, std::uint8_t reg, std::uint8_t expected,
+                     std::uint8_t actual) const {
+  Status s = make_error(code, BusOp::kRead, 0, reg, bus_.device());
+  s.expected = expected;
+  s.actual = actual;
+  return tag(s);
+}
+
+Status Mpu6050::write_checked(std::uint8_t reg, std::uint8_t value, std::uint8_t mask) {
+  Status s = bus_.write(reg, value);
+  if (!s.ok()) return tag(s);
+  std::uint8_t back = 0;
+  s = bus_.read(reg, &back, 1);
+  if (!s.ok()) return tag(s);
+  if ((back & mask) != (value & mask)) return fail(ErrorCode::kConfigMismatch, reg, value, back);
+  return ok_status();
+}
+
+Status Mpu6050::probe() {
+  std::uint8_t id = 0;
+  Status s = bus_.read(kRegWhoAmI, &id, 1);
+  if (!s.ok()) return tag(s);
+  if (id == 0xFF) return fail(ErrorCode::kDisconnected, kRegWhoAmI, kWhoAmIValue, id);
+  if (id != kWhoAmIValue) return fail(ErrorCode::kWrongId, kRegWhoAmI, kWhoAmIValue, id);
+  return ok_status();
+}
+
+Status Mpu6050::reset() {
+  Status s = bus_.write(kRegPwrMgmt1, kPwrReset);
+  if (!s.ok()) return tag(s);
+  delay_.sleep_us(kResetWait_us);
+  s = write_checked(kRegPwrMgmt1, kPwrPllClock);  // PLL clock, not asleep
+  if (!s.ok()) return s;
+  pending_gap_ = false;
+  return ok_status();
+}
+
+Status Mpu6050::configure(const Mpu6050Config& c) {
+  const auto a = static_cast<std::uint8_t>(c.accel_range);
+  const auto g = static_cast<std::uint8_t>(c.gyro_range);
+  if (a > 3 || g > 3 || c.dlpf_code == 0 || c.dlpf_code > 6) {
+    // dlpf 0 (and 7) switch the gyro to 8 kHz: the 1 kHz rate formula would not hold
+    return tag(make_error(ErrorCode::kInvalidArgument, BusOp::kWrite, EINVAL, 0, bus_.device()));
+  }
+  Status s = write_checked(kRegSmplrtDiv, c.rate_divider);
+  if (s.ok()) s = write_checked(kRegConfig, c.dlpf_code, 0x07);
+  if (s.ok()) s = write_checked(kRegGyroConfig, static_cast<std::uint8_t>(g << 3), 0x18);
+  if (s.ok()) s = write_checked(kRegAccelConfig, static_cast<std::uint8_t>(a << 3), 0x18);
+  if (s.ok()) s = write_checked(kRegFifoEn, kFifoEnAccelGyro);
+  if (s.ok()) s = write_checked(kRegUserCtrl, kUserCtrlFifoEn | kUserCtrlFifoReset, kUserCtrlFifoEn);
+  if (!s.ok()) return s;
+  accel_lsb_per_g_ = 16384.0f / static_cast<float>(1u << a);
+  gyro_lsb_per_dps_ = kGyroLsbPerDps[g];
+  period_ns_ = 1000000 * (static_cast<std::int64_t>(c.rate_divider) + 1);
+  pending_gap_ = false;
+  return ok_status();
+}
+
+Status Mpu6050::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16_t capacity,
+                          Mpu6050FifoStatus& st) {
+  st = Mpu6050FifoStatus{};
+  std::uint8_t int_status = 0;
+  Status s = bus_.read(kRegIntStatus, &int_status, 1);  // clears on read
+  if (!s.ok()) return tag(s);
+  std::uint8_t cnt[2] = {};
+  s = bus_.read(kRegFifoCountH, cnt, 2);
+  if (!s.ok()) return tag(s);
+  const auto count = static_cast<std::uint16_t>((cnt[0] << 8) | cnt[1]);
+  st.fifo_bytes = count;
+  if ((int_status & kIntStatusFifoOverflow) != 0 || count > kFifoBytes) {
+    // The FIFO overwrote its oldest bytes: with no packet headers the alignment is lost, so
+    // drop the batch, reset the FIFO and flag the next sample.
+    st.overflow = true;
+    pending_gap_ = true;
+    s = bus_.write(kRegUserCtrl, kUserCtrlFifoEn | kUserCtrlFifoReset);
+    return s.ok() ? ok_status() : tag(s);
+  }
+  const auto in_fifo = static_cast<std::uint16_t>(count / kPacketBytes);
+  std::uint16_t n = in_fifo;
+  if (out == nullptr) capacity = 0;
+  if (n > capacity) {
+    n = capacity;
+    st.more_pending = true;
+  }
+  if (n == 0) return ok_status();
+  s = bus_.read(kRegFifoRw, fifo_, static_cast<std::uint16_t>(n * kPacketBytes));
+  if (!s.ok()) return tag(s);
+  const float accel_scale = kStandardGravity_mps2 / accel_lsb_per_g_;
+  const float rate_scale = kDegToRad / gyro_lsb_per_dps_;
+  for (std::uint16_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = fifo_ + i * kPacketBytes;
+    ImuSample& x = out[i];
+    x.flags = kFlagNone;
+    for (int k = 0; k < 3; ++k) {
+      const std::int16_t ra = be16(p + 2 * k);
+      const std::int16_t rg = be16(p + 6 + 2 * k);
+      // Specific force: an axis pointing up reads +1 g (jumptrack's convention), no flips.
+      x.accel_sensor_mps2[k] = static_cast<float>(ra) * accel_scale;
+      x.rate_sensor_radps[k] = static_cast<float>(rg) * rate_scale;
+      if (ra >= 32767 || ra <= -32768) x.flags |= (kFlagSaturatedAccelX << k);
+      if (rg >= 32767 || rg <= -32768) x.flags |= (kFlagSaturatedRateX << k);
+    }
+    x.has_temperature = false;  // temperature is not put into the FIFO
+    x.temperature_c = 0.0f;
+    x.time_ns = read_time_ns - static_cast<std::int64_t>(in_fifo - 1 - i) * period_ns_;
+    if (pending_gap_) x.flags |= kFlagGapBefore;
+    pending_gap_ = false;
+    ++st.samples;
+  }
+  return ok_status();
+}
+
+}  // namespace jt::hal

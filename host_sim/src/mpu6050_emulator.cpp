@@ -1,0 +1,124 @@
+#include "jumptrack/host_sim/mpu6050_emulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace jt::sim {
+
+namespace {
+constexpr double kG_mps2 = 9.80665;
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint8_t kGyroConfig = 0x1B, kAccelConfig = 0x1C, kFifoEn = 0x23,
+                       kIntStatus = 0x3A, kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B, kFifoCountH = 0x72,
+                       kFifoCountL = 0x73, kFifoRw = 0x74, kWhoAmI = 0x75;
+constexpr double kGyroLsbPerDps[4] = {131.0, 65.5, 32.8, 16.4};
+
+std::uint16_t quantise(double value, double lsb_per_unit) {
+  const double raw = std::clamp(std::round(value * lsb_per_unit), -32768.0, 32767.0);
+  return static_cast<std::uint16_t>(static_cast<std::int16_t>(raw));
+}
+}  // namespace
+
+Mpu6050Emulator::Mpu6050Emulator(std::string device) : device_(std::move(device)) {
+  reset_registers();
+  resets_ = 0;
+}
+
+void Mpu6050Emulator::reset_registers() {
+  std::fill(std::begin(regs_), std::end(regs_), std::uint8_t{0});
+  regs_[kWhoAmI] = who_am_i_;
+  regs_[kPwrMgmt1] = 0x40;  // SLEEP after reset (datasheet register map)
+  fifo_.clear();
+  ++resets_;
+}
+
+void Mpu6050Emulator::fail_transfer(int after, int err) {
+  fail_at_ = static_cast<std::int64_t>(transfers_) + after;
+  fail_errno_ = err;
+}
+
+std::uint8_t Mpu6050Emulator::read_one(std::uint8_t addr) {
+  switch (addr) {
+    case kIntStatus: {
+      const std::uint8_t v = regs_[kIntStatus];
+      regs_[kIntStatus] = 0;
+      return v;
+    }
+    case kFifoCountH: return static_cast<std::uint8_t>(fifo_.size() >> 8);
+    case kFifoCountL: return static_cast<std::uint8_t>(fifo_.size() & 0xFF);
+    case kFifoRw: {
+      if (fifo_.empty()) return 0xFF;
+      const std::uint8_t v = fifo_.front();
+      fifo_.pop_front();
+      return v;
+    }
+    default: return regs_[addr];
+  }
+}
+
+jt::hal::Status Mpu6050Emulator::read(std::uint8_t reg, std::uint8_t* data, std::uint16_t len) {
+  if (static_cast<std::int64_t>(transfers_++) == fail_at_) {
+    return jt::hal::make_error(jt::hal::ErrorCode::kOs, jt::hal::BusOp::kRead, fail_errno_, reg,
+                               device_.c_str());
+  }
+  std::uint8_t addr = reg;
+  for (std::uint16_t i = 0; i < len; ++i) {
+    data[i] = disconnected_ ? std::uint8_t{0xFF} : read_one(addr);
+    if (addr != kFifoRw) addr = static_cast<std::uint8_t>(addr + 1);
+  }
+  return jt::hal::ok_status();
+}
+
+jt::hal::Status Mpu6050Emulator::write(std::uint8_t reg, std::uint8_t value) {
+  if (static_cast<std::int64_t>(transfers_++) == fail_at_) {
+    return jt::hal::make_error(jt::hal::ErrorCode::kOs, jt::hal::BusOp::kWrite, fail_errno_, reg,
+                               device_.c_str());
+  }
+  if (disconnected_) return jt::hal::ok_status();
+  switch (reg) {
+    case kPwrMgmt1:
+      if ((value & 0x80) != 0) {
+        reset_registers();
+      } else {
+        regs_[reg] = value;
+      }
+      break;
+    case kUserCtrl:
+      if ((value & 0x04) != 0) fifo_.clear();  // FIFO_RESET, self-clearing
+      regs_[reg] = static_cast<std::uint8_t>(value & ~0x04);
+      break;
+    case kWhoAmI: case kIntStatus: case kFifoCountH: case kFifoCountL:
+      break;
+    case kFifoRw:
+      break;
+    default:
+      regs_[reg] = value;
+  }
+  return jt::hal::ok_status();
+}
+
+void Mpu6050Emulator::push_sample(const double accel_sensor_mps2[3],
+                                  const double rate_sensor_radps[3]) {
+  const bool running = (regs_[kPwrMgmt1] & 0x40) == 0;
+  if (!running || (regs_[kUserCtrl] & 0x40) == 0 || (regs_[kFifoEn] & 0x78) != 0x78) return;
+  const double accel_lsb = 16384.0 / std::ldexp(1.0, (regs_[kAccelConfig] >> 3) & 3) / kG_mps2;
+  const double gyro_lsb = kGyroLsbPerDps[(regs_[kGyroConfig] >> 3) & 3] * 180.0 / kPi;
+  std::uint8_t p[12];
+  for (int i = 0; i < 3; ++i) {
+    const std::uint16_t a = quantise(accel_sensor_mps2[i], accel_lsb);
+    const std::uint16_t g = quantise(rate_sensor_radps[i], gyro_lsb);
+    p[2 * i] = static_cast<std::uint8_t>(a >> 8);
+    p[2 * i + 1] = static_cast<std::uint8_t>(a & 0xFF);
+    p[6 + 2 * i] = static_cast<std::uint8_t>(g >> 8);
+    p[7 + 2 * i] = static_cast<std::uint8_t>(g & 0xFF);
+  }
+  for (std::uint8_t b : p) {
+    if (fifo_.size() >= kFifoBytes) {
+      fifo_.pop_front();  // oldest byte overwritten
+      regs_[kIntStatus] = static_cast<std::uint8_t>(regs_[kIntStatus] | 0x10);  // FIFO_OFLOW
+    }
+    fifo_.push_back(b);
+  }
+}
+
+}  // namespace jt::sim
