@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <string>
 
+#include "fake_os.hpp"
 #include "jumptrack/hal/icm42688.hpp"
+#include "jumptrack/hal/spidev_bus.hpp"
 #include "jumptrack/host_sim/icm42688_emulator.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
@@ -56,6 +58,19 @@ TEST(HalIcm42688Probe, AcceptsWhoAmI0x47) {
   FakeDelay d;
   Icm42688 chip(emu, d);
   CHECK_TRUE(chip.probe().ok());
+}
+
+TEST(HalIcm42688Probe, OverSpidevReadsRegister0x75WithTheReadBit) {
+  test::FakeOs os;
+  os.rx_bytes = {0x47};
+  SpidevBus bus(os, SpiConfig{});
+  CHECK_TRUE(bus.open().ok());
+  FakeDelay d;
+  Icm42688 chip(bus, d);
+  CHECK_TRUE(chip.probe().ok());
+  LONGS_EQUAL(1, os.spi.size());
+  LONGS_EQUAL(0xF5, os.spi[0].tx[0][0]);  // 0x75 | 0x80
+  LONGS_EQUAL(1, os.spi[0].xfers[1].len);
 }
 
 TEST(HalIcm42688Probe, WrongWhoAmIGivesTheOneLineMessage) {
