@@ -8,6 +8,7 @@ add_library(jt_hal STATIC
   src/linux_delay.cpp
   src/icm42688.cpp
   src/mpu6050.cpp
+  src/imu_source.cpp
 )
 target_include_directories(jt_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 jt_set_warnings(jt_hal)
