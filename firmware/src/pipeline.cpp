@@ -9,6 +9,17 @@
 
 namespace jt::app {
 
+namespace {
+bool same_sample(const hal::ImuSample& a, const hal::ImuSample& b) {
+  for (int i = 0; i < 3; ++i) {
+    if (a.accel_sensor_mps2[i] != b.accel_sensor_mps2[i] || a.rate_sensor_radps[i] != b.rate_sensor_radps[i])
+      return false;
+  }
+  return a.time_ns == b.time_ns;
+}
+}  // namespace
+
+
 using namespace jt::state;
 
 namespace {
@@ -153,6 +164,7 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
   const std::size_t lookahead = static_cast<std::size_t>(std::max(0, config_.rest.lookahead_samples));
   std::size_t detector_next = 0;
   auto feed_detector = [&](std::size_t j) {
+    if (j > 0 && same_sample(imu[j], imu[j - 1])) return;  // no new measurement (see below)
     const Ekf::StateVec& x = ekf_.x();
     const Vec3<float> accel_corrected = (vec(imu[j].accel_sensor_mps2) - x.segment<3>(kBiasAccel.offset))
                                             .cwiseQuotient(x.segment<3>(kScaleAccel.offset));
@@ -162,6 +174,7 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
                                 static_cast<float>(config_.filter.safeguards.max_dt_s));
     detector_.update(accel_corrected, rate_corrected, dt_s);
   };
+  unsigned previous_status = kStatusOk;
   for (std::size_t k = 0; k < imu.size(); ++k) {
     const hal::ImuSample& s = imu[k];
     float dt_s = static_cast<float>(static_cast<double>(s.time_ns - previous_ns) * 1e-9);
@@ -179,7 +192,14 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
     const bool at_rest = rest_override_.size() == imu.size() ? bool(rest_override_[k]) : detector_.at_rest();
     const unsigned skip = s.flags & (hal::kFlagSaturatedAccelX | hal::kFlagSaturatedAccelY |
                                      hal::kFlagSaturatedAccelZ);
-    const unsigned status = ekf_.step(dt_s, accel, rate, at_rest, skip);
+    // An exact copy of the previous sample (same time, same values: a logging artefact, x-io's
+    // short_walk has 205) is no new measurement. Fusing it again counts it twice, and with
+    // hard zero-velocity updates that drives P indefinite in float (errata item 9): on x-io the
+    // result then depended on rounding (0.06 to 2.3 m for a 1e-4 change of one noise value).
+    const bool duplicate = k > 0 && same_sample(s, imu[k - 1]);
+    const unsigned status = duplicate ? previous_status : ekf_.step(dt_s, accel, rate, at_rest, skip);
+    previous_status = status;
+    summary.duplicate_samples += duplicate ? 1 : 0;
     if (status & kStatusRejectedInput) {
       ++summary.rejected_samples;
       on_event({s.time_ns, "rejected_sample", "sample not finite or bad time step: not fused"});
@@ -256,6 +276,11 @@ PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const Esti
   }
   if (smoothing && open && ring_.total_pushed() > segment_first + 1 && ring_.holds(segment_first)) {
     close_segment(segment_first, ring_.total_pushed() - 1, false, on_segment, on_event, summary);  // end of run
+  }
+  if (summary.duplicate_samples > 0) {
+    on_event({imu.back().time_ns, "duplicate_samples",
+              std::to_string(summary.duplicate_samples) +
+                  " samples were exact copies of the previous one (same time and values): not fused again"});
   }
   summary.counters = ekf_.counters();
   return summary;

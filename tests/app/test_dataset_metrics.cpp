@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -171,7 +172,8 @@ namespace {
 /// Imports, filters with configs/<config>.toml (smoother on) and returns the dataset report;
 /// nullopt (with a message) when the shared data are absent.
 std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vector<std::string>& rel_inputs,
-                                        const std::string& config) {
+                                        const std::string& config,
+                                        const std::function<void(AppConfig&)>& tweak = nullptr) {
   const std::string data = JT_SHARED_DATA_DIR;
   std::vector<std::string> inputs;
   for (const auto& r : rel_inputs) {
@@ -185,6 +187,7 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
   CHECK_TEXT(imported.ok, imported.message.c_str());
   auto cfg = load_config(std::string(JT_SOURCE_DIR) + "/configs/" + config + ".toml");
   CHECK_TEXT(cfg.ok(), cfg.ok() ? "" : cfg.error().c_str());
+  if (tweak) tweak(cfg.value());
   Pipeline pipeline(cfg.value());
   std::vector<rec::EstimateRow> est;
   std::vector<rec::SmoothedRow> smoothed;
@@ -231,8 +234,19 @@ TEST(DatasetEndToEnd, XioShortWalkLoopClosure) {
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("final_displacement_m", m.key.c_str());
-  // regression guard: current value 0.122 m (x-io's published 0.082 m: not met)
-  CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.2, std::to_string(m.smoothed).c_str());
+  // regression guard: current value 0.066 m on x86-64, 0.092 m on aarch64 (x-io's own method:
+  // 0.082 m, README); 0.049-0.092 m over the noise values below.
+  CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.12, std::to_string(m.smoothed).c_str());
+
+  // The result must not hinge on rounding. Before exact duplicate rows were skipped, a 0.25 %
+  // change of one noise value moved it from 0.12 m to 2.3 m (aarch64's FMA alone: 2.1 m).
+  for (const double factor : {0.9975, 1.0025}) {
+    auto perturbed = run_shared(rec::ImportFormat::kXio, {"xio_gait_tracking_ngimu/short_walk.csv"}, "xio",
+                                [factor](AppConfig& c) { c.filter.measurement.accel_xy_mps2 *= factor; });
+    const double moved_m = std::abs(perturbed->metrics.at(0).smoothed - m.smoothed);
+    CHECK_TEXT(moved_m < 0.05, (std::to_string(m.smoothed) + " -> " +
+                                std::to_string(perturbed->metrics.at(0).smoothed)).c_str());
+  }
 }
 
 TEST(DatasetEndToEnd, BroadTrial14Inclination) {

@@ -221,3 +221,48 @@ TEST(Pipeline, SmoothedPositionWithinOneCentimetreAtEveryRestOfTheCube) {
     CHECK_TEXT(s.value().position_rms_m <= f.value().position_rms_m, msg.c_str());
   }
 }
+
+TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
+  // x-io's short_walk repeats 205 rows exactly (same time and values). Fusing such a copy
+  // counts the measurement twice; the pipeline must give what the recording without the
+  // copies gives.
+  sim::SimOptions o;
+  o.motion = "cube";
+  o.seed = 2;
+  auto s = sim::simulate(o);
+  CHECK_TEXT(s.ok, s.message.c_str());
+  std::vector<hal::ImuSample> with_copies;
+  std::vector<size_t> original_index;  // for each row of with_copies, its sample in s.value.imu
+  for (size_t k = 0; k < s.value.imu.size(); ++k) {
+    with_copies.push_back(s.value.imu[k]);
+    original_index.push_back(k);
+    if (k % 97 == 50) {
+      with_copies.push_back(s.value.imu[k]);
+      original_index.push_back(k);
+    }
+  }
+  const size_t copies = with_copies.size() - s.value.imu.size();
+  AppConfig config;
+  apply_known_sensor_errors(s.value.errors, config.filter);
+  auto run = [&](const std::vector<hal::ImuSample>& imu, PipelineSummary& summary) {
+    std::vector<rec::EstimateRow> rows;
+    Pipeline p(config);
+    summary = p.run(imu, [&](const rec::EstimateRow& r) { rows.push_back(r); }, [](const PipelineEvent&) {});
+    return rows;
+  };
+  PipelineSummary plain_summary, copies_summary;
+  const auto plain = run(s.value.imu, plain_summary);
+  const auto with = run(with_copies, copies_summary);
+  LONGS_EQUAL(with_copies.size(), with.size());  // still one estimate per sample
+  double worst_m = 0.0;
+  for (size_t r = 0; r < with.size(); ++r) {
+    const auto& a = with[r];
+    const auto& b = plain[original_index[r]];
+    for (int i = 0; i < 3; ++i)
+      worst_m = std::max(worst_m, std::abs(a.state[state::kPos.offset + i] - b.state[state::kPos.offset + i]));
+  }
+  // The detector's look-ahead counts rows, so decisions near a copy may shift by a sample.
+  CHECK_TEXT(worst_m < 1e-3, std::to_string(worst_m).c_str());
+  LONGS_EQUAL(0, plain_summary.duplicate_samples);
+  LONGS_EQUAL(copies, copies_summary.duplicate_samples);
+}

@@ -138,9 +138,9 @@ int run_filter(const FilterArgs& a) {
                  summary.rejected_segments, summary.segments, a.out.c_str());
   if (!a.quiet) {
     std::printf("wrote %s: %zu estimates, %zu at rest, %zu segments (%zu smoothing rejected), %zu rejected samples, "
-                "%lu inflated / %lu rejected updates\n",
+                "%zu duplicate samples not fused again, %lu inflated / %lu rejected updates\n",
                 a.out.c_str(), summary.samples, summary.rest_samples, summary.segments, summary.rejected_segments,
-                summary.rejected_samples,
+                summary.rejected_samples, summary.duplicate_samples,
                 summary.counters.inflated_updates, summary.counters.rejected_updates);
   }
   return 0;

@@ -28,6 +28,7 @@ struct PipelineSummary {
   std::size_t rejected_segments = 0;  ///< smoothing rejected by the divergence guard
   std::size_t rest_samples = 0;
   std::size_t rejected_samples = 0;
+  std::size_t duplicate_samples = 0;  ///< exact copies of the previous sample, not fused again
   FilterCounters counters;
 };
 
