@@ -175,8 +175,6 @@ unsigned Ekf::fuse_rows(const ScalarRow* rows, int count) {
     U.col(used++) = u;
   }
   if (used > 0) {
-    // P -= U U^T on the lower triangle, column by column, then mirrored: half the
-    // arithmetic of the full square, and P stays exactly symmetric.
     // P -= U U^T over the full square, column by column, in plain loops over the raw
     // (column-major) storage that the compiler vectorises. Element (i, j) and (j, i) sum the
     // same products in the same order, so P stays exactly symmetric.
