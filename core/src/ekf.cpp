@@ -59,8 +59,11 @@ unsigned Ekf::predict(float dt_s) {
   // F21's position-acceleration entry: dt^2/2, or the seed's printed dt^2 (errata item 3).
   const float pos_accel = params_.variant == ModelVariant::kOriginalDerivation ? dt_s * dt_s : half_dt2;
 
+  const float decay = model::accel_decay<float>(params_.process, dt_s);
+
   // x = f(x)
   x_.segment<4>(kQuat.offset) = qp.q_next;
+  x_.segment<3>(kAccel.offset) = decay * a;
   x_.segment<3>(kVel.offset) = v + dt_s * a;
   x_.segment<3>(kPos.offset) += dt_s * v + half_dt2 * a;
 
@@ -73,6 +76,7 @@ unsigned Ekf::predict(float dt_s) {
         dt_s * P_.middleRows<3>(kVel.offset) + pos_accel * P_.middleRows<3>(kAccel.offset);
     P_.middleRows<3>(kVel.offset) += dt_s * P_.middleRows<3>(kAccel.offset);
     P_.middleRows<4>(kQuat.offset) = rows_q;
+    if (decay != 1.0f) P_.middleRows<3>(kAccel.offset) *= decay;  // after v and p read them
   }
   {
     const Eigen::Matrix<float, kSize, 4> cols_q =
@@ -82,9 +86,12 @@ unsigned Ekf::predict(float dt_s) {
         dt_s * P_.middleCols<3>(kVel.offset) + pos_accel * P_.middleCols<3>(kAccel.offset);
     P_.middleCols<3>(kVel.offset) += dt_s * P_.middleCols<3>(kAccel.offset);
     P_.middleCols<4>(kQuat.offset) = cols_q;
+    if (decay != 1.0f) P_.middleCols<3>(kAccel.offset) *= decay;
   }
   // The two passes round differently: take the column-pass values for both halves.
   for (int i : kChangedByF) P_.row(i) = P_.col(i).transpose();
+  if (decay != 1.0f)
+    for (int i = kAccel.offset; i < kAccel.end(); ++i) P_.row(i) = P_.col(i).transpose();
 
   // P += Q (same blocks as model::process_noise, added in place).
   const model::StepNoise<float> s = model::step_noise<float>(params_.process, dt_s);

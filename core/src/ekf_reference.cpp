@@ -30,9 +30,10 @@ unsigned EkfReference::predict(double dt_s) {
   }
   if (dt_s == 0.0) return kStatusOk;
   const model::StateVec<double> x = x_;
-  const MatrixXd F = model::J_f_x<double>(x, dt_s, params_.variant);
+  const double decay = model::accel_decay<double>(params_.process, dt_s);
+  const MatrixXd F = model::J_f_x<double>(x, dt_s, params_.variant, decay);
   const MatrixXd Q = model::process_noise<double>(x, dt_s, params_.process);
-  x_ = model::transition<double>(x, dt_s);
+  x_ = model::transition<double>(x, dt_s, decay);
   P_ = F * P_ * F.transpose() + Q;
   return kStatusOk;
 }

@@ -181,12 +181,15 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
       model::propagate_quat<double>(q, x_filt.segment<3>(kRate.offset), dt_s);
   // x_pred = f(x_filt), written as model::transition writes it.
   out.x_pred = x_filt;
+  const double decay = model::accel_decay<double>(noise, dt_s);
   out.x_pred.segment<4>(kQuat.offset) = qp.q_next;
+  out.x_pred.segment<3>(kAccel.offset) = decay * a;
   out.x_pred.segment<3>(kVel.offset) = v + dt_s * a;
   out.x_pred.segment<3>(kPos.offset) = x_filt.segment<3>(kPos.offset) + dt_s * v + 0.5 * dt_s * dt_s * a;
 
   // F_e = T(x_pred) F B(x_filt) = I except: attitude rows [A_att | .. | A_rate (rate cols)],
-  // velocity rows + dt (accel cols), position rows + dt (vel cols) + dt^2/2 (accel cols).
+  // velocity rows + dt (accel cols), position rows + dt (vel cols) + dt^2/2 (accel cols),
+  // and the accel block x decay with the mean-reverting option.
   const Mat43d xi_k = quat_xi<double>(q), xi_p = quat_xi<double>(qp.q_next);
   const Mat3d A_att = xi_p.transpose() * qp.J_q_q * xi_k;    // (2 Xi_p^T) F11 (Xi_k / 2)
   const Mat3d A_rate = 2.0 * xi_p.transpose() * qp.J_q_w;    // (2 Xi_p^T) F12
@@ -199,6 +202,7 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
   PFt.middleCols<3>(kEAtt).noalias() += P_e.middleCols<3>(kERate) * A_rate.transpose();
   PFt.middleCols<3>(kEPos) += dt_s * P_e.middleCols<3>(kEVel) + h * P_e.middleCols<3>(kEAccel);
   PFt.middleCols<3>(kEVel) += dt_s * P_e.middleCols<3>(kEAccel);
+  if (decay != 1.0) PFt.middleCols<3>(kEAccel) *= decay;  // a_g's own row of F_e
 
   // Row pass: P_pred = F_e PFt.
   ErrMat& Pp = out.P_pred;
@@ -207,8 +211,11 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
   Pp.middleRows<3>(kEAtt).noalias() += A_rate * PFt.middleRows<3>(kERate);
   Pp.middleRows<3>(kEPos) += dt_s * PFt.middleRows<3>(kEVel) + h * PFt.middleRows<3>(kEAccel);
   Pp.middleRows<3>(kEVel) += dt_s * PFt.middleRows<3>(kEAccel);
+  if (decay != 1.0) Pp.middleRows<3>(kEAccel) *= decay;
   // The passes round differently: take the row-pass values for both halves.
   for (int i : kChangedByF) Pp.col(i) = Pp.row(i).transpose();
+  if (decay != 1.0)
+    for (int i = kEAccel; i < kEAccel + 3; ++i) Pp.col(i) = Pp.row(i).transpose();
 
   // + T_p Q T_p^T, the blocks of model::process_noise mapped to the tangent space: the
   // attitude noise enters through H = 2 Xi_p^T G_q with G_q = (dt/2) Xi_k.

@@ -113,6 +113,7 @@ std::map<std::string, Binding> make_bindings() {
     const std::string pn = "filter.process_noise.";
     m[pn + "rate_walk_radps_per_sqrts"] = number_key(JT_FIELD(filter.process.rate_walk_radps_per_sqrts));
     m[pn + "accel_walk_mps2_per_sqrts"] = number_key(JT_FIELD(filter.process.accel_walk_mps2_per_sqrts));
+    m[pn + "accel_time_constant_s"] = number_key(JT_FIELD(filter.process.accel_time_constant_s));
     m[pn + "bias_accel_walk_mps2_per_sqrts"] = number_key(JT_FIELD(filter.process.bias_accel_walk_mps2_per_sqrts));
     m[pn + "bias_rate_walk_radps_per_sqrts"] = number_key(JT_FIELD(filter.process.bias_rate_walk_radps_per_sqrts));
     m[pn + "scale_accel_walk_per_sqrts"] = number_key(JT_FIELD(filter.process.scale_accel_walk_per_sqrts));
@@ -236,6 +237,9 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)
     return Error{origin + ": key 'rest_detector.window_samples' must be in 1.." +
                  std::to_string(RestDetector::kMaxWindow)};
+  if (!(config.filter.process.accel_time_constant_s >= 0.0))
+    return Error{origin + ": key 'filter.process_noise.accel_time_constant_s' must be >= 0 (0 = the seed's "
+                 "random walk), found " + std::to_string(config.filter.process.accel_time_constant_s)};
   if (config.rest.adaptive_factor < 0)
     return Error{origin + ": key 'rest_detector.adaptive_factor' must be >= 0 (0 = off), found " +
                  std::to_string(config.rest.adaptive_factor)};

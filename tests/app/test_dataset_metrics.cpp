@@ -254,7 +254,24 @@ TEST(DatasetEndToEnd, BroadTrial14Inclination) {
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
-  // regression guard: current value 0.88 deg filtered (BROAD Mahony TAGP 1.61 deg)
+  // regression guard: current value 0.84 deg filtered (BROAD Mahony TAGP 1.61 deg)
   CHECK_TEXT(std::isfinite(m.filtered) && m.filtered < 1.2, std::to_string(m.filtered).c_str());
   LONGS_EQUAL(5, r->rests.size());
+}
+
+TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
+  // Long fast rotations: with the seed's random-walk a_g (density 30, no time constant) the
+  // accelerometer stops observing tilt during motion; configs/broad.toml's mean-reverting a_g
+  // keeps it. Current values 1.00 deg against 1.33 deg (BROAD Mahony TAGP 1.56 deg).
+  const char* trial = "broad_omc/09_undisturbed_fast_rotation_with_breaks_B";
+  auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad");
+  if (!r) return;
+  auto walk = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [](AppConfig& c) {
+    c.filter.process.accel_walk_mps2_per_sqrts = 30.0;
+    c.filter.process.accel_time_constant_s = 0.0;
+  });
+  const double mean_reverting = r->metrics.at(0).filtered, random_walk = walk->metrics.at(0).filtered;
+  const std::string msg = std::to_string(mean_reverting) + " deg vs " + std::to_string(random_walk) + " deg";
+  CHECK_TEXT(mean_reverting < r->metrics.at(0).published, msg.c_str());
+  CHECK_TEXT(mean_reverting < 0.85 * random_walk, msg.c_str());
 }

@@ -64,13 +64,15 @@ Comparison compare_with_reference(const std::vector<test::MotionSample>& motion,
 // them, as it runs after calibration. Uncalibrated, position is ill-conditioned (biases and
 // scales unobservable from one pose, errata "negative result"): float and double then drift
 // apart by millimetres in position while still agreeing in attitude.
-void check_comparison(double duration_s, bool calibrated, double max_att_deg, double max_pos_m) {
+void check_comparison(double duration_s, bool calibrated, double max_att_deg, double max_pos_m,
+                      double accel_time_constant_s = 0.0) {
   test::MotionOptions o;
   o.duration_s = duration_s;
   o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
   o.bias_rate_radps = Vec3<double>(0.01, -0.005, 0.002);
   const auto motion = test::make_motion(o);
   FilterParams params;
+  params.process.accel_time_constant_s = accel_time_constant_s;
   if (calibrated) {
     for (int i = 0; i < 3; ++i) {
       params.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i);
@@ -94,6 +96,10 @@ TEST_GROUP(EkfVsReference){};
 // Short version for the sanitizer and qemu passes; the 60 s version is in EkfLong.
 TEST(EkfVsReference, TenSecondsAgreeEveryStep) { check_comparison(10.0, true, 0.01, 1e-3); }
 
+TEST(EkfVsReference, MeanRevertingAccelerationAgreesEveryStep) {
+  check_comparison(10.0, true, 0.01, 1e-3, 0.5);
+}
+
 TEST(EkfVsReference, UncalibratedTenSecondsAttitudeAgrees) {
   check_comparison(10.0, false, 0.01, 2e-2);
 }
@@ -109,16 +115,22 @@ TEST(EkfVsReference, PredictAloneMatchesDenseForm) {
   Eigen::VectorXd x(kSize);
   for (int i = 0; i < kSize; ++i) x(i) = nd(rng);
   x.segment<4>(0).normalize();
-  Ekf ekf;
-  EkfReference ref;
-  ekf.set_state(x.cast<float>(), P.cast<float>());
-  ref.set_state(x, P);
-  ekf.predict(0.01f);
-  ref.predict(0.01);
-  const double err = (ekf.P().cast<double>() - ref.P()).cwiseAbs().maxCoeff();
-  DOUBLES_EQUAL(0.0, err, 1e-5 * ref.P().cwiseAbs().maxCoeff());
-  DOUBLES_EQUAL(0.0, (ekf.x().cast<double>() - ref.x()).cwiseAbs().maxCoeff(), 1e-5);
-  DOUBLES_EQUAL(0.0, asymmetry(ekf.P()), 0.0);
+  for (const double tau_s : {0.0, 0.05}) {  // random-walk a_g, and mean-reverting
+    FilterParams params;
+    params.process.accel_time_constant_s = tau_s;
+    Ekf ekf(params);
+    EkfReference ref(params);
+    ekf.set_state(x.cast<float>(), P.cast<float>());
+    ref.set_state(x, P);
+    ekf.predict(0.01f);
+    ref.predict(0.01);
+    const double err = (ekf.P().cast<double>() - ref.P()).cwiseAbs().maxCoeff();
+    DOUBLES_EQUAL(0.0, err, 1e-5 * ref.P().cwiseAbs().maxCoeff());
+    DOUBLES_EQUAL(0.0, (ekf.x().cast<double>() - ref.x()).cwiseAbs().maxCoeff(), 1e-5);
+    DOUBLES_EQUAL(0.0, asymmetry(ekf.P()), 0.0);
+    if (tau_s > 0.0)  // the decay did act: a_g shrank by exp(-dt / tau)
+      DOUBLES_EQUAL(std::exp(-0.01 / tau_s) * x(kAccel.offset), ref.x()(kAccel.offset), 1e-12);
+  }
 }
 
 TEST(EkfVsReference, ImuUpdateMatchesBatchUpdate) {

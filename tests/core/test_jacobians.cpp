@@ -56,10 +56,10 @@ SV identity_state() {
 
 constexpr double kG = 9.80665;
 
-void check_transition_jacobian(const SV& x, double dt, double tol) {
-  const Eigen::MatrixXd J = model::J_f_x<double>(x, dt);
+void check_transition_jacobian(const SV& x, double dt, double tol, double decay = 1.0) {
+  const Eigen::MatrixXd J = model::J_f_x<double>(x, dt, ModelVariant::kCorrected, decay);
   const Eigen::MatrixXd Jn = numeric_jacobian(
-      [dt](const SV& s) { return Eigen::VectorXd(model::transition<double>(s, dt)); }, x);
+      [dt, decay](const SV& s) { return Eigen::VectorXd(model::transition<double>(s, dt, decay)); }, x);
   const double err = max_abs_diff(J, Jn);
   if (err > tol) {
     FAIL(("J_f_x differs from finite differences by " + std::to_string(err) + " at |w| = " +
@@ -108,6 +108,24 @@ TEST(Jacobians, TransitionAtRandomStates) {
     SV x = random_state(rng, 3.0 * (trial + 1) / 20.0);
     check_transition_jacobian(x, 0.01, 1e-8);
   }
+}
+
+TEST(Jacobians, TransitionWithMeanRevertingAcceleration) {
+  // accel_time_constant_s > 0: a_g decays by exp(-dt / tau) per step.
+  std::mt19937 rng(4);
+  ProcessNoise n;
+  n.accel_time_constant_s = 0.3;
+  for (int trial = 0; trial < 5; ++trial) {
+    SV x = random_state(rng, 2.0);
+    for (double dt : {1e-3, 1e-2, 0.1}) {
+      const double decay = model::accel_decay<double>(n, dt);
+      DOUBLES_EQUAL(std::exp(-dt / 0.3), decay, 1e-15);
+      check_transition_jacobian(x, dt, 1e-8, decay);
+      const SV xn = model::transition<double>(x, dt, decay);
+      for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(decay * x(kAccel.offset + i), xn(kAccel.offset + i), 1e-15);
+    }
+  }
+  DOUBLES_EQUAL(1.0, model::accel_decay<double>(ProcessNoise(), 0.01), 0.0);  // default: random walk
 }
 
 TEST(Jacobians, TransitionSeriesBranchMatchesClosedForm) {

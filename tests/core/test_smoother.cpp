@@ -64,10 +64,11 @@ std::vector<Eigen::VectorXd> reference_smooth(const HistoryRing& ring, std::uint
     const Eigen::VectorXd x = x_of(e);
     unpack_upper(e.P_packed, Pf);
     const model::StateVec<double> xv = x;
-    const Eigen::VectorXd xp = model::transition<double>(xv, dt);
+    const double decay = model::accel_decay<double>(params.process, dt);
+    const Eigen::VectorXd xp = model::transition<double>(xv, dt, decay);
     const Eigen::MatrixXd Tk = tangent_T(x), Tp = tangent_T(xp);
     const Eigen::MatrixXd Pe = Tk * Pf.cast<double>() * Tk.transpose();
-    const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(xv, dt) * tangent_B(x);
+    const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(xv, dt, ModelVariant::kCorrected, decay) * tangent_B(x);
     const Eigen::MatrixXd Pp = Fe * Pe * Fe.transpose() +
                                Tp * model::process_noise<double>(xv, dt, params.process) * Tp.transpose();
     const Eigen::VectorXd d = Pp.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
@@ -106,13 +107,14 @@ double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
 }
 
-void run_forward(Forward& f, double duration_s) {
+void run_forward(Forward& f, double duration_s, double accel_time_constant_s = 0.0) {
   test::MotionOptions o;
   o.duration_s = duration_s;
   o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
   o.bias_rate_radps = Vec3<double>(0.01, -0.005, 0.002);
   f.motion = test::make_motion(o);
   f.params = calibrated_params(o);
+  f.params.process.accel_time_constant_s = accel_time_constant_s;
   Ekf ekf(f.params);
   for (size_t k = 0; k < f.motion.size(); ++k) {
     const auto& s = f.motion[k];
@@ -153,8 +155,10 @@ TEST(Smoother, RingOverwritesOldestWithoutAllocating) {
 }
 
 TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
+  // the seed's random-walk a_g, and the mean-reverting option (tau = 0.5 s)
+  for (const double tau_s : {0.0, 0.5}) {
   Forward f;
-  run_forward(f, 6.0);  // rest, movement, rest
+  run_forward(f, 6.0, tau_s);  // rest, movement, rest
   const std::uint64_t first = 1500, last = 4800;  // spans a movement with rests both sides
   std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
   RtsSmoother smoother(f.params);
@@ -170,9 +174,9 @@ TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
     worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
     CHECK(got[i].var.minCoeff() >= -1e-6f);
   }
-  const std::string msg = "smoother vs double reference: position " + std::to_string(worst_pos * 1e3) +
-                          " mm, attitude " + std::to_string(worst_att / kDegToRad) + " deg, singular pivots " +
-                          std::to_string(stats.singular_directions);
+  const std::string msg = "tau " + std::to_string(tau_s) + " s: smoother vs double reference: position " +
+                          std::to_string(worst_pos * 1e3) + " mm, attitude " + std::to_string(worst_att / kDegToRad) +
+                          " deg, singular pivots " + std::to_string(stats.singular_directions);
   UT_PRINT(msg.c_str());
   CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
   CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
@@ -180,6 +184,7 @@ TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
   Ekf::StateMat P;
   unpack_upper(f.ring.at(4500).P_packed, P);
   CHECK(P(kVel.offset, kVel.offset) < 1e-7f);
+  }
 }
 
 TEST(Smoother, ReducesPositionErrorOfTheForwardFilter) {
@@ -214,7 +219,8 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
   int cases = 0;
   for (double rate : rates) {
     for (double dt : dts) {
-      for (bool cross : {true, false}) {
+      for (int variant = 0; variant < 3; ++variant) {
+        const bool cross = variant != 1;
         model::StateVec<double> x;
         for (int i = 0; i < kSize; ++i) x(i) = n01(rng);
         x.segment<4>(0) *= (cases % 3 == 0 ? 1.0 : 1.0 + 1e-3 * n01(rng)) / x.segment<4>(0).norm();
@@ -224,6 +230,8 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
         const RtsSmoother::StateMatD P = A * A.transpose();
         ProcessNoise noise;
         noise.quat_rate_cross_term = cross;
+        if (variant == 2) noise.accel_time_constant_s = 0.02;  // mean-reverting a_g, decay < 1
+        const double decay = model::accel_decay<double>(noise, dt);
 
         const Eigen::MatrixXd Tk = tangent_T(x), Bk = tangent_B(x);
         const RtsSmoother::ErrMat Pe = RtsSmoother::to_tangent(x, P);
@@ -232,10 +240,10 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
 
         RtsSmoother::TangentPrediction pr;
         RtsSmoother::predict_tangent(x, dt, noise, Pe, pr);
-        const model::StateVec<double> xp = model::transition<double>(x, dt);
+        const model::StateVec<double> xp = model::transition<double>(x, dt, decay);
         CHECK_TEXT(rel_diff(pr.x_pred, xp) < 1e-15, "x_pred");
         const Eigen::MatrixXd Tp = tangent_T(xp);
-        const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(x, dt) * Bk;
+        const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(x, dt, ModelVariant::kCorrected, decay) * Bk;
         const Eigen::MatrixXd PFt_dense = Pe_dense * Fe.transpose();
         const Eigen::MatrixXd Pp_dense =
             Fe * PFt_dense + Tp * model::process_noise<double>(x, dt, noise) * Tp.transpose();
@@ -250,7 +258,7 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
       }
     }
   }
-  LONGS_EQUAL(30, cases);
+  LONGS_EQUAL(45, cases);
 }
 
 TEST(Smoother, RankDeficientPredictionMatchesPseudoInverse) {

@@ -105,13 +105,22 @@ SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mp
 
 // ---- whole-state forms: used by the double reference and by the Jacobian tests ----
 
-/// f(x): the seed's constant-rate, constant-acceleration, constant-bias transition.
-template <typename T> StateVec<T> transition(const StateVec<T>& x, T dt_s) {
+/// a_g's factor over one step: 1 for the seed's random walk, exp(-dt / tau) for the
+/// mean-reverting option (ProcessNoise::accel_time_constant_s > 0).
+template <typename T> T accel_decay(const ProcessNoise& n, T dt_s) {
+  if (!(n.accel_time_constant_s > 0.0)) return T(1);
+  return static_cast<T>(std::exp(-static_cast<double>(dt_s) / n.accel_time_constant_s));
+}
+
+/// f(x): the seed's constant-rate, constant-acceleration, constant-bias transition; with
+/// `decay` < 1, a_g decays by that factor (v and p integrate the a_g of the interval's start).
+template <typename T> StateVec<T> transition(const StateVec<T>& x, T dt_s, T decay = T(1)) {
   using namespace state;
   StateVec<T> xn = x;
   xn.template segment<4>(kQuat.offset) =
       propagate_quat<T>(quat_of(x), block3(x, kRate), dt_s).q_next;
   const Vec3<T> a = block3(x, kAccel), v = block3(x, kVel);
+  xn.template segment<3>(kAccel.offset) = decay * a;
   xn.template segment<3>(kVel.offset) = v + dt_s * a;
   xn.template segment<3>(kPos.offset) = block3(x, kPos) + dt_s * v + T(0.5) * dt_s * dt_s * a;
   return xn;
@@ -119,9 +128,11 @@ template <typename T> StateVec<T> transition(const StateVec<T>& x, T dt_s) {
 
 /// F = df/dx (F11, F12 corrected, F21 with dt^2/2: errata items 1-3; or as printed).
 template <typename T>
-StateMat<T> J_f_x(const StateVec<T>& x, T dt_s, ModelVariant variant = ModelVariant::kCorrected) {
+StateMat<T> J_f_x(const StateVec<T>& x, T dt_s, ModelVariant variant = ModelVariant::kCorrected,
+                  T decay = T(1)) {
   using namespace state;
   StateMat<T> F = StateMat<T>::Identity();
+  F.template block<3, 3>(kAccel.offset, kAccel.offset) = decay * Mat3<T>::Identity();
   const QuatPropagation<T> qp = propagate_quat<T>(quat_of(x), block3(x, kRate), dt_s, variant);
   F.template block<4, 4>(kQuat.offset, kQuat.offset) = qp.J_q_q;
   F.template block<4, 3>(kQuat.offset, kRate.offset) = qp.J_q_w;

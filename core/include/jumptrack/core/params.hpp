@@ -17,6 +17,10 @@ struct ProcessNoise {
   double rate_walk_radps_per_sqrts = 5.0;
   /// sigma_a of the seed: jerk noise driving a_g (m/s^2 per sqrt(s)).
   double accel_walk_mps2_per_sqrts = 30.0;
+  /// 0: a_g is the seed's random walk. > 0: a_g decays to zero with this time constant (a
+  /// first-order Gauss-Markov process, stationary sigma = accel_walk * sqrt(tau / 2)), so that
+  /// through long motion the accelerometer keeps observing tilt (issue 6, docs/filter.md).
+  double accel_time_constant_s = 0.0;
   double bias_accel_walk_mps2_per_sqrts = 1e-4;
   double bias_rate_walk_radps_per_sqrts = 1e-5;
   double scale_accel_walk_per_sqrts = 1e-5;
