@@ -523,6 +523,12 @@ Status RecordingWriter::close() {
   w.begin.reset();
   w.commit.reset();
   w.rollback.reset();
+  // A finished recording becomes one self-contained file: WAL protects it while it is written,
+  // but a read-only reader of a WAL file (eval, export, plots) cannot remove the -wal / -shm
+  // side files it creates, and a stale -wal next to a re-made file would be replayed into it.
+  // Best effort: while another connection has the file open the switch is refused (busy) and
+  // the file stays in WAL mode, with everything committed.
+  if (result.ok) (void)sqlite3_exec(w.db.get(), "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
   const int rc = sqlite3_close(w.db.get());
   if (rc == SQLITE_OK) {
     (void)w.db.release();

@@ -454,10 +454,10 @@ TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
     const std::string n = e.path().filename().string();
     CHECK_TEXT(n.find(".importing-") == std::string::npos, n.c_str());
-    // (-wal/-shm of out.db are the read-only reader's, left by SQLite for a WAL file)
-    if (n.find("-wal") == std::string::npos && n.find("-shm") == std::string::npos) ++files;
+    ++files;
   }
-  LONGS_EQUAL(2, files);  // w.csv and out.db
+  // w.csv and out.db: a closed recording is one file, and reading it above made no -wal / -shm
+  LONGS_EQUAL(2, files);
 }
 
 // ---- the shared datasets, whole files ----------------------------------------------------
