@@ -25,6 +25,7 @@ add_subdirectory(host_sim)
 if(JT_BUILD_TOOLS)
   add_subdirectory(recording)
   add_subdirectory(firmware)
+  add_subdirectory(tools/reference)
 endif()
 
 if(JT_BUILD_TESTS)
