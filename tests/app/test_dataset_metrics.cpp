@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <iterator>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -173,7 +175,8 @@ namespace {
 /// nullopt (with a message) when the shared data are absent.
 std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vector<std::string>& rel_inputs,
                                         const std::string& config,
-                                        const std::function<void(AppConfig&)>& tweak = nullptr) {
+                                        const std::function<void(AppConfig&)>& tweak = nullptr,
+                                        bool rest_from_truth = false) {
   const std::string data = JT_SHARED_DATA_DIR;
   std::vector<std::string> inputs;
   for (const auto& r : rel_inputs) {
@@ -189,6 +192,11 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
   CHECK_TEXT(cfg.ok(), cfg.ok() ? "" : cfg.error().c_str());
   if (tweak) tweak(cfg.value());
   Pipeline pipeline(cfg.value());
+  if (rest_from_truth) {  // the dataset's own zero-velocity labels (filter-only comparison)
+    std::vector<bool> labels;
+    for (const auto& t : imported.value.truth) labels.push_back(t.at_rest);
+    pipeline.set_rest_override(labels);
+  }
   std::vector<rec::EstimateRow> est;
   std::vector<rec::SmoothedRow> smoothed;
   pipeline.run(imported.value.imu, [&](const rec::EstimateRow& row) { est.push_back(row); },
@@ -214,7 +222,7 @@ TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("armse_2d_m", m.key.c_str());
   CHECK(std::isfinite(m.filtered) && std::isfinite(m.smoothed));
-  // regression guard: current value 0.049 m smoothed (published err_shoe_m 0.029)
+  // regression guard: current value 0.045 m smoothed (published err_shoe_m 0.029)
   CHECK_TEXT(m.smoothed < 0.08, std::to_string(m.smoothed).c_str());
   DOUBLES_EQUAL(0.029, m.published, 0);
 }
@@ -225,7 +233,7 @@ TEST(DatasetEndToEnd, PyshoeRunningTrialNeedsTheAdaptiveDetector) {
   auto r = run_shared(rec::ImportFormat::kPyshoe, {"pyshoe_vicon_foot/2017-11-27-11-13-41.csv"}, "pyshoe");
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
-  // regression guard: current value 0.127 m smoothed (published err_shoe_m 0.107)
+  // regression guard: current value 0.109 m smoothed (published err_shoe_m 0.107)
   CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.2, std::to_string(m.smoothed).c_str());
 }
 
@@ -274,4 +282,47 @@ TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
   const std::string msg = std::to_string(mean_reverting) + " deg vs " + std::to_string(random_walk) + " deg";
   CHECK_TEXT(mean_reverting < r->metrics.at(0).published, msg.c_str());
   CHECK_TEXT(mean_reverting < 0.85 * random_walk, msg.c_str());
+}
+
+// ---- issue 6's PyShoe target over the 7 shared trials (14 runs, ~4 s) ----------------------
+
+namespace {
+const char* const kPyshoeTrials[] = {"2017-11-22-11-22-03", "2017-11-22-11-27-30", "2017-11-22-11-30-14",
+                                     "2017-11-22-11-49-29", "2017-11-27-11-13-41", "2017-12-15-18-00-13",
+                                     "2018-02-22-10-09-36"};
+
+/// Mean smoothed 2-D ARMSE and mean published err_shoe_m; nullopt when the data are absent.
+std::optional<std::pair<double, double>> pyshoe_means(bool rest_from_truth) {
+  double ours = 0.0, published = 0.0;
+  for (const char* trial : kPyshoeTrials) {
+    auto r = run_shared(rec::ImportFormat::kPyshoe, {std::string("pyshoe_vicon_foot/") + trial + ".csv"}, "pyshoe",
+                        nullptr, rest_from_truth);
+    if (!r) return std::nullopt;
+    ours += r->metrics.at(0).smoothed;
+    published += r->metrics.at(0).published;
+  }
+  const double n = static_cast<double>(std::size(kPyshoeTrials));
+  return std::make_pair(ours / n, published / n);
+}
+}  // namespace
+
+TEST_GROUP(DatasetTargets){};
+
+TEST(DatasetTargets, PyshoeWithTheDatasetLabelsBeatsPyshoe) {
+  // The filter-only comparison: PyShoe's own labels (zv_shoe_opt) as the rest detector.
+  // Current value 0.0523 m against PyShoe's 0.0549 m (its per-trial optimised thresholds).
+  auto m = pyshoe_means(true);
+  if (!m) return;
+  const std::string msg = std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(m->first <= m->second, msg.c_str());
+}
+
+TEST(DatasetTargets, PyshoeWithOurDetector) {
+  // Target 0.055 m (PyShoe's mean) not met: current value 0.064 m with one configuration.
+  auto m = pyshoe_means(false);
+  if (!m) return;
+  const std::string msg = std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(m->first < 0.07, msg.c_str());
 }
