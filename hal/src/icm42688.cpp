@@ -112,6 +112,12 @@ Status Icm42688::configure(const Icm42688Config& c) {
   if (s.ok()) s = write_checked(kRegFifoConfig3, static_cast<std::uint8_t>((wm_bytes >> 8) & 0x0F));
   if (s.ok()) s = write_checked(kRegFifoConfig, kFifoConfigStream);
   if (s.ok()) {
+    // The default is active low (hal-facts §2): active high for a rising-edge request.
+    const auto polarity = static_cast<std::uint8_t>(c.int_edge == EdgeKind::kRising ? kIntConfigActiveHigh : 0);
+    s = write_checked(kRegIntConfig, static_cast<std::uint8_t>(kIntConfigPushPull | polarity));
+  }
+  if (s.ok()) s = write_checked(kRegIntSource0, int_source0_);
+  if (s.ok()) {
     s = bus_.write(kRegPwrMgmt0, kPwrMgmt0LowNoise);
     if (!s.ok()) return tag(s);
     delay_.sleep_us(kPowerOnWait_us);
@@ -131,6 +137,28 @@ Status Icm42688::configure(const Icm42688Config& c) {
   period_ns_ = period;
   pending_gap_ = false;
   seen_valid_ = false;
+  return ok_status();
+}
+
+Status Icm42688::verify_configuration() {
+  std::uint8_t v = 0;
+  Status s = bus_.read(kRegFifoConfig, &v, 1);
+  if (!s.ok()) return tag(s);
+  if (v != kFifoConfigStream) return fail(ErrorCode::kChipReset, kRegFifoConfig, kFifoConfigStream, v);
+  s = bus_.read(kRegPwrMgmt0, &v, 1);
+  if (!s.ok()) return tag(s);
+  if (v != kPwrMgmt0LowNoise) return fail(ErrorCode::kChipReset, kRegPwrMgmt0, kPwrMgmt0LowNoise, v);
+  s = bus_.read(kRegIntSource0, &v, 1);
+  if (!s.ok()) return tag(s);
+  if (v != int_source0_) return fail(ErrorCode::kChipReset, kRegIntSource0, int_source0_, v);
+  return ok_status();
+}
+
+Status Icm42688::read_lost_packets(std::uint16_t& lost) {
+  std::uint8_t b[2] = {};
+  Status s = bus_.read(kRegFifoLostPkt0, b, 2);
+  if (!s.ok()) return tag(s);
+  lost = static_cast<std::uint16_t>(b[0] | (b[1] << 8));
   return ok_status();
 }
 
@@ -161,7 +189,7 @@ bool Icm42688::convert(const std::uint8_t* p, ImuSample& s) const {
 }
 
 Status Icm42688::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16_t capacity,
-                           FifoReadStatus& st) {
+                           FifoReadStatus& st, std::uint16_t* fifo_timestamps) {
   st = FifoReadStatus{};
   // One burst: INT_STATUS (clears on read), FIFO_COUNT big-endian in bytes.
   std::uint8_t head[3] = {};
@@ -204,6 +232,9 @@ Status Icm42688::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint1
     // The newest packet in the FIFO (index in_fifo - 1) is taken to be at read_time_ns.
     sample.time_ns = read_time_ns - static_cast<std::int64_t>(in_fifo - 1 - i) * period_ns_;
     if (pending_gap_) sample.flags |= kFlagGapBefore;
+    if (fifo_timestamps != nullptr) {
+      fifo_timestamps[st.samples] = static_cast<std::uint16_t>((p[14] << 8) | p[15]);
+    }
     pending_gap_ = false;
     seen_valid_ = true;
     ++st.samples;

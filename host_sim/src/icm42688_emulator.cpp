@@ -13,7 +13,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint8_t kDeviceConfig = 0x11, kFifoConfig = 0x16, kIntStatus = 0x2D,
                        kFifoCountH = 0x2E, kFifoCountL = 0x2F, kFifoData = 0x30,
                        kSignalPathReset = 0x4B, kPwrMgmt0 = 0x4E, kGyroConfig0 = 0x4F,
-                       kAccelConfig0 = 0x50, kFifoConfig1 = 0x5F, kIntConfig1 = 0x64,
+                       kAccelConfig0 = 0x50, kFifoConfig1 = 0x5F, kFifoConfig2 = 0x60,
+                       kFifoConfig3 = 0x61, kIntConfig1 = 0x64, kIntSource0 = 0x65,
                        kLostPkt0 = 0x6C, kLostPkt1 = 0x6D, kWhoAmI = 0x75;
 
 std::int16_t quantise(double value, double lsb_per_unit) {
@@ -34,15 +35,23 @@ void Icm42688Emulator::reset_registers() {
   regs_[kAccelConfig0] = 0x06;  // +-16 g, 1 kHz
   regs_[kIntConfig1] = 0x10;    // ASYNC_RESET set after reset
   regs_[kIntStatus] = 0x10;     // RESET_DONE
+  regs_[kIntSource0] = 0x10;    // RESET_DONE to INT1, no data interrupts
   fifo_.clear();
   lost_packets_ = 0;
   timestamp_ = 0;
   ++resets_;
 }
 
-void Icm42688Emulator::fail_transfer(int after, int err) {
-  fail_at_ = static_cast<std::int64_t>(transfers_) + after;
-  fail_errno_ = err;
+std::uint32_t Icm42688Emulator::period_us() const {
+  // ODR codes (hal-facts §2: 6 = 1 kHz; the others from Linux inv_icm42600.h)
+  switch (regs_[kAccelConfig0] & 0x0F) {
+    case 5: return 500;
+    case 6: return 1000;
+    case 15: return 2000;
+    case 7: return 5000;
+    case 8: return 10000;
+    default: return 0;
+  }
 }
 
 bool Icm42688Emulator::streaming() const {
@@ -72,26 +81,20 @@ std::uint8_t Icm42688Emulator::read_one(std::uint8_t addr) {
 }
 
 jt::hal::Status Icm42688Emulator::read(std::uint8_t reg, std::uint8_t* data, std::uint16_t len) {
-  const auto index = static_cast<std::int64_t>(transfers_++);
-  if (index == fail_at_) {
-    return jt::hal::make_error(jt::hal::ErrorCode::kOs, jt::hal::BusOp::kRead, fail_errno_, reg,
-                               device_.c_str());
-  }
+  const jt::hal::Status st = faults_.on_transfer(jt::hal::BusOp::kRead, reg, device_.c_str());
+  if (!st.ok()) return st;
   std::uint8_t addr = reg;
   for (std::uint16_t i = 0; i < len; ++i) {
-    data[i] = disconnected_ ? std::uint8_t{0xFF} : read_one(addr);
+    data[i] = faults_.disconnected() ? std::uint8_t{0xFF} : read_one(addr);
     if (addr != kFifoData) addr = static_cast<std::uint8_t>(addr + 1);  // bursts stay on FIFO_DATA
   }
   return jt::hal::ok_status();
 }
 
 jt::hal::Status Icm42688Emulator::write(std::uint8_t reg, std::uint8_t value) {
-  const auto index = static_cast<std::int64_t>(transfers_++);
-  if (index == fail_at_) {
-    return jt::hal::make_error(jt::hal::ErrorCode::kOs, jt::hal::BusOp::kWrite, fail_errno_, reg,
-                               device_.c_str());
-  }
-  if (disconnected_) return jt::hal::ok_status();
+  const jt::hal::Status st = faults_.on_transfer(jt::hal::BusOp::kWrite, reg, device_.c_str());
+  if (!st.ok()) return st;
+  if (faults_.disconnected()) return jt::hal::ok_status();
   switch (reg) {
     case kDeviceConfig:
       if ((value & 0x01) != 0) reset_registers();
@@ -131,17 +134,25 @@ void Icm42688Emulator::push_sample(const double accel_sensor_mps2[3],
   // FIFO temperature: s8, degC = raw / 2.07 + 25 (PX4 InvenSense_ICM42688P_registers.hpp)
   const double t = std::clamp(std::round((temperature_c - 25.0) * 2.07), -128.0, 127.0);
   p[13] = static_cast<std::uint8_t>(static_cast<std::int8_t>(t));
+  // 16-bit timestamp of the sample, 1 us resolution (TMST_RES = 0, datasheet default): it
+  // advances by the period for every sample, also for those the full FIFO loses.
   p[14] = static_cast<std::uint8_t>(timestamp_ >> 8);
   p[15] = static_cast<std::uint8_t>(timestamp_ & 0xFF);
-  ++timestamp_;
+  timestamp_ = static_cast<std::uint16_t>(timestamp_ + period_us());
   if (fifo_.size() + kPacketBytes > kFifoBytes) {
     ++lost_packets_;
     regs_[kIntStatus] = static_cast<std::uint8_t>(regs_[kIntStatus] | 0x02);  // FIFO_FULL
-    return;
+  } else {
+    push_raw_fifo(p, kPacketBytes);
+    if (fifo_.size() + kPacketBytes > kFifoBytes) {
+      regs_[kIntStatus] = static_cast<std::uint8_t>(regs_[kIntStatus] | 0x02);
+    }
   }
-  push_raw_fifo(p, kPacketBytes);
-  if (fifo_.size() + kPacketBytes > kFifoBytes) {
-    regs_[kIntStatus] = static_cast<std::uint8_t>(regs_[kIntStatus] | 0x02);
+  // FIFO threshold interrupt on INT1 (INT_SOURCE0 bit 2): pulses for every sample written
+  // while the count is at or above the watermark (bytes, 12 bits little-endian).
+  const std::size_t watermark = regs_[kFifoConfig2] | ((regs_[kFifoConfig3] & 0x0F) << 8);
+  if ((regs_[kIntSource0] & 0x04) != 0 && watermark > 0 && fifo_.size() >= watermark) {
+    faults_.pulse();
   }
 }
 

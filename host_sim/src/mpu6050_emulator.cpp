@@ -9,7 +9,7 @@ namespace {
 constexpr double kG_mps2 = 9.80665;
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint8_t kGyroConfig = 0x1B, kAccelConfig = 0x1C, kFifoEn = 0x23,
-                       kIntStatus = 0x3A, kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B, kFifoCountH = 0x72,
+                       kIntEnable = 0x38, kIntStatus = 0x3A, kTempOutH = 0x41, kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B, kFifoCountH = 0x72,
                        kFifoCountL = 0x73, kFifoRw = 0x74, kWhoAmI = 0x75;
 constexpr double kGyroLsbPerDps[4] = {131.0, 65.5, 32.8, 16.4};
 
@@ -19,7 +19,14 @@ std::uint16_t quantise(double value, double lsb_per_unit) {
 }
 }  // namespace
 
-Mpu6050Emulator::Mpu6050Emulator(std::string device) : device_(std::move(device)) {
+Mpu6050Emulator::Mpu6050Emulator(std::string device, MpuModel model)
+    : device_(std::move(device)), model_(model) {
+  switch (model) {  // hal-facts §2 ids; FIFO sizes from the datasheets
+    case MpuModel::kMpu6050: who_am_i_ = 0x68; fifo_capacity_ = 1024; break;
+    case MpuModel::kMpu6500: who_am_i_ = 0x70; fifo_capacity_ = 512; break;
+    case MpuModel::kMpu9250: who_am_i_ = 0x71; fifo_capacity_ = 512; break;
+    case MpuModel::kIcm20602: who_am_i_ = 0x12; fifo_capacity_ = 1008; break;
+  }
   reset_registers();
   resets_ = 0;
 }
@@ -30,11 +37,6 @@ void Mpu6050Emulator::reset_registers() {
   regs_[kPwrMgmt1] = 0x40;  // SLEEP after reset (datasheet register map)
   fifo_.clear();
   ++resets_;
-}
-
-void Mpu6050Emulator::fail_transfer(int after, int err) {
-  fail_at_ = static_cast<std::int64_t>(transfers_) + after;
-  fail_errno_ = err;
 }
 
 std::uint8_t Mpu6050Emulator::read_one(std::uint8_t addr) {
@@ -57,24 +59,20 @@ std::uint8_t Mpu6050Emulator::read_one(std::uint8_t addr) {
 }
 
 jt::hal::Status Mpu6050Emulator::read(std::uint8_t reg, std::uint8_t* data, std::uint16_t len) {
-  if (static_cast<std::int64_t>(transfers_++) == fail_at_) {
-    return jt::hal::make_error(jt::hal::ErrorCode::kOs, jt::hal::BusOp::kRead, fail_errno_, reg,
-                               device_.c_str());
-  }
+  const jt::hal::Status st = faults_.on_transfer(jt::hal::BusOp::kRead, reg, device_.c_str());
+  if (!st.ok()) return st;
   std::uint8_t addr = reg;
   for (std::uint16_t i = 0; i < len; ++i) {
-    data[i] = disconnected_ ? std::uint8_t{0xFF} : read_one(addr);
+    data[i] = faults_.disconnected() ? std::uint8_t{0xFF} : read_one(addr);
     if (addr != kFifoRw) addr = static_cast<std::uint8_t>(addr + 1);
   }
   return jt::hal::ok_status();
 }
 
 jt::hal::Status Mpu6050Emulator::write(std::uint8_t reg, std::uint8_t value) {
-  if (static_cast<std::int64_t>(transfers_++) == fail_at_) {
-    return jt::hal::make_error(jt::hal::ErrorCode::kOs, jt::hal::BusOp::kWrite, fail_errno_, reg,
-                               device_.c_str());
-  }
-  if (disconnected_) return jt::hal::ok_status();
+  const jt::hal::Status st = faults_.on_transfer(jt::hal::BusOp::kWrite, reg, device_.c_str());
+  if (!st.ok()) return st;
+  if (faults_.disconnected()) return jt::hal::ok_status();
   switch (reg) {
     case kPwrMgmt1:
       if ((value & 0x80) != 0) {
@@ -87,7 +85,8 @@ jt::hal::Status Mpu6050Emulator::write(std::uint8_t reg, std::uint8_t value) {
       if ((value & 0x04) != 0) fifo_.clear();  // FIFO_RESET, self-clearing
       regs_[reg] = static_cast<std::uint8_t>(value & ~0x04);
       break;
-    case kWhoAmI: case kIntStatus: case kFifoCountH: case kFifoCountL:
+    case kWhoAmI: case kIntStatus: case kFifoCountH: case kFifoCountL: case kTempOutH:
+    case kTempOutH + 1:
       break;
     case kFifoRw:
       break;
@@ -98,22 +97,46 @@ jt::hal::Status Mpu6050Emulator::write(std::uint8_t reg, std::uint8_t value) {
 }
 
 void Mpu6050Emulator::push_sample(const double accel_sensor_mps2[3],
-                                  const double rate_sensor_radps[3]) {
+                                  const double rate_sensor_radps[3], double temperature_c) {
   const bool running = (regs_[kPwrMgmt1] & 0x40) == 0;
-  if (!running || (regs_[kUserCtrl] & 0x40) == 0 || (regs_[kFifoEn] & 0x78) != 0x78) return;
+  if (!running) return;
+  // TEMP_OUT: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250), hal-facts §2;
+  // raw / 326.8 + 25 (ICM-20602, Linux inv_mpu_iio.h).
+  double temp_lsb = 340.0, temp_offset = 36.53;
+  if (model_ == MpuModel::kMpu6500 || model_ == MpuModel::kMpu9250) {
+    temp_lsb = 333.87;
+    temp_offset = 21.0;
+  } else if (model_ == MpuModel::kIcm20602) {
+    temp_lsb = 326.8;
+    temp_offset = 25.0;
+  }
+  const std::uint16_t t = quantise(temperature_c - temp_offset, temp_lsb);
+  regs_[kTempOutH] = static_cast<std::uint8_t>(t >> 8);
+  regs_[kTempOutH + 1] = static_cast<std::uint8_t>(t & 0xFF);
+  if ((regs_[kIntEnable] & 0x01) != 0) faults_.pulse();  // DATA_RDY_EN: one pulse per sample
+  if ((regs_[kUserCtrl] & 0x40) == 0 || (regs_[kFifoEn] & 0x78) != 0x78) return;
   const double accel_lsb = 16384.0 / std::ldexp(1.0, (regs_[kAccelConfig] >> 3) & 3) / kG_mps2;
   const double gyro_lsb = kGyroLsbPerDps[(regs_[kGyroConfig] >> 3) & 3] * 180.0 / kPi;
-  std::uint8_t p[12];
+  // ICM-20602: the temperature sits between accel and gyro (Linux inv_mpu_ring.c).
+  const bool temp_in_fifo = model_ == MpuModel::kIcm20602;
+  const int gyro_at = temp_in_fifo ? 8 : 6;
+  std::uint8_t p[14];
   for (int i = 0; i < 3; ++i) {
     const std::uint16_t a = quantise(accel_sensor_mps2[i], accel_lsb);
     const std::uint16_t g = quantise(rate_sensor_radps[i], gyro_lsb);
     p[2 * i] = static_cast<std::uint8_t>(a >> 8);
     p[2 * i + 1] = static_cast<std::uint8_t>(a & 0xFF);
-    p[6 + 2 * i] = static_cast<std::uint8_t>(g >> 8);
-    p[7 + 2 * i] = static_cast<std::uint8_t>(g & 0xFF);
+    p[gyro_at + 2 * i] = static_cast<std::uint8_t>(g >> 8);
+    p[gyro_at + 1 + 2 * i] = static_cast<std::uint8_t>(g & 0xFF);
   }
-  for (std::uint8_t b : p) {
-    if (fifo_.size() >= kFifoBytes) {
+  if (temp_in_fifo) {
+    p[6] = regs_[kTempOutH];
+    p[7] = regs_[kTempOutH + 1];
+  }
+  const int packet = temp_in_fifo ? 14 : 12;
+  for (int k = 0; k < packet; ++k) {
+    const std::uint8_t b = p[k];
+    if (fifo_.size() >= fifo_capacity_) {
       fifo_.pop_front();  // oldest byte overwritten
       regs_[kIntStatus] = static_cast<std::uint8_t>(regs_[kIntStatus] | 0x10);  // FIFO_OFLOW
     }

@@ -85,7 +85,7 @@ TEST(HalIcm42688Probe, WrongWhoAmIGivesTheOneLineMessage) {
   LONGS_EQUAL(0x75, s.reg);
   STRCMP_EQUAL(
       "WHO_AM_I of /dev/spidev0.0 reads 0x12, expected 0x47 (ICM-42688-P): check wiring, chip "
-      "select and the 'chip' setting",
+      "select and the 'chip' setting; 0x12 is the WHO_AM_I of the ICM-20602",
       message(s).c_str());
 }
 

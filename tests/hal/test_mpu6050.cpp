@@ -65,7 +65,7 @@ TEST(HalMpu6050, WrongIdAndDisconnected) {
   CHECK_TRUE(s.code == ErrorCode::kWrongId);
   STRCMP_EQUAL(
       "WHO_AM_I of /dev/i2c-1 reads 0x70, expected 0x68 (MPU-6050): check wiring, chip select "
-      "and the 'chip' setting",
+      "and the 'chip' setting; 0x70 is the WHO_AM_I of the MPU-6500",
       message(s).c_str());
   emu.set_disconnected(true);
   s = chip.probe();
@@ -125,7 +125,9 @@ TEST(HalMpu6050, FifoParseAndScaleAtSmallestRanges) {
   DOUBLES_EQUAL(kG, out[1].accel_sensor_mps2[2], 1e-5);
   LONGS_EQUAL(45000000, out[0].time_ns);
   LONGS_EQUAL(50000000, out[1].time_ns);
-  CHECK_FALSE(out[0].has_temperature);
+  // TEMP_OUT once per batch: raw / 340 + 36.53 (hal-facts §2), 25 degC pushed
+  CHECK_TRUE(out[0].has_temperature);
+  DOUBLES_EQUAL(25.0, out[0].temperature_c, 0.5 / 340.0 + 1e-5);
 }
 
 TEST(HalMpu6050, OverflowDropsTheBatchResetsTheFifoAndFlagsTheGap) {

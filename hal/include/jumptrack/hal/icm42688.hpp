@@ -6,6 +6,7 @@
 
 #include "jumptrack/hal/bus.hpp"
 #include "jumptrack/hal/delay.hpp"
+#include "jumptrack/hal/device_config.hpp"
 #include "jumptrack/hal/imu_sample.hpp"
 #include "jumptrack/hal/status.hpp"
 
@@ -13,6 +14,7 @@ namespace jt::hal {
 
 namespace icm42688 {
 constexpr std::uint8_t kRegDeviceConfig = 0x11;
+constexpr std::uint8_t kRegIntConfig = 0x14;
 constexpr std::uint8_t kRegFifoConfig = 0x16;
 constexpr std::uint8_t kRegIntStatus = 0x2D;
 constexpr std::uint8_t kRegFifoCountH = 0x2E;
@@ -25,6 +27,8 @@ constexpr std::uint8_t kRegFifoConfig1 = 0x5F;
 constexpr std::uint8_t kRegFifoConfig2 = 0x60;  ///< watermark low byte
 constexpr std::uint8_t kRegFifoConfig3 = 0x61;  ///< watermark high bits 3:0
 constexpr std::uint8_t kRegIntConfig1 = 0x64;
+constexpr std::uint8_t kRegIntSource0 = 0x65;
+constexpr std::uint8_t kRegFifoLostPkt0 = 0x6C;  ///< 16-bit, low byte first
 constexpr std::uint8_t kRegWhoAmI = 0x75;
 constexpr std::uint8_t kRegBankSel = 0x76;
 
@@ -36,6 +40,13 @@ constexpr std::uint8_t kSignalPathFifoFlush = 0x02;
 constexpr std::uint8_t kFifoConfigStream = 0x40;
 constexpr std::uint8_t kFifoConfig1AccelGyroTemp = 0x07;
 constexpr std::uint8_t kPwrMgmt0LowNoise = 0x0F;  ///< gyro bits 3:2 = 3, accel bits 1:0 = 3
+/// INT_CONFIG: INT1 push-pull (bit 1), active high (bit 0), pulsed (bit 2 clear); bit
+/// positions from Linux inv_icm42600.h (hal-facts §2 names the register only).
+constexpr std::uint8_t kIntConfigPushPull = 0x02;
+constexpr std::uint8_t kIntConfigActiveHigh = 0x01;
+constexpr std::uint8_t kIntSource0FifoThreshold = 0x04;  ///< watermark to INT1 (hal-facts §2)
+/// FIFO timestamp resolution with TMST_RES = 0 (datasheet default; not in hal-facts).
+constexpr std::int64_t kFifoTimestampResolution_ns = 1000;
 
 constexpr std::uint8_t kHeaderEmpty = 0x80;
 constexpr std::uint8_t kHeaderAccel = 0x40;
@@ -61,6 +72,7 @@ struct Icm42688Config {
   Icm42688GyroRange gyro_range = Icm42688GyroRange::k2000dps;
   Icm42688Odr odr = Icm42688Odr::k1kHz;
   std::uint16_t watermark_packets = 4;  ///< 1..128 (hal-facts §5: 4-10 samples)
+  EdgeKind int_edge = EdgeKind::kRising;  ///< INT1 active high for rising, low for falling
 };
 
 /// What one FIFO read found besides the samples.
@@ -83,14 +95,22 @@ class Icm42688 {
   Status probe();
   /// Soft reset, RESET_DONE check, ASYNC_RESET cleared so the INT pin works.
   Status reset();
-  /// Ranges, output rate, FIFO in stream mode with accel + gyro + temperature, sensors in
-  /// low-noise mode; every written register is read back. Flushes the FIFO.
+  /// Ranges, output rate, FIFO in stream mode with accel + gyro + temperature, the watermark
+  /// interrupt on INT1 (polarity per `int_edge`), sensors in low-noise mode; every written
+  /// register is read back. Flushes the FIFO.
   Status configure(const Icm42688Config& config);
+  /// Checks that the chip still holds its configuration (FIFO_CONFIG stream mode, PWR_MGMT0
+  /// low-noise, INT_SOURCE0): a chip that reset itself reads its defaults. kChipReset if not.
+  Status verify_configuration();
+  /// FIFO_LOST_PKT0/1: packets the full FIFO could not take.
+  Status read_lost_packets(std::uint16_t& lost);
   /// Reads whole packets from the FIFO into `out` (at most `capacity`). `read_time_ns` is
   /// the time of this read (or of the data-ready edge); samples are back-dated from it by
   /// the output period, the newest packet in the FIFO taken to be at `read_time_ns`.
+  /// `fifo_timestamps` (optional, `capacity` entries): the packets' 16-bit chip timestamps
+  /// (kFifoTimestampResolution_ns units), one per returned sample.
   Status read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16_t capacity,
-                   FifoReadStatus& status);
+                   FifoReadStatus& status, std::uint16_t* fifo_timestamps = nullptr);
 
   float accel_lsb_per_g() const { return accel_lsb_per_g_; }
   float gyro_lsb_per_dps() const { return gyro_lsb_per_dps_; }
@@ -108,6 +128,7 @@ class Icm42688 {
   float accel_lsb_per_g_ = 2048.0f;
   float gyro_lsb_per_dps_ = 16.384f;
   std::int64_t period_ns_ = 1000000;
+  std::uint8_t int_source0_ = icm42688::kIntSource0FifoThreshold;
   bool pending_gap_ = false;
   bool seen_valid_ = false;
   std::uint8_t fifo_[icm42688::kFifoBytes] = {};

@@ -17,10 +17,16 @@ enum class ErrorCode : std::uint8_t {
   kDisconnected,    ///< every byte reads 0xFF: nothing drives MISO / SDA
   kResetTimeout,    ///< the chip did not report reset done
   kConfigMismatch,  ///< a configuration register read back differently; `expected` / `actual`
+  kUnsupported,     ///< a chip / bus / setting combination the HAL does not support; `detail`
+  kChipReset,       ///< the chip lost its configuration mid-run (reset itself); `reg` / `actual`
 };
 
 /// What the bus was doing when it failed (part of the message).
-enum class BusOp : std::uint8_t { kNone = 0, kOpen, kSetup, kRead, kWrite };
+/// The kGpio* operations are the data-ready line (libgpiod): `device` holds the gpiochip,
+/// `line` the line offset.
+enum class BusOp : std::uint8_t {
+  kNone = 0, kOpen, kSetup, kRead, kWrite, kGpioOpen, kGpioLine, kGpioRequest, kGpioWait
+};
 
 struct Status {
   ErrorCode code = ErrorCode::kOk;
@@ -30,6 +36,8 @@ struct Status {
   std::uint8_t expected = 0;
   std::uint8_t actual = 0;
   const char* chip = nullptr;     ///< static chip name, e.g. "ICM-42688-P", or nullptr
+  const char* detail = nullptr;   ///< static text for kUnsupported (what to change), or nullptr
+  std::uint32_t line = 0;         ///< GPIO line offset for the kGpio* operations
   char device[kDevicePathMax] = {};
 
   bool ok() const { return code == ErrorCode::kOk; }
@@ -43,6 +51,11 @@ Status make_error(ErrorCode code, BusOp op, int err, std::uint8_t reg, const cha
 
 /// Copies `path` into `dst` (kDevicePathMax bytes), always NUL-terminated.
 void copy_device_path(char (&dst)[kDevicePathMax], const char* path);
+
+/// The chip a WHO_AM_I value belongs to among the chips jumptrack knows (hal-facts §2:
+/// 0x47 ICM-42688-P, 0x68 MPU-6050, 0x70 MPU-6500, 0x71 MPU-9250, 0x12 ICM-20602, and the
+/// other ICM-426xx ids), or nullptr.
+const char* chip_with_who_am_i(std::uint8_t id);
 
 /// One line, e.g. "read of register 0x2E on /dev/spidev0.0 failed: Input/output error (errno 5)".
 /// Writes at most `out_len` bytes including the NUL; returns `out`.

@@ -1,5 +1,7 @@
 // Register-level emulator of the ICM-42688-P (bank 0): register map with reset values,
-// soft reset, WHO_AM_I, FIFO in stream mode with 16-byte packets and overflow, fed with
+// soft reset, WHO_AM_I, FIFO in stream mode with 16-byte packets (16-bit timestamp in 1 us
+// units, advancing by the output period also over lost packets), overflow with the
+// lost-packet counter, INT1 pulses at the FIFO watermark (INT_SOURCE0 bit 2), fed with
 // specific force / rate samples in SI that it quantises per the configured ranges. It is a
 // jt::hal::RegisterBus, so the real driver runs against it; faults can be injected.
 // Register facts from ../shared/notes/hal-facts.md §2, written out here independently of the
@@ -12,6 +14,7 @@
 #include <string>
 
 #include "jumptrack/hal/bus.hpp"
+#include "jumptrack/host_sim/emulator_faults.hpp"
 
 namespace jt::sim {
 
@@ -38,17 +41,24 @@ class Icm42688Emulator final : public jt::hal::RegisterBus {
 
   // Faults
   /// The transfer `after` transfers from now (0 = the next one) fails with `err`.
-  void fail_transfer(int after, int err);
+  void fail_transfer(int after, int err) { faults_.fail_transfer(after, err); }
   void set_who_am_i(std::uint8_t value) { who_am_i_ = value; regs_[0x75] = value; }
   /// Nothing answers: reads return 0xFF, writes are lost.
-  void set_disconnected(bool d) { disconnected_ = d; }
+  void set_disconnected(bool d) { faults_.set_disconnected(d); }
+  /// The chip resets itself (power dip): registers back at their defaults, FIFO off and empty.
+  void power_on_reset() { reset_registers(); }
+  /// Stuck INT line, EIO from the Nth transfer on, pulse counter.
+  EmulatorFaults& faults() { return faults_; }
+  const EmulatorFaults& faults() const { return faults_; }
 
   // Inspection
   std::uint8_t reg(std::uint8_t r) const { return regs_[r]; }
   std::size_t fifo_bytes() const { return fifo_.size(); }
   std::uint32_t lost_packets() const { return lost_packets_; }
   int resets() const { return resets_; }
-  std::uint64_t transfers() const { return transfers_; }
+  std::uint64_t transfers() const { return faults_.transfers(); }
+  /// Output period of the configured rate (ACCEL_CONFIG0 bits 3:0), 0 for an unknown code.
+  std::uint32_t period_us() const;
 
  private:
   void reset_registers();
@@ -62,10 +72,7 @@ class Icm42688Emulator final : public jt::hal::RegisterBus {
   std::uint32_t lost_packets_ = 0;
   std::uint16_t timestamp_ = 0;
   int resets_ = 0;
-  bool disconnected_ = false;
-  std::uint64_t transfers_ = 0;
-  std::int64_t fail_at_ = -1;
-  int fail_errno_ = 0;
+  EmulatorFaults faults_;
 };
 
 }  // namespace jt::sim
