@@ -1,0 +1,161 @@
+#include "jumptrack/host_sim/emulated_chip_source.hpp"
+
+#include <optional>
+#include <string>
+
+namespace jt::sim {
+
+namespace {
+// Datasheet waits cost no emulated time: the emulator resets instantly.
+class NoDelay final : public jt::hal::Delay {
+ public:
+  void sleep_us(std::uint32_t) override {}
+};
+}  // namespace
+
+struct EmulatedChipSource::Parts {
+  std::optional<Icm42688Emulator> icm;
+  std::optional<Mpu6050Emulator> mpu;
+  std::optional<EmulatedDataReady> data_ready;
+  NoDelay delay;
+  std::optional<jt::hal::Icm42688Source> icm_source;
+  std::optional<jt::hal::MpuSource> mpu_source;
+  std::size_t next = 0;  ///< next simulation sample to push
+
+  jt::hal::ChipSource& source() {
+    if (icm_source) return *icm_source;
+    return *mpu_source;
+  }
+  const jt::hal::ChipSource& source() const {
+    if (icm_source) return *icm_source;
+    return *mpu_source;
+  }
+};
+
+EmulatedChipSource::~EmulatedChipSource() = default;
+
+Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
+    const EmulatedChipOptions& options) {
+  using R = Result<std::unique_ptr<EmulatedChipSource>>;
+  jt::hal::DeviceConfig dev = options.device;
+  const bool icm = dev.chip == jt::hal::ChipKind::kIcm42688;
+  if (!icm && dev.chip != jt::hal::ChipKind::kMpu6050) {
+    return Status::failure(std::string("emulated chip '") + jt::hal::chip_config_name(dev.chip) +
+                      "' is not available: use icm42688 or mpu6050");
+  }
+  dev.bus = icm ? jt::hal::BusKind::kSpi : jt::hal::BusKind::kI2c;
+  dev.data_ready.gpio_chip[0] = 'e';  // an interrupt line (emulated), not the timer
+  jt::hal::Status s;
+  if (icm) {
+    jt::hal::Icm42688Config c;
+    s = jt::hal::Icm42688Source::driver_config(dev, c);
+  } else {
+    jt::hal::Mpu6050Config c;
+    s = jt::hal::MpuSource::driver_config(dev, c);
+  }
+  if (!s.ok()) {
+    char line[256];
+    return Status::failure(jt::hal::format_status(s, line, sizeof line));
+  }
+
+  SimOptions so = options.sim;
+  so.rate_hz = static_cast<double>(dev.odr_hz);
+  so.timestamp_jitter_s = 0.0;
+  so.drop_probability = 0.0;
+  // The emulator quantises per its register settings: feed it the unrounded readings.
+  so.imu.quantize = false;
+  so.imu.accel_range_g = static_cast<double>(dev.accel_range_g);
+  so.imu.gyro_range_dps = static_cast<double>(dev.gyro_range_dps);
+  auto sim = simulate(so);
+  if (!sim.ok) return Status::failure(sim.message);
+
+  std::unique_ptr<EmulatedChipSource> self(new EmulatedChipSource());
+  self->sim_ = std::move(sim.value);
+  self->parts_ = std::make_unique<Parts>();
+  Parts& p = *self->parts_;
+  const SimResult& r = self->sim_;
+  const double temperature_c = so.temperature_c;
+  if (icm) {
+    p.icm.emplace("emulated ICM-42688-P");
+    EmulatorFaults& f = p.icm->faults();
+    p.data_ready.emplace(f, [&p, &r, temperature_c](std::int64_t& t) {
+      if (p.next >= r.imu.size()) return false;
+      const jt::hal::ImuSample& x = r.imu[p.next];
+      const double a[3] = {x.accel_sensor_mps2[0], x.accel_sensor_mps2[1], x.accel_sensor_mps2[2]};
+      const double w[3] = {x.rate_sensor_radps[0], x.rate_sensor_radps[1], x.rate_sensor_radps[2]};
+      p.icm->push_sample(a, w, temperature_c);
+      t = r.truth[p.next].time_ns;
+      ++p.next;
+      return true;
+    });
+    p.icm_source.emplace(*p.icm, *p.data_ready, p.delay, dev);
+  } else {
+    p.mpu.emplace("emulated MPU-6050");
+    EmulatorFaults& f = p.mpu->faults();
+    p.data_ready.emplace(
+        f,
+        [&p, &r, temperature_c](std::int64_t& t) {
+          if (p.next >= r.imu.size()) return false;
+          const jt::hal::ImuSample& x = r.imu[p.next];
+          const double a[3] = {x.accel_sensor_mps2[0], x.accel_sensor_mps2[1], x.accel_sensor_mps2[2]};
+          const double w[3] = {x.rate_sensor_radps[0], x.rate_sensor_radps[1], x.rate_sensor_radps[2]};
+          p.mpu->push_sample(a, w, temperature_c);
+          t = r.truth[p.next].time_ns;
+          ++p.next;
+          return true;
+        },
+        dev.watermark_samples);
+    p.mpu_source.emplace(*p.mpu, *p.data_ready, p.delay, dev);
+  }
+  if (options.real_time) p.data_ready->set_real_time(&jt::hal::linux_clock());
+  return R(std::move(self));
+}
+
+jt::hal::Status EmulatedChipSource::start() { return parts_->source().start(); }
+
+jt::hal::Status EmulatedChipSource::read(jt::hal::ImuSample* out, std::uint16_t capacity,
+                                         std::int32_t timeout_ms, jt::hal::SourceRead& result) {
+  result = jt::hal::SourceRead{};
+  if (parts_->data_ready->finished()) {
+    if (!end_reported_) {
+      end_reported_ = true;
+      end_event_pending_ = true;
+    }
+    result.end_of_data = true;
+    return jt::hal::ok_status();
+  }
+  return parts_->source().read(out, capacity, timeout_ms, result);
+}
+
+bool EmulatedChipSource::poll_event(jt::hal::SourceEvent& event) {
+  jt::hal::SourceEvent e;
+  while (parts_->source().poll_event(e)) {
+    // The wait after the last sample ends as a timeout: that is the end of the data.
+    if (e.kind == jt::hal::SourceEventKind::kDataReadyTimeout && parts_->data_ready->finished()) continue;
+    event = e;
+    return true;
+  }
+  if (end_event_pending_) {
+    end_event_pending_ = false;
+    event = jt::hal::SourceEvent{};
+    event.kind = jt::hal::SourceEventKind::kEndOfData;
+    event.time_ns = parts_->data_ready->now_ns();
+    return true;
+  }
+  return false;
+}
+
+double EmulatedChipSource::nominal_rate_hz() const { return parts_->source().nominal_rate_hz(); }
+const char* EmulatedChipSource::name() const { return parts_->source().name(); }
+std::uint64_t EmulatedChipSource::lost_samples() const { return parts_->source().lost_samples(); }
+
+EmulatorFaults& EmulatedChipSource::faults() {
+  return parts_->icm ? parts_->icm->faults() : parts_->mpu->faults();
+}
+
+jt::hal::RegisterBus& EmulatedChipSource::emulator() {
+  if (parts_->icm) return *parts_->icm;
+  return *parts_->mpu;
+}
+
+}  // namespace jt::sim
