@@ -92,16 +92,22 @@ Status ChipSource::reinitialise(const Status& cause, std::int64_t time_ns) {
   return ok_status();
 }
 
+Status ChipSource::recover(const Status& cause, std::int64_t time_ns) {
+  const Status s = reinitialise(cause, time_ns);
+  if (s.ok()) return s;
+  // Re-initialising failed too (e.g. the chip is gone): keep trying on the next reads, give
+  // up when as many attempts again have failed.
+  push(SourceEventKind::kBusError, time_ns, 0, s);
+  ++consecutive_failures_;
+  if (consecutive_failures_ >= 2 * max_failures()) return s;
+  return ok_status();
+}
+
 Status ChipSource::on_failure(const Status& cause, std::int64_t time_ns) {
   push(SourceEventKind::kBusError, time_ns, 0, cause);
   ++consecutive_failures_;
-  if (consecutive_failures_ < config_.max_consecutive_failures) return ok_status();
-  const Status s = reinitialise(cause, time_ns);
-  if (s.ok()) return s;
-  // Re-initialising failed too: keep counting; give up after as many failed attempts again.
-  push(SourceEventKind::kBusError, time_ns, 0, s);
-  if (consecutive_failures_ >= 2 * config_.max_consecutive_failures) return s;
-  return ok_status();
+  if (consecutive_failures_ < max_failures()) return ok_status();
+  return recover(cause, time_ns);
 }
 
 void ChipSource::detect_gaps(ImuSample* out, const ChipBatch& batch) {
@@ -153,7 +159,7 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
     push(SourceEventKind::kDataReadyTimeout, last_edge_ns_, 0, ok_status());
     // A stuck line or a chip that reset itself (its INT routing is gone with it): check.
     const Status v = verify_chip();
-    if (v.code == ErrorCode::kChipReset) return reinitialise(v, last_edge_ns_);
+    if (v.code == ErrorCode::kChipReset) return recover(v, last_edge_ns_);
     if (!v.ok()) return on_failure(v, last_edge_ns_);
     return ok_status();
   }
@@ -162,7 +168,8 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
   ChipBatch batch;
   s = read_batch(edge_ns, out, capacity, batch, chip_time_);
   if (!s.ok()) return on_failure(s, edge_ns);
-  consecutive_failures_ = 0;
+  // Only delivered samples prove the chip works (a disconnected chip reads 0xFF "fine").
+  if (batch.samples > 0) consecutive_failures_ = 0;
   if (batch.overflow) push(SourceEventKind::kFifoOverflow, edge_ns, batch.overflow_lost, ok_status());
   if (batch.bad_headers > 0) push(SourceEventKind::kBadHeader, edge_ns, 0, ok_status());
   if (batch.invalid_samples > 0) {
@@ -172,7 +179,7 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
   result.samples = batch.samples;
   if (batch.samples == 0 || reads_ % kVerifyEveryReads == 0) {
     const Status v = verify_chip();
-    if (v.code == ErrorCode::kChipReset) return reinitialise(v, edge_ns);
+    if (v.code == ErrorCode::kChipReset) return recover(v, edge_ns);
     if (!v.ok()) return on_failure(v, edge_ns);
   }
   return ok_status();
@@ -247,6 +254,10 @@ Status Icm42688Source::read_batch(std::int64_t edge_time_ns, ImuSample* out, std
     if (!s.ok()) return s;
     batch.overflow_lost = static_cast<std::uint16_t>(now - lost_counter_);
     lost_counter_ = now;
+    // The full FIFO refused the newest packets, so its newest one is older than the edge by
+    // the refused ones (the emulator's behaviour; docs/hal.md): re-date the batch.
+    const std::int64_t shift_ns = static_cast<std::int64_t>(batch.overflow_lost) * chip_.period_ns();
+    for (std::uint16_t i = 0; i < batch.samples; ++i) out[i].time_ns -= shift_ns;
   }
   return ok_status();
 }

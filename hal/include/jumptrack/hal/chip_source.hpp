@@ -99,6 +99,10 @@ class ChipSource : public ImuSource {
  private:
   Status reinitialise(const Status& cause, std::int64_t time_ns);
   Status on_failure(const Status& cause, std::int64_t time_ns);
+  Status recover(const Status& cause, std::int64_t time_ns);
+  std::uint16_t max_failures() const {
+    return config_.max_consecutive_failures > 0 ? config_.max_consecutive_failures : std::uint16_t{1};
+  }
   void push(SourceEventKind kind, std::int64_t time_ns, std::uint32_t lost, const Status& s);
   void detect_gaps(ImuSample* out, const ChipBatch& batch);
 
