@@ -7,7 +7,10 @@ jt_add_cpputest(NAME jt_hal_tests
     test_icm42688.cpp
     test_mpu6050.cpp
     test_chip_source.cpp
+    test_data_ready.cpp
+    test_mpu_family.cpp
   LIBS jt_hal jt_host_sim
   GROUPS HalSpidev HalI2c HalIcm42688Probe HalIcm42688Config HalIcm42688Fifo HalMpu6050
-         HalIcm42688Source HalMpuSource
+         HalIcm42688Source HalMpuSource HalGpiodDataReady HalTimerDataReady HalMpuFamily
+         HalChipFactory
 )
