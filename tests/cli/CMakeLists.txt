@@ -14,3 +14,5 @@ set_tests_properties(jumptrack_imutk_cli PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_original_derivation_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/original_derivation_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_original_derivation_cli PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_through_chip_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/through_chip_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_through_chip_cli PROPERTIES LABELS "long;cli")

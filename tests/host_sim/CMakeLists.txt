@@ -1,5 +1,5 @@
 # host_sim tests: motions (kinematic consistency, cube and jump specification), the IMU error
-# model and the simulate() API. See cmake/JumptrackTesting.cmake.
+# model, the simulate() API, and the simulation through an emulated chip (issue 7). See cmake/JumptrackTesting.cmake.
 jt_add_cpputest(NAME jt_host_sim_tests
   SOURCES
     test_random.cpp
@@ -8,8 +8,9 @@ jt_add_cpputest(NAME jt_host_sim_tests
     test_imu_model.cpp
     test_simulator.cpp
     test_statistics_long.cpp
+    test_emulated_chip.cpp
   LIBS jt_host_sim
   GROUPS SimRandom SimTrajectory SimKinematics SimCube SimJump SimStatic SimErrorModel
-         SimSampling SimApi SimDeterminism
+         SimSampling SimApi SimDeterminism SimThroughChip
   LONG_GROUPS SimStatisticsLong
 )
