@@ -11,6 +11,22 @@ class NoDelay final : public jt::hal::Delay {
  public:
   void sleep_us(std::uint32_t) override {}
 };
+
+/// One output period of the emulated chip: the next simulated reading into the emulator.
+template <class Emulator>
+EmulatedDataReady::Tick feed(Emulator& emu, std::size_t& next, const SimResult& r,
+                             double temperature_c) {
+  return [&emu, &next, &r, temperature_c](std::int64_t& t) {
+    if (next >= r.imu.size()) return false;
+    const jt::hal::ImuSample& x = r.imu[next];
+    const double a[3] = {x.accel_sensor_mps2[0], x.accel_sensor_mps2[1], x.accel_sensor_mps2[2]};
+    const double w[3] = {x.rate_sensor_radps[0], x.rate_sensor_radps[1], x.rate_sensor_radps[2]};
+    emu.push_sample(a, w, temperature_c);
+    t = r.truth[next].time_ns;
+    ++next;
+    return true;
+  };
+}
 }  // namespace
 
 struct EmulatedChipSource::Parts {
@@ -77,34 +93,13 @@ Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
   const double temperature_c = so.temperature_c;
   if (icm) {
     p.icm.emplace("emulated ICM-42688-P");
-    EmulatorFaults& f = p.icm->faults();
-    p.data_ready.emplace(f, [&p, &r, temperature_c](std::int64_t& t) {
-      if (p.next >= r.imu.size()) return false;
-      const jt::hal::ImuSample& x = r.imu[p.next];
-      const double a[3] = {x.accel_sensor_mps2[0], x.accel_sensor_mps2[1], x.accel_sensor_mps2[2]};
-      const double w[3] = {x.rate_sensor_radps[0], x.rate_sensor_radps[1], x.rate_sensor_radps[2]};
-      p.icm->push_sample(a, w, temperature_c);
-      t = r.truth[p.next].time_ns;
-      ++p.next;
-      return true;
-    });
+    p.data_ready.emplace(p.icm->faults(), feed(*p.icm, p.next, r, temperature_c));
     p.icm_source.emplace(*p.icm, *p.data_ready, p.delay, dev);
   } else {
     p.mpu.emplace("emulated MPU-6050");
-    EmulatorFaults& f = p.mpu->faults();
-    p.data_ready.emplace(
-        f,
-        [&p, &r, temperature_c](std::int64_t& t) {
-          if (p.next >= r.imu.size()) return false;
-          const jt::hal::ImuSample& x = r.imu[p.next];
-          const double a[3] = {x.accel_sensor_mps2[0], x.accel_sensor_mps2[1], x.accel_sensor_mps2[2]};
-          const double w[3] = {x.rate_sensor_radps[0], x.rate_sensor_radps[1], x.rate_sensor_radps[2]};
-          p.mpu->push_sample(a, w, temperature_c);
-          t = r.truth[p.next].time_ns;
-          ++p.next;
-          return true;
-        },
-        dev.watermark_samples);
+    // The MPU pulses per sample: one wait is a watermark of edges.
+    p.data_ready.emplace(p.mpu->faults(), feed(*p.mpu, p.next, r, temperature_c),
+                         dev.watermark_samples);
     p.mpu_source.emplace(*p.mpu, *p.data_ready, p.delay, dev);
   }
   if (options.real_time) p.data_ready->set_real_time(&jt::hal::linux_clock());

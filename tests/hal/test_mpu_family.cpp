@@ -187,87 +187,87 @@ TEST(HalMpuFamily, SpiMembersDisableI2cAndRouteDataReady) {
 
 TEST_GROUP(HalChipFactory){};
 
-TEST(HalChipFactory, UnsupportedCombinationsAreOneClearLine) {
+namespace {
+// make_chip_source through the fake OS seam.
+struct Factory {
   FakeOs os;
   ChipSourceSeams seams;
-  seams.os = &os;
   ChipSourceStorage storage;
   Status error;
+  Factory() { seams.os = &os; }
+  ImuSource* make(const DeviceConfig& c) { return make_chip_source(c, storage, error, seams); }
+};
+
+template <std::size_t N>
+void set_text(char (&dst)[N], const char* text) {
+  std::size_t i = 0;
+  for (; i + 1 < N && text[i] != '\0'; ++i) dst[i] = text[i];
+  dst[i] = '\0';
+}
+}  // namespace
+
+TEST(HalChipFactory, UnsupportedCombinationsAreOneClearLine) {
+  Factory f;
   DeviceConfig c;
   c.chip = ChipKind::kMpu6050;
   c.bus = BusKind::kSpi;
-  CHECK_TRUE(make_chip_source(c, storage, error, seams) == nullptr);
+  CHECK_TRUE(f.make(c) == nullptr);
   STRCMP_EQUAL(
       "MPU-6050 on /dev/spidev0.0 is not supported: the MPU-6050 has no SPI interface: set bus = "
       "\"i2c\" and a /dev/i2c-N path",
-      message(error).c_str());
+      message(f.error).c_str());
   c.chip = ChipKind::kMpu6500;
   c.bus = BusKind::kI2c;
-  CHECK_TRUE(make_chip_source(c, storage, error, seams) == nullptr);
-  CHECK_TRUE(error.code == ErrorCode::kUnsupported);
+  CHECK_TRUE(f.make(c) == nullptr);
+  CHECK_TRUE(f.error.code == ErrorCode::kUnsupported);
   c.chip = ChipKind::kIcm42688;
   c.bus = BusKind::kSpi;
   c.odr_hz = 300;
-  CHECK_TRUE(make_chip_source(c, storage, error, seams) == nullptr);
+  CHECK_TRUE(f.make(c) == nullptr);
   STRCMP_EQUAL(
       "ICM-42688-P on /dev/spidev0.0 is not supported: odr_hz must be 100, 200, 500, 1000 or 2000",
-      message(error).c_str());
-  LONGS_EQUAL(0, os.ioctl_calls);  // rejected before opening anything
-  CHECK_TRUE(os.opened_path.empty());
+      message(f.error).c_str());
+  LONGS_EQUAL(0, f.os.ioctl_calls);  // rejected before opening anything
+  CHECK_TRUE(f.os.opened_path.empty());
 }
 
 TEST(HalChipFactory, OpenErrorOfTheBus) {
-  FakeOs os;
-  os.open_errno = ENOENT;
-  ChipSourceSeams seams;
-  seams.os = &os;
-  ChipSourceStorage storage;
-  Status error;
-  DeviceConfig c;  // ICM-42688-P on /dev/spidev0.0
-  CHECK_TRUE(make_chip_source(c, storage, error, seams) == nullptr);
+  Factory f;
+  f.os.open_errno = ENOENT;
+  CHECK_TRUE(f.make(DeviceConfig{}) == nullptr);  // ICM-42688-P on /dev/spidev0.0
   STRCMP_EQUAL("open of /dev/spidev0.0 failed: No such file or directory (errno 2)",
-               message(error).c_str());
+               message(f.error).c_str());
 }
 
 TEST(HalChipFactory, SpidevAndTimerWhenNoGpioChip) {
-  FakeOs os;
-  ChipSourceSeams seams;
-  seams.os = &os;
-  ChipSourceStorage storage;
-  Status error;
+  Factory f;
   DeviceConfig c;
   c.spi_mode = 3;
   c.spi_speed_hz = 24000000;
   c.watermark_samples = 10;
-  ImuSource* src = make_chip_source(c, storage, error, seams);
+  ImuSource* src = f.make(c);
   CHECK_TRUE(src != nullptr);
-  STRCMP_EQUAL("/dev/spidev0.0", os.opened_path.c_str());
-  LONGS_EQUAL(3, os.setup[0].value);         // SPI_IOC_WR_MODE
-  LONGS_EQUAL(24000000, os.setup[2].value);  // SPI_IOC_WR_MAX_SPEED_HZ
-  CHECK_TRUE(storage.timer.has_value());
-  CHECK_FALSE(storage.gpiod.has_value());
-  LONGS_EQUAL(10000000, storage.timer->period_ns());  // watermark 10 at 1 kHz
+  STRCMP_EQUAL("/dev/spidev0.0", f.os.opened_path.c_str());
+  LONGS_EQUAL(3, f.os.setup[0].value);         // SPI_IOC_WR_MODE
+  LONGS_EQUAL(24000000, f.os.setup[2].value);  // SPI_IOC_WR_MAX_SPEED_HZ
+  CHECK_TRUE(f.storage.timer.has_value());
+  CHECK_FALSE(f.storage.gpiod.has_value());
+  LONGS_EQUAL(10000000, f.storage.timer->period_ns());  // watermark 10 at 1 kHz
   STRCMP_EQUAL("ICM-42688-P on /dev/spidev0.0", src->name());
 }
 
 TEST(HalChipFactory, I2cMpu6050AndAGpioChipThatDoesNotOpen) {
-  FakeOs os;
-  ChipSourceSeams seams;
-  seams.os = &os;
-  ChipSourceStorage storage;
-  Status error;
+  Factory f;
   DeviceConfig c;
   c.chip = ChipKind::kMpu6050;
   c.bus = BusKind::kI2c;
-  const char path[] = "/dev/i2c-1";
-  for (unsigned i = 0; i < sizeof path; ++i) c.path[i] = path[i];
-  const char chip[] = "/dev/nonexistent-gpiochip";
-  for (unsigned i = 0; i < sizeof chip; ++i) c.data_ready.gpio_chip[i] = chip[i];
+  set_text(c.path, "/dev/i2c-1");
+  set_text(c.data_ready.gpio_chip, "/dev/nonexistent-gpiochip");
   // The real libgpiod (or its ENOSYS stub): the chip cannot open on a build machine.
-  CHECK_TRUE(make_chip_source(c, storage, error, seams) == nullptr);
-  CHECK_TRUE(error.op == BusOp::kGpioOpen);
-  const std::string m = message(error);
+  CHECK_TRUE(f.make(c) == nullptr);
+  CHECK_TRUE(f.error.op == BusOp::kGpioOpen);
+  const std::string m = message(f.error);
   CHECK_TRUE(m.rfind("cannot open /dev/nonexistent-gpiochip: ", 0) == 0);
   CHECK_TRUE(m.find("; check [device.data_ready] gpio_chip") != std::string::npos);
-  STRCMP_EQUAL("/dev/i2c-1", os.opened_path.c_str());
+  STRCMP_EQUAL("/dev/i2c-1", f.os.opened_path.c_str());
 }
