@@ -334,3 +334,19 @@ TEST(HalMpuSource, Icm20602VariantReadsTemperatureFromItsFifo) {
   DOUBLES_EQUAL(kG, out[3].accel_sensor_mps2[2], 1e-4);
   DOUBLES_EQUAL(25.0, out[3].temperature_c, 0.5 / 326.8 + 1e-4);
 }
+
+TEST(HalMpuSource, WrongIdAndAllFFFailStart) {
+  std::unique_ptr<MpuRig> rig(make_mpu_rig());
+  rig->emu.set_who_am_i(0x71);  // an MPU-9250 on the bus, mpu6050 configured
+  Status s = rig->src->start();
+  STRCMP_EQUAL(
+      "WHO_AM_I of /dev/i2c-1 reads 0x71, expected 0x68 (MPU-6050): check wiring, chip select "
+      "and the 'chip' setting; 0x71 is the WHO_AM_I of the MPU-9250",
+      message(s).c_str());
+  rig->emu.set_who_am_i(0x68);
+  rig->emu.set_disconnected(true);
+  s = rig->src->start();
+  CHECK_TRUE(s.code == ErrorCode::kDisconnected);
+  rig->emu.set_disconnected(false);
+  CHECK_TRUE(rig->src->start().ok());
+}
