@@ -73,6 +73,7 @@ class ChipSource : public ImuSource {
   static constexpr std::uint32_t kVerifyEveryReads = 256;
 
   Status start() override;
+  /// `timeout_ms` <= 0 uses [device.data_ready] timeout_ms; at most 128 samples per call.
   Status read(ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
               SourceRead& result) override;
   bool poll_event(SourceEvent& event) override { return events_.pop(event); }

@@ -58,7 +58,7 @@ class GpiodDataReady final : public DataReady {
   static constexpr const char* kConsumer = "jumptrack";
 
   /// `edges_per_wait`: edges that make one wait (the MPU family pulses per sample, so its
-  /// source waits for `watermark_samples` edges).
+  /// source waits for `watermark_samples` edges); the timeout applies to each edge.
   GpiodDataReady(GpiodApi& api, const DataReadyConfig& config, std::uint16_t edges_per_wait = 1);
   ~GpiodDataReady() override;
   GpiodDataReady(const GpiodDataReady&) = delete;
