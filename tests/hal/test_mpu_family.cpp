@@ -12,6 +12,7 @@
 #include "fake_os.hpp"
 #include "jumptrack/hal/chip_source.hpp"
 #include "jumptrack/hal/i2c_bus.hpp"
+#include "jumptrack/hal/icm42688.hpp"
 #include "jumptrack/hal/mpu6050.hpp"
 #include "jumptrack/hal/spidev_bus.hpp"
 
@@ -270,4 +271,27 @@ TEST(HalChipFactory, I2cMpu6050AndAGpioChipThatDoesNotOpen) {
   CHECK_TRUE(m.rfind("cannot open /dev/nonexistent-gpiochip: ", 0) == 0);
   CHECK_TRUE(m.find("; check [device.data_ready] gpio_chip") != std::string::npos);
   STRCMP_EQUAL("/dev/i2c-1", f.os.opened_path.c_str());
+}
+
+TEST(HalChipFactory, Icm42688OnI2cProbesThroughI2cRdwr) {
+  Factory f;
+  DeviceConfig c;
+  c.bus = BusKind::kI2c;
+  c.i2c_address = 0x69;  // AD0 high (hal-facts §2)
+  set_text(c.path, "/dev/i2c-1");
+  ImuSource* src = f.make(c);
+  CHECK_TRUE(src != nullptr);
+  CHECK_TRUE(f.storage.i2c.has_value());
+  STRCMP_EQUAL("ICM-42688-P on /dev/i2c-1", src->name());
+  // The same driver over i2c-dev: WHO_AM_I is one combined write-then-read to 0x69.
+  f.os.rx_bytes = {0x47};
+  NullDelay d;
+  Icm42688 chip(*f.storage.i2c, d);
+  CHECK_TRUE(chip.probe().ok());
+  LONGS_EQUAL(1, f.os.i2c.size());
+  LONGS_EQUAL(0x69, f.os.i2c[0].msgs[0].addr);
+  LONGS_EQUAL(0x75, f.os.i2c[0].written[0][0]);  // no read bit on I2C
+  LONGS_EQUAL(0x69, f.os.i2c[0].msgs[1].addr);
+  LONGS_EQUAL(I2C_M_RD, f.os.i2c[0].msgs[1].flags);
+  LONGS_EQUAL(1, f.os.i2c[0].msgs[1].len);
 }
