@@ -33,79 +33,91 @@ void apply_original_derivation(AppConfig& config) {
   config.init.gyro_bias_from_first_rest = false;
 }
 
-Pipeline::Pipeline(const AppConfig& config)
+SharedHistory::SharedHistory(std::size_t capacity)
+    : capacity_(capacity > 0 ? capacity : 1),
+      entries_(std::make_unique<HistoryEntry[]>(capacity_)),
+      status_(std::make_unique<std::uint32_t[]>(capacity_)) {}
+
+void SharedHistory::clear() {
+  total_.store(0, std::memory_order_release);
+  has_hole_ = false;
+  hole_last_ = 0;
+  handed_ = 0;
+  done_.store(0, std::memory_order_release);
+}
+
+bool SharedHistory::note_handed(std::uint64_t first) {
+  if (handed_ - done_.load(std::memory_order_acquire) >= kMaxPinned) return false;
+  pinned_first_[static_cast<std::size_t>(handed_ % kMaxPinned)] = first;
+  ++handed_;
+  return true;
+}
+
+bool SharedHistory::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
+                         std::uint32_t status) {
+  const std::uint64_t index = total_.load(std::memory_order_relaxed);
+  const std::uint64_t done = done_.load(std::memory_order_acquire);
+  // The entry this slot holds now (index - capacity) may still be read by the smoother.
+  if (done < handed_ && index >= capacity_ &&
+      index - capacity_ >= pinned_first_[static_cast<std::size_t>(done % kMaxPinned)]) {
+    has_hole_ = true;
+    hole_last_ = index;
+    total_.store(index + 1, std::memory_order_release);
+    return false;
+  }
+  HistoryEntry& e = entries_[slot(index)];
+  e.time_ns = time_ns;
+  e.dt_s = dt_s;
+  for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
+  pack_upper(P, e.P_packed);
+  status_[slot(index)] = status;
+  total_.store(index + 1, std::memory_order_release);
+  return true;
+}
+
+rec::EstimateRow to_row(const LiveEstimate& e) {
+  rec::EstimateRow row;
+  row.time_ns = e.time_ns;
+  for (int i = 0; i < kSize; ++i) {
+    row.state[i] = static_cast<double>(e.x[i]);
+    row.var[i] = static_cast<double>(e.var[i]);
+  }
+  row.zero_velocity = (e.status & kStatusZeroVelocity) != 0;
+  row.status = e.status;
+  return row;
+}
+
+namespace {
+void set_event(StreamEvent& e, std::int64_t time_ns, const char* kind) {
+  e.time_ns = time_ns;
+  e.kind = kind;
+  e.text[0] = '\0';
+}
+}  // namespace
+
+StreamingPipeline::StreamingPipeline(const AppConfig& config, std::size_t max_init_samples,
+                                     std::size_t history_headroom)
     : config_(config),
       ekf_(config.filter),
       detector_(config.rest),
-      ring_(config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1),
-      smoother_(config.filter),
-      status_ring_(ring_.capacity(), 0u) {}
-
-void Pipeline::close_segment(std::uint64_t first, std::uint64_t last, bool truncated,
-                             const SegmentFn& on_segment, const EventFn& on_event, PipelineSummary& summary) {
-  SmoothedSegment seg{static_cast<std::int64_t>(summary.segments), first, last, {}, truncated, true, {}};
-  seg.rows.resize(static_cast<std::size_t>(last - first + 1));
-  // Guard: an RTS correction moves a state by a few filtered sigmas at most. A smoothed state
-  // that is not finite or lies beyond kMaxSigmas of the filtered one means the forward run was
-  // inconsistent (e.g. uncalibrated sensor errors): keep the filtered estimate and say so.
-  constexpr double kMaxSigmas = 20.0;
-  bool diverged = false;
-  char why[200] = "";
-  smoother_.smooth(ring_, first, last, [&](const SmoothedSample& s) {
-    rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(s.index - first)];
-    row.time_ns = s.time_ns;
-    const HistoryEntry& f = ring_.at(s.index);
-    for (int i = 0; i < kSize; ++i) {
-      row.state[i] = static_cast<double>(s.x(i));
-      row.var[i] = static_cast<double>(s.var(i));
-      const int diag = i * kSize - i * (i - 1) / 2;  // (i, i) in the packed upper triangle
-      const double sigma = std::sqrt(std::max(0.0, static_cast<double>(f.P_packed[diag])));
-      const double moved = std::abs(row.state[i] - static_cast<double>(f.x[i]));
-      if (!diverged && i >= kAccel.offset && (!std::isfinite(row.state[i]) || moved > kMaxSigmas * sigma + 1e-6)) {
-        diverged = true;
-        std::snprintf(why, sizeof why, "%s moved by %.3g, %g filtered sigmas = %.3g", state::kNames[i], moved,
-                      kMaxSigmas, kMaxSigmas * sigma);
-      }
-    }
-  });
-  ++summary.segments;
-  if (diverged) {
-    on_event({seg.rows.front().time_ns, "smoother_rejected",
-              "smoothing of segment " + std::to_string(seg.id) + " rejected (" + why +
-                  "): the filtered estimate is kept; the forward run is inconsistent, e.g. the sensor "
-                  "errors are not calibrated"});
-    ++summary.rejected_segments;
-    seg.smoothed = false;
-    for (std::uint64_t k = first; k <= last; ++k) {  // the filtered estimate, for the summary
-      const HistoryEntry& f = ring_.at(k);
-      rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(k - first)];
-      for (int i = 0; i < kSize; ++i) {
-        row.state[i] = static_cast<double>(f.x[i]);
-        row.var[i] = static_cast<double>(f.P_packed[i * kSize - i * (i - 1) / 2]);
-      }
-    }
-  }
-  // the forward pass's fusion status of each sample (the history ring holds x and P only)
-  for (std::uint64_t k = first; k <= last; ++k) {
-    rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(k - first)];
-    row.status = status_ring_[static_cast<std::size_t>(k % status_ring_.size())];
-    row.zero_velocity = (row.status & kStatusZeroVelocity) != 0;
-  }
-  seg.summary = summarize_segment(seg.id, seg.rows, seg.smoothed, truncated);
-  if (on_segment) on_segment(seg);
-}
-
-void Pipeline::initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event) {
+      history_(config.smoother.enabled
+                   ? static_cast<std::size_t>(config.smoother.capacity_samples) + history_headroom
+                   : 1),
+      segment_limit_(config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1),
+      lookahead_(static_cast<std::size_t>(std::clamp(config.rest.lookahead_samples, 0, RestDetector::kMaxWindow))) {
+  init_max_ = std::max<std::size_t>(1, max_init_samples);
+  init_.reserve(init_max_);
   ekf_.reset();
   detector_.reset();
-  if (imu.empty() || (!config_.init.align_from_rest && !config_.init.gyro_bias_from_first_rest)) return;
-  const std::int64_t end_ns =
-      imu.front().time_ns + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
+  initialised_ = !config_.init.align_from_rest && !config_.init.gyro_bias_from_first_rest;
+}
+
+void StreamingPipeline::initialise(StreamSink& sink) {
+  initialised_ = true;
   Vec3<double> sum_a = Vec3<double>::Zero(), sum_w = Vec3<double>::Zero();
   Vec3<double> sum_w2 = Vec3<double>::Zero();
   std::size_t n = 0;
-  for (const auto& s : imu) {
-    if (s.time_ns > end_ns) break;
+  for (const auto& s : init_) {
     const Vec3<double> a = vec(s.accel_sensor_mps2).cast<double>();
     const Vec3<double> w = vec(s.rate_sensor_radps).cast<double>();
     if (!a.allFinite() || !w.allFinite()) continue;
@@ -119,12 +131,13 @@ void Pipeline::initialise(const std::vector<hal::ImuSample>& imu, const EventFn&
   const double rate_spread =
       std::sqrt(std::max(0.0, (sum_w2 / static_cast<double>(n) - mean_w.cwiseAbs2()).sum()));
   if (rate_spread > 0.05) {
-    char text[200];
-    std::snprintf(text, sizeof text,
+    StreamEvent e;
+    set_event(e, init_.front().time_ns, "init");
+    std::snprintf(e.text, sizeof e.text,
                   "the first %.2f s are not at rest (rate spread %.3f rad/s): initial tilt and "
                   "gyro bias may be wrong; start recordings with the sensor held still",
                   config_.init.duration_s, rate_spread);
-    on_event({imu.front().time_ns, "init", text});
+    sink.on_event(e);
   }
   Ekf::StateVec x = ekf_.x();
   if (config_.init.gyro_bias_from_first_rest)
@@ -134,131 +147,306 @@ void Pipeline::initialise(const std::vector<hal::ImuSample>& imu, const EventFn&
     ekf_.align_from_rest((sum_a / static_cast<double>(n)).cast<float>());
 }
 
+// The detector sees samples corrected by the current bias and scale estimates.
+void StreamingPipeline::feed_detector(const hal::ImuSample& s) {
+  const Ekf::StateVec& x = ekf_.x();
+  const Vec3<float> accel_corrected = (vec(s.accel_sensor_mps2) - x.segment<3>(kBiasAccel.offset))
+                                          .cwiseQuotient(x.segment<3>(kScaleAccel.offset));
+  const Vec3<float> rate_corrected = vec(s.rate_sensor_radps) - x.segment<3>(kBiasRate.offset);
+  const std::int64_t before_ns = detector_any_ ? detector_prev_ns_ : s.time_ns;
+  detector_any_ = true;
+  detector_prev_ns_ = s.time_ns;
+  const float dt_s = std::min(static_cast<float>(static_cast<double>(s.time_ns - before_ns) * 1e-9),
+                              static_cast<float>(config_.filter.safeguards.max_dt_s));
+  detector_.update(accel_corrected, rate_corrected, dt_s);
+}
+
+void StreamingPipeline::push(const hal::ImuSample& sample, StreamSink& sink) {
+  if (!any_sample_) {
+    any_sample_ = true;
+    first_ns_ = sample.time_ns;
+    previous_ns_ = sample.time_ns;
+  }
+  if (!initialised_) {
+    const std::int64_t end_ns = first_ns_ + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
+    if (sample.time_ns <= end_ns && init_.size() < init_max_) {
+      init_.push_back(sample);  // within the reserved capacity: no allocation
+      return;
+    }
+    initialise(sink);
+    for (const auto& s : init_) push(s, sink);
+    init_.clear();
+  }
+  // The detector runs `lookahead` samples ahead of the filter (see RestDetectorParams).
+  feed_detector(sample);
+  delay_[(delay_head_ + delay_size_) % kDelay] = sample;
+  ++delay_size_;
+  if (delay_size_ > lookahead_) {
+    const hal::ImuSample s = delay_[delay_head_];
+    delay_head_ = (delay_head_ + 1) % kDelay;
+    --delay_size_;
+    filter_one(s, sink);
+  }
+}
+
+void StreamingPipeline::finish(StreamSink& sink) {
+  if (!initialised_) {
+    initialise(sink);
+    for (const auto& s : init_) push(s, sink);
+    init_.clear();
+  }
+  while (delay_size_ > 0) {  // the last samples: the detector has seen all there is
+    const hal::ImuSample s = delay_[delay_head_];
+    delay_head_ = (delay_head_ + 1) % kDelay;
+    --delay_size_;
+    filter_one(s, sink);
+  }
+  if (config_.smoother.enabled && open_ && history_.total_pushed() > segment_first_ + 1 &&
+      history_.holds(segment_first_) && (!history_.has_hole() || segment_first_ > history_.hole_last()))
+    close(segment_first_, history_.total_pushed() - 1, false, sink);  // end of run
+  open_ = false;
+  summary_.counters = ekf_.counters();
+}
+
+void StreamingPipeline::close(std::uint64_t first, std::uint64_t last, bool truncated, StreamSink& sink) {
+  if (history_.has_hole() && first <= history_.hole_last()) {
+    // The smoother was too slow and entries of this movement were not stored.
+    StreamEvent e;
+    set_event(e, history_.at(last).time_ns, "smoother_overrun");
+    if (history_.hole_last() >= last) {
+      std::snprintf(e.text, sizeof e.text, "samples %llu..%llu not smoothed: the smoother thread fell behind "
+                    "(history full); raise run.smoother_headroom_samples",
+                    static_cast<unsigned long long>(first), static_cast<unsigned long long>(last));
+      sink.on_event(e);
+      return;
+    }
+    std::snprintf(e.text, sizeof e.text, "samples %llu..%llu not smoothed: the smoother thread fell behind "
+                  "(history full); raise run.smoother_headroom_samples",
+                  static_cast<unsigned long long>(first), static_cast<unsigned long long>(history_.hole_last()));
+    sink.on_event(e);
+    first = history_.hole_last() + 1;
+    truncated = true;
+  }
+  sink.on_segment({segments_closed_++, first, last, truncated});
+}
+
+void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
+  const std::uint64_t k = next_index_++;
+  float dt_s = static_cast<float>(static_cast<double>(s.time_ns - previous_ns_) * 1e-9);
+  previous_ns_ = s.time_ns;
+  const float max_dt_s = static_cast<float>(config_.filter.safeguards.max_dt_s);
+  StreamEvent e;
+  if (dt_s > max_dt_s) {
+    set_event(e, s.time_ns, "gap");
+    std::snprintf(e.text, sizeof e.text, "gap of %.3f s before this sample (more than max_dt_s = %.3f s): "
+                  "predicting over max_dt_s only", static_cast<double>(dt_s), static_cast<double>(max_dt_s));
+    sink.on_event(e);
+    dt_s = max_dt_s;
+  }
+  const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
+  const bool at_rest = rest_override_ && k < rest_override_->size() ? bool((*rest_override_)[static_cast<std::size_t>(k)])
+                                                                     : detector_.at_rest();
+  const unsigned skip = s.flags & (hal::kFlagSaturatedAccelX | hal::kFlagSaturatedAccelY |
+                                   hal::kFlagSaturatedAccelZ);
+  const unsigned status = ekf_.step(dt_s, accel, rate, at_rest, skip);
+  if (status & kStatusRejectedInput) {
+    ++summary_.rejected_samples;
+    set_event(e, s.time_ns, "rejected_sample");
+    std::snprintf(e.text, sizeof e.text, "sample not finite or bad time step: not fused");
+    sink.on_event(e);
+  }
+  if (s.flags & hal::kFlagGapBefore) {
+    set_event(e, s.time_ns, "dropped_samples");
+    std::snprintf(e.text, sizeof e.text, "samples lost before this one");
+    sink.on_event(e);
+  }
+  ++summary_.samples;
+  summary_.rest_samples += at_rest ? 1 : 0;
+  LiveEstimate est;
+  est.index = k;
+  est.time_ns = s.time_ns;
+  for (int i = 0; i < kSize; ++i) {
+    est.x[i] = ekf_.x()(i);
+    est.var[i] = ekf_.P()(i, i);
+  }
+  est.status = status;
+  est.at_rest = at_rest;
+  sink.on_estimate(est);
+
+  if (!config_.smoother.enabled) return;
+  const std::uint64_t index = history_.total_pushed();
+  history_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P(), status);
+  const std::uint64_t held = std::min<std::uint64_t>(index + 1, segment_limit_);
+  const std::uint64_t oldest = index + 1 - held;  // oldest entry a segment may start at
+  const std::int64_t margin_ns = static_cast<std::int64_t>(config_.smoother.margin_s * 1e9);
+  if (before_first_rest_) {
+    // The detector reports motion until its window has filled and min_rest_s has passed: a
+    // start at rest is no movement. A recording that starts moving gets its first segment
+    // (from the oldest sample held) when the first rest comes.
+    if (!at_rest) return;
+    before_first_rest_ = false;
+    const double warmup_s = static_cast<double>(config_.rest.window_samples) * static_cast<double>(dt_s) +
+                            config_.rest.min_rest_s + config_.smoother.margin_s;
+    if (static_cast<double>(s.time_ns - first_ns_) * 1e-9 > warmup_s) {
+      open_ = true;
+      segment_first_ = oldest;
+      rest_since_ = index;
+      rest_start_ns_ = s.time_ns;
+      first_truncated_ = segment_first_ > 0;
+      if (first_truncated_) {
+        set_event(e, s.time_ns, "smoother_overflow");
+        std::snprintf(e.text, sizeof e.text, "the recording starts moving for longer than the smoother "
+                      "history: only its last %zu samples are smoothed", segment_limit_);
+        sink.on_event(e);
+      }
+    }
+  } else if (!at_rest && !moving_) {  // a movement starts
+    moving_ = true;
+    if (!open_) {
+      open_ = true;
+      // back to the margin before the movement, but not into the last smoothed segment
+      std::uint64_t first = index;
+      while (first > oldest && s.time_ns - history_.at(first - 1).time_ns <= margin_ns &&
+             (!any_closed_ || first - 1 > previous_last_) &&
+             (!history_.has_hole() || first - 1 > history_.hole_last()))
+        --first;
+      segment_first_ = first;
+    }
+  } else if (at_rest && moving_) {
+    moving_ = false;
+    rest_since_ = index;
+    rest_start_ns_ = s.time_ns;
+  }
+  if (open_ && !moving_ && s.time_ns - rest_start_ns_ >= margin_ns && index >= rest_since_) {
+    close(segment_first_, index, first_truncated_, sink);
+    first_truncated_ = false;
+    open_ = false;
+    any_closed_ = true;
+    previous_last_ = index;
+  } else if (open_ && index - segment_first_ + 1 >= segment_limit_) {
+    // Longer than the ring: smooth what is held (fixed lag) and carry on with a new part.
+    set_event(e, s.time_ns, "smoother_overflow");
+    std::snprintf(e.text, sizeof e.text, "movement longer than the smoother history (%zu samples): "
+                  "smoothed the last %zu samples only; raise smoother.capacity_samples",
+                  segment_limit_, segment_limit_);
+    sink.on_event(e);
+    close(segment_first_, index, true, sink);
+    any_closed_ = true;
+    previous_last_ = index;
+    segment_first_ = index + 1;
+  }
+}
+
+bool smooth_segment(const AppConfig& config, const RtsSmoother& smoother, const SharedHistory& history,
+                    const SegmentJob& job, SmoothedSegment& seg, PipelineEvent* rejected_event) {
+  (void)config;
+  const std::uint64_t first = job.first, last = job.last;
+  if (!history.holds(first) || !history.holds(last) || last < first) return false;
+  seg.id = job.id;
+  seg.first = first;
+  seg.last = last;
+  seg.truncated = job.truncated;
+  seg.smoothed = true;
+  seg.rows.resize(static_cast<std::size_t>(last - first + 1));
+  // Guard: an RTS correction moves a state by a few filtered sigmas at most. A smoothed state
+  // that is not finite or lies beyond kMaxSigmas of the filtered one means the forward run was
+  // inconsistent (e.g. uncalibrated sensor errors): keep the filtered estimate and say so.
+  constexpr double kMaxSigmas = 20.0;
+  bool diverged = false;
+  char why[200] = "";
+  RtsSmoother& rts = const_cast<RtsSmoother&>(smoother);  // smooth() keeps no state between calls
+  rts.smooth(history, first, last, [&](const SmoothedSample& s) {
+    rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(s.index - first)];
+    row.time_ns = s.time_ns;
+    const HistoryEntry& f = history.at(s.index);
+    for (int i = 0; i < kSize; ++i) {
+      row.state[i] = static_cast<double>(s.x(i));
+      row.var[i] = static_cast<double>(s.var(i));
+      const int diag = i * kSize - i * (i - 1) / 2;  // (i, i) in the packed upper triangle
+      const double sigma = std::sqrt(std::max(0.0, static_cast<double>(f.P_packed[diag])));
+      const double moved = std::abs(row.state[i] - static_cast<double>(f.x[i]));
+      if (!diverged && i >= kAccel.offset && (!std::isfinite(row.state[i]) || moved > kMaxSigmas * sigma + 1e-6)) {
+        diverged = true;
+        std::snprintf(why, sizeof why, "%s moved by %.3g, %g filtered sigmas = %.3g", state::kNames[i], moved,
+                      kMaxSigmas, kMaxSigmas * sigma);
+      }
+    }
+  });
+  if (diverged) {
+    if (rejected_event)
+      *rejected_event = {seg.rows.front().time_ns, "smoother_rejected",
+                         "smoothing of segment " + std::to_string(seg.id) + " rejected (" + why +
+                             "): the filtered estimate is kept; the forward run is inconsistent, e.g. the sensor "
+                             "errors are not calibrated"};
+    seg.smoothed = false;
+    for (std::uint64_t k = first; k <= last; ++k) {  // the filtered estimate, for the summary
+      const HistoryEntry& f = history.at(k);
+      rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(k - first)];
+      for (int i = 0; i < kSize; ++i) {
+        row.state[i] = static_cast<double>(f.x[i]);
+        row.var[i] = static_cast<double>(f.P_packed[i * kSize - i * (i - 1) / 2]);
+      }
+    }
+  }
+  // the forward pass's fusion status of each sample (the history holds x and P only)
+  for (std::uint64_t k = first; k <= last; ++k) {
+    rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(k - first)];
+    row.status = history.status(k);
+    row.zero_velocity = (row.status & kStatusZeroVelocity) != 0;
+  }
+  seg.summary = summarize_segment(seg.id, seg.rows, seg.smoothed, seg.truncated);
+  return true;
+}
+
+Pipeline::Pipeline(const AppConfig& config) : config_(config) {}
+
+namespace {
+/// The batch run's sink: rows and events to the callbacks, each segment smoothed at once.
+class BatchSink : public StreamSink {
+ public:
+  BatchSink(const AppConfig& config, StreamingPipeline& pipeline, const Pipeline::EstimateFn& on_estimate,
+            const Pipeline::EventFn& on_event, const Pipeline::SegmentFn& on_segment)
+      : config_(config), pipeline_(pipeline), smoother_(config.filter), on_estimate_(on_estimate),
+        on_event_(on_event), on_segment_(on_segment) {}
+  void on_estimate(const LiveEstimate& e) override { on_estimate_(to_row(e)); }
+  void on_event(const StreamEvent& e) override { on_event_({e.time_ns, e.kind, e.text}); }
+  void on_segment(const SegmentJob& job) override {
+    PipelineEvent rejected{0, "", ""};
+    if (!smooth_segment(config_, smoother_, pipeline_.history(), job, seg_, &rejected)) return;
+    PipelineSummary& summary = pipeline_.summary();
+    ++summary.segments;
+    if (!seg_.smoothed) {
+      on_event_(rejected);
+      ++summary.rejected_segments;
+    }
+    if (on_segment_) on_segment_(seg_);
+  }
+
+ private:
+  const AppConfig& config_;
+  StreamingPipeline& pipeline_;
+  RtsSmoother smoother_;
+  SmoothedSegment seg_{0, 0, 0, {}, false, true, {}};
+  const Pipeline::EstimateFn& on_estimate_;
+  const Pipeline::EventFn& on_event_;
+  const Pipeline::SegmentFn& on_segment_;
+};
+}  // namespace
+
 PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
                               const EventFn& on_event, const SegmentFn& on_segment) {
-  PipelineSummary summary;
-  initialise(imu, on_event);
-  ring_.clear();
-  // Movement segments: open at the first moving sample (minus the margin), close once the
-  // sensor has been at rest for the margin again.
-  const bool smoothing = config_.smoother.enabled;
-  bool moving = false, open = false, before_first_rest = true, first_truncated = false;
-  std::uint64_t segment_first = 0, rest_since = 0, previous_last = 0;
-  bool any_closed = false;
-  std::int64_t rest_start_ns = 0;
-  const std::int64_t margin_ns = static_cast<std::int64_t>(config_.smoother.margin_s * 1e9);
-  std::int64_t previous_ns = imu.empty() ? 0 : imu.front().time_ns;
-  const float max_dt_s = static_cast<float>(config_.filter.safeguards.max_dt_s);
-  // The detector sees samples corrected by the current bias and scale estimates.
-  const std::size_t lookahead = static_cast<std::size_t>(std::max(0, config_.rest.lookahead_samples));
-  std::size_t detector_next = 0;
-  auto feed_detector = [&](std::size_t j) {
-    const Ekf::StateVec& x = ekf_.x();
-    const Vec3<float> accel_corrected = (vec(imu[j].accel_sensor_mps2) - x.segment<3>(kBiasAccel.offset))
-                                            .cwiseQuotient(x.segment<3>(kScaleAccel.offset));
-    const Vec3<float> rate_corrected = vec(imu[j].rate_sensor_radps) - x.segment<3>(kBiasRate.offset);
-    const std::int64_t before_ns = j > 0 ? imu[j - 1].time_ns : imu[j].time_ns;
-    const float dt_s = std::min(static_cast<float>(static_cast<double>(imu[j].time_ns - before_ns) * 1e-9),
-                                static_cast<float>(config_.filter.safeguards.max_dt_s));
-    detector_.update(accel_corrected, rate_corrected, dt_s);
-  };
-  for (std::size_t k = 0; k < imu.size(); ++k) {
-    const hal::ImuSample& s = imu[k];
-    float dt_s = static_cast<float>(static_cast<double>(s.time_ns - previous_ns) * 1e-9);
-    previous_ns = s.time_ns;
-    if (dt_s > max_dt_s) {
-      char text[160];
-      std::snprintf(text, sizeof text, "gap of %.3f s before this sample (more than max_dt_s = %.3f s): "
-                    "predicting over max_dt_s only", static_cast<double>(dt_s), static_cast<double>(max_dt_s));
-      on_event({s.time_ns, "gap", text});
-      dt_s = max_dt_s;
-    }
-    const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
-    // The detector runs `lookahead` samples ahead of the filter (see RestDetectorParams).
-    while (detector_next < imu.size() && detector_next <= k + lookahead) feed_detector(detector_next++);
-    const bool at_rest = rest_override_.size() == imu.size() ? bool(rest_override_[k]) : detector_.at_rest();
-    const unsigned skip = s.flags & (hal::kFlagSaturatedAccelX | hal::kFlagSaturatedAccelY |
-                                     hal::kFlagSaturatedAccelZ);
-    const unsigned status = ekf_.step(dt_s, accel, rate, at_rest, skip);
-    if (status & kStatusRejectedInput) {
-      ++summary.rejected_samples;
-      on_event({s.time_ns, "rejected_sample", "sample not finite or bad time step: not fused"});
-    }
-    if (s.flags & hal::kFlagGapBefore) on_event({s.time_ns, "dropped_samples", "samples lost before this one"});
-    ++summary.samples;
-    summary.rest_samples += at_rest ? 1 : 0;
-    rec::EstimateRow row;
-    row.time_ns = s.time_ns;
-    for (int i = 0; i < kSize; ++i) {
-      row.state[i] = static_cast<double>(ekf_.x()(i));
-      row.var[i] = static_cast<double>(ekf_.P()(i, i));
-    }
-    row.zero_velocity = (status & kStatusZeroVelocity) != 0;
-    row.status = status;
-    on_estimate(row);
-
-    if (!smoothing) continue;
-    const std::uint64_t index = ring_.total_pushed();
-    ring_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P());
-    status_ring_[static_cast<std::size_t>(index % status_ring_.size())] = status;
-    if (before_first_rest) {
-      // The detector reports motion until its window has filled and min_rest_s has passed: a
-      // start at rest is no movement. A recording that starts moving gets its first segment
-      // (from the oldest sample held) when the first rest comes.
-      if (!at_rest) continue;
-      before_first_rest = false;
-      const double warmup_s = static_cast<double>(config_.rest.window_samples) * static_cast<double>(dt_s) +
-                              config_.rest.min_rest_s + config_.smoother.margin_s;
-      if (static_cast<double>(s.time_ns - imu.front().time_ns) * 1e-9 > warmup_s) {
-        open = true;
-        segment_first = ring_.oldest_index();
-        rest_since = index;
-        rest_start_ns = s.time_ns;
-        first_truncated = segment_first > 0;
-        if (first_truncated)
-          on_event({s.time_ns, "smoother_overflow", "the recording starts moving for longer than the smoother "
-                    "history: only its last " + std::to_string(ring_.capacity()) + " samples are smoothed"});
-      }
-    } else if (!at_rest && !moving) {  // a movement starts
-      moving = true;
-      if (!open) {
-        open = true;
-        // back to the margin before the movement, but not into the last smoothed segment
-        std::uint64_t first = index;
-        while (first > ring_.oldest_index() && s.time_ns - ring_.at(first - 1).time_ns <= margin_ns &&
-               (!any_closed || first - 1 > previous_last))
-          --first;
-        segment_first = first;
-      }
-    } else if (at_rest && moving) {
-      moving = false;
-      rest_since = index;
-      rest_start_ns = s.time_ns;
-    }
-    if (open && !moving && s.time_ns - rest_start_ns >= margin_ns && index >= rest_since) {
-      close_segment(segment_first, index, first_truncated, on_segment, on_event, summary);
-      first_truncated = false;
-      open = false;
-      any_closed = true;
-      previous_last = index;
-    } else if (open && index - segment_first + 1 >= ring_.capacity()) {
-      // Longer than the ring: smooth what is held (fixed lag) and carry on with a new part.
-      char text[200];
-      std::snprintf(text, sizeof text, "movement longer than the smoother history (%zu samples): "
-                    "smoothed the last %zu samples only; raise smoother.capacity_samples",
-                    ring_.capacity(), ring_.capacity());
-      on_event({s.time_ns, "smoother_overflow", text});
-      close_segment(segment_first, index, true, on_segment, on_event, summary);
-      any_closed = true;
-      previous_last = index;
-      segment_first = index + 1;
-    }
+  // The initialisation interval holds exactly the samples of the first init.duration_s.
+  std::size_t init_samples = 0;
+  if (!imu.empty()) {
+    const std::int64_t end_ns = imu.front().time_ns + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
+    while (init_samples < imu.size() && imu[init_samples].time_ns <= end_ns) ++init_samples;
   }
-  if (smoothing && open && ring_.total_pushed() > segment_first + 1 && ring_.holds(segment_first)) {
-    close_segment(segment_first, ring_.total_pushed() - 1, false, on_segment, on_event, summary);  // end of run
-  }
-  summary.counters = ekf_.counters();
-  return summary;
+  StreamingPipeline p(config_, init_samples, 0);
+  if (rest_override_.size() == imu.size()) p.set_rest_override(&rest_override_);
+  BatchSink sink(config_, p, on_estimate, on_event, on_segment);
+  for (const auto& s : imu) p.push(s, sink);
+  p.finish(sink);
+  return p.summary();
 }
 
 }  // namespace jt::app

@@ -83,8 +83,10 @@ class RtsSmoother {
   explicit RtsSmoother(const FilterParams& params);
 
   /// Smooths entries [first, last] of `ring` (both held). Calls `out` for last..first.
-  template <typename Out>
-  SmootherStats smooth(const HistoryRing& ring, std::uint64_t first, std::uint64_t last, Out&& out);
+  /// `Ring` is HistoryRing or any type with holds(index) and at(index) (e.g. the run loop's
+  /// ring shared between the real-time and the smoother thread).
+  template <typename Ring, typename Out>
+  SmootherStats smooth(const Ring& ring, std::uint64_t first, std::uint64_t last, Out&& out);
 
   static constexpr int kErr = state::kSize - 1;  ///< tangent-space dimension (24)
   using ErrVec = Eigen::Matrix<double, kErr, 1>;
@@ -128,8 +130,8 @@ class RtsSmoother {
   FilterParams params_;
 };
 
-template <typename Out>
-SmootherStats RtsSmoother::smooth(const HistoryRing& ring, std::uint64_t first, std::uint64_t last,
+template <typename Ring, typename Out>
+SmootherStats RtsSmoother::smooth(const Ring& ring, std::uint64_t first, std::uint64_t last,
                                   Out&& out) {
   SmootherStats stats;
   if (!ring.holds(first) || !ring.holds(last) || last < first) return stats;

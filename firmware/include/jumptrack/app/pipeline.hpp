@@ -1,8 +1,10 @@
-// The per-sample pipeline of `jumptrack filter` (and later of `jumptrack run`): rest
+// The per-sample pipeline of `jumptrack filter` and `jumptrack run`: rest
 // detection on bias-corrected samples, the float EKF, and one estimate row per sample.
 #pragma once
 
+#include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,161 @@ struct SmoothedSegment {
   rec::SegmentRow summary;  ///< summarize_segment() of rows
 };
 
+/// An event of the per-sample path: fixed size, `kind` a string literal, so that the
+/// real-time thread can report without allocating.
+struct StreamEvent {
+  std::int64_t time_ns = 0;
+  const char* kind = "";
+  char text[224] = {};
+};
+
+/// The live estimate of one sample, in the filter's float.
+struct LiveEstimate {
+  std::uint64_t index = 0;  ///< sample index of the run (0, 1, ...)
+  std::int64_t time_ns = 0;
+  float x[state::kSize] = {};
+  float var[state::kSize] = {};  ///< diagonal of P
+  std::uint32_t status = 0;      ///< fusion status bits (kStatus*)
+  bool at_rest = false;          ///< the rest decision used for this sample
+};
+
+/// A closed movement to smooth: sample indices [first, last] held in the history.
+struct SegmentJob {
+  std::int64_t id = 0;
+  std::uint64_t first = 0, last = 0;
+  bool truncated = false;
+};
+
+/// The filter history the smoother reads (x, P and the fusion status per sample), written by
+/// the forward filter and read by the smoother, possibly on another thread:
+///  - the writer stores an entry, then publishes the new count (release); a reader's holds()
+///    loads it (acquire), so an entry it sees held is completely written;
+///  - segments handed to a reader are pinned: note_handed(first) by the writer, note_done() by
+///    the reader when it no longer reads them (release / acquire). The writer never overwrites
+///    a pinned entry; when it would, it leaves that slot alone (a hole: hole_last()), and the
+///    segment logic starts no segment before the hole. So the ring needs capacity = longest
+///    segment + the samples that arrive while the smoother is busy (the headroom).
+class SharedHistory {
+ public:
+  static constexpr std::size_t kMaxPinned = 256;  ///< segments handed and not yet done
+
+  explicit SharedHistory(std::size_t capacity);
+
+  std::size_t capacity() const { return capacity_; }
+  std::uint64_t total_pushed() const { return total_.load(std::memory_order_acquire); }
+  bool holds(std::uint64_t index) const {
+    const std::uint64_t total = total_pushed();
+    return index < total && total - index <= capacity_;
+  }
+  const HistoryEntry& at(std::uint64_t index) const { return entries_[slot(index)]; }
+  std::uint32_t status(std::uint64_t index) const { return status_[slot(index)]; }
+
+  // Writer side.
+  void clear();
+  /// Appends one entry. false: the slot was pinned and left alone (the index became a hole).
+  bool push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
+            std::uint32_t status);
+  /// The last index not stored because of a pin (none: no_hole()).
+  std::uint64_t hole_last() const { return hole_last_; }
+  bool has_hole() const { return has_hole_; }
+  /// A segment from `first` was handed to the reader. false: too many pinned (not pinned).
+  bool note_handed(std::uint64_t first);
+
+  // Reader side: the oldest handed segment is finished.
+  void note_done() { done_.fetch_add(1, std::memory_order_release); }
+
+ private:
+  std::size_t slot(std::uint64_t index) const { return static_cast<std::size_t>(index % capacity_); }
+
+  std::size_t capacity_;
+  std::unique_ptr<HistoryEntry[]> entries_;
+  std::unique_ptr<std::uint32_t[]> status_;
+  std::atomic<std::uint64_t> total_{0};
+  std::uint64_t hole_last_ = 0;
+  bool has_hole_ = false;
+  std::uint64_t pinned_first_[kMaxPinned] = {};
+  std::uint64_t handed_ = 0;
+  std::atomic<std::uint64_t> done_{0};
+};
+
+/// Where the streaming pipeline's outputs go (called on the thread that calls push()).
+class StreamSink {
+ public:
+  virtual ~StreamSink() = default;
+  virtual void on_estimate(const LiveEstimate& estimate) = 0;
+  virtual void on_event(const StreamEvent& event) = 0;
+  /// A movement closed; its entries stay in the history until the smoother is done with them.
+  virtual void on_segment(const SegmentJob& job) = 0;
+};
+
+/// The per-sample path of `jumptrack filter` and `jumptrack run` as a step function: push one
+/// sample, get its estimate. Two fixed delays: the first init.duration_s of samples are held
+/// until the initial tilt and gyro bias are known, and the rest detector runs
+/// lookahead_samples ahead of the filter (a small delay line). No heap after construction.
+class StreamingPipeline {
+ public:
+  /// `max_init_samples`: how many samples the initialisation interval can hold (beyond that
+  /// the filter initialises from those held). `history_headroom`: ring entries beyond
+  /// smoother.capacity_samples, for a smoother that runs on another thread (0 when it runs
+  /// inside on_segment).
+  StreamingPipeline(const AppConfig& config, std::size_t max_init_samples, std::size_t history_headroom);
+
+  void push(const hal::ImuSample& sample, StreamSink& sink);
+  /// End of data: filters the samples still delayed and closes an open movement.
+  void finish(StreamSink& sink);
+
+  /// Rest flags per sample index instead of the detector's (must outlive the run); null: off.
+  void set_rest_override(const std::vector<bool>* at_rest) { rest_override_ = at_rest; }
+
+  const SharedHistory& history() const { return history_; }
+  SharedHistory& history() { return history_; }
+  const PipelineSummary& summary() const { return summary_; }
+  /// Counted by the caller's smoother (the pipeline only closes segments).
+  PipelineSummary& summary() { return summary_; }
+  const Ekf& ekf() const { return ekf_; }
+
+ private:
+  void initialise(StreamSink& sink);
+  void feed_detector(const hal::ImuSample& s);
+  void filter_one(const hal::ImuSample& s, StreamSink& sink);
+  void close(std::uint64_t first, std::uint64_t last, bool truncated, StreamSink& sink);
+
+  AppConfig config_;
+  Ekf ekf_;
+  RestDetector detector_;
+  SharedHistory history_;
+  std::size_t segment_limit_;  ///< longest segment smoothed at once (smoother.capacity_samples)
+  PipelineSummary summary_;
+  const std::vector<bool>* rest_override_ = nullptr;
+
+  // initialisation interval
+  std::vector<hal::ImuSample> init_;  ///< reserved at construction
+  std::size_t init_max_ = 1;
+  bool initialised_ = false, any_sample_ = false;
+  std::int64_t first_ns_ = 0;
+  // detector delay line
+  static constexpr std::size_t kDelay = RestDetector::kMaxWindow + 1;
+  hal::ImuSample delay_[kDelay];
+  std::size_t delay_head_ = 0, delay_size_ = 0, lookahead_ = 0;
+  std::int64_t detector_prev_ns_ = 0;
+  bool detector_any_ = false;
+  // filter
+  std::uint64_t next_index_ = 0;
+  std::int64_t previous_ns_ = 0;
+  // segments
+  bool moving_ = false, open_ = false, before_first_rest_ = true, first_truncated_ = false;
+  std::uint64_t segment_first_ = 0, rest_since_ = 0, previous_last_ = 0;
+  bool any_closed_ = false;
+  std::int64_t rest_start_ns_ = 0;
+  std::int64_t segments_closed_ = 0;
+};
+
+/// The RTS pass over one closed segment from the history, with the divergence guard, into
+/// `seg` (rows reused: no allocation once they have held the longest segment).
+/// Returns false when the segment's entries are no longer held (nothing written).
+bool smooth_segment(const AppConfig& config, const RtsSmoother& smoother, const SharedHistory& history,
+                    const SegmentJob& job, SmoothedSegment& seg, PipelineEvent* rejected_event);
+
 class Pipeline {
  public:
   using EstimateFn = std::function<void(const rec::EstimateRow&)>;
@@ -69,17 +226,11 @@ class Pipeline {
   void set_rest_override(std::vector<bool> at_rest) { rest_override_ = std::move(at_rest); }
 
  private:
-  void initialise(const std::vector<hal::ImuSample>& imu, const EventFn& on_event);
-  void close_segment(std::uint64_t first, std::uint64_t last, bool truncated, const SegmentFn& on_segment,
-                     const EventFn& on_event, PipelineSummary& summary);
-
   AppConfig config_;
-  Ekf ekf_;
-  RestDetector detector_;
-  HistoryRing ring_;
-  RtsSmoother smoother_;
-  std::vector<std::uint32_t> status_ring_;  ///< fusion status per ring entry (same indexing)
   std::vector<bool> rest_override_;
 };
+
+/// The estimate row of the recording from a live estimate.
+rec::EstimateRow to_row(const LiveEstimate& e);
 
 }  // namespace jt::app
