@@ -11,9 +11,13 @@ add_library(jt_app STATIC
   src/segment_summary.cpp
   src/calibration_file.cpp
   src/live_calibration.cpp
+  src/sim_source.cpp
+  src/run_loop.cpp
+  src/board_files.cpp
 )
 target_include_directories(jt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(jt_app PUBLIC jt_core jt_hal jt_recording PRIVATE tomlplusplus::tomlplusplus)
+find_package(Threads REQUIRED)
+target_link_libraries(jt_app PUBLIC jt_core jt_hal jt_recording Threads::Threads PRIVATE jt_host_sim tomlplusplus::tomlplusplus)
 jt_set_warnings(jt_app)
 
 add_executable(jumptrack
@@ -27,6 +31,7 @@ add_executable(jumptrack
   src/cli/cmd_import.cpp
   src/cli/cmd_calibrate.cpp
   src/cli/cmd_allan.cpp
+  src/cli/cmd_run.cpp
 )
 target_link_libraries(jumptrack PRIVATE jt_app jt_host_sim jt_recording CLI11::CLI11)
 target_compile_definitions(jumptrack PRIVATE JT_SOFTWARE_VERSION="${PROJECT_VERSION}")

@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <cstring>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -104,6 +105,61 @@ Binding block_sigma_key(Block block) {
           [block](const AppConfig& c) { return fmt(c.filter.initial.sigma0[block.offset]); }};
 }
 
+/// An integer within [lo, hi] (fixed-size fields of the device table).
+template <typename T, typename Get> Binding bounded_key(Get get, std::int64_t lo, std::int64_t hi) {
+  return {"an integer in " + std::to_string(lo) + ".." + std::to_string(hi),
+          [get, lo, hi](const toml::node& n, AppConfig& c) {
+            auto v = n.value_exact<std::int64_t>();
+            if (!v || *v < lo || *v > hi) return false;
+            get(c) = static_cast<T>(*v);
+            return true;
+          },
+          [get](const AppConfig& c) { return std::to_string(static_cast<std::int64_t>(get(const_cast<AppConfig&>(c)))); }};
+}
+
+/// One of a fixed list of names, stored as the matching enum value.
+template <typename E, typename Get>
+Binding enum_key(Get get, std::vector<std::pair<std::string, E>> names) {
+  std::string expected = "one of";
+  for (std::size_t i = 0; i < names.size(); ++i) expected += (i ? ", \"" : " \"") + names[i].first + "\"";
+  return {expected,
+          [get, names](const toml::node& n, AppConfig& c) {
+            auto v = n.value_exact<std::string>();
+            if (!v) return false;
+            for (const auto& [name, value] : names)
+              if (name == *v) { get(c) = value; return true; }
+            return false;
+          },
+          [get, names](const AppConfig& c) {
+            for (const auto& [name, value] : names)
+              if (value == get(const_cast<AppConfig&>(c))) return "\"" + name + "\"";
+            return std::string("\"\"");
+          }};
+}
+
+/// A string into a fixed char array (hal::DeviceConfig has no heap).
+template <typename Get> Binding name_key(Get get) {
+  return {"a string of at most " + std::to_string(hal::kNameMax - 1) + " bytes",
+          [get](const toml::node& n, AppConfig& c) {
+            auto v = n.value_exact<std::string>();
+            if (!v || v->size() >= hal::kNameMax) return false;
+            char* dst = get(c);
+            std::memcpy(dst, v->c_str(), v->size() + 1);
+            return true;
+          },
+          [get](const AppConfig& c) { return "\"" + std::string(get(const_cast<AppConfig&>(c))) + "\""; }};
+}
+
+/// Marks the configuration as having a [device] table when any of its keys is read.
+Binding device(Binding b) {
+  auto read = b.read;
+  b.read = [read](const toml::node& n, AppConfig& c) {
+    c.has_device = true;
+    return read(n, c);
+  };
+  return b;
+}
+
 #define JT_FIELD(expr) [](AppConfig & c) -> auto& { return c.expr; }
 
 std::map<std::string, Binding> make_bindings() {
@@ -166,6 +222,50 @@ std::map<std::string, Binding> make_bindings() {
     m["sim.jump_height_m"] = number_key(JT_FIELD(sim.jump_height_m));
     m["sim.timestamp_jitter_s"] = number_key(JT_FIELD(sim.timestamp_jitter_s));
     m["sim.drop_probability"] = number_key(JT_FIELD(sim.drop_probability));
+    m["log.path"] = string_key(JT_FIELD(log.path));
+    m["log.dir"] = string_key(JT_FIELD(log.dir));
+    m["log.synchronous"] = string_key(JT_FIELD(log.synchronous));
+    m["log.commit_interval_s"] = number_key(JT_FIELD(log.commit_interval_s));
+    m["log.rotate_size_mb"] = number_key(JT_FIELD(log.rotate_size_mb));
+    m["log.rotate_duration_s"] = number_key(JT_FIELD(log.rotate_duration_s));
+    m["log.min_free_mb"] = number_key(JT_FIELD(log.min_free_mb));
+    m["run.sample_queue_capacity"] = bounded_key<int>(JT_FIELD(run.sample_queue_capacity), 16, 1 << 22);
+    m["run.estimate_queue_capacity"] = bounded_key<int>(JT_FIELD(run.estimate_queue_capacity), 16, 1 << 22);
+    m["run.event_queue_capacity"] = bounded_key<int>(JT_FIELD(run.event_queue_capacity), 16, 1 << 20);
+    m["run.smoothed_queue_capacity"] = bounded_key<int>(JT_FIELD(run.smoothed_queue_capacity), 16, 1 << 22);
+    m["run.smoother_headroom_samples"] = bounded_key<int>(JT_FIELD(run.smoother_headroom_samples), 0, 1 << 22);
+    m["run.realtime"] = bool_key(JT_FIELD(run.realtime));
+    m["run.realtime_priority"] = bounded_key<int>(JT_FIELD(run.realtime_priority), 1, 99);
+    m["run.stream_rate_hz"] = number_key(JT_FIELD(run.stream_rate_hz));
+    m["mounting.roll_deg"] = number_key(JT_FIELD(mounting.roll_deg));
+    m["mounting.pitch_deg"] = number_key(JT_FIELD(mounting.pitch_deg));
+    m["mounting.yaw_deg"] = number_key(JT_FIELD(mounting.yaw_deg));
+    m["mounting.report_body_frame"] = bool_key(JT_FIELD(mounting.report_body_frame));
+    using hal::ChipKind;
+    m["device.chip"] = device(enum_key<ChipKind>(JT_FIELD(device.chip),
+        {{"icm42688", ChipKind::kIcm42688}, {"mpu6050", ChipKind::kMpu6050}, {"mpu6500", ChipKind::kMpu6500},
+         {"mpu9250", ChipKind::kMpu9250}, {"icm20602", ChipKind::kIcm20602}}));
+    m["device.bus"] = device(enum_key<hal::BusKind>(JT_FIELD(device.bus),
+        {{"spi", hal::BusKind::kSpi}, {"i2c", hal::BusKind::kI2c}}));
+    m["device.path"] = device(name_key([](AppConfig& c) -> char* { return c.device.path; }));
+    m["device.spi_speed_hz"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.spi_speed_hz), 100000, 50000000));
+    m["device.spi_mode"] = device(bounded_key<std::uint8_t>(JT_FIELD(device.spi_mode), 0, 3));
+    m["device.i2c_address"] = device(bounded_key<std::uint8_t>(JT_FIELD(device.i2c_address), 0x08, 0x77));
+    m["device.odr_hz"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.odr_hz), 1, 32000));
+    m["device.accel_range_g"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.accel_range_g), 2, 16));
+    m["device.gyro_range_dps"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.gyro_range_dps), 15, 2000));
+    m["device.watermark_samples"] = device(bounded_key<std::uint16_t>(JT_FIELD(device.watermark_samples), 1, 512));
+    m["device.max_consecutive_failures"] =
+        device(bounded_key<std::uint16_t>(JT_FIELD(device.max_consecutive_failures), 1, 1000));
+    m["device.data_ready.gpio_chip"] =
+        device(name_key([](AppConfig& c) -> char* { return c.device.data_ready.gpio_chip; }));
+    m["device.data_ready.line_offset"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.data_ready.line_offset), 0, 1023));
+    m["device.data_ready.edge"] = device(enum_key<hal::EdgeKind>(JT_FIELD(device.data_ready.edge),
+        {{"rising", hal::EdgeKind::kRising}, {"falling", hal::EdgeKind::kFalling}}));
+    m["device.data_ready.bias"] = device(enum_key<hal::BiasKind>(JT_FIELD(device.data_ready.bias),
+        {{"as-is", hal::BiasKind::kAsIs}, {"disabled", hal::BiasKind::kDisabled}, {"pull-up", hal::BiasKind::kPullUp},
+         {"pull-down", hal::BiasKind::kPullDown}}));
+    m["device.data_ready.timeout_ms"] = device(bounded_key<std::int32_t>(JT_FIELD(device.data_ready.timeout_ms), 1, 60000));
     return m;
   }
 }
@@ -243,6 +343,27 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
     return Error{origin + ": key 'rest_detector.adaptive_window_samples' must be in 1.." +
                  std::to_string(RestDetector::kMaxAdaptiveWindow) + ", found " +
                  std::to_string(config.rest.adaptive_window_samples)};
+  if (config.log.synchronous != "off" && config.log.synchronous != "normal" && config.log.synchronous != "full" &&
+      config.log.synchronous != "extra")
+    return Error{origin + ": key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\", found \"" +
+                 config.log.synchronous + "\""};
+  for (const auto& [key, v] : {std::pair<const char*, double>{"log.commit_interval_s", config.log.commit_interval_s},
+                               {"run.stream_rate_hz", config.run.stream_rate_hz}})
+    if (!(v > 0)) return Error{origin + ": key '" + key + "' must be > 0, found " + std::to_string(v)};
+  for (const auto& [key, v] : {std::pair<const char*, double>{"log.rotate_size_mb", config.log.rotate_size_mb},
+                               {"log.rotate_duration_s", config.log.rotate_duration_s},
+                               {"log.min_free_mb", config.log.min_free_mb}})
+    if (!(v >= 0)) return Error{origin + ": key '" + key + "' must be >= 0 (0 = off), found " + std::to_string(v)};
+  if (config.has_device) {
+    const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
+    const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;
+    if (g != 2 && g != 4 && g != 8 && g != 16)
+      return Error{origin + ": key 'device.accel_range_g' expects 2, 4, 8 or 16, found " + std::to_string(g)};
+    if (dps != 250 && dps != 500 && dps != 1000 && dps != 2000 && !(icm && (dps == 15 || dps == 31 || dps == 62 || dps == 125)))
+      return Error{origin + ": key 'device.gyro_range_dps' expects 250, 500, 1000 or 2000, found " + std::to_string(dps)};
+    if (config.device.bus == hal::BusKind::kSpi && config.device.chip == hal::ChipKind::kMpu6050)
+      return Error{origin + ": key 'device.bus': the MPU-6050 has no SPI, expects \"i2c\""};
+  }
   if (config.rest.lookahead_samples < 0 || config.rest.lookahead_samples > RestDetector::kMaxWindow)
     return Error{origin + ": key 'rest_detector.lookahead_samples' must be in 0.." +
                  std::to_string(RestDetector::kMaxWindow) + ", found " + std::to_string(config.rest.lookahead_samples)};
@@ -264,6 +385,7 @@ std::string to_toml(const AppConfig& config) {
   // Group keys by their section, in the map's (sorted) order.
   std::map<std::string, std::vector<std::string>> sections;
   for (const auto& [name, b] : bindings()) {
+    if (!config.has_device && name.rfind("device.", 0) == 0) continue;  // no [device] table
     const size_t dot = name.rfind('.');
     sections[name.substr(0, dot)].push_back(name.substr(dot + 1) + " = " + b.write(config));
   }

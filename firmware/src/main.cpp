@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
       jt::cli::add_import(app),
       jt::cli::add_calibrate(app),
       jt::cli::add_allan(app),
+      jt::cli::add_run(app),
   };
 
   CLI11_PARSE(app, argc, argv);

@@ -30,6 +30,7 @@ Command add_segments(CLI::App& app);
 Command add_import(CLI::App& app);
 Command add_calibrate(CLI::App& app);
 Command add_allan(CLI::App& app);
+Command add_run(CLI::App& app);
 
 // Shared helpers (common.cpp).
 /// Prints "jumptrack: <message>" to stderr and returns 1 (the exit code).

@@ -8,6 +8,7 @@
 #include "jumptrack/app/status.hpp"
 #include "jumptrack/core/params.hpp"
 #include "jumptrack/core/rest_detector.hpp"
+#include "jumptrack/hal/device_config.hpp"
 
 namespace jt::app {
 
@@ -39,12 +40,49 @@ struct SimConfig {
   double drop_probability = 0.0;    ///< each sample lost with this probability
 };
 
+/// Where and how `jumptrack run` records (docs/logging.md).
+struct LogConfig {
+  std::string path;  ///< fixed recording file; "" = a name in `dir` (or -o)
+  std::string dir;   ///< directory for run-<bootid8>-<counter>.db names (no real-time clock needed)
+  /// SQLite PRAGMA synchronous: off | normal | full | extra. normal: in WAL mode a commit is
+  /// not fsynced, only checkpoints are: an SD card sees few syncs; a power cut can lose the
+  /// commits since the last sync but never corrupts the file (docs/logging.md).
+  std::string synchronous = "normal";
+  double commit_interval_s = 0.1;  ///< batched commits: one transaction per interval
+  double rotate_size_mb = 0.0;     ///< a new file past this size (0: off)
+  double rotate_duration_s = 0.0;  ///< a new file after this long (0: off)
+  double min_free_mb = 100.0;      ///< refuse to start below this free space in the log directory
+};
+
+/// Queues and threads of `jumptrack run` (docs/logging.md states the sizes against disk stalls).
+struct RunConfig {
+  int sample_queue_capacity = 16384;    ///< raw samples to the logger: 16.4 s at 1 kHz
+  int estimate_queue_capacity = 16384;  ///< live estimates to the logger: 16.4 s at 1 kHz
+  int event_queue_capacity = 1024;
+  int smoothed_queue_capacity = 8192;   ///< smoothed rows to the logger (the smoother waits)
+  int smoother_headroom_samples = 10000;  ///< history beyond smoother.capacity_samples: 10 s at 1 kHz
+  bool realtime = true;         ///< try SCHED_FIFO and mlockall (a warning when not permitted)
+  int realtime_priority = 50;   ///< SCHED_FIFO priority 1..99
+  double stream_rate_hz = 10.0; ///< --stream lines per second
+};
+
+/// Sensor-to-body mounting rotation (roll, then pitch, then yaw about the sensor axes).
+struct MountingConfig {
+  double roll_deg = 0.0, pitch_deg = 0.0, yaw_deg = 0.0;
+  bool report_body_frame = false;  ///< --stream attitude of the body instead of the sensor
+};
+
 struct AppConfig {
   FilterParams filter;
   RestDetectorParams rest;
   InitOptions init;
   SmootherConfig smoother;
   SimConfig sim;
+  LogConfig log;
+  RunConfig run;
+  MountingConfig mounting;
+  hal::DeviceConfig device;
+  bool has_device = false;  ///< the file has a [device] table
   std::string source_path;  ///< the file it came from ("" for defaults)
 };
 

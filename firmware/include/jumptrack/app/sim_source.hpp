@@ -1,0 +1,51 @@
+// `jumptrack run --source sim:cube|jump|static` for now: an hal::ImuSource over samples the
+// direct simulator generated before the run (host_sim), paced against CLOCK_MONOTONIC like a
+// chip's FIFO (each read waits for the samples whose time has come) or as fast as possible.
+// To be replaced by host_sim's EmulatedChipSource (simulated motion -> register-level chip
+// emulator -> the real driver) once that is merged; the run loop sees only hal::ImuSource.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "jumptrack/app/config.hpp"
+#include "jumptrack/app/status.hpp"
+#include "jumptrack/hal/imu_source.hpp"
+
+namespace jt::app {
+
+class SimSource : public hal::ImuSource {
+ public:
+  /// `paced`: deliver in real time (sample times relative to start()); else at once.
+  SimSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name);
+
+  hal::Status start() override;
+  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+                   hal::SourceRead& result) override;
+  bool poll_event(hal::SourceEvent& event) override;
+  double nominal_rate_hz() const override { return rate_hz_; }
+  const char* name() const override { return name_.c_str(); }
+  std::uint64_t lost_samples() const override { return lost_; }
+
+ private:
+  std::vector<hal::ImuSample> samples_;
+  double rate_hz_;
+  bool paced_;
+  std::string name_;
+  std::size_t next_ = 0;
+  std::int64_t start_ns_ = 0;   ///< CLOCK_MONOTONIC at start()
+  std::int64_t first_ns_ = 0;   ///< time of the first sample
+  std::uint64_t lost_ = 0;
+  bool end_reported_ = false, end_pending_ = false;
+};
+
+/// Simulates `motion` (cube, jump, static) with the configuration's [sim] table; duration_s > 0
+/// extends it (the simulator holds still at the end). The error names the motion and the fix.
+Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
+                                                     double duration_s);
+
+/// CLOCK_MONOTONIC in nanoseconds.
+std::int64_t monotonic_ns();
+
+}  // namespace jt::app

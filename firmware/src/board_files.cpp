@@ -1,0 +1,77 @@
+#include "jumptrack/app/board_files.hpp"
+
+#include <dirent.h>
+#include <sys/statvfs.h>
+
+#include <cctype>
+#include <cstdio>
+#include <fstream>
+
+namespace jt::app {
+
+std::string boot_id8(const std::string& boot_id_path) {
+  std::ifstream f(boot_id_path);
+  std::string id;
+  if (!(f >> id)) return "nobootid";
+  std::string hex;
+  for (char c : id)
+    if (std::isxdigit(static_cast<unsigned char>(c)) && hex.size() < 8) hex += c;
+  return hex.size() == 8 ? hex : "nobootid";
+}
+
+int run_counter(const std::string& name) {
+  // run-XXXXXXXX-NNNN.db
+  if (name.size() < 12 || name.rfind("run-", 0) != 0 || name.compare(name.size() - 3, 3, ".db") != 0) return -1;
+  const std::size_t dash = name.rfind('-');
+  if (dash == std::string::npos || dash < 4) return -1;
+  const std::string digits = name.substr(dash + 1, name.size() - 3 - dash - 1);
+  if (digits.empty() || digits.size() > 9) return -1;
+  for (char c : digits)
+    if (!std::isdigit(static_cast<unsigned char>(c))) return -1;
+  return std::stoi(digits);
+}
+
+std::string run_name(const std::string& dir, const std::string& id, int counter) {
+  char name[64];
+  std::snprintf(name, sizeof name, "run-%s-%04d.db", id.c_str(), counter);
+  return (dir.empty() || dir.back() == '/' ? dir : dir + "/") + name;
+}
+
+std::string next_run_name(const std::string& dir, const std::string& id) {
+  int highest = 0;
+  if (DIR* d = opendir(dir.empty() ? "." : dir.c_str())) {
+    while (const dirent* e = readdir(d)) highest = std::max(highest, run_counter(e->d_name));
+    closedir(d);
+  }
+  return run_name(dir, id, highest + 1);
+}
+
+Result<std::uint64_t> free_bytes(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  struct statvfs st {};
+  if (statvfs(dir.c_str(), &st) != 0)
+    return Error{dir + ": cannot check the free space (statvfs failed): does the log directory exist?"};
+  return static_cast<std::uint64_t>(st.f_bavail) * static_cast<std::uint64_t>(st.f_frsize);
+}
+
+Result<Unit> check_free_space(const std::string& path, double min_free_mb) {
+  auto free = free_bytes(path);
+  if (!free.ok()) return Error{free.error()};
+  const double free_mb = static_cast<double>(free.value()) / 1e6;
+  if (free_mb < min_free_mb) {
+    char text[256];
+    std::snprintf(text, sizeof text, "only %.1f MB free, below log.min_free_mb = %.1f MB: free some space "
+                  "(old recordings) or lower log.min_free_mb", free_mb, min_free_mb);
+    return Error{path + ": " + text};
+  }
+  return Unit{};
+}
+
+Result<std::unique_ptr<hal::ImuSource>> open_device_source(const hal::DeviceConfig& device) {
+  (void)device;
+  return Error{"chip sources are not built in this version: use --source sim:cube|sim:jump|sim:static, or a "
+               "build with the HAL chip drivers"};
+}
+
+}  // namespace jt::app

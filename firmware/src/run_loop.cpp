@@ -1,0 +1,487 @@
+#include "jumptrack/app/run_loop.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <thread>
+
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/app/sim_source.hpp"
+#include "jumptrack/core/quaternion.hpp"
+#include "jumptrack/core/spsc_queue.hpp"
+
+namespace jt::app {
+
+bool parse_synchronous(const std::string& name, rec::Synchronous& out) {
+  if (name == "off") out = rec::Synchronous::kOff;
+  else if (name == "normal") out = rec::Synchronous::kNormal;
+  else if (name == "full") out = rec::Synchronous::kFull;
+  else if (name == "extra") out = rec::Synchronous::kExtra;
+  else return false;
+  return true;
+}
+
+namespace {
+
+using namespace jt::state;
+
+/// What the smoother thread hands the logger: a smoothed row, a segment summary or an event.
+struct SmoothedItem {
+  enum Kind : std::uint8_t { kRow, kSegment, kEvent } kind = kRow;
+  std::int64_t segment_id = 0;
+  LiveEstimate row;
+  rec::SegmentRow segment;
+  StreamEvent event;
+};
+
+void copy_text(char (&dst)[sizeof(StreamEvent::text)], const char* src) {
+  std::snprintf(dst, sizeof dst, "%s", src);
+}
+
+void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+constexpr std::uint16_t kReadBatch = 64;  ///< samples per source read (a FIFO watermark's worth)
+
+/// Everything the three threads share; allocated in full before any thread starts.
+struct Shared {
+  explicit Shared(const RunOptions& o)
+      : options(o),
+        config(o.config),
+        pipeline(o.config, static_cast<std::size_t>(o.config.init.duration_s * 2000.0) + 4096,
+                 static_cast<std::size_t>(o.config.run.smoother_headroom_samples)),
+        samples(static_cast<std::size_t>(o.config.run.sample_queue_capacity)),
+        estimates(static_cast<std::size_t>(o.config.run.estimate_queue_capacity)),
+        events(static_cast<std::size_t>(o.config.run.event_queue_capacity)),
+        jobs(SharedHistory::kMaxPinned),
+        smoothed(static_cast<std::size_t>(o.config.run.smoothed_queue_capacity)),
+        smoother(o.config.filter) {
+    segment.rows.reserve(static_cast<std::size_t>(o.config.smoother.capacity_samples));
+  }
+  const RunOptions& options;
+  const AppConfig& config;
+  StreamingPipeline pipeline;
+  SpscQueue<hal::ImuSample> samples;
+  SpscQueue<LiveEstimate> estimates;
+  SpscQueue<StreamEvent> events;
+  SpscQueue<SegmentJob> jobs;
+  SpscQueue<SmoothedItem> smoothed;
+  RtsSmoother smoother;
+  SmoothedSegment segment{0, 0, 0, {}, false, true, {}};
+  hal::ImuSample read_buf[kReadBatch];
+
+  std::atomic<bool> rt_done{false}, smoother_done{false}, fatal{false};
+  // live status (written by the real-time thread, read by the status line)
+  std::atomic<std::uint64_t> live_samples{0}, live_lost{0};
+  std::atomic<float> live_pos[3] = {{0.0f}, {0.0f}, {0.0f}};
+  std::atomic<bool> live_rest{false};
+  // counters
+  std::atomic<std::uint64_t> lost_samples{0}, lost_estimates{0}, lost_events{0}, segments{0}, overruns{0};
+  std::uint64_t smoothed_rows = 0, commits = 0, events_written = 0, samples_written = 0, estimates_written = 0;
+  int files = 0;
+  std::string error;  ///< first fatal error (set by one thread before `fatal`)
+};
+
+/// The real-time thread's sink: every output goes to a queue, never waits.
+class RtSink : public StreamSink {
+ public:
+  explicit RtSink(Shared& sh) : sh_(sh) {}
+  void on_estimate(const LiveEstimate& e) override {
+    if (!sh_.estimates.try_push(e)) sh_.lost_estimates.fetch_add(1, std::memory_order_relaxed);
+    sh_.estimates.note_fill();
+    for (int i = 0; i < 3; ++i) sh_.live_pos[i].store(e.x[kPos.offset + i], std::memory_order_relaxed);
+    sh_.live_rest.store(e.at_rest, std::memory_order_relaxed);
+  }
+  void on_event(const StreamEvent& e) override {
+    if (!sh_.events.try_push(e)) sh_.lost_events.fetch_add(1, std::memory_order_relaxed);
+  }
+  void on_segment(const SegmentJob& job) override {
+    // Pin first (the smoother may read as soon as the job is queued); the job queue holds
+    // kMaxPinned, so a pinned job always fits.
+    if (!sh_.pipeline.history().note_handed(job.first) || !sh_.jobs.try_push(job)) {
+      StreamEvent e;
+      e.time_ns = sh_.pipeline.history().at(job.last).time_ns;
+      e.kind = "smoother_queue_full";
+      std::snprintf(e.text, sizeof e.text, "segment %lld (samples %llu..%llu) not smoothed: %zu segments wait for "
+                    "the smoother", static_cast<long long>(job.id), static_cast<unsigned long long>(job.first),
+                    static_cast<unsigned long long>(job.last), SharedHistory::kMaxPinned);
+      on_event(e);
+      return;
+    }
+    sh_.segments.fetch_add(1, std::memory_order_relaxed);
+  }
+
+ private:
+  Shared& sh_;
+};
+
+/// Reports queue losses as events once there is room again (the count is never lost: it is
+/// also in the run summary and the meta table).
+void report_losses(Shared& sh, std::uint64_t& reported_samples, std::uint64_t& reported_estimates,
+                   std::int64_t time_ns, std::int64_t& reported_ns, bool final) {
+  if (!final && time_ns - reported_ns < 1'000'000'000) return;  // at most one event a second
+  const std::uint64_t ls = sh.lost_samples.load(std::memory_order_relaxed);
+  const std::uint64_t le = sh.lost_estimates.load(std::memory_order_relaxed);
+  if (ls == reported_samples && le == reported_estimates) return;
+  StreamEvent e;
+  e.time_ns = time_ns;
+  e.kind = "queue_overflow";
+  std::snprintf(e.text, sizeof e.text, "%llu raw samples and %llu estimates not recorded: the logger queue was full "
+                "(disk too slow); the filter did not miss them",
+                static_cast<unsigned long long>(ls - reported_samples),
+                static_cast<unsigned long long>(le - reported_estimates));
+  if (sh.events.try_push(e)) {
+    reported_ns = time_ns;
+    reported_samples = ls;
+    reported_estimates = le;
+  }
+}
+
+void realtime_thread(Shared& sh, hal::ImuSource& source) {
+  const RunOptions& o = sh.options;
+  RtSink sink(sh);
+  if (o.on_rt_start) o.on_rt_start();
+  const std::int64_t duration_ns = static_cast<std::int64_t>(o.duration_s * 1e9);
+  bool have_first = false;
+  std::int64_t first_ns = 0, last_ns = 0;
+  std::uint64_t reported_samples = 0, reported_estimates = 0;
+  std::int64_t reported_ns = INT64_MIN / 2;
+  hal::SourceEvent se;
+  while (!(o.stop && o.stop->load(std::memory_order_relaxed)) && !sh.fatal.load(std::memory_order_relaxed)) {
+    if (o.wait_for_queues) {
+      // Room for one read and the estimates it can release (the init interval's burst too).
+      const std::size_t need = std::size_t{kReadBatch} + 4096;
+      while (!sh.fatal.load(std::memory_order_relaxed) &&
+             (sh.samples.capacity() - sh.samples.size() < kReadBatch ||
+              sh.estimates.capacity() - sh.estimates.size() < std::min(need, sh.estimates.capacity() / 2) ||
+              sh.events.capacity() - sh.events.size() < sh.events.capacity() / 2))
+        sleep_ms(1);
+    }
+    hal::SourceRead r;
+    const hal::Status st = source.read(sh.read_buf, kReadBatch, 100, r);
+    if (!st.ok()) {
+      StreamEvent e;
+      e.time_ns = last_ns;
+      e.kind = "source_error";
+      char why[160];
+      std::snprintf(e.text, sizeof e.text, "%s: %s; the run stops", source.name(), hal::format_status(st, why, sizeof why));
+      sink.on_event(e);
+      break;
+    }
+    bool past_end = false;
+    for (std::uint16_t i = 0; i < r.samples; ++i) {
+      const hal::ImuSample& s = sh.read_buf[i];
+      if (!have_first) {
+        have_first = true;
+        first_ns = s.time_ns;
+      }
+      if (duration_ns > 0 && s.time_ns - first_ns >= duration_ns) {
+        past_end = true;
+        break;
+      }
+      last_ns = s.time_ns;
+      if (!sh.samples.try_push(s)) sh.lost_samples.fetch_add(1, std::memory_order_relaxed);
+      sh.samples.note_fill();
+      sh.pipeline.push(s, sink);
+      sh.live_samples.fetch_add(1, std::memory_order_relaxed);
+    }
+    while (source.poll_event(se)) {
+      StreamEvent e;
+      e.time_ns = se.time_ns;
+      e.kind = hal::source_event_name(se.kind);
+      char why[160] = "";
+      if (!se.status.ok()) hal::format_status(se.status, why, sizeof why);
+      std::snprintf(e.text, sizeof e.text, "%s: %s (%u samples lost)%s%s", source.name(), e.kind,
+                    static_cast<unsigned>(se.lost_samples), why[0] ? ": " : "", why);
+      sink.on_event(e);
+    }
+    sh.live_lost.store(source.lost_samples(), std::memory_order_relaxed);
+    report_losses(sh, reported_samples, reported_estimates, last_ns, reported_ns, false);
+    if (past_end || r.end_of_data) break;
+  }
+  sh.pipeline.finish(sink);  // the delayed samples and the open movement
+  report_losses(sh, reported_samples, reported_estimates, last_ns, reported_ns, true);
+  if (o.on_rt_stop) o.on_rt_stop();
+  sh.rt_done.store(true, std::memory_order_release);
+}
+
+void smoother_thread(Shared& sh) {
+  SegmentJob job;
+  SmoothedItem item;
+  auto hand = [&](const SmoothedItem& it) {  // the smoother may wait; the logger drains
+    while (!sh.smoothed.try_push(it)) sleep_ms(1);
+  };
+  for (;;) {
+    if (!sh.jobs.try_pop(job)) {
+      if (sh.rt_done.load(std::memory_order_acquire) && sh.jobs.empty()) break;
+      sleep_ms(2);
+      continue;
+    }
+    PipelineEvent rejected{0, "", ""};
+    const bool held = smooth_segment(sh.config, sh.smoother, sh.pipeline.history(), job, sh.segment, &rejected);
+    sh.pipeline.history().note_done();  // the rows are copied: the ring entries may be reused
+    if (!held) continue;
+    if (!sh.segment.smoothed) {
+      item.kind = SmoothedItem::kEvent;
+      item.event.time_ns = rejected.time_ns;
+      item.event.kind = "smoother_rejected";
+      copy_text(item.event.text, rejected.text.c_str());
+      hand(item);
+    } else {
+      item.kind = SmoothedItem::kRow;
+      item.segment_id = sh.segment.id;
+      for (const rec::EstimateRow& row : sh.segment.rows) {
+        item.row.time_ns = row.time_ns;
+        for (int i = 0; i < kSize; ++i) {
+          item.row.x[i] = static_cast<float>(row.state[i]);  // float in the smoother: exact
+          item.row.var[i] = static_cast<float>(row.var[i]);
+        }
+        item.row.status = row.status;
+        hand(item);
+      }
+    }
+    item.kind = SmoothedItem::kSegment;
+    item.segment = sh.segment.summary;
+    hand(item);
+  }
+  sh.smoother_done.store(true, std::memory_order_release);
+}
+
+/// Body-frame attitude: q_global_body = q_global_sensor * conj(q_body_sensor).
+Vec4<double> mounting_quat(const MountingConfig& m) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  auto axis = [](int i, double angle_rad) {
+    Vec4<double> q(std::cos(angle_rad / 2), 0.0, 0.0, 0.0);
+    q(1 + i) = std::sin(angle_rad / 2);
+    return q;
+  };
+  // q_body_sensor = yaw (x) pitch (x) roll: rotates sensor-frame vectors into the body frame
+  return quat_multiply(quat_multiply(axis(2, m.yaw_deg * kDeg), axis(1, m.pitch_deg * kDeg)),
+                       axis(0, m.roll_deg * kDeg));
+}
+
+class Logger {
+ public:
+  explicit Logger(Shared& sh) : sh_(sh), q_body_sensor_(mounting_quat(sh.config.mounting)) {}
+
+  void run() {
+    const RunOptions& o = sh_.options;
+    const auto interval = std::chrono::duration<double>(sh_.config.log.commit_interval_s);
+    const double stream_period_ns = 1e9 / o.stream_rate_hz;
+    auto last_commit = std::chrono::steady_clock::now();
+    bool ok = open_part();
+    for (;;) {
+      const bool producers_done = sh_.rt_done.load(std::memory_order_acquire) &&
+                                  sh_.smoother_done.load(std::memory_order_acquire);
+      std::size_t n = 0;
+      hal::ImuSample s;
+      for (; n < 8192 && sh_.samples.try_pop(s); ++n)
+        if (ok) ok = check(w_.add_imu(s)), ++sh_.samples_written;
+      LiveEstimate e;
+      for (std::size_t k = 0; k < 8192 && sh_.estimates.try_pop(e); ++k, ++n) {
+        if (ok) ok = check(w_.add_estimate(to_row(e))), ++sh_.estimates_written;
+        if (o.stream && static_cast<double>(e.time_ns - last_stream_ns_) >= stream_period_ns) {
+          last_stream_ns_ = e.time_ns;
+          stream(e);
+        }
+      }
+      StreamEvent ev;
+      for (std::size_t k = 0; k < 1024 && sh_.events.try_pop(ev); ++k, ++n)
+        if (ok) ok = check(w_.add_event(ev.time_ns, ev.kind, ev.text)), ++sh_.events_written;
+      SmoothedItem it;
+      for (std::size_t k = 0; k < 8192 && sh_.smoothed.try_pop(it); ++k, ++n) {
+        if (!ok) continue;
+        if (it.kind == SmoothedItem::kRow) ok = check(w_.add_smoothed(to_row(it.row), it.segment_id)), ++sh_.smoothed_rows;
+        else if (it.kind == SmoothedItem::kSegment) ok = check(w_.add_segment(it.segment));
+        else ok = check(w_.add_event(it.event.time_ns, it.event.kind, it.event.text)), ++sh_.events_written;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (ok && now - last_commit >= interval) {
+        ok = check(w_.flush());
+        ++sh_.commits;
+        last_commit = now;
+        if (ok && rotation_due()) ok = open_part();
+      }
+      if (n == 0) {
+        if (producers_done && sh_.samples.empty() && sh_.estimates.empty() && sh_.events.empty() && sh_.smoothed.empty())
+          break;
+        sleep_ms(5);
+      }
+    }
+    if (ok) {
+      const std::uint64_t lost = sh_.lost_events.load();
+      if (lost > 0) ok = check(w_.add_event(0, "queue_overflow", std::to_string(lost) + " events not recorded: the event queue was full"));
+      if (ok) ok = check(w_.set_meta("run_lost_samples_queue", sh_.lost_samples.load())) &&
+                   check(w_.set_meta("run_lost_estimates_queue", sh_.lost_estimates.load())) &&
+                   check(w_.set_meta("run_lost_events_queue", lost));
+    }
+    if (w_.is_open()) {
+      if (ok) ok = check(w_.close()), ++sh_.commits;
+      else (void)w_.close();
+    }
+  }
+
+ private:
+  bool check(const rec::Status& s) {
+    if (s.ok) return true;
+    if (!sh_.fatal.load()) {
+      sh_.error = s.message + " (the recording up to the last commit is kept)";
+      sh_.fatal.store(true);
+    }
+    return false;
+  }
+
+  bool open_part() {
+    if (w_.is_open() && !check(w_.close())) return false;
+    const std::string path = sh_.options.path_for_part(sh_.files);
+    rec::WriterOptions wo;
+    wo.mode = rec::OpenMode::kCreateNew;
+    wo.batch_rows = 0;  // commits only on the interval
+    (void)parse_synchronous(sh_.config.log.synchronous, wo.synchronous);
+    if (!check(w_.open(path, wo))) return false;
+    path_ = path;
+    opened_ = std::chrono::steady_clock::now();
+    ++sh_.files;
+    if (sh_.options.write_meta && !check(sh_.options.write_meta(w_))) return false;
+    return check(w_.set_meta("run_part", sh_.files - 1)) && check(w_.flush());
+  }
+
+  bool rotation_due() const {
+    const LogConfig& l = sh_.config.log;
+    if (l.rotate_duration_s > 0 &&
+        std::chrono::steady_clock::now() - opened_ >= std::chrono::duration<double>(l.rotate_duration_s))
+      return true;
+    if (l.rotate_size_mb > 0) {
+      double bytes = 0;
+      struct stat st {};
+      if (::stat(path_.c_str(), &st) == 0) bytes += static_cast<double>(st.st_size);
+      if (::stat((path_ + "-wal").c_str(), &st) == 0) bytes += static_cast<double>(st.st_size);
+      if (bytes >= l.rotate_size_mb * 1e6) return true;
+    }
+    return false;
+  }
+
+  void stream(const LiveEstimate& e) {
+    Vec4<double> q(static_cast<double>(e.x[kQuat.offset]), static_cast<double>(e.x[kQuat.offset + 1]),
+                   static_cast<double>(e.x[kQuat.offset + 2]), static_cast<double>(e.x[kQuat.offset + 3]));
+    const bool body = sh_.config.mounting.report_body_frame;
+    if (body) q = quat_multiply(q, quat_conjugate(q_body_sensor_));  // q_global_body
+    std::printf("{\"index\":%llu,\"time_ns\":%lld,\"frame\":\"%s\",\"q\":[%.7f,%.7f,%.7f,%.7f],"
+                "\"pos_global_m\":[%.5f,%.5f,%.5f],\"vel_global_mps\":[%.5f,%.5f,%.5f],\"at_rest\":%s}\n",
+                static_cast<unsigned long long>(e.index), static_cast<long long>(e.time_ns), body ? "body" : "sensor",
+                q(0), q(1), q(2), q(3), static_cast<double>(e.x[kPos.offset]),
+                static_cast<double>(e.x[kPos.offset + 1]), static_cast<double>(e.x[kPos.offset + 2]),
+                static_cast<double>(e.x[kVel.offset]), static_cast<double>(e.x[kVel.offset + 1]),
+                static_cast<double>(e.x[kVel.offset + 2]), e.at_rest ? "true" : "false");
+    std::fflush(stdout);
+  }
+
+  Shared& sh_;
+  rec::RecordingWriter w_;
+  std::string path_;
+  std::chrono::steady_clock::time_point opened_;
+  std::int64_t last_stream_ns_ = INT64_MIN / 2;
+  Vec4<double> q_body_sensor_;
+};
+
+/// SCHED_FIFO for the calling thread; false (and why) when not permitted.
+bool make_realtime(int priority, std::string& why) {
+  sched_param sp{};
+  sp.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  if (rc == 0) return true;
+  why = std::strerror(rc);
+  return false;
+}
+
+}  // namespace
+
+RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
+  RunResult result;
+  auto sh = std::make_unique<Shared>(options);  // every buffer, before locking memory
+  if (const hal::Status st = source.start(); !st.ok()) {
+    char why[200];
+    result.exit_code = 1;
+    result.error = std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why);
+    return result;
+  }
+  const bool realtime = options.config.run.realtime;
+  if (realtime) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      result.memory_locked = true;
+    } else {
+      rlimit rl{};
+      getrlimit(RLIMIT_MEMLOCK, &rl);
+      std::fprintf(stderr, "jumptrack: warning: mlockall failed (%s, RLIMIT_MEMLOCK %llu kB): memory not locked, page "
+                   "faults can delay samples; run as root or set LimitMEMLOCK=infinity\n", std::strerror(errno),
+                   static_cast<unsigned long long>(rl.rlim_cur / 1024));
+    }
+  }
+  std::thread logger([&] { Logger(*sh).run(); });
+  std::thread smoother([&] { smoother_thread(*sh); });
+  std::thread rt([&] {
+    if (realtime) {
+      std::string why;
+      result.realtime_scheduling = make_realtime(options.config.run.realtime_priority, why);
+      if (!result.realtime_scheduling)
+        std::fprintf(stderr, "jumptrack: warning: SCHED_FIFO refused (%s): the real-time thread runs with normal "
+                     "priority; run as root or give jumptrack CAP_SYS_NICE\n", why.c_str());
+    }
+    realtime_thread(*sh, source);
+  });
+  // Live status line on the calling thread (reads atomics only).
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t prev_samples = 0;
+  auto prev_t = t0;
+  while (!sh->rt_done.load(std::memory_order_acquire)) {
+    sleep_ms(options.status_line ? 250 : 20);
+    if (!options.status_line) continue;
+    const auto now = std::chrono::steady_clock::now();
+    const std::uint64_t n = sh->live_samples.load();
+    const double rate = static_cast<double>(n - prev_samples) / std::chrono::duration<double>(now - prev_t).count();
+    prev_samples = n;
+    prev_t = now;
+    std::fprintf(stderr, "\r%8.1f s  %7.0f Hz  %llu samples  drops %llu  %-6s  p = (%+.2f, %+.2f, %+.2f) m   ",
+                 std::chrono::duration<double>(now - t0).count(), rate, static_cast<unsigned long long>(n),
+                 static_cast<unsigned long long>(sh->live_lost.load() + sh->lost_samples.load()),
+                 sh->live_rest.load() ? "rest" : "moving", static_cast<double>(sh->live_pos[0].load()),
+                 static_cast<double>(sh->live_pos[1].load()), static_cast<double>(sh->live_pos[2].load()));
+  }
+  rt.join();
+  smoother.join();
+  logger.join();
+  if (options.status_line) std::fprintf(stderr, "\n");
+  if (result.memory_locked) munlockall();
+
+  const PipelineSummary& ps = sh->pipeline.summary();
+  result.samples = ps.samples;
+  result.estimates = sh->estimates_written;
+  result.events = sh->events_written;
+  result.segments = sh->segments.load();
+  result.smoothed_rows = sh->smoothed_rows;
+  result.lost_samples_queue = sh->lost_samples.load();
+  result.lost_estimates_queue = sh->lost_estimates.load();
+  result.lost_events_queue = sh->lost_events.load();
+  result.source_lost_samples = source.lost_samples();
+  result.history_overruns = sh->pipeline.history().has_hole() ? 1 : 0;
+  result.commits = sh->commits;
+  result.files = sh->files;
+  result.sample_queue_high_water = sh->samples.high_water();
+  result.estimate_queue_high_water = sh->estimates.high_water();
+  if (sh->fatal.load()) {
+    result.exit_code = 1;
+    result.error = sh->error;
+  }
+  return result;
+}
+
+}  // namespace jt::app

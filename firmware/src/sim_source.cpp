@@ -1,0 +1,83 @@
+#include "jumptrack/app/sim_source.hpp"
+
+#include <time.h>
+
+#include <algorithm>
+#include <utility>
+
+#include "jumptrack/host_sim/simulator.hpp"
+
+namespace jt::app {
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+SimSource::SimSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name)
+    : samples_(std::move(samples)), rate_hz_(rate_hz), paced_(paced), name_(std::move(name)) {}
+
+hal::Status SimSource::start() {
+  start_ns_ = monotonic_ns();
+  first_ns_ = samples_.empty() ? 0 : samples_.front().time_ns;
+  return hal::ok_status();
+}
+
+hal::Status SimSource::read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+                            hal::SourceRead& result) {
+  result = {};
+  if (next_ >= samples_.size()) {
+    result.end_of_data = true;
+    if (!end_reported_) end_pending_ = true;
+    return hal::ok_status();
+  }
+  if (paced_) {
+    // Like a FIFO watermark: wait until the next sample is due (at most timeout_ms).
+    const std::int64_t due_ns = start_ns_ + (samples_[next_].time_ns - first_ns_);
+    const std::int64_t wake_ns = std::min(due_ns, monotonic_ns() + std::int64_t{timeout_ms} * 1'000'000);
+    timespec ts{static_cast<time_t>(wake_ns / 1'000'000'000), static_cast<long>(wake_ns % 1'000'000'000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+    }
+  }
+  const std::int64_t now_ns = monotonic_ns();
+  std::uint16_t n = 0;
+  while (n < capacity && next_ < samples_.size() &&
+         (!paced_ || start_ns_ + (samples_[next_].time_ns - first_ns_) <= now_ns)) {
+    out[n] = samples_[next_++];
+    if (out[n].flags & hal::kFlagGapBefore) ++lost_;
+    ++n;
+  }
+  result.samples = n;
+  return hal::ok_status();
+}
+
+bool SimSource::poll_event(hal::SourceEvent& event) {
+  if (!end_pending_) return false;
+  end_pending_ = false;
+  end_reported_ = true;
+  event = {};
+  event.kind = hal::SourceEventKind::kEndOfData;
+  event.time_ns = samples_.empty() ? 0 : samples_.back().time_ns;
+  return true;
+}
+
+Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
+                                                     double duration_s) {
+  sim::SimOptions o;
+  o.motion = motion;
+  o.seed = config.sim.seed;
+  o.rate_hz = config.sim.rate_hz;
+  o.duration_s = duration_s > 0 ? duration_s : config.sim.duration_s;
+  o.sensor = config.sim.sensor;
+  o.gravity_mps2 = config.filter.gravity_mps2;
+  o.jump.count = config.sim.jumps;
+  o.jump.height_m = config.sim.jump_height_m;
+  o.timestamp_jitter_s = config.sim.timestamp_jitter_s;
+  o.drop_probability = config.sim.drop_probability;
+  auto r = sim::simulate(o);
+  if (!r.ok) return Error{"--source sim:" + motion + ": " + r.message};
+  return std::move(r.value.imu);
+}
+
+}  // namespace jt::app
