@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Process-crash reliability of `jumptrack run` (issue 8): a paced host run (--source sim:cube)
+# is killed with SIGKILL at 20 random moments. Each time the recording must open, pass
+# PRAGMA integrity_check, and hold the samples 0..N-1 exactly once each (1 kHz: time stamps
+# consecutive, no gap, no duplicate), with N no more than one commit batch behind the last
+# estimate the logger had streamed (--stream: the logger prints an estimate after popping it
+# from its queue, so that index was at most one commit interval from being committed).
+#   run_crash_test.sh JUMPTRACK_BINARY [RUNS] [SEED]
+set -uo pipefail
+J=$1
+RUNS=${2:-20}
+RANDOM=${3:-8}  # reproducible kill moments
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+failures=0
+rate_hz=1000
+# 0.1 s commit interval + one logger pass + a read batch, in samples at 1 kHz
+slack=250
+for ((i = 1; i <= RUNS; ++i)); do
+  db="$T/crash$i.db"
+  kill_ms=$((700 + RANDOM % 2300))  # 0.7 .. 3.0 s after the start
+  "$J" run --source sim:cube -o "$db" --stream --stream-rate-hz 100 -q > "$T/stream$i.jsonl" 2> "$T/err$i.txt" &
+  pid=$!
+  sleep "$(printf '%d.%03d' $((kill_ms / 1000)) $((kill_ms % 1000)))"
+  kill -KILL "$pid"
+  wait "$pid" 2> /dev/null
+  if [[ ! -f $db ]]; then echo "FAIL run $i (kill at $kill_ms ms): no recording"; failures=$((failures + 1)); continue; fi
+  integrity=$(sqlite3 "$db" 'pragma integrity_check' 2>&1)
+  read -r n distinct tmin tmax < <(sqlite3 -separator ' ' "$db" \
+    'select count(*), count(distinct time_ns), coalesce(min(time_ns), 0), coalesce(max(time_ns), -1000000) from imu' 2>&1)
+  last_streamed=$(tail -n 1 "$T/stream$i.jsonl" | sed -n 's/^{"index":\([0-9]*\),.*/\1/p')
+  last_streamed=${last_streamed:--1}
+  expected_n=$(( (tmax - tmin) / (1000000000 / rate_hz) + 1 ))
+  ok=1
+  [[ $integrity == ok ]] || { echo "FAIL run $i: integrity_check: $integrity"; ok=0; }
+  [[ $n == "$distinct" ]] || { echo "FAIL run $i: $n imu rows but $distinct distinct time stamps (duplicates)"; ok=0; }
+  [[ $tmin == 0 && $n == "$expected_n" ]] || { echo "FAIL run $i: imu rows $n, time stamps $tmin..$tmax ns: a gap"; ok=0; }
+  (( n + slack >= last_streamed )) || { echo "FAIL run $i: $n samples committed, the logger had streamed index $last_streamed (more than one batch lost)"; ok=0; }
+  est=$(sqlite3 "$db" 'select count(*) = count(distinct time_ns) from estimate')
+  [[ $est == 1 ]] || { echo "FAIL run $i: duplicate estimates"; ok=0; }
+  printf 'run %2d: SIGKILL at %4d ms: %5d samples committed (last streamed estimate %5d), integrity %s\n' \
+    "$i" "$kill_ms" "$n" "$last_streamed" "$integrity"
+  (( ok )) || failures=$((failures + 1))
+  rm -f "$db" "$db-wal" "$db-shm"
+done
+echo "$((RUNS - failures)) of $RUNS killed runs passed"
+exit $(( failures > 0 ))

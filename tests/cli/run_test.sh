@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# `jumptrack run` end to end (issue 8): SIGINT / SIGTERM drain, the run loop against
+# `jumptrack filter` on the same samples, rotation, boot-id names, --stream, and the clear
+# errors of bad input (message, non-zero exit, nothing recorded lost).
+#   run_test.sh JUMPTRACK_BINARY SOURCE_DIR
+set -uo pipefail
+J=$1
+S=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+failures=0
+pass=0
+check() {  # check NAME CONDITION-COMMAND...
+  local name=$1; shift
+  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
+}
+expect_error() {  # expect_error NAME EXPECTED-SUBSTRING COMMAND...
+  local name=$1 want=$2; shift 2
+  local out
+  out=$("$@" 2>&1); local rc=$?
+  if [[ $rc -ne 0 && $out == *"$want"* ]]; then pass=$((pass + 1)); else
+    echo "FAIL: $name: exit $rc, output: $out (wanted non-zero and '$want')"; failures=$((failures + 1)); fi
+}
+q() { sqlite3 "$@"; }
+consecutive() {  # consecutive DB: imu time stamps 0, 1 ms, 2 ms, ... each once
+  test "$(q "$1" 'select count(*) = count(distinct time_ns) and min(time_ns) = 0 and (max(time_ns) - min(time_ns)) / 1000000 + 1 = count(*) from imu')" = 1
+}
+
+# --- SIGINT while moving: exit 0, every sample, the open movement smoothed -------------------
+# sim jump moves from 3.0 to 5.25 s; the signal comes at about 4.3 s.
+"$J" run --source sim:jump --config "$S/configs/sim.toml" -o "$T/int.db" -q & pid=$!
+sleep 4.5; kill -INT $pid; wait $pid; rc=$?
+check "SIGINT: exit 0" test $rc = 0
+check "SIGINT: integrity_check ok" test "$(q "$T/int.db" 'pragma integrity_check')" = ok
+check "SIGINT: all samples, consecutive, no duplicates" consecutive "$T/int.db"
+check "SIGINT: one estimate per sample" test "$(q "$T/int.db" 'select (select count(*) from estimate) = (select count(*) from imu)')" = 1
+check "SIGINT: stopped inside the movement (3.0 .. 5.25 s)" \
+  test "$(q "$T/int.db" 'select max(time_ns) > 3100000000 and max(time_ns) < 5200000000 from imu')" = 1
+check "SIGINT: the open movement was smoothed up to the last sample" \
+  test "$(q "$T/int.db" 'select count(*) = 1 and max(end_ns) = (select max(time_ns) from imu) from segment')" = 1
+check "SIGINT: smoothed rows = the segment's samples" \
+  test "$(q "$T/int.db" 'select (select count(*) from smoothed) = (select samples from segment)')" = 1
+
+# --- SIGTERM: the same drain ------------------------------------------------------------
+"$J" run --source sim:static -o "$T/term.db" -q & pid=$!
+sleep 1.5; kill -TERM $pid; wait $pid; rc=$?
+check "SIGTERM: exit 0" test $rc = 0
+check "SIGTERM: all samples, consecutive" consecutive "$T/term.db"
+
+# --- the threaded run equals the batch filter on the same samples -----------------------
+"$J" sim jump -o "$T/jump.db" > /dev/null
+"$J" filter "$T/jump.db" --config "$S/configs/sim.toml" -o "$T/jump_f.db" -q 2> /dev/null
+"$J" run --source sim:jump --as-fast-as-possible --config "$S/configs/sim.toml" -o "$T/jump_r.db" -q
+for t in imu estimate smoothed segment; do
+  check "run == filter: table $t identical" \
+    test "$(q "$T/jump_f.db" "select * from $t" | md5sum)" = "$(q "$T/jump_r.db" "select * from $t" | md5sum)"
+done
+check "as fast as possible: nothing lost in the queues" \
+  test "$(q "$T/jump_r.db" "select value from meta where key = 'run_lost_samples_queue'")" = 0
+
+# --- --stream: JSON lines at the chosen rate ------------------------------------------------
+"$J" run --source sim:static --duration-s 3 --as-fast-as-possible -o "$T/s.db" --stream --stream-rate-hz 10 > "$T/s.jsonl" 2> /dev/null
+check "--stream: 10 Hz over 3 s of samples = 30 lines" test "$(wc -l < "$T/s.jsonl")" = 30
+check "--stream: each line is JSON with q, pos_global_m, at_rest" \
+  python3 -c "import json,sys; [json.loads(l)['q'] and json.loads(l)['pos_global_m'] and 'at_rest' in json.loads(l) for l in open('$T/s.jsonl')]"
+
+# --- rotation and boot-id names ------------------------------------------------------------
+mkdir -p "$T/logs"
+printf '[log]\ndir = "%s"\nrotate_duration_s = 1.0\nmin_free_mb = 1\n' "$T/logs" > "$T/rot.toml"
+"$J" run --source sim:static --duration-s 3 --config "$T/rot.toml" -q & pid=$!; wait $pid
+boot=$(tr -d '-' < /proc/sys/kernel/random/boot_id | cut -c1-8)
+check "log.dir: first name run-<bootid8>-0001.db" test -f "$T/logs/run-$boot-0001.db"
+check "rotation by duration: paced 3 s gives at least 3 files" test "$(ls "$T/logs"/run-*.db | wc -l)" -ge 3
+all=$(for f in "$T/logs"/run-*.db; do q "$f" 'select time_ns from imu'; done | sort -n | uniq -c | awk '$1 != 1' | wc -l)
+check "rotation: no sample in two files" test "$all" = 0
+check "rotation: the parts together hold 3000 consecutive samples" \
+  test "$(for f in "$T/logs"/run-*.db; do q "$f" 'select time_ns from imu'; done | sort -n | awk 'NR==1{a=$1} {n++; l=$1} END{print (n == 3000 && a == 0 && l == 2999000000)}')" = 1
+"$J" run --source sim:static --duration-s 0.2 --as-fast-as-possible --config "$T/rot.toml" -q
+check "log.dir: the next run continues the counter" \
+  test "$(ls "$T/logs" | grep -c "^run-$boot-000[4-9].db$")" -ge 1
+
+# --- bad input: one clear line, non-zero exit, nothing lost ----------------------------------
+expect_error "no source" "give --config device.toml with a [device] table" "$J" run -o "$T/x.db"
+expect_error "bad --source" "expects sim:cube, sim:jump or sim:static" "$J" run --source sim:walk -o "$T/x.db"
+expect_error "no output" "no output: give -o RUN.db" "$J" run --source sim:static
+touch "$T/exists.db"
+expect_error "existing output refused" "exists: recordings are never overwritten" "$J" run --source sim:static -o "$T/exists.db"
+check "existing output untouched" test ! -s "$T/exists.db"
+printf '[log]\nmin_free_mb = 1e12\n' > "$T/full.toml"
+expect_error "free space below the threshold" "below log.min_free_mb" "$J" run --source sim:static --config "$T/full.toml" -o "$T/y.db"
+check "refused: no file created" test ! -e "$T/y.db"
+printf '[device]\nchip = "icm42688"\nbus = "spi"\npath = "/dev/spidev0.0"\n' > "$T/dev.toml"
+expect_error "device: chip sources not built" "chip sources are not built in this version" "$J" run --config "$T/dev.toml" -o "$T/z.db"
+printf '[device]\nchip = "bmi088"\n' > "$T/bad.toml"
+expect_error "device: unknown chip names file, key and expected" "bad.toml:2: key 'device.chip' expects one of \"icm42688\"" \
+  "$J" run --config "$T/bad.toml" -o "$T/z.db"
+printf '[device]\nchip = "mpu6050"\nbus = "i2c"\ni2c_adress = 104\n' > "$T/typo.toml"
+expect_error "device: unknown key" "unknown key 'device.i2c_adress'" "$J" run --config "$T/typo.toml" -o "$T/z.db"
+printf '[log]\nsynchronous = "sometimes"\n' > "$T/sync.toml"
+expect_error "log.synchronous validated" "key 'log.synchronous' expects one of" "$J" run --source sim:static --config "$T/sync.toml" -o "$T/z.db"
+for c in "$S"/configs/device-*.toml; do
+  expect_error "$(basename "$c") parses (then stops at the missing chip source)" "chip sources are not built" "$J" run --config "$c" -o "$T/z.db"
+done
+
+echo "$pass passed, $failures failed"
+exit $(( failures > 0 ))
