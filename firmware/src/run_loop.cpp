@@ -308,7 +308,8 @@ class Logger {
       if (ok && now - last_commit >= interval) {
         ok = check(w_.flush());
         ++sh_.commits;
-        last_commit = now;
+        if (o.on_logger_commit) o.on_logger_commit();
+        last_commit = std::chrono::steady_clock::now();
         if (ok && rotation_due()) ok = open_part();
       }
       if (n == 0) {

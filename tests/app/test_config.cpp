@@ -72,3 +72,84 @@ TEST(Config, RoundTripThroughToml) {
   STRCMP_EQUAL("icm42688", back.value().sim.sensor.c_str());
   STRCMP_EQUAL(text.c_str(), to_toml(back.value()).c_str());
 }
+
+TEST(Config, DeviceTableFillsTheHalDeviceConfig) {
+  auto c = parse_config(
+      "[device]\nchip = \"mpu6050\"\nbus = \"i2c\"\npath = \"/dev/i2c-1\"\ni2c_address = 0x69\nodr_hz = 500\n"
+      "accel_range_g = 8\ngyro_range_dps = 1000\nwatermark_samples = 10\n"
+      "[device.data_ready]\ngpio_chip = \"gpiochip0\"\nline_offset = 17\nedge = \"falling\"\nbias = \"pull-down\"\n"
+      "timeout_ms = 250\n",
+      "dev.toml");
+  CHECK_TEXT(c.ok(), c.error().c_str());
+  const hal::DeviceConfig& d = c.value().device;
+  CHECK_TRUE(c.value().has_device);
+  CHECK(d.chip == hal::ChipKind::kMpu6050);
+  CHECK(d.bus == hal::BusKind::kI2c);
+  STRCMP_EQUAL("/dev/i2c-1", d.path);
+  LONGS_EQUAL(0x69, d.i2c_address);
+  LONGS_EQUAL(500, d.odr_hz);
+  LONGS_EQUAL(8, d.accel_range_g);
+  LONGS_EQUAL(1000, d.gyro_range_dps);
+  LONGS_EQUAL(10, d.watermark_samples);
+  STRCMP_EQUAL("gpiochip0", d.data_ready.gpio_chip);
+  LONGS_EQUAL(17, d.data_ready.line_offset);
+  CHECK(d.data_ready.edge == hal::EdgeKind::kFalling);
+  CHECK(d.data_ready.bias == hal::BiasKind::kPullDown);
+  LONGS_EQUAL(250, d.data_ready.timeout_ms);
+  // round trip, and no [device] table appears in a configuration that had none
+  auto again = parse_config(to_toml(c.value()), "again.toml");
+  CHECK_TEXT(again.ok(), again.error().c_str());
+  CHECK_TRUE(again.value().has_device);
+  STRCMP_EQUAL("gpiochip0", again.value().device.data_ready.gpio_chip);
+  CHECK(again.value().device.data_ready.bias == hal::BiasKind::kPullDown);
+  auto plain = parse_config("", "plain.toml");
+  CHECK_FALSE(plain.value().has_device);
+  CHECK_TRUE(to_toml(plain.value()).find("[device") == std::string::npos);
+}
+
+TEST(Config, DeviceErrorsNameFileKeyAndExpected) {
+  struct Case {
+    const char* text;
+    const char* want;
+  } cases[] = {
+      {"[device]\nchip = \"bmi088\"\n", "d.toml:2: key 'device.chip' expects one of \"icm42688\", \"mpu6050\""},
+      {"[device]\nspi_mode = 4\n", "d.toml:2: key 'device.spi_mode' expects an integer in 0..3"},
+      {"[device]\ni2c_address = 300\n", "key 'device.i2c_address' expects an integer in 8..119"},
+      {"[device]\naccel_range_g = 6\n", "key 'device.accel_range_g' expects 2, 4, 8 or 16, found 6"},
+      {"[device]\nchip = \"mpu6050\"\nbus = \"spi\"\n", "the MPU-6050 has no SPI"},
+      {"[device.data_ready]\nedge = \"both\"\n", "key 'device.data_ready.edge' expects one of \"rising\", \"falling\""},
+      {"[device]\nwatermark = 8\n", "d.toml:2: unknown key 'device.watermark' (known keys in [device]:"},
+      {"[log]\nsynchronous = \"fast\"\n", "key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\""},
+      {"[log]\ncommit_interval_s = 0\n", "key 'log.commit_interval_s' must be > 0"},
+      {"[run]\nrealtime_priority = 120\n", "key 'run.realtime_priority' expects an integer in 1..99"},
+  };
+  for (const Case& k : cases) {
+    auto c = parse_config(k.text, "d.toml");
+    CHECK_FALSE_TEXT(c.ok(), k.text);
+    CHECK_TEXT(c.error().find(k.want) != std::string::npos, (c.error() + " | wanted: " + k.want).c_str());
+  }
+  std::string long_path = "[device]\npath = \"" + std::string(80, 'x') + "\"\n";
+  auto c = parse_config(long_path, "d.toml");
+  CHECK_FALSE(c.ok());
+  CHECK_TEXT(c.error().find("key 'device.path' expects a string of at most 63 bytes") != std::string::npos,
+             c.error().c_str());
+}
+
+TEST(Config, RunLogAndMountingKeys) {
+  auto c = parse_config(
+      "[log]\ndir = \"/var/lib/jumptrack\"\nsynchronous = \"full\"\ncommit_interval_s = 0.25\nrotate_size_mb = 64\n"
+      "min_free_mb = 10\n[run]\nsample_queue_capacity = 4096\nsmoother_headroom_samples = 2000\nrealtime = false\n"
+      "[mounting]\nyaw_deg = 90\nreport_body_frame = true\n",
+      "run.toml");
+  CHECK_TEXT(c.ok(), c.error().c_str());
+  const AppConfig& a = c.value();
+  STRCMP_EQUAL("/var/lib/jumptrack", a.log.dir.c_str());
+  STRCMP_EQUAL("full", a.log.synchronous.c_str());
+  DOUBLES_EQUAL(0.25, a.log.commit_interval_s, 0.0);
+  DOUBLES_EQUAL(64.0, a.log.rotate_size_mb, 0.0);
+  LONGS_EQUAL(4096, a.run.sample_queue_capacity);
+  LONGS_EQUAL(2000, a.run.smoother_headroom_samples);
+  CHECK_FALSE(a.run.realtime);
+  DOUBLES_EQUAL(90.0, a.mounting.yaw_deg, 0.0);
+  CHECK_TRUE(a.mounting.report_body_frame);
+}

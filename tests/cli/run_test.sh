@@ -79,6 +79,15 @@ check "rotation: the parts together hold 3000 consecutive samples" \
 check "log.dir: the next run continues the counter" \
   test "$(ls "$T/logs" | grep -c "^run-$boot-000[4-9].db$")" -ge 1
 
+# --- disk full (a 1 MB file-size limit): a clear stop, the recording valid up to the last commit
+out=$( (ulimit -f 1024; "$J" run --source sim:cube -o "$T/full.db" -q) 2>&1); rc=$?
+check "disk full: non-zero exit" test $rc -ne 0
+check "disk full: the message says what and that the recording is kept" \
+  bash -c "[[ '$out' == *'full.db'*'error'*'the recording up to the last commit is kept'* ]]"
+check "disk full: integrity_check ok" test "$(q "$T/full.db" 'pragma integrity_check')" = ok
+check "disk full: the committed samples are consecutive and not empty" \
+  bash -c "$(declare -f consecutive q); consecutive '$T/full.db' && test \$(sqlite3 '$T/full.db' 'select count(*) > 500 from imu') = 1"
+
 # --- bad input: one clear line, non-zero exit, nothing lost ----------------------------------
 expect_error "no source" "give --config device.toml with a [device] table" "$J" run -o "$T/x.db"
 expect_error "bad --source" "expects sim:cube, sim:jump or sim:static" "$J" run --source sim:walk -o "$T/x.db"

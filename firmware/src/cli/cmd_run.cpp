@@ -99,6 +99,7 @@ int run_run(const RunArgs& a) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGXFSZ, SIG_IGN);  // a file-size limit: the write fails (SQLITE_FULL), the run stops cleanly
 
   const bool sim = !a.source.empty();
   app::RunOptions o;

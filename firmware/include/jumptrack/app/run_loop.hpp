@@ -37,6 +37,8 @@ struct RunOptions {
   /// Called on the real-time thread once start-up is done, and when it leaves its loop (tests
   /// count allocations in between).
   std::function<void()> on_rt_start, on_rt_stop;
+  /// Called on the logger thread after each commit (tests stall the "disk" here).
+  std::function<void()> on_logger_commit;
 };
 
 struct RunResult {

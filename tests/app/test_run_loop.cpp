@@ -1,0 +1,194 @@
+// The run loop's hand-offs: the shared history's pins (the forward filter never overwrites a
+// segment the smoother reads), a smoother that falls behind, and a disk stall that fills the
+// logger queue (losses counted and recorded, the run goes on).
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/app/run_loop.hpp"
+#include "jumptrack/app/sim_source.hpp"
+#include "jumptrack/recording/reader.hpp"
+
+// Last: CppUTest redefines new/malloc for leak detection.
+#include <CppUTest/TestHarness.h>
+
+using namespace jt;
+using namespace jt::app;
+
+namespace {
+void push_n(SharedHistory& h, int n, std::vector<bool>* stored = nullptr) {
+  const Ekf::StateVec x = Ekf::StateVec::Zero();
+  const Ekf::StateMat P = Ekf::StateMat::Identity();
+  for (int i = 0; i < n; ++i) {
+    const bool ok = h.push(static_cast<std::int64_t>(h.total_pushed()) * 1000, 0.001f, x, P, 0u);
+    if (stored) stored->push_back(ok);
+  }
+}
+
+/// Collects what the streaming pipeline hands out; pins every segment and never finishes one
+/// (a smoother that has stalled).
+class StalledSmootherSink : public StreamSink {
+ public:
+  explicit StalledSmootherSink(StreamingPipeline& p) : p_(p) {}
+  void on_estimate(const LiveEstimate&) override { ++estimates; }
+  void on_event(const StreamEvent& e) override { overruns += std::string(e.kind) == "smoother_overrun"; }
+  void on_segment(const SegmentJob& job) override {
+    // every job handed out lies after any hole (entries the writer had to skip)
+    if (p_.history().has_hole() && job.first <= p_.history().hole_last()) ++jobs_into_hole;
+    if (jobs.empty()) CHECK_TRUE(p_.history().note_handed(job.first));
+    jobs.push_back(job);
+  }
+  StreamingPipeline& p_;
+  std::vector<SegmentJob> jobs;
+  int estimates = 0, overruns = 0, jobs_into_hole = 0;
+};
+}  // namespace
+
+TEST_GROUP(RunLoop){};
+
+TEST(RunLoop, PinnedHistoryEntriesAreNeverOverwritten) {
+  SharedHistory h(8);
+  push_n(h, 4);  // indices 0..3
+  CHECK_TRUE(h.note_handed(0));  // a segment from index 0 goes to the smoother
+  std::vector<bool> stored;
+  push_n(h, 6, &stored);  // 4..9: 8 and 9 would overwrite the pinned 0 and 1
+  CHECK_TRUE(stored[0] && stored[1] && stored[2] && stored[3]);
+  CHECK_FALSE(stored[4]);
+  CHECK_FALSE(stored[5]);
+  CHECK_TRUE(h.has_hole());
+  UNSIGNED_LONGS_EQUAL(9, h.hole_last());
+  LONGS_EQUAL(0, h.at(0).time_ns);  // the pinned entries still hold their own data
+  LONGS_EQUAL(1000, h.at(1).time_ns);
+  h.note_done();
+  stored.clear();
+  push_n(h, 1, &stored);  // index 10 overwrites index 2: nothing pinned any more
+  CHECK_TRUE(stored[0]);
+  LONGS_EQUAL(10000, h.at(10).time_ns);
+  CHECK_TRUE(h.holds(10));
+  CHECK_TRUE(h.holds(3));
+  CHECK_FALSE(h.holds(2));
+  CHECK_FALSE(h.holds(11));
+}
+
+TEST(RunLoop, StalledSmootherLeavesHolesAndNoSegmentStartsInOne) {
+  AppConfig config;
+  config.smoother.capacity_samples = 4000;
+  auto samples = simulate_for_run(config, "jump", 0.0);
+  CHECK_TRUE(samples.ok());
+  StreamingPipeline p(config, 1000, 1000);  // 5000 entries: the jump's 3 movements need more
+  StalledSmootherSink sink(p);
+  for (const auto& s : samples.value()) p.push(s, sink);
+  p.finish(sink);
+  LONGS_EQUAL(static_cast<long>(samples.value().size()), sink.estimates);  // the filter never waited
+  CHECK_TRUE(p.history().has_hole());
+  // The first movement stays pinned for good: the other two (of the jump's three) fall into
+  // the hole, each reported, none handed out.
+  LONGS_EQUAL(1, static_cast<long>(sink.jobs.size()));
+  LONGS_EQUAL(2, sink.overruns);
+  LONGS_EQUAL(0, sink.jobs_into_hole);
+}
+
+TEST(RunLoop, DiskStallFillsTheQueueLossesAreCountedAndRecordedAndTheRunGoesOn) {
+  AppConfig config;
+  config.run.realtime = false;
+  config.run.sample_queue_capacity = 256;
+  config.run.estimate_queue_capacity = 256;
+  auto samples = simulate_for_run(config, "static", 3.0);
+  CHECK_TRUE(samples.ok());
+  const std::size_t n = samples.value().size();
+  SimSource source(std::move(samples.value()), config.sim.rate_hz, true, "sim static");
+  char dir[] = "/tmp/jt_run_stall_XXXXXX";
+  CHECK_TRUE(mkdtemp(dir) != nullptr);
+  const std::string path = std::string(dir) + "/stall.db";
+  RunOptions o;
+  o.config = config;
+  o.path_for_part = [&](int) { return path; };
+  int commits = 0;
+  o.on_logger_commit = [&] {  // the third commit takes 1 s: an SD card stall
+    if (++commits == 3) std::this_thread::sleep_for(std::chrono::seconds(1));
+  };
+  const RunResult r = run_loop(source, o);
+  LONGS_EQUAL(0, r.exit_code);
+  UNSIGNED_LONGS_EQUAL(n, r.samples);  // the filter saw every sample
+  // 1 s at 1 kHz into 256 slots: about 700 lost, never silently
+  CHECK_TRUE(r.lost_samples_queue > 500);
+  rec::RecordingReader reader;
+  CHECK_TRUE(reader.open(path).ok);
+  auto imu = reader.read_imu();
+  CHECK_TRUE(imu.ok);
+  UNSIGNED_LONGS_EQUAL(n, imu.value.size() + r.lost_samples_queue);
+  auto events = reader.read_events();
+  CHECK_TRUE(events.ok);
+  unsigned long long lost_in_events = 0;
+  for (const auto& e : events.value) {
+    unsigned long long samples_lost = 0, estimates_lost = 0;
+    if (e.kind == "queue_overflow" &&
+        std::sscanf(e.text.c_str(), "%llu raw samples and %llu estimates", &samples_lost, &estimates_lost) == 2)
+      lost_in_events += samples_lost;
+  }
+  UNSIGNED_LONGS_EQUAL(r.lost_samples_queue, lost_in_events);
+  auto lost_meta = reader.get_meta_int("run_lost_samples_queue");
+  CHECK_TRUE(lost_meta.ok);
+  UNSIGNED_LONGS_EQUAL(r.lost_samples_queue, static_cast<unsigned long long>(lost_meta.value));
+  reader.close();
+  std::remove((path + "-wal").c_str());
+  std::remove((path + "-shm").c_str());
+  std::remove(path.c_str());
+  rmdir(dir);
+}
+
+namespace {
+/// A smoother that finishes each segment `lag` samples after it was handed out.
+class SlowSmootherSink : public StreamSink {
+ public:
+  SlowSmootherSink(StreamingPipeline& p, int lag) : p_(p), lag_(lag) {}
+  void on_estimate(const LiveEstimate&) override {
+    if (busy_ && --left_ == 0) {
+      p_.history().note_done();
+      busy_ = false;
+    }
+  }
+  void on_event(const StreamEvent& e) override { overruns += std::string(e.kind) == "smoother_overrun"; }
+  void on_segment(const SegmentJob& job) override {
+    CHECK_FALSE(busy_);
+    CHECK_TRUE(p_.history().note_handed(job.first));
+    busy_ = true;
+    left_ = lag_;
+    ++jobs;
+  }
+  StreamingPipeline& p_;
+  int lag_, left_ = 0, jobs = 0, overruns = 0;
+  bool busy_ = false;
+};
+}  // namespace
+
+TEST(RunLoop, HeadroomCoversASmootherThatTakesItsTime) {
+  AppConfig config;
+  config.smoother.capacity_samples = 4000;
+  auto samples = simulate_for_run(config, "jump", 0.0);
+  CHECK_TRUE(samples.ok());
+  {
+    StreamingPipeline p(config, 1000, 1000);  // 1000 entries of headroom, the smoother needs 800
+    SlowSmootherSink sink(p, 800);
+    for (const auto& s : samples.value()) p.push(s, sink);
+    p.finish(sink);
+    LONGS_EQUAL(3, sink.jobs);
+    LONGS_EQUAL(0, sink.overruns);
+    CHECK_FALSE(p.history().has_hole());
+  }
+  {
+    // No headroom and a smoother that takes 5000 samples: the 3000-entry ring wraps onto the
+    // pinned movement before it is done; those slots become a hole, reported as an overrun.
+    config.smoother.capacity_samples = 3000;
+    StreamingPipeline p(config, 1000, 0);
+    SlowSmootherSink sink(p, 5000);
+    for (const auto& s : samples.value()) p.push(s, sink);
+    p.finish(sink);
+    CHECK_TRUE(p.history().has_hole());
+    CHECK_TRUE(sink.overruns >= 1);
+  }
+}
