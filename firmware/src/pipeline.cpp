@@ -173,34 +173,31 @@ void StreamingPipeline::push(const hal::ImuSample& sample, StreamSink& sink) {
       init_.push_back(sample);  // within the reserved capacity: no allocation
       return;
     }
-    initialise(sink);
-    for (const auto& s : init_) push(s, sink);
-    init_.clear();
+    start_filter(sink);
   }
   // The detector runs `lookahead` samples ahead of the filter (see RestDetectorParams).
   feed_detector(sample);
   delay_[(delay_head_ + delay_size_) % kDelay] = sample;
   ++delay_size_;
-  if (delay_size_ > lookahead_) {
-    const hal::ImuSample s = delay_[delay_head_];
-    delay_head_ = (delay_head_ + 1) % kDelay;
-    --delay_size_;
-    filter_one(s, sink);
-  }
+  if (delay_size_ > lookahead_) filter_delayed(sink);
+}
+
+void StreamingPipeline::start_filter(StreamSink& sink) {
+  initialise(sink);
+  for (const auto& s : init_) push(s, sink);
+  init_.clear();
+}
+
+void StreamingPipeline::filter_delayed(StreamSink& sink) {
+  const hal::ImuSample s = delay_[delay_head_];
+  delay_head_ = (delay_head_ + 1) % kDelay;
+  --delay_size_;
+  filter_one(s, sink);
 }
 
 void StreamingPipeline::finish(StreamSink& sink) {
-  if (!initialised_) {
-    initialise(sink);
-    for (const auto& s : init_) push(s, sink);
-    init_.clear();
-  }
-  while (delay_size_ > 0) {  // the last samples: the detector has seen all there is
-    const hal::ImuSample s = delay_[delay_head_];
-    delay_head_ = (delay_head_ + 1) % kDelay;
-    --delay_size_;
-    filter_one(s, sink);
-  }
+  if (!initialised_) start_filter(sink);
+  while (delay_size_ > 0) filter_delayed(sink);  // the last samples: the detector has seen all there is
   if (config_.smoother.enabled && open_ && history_.total_pushed() > segment_first_ + 1 &&
       history_.holds(segment_first_) && (!history_.has_hole() || segment_first_ > history_.hole_last()))
     close(segment_first_, history_.total_pushed() - 1, false, sink);  // end of run
@@ -211,20 +208,15 @@ void StreamingPipeline::finish(StreamSink& sink) {
 void StreamingPipeline::close(std::uint64_t first, std::uint64_t last, bool truncated, StreamSink& sink) {
   if (history_.has_hole() && first <= history_.hole_last()) {
     // The smoother was too slow and entries of this movement were not stored.
+    const std::uint64_t lost_last = std::min(last, history_.hole_last());
     StreamEvent e;
     set_event(e, history_.at(last).time_ns, "smoother_overrun");
-    if (history_.hole_last() >= last) {
-      std::snprintf(e.text, sizeof e.text, "samples %llu..%llu not smoothed: the smoother thread fell behind "
-                    "(history full); raise run.smoother_headroom_samples",
-                    static_cast<unsigned long long>(first), static_cast<unsigned long long>(last));
-      sink.on_event(e);
-      return;
-    }
     std::snprintf(e.text, sizeof e.text, "samples %llu..%llu not smoothed: the smoother thread fell behind "
                   "(history full); raise run.smoother_headroom_samples",
-                  static_cast<unsigned long long>(first), static_cast<unsigned long long>(history_.hole_last()));
+                  static_cast<unsigned long long>(first), static_cast<unsigned long long>(lost_last));
     sink.on_event(e);
-    first = history_.hole_last() + 1;
+    if (lost_last == last) return;
+    first = lost_last + 1;
     truncated = true;
   }
   sink.on_segment({segments_closed_++, first, last, truncated});

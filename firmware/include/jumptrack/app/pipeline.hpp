@@ -167,6 +167,10 @@ class StreamingPipeline {
 
  private:
   void initialise(StreamSink& sink);
+  /// Initialises from the held interval, then filters it.
+  void start_filter(StreamSink& sink);
+  /// Filters the oldest sample of the delay line.
+  void filter_delayed(StreamSink& sink);
   void feed_detector(const hal::ImuSample& s);
   void filter_one(const hal::ImuSample& s, StreamSink& sink);
   void close(std::uint64_t first, std::uint64_t last, bool truncated, StreamSink& sink);
