@@ -41,6 +41,7 @@ SharedHistory::SharedHistory(std::size_t capacity)
 void SharedHistory::clear() {
   total_.store(0, std::memory_order_release);
   has_hole_ = false;
+  holes_ = 0;
   hole_last_ = 0;
   handed_ = 0;
   done_.store(0, std::memory_order_release);
@@ -62,6 +63,7 @@ bool SharedHistory::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& 
       index - capacity_ >= pinned_first_[static_cast<std::size_t>(done % kMaxPinned)]) {
     has_hole_ = true;
     hole_last_ = index;
+    ++holes_;
     total_.store(index + 1, std::memory_order_release);
     return false;
   }

@@ -285,10 +285,10 @@ class Logger {
       std::size_t n = 0;
       hal::ImuSample s;
       for (; n < 8192 && sh_.samples.try_pop(s); ++n)
-        if (ok) ok = check(w_.add_imu(s)), ++sh_.samples_written;
+        if (ok && (ok = check(w_.add_imu(s)))) ++sh_.samples_written;
       LiveEstimate e;
       for (std::size_t k = 0; k < 8192 && sh_.estimates.try_pop(e); ++k, ++n) {
-        if (ok) ok = check(w_.add_estimate(to_row(e))), ++sh_.estimates_written;
+        if (ok && (ok = check(w_.add_estimate(to_row(e))))) ++sh_.estimates_written;
         if (o.stream && static_cast<double>(e.time_ns - last_stream_ns_) >= stream_period_ns) {
           last_stream_ns_ = e.time_ns;
           stream(e);
@@ -296,13 +296,17 @@ class Logger {
       }
       StreamEvent ev;
       for (std::size_t k = 0; k < 1024 && sh_.events.try_pop(ev); ++k, ++n)
-        if (ok) ok = check(w_.add_event(ev.time_ns, ev.kind, ev.text)), ++sh_.events_written;
+        if (ok && (ok = check(w_.add_event(ev.time_ns, ev.kind, ev.text)))) ++sh_.events_written;
       SmoothedItem it;
       for (std::size_t k = 0; k < 8192 && sh_.smoothed.try_pop(it); ++k, ++n) {
         if (!ok) continue;
-        if (it.kind == SmoothedItem::kRow) ok = check(w_.add_smoothed(to_row(it.row), it.segment_id)), ++sh_.smoothed_rows;
-        else if (it.kind == SmoothedItem::kSegment) ok = check(w_.add_segment(it.segment));
-        else ok = check(w_.add_event(it.event.time_ns, it.event.kind, it.event.text)), ++sh_.events_written;
+        if (it.kind == SmoothedItem::kRow) {
+          if ((ok = check(w_.add_smoothed(to_row(it.row), it.segment_id)))) ++sh_.smoothed_rows;
+        } else if (it.kind == SmoothedItem::kSegment) {
+          ok = check(w_.add_segment(it.segment));
+        } else if ((ok = check(w_.add_event(it.event.time_ns, it.event.kind, it.event.text)))) {
+          ++sh_.events_written;
+        }
       }
       const auto now = std::chrono::steady_clock::now();
       if (ok && now - last_commit >= interval) {
@@ -326,8 +330,8 @@ class Logger {
                    check(w_.set_meta("run_lost_events_queue", lost));
     }
     if (w_.is_open()) {
-      if (ok) ok = check(w_.close()), ++sh_.commits;
-      else (void)w_.close();
+      if (ok && (ok = check(w_.close()))) ++sh_.commits;
+      if (!ok) (void)w_.close();
     }
   }
 
@@ -473,7 +477,7 @@ RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
   result.lost_estimates_queue = sh->lost_estimates.load();
   result.lost_events_queue = sh->lost_events.load();
   result.source_lost_samples = source.lost_samples();
-  result.history_overruns = sh->pipeline.history().has_hole() ? 1 : 0;
+  result.history_holes = sh->pipeline.history().holes();
   result.commits = sh->commits;
   result.files = sh->files;
   result.sample_queue_high_water = sh->samples.high_water();

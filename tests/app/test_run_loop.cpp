@@ -2,6 +2,7 @@
 // segment the smoother reads), a smoother that falls behind, and a disk stall that fills the
 // logger queue (losses counted and recorded, the run goes on).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <thread>
@@ -191,4 +192,55 @@ TEST(RunLoop, HeadroomCoversASmootherThatTakesItsTime) {
     CHECK_TRUE(p.history().has_hole());
     CHECK_TRUE(sink.overruns >= 1);
   }
+}
+
+namespace {
+class CollectSink : public StreamSink {
+ public:
+  void on_estimate(const LiveEstimate& e) override { estimates.push_back(e); }
+  void on_event(const StreamEvent& e) override { kinds.push_back(e.kind); }
+  void on_segment(const SegmentJob&) override {}
+  int count(const std::string& kind) const {
+    int n = 0;
+    for (const auto& k : kinds) n += k == kind;
+    return n;
+  }
+  std::vector<LiveEstimate> estimates;
+  std::vector<std::string> kinds;
+};
+}  // namespace
+
+// NaN, a saturated axis, time going backwards and a gap: each flagged, none fused where it
+// must not be, one estimate per sample, and the filter stays finite with a unit quaternion.
+TEST(RunLoop, BadSamplesAreFlaggedAndTheFilterStaysFinite) {
+  AppConfig config;
+  auto sim = simulate_for_run(config, "static", 4.0);
+  CHECK_TRUE(sim.ok());
+  std::vector<hal::ImuSample> imu = sim.value();
+  imu[1000].accel_sensor_mps2[0] = std::nanf("");
+  imu[1500].flags |= hal::kFlagSaturatedAccelZ;
+  imu[1500].accel_sensor_mps2[2] = 160.0f;  // clipped at full scale: not fused
+  imu[2000].time_ns = imu[1998].time_ns;    // backwards by one period
+  for (std::size_t k = 2500; k < imu.size(); ++k) imu[k].time_ns += 3'000'000'000;  // a 3 s gap
+  imu[2500].flags |= hal::kFlagGapBefore;
+  StreamingPipeline p(config, 1000, 0);
+  CollectSink sink;
+  for (const auto& s : imu) p.push(s, sink);
+  p.finish(sink);
+  LONGS_EQUAL(static_cast<long>(imu.size()), static_cast<long>(sink.estimates.size()));
+  CHECK_TRUE(sink.count("rejected_sample") >= 2);  // the NaN and the step backwards
+  LONGS_EQUAL(1, sink.count("gap"));
+  LONGS_EQUAL(1, sink.count("dropped_samples"));
+  CHECK_TRUE((sink.estimates[1000].status & kStatusRejectedInput) != 0);
+  CHECK_TRUE((sink.estimates[2000].status & kStatusRejectedInput) != 0);
+  double worst = 0.0;
+  for (const auto& e : sink.estimates) {
+    double q2 = 0.0;
+    for (int i = 0; i < state::kSize; ++i) CHECK_TRUE(std::isfinite(e.x[i]) && std::isfinite(e.var[i]));
+    for (int i = 0; i < 4; ++i) q2 += static_cast<double>(e.x[i]) * static_cast<double>(e.x[i]);
+    worst = std::max(worst, std::abs(std::sqrt(q2) - 1.0));
+  }
+  CHECK_TRUE(worst <= 1e-6);
+  // at rest all along: the saturated sample did not pull the position away
+  DOUBLES_EQUAL(0.0, sink.estimates.back().x[state::kPos.offset + 2], 0.01);
 }

@@ -109,6 +109,8 @@ class SharedHistory {
   /// The last index not stored because of a pin (none: no_hole()).
   std::uint64_t hole_last() const { return hole_last_; }
   bool has_hole() const { return has_hole_; }
+  /// Entries not stored because of a pin, since clear().
+  std::uint64_t holes() const { return holes_; }
   /// A segment from `first` was handed to the reader. false: too many pinned (not pinned).
   bool note_handed(std::uint64_t first);
 
@@ -124,6 +126,7 @@ class SharedHistory {
   std::atomic<std::uint64_t> total_{0};
   std::uint64_t hole_last_ = 0;
   bool has_hole_ = false;
+  std::uint64_t holes_ = 0;
   std::uint64_t pinned_first_[kMaxPinned] = {};
   std::uint64_t handed_ = 0;
   std::atomic<std::uint64_t> done_{0};

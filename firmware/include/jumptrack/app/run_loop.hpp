@@ -46,7 +46,8 @@ struct RunResult {
   std::string error;  ///< one line, when exit_code != 0
   std::uint64_t samples = 0, estimates = 0, events = 0, segments = 0, smoothed_rows = 0;
   std::uint64_t lost_samples_queue = 0, lost_estimates_queue = 0, lost_events_queue = 0;
-  std::uint64_t source_lost_samples = 0, history_overruns = 0;
+  std::uint64_t source_lost_samples = 0;
+  std::uint64_t history_holes = 0;  ///< history entries not stored: the smoother fell behind
   std::uint64_t commits = 0;
   int files = 0;
   std::size_t sample_queue_high_water = 0, estimate_queue_high_water = 0;
