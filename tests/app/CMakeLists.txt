@@ -10,6 +10,7 @@ target_compile_definitions(jt_app_tests PRIVATE JT_SOURCE_DIR="${CMAKE_SOURCE_DI
 # new, so a plain program rather than CppUTest): 300 s (long) and 60 s of 1 kHz samples as fast as possible.
 add_executable(jt_run_alloc_test run_alloc_test.cpp)
 target_link_libraries(jt_run_alloc_test PRIVATE jt_app jt_host_sim)
+target_include_directories(jt_run_alloc_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 jt_set_warnings(jt_run_alloc_test)
 add_test(NAME jt_run_alloc_test COMMAND jt_run_alloc_test 300)
 set_tests_properties(jt_run_alloc_test PROPERTIES LABELS "long;run")

@@ -15,6 +15,7 @@
 #include "jumptrack/app/run_loop.hpp"
 #include "jumptrack/app/sim_source.hpp"
 #include "jumptrack/recording/reader.hpp"
+#include "under_emulator.hpp"
 
 namespace {
 thread_local bool t_counting = false;
@@ -41,6 +42,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 int main(int argc, char** argv) {
+  if (jt::test::skip_threads("jt_run_alloc_test")) return 0;
   const double seconds = argc > 1 ? std::atof(argv[1]) : 300.0;
   int failures = 0;
   auto expect = [&](bool ok, const std::string& what) {

@@ -13,6 +13,7 @@
 #include "jumptrack/app/run_loop.hpp"
 #include "jumptrack/app/sim_source.hpp"
 #include "jumptrack/recording/reader.hpp"
+#include "under_emulator.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
 #include <CppUTest/TestHarness.h>
@@ -94,6 +95,7 @@ TEST(RunLoop, StalledSmootherLeavesHolesAndNoSegmentStartsInOne) {
 }
 
 TEST(RunLoop, DiskStallFillsTheQueueLossesAreCountedAndRecordedAndTheRunGoesOn) {
+  if (jt::test::skip_threads("RunLoop disk stall")) return;
   AppConfig config;
   config.run.realtime = false;
   config.run.sample_queue_capacity = 256;

@@ -14,9 +14,9 @@ set_tests_properties(jumptrack_imutk_cli PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_original_derivation_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/original_derivation_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_original_derivation_cli PROPERTIES LABELS "long;cli")
-# jumptrack run: SIGINT / SIGTERM drain, run == filter, rotation, names, errors (about 15 s).
+# jumptrack run: SIGINT / SIGTERM drain, run == filter, rotation, names, errors (15 .. 30 s).
 add_test(NAME jumptrack_run_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
-set_tests_properties(jumptrack_run_cli PROPERTIES LABELS "cli")
-# jumptrack run killed with SIGKILL at 20 random moments (about 40 s): fork/kill, so a shell test.
+set_tests_properties(jumptrack_run_cli PROPERTIES LABELS "long;cli")
+# jumptrack run killed with SIGKILL at 20 random moments (40 .. 60 s): fork/kill, so a shell test.
 add_test(NAME jumptrack_run_crash_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_crash_test.sh $<TARGET_FILE:jumptrack> 20)
-set_tests_properties(jumptrack_run_crash_cli PROPERTIES LABELS "cli")
+set_tests_properties(jumptrack_run_crash_cli PROPERTIES LABELS "long;cli")

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Process-crash reliability of `jumptrack run` (issue 8): a paced host run (--source sim:cube)
-# is killed with SIGKILL at 20 random moments. Each time the recording must open, pass
+# is killed with SIGKILL at 20 random moments, 0.05 .. 2.5 s after its recording file appeared.
+# Each time the recording must open, pass
 # PRAGMA integrity_check, and hold the samples 0..N-1 exactly once each (1 kHz: time stamps
 # consecutive, no gap, no duplicate), with N no more than one commit batch behind the last
 # estimate the logger had streamed (--stream: the logger prints an estimate after popping it
@@ -18,9 +19,11 @@ rate_hz=1000
 slack=250
 for ((i = 1; i <= RUNS; ++i)); do
   db="$T/crash$i.db"
-  kill_ms=$((700 + RANDOM % 2300))  # 0.7 .. 3.0 s after the start
+  kill_ms=$((50 + RANDOM % 2450))  # 0.05 .. 2.5 s after the recording file appeared
   "$J" run --source sim:cube -o "$db" --stream --stream-rate-hz 100 -q > "$T/stream$i.jsonl" 2> "$T/err$i.txt" &
   pid=$!
+  # Start-up (simulating the motion) takes a machine-dependent while: time from the file.
+  for ((w = 0; w < 1000; ++w)); do [[ -f $db ]] && break; sleep 0.01; done
   sleep "$(printf '%d.%03d' $((kill_ms / 1000)) $((kill_ms % 1000)))"
   kill -KILL "$pid"
   wait "$pid" 2> /dev/null
