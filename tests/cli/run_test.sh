@@ -64,6 +64,27 @@ check "--stream: 10 Hz over 3 s of samples = 30 lines" test "$(wc -l < "$T/s.jso
 check "--stream: each line is JSON with q, pos_global_m, at_rest" \
   python3 -c "import json,sys; [json.loads(l)['q'] and json.loads(l)['pos_global_m'] and 'at_rest' in json.loads(l) for l in open('$T/s.jsonl')]"
 
+# --- [mounting]: the body's attitude is q_global_sensor (x) conj(q_body_sensor) ----------------
+printf '[mounting]\nroll_deg = 10.0\nyaw_deg = 90.0\nreport_body_frame = true\n' > "$T/mount.toml"
+"$J" run --source sim:static --duration-s 2 --as-fast-as-possible --config "$T/mount.toml" -o "$T/m.db" --stream > "$T/m.jsonl" 2> /dev/null
+check "--stream in the body frame: q_body = q_sensor * conj(q_mount) on every line" python3 - "$T/s.jsonl" "$T/m.jsonl" <<'PY'
+import json, math, sys
+def mul(a, b):
+    return [a[0]*b[0]-a[1]*b[1]-a[2]*b[2]-a[3]*b[3], a[0]*b[1]+a[1]*b[0]+a[2]*b[3]-a[3]*b[2],
+            a[0]*b[2]-a[1]*b[3]+a[2]*b[0]+a[3]*b[1], a[0]*b[3]+a[1]*b[2]-a[2]*b[1]+a[3]*b[0]]
+h = math.radians
+yaw = [math.cos(h(90)/2), 0, 0, math.sin(h(90)/2)]
+roll = [math.cos(h(10)/2), math.sin(h(10)/2), 0, 0]
+m = mul(yaw, roll)
+conj = [m[0], -m[1], -m[2], -m[3]]
+sensor = [json.loads(l) for l in open(sys.argv[1])][:20]
+body = [json.loads(l) for l in open(sys.argv[2])][:20]
+assert len(body) == 20 and all(b["frame"] == "body" and s["frame"] == "sensor" for s, b in zip(sensor, body))
+worst = max(abs(x - y) for s, b in zip(sensor, body) for x, y in zip(mul(s["q"], conj), b["q"]))
+print("worst |q_body - q_sensor*conj(q_mount)|", worst)
+sys.exit(0 if worst < 1e-6 else 1)
+PY
+
 # --- rotation and boot-id names ------------------------------------------------------------
 mkdir -p "$T/logs"
 printf '[log]\ndir = "%s"\nrotate_duration_s = 1.0\nmin_free_mb = 1\n' "$T/logs" > "$T/rot.toml"
