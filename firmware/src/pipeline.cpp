@@ -331,9 +331,8 @@ void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
   }
 }
 
-bool smooth_segment(const AppConfig& config, const RtsSmoother& smoother, const SharedHistory& history,
-                    const SegmentJob& job, SmoothedSegment& seg, PipelineEvent* rejected_event) {
-  (void)config;
+bool smooth_segment(RtsSmoother& smoother, const SharedHistory& history, const SegmentJob& job,
+                    SmoothedSegment& seg, PipelineEvent* rejected_event) {
   const std::uint64_t first = job.first, last = job.last;
   if (!history.holds(first) || !history.holds(last) || last < first) return false;
   seg.id = job.id;
@@ -348,8 +347,7 @@ bool smooth_segment(const AppConfig& config, const RtsSmoother& smoother, const 
   constexpr double kMaxSigmas = 20.0;
   bool diverged = false;
   char why[200] = "";
-  RtsSmoother& rts = const_cast<RtsSmoother&>(smoother);  // smooth() keeps no state between calls
-  rts.smooth(history, first, last, [&](const SmoothedSample& s) {
+  smoother.smooth(history, first, last, [&](const SmoothedSample& s) {
     rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(s.index - first)];
     row.time_ns = s.time_ns;
     const HistoryEntry& f = history.at(s.index);
@@ -400,13 +398,13 @@ class BatchSink : public StreamSink {
  public:
   BatchSink(const AppConfig& config, StreamingPipeline& pipeline, const Pipeline::EstimateFn& on_estimate,
             const Pipeline::EventFn& on_event, const Pipeline::SegmentFn& on_segment)
-      : config_(config), pipeline_(pipeline), smoother_(config.filter), on_estimate_(on_estimate),
+      : pipeline_(pipeline), smoother_(config.filter), on_estimate_(on_estimate),
         on_event_(on_event), on_segment_(on_segment) {}
   void on_estimate(const LiveEstimate& e) override { on_estimate_(to_row(e)); }
   void on_event(const StreamEvent& e) override { on_event_({e.time_ns, e.kind, e.text}); }
   void on_segment(const SegmentJob& job) override {
     PipelineEvent rejected{0, "", ""};
-    if (!smooth_segment(config_, smoother_, pipeline_.history(), job, seg_, &rejected)) return;
+    if (!smooth_segment(smoother_, pipeline_.history(), job, seg_, &rejected)) return;
     PipelineSummary& summary = pipeline_.summary();
     ++summary.segments;
     if (!seg_.smoothed) {
@@ -417,7 +415,6 @@ class BatchSink : public StreamSink {
   }
 
  private:
-  const AppConfig& config_;
   StreamingPipeline& pipeline_;
   RtsSmoother smoother_;
   SmoothedSegment seg_{0, 0, 0, {}, false, true, {}};

@@ -227,7 +227,7 @@ void smoother_thread(Shared& sh) {
       continue;
     }
     PipelineEvent rejected{0, "", ""};
-    const bool held = smooth_segment(sh.config, sh.smoother, sh.pipeline.history(), job, sh.segment, &rejected);
+    const bool held = smooth_segment(sh.smoother, sh.pipeline.history(), job, sh.segment, &rejected);
     sh.pipeline.history().note_done();  // the rows are copied: the ring entries may be reused
     if (!held) continue;
     if (!sh.segment.smoothed) {

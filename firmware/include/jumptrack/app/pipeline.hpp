@@ -211,8 +211,8 @@ class StreamingPipeline {
 /// The RTS pass over one closed segment from the history, with the divergence guard, into
 /// `seg` (rows reused: no allocation once they have held the longest segment).
 /// Returns false when the segment's entries are no longer held (nothing written).
-bool smooth_segment(const AppConfig& config, const RtsSmoother& smoother, const SharedHistory& history,
-                    const SegmentJob& job, SmoothedSegment& seg, PipelineEvent* rejected_event);
+bool smooth_segment(RtsSmoother& smoother, const SharedHistory& history, const SegmentJob& job,
+                    SmoothedSegment& seg, PipelineEvent* rejected_event);
 
 class Pipeline {
  public:
