@@ -11,13 +11,13 @@ add_library(jt_app STATIC
   src/segment_summary.cpp
   src/calibration_file.cpp
   src/live_calibration.cpp
-  src/sim_source.cpp
+  src/sample_source.cpp
   src/run_loop.cpp
   src/board_files.cpp
 )
 target_include_directories(jt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
-target_link_libraries(jt_app PUBLIC jt_core jt_hal jt_recording Threads::Threads PRIVATE jt_host_sim tomlplusplus::tomlplusplus)
+target_link_libraries(jt_app PUBLIC jt_core jt_hal jt_recording jt_host_sim Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
 jt_set_warnings(jt_app)
 
 add_executable(jumptrack

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include "jumptrack/hal/chip_source.hpp"
+
 namespace jt::app {
 
 std::string boot_id8(const std::string& boot_id_path) {
@@ -68,10 +70,35 @@ Result<Unit> check_free_space(const std::string& path, double min_free_mb) {
   return Unit{};
 }
 
+namespace {
+/// Owns the chip source's storage (bus, data-ready, driver built in place by make_chip_source,
+/// pointing at each other: it must not move, so it lives on the heap from start-up on).
+class DeviceSource final : public hal::ImuSource {
+ public:
+  hal::ChipSourceStorage storage;
+  hal::ImuSource* chip = nullptr;
+
+  hal::Status start() override { return chip->start(); }
+  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+                   hal::SourceRead& result) override {
+    return chip->read(out, capacity, timeout_ms, result);
+  }
+  bool poll_event(hal::SourceEvent& event) override { return chip->poll_event(event); }
+  double nominal_rate_hz() const override { return chip->nominal_rate_hz(); }
+  const char* name() const override { return chip->name(); }
+  std::uint64_t lost_samples() const override { return chip->lost_samples(); }
+};
+}  // namespace
+
 Result<std::unique_ptr<hal::ImuSource>> open_device_source(const hal::DeviceConfig& device) {
-  (void)device;
-  return Error{"chip sources are not built in this version: use --source sim:cube|sim:jump|sim:static, or a "
-               "build with the HAL chip drivers"};
+  auto source = std::make_unique<DeviceSource>();
+  hal::Status error;
+  source->chip = hal::make_chip_source(device, source->storage, error);
+  if (source->chip == nullptr) {
+    char line[512];
+    return Error{hal::format_status(error, line, sizeof line)};
+  }
+  return std::unique_ptr<hal::ImuSource>(std::move(source));
 }
 
 }  // namespace jt::app

@@ -360,21 +360,34 @@ void apply_calibration(const CalibrationRecord& c, FilterParams& p, InitOptions&
 }
 
 // Misalignment and gyro sensitivity have no state: corrected in the samples (bias and scale stay).
-std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu) {
+bool needs_sample_correction(const SensorErrors& e) {
   bool any = false;
   for (int i = 0; i < 3; ++i) any = any || e.misalignment_accel_rad[i] != 0.0 || e.scale_rate[i] != 1.0;
-  if (!any) return 0;
-  for (auto& s : imu) {
-    const Eigen::Vector3d a = calib::correct_misalignment(
-        Eigen::Vector3d(s.accel_sensor_mps2[0], s.accel_sensor_mps2[1], s.accel_sensor_mps2[2]), e);
-    const Eigen::Vector3d w = calib::correct_rate_scale(
-        Eigen::Vector3d(s.rate_sensor_radps[0], s.rate_sensor_radps[1], s.rate_sensor_radps[2]), e);
-    for (int i = 0; i < 3; ++i) {
-      s.accel_sensor_mps2[i] = static_cast<float>(a(i));
-      s.rate_sensor_radps[i] = static_cast<float>(w(i));
-    }
+  return any;
+}
+
+void correct_sample(const SensorErrors& e, hal::ImuSample& s) {
+  const Eigen::Vector3d a = calib::correct_misalignment(
+      Eigen::Vector3d(s.accel_sensor_mps2[0], s.accel_sensor_mps2[1], s.accel_sensor_mps2[2]), e);
+  const Eigen::Vector3d w = calib::correct_rate_scale(
+      Eigen::Vector3d(s.rate_sensor_radps[0], s.rate_sensor_radps[1], s.rate_sensor_radps[2]), e);
+  for (int i = 0; i < 3; ++i) {
+    s.accel_sensor_mps2[i] = static_cast<float>(a(i));
+    s.rate_sensor_radps[i] = static_cast<float>(w(i));
   }
+}
+
+std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu) {
+  if (!needs_sample_correction(e)) return 0;
+  for (auto& s : imu) correct_sample(e, s);
   return imu.size();
+}
+
+hal::Status CalibratedSource::read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+                                   hal::SourceRead& result) {
+  const hal::Status st = inner_.read(out, capacity, timeout_ms, result);
+  for (std::uint16_t i = 0; i < result.samples; ++i) correct_sample(errors_, out[i]);
+  return st;
 }
 
 bool mean_temperature(const std::vector<hal::ImuSample>& imu, double& mean_c) {

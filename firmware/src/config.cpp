@@ -238,6 +238,7 @@ std::map<std::string, Binding> make_bindings() {
     m["run.realtime"] = bool_key(JT_FIELD(run.realtime));
     m["run.realtime_priority"] = bounded_key<int>(JT_FIELD(run.realtime_priority), 1, 99);
     m["run.stream_rate_hz"] = number_key(JT_FIELD(run.stream_rate_hz));
+    m["run.calibration"] = string_key(JT_FIELD(run.calibration));
     m["mounting.roll_deg"] = number_key(JT_FIELD(mounting.roll_deg));
     m["mounting.pitch_deg"] = number_key(JT_FIELD(mounting.pitch_deg));
     m["mounting.yaw_deg"] = number_key(JT_FIELD(mounting.yaw_deg));

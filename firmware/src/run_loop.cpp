@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "jumptrack/app/pipeline.hpp"
-#include "jumptrack/app/sim_source.hpp"
+#include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/core/spsc_queue.hpp"
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "jumptrack/app/run_loop.hpp"
-#include "jumptrack/app/sim_source.hpp"
+#include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "under_emulator.hpp"
 
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::size_t n = samples.value().size();
-  jt::app::SimSource source(std::move(samples.value()), config.sim.rate_hz, false, "sim jump");
+  jt::app::SampleSource source(std::move(samples.value()), config.sim.rate_hz, false, "sim jump");
 
   char dir[] = "/tmp/jt_run_alloc_XXXXXX";
   if (!mkdtemp(dir)) return 1;

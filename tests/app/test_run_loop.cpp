@@ -11,7 +11,7 @@
 
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/run_loop.hpp"
-#include "jumptrack/app/sim_source.hpp"
+#include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "under_emulator.hpp"
 
@@ -103,7 +103,7 @@ TEST(RunLoop, DiskStallFillsTheQueueLossesAreCountedAndRecordedAndTheRunGoesOn) 
   auto samples = simulate_for_run(config, "static", 3.0);
   CHECK_TRUE(samples.ok());
   const std::size_t n = samples.value().size();
-  SimSource source(std::move(samples.value()), config.sim.rate_hz, true, "sim static");
+  SampleSource source(std::move(samples.value()), config.sim.rate_hz, true, "sim static");
   char dir[] = "/tmp/jt_run_stall_XXXXXX";
   CHECK_TRUE(mkdtemp(dir) != nullptr);
   const std::string path = std::string(dir) + "/stall.db";

@@ -48,13 +48,40 @@ check "SIGTERM: exit 0" test $rc = 0
 check "SIGTERM: all samples, consecutive" consecutive "$T/term.db"
 
 # --- the threaded run equals the batch filter on the same samples -----------------------
-"$J" sim jump -o "$T/jump.db" > /dev/null
-"$J" filter "$T/jump.db" --config "$S/configs/sim.toml" -o "$T/jump_f.db" -q 2> /dev/null
+# sim:* reads through the emulated chip and the real driver; `filter` of the run's own imu
+# table must give the same estimates, smoothed rows and segments.
 "$J" run --source sim:jump --as-fast-as-possible --config "$S/configs/sim.toml" -o "$T/jump_r.db" -q
+"$J" filter "$T/jump_r.db" --config "$S/configs/sim.toml" -o "$T/jump_f.db" -q 2> /dev/null
 for t in imu estimate smoothed segment; do
   check "run == filter: table $t identical" \
     test "$(q "$T/jump_f.db" "select * from $t" | md5sum)" = "$(q "$T/jump_r.db" "select * from $t" | md5sum)"
 done
+check "sim:jump went through the emulated chip (sensor_model, chip events)" \
+  test "$(q "$T/jump_r.db" "select value from meta where key = 'sensor_model'")" = mpu6050
+check "sim run: ground truth appended for eval" \
+  test "$(q "$T/jump_r.db" 'select (select count(*) from truth) = (select count(*) from imu)')" = 1
+
+# --- replay: a recording's imu table through the same loop ----------------------------------
+"$J" run --source replay:"$T/jump_r.db" --as-fast-as-possible --config "$S/configs/sim.toml" -o "$T/replay.db" -q
+for t in imu estimate segment; do
+  check "replay == the run replayed: table $t identical" \
+    test "$(q "$T/jump_r.db" "select * from $t" | md5sum)" = "$(q "$T/replay.db" "select * from $t" | md5sum)"
+done
+check "replay: meta source = replay" test "$(q "$T/replay.db" "select value from meta where key = 'source'")" = replay
+expect_error "replay of a missing file" "no such file" "$J" run --source replay:"$T/none.db" -o "$T/r2.db"
+
+# --- run.calibration: the live filter converges, eval against the appended truth ------------
+"$J" sim cube --config "$S/configs/sim.toml" -o "$T/cube.db" > /dev/null
+"$J" calibrate "$T/cube.db" -o "$T/cal.toml" > /dev/null
+{ cat "$S/configs/sim.toml"; printf '\n[run]\ncalibration = "cal.toml"\n'; } > "$T/cal_run.toml"
+"$J" run --source sim:cube --as-fast-as-possible --config "$T/cal_run.toml" -o "$T/cal.db" -q
+"$J" eval "$T/cal.db" --json > "$T/cal.json"
+check "run.calibration: live position RMS below 2 cm (seed's P0 alone: > 100 m)" \
+  python3 -c "import json,sys; e=json.load(open(sys.argv[1])); sys.exit(0 if e['position_rms_m'] < 0.02 else 1)" "$T/cal.json"
+printf '[run]\ncalibration = "missing.toml"\n' > "$T/nocal.toml"
+expect_error "run.calibration: a missing file names the key" "key 'run.calibration'" \
+  "$J" run --source sim:static --config "$T/nocal.toml" -o "$T/nocal.db"
+check "run.calibration refused: no file created" test ! -e "$T/nocal.db"
 check "as fast as possible: nothing lost in the queues" \
   test "$(q "$T/jump_r.db" "select value from meta where key = 'run_lost_samples_queue'")" = 0
 
@@ -119,8 +146,10 @@ check "existing output untouched" test ! -s "$T/exists.db"
 printf '[log]\nmin_free_mb = 1e12\n' > "$T/full.toml"
 expect_error "free space below the threshold" "below log.min_free_mb" "$J" run --source sim:static --config "$T/full.toml" -o "$T/y.db"
 check "refused: no file created" test ! -e "$T/y.db"
-printf '[device]\nchip = "icm42688"\nbus = "spi"\npath = "/dev/spidev0.0"\n' > "$T/dev.toml"
-expect_error "device: chip sources not built" "chip sources are not built in this version" "$J" run --config "$T/dev.toml" -o "$T/z.db"
+printf '[device]\nchip = "icm42688"\nbus = "spi"\npath = "/dev/jt-no-spidev0.0"\n' > "$T/dev.toml"
+expect_error "device: a missing bus device names the path and the errno" \
+  "open of /dev/jt-no-spidev0.0 failed: No such file or directory (errno 2)" "$J" run --config "$T/dev.toml" -o "$T/z.db"
+check "device refused: no file created" test ! -e "$T/z.db"
 printf '[device]\nchip = "bmi088"\n' > "$T/bad.toml"
 expect_error "device: unknown chip names file, key and expected" "bad.toml:2: key 'device.chip' expects one of \"icm42688\"" \
   "$J" run --config "$T/bad.toml" -o "$T/z.db"
@@ -128,8 +157,10 @@ printf '[device]\nchip = "mpu6050"\nbus = "i2c"\ni2c_adress = 104\n' > "$T/typo.
 expect_error "device: unknown key" "unknown key 'device.i2c_adress'" "$J" run --config "$T/typo.toml" -o "$T/z.db"
 printf '[log]\nsynchronous = "sometimes"\n' > "$T/sync.toml"
 expect_error "log.synchronous validated" "key 'log.synchronous' expects one of" "$J" run --source sim:static --config "$T/sync.toml" -o "$T/z.db"
-for c in "$S"/configs/device-*.toml; do
-  expect_error "$(basename "$c") parses (then stops at the missing chip source)" "chip sources are not built" "$J" run --config "$c" -o "$T/z.db"
+for c in "$S"/configs/device-*.toml; do  # parses, then stops at the bus device this host lacks
+  [[ -e /dev/spidev0.0 || -e /dev/i2c-1 ]] && continue  # a board: opening would really start
+  expect_error "$(basename "$c") parses (then stops at the missing bus device)" "failed: No such file or directory" \
+    "$J" run --config "$c" -o "$T/z.db"
 done
 
 echo "$pass passed, $failures failed"

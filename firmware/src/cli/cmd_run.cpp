@@ -10,8 +10,11 @@
 
 #include "commands.hpp"
 #include "jumptrack/app/board_files.hpp"
+#include "jumptrack/app/calibration_file.hpp"
 #include "jumptrack/app/run_loop.hpp"
-#include "jumptrack/app/sim_source.hpp"
+#include "jumptrack/app/sample_source.hpp"
+#include "jumptrack/host_sim/emulated_chip_source.hpp"
+#include "jumptrack/recording/reader.hpp"
 
 namespace jt::cli {
 namespace {
@@ -43,6 +46,31 @@ std::string part_of(const std::string& path, int part) {
   return stem + "-part" + std::to_string(part) + ".db";
 }
 
+/// A simulated run's ground truth (the samples it holds) and true sensor errors, appended
+/// after the run so that `jumptrack eval` can compare; the live loop never waits for it.
+rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
+  std::int64_t first_ns = 0, last_ns = -1;
+  {
+    rec::RecordingReader reader;
+    if (auto s = reader.open(path); !s.ok) return s;
+    auto imu = reader.read_imu();
+    if (!imu.ok) return imu;
+    if (imu.value.empty()) return rec::Status{};
+    first_ns = imu.value.front().time_ns;
+    last_ns = imu.value.back().time_ns;
+  }
+  rec::RecordingWriter w;
+  rec::WriterOptions o;
+  o.mode = rec::OpenMode::kAppend;
+  if (auto s = w.open(path, o); !s.ok) return s;
+  if (auto s = w.set_true_sensor_errors(sim.errors); !s.ok) return s;
+  for (const auto& t : sim.truth) {
+    if (t.time_ns < first_ns || t.time_ns > last_ns) continue;
+    if (auto s = w.add_truth(t); !s.ok) return s;
+  }
+  return w.close();
+}
+
 int run_run(const RunArgs& a) {
   auto cfg = config_or_report(a.config);
   if (!cfg) return 1;
@@ -50,29 +78,77 @@ int run_run(const RunArgs& a) {
   if (a.stream_rate_hz) c.run.stream_rate_hz = *a.stream_rate_hz;
   if (a.source.empty() && !c.has_device)
     return fail("nothing to read: give --config device.toml with a [device] table (configs/device-icm42688.toml), "
-                "or --source sim:cube|sim:jump|sim:static");
-  if (!a.source.empty() && a.source.rfind("sim:", 0) != 0)
-    return fail("--source " + a.source + ": expects sim:cube, sim:jump or sim:static");
+                "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db");
+  const bool is_sim = a.source.rfind("sim:", 0) == 0, is_replay = a.source.rfind("replay:", 0) == 0;
+  if (!a.source.empty() && !is_sim && !is_replay)
+    return fail("--source " + a.source + ": expects sim:cube, sim:jump, sim:static or replay:REC.db");
 
   // The source, before any file is created: a bad configuration loses nothing.
   std::unique_ptr<hal::ImuSource> source;
+  const sim::EmulatedChipSource* emulated = nullptr;  // --source sim:*, for its truth
   std::string sensor_model, motion;
-  if (!a.source.empty()) {
+  if (is_sim) {
+    // The simulated motion through the register-level emulator of the [sim] sensor's chip and
+    // the real driver: the code path of the board, without the board.
     motion = a.source.substr(4);
     if (motion != "cube" && motion != "jump" && motion != "static")
       return fail("--source " + a.source + ": expects sim:cube, sim:jump or sim:static");
-    auto samples = app::simulate_for_run(c, motion, a.duration_s);
-    if (!samples.ok()) return fail(samples.error());
-    source = std::make_unique<app::SimSource>(std::move(samples.value()), c.sim.rate_hz, !a.as_fast_as_possible,
-                                              "simulated " + c.sim.sensor + " (" + motion + ")");
+    sim::EmulatedChipOptions eo;
+    eo.sim = app::sim_options_for_run(c, motion, a.duration_s);
+    if (c.sim.sensor == "icm42688") {
+      eo.device.chip = hal::ChipKind::kIcm42688;
+    } else if (c.sim.sensor == "mpu6050") {
+      eo.device.chip = hal::ChipKind::kMpu6050;
+    } else {
+      return fail("--source " + a.source + ": sim.sensor = '" + c.sim.sensor +
+                  "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\"");
+    }
+    eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
+    eo.real_time = !a.as_fast_as_possible;
+    auto created = sim::EmulatedChipSource::create(eo);
+    if (!created.ok) return fail("--source " + a.source + ": " + created.message);
+    emulated = created.value.get();
+    source = std::move(created.value);
     sensor_model = c.sim.sensor;
     if (a.as_fast_as_possible) c.run.realtime = false;  // SCHED_FIFO on a busy loop would starve the host
+  } else if (is_replay) {
+    // A recording's imu table through the same loop, paced by its own time stamps.
+    const std::string in = a.source.substr(7);
+    rec::RecordingReader reader;
+    if (auto s = reader.open(in); !s.ok) return fail("--source " + a.source + ": " + s.message);
+    auto imu = reader.read_imu();
+    if (!imu.ok) return fail("--source " + a.source + ": " + imu.message);
+    auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz);
+    const double rate_hz = rate.ok && rate.value > 0 ? rate.value : c.sim.rate_hz;
+    auto model = reader.get_meta(rec::meta_key::kSensorModel);
+    sensor_model = model.ok ? model.value : "replay";
+    source = std::make_unique<app::SampleSource>(std::move(imu.value), rate_hz, !a.as_fast_as_possible,
+                                                 "replay of " + in);
+    if (a.as_fast_as_possible) c.run.realtime = false;
   } else {
     auto opened = app::open_device_source(c.device);
     if (!opened.ok()) return fail(c.source_path + ": [device]: " + opened.error());
     source = std::move(opened.value());
     sensor_model = source->name();
   }
+
+  // The sensor's calibration (run.calibration): states' x0 / P0, and the samples corrected for
+  // what has no state, as `jumptrack filter --calibration` does.
+  std::unique_ptr<app::CalibratedSource> calibrated;
+  if (!c.run.calibration.empty()) {
+    std::string path = c.run.calibration;
+    const std::size_t slash = c.source_path.rfind('/');
+    if (path.front() != '/' && slash != std::string::npos) path = c.source_path.substr(0, slash + 1) + path;
+    auto cal = app::load_calibration(path);
+    if (!cal.ok()) return fail(c.source_path + ": key 'run.calibration': " + cal.error());
+    app::apply_calibration(cal.value(), c.filter, c.init);
+    if (app::needs_sample_correction(cal.value().errors)) {
+      calibrated = std::make_unique<app::CalibratedSource>(*source, cal.value().errors);
+    }
+    if (!a.quiet) std::fprintf(stderr, "jumptrack: calibration %s applied (%d poses, %s)\n", path.c_str(),
+                               cal.value().poses, cal.value().date_utc.c_str());
+  }
+  hal::ImuSource& input = calibrated ? static_cast<hal::ImuSource&>(*calibrated) : *source;
 
   // The recording's name: -o, log.path, or a boot-id name in log.dir (no real-time clock needed).
   std::function<std::string(int)> path_for_part;
@@ -101,7 +177,7 @@ int run_run(const RunArgs& a) {
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGXFSZ, SIG_IGN);  // a file-size limit: the write fails (SQLITE_FULL), the run stops cleanly
 
-  const bool sim = !a.source.empty();
+  const bool sim = is_sim;
   app::RunOptions o;
   o.config = c;
   o.path_for_part = path_for_part;
@@ -109,21 +185,26 @@ int run_run(const RunArgs& a) {
   o.stream = a.stream;
   o.stream_rate_hz = c.run.stream_rate_hz;
   o.status_line = !a.quiet && isatty(STDERR_FILENO);
-  o.wait_for_queues = sim && a.as_fast_as_possible;
+  o.wait_for_queues = (is_sim || is_replay) && a.as_fast_as_possible;
   o.stop = &g_stop;
   const std::string toml = app::to_toml(c), id = app::boot_id8();
   const double rate_hz = source->nominal_rate_hz();
   o.write_meta = [&](rec::RecordingWriter& w) {
     for (const rec::Status& s :
-         {w.set_meta(rec::meta_key::kSource, sim ? "sim" : "board"), w.set_meta(rec::meta_key::kSensorModel, sensor_model),
+         {w.set_meta(rec::meta_key::kSource, sim ? "sim" : is_replay ? "replay" : "board"), w.set_meta(rec::meta_key::kSensorModel, sensor_model),
           w.set_meta(rec::meta_key::kNominalRateHz, rate_hz), w.set_meta(rec::meta_key::kConfigToml, toml),
           w.set_meta(rec::meta_key::kSoftwareVersion, JT_SOFTWARE_VERSION), w.set_meta("run_boot_id", id),
           w.set_meta("sim_motion", sim ? motion : std::string())})
       if (!s.ok) return s;
     return rec::Status{};
   };
-  const app::RunResult r = app::run_loop(*source, o);
+  const app::RunResult r = app::run_loop(input, o);
   if (r.exit_code != 0) return fail(r.error);
+  if (emulated) {
+    for (int part = 0; part < r.files; ++part) {
+      if (auto s = append_truth(path_for_part(part), emulated->simulation()); !s.ok) return fail(s.message);
+    }
+  }
   std::FILE* out = a.stream ? stderr : stdout;  // stdout carries only the JSON lines
   if (!a.quiet)
     std::fprintf(out, "wrote %s%s: %llu samples, %llu estimates, %llu segments (%llu smoothed rows), %llu events, "
@@ -149,7 +230,9 @@ Command add_run(CLI::App& app) {
   sub->add_option("--config", a->config, "TOML configuration with a [device] table (or [sim] for --source sim:*)")
       ->check(CLI::ExistingFile);
   sub->add_option("-o,--output", a->out, "recording file (default: log.path, or run-<bootid>-<counter>.db in log.dir)");
-  sub->add_option("--source", a->source, "sim:cube | sim:jump | sim:static: the simulator instead of a chip");
+  sub->add_option("--source", a->source,
+                  "sim:cube | sim:jump | sim:static: the simulator through the emulated chip and the real driver; "
+                  "replay:REC.db: a recording's imu table");
   sub->add_flag("--as-fast-as-possible", a->as_fast_as_possible, "simulated source: not paced in real time");
   sub->add_option("--duration-s", a->duration_s, "stop after this much data (simulated: its length; default: "
                   "until the source ends or SIGINT)")->check(CLI::NonNegativeNumber);

@@ -9,6 +9,7 @@
 #include "jumptrack/app/config.hpp"
 #include "jumptrack/app/status.hpp"
 #include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/hal/imu_source.hpp"
 #include "jumptrack/core/calibration.hpp"
 #include "jumptrack/core/truth.hpp"
 
@@ -50,6 +51,27 @@ void apply_calibration(const CalibrationRecord& c, FilterParams& p, InitOptions&
 /// Misalignment and gyro sensitivity have no state: corrected in the samples. Returns the samples
 /// corrected (0 when there is nothing to correct).
 std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu);
+/// Whether `e` has anything correct_sample() changes (misalignment, gyro sensitivity).
+bool needs_sample_correction(const SensorErrors& e);
+/// One sample of correct_samples(); no allocation (the per-sample path of `jumptrack run`).
+void correct_sample(const SensorErrors& e, hal::ImuSample& s);
+
+/// `jumptrack run` with a calibration: the source's samples corrected by correct_sample().
+class CalibratedSource final : public hal::ImuSource {
+ public:
+  CalibratedSource(hal::ImuSource& inner, const SensorErrors& errors) : inner_(inner), errors_(errors) {}
+  hal::Status start() override { return inner_.start(); }
+  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+                   hal::SourceRead& result) override;
+  bool poll_event(hal::SourceEvent& event) override { return inner_.poll_event(event); }
+  double nominal_rate_hz() const override { return inner_.nominal_rate_hz(); }
+  const char* name() const override { return inner_.name(); }
+  std::uint64_t lost_samples() const override { return inner_.lost_samples(); }
+
+ private:
+  hal::ImuSource& inner_;
+  SensorErrors errors_;
+};
 /// Mean temperature of the samples that have one; false when none has.
 bool mean_temperature(const std::vector<hal::ImuSample>& imu, double& mean_c);
 

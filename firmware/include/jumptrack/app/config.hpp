@@ -64,6 +64,9 @@ struct RunConfig {
   bool realtime = true;         ///< try SCHED_FIFO and mlockall (a warning when not permitted)
   int realtime_priority = 50;   ///< SCHED_FIFO priority 1..99
   double stream_rate_hz = 10.0; ///< --stream lines per second
+  /// calibration.toml of this sensor (`jumptrack calibrate`), relative to the configuration
+  /// file's folder; "" for none. Applied as `filter --calibration` applies it.
+  std::string calibration;
 };
 
 /// Sensor-to-body mounting rotation (roll, then pitch, then yaw about the sensor axes).

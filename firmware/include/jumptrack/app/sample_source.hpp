@@ -1,8 +1,8 @@
-// `jumptrack run --source sim:cube|jump|static` for now: an hal::ImuSource over samples the
-// direct simulator generated before the run (host_sim), paced against CLOCK_MONOTONIC like a
+// An hal::ImuSource over samples held in memory: `jumptrack run --source replay:REC.db` (a
+// recording's imu table) and the direct simulator (tests). Paced against CLOCK_MONOTONIC like a
 // chip's FIFO (each read waits for the samples whose time has come) or as fast as possible.
-// To be replaced by host_sim's EmulatedChipSource (simulated motion -> register-level chip
-// emulator -> the real driver) once that is merged; the run loop sees only hal::ImuSource.
+// `--source sim:*` goes through host_sim's EmulatedChipSource instead (simulated motion ->
+// register-level chip emulator -> the real driver); the run loop sees only hal::ImuSource.
 #pragma once
 
 #include <cstdint>
@@ -12,13 +12,14 @@
 #include "jumptrack/app/config.hpp"
 #include "jumptrack/app/status.hpp"
 #include "jumptrack/hal/imu_source.hpp"
+#include "jumptrack/host_sim/simulator.hpp"
 
 namespace jt::app {
 
-class SimSource : public hal::ImuSource {
+class SampleSource : public hal::ImuSource {
  public:
   /// `paced`: deliver in real time (sample times relative to start()); else at once.
-  SimSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name);
+  SampleSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name);
 
   hal::Status start() override;
   hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
@@ -40,8 +41,12 @@ class SimSource : public hal::ImuSource {
   bool end_reported_ = false, end_pending_ = false;
 };
 
-/// Simulates `motion` (cube, jump, static) with the configuration's [sim] table; duration_s > 0
-/// extends it (the simulator holds still at the end). The error names the motion and the fix.
+/// The simulator options of `--source sim:<motion>`: the configuration's [sim] table;
+/// duration_s > 0 extends the motion (the simulator holds still at the end).
+sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& motion, double duration_s);
+
+/// Simulates `motion` (cube, jump, static) with sim_options_for_run(). The error names the
+/// motion and the fix.
 Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
                                                      double duration_s);
 

@@ -1,4 +1,4 @@
-#include "jumptrack/app/sim_source.hpp"
+#include "jumptrack/app/sample_source.hpp"
 
 #include <time.h>
 
@@ -15,16 +15,16 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-SimSource::SimSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name)
+SampleSource::SampleSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name)
     : samples_(std::move(samples)), rate_hz_(rate_hz), paced_(paced), name_(std::move(name)) {}
 
-hal::Status SimSource::start() {
+hal::Status SampleSource::start() {
   start_ns_ = monotonic_ns();
   first_ns_ = samples_.empty() ? 0 : samples_.front().time_ns;
   return hal::ok_status();
 }
 
-hal::Status SimSource::read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+hal::Status SampleSource::read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                             hal::SourceRead& result) {
   result = {};
   if (next_ >= samples_.size()) {
@@ -52,7 +52,7 @@ hal::Status SimSource::read(hal::ImuSample* out, std::uint16_t capacity, std::in
   return hal::ok_status();
 }
 
-bool SimSource::poll_event(hal::SourceEvent& event) {
+bool SampleSource::poll_event(hal::SourceEvent& event) {
   if (!end_pending_) return false;
   end_pending_ = false;
   end_reported_ = true;
@@ -62,8 +62,7 @@ bool SimSource::poll_event(hal::SourceEvent& event) {
   return true;
 }
 
-Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
-                                                     double duration_s) {
+sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& motion, double duration_s) {
   sim::SimOptions o;
   o.motion = motion;
   o.seed = config.sim.seed;
@@ -75,7 +74,12 @@ Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, co
   o.jump.height_m = config.sim.jump_height_m;
   o.timestamp_jitter_s = config.sim.timestamp_jitter_s;
   o.drop_probability = config.sim.drop_probability;
-  auto r = sim::simulate(o);
+  return o;
+}
+
+Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
+                                                     double duration_s) {
+  auto r = sim::simulate(sim_options_for_run(config, motion, duration_s));
   if (!r.ok) return Error{"--source sim:" + motion + ": " + r.message};
   return std::move(r.value.imu);
 }
