@@ -180,6 +180,20 @@ if flag JT_SKIP_CROSS || flag JT_SKIP_AARCH64; then skipped aarch64 "JT_SKIP_CRO
     -DJT_BUILD_BENCH=OFF
   build build/aarch64
   run_ctest build/aarch64 build/aarch64/ctest.log -LE long
+  # The board program itself under qemu (issue 8): its three threads, the emulated chip and
+  # the real driver, SQLite; every simulated sample recorded, filtered and the file sound.
+  run_db="build/aarch64/run_under_qemu.db"
+  rm -f "$run_db" "$run_db-wal" "$run_db-shm"
+  qemu-aarch64 -L /usr/aarch64-linux-gnu -E LD_LIBRARY_PATH=/usr/aarch64-linux-gnu/lib \
+    build/aarch64/firmware/jumptrack run --source sim:cube --as-fast-as-possible \
+    --config configs/sim.toml -o "$run_db" --quiet
+  run_check=$(sqlite3 "$run_db" "select (select count(*) from imu) = 34904 and (select count(*) from estimate) = 34904
+    and (select count(*) from truth) = 34904 from meta limit 1; pragma integrity_check;" | tr '\n' ' ')
+  if [[ $run_check != "1 ok " ]]; then
+    echo "[test.sh] jumptrack run under qemu-aarch64: expected 34904 imu/estimate/truth rows and integrity ok, got '$run_check'" >&2
+    exit 1
+  fi
+  echo "[test.sh] jumptrack run --source sim:cube under qemu-aarch64: 34904 samples, integrity ok"
   end_pass
 fi
 

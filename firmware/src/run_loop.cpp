@@ -14,6 +14,7 @@
 #include <cstring>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/sample_source.hpp"
@@ -53,6 +54,39 @@ void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms
 constexpr std::uint16_t kReadBatch = 64;  ///< samples per source read (a FIFO watermark's worth)
 
 /// Everything the three threads share; allocated in full before any thread starts.
+/// Per-sample processing time of the real-time thread (source sample -> pipeline done), in
+/// 0.1 us bins up to 10 ms (longer ones in the last bin). Allocated at start-up; record() is a
+/// counter increment.
+class LatencyHistogram {
+ public:
+  static constexpr std::int64_t kBinNs = 100;
+  static constexpr std::size_t kBins = 100001;
+  LatencyHistogram() : counts_(kBins, 0) {}
+  void record(std::int64_t ns) {
+    const std::int64_t bin = ns < 0 ? 0 : ns / kBinNs;
+    ++counts_[static_cast<std::size_t>(std::min<std::int64_t>(bin, kBins - 1))];
+    ++total_;
+    max_ns_ = std::max(max_ns_, ns);
+  }
+  /// The smallest time (us, bin upper edge) below which a fraction p of the samples lie.
+  double percentile_us(double p) const {
+    if (total_ == 0) return 0.0;
+    const double want = p * static_cast<double>(total_);
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < kBins; ++i) {
+      seen += counts_[i];
+      if (static_cast<double>(seen) >= want) return static_cast<double>((static_cast<std::int64_t>(i) + 1) * kBinNs) / 1e3;
+    }
+    return static_cast<double>(max_ns_) / 1e3;
+  }
+  double max_us() const { return static_cast<double>(max_ns_) / 1e3; }
+
+ private:
+  std::vector<std::uint32_t> counts_;
+  std::uint64_t total_ = 0;
+  std::int64_t max_ns_ = 0;
+};
+
 struct Shared {
   explicit Shared(const RunOptions& o)
       : options(o),
@@ -78,6 +112,7 @@ struct Shared {
   RtsSmoother smoother;
   SmoothedSegment segment{0, 0, 0, {}, false, true, {}};
   hal::ImuSample read_buf[kReadBatch];
+  LatencyHistogram latency;  ///< written by the real-time thread; read once rt_done is set
 
   std::atomic<bool> rt_done{false}, smoother_done{false}, fatal{false};
   // live status (written by the real-time thread, read by the status line)
@@ -191,7 +226,9 @@ void realtime_thread(Shared& sh, hal::ImuSource& source) {
       last_ns = s.time_ns;
       if (!sh.samples.try_push(s)) sh.lost_samples.fetch_add(1, std::memory_order_relaxed);
       sh.samples.note_fill();
+      const std::int64_t t0_ns = monotonic_ns();
       sh.pipeline.push(s, sink);
+      sh.latency.record(monotonic_ns() - t0_ns);
       sh.live_samples.fetch_add(1, std::memory_order_relaxed);
     }
     while (source.poll_event(se)) {
@@ -328,6 +365,10 @@ class Logger {
       if (ok) ok = check(w_.set_meta("run_lost_samples_queue", sh_.lost_samples.load())) &&
                    check(w_.set_meta("run_lost_estimates_queue", sh_.lost_estimates.load())) &&
                    check(w_.set_meta("run_lost_events_queue", lost));
+      // rt_done was read with acquire above (producers_done): the histogram is complete.
+      if (ok) ok = check(w_.set_meta("run_latency_median_us", sh_.latency.percentile_us(0.5))) &&
+                   check(w_.set_meta("run_latency_p999_us", sh_.latency.percentile_us(0.999))) &&
+                   check(w_.set_meta("run_latency_max_us", sh_.latency.max_us()));
     }
     if (w_.is_open()) {
       if (ok && (ok = check(w_.close()))) ++sh_.commits;
@@ -482,6 +523,9 @@ RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
   result.files = sh->files;
   result.sample_queue_high_water = sh->samples.high_water();
   result.estimate_queue_high_water = sh->estimates.high_water();
+  result.latency_median_us = sh->latency.percentile_us(0.5);
+  result.latency_p999_us = sh->latency.percentile_us(0.999);
+  result.latency_max_us = sh->latency.max_us();
   if (sh->fatal.load()) {
     result.exit_code = 1;
     result.error = sh->error;

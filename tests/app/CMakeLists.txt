@@ -7,12 +7,11 @@ jt_add_cpputest(NAME jt_app_tests
 # The end-to-end dataset tests read configs/<dataset>.toml.
 target_compile_definitions(jt_app_tests PRIVATE JT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The real-time thread of `jumptrack run` allocates nothing after start-up (replaced operator
-# new, so a plain program rather than CppUTest): 300 s (long) and 60 s of 1 kHz samples as fast as possible.
+# new, so a plain program rather than CppUTest): 3600 s (long) and 60 s of 1 kHz samples as fast as possible.
 add_executable(jt_run_alloc_test run_alloc_test.cpp)
 target_link_libraries(jt_run_alloc_test PRIVATE jt_app jt_host_sim)
-target_include_directories(jt_run_alloc_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 jt_set_warnings(jt_run_alloc_test)
-add_test(NAME jt_run_alloc_test COMMAND jt_run_alloc_test 300)
+add_test(NAME jt_run_alloc_test COMMAND jt_run_alloc_test 3600)  # issue 8: a 1-hour run at 1 kHz
 set_tests_properties(jt_run_alloc_test PROPERTIES LABELS "long;run")
 add_test(NAME jt_run_alloc_test_short COMMAND jt_run_alloc_test 60)
 set_tests_properties(jt_run_alloc_test_short PROPERTIES LABELS "unit;run")

@@ -3,6 +3,7 @@
 // thread_local flag is set; run_loop's on_rt_start hook sets it on the real-time thread, after
 // start-up. A plain program, not CppUTest: CppUTest replaces operator new itself.
 //   jt_run_alloc_test [SECONDS_OF_SAMPLES]
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +16,6 @@
 #include "jumptrack/app/run_loop.hpp"
 #include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/recording/reader.hpp"
-#include "under_emulator.hpp"
 
 namespace {
 thread_local bool t_counting = false;
@@ -42,7 +42,6 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 int main(int argc, char** argv) {
-  if (jt::test::skip_threads("jt_run_alloc_test")) return 0;
   const double seconds = argc > 1 ? std::atof(argv[1]) : 300.0;
   int failures = 0;
   auto expect = [&](bool ok, const std::string& what) {
@@ -76,6 +75,16 @@ int main(int argc, char** argv) {
   o.path_for_part = [&](int part) { return part == 0 ? path : path + std::to_string(part); };
   o.wait_for_queues = true;
   std::atomic<bool> started{false}, stopped{false};
+  // Resident memory after each commit (logger thread): it must level off, not grow with the run.
+  std::vector<long> rss_pages;
+  rss_pages.reserve(1 << 16);
+  o.on_logger_commit = [&] {
+    long size = 0, resident = 0;
+    if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+      if (std::fscanf(f, "%ld %ld", &size, &resident) == 2) rss_pages.push_back(resident);
+      std::fclose(f);
+    }
+  };
   o.on_rt_start = [&] { t_counting = true; started = true; };
   o.on_rt_stop = [&] { t_counting = false; stopped = true; };
   const jt::app::RunResult r = jt::app::run_loop(source, o);
@@ -87,6 +96,19 @@ int main(int argc, char** argv) {
   expect(r.samples == n, "samples filtered " + std::to_string(r.samples) + " of " + std::to_string(n));
   expect(r.lost_samples_queue == 0 && r.lost_estimates_queue == 0, "nothing lost in the queues");
   expect(r.segments >= 3, "segments closed and smoothed: " + std::to_string(r.segments));
+  if (rss_pages.size() >= 8) {
+    // From a quarter of the run to its end: SQLite's page cache and the queues are warm by then.
+    const double page_mb = static_cast<double>(sysconf(_SC_PAGESIZE)) / 1e6;
+    const long quarter = rss_pages[rss_pages.size() / 4];
+    long peak = 0;
+    for (std::size_t i = rss_pages.size() / 4; i < rss_pages.size(); ++i) peak = std::max(peak, rss_pages[i]);
+    const double growth_mb = static_cast<double>(peak - quarter) * page_mb;
+    char rss[160];
+    std::snprintf(rss, sizeof rss, "resident memory levels off: %.1f MB at a quarter of the run, peak %.1f MB after "
+                  "(growth %.1f MB, limit 16 MB; %zu commits)", static_cast<double>(quarter) * page_mb,
+                  static_cast<double>(peak) * page_mb, growth_mb, rss_pages.size());
+    expect(growth_mb < 16.0, rss);
+  }
 
   // The recording: every sample and estimate, the last estimate finite with a unit quaternion.
   jt::rec::RecordingReader reader;

@@ -13,7 +13,6 @@
 #include "jumptrack/app/run_loop.hpp"
 #include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/recording/reader.hpp"
-#include "under_emulator.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
 #include <CppUTest/TestHarness.h>
@@ -95,7 +94,6 @@ TEST(RunLoop, StalledSmootherLeavesHolesAndNoSegmentStartsInOne) {
 }
 
 TEST(RunLoop, DiskStallFillsTheQueueLossesAreCountedAndRecordedAndTheRunGoesOn) {
-  if (jt::test::skip_threads("RunLoop disk stall")) return;
   AppConfig config;
   config.run.realtime = false;
   config.run.sample_queue_capacity = 256;

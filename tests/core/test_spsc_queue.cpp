@@ -4,7 +4,6 @@
 #include <thread>
 
 #include "jumptrack/core/spsc_queue.hpp"
-#include "under_emulator.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
 #include <CppUTest/TestHarness.h>
@@ -74,7 +73,6 @@ TEST(SpscQueue, HighWaterRecordsTheFullestPoint) {
 // Two threads, a small queue (so it is full and empty often), 500 k items: each arrives exactly
 // once and in order, and the refused pushes are retried so nothing is lost.
 TEST(SpscQueue, TwoThreadStressKeepsOrderWithoutLossOrDuplication) {
-  if (jt::test::skip_threads("SpscQueue two-thread stress")) return;
   constexpr std::uint64_t kItems = 500'000;
   SpscQueue<Item> q(64);
   std::uint64_t refused = 0;

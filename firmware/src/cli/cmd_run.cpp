@@ -209,7 +209,8 @@ int run_run(const RunArgs& a) {
   if (!a.quiet)
     std::fprintf(out, "wrote %s%s: %llu samples, %llu estimates, %llu segments (%llu smoothed rows), %llu events, "
                  "%llu commits; lost in queues: %llu samples, %llu estimates, %llu events; source lost %llu; "
-                 "history holes %llu; sample queue peak %zu\n",
+                 "history holes %llu; sample queue peak %zu; per-sample time median %.1f us, 99.9 %% %.1f us, "
+                 "max %.1f us\n",
                  first.c_str(), r.files > 1 ? (" (+" + std::to_string(r.files - 1) + " parts)").c_str() : "",
                  static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.estimates),
                  static_cast<unsigned long long>(r.segments), static_cast<unsigned long long>(r.smoothed_rows),
@@ -218,7 +219,8 @@ int run_run(const RunArgs& a) {
                  static_cast<unsigned long long>(r.lost_estimates_queue),
                  static_cast<unsigned long long>(r.lost_events_queue),
                  static_cast<unsigned long long>(r.source_lost_samples),
-                 static_cast<unsigned long long>(r.history_holes), r.sample_queue_high_water);
+                 static_cast<unsigned long long>(r.history_holes), r.sample_queue_high_water, r.latency_median_us,
+                 r.latency_p999_us, r.latency_max_us);
   return 0;
 }
 

@@ -52,6 +52,8 @@ struct RunResult {
   int files = 0;
   std::size_t sample_queue_high_water = 0, estimate_queue_high_water = 0;
   bool realtime_scheduling = false, memory_locked = false;
+  /// The real-time thread's time per sample (pipeline push: EKF step, history, hand-offs), us.
+  double latency_median_us = 0.0, latency_p999_us = 0.0, latency_max_us = 0.0;
 };
 
 /// Runs until the source ends, duration_s passes or *stop is set. The source is start()ed here.
