@@ -96,7 +96,8 @@ Result<std::unique_ptr<hal::ImuSource>> open_device_source(const hal::DeviceConf
   source->chip = hal::make_chip_source(device, source->storage, error);
   if (source->chip == nullptr) {
     char line[512];
-    return Error{hal::format_status(error, line, sizeof line)};
+    return Error{std::string(hal::format_status(error, line, sizeof line)) +
+                 " (docs/board-setup.md: wiring, enabling spidev / i2c-dev, device permissions)"};
   }
   return std::unique_ptr<hal::ImuSource>(std::move(source));
 }
