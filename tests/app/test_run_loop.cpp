@@ -1,6 +1,7 @@
 // The run loop's hand-offs: the shared history's pins (the forward filter never overwrites a
 // segment the smoother reads), a smoother that falls behind, and a disk stall that fills the
 // logger queue (losses counted and recorded, the run goes on).
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/run_loop.hpp"
 #include "jumptrack/app/sample_source.hpp"
+#include "jumptrack/host_sim/emulated_chip_source.hpp"
 #include "jumptrack/recording/reader.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
@@ -243,4 +245,84 @@ TEST(RunLoop, BadSamplesAreFlaggedAndTheFilterStaysFinite) {
   CHECK_TRUE(worst <= 1e-6);
   // at rest all along: the saturated sample did not pull the position away
   DOUBLES_EQUAL(0.0, sink.estimates.back().x[state::kPos.offset + 2], 0.01);
+}
+
+namespace {
+/// The emulated chip with bus faults injected from the real-time thread itself (the thread
+/// that drives the emulator): one transient EIO at read `single`, and EIO on the first
+/// transfer of `burst` consecutive reads from read `burst_from` (enough to make the chip source
+/// re-initialise the chip).
+class FaultingSource : public hal::ImuSource {
+ public:
+  FaultingSource(sim::EmulatedChipSource& chip, int single, int burst_from, int burst)
+      : chip_(chip), single_(single), burst_from_(burst_from), burst_(burst) {}
+  hal::Status start() override { return chip_.start(); }
+  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+                   hal::SourceRead& result) override {
+    const int n = reads_++;
+    if (n == single_ || (n >= burst_from_ && n < burst_from_ + burst_)) chip_.faults().fail_transfer(0, EIO);
+    return chip_.read(out, capacity, timeout_ms, result);
+  }
+  bool poll_event(hal::SourceEvent& event) override { return chip_.poll_event(event); }
+  double nominal_rate_hz() const override { return chip_.nominal_rate_hz(); }
+  const char* name() const override { return chip_.name(); }
+  std::uint64_t lost_samples() const override { return chip_.lost_samples(); }
+
+ private:
+  sim::EmulatedChipSource& chip_;
+  int reads_ = 0;
+  const int single_, burst_from_, burst_;
+};
+}  // namespace
+
+TEST(RunLoop, BusFaultsDuringARunAreReportedRecoveredAndCounted) {
+  // issue 8: the HAL's injected bus faults during a run are reported, recovered and counted,
+  // and the run goes on. ICM-42688-P through its emulator, 6 s of sim static at 1 kHz.
+  sim::EmulatedChipOptions eo;
+  eo.sim.motion = "static";
+  eo.sim.duration_s = 6.0;
+  eo.device.chip = hal::ChipKind::kIcm42688;
+  eo.device.odr_hz = 1000;
+  auto chip = sim::EmulatedChipSource::create(eo);
+  CHECK_TEXT(chip.ok, chip.message.c_str());
+  const std::size_t n = chip.value->simulation().imu.size();
+  const int max_failures = eo.device.max_consecutive_failures;
+  FaultingSource source(*chip.value, 100, 300, max_failures);
+  AppConfig config;
+  config.run.realtime = false;
+  char dir[] = "/tmp/jt_run_faults_XXXXXX";
+  CHECK_TRUE(mkdtemp(dir) != nullptr);
+  const std::string path = std::string(dir) + "/faults.db";
+  RunOptions o;
+  o.config = config;
+  o.path_for_part = [&](int) { return path; };
+  o.wait_for_queues = true;
+  const RunResult r = run_loop(source, o);
+  LONGS_EQUAL(0, r.exit_code);
+
+  rec::RecordingReader reader;
+  CHECK_TRUE(reader.open(path).ok);
+  auto imu = reader.read_imu();
+  auto events = reader.read_events();
+  CHECK_TRUE(imu.ok && events.ok);
+  int bus_errors = 0, reinitialised = 0;
+  for (const auto& e : events.value) {
+    bus_errors += e.kind == "bus_error";
+    reinitialised += e.kind == "chip_reinitialised";
+  }
+  const std::string msg = std::to_string(bus_errors) + " bus_error, " + std::to_string(reinitialised) +
+                          " chip_reinitialised events; " + std::to_string(imu.value.size()) + " of " +
+                          std::to_string(n) + " samples recorded, source lost " + std::to_string(r.source_lost_samples);
+  UT_PRINT(msg.c_str());
+  LONGS_EQUAL_TEXT(1 + max_failures, bus_errors, msg.c_str());  // every failed transfer reported
+  LONGS_EQUAL_TEXT(1, reinitialised, msg.c_str());              // the burst re-initialised the chip
+  // The run went on to the end of the simulation, and what was lost is counted, not hidden.
+  CHECK_TEXT(imu.value.back().time_ns >= static_cast<std::int64_t>(5.9e9), msg.c_str());
+  UNSIGNED_LONGS_EQUAL(n, imu.value.size() + r.source_lost_samples);
+  bool gap_flagged = false;
+  for (const auto& s : imu.value) gap_flagged = gap_flagged || (s.flags & hal::kFlagGapBefore) != 0;
+  CHECK_TEXT(r.source_lost_samples == 0 || gap_flagged, msg.c_str());
+  reader.close();
+  std::remove(path.c_str());
+  rmdir(dir);
 }
