@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
@@ -527,8 +528,12 @@ Status RecordingWriter::close() {
   // but a read-only reader of a WAL file (eval, export, plots) cannot remove the -wal / -shm
   // side files it creates, and a stale -wal next to a re-made file would be replayed into it.
   // Best effort: while another connection has the file open the switch is refused (busy) and
-  // the file stays in WAL mode, with everything committed.
-  if (result.ok) (void)sqlite3_exec(w.db.get(), "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
+  // the file stays in WAL mode, with everything committed. synchronous=FULL first: the
+  // checkpoint into the main file is then synced even when the commits were not (kOff).
+  if (result.ok) {
+    (void)sqlite3_exec(w.db.get(), "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr);
+    (void)sqlite3_exec(w.db.get(), "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
+  }
   const int rc = sqlite3_close(w.db.get());
   if (rc == SQLITE_OK) {
     (void)w.db.release();

@@ -22,6 +22,9 @@ std::optional<app::AppConfig> config_or_report(const std::string& path) {
 rec::WriterOptions writer_options(bool overwrite) {
   rec::WriterOptions o;
   o.mode = overwrite ? rec::OpenMode::kOverwrite : rec::OpenMode::kCreateNew;
+  // Outputs made from other files (sim, filter) can be made again: no sync per commit (a
+  // quarter of filter's time), one at close (RecordingWriter::close). `run` keeps its own.
+  o.synchronous = rec::Synchronous::kOff;
   return o;
 }
 
