@@ -5,21 +5,7 @@
 #   calibrate_test.sh JUMPTRACK_BINARY
 set -uo pipefail
 J=$1
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass=0
-check() {  # check NAME CONDITION-COMMAND...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
-}
-expect_error() {  # expect_error NAME EXPECTED-SUBSTRING COMMAND...
-  local name=$1 want=$2; shift 2
-  local out
-  out=$("$@" 2>&1); local rc=$?
-  if [[ $rc -ne 0 && $out == *"$want"* ]]; then pass=$((pass + 1)); else
-    echo "FAIL: $name: exit $rc, output: $out (wanted non-zero and '$want')"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/lib.sh"
 # Sensor errors of an eval --json within issue 5's targets (accel bias 0.01 m/s^2, gyro bias
 # 0.02 deg/s, sensitivity 0.2 %).
 errors_small() {

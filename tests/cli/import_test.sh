@@ -6,21 +6,7 @@
 set -uo pipefail
 J=$1
 D=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass=0
-check() {  # check NAME CONDITION-COMMAND...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
-}
-expect_error() {  # expect_error NAME EXPECTED-SUBSTRING COMMAND...
-  local name=$1 want=$2; shift 2
-  local out
-  out=$("$@" 2>&1); local rc=$?
-  if [[ $rc -ne 0 && $out == *"$want"* ]]; then pass=$((pass + 1)); else
-    echo "FAIL: $name: exit $rc, output: $out (wanted non-zero and '$want')"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/lib.sh"
 q() { sqlite3 -readonly "$1" "$2"; }
 
 # import FORMAT NAME EXPECTED_SAMPLES EXPECTED_TRUTH_ROWS INPUT... : import, filter, export.

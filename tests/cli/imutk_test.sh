@@ -14,14 +14,7 @@ if [[ ! -d "$D/imu_tk_xsens_multiposition" || ! -d "$D/ncsu_airbrakes_six_face" 
   echo "SKIPPED: $D/imu_tk_xsens_multiposition or $D/ncsu_airbrakes_six_face is absent (the shared data folder); nothing tested"
   exit 0
 fi
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass=0
-check() {  # check NAME CONDITION-COMMAND...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/lib.sh"
 
 "$J" import imutk "$D/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv" -o "$T/x.db" -q
 "$J" calibrate "$T/x.db" --gravity-mps2 9.81744 --misalignment -o "$T/cal.toml" > "$T/cal.txt"

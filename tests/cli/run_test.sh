@@ -6,21 +6,7 @@
 set -uo pipefail
 J=$1
 S=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass=0
-check() {  # check NAME CONDITION-COMMAND...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
-}
-expect_error() {  # expect_error NAME EXPECTED-SUBSTRING COMMAND...
-  local name=$1 want=$2; shift 2
-  local out
-  out=$("$@" 2>&1); local rc=$?
-  if [[ $rc -ne 0 && $out == *"$want"* ]]; then pass=$((pass + 1)); else
-    echo "FAIL: $name: exit $rc, output: $out (wanted non-zero and '$want')"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/lib.sh"
 q() { sqlite3 "$@"; }
 consecutive() {  # consecutive DB: imu time stamps 0, 1 ms, 2 ms, ... each once
   test "$(q "$1" 'select count(*) = count(distinct time_ns) and min(time_ns) = 0 and (max(time_ns) - min(time_ns)) / 1000000 + 1 = count(*) from imu')" = 1
