@@ -255,7 +255,7 @@ std::map<std::string, Binding> make_bindings() {
     m["device.i2c_address"] = device(bounded_key<std::uint8_t>(JT_FIELD(device.i2c_address), 0x08, 0x77));
     m["device.odr_hz"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.odr_hz), 1, 32000));
     m["device.accel_range_g"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.accel_range_g), 2, 16));
-    m["device.gyro_range_dps"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.gyro_range_dps), 15, 2000));
+    m["device.gyro_range_dps"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.gyro_range_dps), 125, 2000));
     m["device.watermark_samples"] = device(bounded_key<std::uint16_t>(JT_FIELD(device.watermark_samples), 1, 512));
     m["device.max_consecutive_failures"] =
         device(bounded_key<std::uint16_t>(JT_FIELD(device.max_consecutive_failures), 1, 1000));
@@ -364,8 +364,9 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
     const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;
     if (g != 2 && g != 4 && g != 8 && g != 16)
       return Error{origin + ": key 'device.accel_range_g' expects 2, 4, 8 or 16, found " + std::to_string(g)};
-    if (dps != 250 && dps != 500 && dps != 1000 && dps != 2000 && !(icm && (dps == 15 || dps == 31 || dps == 62 || dps == 125)))
-      return Error{origin + ": key 'device.gyro_range_dps' expects 250, 500, 1000 or 2000, found " + std::to_string(dps)};
+    if (dps != 250 && dps != 500 && dps != 1000 && dps != 2000 && !(icm && dps == 125))
+      return Error{origin + ": key 'device.gyro_range_dps' expects 250, 500, 1000 or 2000 (the ICM-42688-P also "
+                   "125), found " + std::to_string(dps)};
     if (config.device.bus == hal::BusKind::kSpi && config.device.chip == hal::ChipKind::kMpu6050)
       return Error{origin + ": key 'device.bus': the MPU-6050 has no SPI, expects \"i2c\""};
   }
