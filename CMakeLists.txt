@@ -12,6 +12,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(JumptrackOptions)   # warnings, sanitizers
 include(JumptrackTesting)   # jt_add_cpputest()
+include(GNUInstallDirs)     # CMAKE_INSTALL_{BIN,LIB,INCLUDE,DATA}DIR (cmake/JumptrackInstall.cmake)
 
 option(JT_BUILD_TESTS "Build the CppUTest test binaries" ON)
 option(JT_BUILD_BENCH "Build the Google Benchmark binaries" ON)
@@ -27,6 +28,7 @@ if(JT_BUILD_TOOLS)
   add_subdirectory(firmware)
   add_subdirectory(tools/reference)
 endif()
+include(JumptrackInstall)   # cmake --install, find_package(jumptrack), cpack (.deb)
 
 if(JT_BUILD_TESTS)
   enable_testing()

@@ -9,7 +9,9 @@ add_library(jt_core
   src/calibration.cpp
   src/allan.cpp
 )
-target_include_directories(jt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# BUILD_INTERFACE / INSTALL_INTERFACE: the exported jumptrack::core (cmake/JumptrackInstall.cmake).
+target_include_directories(jt_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(jt_core PUBLIC Eigen3::Eigen jt_hal)
 # Lets tests forbid heap use in the per-sample path (Eigen::internal::set_is_malloc_allowed).
 target_compile_definitions(jt_core PUBLIC EIGEN_RUNTIME_NO_MALLOC)

@@ -15,7 +15,9 @@ add_library(jt_hal STATIC
   src/libgpiod_api.cpp
   src/chip_source.cpp
 )
-target_include_directories(jt_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# BUILD_INTERFACE / INSTALL_INTERFACE: the exported jumptrack::hal (cmake/JumptrackInstall.cmake).
+target_include_directories(jt_hal PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 jt_set_warnings(jt_hal)
 
 # libgpiod for the interrupt line. Without it (e.g. a cross build whose libgpiod-dev:<arch> is

@@ -5,6 +5,7 @@
 #   2. asan     ASan+UBSan Debug(-O1) build in build/asan         (ctest -LE long)
 #   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE long)
 #   4. armhf    cross build in build/armhf, built but not run
+#   (3 and 4 end with the board package: scripts/build-board.sh + tests/install/deb_check.sh)
 #
 # Environment flags (all default to running everything):
 #   JT_SKIP_DEPS=1     do not call scripts/install-deps.sh
@@ -23,7 +24,6 @@ cd "$ROOT"
 
 JOBS=${JT_JOBS:-2}
 CTEST_TIMEOUT=${JT_CTEST_TIMEOUT:-900}
-read -r -a EXTRA_CMAKE_ARGS <<< "${JT_CMAKE_ARGS:-}"
 flag() { [[ ${!1:-0} == 1 ]]; }
 
 SUMMARY=()          # one table line per pass
@@ -48,7 +48,7 @@ record_result() {
       n_total=$(sed -E 's/.* failed out of ([0-9]+).*/\1/' <<< "$closing")
       TOTAL_FAILED=$((TOTAL_FAILED + n_failed))
       TOTAL_PASSED=$((TOTAL_PASSED + n_total - n_failed))
-      note="ctest: $n_total tests, $n_failed failed"
+      note="ctest: $n_total tests, $n_failed failed${note:+; $note}"
       CTEST_LINES+=("---- ctest closing lines of pass '$CURRENT_PASS' ($CURRENT_LOG):")
       CTEST_LINES+=("$closing")
       CTEST_LINES+=("$(grep -E '^Total Test time' "$CURRENT_LOG" | tail -n 1 || true)")
@@ -102,21 +102,11 @@ end_pass() { record_result passed "${1:-}"; }
 
 skipped() { SUMMARY+=("$(printf '%-8s %-7s %8s  %s' "$1" skipped - "$2")"); }
 
-# configure DIR ARGS...: (re)configure a Ninja build dir.
-configure() {
-  local dir=$1; shift
-  if flag JT_FRESH; then rm -rf "$dir"; fi
-  # A directory made by another generator cannot be reused with Ninja.
-  if [[ -f $dir/CMakeCache.txt ]] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$dir/CMakeCache.txt"; then
-    echo "[test.sh] $dir was not configured with Ninja: deleting it"
-    rm -rf "$dir"
-  fi
-  local launcher=()
-  if command -v ccache >/dev/null && [[ ${JT_CCACHE:-1} == 1 ]]; then
-    launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  fi
-  cmake -S . -B "$dir" -G Ninja "${launcher[@]}" "$@" "${EXTRA_CMAKE_ARGS[@]}"
-}
+# configure DIR ARGS...: (re)configure a Ninja build dir (scripts/lib/cross.sh: the same
+# function and cross arguments as scripts/build-board.sh, so its package step reuses the tree).
+# shellcheck source=lib/cross.sh
+source "$ROOT/scripts/lib/cross.sh"
+configure() { jt_configure "$@"; }
 
 build() { cmake --build "$1" -j "$JOBS"; }
 
@@ -127,6 +117,18 @@ run_ctest() {
   rm -f "$log"
   ctest --test-dir "$dir" --output-on-failure -j "$JOBS" --no-tests=error \
     --timeout "$CTEST_TIMEOUT" "$@" 2>&1 | tee "$log"
+}
+
+# package_check ARCH DIR: the .deb of the tree just built (scripts/build-board.sh: cpack only,
+# the configure is a no-op), then its control fields and contents (tests/install/deb_check.sh).
+PACKAGE_NOTE=""
+package_check() {
+  local arch=$1 dir=$2 deb
+  echo "[test.sh] package: scripts/build-board.sh $arch $dir"
+  JT_FRESH=0 scripts/build-board.sh "$arch" "$dir"
+  deb=$(cat "$dir/package-file.txt")
+  tests/install/deb_check.sh "$deb" "$arch"
+  PACKAGE_NOTE="deb: $(basename "$deb") checked"
 }
 
 # ---------------------------------------------------------------- packages
@@ -172,15 +174,12 @@ if flag JT_SKIP_CROSS || flag JT_SKIP_AARCH64; then skipped aarch64 "JT_SKIP_CRO
   if ! command -v aarch64-linux-gnu-g++ >/dev/null || ! command -v qemu-aarch64 >/dev/null; then
     echo "[test.sh] aarch64-linux-gnu-g++ or qemu-aarch64 missing (scripts/install-deps.sh --cross)" >&2; exit 1
   fi
-  # The emulator is the toolchain file's default, spelled out here so the log shows it.
-  # LD_LIBRARY_PATH keeps the loader and libc from the same package (see the toolchain file).
-  configure build/aarch64 -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_TOOLCHAIN_FILE="$ROOT/cmake/toolchains/aarch64-linux-gnu.cmake" \
-    "-DCMAKE_CROSSCOMPILING_EMULATOR=qemu-aarch64;-L;/usr/aarch64-linux-gnu;-E;LD_LIBRARY_PATH=/usr/aarch64-linux-gnu/lib" \
-    -DJT_BUILD_BENCH=OFF
+  jt_cross_setup aarch64
+  configure build/aarch64 "${JT_CROSS_ARGS[@]}"
   build build/aarch64
   run_ctest build/aarch64 build/aarch64/ctest.log -LE long
-  end_pass
+  package_check aarch64 build/aarch64
+  end_pass "$PACKAGE_NOTE"
 fi
 
 # ---------------------------------------------------------------- 4. armhf
@@ -188,9 +187,9 @@ if flag JT_SKIP_CROSS || flag JT_SKIP_ARMHF; then skipped armhf "JT_SKIP_CROSS/J
   begin_pass armhf "cross build in build/armhf (built, not run)"
   command -v arm-linux-gnueabihf-g++ >/dev/null ||
     { echo "[test.sh] arm-linux-gnueabihf-g++ missing (scripts/install-deps.sh --cross)" >&2; exit 1; }
-  configure build/armhf -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_TOOLCHAIN_FILE="$ROOT/cmake/toolchains/arm-linux-gnueabihf.cmake" \
-    -DJT_BUILD_BENCH=OFF
+  jt_cross_setup armhf
+  configure build/armhf "${JT_CROSS_ARGS[@]}"
   build build/armhf
-  end_pass "built only (not run, as intended)"
+  package_check armhf build/armhf
+  end_pass "built only (not run, as intended); $PACKAGE_NOTE"
 fi

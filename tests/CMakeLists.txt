@@ -11,5 +11,6 @@ if(JT_BUILD_TOOLS)
   add_subdirectory(app)
   if(NOT CMAKE_CROSSCOMPILING)
     add_subdirectory(cli)
+    add_subdirectory(install)   # cmake --install + a find_package(jumptrack) consumer
   endif()
 endif()
