@@ -2,15 +2,15 @@
 # cmake --install of a jumptrack build into a temporary prefix, then checks the installed tree
 # and builds and runs a find_package(jumptrack) consumer against it (tests/install/consumer).
 #
-#   install_test.sh BUILD_DIR CONSUMER_SRC CMAKE CXX JUMPTRACK_BINARY
+#   install_test.sh BUILD_DIR CONSUMER_SRC CMAKE CXX JUMPTRACK_BINARY [CROSSCOMPILING]
 #
-# Exit 77 (CTest SKIP_RETURN_CODE) for a cross build: the consumer could not run here.
+# Exits 77 (CTest SKIP_RETURN_CODE) when CROSSCOMPILING is ON: the consumer could not run here
+# (tests/CMakeLists.txt does not register the test for a cross build in the first place).
 set -euo pipefail
 build=$1 consumer_src=$2 cmake=$3 cxx=$4 jumptrack_bin=$5
 
-if grep -q '^CMAKE_CROSSCOMPILING:.*=\(ON\|TRUE\|1\)$' "$build/CMakeCache.txt" 2>/dev/null ||
-   grep -q '^CMAKE_TOOLCHAIN_FILE:' "$build/CMakeCache.txt" 2>/dev/null; then
-  echo "SKIPPED: $build is a cross build: the installed consumer cannot run on this machine"
+if [[ ${6:-OFF} == ON || ${6:-OFF} == TRUE || ${6:-OFF} == 1 ]]; then
+  echo "SKIPPED: $build is a cross build (CMAKE_CROSSCOMPILING): the consumer could not run here"
   exit 77
 fi
 
