@@ -20,7 +20,7 @@ fail() { echo "deb_check: FAIL: $*"; fails=$((fails + 1)); }
 [[ -f $deb ]] || { echo "deb_check: FAIL: $deb does not exist"; exit 1; }
 
 echo "== dpkg-deb -I $(basename "$deb")"
-dpkg-deb -I "$deb" | sed -n '/^ Package:/,$p'
+dpkg-deb -I "$deb" | sed -n '/^ [A-Z][A-Za-z-]*: /,$p' | sed '/^ *$/d'
 field() { dpkg-deb -f "$deb" "$1"; }
 [[ $(field Package) == jumptrack ]] || fail "Package is '$(field Package)', not jumptrack"
 [[ $(field Architecture) == "$JT_DEB_ARCH" ]] || fail "Architecture is '$(field Architecture)', not $JT_DEB_ARCH"
@@ -42,12 +42,12 @@ if grep -q -E '\.a$|\.hpp$|jumptrackConfig' "$tmp/contents"; then fail "developm
 
 bin=$tmp/root/usr/bin/jumptrack
 if [[ -f $bin ]]; then
-  machine=$("$JT_TRIPLE-objdump" -f "$bin" | sed -n 's/.*file format //p')
+  machine=$("$JT_TRIPLE-objdump" -f "$bin" 2>/dev/null | sed -n 's/.*file format //p' || true)
   case "$JT_DEB_ARCH:$machine" in
     arm64:elf64-littleaarch64|armhf:elf32-littlearm) ;;
-    *) fail "usr/bin/jumptrack is '$machine', not a $JT_DEB_ARCH binary" ;;
+    *) fail "usr/bin/jumptrack is '${machine:-not readable by $JT_TRIPLE-objdump}', not a $JT_DEB_ARCH binary" ;;
   esac
-  mapfile -t needed < <("$JT_TRIPLE-objdump" -p "$bin" | awk '$1 == "NEEDED" { print $2 }')
+  mapfile -t needed < <("$JT_TRIPLE-objdump" -p "$bin" 2>/dev/null | awk '$1 == "NEEDED" { print $2 }')
   [[ ${#needed[@]} -gt 0 ]] || fail "usr/bin/jumptrack has no NEEDED entries"
   for so in "${needed[@]}"; do
     pkg=""
