@@ -57,6 +57,16 @@ if [[ -f $unit ]]; then
   grep -q '^Restart=on-failure' "$unit" || fail "the unit's Restart="
   grep -q '^LimitMEMLOCK=infinity' "$unit" || fail "the unit's LimitMEMLOCK="
   grep -q '^LimitRTPRIO=99' "$unit" || fail "the unit's LimitRTPRIO="
+  # systemd's own parser (unknown keys, wrong sections), with ExecStart made absolute: verify
+  # resolves a bare name in systemd's fixed path, where this prefix's jumptrack is not.
+  if command -v systemd-analyze >/dev/null; then
+    sed "s|^ExecStart=jumptrack |ExecStart=$prefix/bin/jumptrack |" "$unit" > "$tmp/jumptrack.service"
+    if ! systemd-analyze verify --man=no "$tmp/jumptrack.service" > "$tmp/verify.log" 2>&1 || [[ -s $tmp/verify.log ]]; then
+      cat "$tmp/verify.log"; fail "systemd-analyze verify of the unit"
+    fi
+  else
+    echo "note: systemd-analyze not installed: the unit's syntax is not verified"
+  fi
 fi
 # Neither tests nor the build tree leak into the prefix; targets point into the prefix only.
 if find "$prefix" -name '*_tests' | grep -q .; then fail "a test binary was installed"; fi
