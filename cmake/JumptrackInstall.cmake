@@ -72,9 +72,14 @@ set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://example.invalid/jumptrack")
 # Depends: dpkg-shlibdeps on the installed binary (the package names and minimum versions of
 # the libraries in its NEEDED entries: libc6, libstdc++6, libgcc-s1, libsqlite3-0,
-# libtomlplusplus3, libgpiod2). For a cross build it reads the target's multiarch copies
-# (/usr/lib/<triple>, packages libX:<arch>); scripts/build-board.sh sets DEB_HOST_ARCH.
+# libtomlplusplus3, libgpiod2). For a cross build it must read the binary with
+# <triple>-objdump and look in the target's multiarch copies (/usr/lib/<triple>, packages
+# libX:<arch>): DEB_HOST_ARCH tells it, set by the project config file that cpack loads, so a
+# plain `cpack` in the build dir works as well as scripts/build-board.sh.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/CPackProjectConfig.cmake CONTENT
+     "set(ENV{DEB_HOST_ARCH} @CPACK_DEBIAN_PACKAGE_ARCHITECTURE@)\n" @ONLY)
+set(CPACK_PROJECT_CONFIG_FILE ${PROJECT_BINARY_DIR}/CPackProjectConfig.cmake)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
     ${PROJECT_SOURCE_DIR}/packaging/deb/postinst
     ${PROJECT_SOURCE_DIR}/packaging/deb/prerm

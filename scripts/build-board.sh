@@ -65,9 +65,9 @@ cmake --build "$dir" -j "$JOBS"
 
 echo "[build-board] $arch: cpack (DEB)"
 rm -rf "$dir/package"
-# dpkg-shlibdeps (CPACK_DEBIAN_PACKAGE_SHLIBDEPS) works out Depends: DEB_HOST_ARCH makes it read
-# the binary with $JT_TRIPLE-objdump and look the libraries up in /usr/lib/$JT_TRIPLE (libX:$JT_DEB_ARCH).
-(cd "$dir" && DEB_HOST_ARCH=$JT_DEB_ARCH cpack -G DEB --config CPackConfig.cmake -B "$PWD/package") ||
+# dpkg-shlibdeps (CPACK_DEBIAN_PACKAGE_SHLIBDEPS) works out Depends, reading the binary with
+# $JT_TRIPLE-objdump and the libraries in /usr/lib/$JT_TRIPLE (DEB_HOST_ARCH, cmake/JumptrackInstall.cmake).
+(cd "$dir" && cpack -G DEB --config CPackConfig.cmake -B "$PWD/package") ||
   die "cpack failed in $dir (see the output above; _CPack_Packages/ holds its logs)"
 shopt -s nullglob
 debs=("$dir"/package/jumptrack_*_"$JT_DEB_ARCH".deb)
