@@ -96,6 +96,12 @@ int main(int argc, char** argv) {
   expect(r.samples == n, "samples filtered " + std::to_string(r.samples) + " of " + std::to_string(n));
   expect(r.lost_samples_queue == 0 && r.lost_estimates_queue == 0, "nothing lost in the queues");
   expect(r.segments >= 3, "segments closed and smoothed: " + std::to_string(r.segments));
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer keeps freed blocks in its quarantine (256 MB by default) before reusing
+  // them, so resident memory grows with every free in any thread: no measure of a leak there.
+  std::printf("note: resident-memory check skipped under AddressSanitizer (its quarantine grows)\n");
+  rss_pages.clear();
+#endif
   if (rss_pages.size() >= 8) {
     // From a quarter of the run to its end: SQLite's page cache and the queues are warm by then.
     const double page_mb = static_cast<double>(sysconf(_SC_PAGESIZE)) / 1e6;
