@@ -314,9 +314,64 @@ bool walk(const toml::table& table, const std::string& prefix, const std::string
   return true;
 }
 
+// Value checks after all keys are read: "" when the configuration is usable, else the message.
+std::string check_values(const AppConfig& config, const std::string& origin) {
+  if (config.sim.rate_hz <= 0) return origin + ": key 'sim.rate_hz' must be > 0";
+  if (config.smoother.capacity_samples < 2)
+    return origin + ": key 'smoother.capacity_samples' must be at least 2";
+  if (config.sim.drop_probability < 0 || config.sim.drop_probability >= 1)
+    return origin + ": key 'sim.drop_probability' must be in [0, 1)";
+  if (config.filter.safeguards.max_dt_s <= 0)
+    return origin + ": key 'filter.safeguards.max_dt_s' must be > 0";
+  if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)
+    return origin + ": key 'rest_detector.window_samples' must be in 1.." +
+                 std::to_string(RestDetector::kMaxWindow);
+  if (!(config.filter.process.accel_time_constant_s >= 0.0))
+    return origin + ": key 'filter.process_noise.accel_time_constant_s' must be >= 0 (0 = the seed's "
+                 "random walk), found " + std::to_string(config.filter.process.accel_time_constant_s);
+  if (config.rest.adaptive_factor < 0)
+    return origin + ": key 'rest_detector.adaptive_factor' must be >= 0 (0 = off), found " +
+                 std::to_string(config.rest.adaptive_factor);
+  if (config.rest.adaptive_window_samples < 1 || config.rest.adaptive_window_samples > RestDetector::kMaxAdaptiveWindow)
+    return origin + ": key 'rest_detector.adaptive_window_samples' must be in 1.." +
+                 std::to_string(RestDetector::kMaxAdaptiveWindow) + ", found " +
+                 std::to_string(config.rest.adaptive_window_samples);
+  if (config.log.synchronous != "off" && config.log.synchronous != "normal" && config.log.synchronous != "full" &&
+      config.log.synchronous != "extra")
+    return origin + ": key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\", found \"" +
+                 config.log.synchronous + "\"";
+  for (const auto& [key, v] : {std::pair<const char*, double>{"log.commit_interval_s", config.log.commit_interval_s},
+                               {"run.stream_rate_hz", config.run.stream_rate_hz}})
+    if (!(v > 0)) return origin + ": key '" + key + "' must be > 0, found " + std::to_string(v);
+  for (const auto& [key, v] : {std::pair<const char*, double>{"log.rotate_size_mb", config.log.rotate_size_mb},
+                               {"log.rotate_duration_s", config.log.rotate_duration_s},
+                               {"log.min_free_mb", config.log.min_free_mb}})
+    if (!(v >= 0)) return origin + ": key '" + key + "' must be >= 0 (0 = off), found " + std::to_string(v);
+  if (config.has_device) {
+    const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
+    const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;
+    if (g != 2 && g != 4 && g != 8 && g != 16)
+      return origin + ": key 'device.accel_range_g' expects 2, 4, 8 or 16, found " + std::to_string(g);
+    if (dps != 250 && dps != 500 && dps != 1000 && dps != 2000 && !(icm && dps == 125))
+      return origin + ": key 'device.gyro_range_dps' expects 250, 500, 1000 or 2000 (the ICM-42688-P also "
+                   "125), found " + std::to_string(dps);
+    if (config.device.bus == hal::BusKind::kSpi && config.device.chip == hal::ChipKind::kMpu6050)
+      return origin + ": key 'device.bus': the MPU-6050 has no SPI, expects \"i2c\"";
+  }
+  if (config.rest.lookahead_samples < 0 || config.rest.lookahead_samples > RestDetector::kMaxWindow)
+    return origin + ": key 'rest_detector.lookahead_samples' must be in 0.." +
+                 std::to_string(RestDetector::kMaxWindow) + ", found " + std::to_string(config.rest.lookahead_samples);
+  return "";
+}
+
 }  // namespace
 
 Result<AppConfig> parse_config(const std::string& toml_text, const std::string& origin) {
+  return parse_config(toml_text, origin, {});
+}
+
+Result<AppConfig> parse_config(const std::string& toml_text, const std::string& origin,
+                               const std::vector<std::string>& overrides) {
   AppConfig config;
   config.source_path = origin;
   toml::table table;
@@ -328,55 +383,36 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   }
   std::string error;
   if (!walk(table, "", origin, config, error)) return Error{error};
-  if (config.sim.rate_hz <= 0) return Error{origin + ": key 'sim.rate_hz' must be > 0"};
-  if (config.smoother.capacity_samples < 2)
-    return Error{origin + ": key 'smoother.capacity_samples' must be at least 2"};
-  if (config.sim.drop_probability < 0 || config.sim.drop_probability >= 1)
-    return Error{origin + ": key 'sim.drop_probability' must be in [0, 1)"};
-  if (config.filter.safeguards.max_dt_s <= 0)
-    return Error{origin + ": key 'filter.safeguards.max_dt_s' must be > 0"};
-  if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)
-    return Error{origin + ": key 'rest_detector.window_samples' must be in 1.." +
-                 std::to_string(RestDetector::kMaxWindow)};
-  if (!(config.filter.process.accel_time_constant_s >= 0.0))
-    return Error{origin + ": key 'filter.process_noise.accel_time_constant_s' must be >= 0 (0 = the seed's "
-                 "random walk), found " + std::to_string(config.filter.process.accel_time_constant_s)};
-  if (config.rest.adaptive_factor < 0)
-    return Error{origin + ": key 'rest_detector.adaptive_factor' must be >= 0 (0 = off), found " +
-                 std::to_string(config.rest.adaptive_factor)};
-  if (config.rest.adaptive_window_samples < 1 || config.rest.adaptive_window_samples > RestDetector::kMaxAdaptiveWindow)
-    return Error{origin + ": key 'rest_detector.adaptive_window_samples' must be in 1.." +
-                 std::to_string(RestDetector::kMaxAdaptiveWindow) + ", found " +
-                 std::to_string(config.rest.adaptive_window_samples)};
-  if (config.log.synchronous != "off" && config.log.synchronous != "normal" && config.log.synchronous != "full" &&
-      config.log.synchronous != "extra")
-    return Error{origin + ": key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\", found \"" +
-                 config.log.synchronous + "\""};
-  for (const auto& [key, v] : {std::pair<const char*, double>{"log.commit_interval_s", config.log.commit_interval_s},
-                               {"run.stream_rate_hz", config.run.stream_rate_hz}})
-    if (!(v > 0)) return Error{origin + ": key '" + key + "' must be > 0, found " + std::to_string(v)};
-  for (const auto& [key, v] : {std::pair<const char*, double>{"log.rotate_size_mb", config.log.rotate_size_mb},
-                               {"log.rotate_duration_s", config.log.rotate_duration_s},
-                               {"log.min_free_mb", config.log.min_free_mb}})
-    if (!(v >= 0)) return Error{origin + ": key '" + key + "' must be >= 0 (0 = off), found " + std::to_string(v)};
-  if (config.has_device) {
-    const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
-    const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;
-    if (g != 2 && g != 4 && g != 8 && g != 16)
-      return Error{origin + ": key 'device.accel_range_g' expects 2, 4, 8 or 16, found " + std::to_string(g)};
-    if (dps != 250 && dps != 500 && dps != 1000 && dps != 2000 && !(icm && dps == 125))
-      return Error{origin + ": key 'device.gyro_range_dps' expects 250, 500, 1000 or 2000 (the ICM-42688-P also "
-                   "125), found " + std::to_string(dps)};
-    if (config.device.bus == hal::BusKind::kSpi && config.device.chip == hal::ChipKind::kMpu6050)
-      return Error{origin + ": key 'device.bus': the MPU-6050 has no SPI, expects \"i2c\""};
+  for (const std::string& o : overrides) {
+    // "a.b.c=value" is the TOML dotted key a.b.c = value: parsed alone, applied over the file.
+    const std::string what = "--set " + o;
+    const std::size_t eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      return Error{what + ": expects KEY=VALUE, e.g. --set rest_detector.threshold=1e7"};
+    toml::table one;
+    try {
+      one = toml::parse(o.substr(0, eq) + " = " + o.substr(eq + 1), what);
+    } catch (const toml::parse_error& e) {
+      return Error{what + ": not a TOML value (" + std::string(e.description()) +
+                   "); strings need quotes, e.g. --set 'log.synchronous=\"full\"'"};
+    }
+    if (!walk(one, "", what, config, error)) {
+      // walk names origin:line; one line here, so drop the ":1"
+      const std::string prefix = what + ":1";
+      if (error.rfind(prefix, 0) == 0) error = what + error.substr(prefix.size());
+      return Error{error};
+    }
   }
-  if (config.rest.lookahead_samples < 0 || config.rest.lookahead_samples > RestDetector::kMaxWindow)
-    return Error{origin + ": key 'rest_detector.lookahead_samples' must be in 0.." +
-                 std::to_string(RestDetector::kMaxWindow) + ", found " + std::to_string(config.rest.lookahead_samples)};
+  // a value given by --set is named with the file, since either may have set it
+  if (std::string e = check_values(config, overrides.empty() ? origin : origin + " with --set"); !e.empty())
+    return Error{e};
   return config;
 }
 
-Result<AppConfig> load_config(const std::string& path) {
+Result<AppConfig> load_config(const std::string& path) { return load_config(path, {}); }
+
+Result<AppConfig> load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  if (path.empty()) return parse_config("", "(defaults)", overrides);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return Error{"cannot read configuration file " + path + ": no such file or not readable"};
   std::string text;
@@ -384,7 +420,7 @@ Result<AppConfig> load_config(const std::string& path) {
   size_t n;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
   std::fclose(f);
-  return parse_config(text, path);
+  return parse_config(text, path, overrides);
 }
 
 std::string to_toml(const AppConfig& config) {

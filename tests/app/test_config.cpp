@@ -153,3 +153,38 @@ TEST(Config, RunLogAndMountingKeys) {
   DOUBLES_EQUAL(90.0, a.mounting.yaw_deg, 0.0);
   CHECK_TRUE(a.mounting.report_body_frame);
 }
+
+TEST(Config, SetOverridesReplaceTheFilesKeys) {
+  const std::string file = "[rest_detector]\nthreshold = 3.0\nwindow_samples = 10\n";
+  auto c = parse_config(file, "f.toml", {"rest_detector.threshold=1e7", "filter.initial.bias_accel_mps2=[0.1, 0.2, 0.3]",
+                                         "log.synchronous=\"full\"", "init.align_from_rest=false"});
+  CHECK_TEXT(c.ok(), c.error().c_str());
+  DOUBLES_EQUAL(1e7, c.value().rest.threshold, 0.0);
+  LONGS_EQUAL(10, c.value().rest.window_samples);  // not overridden: the file's value stays
+  DOUBLES_EQUAL(0.3, c.value().filter.initial.x0[state::kBiasAccel.offset + 2], 0.0);
+  STRCMP_EQUAL("full", c.value().log.synchronous.c_str());
+  CHECK_FALSE(c.value().init.align_from_rest);
+  // the last of two overrides of one key wins, as on a command line
+  auto d = parse_config(file, "f.toml", {"rest_detector.threshold=5", "rest_detector.threshold=6"});
+  CHECK_TEXT(d.ok(), d.error().c_str());
+  DOUBLES_EQUAL(6.0, d.value().rest.threshold, 0.0);
+}
+
+TEST(Config, SetOverrideErrorsNameTheOverride) {
+  auto unknown = parse_config("", "f.toml", {"rest_detector.thresh=1"});
+  CHECK_FALSE(unknown.ok());
+  STRCMP_CONTAINS("--set rest_detector.thresh=1: unknown key 'rest_detector.thresh'", unknown.error().c_str());
+  STRCMP_CONTAINS("threshold", unknown.error().c_str());  // the known keys are listed
+  auto no_eq = parse_config("", "f.toml", {"threshold"});
+  CHECK_FALSE(no_eq.ok());
+  STRCMP_CONTAINS("expects KEY=VALUE", no_eq.error().c_str());
+  auto bare = parse_config("", "f.toml", {"log.synchronous=full"});
+  CHECK_FALSE(bare.ok());
+  STRCMP_CONTAINS("not a TOML value", bare.error().c_str());
+  auto type = parse_config("", "f.toml", {"rest_detector.threshold=true"});
+  CHECK_FALSE(type.ok());
+  STRCMP_CONTAINS("expects a number", type.error().c_str());
+  auto range = parse_config("", "f.toml", {"rest_detector.adaptive_factor=-1"});
+  CHECK_FALSE(range.ok());
+  STRCMP_CONTAINS("f.toml with --set: key 'rest_detector.adaptive_factor' must be >= 0", range.error().c_str());
+}

@@ -51,6 +51,15 @@ expect_error "eval without estimates" "jumptrack filter" "$J" eval "$T/a.db"
 printf '[filter.process_noise]\nrate_walk = 1\n' > "$T/bad.toml"
 expect_error "unknown configuration key" "bad.toml:2: unknown key 'filter.process_noise.rate_walk'" \
   "$J" filter "$T/a.db" -o "$T/y.db" --config "$T/bad.toml"
+# --set KEY=VALUE overrides a key of --config (or of the defaults); the recording keeps what ran
+"$J" filter "$T/a.db" -o "$T/set.db" -q --no-smoother --set rest_detector.threshold=4.5 \
+  --set 'filter.measurement_noise.fuse_zero_rate=false'
+check "--set is applied and stored in the recording's configuration" bash -c \
+  "sqlite3 '$T/set.db' \"select value from meta where key='filter_config_toml'\" | grep -qx 'threshold = 4.5'"
+expect_error "--set of an unknown key" "--set rest_detector.thresh=1: unknown key 'rest_detector.thresh'" \
+  "$J" filter "$T/a.db" -o "$T/set2.db" --set rest_detector.thresh=1
+expect_error "--set without a value" "expects KEY=VALUE" "$J" filter "$T/a.db" -o "$T/set2.db" --set threshold
+check "--set errors create no output" test ! -e "$T/set2.db"
 sqlite3 "$T/a.db" "update meta set value='99' where key='format_version'"
 expect_error "unsupported format version" "format_version 99" "$J" filter "$T/a.db" -o "$T/z.db"
 sqlite3 "$T/b.db" "delete from imu"

@@ -18,6 +18,7 @@ namespace jt::cli {
 namespace {
 
 struct FilterArgs {
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE
   std::string in, out, config;
   bool overwrite = false;
   bool no_smoother = false;
@@ -31,7 +32,7 @@ struct FilterArgs {
 };
 
 int run_filter(const FilterArgs& a) {
-  auto cfg = config_or_report(a.config);
+  auto cfg = config_or_report(a.config, a.overrides);
   if (!cfg) return 1;
   if (a.no_smoother) cfg->smoother.enabled = false;
   rec::RecordingReader reader;
@@ -155,6 +156,7 @@ Command add_filter(CLI::App& app) {
   sub->add_option("input", a->in, "input recording")->required();
   sub->add_option("-o,--output", a->out, "output recording (input's meta, imu, truth + estimates)")->required();
   sub->add_option("--config", a->config, "TOML configuration")->check(CLI::ExistingFile);
+  add_set_option(sub, a->overrides);
   sub->add_flag("--calibration-from-truth", a->calibration_from_truth,
                    "start from the simulator's true sensor errors (simulated recordings only)");
   sub->add_flag("--rest-from-truth", a->rest_from_truth,

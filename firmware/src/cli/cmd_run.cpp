@@ -20,6 +20,7 @@ namespace jt::cli {
 namespace {
 
 struct RunArgs {
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE
   std::string config, out, source;
   bool as_fast_as_possible = false;
   double duration_s = 0.0;
@@ -72,7 +73,7 @@ rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
 }
 
 int run_run(const RunArgs& a) {
-  auto cfg = config_or_report(a.config);
+  auto cfg = config_or_report(a.config, a.overrides);
   if (!cfg) return 1;
   app::AppConfig& c = *cfg;
   if (a.stream_rate_hz) c.run.stream_rate_hz = *a.stream_rate_hz;
@@ -231,6 +232,7 @@ Command add_run(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("run", "Record live: real-time EKF, background RTS smoothing, SQLite log");
   sub->add_option("--config", a->config, "TOML configuration with a [device] table (or [sim] for --source sim:*)")
       ->check(CLI::ExistingFile);
+  add_set_option(sub, a->overrides);
   sub->add_option("-o,--output", a->out, "recording file (default: log.path, or run-<bootid>-<counter>.db in log.dir)");
   sub->add_option("--source", a->source,
                   "sim:cube | sim:jump | sim:static: the simulator through the emulated chip and the real driver; "

@@ -13,6 +13,7 @@ namespace jt::cli {
 namespace {
 
 struct SimArgs {
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE
   std::string motion, out, config;
   std::optional<std::uint64_t> seed;
   std::optional<double> rate_hz, duration_s, jump_height_m, jitter_s, drop_probability;
@@ -24,7 +25,7 @@ struct SimArgs {
 };
 
 int run_sim(const SimArgs& a) {
-  auto cfg = config_or_report(a.config);
+  auto cfg = config_or_report(a.config, a.overrides);
   if (!cfg) return 1;
   app::AppConfig& c = *cfg;
   c.sim.motion = a.motion;
@@ -138,6 +139,7 @@ Command add_sim(CLI::App& app) {
       ->check(CLI::IsMember({"cube", "jump", "static"}));
   sub->add_option("-o,--output", a->out, "output recording (.db)")->required();
   sub->add_option("--config", a->config, "TOML configuration ([sim] section)")->check(CLI::ExistingFile);
+  add_set_option(sub, a->overrides);
   sub->add_option("--seed", a->seed, "random seed (same seed, same recording)");
   sub->add_option("--rate-hz", a->rate_hz, "sample rate (default 1000)")->check(CLI::PositiveNumber);
   sub->add_option("--duration-s", a->duration_s, "length (default: the motion's own)")->check(CLI::NonNegativeNumber);

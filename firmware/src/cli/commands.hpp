@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "jumptrack/app/config.hpp"
 #include "jumptrack/recording/writer.hpp"
@@ -36,7 +37,11 @@ Command add_run(CLI::App& app);
 /// Prints "jumptrack: <message>" to stderr and returns 1 (the exit code).
 int fail(const std::string& message);
 /// Loads a --config file (the defaults when empty); reports errors with file and line.
-std::optional<app::AppConfig> config_or_report(const std::string& path);
+/// The configuration file (defaults when path is empty) with the --set KEY=VALUE overrides;
+/// on error prints it (file, line, key) and returns nothing.
+std::optional<app::AppConfig> config_or_report(const std::string& path, const std::vector<std::string>& overrides = {});
+/// Adds the repeatable --set KEY=VALUE option to a command.
+void add_set_option(CLI::App* sub, std::vector<std::string>& overrides);
 rec::WriterOptions writer_options(bool overwrite);
 
 }  // namespace jt::cli

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "jumptrack/app/status.hpp"
 #include "jumptrack/core/params.hpp"
@@ -93,6 +94,12 @@ struct AppConfig {
 Result<AppConfig> load_config(const std::string& path);
 /// Parses TOML text (for tests and for configurations stored in recordings).
 Result<AppConfig> parse_config(const std::string& toml_text, const std::string& origin);
+/// As above, then each override "section.key=value" (the command line's --set; the value in
+/// TOML syntax: 1e7, true, "text", [1, 2, 3]) replaces that key. Checked like the file's keys.
+Result<AppConfig> parse_config(const std::string& toml_text, const std::string& origin,
+                               const std::vector<std::string>& overrides);
+/// load_config with overrides.
+Result<AppConfig> load_config(const std::string& path, const std::vector<std::string>& overrides);
 /// The full configuration as TOML (stored in each recording's meta.config).
 std::string to_toml(const AppConfig& config);
 
