@@ -10,7 +10,8 @@ and writes:
                         labels, and PyShoe's published err_shoe_m
   pyshoe_f1_gap.png     per trial: our detector's F1 against the labels vs what it costs
                         (ARMSE with our detector minus ARMSE with the labels)
-  pyshoe_rest_TRIAL.png the trial with the largest cost: our rest flags against the labels
+  pyshoe_rest_TRIAL.png the trial with the largest cost (or --rest-trial TRIAL): our rest
+                        flags against the labels
   xio_top_view.png      x-io short_walk, horizontal path of the filtered estimate, start and end
 """
 import argparse
@@ -144,6 +145,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("eval_out", help="EVAL_OUT folder of tools/eval_datasets.sh")
     ap.add_argument("-o", "--out", required=True, help="folder for the PNG files")
+    ap.add_argument("--rest-trial", help="PyShoe trial of the rest-flag figure (default: the costliest)")
     a = ap.parse_args()
     if not os.path.isdir(a.eval_out):
         fail(f"{a.eval_out}: not a folder; run EVAL_OUT={a.eval_out} tools/eval_datasets.sh first")
@@ -154,6 +156,12 @@ def main():
         plot_armse(trials, a.out)
         plot_f1_gap(trials, a.out)
         worst = max(trials, key=lambda t: t["detector_m"] - t["labels_m"])
+        if a.rest_trial:
+            named = [t for t in trials if t["trial"] == a.rest_trial]
+            if not named:
+                fail(f"--rest-trial {a.rest_trial}: not among the trials in {a.eval_out} "
+                     f"({', '.join(t['trial'] for t in trials)})")
+            worst = named[0]
         plot_rest(a.eval_out, worst["trial"], a.out)
         written += ["pyshoe_armse.png", "pyshoe_f1_gap.png", f"pyshoe_rest_{worst['trial']}.png"]
     if plot_xio(a.eval_out, a.out):

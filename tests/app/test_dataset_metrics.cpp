@@ -319,10 +319,12 @@ TEST(DatasetTargets, PyshoeWithTheDatasetLabelsBeatsPyshoe) {
 }
 
 TEST(DatasetTargets, PyshoeWithOurDetector) {
-  // Target 0.055 m (PyShoe's mean) not met: current value 0.064 m with one configuration.
+  // Target 0.055 m (PyShoe's mean, per-trial thresholds) not met: current value 0.0625 m with one
+  // configuration (docs/accuracy.md, "What one configuration can still gain"). The bound keeps
+  // what the hysteresis gained (0.0643 m without it).
   auto m = pyshoe_means(false);
   if (!m) return;
   const std::string msg = std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
   UT_PRINT(msg.c_str());
-  CHECK_TEXT(m->first < 0.07, msg.c_str());
+  CHECK_TEXT(m->first < 0.0635, msg.c_str());
 }
