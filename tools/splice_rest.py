@@ -37,6 +37,8 @@ def main():
                        dtype=np.int64)
     except sqlite3.Error as e:
         sys.exit("splice_rest.py: %s: no estimate table (%s): give the output of `jumptrack filter`" % (a.filtered, e))
+    if len(est) == 0:
+        sys.exit("splice_rest.py: %s has no estimates: give the output of `jumptrack filter`" % a.filtered)
     shutil.copyfile(a.recording, a.output)
     out = sqlite3.connect(a.output)
     truth = np.array(out.execute("select rowid, time_ns, at_rest from truth order by time_ns").fetchall(),
