@@ -65,5 +65,27 @@ expect_error "calibrate needs an input" "needs an input recording" "$J" calibrat
 "$J" calibrate --live -o "$T/live.toml" > "$T/live.txt"
 check "--live guides through six faces and fits" bash -c "grep -q 'face 6 of 6' '$T/live.txt' && grep -q 'all six faces done' '$T/live.txt' && test -s '$T/live.toml'"
 
+# --live from a sensor source: the cube recording replayed through the same loop as a board's chip
+# (hal::ImuSource). Every face is found; the calibration it writes is that of the offline fit
+# within the targets (filter with it, sensor errors against the simulator's truth).
+"$J" calibrate --live --source "replay:$T/cube.db" -o "$T/live_replay.toml" > "$T/live_replay.txt"
+check "--live --source replay: guides through six faces and fits" \
+  bash -c "grep -q 'all six faces done' '$T/live_replay.txt' && grep -q 'faces missing: none' '$T/live_replay.txt'"
+"$J" filter "$T/cube.db" -o "$T/lr.db" --calibration "$T/live_replay.toml" -q
+"$J" eval "$T/lr.db" --json > "$T/lr.json"
+check "--live --source replay: sensor errors within the targets" errors_small "$T/lr.json"
+expect_error "--live: a recording without all faces says how many were done" "ran out of samples with 4 of 6 faces done" \
+  "$J" calibrate --live --source "replay:$T/short.db" -o "$T/live_short.toml"
+check "--live: nothing written when it does not finish" test ! -e "$T/live_short.toml"
+printf '[device]\nchip = "icm42688"\nbus = "spi"\npath = "/dev/spidev9.9"\n' > "$T/dev.toml"
+expect_error "--live --config: a missing device is named before anything starts" "/dev/spidev9.9" \
+  "$J" calibrate --live --config "$T/dev.toml" -o "$T/live_dev.toml"
+printf '[filter]\ngravity_mps2 = 9.81\n' > "$T/nodev.toml"
+expect_error "--live --config without [device]" "no [device] table" \
+  "$J" calibrate --live --config "$T/nodev.toml" -o "$T/live_dev.toml"
+expect_error "--source without --live" "are for calibrate --live" \
+  "$J" calibrate "$T/cube.db" --source "replay:$T/cube.db" -o "$T/x.toml"
+expect_error "--live --source: only replay" "expects replay:REC.db" "$J" calibrate --live --source sim:cube -o "$T/x.toml"
+
 echo "$pass passed, $failures failed"
 [[ $failures -eq 0 ]]

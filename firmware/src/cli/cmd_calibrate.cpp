@@ -5,8 +5,10 @@
 #include <string>
 
 #include "commands.hpp"
+#include "jumptrack/app/board_files.hpp"
 #include "jumptrack/app/calibration_file.hpp"
 #include "jumptrack/app/live_calibration.hpp"
+#include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/host_sim/pose_sequence.hpp"
 #include "jumptrack/recording/reader.hpp"
 
@@ -20,6 +22,9 @@ struct CalibrateArgs {
   bool json = false, observable_only = false, misalignment = false, overwrite = false, live = false;
   double gravity_mps2 = 9.80665, min_static_s = 1.0;
   std::uint64_t seed = 1;
+  std::string config;              ///< --live: the board's sensor ([device] of this file)
+  std::string source;              ///< --live: replay:REC.db
+  double timeout_s = 600.0;        ///< --live: give up after this much sensor time
 };
 
 std::string pm(double v, double s, bool estimated, const char* f) {
@@ -99,43 +104,130 @@ int run_recording(const CalibrateArgs& a) {
   return finish(a, r.value, sensor.ok ? sensor.value : "unknown", a.in);
 }
 
-// Live: today the source is the simulated person, who turns to whatever face is asked for.
-int run_live(const CalibrateArgs& a) {
-  sim::PoseSequenceOptions po;
-  po.seed = a.seed;
-  po.gravity_mps2 = a.gravity_mps2;
-  auto source = sim::PoseSequenceSource::create(po);
-  if (!source.ok) return fail(source.message);
-  app::LiveCalibrationOptions lo;
-  lo.fit = fit_options(a);
-  app::LiveCalibration live(lo);
-  auto show = [&](const app::LiveEvent& e) {
-    if (a.json) return;
-    static int last_pct = -1;
+// Prints the state machine's prompts and a progress bar (nothing with --json).
+class LiveView {
+ public:
+  explicit LiveView(bool quiet) : quiet_(quiet) {}
+  void show(const app::LiveEvent& e) {
+    if (quiet_) return;
     if (e.kind == app::LiveEvent::kProgress) {
       const int pct = static_cast<int>(e.progress * 100.0);
-      if (pct / 5 == last_pct / 5) return;
-      last_pct = pct;
+      if (pct / 5 == last_pct_ / 5) return;
+      last_pct_ = pct;
       const int bars = pct / 5;
       std::printf("\r  [%.*s%*s] %3d %%", bars, "####################", 20 - bars, "", pct);
       std::fflush(stdout);
       return;
     }
-    last_pct = -1;
+    last_pct_ = -1;
     if (e.kind != app::LiveEvent::kNone) std::printf("\n%s\n", e.text.c_str());
-  };
-  app::LiveEvent e = live.start();
-  show(e);
+    std::fflush(stdout);
+  }
+
+ private:
+  bool quiet_;
+  int last_pct_ = -1;
+};
+
+app::LiveCalibrationOptions live_options(const CalibrateArgs& a) {
+  app::LiveCalibrationOptions lo;
+  lo.fit = fit_options(a);
+  return lo;
+}
+
+// Live with the simulated person, who turns to whatever face is asked for.
+int run_live_simulated(const CalibrateArgs& a) {
+  sim::PoseSequenceOptions po;
+  po.seed = a.seed;
+  po.gravity_mps2 = a.gravity_mps2;
+  auto source = sim::PoseSequenceSource::create(po);
+  if (!source.ok) return fail(source.message);
+  app::LiveCalibration live(live_options(a));
+  LiveView view(a.json);
+  view.show(live.start());
   source.value->turn_to_face(live.requested().axis, live.requested().sign);
-  const long max_samples = 600L * 1000L;  // 10 simulated minutes
+  const long max_samples = static_cast<long>(a.timeout_s * 1000.0);  // the simulated person runs at 1 kHz
   for (long k = 0; k < max_samples && live.phase() != app::LivePhase::kDone && live.phase() != app::LivePhase::kFailed; ++k) {
-    e = live.update(source.value->next());
-    show(e);
+    const app::LiveEvent e = live.update(source.value->next());
+    view.show(e);
     if (e.kind == app::LiveEvent::kPrompt) source.value->turn_to_face(e.face.axis, e.face.sign);
   }
   if (live.phase() == app::LivePhase::kFailed) return fail(live.result().message);
-  if (live.phase() != app::LivePhase::kDone) return fail("live calibration did not finish in 10 minutes");
+  if (live.phase() != app::LivePhase::kDone)
+    return fail("live calibration did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) + " s");
   return finish(a, live.result().value, "simulated " + po.sensor, "live");
+}
+
+// Live from a sensor source: the board's chip, or a recording replayed through the same loop.
+int run_live_source(const CalibrateArgs& a, hal::ImuSource& source, const std::string& sensor) {
+  if (const hal::Status st = source.start(); !st.ok()) {
+    char why[160];
+    return fail(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
+                " (docs/board-setup.md has the wiring and permissions)");
+  }
+  app::LiveCalibration live(live_options(a));
+  LiveView view(a.json);
+  view.show(live.start());
+  constexpr std::uint16_t kBatch = 64;
+  hal::ImuSample batch[kBatch];
+  bool have_first = false, ended = false;
+  std::int64_t first_ns = 0, last_ns = 0;
+  while (live.phase() != app::LivePhase::kDone && live.phase() != app::LivePhase::kFailed && !ended) {
+    hal::SourceRead r;
+    if (const hal::Status st = source.read(batch, kBatch, 500, r); !st.ok()) {
+      char why[160];
+      return fail(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
+                  "; live calibration stopped after " + std::to_string(live.faces_done().size()) + " of 6 faces");
+    }
+    for (std::uint16_t i = 0; i < r.samples && live.phase() != app::LivePhase::kDone &&
+                              live.phase() != app::LivePhase::kFailed; ++i) {
+      if (!have_first) { have_first = true; first_ns = batch[i].time_ns; }
+      last_ns = batch[i].time_ns;
+      view.show(live.update(batch[i]));
+    }
+    hal::SourceEvent se;
+    while (source.poll_event(se)) {
+      if (se.kind == hal::SourceEventKind::kEndOfData) continue;
+      if (!a.json) std::printf("\n%s: %s (%u samples lost)\n", source.name(), hal::source_event_name(se.kind),
+                               static_cast<unsigned>(se.lost_samples));
+    }
+    ended = r.end_of_data || (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s);
+  }
+  if (live.phase() == app::LivePhase::kFailed) return fail(live.result().message);
+  if (live.phase() != app::LivePhase::kDone) {
+    const std::string why = (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s)
+                                ? "did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) + " s (--timeout-s)"
+                                : "ran out of samples";
+    return fail("live calibration " + why + " with " + std::to_string(live.faces_done().size()) +
+                " of 6 faces done: hold the sensor still on each face asked for");
+  }
+  return finish(a, live.result().value, sensor, "live");
+}
+
+int run_live(const CalibrateArgs& a) {
+  if (!a.config.empty() && !a.source.empty()) return fail("calibrate --live: give --config or --source, not both");
+  if (!a.source.empty()) {
+    if (a.source.rfind("replay:", 0) != 0) return fail("--source " + a.source + ": expects replay:REC.db");
+    const std::string in = a.source.substr(7);
+    rec::RecordingReader reader;
+    if (auto st = reader.open(in); !st.ok) return fail("--source " + a.source + ": " + st.message);
+    auto imu = reader.read_imu();
+    if (!imu.ok) return fail("--source " + a.source + ": " + imu.message);
+    auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz);
+    auto model = reader.get_meta(rec::meta_key::kSensorModel);
+    app::SampleSource replay(std::move(imu.value), rate.ok && rate.value > 0 ? rate.value : 1000.0, false,
+                             "replay of " + in);
+    return run_live_source(a, replay, model.ok ? model.value : in);
+  }
+  if (a.config.empty()) return run_live_simulated(a);
+  auto cfg = config_or_report(a.config);
+  if (!cfg) return 1;
+  if (!cfg->has_device)
+    return fail(a.config + ": no [device] table: calibrate --live reads the board's sensor "
+                "(configs/device-icm42688.toml); without --config a simulated person is used");
+  auto opened = app::open_device_source(cfg->device);
+  if (!opened.ok()) return fail(a.config + ": [device]: " + opened.error());
+  return run_live_source(a, *opened.value(), opened.value()->name());
 }
 
 }  // namespace
@@ -151,9 +243,18 @@ Command add_calibrate(CLI::App& app) {
   sub->add_flag("--observable-only", a->observable_only, "fit only what the poses determine; hold the rest at nominal");
   sub->add_flag("--misalignment", a->misalignment, "also fit the 3 accelerometer non-orthogonality angles (needs tilted poses)");
   sub->add_flag("--overwrite", a->overwrite, "replace an existing calibration file");
-  sub->add_flag("--live", a->live, "guide through the six faces (today: a simulated person)");
+  sub->add_flag("--live", a->live,
+                "guide through the six faces: the board's sensor with --config device.toml, a recording with "
+                "--source replay:REC.db, else a simulated person");
+  sub->add_option("--config", a->config, "--live: TOML configuration with a [device] table (the board's sensor)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--source", a->source, "--live: replay:REC.db, a recording's imu table through the live loop");
+  sub->add_option("--timeout-s", a->timeout_s, "--live: give up after this much sensor time (default 600)")
+      ->check(CLI::Range(1.0, 86400.0));
   sub->add_option("--seed", a->seed, "--live: seed of the simulated sensor");
   return {sub, [a] {
+            if (!a->live && (!a->config.empty() || !a->source.empty()))
+              return fail("--config and --source are for calibrate --live; a recording is calibrated as it is");
             if (a->live == !a->in.empty())
               return fail(a->live ? "calibrate --live takes no input recording" : "calibrate needs an input recording (or --live)");
             return a->live ? run_live(*a) : run_recording(*a);
