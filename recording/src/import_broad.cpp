@@ -101,6 +101,10 @@ Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
                                         {"opt_px_m"},   {"opt_py_m"},    {"opt_pz_m"}};
   ImportData d;
   TimeOrder order(false);  // t_s = i x 3.5 ms: continuous across parts
+  ImuColumns imu;          // SI units already
+  imu.time = kT;
+  imu.accel_x = kAx;
+  imu.rate_x = kGx;
   for (const auto& file : files) {
     auto csv = CsvTable::load(file);
     if (!csv.ok) return Status(csv);
@@ -112,21 +116,12 @@ Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
       auto more = t.next();
       if (!more.ok) return Status(more);
       if (!more.value) break;
-      auto ts = t.number(c[kT]);
-      if (!ts.ok) return Status(ts);
-      jt::hal::ImuSample s;
-      s.time_ns = seconds_to_ns(ts.value);
-      if (auto st = order.check(t, c[kT], s.time_ns); !st.ok) return st;
+        jt::hal::ImuSample s;
+      if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
       jt::TruthSample truth = unknown_truth(s.time_ns);
       for (int i = 0; i < 3; ++i) {
-        auto a = t.number(c[kAx + i]);
-        auto g = t.number(c[kGx + i]);
         auto p = t.number_or_nan(c[kPx + i]);
-        if (!a.ok) return Status(a);
-        if (!g.ok) return Status(g);
         if (!p.ok) return Status(p);
-        s.accel_sensor_mps2[i] = static_cast<float>(a.value);
-        s.rate_sensor_radps[i] = static_cast<float>(g.value);
         truth.pos_global_m[i] = p.value;
       }
       for (int i = 0; i < 4; ++i) {

@@ -198,6 +198,31 @@ Status TimeOrder::check(const CsvTable& csv, int col, std::int64_t t_ns) {
   return Status::success();
 }
 
+Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const ImuColumns& imu, TimeOrder& order,
+                    jt::hal::ImuSample& sample) {
+  const auto col = [&](int index) { return columns[static_cast<std::size_t>(index)]; };
+  auto ts = csv.number(col(imu.time));
+  if (!ts.ok) return Status(ts);
+  sample = jt::hal::ImuSample{};
+  sample.time_ns = seconds_to_ns(ts.value);
+  if (auto st = order.check(csv, col(imu.time), sample.time_ns); !st.ok) return st;
+  const auto raw = [&](int c) -> Result<double> {
+    if (!imu.integer_counts) return csv.number(c);
+    auto n = csv.integer(c);
+    if (!n.ok) return Status(n);
+    return static_cast<double>(n.value);
+  };
+  for (int i = 0; i < 3; ++i) {
+    auto a = raw(col(imu.accel_x + i));
+    if (!a.ok) return Status(a);
+    auto g = raw(col(imu.rate_x + i));
+    if (!g.ok) return Status(g);
+    sample.accel_sensor_mps2[i] = static_cast<float>((a.value - imu.accel_offset[i]) * imu.accel_scale[i]);
+    sample.rate_sensor_radps[i] = static_cast<float>((g.value - imu.rate_offset[i]) * imu.rate_scale[i]);
+  }
+  return Status::success();
+}
+
 jt::TruthSample unknown_truth(std::int64_t time_ns) {
   jt::TruthSample t;
   t.time_ns = time_ns;

@@ -33,26 +33,24 @@ Result<ImportData> parse_imutk(const std::vector<std::string>& inputs) {
   const auto& c = col.value;
   ImportData d;
   TimeOrder order(false);
+  ImuColumns imu;
+  imu.time = kT;
+  imu.accel_x = kAx;
+  imu.rate_x = kGx;
+  imu.integer_counts = true;
+  for (int i = 0; i < 3; ++i) {
+    imu.accel_offset[i] = kAccelOffsetCounts[i];
+    imu.accel_scale[i] = 1.0 / kAccelCountsPerMps2[i];
+    imu.rate_offset[i] = kGyroOffsetCounts[i];
+    imu.rate_scale[i] = 1.0 / kGyroCountsPerRadps[i];
+  }
   auto& t = csv.value;
   for (;;) {
     auto more = t.next();
     if (!more.ok) return Status(more);
     if (!more.value) break;
-    auto ts = t.number(c[kT]);
-    if (!ts.ok) return Status(ts);
     jt::hal::ImuSample s;
-    s.time_ns = seconds_to_ns(ts.value);
-    if (auto st = order.check(t, c[kT], s.time_ns); !st.ok) return st;
-    for (int i = 0; i < 3; ++i) {
-      auto a = t.integer(c[kAx + i]);
-      auto g = t.integer(c[kGx + i]);
-      if (!a.ok) return Status(a);
-      if (!g.ok) return Status(g);
-      s.accel_sensor_mps2[i] =
-          static_cast<float>((static_cast<double>(a.value) - kAccelOffsetCounts[i]) / kAccelCountsPerMps2[i]);
-      s.rate_sensor_radps[i] =
-          static_cast<float>((static_cast<double>(g.value) - kGyroOffsetCounts[i]) / kGyroCountsPerRadps[i]);
-    }
+    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
     d.imu.push_back(s);
   }
   d.meta = {

@@ -31,26 +31,21 @@ Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const Im
 
   ImportData d;
   TimeOrder order(false);
+  ImuColumns imu;  // SI units already
+  imu.time = kT;
+  imu.accel_x = kAx;
+  imu.rate_x = kGx;
   auto& t = csv.value;
   for (;;) {
     auto more = t.next();
     if (!more.ok) return Status(more);
     if (!more.value) break;
-    auto ts = t.number(c[kT]);
-    if (!ts.ok) return Status(ts);
     jt::hal::ImuSample s;
-    s.time_ns = seconds_to_ns(ts.value);
-    if (auto st = order.check(t, c[kT], s.time_ns); !st.ok) return st;
+    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
     jt::TruthSample truth = unknown_truth(s.time_ns);
     for (int i = 0; i < 3; ++i) {
-      auto a = t.number(c[kAx + i]);
-      auto g = t.number(c[kGx + i]);
       auto p = t.number_or_nan(c[kVx + i]);
-      if (!a.ok) return Status(a);
-      if (!g.ok) return Status(g);
       if (!p.ok) return Status(p);
-      s.accel_sensor_mps2[i] = static_cast<float>(a.value);
-      s.rate_sensor_radps[i] = static_cast<float>(g.value);
       truth.pos_global_m[i] = p.value;
     }
     if (rest_col >= 0) {

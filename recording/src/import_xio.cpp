@@ -28,25 +28,22 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
   const auto& c = col.value;
   ImportData d;
   TimeOrder order(true);  // repeated timestamps are a known quirk of this file: kept
+  ImuColumns imu;
+  imu.time = kT;
+  imu.accel_x = kAx;
+  imu.rate_x = kGx;
+  for (int i = 0; i < 3; ++i) {
+    imu.accel_scale[i] = kXioG;
+    imu.rate_scale[i] = kPi / 180.0;
+  }
   auto& t = csv.value;
   std::int64_t repeated = 0, duplicates = 0;
   for (;;) {
     auto more = t.next();
     if (!more.ok) return Status(more);
     if (!more.value) break;
-    auto ts = t.number(c[kT]);
-    if (!ts.ok) return Status(ts);
     jt::hal::ImuSample s;
-    s.time_ns = seconds_to_ns(ts.value);
-    if (auto st = order.check(t, c[kT], s.time_ns); !st.ok) return st;
-    for (int i = 0; i < 3; ++i) {
-      auto a = t.number(c[kAx + i]);
-      auto g = t.number(c[kGx + i]);
-      if (!a.ok) return Status(a);
-      if (!g.ok) return Status(g);
-      s.accel_sensor_mps2[i] = static_cast<float>(a.value * kXioG);
-      s.rate_sensor_radps[i] = static_cast<float>(g.value * (kPi / 180.0));
-    }
+    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
     if (!d.imu.empty() && d.imu.back().time_ns == s.time_ns) {
       const auto& b = d.imu.back();
       bool same = true;
