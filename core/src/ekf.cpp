@@ -113,6 +113,15 @@ unsigned Ekf::predict(float dt_s) {
       }
     }
   }
+  if (s.vel > 0.0f) {  // velocity noise option: off by default, so the default arithmetic is unchanged
+    const model::VelocityNoise<float> qv = model::velocity_noise<float>(s.vel, dt_s);
+    for (int k = 0; k < 3; ++k) {
+      P_(kVel.offset + k, kVel.offset + k) += qv.vv;
+      P_(kVel.offset + k, kPos.offset + k) += qv.vp;
+      P_(kPos.offset + k, kVel.offset + k) += qv.vp;
+      P_(kPos.offset + k, kPos.offset + k) += qv.pp;
+    }
+  }
   for (int k = 0; k < 3; ++k) {
     P_(kRate.offset + k, kRate.offset + k) += s.rate;
     P_(kBiasAccel.offset + k, kBiasAccel.offset + k) += s.bias_accel;
@@ -304,11 +313,34 @@ unsigned Ekf::fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& 
   return status;
 }
 
+unsigned Ekf::reset_inconsistent_velocity() {
+  const double limit = params_.safeguards.velocity_reset_nis;
+  if (!(limit > 0.0) || !params_.measurement.fuse_zero_velocity) return kStatusOk;
+  // NIS of the velocity innovation -v against P_vv + R_v, in double (3x3, fixed size: no heap).
+  const Vec3<double> v = x_.segment<3>(kVel.offset).cast<double>();
+  Mat3<double> S = P_.block<3, 3>(kVel.offset, kVel.offset).cast<double>();
+  for (int i = 0; i < 3; ++i) S(i, i) += static_cast<double>(r_zv_var_(i));
+  const double nis = v.dot(S.ldlt().solve(v));
+  if (!(nis > limit)) return kStatusOk;  // NaN: no reset either
+  // Forget v: the error it carries is not what P says, so it must not reach other states.
+  for (int i = 0; i < 3; ++i) {
+    const int r = kVel.offset + i;
+    const float var = P_(r, r) + x_(r) * x_(r);
+    P_.row(r).setZero();
+    P_.col(r).setZero();
+    P_(r, r) = var;
+    x_(r) = 0.0f;
+  }
+  ++counters_.velocity_resets;
+  return kStatusVelocityReset;
+}
+
 unsigned Ekf::fuse_zero_velocity() {
   ScalarRow rows[kMaxRows];
+  unsigned status = reset_inconsistent_velocity();  // before the rows: their innovations see it
   const int count = zero_velocity_rows(rows);
-  if (count == 0) return kStatusOk;
-  unsigned status = kStatusZeroVelocity | fuse_rows(rows, count);
+  if (count == 0) return status;
+  status |= kStatusZeroVelocity | fuse_rows(rows, count);
   finish_update(status);
   return status;
 }
@@ -322,6 +354,7 @@ unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
     return kStatusRejectedInput;
   }
   unsigned status = predict(dt_s);
+  if (at_rest) status |= reset_inconsistent_velocity();
   ScalarRow rows[kMaxRows];
   int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
   if (at_rest) {

@@ -122,6 +122,31 @@ void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd&
   }
 }
 
+unsigned EkfReference::reset_inconsistent_velocity() {
+  const double limit = params_.safeguards.velocity_reset_nis;
+  const MeasurementNoise& n = params_.measurement;
+  if (!(limit > 0.0) || !n.fuse_zero_velocity) return kStatusOk;
+  MatrixXd H_v = MatrixXd::Zero(3, kSize);
+  H_v.block<3, 3>(0, kVel.offset).setIdentity();
+  const VectorXd y = -H_v * x_;
+  const MatrixXd S = H_v * P_ * H_v.transpose() +
+                     n.zero_velocity_mps * n.zero_velocity_mps * MatrixXd::Identity(3, 3);
+  if (!(y.dot(S.ldlt().solve(y)) > limit)) return kStatusOk;
+  // v becomes a fresh variable: x_v = 0, P_vv = diag(P_vv + v^2), no covariance with the rest.
+  // As a linear map: x <- A x, P <- A P A^T + D, with A = I except zero on the v diagonal.
+  MatrixXd A = MatrixXd::Identity(kSize, kSize);
+  MatrixXd D = MatrixXd::Zero(kSize, kSize);
+  for (int i = 0; i < 3; ++i) {
+    const int r = kVel.offset + i;
+    A(r, r) = 0.0;
+    D(r, r) = P_(r, r) + x_(r) * x_(r);
+  }
+  x_ = A * x_;
+  P_ = A * P_ * A.transpose() + D;
+  ++counters_.velocity_resets;
+  return kStatusVelocityReset;
+}
+
 unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
                                 const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes) {
   if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) {
@@ -136,11 +161,12 @@ unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
 }
 
 unsigned EkfReference::fuse_zero_velocity() {
+  const unsigned status = reset_inconsistent_velocity();
   VectorXd y, r;
   MatrixXd H;
   append_zero_velocity_rows(y, H, r);
-  if (y.size() == 0) return kStatusOk;
-  return kStatusZeroVelocity | update(y, H, r);
+  if (y.size() == 0) return status;
+  return status | kStatusZeroVelocity | update(y, H, r);
 }
 
 unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
@@ -152,6 +178,7 @@ unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
     return kStatusRejectedInput;
   }
   unsigned status = predict(dt_s);
+  if (at_rest) status |= reset_inconsistent_velocity();
   VectorXd y, r;
   MatrixXd H;
   append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);

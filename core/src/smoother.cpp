@@ -40,10 +40,12 @@ void unpack_upper(const float* packed, Mat25d& P) {
     }
 }
 
-void HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P) {
+void HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
+                       std::uint32_t status) {
   HistoryEntry& e = buf_[static_cast<std::size_t>(total_ % capacity_)];
   e.time_ns = time_ns;
   e.dt_s = dt_s;
+  e.status = status;
   for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
   pack_upper(P, e.P_packed);
   ++total_;
@@ -174,7 +176,7 @@ Eigen::Matrix<float, kSize, 1> RtsSmoother::full_variance(const Vec25d& x, const
 }
 
 void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const ProcessNoise& noise,
-                                  const ErrMat& P_e, TangentPrediction& out) {
+                                  const ErrMat& P_e, TangentPrediction& out, bool velocity_reset) {
   const Vec4<double> q = x_filt.segment<4>(kQuat.offset);
   const Vec3<double> a = x_filt.segment<3>(kAccel.offset), v = x_filt.segment<3>(kVel.offset);
   const model::QuatPropagation<double> qp =
@@ -232,11 +234,36 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       for (int c = 0; c < 3; ++c) Pp(offs[i] + c, offs[j] + c) += s.accel * gains[i] * gains[j];
+  if (s.vel > 0.0) {
+    const model::VelocityNoise<double> qv = model::velocity_noise<double>(s.vel, dt_s);
+    for (int c = 0; c < 3; ++c) {
+      Pp(kEVel + c, kEVel + c) += qv.vv;
+      Pp(kEVel + c, kEPos + c) += qv.vp;
+      Pp(kEPos + c, kEVel + c) += qv.vp;
+      Pp(kEPos + c, kEPos + c) += qv.pp;
+    }
+  }
   for (int c = 0; c < 3; ++c) {
     Pp(kERate + c, kERate + c) += s.rate;
     Pp(tangent_offset(kBiasAccel) + c, tangent_offset(kBiasAccel) + c) += s.bias_accel;
     Pp(tangent_offset(kBiasRate) + c, tangent_offset(kBiasRate) + c) += s.bias_rate;
     Pp(tangent_offset(kScaleAccel) + c, tangent_offset(kScaleAccel) + c) += s.scale_accel;
+  }
+  if (velocity_reset) {
+    // The forward filter re-initialised v at this step (Safeguards::velocity_reset_nis): v is a
+    // new variable, independent of x_k. As a transition, v's rows of F are zero and its process
+    // noise is its new variance: v's columns of P_e F_e^T vanish, and v's rows and columns of
+    // P_pred are zero but for the diagonal. The gain then has no v column, so the smoothed v
+    // of the reset step does not reach the states before it (and the v of the step before is
+    // not pulled to zero).
+    out.x_pred.segment<3>(kVel.offset).setZero();
+    for (int c = 0; c < 3; ++c) {
+      const double var = Pp(kEVel + c, kEVel + c);
+      PFt.col(kEVel + c).setZero();
+      Pp.row(kEVel + c).setZero();
+      Pp.col(kEVel + c).setZero();
+      Pp(kEVel + c, kEVel + c) = var;  // any positive value: nothing couples to it
+    }
   }
 }
 
@@ -248,7 +275,8 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
   unpack_upper(k.P_packed, P_filt);
   const ErrMat P_e = to_tangent(x_filt, P_filt);
   TangentPrediction pr;
-  predict_tangent(x_filt, static_cast<double>(k1.dt_s), params_.process, P_e, pr);
+  predict_tangent(x_filt, static_cast<double>(k1.dt_s), params_.process, P_e, pr,
+                  (k1.status & kStatusVelocityReset) != 0);
   const ErrMat& P_pred = pr.P_pred;
 
   // Gain C = P_e F_e^T P_pred^-1 = PFt P_pred^-1. In the tangent space P_pred is

@@ -170,6 +170,7 @@ std::map<std::string, Binding> make_bindings() {
     m[pn + "rate_walk_radps_per_sqrts"] = number_key(JT_FIELD(filter.process.rate_walk_radps_per_sqrts));
     m[pn + "accel_walk_mps2_per_sqrts"] = number_key(JT_FIELD(filter.process.accel_walk_mps2_per_sqrts));
     m[pn + "accel_time_constant_s"] = number_key(JT_FIELD(filter.process.accel_time_constant_s));
+    m[pn + "vel_walk_mps_per_sqrts"] = number_key(JT_FIELD(filter.process.vel_walk_mps_per_sqrts));
     m[pn + "bias_accel_walk_mps2_per_sqrts"] = number_key(JT_FIELD(filter.process.bias_accel_walk_mps2_per_sqrts));
     m[pn + "bias_rate_walk_radps_per_sqrts"] = number_key(JT_FIELD(filter.process.bias_rate_walk_radps_per_sqrts));
     m[pn + "scale_accel_walk_per_sqrts"] = number_key(JT_FIELD(filter.process.scale_accel_walk_per_sqrts));
@@ -198,6 +199,7 @@ std::map<std::string, Binding> make_bindings() {
     m[sg + "max_conditioning_ratio"] = number_key(JT_FIELD(filter.safeguards.max_conditioning_ratio));
     m[sg + "variance_floor"] = number_key(JT_FIELD(filter.safeguards.variance_floor));
     m[sg + "max_dt_s"] = number_key(JT_FIELD(filter.safeguards.max_dt_s));
+    m[sg + "velocity_reset_nis"] = number_key(JT_FIELD(filter.safeguards.velocity_reset_nis));
     const std::string rd = "rest_detector.";
     m[rd + "window_samples"] = integer_key<int>(JT_FIELD(rest.window_samples));
     m[rd + "lookahead_samples"] = integer_key<int>(JT_FIELD(rest.lookahead_samples));
@@ -341,6 +343,12 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   if (!(config.filter.process.accel_time_constant_s >= 0.0))
     return Error{origin + ": key 'filter.process_noise.accel_time_constant_s' must be >= 0 (0 = the seed's "
                  "random walk), found " + std::to_string(config.filter.process.accel_time_constant_s)};
+  if (!(config.filter.safeguards.velocity_reset_nis >= 0.0))
+    return Error{origin + ": key 'filter.safeguards.velocity_reset_nis' must be >= 0 (0 = off), found " +
+                 std::to_string(config.filter.safeguards.velocity_reset_nis)};
+  if (!(config.filter.process.vel_walk_mps_per_sqrts >= 0.0))
+    return Error{origin + ": key 'filter.process_noise.vel_walk_mps_per_sqrts' must be >= 0 (0 = off), found " +
+                 std::to_string(config.filter.process.vel_walk_mps_per_sqrts)};
   if (config.rest.adaptive_factor < 0)
     return Error{origin + ": key 'rest_detector.adaptive_factor' must be >= 0 (0 = off), found " +
                  std::to_string(config.rest.adaptive_factor)};

@@ -81,6 +81,7 @@ bool SharedHistory::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& 
   HistoryEntry& e = entries_[slot(index)];
   e.time_ns = time_ns;
   e.dt_s = dt_s;
+  e.status = status;
   for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
   pack_upper(P, e.P_packed);
   status_[slot(index)] = status;
@@ -277,6 +278,13 @@ void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
     std::snprintf(e.text, sizeof e.text, "sample not finite or bad time step: not fused");
     sink.on_event(e);
   }
+  if (status & kStatusVelocityReset && !duplicate) {
+    set_event(e, s.time_ns, "velocity_reset");
+    std::snprintf(e.text, sizeof e.text, "velocity inconsistent with its covariance at the zero-velocity update "
+                  "(NIS above filter.safeguards.velocity_reset_nis = %g): re-initialised before fusing",
+                  config_.filter.safeguards.velocity_reset_nis);
+    sink.on_event(e);
+  }
   if (s.flags & hal::kFlagGapBefore) {
     set_event(e, s.time_ns, "dropped_samples");
     std::snprintf(e.text, sizeof e.text, "samples lost before this one");
@@ -297,7 +305,8 @@ void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
 
   if (!config_.smoother.enabled) return;
   const std::uint64_t index = history_.total_pushed();
-  history_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P(), status);
+  // a duplicate repeats the status, but the reset happened once, at the previous step
+  history_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P(), duplicate ? status & ~kStatusVelocityReset : status);
   const std::uint64_t held = std::min<std::uint64_t>(index + 1, segment_limit_);
   const std::uint64_t oldest = index + 1 - held;  // oldest entry a segment may start at
   const std::int64_t margin_ns = static_cast<std::int64_t>(config_.smoother.margin_s * 1e9);

@@ -65,7 +65,7 @@ Comparison compare_with_reference(const std::vector<test::MotionSample>& motion,
 // scales unobservable from one pose, errata "negative result"): float and double then drift
 // apart by millimetres in position while still agreeing in attitude.
 void check_comparison(double duration_s, bool calibrated, double max_att_deg, double max_pos_m,
-                      double accel_time_constant_s = 0.0) {
+                      double accel_time_constant_s = 0.0, double vel_walk_mps_per_sqrts = 0.0) {
   test::MotionOptions o;
   o.duration_s = duration_s;
   o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
@@ -73,6 +73,7 @@ void check_comparison(double duration_s, bool calibrated, double max_att_deg, do
   const auto motion = test::make_motion(o);
   FilterParams params;
   params.process.accel_time_constant_s = accel_time_constant_s;
+  params.process.vel_walk_mps_per_sqrts = vel_walk_mps_per_sqrts;
   if (calibrated) {
     for (int i = 0; i < 3; ++i) {
       params.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i);
@@ -89,15 +90,79 @@ void check_comparison(double duration_s, bool calibrated, double max_att_deg, do
   CHECK_TEXT(c.max_pos_m <= max_pos_m, msg.c_str());
 }
 
+// An overconfident start: the accelerometer bias is 0.3 m/s^2 off per axis but P0 claims
+// 1e-4 m/s^2, so through a movement velocity drifts far outside P_vv: the case that
+// Safeguards::velocity_reset_nis is for.
+FilterParams overconfident_params(const test::MotionOptions& o, double velocity_reset_nis) {
+  FilterParams params;
+  for (int i = 0; i < 3; ++i) {
+    params.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i) + 0.3;
+    params.initial.x0[kBiasRate.offset + i] = o.bias_rate_radps(i);
+    params.initial.sigma0[kBiasAccel.offset + i] = 1e-4;
+  }
+  for (int i = kBiasRate.offset; i < kSize; ++i) params.initial.sigma0[i] *= 0.01;
+  params.safeguards.velocity_reset_nis = velocity_reset_nis;
+  return params;
+}
+
+test::MotionOptions reset_motion_options() {
+  test::MotionOptions o;
+  o.duration_s = 10.0;
+  o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
+  o.bias_rate_radps = Vec3<double>(0.01, -0.005, 0.002);
+  return o;
+}
+
 }  // namespace
 
 TEST_GROUP(EkfVsReference){};
+
+TEST(EkfVsReference, VelocityResetAgreesEveryStep) {
+  // The NIS test and the re-initialisation, float against the dense double reference: the same
+  // steps reset, and the states agree at every step.
+  const test::MotionOptions o = reset_motion_options();
+  const auto motion = test::make_motion(o);
+  const FilterParams params = overconfident_params(o, 100.0);
+  Ekf ekf(params);
+  EkfReference ref(params);
+  double max_att_deg = 0.0, max_vel_mps = 0.0;
+  int resets = 0;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    const double dt = k == 0 ? 0.0 : s.t_s - motion[k - 1].t_s;
+    const unsigned sf = ekf.step(static_cast<float>(dt), s.accel_meas_mps2.cast<float>(),
+                                 s.rate_meas_radps.cast<float>(), s.at_rest);
+    const unsigned sd = ref.step(dt, s.accel_meas_mps2, s.rate_meas_radps, s.at_rest);
+    CHECK_EQUAL((sd & kStatusVelocityReset) != 0, (sf & kStatusVelocityReset) != 0);
+    if (sf & kStatusVelocityReset) {
+      ++resets;
+      CHECK(s.at_rest && !motion[k - 1].at_rest);  // the first zero-velocity update of a rest
+    }
+    max_att_deg = std::max(max_att_deg, attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), ref.x().segment<4>(0)));
+    max_vel_mps = std::max(max_vel_mps, (ekf.x().segment<3>(kVel.offset).cast<double>() -
+                                         ref.x().segment<3>(kVel.offset)).norm());
+  }
+  const std::string msg = std::to_string(resets) + " resets; float vs double: attitude " +
+                          std::to_string(max_att_deg) + " deg, velocity " + std::to_string(max_vel_mps * 1e3) +
+                          " mm/s";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(resets >= 2, msg.c_str());  // 10 s: rests at 4 and 8 s follow a movement
+  LONGS_EQUAL(resets, ekf.counters().velocity_resets);
+  LONGS_EQUAL(resets, ref.counters().velocity_resets);
+  CHECK_TEXT(max_att_deg < 0.01, msg.c_str());
+  CHECK_TEXT(max_vel_mps < 1e-3, msg.c_str());
+}
 
 // Short version for the sanitizer and qemu passes; the 60 s version is in EkfLong.
 TEST(EkfVsReference, TenSecondsAgreeEveryStep) { check_comparison(10.0, true, 0.01, 1e-3); }
 
 TEST(EkfVsReference, MeanRevertingAccelerationAgreesEveryStep) {
   check_comparison(10.0, true, 0.01, 1e-3, 0.5);
+}
+
+TEST(EkfVsReference, VelocityNoiseAgreesEveryStep) {
+  // with the mean-reverting a_g, as configs/broad.toml combines them
+  check_comparison(10.0, true, 0.01, 1e-3, 0.02, 0.5);
 }
 
 TEST(EkfVsReference, UncalibratedTenSecondsAttitudeAgrees) {
@@ -115,9 +180,13 @@ TEST(EkfVsReference, PredictAloneMatchesDenseForm) {
   Eigen::VectorXd x(kSize);
   for (int i = 0; i < kSize; ++i) x(i) = nd(rng);
   x.segment<4>(0).normalize();
-  for (const double tau_s : {0.0, 0.05}) {  // random-walk a_g, and mean-reverting
+  // random-walk a_g, mean-reverting, and velocity noise
+  const double cases[][2] = {{0.0, 0.0}, {0.05, 0.0}, {0.0, 0.8}};
+  for (const auto& c : cases) {
+    const double tau_s = c[0];
     FilterParams params;
     params.process.accel_time_constant_s = tau_s;
+    params.process.vel_walk_mps_per_sqrts = c[1];
     Ekf ekf(params);
     EkfReference ref(params);
     ekf.set_state(x.cast<float>(), P.cast<float>());
@@ -192,6 +261,56 @@ TEST(EkfLong, TenMinutesStayConsistent) {
 }
 
 TEST_GROUP(EkfSafeguards){};
+
+TEST(EkfSafeguards, VelocityResetKeepsTheVelocityErrorOutOfTheOtherStates) {
+  // At the first zero-velocity update after the overconfident movement, the reset must leave
+  // every state but v as if no zero-velocity row had been fused (the same sample fused without
+  // it, zero-rate rows off so that the IMU rows are all that remain). Without the reset the same
+  // update moves the attitude: the inconsistent velocity error would go there.
+  const test::MotionOptions o = reset_motion_options();
+  const auto motion = test::make_motion(o);
+  for (const double nis : {100.0, 0.0}) {
+    FilterParams params = overconfident_params(o, nis);
+    params.measurement.fuse_zero_rate = false;
+    Ekf ekf(params);
+    size_t k = 1;
+    for (; k < motion.size(); ++k) {
+      const auto& s = motion[k];
+      if (s.at_rest && !motion[k - 1].at_rest) break;  // the first zero-velocity update after a movement
+      ekf.step(1e-3f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    }
+    CHECK(k < motion.size());
+    const auto& s = motion[k];
+    Ekf with_zv = ekf, without_zv = ekf;
+    const float v_before_mps = ekf.x().segment<3>(kVel.offset).norm();
+    const unsigned status = with_zv.step(1e-3f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), true);
+    without_zv.step(1e-3f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), false);
+    const double att_deg = attitude_error_deg(with_zv.x().segment<4>(0).cast<double>(),
+                                              without_zv.x().segment<4>(0).cast<double>());
+    const std::string msg = "nis " + std::to_string(nis) + ": |v| before " + std::to_string(v_before_mps) +
+                            " m/s, attitude moved by the update " + std::to_string(att_deg) + " deg";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(v_before_mps > 0.1f, msg.c_str());  // the drift is real
+    if (nis > 0.0) {
+      CHECK((status & kStatusVelocityReset) != 0);
+      for (int i = 0; i < kSize; ++i) {
+        if (i >= kVel.offset && i < kVel.end()) continue;
+        DOUBLES_EQUAL(without_zv.x()(i), with_zv.x()(i), 1e-6 * (1.0 + std::abs(without_zv.x()(i))));
+        for (int j = 0; j < kSize; ++j) {
+          if (j >= kVel.offset && j < kVel.end()) {
+            DOUBLES_EQUAL(0.0, with_zv.P()(i, j), 0.0);  // v is independent of the rest
+            continue;
+          }
+          DOUBLES_EQUAL(without_zv.P()(i, j), with_zv.P()(i, j), 1e-6 * std::abs(without_zv.P()(i, i)) + 1e-12);
+        }
+      }
+      CHECK(with_zv.x().segment<3>(kVel.offset).norm() < 1e-6f);
+    } else {
+      CHECK((status & kStatusVelocityReset) == 0);
+      CHECK_TEXT(att_deg > 0.05, msg.c_str());
+    }
+  }
+}
 
 TEST(EkfSafeguards, RejectedInputsLeaveStateBitIdentical) {
   Ekf ekf;

@@ -128,6 +128,51 @@ TEST(Jacobians, TransitionWithMeanRevertingAcceleration) {
   DOUBLES_EQUAL(1.0, model::accel_decay<double>(ProcessNoise(), 0.01), 0.0);  // default: random walk
 }
 
+TEST(Jacobians, VelocityNoiseIsTheExactDiscretisationOfWhiteNoiseOnV) {
+  // vel_walk_mps_per_sqrts: a white noise of density q on v, integrated into p. Its part of Q
+  // (Q with the option minus Q without) is exact only if two half steps, propagated through
+  // v, p's own transition [1 0; dt 1], give one full step; and it must be the limit of a
+  // discrete random walk on v over many substeps (brute force, written independently).
+  std::mt19937 rng(5);
+  const SV x = random_state(rng, 1.0);
+  ProcessNoise off, on;
+  on.vel_walk_mps_per_sqrts = 0.7;
+  const double q = 0.49;
+  auto block = [&](double dt) {
+    const model::StateMat<double> d = model::process_noise<double>(x, dt, on) - model::process_noise<double>(x, dt, off);
+    Eigen::Matrix2d b;
+    b << d(kVel.offset, kVel.offset), d(kVel.offset, kPos.offset), d(kPos.offset, kVel.offset),
+        d(kPos.offset, kPos.offset);
+    // only v and p change, each axis alike and uncoupled
+    Eigen::MatrixXd rest = d;
+    for (int i = 0; i < 3; ++i)
+      for (int a : {kVel.offset, kPos.offset})
+        for (int b2 : {kVel.offset, kPos.offset}) rest(a + i, b2 + i) = 0.0;
+    DOUBLES_EQUAL(0.0, rest.cwiseAbs().maxCoeff(), 1e-15);
+    return b;
+  };
+  for (double dt : {1e-3, 0.0035, 0.1, 1.0}) {
+    const Eigen::Matrix2d full = block(dt), half = block(dt / 2);
+    Eigen::Matrix2d phi;
+    phi << 1, 0, dt / 2, 1;
+    const Eigen::Matrix2d composed = phi * half * phi.transpose() + half;
+    CHECK_TEXT((composed - full).cwiseAbs().maxCoeff() <= 1e-12 * full.cwiseAbs().maxCoeff(), "composition");
+    // brute force: N steps of v += w (var q h), p += h v (the new v: p then carries the walk)
+    const int N = 20000;
+    const double h = dt / N;
+    Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
+    Eigen::Matrix2d step;
+    step << 1, 0, h, 1;
+    for (int k = 0; k < N; ++k) {
+      P(0, 0) += q * h;
+      P = step * P * step.transpose();
+    }
+    CHECK_TEXT((P - full).cwiseAbs().maxCoeff() <= 1e-3 * full.cwiseAbs().maxCoeff(), "random-walk limit");
+  }
+  DOUBLES_EQUAL(0.0, (model::process_noise<double>(x, 0.01, off) -
+                      model::process_noise<double>(x, 0.01, ProcessNoise())).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(Jacobians, TransitionSeriesBranchMatchesClosedForm) {
   // The series of (t cos t - sin t) / t^3 used below t = 0.5 equals the closed form there
   // (in double the closed form is still accurate at these t).

@@ -65,12 +65,22 @@ std::vector<Eigen::VectorXd> reference_smooth(const HistoryRing& ring, std::uint
     unpack_upper(e.P_packed, Pf);
     const model::StateVec<double> xv = x;
     const double decay = model::accel_decay<double>(params.process, dt);
-    const Eigen::VectorXd xp = model::transition<double>(xv, dt, decay);
+    Eigen::VectorXd xp = model::transition<double>(xv, dt, decay);
+    Eigen::MatrixXd F = model::J_f_x<double>(xv, dt, ModelVariant::kCorrected, decay);
+    Eigen::MatrixXd Q = model::process_noise<double>(xv, dt, params.process);
+    if (ring.at(k).status & kStatusVelocityReset) {
+      // The forward filter re-initialised v at step k: as a transition, v_k = 0 + a fresh
+      // noise of large variance, independent of x_{k-1}.
+      xp.segment<3>(kVel.offset).setZero();
+      F.middleRows<3>(kVel.offset).setZero();
+      Q.middleRows<3>(kVel.offset).setZero();
+      Q.middleCols<3>(kVel.offset).setZero();
+      Q.block<3, 3>(kVel.offset, kVel.offset) = 1e4 * Eigen::Matrix3d::Identity();
+    }
     const Eigen::MatrixXd Tk = tangent_T(x), Tp = tangent_T(xp);
     const Eigen::MatrixXd Pe = Tk * Pf.cast<double>() * Tk.transpose();
-    const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(xv, dt, ModelVariant::kCorrected, decay) * tangent_B(x);
-    const Eigen::MatrixXd Pp = Fe * Pe * Fe.transpose() +
-                               Tp * model::process_noise<double>(xv, dt, params.process) * Tp.transpose();
+    const Eigen::MatrixXd Fe = Tp * F * tangent_B(x);
+    const Eigen::MatrixXd Pp = Fe * Pe * Fe.transpose() + Tp * Q * Tp.transpose();
     const Eigen::VectorXd d = Pp.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
     const Eigen::MatrixXd M = d.asDiagonal() * Pp * d.asDiagonal();
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -107,7 +117,8 @@ double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
 }
 
-void run_forward(Forward& f, double duration_s, double accel_time_constant_s = 0.0) {
+void run_forward(Forward& f, double duration_s, double accel_time_constant_s = 0.0,
+                 double vel_walk_mps_per_sqrts = 0.0) {
   test::MotionOptions o;
   o.duration_s = duration_s;
   o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
@@ -115,6 +126,7 @@ void run_forward(Forward& f, double duration_s, double accel_time_constant_s = 0
   f.motion = test::make_motion(o);
   f.params = calibrated_params(o);
   f.params.process.accel_time_constant_s = accel_time_constant_s;
+  f.params.process.vel_walk_mps_per_sqrts = vel_walk_mps_per_sqrts;
   Ekf ekf(f.params);
   for (size_t k = 0; k < f.motion.size(); ++k) {
     const auto& s = f.motion[k];
@@ -155,10 +167,13 @@ TEST(Smoother, RingOverwritesOldestWithoutAllocating) {
 }
 
 TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
-  // the seed's random-walk a_g, and the mean-reverting option (tau = 0.5 s)
-  for (const double tau_s : {0.0, 0.5}) {
+  // the seed's random-walk a_g, the mean-reverting option (tau = 0.5 s), and velocity noise
+  // (0.5 m/s/sqrt(s), with the mean-reverting a_g as configs/broad.toml combines them)
+  const double cases[][2] = {{0.0, 0.0}, {0.5, 0.0}, {0.5, 0.5}};
+  for (const auto& c : cases) {
+  const double tau_s = c[0];
   Forward f;
-  run_forward(f, 6.0, tau_s);  // rest, movement, rest
+  run_forward(f, 6.0, tau_s, c[1]);  // rest, movement, rest
   const std::uint64_t first = 1500, last = 4800;  // spans a movement with rests both sides
   std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
   RtsSmoother smoother(f.params);
@@ -174,7 +189,8 @@ TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
     worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
     CHECK(got[i].var.minCoeff() >= -1e-6f);
   }
-  const std::string msg = "tau " + std::to_string(tau_s) + " s: smoother vs double reference: position " +
+  const std::string msg = "tau " + std::to_string(tau_s) + " s, velocity noise " + std::to_string(c[1]) +
+                          ": smoother vs double reference: position " +
                           std::to_string(worst_pos * 1e3) + " mm, attitude " + std::to_string(worst_att / kDegToRad) +
                           " deg, singular pivots " + std::to_string(stats.singular_directions);
   UT_PRINT(msg.c_str());
@@ -185,6 +201,79 @@ TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
   unpack_upper(f.ring.at(4500).P_packed, P);
   CHECK(P(kVel.offset, kVel.offset) < 1e-7f);
   }
+}
+
+TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
+  // An overconfident forward run (accelerometer bias 0.3 m/s^2 off, P0 1e-4) with the NIS
+  // reset: the steps that reset carry kStatusVelocityReset in the history. The smoother must
+  // equal the double reference that writes the reset as a transition (v's rows of F zero, a
+  // large fresh variance, v predicted as 0). The same history without the flag must not: the
+  // smoother reads it.
+  test::MotionOptions o;
+  o.duration_s = 6.0;
+  o.bias_accel_mps2 = Vec3<double>(0.05, -0.03, 0.08);
+  o.bias_rate_radps = Vec3<double>(0.01, -0.005, 0.002);
+  const auto motion = test::make_motion(o);
+  FilterParams params = calibrated_params(o);
+  for (int i = 0; i < 3; ++i) {
+    params.initial.x0[kBiasAccel.offset + i] += 0.3;
+    params.initial.sigma0[kBiasAccel.offset + i] = 1e-4;
+  }
+  params.safeguards.velocity_reset_nis = 100.0;
+  Ekf ekf(params);
+  HistoryRing ring(motion.size());
+  std::uint64_t reset_k = 0;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& m = motion[k];
+    const float dt = k ? 1e-3f : 0.0f;
+    const unsigned status = ekf.step(dt, m.accel_meas_mps2.cast<float>(), m.rate_meas_radps.cast<float>(), m.at_rest);
+    ring.push(static_cast<std::int64_t>(k) * 1000000, dt, ekf.x(), ekf.P(), status);
+    if ((status & kStatusVelocityReset) && reset_k == 0) reset_k = k;
+  }
+  CHECK(reset_k > 3000 && reset_k < 4100);  // the rest after the 2-4 s movement
+  const std::uint64_t first = 1500, last = 4800;
+  std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
+  RtsSmoother smoother(params);
+  smoother.smooth(ring, first, last, [&](const SmoothedSample& s) { got[static_cast<size_t>(s.index - first)] = s; });
+  const auto ref = reference_smooth(ring, first, last, params);
+  double worst_pos = 0, worst_att = 0, worst_vel = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const Eigen::VectorXd x = got[i].x.cast<double>();
+    worst_pos = std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+    worst_vel = std::max(worst_vel, (x.segment<3>(kVel.offset) - ref[i].segment<3>(kVel.offset)).norm());
+    worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+  }
+  const HistoryEntry& before = ring.at(reset_k - 1);
+  const Vec3<double> v_filt(before.x[kVel.offset], before.x[kVel.offset + 1], before.x[kVel.offset + 2]);
+  const Vec3<double> v_smooth = got[static_cast<size_t>(reset_k - 1 - first)].x.segment<3>(kVel.offset).cast<double>();
+  const std::string msg = "reset at step " + std::to_string(reset_k) + ", |v| filtered before it " +
+                          std::to_string(v_filt.norm()) + " m/s, smoothed " + std::to_string(v_smooth.norm()) +
+                          " m/s; vs double reference: position " + std::to_string(worst_pos * 1e3) + " mm, velocity " +
+                          std::to_string(worst_vel * 1e3) + " mm/s, attitude " + std::to_string(worst_att / kDegToRad) +
+                          " deg";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(v_filt.norm() > 0.1, msg.c_str());
+  CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
+  CHECK_TEXT(worst_vel < 1e-3, msg.c_str());
+  CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
+
+  HistoryRing unflagged(ring.size());
+  for (std::uint64_t k = 0; k < ring.total_pushed(); ++k) {
+    const HistoryEntry& e = ring.at(k);
+    Ekf::StateVec x;
+    Ekf::StateMat P;
+    for (int i = 0; i < kSize; ++i) x(i) = e.x[i];
+    unpack_upper(e.P_packed, P);
+    unflagged.push(e.time_ns, e.dt_s, x, P, e.status & ~kStatusVelocityReset);
+  }
+  double moved_m = 0;
+  smoother.smooth(unflagged, first, last, [&](const SmoothedSample& s) {
+    const size_t i = static_cast<size_t>(s.index - first);
+    moved_m = std::max(moved_m, (s.x.segment<3>(kPos.offset).cast<double>() - ref[i].segment<3>(kPos.offset)).norm());
+  });
+  const std::string msg2 = "without the flag: position differs from the reference by " + std::to_string(moved_m * 1e3) + " mm";
+  UT_PRINT(msg2.c_str());
+  CHECK_TEXT(moved_m > 0.1, msg2.c_str());
 }
 
 TEST(Smoother, ReducesPositionErrorOfTheForwardFilter) {
@@ -219,7 +308,7 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
   int cases = 0;
   for (double rate : rates) {
     for (double dt : dts) {
-      for (int variant = 0; variant < 3; ++variant) {
+      for (int variant = 0; variant < 4; ++variant) {
         const bool cross = variant != 1;
         model::StateVec<double> x;
         for (int i = 0; i < kSize; ++i) x(i) = n01(rng);
@@ -231,6 +320,7 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
         ProcessNoise noise;
         noise.quat_rate_cross_term = cross;
         if (variant == 2) noise.accel_time_constant_s = 0.02;  // mean-reverting a_g, decay < 1
+        if (variant == 3) noise.vel_walk_mps_per_sqrts = 0.7;  // velocity noise: v, p blocks of Q
         const double decay = model::accel_decay<double>(noise, dt);
 
         const Eigen::MatrixXd Tk = tangent_T(x), Bk = tangent_B(x);
@@ -258,7 +348,7 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
       }
     }
   }
-  LONGS_EQUAL(45, cases);
+  LONGS_EQUAL(60, cases);
 }
 
 TEST(Smoother, RankDeficientPredictionMatchesPseudoInverse) {

@@ -142,6 +142,8 @@ int run_filter(const FilterArgs& a) {
                 a.out.c_str(), summary.samples, summary.rest_samples, summary.segments, summary.rejected_segments,
                 summary.rejected_samples, summary.duplicate_samples,
                 summary.counters.inflated_updates, summary.counters.rejected_updates);
+    if (summary.counters.velocity_resets > 0)
+      std::printf("%lu velocity re-initialisations (events 'velocity_reset')\n", summary.counters.velocity_resets);
   }
   return 0;
 }

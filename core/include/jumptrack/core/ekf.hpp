@@ -69,6 +69,9 @@ class Ekf {
                unsigned skip_accel_axes, ScalarRow* rows, unsigned& status);
   int zero_velocity_rows(ScalarRow* rows) const;
   unsigned fuse_rows(const ScalarRow* rows, int count);
+  /// The velocity re-initialisation of Safeguards::velocity_reset_nis, before a zero-velocity
+  /// update; returns kStatusVelocityReset when it fired.
+  unsigned reset_inconsistent_velocity();
   void finish_update(unsigned& status);
 
   FilterParams params_;

@@ -37,6 +37,8 @@ class EkfReference {
                        unsigned skip_accel_axes, Eigen::VectorXd& y, Eigen::MatrixXd& H,
                        Eigen::VectorXd& r, unsigned& status);
   void append_zero_velocity_rows(Eigen::VectorXd& y, Eigen::MatrixXd& H, Eigen::VectorXd& r) const;
+  /// Safeguards::velocity_reset_nis, written from its definition (dense H_v, S, NIS).
+  unsigned reset_inconsistent_velocity();
   /// Dense update z = h + H dx + noise with diagonal R; then floors and normalisation.
   unsigned update(const Eigen::VectorXd& innovation, const Eigen::MatrixXd& H,
                   const Eigen::VectorXd& r_var);

@@ -148,13 +148,24 @@ StateMat<T> J_f_x(const StateVec<T>& x, T dt_s, ModelVariant variant = ModelVari
 template <typename T> struct StepNoise {
   T rate, accel, bias_accel, bias_rate, scale_accel;
   bool cross_term;
+  T vel;  ///< velocity noise density^2 (not times dt: its v, p blocks need dt, dt^2/2, dt^3/3)
 };
 
 template <typename T> StepNoise<T> step_noise(const ProcessNoise& n, T dt_s) {
   auto var = [dt_s](double density) { return T(density * density) * dt_s; };
   return {var(n.rate_walk_radps_per_sqrts), var(n.accel_walk_mps2_per_sqrts),
           var(n.bias_accel_walk_mps2_per_sqrts), var(n.bias_rate_walk_radps_per_sqrts),
-          var(n.scale_accel_walk_per_sqrts), n.quat_rate_cross_term};
+          var(n.scale_accel_walk_per_sqrts), n.quat_rate_cross_term,
+          T(n.vel_walk_mps_per_sqrts * n.vel_walk_mps_per_sqrts)};
+}
+
+/// The [v, p] block of Q from a white noise of spectral density q_vel on v (the exact
+/// discretisation: v gains q dt, p gains q dt^3/3, their covariance q dt^2/2).
+template <typename T> struct VelocityNoise {
+  T vv, vp, pp;
+};
+template <typename T> VelocityNoise<T> velocity_noise(T q_vel, T dt_s) {
+  return {q_vel * dt_s, q_vel * dt_s * dt_s / T(2), q_vel * dt_s * dt_s * dt_s / T(3)};
 }
 
 /// Q of the seed: [q, w] driven by one rate noise through G = [(dt/2) Xi(q); I3] (the
@@ -177,6 +188,15 @@ template <typename T> StateMat<T> process_noise(const StateVec<T>& x, T dt_s, co
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       Q.template block<3, 3>(rows[i], rows[j]) = s.accel * gains[i] * gains[j] * Mat3<T>::Identity();
+  if (s.vel > T(0)) {
+    const VelocityNoise<T> qv = velocity_noise<T>(s.vel, dt_s);
+    for (int i = 0; i < 3; ++i) {
+      Q(kVel.offset + i, kVel.offset + i) += qv.vv;
+      Q(kVel.offset + i, kPos.offset + i) += qv.vp;
+      Q(kPos.offset + i, kVel.offset + i) += qv.vp;
+      Q(kPos.offset + i, kPos.offset + i) += qv.pp;
+    }
+  }
   for (int i = 0; i < 3; ++i) {
     Q(kBiasAccel.offset + i, kBiasAccel.offset + i) = s.bias_accel;
     Q(kBiasRate.offset + i, kBiasRate.offset + i) = s.bias_rate;

@@ -21,6 +21,10 @@ struct ProcessNoise {
   /// first-order Gauss-Markov process, stationary sigma = accel_walk * sqrt(tau / 2)), so that
   /// through long motion the accelerometer keeps observing tilt (issue 6, docs/filter.md).
   double accel_time_constant_s = 0.0;
+  /// 0: off (the seed). > 0: a white noise of this density drives v_g directly (and p_g through
+  /// its integral), modelling the velocity error that grows through long unaided motion from
+  /// what the model lacks (gyro scale, lever arm, a_g's model error); docs/filter.md.
+  double vel_walk_mps_per_sqrts = 0.0;
   double bias_accel_walk_mps2_per_sqrts = 1e-4;
   double bias_rate_walk_radps_per_sqrts = 1e-5;
   double scale_accel_walk_per_sqrts = 1e-5;
@@ -62,6 +66,13 @@ struct Safeguards {
   double variance_floor = 1e-14;
   /// Time steps outside (0, max_dt_s] are rejected; dt = 0 fuses without predicting.
   double max_dt_s = 1.0;
+  /// 0: off. > 0: before a zero-velocity update, if the velocity innovation's NIS
+  /// v^T (P_vv + R_v)^-1 v exceeds this, the forward velocity is inconsistent with its
+  /// covariance (long unaided motion): v is re-initialised (set to 0, its variance raised by
+  /// the innovation squared, its covariances with every other state cleared) so that the update
+  /// does not push that error into attitude and sensor errors. kStatusVelocityReset; the
+  /// smoother cuts its gain for v at that step (docs/filter.md).
+  double velocity_reset_nis = 0.0;
 };
 
 /// Which Jacobians the filter linearises with (f and h themselves are the same in both).
@@ -90,6 +101,7 @@ enum FilterStatus : unsigned {
   kStatusVarianceFloored = 1u << 3,     ///< a variance was lifted to the floor
   kStatusSkippedSaturated = 1u << 4,    ///< a saturated accelerometer axis was not fused
   kStatusZeroVelocity = 1u << 5,        ///< zero-velocity pseudo-measurement fused
+  kStatusVelocityReset = 1u << 6,       ///< v re-initialised before it (Safeguards::velocity_reset_nis)
 };
 
 /// Running counts of the events above, for logs and tests.
@@ -99,6 +111,7 @@ struct FilterCounters {
   unsigned long rejected_updates = 0;
   unsigned long floored_variances = 0;
   unsigned long skipped_saturated = 0;
+  unsigned long velocity_resets = 0;
 };
 
 }  // namespace jt

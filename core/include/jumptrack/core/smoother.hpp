@@ -29,6 +29,9 @@ constexpr int kPackedSize = state::kSize * (state::kSize + 1) / 2;  // 325
 struct HistoryEntry {
   std::int64_t time_ns;
   float dt_s;        ///< time step from the previous entry to this one (0 for the first)
+  /// the forward filter's FilterStatus bits of this step; the backward pass reads
+  /// kStatusVelocityReset (fits in what was padding: the entry stays 1416 bytes)
+  std::uint32_t status;
   float x[state::kSize];
   float P_packed[kPackedSize];  ///< upper triangle of P, row by row
 };
@@ -45,7 +48,8 @@ class HistoryRing {
 
   void clear() { size_ = 0; total_ = 0; }
   /// Appends one entry; overwrites the oldest when full. No allocation.
-  void push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P);
+  void push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
+            std::uint32_t status = 0);
 
   std::size_t capacity() const { return capacity_; }
   std::size_t size() const { return size_; }
@@ -109,8 +113,10 @@ class RtsSmoother {
   static ErrMat to_tangent(const StateVecD& x, const StateMatD& P);
   /// The prediction from (x_filt, P_e) over dt_s. F_e is I except the attitude rows (attitude
   /// and rate columns) and the dt, dt^2/2 blocks of the velocity and position rows.
+  /// With velocity_reset (the forward filter re-initialised v at the step predicted into), v's
+  /// rows of F_e are zero: v's columns of PFt and v's couplings in P_pred vanish.
   static void predict_tangent(const StateVecD& x_filt, double dt_s, const ProcessNoise& noise,
-                              const ErrMat& P_e, TangentPrediction& out);
+                              const ErrMat& P_e, TangentPrediction& out, bool velocity_reset = false);
   /// diag(B Ps B^T): the smoothed variances of the 25 states.
   static Eigen::Matrix<float, state::kSize, 1> full_variance(const StateVecD& x, const ErrMat& Ps);
 
