@@ -73,6 +73,28 @@ TEST(Config, RoundTripThroughToml) {
   STRCMP_EQUAL(text.c_str(), to_toml(back.value()).c_str());
 }
 
+TEST(Config, ConsistencyOptionsForLongUnaidedMotion) {
+  // issue 6: both off by default, parsed, written back, and negative values refused
+  AppConfig defaults;
+  DOUBLES_EQUAL(0.0, defaults.filter.safeguards.velocity_reset_nis, 0.0);
+  DOUBLES_EQUAL(0.0, defaults.filter.process.vel_walk_mps_per_sqrts, 0.0);
+  auto c = parse_config("[filter.safeguards]\nvelocity_reset_nis = 100\n[filter.process_noise]\n"
+                        "vel_walk_mps_per_sqrts = 0.3\n", "a.toml");
+  CHECK_TEXT(c.ok(), c.ok() ? "" : c.error().c_str());
+  DOUBLES_EQUAL(100.0, c.value().filter.safeguards.velocity_reset_nis, 0.0);
+  DOUBLES_EQUAL(0.3, c.value().filter.process.vel_walk_mps_per_sqrts, 0.0);
+  auto back = parse_config(to_toml(c.value()), "b.toml");
+  CHECK_TEXT(back.ok(), back.ok() ? "" : back.error().c_str());
+  DOUBLES_EQUAL(100.0, back.value().filter.safeguards.velocity_reset_nis, 0.0);
+  DOUBLES_EQUAL(0.3, back.value().filter.process.vel_walk_mps_per_sqrts, 0.0);
+  auto neg = parse_config("[filter.safeguards]\nvelocity_reset_nis = -1\n", "n.toml");
+  CHECK_FALSE(neg.ok());
+  STRCMP_CONTAINS("filter.safeguards.velocity_reset_nis' must be >= 0", neg.error().c_str());
+  auto neg2 = parse_config("[filter.process_noise]\nvel_walk_mps_per_sqrts = -0.1\n", "n.toml");
+  CHECK_FALSE(neg2.ok());
+  STRCMP_CONTAINS("vel_walk_mps_per_sqrts' must be >= 0", neg2.error().c_str());
+}
+
 TEST(Config, DeviceTableFillsTheHalDeviceConfig) {
   auto c = parse_config(
       "[device]\nchip = \"mpu6050\"\nbus = \"i2c\"\npath = \"/dev/i2c-1\"\ni2c_address = 0x69\nodr_hz = 500\n"

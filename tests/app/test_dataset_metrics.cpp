@@ -199,9 +199,12 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
   }
   std::vector<rec::EstimateRow> est;
   std::vector<rec::SmoothedRow> smoothed;
+  std::size_t segments = 0, rejected = 0;
   pipeline.run(imported.value.imu, [&](const rec::EstimateRow& row) { est.push_back(row); },
                [](const PipelineEvent&) {},
                [&](const SmoothedSegment& seg) {
+                 ++segments;
+                 rejected += seg.smoothed ? 0 : 1;
                  if (seg.smoothed)
                    for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
                });
@@ -209,6 +212,8 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
   auto report = dataset_report(meta, imported.value.truth, est, merge_smoothed(est, smoothed));
   CHECK_TEXT(report.ok(), report.ok() ? "" : report.error().c_str());
   CHECK(report.value().has_value());
+  report.value()->segments = segments;  // as jumptrack eval reads them from the segment table
+  report.value()->rejected_segments = rejected;
   return report.value();
 }
 
@@ -268,13 +273,20 @@ TEST(DatasetEndToEnd, BroadTrial14Inclination) {
 }
 
 TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
-  // Long fast rotations: with the seed's random-walk a_g (density 30, no time constant) the
-  // accelerometer stops observing tilt during motion; configs/broad.toml's mean-reverting a_g
-  // keeps it. Current values 1.00 deg against 1.33 deg (BROAD Mahony TAGP 1.56 deg).
+  // Long fast rotations with the seed's sensor-error P0: with its random-walk a_g (density 30,
+  // no time constant) the accelerometer stops observing tilt during motion; the mean-reverting
+  // a_g keeps it: 1.00 deg against 1.33 deg (BROAD Mahony TAGP 1.56 deg). With the calibrated
+  // P0 of configs/broad.toml the difference almost vanishes (0.949 against 0.952 deg,
+  // docs/accuracy.md): the walk of s_a and b_a was most of what the option compensated.
   const char* trial = "broad_omc/09_undisturbed_fast_rotation_with_breaks_B";
-  auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad");
+  auto seed_p0 = [](AppConfig& c) {
+    const InitialState seed;
+    for (int i = state::kBiasAccel.offset; i < state::kSize; ++i) c.filter.initial.sigma0[i] = seed.sigma0[i];
+  };
+  auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", seed_p0);
   if (!r) return;
-  auto walk = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [](AppConfig& c) {
+  auto walk = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [&](AppConfig& c) {
+    seed_p0(c);
     c.filter.process.accel_walk_mps2_per_sqrts = 30.0;
     c.filter.process.accel_time_constant_s = 0.0;
   });
@@ -282,6 +294,37 @@ TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
   const std::string msg = std::to_string(mean_reverting) + " deg vs " + std::to_string(random_walk) + " deg";
   CHECK_TEXT(mean_reverting < r->metrics.at(0).published, msg.c_str());
   CHECK_TEXT(mean_reverting < 0.85 * random_walk, msg.c_str());
+}
+
+TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
+  // Issue 6's BROAD target: smoothed inclination RMSE during movement <= 1.0 deg, one
+  // configuration for both trials. It needs the calibrated-sensor P0 of configs/broad.toml: with
+  // the seed's (an uncalibrated MPU-6050's) the filter walks s_a to 1.2-1.5 during the first rest,
+  // the forward run turns inconsistent and the divergence guard rejects most segments (09: 4 of 5,
+  // smoothed = filtered = 1.004 deg). Current values: 09 0.85 deg (0 of 4 rejected), 14 0.25 deg
+  // (0 of 5), filtered 0.95 / 0.84 deg.
+  for (const char* trial : {"broad_omc/09_undisturbed_fast_rotation_with_breaks_B",
+                            "broad_omc/14_undisturbed_slow_translation_with_breaks_B"}) {
+    auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad");
+    if (!r) return;
+    const DatasetMetric& m = r->metrics.at(0);
+    STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
+    const std::string msg = std::string(trial) + ": filtered " + std::to_string(m.filtered) + " deg, smoothed " +
+                            std::to_string(m.smoothed) + " deg, " + std::to_string(r->rejected_segments) + " of " +
+                            std::to_string(r->segments) + " segments rejected";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed <= 1.0, msg.c_str());
+    CHECK_TEXT(r->segments >= 4 && r->rejected_segments == 0, msg.c_str());  // 4 movements, each smoothed
+    CHECK_TEXT(m.smoothed < m.filtered, msg.c_str());                       // the smoother does act
+    // the cause: with the seed's sensor-error P0 the guard rejects segments again
+    auto seed = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [](AppConfig& c) {
+      const InitialState seed_p0;
+      for (int i = state::kBiasAccel.offset; i < state::kSize; ++i) c.filter.initial.sigma0[i] = seed_p0.sigma0[i];
+    });
+    const std::string msg_seed = msg + "; with the seed's P0 " + std::to_string(seed->rejected_segments) + " of " +
+                                 std::to_string(seed->segments) + " rejected";
+    CHECK_TEXT(seed->rejected_segments >= 2, msg_seed.c_str());
+  }
 }
 
 // ---- issue 6's PyShoe target over the 7 shared trials (14 runs, ~4 s) ----------------------
