@@ -343,19 +343,29 @@ TEST(EkfSafeguards, ZeroDtFusesWithoutPredicting) {
 }
 
 TEST(EkfSafeguards, NoHeapAllocationInSteadyState) {
-  Ekf ekf;
-  for (int k = 0; k < 10; ++k) ekf.step(1e-3f, Vec3<float>(0, 0, 9.8f), Vec3<float>(0, 0, 0), true);
-  GlobalMemoryAccountant accountant;
-  accountant.start();
-  Eigen::internal::set_is_malloc_allowed(false);  // Eigen asserts on any allocation
-  for (int k = 0; k < 1000; ++k) {
-    ekf.step(1e-3f, Vec3<float>(0.2f, 0.1f, 9.8f), Vec3<float>(0.3f, -0.2f, 0.1f), k % 2 == 0);
-    ekf.align_from_rest(Vec3<float>(0.1f, 0.0f, 9.8f));
+  // the defaults, and the options of issue 6 on (a limit low enough that the reset fires)
+  FilterParams options;
+  options.safeguards.velocity_reset_nis = 1e-3;
+  options.process.vel_walk_mps_per_sqrts = 0.5;
+  options.process.accel_time_constant_s = 0.02;
+  for (const FilterParams& params : {FilterParams(), options}) {
+    Ekf ekf(params);
+    for (int k = 0; k < 10; ++k) ekf.step(1e-3f, Vec3<float>(0, 0, 9.8f), Vec3<float>(0, 0, 0), true);
+    GlobalMemoryAccountant accountant;
+    accountant.start();
+    Eigen::internal::set_is_malloc_allowed(false);  // Eigen asserts on any allocation
+    for (int k = 0; k < 1000; ++k) {
+      ekf.step(1e-3f, Vec3<float>(0.2f, 0.1f, 9.8f), Vec3<float>(0.3f, -0.2f, 0.1f), k % 2 == 0);
+      ekf.align_from_rest(Vec3<float>(0.1f, 0.0f, 9.8f));
+    }
+    for (int k = 0; k < 1000; ++k)  // 50 ms moving, 50 ms at rest: the first v = 0 after each
+      ekf.step(1e-3f, Vec3<float>(1.5f, 0.1f, 9.8f), Vec3<float>(0.3f, -0.2f, 0.1f), k % 100 >= 50);
+    Eigen::internal::set_is_malloc_allowed(true);
+    accountant.stop();
+    const SimpleString report = accountant.report();
+    STRCMP_CONTAINS("has not noticed any allocations", report.asCharString());
+    if (params.safeguards.velocity_reset_nis > 0.0) CHECK(ekf.counters().velocity_resets > 0);
   }
-  Eigen::internal::set_is_malloc_allowed(true);
-  accountant.stop();
-  const SimpleString report = accountant.report();
-  STRCMP_CONTAINS("has not noticed any allocations", report.asCharString());
 }
 
 TEST(EkfSafeguards, AllocationAccountantSeesAllocations) {
