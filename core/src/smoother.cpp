@@ -253,9 +253,8 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
     // The forward filter re-initialised v at this step (Safeguards::velocity_reset_nis): v is a
     // new variable, independent of x_k. As a transition, v's rows of F are zero and its process
     // noise is its new variance: v's columns of P_e F_e^T vanish, and v's rows and columns of
-    // P_pred are zero but for the diagonal. The gain then has no v column, so the smoothed v
-    // of the reset step does not reach the states before it (and the v of the step before is
-    // not pulled to zero).
+    // P_pred are zero but for the diagonal. The gain then has no v column: the v = 0 of the
+    // reset step does not reach the states before it (they still follow the other states).
     out.x_pred.segment<3>(kVel.offset).setZero();
     for (int c = 0; c < 3; ++c) {
       const double var = Pp(kEVel + c, kEVel + c);
