@@ -20,24 +20,13 @@
 #include <vector>
 
 #include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/result.hpp"
 
 namespace jt::allan {
 
-/// Outcome of a call: on failure `message` names the problem and what to do about it.
-struct [[nodiscard]] Status {
-  bool ok = true;
-  std::string message;
-  static Status success() { return Status{}; }
-  static Status failure(std::string why) { return Status{false, std::move(why)}; }
-  explicit operator bool() const { return ok; }
-};
-
-template <class T> struct [[nodiscard]] Result : Status {
-  T value{};
-  Result() = default;
-  Result(T v) : Status{}, value(std::move(v)) {}        // NOLINT: implicit on purpose
-  Result(Status failed) : Status(std::move(failed)) {}  // NOLINT: implicit on purpose
-};
+/// jt::Status and jt::Result (core/result.hpp).
+using jt::Result;
+using jt::Status;
 
 /// One point of an Allan deviation curve.
 struct AllanPoint {

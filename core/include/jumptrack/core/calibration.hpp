@@ -22,28 +22,13 @@
 #include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/core/truth.hpp"
 #include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/result.hpp"
 
 namespace jt::calib {
 
-/// Outcome of a call (the pattern of jt::sim and jt::rec): on failure `message` names the
-/// problem and what to do about it.
-struct [[nodiscard]] Status {
-  bool ok = true;
-  std::string message;
-
-  static Status success() { return Status{}; }
-  static Status failure(std::string why) { return Status{false, std::move(why)}; }
-  explicit operator bool() const { return ok; }
-};
-
-/// A value or an error. When `ok` is false, `value` is default-constructed and must not be used.
-template <class T> struct [[nodiscard]] Result : Status {
-  T value{};
-
-  Result() = default;
-  Result(T v) : Status{}, value(std::move(v)) {}        // NOLINT: implicit on purpose
-  Result(Status failed) : Status(std::move(failed)) {}  // NOLINT: implicit on purpose
-};
+/// jt::Status and jt::Result (core/result.hpp).
+using jt::Result;
+using jt::Status;
 
 /// Parameter order of the fit (and of CalibrationResult::estimated / sigma).
 enum Param : int {
