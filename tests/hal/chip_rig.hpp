@@ -14,25 +14,13 @@
 #include "jumptrack/host_sim/emulated_data_ready.hpp"
 #include "jumptrack/host_sim/icm42688_emulator.hpp"
 #include "jumptrack/host_sim/mpu6050_emulator.hpp"
+#include "hal_test_util.hpp"
 
 namespace jt::hal::test {
-
-constexpr double kG = 9.80665;
-
-class NullDelay final : public Delay {
- public:
-  std::uint64_t total_us = 0;
-  void sleep_us(std::uint32_t us) override { total_us += us; }
-};
 
 inline double index_accel_mps2(std::int64_t k) { return static_cast<double>(k) * kG / 2048.0; }
 inline std::int64_t sample_index(const ImuSample& s) {
   return std::lround(static_cast<double>(s.accel_sensor_mps2[0]) * 2048.0 / kG);
-}
-
-inline std::string message(const Status& s) {
-  char buf[320];
-  return format_status(s, buf, sizeof buf);
 }
 
 /// Emulator `E` (Icm42688Emulator or Mpu6050Emulator) + chip source `S`.
@@ -42,7 +30,7 @@ struct Rig {
   std::int64_t next = 0;          ///< index of the next sample the chip takes
   std::int64_t period_ns = 1000000;
   sim::EmulatedDataReady dr;
-  NullDelay delay;
+  FakeDelay delay;
   DeviceConfig config;
   std::optional<S> src;
 

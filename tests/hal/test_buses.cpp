@@ -7,6 +7,7 @@
 #include <string>
 
 #include "fake_os.hpp"
+#include "hal_test_util.hpp"
 #include "jumptrack/hal/i2c_bus.hpp"
 #include "jumptrack/hal/spidev_bus.hpp"
 
@@ -17,10 +18,7 @@ using namespace jt::hal;
 using jt::hal::test::FakeOs;
 
 namespace {
-std::string message(const Status& s) {
-  char buf[256];
-  return format_status(s, buf, sizeof buf);
-}
+using jt::hal::test::message;
 std::uintptr_t ptr(__u64 p) { return static_cast<std::uintptr_t>(p); }
 std::uintptr_t ptr(const void* p) { return reinterpret_cast<std::uintptr_t>(p); }
 }  // namespace

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "fake_os.hpp"
+#include "hal_test_util.hpp"
 #include "jumptrack/hal/icm42688.hpp"
 #include "jumptrack/hal/spidev_bus.hpp"
 #include "jumptrack/host_sim/icm42688_emulator.hpp"
@@ -16,23 +17,10 @@
 #include <CppUTest/TestHarness.h>
 
 using namespace jt::hal;
+using namespace jt::hal::test;
 using jt::sim::Icm42688Emulator;
 
 namespace {
-constexpr double kG = 9.80665;
-constexpr double kPi = 3.14159265358979323846;
-
-class FakeDelay final : public Delay {
- public:
-  std::uint64_t total_us = 0;
-  void sleep_us(std::uint32_t us) override { total_us += us; }
-};
-
-std::string message(const Status& s) {
-  char buf[256];
-  return format_status(s, buf, sizeof buf);
-}
-
 void push(Icm42688Emulator& emu, double ax, double ay, double az, double gx, double gy, double gz,
           double temp_c = 25.0) {
   const double a[3] = {ax, ay, az};

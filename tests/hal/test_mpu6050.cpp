@@ -8,6 +8,7 @@
 #include <string>
 
 #include "fake_os.hpp"
+#include "hal_test_util.hpp"
 #include "jumptrack/hal/i2c_bus.hpp"
 #include "jumptrack/hal/mpu6050.hpp"
 #include "jumptrack/host_sim/mpu6050_emulator.hpp"
@@ -16,23 +17,10 @@
 #include <CppUTest/TestHarness.h>
 
 using namespace jt::hal;
+using namespace jt::hal::test;
 using jt::sim::Mpu6050Emulator;
 
 namespace {
-constexpr double kG = 9.80665;
-constexpr double kPi = 3.14159265358979323846;
-
-class FakeDelay final : public Delay {
- public:
-  std::uint64_t total_us = 0;
-  void sleep_us(std::uint32_t us) override { total_us += us; }
-};
-
-std::string message(const Status& s) {
-  char buf[256];
-  return format_status(s, buf, sizeof buf);
-}
-
 void push(Mpu6050Emulator& emu, double az, double gz) {
   const double a[3] = {0.0, 0.0, az};
   const double g[3] = {0.0, 0.0, gz};

@@ -22,7 +22,7 @@
 using namespace jt::hal;
 using jt::hal::test::FakeOs;
 using jt::hal::test::message;
-using jt::hal::test::NullDelay;
+using jt::hal::test::FakeDelay;
 
 namespace {
 SpiConfig spi_1mhz() {
@@ -67,7 +67,7 @@ TEST(HalMpuFamily, ProbeOverSpidevForEachSpiMember) {
     os.rx_bytes = {ids[i]};
     SpidevBus bus(os, spi_1mhz());
     CHECK_TRUE(bus.open().ok());
-    NullDelay d;
+    FakeDelay d;
     Mpu6050 chip(bus, d, chips[i]);
     CHECK_TRUE(chip.probe().ok());
     LONGS_EQUAL(1, os.spi.size());
@@ -80,7 +80,7 @@ TEST(HalMpuFamily, WrongIdSaysWhichChipItLooksLike) {
   os.rx_bytes = {0x71};
   SpidevBus bus(os, spi_1mhz());
   CHECK_TRUE(bus.open().ok());
-  NullDelay d;
+  FakeDelay d;
   Mpu6050 chip(bus, d, ChipKind::kMpu6500);
   const Status s = chip.probe();
   CHECK_TRUE(s.code == ErrorCode::kWrongId);
@@ -94,7 +94,7 @@ TEST(HalMpuFamily, Mpu6500FifoReadOverSpiExactTransfers) {
   FakeOs os;
   SpidevBus bus(os, spi_1mhz());
   CHECK_TRUE(bus.open().ok());
-  NullDelay d;
+  FakeDelay d;
   Mpu6050 chip(bus, d, ChipKind::kMpu6500);
   // INT_STATUS 0, FIFO_COUNT 24 (two packets), 24 FIFO bytes, TEMP_OUT 0.
   os.rx_bytes = {0x00, 0x00, 0x18};
@@ -123,7 +123,7 @@ TEST(HalMpuFamily, Icm20602HasFourteenBytePacketsWithTemperature) {
   FakeOs os;
   SpidevBus bus(os, spi_1mhz());
   CHECK_TRUE(bus.open().ok());
-  NullDelay d;
+  FakeDelay d;
   Mpu6050 chip(bus, d, ChipKind::kIcm20602);
   os.rx_bytes = {0x00, 0x00, 0x1C};  // 28 bytes = two 14-byte packets
   const std::uint8_t packet[14] = {0x00, 0x00, 0x00, 0x00, 0x08, 0x00,  // accel z 2048
@@ -145,7 +145,7 @@ TEST(HalMpuFamily, Mpu6050FifoReadOverI2cExactMessages) {
   FakeOs os;
   I2cDevBus bus(os, I2cConfig{"/dev/i2c-1", 0x69});
   CHECK_TRUE(bus.open().ok());
-  NullDelay d;
+  FakeDelay d;
   Mpu6050 chip(bus, d, ChipKind::kMpu6050);
   os.rx_bytes = {0x00, 0x00, 0x0C};
   for (int k = 0; k < 12; ++k) os.rx_bytes.push_back(k == 4 ? 0x08 : 0x00);
@@ -171,7 +171,7 @@ TEST(HalMpuFamily, Mpu6050FifoReadOverI2cExactMessages) {
 
 TEST(HalMpuFamily, SpiMembersDisableI2cAndRouteDataReady) {
   jt::sim::Mpu6050Emulator emu("/dev/spidev0.0", jt::sim::MpuModel::kMpu9250);
-  NullDelay d;
+  FakeDelay d;
   Mpu6050 chip(emu, d, ChipKind::kMpu9250);
   CHECK_TRUE(chip.probe().ok());
   CHECK_TRUE(chip.reset().ok());
@@ -285,7 +285,7 @@ TEST(HalChipFactory, Icm42688OnI2cProbesThroughI2cRdwr) {
   STRCMP_EQUAL("ICM-42688-P on /dev/i2c-1", src->name());
   // The same driver over i2c-dev: WHO_AM_I is one combined write-then-read to 0x69.
   f.os.rx_bytes = {0x47};
-  NullDelay d;
+  FakeDelay d;
   Icm42688 chip(*f.storage.i2c, d);
   CHECK_TRUE(chip.probe().ok());
   LONGS_EQUAL(1, f.os.i2c.size());

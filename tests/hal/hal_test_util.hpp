@@ -1,0 +1,28 @@
+// What every HAL test needs: the units of hal-facts §2, a Delay that costs no time, and a
+// Status as text for CHECK_TEXT messages.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "jumptrack/hal/delay.hpp"
+#include "jumptrack/hal/status.hpp"
+
+namespace jt::hal::test {
+
+inline constexpr double kG = 9.80665;  ///< the "g" of the datasheets' LSB/g
+inline constexpr double kPi = 3.14159265358979323846;
+
+/// The driver's waits (resets, start-up) add up here instead of sleeping.
+class FakeDelay final : public Delay {
+ public:
+  std::uint64_t total_us = 0;
+  void sleep_us(std::uint32_t us) override { total_us += us; }
+};
+
+inline std::string message(const Status& s) {
+  char buf[320];
+  return format_status(s, buf, sizeof buf);
+}
+
+}  // namespace jt::hal::test
