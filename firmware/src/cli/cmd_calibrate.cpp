@@ -172,13 +172,19 @@ int run_live_source(const CalibrateArgs& a, hal::ImuSource& source, const std::s
   hal::ImuSample batch[kBatch];
   bool have_first = false, ended = false;
   std::int64_t first_ns = 0, last_ns = 0;
+  constexpr std::int32_t kWaitMs = 500;
+  int empty_reads = 0;  // a sensor that sends nothing (INT not wired, wrong line) must not hang here
   while (live.phase() != app::LivePhase::kDone && live.phase() != app::LivePhase::kFailed && !ended) {
     hal::SourceRead r;
-    if (const hal::Status st = source.read(batch, kBatch, 500, r); !st.ok()) {
+    if (const hal::Status st = source.read(batch, kBatch, kWaitMs, r); !st.ok()) {
       char why[160];
       return fail(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
                   "; live calibration stopped after " + std::to_string(live.faces_done().size()) + " of 6 faces");
     }
+    empty_reads = r.samples == 0 && !r.end_of_data ? empty_reads + 1 : 0;
+    if (empty_reads * kWaitMs >= 10000)
+      return fail(std::string(source.name()) + ": no samples for 10 s: check the data-ready (INT) wiring and "
+                  "[device] keys (docs/board-setup.md); nothing was written");
     for (std::uint16_t i = 0; i < r.samples && live.phase() != app::LivePhase::kDone &&
                               live.phase() != app::LivePhase::kFailed; ++i) {
       if (!have_first) { have_first = true; first_ns = batch[i].time_ns; }
