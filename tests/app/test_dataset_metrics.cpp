@@ -364,7 +364,7 @@ TEST(DatasetTargets, PyshoeWithTheDatasetLabelsBeatsPyshoe) {
 TEST(DatasetTargets, PyshoeWithOurDetector) {
   // Target 0.055 m (PyShoe's mean, per-trial thresholds) not met: current value 0.0625 m with one
   // configuration (docs/accuracy.md, "What one configuration can still gain"). The bound keeps
-  // what the hysteresis gained (0.0643 m without it).
+  // what the hysteresis gained (0.0644 m without it).
   auto m = pyshoe_means(false);
   if (!m) return;
   const std::string msg = std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
