@@ -4,19 +4,11 @@
 # movement, filtered / smoothed, degrees; segments whose smoothing the divergence guard rejected;
 # worst rest position error of the smoothed output).
 #
-#   tools/broad_sweep.sh [BUILD_DIR]      (default build/wt; data as tools/eval_datasets.sh)
+#   tools/broad_sweep.sh [BUILD_DIR]      (default build/release; data as tools/eval_datasets.sh)
 set -euo pipefail
 
-repo="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$repo/build/wt}"
-jt="$build/firmware/jumptrack"
-[[ -x "$jt" ]] || { echo "broad_sweep.sh: $jt not found: build it first" >&2; exit 1; }
-command -v jq >/dev/null || { echo "broad_sweep.sh: needs jq" >&2; exit 1; }
-data=""
-for d in "${JT_SHARED_DATA_DIR:-}" /work/shared/data "$repo/../shared/data"; do
-  if [[ -n "$d" && -d "$d/broad_omc" ]]; then data="$(cd "$d" && pwd)"; break; fi
-done
-[[ -n "$data" ]] || { echo "broad_sweep.sh: no shared BROAD data: skipped"; exit 0; }
+source "$(dirname "$0")/lib.sh"
+tool_setup broad_sweep.sh "${1:-}" broad_omc
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 

@@ -3,29 +3,14 @@
 # evaluates it, and prints one markdown table: our filtered and smoothed metric beside the
 # published peer number (docs/accuracy.md, "Real recordings", holds its output).
 #
-#   tools/eval_datasets.sh [BUILD_DIR]      (default build/wt; data: JT_SHARED_DATA_DIR,
+#   tools/eval_datasets.sh [BUILD_DIR]      (default build/release; data: JT_SHARED_DATA_DIR,
 #                                            /work/shared/data or ../shared/data)
 # Work files go to EVAL_OUT (default: a fresh temporary directory, removed at the end unless
 # EVAL_OUT is given).
 set -euo pipefail
 
-repo="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$repo/build/wt}"
-jt="$build/firmware/jumptrack"
-if [[ ! -x "$jt" ]]; then
-  echo "eval_datasets.sh: $jt not found: build it first (cmake --build $build -j2 --target jumptrack)" >&2
-  exit 1
-fi
-command -v jq >/dev/null || { echo "eval_datasets.sh: needs jq (apt-get install jq)" >&2; exit 1; }
-
-data=""
-for d in "${JT_SHARED_DATA_DIR:-}" /work/shared/data "$repo/../shared/data"; do
-  if [[ -n "$d" && -d "$d" ]]; then data="$(cd "$d" && pwd)"; break; fi
-done
-if [[ -z "$data" ]]; then
-  echo "eval_datasets.sh: no shared data (/work/shared/data or ../shared/data, or set JT_SHARED_DATA_DIR): skipped"
-  exit 0
-fi
+source "$(dirname "$0")/lib.sh"
+tool_setup eval_datasets.sh "${1:-}" .
 
 if [[ -n "${EVAL_OUT:-}" ]]; then out="$EVAL_OUT"; mkdir -p "$out"; else out="$(mktemp -d)"; trap 'rm -rf "$out"' EXIT; fi
 

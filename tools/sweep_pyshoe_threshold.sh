@@ -11,16 +11,9 @@
 #   EXTRA_SETS="rest_detector.exit_factor=1" ...  (--set KEY=VALUE ... for the configured row)
 set -euo pipefail
 
-repo="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$repo/build/release}"
-jt="$build/firmware/jumptrack"
-[[ -x "$jt" ]] || { echo "sweep_pyshoe_threshold.sh: $jt not found: build it first" >&2; exit 1; }
-command -v jq >/dev/null || { echo "sweep_pyshoe_threshold.sh: needs jq (apt-get install jq)" >&2; exit 1; }
-data=""
-for d in "${JT_SHARED_DATA_DIR:-}" /work/shared/data "$repo/../shared/data"; do
-  if [[ -n "$d" && -d "$d/pyshoe_vicon_foot" ]]; then data="$(cd "$d" && pwd)/pyshoe_vicon_foot"; break; fi
-done
-[[ -n "$data" ]] || { echo "sweep_pyshoe_threshold.sh: no shared PyShoe data (set JT_SHARED_DATA_DIR): skipped"; exit 0; }
+source "$(dirname "$0")/lib.sh"
+tool_setup sweep_pyshoe_threshold.sh "${1:-}" pyshoe_vicon_foot
+data="$data/pyshoe_vicon_foot"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 read -r -a thresholds <<<"${THRESHOLDS:-1e6 2e6 3e6 5e6 1e7 2e7 3e7 5e7 1e8 2e8}"

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "jumptrack/host_sim/simulator.hpp"
+#include "jumptrack/recording/reader.hpp"
 
 namespace jt::app {
 
@@ -82,6 +83,20 @@ Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, co
   auto r = sim::simulate(sim_options_for_run(config, motion, duration_s));
   if (!r.ok) return Error{"--source sim:" + motion + ": " + r.message};
   return std::move(r.value.imu);
+}
+
+Result<ReplaySource> open_replay_source(const std::string& path, double default_rate_hz, bool paced) {
+  rec::RecordingReader reader;
+  if (auto s = reader.open(path); !s.ok) return Error{s.message};
+  auto imu = reader.read_imu();
+  if (!imu.ok) return Error{imu.message};
+  auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz);
+  auto model = reader.get_meta(rec::meta_key::kSensorModel);
+  ReplaySource r;
+  r.source = std::make_unique<SampleSource>(std::move(imu.value), rate.ok && rate.value > 0 ? rate.value : default_rate_hz,
+                                            paced, "replay of " + path);
+  r.sensor_model = model.ok ? model.value : "replay";
+  return r;
 }
 
 }  // namespace jt::app

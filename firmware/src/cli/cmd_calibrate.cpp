@@ -214,16 +214,9 @@ int run_live(const CalibrateArgs& a) {
   if (!a.config.empty() && !a.source.empty()) return fail("calibrate --live: give --config or --source, not both");
   if (!a.source.empty()) {
     if (a.source.rfind("replay:", 0) != 0) return fail("--source " + a.source + ": expects replay:REC.db");
-    const std::string in = a.source.substr(7);
-    rec::RecordingReader reader;
-    if (auto st = reader.open(in); !st.ok) return fail("--source " + a.source + ": " + st.message);
-    auto imu = reader.read_imu();
-    if (!imu.ok) return fail("--source " + a.source + ": " + imu.message);
-    auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz);
-    auto model = reader.get_meta(rec::meta_key::kSensorModel);
-    app::SampleSource replay(std::move(imu.value), rate.ok && rate.value > 0 ? rate.value : 1000.0, false,
-                             "replay of " + in);
-    return run_live_source(a, replay, model.ok ? model.value : in);
+    auto replay = app::open_replay_source(a.source.substr(7), 1000.0, false);  // as fast as it reads
+    if (!replay.ok()) return fail("--source " + a.source + ": " + replay.error());
+    return run_live_source(a, *replay.value().source, replay.value().sensor_model);
   }
   if (a.config.empty()) return run_live_simulated(a);
   auto cfg = config_or_report(a.config);

@@ -114,17 +114,10 @@ int run_run(const RunArgs& a) {
     if (a.as_fast_as_possible) c.run.realtime = false;  // SCHED_FIFO on a busy loop would starve the host
   } else if (is_replay) {
     // A recording's imu table through the same loop, paced by its own time stamps.
-    const std::string in = a.source.substr(7);
-    rec::RecordingReader reader;
-    if (auto s = reader.open(in); !s.ok) return fail("--source " + a.source + ": " + s.message);
-    auto imu = reader.read_imu();
-    if (!imu.ok) return fail("--source " + a.source + ": " + imu.message);
-    auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz);
-    const double rate_hz = rate.ok && rate.value > 0 ? rate.value : c.sim.rate_hz;
-    auto model = reader.get_meta(rec::meta_key::kSensorModel);
-    sensor_model = model.ok ? model.value : "replay";
-    source = std::make_unique<app::SampleSource>(std::move(imu.value), rate_hz, !a.as_fast_as_possible,
-                                                 "replay of " + in);
+    auto replay = app::open_replay_source(a.source.substr(7), c.sim.rate_hz, !a.as_fast_as_possible);
+    if (!replay.ok()) return fail("--source " + a.source + ": " + replay.error());
+    sensor_model = replay.value().sensor_model;
+    source = std::move(replay.value().source);
     if (a.as_fast_as_possible) c.run.realtime = false;
   } else {
     auto opened = app::open_device_source(c.device);

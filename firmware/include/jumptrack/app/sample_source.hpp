@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,15 @@ class SampleSource : public hal::ImuSource {
   std::uint64_t lost_ = 0;
   bool end_reported_ = false, end_pending_ = false;
 };
+
+/// A recording's imu table as a source (`--source replay:REC.db` of run and calibrate --live).
+struct ReplaySource {
+  std::unique_ptr<SampleSource> source;
+  std::string sensor_model;  ///< the recording's meta.sensor_model, or "replay"
+};
+/// Reads `path`'s imu table; the rate is its meta.nominal_rate_hz, else `default_rate_hz`.
+/// Errors name the file and what is wrong with it.
+Result<ReplaySource> open_replay_source(const std::string& path, double default_rate_hz, bool paced);
 
 /// The simulator options of `--source sim:<motion>`: the configuration's [sim] table;
 /// duration_s > 0 extends the motion (the simulator holds still at the end).
