@@ -4,7 +4,7 @@ gyroscope), with the 68 % confidence band and the fitted lines: white noise (slo
 N at tau = 1 s), bias instability (the 0.664 B floor) and bias random walk (slope +1/2, K).
 
     tools/plot_allan.py allan.json -o allan.png          # the output of `jumptrack allan IN.db --json`
-    tools/plot_allan.py --run IN.db -o allan.png [--jumptrack build/wt/firmware/jumptrack]
+    tools/plot_allan.py --run IN.db -o allan.png [--jumptrack build/release/firmware/jumptrack]
 
 Writes OUT with both sensors side by side (docs/noise.md).
 """
@@ -33,7 +33,7 @@ def load(args):
     if args.run:
         exe = args.jumptrack
         if not os.path.exists(exe):
-            fail(f"{exe} not found: build it (cmake --build build/wt --target jumptrack) or give --jumptrack")
+            fail(f"{exe} not found: build it (cmake --build build/release --target jumptrack) or give --jumptrack")
         p = subprocess.run([exe, "allan", args.run, "--json"], capture_output=True, text=True)
         if p.returncode != 0:
             fail(p.stderr.strip() or f"jumptrack allan failed with exit {p.returncode}")
@@ -79,7 +79,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("json", nargs="?", help="output of jumptrack allan --json")
     p.add_argument("--run", help="run jumptrack allan on this recording instead")
-    p.add_argument("--jumptrack", default="build/wt/firmware/jumptrack", help="the jumptrack binary for --run")
+    p.add_argument("--jumptrack", default="build/release/firmware/jumptrack", help="the jumptrack binary for --run")
     p.add_argument("-o", "--output", default="allan.png", help="image to write (default allan.png)")
     args = p.parse_args()
     d = load(args)
