@@ -31,7 +31,7 @@ jt="${2:-$repo/build/release}/firmware/jumptrack"
 for motion in cube jump; do
   for seed in 1 2 3; do
     name="sim_${motion}_$seed"
-    "$jt" sim "$motion" --seed "$seed" -o "$work/$name.db" --overwrite -q >/dev/null
+    "$jt" sim "$motion" --seed "$seed" -o "$work/$name.db" --overwrite >/dev/null
     eval_of "$name" --calibration-from-truth
   done
 done
@@ -56,6 +56,12 @@ for dir in "$data"/broad_omc/*/; do
 done
 if [[ -f "$data/jump_belt_imu_mcginnis/example_cmj.csv" ]]; then
   "$jt" import csv "$data/jump_belt_imu_mcginnis/example_cmj.csv" -o "$work/jump_belt.db" --overwrite -q >/dev/null
-  eval_of jump_belt
+  # no truth: its segments (start, end, displacement, each with sigma) instead of eval
+  "$jt" filter "$work/jump_belt.db" -o "$work/jump_belt.f.db" --overwrite -q 2>/dev/null
+  "$jt" segments "$work/jump_belt.f.db" --json >"$out/jump_belt.segments.json"
+  # and a digest of every estimate: the sum of each state column and the last row
+  sqlite3 -json "$work/jump_belt.f.db" "select count(*) as rows, sum(q_w) as q_w, sum(vel_x_mps) as vx,
+    sum(vel_z_mps) as vz, sum(pos_x_m) as px, sum(pos_z_m) as pz, sum(bias_accel_x_mps2) as bax,
+    sum(scale_accel_z) as saz, sum(status) as status from estimate" >"$out/jump_belt.estimate.json"
 fi
 echo "golden_outputs.sh: $(ls "$out" | wc -l) eval files in $out"
