@@ -20,11 +20,17 @@ option(JT_BUILD_TOOLS "Build the jumptrack program (needs SQLite, CLI11, toml++)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+# Dependencies point one way (docs/architecture.md):
+#   core <- hal <- host_sim;  core <- recording <- analysis <- datasets;  all of them <- firmware <- firmware/cli
 add_subdirectory(core)
 add_subdirectory(hal)
 add_subdirectory(host_sim)
 if(JT_BUILD_TOOLS)
   add_subdirectory(recording)
+endif()
+add_subdirectory(analysis)
+if(JT_BUILD_TOOLS)
+  add_subdirectory(datasets)
   add_subdirectory(firmware)
   add_subdirectory(tools/reference)
 endif()

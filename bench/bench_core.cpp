@@ -3,7 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "jumptrack/core/ekf.hpp"
-#include "jumptrack/core/ekf_reference.hpp"
+#include "jumptrack/analysis/ekf_reference.hpp"
 #include "jumptrack/core/smoother.hpp"
 
 namespace {

@@ -24,8 +24,8 @@ void remove_recording(const std::string& path) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((path + suffix).c_str());
 }
 
-jt::hal::ImuSample sample(std::int64_t i) {
-  jt::hal::ImuSample s;
+jt::ImuSample sample(std::int64_t i) {
+  jt::ImuSample s;
   s.time_ns = i * 1'000'000;
   const float f = static_cast<float>(i % 1000) * 1e-3f;
   s.accel_sensor_mps2[0] = 0.1f + f;
@@ -36,7 +36,7 @@ jt::hal::ImuSample sample(std::int64_t i) {
   s.rate_sensor_radps[2] = 0.5f - f;
   s.has_temperature = true;
   s.temperature_c = 31.5f;
-  s.flags = (i % 100 == 0) ? jt::hal::kFlagGapBefore : jt::hal::kFlagNone;
+  s.flags = (i % 100 == 0) ? jt::kFlagGapBefore : jt::kFlagNone;
   return s;
 }
 
@@ -125,7 +125,7 @@ void BM_ReadImu(benchmark::State& state) {
       break;
     }
     double sum = 0.0;
-    auto s = r.for_each_imu([&](const jt::hal::ImuSample& x) {
+    auto s = r.for_each_imu([&](const jt::ImuSample& x) {
       sum += static_cast<double>(x.accel_sensor_mps2[2]);
       return true;
     });

@@ -1,18 +1,16 @@
-# core: state layout, model (f, F, h, H, Q), the float EKF and the double reference.
-# Depends on Eigen only: no OS, no I/O.
+# core: the per-sample estimator: sample and truth types, state and tangent layouts, model
+# (f, F, h, H, Q), the float EKF, rest detector, smoother and SPSC queue (docs/architecture.md).
+# Depends on Eigen only: no OS, no I/O, no heap in the per-sample path.
 add_library(jt_core
   src/model.cpp
   src/ekf.cpp
-  src/ekf_reference.cpp
   src/rest_detector.cpp
   src/smoother.cpp
-  src/calibration.cpp
-  src/allan.cpp
 )
 # BUILD_INTERFACE / INSTALL_INTERFACE: the exported jumptrack::core (cmake/JumptrackInstall.cmake).
 target_include_directories(jt_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(jt_core PUBLIC Eigen3::Eigen jt_hal)
+target_link_libraries(jt_core PUBLIC Eigen3::Eigen)
 # Lets tests forbid heap use in the per-sample path (Eigen::internal::set_is_malloc_allowed).
 target_compile_definitions(jt_core PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 jt_set_warnings(jt_core)

@@ -18,6 +18,7 @@ add_library(jt_hal STATIC
 # BUILD_INTERFACE / INSTALL_INTERFACE: the exported jumptrack::hal (cmake/JumptrackInstall.cmake).
 target_include_directories(jt_hal PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(jt_hal PUBLIC jt_core)  # core's ImuSample, which the drivers produce
 jt_set_warnings(jt_hal)
 
 # libgpiod for the interrupt line. Without it (e.g. a cross build whose libgpiod-dev:<arch> is

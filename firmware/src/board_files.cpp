@@ -79,7 +79,7 @@ class DeviceSource final : public hal::ImuSource {
   hal::ImuSource* chip = nullptr;
 
   hal::Status start() override { return chip->start(); }
-  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+  hal::Status read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                    hal::SourceRead& result) override {
     return chip->read(out, capacity, timeout_ms, result);
   }

@@ -366,7 +366,7 @@ bool needs_sample_correction(const SensorErrors& e) {
   return any;
 }
 
-void correct_sample(const SensorErrors& e, hal::ImuSample& s) {
+void correct_sample(const SensorErrors& e, jt::ImuSample& s) {
   const Eigen::Vector3d a = calib::correct_misalignment(
       Eigen::Vector3d(s.accel_sensor_mps2[0], s.accel_sensor_mps2[1], s.accel_sensor_mps2[2]), e);
   const Eigen::Vector3d w = calib::correct_rate_scale(
@@ -377,20 +377,20 @@ void correct_sample(const SensorErrors& e, hal::ImuSample& s) {
   }
 }
 
-std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu) {
+std::size_t correct_samples(const SensorErrors& e, std::vector<jt::ImuSample>& imu) {
   if (!needs_sample_correction(e)) return 0;
   for (auto& s : imu) correct_sample(e, s);
   return imu.size();
 }
 
-hal::Status CalibratedSource::read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+hal::Status CalibratedSource::read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                                    hal::SourceRead& result) {
   const hal::Status st = inner_.read(out, capacity, timeout_ms, result);
   for (std::uint16_t i = 0; i < result.samples; ++i) correct_sample(errors_, out[i]);
   return st;
 }
 
-bool mean_temperature(const std::vector<hal::ImuSample>& imu, double& mean_c) {
+bool mean_temperature(const std::vector<jt::ImuSample>& imu, double& mean_c) {
   double sum = 0.0;
   double n = 0.0;
   for (const auto& s : imu)

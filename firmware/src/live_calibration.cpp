@@ -42,7 +42,7 @@ LiveEvent LiveCalibration::prompt() {
   return e;
 }
 
-LiveEvent LiveCalibration::update(const hal::ImuSample& s) {
+LiveEvent LiveCalibration::update(const jt::ImuSample& s) {
   LiveEvent none;
   if (phase_ == LivePhase::kDone || phase_ == LivePhase::kFailed) return none;
   const float dt_s = previous_ns_ < 0 ? 0.0f : static_cast<float>(static_cast<double>(s.time_ns - previous_ns_) * 1e-9);
@@ -83,7 +83,7 @@ LiveEvent LiveCalibration::update(const hal::ImuSample& s) {
         return e;
       }
       const double held_s = static_cast<double>(s.time_ns - hold_begin_ns_) * 1e-9;
-      if (held_s >= options_.settle_s && !(s.flags & hal::kFlagSaturatedAny)) {
+      if (held_s >= options_.settle_s && !(s.flags & jt::kFlagSaturatedAny)) {
         const Eigen::Vector3d ad = a.cast<double>(), wd = w.cast<double>();
         sum_a_ += ad;
         sum_a2_ += ad.cwiseAbs2();

@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <string>
 
-#include "jumptrack/app/segment_summary.hpp"
+#include "jumptrack/analysis/segment_summary.hpp"
 
 namespace jt::app {
 
 namespace {
-bool same_sample(const hal::ImuSample& a, const hal::ImuSample& b) {
+bool same_sample(const jt::ImuSample& a, const jt::ImuSample& b) {
   for (int i = 0; i < 3; ++i) {
     if (a.accel_sensor_mps2[i] != b.accel_sensor_mps2[i] || a.rate_sensor_radps[i] != b.rate_sensor_radps[i])
       return false;
@@ -162,7 +162,7 @@ void StreamingPipeline::initialise(StreamSink& sink) {
 }
 
 // The detector sees samples corrected by the current bias and scale estimates.
-void StreamingPipeline::feed_detector(const hal::ImuSample& s) {
+void StreamingPipeline::feed_detector(const jt::ImuSample& s) {
   if (detector_any_ && same_sample(s, detector_prev_)) return;  // no new measurement (filter_one)
   const Ekf::StateVec& x = ekf_.x();
   const Vec3<float> accel_corrected = (vec(s.accel_sensor_mps2) - x.segment<3>(kBiasAccel.offset))
@@ -176,7 +176,7 @@ void StreamingPipeline::feed_detector(const hal::ImuSample& s) {
   detector_.update(accel_corrected, rate_corrected, dt_s);
 }
 
-void StreamingPipeline::push(const hal::ImuSample& sample, StreamSink& sink) {
+void StreamingPipeline::push(const jt::ImuSample& sample, StreamSink& sink) {
   if (!any_sample_) {
     any_sample_ = true;
     first_ns_ = sample.time_ns;
@@ -204,7 +204,7 @@ void StreamingPipeline::start_filter(StreamSink& sink) {
 }
 
 void StreamingPipeline::filter_delayed(StreamSink& sink) {
-  const hal::ImuSample s = delay_[delay_head_];
+  const jt::ImuSample s = delay_[delay_head_];
   delay_head_ = (delay_head_ + 1) % kDelay;
   --delay_size_;
   filter_one(s, sink);
@@ -245,7 +245,7 @@ void StreamingPipeline::close(std::uint64_t first, std::uint64_t last, bool trun
   sink.on_segment({segments_closed_++, first, last, truncated});
 }
 
-void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
+void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   const std::uint64_t k = next_index_++;
   float dt_s = static_cast<float>(static_cast<double>(s.time_ns - previous_ns_) * 1e-9);
   previous_ns_ = s.time_ns;
@@ -261,8 +261,8 @@ void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
   const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
   const bool at_rest = rest_override_ && k < rest_override_->size() ? bool((*rest_override_)[static_cast<std::size_t>(k)])
                                                                      : detector_.at_rest();
-  const unsigned skip = s.flags & (hal::kFlagSaturatedAccelX | hal::kFlagSaturatedAccelY |
-                                   hal::kFlagSaturatedAccelZ);
+  const unsigned skip = s.flags & (jt::kFlagSaturatedAccelX | jt::kFlagSaturatedAccelY |
+                                   jt::kFlagSaturatedAccelZ);
   // An exact copy of the previous sample (same time, same values: a logging artefact, x-io's
   // short_walk has 205) is no new measurement. Fusing it again counts it twice, and with
   // hard zero-velocity updates that drives P indefinite in float (errata item 9): on x-io the
@@ -285,7 +285,7 @@ void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
                   config_.filter.safeguards.velocity_reset_nis);
     sink.on_event(e);
   }
-  if (s.flags & hal::kFlagGapBefore) {
+  if (s.flags & jt::kFlagGapBefore) {
     set_event(e, s.time_ns, "dropped_samples");
     std::snprintf(e.text, sizeof e.text, "samples lost before this one");
     sink.on_event(e);
@@ -461,7 +461,7 @@ class BatchSink : public StreamSink {
 };
 }  // namespace
 
-PipelineSummary Pipeline::run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
+PipelineSummary Pipeline::run(const std::vector<jt::ImuSample>& imu, const EstimateFn& on_estimate,
                               const EventFn& on_event, const SegmentFn& on_segment) {
   // The initialisation interval holds exactly the samples of the first init.duration_s.
   std::size_t init_samples = 0;

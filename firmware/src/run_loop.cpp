@@ -104,14 +104,14 @@ struct Shared {
   const RunOptions& options;
   const AppConfig& config;
   StreamingPipeline pipeline;
-  SpscQueue<hal::ImuSample> samples;
+  SpscQueue<jt::ImuSample> samples;
   SpscQueue<LiveEstimate> estimates;
   SpscQueue<StreamEvent> events;
   SpscQueue<SegmentJob> jobs;
   SpscQueue<SmoothedItem> smoothed;
   RtsSmoother smoother;
   SmoothedSegment segment{0, 0, 0, {}, false, true, {}};
-  hal::ImuSample read_buf[kReadBatch];
+  jt::ImuSample read_buf[kReadBatch];
   LatencyHistogram latency;  ///< written by the real-time thread; read once rt_done is set
 
   std::atomic<bool> rt_done{false}, smoother_done{false}, fatal{false};
@@ -214,7 +214,7 @@ void realtime_thread(Shared& sh, hal::ImuSource& source) {
     }
     bool past_end = false;
     for (std::uint16_t i = 0; i < r.samples; ++i) {
-      const hal::ImuSample& s = sh.read_buf[i];
+      const jt::ImuSample& s = sh.read_buf[i];
       if (!have_first) {
         have_first = true;
         first_ns = s.time_ns;
@@ -320,7 +320,7 @@ class Logger {
       const bool producers_done = sh_.rt_done.load(std::memory_order_acquire) &&
                                   sh_.smoother_done.load(std::memory_order_acquire);
       std::size_t n = 0;
-      hal::ImuSample s;
+      jt::ImuSample s;
       for (; n < 8192 && sh_.samples.try_pop(s); ++n)
         if (ok && (ok = check(w_.add_imu(s)))) ++sh_.samples_written;
       LiveEstimate e;

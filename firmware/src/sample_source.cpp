@@ -16,7 +16,7 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-SampleSource::SampleSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name)
+SampleSource::SampleSource(std::vector<jt::ImuSample> samples, double rate_hz, bool paced, std::string name)
     : samples_(std::move(samples)), rate_hz_(rate_hz), paced_(paced), name_(std::move(name)) {}
 
 hal::Status SampleSource::start() {
@@ -25,7 +25,7 @@ hal::Status SampleSource::start() {
   return hal::ok_status();
 }
 
-hal::Status SampleSource::read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+hal::Status SampleSource::read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                             hal::SourceRead& result) {
   result = {};
   if (next_ >= samples_.size()) {
@@ -46,7 +46,7 @@ hal::Status SampleSource::read(hal::ImuSample* out, std::uint16_t capacity, std:
   while (n < capacity && next_ < samples_.size() &&
          (!paced_ || start_ns_ + (samples_[next_].time_ns - first_ns_) <= now_ns)) {
     out[n] = samples_[next_++];
-    if (out[n].flags & hal::kFlagGapBefore) ++lost_;
+    if (out[n].flags & jt::kFlagGapBefore) ++lost_;
     ++n;
   }
   result.samples = n;
@@ -78,7 +78,7 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
   return o;
 }
 
-Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
+Result<std::vector<jt::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
                                                      double duration_s) {
   auto r = sim::simulate(sim_options_for_run(config, motion, duration_s));
   if (!r.ok) return Error{"--source sim:" + motion + ": " + r.message};

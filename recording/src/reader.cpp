@@ -336,9 +336,9 @@ Status RecordingReader::check_imu_not_empty() const {
 }
 
 Status RecordingReader::for_each_imu(
-    const std::function<bool(const jt::hal::ImuSample&)>& fn) const {
+    const std::function<bool(const jt::ImuSample&)>& fn) const {
   if (!is_open()) return not_open("for_each_imu");
-  jt::hal::ImuSample s;
+  jt::ImuSample s;
   return impl_->query(Table::kImu, [&](sqlite3_stmt* st) {
     s.time_ns = sqlite3_column_int64(st, 0);
     for (int i = 0; i < 3; ++i) s.accel_sensor_mps2[i] = static_cast<float>(column_real(st, 1 + i));
@@ -435,8 +435,8 @@ Result<std::vector<T>> collect(const RecordingReader& r, Table t, ForEach for_ea
 }
 }  // namespace
 
-Result<std::vector<jt::hal::ImuSample>> RecordingReader::read_imu() const {
-  return collect<jt::hal::ImuSample>(*this, Table::kImu,
+Result<std::vector<jt::ImuSample>> RecordingReader::read_imu() const {
+  return collect<jt::ImuSample>(*this, Table::kImu,
                                      [this](const auto& f) { return for_each_imu(f); });
 }
 Result<std::vector<jt::TruthSample>> RecordingReader::read_truth() const {

@@ -413,7 +413,7 @@ Status RecordingWriter::set_true_sensor_errors(const jt::SensorErrors& e) {
   return Status::success();
 }
 
-Status RecordingWriter::add_imu(const jt::hal::ImuSample& sample) {
+Status RecordingWriter::add_imu(const jt::ImuSample& sample) {
   if (!is_open()) return impl_ ? impl_->not_open("add_imu") : Status::failure("moved-from writer");
   Impl& w = *impl_;
   if (auto s = w.begin_if_needed(); !s.ok) return s;

@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
-#include "jumptrack/app/dataset_metrics.hpp"
-#include "jumptrack/app/eval.hpp"
+#include "jumptrack/datasets/dataset_metrics.hpp"
+#include "jumptrack/analysis/eval.hpp"
 #include "jumptrack/app/pipeline.hpp"
-#include "jumptrack/recording/import.hpp"
+#include "jumptrack/datasets/import.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
 #include <CppUTest/TestHarness.h>

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "jumptrack/app/eval.hpp"
+#include "jumptrack/analysis/eval.hpp"
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/core/params.hpp"
 #include "jumptrack/core/state.hpp"

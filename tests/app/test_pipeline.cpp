@@ -2,7 +2,7 @@
 #include <cmath>
 #include <vector>
 
-#include "jumptrack/app/eval.hpp"
+#include "jumptrack/analysis/eval.hpp"
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 
@@ -231,7 +231,7 @@ TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
   o.seed = 2;
   auto s = sim::simulate(o);
   CHECK_TEXT(s.ok, s.message.c_str());
-  std::vector<hal::ImuSample> with_copies;
+  std::vector<jt::ImuSample> with_copies;
   std::vector<size_t> original_index;  // for each row of with_copies, its sample in s.value.imu
   for (size_t k = 0; k < s.value.imu.size(); ++k) {
     with_copies.push_back(s.value.imu[k]);
@@ -244,7 +244,7 @@ TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
   const size_t copies = with_copies.size() - s.value.imu.size();
   AppConfig config;
   apply_known_sensor_errors(s.value.errors, config.filter);
-  auto run = [&](const std::vector<hal::ImuSample>& imu, PipelineSummary& summary) {
+  auto run = [&](const std::vector<jt::ImuSample>& imu, PipelineSummary& summary) {
     std::vector<rec::EstimateRow> rows;
     Pipeline p(config);
     summary = p.run(imu, [&](const rec::EstimateRow& r) { rows.push_back(r); }, [](const PipelineEvent&) {});

@@ -218,13 +218,13 @@ TEST(RunLoop, BadSamplesAreFlaggedAndTheFilterStaysFinite) {
   AppConfig config;
   auto sim = simulate_for_run(config, "static", 4.0);
   CHECK_TRUE(sim.ok());
-  std::vector<hal::ImuSample> imu = sim.value();
+  std::vector<jt::ImuSample> imu = sim.value();
   imu[1000].accel_sensor_mps2[0] = std::nanf("");
-  imu[1500].flags |= hal::kFlagSaturatedAccelZ;
+  imu[1500].flags |= jt::kFlagSaturatedAccelZ;
   imu[1500].accel_sensor_mps2[2] = 160.0f;  // clipped at full scale: not fused
   imu[2000].time_ns = imu[1998].time_ns;    // backwards by one period
   for (std::size_t k = 2500; k < imu.size(); ++k) imu[k].time_ns += 3'000'000'000;  // a 3 s gap
-  imu[2500].flags |= hal::kFlagGapBefore;
+  imu[2500].flags |= jt::kFlagGapBefore;
   StreamingPipeline p(config, 1000, 0);
   CollectSink sink;
   for (const auto& s : imu) p.push(s, sink);
@@ -257,7 +257,7 @@ class FaultingSource : public hal::ImuSource {
   FaultingSource(sim::EmulatedChipSource& chip, int single, int burst_from, int burst)
       : chip_(chip), single_(single), burst_from_(burst_from), burst_(burst) {}
   hal::Status start() override { return chip_.start(); }
-  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+  hal::Status read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                    hal::SourceRead& result) override {
     const int n = reads_++;
     if (n == single_ || (n >= burst_from_ && n < burst_from_ + burst_)) chip_.faults().fail_transfer(0, EIO);
@@ -320,7 +320,7 @@ TEST(RunLoop, BusFaultsDuringARunAreReportedRecoveredAndCounted) {
   CHECK_TEXT(imu.value.back().time_ns >= static_cast<std::int64_t>(5.9e9), msg.c_str());
   UNSIGNED_LONGS_EQUAL(n, imu.value.size() + r.source_lost_samples);
   bool gap_flagged = false;
-  for (const auto& s : imu.value) gap_flagged = gap_flagged || (s.flags & hal::kFlagGapBefore) != 0;
+  for (const auto& s : imu.value) gap_flagged = gap_flagged || (s.flags & jt::kFlagGapBefore) != 0;
   CHECK_TEXT(r.source_lost_samples == 0 || gap_flagged, msg.c_str());
   reader.close();
   std::remove(path.c_str());

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "jumptrack/app/calibration_file.hpp"
-#include "jumptrack/app/eval.hpp"
+#include "jumptrack/analysis/eval.hpp"
 #include "jumptrack/app/pipeline.hpp"
-#include "jumptrack/core/calibration.hpp"
+#include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 
 #include <CppUTest/TestHarness.h>

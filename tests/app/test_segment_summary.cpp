@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "jumptrack/app/pipeline.hpp"
-#include "jumptrack/app/segment_summary.hpp"
+#include "jumptrack/analysis/segment_summary.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 
 #include <CppUTest/TestHarness.h>

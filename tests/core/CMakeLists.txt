@@ -2,17 +2,17 @@ find_package(Threads REQUIRED)
 jt_add_cpputest(NAME jt_core_tests
   SOURCES test_jacobians.cpp test_ekf.cpp test_smoother.cpp test_rest_detector.cpp test_original_derivation.cpp
           test_spsc_queue.cpp
-  LIBS jt_core Threads::Threads
+  LIBS jt_core jt_analysis Threads::Threads
   GROUPS Jacobians Errata EkfVsReference EkfSafeguards EkfAlignment Smoother RestDetector OriginalDerivation
          SpscQueue
   LONG_GROUPS EkfLong)
 # Calibration: needs the simulator for its ground truth.
 jt_add_cpputest(NAME jt_calibration_tests
   SOURCES test_calibration.cpp
-  LIBS jt_core jt_host_sim
+  LIBS jt_analysis jt_host_sim
   GROUPS Calibration CalibrationRealData)
 # Allan deviation: synthetic series and the simulator's static runs.
 jt_add_cpputest(NAME jt_allan_tests
   SOURCES test_allan.cpp
-  LIBS jt_core jt_host_sim
+  LIBS jt_analysis jt_host_sim
   GROUPS Allan AllanSim)

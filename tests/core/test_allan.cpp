@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "jumptrack/core/allan.hpp"
+#include "jumptrack/analysis/allan.hpp"
 #include "jumptrack/host_sim/random.hpp"
 #include "jumptrack/host_sim/sensor_profile.hpp"
 #include "jumptrack/host_sim/simulator.hpp"

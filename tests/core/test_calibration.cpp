@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "jumptrack/core/calibration.hpp"
+#include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/host_sim/pose_sequence.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 
@@ -68,14 +68,14 @@ void check_against_truth(const CalibrationResult& r, const SensorErrors& truth, 
 
 // A simulated person: +z up for 3 s, then each target up direction in turn (1.5 s turn, hold_s
 // still). Returns the samples; `errors` receives the truth.
-std::vector<hal::ImuSample> hold_poses(const std::vector<Eigen::Vector3d>& ups, std::uint64_t seed,
+std::vector<jt::ImuSample> hold_poses(const std::vector<Eigen::Vector3d>& ups, std::uint64_t seed,
                                        double misalignment_sigma_rad, SensorErrors& errors, double hold_s = 3.0) {
   sim::PoseSequenceOptions o;
   o.seed = seed;
   o.imu.misalignment_sigma_rad = misalignment_sigma_rad;
   auto src = sim::PoseSequenceSource::create(o);
   CHECK_TEXT(src.ok, src.message.c_str());
-  std::vector<hal::ImuSample> imu;
+  std::vector<jt::ImuSample> imu;
   auto run = [&](double s) {
     const long n = std::lround(s * 1000.0);
     for (long k = 0; k < n; ++k) imu.push_back(src.value->next());
@@ -265,9 +265,9 @@ TEST(CalibrationRealData, XsensMultipositionMatchesFactoryScale) {
   for (const auto& r : rows)
     if (r[0] < 40.0) { first += Eigen::Vector3d(r[1], r[2], r[3]) - Eigen::Vector3d::Constant(32768.0); ++n_first; }
   const double counts_per_mps2 = (first / n_first).norm() / g;
-  std::vector<hal::ImuSample> imu;
+  std::vector<jt::ImuSample> imu;
   for (const auto& r : rows) {
-    hal::ImuSample s;
+    jt::ImuSample s;
     s.time_ns = std::llround(r[0] * 1e9);
     for (int i = 0; i < 3; ++i) {
       s.accel_sensor_mps2[i] = static_cast<float>((r[static_cast<std::size_t>(1 + i)] - 32768.0) / counts_per_mps2);

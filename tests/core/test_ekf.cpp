@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "jumptrack/core/ekf.hpp"
-#include "jumptrack/core/ekf_reference.hpp"
+#include "jumptrack/analysis/ekf_reference.hpp"
 #include "synthetic_motion.hpp"
 
 #include <CppUTest/TestHarness.h>

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "jumptrack/core/ekf.hpp"
-#include "jumptrack/core/ekf_reference.hpp"
+#include "jumptrack/analysis/ekf_reference.hpp"
 #include "jumptrack/core/model.hpp"
 
 #include <CppUTest/TestHarness.h>

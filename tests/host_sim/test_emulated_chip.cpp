@@ -24,7 +24,7 @@ namespace {
 constexpr double kG = 9.80665;
 
 struct Through {
-  std::vector<jt::hal::ImuSample> samples;
+  std::vector<jt::ImuSample> samples;
   std::vector<jt::hal::SourceEvent> events;
   std::uint64_t lost = 0;
   SimResult feed;
@@ -40,7 +40,7 @@ Through run_through(const SimOptions& sim, jt::hal::ChipKind chip) {
   EmulatedChipSource& src = *created.value;
   CHECK_TRUE(src.start().ok());
   Through t;
-  jt::hal::ImuSample batch[128];
+  jt::ImuSample batch[128];
   for (int guard = 0; guard < 1000000; ++guard) {
     jt::hal::SourceRead got;
     CHECK_TRUE(src.read(batch, 128, 0, got).ok());
@@ -75,11 +75,11 @@ void check_matches(jt::hal::ChipKind chip, const char* motion, double chip_gyro_
   const double eps = 1e-5;  // float storage of ImuSample (|a| < 3 g, |w| < 10 rad/s)
   double worst_accel = 0.0, worst_gyro = 0.0;
   for (std::size_t i = 0; i < t.samples.size(); ++i) {
-    const jt::hal::ImuSample& c = t.samples[i];
-    const jt::hal::ImuSample& d = direct.imu[i];
-    const jt::hal::ImuSample& f = t.feed.imu[i];
+    const jt::ImuSample& c = t.samples[i];
+    const jt::ImuSample& d = direct.imu[i];
+    const jt::ImuSample& f = t.feed.imu[i];
     LONGS_EQUAL(direct.truth[i].time_ns, c.time_ns);
-    LONGS_EQUAL(0, c.flags & jt::hal::kFlagGapBefore);
+    LONGS_EQUAL(0, c.flags & jt::kFlagGapBefore);
     for (int k = 0; k < 3; ++k) {
       const double da = std::fabs(static_cast<double>(c.accel_sensor_mps2[k]) - d.accel_sensor_mps2[k]);
       const double dw = std::fabs(static_cast<double>(c.rate_sensor_radps[k]) - d.rate_sensor_radps[k]);
@@ -120,7 +120,7 @@ TEST(SimThroughChip, FaultsInjectedIntoTheEmulatedChipAreReported) {
   CHECK_TEXT(created.ok, created.message.c_str());
   EmulatedChipSource& src = *created.value;
   CHECK_TRUE(src.start().ok());
-  jt::hal::ImuSample batch[128];
+  jt::ImuSample batch[128];
   jt::hal::SourceRead got;
   CHECK_TRUE(src.read(batch, 128, 0, got).ok());
   LONGS_EQUAL(8, got.samples);

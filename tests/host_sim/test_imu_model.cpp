@@ -23,7 +23,7 @@ struct Stats {
 };
 
 // Mean and standard deviation of accel x, y, z and rate x, y, z over all samples.
-Stats stats(const std::vector<jt::hal::ImuSample>& imu) {
+Stats stats(const std::vector<jt::ImuSample>& imu) {
   Stats s;
   const double n = static_cast<double>(imu.size());
   for (const auto& x : imu) {
@@ -246,8 +246,8 @@ TEST(SimSampling, SaturationFlagsExactlyWhereTheTrueReadingIsOutOfRange) {
       // Out of range: beyond the codes -32768 .. 32767 after rounding.
       const bool out_a = true_a >= 32767.5 * lsb_a || true_a < -32768.5 * lsb_a;
       const bool out_w = true_w >= 32767.5 * lsb_w || true_w < -32768.5 * lsb_w;
-      const bool flag_a = (r.imu[k].flags & (jt::hal::kFlagSaturatedAccelX << i)) != 0;
-      const bool flag_w = (r.imu[k].flags & (jt::hal::kFlagSaturatedRateX << i)) != 0;
+      const bool flag_a = (r.imu[k].flags & (jt::kFlagSaturatedAccelX << i)) != 0;
+      const bool flag_w = (r.imu[k].flags & (jt::kFlagSaturatedRateX << i)) != 0;
       CHECK(out_a == flag_a);
       CHECK(out_w == flag_w);
       if (flag_a) {
@@ -261,7 +261,7 @@ TEST(SimSampling, SaturationFlagsExactlyWhereTheTrueReadingIsOutOfRange) {
         CHECK(r.imu[k].rate_sensor_radps[i] == clip);
       }
     }
-    CHECK((r.imu[k].flags & ~jt::hal::kFlagSaturatedAny) == 0);
+    CHECK((r.imu[k].flags & ~jt::kFlagSaturatedAny) == 0);
   }
   CHECK(saturated_a > 50);  // every landing clips
   CHECK(saturated_w > 50);
@@ -309,12 +309,12 @@ TEST(SimSampling, DroppedSamplesAreFlaggedOnTheSampleAfterTheGap) {
   const double frac = static_cast<double>(r.dropped_samples) / static_cast<double>(total);
   DOUBLES_EQUAL(0.02, frac, 5.0 * std::sqrt(0.02 * 0.98 / static_cast<double>(total)));
   CHECK(r.truth.front().time_ns == 0);
-  CHECK((r.imu.front().flags & jt::hal::kFlagGapBefore) == 0);
+  CHECK((r.imu.front().flags & jt::kFlagGapBefore) == 0);
   std::size_t gaps = 0, flagged = 0;
   for (std::size_t k = 1; k < r.imu.size(); ++k) {
     const std::int64_t dt = r.truth[k].time_ns - r.truth[k - 1].time_ns;
     const bool gap = dt > 1500000;
-    const bool flag = (r.imu[k].flags & jt::hal::kFlagGapBefore) != 0;
+    const bool flag = (r.imu[k].flags & jt::kFlagGapBefore) != 0;
     CHECK(gap == flag);
     CHECK(r.imu[k].time_ns == r.truth[k].time_ns);  // no jitter configured
     if (gap) ++gaps;

@@ -13,7 +13,7 @@ using namespace jt::sim::test;
 
 namespace {
 
-bool same_imu(const jt::hal::ImuSample& a, const jt::hal::ImuSample& b) {
+bool same_imu(const jt::ImuSample& a, const jt::ImuSample& b) {
   return a.time_ns == b.time_ns && a.flags == b.flags && a.has_temperature == b.has_temperature &&
          std::memcmp(a.accel_sensor_mps2, b.accel_sensor_mps2, sizeof a.accel_sensor_mps2) == 0 &&
          std::memcmp(a.rate_sensor_radps, b.rate_sensor_radps, sizeof a.rate_sensor_radps) == 0 &&

@@ -9,6 +9,6 @@ jt_add_cpputest(NAME jt_recording_tests
     test_copy_csv.cpp
     test_crash_safety.cpp
     test_import.cpp
-  LIBS jt_recording SQLite::SQLite3
+  LIBS jt_recording jt_datasets SQLite::SQLite3
   GROUPS RecordingRoundTrip RecordingMeta RecordingErrors RecordingCopy RecordingCsv RecordingFormatVersion1
          RecordingCrashSafety ImportFormats ImportErrors ImportSharedData)

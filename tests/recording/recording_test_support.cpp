@@ -3,8 +3,8 @@
 namespace jt::rec::test {
 
 /// IMU samples covering NaN, saturation and gap flags, and unknown temperature.
-jt::hal::ImuSample imu_sample(int i) {
-  jt::hal::ImuSample s;
+jt::ImuSample imu_sample(int i) {
+  jt::ImuSample s;
   s.time_ns = 1'000'000'000LL + static_cast<std::int64_t>(i) * 1'000'000LL;
   for (int a = 0; a < 3; ++a) {
     s.accel_sensor_mps2[a] = 0.1f * static_cast<float>(i % 17) - 0.7f * static_cast<float>(a);
@@ -14,8 +14,8 @@ jt::hal::ImuSample imu_sample(int i) {
   if (i % 5 == 3) s.accel_sensor_mps2[1] = kNaNf;
   s.has_temperature = i % 4 != 0;
   s.temperature_c = s.has_temperature ? 25.0f + 0.01f * static_cast<float>(i) : 0.0f;
-  s.flags = static_cast<std::uint32_t>(i % 3 == 1 ? jt::hal::kFlagSaturatedAccelZ : 0u) |
-            static_cast<std::uint32_t>(i % 7 == 6 ? jt::hal::kFlagGapBefore : 0u);
+  s.flags = static_cast<std::uint32_t>(i % 3 == 1 ? jt::kFlagSaturatedAccelZ : 0u) |
+            static_cast<std::uint32_t>(i % 7 == 6 ? jt::kFlagGapBefore : 0u);
   return s;
 }
 

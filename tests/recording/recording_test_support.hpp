@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "jumptrack/core/truth.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/recording/rows.hpp"
 #include "jumptrack/recording/status.hpp"
 
@@ -59,7 +59,7 @@ inline bool same(double a, double b) { return (std::isnan(a) && std::isnan(b)) |
 // same machine code: with FMA contraction (aarch64 -O2) inlined copies could round differently.
 
 /// IMU samples covering NaN, saturation and gap flags, and unknown temperature.
-jt::hal::ImuSample imu_sample(int i);
+jt::ImuSample imu_sample(int i);
 /// Truth samples with NaN, non-representable decimals and denormal-adjacent values.
 jt::TruthSample truth_sample(int i);
 /// Estimate rows with NaN states and variances and status words using the high bit.

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "jumptrack/recording/csv_export.hpp"
-#include "jumptrack/recording/import.hpp"
+#include "jumptrack/datasets/import.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "jumptrack/recording/schema.hpp"
 #include "recording_test_support.hpp"
@@ -293,7 +293,7 @@ TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
   CHECK_OK(a);
   a.value.imu[1].has_temperature = true;  // exercise the optional columns too
   a.value.imu[1].temperature_c = 31.25f;
-  a.value.imu[2].flags = jt::hal::kFlagGapBefore;
+  a.value.imu[2].flags = jt::kFlagGapBefore;
   a.value.imu[2].rate_sensor_radps[1] = test::kNaNf;
   CHECK_OK(write_import(a.value, dir.file("a.db"), false));
   auto csv = export_csv(dir.file("a.db"), dir.file("csv"));

@@ -63,7 +63,7 @@ TEST(RecordingRoundTrip, ImuIdenticalIncludingNaNFlagsAndUnknownTemperature) {
     UNSIGNED_LONGS_EQUAL(want.flags, g.flags);
     nan_rows += std::isnan(g.accel_sensor_mps2[1]) ? 1 : 0;
     no_temp += g.has_temperature ? 0 : 1;
-    gaps += (g.flags & jt::hal::kFlagGapBefore) != 0 ? 1 : 0;
+    gaps += (g.flags & jt::kFlagGapBefore) != 0 ? 1 : 0;
   }
   CHECK_TRUE(nan_rows > 0 && no_temp > 0 && gaps > 0);  // the data exercised every case
   auto n = r.count_rows(Table::kImu);
@@ -211,7 +211,7 @@ TEST(RecordingRoundTrip, StreamingReadStopsEarly) {
   RecordingReader r;
   CHECK_OK(r.open(path));
   int seen = 0;
-  CHECK_OK(r.for_each_imu([&](const jt::hal::ImuSample&) { return ++seen < 10; }));
+  CHECK_OK(r.for_each_imu([&](const jt::ImuSample&) { return ++seen < 10; }));
   LONGS_EQUAL(10, seen);
 }
 

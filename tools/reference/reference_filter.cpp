@@ -12,8 +12,8 @@
 #include <string>
 
 #include "jumptrack/app/config.hpp"
-#include "jumptrack/app/dataset_metrics.hpp"
-#include "jumptrack/core/ekf_reference.hpp"
+#include "jumptrack/datasets/dataset_metrics.hpp"
+#include "jumptrack/analysis/ekf_reference.hpp"
 #include "jumptrack/recording/reader.hpp"
 
 using namespace jt;

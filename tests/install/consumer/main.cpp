@@ -12,7 +12,7 @@ int main() {
   // One synthetic rest sample: the sensor tilted 30 degrees about x, not rotating.
   const float g = 9.80665f;
   const float tilt = 0.5235988f;
-  jt::hal::ImuSample s;
+  jt::ImuSample s;
   s.accel_sensor_mps2[1] = g * std::sin(tilt);
   s.accel_sensor_mps2[2] = g * std::cos(tilt);
   const jt::Vec3<float> accel(s.accel_sensor_mps2[0], s.accel_sensor_mps2[1], s.accel_sensor_mps2[2]);

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
-#include "jumptrack/app/status.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/hal/imu_source.hpp"
-#include "jumptrack/core/calibration.hpp"
+#include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/core/truth.hpp"
 
 namespace jt::app {
@@ -50,18 +50,18 @@ Status save_calibration(const std::string& path, const CalibrationRecord& record
 void apply_calibration(const CalibrationRecord& c, FilterParams& p, InitOptions& init);
 /// Misalignment and gyro sensitivity have no state: corrected in the samples. Returns the samples
 /// corrected (0 when there is nothing to correct).
-std::size_t correct_samples(const SensorErrors& e, std::vector<hal::ImuSample>& imu);
+std::size_t correct_samples(const SensorErrors& e, std::vector<jt::ImuSample>& imu);
 /// Whether `e` has anything correct_sample() changes (misalignment, gyro sensitivity).
 bool needs_sample_correction(const SensorErrors& e);
 /// One sample of correct_samples(); no allocation (the per-sample path of `jumptrack run`).
-void correct_sample(const SensorErrors& e, hal::ImuSample& s);
+void correct_sample(const SensorErrors& e, jt::ImuSample& s);
 
 /// `jumptrack run` with a calibration: the source's samples corrected by correct_sample().
 class CalibratedSource final : public hal::ImuSource {
  public:
   CalibratedSource(hal::ImuSource& inner, const SensorErrors& errors) : inner_(inner), errors_(errors) {}
   hal::Status start() override { return inner_.start(); }
-  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+  hal::Status read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                    hal::SourceRead& result) override;
   bool poll_event(hal::SourceEvent& event) override { return inner_.poll_event(event); }
   double nominal_rate_hz() const override { return inner_.nominal_rate_hz(); }
@@ -73,7 +73,7 @@ class CalibratedSource final : public hal::ImuSource {
   SensorErrors errors_;
 };
 /// Mean temperature of the samples that have one; false when none has.
-bool mean_temperature(const std::vector<hal::ImuSample>& imu, double& mean_c);
+bool mean_temperature(const std::vector<jt::ImuSample>& imu, double& mean_c);
 
 /// One JSON object of a fit (for `jumptrack calibrate --json`).
 std::string calibration_to_json(const CalibrationRecord& record, const calib::CalibrationResult& result);

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "jumptrack/app/status.hpp"
+#include "jumptrack/analysis/app_status.hpp"
 #include "jumptrack/core/params.hpp"
 #include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/hal/device_config.hpp"

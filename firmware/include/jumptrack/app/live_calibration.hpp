@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "jumptrack/core/calibration.hpp"
+#include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/core/rest_detector.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 
 namespace jt::app {
 
@@ -39,7 +39,7 @@ class LiveCalibration {
   /// The first prompt.
   LiveEvent start();
   /// One sample (time order). Returns what happened, kNone most of the time.
-  LiveEvent update(const hal::ImuSample& sample);
+  LiveEvent update(const jt::ImuSample& sample);
 
   LivePhase phase() const { return phase_; }
   const calib::Face& requested() const { return requested_; }

@@ -13,7 +13,7 @@
 #include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/core/smoother.hpp"
 #include "jumptrack/core/truth.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/recording/rows.hpp"
 
 namespace jt::app {
@@ -155,7 +155,7 @@ class StreamingPipeline {
   /// inside on_segment).
   StreamingPipeline(const AppConfig& config, std::size_t max_init_samples, std::size_t history_headroom);
 
-  void push(const hal::ImuSample& sample, StreamSink& sink);
+  void push(const jt::ImuSample& sample, StreamSink& sink);
   /// End of data: filters the samples still delayed and closes an open movement.
   void finish(StreamSink& sink);
 
@@ -175,8 +175,8 @@ class StreamingPipeline {
   void start_filter(StreamSink& sink);
   /// Filters the oldest sample of the delay line.
   void filter_delayed(StreamSink& sink);
-  void feed_detector(const hal::ImuSample& s);
-  void filter_one(const hal::ImuSample& s, StreamSink& sink);
+  void feed_detector(const jt::ImuSample& s);
+  void filter_one(const jt::ImuSample& s, StreamSink& sink);
   void close(std::uint64_t first, std::uint64_t last, bool truncated, StreamSink& sink);
 
   AppConfig config_;
@@ -188,20 +188,20 @@ class StreamingPipeline {
   const std::vector<bool>* rest_override_ = nullptr;
 
   // initialisation interval
-  std::vector<hal::ImuSample> init_;  ///< reserved at construction
+  std::vector<jt::ImuSample> init_;  ///< reserved at construction
   std::size_t init_max_ = 1;
   bool initialised_ = false, any_sample_ = false;
   std::int64_t first_ns_ = 0;
   // detector delay line
   static constexpr std::size_t kDelay = RestDetector::kMaxWindow + 1;
-  hal::ImuSample delay_[kDelay];
+  jt::ImuSample delay_[kDelay];
   std::size_t delay_head_ = 0, delay_size_ = 0, lookahead_ = 0;
-  hal::ImuSample detector_prev_;  ///< the last sample the detector saw
+  jt::ImuSample detector_prev_;  ///< the last sample the detector saw
   bool detector_any_ = false;
   // filter
   std::uint64_t next_index_ = 0;
   std::int64_t previous_ns_ = 0;
-  hal::ImuSample filter_prev_;     ///< the last sample filtered (exact copies are not fused again)
+  jt::ImuSample filter_prev_;     ///< the last sample filtered (exact copies are not fused again)
   unsigned previous_status_ = 0;
   // segments
   bool moving_ = false, open_ = false, before_first_rest_ = true, first_truncated_ = false;
@@ -228,7 +228,7 @@ class Pipeline {
   /// Runs over a whole recording (samples in time order). With the smoother enabled, each
   /// movement (rest -> moving -> rest, plus margins) is smoothed when it closes, and handed to
   /// on_segment; the forward filter never waits for more than that call.
-  PipelineSummary run(const std::vector<hal::ImuSample>& imu, const EstimateFn& on_estimate,
+  PipelineSummary run(const std::vector<jt::ImuSample>& imu, const EstimateFn& on_estimate,
                       const EventFn& on_event, const SegmentFn& on_segment = nullptr);
 
   /// Rest flags to use instead of the detector's, one per sample of the next run() (e.g. a

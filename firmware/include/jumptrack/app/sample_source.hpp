@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
-#include "jumptrack/app/status.hpp"
+#include "jumptrack/analysis/app_status.hpp"
 #include "jumptrack/hal/imu_source.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 
@@ -20,10 +20,10 @@ namespace jt::app {
 class SampleSource : public hal::ImuSource {
  public:
   /// `paced`: deliver in real time (sample times relative to start()); else at once.
-  SampleSource(std::vector<hal::ImuSample> samples, double rate_hz, bool paced, std::string name);
+  SampleSource(std::vector<jt::ImuSample> samples, double rate_hz, bool paced, std::string name);
 
   hal::Status start() override;
-  hal::Status read(hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+  hal::Status read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                    hal::SourceRead& result) override;
   bool poll_event(hal::SourceEvent& event) override;
   double nominal_rate_hz() const override { return rate_hz_; }
@@ -31,7 +31,7 @@ class SampleSource : public hal::ImuSource {
   std::uint64_t lost_samples() const override { return lost_; }
 
  private:
-  std::vector<hal::ImuSample> samples_;
+  std::vector<jt::ImuSample> samples_;
   double rate_hz_;
   bool paced_;
   std::string name_;
@@ -57,7 +57,7 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
 
 /// Simulates `motion` (cube, jump, static) with sim_options_for_run(). The error names the
 /// motion and the fix.
-Result<std::vector<hal::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
+Result<std::vector<jt::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
                                                      double duration_s);
 
 /// CLOCK_MONOTONIC in nanoseconds.

@@ -1,32 +1,21 @@
-// One IMU sample as every source delivers it (chip driver, simulator, replay, importer).
-// Plain arrays, no Eigen: the HAL interface stays free of math-library types.
+// The HAL delivers core's sample type (core/include/jumptrack/core/imu_sample.hpp); these names
+// keep hal::ImuSample and the hal::kFlag* bits for the drivers and their callers.
 #pragma once
 
-#include <cstdint>
+#include "jumptrack/core/imu_sample.hpp"
 
 namespace jt::hal {
 
-enum SampleFlags : std::uint32_t {
-  kFlagNone = 0,
-  kFlagSaturatedAccelX = 1u << 0,
-  kFlagSaturatedAccelY = 1u << 1,
-  kFlagSaturatedAccelZ = 1u << 2,
-  kFlagSaturatedRateX = 1u << 3,
-  kFlagSaturatedRateY = 1u << 4,
-  kFlagSaturatedRateZ = 1u << 5,
-  kFlagGapBefore = 1u << 6,  ///< samples were lost before this one
-};
-
-constexpr std::uint32_t kFlagSaturatedAny = 0x3Fu;
-
-struct ImuSample {
-  std::int64_t time_ns = 0;
-  /// Specific force, sensor frame: an axis pointing up reads +g.
-  float accel_sensor_mps2[3] = {0.0f, 0.0f, 0.0f};
-  float rate_sensor_radps[3] = {0.0f, 0.0f, 0.0f};
-  float temperature_c = 0.0f;
-  bool has_temperature = false;
-  std::uint32_t flags = kFlagNone;
-};
+using jt::ImuSample;
+using jt::SampleFlags;
+using jt::kFlagNone;
+using jt::kFlagSaturatedAccelX;
+using jt::kFlagSaturatedAccelY;
+using jt::kFlagSaturatedAccelZ;
+using jt::kFlagSaturatedRateX;
+using jt::kFlagSaturatedRateY;
+using jt::kFlagSaturatedRateZ;
+using jt::kFlagGapBefore;
+using jt::kFlagSaturatedAny;
 
 }  // namespace jt::hal

@@ -4,7 +4,7 @@
 //   if (auto s = r.open(path); !s.ok) { fprintf(stderr, "%s\n", s.message.c_str()); return 1; }
 //   if (auto s = r.check_imu_not_empty(); !s.ok) ...
 //   auto imu = r.read_imu();          // Result<std::vector<ImuSample>>, time order
-//   r.for_each_imu([](const jt::hal::ImuSample& s) { ...; return true; });  // streaming
+//   r.for_each_imu([](const jt::ImuSample& s) { ...; return true; });  // streaming
 //
 // NULL REAL cells read back as NaN. Rows come in time_ns order (ties in insertion order).
 #pragma once
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "jumptrack/core/truth.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/recording/rows.hpp"
 #include "jumptrack/recording/schema.hpp"
 #include "jumptrack/recording/status.hpp"
@@ -67,7 +67,7 @@ class RecordingReader {
   /// process.
   Status check_imu_not_empty() const;
 
-  Result<std::vector<jt::hal::ImuSample>> read_imu() const;
+  Result<std::vector<jt::ImuSample>> read_imu() const;
   Result<std::vector<jt::TruthSample>> read_truth() const;
   Result<std::vector<EstimateRow>> read_estimates() const;
   Result<std::vector<SmoothedRow>> read_smoothed() const;
@@ -75,7 +75,7 @@ class RecordingReader {
   Result<std::vector<SegmentRow>> read_segments() const;
 
   /// Streaming variants: the callback returns false to stop early (still ok).
-  Status for_each_imu(const std::function<bool(const jt::hal::ImuSample&)>& fn) const;
+  Status for_each_imu(const std::function<bool(const jt::ImuSample&)>& fn) const;
   Status for_each_truth(const std::function<bool(const jt::TruthSample&)>& fn) const;
   Status for_each_estimate(const std::function<bool(const EstimateRow&)>& fn) const;
   Status for_each_smoothed(const std::function<bool(const SmoothedRow&)>& fn) const;

@@ -1,5 +1,5 @@
 // Row types of the estimate, smoothed and event tables. IMU and truth rows use the shared
-// jt::hal::ImuSample and jt::TruthSample.
+// jt::ImuSample and jt::TruthSample.
 #pragma once
 
 #include <cmath>

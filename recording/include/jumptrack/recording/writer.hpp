@@ -18,7 +18,7 @@
 #include <type_traits>
 
 #include "jumptrack/core/truth.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/recording/rows.hpp"
 #include "jumptrack/recording/schema.hpp"
 #include "jumptrack/recording/status.hpp"
@@ -83,7 +83,7 @@ class RecordingWriter {
   /// Writes every jt::SensorErrors field as its own key (sensor_error_meta_keys()).
   Status set_true_sensor_errors(const jt::SensorErrors& errors);
 
-  Status add_imu(const jt::hal::ImuSample& sample);
+  Status add_imu(const jt::ImuSample& sample);
   Status add_truth(const jt::TruthSample& truth);
   Status add_estimate(const EstimateRow& row);
   Status add_smoothed(const EstimateRow& row, std::int64_t segment_id);

@@ -1,0 +1,199 @@
+#include "jumptrack/analysis/ekf_reference.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "jumptrack/core/model.hpp"
+
+namespace jt {
+
+using namespace state;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+EkfReference::EkfReference(const FilterParams& params) : params_(params) { reset(); }
+
+void EkfReference::reset() {
+  x_ = VectorXd(kSize);
+  P_ = MatrixXd::Zero(kSize, kSize);
+  for (int i = 0; i < kSize; ++i) {
+    x_(i) = params_.initial.x0[i];
+    P_(i, i) = params_.initial.sigma0[i] * params_.initial.sigma0[i];
+  }
+  counters_ = FilterCounters();
+}
+
+unsigned EkfReference::predict(double dt_s) {
+  if (!(dt_s >= 0.0) || !std::isfinite(dt_s) || dt_s > params_.safeguards.max_dt_s) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  if (dt_s == 0.0) return kStatusOk;
+  const model::StateVec<double> x = x_;
+  const double decay = model::accel_decay<double>(params_.process, dt_s);
+  const MatrixXd F = model::J_f_x<double>(x, dt_s, params_.variant, decay);
+  const MatrixXd Q = model::process_noise<double>(x, dt_s, params_.process);
+  x_ = model::transition<double>(x, dt_s, decay);
+  P_ = F * P_ * F.transpose() + Q;
+  return kStatusOk;
+}
+
+unsigned EkfReference::update(const VectorXd& innovation, const MatrixXd& H, const VectorXd& r_var) {
+  unsigned status = kStatusOk;
+  const int m = static_cast<int>(innovation.size());
+  VectorXd r = r_var;
+  const MatrixXd HPHt = H * P_ * H.transpose();
+  for (int i = 0; i < m; ++i) {
+    // Conditioning rule shared with Ekf: bound (H P H^T)_ii / R_i by inflating R_i.
+    if (HPHt(i, i) > params_.safeguards.max_conditioning_ratio * r(i)) {
+      r(i) = HPHt(i, i) / params_.safeguards.max_conditioning_ratio;
+      ++counters_.inflated_updates;
+      status |= kStatusInflatedNoise;
+    }
+  }
+  const MatrixXd R = r.asDiagonal();
+  const MatrixXd S = HPHt + R;
+  const MatrixXd K = S.ldlt().solve(H * P_).transpose();  // P H^T S^-1 (S, P symmetric)
+  x_ += K * innovation;
+  const MatrixXd I_KH = MatrixXd::Identity(kSize, kSize) - K * H;
+  P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();
+
+  const double floor = params_.safeguards.variance_floor;
+  for (int i = kAccel.offset; i < kSize; ++i) {
+    if (!(P_(i, i) >= floor)) {
+      P_(i, i) = floor;
+      ++counters_.floored_variances;
+      status |= kStatusVarianceFloored;
+    }
+  }
+  const Vec4<double> q = x_.segment<4>(kQuat.offset);
+  const double norm = q.norm();
+  const Vec4<double> qn = q / norm;
+  MatrixXd J = MatrixXd::Identity(kSize, kSize);
+  J.block<4, 4>(kQuat.offset, kQuat.offset) = (Mat4<double>::Identity() - qn * qn.transpose()) / norm;
+  x_.segment<4>(kQuat.offset) = qn;
+  P_ = J * P_ * J.transpose();
+  return status;
+}
+
+namespace {
+void append_row(VectorXd& y, MatrixXd& H, VectorXd& r, double yi, const Eigen::RowVectorXd& Hi, double ri) {
+  const Eigen::Index m = y.size();
+  y.conservativeResize(m + 1);
+  H.conservativeResize(m + 1, kSize);
+  r.conservativeResize(m + 1);
+  y(m) = yi;
+  H.row(m) = Hi;
+  r(m) = ri;
+}
+}  // namespace
+
+void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
+                                   const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes,
+                                   VectorXd& y, MatrixXd& H, VectorXd& r, unsigned& status) {
+  const model::StateVec<double> x = x_;
+  const Vec3<double> h1 = model::h_accel<double>(x, params_.gravity_mps2);
+  const Vec3<double> h2 = model::h_rate<double>(x);
+  const Eigen::Matrix<double, 3, kSize> H1 = model::J_haccel_x<double>(x, params_.gravity_mps2, params_.variant);
+  const Eigen::Matrix<double, 3, kSize> H2 = model::J_hrate_x<double>();
+  const MeasurementNoise& n = params_.measurement;
+  const double sigma1[3] = {n.accel_xy_mps2, n.accel_xy_mps2, n.accel_z_mps2};
+  for (int i = 0; i < 3; ++i) {
+    if (skip_accel_axes & (1u << i)) {
+      ++counters_.skipped_saturated;
+      status |= kStatusSkippedSaturated;
+      continue;
+    }
+    append_row(y, H, r, accel_sensor_mps2(i) - h1(i), H1.row(i), sigma1[i] * sigma1[i]);
+  }
+  for (int i = 0; i < 3; ++i)
+    append_row(y, H, r, rate_sensor_radps(i) - h2(i), H2.row(i), n.rate_radps * n.rate_radps);
+}
+
+void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd& r) const {
+  const MeasurementNoise& n = params_.measurement;
+  const model::StateVec<double> x = x_;
+  const Eigen::Matrix<double, 6, 1> h3 = model::h_zero_velocity<double>(x);
+  const Eigen::Matrix<double, 6, kSize> H3 = model::J_hzv_x<double>();
+  for (int i = 0; i < 6; ++i) {
+    if ((i < 3 && !n.fuse_zero_velocity) || (i >= 3 && !n.fuse_zero_rate)) continue;
+    const double s = i < 3 ? n.zero_velocity_mps : n.zero_rate_radps;
+    append_row(y, H, r, -h3(i), H3.row(i), s * s);
+  }
+}
+
+unsigned EkfReference::reset_inconsistent_velocity() {
+  const double limit = params_.safeguards.velocity_reset_nis;
+  const MeasurementNoise& n = params_.measurement;
+  if (!(limit > 0.0) || !n.fuse_zero_velocity) return kStatusOk;
+  MatrixXd H_v = MatrixXd::Zero(3, kSize);
+  H_v.block<3, 3>(0, kVel.offset).setIdentity();
+  const VectorXd y = -H_v * x_;
+  const MatrixXd S = H_v * P_ * H_v.transpose() +
+                     n.zero_velocity_mps * n.zero_velocity_mps * MatrixXd::Identity(3, 3);
+  if (!(y.dot(S.ldlt().solve(y)) > limit)) return kStatusOk;
+  // v becomes a fresh variable: x_v = 0, P_vv = diag(P_vv + v^2), no covariance with the rest.
+  // As a linear map: x <- A x, P <- A P A^T + D, with A = I except zero on the v diagonal.
+  MatrixXd A = MatrixXd::Identity(kSize, kSize);
+  MatrixXd D = MatrixXd::Zero(kSize, kSize);
+  for (int i = 0; i < 3; ++i) {
+    const int r = kVel.offset + i;
+    A(r, r) = 0.0;
+    D(r, r) = P_(r, r) + x_(r) * x_(r);
+  }
+  x_ = A * x_;
+  P_ = A * P_ * A.transpose() + D;
+  ++counters_.velocity_resets;
+  return kStatusVelocityReset;
+}
+
+unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
+                                const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes) {
+  if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  VectorXd y, r;
+  MatrixXd H;
+  unsigned status = kStatusOk;
+  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
+  return status | update(y, H, r);
+}
+
+unsigned EkfReference::fuse_zero_velocity() {
+  const unsigned status = reset_inconsistent_velocity();
+  VectorXd y, r;
+  MatrixXd H;
+  append_zero_velocity_rows(y, H, r);
+  if (y.size() == 0) return status;
+  return status | kStatusZeroVelocity | update(y, H, r);
+}
+
+unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
+                            const Vec3<double>& rate_sensor_radps, bool at_rest,
+                            unsigned skip_accel_axes) {
+  if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite() || !(dt_s >= 0.0) ||
+      !std::isfinite(dt_s) || dt_s > params_.safeguards.max_dt_s) {
+    ++counters_.rejected_inputs;
+    return kStatusRejectedInput;
+  }
+  unsigned status = predict(dt_s);
+  if (at_rest) status |= reset_inconsistent_velocity();
+  VectorXd y, r;
+  MatrixXd H;
+  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
+  if (at_rest) {
+    const Eigen::Index before = y.size();
+    append_zero_velocity_rows(y, H, r);
+    if (y.size() > before) status |= kStatusZeroVelocity;
+  }
+  return status | update(y, H, r);
+}
+
+void EkfReference::align_from_rest(const Vec3<double>& mean_accel_sensor_mps2) {
+  const Vec3<double> corrected = (mean_accel_sensor_mps2 - x_.segment<3>(kBiasAccel.offset))
+                                     .cwiseQuotient(x_.segment<3>(kScaleAccel.offset));
+  x_.segment<4>(kQuat.offset) = model::quat_from_gravity<double>(corrected);
+}
+
+}  // namespace jt
