@@ -18,7 +18,7 @@ EmulatedDataReady::Tick feed(Emulator& emu, std::size_t& next, const SimResult& 
                              double temperature_c) {
   return [&emu, &next, &r, temperature_c](std::int64_t& t) {
     if (next >= r.imu.size()) return false;
-    const jt::hal::ImuSample& x = r.imu[next];
+    const jt::ImuSample& x = r.imu[next];
     const double a[3] = {x.accel_sensor_mps2[0], x.accel_sensor_mps2[1], x.accel_sensor_mps2[2]};
     const double w[3] = {x.rate_sensor_radps[0], x.rate_sensor_radps[1], x.rate_sensor_radps[2]};
     emu.push_sample(a, w, temperature_c);
@@ -108,7 +108,7 @@ Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
 
 jt::hal::Status EmulatedChipSource::start() { return parts_->source().start(); }
 
-jt::hal::Status EmulatedChipSource::read(jt::hal::ImuSample* out, std::uint16_t capacity,
+jt::hal::Status EmulatedChipSource::read(jt::ImuSample* out, std::uint16_t capacity,
                                          std::int32_t timeout_ms, jt::hal::SourceRead& result) {
   result = jt::hal::SourceRead{};
   if (parts_->data_ready->finished()) {

@@ -4,16 +4,16 @@
 #include <cmath>
 
 #include "jumptrack/core/quaternion.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 
 namespace jt::sim {
 
 namespace {
 
 constexpr std::uint32_t kAccelFlag[3] = {
-    jt::hal::kFlagSaturatedAccelX, jt::hal::kFlagSaturatedAccelY, jt::hal::kFlagSaturatedAccelZ};
-constexpr std::uint32_t kRateFlag[3] = {jt::hal::kFlagSaturatedRateX, jt::hal::kFlagSaturatedRateY,
-                                        jt::hal::kFlagSaturatedRateZ};
+    jt::kFlagSaturatedAccelX, jt::kFlagSaturatedAccelY, jt::kFlagSaturatedAccelZ};
+constexpr std::uint32_t kRateFlag[3] = {jt::kFlagSaturatedRateX, jt::kFlagSaturatedRateY,
+                                        jt::kFlagSaturatedRateZ};
 
 // Rounds to the LSB and clips to the ADC range. Sets `saturated` when clipped.
 double convert(double value, double lsb, double code_min, double code_max, bool quantize,

@@ -54,11 +54,11 @@ void PoseSequenceSource::turn_to_face(int axis, int sign) {
 
 bool PoseSequenceSource::turning() const { return time_s() < turn_end_s_; }
 
-jt::hal::ImuSample PoseSequenceSource::next() {
+jt::ImuSample PoseSequenceSource::next() {
   const double t = time_s();
   state_ = trajectory_.evaluate(t);
   const ImuReading reading = model_.measure(state_, k_ == 0 ? 0.0 : 1.0 / options_.rate_hz);
-  jt::hal::ImuSample s;
+  jt::ImuSample s;
   s.time_ns = std::llround(t * 1e9);
   for (int i = 0; i < 3; ++i) {
     s.accel_sensor_mps2[i] = static_cast<float>(reading.accel_sensor_mps2[i]);

@@ -177,7 +177,7 @@ Result<SimResult> simulate(const SimOptions& o) {
       continue;
     }
 
-    jt::hal::ImuSample s;
+    jt::ImuSample s;
     std::int64_t stamp = t_ns + std::llround(jitter_s * 1e9);
     if (stamp <= last_stamp) stamp = last_stamp + 1;
     last_stamp = stamp;
@@ -188,7 +188,7 @@ Result<SimResult> simulate(const SimOptions& o) {
     }
     s.temperature_c = static_cast<float>(o.temperature_c);
     s.has_temperature = true;
-    s.flags = reading.flags | (gap ? static_cast<std::uint32_t>(jt::hal::kFlagGapBefore) : 0u);
+    s.flags = reading.flags | (gap ? static_cast<std::uint32_t>(jt::kFlagGapBefore) : 0u);
     gap = false;
     r.imu.push_back(s);
     r.truth.push_back(to_truth_sample(state, t_ns));

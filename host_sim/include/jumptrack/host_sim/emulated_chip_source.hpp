@@ -15,7 +15,7 @@
 //   if (!r.ok) { /* r.message */ }
 //   jt::hal::ImuSource& src = *r.value;
 //   src.start();
-//   jt::hal::ImuSample batch[128];
+//   jt::ImuSample batch[128];
 //   jt::hal::SourceRead got;
 //   while (src.read(batch, 128, 100, got).ok() && !got.end_of_data) { /* got.samples */ }
 //
@@ -57,7 +57,7 @@ class EmulatedChipSource final : public jt::hal::ImuSource {
   jt::hal::Status start() override;
   /// As the chip source; once the simulation is exhausted (and the last partial FIFO batch
   /// read), `end_of_data` is set and one kEndOfData event is queued.
-  jt::hal::Status read(jt::hal::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
+  jt::hal::Status read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                        jt::hal::SourceRead& result) override;
   bool poll_event(jt::hal::SourceEvent& event) override;
   double nominal_rate_hz() const override;

@@ -32,14 +32,14 @@ struct ImuModelConfig {
   bool saturate = true;  ///< clip to the ADC range and flag the axis
 };
 
-/// One reading, before it becomes a jt::hal::ImuSample.
+/// One reading, before it becomes a jt::ImuSample.
 struct ImuReading {
   double accel_sensor_mps2[3] = {0.0, 0.0, 0.0};
   double rate_sensor_radps[3] = {0.0, 0.0, 0.0};
   /// ADC codes: round(value / LSB), clipped to [-2^(bits-1), 2^(bits-1) - 1] when saturating.
   std::int32_t accel_code[3] = {0, 0, 0};
   std::int32_t rate_code[3] = {0, 0, 0};
-  std::uint32_t flags = 0;  ///< jt::hal::kFlagSaturated* of the clipped axes
+  std::uint32_t flags = 0;  ///< jt::kFlagSaturated* of the clipped axes
 };
 
 /// M = I + N with N symmetric, N_yz = N_zy = m_yz / 2, N_zx = N_xz = m_zx / 2,

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "jumptrack/core/truth.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/host_sim/imu_model.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 #include "jumptrack/host_sim/status.hpp"
@@ -40,7 +40,7 @@ class PoseSequenceSource {
   /// Turns so that the sensor axis `axis` (0..2) with `sign` (+1 or -1) points up.
   void turn_to_face(int axis, int sign);
   /// The next sample (time advances by 1 / rate_hz).
-  jt::hal::ImuSample next();
+  jt::ImuSample next();
 
   /// True while the turn is in progress.
   bool turning() const;

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "jumptrack/core/truth.hpp"
-#include "jumptrack/hal/imu_sample.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/host_sim/imu_model.hpp"
 #include "jumptrack/host_sim/motion.hpp"
 #include "jumptrack/host_sim/sensor_profile.hpp"
@@ -63,7 +63,7 @@ struct BiasSample {
 };
 
 struct SimResult {
-  std::vector<jt::hal::ImuSample> imu;
+  std::vector<jt::ImuSample> imu;
   std::vector<jt::TruthSample> truth;    ///< truth[i] is the true state at imu[i]
   jt::SensorErrors errors;               ///< the errors applied (biases at t = 0)
   std::vector<BiasSample> bias_history;  ///< per sample, when the biases walk; else empty
