@@ -5,6 +5,8 @@ add_library(jt_core
   src/ekf.cpp
   src/ekf_reference.cpp
   src/rest_detector.cpp
+  src/history.cpp
+  src/segmenter.cpp
   src/smoother.cpp
   src/calibration.cpp
   src/allan.cpp

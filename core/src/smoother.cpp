@@ -12,46 +12,6 @@ using namespace state;
 using Vec25d = Eigen::Matrix<double, kSize, 1>;
 using Mat25d = Eigen::Matrix<double, kSize, kSize>;
 
-void pack_upper(const Ekf::StateMat& P, float* packed) {
-  int n = 0;
-  for (int i = 0; i < kSize; ++i)
-    for (int j = i; j < kSize; ++j) packed[n++] = P(i, j);
-}
-
-void unpack_upper(const float* packed, Ekf::StateMat& P) {
-  int n = 0;
-  for (int i = 0; i < kSize; ++i)
-    for (int j = i; j < kSize; ++j) {
-      P(i, j) = packed[n];
-      P(j, i) = packed[n++];
-    }
-}
-
-HistoryRing::HistoryRing(std::size_t capacity)
-    : buf_(std::make_unique<HistoryEntry[]>(capacity > 0 ? capacity : 1)),
-      capacity_(capacity > 0 ? capacity : 1) {}
-
-void unpack_upper(const float* packed, Mat25d& P) {
-  int n = 0;
-  for (int i = 0; i < kSize; ++i)
-    for (int j = i; j < kSize; ++j) {
-      P(i, j) = static_cast<double>(packed[n]);
-      P(j, i) = static_cast<double>(packed[n++]);
-    }
-}
-
-void HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
-                       std::uint32_t status) {
-  HistoryEntry& e = buf_[static_cast<std::size_t>(total_ % capacity_)];
-  e.time_ns = time_ns;
-  e.dt_s = dt_s;
-  e.status = status;
-  for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
-  pack_upper(P, e.P_packed);
-  ++total_;
-  if (size_ < capacity_) ++size_;
-}
-
 RtsSmoother::RtsSmoother(const FilterParams& params) : params_(params) {}
 
 namespace {

@@ -44,51 +44,6 @@ void apply_original_derivation(AppConfig& config) {
   config.init.gyro_bias_from_first_rest = false;
 }
 
-SharedHistory::SharedHistory(std::size_t capacity)
-    : capacity_(capacity > 0 ? capacity : 1),
-      entries_(std::make_unique<HistoryEntry[]>(capacity_)),
-      status_(std::make_unique<std::uint32_t[]>(capacity_)) {}
-
-void SharedHistory::clear() {
-  total_.store(0, std::memory_order_release);
-  has_hole_ = false;
-  holes_ = 0;
-  hole_last_ = 0;
-  handed_ = 0;
-  done_.store(0, std::memory_order_release);
-}
-
-bool SharedHistory::note_handed(std::uint64_t first) {
-  if (handed_ - done_.load(std::memory_order_acquire) >= kMaxPinned) return false;
-  pinned_first_[static_cast<std::size_t>(handed_ % kMaxPinned)] = first;
-  ++handed_;
-  return true;
-}
-
-bool SharedHistory::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
-                         std::uint32_t status) {
-  const std::uint64_t index = total_.load(std::memory_order_relaxed);
-  const std::uint64_t done = done_.load(std::memory_order_acquire);
-  // The entry this slot holds now (index - capacity) may still be read by the smoother.
-  if (done < handed_ && index >= capacity_ &&
-      index - capacity_ >= pinned_first_[static_cast<std::size_t>(done % kMaxPinned)]) {
-    has_hole_ = true;
-    hole_last_ = index;
-    ++holes_;
-    total_.store(index + 1, std::memory_order_release);
-    return false;
-  }
-  HistoryEntry& e = entries_[slot(index)];
-  e.time_ns = time_ns;
-  e.dt_s = dt_s;
-  e.status = status;
-  for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
-  pack_upper(P, e.P_packed);
-  status_[slot(index)] = status;
-  total_.store(index + 1, std::memory_order_release);
-  return true;
-}
-
 rec::EstimateRow to_row(const LiveEstimate& e) {
   rec::EstimateRow row;
   row.time_ns = e.time_ns;
@@ -109,6 +64,17 @@ void set_event(StreamEvent& e, std::int64_t time_ns, const char* kind) {
 }
 }  // namespace
 
+namespace {
+SegmenterParams segmenter_params(const AppConfig& config) {
+  SegmenterParams p;
+  p.margin_s = config.smoother.margin_s;
+  p.rest_window_samples = config.rest.window_samples;
+  p.min_rest_s = config.rest.min_rest_s;
+  p.capacity_samples = config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1;
+  return p;
+}
+}  // namespace
+
 StreamingPipeline::StreamingPipeline(const AppConfig& config, std::size_t max_init_samples,
                                      std::size_t history_headroom)
     : config_(config),
@@ -118,6 +84,7 @@ StreamingPipeline::StreamingPipeline(const AppConfig& config, std::size_t max_in
                    ? static_cast<std::size_t>(config.smoother.capacity_samples) + history_headroom
                    : 1),
       segment_limit_(config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1),
+      segmenter_(segmenter_params(config)),
       lookahead_(static_cast<std::size_t>(std::clamp(config.rest.lookahead_samples, 0, RestDetector::kMaxWindow))) {
   init_max_ = std::max<std::size_t>(1, max_init_samples);
   init_.reserve(init_max_);
@@ -213,10 +180,7 @@ void StreamingPipeline::filter_delayed(StreamSink& sink) {
 void StreamingPipeline::finish(StreamSink& sink) {
   if (!initialised_) start_filter(sink);
   while (delay_size_ > 0) filter_delayed(sink);  // the last samples: the detector has seen all there is
-  if (config_.smoother.enabled && open_ && history_.total_pushed() > segment_first_ + 1 &&
-      history_.holds(segment_first_) && (!history_.has_hole() || segment_first_ > history_.hole_last()))
-    close(segment_first_, history_.total_pushed() - 1, false, sink);  // end of run
-  open_ = false;
+  if (config_.smoother.enabled) report(segmenter_.finish(history_), sink);  // end of run
   if (summary_.duplicate_samples > 0) {
     StreamEvent e;
     set_event(e, filter_prev_.time_ns, "duplicate_samples");
@@ -228,21 +192,32 @@ void StreamingPipeline::finish(StreamSink& sink) {
   summary_.counters = ekf_.counters();
 }
 
-void StreamingPipeline::close(std::uint64_t first, std::uint64_t last, bool truncated, StreamSink& sink) {
-  if (history_.has_hole() && first <= history_.hole_last()) {
-    // The smoother was too slow and entries of this movement were not stored.
-    const std::uint64_t lost_last = std::min(last, history_.hole_last());
+void StreamingPipeline::report(const SegmenterStep& step, StreamSink& sink) {
+  for (int i = 0; i < step.event_count; ++i) {
+    const SegmenterEvent& se = step.events[i];
     StreamEvent e;
-    set_event(e, history_.at(last).time_ns, "smoother_overrun");
-    std::snprintf(e.text, sizeof e.text, "samples %llu..%llu not smoothed: the smoother thread fell behind "
-                  "(history full); raise run.smoother_headroom_samples",
-                  static_cast<unsigned long long>(first), static_cast<unsigned long long>(lost_last));
+    switch (se.kind) {
+      case SegmenterEvent::kStartOverflow:
+        set_event(e, se.time_ns, "smoother_overflow");
+        std::snprintf(e.text, sizeof e.text, "the recording starts moving for longer than the smoother "
+                      "history: only its last %zu samples are smoothed", segment_limit_);
+        break;
+      case SegmenterEvent::kOverflow:
+        set_event(e, se.time_ns, "smoother_overflow");
+        std::snprintf(e.text, sizeof e.text, "movement longer than the smoother history (%zu samples): "
+                      "smoothed the last %zu samples only; raise smoother.capacity_samples",
+                      segment_limit_, segment_limit_);
+        break;
+      case SegmenterEvent::kOverrun:
+        set_event(e, se.time_ns, "smoother_overrun");
+        std::snprintf(e.text, sizeof e.text, "samples %llu..%llu not smoothed: the smoother thread fell behind "
+                      "(history full); raise run.smoother_headroom_samples",
+                      static_cast<unsigned long long>(se.first), static_cast<unsigned long long>(se.last));
+        break;
+    }
     sink.on_event(e);
-    if (lost_last == last) return;
-    first = lost_last + 1;
-    truncated = true;
   }
-  sink.on_segment({segments_closed_++, first, last, truncated});
+  if (step.closed) sink.on_segment(step.segment);
 }
 
 void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
@@ -307,68 +282,10 @@ void StreamingPipeline::filter_one(const hal::ImuSample& s, StreamSink& sink) {
   const std::uint64_t index = history_.total_pushed();
   // a duplicate repeats the status, but the reset happened once, at the previous step
   history_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P(), duplicate ? status & ~kStatusVelocityReset : status);
-  const std::uint64_t held = std::min<std::uint64_t>(index + 1, segment_limit_);
-  const std::uint64_t oldest = index + 1 - held;  // oldest entry a segment may start at
-  const std::int64_t margin_ns = static_cast<std::int64_t>(config_.smoother.margin_s * 1e9);
-  if (before_first_rest_) {
-    // The detector reports motion until its window has filled and min_rest_s has passed: a
-    // start at rest is no movement. A recording that starts moving gets its first segment
-    // (from the oldest sample held) when the first rest comes.
-    if (!at_rest) return;
-    before_first_rest_ = false;
-    const double warmup_s = static_cast<double>(config_.rest.window_samples) * static_cast<double>(dt_s) +
-                            config_.rest.min_rest_s + config_.smoother.margin_s;
-    if (static_cast<double>(s.time_ns - first_ns_) * 1e-9 > warmup_s) {
-      open_ = true;
-      segment_first_ = oldest;
-      rest_since_ = index;
-      rest_start_ns_ = s.time_ns;
-      first_truncated_ = segment_first_ > 0;
-      if (first_truncated_) {
-        set_event(e, s.time_ns, "smoother_overflow");
-        std::snprintf(e.text, sizeof e.text, "the recording starts moving for longer than the smoother "
-                      "history: only its last %zu samples are smoothed", segment_limit_);
-        sink.on_event(e);
-      }
-    }
-  } else if (!at_rest && !moving_) {  // a movement starts
-    moving_ = true;
-    if (!open_) {
-      open_ = true;
-      // back to the margin before the movement, but not into the last smoothed segment
-      std::uint64_t first = index;
-      while (first > oldest && s.time_ns - history_.at(first - 1).time_ns <= margin_ns &&
-             (!any_closed_ || first - 1 > previous_last_) &&
-             (!history_.has_hole() || first - 1 > history_.hole_last()))
-        --first;
-      segment_first_ = first;
-    }
-  } else if (at_rest && moving_) {
-    moving_ = false;
-    rest_since_ = index;
-    rest_start_ns_ = s.time_ns;
-  }
-  if (open_ && !moving_ && s.time_ns - rest_start_ns_ >= margin_ns && index >= rest_since_) {
-    close(segment_first_, index, first_truncated_, sink);
-    first_truncated_ = false;
-    open_ = false;
-    any_closed_ = true;
-    previous_last_ = index;
-  } else if (open_ && index - segment_first_ + 1 >= segment_limit_) {
-    // Longer than the ring: smooth what is held (fixed lag) and carry on with a new part.
-    set_event(e, s.time_ns, "smoother_overflow");
-    std::snprintf(e.text, sizeof e.text, "movement longer than the smoother history (%zu samples): "
-                  "smoothed the last %zu samples only; raise smoother.capacity_samples",
-                  segment_limit_, segment_limit_);
-    sink.on_event(e);
-    close(segment_first_, index, true, sink);
-    any_closed_ = true;
-    previous_last_ = index;
-    segment_first_ = index + 1;
-  }
+  report(segmenter_.update(index, s.time_ns, at_rest, dt_s, history_), sink);
 }
 
-bool smooth_segment(RtsSmoother& smoother, const SharedHistory& history, const SegmentJob& job,
+bool smooth_segment(RtsSmoother& smoother, const HistoryRing& history, const SegmentJob& job,
                     SmoothedSegment& seg, PipelineEvent* rejected_event) {
   const std::uint64_t first = job.first, last = job.last;
   if (!history.holds(first) || !history.holds(last) || last < first) return false;

@@ -96,7 +96,7 @@ struct Shared {
         samples(static_cast<std::size_t>(o.config.run.sample_queue_capacity)),
         estimates(static_cast<std::size_t>(o.config.run.estimate_queue_capacity)),
         events(static_cast<std::size_t>(o.config.run.event_queue_capacity)),
-        jobs(SharedHistory::kMaxPinned),
+        jobs(HistoryRing::kMaxPinned),
         smoothed(static_cast<std::size_t>(o.config.run.smoothed_queue_capacity)),
         smoother(o.config.filter) {
     segment.rows.reserve(static_cast<std::size_t>(o.config.smoother.capacity_samples));
@@ -148,7 +148,7 @@ class RtSink : public StreamSink {
       e.kind = "smoother_queue_full";
       std::snprintf(e.text, sizeof e.text, "segment %lld (samples %llu..%llu) not smoothed: %zu segments wait for "
                     "the smoother", static_cast<long long>(job.id), static_cast<unsigned long long>(job.first),
-                    static_cast<unsigned long long>(job.last), SharedHistory::kMaxPinned);
+                    static_cast<unsigned long long>(job.last), HistoryRing::kMaxPinned);
       on_event(e);
       return;
     }

@@ -1,5 +1,5 @@
-// The run loop's hand-offs: the shared history's pins (the forward filter never overwrites a
-// segment the smoother reads), a smoother that falls behind, and a disk stall that fills the
+// The run loop's hand-offs: the history ring's pins as the pipeline uses them (the ring's own
+// tests are tests/core/test_history.cpp), a smoother that falls behind, and a disk stall that fills the
 // logger queue (losses counted and recorded, the run goes on).
 #include <cerrno>
 #include <chrono>
@@ -23,15 +23,6 @@ using namespace jt;
 using namespace jt::app;
 
 namespace {
-void push_n(SharedHistory& h, int n, std::vector<bool>* stored = nullptr) {
-  const Ekf::StateVec x = Ekf::StateVec::Zero();
-  const Ekf::StateMat P = Ekf::StateMat::Identity();
-  for (int i = 0; i < n; ++i) {
-    const bool ok = h.push(static_cast<std::int64_t>(h.total_pushed()) * 1000, 0.001f, x, P, 0u);
-    if (stored) stored->push_back(ok);
-  }
-}
-
 /// Collects what the streaming pipeline hands out; pins every segment and never finishes one
 /// (a smoother that has stalled).
 class StalledSmootherSink : public StreamSink {
@@ -52,30 +43,6 @@ class StalledSmootherSink : public StreamSink {
 }  // namespace
 
 TEST_GROUP(RunLoop){};
-
-TEST(RunLoop, PinnedHistoryEntriesAreNeverOverwritten) {
-  SharedHistory h(8);
-  push_n(h, 4);  // indices 0..3
-  CHECK_TRUE(h.note_handed(0));  // a segment from index 0 goes to the smoother
-  std::vector<bool> stored;
-  push_n(h, 6, &stored);  // 4..9: 8 and 9 would overwrite the pinned 0 and 1
-  CHECK_TRUE(stored[0] && stored[1] && stored[2] && stored[3]);
-  CHECK_FALSE(stored[4]);
-  CHECK_FALSE(stored[5]);
-  CHECK_TRUE(h.has_hole());
-  UNSIGNED_LONGS_EQUAL(9, h.hole_last());
-  LONGS_EQUAL(0, h.at(0).time_ns);  // the pinned entries still hold their own data
-  LONGS_EQUAL(1000, h.at(1).time_ns);
-  h.note_done();
-  stored.clear();
-  push_n(h, 1, &stored);  // index 10 overwrites index 2: nothing pinned any more
-  CHECK_TRUE(stored[0]);
-  LONGS_EQUAL(10000, h.at(10).time_ns);
-  CHECK_TRUE(h.holds(10));
-  CHECK_TRUE(h.holds(3));
-  CHECK_FALSE(h.holds(2));
-  CHECK_FALSE(h.holds(11));
-}
 
 TEST(RunLoop, StalledSmootherLeavesHolesAndNoSegmentStartsInOne) {
   AppConfig config;

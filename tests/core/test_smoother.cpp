@@ -140,32 +140,6 @@ void run_forward(Forward& f, double duration_s, double accel_time_constant_s = 0
 
 TEST_GROUP(Smoother){};
 
-TEST(Smoother, PackedHistoryRoundTripAndSize) {
-  Ekf::StateMat P;
-  for (int i = 0; i < kSize; ++i)
-    for (int j = 0; j < kSize; ++j) P(i, j) = static_cast<float>(std::min(i, j) + 0.5 * std::max(i, j));
-  float packed[kPackedSize];
-  pack_upper(P, packed);
-  Ekf::StateMat Q;
-  unpack_upper(packed, Q);
-  CHECK(P == Q);
-  CHECK(sizeof(HistoryEntry) <= 1500);  // per-step budget of the issue: <= 1.5 kB
-}
-
-TEST(Smoother, RingOverwritesOldestWithoutAllocating) {
-  HistoryRing ring(8);
-  Ekf ekf;
-  GlobalMemoryAccountant accountant;
-  accountant.start();
-  for (int k = 0; k < 20; ++k) ring.push(k, 1e-3f, ekf.x(), ekf.P());
-  accountant.stop();
-  STRCMP_CONTAINS("has not noticed any allocations", accountant.report().asCharString());
-  LONGS_EQUAL(8, ring.size());
-  LONGS_EQUAL(12, ring.oldest_index());
-  CHECK(!ring.holds(11) && ring.holds(12) && ring.holds(19) && !ring.holds(20));
-  LONGS_EQUAL(15, ring.at(15).time_ns);
-}
-
 TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
   // the seed's random-walk a_g, the mean-reverting option (tau = 0.5 s), and velocity noise
   // (0.5 m/s/sqrt(s), with the mean-reverting a_g as configs/broad.toml combines them)

@@ -12,61 +12,16 @@
 // singular, errata 9): a diagonally pivoted LDLT of its unit-diagonal scaling that stops at
 // the first pivot below a relative threshold; directions past that rank get no gain.
 //
-// Memory: one allocation at construction (capacity entries), none per sample or per pass.
+// The history ring is history.hpp's. Memory: no allocation per pass.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <memory>
 
 #include "jumptrack/core/ekf.hpp"
+#include "jumptrack/core/history.hpp"
 
 namespace jt {
-
-constexpr int kPackedSize = state::kSize * (state::kSize + 1) / 2;  // 325
-
-/// One step of filter history.
-struct HistoryEntry {
-  std::int64_t time_ns;
-  float dt_s;        ///< time step from the previous entry to this one (0 for the first)
-  /// the forward filter's FilterStatus bits of this step; the backward pass reads
-  /// kStatusVelocityReset (fits in what was padding: the entry stays 1416 bytes)
-  std::uint32_t status;
-  float x[state::kSize];
-  float P_packed[kPackedSize];  ///< upper triangle of P, row by row
-};
-
-void pack_upper(const Ekf::StateMat& P, float* packed);
-void unpack_upper(const float* packed, Ekf::StateMat& P);
-/// The same, widened to double (the backward pass works in double).
-void unpack_upper(const float* packed, Eigen::Matrix<double, state::kSize, state::kSize>& P);
-
-/// Fixed-capacity ring of history entries (oldest overwritten when full).
-class HistoryRing {
- public:
-  explicit HistoryRing(std::size_t capacity);
-
-  void clear() { size_ = 0; total_ = 0; }
-  /// Appends one entry; overwrites the oldest when full. No allocation.
-  void push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
-            std::uint32_t status = 0);
-
-  std::size_t capacity() const { return capacity_; }
-  std::size_t size() const { return size_; }
-  /// Index of an entry counted from the start of the run (monotonic); valid while held.
-  std::uint64_t total_pushed() const { return total_; }
-  std::uint64_t oldest_index() const { return total_ - size_; }
-  bool holds(std::uint64_t index) const { return index >= oldest_index() && index < total_; }
-  const HistoryEntry& at(std::uint64_t index) const {
-    return buf_[static_cast<std::size_t>(index % capacity_)];
-  }
-
- private:
-  std::unique_ptr<HistoryEntry[]> buf_;
-  std::size_t capacity_;
-  std::size_t size_ = 0;
-  std::uint64_t total_ = 0;
-};
 
 /// One smoothed sample, handed to the caller from last to first.
 struct SmoothedSample {
@@ -87,10 +42,8 @@ class RtsSmoother {
   explicit RtsSmoother(const FilterParams& params);
 
   /// Smooths entries [first, last] of `ring` (both held). Calls `out` for last..first.
-  /// `Ring` is HistoryRing or any type with holds(index) and at(index) (e.g. the run loop's
-  /// ring shared between the real-time and the smoother thread).
-  template <typename Ring, typename Out>
-  SmootherStats smooth(const Ring& ring, std::uint64_t first, std::uint64_t last, Out&& out);
+  template <typename Out>
+  SmootherStats smooth(const HistoryRing& ring, std::uint64_t first, std::uint64_t last, Out&& out);
 
   static constexpr int kErr = state::kSize - 1;  ///< tangent-space dimension (24)
   using ErrVec = Eigen::Matrix<double, kErr, 1>;
@@ -136,8 +89,8 @@ class RtsSmoother {
   FilterParams params_;
 };
 
-template <typename Ring, typename Out>
-SmootherStats RtsSmoother::smooth(const Ring& ring, std::uint64_t first, std::uint64_t last,
+template <typename Out>
+SmootherStats RtsSmoother::smooth(const HistoryRing& ring, std::uint64_t first, std::uint64_t last,
                                   Out&& out) {
   SmootherStats stats;
   if (!ring.holds(first) || !ring.holds(last) || last < first) return stats;

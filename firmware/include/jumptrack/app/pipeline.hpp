@@ -2,7 +2,6 @@
 // detection on bias-corrected samples, the float EKF, and one estimate row per sample.
 #pragma once
 
-#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
@@ -10,7 +9,9 @@
 
 #include "jumptrack/app/config.hpp"
 #include "jumptrack/core/ekf.hpp"
+#include "jumptrack/core/history.hpp"
 #include "jumptrack/core/rest_detector.hpp"
+#include "jumptrack/core/segmenter.hpp"
 #include "jumptrack/core/smoother.hpp"
 #include "jumptrack/core/truth.hpp"
 #include "jumptrack/hal/imu_sample.hpp"
@@ -72,66 +73,7 @@ struct LiveEstimate {
 };
 
 /// A closed movement to smooth: sample indices [first, last] held in the history.
-struct SegmentJob {
-  std::int64_t id = 0;
-  std::uint64_t first = 0, last = 0;
-  bool truncated = false;
-};
-
-/// The filter history the smoother reads (x, P and the fusion status per sample), written by
-/// the forward filter and read by the smoother, possibly on another thread:
-///  - the writer stores an entry, then publishes the new count (release); a reader's holds()
-///    loads it (acquire), so an entry it sees held is completely written;
-///  - segments handed to a reader are pinned: note_handed(first) by the writer, note_done() by
-///    the reader when it no longer reads them (release / acquire). The writer never overwrites
-///    a pinned entry; when it would, it leaves that slot alone (a hole: hole_last()), and the
-///    segment logic starts no segment before the hole. So the ring needs capacity = longest
-///    segment + the samples that arrive while the smoother is busy (the headroom).
-class SharedHistory {
- public:
-  static constexpr std::size_t kMaxPinned = 256;  ///< segments handed and not yet done
-
-  explicit SharedHistory(std::size_t capacity);
-
-  std::size_t capacity() const { return capacity_; }
-  std::uint64_t total_pushed() const { return total_.load(std::memory_order_acquire); }
-  bool holds(std::uint64_t index) const {
-    const std::uint64_t total = total_pushed();
-    return index < total && total - index <= capacity_;
-  }
-  const HistoryEntry& at(std::uint64_t index) const { return entries_[slot(index)]; }
-  std::uint32_t status(std::uint64_t index) const { return status_[slot(index)]; }
-
-  // Writer side.
-  void clear();
-  /// Appends one entry. false: the slot was pinned and left alone (the index became a hole).
-  bool push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
-            std::uint32_t status);
-  /// The last index not stored because of a pin (none: no_hole()).
-  std::uint64_t hole_last() const { return hole_last_; }
-  bool has_hole() const { return has_hole_; }
-  /// Entries not stored because of a pin, since clear().
-  std::uint64_t holes() const { return holes_; }
-  /// A segment from `first` was handed to the reader. false: too many pinned (not pinned).
-  bool note_handed(std::uint64_t first);
-
-  // Reader side: the oldest handed segment is finished.
-  void note_done() { done_.fetch_add(1, std::memory_order_release); }
-
- private:
-  std::size_t slot(std::uint64_t index) const { return static_cast<std::size_t>(index % capacity_); }
-
-  std::size_t capacity_;
-  std::unique_ptr<HistoryEntry[]> entries_;
-  std::unique_ptr<std::uint32_t[]> status_;
-  std::atomic<std::uint64_t> total_{0};
-  std::uint64_t hole_last_ = 0;
-  bool has_hole_ = false;
-  std::uint64_t holes_ = 0;
-  std::uint64_t pinned_first_[kMaxPinned] = {};
-  std::uint64_t handed_ = 0;
-  std::atomic<std::uint64_t> done_{0};
-};
+using SegmentJob = SegmentClose;
 
 /// Where the streaming pipeline's outputs go (called on the thread that calls push()).
 class StreamSink {
@@ -146,7 +88,9 @@ class StreamSink {
 /// The per-sample path of `jumptrack filter` and `jumptrack run` as a step function: push one
 /// sample, get its estimate. Two fixed delays: the first init.duration_s of samples are held
 /// until the initial tilt and gyro bias are known, and the rest detector runs
-/// lookahead_samples ahead of the filter (a small delay line). No heap after construction.
+/// lookahead_samples ahead of the filter (a small delay line). With the smoother on, each
+/// filtered sample goes into the history ring and the movement segmenter, whose closed
+/// segments go to StreamSink::on_segment. No heap after construction.
 class StreamingPipeline {
  public:
   /// `max_init_samples`: how many samples the initialisation interval can hold (beyond that
@@ -162,8 +106,8 @@ class StreamingPipeline {
   /// Rest flags per sample index instead of the detector's (must outlive the run); null: off.
   void set_rest_override(const std::vector<bool>* at_rest) { rest_override_ = at_rest; }
 
-  const SharedHistory& history() const { return history_; }
-  SharedHistory& history() { return history_; }
+  const HistoryRing& history() const { return history_; }
+  HistoryRing& history() { return history_; }
   const PipelineSummary& summary() const { return summary_; }
   /// Counted by the caller's smoother (the pipeline only closes segments).
   PipelineSummary& summary() { return summary_; }
@@ -177,13 +121,15 @@ class StreamingPipeline {
   void filter_delayed(StreamSink& sink);
   void feed_detector(const hal::ImuSample& s);
   void filter_one(const hal::ImuSample& s, StreamSink& sink);
-  void close(std::uint64_t first, std::uint64_t last, bool truncated, StreamSink& sink);
+  /// The segmenter's events (with their text) and its closed segment, in that order.
+  void report(const SegmenterStep& step, StreamSink& sink);
 
   AppConfig config_;
   Ekf ekf_;
   RestDetector detector_;
-  SharedHistory history_;
+  HistoryRing history_;
   std::size_t segment_limit_;  ///< longest segment smoothed at once (smoother.capacity_samples)
+  MovementSegmenter segmenter_;
   PipelineSummary summary_;
   const std::vector<bool>* rest_override_ = nullptr;
 
@@ -203,18 +149,12 @@ class StreamingPipeline {
   std::int64_t previous_ns_ = 0;
   hal::ImuSample filter_prev_;     ///< the last sample filtered (exact copies are not fused again)
   unsigned previous_status_ = 0;
-  // segments
-  bool moving_ = false, open_ = false, before_first_rest_ = true, first_truncated_ = false;
-  std::uint64_t segment_first_ = 0, rest_since_ = 0, previous_last_ = 0;
-  bool any_closed_ = false;
-  std::int64_t rest_start_ns_ = 0;
-  std::int64_t segments_closed_ = 0;
 };
 
 /// The RTS pass over one closed segment from the history, with the divergence guard, into
 /// `seg` (rows reused: no allocation once they have held the longest segment).
 /// Returns false when the segment's entries are no longer held (nothing written).
-bool smooth_segment(RtsSmoother& smoother, const SharedHistory& history, const SegmentJob& job,
+bool smooth_segment(RtsSmoother& smoother, const HistoryRing& history, const SegmentJob& job,
                     SmoothedSegment& seg, PipelineEvent* rejected_event);
 
 class Pipeline {

@@ -1,0 +1,74 @@
+#include "jumptrack/core/history.hpp"
+
+namespace jt {
+
+using namespace state;
+
+void pack_upper(const Ekf::StateMat& P, float* packed) {
+  int n = 0;
+  for (int i = 0; i < kSize; ++i)
+    for (int j = i; j < kSize; ++j) packed[n++] = P(i, j);
+}
+
+void unpack_upper(const float* packed, Ekf::StateMat& P) {
+  int n = 0;
+  for (int i = 0; i < kSize; ++i)
+    for (int j = i; j < kSize; ++j) {
+      P(i, j) = packed[n];
+      P(j, i) = packed[n++];
+    }
+}
+
+void unpack_upper(const float* packed, Eigen::Matrix<double, kSize, kSize>& P) {
+  int n = 0;
+  for (int i = 0; i < kSize; ++i)
+    for (int j = i; j < kSize; ++j) {
+      P(i, j) = static_cast<double>(packed[n]);
+      P(j, i) = static_cast<double>(packed[n++]);
+    }
+}
+
+HistoryRing::HistoryRing(std::size_t capacity)
+    : capacity_(capacity > 0 ? capacity : 1),
+      entries_(std::make_unique<HistoryEntry[]>(capacity_)) {}
+
+void HistoryRing::clear() {
+  total_.store(0, std::memory_order_release);
+  has_hole_ = false;
+  holes_ = 0;
+  hole_last_ = 0;
+  handed_ = 0;
+  done_.store(0, std::memory_order_release);
+}
+
+bool HistoryRing::note_handed(std::uint64_t first) {
+  if (handed_ - done_.load(std::memory_order_acquire) >= kMaxPinned) return false;
+  pinned_first_[static_cast<std::size_t>(handed_ % kMaxPinned)] = first;
+  ++handed_;
+  return true;
+}
+
+bool HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x,
+                       const Ekf::StateMat& P, std::uint32_t status) {
+  const std::uint64_t index = total_.load(std::memory_order_relaxed);
+  const std::uint64_t done = done_.load(std::memory_order_acquire);
+  // The entry this slot holds now (index - capacity) may still be read by the smoother.
+  if (done < handed_ && index >= capacity_ &&
+      index - capacity_ >= pinned_first_[static_cast<std::size_t>(done % kMaxPinned)]) {
+    has_hole_ = true;
+    hole_last_ = index;
+    ++holes_;
+    total_.store(index + 1, std::memory_order_release);
+    return false;
+  }
+  HistoryEntry& e = entries_[slot(index)];
+  e.time_ns = time_ns;
+  e.dt_s = dt_s;
+  e.status = status;
+  for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
+  pack_upper(P, e.P_packed);
+  total_.store(index + 1, std::memory_order_release);
+  return true;
+}
+
+}  // namespace jt
