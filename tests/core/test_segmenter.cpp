@@ -170,20 +170,32 @@ TEST(Segmenter, ASegmentNeverReachesBackIntoThePreviousOne) {
   check_segment(r.segments[1], 1, 66, 83, false);
 }
 
-TEST(Segmenter, AHoleMovesTheStartPastIt) {
-  Run r(30, 10);  // a 40-entry ring
+namespace {
+// A 30-sample limit in a 40-entry ring: a first movement 50..59 closes [45, 65], which is
+// handed to a smoother that keeps it pinned for a while. From index 85 on (85 - 40 = 45), a
+// push would overwrite the pinned entry: the slots are left alone, the indices become holes.
+void first_segment_pinned(Run& r) {
   r.steps(false, 5);
   r.steps(true, 45);
-  r.steps(false, 10);  // 50..59
-  r.steps(true, 6);    // 60..65: closes [45, 65]
+  r.steps(false, 10);
+  r.steps(true, 6);
   LONGS_EQUAL(1, static_cast<long>(r.segments.size()));
-  CHECK_TRUE(r.ring.note_handed(45));  // a smoother that reads it for a while
+  check_segment(r.segments[0], 0, 45, 65, false);
+  CHECK_TRUE(r.ring.note_handed(45));
+}
+}  // namespace
+
+TEST(Segmenter, AHoleMovesTheStartPastIt) {
+  Run r(30, 10);
+  first_segment_pinned(r);
   r.steps(true, 25);                   // 66..90: from 85 on, the slots are 45's: holes
   r.ring.note_done();
   CHECK_TRUE(r.ring.has_hole());
   UNSIGNED_LONGS_EQUAL(90, r.ring.hole_last());
   r.steps(true, 2);    // 91, 92
-  r.steps(false, 8);   // 93..100: the margin would reach 88, inside the hole
+  // 93..100: the margin would reach 88, inside the hole. (A hole's slot keeps the pinned
+  // entry's older time, so the margin's time test stops there as well as the hole test.)
+  r.steps(false, 8);
   r.steps(true, 10);   // 101..: closes at 106
   LONGS_EQUAL(2, static_cast<long>(r.segments.size()));
   check_segment(r.segments[1], 1, 91, 106, false);
@@ -192,11 +204,7 @@ TEST(Segmenter, AHoleMovesTheStartPastIt) {
 
 TEST(Segmenter, ASegmentOverAHoleKeepsThePartAfterItAndReportsTheRest) {
   Run r(30, 10);
-  r.steps(false, 5);
-  r.steps(true, 45);
-  r.steps(false, 10);
-  r.steps(true, 6);  // closes [45, 65]
-  CHECK_TRUE(r.ring.note_handed(45));
+  first_segment_pinned(r);
   r.steps(true, 4);    // 66..69
   r.steps(false, 17);  // 70..86: the segment starts at 66; 85.. are holes
   r.steps(true, 3);    // 87..89
@@ -214,11 +222,7 @@ TEST(Segmenter, ASegmentOverAHoleKeepsThePartAfterItAndReportsTheRest) {
 
 TEST(Segmenter, ASegmentEntirelyInAHoleIsOnlyReported) {
   Run r(30, 10);
-  r.steps(false, 5);
-  r.steps(true, 45);
-  r.steps(false, 10);
-  r.steps(true, 6);  // closes [45, 65]
-  CHECK_TRUE(r.ring.note_handed(45));
+  first_segment_pinned(r);
   r.steps(true, 19);  // 66..84
   r.steps(false, 6);  // 85..90: 85 is the first hole, so the segment starts at 85
   r.steps(true, 6);   // 91..96: closes at 96, still pinned: all holes up to 96
