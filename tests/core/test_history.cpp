@@ -189,6 +189,7 @@ TEST(History, TwoThreadsAnEntrySeenHeldIsComplete) {
   while (next < kPushes) {
     const std::uint64_t total = h.total_pushed();
     ++polls;
+    if (total == next) std::this_thread::yield();
     for (; next < total; ++next) {
       CHECK_TRUE(h.holds(next));
       if (!entry_is(h.at(next), next)) ++bad;
