@@ -5,6 +5,8 @@ add_library(jt_core
   src/model.cpp
   src/ekf.cpp
   src/rest_detector.cpp
+  src/history.cpp
+  src/segmenter.cpp
   src/smoother.cpp
 )
 # BUILD_INTERFACE / INSTALL_INTERFACE: the exported jumptrack::core (cmake/JumptrackInstall.cmake).
