@@ -1,4 +1,5 @@
 #include "jumptrack/app/calibration_file.hpp"
+#include "jumptrack/app/json.hpp"
 
 #include "jumptrack/core/state.hpp"
 
@@ -306,34 +307,48 @@ Status save_calibration(const std::string& path, const CalibrationRecord& record
 }
 
 std::string calibration_to_json(const CalibrationRecord& r, const calib::CalibrationResult& res) {
-  auto js = [](double v) { return std::isfinite(v) ? num(v) : std::string("null"); };
-  auto jt3 = [&](const double v[3]) { return "[" + js(v[0]) + ", " + js(v[1]) + ", " + js(v[2]) + "]"; };
-  std::string j = "{";
-  j += "\"sensor_id\": " + quoted(r.sensor_id) + ", \"source\": " + quoted(r.source) + ", \"date_utc\": " + quoted(r.date_utc);
-  j += ", \"gravity_mps2\": " + js(r.gravity_mps2) + ", \"poses\": " + std::to_string(r.poses);
-  j += ", \"residual_rms_mps2\": " + js(r.residual_rms_mps2);
-  j += ", \"temperature_c\": " + (r.has_temperature ? js(r.temperature_c) : std::string("null"));
-  j += ", \"bias_accel_mps2\": " + jt3(r.errors.bias_accel_mps2) + ", \"sigma_bias_accel_mps2\": " + jt3(r.sigma.bias_accel_mps2);
-  j += ", \"scale_accel\": " + jt3(r.errors.scale_accel) + ", \"sigma_scale_accel\": " + jt3(r.sigma.scale_accel);
-  j += ", \"misalignment_accel_rad\": " + jt3(r.errors.misalignment_accel_rad) +
-       ", \"sigma_misalignment_accel_rad\": " + jt3(r.sigma.misalignment_accel_rad);
-  j += ", \"bias_rate_radps\": " + jt3(r.errors.bias_rate_radps) + ", \"sigma_bias_rate_radps\": " + jt3(r.sigma.bias_rate_radps);
-  j += ", \"not_estimated\": [";
-  for (std::size_t i = 0; i < r.not_estimated.size(); ++i) j += (i ? ", " : "") + quoted(r.not_estimated[i]);
-  j += "], \"condition\": " + js(res.observability.condition) + ", \"rank\": " + std::to_string(res.observability.rank);
-  j += ", \"faces_missing\": [";
-  for (std::size_t i = 0; i < res.observability.faces_missing.size(); ++i)
-    j += (i ? ", " : "") + quoted(res.observability.faces_missing[i].label());
-  j += "], \"pose_list\": [";
-  for (std::size_t i = 0; i < res.pose_info.size(); ++i) {
-    const auto& p = res.pose_info[i];
+  // The numbers as in calibration.toml (10 digits, integral values with ".0").
+  json::Writer w(json::Spacing::kSpaced, json::NumberFormat{10, false, true});
+  auto xyz = [&w](const char* name, const double v[3]) {
+    w.key(name).begin_array().value(v[0]).value(v[1]).value(v[2]).end_array();
+  };
+  w.begin_object();
+  w.member("sensor_id", r.sensor_id).member("source", r.source).member("date_utc", r.date_utc);
+  w.member("gravity_mps2", r.gravity_mps2).member("poses", r.poses);
+  w.member("residual_rms_mps2", r.residual_rms_mps2).key("temperature_c");
+  if (r.has_temperature) w.value(r.temperature_c);
+  else w.null();
+  xyz("bias_accel_mps2", r.errors.bias_accel_mps2);
+  xyz("sigma_bias_accel_mps2", r.sigma.bias_accel_mps2);
+  xyz("scale_accel", r.errors.scale_accel);
+  xyz("sigma_scale_accel", r.sigma.scale_accel);
+  xyz("misalignment_accel_rad", r.errors.misalignment_accel_rad);
+  xyz("sigma_misalignment_accel_rad", r.sigma.misalignment_accel_rad);
+  xyz("bias_rate_radps", r.errors.bias_rate_radps);
+  xyz("sigma_bias_rate_radps", r.sigma.bias_rate_radps);
+  w.key("not_estimated").begin_array();
+  for (const auto& name : r.not_estimated) w.value(name);
+  w.end_array();
+  w.member("condition", res.observability.condition).member("rank", res.observability.rank);
+  w.key("faces_missing").begin_array();
+  for (const auto& f : res.observability.faces_missing) w.value(f.label());
+  w.end_array();
+  w.key("pose_list").begin_array();
+  for (const auto& p : res.pose_info) {
     const double up[3] = {p.up_sensor(0), p.up_sensor(1), p.up_sensor(2)};
-    j += std::string(i ? ", " : "") + "{\"begin_s\": " + js(static_cast<double>(p.pose.begin_ns) * 1e-9) +
-         ", \"end_s\": " + js(static_cast<double>(p.pose.end_ns) * 1e-9) + ", \"samples\": " + std::to_string(p.pose.samples) +
-         ", \"up_sensor\": " + jt3(up) + ", \"face\": " + (p.is_face ? quoted(p.face.label()) : std::string("null")) +
-         ", \"residual_mps2\": " + js(p.residual_mps2) + "}";
+    w.begin_object();
+    w.member("begin_s", static_cast<double>(p.pose.begin_ns) * 1e-9);
+    w.member("end_s", static_cast<double>(p.pose.end_ns) * 1e-9);
+    w.member("samples", p.pose.samples);
+    xyz("up_sensor", up);
+    w.key("face");
+    if (p.is_face) w.value(p.face.label());
+    else w.null();
+    w.member("residual_mps2", p.residual_mps2);
+    w.end_object();
   }
-  return j + "]}";
+  w.end_array().end_object();
+  return w.str();
 }
 
 // Parameters with a state set x0 and sigma0 from value and 1 sigma; the gyro bias then no longer

@@ -1,4 +1,5 @@
 #include "jumptrack/app/dataset_metrics.hpp"
+#include "jumptrack/app/json.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -46,21 +47,6 @@ P3 rotate_z(const P3& p, double angle_rad) {
   return {c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]};
 }
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
 
 }  // namespace
 
@@ -336,27 +322,34 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
 }
 
 std::string dataset_report_json(const DatasetReport& r) {
-  std::string j = "\"dataset\": {\"name\": " + quoted(r.dataset) + ", \"trial\": " + quoted(r.trial) +
-                  ", \"segments\": " + std::to_string(r.segments) + ", \"rejected_segments\": " +
-                  std::to_string(r.rejected_segments) + ", \"metrics\": {";
-  for (std::size_t i = 0; i < r.metrics.size(); ++i) {
-    const DatasetMetric& m = r.metrics[i];
-    if (i) j += ", ";
-    j += quoted(m.key) + ": {\"filtered\": " + num(m.filtered) + ", \"smoothed\": " + num(m.smoothed) +
-         ", \"published\": " + num(m.published) + ", \"published_by\": " +
-         (m.published_by.empty() ? "null" : quoted(m.published_by)) +
-         ", \"ratio_filtered\": " + num(m.filtered / m.published) +
-         ", \"ratio_smoothed\": " + num(m.smoothed / m.published) + "}";
+  json::Writer w;  // a member list, spliced into eval's object
+  w.key("dataset").begin_object();
+  w.member("name", r.dataset).member("trial", r.trial);
+  w.member("segments", r.segments).member("rejected_segments", r.rejected_segments);
+  w.key("metrics").begin_object();
+  for (const DatasetMetric& m : r.metrics) {
+    w.key(m.key).begin_object().member("filtered", m.filtered).member("smoothed", m.smoothed);
+    w.member("published", m.published).key("published_by");
+    if (m.published_by.empty()) w.null();
+    else w.value(m.published_by);
+    w.member("ratio_filtered", m.filtered / m.published).member("ratio_smoothed", m.smoothed / m.published);
+    w.end_object();
   }
-  j += "}, \"rests\": [";
-  for (std::size_t i = 0; i < r.rests.size(); ++i) {
-    if (i) j += ", ";
-    j += "{\"start_s\": " + num(r.rests[i].start_s) + ", \"end_s\": " + num(r.rests[i].end_s) +
-         ", \"filtered_m\": " + num(r.rests[i].filtered_m) + ", \"smoothed_m\": " + num(r.rests[i].smoothed_m) + "}";
-  }
-  j += "], \"notes\": [";
-  for (std::size_t i = 0; i < r.notes.size(); ++i) j += (i ? ", " : "") + quoted(r.notes[i]);
-  return j + "]}";
+  w.end_object();
+  w.key("rests").begin_array();
+  for (const auto& rest : r.rests)
+    w.begin_object()
+        .member("start_s", rest.start_s)
+        .member("end_s", rest.end_s)
+        .member("filtered_m", rest.filtered_m)
+        .member("smoothed_m", rest.smoothed_m)
+        .end_object();
+  w.end_array();
+  w.key("notes").begin_array();
+  for (const auto& note : r.notes) w.value(note);
+  w.end_array();
+  w.end_object();
+  return w.str();
 }
 
 std::string dataset_report_table(const DatasetReport& r) {

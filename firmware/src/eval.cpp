@@ -1,4 +1,5 @@
 #include "jumptrack/app/eval.hpp"
+#include "jumptrack/app/json.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -28,13 +29,6 @@ double inclination_rad(const Q4& q_est, const Q4& q_true) {
 }
 
 double yaw_of(const Q4& q) { return quat_to_euler_zyx(q)(0); }
-
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
 
 }  // namespace
 
@@ -244,13 +238,22 @@ std::vector<rec::EstimateRow> merge_smoothed(const std::vector<rec::EstimateRow>
 }
 
 namespace {
-std::string agreement_json(const RestAgreement& a) {
-  if (a.samples == 0) return "null";
-  return "{\"samples\": " + std::to_string(a.samples) + ", \"true_positive\": " + std::to_string(a.true_positive) +
-         ", \"false_positive\": " + std::to_string(a.false_positive) + ", \"false_negative\": " +
-         std::to_string(a.false_negative) + ", \"true_negative\": " + std::to_string(a.true_negative) +
-         ", \"precision\": " + num(a.precision) + ", \"recall\": " + num(a.recall) + ", \"f1\": " + num(a.f1) +
-         ", \"agreement\": " + num(a.agreement) + "}";
+void agreement_json(json::Writer& w, const RestAgreement& a) {
+  if (a.samples == 0) {
+    w.null();
+    return;
+  }
+  w.begin_object()
+      .member("samples", a.samples)
+      .member("true_positive", a.true_positive)
+      .member("false_positive", a.false_positive)
+      .member("false_negative", a.false_negative)
+      .member("true_negative", a.true_negative)
+      .member("precision", a.precision)
+      .member("recall", a.recall)
+      .member("f1", a.f1)
+      .member("agreement", a.agreement)
+      .end_object();
 }
 
 /// A table cell: the number, or n/a where it was not measured (NaN).
@@ -263,56 +266,50 @@ std::string cell(double v, int width = 11, int decimals = 4) {
 }  // namespace
 
 std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& smoothed, const std::string& extra_json) {
-  std::string j = "{";
-  auto kv = [&j](const std::string& k, const std::string& v) {
-    if (j.size() > 1) j += ", ";
-    j += "\"" + k + "\": " + v;
-  };
-  kv("matched_samples", std::to_string(r.matched));
-  kv("orientation_samples", std::to_string(r.orientation_samples));
-  kv("position_samples", std::to_string(r.position_samples));
-  kv("velocity_samples", std::to_string(r.velocity_samples));
-  kv("heading_aligned", r.heading_aligned ? "true" : "false");
-  kv("orientation_rms_deg", num(r.orientation_rms_deg));
-  kv("orientation_max_deg", num(r.orientation_max_deg));
-  kv("inclination_rms_deg", num(r.inclination_rms_deg));
-  kv("inclination_max_deg", num(r.inclination_max_deg));
-  kv("position_rms_m", num(r.position_rms_m));
-  kv("position_max_m", num(r.position_max_m));
-  kv("position_final_m", num(r.position_final_m));
-  kv("velocity_rms_mps", num(r.velocity_rms_mps));
-  kv("velocity_max_mps", num(r.velocity_max_mps));
-  kv("rest_agreement", agreement_json(r.rest_agreement));
-  std::string rests = "[";
-  for (size_t i = 0; i < r.rests.size(); ++i) {
-    if (i) rests += ", ";
-    rests += "{\"start_s\": " + num(r.rests[i].start_s) + ", \"end_s\": " + num(r.rests[i].end_s) +
-             ", \"position_error_m\": " + num(r.rests[i].position_error_m) + "}";
-  }
-  kv("rests", rests + "]");
-  std::string mv = "[";
-  for (size_t i = 0; i < r.movements.size(); ++i) {
-    const auto& m = r.movements[i];
-    if (i) mv += ", ";
-    mv += "{\"start_s\": " + num(m.start_s) + ", \"end_s\": " + num(m.end_s) + ", \"true_height_m\": " +
-          num(m.true_height_m) + ", \"estimated_height_m\": " + num(m.estimated_height_m) +
-          ", \"error_m\": " + num(m.error_m) + "}";
-  }
-  kv("movements", mv + "]");
-  std::string se = "{";
-  for (size_t i = 0; i < r.sensor_errors.size(); ++i) {
-    const auto& s = r.sensor_errors[i];
-    if (i) se += ", ";
-    se += "\"" + s.name + "\": {\"estimate\": " + num(s.estimate) + ", \"truth\": " + num(s.truth) +
-          ", \"error\": " + num(s.error) + "}";
-  }
-  kv("sensor_errors", se + "}");
-  if (smoothed) {
-    std::string sj = eval_to_json(*smoothed);
-    kv("smoothed", sj);
-  }
-  if (!extra_json.empty()) j += (j.size() > 1 ? ", " : "") + extra_json;
-  return j + "}";
+  json::Writer w;
+  w.begin_object();
+  w.member("matched_samples", r.matched);
+  w.member("orientation_samples", r.orientation_samples);
+  w.member("position_samples", r.position_samples);
+  w.member("velocity_samples", r.velocity_samples);
+  w.member("heading_aligned", r.heading_aligned);
+  w.member("orientation_rms_deg", r.orientation_rms_deg);
+  w.member("orientation_max_deg", r.orientation_max_deg);
+  w.member("inclination_rms_deg", r.inclination_rms_deg);
+  w.member("inclination_max_deg", r.inclination_max_deg);
+  w.member("position_rms_m", r.position_rms_m);
+  w.member("position_max_m", r.position_max_m);
+  w.member("position_final_m", r.position_final_m);
+  w.member("velocity_rms_mps", r.velocity_rms_mps);
+  w.member("velocity_max_mps", r.velocity_max_mps);
+  w.key("rest_agreement");
+  agreement_json(w, r.rest_agreement);
+  w.key("rests").begin_array();
+  for (const auto& rest : r.rests)
+    w.begin_object()
+        .member("start_s", rest.start_s)
+        .member("end_s", rest.end_s)
+        .member("position_error_m", rest.position_error_m)
+        .end_object();
+  w.end_array();
+  w.key("movements").begin_array();
+  for (const auto& m : r.movements)
+    w.begin_object()
+        .member("start_s", m.start_s)
+        .member("end_s", m.end_s)
+        .member("true_height_m", m.true_height_m)
+        .member("estimated_height_m", m.estimated_height_m)
+        .member("error_m", m.error_m)
+        .end_object();
+  w.end_array();
+  w.key("sensor_errors").begin_object();
+  for (const auto& e : r.sensor_errors)
+    w.key(e.name).begin_object().member("estimate", e.estimate).member("truth", e.truth).member("error", e.error).end_object();
+  w.end_object();
+  if (smoothed) w.key("smoothed").raw(eval_to_json(*smoothed));
+  w.raw_members(extra_json);
+  w.end_object();
+  return w.str();
 }
 
 std::string eval_to_table(const EvalResult& r, const std::optional<EvalResult>& smoothed) {

@@ -1,4 +1,5 @@
 #include "jumptrack/app/run_loop.hpp"
+#include "jumptrack/app/json.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -421,13 +422,21 @@ class Logger {
                    static_cast<double>(e.x[kQuat.offset + 2]), static_cast<double>(e.x[kQuat.offset + 3]));
     const bool body = sh_.config.mounting.report_body_frame;
     if (body) q = quat_multiply(q, quat_conjugate(q_body_sensor_));  // q_global_body
-    std::printf("{\"index\":%llu,\"time_ns\":%lld,\"frame\":\"%s\",\"q\":[%.7f,%.7f,%.7f,%.7f],"
-                "\"pos_global_m\":[%.5f,%.5f,%.5f],\"vel_global_mps\":[%.5f,%.5f,%.5f],\"at_rest\":%s}\n",
-                static_cast<unsigned long long>(e.index), static_cast<long long>(e.time_ns), body ? "body" : "sensor",
-                q(0), q(1), q(2), q(3), static_cast<double>(e.x[kPos.offset]),
-                static_cast<double>(e.x[kPos.offset + 1]), static_cast<double>(e.x[kPos.offset + 2]),
-                static_cast<double>(e.x[kVel.offset]), static_cast<double>(e.x[kVel.offset + 1]),
-                static_cast<double>(e.x[kVel.offset + 2]), e.at_rest ? "true" : "false");
+    // The logger thread, never the real-time one: the line is built on the heap (docs/run.md).
+    const json::NumberFormat quat{7, true, false}, metres{5, true, false};
+    json::Writer w(json::Spacing::kCompact);
+    w.begin_object().member("index", static_cast<unsigned long long>(e.index));
+    w.member("time_ns", static_cast<long long>(e.time_ns)).member("frame", body ? "body" : "sensor");
+    w.key("q").begin_array().value(q(0), quat).value(q(1), quat).value(q(2), quat).value(q(3), quat).end_array();
+    auto xyz = [&](const char* name, int offset) {
+      w.key(name).begin_array();
+      for (int i = 0; i < 3; ++i) w.value(static_cast<double>(e.x[offset + i]), metres);
+      w.end_array();
+    };
+    xyz("pos_global_m", kPos.offset);
+    xyz("vel_global_mps", kVel.offset);
+    w.member("at_rest", e.at_rest).end_object();
+    std::printf("%s\n", w.str().c_str());
     std::fflush(stdout);
   }
 

@@ -1,4 +1,5 @@
 #include "jumptrack/app/segment_summary.hpp"
+#include "jumptrack/app/json.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,13 +14,6 @@ constexpr int kPosX = jt::state::kPos.offset;
 constexpr int kPosZ = jt::state::kPos.offset + 2;
 
 double added_sigma(double var_to, double var_from) { return std::sqrt(std::max(0.0, var_to - var_from)); }
-
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
 
 double seconds(std::int64_t t_ns, std::int64_t t0_ns) { return static_cast<double>(t_ns - t0_ns) * 1e-9; }
 
@@ -109,25 +103,28 @@ std::string segments_to_table(const std::vector<rec::SegmentRow>& segments, std:
 }
 
 std::string segments_to_json(const std::vector<rec::SegmentRow>& segments, std::int64_t t0_ns) {
-  std::string j = "{\"segments\": [";
-  for (std::size_t i = 0; i < segments.size(); ++i) {
-    const auto& g = segments[i];
-    if (i) j += ", ";
-    auto xyz = [](const double* v) { return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]"; };
-    j += "{\"segment_id\": " + std::to_string(g.segment_id) + ", \"start_s\": " + num(seconds(g.start_ns, t0_ns)) +
-         ", \"end_s\": " + num(seconds(g.end_ns, t0_ns)) + ", \"moving_start_s\": " +
-         num(seconds(g.moving_start_ns, t0_ns)) + ", \"moving_end_s\": " + num(seconds(g.moving_end_ns, t0_ns)) +
-         ", \"duration_s\": " + num(g.duration_s) + ", \"moving_duration_s\": " + num(g.moving_duration_s) +
-         ", \"samples\": " + std::to_string(g.samples) +
-         ", \"displacement_global_m\": " + xyz(g.displacement_global_m) +
-         ", \"sigma_displacement_global_m\": " + xyz(g.sigma_displacement_global_m) +
-         ", \"displacement_m\": " + num(g.displacement_m) + ", \"sigma_displacement_m\": " +
-         num(g.sigma_displacement_m) + ", \"peak_height_m\": " + num(g.peak_height_m) +
-         ", \"sigma_peak_height_m\": " + num(g.sigma_peak_height_m) + ", \"peak_time_s\": " +
-         num(seconds(g.peak_time_ns, t0_ns)) + ", \"smoothed\": " + (g.smoothed ? "true" : "false") +
-         ", \"truncated\": " + (g.truncated ? "true" : "false") + "}";
+  json::Writer w;
+  auto xyz = [&w](const char* name, const double* v) {
+    w.key(name).begin_array().value(v[0]).value(v[1]).value(v[2]).end_array();
+  };
+  w.begin_object().key("segments").begin_array();
+  for (const auto& g : segments) {
+    w.begin_object();
+    w.member("segment_id", g.segment_id);
+    w.member("start_s", seconds(g.start_ns, t0_ns)).member("end_s", seconds(g.end_ns, t0_ns));
+    w.member("moving_start_s", seconds(g.moving_start_ns, t0_ns)).member("moving_end_s", seconds(g.moving_end_ns, t0_ns));
+    w.member("duration_s", g.duration_s).member("moving_duration_s", g.moving_duration_s);
+    w.member("samples", g.samples);
+    xyz("displacement_global_m", g.displacement_global_m);
+    xyz("sigma_displacement_global_m", g.sigma_displacement_global_m);
+    w.member("displacement_m", g.displacement_m).member("sigma_displacement_m", g.sigma_displacement_m);
+    w.member("peak_height_m", g.peak_height_m).member("sigma_peak_height_m", g.sigma_peak_height_m);
+    w.member("peak_time_s", seconds(g.peak_time_ns, t0_ns));
+    w.member("smoothed", g.smoothed).member("truncated", g.truncated);
+    w.end_object();
   }
-  return j + "]}";
+  w.end_array().end_object();
+  return w.str();
 }
 
 }  // namespace jt::app

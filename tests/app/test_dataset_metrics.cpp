@@ -11,10 +11,13 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "jumptrack/app/config.hpp"
 #include "jumptrack/app/dataset_metrics.hpp"
 #include "jumptrack/app/eval.hpp"
 #include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/recording/import.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
@@ -171,7 +174,8 @@ TEST(DatasetMetrics, NoReportForTheSimulator) {
 
 namespace {
 
-/// Imports, filters with configs/<config>.toml (smoother on) and returns the dataset report;
+/// Imports, filters with configs/<config>.toml (smoother on), evaluates and returns the dataset
+/// report, as `jumptrack import`, `filter` and `eval` do;
 /// nullopt (with a message) when the shared data are absent.
 std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vector<std::string>& rel_inputs,
                                         const std::string& config,
@@ -186,35 +190,37 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
     }
     inputs.push_back(data + "/" + r);
   }
-  auto imported = rec::parse_import(format, inputs, rec::ImportOptions{});
-  CHECK_TEXT(imported.ok, imported.message.c_str());
+  // The flow of `jumptrack import`, `filter --config configs/<config>.toml [--rest-from-truth]`
+  // and `eval`: the use cases themselves, on files in a scratch folder.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("jt_dataset_tests_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string imported = (dir / "imported.db").string(), filtered = (dir / "filtered.db").string();
+  ImportRequest import;
+  import.format = rec::import_format_name(format);
+  import.inputs = inputs;
+  import.out = imported;
+  import.overwrite = true;
+  auto summary = import_recording(import);
+  CHECK_TEXT(summary.ok(), summary.ok() ? "" : summary.error().c_str());
   auto cfg = load_config(std::string(JT_SOURCE_DIR) + "/configs/" + config + ".toml");
   CHECK_TEXT(cfg.ok(), cfg.ok() ? "" : cfg.error().c_str());
-  if (tweak) tweak(cfg.value());
-  Pipeline pipeline(cfg.value());
-  if (rest_from_truth) {  // the dataset's own zero-velocity labels (filter-only comparison)
-    std::vector<bool> labels;
-    for (const auto& t : imported.value.truth) labels.push_back(t.at_rest);
-    pipeline.set_rest_override(labels);
-  }
-  std::vector<rec::EstimateRow> est;
-  std::vector<rec::SmoothedRow> smoothed;
-  std::size_t segments = 0, rejected = 0;
-  pipeline.run(imported.value.imu, [&](const rec::EstimateRow& row) { est.push_back(row); },
-               [](const PipelineEvent&) {},
-               [&](const SmoothedSegment& seg) {
-                 ++segments;
-                 rejected += seg.smoothed ? 0 : 1;
-                 if (seg.smoothed)
-                   for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
-               });
-  std::map<std::string, std::string> meta(imported.value.meta.begin(), imported.value.meta.end());
-  auto report = dataset_report(meta, imported.value.truth, est, merge_smoothed(est, smoothed));
+  FilterRequest filter;
+  filter.in = imported;
+  filter.out = filtered;
+  filter.config = cfg.value();
+  if (tweak) tweak(filter.config);
+  filter.overwrite = true;
+  filter.rest_from_truth = rest_from_truth;  // the dataset's own zero-velocity labels
+  auto filtered_report = filter_recording(filter);
+  CHECK_TEXT(filtered_report.ok(), filtered_report.ok() ? "" : filtered_report.error().c_str());
+  EvalRequest eval;
+  eval.in = filtered;
+  auto report = evaluate_recording(eval);
+  std::filesystem::remove_all(dir);
   CHECK_TEXT(report.ok(), report.ok() ? "" : report.error().c_str());
-  CHECK(report.value().has_value());
-  report.value()->segments = segments;  // as jumptrack eval reads them from the segment table
-  report.value()->rejected_segments = rejected;
-  return report.value();
+  CHECK(report.value().dataset.has_value());
+  return report.value().dataset;
 }
 
 }  // namespace

@@ -4,20 +4,21 @@
 //   (a) the original derivation as printed (apply_original_derivation: printed F12, F21, H11/H13,
 //       the seed's x0/P0, no calibration),
 //   (b) our corrected model, uncalibrated (the defaults),
-//   (c) our model calibrated from the recording's own static poses (what `filter --calibrate` does).
+//   (c) our model calibrated from the recording's own static poses (`filter --calibrate`).
+// Each run is the use cases of `jumptrack sim`, `filter` and `eval` (use_cases.hpp) on files.
 // (a) must end with wrong sensitivities or biases, (c) must meet the targets; (b) is
 // reported whichever way it goes.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
-#include "jumptrack/app/calibration_file.hpp"
-#include "jumptrack/app/eval.hpp"
+#include <unistd.h>
+
 #include "jumptrack/app/pipeline.hpp"
-#include "jumptrack/core/calibration.hpp"
-#include "jumptrack/host_sim/simulator.hpp"
+#include "jumptrack/app/use_cases.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -35,30 +36,31 @@ struct RunResult {
   std::size_t rejected_segments = 0, segments = 0;
 };
 
-RunResult run_pipeline(const sim::SimResult& sim, const AppConfig& config) {
-  Pipeline p(config);
-  std::vector<rec::EstimateRow> estimates;
-  std::vector<rec::SmoothedRow> smoothed;
-  const PipelineSummary summary = p.run(
-      sim.imu, [&](const rec::EstimateRow& r) { estimates.push_back(r); }, [](const PipelineEvent&) {},
-      [&](const SmoothedSegment& seg) {
-        if (seg.smoothed)
-          for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
-      });
-  auto filtered = evaluate(sim.truth, estimates, sim.errors, Alignment::kFirst);
-  auto merged = evaluate(sim.truth, merge_smoothed(estimates, smoothed), std::nullopt, Alignment::kFirst);
-  CHECK(filtered.ok() && merged.ok());
+/// `jumptrack filter` of `recording` as `request` sets it up (config, --original-derivation,
+/// --calibrate), then `jumptrack eval`: the use cases (use_cases.hpp).
+RunResult filter_and_evaluate(const std::string& recording, FilterRequest request) {
+  request.in = recording;
+  request.out = recording + ".filtered.db";
+  request.overwrite = true;
+  auto filtered = filter_recording(request);
+  CHECK_TEXT(filtered.ok(), filtered.ok() ? "" : filtered.error().c_str());
+  EvalRequest eval;
+  eval.in = request.out;
+  auto evaluated = evaluate_recording(eval);
+  std::remove(request.out.c_str());
+  CHECK_TEXT(evaluated.ok(), evaluated.ok() ? "" : evaluated.error().c_str());
+  CHECK(evaluated.value().smoothed.has_value());
   RunResult r;
-  for (const auto& e : filtered.value().sensor_errors) {
+  for (const auto& e : evaluated.value().filtered.sensor_errors) {
     const double err = std::abs(e.error);
     if (e.name.rfind("bias_accel", 0) == 0) r.bias_accel_error_mps2 = std::max(r.bias_accel_error_mps2, err);
     if (e.name.rfind("bias_rate", 0) == 0) r.bias_rate_error_dps = std::max(r.bias_rate_error_dps, err / kDegToRad);
     if (e.name.rfind("scale_accel", 0) == 0) r.scale_error = std::max(r.scale_error, err);
   }
-  r.orientation_rms_deg = merged.value().orientation_rms_deg;
-  r.position_rms_m = merged.value().position_rms_m;
-  r.rejected_segments = summary.rejected_segments;
-  r.segments = summary.segments;
+  r.orientation_rms_deg = evaluated.value().smoothed->orientation_rms_deg;
+  r.position_rms_m = evaluated.value().smoothed->position_rms_m;
+  r.rejected_segments = filtered.value().summary.rejected_segments;
+  r.segments = filtered.value().summary.segments;
   return r;
 }
 
@@ -78,31 +80,31 @@ TEST_GROUP(SeedVsCalibrated){};
 
 TEST(SeedVsCalibrated, OriginalDerivationFailsCalibratedConverges) {
   for (std::uint64_t seed : {1u, 2u}) {
-    sim::SimOptions o;  // cube, MPU-6050: b_a, b_w, s_a drawn from the seed's P0
-    o.motion = "cube";
-    o.seed = seed;
-    auto sim = sim::simulate(o);
-    CHECK_TEXT(sim.ok, sim.message.c_str());
+    // `jumptrack sim cube --seed N` (MPU-6050: b_a, b_w, s_a drawn from the seed's P0)
+    SimRequest sim;
+    sim.config.sim.motion = "cube";
+    sim.config.sim.seed = seed;
+    sim.out = (std::filesystem::temp_directory_path() /
+               ("jt_seed_vs_calibrated_" + std::to_string(::getpid()) + ".db")).string();
+    sim.overwrite = true;
+    auto simulated = simulate_recording(sim);
+    CHECK_TEXT(simulated.ok(), simulated.ok() ? "" : simulated.error().c_str());
 
-    // (a) the original derivation
-    AppConfig seed_config;
-    apply_original_derivation(seed_config);
-    const RunResult a = run_pipeline(sim.value, seed_config);
+    // (a) the original derivation: filter --original-derivation
+    FilterRequest original;
+    original.original_derivation = true;
+    const RunResult a = filter_and_evaluate(sim.out, original);
     UT_PRINT(describe("(a) original derivation:", seed, a).c_str());
 
     // (b) ours, uncalibrated: reported, not asserted
-    const RunResult b = run_pipeline(sim.value, AppConfig());
+    const RunResult b = filter_and_evaluate(sim.out, FilterRequest());
     UT_PRINT(describe("(b) corrected, uncalib.:", seed, b).c_str());
 
-    // (c) ours, calibrated from the recording (pass 1 of `filter --calibrate`)
-    AppConfig calibrated;
-    calib::CalibrationOptions co;
-    co.gravity_mps2 = calibrated.filter.gravity_mps2;
-    auto fit = calib::calibrate(sim.value.imu, co);
-    CHECK_TEXT(fit.ok, fit.message.c_str());
-    // what `jumptrack filter --calibrate` does (no misalignment fitted: the samples stay as they are)
-    apply_calibration(make_record(fit.value, "mpu6050", "sim cube"), calibrated.filter, calibrated.init);
-    const RunResult c = run_pipeline(sim.value, calibrated);
+    // (c) ours, calibrated from the recording: filter --calibrate
+    FilterRequest calibrated;
+    calibrated.calibrate = true;
+    const RunResult c = filter_and_evaluate(sim.out, calibrated);
+    std::remove(sim.out.c_str());
     UT_PRINT(describe("(c) corrected, calibrated:", seed, c).c_str());
 
     // (a) ends with sensor errors far outside what the calibrated run reaches: a sensitivity

@@ -5,12 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "jumptrack/app/board_files.hpp"
-#include "jumptrack/app/calibration_file.hpp"
-#include "jumptrack/app/live_calibration.hpp"
-#include "jumptrack/app/sample_source.hpp"
-#include "jumptrack/host_sim/pose_sequence.hpp"
-#include "jumptrack/recording/reader.hpp"
+#include "jumptrack/app/use_cases.hpp"
 
 namespace jt::cli {
 namespace {
@@ -70,39 +65,34 @@ void print_summary(const app::CalibrationRecord& r, const calib::CalibrationResu
   std::printf("\n");
 }
 
-calib::CalibrationOptions fit_options(const CalibrateArgs& a) {
-  calib::CalibrationOptions o;
-  o.gravity_mps2 = a.gravity_mps2;
-  o.min_static_s = a.min_static_s;
-  o.observable_only = a.observable_only;
-  o.fit_misalignment = a.misalignment;
-  return o;
+app::CalibrateRequest request_of(const CalibrateArgs& a) {
+  app::CalibrateRequest r;
+  r.in = a.in;
+  r.out = a.out;
+  r.observable_only = a.observable_only;
+  r.misalignment = a.misalignment;
+  r.overwrite = a.overwrite;
+  r.gravity_mps2 = a.gravity_mps2;
+  r.min_static_s = a.min_static_s;
+  r.seed = a.seed;
+  r.config = a.config;
+  r.source = a.source;
+  r.timeout_s = a.timeout_s;
+  return r;
 }
 
-int finish(const CalibrateArgs& a, const calib::CalibrationResult& res, const std::string& sensor_id,
-           const std::string& source) {
-  const app::CalibrationRecord record = app::make_record(res, sensor_id, source);
-  if (auto s = app::save_calibration(a.out, record, a.overwrite); !s.ok()) return fail(s.error());
+int print_report(const CalibrateArgs& a, const app::Result<app::CalibrateReport>& report) {
+  if (!report.ok()) return fail(report.error());
   if (a.json) {
-    std::printf("%s\n", app::calibration_to_json(record, res).c_str());
+    std::printf("%s\n", app::calibration_to_json(report.value().record, report.value().result).c_str());
   } else {
-    print_summary(record, res);
+    print_summary(report.value().record, report.value().result);
     std::printf("wrote %s\n", a.out.c_str());
   }
   return 0;
 }
 
-int run_recording(const CalibrateArgs& a) {
-  rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok) return fail(s.message);
-  if (auto s = reader.check_imu_not_empty(); !s.ok) return fail(s.message);
-  auto imu = reader.read_imu();
-  if (!imu.ok) return fail(imu.message);
-  auto r = calib::calibrate(imu.value, fit_options(a));
-  if (!r.ok) return fail(a.in + ": " + r.message);
-  auto sensor = reader.get_meta("sensor_model");
-  return finish(a, r.value, sensor.ok ? sensor.value : "unknown", a.in);
-}
+int run_recording(const CalibrateArgs& a) { return print_report(a, app::calibrate_recording(request_of(a))); }
 
 // Prints the state machine's prompts and a progress bar (nothing with --json).
 class LiveView {
@@ -129,104 +119,12 @@ class LiveView {
   int last_pct_ = -1;
 };
 
-app::LiveCalibrationOptions live_options(const CalibrateArgs& a) {
-  app::LiveCalibrationOptions lo;
-  lo.fit = fit_options(a);
-  return lo;
-}
-
-// Live with the simulated person, who turns to whatever face is asked for.
-int run_live_simulated(const CalibrateArgs& a) {
-  sim::PoseSequenceOptions po;
-  po.seed = a.seed;
-  po.gravity_mps2 = a.gravity_mps2;
-  auto source = sim::PoseSequenceSource::create(po);
-  if (!source.ok) return fail(source.message);
-  app::LiveCalibration live(live_options(a));
-  LiveView view(a.json);
-  view.show(live.start());
-  source.value->turn_to_face(live.requested().axis, live.requested().sign);
-  const long max_samples = static_cast<long>(a.timeout_s * 1000.0);  // the simulated person runs at 1 kHz
-  for (long k = 0; k < max_samples && live.phase() != app::LivePhase::kDone && live.phase() != app::LivePhase::kFailed; ++k) {
-    const app::LiveEvent e = live.update(source.value->next());
-    view.show(e);
-    if (e.kind == app::LiveEvent::kPrompt) source.value->turn_to_face(e.face.axis, e.face.sign);
-  }
-  if (live.phase() == app::LivePhase::kFailed) return fail(live.result().message);
-  if (live.phase() != app::LivePhase::kDone)
-    return fail("live calibration did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) + " s");
-  return finish(a, live.result().value, "simulated " + po.sensor, "live");
-}
-
-// Live from a sensor source: the board's chip, or a recording replayed through the same loop.
-int run_live_source(const CalibrateArgs& a, hal::ImuSource& source, const std::string& sensor) {
-  if (const hal::Status st = source.start(); !st.ok()) {
-    char why[160];
-    return fail(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
-                " (docs/board-setup.md has the wiring and permissions)");
-  }
-  app::LiveCalibration live(live_options(a));
-  LiveView view(a.json);
-  view.show(live.start());
-  constexpr std::uint16_t kBatch = 64;
-  hal::ImuSample batch[kBatch];
-  bool have_first = false, ended = false;
-  std::int64_t first_ns = 0, last_ns = 0;
-  constexpr std::int32_t kWaitMs = 500;
-  int empty_reads = 0;  // a sensor that sends nothing (INT not wired, wrong line) must not hang here
-  while (live.phase() != app::LivePhase::kDone && live.phase() != app::LivePhase::kFailed && !ended) {
-    hal::SourceRead r;
-    if (const hal::Status st = source.read(batch, kBatch, kWaitMs, r); !st.ok()) {
-      char why[160];
-      return fail(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
-                  "; live calibration stopped after " + std::to_string(live.faces_done().size()) + " of 6 faces");
-    }
-    empty_reads = r.samples == 0 && !r.end_of_data ? empty_reads + 1 : 0;
-    if (empty_reads * kWaitMs >= 10000)
-      return fail(std::string(source.name()) + ": no samples for 10 s: check the data-ready (INT) wiring and "
-                  "[device] keys (docs/board-setup.md); nothing was written");
-    for (std::uint16_t i = 0; i < r.samples && live.phase() != app::LivePhase::kDone &&
-                              live.phase() != app::LivePhase::kFailed; ++i) {
-      if (!have_first) { have_first = true; first_ns = batch[i].time_ns; }
-      last_ns = batch[i].time_ns;
-      view.show(live.update(batch[i]));
-    }
-    hal::SourceEvent se;
-    while (source.poll_event(se)) {
-      if (se.kind == hal::SourceEventKind::kEndOfData) continue;
-      if (!a.json) std::printf("\n%s: %s (%u samples lost)\n", source.name(), hal::source_event_name(se.kind),
-                               static_cast<unsigned>(se.lost_samples));
-    }
-    ended = r.end_of_data || (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s);
-  }
-  if (live.phase() == app::LivePhase::kFailed) return fail(live.result().message);
-  if (live.phase() != app::LivePhase::kDone) {
-    const std::string why = (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s)
-                                ? "did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) + " s (--timeout-s)"
-                                : "ran out of samples";
-    return fail("live calibration " + why + " with " + std::to_string(live.faces_done().size()) +
-                " of 6 faces done: hold the sensor still on each face asked for");
-  }
-  return finish(a, live.result().value, sensor, "live");
-}
-
 int run_live(const CalibrateArgs& a) {
-  if (!a.config.empty() && !a.source.empty()) return fail("calibrate --live: give --config or --source, not both");
-  if (!a.source.empty()) {
-    if (a.source.rfind("replay:", 0) != 0) return fail("--source " + a.source + ": expects replay:REC.db");
-    auto replay = app::open_replay_source(a.source.substr(7), 1000.0, false);  // as fast as it reads
-    if (!replay.ok()) return fail("--source " + a.source + ": " + replay.error());
-    return run_live_source(a, *replay.value().source, replay.value().sensor_model);
-  }
-  if (a.config.empty()) return run_live_simulated(a);
-  auto cfg = config_or_report(a.config);
-  if (!cfg) return 1;
-  if (!cfg->has_device)
-    return fail(a.config + ": no [device] table: calibrate --live reads the board's sensor "
-                "(configs/device-icm42688.toml); without --config a simulated person is used");
-  auto opened = app::open_device_source(cfg->device);
-  if (!opened.ok()) return fail(a.config + ": [device]: " + opened.error());
-  return run_live_source(a, *opened.value(), opened.value()->name());
+  app::CalibrateRequest r = request_of(a);
+  auto view = std::make_shared<LiveView>(a.json);
+  r.live_event = [view](const app::LiveEvent& e) { view->show(e); };
+  if (!a.json) r.source_event = [](const std::string& text) { std::printf("\n%s\n", text.c_str()); };
+  return print_report(a, app::calibrate_live(r));
 }
 
 }  // namespace

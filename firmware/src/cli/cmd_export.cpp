@@ -3,17 +3,15 @@
 #include <string>
 
 #include "commands.hpp"
-#include "jumptrack/recording/csv_export.hpp"
+#include "jumptrack/app/use_cases.hpp"
 
 namespace jt::cli {
 namespace {
 
 int run_export(const std::string& in, const std::string& dir, bool overwrite) {
-  rec::CsvOptions o;
-  o.overwrite = overwrite;
-  auto r = rec::export_csv(in, dir, o);
-  if (!r.ok) return fail(r.message);
-  for (const auto& f : r.value) std::printf("%s\n", f.c_str());
+  auto r = app::export_recording(in, dir, overwrite);
+  if (!r.ok()) return fail(r.error());
+  for (const auto& f : r.value()) std::printf("%s\n", f.c_str());
   return 0;
 }
 

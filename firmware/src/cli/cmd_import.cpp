@@ -6,8 +6,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "jumptrack/recording/import.hpp"
-#include "jumptrack/recording/schema.hpp"
+#include "jumptrack/app/use_cases.hpp"
 
 namespace jt::cli {
 namespace {
@@ -24,33 +23,20 @@ struct ImportArgs {
 };
 
 int run_import(const ImportArgs& a) {
-  auto format = rec::parse_import_format(a.format);
-  if (!format.ok) return fail(format.message);
-  rec::ImportOptions o;
-  o.pyshoe_rest_label = a.rest_label;
-  if (format.value != rec::ImportFormat::kCsv && (!a.columns.empty() || a.accel_scale || a.rate_scale))
-    return fail("--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only");
-  for (const auto& kv : a.columns) {
-    const std::size_t eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
-      return fail("--column '" + kv + "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)");
-    o.csv_column_map.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-  }
-  if (a.accel_scale) o.csv_accel_scale = *a.accel_scale;
-  if (a.rate_scale) o.csv_rate_scale = *a.rate_scale;
-  auto data = rec::parse_import(format.value, a.inputs, o);
-  if (!data.ok) return fail(data.message);
-  for (const auto& kv : a.meta) {
-    const std::size_t eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
-      return fail("--meta '" + kv + "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P");
-    const std::string key = kv.substr(0, eq);
-    if (key == rec::meta_key::kFormatVersion) return fail("--meta format_version: managed by the writer, cannot be set");
-    rec::set_import_meta(data.value, key, kv.substr(eq + 1));
-  }
-  if (auto s = rec::write_import(data.value, a.out, a.overwrite); !s.ok) return fail(s.message);
+  app::ImportRequest r;
+  r.format = a.format;
+  r.out = a.out;
+  r.inputs = a.inputs;
+  r.meta = a.meta;
+  r.rest_label = a.rest_label;
+  r.columns = a.columns;
+  r.accel_scale = a.accel_scale;
+  r.rate_scale = a.rate_scale;
+  r.overwrite = a.overwrite;
+  const auto summary = app::import_recording(r);
+  if (!summary.ok()) return fail(summary.error());
   if (!a.quiet) {
-    const rec::ImportSummary s = rec::summarize_import(data.value);
+    const rec::ImportSummary& s = summary.value();
     std::printf("wrote %s: %lld imu samples, %.3f s, mean %.2f Hz (dt min %.3f / median %.3f / max %.3f ms, "
                 "%lld repeated timestamps), %lld truth rows\n",
                 a.out.c_str(), static_cast<long long>(s.samples), s.duration_s, s.mean_rate_hz, s.dt_min_s * 1e3,

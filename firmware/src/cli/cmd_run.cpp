@@ -1,6 +1,5 @@
 // jumptrack run: the board program (docs/run.md, docs/logging.md).
 #include <signal.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -9,12 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "jumptrack/app/board_files.hpp"
-#include "jumptrack/app/calibration_file.hpp"
-#include "jumptrack/app/run_loop.hpp"
-#include "jumptrack/app/sample_source.hpp"
-#include "jumptrack/host_sim/emulated_chip_source.hpp"
-#include "jumptrack/recording/reader.hpp"
+#include "jumptrack/app/use_cases.hpp"
 
 namespace jt::cli {
 namespace {
@@ -34,187 +28,50 @@ static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler
 
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
-bool exists(const std::string& path) {
-  struct stat st {};
-  return ::stat(path.c_str(), &st) == 0;
-}
-
-/// Part `part` of a fixed output name: RUN.db, RUN-part1.db, RUN-part2.db, ...
-std::string part_of(const std::string& path, int part) {
-  if (part == 0) return path;
-  const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".db") == 0
-                               ? path.substr(0, path.size() - 3) : path;
-  return stem + "-part" + std::to_string(part) + ".db";
-}
-
-/// A simulated run's ground truth (the samples it holds) and true sensor errors, appended
-/// after the run so that `jumptrack eval` can compare; the live loop never waits for it.
-rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
-  std::int64_t first_ns = 0, last_ns = -1;
-  {
-    rec::RecordingReader reader;
-    if (auto s = reader.open(path); !s.ok) return s;
-    auto imu = reader.read_imu();
-    if (!imu.ok) return imu;
-    if (imu.value.empty()) return rec::Status{};
-    first_ns = imu.value.front().time_ns;
-    last_ns = imu.value.back().time_ns;
-  }
-  rec::RecordingWriter w;
-  rec::WriterOptions o;
-  o.mode = rec::OpenMode::kAppend;
-  if (auto s = w.open(path, o); !s.ok) return s;
-  if (auto s = w.set_true_sensor_errors(sim.errors); !s.ok) return s;
-  for (const auto& t : sim.truth) {
-    if (t.time_ns < first_ns || t.time_ns > last_ns) continue;
-    if (auto s = w.add_truth(t); !s.ok) return s;
-  }
-  return w.close();
-}
-
 int run_run(const RunArgs& a) {
   auto cfg = config_or_report(a.config, a.overrides);
   if (!cfg) return 1;
   app::AppConfig& c = *cfg;
   if (a.stream_rate_hz) c.run.stream_rate_hz = *a.stream_rate_hz;
-  if (a.source.empty() && !c.has_device)
-    return fail("nothing to read: give --config device.toml with a [device] table (configs/device-icm42688.toml), "
-                "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db");
-  const bool is_sim = a.source.rfind("sim:", 0) == 0, is_replay = a.source.rfind("replay:", 0) == 0;
-  if (!a.source.empty() && !is_sim && !is_replay)
-    return fail("--source " + a.source + ": expects sim:cube, sim:jump, sim:static or replay:REC.db");
-
-  // The source, before any file is created: a bad configuration loses nothing.
-  std::unique_ptr<hal::ImuSource> source;
-  const sim::EmulatedChipSource* emulated = nullptr;  // --source sim:*, for its truth
-  std::string sensor_model, motion;
-  if (is_sim) {
-    // The simulated motion through the register-level emulator of the [sim] sensor's chip and
-    // the real driver: the code path of the board, without the board.
-    motion = a.source.substr(4);
-    if (motion != "cube" && motion != "jump" && motion != "static")
-      return fail("--source " + a.source + ": expects sim:cube, sim:jump or sim:static");
-    sim::EmulatedChipOptions eo;
-    eo.sim = app::sim_options_for_run(c, motion, a.duration_s);
-    if (c.sim.sensor == "icm42688") {
-      eo.device.chip = hal::ChipKind::kIcm42688;
-    } else if (c.sim.sensor == "mpu6050") {
-      eo.device.chip = hal::ChipKind::kMpu6050;
-    } else {
-      return fail("--source " + a.source + ": sim.sensor = '" + c.sim.sensor +
-                  "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\"");
-    }
-    eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
-    eo.real_time = !a.as_fast_as_possible;
-    auto created = sim::EmulatedChipSource::create(eo);
-    if (!created.ok) return fail("--source " + a.source + ": " + created.message);
-    emulated = created.value.get();
-    source = std::move(created.value);
-    sensor_model = c.sim.sensor;
-    if (a.as_fast_as_possible) c.run.realtime = false;  // SCHED_FIFO on a busy loop would starve the host
-  } else if (is_replay) {
-    // A recording's imu table through the same loop, paced by its own time stamps.
-    auto replay = app::open_replay_source(a.source.substr(7), c.sim.rate_hz, !a.as_fast_as_possible);
-    if (!replay.ok()) return fail("--source " + a.source + ": " + replay.error());
-    sensor_model = replay.value().sensor_model;
-    source = std::move(replay.value().source);
-    if (a.as_fast_as_possible) c.run.realtime = false;
-  } else {
-    auto opened = app::open_device_source(c.device);
-    if (!opened.ok()) return fail(c.source_path + ": [device]: " + opened.error());
-    source = std::move(opened.value());
-    sensor_model = source->name();
-  }
-
-  // The sensor's calibration (run.calibration): states' x0 / P0, and the samples corrected for
-  // what has no state, as `jumptrack filter --calibration` does.
-  std::unique_ptr<app::CalibratedSource> calibrated;
-  if (!c.run.calibration.empty()) {
-    std::string path = c.run.calibration;
-    const std::size_t slash = c.source_path.rfind('/');
-    if (path.front() != '/' && slash != std::string::npos) path = c.source_path.substr(0, slash + 1) + path;
-    auto cal = app::load_calibration(path);
-    if (!cal.ok()) return fail(c.source_path + ": key 'run.calibration': " + cal.error());
-    app::apply_calibration(cal.value(), c.filter, c.init);
-    if (app::needs_sample_correction(cal.value().errors)) {
-      calibrated = std::make_unique<app::CalibratedSource>(*source, cal.value().errors);
-    }
-    if (!a.quiet) std::fprintf(stderr, "jumptrack: calibration %s applied (%d poses, %s)\n", path.c_str(),
-                               cal.value().poses, cal.value().date_utc.c_str());
-  }
-  hal::ImuSource& input = calibrated ? static_cast<hal::ImuSource&>(*calibrated) : *source;
-
-  // The recording's name: -o, log.path, or a boot-id name in log.dir (no real-time clock needed).
-  std::function<std::string(int)> path_for_part;
-  std::string first;
-  if (!a.out.empty() || !c.log.path.empty()) {
-    const std::string base = !a.out.empty() ? a.out : c.log.path;
-    path_for_part = [base](int part) { return part_of(base, part); };
-  } else if (!c.log.dir.empty()) {
-    const std::string id = app::boot_id8();
-    const std::string name = app::next_run_name(c.log.dir, id);
-    const int counter = app::run_counter(name.substr(name.rfind('/') + 1));
-    const std::string dir = c.log.dir;
-    path_for_part = [dir, id, counter](int part) { return app::run_name(dir, id, counter + part); };
-  } else {
-    return fail("no output: give -o RUN.db, or set log.dir (names run-<bootid>-<counter>.db) or log.path in the "
-                "configuration");
-  }
-  first = path_for_part(0);
-  if (exists(first)) return fail(first + " exists: recordings are never overwritten; choose another -o or remove it");
-  if (auto s = app::check_free_space(first, c.log.min_free_mb); !s.ok()) return fail(s.error());
-
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  signal(SIGXFSZ, SIG_IGN);  // a file-size limit: the write fails (SQLITE_FULL), the run stops cleanly
-
-  const bool sim = is_sim;
-  app::RunOptions o;
-  o.config = c;
-  o.path_for_part = path_for_part;
-  o.duration_s = a.duration_s;
-  o.stream = a.stream;
-  o.stream_rate_hz = c.run.stream_rate_hz;
-  o.status_line = !a.quiet && isatty(STDERR_FILENO);
-  o.wait_for_queues = (is_sim || is_replay) && a.as_fast_as_possible;
-  o.stop = &g_stop;
-  const std::string toml = app::to_toml(c), id = app::boot_id8();
-  const double rate_hz = source->nominal_rate_hz();
-  o.write_meta = [&](rec::RecordingWriter& w) {
-    for (const rec::Status& s :
-         {w.set_meta(rec::meta_key::kSource, sim ? "sim" : is_replay ? "replay" : "board"), w.set_meta(rec::meta_key::kSensorModel, sensor_model),
-          w.set_meta(rec::meta_key::kNominalRateHz, rate_hz), w.set_meta(rec::meta_key::kConfigToml, toml),
-          w.set_meta(rec::meta_key::kSoftwareVersion, JT_SOFTWARE_VERSION), w.set_meta("run_boot_id", id),
-          w.set_meta("sim_motion", sim ? motion : std::string())})
-      if (!s.ok) return s;
-    return rec::Status{};
+  app::RunRequest r;
+  r.config = c;
+  r.out = a.out;
+  r.source = a.source;
+  r.as_fast_as_possible = a.as_fast_as_possible;
+  r.duration_s = a.duration_s;
+  r.stream = a.stream;
+  r.status_line = !a.quiet && isatty(STDERR_FILENO);
+  r.stop = &g_stop;
+  r.before_loop = [] {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    signal(SIGXFSZ, SIG_IGN);  // a file-size limit: the write fails (SQLITE_FULL), the run stops cleanly
   };
-  const app::RunResult r = app::run_loop(input, o);
-  if (r.exit_code != 0) return fail(r.error);
-  if (emulated) {
-    for (int part = 0; part < r.files; ++part) {
-      if (auto s = append_truth(path_for_part(part), emulated->simulation()); !s.ok) return fail(s.message);
-    }
-  }
+  if (!a.quiet)
+    r.note = [](const std::string& line) { std::fprintf(stderr, "jumptrack: %s\n", line.c_str()); };
+  const auto report = app::run_device(r);
+  if (!report.ok()) return fail(report.error());
+  const app::RunResult& run = report.value().result;
+  const std::string& first = report.value().first;
   std::FILE* out = a.stream ? stderr : stdout;  // stdout carries only the JSON lines
   if (!a.quiet)
     std::fprintf(out, "wrote %s%s: %llu samples, %llu estimates, %llu segments (%llu smoothed rows), %llu events, "
                  "%llu commits; lost in queues: %llu samples, %llu estimates, %llu events; source lost %llu; "
                  "history holes %llu; sample queue peak %zu; per-sample time median %.1f us, 99.9 %% %.1f us, "
                  "max %.1f us\n",
-                 first.c_str(), r.files > 1 ? (" (+" + std::to_string(r.files - 1) + " parts)").c_str() : "",
-                 static_cast<unsigned long long>(r.samples), static_cast<unsigned long long>(r.estimates),
-                 static_cast<unsigned long long>(r.segments), static_cast<unsigned long long>(r.smoothed_rows),
-                 static_cast<unsigned long long>(r.events), static_cast<unsigned long long>(r.commits),
-                 static_cast<unsigned long long>(r.lost_samples_queue),
-                 static_cast<unsigned long long>(r.lost_estimates_queue),
-                 static_cast<unsigned long long>(r.lost_events_queue),
-                 static_cast<unsigned long long>(r.source_lost_samples),
-                 static_cast<unsigned long long>(r.history_holes), r.sample_queue_high_water, r.latency_median_us,
-                 r.latency_p999_us, r.latency_max_us);
+                 first.c_str(), run.files > 1 ? (" (+" + std::to_string(run.files - 1) + " parts)").c_str() : "",
+                 static_cast<unsigned long long>(run.samples), static_cast<unsigned long long>(run.estimates),
+                 static_cast<unsigned long long>(run.segments), static_cast<unsigned long long>(run.smoothed_rows),
+                 static_cast<unsigned long long>(run.events), static_cast<unsigned long long>(run.commits),
+                 static_cast<unsigned long long>(run.lost_samples_queue),
+                 static_cast<unsigned long long>(run.lost_estimates_queue),
+                 static_cast<unsigned long long>(run.lost_events_queue),
+                 static_cast<unsigned long long>(run.source_lost_samples),
+                 static_cast<unsigned long long>(run.history_holes), run.sample_queue_high_water, run.latency_median_us,
+                 run.latency_p999_us, run.latency_max_us);
   return 0;
 }
 

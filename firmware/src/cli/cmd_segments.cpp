@@ -4,7 +4,7 @@
 
 #include "commands.hpp"
 #include "jumptrack/app/segment_summary.hpp"
-#include "jumptrack/recording/reader.hpp"
+#include "jumptrack/app/use_cases.hpp"
 
 namespace jt::cli {
 namespace {
@@ -15,32 +15,19 @@ struct SegmentsArgs {
 };
 
 int run_segments(const SegmentsArgs& a) {
-  rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok) return fail(s.message);
-  if (!reader.has_table(rec::Table::kSegment)) {
-    return fail(a.in + " has format_version " + std::to_string(reader.format_version()) +
-                ", which has no segment table: run `jumptrack filter` on it again to make one");
-  }
-  auto estimates = reader.count_rows(rec::Table::kEstimate);
-  if (!estimates.ok) return fail(estimates.message);
-  if (estimates.value == 0)
-    return fail(a.in + " has no estimates: run `jumptrack filter " + a.in + " -o OUT.db` first");
-  auto segments = reader.read_segments();
-  if (!segments.ok) return fail(segments.message);
-  std::int64_t t0_ns = 0;
-  if (auto s = reader.for_each_imu([&](const hal::ImuSample& x) { t0_ns = x.time_ns; return false; });
-      !s.ok)
-    return fail(s.message);
+  const auto report = app::segments_of_recording(a.in);
+  if (!report.ok()) return fail(report.error());
+  const app::SegmentsReport& r = report.value();
   if (a.json) {
-    std::printf("%s\n", app::segments_to_json(segments.value, t0_ns).c_str());
+    std::printf("%s\n", app::segments_to_json(r.segments, r.t0_ns).c_str());
     return 0;
   }
-  if (segments.value.empty()) {
+  if (r.segments.empty()) {
     std::printf("%s: no movement segments (filtered with --no-smoother, or the sensor never moved)\n",
                 a.in.c_str());
     return 0;
   }
-  std::printf("%s", app::segments_to_table(segments.value, t0_ns).c_str());
+  std::printf("%s", app::segments_to_table(r.segments, r.t0_ns).c_str());
   return 0;
 }
 

@@ -1,13 +1,11 @@
+// jumptrack sim: the options into the configuration's [sim], app::simulate_recording, its report.
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
-#include "jumptrack/hal/imu_source.hpp"
-#include "jumptrack/host_sim/emulated_chip_source.hpp"
-#include "jumptrack/host_sim/simulator.hpp"
-#include "jumptrack/recording/writer.hpp"
+#include "jumptrack/app/use_cases.hpp"
 
 namespace jt::cli {
 namespace {
@@ -39,96 +37,24 @@ int run_sim(const SimArgs& a) {
   if (a.jitter_s) c.sim.timestamp_jitter_s = *a.jitter_s;
   if (a.drop_probability) c.sim.drop_probability = *a.drop_probability;
 
-  sim::SimOptions o;
-  o.motion = c.sim.motion;
-  o.seed = c.sim.seed;
-  o.rate_hz = c.sim.rate_hz;
-  o.duration_s = c.sim.duration_s;
-  o.sensor = c.sim.sensor;
-  o.gravity_mps2 = c.filter.gravity_mps2;
-  o.jump.count = c.sim.jumps;
-  o.jump.height_m = c.sim.jump_height_m;
-  o.imu.random_errors = !a.ideal;
-  o.timestamp_jitter_s = c.sim.timestamp_jitter_s;
-  o.drop_probability = c.sim.drop_probability;
-  // --through-chip: the simulation feeds a register-level emulator and the real driver reads
-  // it through the chip source (host_sim/emulated_chip_source.hpp); the recording holds what
-  // the driver delivered, the truth and errors are the simulation's.
-  std::unique_ptr<sim::EmulatedChipSource> chip;
-  std::vector<hal::ImuSample> chip_samples;
-  std::vector<hal::SourceEvent> chip_events;
-  sim::Result<sim::SimResult> result;
-  if (a.through_chip) {
-    sim::EmulatedChipOptions eo;
-    eo.sim = o;
-    eo.device.chip = *a.through_chip == "icm42688" ? hal::ChipKind::kIcm42688 : hal::ChipKind::kMpu6050;
-    eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
-    if (static_cast<double>(eo.device.odr_hz) != c.sim.rate_hz)
-      return fail("--through-chip needs an integer --rate-hz the chip supports");
-    auto created = sim::EmulatedChipSource::create(eo);
-    if (!created.ok) return fail(created.message);
-    chip = std::move(created.value);
-    if (hal::Status s = chip->start(); !s.ok()) {
-      char line[256];
-      return fail(hal::format_status(s, line, sizeof line));
-    }
-    hal::ImuSample batch[128];
-    for (;;) {
-      hal::SourceRead got;
-      const hal::Status s = chip->read(batch, 128, 0, got);
-      if (!s.ok()) {
-        char line[256];
-        return fail(hal::format_status(s, line, sizeof line));
-      }
-      chip_samples.insert(chip_samples.end(), batch, batch + got.samples);
-      for (hal::SourceEvent e; chip->poll_event(e);) chip_events.push_back(e);
-      if (got.end_of_data) break;
-    }
-    result.value = chip->simulation();
-  } else {
-    result = sim::simulate(o);
-    if (!result.ok) return fail(result.message);
-  }
-  const sim::SimResult& r = result.value;
-  const std::vector<hal::ImuSample>& imu = chip ? chip_samples : r.imu;
-
-  rec::RecordingWriter w;
-  if (auto s = w.open(a.out, writer_options(a.overwrite)); !s.ok) return fail(s.message);
-  auto check = [](const rec::Status& s) { if (!s.ok) std::fprintf(stderr, "jumptrack: %s\n", s.message.c_str()); return s.ok; };
-  bool ok = check(w.set_meta("source", chip ? "sim-through-chip" : "sim")) &&
-            (!chip || check(w.set_meta("chip", chip->name()))) &&
-            (!chip || check(w.set_meta("chip_lost_samples", static_cast<std::int64_t>(chip->lost_samples())))) &&
-            check(w.set_meta("sim_motion", c.sim.motion)) &&
-            check(w.set_meta("sensor_model", c.sim.sensor)) &&
-            check(w.set_meta("nominal_rate_hz", c.sim.rate_hz)) &&
-            check(w.set_meta("sim_seed", static_cast<std::int64_t>(c.sim.seed))) &&
-            check(w.set_meta("gravity_mps2", r.gravity_mps2)) &&
-            check(w.set_meta(rec::meta_key::kConfigToml, app::to_toml(c))) &&
-            check(w.set_meta("software_version", JT_SOFTWARE_VERSION)) &&
-            check(w.set_true_sensor_errors(r.errors));
-  for (size_t i = 0; ok && i < r.jump_heights_m.size(); ++i)
-    ok = check(w.set_meta("true_jump_height_" + std::to_string(i) + "_m", r.jump_heights_m[i]));
-  for (size_t i = 0; ok && i < imu.size(); ++i) ok = check(w.add_imu(imu[i]));
-  for (size_t i = 0; ok && i < chip_events.size(); ++i) {
-    const hal::SourceEvent& e = chip_events[i];
-    char text[256];
-    if (e.status.ok()) std::snprintf(text, sizeof text, "lost %u", static_cast<unsigned>(e.lost_samples));
-    else hal::format_status(e.status, text, sizeof text);
-    ok = check(w.add_event(e.time_ns, hal::source_event_name(e.kind), text));
-  }
-  for (size_t i = 0; ok && i < r.truth.size(); ++i) ok = check(w.add_truth(r.truth[i]));
-  if (!check(w.close()) || !ok) return 1;
+  app::SimRequest r;
+  r.out = a.out;
+  r.config = c;
+  r.ideal = a.ideal;
+  r.through_chip = a.through_chip;
+  r.overwrite = a.overwrite;
+  const auto report = app::simulate_recording(r);
+  if (!report.ok()) return fail(report.error());
+  const app::SimReport& s = report.value();
   std::printf("wrote %s: %zu samples (%.1f s at %.0f Hz, %s, sensor %s, seed %llu)\n", a.out.c_str(),
-              imu.size(), static_cast<double>(imu.size()) / c.sim.rate_hz, c.sim.rate_hz,
+              s.samples, static_cast<double>(s.samples) / c.sim.rate_hz, c.sim.rate_hz,
               c.sim.motion.c_str(), c.sim.sensor.c_str(), static_cast<unsigned long long>(c.sim.seed));
-  if (chip) {
-    std::printf("through %s: %zu of %zu simulated samples, %llu lost, %zu events\n", chip->name(),
-                imu.size(), r.truth.size(), static_cast<unsigned long long>(chip->lost_samples()),
-                chip_events.size());
+  if (!s.chip.empty()) {
+    std::printf("through %s: %zu of %zu simulated samples, %llu lost, %zu events\n", s.chip.c_str(),
+                s.samples, s.truth_rows, static_cast<unsigned long long>(s.lost_samples), s.chip_events);
   }
   return 0;
 }
-
 
 }  // namespace
 

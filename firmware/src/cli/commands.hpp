@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
-#include "jumptrack/recording/writer.hpp"
 
 #ifndef JT_SOFTWARE_VERSION
 #define JT_SOFTWARE_VERSION "0.0.0"
@@ -42,6 +41,5 @@ int fail(const std::string& message);
 std::optional<app::AppConfig> config_or_report(const std::string& path, const std::vector<std::string>& overrides = {});
 /// Adds the repeatable --set KEY=VALUE option to a command.
 void add_set_option(CLI::App* sub, std::vector<std::string>& overrides);
-rec::WriterOptions writer_options(bool overwrite);
 
 }  // namespace jt::cli

@@ -27,13 +27,4 @@ void add_set_option(CLI::App* sub, std::vector<std::string>& overrides) {
       ->allow_extra_args(false);
 }
 
-rec::WriterOptions writer_options(bool overwrite) {
-  rec::WriterOptions o;
-  o.mode = overwrite ? rec::OpenMode::kOverwrite : rec::OpenMode::kCreateNew;
-  // Outputs made from other files (sim, filter) can be made again: no sync per commit (a
-  // quarter of filter's time), one at close (RecordingWriter::close). `run` keeps its own.
-  o.synchronous = rec::Synchronous::kOff;
-  return o;
-}
-
 }  // namespace jt::cli

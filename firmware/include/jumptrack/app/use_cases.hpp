@@ -1,0 +1,209 @@
+// The use cases of the jumptrack program as library functions: one per subcommand. The CLI
+// (firmware/src/cli/) parses its options into a request, calls the use case and prints the
+// report; the tests call the same functions. A failed use case returns the one-line message the
+// CLI prints after "jumptrack: ".
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "jumptrack/app/calibration_file.hpp"
+#include "jumptrack/app/config.hpp"
+#include "jumptrack/app/dataset_metrics.hpp"
+#include "jumptrack/app/eval.hpp"
+#include "jumptrack/app/live_calibration.hpp"
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/app/run_loop.hpp"
+#include "jumptrack/app/status.hpp"
+#include "jumptrack/core/allan.hpp"
+#include "jumptrack/core/calibration.hpp"
+#include "jumptrack/recording/import.hpp"
+#include "jumptrack/recording/rows.hpp"
+#include "jumptrack/recording/writer.hpp"
+
+namespace jt::app {
+
+/// The version written to the recordings' meta (software_version, filter_software_version).
+const char* software_version();
+
+/// Writer options of outputs made from other files (sim, filter): no sync per commit.
+rec::WriterOptions derived_output_options(bool overwrite);
+
+// ---- filter ---------------------------------------------------------------------------------
+
+struct FilterRequest {
+  std::string in, out;
+  AppConfig config;  ///< --config with --set applied
+  bool overwrite = false;
+  bool no_smoother = false;
+  bool calibration_from_truth = false;
+  bool rest_from_truth = false;
+  std::string calibration;           ///< --calibration FILE
+  bool calibrate = false;            ///< --calibrate: from the recording's own static phases
+  bool original_derivation = false;  ///< the seed's filter as printed
+  double max_temperature_diff_c = 10.0;
+  /// Called while the use case runs (each may be empty).
+  std::function<void(const std::string&)> note;     ///< a line of the summary (stdout)
+  std::function<void(const std::string&)> warning;  ///< a warning (stderr)
+  std::function<void(std::size_t done, std::size_t total)> progress;  ///< every 50000 samples
+};
+
+struct FilterReport {
+  std::string out;
+  PipelineSummary summary;
+};
+
+/// jumptrack filter: calibration (file, self or truth), rest labels, the pipeline, and the
+/// output recording with the input's tables, the estimates and the filter meta.
+Result<FilterReport> filter_recording(const FilterRequest& request);
+
+// ---- sim ------------------------------------------------------------------------------------
+
+struct SimRequest {
+  std::string out;
+  AppConfig config;  ///< with the command's options applied to config.sim
+  bool ideal = false;
+  std::optional<std::string> through_chip;  ///< icm42688 | mpu6050
+  bool overwrite = false;
+};
+
+struct SimReport {
+  std::size_t samples = 0;        ///< in the recording
+  std::size_t truth_rows = 0;     ///< simulated
+  std::string chip;               ///< empty: not through a chip
+  std::uint64_t lost_samples = 0; ///< by the chip
+  std::size_t chip_events = 0;
+};
+
+Result<SimReport> simulate_recording(const SimRequest& request);
+
+// ---- import ---------------------------------------------------------------------------------
+
+struct ImportRequest {
+  std::string format, out;
+  std::vector<std::string> inputs;
+  std::vector<std::string> meta;  ///< KEY=VALUE
+  std::string rest_label = "shoe";
+  std::vector<std::string> columns;  ///< SOURCE=NAME (csv)
+  std::optional<double> accel_scale, rate_scale;
+  bool overwrite = false;
+};
+
+Result<rec::ImportSummary> import_recording(const ImportRequest& request);
+
+// ---- eval -----------------------------------------------------------------------------------
+
+struct EvalRequest {
+  std::string in;
+  Alignment alignment = Alignment::kFirst;
+};
+
+struct EvalReport {
+  /// False: no truth rows, only the dataset metric (x-io); `filtered` is then empty.
+  bool has_truth = true;
+  std::string truth_fields;  ///< meta truth_fields ("truth_fields not set" when absent)
+  EvalResult filtered;
+  std::optional<EvalResult> smoothed;
+  std::optional<DatasetReport> dataset;
+};
+
+Result<EvalReport> evaluate_recording(const EvalRequest& request);
+/// `jumptrack eval --json` (docs/eval.md), without the newline.
+std::string evaluation_to_json(const EvalReport& report);
+/// `jumptrack eval`'s table.
+std::string evaluation_to_table(const EvalReport& report);
+
+// ---- export, segments -------------------------------------------------------------------------
+
+/// The CSV files written, one per table.
+Result<std::vector<std::string>> export_recording(const std::string& in, const std::string& dir, bool overwrite);
+
+struct SegmentsReport {
+  std::vector<rec::SegmentRow> segments;
+  std::int64_t t0_ns = 0;  ///< first imu sample: times are relative to it
+};
+
+Result<SegmentsReport> segments_of_recording(const std::string& in);
+
+// ---- calibrate ------------------------------------------------------------------------------
+
+struct CalibrateRequest {
+  std::string in, out = "calibration.toml";
+  bool observable_only = false, misalignment = false, overwrite = false;
+  double gravity_mps2 = 9.80665, min_static_s = 1.0;
+  // --live
+  std::uint64_t seed = 1;
+  std::string config;  ///< the board's sensor ([device] of this file)
+  std::string source;  ///< replay:REC.db
+  double timeout_s = 600.0;
+  /// --live: each event of the state machine, and a source's events (as text).
+  std::function<void(const LiveEvent&)> live_event;
+  std::function<void(const std::string&)> source_event;
+};
+
+struct CalibrateReport {
+  CalibrationRecord record;  ///< as written to `out`
+  calib::CalibrationResult result;
+};
+
+/// jumptrack calibrate IN: the fit of a recording's static poses, written to `out`.
+Result<CalibrateReport> calibrate_recording(const CalibrateRequest& request);
+/// jumptrack calibrate --live: a simulated person, a replayed recording or the board's sensor.
+Result<CalibrateReport> calibrate_live(const CalibrateRequest& request);
+
+// ---- allan ----------------------------------------------------------------------------------
+
+struct AllanRequest {
+  std::string in, out;
+  std::vector<std::string> axes;
+  bool overwrite = false;
+  std::optional<double> begin_s, end_s;
+  int points_per_decade = 10;
+};
+
+/// A filter configuration key computed from the curves.
+struct NoiseKey {
+  std::string section, key, comment;
+  double value = 0.0;
+};
+
+struct AllanReport {
+  allan::Analysis analysis;
+  std::vector<NoiseKey> keys;
+};
+
+/// jumptrack allan: the curves and noise terms; writes the noise section to `out` when set.
+Result<AllanReport> allan_recording(const AllanRequest& request);
+/// `jumptrack allan --json`.
+std::string allan_to_json(const AllanRequest& request, const AllanReport& report);
+
+// ---- run ------------------------------------------------------------------------------------
+
+struct RunRequest {
+  AppConfig config;  ///< --config with --set and --stream-rate-hz applied
+  std::string out, source;
+  bool as_fast_as_possible = false;
+  double duration_s = 0.0;
+  bool stream = false;
+  bool status_line = false;  ///< the live status line on stderr (a terminal)
+  const std::atomic<bool>* stop = nullptr;
+  /// Called once the source is open and the output name chosen, just before the loop starts
+  /// (the CLI installs its signal handlers there).
+  std::function<void()> before_loop;
+  /// An informational line (stderr), e.g. the calibration applied.
+  std::function<void(const std::string&)> note;
+};
+
+struct RunReport {
+  std::string first;  ///< the first recording file
+  RunResult result;
+};
+
+/// jumptrack run: the board program (docs/run.md) on a device, simulated or replayed source.
+Result<RunReport> run_device(const RunRequest& request);
+
+}  // namespace jt::app
