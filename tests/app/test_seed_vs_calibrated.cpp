@@ -27,7 +27,7 @@ using namespace jt::app;
 
 namespace {
 
-struct RunResult {
+struct Outcome {
   double bias_accel_error_mps2 = 0;  ///< worst axis, final filtered state
   double bias_rate_error_dps = 0;
   double scale_error = 0;            ///< worst axis, as a fraction (0.002 = 0.2 %)
@@ -38,7 +38,7 @@ struct RunResult {
 
 /// `jumptrack filter` of `recording` as `request` sets it up (config, --original-derivation,
 /// --calibrate), then `jumptrack eval`: the use cases (use_cases.hpp).
-RunResult filter_and_evaluate(const std::string& recording, FilterRequest request) {
+Outcome filter_and_evaluate(const std::string& recording, FilterRequest request) {
   request.in = recording;
   request.out = recording + ".filtered.db";
   request.overwrite = true;
@@ -50,7 +50,7 @@ RunResult filter_and_evaluate(const std::string& recording, FilterRequest reques
   std::remove(request.out.c_str());
   CHECK_TEXT(evaluated.ok(), evaluated.ok() ? "" : evaluated.error().c_str());
   CHECK(evaluated.value().smoothed.has_value());
-  RunResult r;
+  Outcome r;
   for (const auto& e : evaluated.value().filtered.sensor_errors) {
     const double err = std::abs(e.error);
     if (e.name.rfind("bias_accel", 0) == 0) r.bias_accel_error_mps2 = std::max(r.bias_accel_error_mps2, err);
@@ -64,7 +64,7 @@ RunResult filter_and_evaluate(const std::string& recording, FilterRequest reques
   return r;
 }
 
-std::string describe(const char* name, std::uint64_t seed, const RunResult& r) {
+std::string describe(const char* name, std::uint64_t seed, const Outcome& r) {
   char b[300];
   std::snprintf(b, sizeof b,
                 "seed %llu %-26s worst b_a error %.4f m/s^2, b_w error %.4f deg/s, s_a error %.3f %%; "
@@ -93,17 +93,17 @@ TEST(SeedVsCalibrated, OriginalDerivationFailsCalibratedConverges) {
     // (a) the original derivation: filter --original-derivation
     FilterRequest original;
     original.original_derivation = true;
-    const RunResult a = filter_and_evaluate(sim.out, original);
+    const Outcome a = filter_and_evaluate(sim.out, original);
     UT_PRINT(describe("(a) original derivation:", seed, a).c_str());
 
     // (b) ours, uncalibrated: reported, not asserted
-    const RunResult b = filter_and_evaluate(sim.out, FilterRequest());
+    const Outcome b = filter_and_evaluate(sim.out, FilterRequest());
     UT_PRINT(describe("(b) corrected, uncalib.:", seed, b).c_str());
 
     // (c) ours, calibrated from the recording: filter --calibrate
     FilterRequest calibrated;
     calibrated.calibrate = true;
-    const RunResult c = filter_and_evaluate(sim.out, calibrated);
+    const Outcome c = filter_and_evaluate(sim.out, calibrated);
     std::remove(sim.out.c_str());
     UT_PRINT(describe("(c) corrected, calibrated:", seed, c).c_str());
 
