@@ -31,7 +31,8 @@ std::string number(double v, NumberFormat f) {
   return out;
 }
 
-Writer::Writer(Spacing spacing, NumberFormat numbers) : spacing_(spacing), numbers_(numbers), first_{true} {}
+Writer::Writer(Spacing spacing, NumberFormat numbers)
+    : spacing_(spacing), numbers_(numbers), first_{true} {}
 
 void Writer::before_value() {
   if (after_key_) {

@@ -26,19 +26,34 @@ TEST(Json, NumbersAsTheOutputsDocumentThem) {
   STRCMP_EQUAL("null", json::number(std::numeric_limits<double>::quiet_NaN()).c_str());
   STRCMP_EQUAL("null", json::number(-std::numeric_limits<double>::infinity()).c_str());
   STRCMP_EQUAL("9.80665", json::number(9.80665, {10, false, true}).c_str());
-  STRCMP_EQUAL("2.0", json::number(2.0, {10, false, true}).c_str());  // calibration: integral with ".0"
+  STRCMP_EQUAL("2.0",
+               json::number(2.0, {10, false, true}).c_str());  // calibration: integral with ".0"
   STRCMP_EQUAL("1e+20", json::number(1e20, {10, false, true}).c_str());
   STRCMP_EQUAL("-0.1000000", json::number(-0.1, {7, true, false}).c_str());  // run --stream
 }
 
 TEST(Json, SpacedAndCompactObjectsAndArrays) {
   json::Writer spaced;
-  spaced.begin_object().member("n", 3).member("ok", true).key("xs").begin_array().value(1.5).value(2.0).end_array();
+  spaced.begin_object()
+      .member("n", 3)
+      .member("ok", true)
+      .key("xs")
+      .begin_array()
+      .value(1.5)
+      .value(2.0)
+      .end_array();
   spaced.key("none").null().key("o").begin_object().end_object().end_object();
-  STRCMP_EQUAL("{\"n\": 3, \"ok\": true, \"xs\": [1.5, 2], \"none\": null, \"o\": {}}", spaced.str().c_str());
+  STRCMP_EQUAL("{\"n\": 3, \"ok\": true, \"xs\": [1.5, 2], \"none\": null, \"o\": {}}",
+               spaced.str().c_str());
 
   json::Writer compact(json::Spacing::kCompact, {6, false, false});
-  compact.begin_object().member("s", "x").key("a").begin_array().value(1.0 / 3.0).end_array().end_object();
+  compact.begin_object()
+      .member("s", "x")
+      .key("a")
+      .begin_array()
+      .value(1.0 / 3.0)
+      .end_array()
+      .end_object();
   STRCMP_EQUAL("{\"s\":\"x\",\"a\":[0.333333]}", compact.str().c_str());
 }
 
@@ -59,7 +74,8 @@ TEST(Json, DatasetReportEscapesAControlCharacterInATrialName) {
   r.dataset = "pyshoe";
   r.trial = "a\tb";  // was written raw before the one writer: invalid JSON
   const std::string j = dataset_report_json(r);
-  STRCMP_EQUAL("\"dataset\": {\"name\": \"pyshoe\", \"trial\": \"a\\u0009b\", \"segments\": 0, "
-               "\"rejected_segments\": 0, \"metrics\": {}, \"rests\": [], \"notes\": []}",
-               j.c_str());
+  STRCMP_EQUAL(
+      "\"dataset\": {\"name\": \"pyshoe\", \"trial\": \"a\\u0009b\", \"segments\": 0, "
+      "\"rejected_segments\": 0, \"metrics\": {}, \"rests\": [], \"notes\": []}",
+      j.c_str());
 }

@@ -18,7 +18,8 @@ using namespace jt::app;
 namespace {
 
 std::string scratch(const char* name) {
-  return (std::filesystem::temp_directory_path() / ("jt_use_cases_" + std::to_string(::getpid()) + "_" + name))
+  return (std::filesystem::temp_directory_path() /
+          ("jt_use_cases_" + std::to_string(::getpid()) + "_" + name))
       .string();
 }
 
@@ -97,13 +98,16 @@ TEST(UseCases, ErrorsAreTheCliMessages) {
   f.calibration_from_truth = true;
   auto both = filter_recording(f);
   CHECK_FALSE(both.ok());
-  STRCMP_EQUAL("use one of --calibration FILE, --calibrate and --calibration-from-truth", both.error().c_str());
+  STRCMP_EQUAL("use one of --calibration FILE, --calibrate and --calibration-from-truth",
+               both.error().c_str());
   CHECK_FALSE(std::filesystem::exists(filtered_path));  // checked before any output is made
 
   auto unfiltered = segments_of_recording(sim_path);
   CHECK_FALSE(unfiltered.ok());
-  STRCMP_EQUAL((sim_path + " has no estimates: run `jumptrack filter " + sim_path + " -o OUT.db` first").c_str(),
-               unfiltered.error().c_str());
+  STRCMP_EQUAL(
+      (sim_path + " has no estimates: run `jumptrack filter " + sim_path + " -o OUT.db` first")
+          .c_str(),
+      unfiltered.error().c_str());
 
   ImportRequest i;
   i.format = "pyshoe";
@@ -112,5 +116,6 @@ TEST(UseCases, ErrorsAreTheCliMessages) {
   i.columns = {"a=b"};
   auto import = import_recording(i);
   CHECK_FALSE(import.ok());
-  STRCMP_EQUAL("--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only", import.error().c_str());
+  STRCMP_EQUAL("--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only",
+               import.error().c_str());
 }

@@ -29,15 +29,17 @@ std::string num(double v) {
   return b;
 }
 
-// Unit suffixes of one axis: the samples, N (unit sqrt(s) = unit / sqrt(Hz) integrated), density, walk.
+// Unit suffixes of one axis: the samples, N (unit sqrt(s) = unit / sqrt(Hz) integrated), density,
+// walk.
 struct Units {
-  const char* value;       // "mps2"
-  const char* white_key;   // "velocity_random_walk_mps_per_rts"
-  const char* density_key; // "accel_noise_density_mps2_per_rthz"
-  const char* shown;       // "m/s^2"
+  const char* value;        // "mps2"
+  const char* white_key;    // "velocity_random_walk_mps_per_rts"
+  const char* density_key;  // "accel_noise_density_mps2_per_rthz"
+  const char* shown;        // "m/s^2"
 };
 Units units_of(int axis) {
-  if (allan::axis_is_gyro(axis)) return {"radps", "angle_random_walk_rad_per_rts", "rate_noise_density_radps_per_rthz", "rad/s"};
+  if (allan::axis_is_gyro(axis))
+    return {"radps", "angle_random_walk_rad_per_rts", "rate_noise_density_radps_per_rthz", "rad/s"};
   return {"mps2", "velocity_random_walk_mps_per_rts", "accel_noise_density_mps2_per_rthz", "m/s^2"};
 }
 
@@ -48,7 +50,8 @@ std::vector<NoiseKey> noise_keys(const allan::Analysis& an) {
   for (const auto& a : an.axes) by_axis[a.axis] = &a;
   std::vector<NoiseKey> keys;
   auto sigma = [&](int a) { return allan::sigma_per_sample(by_axis[a]->fit.white_at_1s, f); };
-  auto largest = [&](std::initializer_list<int> axes, auto value, const char* what, bool* any_bound) {
+  auto largest = [&](std::initializer_list<int> axes, auto value, const char* what,
+                     bool* any_bound) {
     double best = 0.0;
     std::string parts;
     for (int a : axes) {
@@ -78,12 +81,14 @@ std::vector<NoiseKey> noise_keys(const allan::Analysis& an) {
   if (have({0, 1, 2})) {
     bool bound = false;
     auto v = largest({0, 1, 2}, walk, "largest bias random walk of", &bound);
-    keys.push_back({pn, "bias_accel_walk_mps2_per_sqrts", v.second + (bound ? " (upper bound)" : ""), v.first});
+    keys.push_back({pn, "bias_accel_walk_mps2_per_sqrts",
+                    v.second + (bound ? " (upper bound)" : ""), v.first});
   }
   if (have({3, 4, 5})) {
     bool bound = false;
     auto v = largest({3, 4, 5}, walk, "largest bias random walk of", &bound);
-    keys.push_back({pn, "bias_rate_walk_radps_per_sqrts", v.second + (bound ? " (upper bound)" : ""), v.first});
+    keys.push_back({pn, "bias_rate_walk_radps_per_sqrts",
+                    v.second + (bound ? " (upper bound)" : ""), v.first});
   }
   return keys;
 }
@@ -97,17 +102,26 @@ std::string utc_now() {
   return b;
 }
 
-std::string noise_toml(const AllanRequest& a, const allan::Analysis& an, const std::vector<NoiseKey>& keys) {
+std::string noise_toml(const AllanRequest& a, const allan::Analysis& an,
+                       const std::vector<NoiseKey>& keys) {
   std::ostringstream o;
-  o << "# Noise section of the jumptrack filter configuration (jumptrack filter --config), written by\n"
-    << "# `jumptrack allan " << a.in << "` on " << utc_now() << " from " << an.samples << " samples, "
-    << num(an.sampling.duration_s) << " s at " << num(an.sampling.rate_hz) << " Hz (mean step).\n"
-    << "# How: N = the overlapping Allan deviation's slope -1/2 line at tau = 1 s (white noise, unit/sqrt(Hz));\n"
-    << "# [filter.measurement_noise] takes the white noise per sample at THIS rate, sigma = N * sqrt(rate_hz)\n"
-    << "# (for another rate f use N * sqrt(f): see docs/noise.md); accel_xy is the larger of x and y, rate the\n"
-    << "# largest of the three gyro axes. [filter.process_noise] bias_*_walk = K of the slope +1/2 line\n"
-    << "# (sigma^2 = K^2 tau / 3); \"upper bound\": the curve did not rise within the recording, so K is at most\n"
-    << "# min over tau of sigma_84%(tau) * sqrt(3 / tau). Bias instability has no key in the filter (see --json).\n";
+  o << "# Noise section of the jumptrack filter configuration (jumptrack filter --config), written "
+       "by\n"
+    << "# `jumptrack allan " << a.in << "` on " << utc_now() << " from " << an.samples
+    << " samples, " << num(an.sampling.duration_s) << " s at " << num(an.sampling.rate_hz)
+    << " Hz (mean step).\n"
+    << "# How: N = the overlapping Allan deviation's slope -1/2 line at tau = 1 s (white noise, "
+       "unit/sqrt(Hz));\n"
+    << "# [filter.measurement_noise] takes the white noise per sample at THIS rate, sigma = N * "
+       "sqrt(rate_hz)\n"
+    << "# (for another rate f use N * sqrt(f): see docs/noise.md); accel_xy is the larger of x and "
+       "y, rate the\n"
+    << "# largest of the three gyro axes. [filter.process_noise] bias_*_walk = K of the slope +1/2 "
+       "line\n"
+    << "# (sigma^2 = K^2 tau / 3); \"upper bound\": the curve did not rise within the recording, "
+       "so K is at most\n"
+    << "# min over tau of sigma_84%(tau) * sqrt(3 / tau). Bias instability has no key in the "
+       "filter (see --json).\n";
   std::string section;
   for (const auto& k : keys) {
     if (k.section != section) {
@@ -119,13 +133,15 @@ std::string noise_toml(const AllanRequest& a, const allan::Analysis& an, const s
   return o.str();
 }
 
-bool parse_axes(const std::vector<std::string>& names, std::array<bool, allan::kAxisCount>& sel, std::string& bad) {
+bool parse_axes(const std::vector<std::string>& names, std::array<bool, allan::kAxisCount>& sel,
+                std::string& bad) {
   if (names.empty()) return true;
   sel.fill(false);
   for (const auto& n : names) {
     bool found = false;
     for (int a = 0; a < allan::kAxisCount; ++a) {
-      const bool match = n == allan::axis_name(a) || n == "all" || (n == "accel" && a < 3) || (n == "gyro" && a >= 3);
+      const bool match = n == allan::axis_name(a) || n == "all" || (n == "accel" && a < 3) ||
+                         (n == "gyro" && a >= 3);
       if (match) sel[static_cast<std::size_t>(a)] = found = true;
     }
     if (!found) {
@@ -137,7 +153,7 @@ bool parse_axes(const std::vector<std::string>& names, std::array<bool, allan::k
 }
 
 bool file_exists(const std::string& p) {
-  struct stat st{};
+  struct stat st {};
   return ::stat(p.c_str(), &st) == 0;
 }
 
@@ -148,7 +164,8 @@ std::string allan_to_json(const AllanRequest& a, const AllanReport& report) {
   const std::vector<NoiseKey>& keys = report.keys;
   const auto& s = an.sampling;
   json::Writer w(json::Spacing::kCompact, json::NumberFormat{6, false, false});
-  auto curve = [&w](const std::string& name, const std::vector<allan::AllanPoint>& c, double allan::AllanPoint::*field) {
+  auto curve = [&w](const std::string& name, const std::vector<allan::AllanPoint>& c,
+                    double allan::AllanPoint::*field) {
     w.key(name).begin_array();
     for (const auto& p : c) w.value(p.*field);
     w.end_array();
@@ -158,8 +175,11 @@ std::string allan_to_json(const AllanRequest& a, const AllanReport& report) {
   w.member("rate_hz", s.rate_hz).member("tau0_s", s.tau0_s).member("dt_min_s", s.dt_min_s);
   w.member("dt_median_s", s.dt_median_s).member("dt_max_s", s.dt_max_s);
   w.member("irregular_steps", s.irregular_steps);
-  w.member("estimator", "overlapping Allan deviation of the integrated samples on a uniform grid of the mean step");
-  w.member("confidence", "68.3 % chi-square interval, white-FM equivalent degrees of freedom (edf)");
+  w.member(
+      "estimator",
+      "overlapping Allan deviation of the integrated samples on a uniform grid of the mean step");
+  w.member("confidence",
+           "68.3 % chi-square interval, white-FM equivalent degrees of freedom (edf)");
   w.key("axes").begin_array();
   for (const auto& ax : an.axes) {
     const auto& f = ax.fit;
@@ -176,7 +196,11 @@ std::string allan_to_json(const AllanRequest& a, const AllanReport& report) {
     w.member("sigma_per_sample_" + v, allan::sigma_per_sample(f.white_at_1s, s.rate_hz));
     w.member("sample_std_" + v, ax.sample_std);
     w.member("white_relative_sigma", f.white_relative_sigma);
-    w.key("white_fit_tau_s").begin_array().value(f.white_fit_tau_min_s).value(f.white_fit_tau_max_s).end_array();
+    w.key("white_fit_tau_s")
+        .begin_array()
+        .value(f.white_fit_tau_min_s)
+        .value(f.white_fit_tau_max_s)
+        .end_array();
     w.member("white_fit_points", f.white_fit_points).member("white_found", f.white_found);
     w.member("bias_instability_" + v, f.bias_instability);
     w.member("bias_instability_tau_s", f.bias_instability_tau_s);
@@ -197,10 +221,13 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
   allan::AnalysisOptions opt;
   std::string bad;
   if (!parse_axes(a.axes, opt.axes, bad))
-    return Error{"unknown axis '" + bad + "': expected accel_x, accel_y, accel_z, gyro_x, gyro_y, gyro_z, accel, gyro or all"};
+    return Error{
+        "unknown axis '" + bad +
+        "': expected accel_x, accel_y, accel_z, gyro_x, gyro_y, gyro_z, accel, gyro or all"};
   opt.curve.points_per_decade = a.points_per_decade;
   if (!a.out.empty() && !a.overwrite && file_exists(a.out))
-    return Error{a.out + " already exists: refusing to overwrite it (use --overwrite, or another -o)"};
+    return Error{a.out +
+                 " already exists: refusing to overwrite it (use --overwrite, or another -o)"};
 
   rec::RecordingReader reader;
   if (auto s = reader.open(a.in); !s.ok) return Error{s.message};
@@ -216,17 +243,21 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
   }
   if (samples.empty())
     return Error{a.in + ": no samples between --begin-s and --end-s (the recording lasts " +
-                num(static_cast<double>(imu.value.back().time_ns - t0) * 1e-9) + " s from its first sample)"};
+                 num(static_cast<double>(imu.value.back().time_ns - t0) * 1e-9) +
+                 " s from its first sample)"};
 
   auto r = allan::analyse(samples, opt);
   if (!r.ok) return Error{a.in + ": " + r.message};
   const auto keys = noise_keys(r.value);
   if (!a.out.empty()) {
-    if (keys.empty()) return Error{"-o " + a.out + ": the selected axes give no filter noise key (select accel or gyro axes)"};
+    if (keys.empty())
+      return Error{"-o " + a.out +
+                   ": the selected axes give no filter noise key (select accel or gyro axes)"};
     std::ofstream f(a.out, std::ios::trunc);
     f << noise_toml(a, r.value, keys);
     f.close();
-    if (!f) return Error{"cannot write " + a.out + ": check that the folder exists and is writable"};
+    if (!f)
+      return Error{"cannot write " + a.out + ": check that the folder exists and is writable"};
   }
   return AllanReport{std::move(r.value), keys};
 }

@@ -25,7 +25,8 @@ calib::CalibrationOptions fit_options(const CalibrateRequest& a) {
 Result<CalibrateReport> finish(const CalibrateRequest& a, const calib::CalibrationResult& res,
                                const std::string& sensor_id, const std::string& source) {
   CalibrateReport report{make_record(res, sensor_id, source), res};
-  if (auto s = save_calibration(a.out, report.record, a.overwrite); !s.ok()) return Error{s.error()};
+  if (auto s = save_calibration(a.out, report.record, a.overwrite); !s.ok())
+    return Error{s.error()};
   return report;
 }
 
@@ -49,20 +50,25 @@ Result<CalibrateReport> live_simulated(const CalibrateRequest& a) {
   LiveCalibration live(live_options(a));
   show(a, live.start());
   source.value->turn_to_face(live.requested().axis, live.requested().sign);
-  const long max_samples = static_cast<long>(a.timeout_s * 1000.0);  // the simulated person runs at 1 kHz
-  for (long k = 0; k < max_samples && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed; ++k) {
+  const long max_samples =
+      static_cast<long>(a.timeout_s * 1000.0);  // the simulated person runs at 1 kHz
+  for (long k = 0;
+       k < max_samples && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed;
+       ++k) {
     const LiveEvent e = live.update(source.value->next());
     show(a, e);
     if (e.kind == LiveEvent::kPrompt) source.value->turn_to_face(e.face.axis, e.face.sign);
   }
   if (live.phase() == LivePhase::kFailed) return Error{live.result().message};
   if (live.phase() != LivePhase::kDone)
-    return Error{"live calibration did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) + " s"};
+    return Error{"live calibration did not finish in " +
+                 std::to_string(static_cast<int>(a.timeout_s)) + " s"};
   return finish(a, live.result().value, "simulated " + po.sensor, "live");
 }
 
 // Live from a sensor source: the board's chip, or a recording replayed through the same loop.
-Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& source, const std::string& sensor) {
+Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& source,
+                                    const std::string& sensor) {
   if (const hal::Status st = source.start(); !st.ok()) {
     char why[160];
     return Error{std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
@@ -75,20 +81,24 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
   bool have_first = false, ended = false;
   std::int64_t first_ns = 0, last_ns = 0;
   constexpr std::int32_t kWaitMs = 500;
-  int empty_reads = 0;  // a sensor that sends nothing (INT not wired, wrong line) must not hang here
+  int empty_reads =
+      0;  // a sensor that sends nothing (INT not wired, wrong line) must not hang here
   while (live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed && !ended) {
     hal::SourceRead r;
     if (const hal::Status st = source.read(batch, kBatch, kWaitMs, r); !st.ok()) {
       char why[160];
       return Error{std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
-                   "; live calibration stopped after " + std::to_string(live.faces_done().size()) + " of 6 faces"};
+                   "; live calibration stopped after " + std::to_string(live.faces_done().size()) +
+                   " of 6 faces"};
     }
     empty_reads = r.samples == 0 && !r.end_of_data ? empty_reads + 1 : 0;
     if (empty_reads * kWaitMs >= 10000)
-      return Error{std::string(source.name()) + ": no samples for 10 s: check the data-ready (INT) wiring and "
+      return Error{std::string(source.name()) +
+                   ": no samples for 10 s: check the data-ready (INT) wiring and "
                    "[device] keys (docs/board-setup.md); nothing was written"};
     for (std::uint16_t i = 0;
-         i < r.samples && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed; ++i) {
+         i < r.samples && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed;
+         ++i) {
       if (!have_first) {
         have_first = true;
         first_ns = batch[i].time_ns;
@@ -103,13 +113,16 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
         a.source_event(std::string(source.name()) + ": " + hal::source_event_name(se.kind) + " (" +
                        std::to_string(static_cast<unsigned>(se.lost_samples)) + " samples lost)");
     }
-    ended = r.end_of_data || (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s);
+    ended = r.end_of_data ||
+            (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s);
   }
   if (live.phase() == LivePhase::kFailed) return Error{live.result().message};
   if (live.phase() != LivePhase::kDone) {
-    const std::string why = (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s)
-                                ? "did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) + " s (--timeout-s)"
-                                : "ran out of samples";
+    const std::string why =
+        (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s)
+            ? "did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) +
+                  " s (--timeout-s)"
+            : "ran out of samples";
     return Error{"live calibration " + why + " with " + std::to_string(live.faces_done().size()) +
                  " of 6 faces done: hold the sensor still on each face asked for"};
   }
@@ -131,9 +144,11 @@ Result<CalibrateReport> calibrate_recording(const CalibrateRequest& a) {
 }
 
 Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
-  if (!a.config.empty() && !a.source.empty()) return Error{"calibrate --live: give --config or --source, not both"};
+  if (!a.config.empty() && !a.source.empty())
+    return Error{"calibrate --live: give --config or --source, not both"};
   if (!a.source.empty()) {
-    if (a.source.rfind("replay:", 0) != 0) return Error{"--source " + a.source + ": expects replay:REC.db"};
+    if (a.source.rfind("replay:", 0) != 0)
+      return Error{"--source " + a.source + ": expects replay:REC.db"};
     auto replay = open_replay_source(a.source.substr(7), 1000.0, false);  // as fast as it reads
     if (!replay.ok()) return Error{"--source " + a.source + ": " + replay.error()};
     return live_source(a, *replay.value().source, replay.value().sensor_model);
@@ -142,7 +157,8 @@ Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
   auto cfg = load_config(a.config);
   if (!cfg.ok()) return Error{cfg.error()};
   if (!cfg.value().has_device)
-    return Error{a.config + ": no [device] table: calibrate --live reads the board's sensor "
+    return Error{a.config +
+                 ": no [device] table: calibrate --live reads the board's sensor "
                  "(configs/device-icm42688.toml); without --config a simulated person is used"};
   auto opened = open_device_source(cfg.value().device);
   if (!opened.ok()) return Error{a.config + ": [device]: " + opened.error()};

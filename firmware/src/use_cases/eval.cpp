@@ -29,7 +29,8 @@ Result<EvalReport> evaluate_recording(const EvalRequest& request) {
   EvalOptions options;
   options.alignment = request.alignment;
   std::optional<std::string> truth_fields;
-  if (auto it = meta.value.find(rec::meta_key::kTruthFields); it != meta.value.end()) truth_fields = it->second;
+  if (auto it = meta.value.find(rec::meta_key::kTruthFields); it != meta.value.end())
+    truth_fields = it->second;
   options.truth_has_at_rest = truth_fields_include_at_rest(truth_fields);
   auto segments = reader.read_segments();
   if (!segments.ok) return Error{segments.message};
@@ -40,7 +41,8 @@ Result<EvalReport> evaluate_recording(const EvalRequest& request) {
   // Smoothed = the filtered estimates with the smoothed rows in their place; a segment whose
   // smoothing was rejected keeps its filtered rows (so all rejected: smoothed = filtered).
   std::optional<std::vector<rec::EstimateRow>> merged;
-  if (!smoothed.value.empty() || !segments.value.empty()) merged = merge_smoothed(estimates.value, smoothed.value);
+  if (!smoothed.value.empty() || !segments.value.empty())
+    merged = merge_smoothed(estimates.value, smoothed.value);
 
   // The dataset's own metric (PyShoe ARMSE, x-io loop closure, BROAD), chosen by meta `dataset`.
   auto dataset = dataset_report(meta.value, truth.value, estimates.value, merged);
@@ -53,13 +55,16 @@ Result<EvalReport> evaluate_recording(const EvalRequest& request) {
     report.dataset->rejected_segments = rejected;
   }
   if (report.dataset && !segments.value.empty())
-    report.dataset->notes.push_back("smoothing rejected (diverged) on " + std::to_string(rejected) + " of " +
-                                    std::to_string(segments.value.size()) +
-                                    " segments (events smoother_rejected): those keep the filtered estimate");
+    report.dataset->notes.push_back(
+        "smoothing rejected (diverged) on " + std::to_string(rejected) + " of " +
+        std::to_string(segments.value.size()) +
+        " segments (events smoother_rejected): those keep the filtered estimate");
 
   if (truth.value.empty() && report.dataset) {  // x-io: no trajectory, only the loop closure
     if (estimates.value.empty())
-      return Error{in + ": the recording has no estimates: run `jumptrack filter IN.db -o OUT.db` first and evaluate OUT.db"};
+      return Error{in +
+                   ": the recording has no estimates: run `jumptrack filter IN.db -o OUT.db` first "
+                   "and evaluate OUT.db"};
     report.has_truth = false;
     return report;
   }

@@ -36,11 +36,14 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   if (auto s = reader.open(a.in); !s.ok) return Error{s.message};
   if (auto s = reader.check_imu_not_empty(); !s.ok) return Error{s.message};
   if (static_cast<int>(a.calibration_from_truth) + static_cast<int>(a.calibrate) +
-          static_cast<int>(!a.calibration.empty()) > 1)
+          static_cast<int>(!a.calibration.empty()) >
+      1)
     return Error{"use one of --calibration FILE, --calibrate and --calibration-from-truth"};
   if (a.original_derivation && (a.calibration_from_truth || a.calibrate || !a.calibration.empty()))
-    return Error{"--original-derivation is the seed's filter without calibration: it cannot be combined with "
-                 "--calibration, --calibrate or --calibration-from-truth"};
+    return Error{
+        "--original-derivation is the seed's filter without calibration: it cannot be combined "
+        "with "
+        "--calibration, --calibrate or --calibration-from-truth"};
   if (a.original_derivation) apply_original_derivation(cfg);
   std::optional<CalibrationRecord> calibration;
   if (!a.calibration.empty()) {
@@ -50,7 +53,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   }
   if (a.calibration_from_truth) {
     auto errors = reader.true_sensor_errors();
-    if (!errors.ok) return Error{errors.message + " (--calibration-from-truth needs a simulated recording)"};
+    if (!errors.ok)
+      return Error{errors.message + " (--calibration-from-truth needs a simulated recording)"};
     apply_known_sensor_errors(errors.value, cfg.filter);
   }
   auto imu = reader.read_imu();
@@ -61,13 +65,16 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     if (!truth.ok) return Error{truth.message};
     if (truth.value.size() != imu.value.size())
       return Error{a.in + ": --rest-from-truth needs one truth row per imu sample (found " +
-                   std::to_string(truth.value.size()) + " truth rows, " + std::to_string(imu.value.size()) +
-                   " imu samples): use a simulated recording or an import with labels (jumptrack import pyshoe|broad)"};
+                   std::to_string(truth.value.size()) + " truth rows, " +
+                   std::to_string(imu.value.size()) +
+                   " imu samples): use a simulated recording or an import with labels (jumptrack "
+                   "import pyshoe|broad)"};
     for (std::size_t k = 0; k < imu.value.size(); ++k) {
       if (truth.value[k].time_ns != imu.value[k].time_ns)
         return Error{a.in + ": --rest-from-truth: truth row " + std::to_string(k) + " is at " +
                      std::to_string(truth.value[k].time_ns) + " ns, imu sample at " +
-                     std::to_string(imu.value[k].time_ns) + " ns: the truth must be sampled with the imu"};
+                     std::to_string(imu.value[k].time_ns) +
+                     " ns: the truth must be sampled with the imu"};
       rest_labels.push_back(truth.value[k].at_rest);
     }
   }
@@ -80,8 +87,9 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     calibration = make_record(r.value, sensor.ok ? sensor.value : "unknown", a.in);
     if (a.note) {
       char line[512];
-      std::snprintf(line, sizeof line, "calibrated from %d static poses of %s: residual RMS %.5f m/s^2",
-                    r.value.poses, a.in.c_str(), r.value.residual_rms_mps2);
+      std::snprintf(line, sizeof line,
+                    "calibrated from %d static poses of %s: residual RMS %.5f m/s^2", r.value.poses,
+                    a.in.c_str(), r.value.residual_rms_mps2);
       a.note(line);
     }
   }
@@ -93,7 +101,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
         std::abs(t_c - calibration->temperature_c) > a.max_temperature_diff_c) {
       char line[1024];
       std::snprintf(line, sizeof line,
-                    "%s was recorded at %.1f C, the calibration at %.1f C (more than %.1f C apart): biases drift "
+                    "%s was recorded at %.1f C, the calibration at %.1f C (more than %.1f C "
+                    "apart): biases drift "
                     "with temperature; calibrate at this temperature",
                     a.in.c_str(), t_c, calibration->temperature_c, a.max_temperature_diff_c);
       a.warning(line);
@@ -103,14 +112,15 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   rec::RecordingWriter w;
   if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok) return Error{s.message};
   if (auto s = w.copy_from(reader); !s.ok) return Error{s.message};
-  for (const rec::Status& s : {w.set_meta("filter_config_toml", to_toml(cfg)),
-                               w.set_meta("filter_software_version", software_version()),
-                               w.set_meta("filter_calibration", a.calibration_from_truth ? "truth"
-                                                                : a.calibrate            ? "self"
-                                                                : !a.calibration.empty() ? a.calibration
-                                                                                         : "none"),
-                               w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
-                               w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")}) {
+  for (const rec::Status& s :
+       {w.set_meta("filter_config_toml", to_toml(cfg)),
+        w.set_meta("filter_software_version", software_version()),
+        w.set_meta("filter_calibration", a.calibration_from_truth ? "truth"
+                                         : a.calibrate            ? "self"
+                                         : !a.calibration.empty() ? a.calibration
+                                                                  : "none"),
+        w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
+        w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")}) {
     if (!s.ok) return Error{s.message};
   }
 

@@ -15,12 +15,15 @@ Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
   if (!format.ok) return Error{format.message};
   rec::ImportOptions o;
   o.pyshoe_rest_label = a.rest_label;
-  if (format.value != rec::ImportFormat::kCsv && (!a.columns.empty() || a.accel_scale || a.rate_scale))
+  if (format.value != rec::ImportFormat::kCsv &&
+      (!a.columns.empty() || a.accel_scale || a.rate_scale))
     return Error{"--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only"};
   for (const auto& kv : a.columns) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
-      return Error{"--column '" + kv + "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)"};
+      return Error{
+          "--column '" + kv +
+          "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)"};
     o.csv_column_map.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
   }
   if (a.accel_scale) o.csv_accel_scale = *a.accel_scale;
@@ -32,14 +35,16 @@ Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
     if (eq == std::string::npos || eq == 0)
       return Error{"--meta '" + kv + "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P"};
     const std::string key = kv.substr(0, eq);
-    if (key == rec::meta_key::kFormatVersion) return Error{"--meta format_version: managed by the writer, cannot be set"};
+    if (key == rec::meta_key::kFormatVersion)
+      return Error{"--meta format_version: managed by the writer, cannot be set"};
     rec::set_import_meta(data.value, key, kv.substr(eq + 1));
   }
   if (auto s = rec::write_import(data.value, a.out, a.overwrite); !s.ok) return Error{s.message};
   return rec::summarize_import(data.value);
 }
 
-Result<std::vector<std::string>> export_recording(const std::string& in, const std::string& dir, bool overwrite) {
+Result<std::vector<std::string>> export_recording(const std::string& in, const std::string& dir,
+                                                  bool overwrite) {
   rec::CsvOptions o;
   o.overwrite = overwrite;
   auto r = rec::export_csv(in, dir, o);
@@ -56,7 +61,8 @@ Result<SegmentsReport> segments_of_recording(const std::string& in) {
   }
   auto estimates = reader.count_rows(rec::Table::kEstimate);
   if (!estimates.ok) return Error{estimates.message};
-  if (estimates.value == 0) return Error{in + " has no estimates: run `jumptrack filter " + in + " -o OUT.db` first"};
+  if (estimates.value == 0)
+    return Error{in + " has no estimates: run `jumptrack filter " + in + " -o OUT.db` first"};
   SegmentsReport report;
   auto segments = reader.read_segments();
   if (!segments.ok) return Error{segments.message};

@@ -29,7 +29,8 @@ bool exists(const std::string& path) {
 std::string part_of(const std::string& path, int part) {
   if (part == 0) return path;
   const std::string stem = path.size() > 3 && path.compare(path.size() - 3, 3, ".db") == 0
-                               ? path.substr(0, path.size() - 3) : path;
+                               ? path.substr(0, path.size() - 3)
+                               : path;
   return stem + "-part" + std::to_string(part) + ".db";
 }
 
@@ -63,11 +64,14 @@ rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
 Result<RunReport> run_device(const RunRequest& a) {
   AppConfig c = a.config;
   if (a.source.empty() && !c.has_device)
-    return Error{"nothing to read: give --config device.toml with a [device] table (configs/device-icm42688.toml), "
-                "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db"};
+    return Error{
+        "nothing to read: give --config device.toml with a [device] table "
+        "(configs/device-icm42688.toml), "
+        "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db"};
   const bool is_sim = a.source.rfind("sim:", 0) == 0, is_replay = a.source.rfind("replay:", 0) == 0;
   if (!a.source.empty() && !is_sim && !is_replay)
-    return Error{"--source " + a.source + ": expects sim:cube, sim:jump, sim:static or replay:REC.db"};
+    return Error{"--source " + a.source +
+                 ": expects sim:cube, sim:jump, sim:static or replay:REC.db"};
 
   // The source, before any file is created: a bad configuration loses nothing.
   std::unique_ptr<hal::ImuSource> source;
@@ -87,7 +91,7 @@ Result<RunReport> run_device(const RunRequest& a) {
       eo.device.chip = hal::ChipKind::kMpu6050;
     } else {
       return Error{"--source " + a.source + ": sim.sensor = '" + c.sim.sensor +
-                  "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\""};
+                   "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\""};
     }
     eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
     eo.real_time = !a.as_fast_as_possible;
@@ -96,7 +100,8 @@ Result<RunReport> run_device(const RunRequest& a) {
     emulated = created.value.get();
     source = std::move(created.value);
     sensor_model = c.sim.sensor;
-    if (a.as_fast_as_possible) c.run.realtime = false;  // SCHED_FIFO on a busy loop would starve the host
+    if (a.as_fast_as_possible)
+      c.run.realtime = false;  // SCHED_FIFO on a busy loop would starve the host
   } else if (is_replay) {
     // A recording's imu table through the same loop, paced by its own time stamps.
     auto replay = open_replay_source(a.source.substr(7), c.sim.rate_hz, !a.as_fast_as_possible);
@@ -117,7 +122,8 @@ Result<RunReport> run_device(const RunRequest& a) {
   if (!c.run.calibration.empty()) {
     std::string path = c.run.calibration;
     const std::size_t slash = c.source_path.rfind('/');
-    if (path.front() != '/' && slash != std::string::npos) path = c.source_path.substr(0, slash + 1) + path;
+    if (path.front() != '/' && slash != std::string::npos)
+      path = c.source_path.substr(0, slash + 1) + path;
     auto cal = load_calibration(path);
     if (!cal.ok()) return Error{c.source_path + ": key 'run.calibration': " + cal.error()};
     apply_calibration(cal.value(), c.filter, c.init);
@@ -126,8 +132,8 @@ Result<RunReport> run_device(const RunRequest& a) {
     }
     if (a.note) {
       char line[1024];
-      std::snprintf(line, sizeof line, "calibration %s applied (%d poses, %s)", path.c_str(), cal.value().poses,
-                    cal.value().date_utc.c_str());
+      std::snprintf(line, sizeof line, "calibration %s applied (%d poses, %s)", path.c_str(),
+                    cal.value().poses, cal.value().date_utc.c_str());
       a.note(line);
     }
   }
@@ -146,11 +152,15 @@ Result<RunReport> run_device(const RunRequest& a) {
     const std::string dir = c.log.dir;
     path_for_part = [dir, id, counter](int part) { return run_name(dir, id, counter + part); };
   } else {
-    return Error{"no output: give -o RUN.db, or set log.dir (names run-<bootid>-<counter>.db) or log.path in the "
-                "configuration"};
+    return Error{
+        "no output: give -o RUN.db, or set log.dir (names run-<bootid>-<counter>.db) or log.path "
+        "in the "
+        "configuration"};
   }
   first = path_for_part(0);
-  if (exists(first)) return Error{first + " exists: recordings are never overwritten; choose another -o or remove it"};
+  if (exists(first))
+    return Error{first +
+                 " exists: recordings are never overwritten; choose another -o or remove it"};
   if (auto s = check_free_space(first, c.log.min_free_mb); !s.ok()) return Error{s.error()};
 
   if (a.before_loop) a.before_loop();
@@ -169,10 +179,14 @@ Result<RunReport> run_device(const RunRequest& a) {
   const double rate_hz = source->nominal_rate_hz();
   o.write_meta = [&](rec::RecordingWriter& w) {
     for (const rec::Status& s :
-         {w.set_meta(rec::meta_key::kSource, sim ? "sim" : is_replay ? "replay" : "board"), w.set_meta(rec::meta_key::kSensorModel, sensor_model),
-          w.set_meta(rec::meta_key::kNominalRateHz, rate_hz), w.set_meta(rec::meta_key::kConfigToml, toml),
-          w.set_meta(rec::meta_key::kSoftwareVersion, software_version()), w.set_meta("run_boot_id", id),
-          w.set_meta("sim_motion", sim ? motion : std::string())})
+         {w.set_meta(rec::meta_key::kSource, sim         ? "sim"
+                                             : is_replay ? "replay"
+                                                         : "board"),
+          w.set_meta(rec::meta_key::kSensorModel, sensor_model),
+          w.set_meta(rec::meta_key::kNominalRateHz, rate_hz),
+          w.set_meta(rec::meta_key::kConfigToml, toml),
+          w.set_meta(rec::meta_key::kSoftwareVersion, software_version()),
+          w.set_meta("run_boot_id", id), w.set_meta("sim_motion", sim ? motion : std::string())})
       if (!s.ok) return s;
     return rec::Status{};
   };
@@ -180,7 +194,8 @@ Result<RunReport> run_device(const RunRequest& a) {
   if (r.exit_code != 0) return Error{r.error};
   if (emulated) {
     for (int part = 0; part < r.files; ++part) {
-      if (auto s = append_truth(path_for_part(part), emulated->simulation()); !s.ok) return Error{s.message};
+      if (auto s = append_truth(path_for_part(part), emulated->simulation()); !s.ok)
+        return Error{s.message};
     }
   }
   return RunReport{first, r};

@@ -37,7 +37,8 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
   if (a.through_chip) {
     sim::EmulatedChipOptions eo;
     eo.sim = o;
-    eo.device.chip = *a.through_chip == "icm42688" ? hal::ChipKind::kIcm42688 : hal::ChipKind::kMpu6050;
+    eo.device.chip =
+        *a.through_chip == "icm42688" ? hal::ChipKind::kIcm42688 : hal::ChipKind::kMpu6050;
     eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
     if (static_cast<double>(eo.device.odr_hz) != c.sim.rate_hz)
       return Error{"--through-chip needs an integer --rate-hz the chip supports"};
@@ -45,7 +46,8 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
     if (!created.ok) return Error{created.message};
     chip = std::move(created.value);
     char line[256];
-    if (hal::Status s = chip->start(); !s.ok()) return Error{hal::format_status(s, line, sizeof line)};
+    if (hal::Status s = chip->start(); !s.ok())
+      return Error{hal::format_status(s, line, sizeof line)};
     hal::ImuSample batch[128];
     for (;;) {
       hal::SourceRead got;
@@ -72,7 +74,8 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
   };
   bool ok = check(w.set_meta("source", chip ? "sim-through-chip" : "sim")) &&
             (!chip || check(w.set_meta("chip", chip->name()))) &&
-            (!chip || check(w.set_meta("chip_lost_samples", static_cast<std::int64_t>(chip->lost_samples())))) &&
+            (!chip || check(w.set_meta("chip_lost_samples",
+                                       static_cast<std::int64_t>(chip->lost_samples())))) &&
             check(w.set_meta("sim_motion", c.sim.motion)) &&
             check(w.set_meta("sensor_model", c.sim.sensor)) &&
             check(w.set_meta("nominal_rate_hz", c.sim.rate_hz)) &&
@@ -87,8 +90,10 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
   for (size_t i = 0; ok && i < chip_events.size(); ++i) {
     const hal::SourceEvent& e = chip_events[i];
     char text[256];
-    if (e.status.ok()) std::snprintf(text, sizeof text, "lost %u", static_cast<unsigned>(e.lost_samples));
-    else hal::format_status(e.status, text, sizeof text);
+    if (e.status.ok())
+      std::snprintf(text, sizeof text, "lost %u", static_cast<unsigned>(e.lost_samples));
+    else
+      hal::format_status(e.status, text, sizeof text);
     ok = check(w.add_event(e.time_ns, hal::source_event_name(e.kind), text));
   }
   for (size_t i = 0; ok && i < r.truth.size(); ++i) ok = check(w.add_truth(r.truth[i]));

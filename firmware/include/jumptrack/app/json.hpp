@@ -57,11 +57,15 @@ class Writer {
   Writer& null();
   /// A value that is already JSON text (e.g. another writer's result).
   Writer& raw(std::string_view json_text);
-  /// Members that are already JSON text (`"k": v, ...`, a fragment) appended inside the open object.
+  /// Members that are already JSON text (`"k": v, ...`, a fragment) appended inside the open
+  /// object.
   Writer& raw_members(std::string_view members);
 
   /// key(name).value(v) in one call.
-  template <class T> Writer& member(std::string_view name, const T& v) { return key(name).value(v); }
+  template <class T>
+  Writer& member(std::string_view name, const T& v) {
+    return key(name).value(v);
+  }
   Writer& member(std::string_view name, double v, NumberFormat f) { return key(name).value(v, f); }
 
   const std::string& str() const { return text_; }
@@ -72,7 +76,8 @@ class Writer {
   std::string text_;
   Spacing spacing_;
   NumberFormat numbers_;
-  std::vector<bool> first_;  ///< per open container (the bottom one is the top level): no member yet
+  std::vector<bool>
+      first_;  ///< per open container (the bottom one is the top level): no member yet
   bool after_key_ = false;
 };
 

@@ -72,10 +72,10 @@ struct SimRequest {
 };
 
 struct SimReport {
-  std::size_t samples = 0;        ///< in the recording
-  std::size_t truth_rows = 0;     ///< simulated
-  std::string chip;               ///< empty: not through a chip
-  std::uint64_t lost_samples = 0; ///< by the chip
+  std::size_t samples = 0;         ///< in the recording
+  std::size_t truth_rows = 0;      ///< simulated
+  std::string chip;                ///< empty: not through a chip
+  std::uint64_t lost_samples = 0;  ///< by the chip
   std::size_t chip_events = 0;
 };
 
@@ -120,7 +120,8 @@ std::string evaluation_to_table(const EvalReport& report);
 // ---- export, segments -------------------------------------------------------------------------
 
 /// The CSV files written, one per table.
-Result<std::vector<std::string>> export_recording(const std::string& in, const std::string& dir, bool overwrite);
+Result<std::vector<std::string>> export_recording(const std::string& in, const std::string& dir,
+                                                  bool overwrite);
 
 struct SegmentsReport {
   std::vector<rec::SegmentRow> segments;
