@@ -38,6 +38,9 @@ MOVES = [
     ("firmware/src/main.cpp", "firmware/cli/main.cpp"),
     # app::Result until the one result type (core/result.hpp) replaces it: analysis uses it too
     ("firmware/include/jumptrack/app/status.hpp", "analysis/include/jumptrack/analysis/app_status.hpp"),
+    # the one JSON writer: eval (analysis) and the dataset metrics use it as well as firmware
+    ("firmware/include/jumptrack/app/json.hpp", "analysis/include/jumptrack/analysis/json.hpp"),
+    ("firmware/src/json.cpp", "analysis/src/json.cpp"),
 ]
 CLI_DIR_OLD, CLI_DIR_NEW = "firmware/src/cli", "firmware/cli"
 
