@@ -10,12 +10,6 @@ namespace {
 
 bool all_finite(const Vec3<float>& v) { return v.allFinite(); }
 
-// Indices of P that a predict step changes through F (q, v, p); the others change only by Q.
-constexpr int kChangedByF[] = {0, 1, 2, 3, 7, 8, 9, 10, 11, 12};
-static_assert(kQuat.offset == 0 && kVel.offset == 7 && kPos.offset == 10,
-              "kChangedByF follows the state layout");
-
-
 }  // namespace
 
 Ekf::Ekf(const FilterParams& params) { set_params(params); reset(); }
@@ -33,12 +27,7 @@ void Ekf::set_params(const FilterParams& params) {
 }
 
 void Ekf::reset() {
-  for (int i = 0; i < kSize; ++i) x_(i) = static_cast<float>(params_.initial.x0[i]);
-  P_.setZero();
-  for (int i = 0; i < kSize; ++i) {
-    const float s = static_cast<float>(params_.initial.sigma0[i]);
-    P_(i, i) = s * s;
-  }
+  model::initial_state<float>(params_.initial, x_, P_);
   counters_ = FilterCounters();
 }
 
@@ -50,84 +39,16 @@ unsigned Ekf::predict(float dt_s) {
   }
   if (dt_s == 0.0f) return kStatusOk;
 
-  const Vec4<float> q = x_.segment<4>(kQuat.offset);
-  const Vec3<float> w = x_.segment<3>(kRate.offset);
-  const Vec3<float> a = x_.segment<3>(kAccel.offset);
-  const Vec3<float> v = x_.segment<3>(kVel.offset);
-  const model::QuatPropagation<float> qp = model::propagate_quat<float>(q, w, dt_s, params_.variant);
-  const float half_dt2 = 0.5f * dt_s * dt_s;
-  // F21's position-acceleration entry: dt^2/2, or the seed's printed dt^2 (errata item 3).
-  const float pos_accel = params_.variant == ModelVariant::kOriginalDerivation ? dt_s * dt_s : half_dt2;
-
-  const float decay = model::accel_decay<float>(params_.process, dt_s);
-
-  // x = f(x)
-  x_.segment<4>(kQuat.offset) = qp.q_next;
-  x_.segment<3>(kAccel.offset) = decay * a;
-  x_.segment<3>(kVel.offset) = v + dt_s * a;
-  x_.segment<3>(kPos.offset) += dt_s * v + half_dt2 * a;
-
-  // P = F P F^T with F = I except F11, F12 (q rows) and the dt, dt^2/2 blocks (v, p rows):
-  // row pass (F P) then column pass ((F P) F^T), touching only the rows/columns F changes.
-  {
-    const Eigen::Matrix<float, 4, kSize> rows_q =
-        qp.J_q_q * P_.middleRows<4>(kQuat.offset) + qp.J_q_w * P_.middleRows<3>(kRate.offset);
-    P_.middleRows<3>(kPos.offset) +=
-        dt_s * P_.middleRows<3>(kVel.offset) + pos_accel * P_.middleRows<3>(kAccel.offset);
-    P_.middleRows<3>(kVel.offset) += dt_s * P_.middleRows<3>(kAccel.offset);
-    P_.middleRows<4>(kQuat.offset) = rows_q;
-    if (decay != 1.0f) P_.middleRows<3>(kAccel.offset) *= decay;  // after v and p read them
-  }
-  {
-    const Eigen::Matrix<float, kSize, 4> cols_q =
-        P_.middleCols<4>(kQuat.offset) * qp.J_q_q.transpose() +
-        P_.middleCols<3>(kRate.offset) * qp.J_q_w.transpose();
-    P_.middleCols<3>(kPos.offset) +=
-        dt_s * P_.middleCols<3>(kVel.offset) + pos_accel * P_.middleCols<3>(kAccel.offset);
-    P_.middleCols<3>(kVel.offset) += dt_s * P_.middleCols<3>(kAccel.offset);
-    P_.middleCols<4>(kQuat.offset) = cols_q;
-    if (decay != 1.0f) P_.middleCols<3>(kAccel.offset) *= decay;
-  }
-  // The two passes round differently: take the column-pass values for both halves.
-  for (int i : kChangedByF) P_.row(i) = P_.col(i).transpose();
-  if (decay != 1.0f)
-    for (int i = kAccel.offset; i < kAccel.end(); ++i) P_.row(i) = P_.col(i).transpose();
-
-  // P += Q (same blocks as model::process_noise, added in place).
-  const model::StepNoise<float> s = model::step_noise<float>(params_.process, dt_s);
-  const Mat43<float> G_q = (0.5f * dt_s) * quat_xi(q);
-  const Mat4<float> Q_qq = s.rate * G_q * G_q.transpose();
-  P_.block<4, 4>(kQuat.offset, kQuat.offset) += 0.5f * (Q_qq + Q_qq.transpose());
-  if (s.cross_term) {
-    P_.block<4, 3>(kQuat.offset, kRate.offset) += s.rate * G_q;
-    P_.block<3, 4>(kRate.offset, kQuat.offset) += s.rate * G_q.transpose();
-  }
-  const float gains[3] = {1.0f, dt_s, half_dt2};
-  const int offs[3] = {kAccel.offset, kVel.offset, kPos.offset};
-  for (int i = 0; i < 3; ++i) {
-    for (int j = i; j < 3; ++j) {
-      const float qij = s.accel * gains[i] * gains[j];  // once per pair: P stays symmetric
-      for (int k = 0; k < 3; ++k) {
-        P_(offs[i] + k, offs[j] + k) += qij;
-        if (j != i) P_(offs[j] + k, offs[i] + k) += qij;
-      }
-    }
-  }
-  if (s.vel > 0.0f) {  // velocity noise option: off by default, so the default arithmetic is unchanged
-    const model::VelocityNoise<float> qv = model::velocity_noise<float>(s.vel, dt_s);
-    for (int k = 0; k < 3; ++k) {
-      P_(kVel.offset + k, kVel.offset + k) += qv.vv;
-      P_(kVel.offset + k, kPos.offset + k) += qv.vp;
-      P_(kPos.offset + k, kVel.offset + k) += qv.vp;
-      P_(kPos.offset + k, kPos.offset + k) += qv.pp;
-    }
-  }
-  for (int k = 0; k < 3; ++k) {
-    P_(kRate.offset + k, kRate.offset + k) += s.rate;
-    P_(kBiasAccel.offset + k, kBiasAccel.offset + k) += s.bias_accel;
-    P_(kBiasRate.offset + k, kBiasRate.offset + k) += s.bias_rate;
-    P_(kScaleAccel.offset + k, kScaleAccel.offset + k) += s.scale_accel;
-  }
+  // The model's blocks (docs/filter.md#where-the-model-lives), built at the prior state.
+  const model::StateTransition<float> F =
+      model::state_transition<float>(x_, dt_s, params_.variant, params_.process);
+  model::transition_in_place<float>(F, x_);
+  // P = F P F^T: row pass (F P) then column pass ((F P) F^T), touching only the rows and
+  // columns F changes; the two passes round differently: the column-pass values for both halves.
+  model::apply_from_left<Layout>(F, P_);
+  model::apply_transpose_from_right<Layout>(F, P_);
+  model::mirror_changed<Layout>(F, model::KeepPass::kColumns, P_);
+  model::add_process_noise<Layout>(F, params_.process, P_);
   return kStatusOk;
 }
 

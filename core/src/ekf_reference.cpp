@@ -14,12 +14,11 @@ using Eigen::VectorXd;
 EkfReference::EkfReference(const FilterParams& params) : params_(params) { reset(); }
 
 void EkfReference::reset() {
-  x_ = VectorXd(kSize);
-  P_ = MatrixXd::Zero(kSize, kSize);
-  for (int i = 0; i < kSize; ++i) {
-    x_(i) = params_.initial.x0[i];
-    P_(i, i) = params_.initial.sigma0[i] * params_.initial.sigma0[i];
-  }
+  model::StateVec<double> x0;
+  model::StateMat<double> P0;
+  model::initial_state<double>(params_.initial, x0, P0);
+  x_ = x0;
+  P_ = P0;
   counters_ = FilterCounters();
 }
 
@@ -30,10 +29,9 @@ unsigned EkfReference::predict(double dt_s) {
   }
   if (dt_s == 0.0) return kStatusOk;
   const model::StateVec<double> x = x_;
-  const double decay = model::accel_decay<double>(params_.process, dt_s);
-  const MatrixXd F = model::J_f_x<double>(x, dt_s, params_.variant, decay);
+  const MatrixXd F = model::J_f_x<double>(x, dt_s, params_.variant, params_.process);
   const MatrixXd Q = model::process_noise<double>(x, dt_s, params_.process);
-  x_ = model::transition<double>(x, dt_s, decay);
+  x_ = model::transition<double>(x, dt_s, params_.process);
   P_ = F * P_ * F.transpose() + Q;
   return kStatusOk;
 }

@@ -62,20 +62,6 @@ using ErrMat = RtsSmoother::ErrMat;
 using Mat3d = Mat3<double>;
 using Mat43d = Mat43<double>;
 
-// Tangent-space indices: the attitude error takes 0-2, every other block moves down by one
-// (the quaternion's 4 entries become 3).
-constexpr int tangent_offset(Block b) { return b.offset - 1; }
-constexpr int kEAtt = 0;
-constexpr int kEAccel = tangent_offset(kAccel);
-constexpr int kEVel = tangent_offset(kVel);
-constexpr int kEPos = tangent_offset(kPos);
-constexpr int kERate = tangent_offset(kRate);
-static_assert(kQuat.offset == 0 && kQuat.size == 4, "the tangent map replaces the first 4 entries");
-
-// Rows (and columns) of the tangent covariance that F_e changes: attitude, velocity, position.
-constexpr int kChangedByF[] = {kEAtt, kEAtt + 1, kEAtt + 2, kEVel, kEVel + 1, kEVel + 2,
-                               kEPos, kEPos + 1, kEPos + 2};
-
 // P M P^T = L D L^T with symmetric (diagonal) pivoting, M symmetric positive semi-definite.
 // Left-looking with the running diagonal of the Schur complement, as LAPACK dpstf2: each step
 // takes the largest remaining diagonal as pivot and stops when it is at or below
@@ -153,102 +139,55 @@ void factor_pivoted_ldlt(const ErrMat& M, double rel_threshold, PivotedLdlt& f) 
 }  // namespace
 
 RtsSmoother::ErrMat RtsSmoother::to_tangent(const Vec25d& x, const Mat25d& P) {
-  // T = blockdiag(2 Xi^T, I21): only the attitude rows and columns are transformed.
-  const Mat43d xi2 = 2.0 * quat_xi<double>(x.segment<4>(kQuat.offset));
+  // T = blockdiag(tangent_map(q), I21): only the attitude rows and columns are transformed.
+  constexpr int kRest = kErr - tangent::kAtt.size;
+  static_assert(kRest == kSize - kQuat.size, "the blocks after the attitude are the state's");
+  const model::Mat34<double> T_att = model::tangent_map<double>(x.segment<4>(kQuat.offset));
   ErrMat Pe;
-  Pe.bottomRightCorner<kErr - 3, kErr - 3>() = P.bottomRightCorner<kSize - 4, kSize - 4>();
-  const Eigen::Matrix<double, 3, kSize - 4> top = xi2.transpose() * P.block<4, kSize - 4>(0, 4);
-  Pe.topRightCorner<3, kErr - 3>() = top;
-  Pe.bottomLeftCorner<kErr - 3, 3>() = top.transpose();
-  const Mat3d att = xi2.transpose() * P.topLeftCorner<4, 4>() * xi2;
+  Pe.bottomRightCorner<kRest, kRest>() = P.bottomRightCorner<kRest, kRest>();
+  const Eigen::Matrix<double, 3, kRest> top = T_att * P.block<4, kRest>(kQuat.offset, kQuat.end());
+  Pe.topRightCorner<3, kRest>() = top;
+  Pe.bottomLeftCorner<kRest, 3>() = top.transpose();
+  const Mat3d att = T_att * P.topLeftCorner<4, 4>() * T_att.transpose();
   Pe.topLeftCorner<3, 3>() = 0.5 * (att + att.transpose());
   return Pe;
 }
 
 Eigen::Matrix<float, kSize, 1> RtsSmoother::full_variance(const Vec25d& x, const ErrMat& Ps) {
-  // B = blockdiag(Xi / 2, I21): diag(B Ps B^T) is diag(Ps) outside the quaternion.
-  const Mat43d xi_half = 0.5 * quat_xi<double>(x.segment<4>(kQuat.offset));
-  const Mat43d xi_P = xi_half * Ps.topLeftCorner<3, 3>();
+  // B = blockdiag(tangent_lift(q), I21): diag(B Ps B^T) is diag(Ps) outside the quaternion.
+  const Mat43d B_att = model::tangent_lift<double>(x.segment<4>(kQuat.offset));
+  const Mat43d B_P = B_att * Ps.topLeftCorner<3, 3>();
   Eigen::Matrix<float, kSize, 1> var;
-  for (int i = 0; i < 4; ++i) var(i) = static_cast<float>(xi_P.row(i).dot(xi_half.row(i)));
-  for (int i = 4; i < kSize; ++i) var(i) = static_cast<float>(Ps(i - 1, i - 1));
+  for (int i = 0; i < kQuat.size; ++i) var(kQuat.offset + i) = static_cast<float>(B_P.row(i).dot(B_att.row(i)));
+  for (int i = tangent::kAtt.end(); i < kErr; ++i)
+    var(i - tangent::kAtt.end() + kQuat.end()) = static_cast<float>(Ps(i, i));
   return var;
 }
 
 void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const ProcessNoise& noise,
                                   const ErrMat& P_e, TangentPrediction& out, bool velocity_reset) {
-  const Vec4<double> q = x_filt.segment<4>(kQuat.offset);
-  const Vec3<double> a = x_filt.segment<3>(kAccel.offset), v = x_filt.segment<3>(kVel.offset);
-  const model::QuatPropagation<double> qp =
-      model::propagate_quat<double>(q, x_filt.segment<3>(kRate.offset), dt_s);
-  // x_pred = f(x_filt), written as model::transition writes it.
+  using TL = tangent::Layout;
+  // The model's blocks (docs/filter.md#where-the-model-lives); the smoother linearises with the
+  // corrected model whatever the forward filter's variant.
+  const model::StateTransition<double> F =
+      model::state_transition<double>(x_filt, dt_s, ModelVariant::kCorrected, noise);
   out.x_pred = x_filt;
-  const double decay = model::accel_decay<double>(noise, dt_s);
-  out.x_pred.segment<4>(kQuat.offset) = qp.q_next;
-  out.x_pred.segment<3>(kAccel.offset) = decay * a;
-  out.x_pred.segment<3>(kVel.offset) = v + dt_s * a;
-  out.x_pred.segment<3>(kPos.offset) = x_filt.segment<3>(kPos.offset) + dt_s * v + 0.5 * dt_s * dt_s * a;
+  model::transition_in_place<double>(F, out.x_pred);
+  // F_e = T(x_pred) F B(x_filt) and the noise input map T(x_pred) G.
+  const model::TangentTransition<double> Fe =
+      model::tangent_transition<double>(F, x_filt.segment<4>(kQuat.offset));
 
-  // F_e = T(x_pred) F B(x_filt) = I except: attitude rows [A_att | .. | A_rate (rate cols)],
-  // velocity rows + dt (accel cols), position rows + dt (vel cols) + dt^2/2 (accel cols),
-  // and the accel block x decay with the mean-reverting option.
-  const Mat43d xi_k = quat_xi<double>(q), xi_p = quat_xi<double>(qp.q_next);
-  const Mat3d A_att = xi_p.transpose() * qp.J_q_q * xi_k;    // (2 Xi_p^T) F11 (Xi_k / 2)
-  const Mat3d A_rate = 2.0 * xi_p.transpose() * qp.J_q_w;    // (2 Xi_p^T) F12
-  const double h = 0.5 * dt_s * dt_s;
-
-  // Column pass: PFt = P_e F_e^T (position before velocity: both read the old columns).
+  // Column pass PFt = P_e F_e^T, then row pass P_pred = F_e PFt; the passes round differently:
+  // the row-pass values for both halves.
   ErrMat& PFt = out.PFt;
   PFt = P_e;
-  PFt.middleCols<3>(kEAtt).noalias() = P_e.middleCols<3>(kEAtt) * A_att.transpose();
-  PFt.middleCols<3>(kEAtt).noalias() += P_e.middleCols<3>(kERate) * A_rate.transpose();
-  PFt.middleCols<3>(kEPos) += dt_s * P_e.middleCols<3>(kEVel) + h * P_e.middleCols<3>(kEAccel);
-  PFt.middleCols<3>(kEVel) += dt_s * P_e.middleCols<3>(kEAccel);
-  if (decay != 1.0) PFt.middleCols<3>(kEAccel) *= decay;  // a_g's own row of F_e
-
-  // Row pass: P_pred = F_e PFt.
+  model::apply_transpose_from_right<TL>(Fe, PFt);
   ErrMat& Pp = out.P_pred;
   Pp = PFt;
-  Pp.middleRows<3>(kEAtt).noalias() = A_att * PFt.middleRows<3>(kEAtt);
-  Pp.middleRows<3>(kEAtt).noalias() += A_rate * PFt.middleRows<3>(kERate);
-  Pp.middleRows<3>(kEPos) += dt_s * PFt.middleRows<3>(kEVel) + h * PFt.middleRows<3>(kEAccel);
-  Pp.middleRows<3>(kEVel) += dt_s * PFt.middleRows<3>(kEAccel);
-  if (decay != 1.0) Pp.middleRows<3>(kEAccel) *= decay;
-  // The passes round differently: take the row-pass values for both halves.
-  for (int i : kChangedByF) Pp.col(i) = Pp.row(i).transpose();
-  if (decay != 1.0)
-    for (int i = kEAccel; i < kEAccel + 3; ++i) Pp.col(i) = Pp.row(i).transpose();
-
-  // + T_p Q T_p^T, the blocks of model::process_noise mapped to the tangent space: the
-  // attitude noise enters through H = 2 Xi_p^T G_q with G_q = (dt/2) Xi_k.
-  const model::StepNoise<double> s = model::step_noise<double>(noise, dt_s);
-  const Mat3d H = 2.0 * xi_p.transpose() * ((0.5 * dt_s) * xi_k);
-  const Mat3d Q_att = s.rate * H * H.transpose();
-  Pp.block<3, 3>(kEAtt, kEAtt) += 0.5 * (Q_att + Q_att.transpose());
-  if (s.cross_term) {
-    Pp.block<3, 3>(kEAtt, kERate) += s.rate * H;
-    Pp.block<3, 3>(kERate, kEAtt) += s.rate * H.transpose();
-  }
-  const double gains[3] = {1.0, dt_s, h};
-  const int offs[3] = {kEAccel, kEVel, kEPos};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int c = 0; c < 3; ++c) Pp(offs[i] + c, offs[j] + c) += s.accel * gains[i] * gains[j];
-  if (s.vel > 0.0) {
-    const model::VelocityNoise<double> qv = model::velocity_noise<double>(s.vel, dt_s);
-    for (int c = 0; c < 3; ++c) {
-      Pp(kEVel + c, kEVel + c) += qv.vv;
-      Pp(kEVel + c, kEPos + c) += qv.vp;
-      Pp(kEPos + c, kEVel + c) += qv.vp;
-      Pp(kEPos + c, kEPos + c) += qv.pp;
-    }
-  }
-  for (int c = 0; c < 3; ++c) {
-    Pp(kERate + c, kERate + c) += s.rate;
-    Pp(tangent_offset(kBiasAccel) + c, tangent_offset(kBiasAccel) + c) += s.bias_accel;
-    Pp(tangent_offset(kBiasRate) + c, tangent_offset(kBiasRate) + c) += s.bias_rate;
-    Pp(tangent_offset(kScaleAccel) + c, tangent_offset(kScaleAccel) + c) += s.scale_accel;
-  }
+  model::apply_from_left<TL>(Fe, Pp);
+  model::mirror_changed<TL>(Fe, model::KeepPass::kRows, Pp);
+  // + T_p Q T_p^T, the blocks of Q in the tangent space.
+  model::add_process_noise<TL>(Fe, noise, Pp);
   if (velocity_reset) {
     // The forward filter re-initialised v at this step (Safeguards::velocity_reset_nis): v is a
     // new variable, independent of x_k. As a transition, v's rows of F are zero and its process
@@ -257,11 +196,12 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
     // reset step does not reach the states before it (they still follow the other states).
     out.x_pred.segment<3>(kVel.offset).setZero();
     for (int c = 0; c < 3; ++c) {
-      const double var = Pp(kEVel + c, kEVel + c);
-      PFt.col(kEVel + c).setZero();
-      Pp.row(kEVel + c).setZero();
-      Pp.col(kEVel + c).setZero();
-      Pp(kEVel + c, kEVel + c) = var;  // any positive value: nothing couples to it
+      const int i = tangent::kVel.offset + c;
+      const double var = Pp(i, i);
+      PFt.col(i).setZero();
+      Pp.row(i).setZero();
+      Pp.col(i).setZero();
+      Pp(i, i) = var;  // any positive value: nothing couples to it
     }
   }
 }

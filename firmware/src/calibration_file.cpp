@@ -344,16 +344,16 @@ void apply_calibration(const CalibrationRecord& c, FilterParams& p, InitOptions&
   for (int i = 0; i < 3; ++i) {
     const std::string a(1, "xyz"[i]);
     if (c.estimated("bias_accel_" + a + "_mps2")) {
-      p.initial.x0[kBiasAccel.offset + i] = c.errors.bias_accel_mps2[i];
-      p.initial.sigma0[kBiasAccel.offset + i] = std::max(kFloor, c.sigma.bias_accel_mps2[i]);
+      p.initial.bias_accel_mps2.value[i] = c.errors.bias_accel_mps2[i];
+      p.initial.bias_accel_mps2.sigma[i] = std::max(kFloor, c.sigma.bias_accel_mps2[i]);
     }
     if (c.estimated("scale_accel_" + a)) {
-      p.initial.x0[kScaleAccel.offset + i] = c.errors.scale_accel[i];
-      p.initial.sigma0[kScaleAccel.offset + i] = std::max(kFloor, c.sigma.scale_accel[i]);
+      p.initial.scale_accel.value[i] = c.errors.scale_accel[i];
+      p.initial.scale_accel.sigma[i] = std::max(kFloor, c.sigma.scale_accel[i]);
     }
     if (c.estimated("bias_rate_" + a + "_radps")) {
-      p.initial.x0[kBiasRate.offset + i] = c.errors.bias_rate_radps[i];
-      p.initial.sigma0[kBiasRate.offset + i] = std::max(kFloor, c.sigma.bias_rate_radps[i]);
+      p.initial.bias_rate_radps.value[i] = c.errors.bias_rate_radps[i];
+      p.initial.bias_rate_radps.sigma[i] = std::max(kFloor, c.sigma.bias_rate_radps[i]);
       init.gyro_bias_from_first_rest = false;
     }
   }

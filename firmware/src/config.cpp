@@ -71,7 +71,7 @@ template <typename Get> Binding string_key(Get get) {
           [get](const AppConfig& c) { return "\"" + get(const_cast<AppConfig&>(c)) + "\""; }};
 }
 
-/// Three entries of a double array (state x0 or sigma0 of one 3-block).
+/// Three entries of a double array (value or sigma of one 3-entry block of the initial state).
 Binding triple_key(double* (*get)(AppConfig&)) {
   return {"an array of 3 numbers",
           [get](const toml::node& n, AppConfig& c) {
@@ -93,16 +93,16 @@ Binding triple_key(double* (*get)(AppConfig&)) {
           }};
 }
 
-/// One number applied to every entry of a block of sigma0 (q, a, v, p, w).
-Binding block_sigma_key(Block block) {
+/// One number applied to every sigma of a block of the initial state (q, a, v, p, w).
+template <int N> Binding block_sigma_key(InitialBlock<N>& (*get)(AppConfig&)) {
   return {"a number",
-          [block](const toml::node& n, AppConfig& c) {
+          [get](const toml::node& n, AppConfig& c) {
             auto v = n.value<double>();
             if (!v || *v < 0) return false;
-            for (int i = block.offset; i < block.end(); ++i) c.filter.initial.sigma0[i] = *v;
+            for (double& s : get(c).sigma) s = *v;
             return true;
           },
-          [block](const AppConfig& c) { return fmt(c.filter.initial.sigma0[block.offset]); }};
+          [get](const AppConfig& c) { return fmt(get(const_cast<AppConfig&>(c)).sigma[0]); }};
 }
 
 /// An integer within [lo, hi] (fixed-size fields of the device table).
@@ -184,17 +184,17 @@ std::map<std::string, Binding> make_bindings() {
     m[mn + "fuse_zero_velocity"] = bool_key(JT_FIELD(filter.measurement.fuse_zero_velocity));
     m[mn + "fuse_zero_rate"] = bool_key(JT_FIELD(filter.measurement.fuse_zero_rate));
     const std::string in = "filter.initial.";
-    m[in + "bias_accel_mps2"] = triple_key([](AppConfig& c) { return c.filter.initial.x0 + state::kBiasAccel.offset; });
-    m[in + "bias_rate_radps"] = triple_key([](AppConfig& c) { return c.filter.initial.x0 + state::kBiasRate.offset; });
-    m[in + "scale_accel"] = triple_key([](AppConfig& c) { return c.filter.initial.x0 + state::kScaleAccel.offset; });
-    m[in + "sigma_bias_accel_mps2"] = triple_key([](AppConfig& c) { return c.filter.initial.sigma0 + state::kBiasAccel.offset; });
-    m[in + "sigma_bias_rate_radps"] = triple_key([](AppConfig& c) { return c.filter.initial.sigma0 + state::kBiasRate.offset; });
-    m[in + "sigma_scale_accel"] = triple_key([](AppConfig& c) { return c.filter.initial.sigma0 + state::kScaleAccel.offset; });
-    m[in + "sigma_quat"] = block_sigma_key(state::kQuat);
-    m[in + "sigma_accel_mps2"] = block_sigma_key(state::kAccel);
-    m[in + "sigma_vel_mps"] = block_sigma_key(state::kVel);
-    m[in + "sigma_pos_m"] = block_sigma_key(state::kPos);
-    m[in + "sigma_rate_radps"] = block_sigma_key(state::kRate);
+    m[in + "bias_accel_mps2"] = triple_key([](AppConfig& c) { return c.filter.initial.bias_accel_mps2.value; });
+    m[in + "bias_rate_radps"] = triple_key([](AppConfig& c) { return c.filter.initial.bias_rate_radps.value; });
+    m[in + "scale_accel"] = triple_key([](AppConfig& c) { return c.filter.initial.scale_accel.value; });
+    m[in + "sigma_bias_accel_mps2"] = triple_key([](AppConfig& c) { return c.filter.initial.bias_accel_mps2.sigma; });
+    m[in + "sigma_bias_rate_radps"] = triple_key([](AppConfig& c) { return c.filter.initial.bias_rate_radps.sigma; });
+    m[in + "sigma_scale_accel"] = triple_key([](AppConfig& c) { return c.filter.initial.scale_accel.sigma; });
+    m[in + "sigma_quat"] = block_sigma_key<4>([](AppConfig& c) -> InitialBlock<4>& { return c.filter.initial.quat; });
+    m[in + "sigma_accel_mps2"] = block_sigma_key<3>([](AppConfig& c) -> InitialBlock<3>& { return c.filter.initial.accel_global_mps2; });
+    m[in + "sigma_vel_mps"] = block_sigma_key<3>([](AppConfig& c) -> InitialBlock<3>& { return c.filter.initial.vel_global_mps; });
+    m[in + "sigma_pos_m"] = block_sigma_key<3>([](AppConfig& c) -> InitialBlock<3>& { return c.filter.initial.pos_global_m; });
+    m[in + "sigma_rate_radps"] = block_sigma_key<3>([](AppConfig& c) -> InitialBlock<3>& { return c.filter.initial.rate_sensor_radps; });
     const std::string sg = "filter.safeguards.";
     m[sg + "max_conditioning_ratio"] = number_key(JT_FIELD(filter.safeguards.max_conditioning_ratio));
     m[sg + "variance_floor"] = number_key(JT_FIELD(filter.safeguards.variance_floor));

@@ -28,13 +28,15 @@ Vec3<float> vec(const float v[3]) { return Vec3<float>(v[0], v[1], v[2]); }
 
 void apply_known_sensor_errors(const SensorErrors& errors, FilterParams& params) {
   const InitialState seed_defaults;
+  InitialState& init = params.initial;
   for (int i = 0; i < 3; ++i) {
-    params.initial.x0[kBiasAccel.offset + i] = errors.bias_accel_mps2[i];
-    params.initial.x0[kBiasRate.offset + i] = errors.bias_rate_radps[i];
-    params.initial.x0[kScaleAccel.offset + i] = errors.scale_accel[i];
+    init.bias_accel_mps2.value[i] = errors.bias_accel_mps2[i];
+    init.bias_rate_radps.value[i] = errors.bias_rate_radps[i];
+    init.scale_accel.value[i] = errors.scale_accel[i];
+    init.bias_accel_mps2.sigma[i] = 0.01 * seed_defaults.bias_accel_mps2.sigma[i];
+    init.bias_rate_radps.sigma[i] = 0.01 * seed_defaults.bias_rate_radps.sigma[i];
+    init.scale_accel.sigma[i] = 0.01 * seed_defaults.scale_accel.sigma[i];
   }
-  for (int i = kBiasAccel.offset; i < kSize; ++i)
-    params.initial.sigma0[i] = 0.01 * seed_defaults.sigma0[i];
 }
 
 void apply_original_derivation(AppConfig& config) {

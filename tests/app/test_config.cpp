@@ -15,7 +15,7 @@ TEST(Config, EmptyFileGivesDefaults) {
   CHECK(c.ok());
   DOUBLES_EQUAL(FilterParams().process.rate_walk_radps_per_sqrts,
                 c.value().filter.process.rate_walk_radps_per_sqrts, 0.0);
-  DOUBLES_EQUAL(0.6, c.value().filter.initial.sigma0[state::kBiasAccel.offset], 0.0);
+  DOUBLES_EQUAL(0.6, c.value().filter.initial.bias_accel_mps2.sigma[0], 0.0);
 }
 
 TEST(Config, KeysOverrideDefaults) {
@@ -28,8 +28,8 @@ TEST(Config, KeysOverrideDefaults) {
   const AppConfig& a = c.value();
   CHECK_FALSE(a.filter.measurement.fuse_zero_rate);
   DOUBLES_EQUAL(0.001, a.filter.measurement.zero_velocity_mps, 0.0);
-  DOUBLES_EQUAL(-0.2, a.filter.initial.x0[state::kBiasAccel.offset + 1], 0.0);
-  for (int i = 0; i < 4; ++i) DOUBLES_EQUAL(0.01, a.filter.initial.sigma0[i], 0.0);
+  DOUBLES_EQUAL(-0.2, a.filter.initial.bias_accel_mps2.value[1], 0.0);
+  for (double s : a.filter.initial.quat.sigma) DOUBLES_EQUAL(0.01, s, 0.0);
   LONGS_EQUAL(10, a.rest.window_samples);
   LONGS_EQUAL(42, a.sim.seed);
   STRCMP_EQUAL("jump", a.sim.motion.c_str());
@@ -183,7 +183,7 @@ TEST(Config, SetOverridesReplaceTheFilesKeys) {
   CHECK_TEXT(c.ok(), c.error().c_str());
   DOUBLES_EQUAL(1e7, c.value().rest.threshold, 0.0);
   LONGS_EQUAL(10, c.value().rest.window_samples);  // not overridden: the file's value stays
-  DOUBLES_EQUAL(0.3, c.value().filter.initial.x0[state::kBiasAccel.offset + 2], 0.0);
+  DOUBLES_EQUAL(0.3, c.value().filter.initial.bias_accel_mps2.value[2], 0.0);
   STRCMP_EQUAL("full", c.value().log.synchronous.c_str());
   CHECK_FALSE(c.value().init.align_from_rest);
   // the last of two overrides of one key wins, as on a command line

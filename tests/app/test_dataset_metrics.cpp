@@ -281,7 +281,12 @@ TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
   const char* trial = "broad_omc/09_undisturbed_fast_rotation_with_breaks_B";
   auto seed_p0 = [](AppConfig& c) {
     const InitialState seed;
-    for (int i = state::kBiasAccel.offset; i < state::kSize; ++i) c.filter.initial.sigma0[i] = seed.sigma0[i];
+    InitialState& init = c.filter.initial;
+    for (int i = 0; i < 3; ++i) {  // the sensor errors' sigma only
+      init.bias_accel_mps2.sigma[i] = seed.bias_accel_mps2.sigma[i];
+      init.bias_rate_radps.sigma[i] = seed.bias_rate_radps.sigma[i];
+      init.scale_accel.sigma[i] = seed.scale_accel.sigma[i];
+    }
   };
   auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", seed_p0);
   if (!r) return;
@@ -319,7 +324,12 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
     // the cause: with the seed's sensor-error P0 the guard rejects segments again
     auto seed = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [](AppConfig& c) {
       const InitialState seed_p0;
-      for (int i = state::kBiasAccel.offset; i < state::kSize; ++i) c.filter.initial.sigma0[i] = seed_p0.sigma0[i];
+      InitialState& init = c.filter.initial;
+      for (int i = 0; i < 3; ++i) {  // the sensor errors' sigma only
+        init.bias_accel_mps2.sigma[i] = seed_p0.bias_accel_mps2.sigma[i];
+        init.bias_rate_radps.sigma[i] = seed_p0.bias_rate_radps.sigma[i];
+        init.scale_accel.sigma[i] = seed_p0.scale_accel.sigma[i];
+      }
     });
     const std::string msg_seed = msg + "; with the seed's P0 " + std::to_string(seed->rejected_segments) + " of " +
                                  std::to_string(seed->segments) + " rejected";

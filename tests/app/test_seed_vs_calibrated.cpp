@@ -17,6 +17,7 @@
 #include "jumptrack/app/eval.hpp"
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/core/calibration.hpp"
+#include "jumptrack/core/model.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -125,17 +126,18 @@ TEST(SeedVsCalibrated, OriginalDerivationFailsCalibratedConverges) {
 // seed (equal to the InitialState defaults), and no initialisation from the first rest.
 TEST(SeedVsCalibrated, OriginalDerivationConfiguration) {
   AppConfig c;
-  c.filter.initial.x0[state::kBiasAccel.offset] = 0.5;  // a calibration applied before is undone
+  c.filter.initial.bias_accel_mps2.value[0] = 0.5;  // a calibration applied before is undone
   apply_original_derivation(c);
   CHECK(c.filter.variant == ModelVariant::kOriginalDerivation);
   CHECK_FALSE(c.init.align_from_rest);
   CHECK_FALSE(c.init.gyro_bias_from_first_rest);
-  const InitialState seed;
-  for (int i = 0; i < state::kSize; ++i) {
-    DOUBLES_EQUAL(seed.x0[i], c.filter.initial.x0[i], 0.0);
-    DOUBLES_EQUAL(seed.sigma0[i], c.filter.initial.sigma0[i], 0.0);
-  }
-  DOUBLES_EQUAL(0.8, c.filter.initial.sigma0[state::kBiasAccel.offset + 2], 0.0);  // the seed's gamma
-  DOUBLES_EQUAL(0.03, c.filter.initial.sigma0[state::kScaleAccel.offset], 0.0);    // kappa
+  model::StateVec<double> seed_x0, x0;
+  model::StateMat<double> seed_P0, P0;
+  model::initial_state<double>(InitialState(), seed_x0, seed_P0);
+  model::initial_state<double>(c.filter.initial, x0, P0);
+  CHECK(x0 == seed_x0);
+  CHECK(P0 == seed_P0);
+  DOUBLES_EQUAL(0.8, c.filter.initial.bias_accel_mps2.sigma[2], 0.0);  // the seed's gamma
+  DOUBLES_EQUAL(0.03, c.filter.initial.scale_accel.sigma[0], 0.0);     // kappa
   CHECK(AppConfig().filter.variant == ModelVariant::kCorrected);
 }

@@ -75,11 +75,13 @@ void check_comparison(double duration_s, bool calibrated, double max_att_deg, do
   params.process.accel_time_constant_s = accel_time_constant_s;
   params.process.vel_walk_mps_per_sqrts = vel_walk_mps_per_sqrts;
   if (calibrated) {
+    InitialState& init = params.initial;
     for (int i = 0; i < 3; ++i) {
-      params.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i);
-      params.initial.x0[kBiasRate.offset + i] = o.bias_rate_radps(i);
+      init.bias_accel_mps2.value[i] = o.bias_accel_mps2(i);
+      init.bias_rate_radps.value[i] = o.bias_rate_radps(i);
     }
-    for (int i = kBiasAccel.offset; i < kSize; ++i) params.initial.sigma0[i] *= 0.01;
+    for (InitialBlock<3>* b : {&init.bias_accel_mps2, &init.bias_rate_radps, &init.scale_accel})
+      for (double& s : b->sigma) s *= 0.01;
   }
   const Comparison c = compare_with_reference(motion, params);
   const std::string msg = "float vs double: max attitude " + std::to_string(c.max_att_deg) +
@@ -95,12 +97,14 @@ void check_comparison(double duration_s, bool calibrated, double max_att_deg, do
 // Safeguards::velocity_reset_nis is for.
 FilterParams overconfident_params(const test::MotionOptions& o, double velocity_reset_nis) {
   FilterParams params;
+  InitialState& init = params.initial;
   for (int i = 0; i < 3; ++i) {
-    params.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i) + 0.3;
-    params.initial.x0[kBiasRate.offset + i] = o.bias_rate_radps(i);
-    params.initial.sigma0[kBiasAccel.offset + i] = 1e-4;
+    init.bias_accel_mps2.value[i] = o.bias_accel_mps2(i) + 0.3;
+    init.bias_rate_radps.value[i] = o.bias_rate_radps(i);
+    init.bias_accel_mps2.sigma[i] = 1e-4;
   }
-  for (int i = kBiasRate.offset; i < kSize; ++i) params.initial.sigma0[i] *= 0.01;
+  for (InitialBlock<3>* b : {&init.bias_rate_radps, &init.scale_accel})
+    for (double& s : b->sigma) s *= 0.01;
   params.safeguards.velocity_reset_nis = velocity_reset_nis;
   return params;
 }
@@ -180,13 +184,22 @@ TEST(EkfVsReference, PredictAloneMatchesDenseForm) {
   Eigen::VectorXd x(kSize);
   for (int i = 0; i < kSize; ++i) x(i) = nd(rng);
   x.segment<4>(0).normalize();
-  // random-walk a_g, mean-reverting, and velocity noise
-  const double cases[][2] = {{0.0, 0.0}, {0.05, 0.0}, {0.0, 0.8}};
-  for (const auto& c : cases) {
-    const double tau_s = c[0];
+  // random-walk a_g, mean-reverting, velocity noise, without the q-w cross term, and the seed's
+  // printed F (the float filter and the reference share model.hpp's blocks, but the reference
+  // forms F and Q densely and multiplies them out: F P F^T + Q)
+  struct Case {
+    double tau_s, vel_walk;
+    bool cross_term, printed;
+  };
+  const Case cases[] = {{0.0, 0.0, true, false}, {0.05, 0.0, true, false}, {0.0, 0.8, true, false},
+                        {0.0, 0.0, false, false}, {0.05, 0.8, true, true}};
+  for (const Case& c : cases) {
+    const double tau_s = c.tau_s;
     FilterParams params;
     params.process.accel_time_constant_s = tau_s;
-    params.process.vel_walk_mps_per_sqrts = c[1];
+    params.process.vel_walk_mps_per_sqrts = c.vel_walk;
+    params.process.quat_rate_cross_term = c.cross_term;
+    if (c.printed) params.variant = ModelVariant::kOriginalDerivation;
     Ekf ekf(params);
     EkfReference ref(params);
     ekf.set_state(x.cast<float>(), P.cast<float>());
@@ -200,6 +213,35 @@ TEST(EkfVsReference, PredictAloneMatchesDenseForm) {
     if (tau_s > 0.0)  // the decay did act: a_g shrank by exp(-dt / tau)
       DOUBLES_EQUAL(std::exp(-0.01 / tau_s) * x(kAccel.offset), ref.x()(kAccel.offset), 1e-12);
   }
+}
+
+TEST(EkfVsReference, StartFromTheSeedsX0AndP0) {
+  // InitialState's defaults are the seed's x0 and P0 (docs/filter.md#state), written through
+  // the layout: q = (1, 0, 0, 0), s_a = 1, everything else 0; sigma 1e-6 for q, a, v, p, w,
+  // (0.6, 0.6, 0.8) m/s^2 for b_a, 5 deg/s for b_w, 0.03 for s_a.
+  const double x0[kSize] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1};
+  const double deg = 3.14159265358979323846 / 180.0;
+  double sigma0[kSize];
+  for (int i = 0; i < 16; ++i) sigma0[i] = 1e-6;
+  const double sensor[9] = {0.6, 0.6, 0.8, 5 * deg, 5 * deg, 5 * deg, 0.03, 0.03, 0.03};
+  for (int i = 0; i < 9; ++i) sigma0[16 + i] = sensor[i];
+  const Ekf ekf;
+  const EkfReference ref{FilterParams()};
+  for (int i = 0; i < kSize; ++i) {
+    DOUBLES_EQUAL(x0[i], ekf.x()(i), 0.0);
+    DOUBLES_EQUAL(x0[i], ref.x()(i), 0.0);
+    const float s = static_cast<float>(sigma0[i]);
+    DOUBLES_EQUAL(s * s, ekf.P()(i, i), 0.0);  // float(sigma)^2, as before the struct
+    DOUBLES_EQUAL(sigma0[i] * sigma0[i], ref.P()(i, i), 1e-15 * sigma0[i] * sigma0[i]);
+  }
+  CHECK((ekf.P() - Ekf::StateMat(ekf.P().diagonal().asDiagonal())).isZero(0.0f));
+  // a value set on a named block lands at that block's place in the state
+  FilterParams p;
+  p.initial.bias_rate_radps.value[1] = 0.25;
+  p.initial.vel_global_mps.sigma[2] = 0.5;
+  const Ekf moved(p);
+  DOUBLES_EQUAL(0.25, moved.x()(kBiasRate.offset + 1), 0.0);
+  DOUBLES_EQUAL(0.25f, moved.P()(kVel.offset + 2, kVel.offset + 2), 0.0);
 }
 
 TEST(EkfVsReference, ImuUpdateMatchesBatchUpdate) {

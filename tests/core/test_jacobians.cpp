@@ -56,10 +56,11 @@ SV identity_state() {
 
 constexpr double kG = 9.80665;
 
-void check_transition_jacobian(const SV& x, double dt, double tol, double decay = 1.0) {
-  const Eigen::MatrixXd J = model::J_f_x<double>(x, dt, ModelVariant::kCorrected, decay);
+void check_transition_jacobian(const SV& x, double dt, double tol,
+                               const ProcessNoise& noise = ProcessNoise()) {
+  const Eigen::MatrixXd J = model::J_f_x<double>(x, dt, ModelVariant::kCorrected, noise);
   const Eigen::MatrixXd Jn = numeric_jacobian(
-      [dt, decay](const SV& s) { return Eigen::VectorXd(model::transition<double>(s, dt, decay)); }, x);
+      [dt, &noise](const SV& s) { return Eigen::VectorXd(model::transition<double>(s, dt, noise)); }, x);
   const double err = max_abs_diff(J, Jn);
   if (err > tol) {
     FAIL(("J_f_x differs from finite differences by " + std::to_string(err) + " at |w| = " +
@@ -120,8 +121,8 @@ TEST(Jacobians, TransitionWithMeanRevertingAcceleration) {
     for (double dt : {1e-3, 1e-2, 0.1}) {
       const double decay = model::accel_decay<double>(n, dt);
       DOUBLES_EQUAL(std::exp(-dt / 0.3), decay, 1e-15);
-      check_transition_jacobian(x, dt, 1e-8, decay);
-      const SV xn = model::transition<double>(x, dt, decay);
+      check_transition_jacobian(x, dt, 1e-8, n);
+      const SV xn = model::transition<double>(x, dt, n);
       for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(decay * x(kAccel.offset + i), xn(kAccel.offset + i), 1e-15);
     }
   }

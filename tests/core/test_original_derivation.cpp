@@ -105,9 +105,14 @@ TEST(OriginalDerivation, PrintedTransitionJacobianWrongOnlyInF12AndF21) {
       return in_block(i, j, kQuat, kRate) ||
              (in_block(i, j, kPos, kAccel) && i - kPos.offset == j - kAccel.offset);
     }, "F printed");
-    // Item 3: dt^2 instead of dt^2/2, a factor 2 exactly.
-    for (int k = 0; k < 3; ++k)
-      DOUBLES_EQUAL(2.0, J_printed(kPos.offset + k, kAccel.offset + k) / J_fd(kPos.offset + k, kAccel.offset + k), 1e-6);
+    // Item 3: dt^2 instead of dt^2/2, a factor 2 exactly against the corrected F (which matches
+    // the finite differences above); against those within their rounding: a step of 1e-6 in
+    // a_g moves p by 5e-11, resolved against |p| ~ 1 to a few 1e-6 relative.
+    for (int k = 0; k < 3; ++k) {
+      const int i = kPos.offset + k, j = kAccel.offset + k;
+      DOUBLES_EQUAL(2.0, J_printed(i, j) / J_ours(i, j), 1e-15);
+      DOUBLES_EQUAL(2.0, J_printed(i, j) / J_fd(i, j), 1e-5);
+    }
   }
 }
 

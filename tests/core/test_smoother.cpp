@@ -21,11 +21,13 @@ namespace {
 
 FilterParams calibrated_params(const test::MotionOptions& o) {
   FilterParams p;
+  InitialState& init = p.initial;
   for (int i = 0; i < 3; ++i) {
-    p.initial.x0[kBiasAccel.offset + i] = o.bias_accel_mps2(i);
-    p.initial.x0[kBiasRate.offset + i] = o.bias_rate_radps(i);
+    init.bias_accel_mps2.value[i] = o.bias_accel_mps2(i);
+    init.bias_rate_radps.value[i] = o.bias_rate_radps(i);
   }
-  for (int i = kBiasAccel.offset; i < kSize; ++i) p.initial.sigma0[i] *= 0.01;
+  for (InitialBlock<3>* b : {&init.bias_accel_mps2, &init.bias_rate_radps, &init.scale_accel})
+    for (double& s : b->sigma) s *= 0.01;
   return p;
 }
 
@@ -64,9 +66,8 @@ std::vector<Eigen::VectorXd> reference_smooth(const HistoryRing& ring, std::uint
     const Eigen::VectorXd x = x_of(e);
     unpack_upper(e.P_packed, Pf);
     const model::StateVec<double> xv = x;
-    const double decay = model::accel_decay<double>(params.process, dt);
-    Eigen::VectorXd xp = model::transition<double>(xv, dt, decay);
-    Eigen::MatrixXd F = model::J_f_x<double>(xv, dt, ModelVariant::kCorrected, decay);
+    Eigen::VectorXd xp = model::transition<double>(xv, dt, params.process);
+    Eigen::MatrixXd F = model::J_f_x<double>(xv, dt, ModelVariant::kCorrected, params.process);
     Eigen::MatrixXd Q = model::process_noise<double>(xv, dt, params.process);
     if (ring.at(k).status & kStatusVelocityReset) {
       // The forward filter re-initialised v at step k: as a transition, v_k = 0 + a fresh
@@ -216,8 +217,8 @@ TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
   const auto motion = test::make_motion(o);
   FilterParams params = calibrated_params(o);
   for (int i = 0; i < 3; ++i) {
-    params.initial.x0[kBiasAccel.offset + i] += 0.3;
-    params.initial.sigma0[kBiasAccel.offset + i] = 1e-4;
+    params.initial.bias_accel_mps2.value[i] += 0.3;
+    params.initial.bias_accel_mps2.sigma[i] = 1e-4;
   }
   params.safeguards.velocity_reset_nis = 100.0;
   Ekf ekf(params);
@@ -321,7 +322,6 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
         noise.quat_rate_cross_term = cross;
         if (variant == 2) noise.accel_time_constant_s = 0.02;  // mean-reverting a_g, decay < 1
         if (variant == 3) noise.vel_walk_mps_per_sqrts = 0.7;  // velocity noise: v, p blocks of Q
-        const double decay = model::accel_decay<double>(noise, dt);
 
         const Eigen::MatrixXd Tk = tangent_T(x), Bk = tangent_B(x);
         const RtsSmoother::ErrMat Pe = RtsSmoother::to_tangent(x, P);
@@ -330,10 +330,10 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
 
         RtsSmoother::TangentPrediction pr;
         RtsSmoother::predict_tangent(x, dt, noise, Pe, pr);
-        const model::StateVec<double> xp = model::transition<double>(x, dt, decay);
+        const model::StateVec<double> xp = model::transition<double>(x, dt, noise);
         CHECK_TEXT(rel_diff(pr.x_pred, xp) < 1e-15, "x_pred");
         const Eigen::MatrixXd Tp = tangent_T(xp);
-        const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(x, dt, ModelVariant::kCorrected, decay) * Bk;
+        const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(x, dt, ModelVariant::kCorrected, noise) * Bk;
         const Eigen::MatrixXd PFt_dense = Pe_dense * Fe.transpose();
         const Eigen::MatrixXd Pp_dense =
             Fe * PFt_dense + Tp * model::process_noise<double>(x, dt, noise) * Tp.transpose();

@@ -103,7 +103,9 @@ SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mp
   return out;
 }
 
-// ---- whole-state forms: used by the double reference and by the Jacobian tests ----
+// ---- the prediction: f, F by blocks, Q, written once (docs/filter.md#where-the-model-lives) ----
+// Used by the float Ekf (full state), the smoother (tangent space, double), the double reference
+// and the Jacobian tests (dense F and Q: the same functions applied to I and to 0).
 
 /// a_g's factor over one step: 1 for the seed's random walk, exp(-dt / tau) for the
 /// mean-reverting option (ProcessNoise::accel_time_constant_s > 0).
@@ -112,36 +114,132 @@ template <typename T> T accel_decay(const ProcessNoise& n, T dt_s) {
   return static_cast<T>(std::exp(-static_cast<double>(dt_s) / n.accel_time_constant_s));
 }
 
-/// f(x): the seed's constant-rate, constant-acceleration, constant-bias transition; with
-/// `decay` < 1, a_g decays by that factor (v and p integrate the a_g of the interval's start).
-template <typename T> StateVec<T> transition(const StateVec<T>& x, T dt_s, T decay = T(1)) {
+/// What F = df/dx consists of, for a layout L with an attitude block of kAttDim entries (the
+/// quaternion, state::Layout, or the attitude error, tangent::Layout). F is the identity except
+///   attitude rows: J_att_att in the attitude columns, J_att_rate in the rate columns;
+///   velocity rows: + dt in the a_g columns;
+///   position rows: + dt in the velocity columns, + pos_accel in the a_g columns;
+///   a_g rows: x decay (mean-reverting option).
+/// G_att is the attitude block's input map of the rate noise (for Q), q_next is f1(x).
+template <typename T, int kAttDim> struct TransitionBlocks {
+  Eigen::Matrix<T, kAttDim, kAttDim> J_att_att;
+  Eigen::Matrix<T, kAttDim, 3> J_att_rate;
+  Eigen::Matrix<T, kAttDim, 3> G_att;
+  Vec4<T> q_next;
+  T dt_s;
+  T pos_accel;  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation (errata item 3)
+  T decay;      ///< accel_decay()
+};
+template <typename T> using StateTransition = TransitionBlocks<T, state::kQuat.size>;
+template <typename T> using TangentTransition = TransitionBlocks<T, tangent::kAtt.size>;
+
+/// The blocks of F for the full state at x: F11, F12 corrected (errata items 1-3) or as
+/// printed; G_att = (dt/2) Xi(q).
+template <typename T>
+StateTransition<T> state_transition(const StateVec<T>& x, T dt_s, ModelVariant variant,
+                                    const ProcessNoise& n) {
+  const Vec4<T> q = quat_of(x);
+  const QuatPropagation<T> qp = propagate_quat<T>(q, block3(x, state::kRate), dt_s, variant);
+  StateTransition<T> F;
+  F.J_att_att = qp.J_q_q;
+  F.J_att_rate = qp.J_q_w;
+  F.G_att = (T(0.5) * dt_s) * quat_xi(q);
+  F.q_next = qp.q_next;
+  F.dt_s = dt_s;
+  const T half_dt2 = T(0.5) * dt_s * dt_s;
+  F.pos_accel = variant == ModelVariant::kOriginalDerivation ? dt_s * dt_s : half_dt2;
+  F.decay = accel_decay<T>(n, dt_s);
+  return F;
+}
+
+/// The tangent map of the attitude, T(q) = 2 Xi(q)^T: quaternion differences at q to attitude
+/// errors (rad). The full map is blockdiag(T(q), I).
+template <typename T> Mat34<T> tangent_map(const Vec4<T>& q) {
+  return T(2) * quat_xi<T>(q).transpose();
+}
+/// Its right inverse B(q) = Xi(q) / 2: attitude errors to quaternion differences at q.
+template <typename T> Mat43<T> tangent_lift(const Vec4<T>& q) { return T(0.5) * quat_xi<T>(q); }
+
+/// F_e = T(q_next) F B(q) in the tangent space: attitude blocks Xi(q_next)^T F11 Xi(q) (the
+/// 2 and 1/2 cancel) and 2 Xi(q_next)^T F12, noise input map 2 Xi(q_next)^T (dt/2) Xi(q); the
+/// other blocks as in the full state. `q` is the quaternion F was built at.
+template <typename T>
+TangentTransition<T> tangent_transition(const StateTransition<T>& F, const Vec4<T>& q) {
+  const Mat43<T> xi_k = quat_xi<T>(q), xi_p = quat_xi<T>(F.q_next);
+  TangentTransition<T> Fe;
+  Fe.J_att_att = xi_p.transpose() * F.J_att_att * xi_k;
+  Fe.J_att_rate = T(2) * xi_p.transpose() * F.J_att_rate;
+  Fe.G_att = T(2) * xi_p.transpose() * F.G_att;
+  Fe.q_next = F.q_next;
+  Fe.dt_s = F.dt_s;
+  Fe.pos_accel = F.pos_accel;
+  Fe.decay = F.decay;
+  return Fe;
+}
+
+/// x = f(x): the seed's constant-rate, constant-acceleration, constant-bias transition; with
+/// decay < 1, a_g decays by that factor (v and p integrate the a_g of the interval's start).
+template <typename T> void transition_in_place(const StateTransition<T>& F, StateVec<T>& x) {
   using namespace state;
-  StateVec<T> xn = x;
-  xn.template segment<4>(kQuat.offset) =
-      propagate_quat<T>(quat_of(x), block3(x, kRate), dt_s).q_next;
   const Vec3<T> a = block3(x, kAccel), v = block3(x, kVel);
-  xn.template segment<3>(kAccel.offset) = decay * a;
-  xn.template segment<3>(kVel.offset) = v + dt_s * a;
-  xn.template segment<3>(kPos.offset) = block3(x, kPos) + dt_s * v + T(0.5) * dt_s * dt_s * a;
+  const T half_dt2 = T(0.5) * F.dt_s * F.dt_s;
+  x.template segment<4>(kQuat.offset) = F.q_next;
+  x.template segment<3>(kAccel.offset) = F.decay * a;
+  x.template segment<3>(kVel.offset) = v + F.dt_s * a;
+  x.template segment<3>(kPos.offset) += F.dt_s * v + half_dt2 * a;
+}
+
+template <typename T>
+StateVec<T> transition(const StateVec<T>& x, T dt_s, const ProcessNoise& n = ProcessNoise()) {
+  StateVec<T> xn = x;
+  transition_in_place<T>(state_transition<T>(x, dt_s, ModelVariant::kCorrected, n), xn);
   return xn;
 }
 
-/// F = df/dx (F11, F12 corrected, F21 with dt^2/2: errata items 1-3; or as printed).
-template <typename T>
-StateMat<T> J_f_x(const StateVec<T>& x, T dt_s, ModelVariant variant = ModelVariant::kCorrected,
-                  T decay = T(1)) {
-  using namespace state;
-  StateMat<T> F = StateMat<T>::Identity();
-  F.template block<3, 3>(kAccel.offset, kAccel.offset) = decay * Mat3<T>::Identity();
-  const QuatPropagation<T> qp = propagate_quat<T>(quat_of(x), block3(x, kRate), dt_s, variant);
-  F.template block<4, 4>(kQuat.offset, kQuat.offset) = qp.J_q_q;
-  F.template block<4, 3>(kQuat.offset, kRate.offset) = qp.J_q_w;
-  F.template block<3, 3>(kVel.offset, kAccel.offset) = dt_s * Mat3<T>::Identity();
-  F.template block<3, 3>(kPos.offset, kVel.offset) = dt_s * Mat3<T>::Identity();
-  // Errata item 3: the seed prints dt^2 here; f2 integrates with dt^2/2.
-  const T pos_accel = variant == ModelVariant::kOriginalDerivation ? dt_s * dt_s : T(0.5) * dt_s * dt_s;
-  F.template block<3, 3>(kPos.offset, kAccel.offset) = pos_accel * Mat3<T>::Identity();
-  return F;
+/// M <- F M, touching only the rows F changes (position before velocity: both read the old
+/// a_g rows, and v's old rows; a_g's own rows last).
+template <typename L, typename T, int kAttDim, typename Mat>
+void apply_from_left(const TransitionBlocks<T, kAttDim>& F, Mat& M) {
+  static_assert(L::kAtt.size == kAttDim, "the blocks belong to this layout");
+  const Eigen::Matrix<T, kAttDim, Mat::ColsAtCompileTime> rows_att =
+      F.J_att_att * M.template middleRows<kAttDim>(L::kAtt.offset) +
+      F.J_att_rate * M.template middleRows<3>(L::kRate.offset);
+  M.template middleRows<3>(L::kPos.offset) += F.dt_s * M.template middleRows<3>(L::kVel.offset) +
+                                              F.pos_accel * M.template middleRows<3>(L::kAccel.offset);
+  M.template middleRows<3>(L::kVel.offset) += F.dt_s * M.template middleRows<3>(L::kAccel.offset);
+  M.template middleRows<kAttDim>(L::kAtt.offset) = rows_att;
+  if (F.decay != T(1)) M.template middleRows<3>(L::kAccel.offset) *= F.decay;
+}
+
+/// M <- M F^T, touching only the columns F changes (the transpose of apply_from_left).
+template <typename L, typename T, int kAttDim, typename Mat>
+void apply_transpose_from_right(const TransitionBlocks<T, kAttDim>& F, Mat& M) {
+  static_assert(L::kAtt.size == kAttDim, "the blocks belong to this layout");
+  const Eigen::Matrix<T, Mat::RowsAtCompileTime, kAttDim> cols_att =
+      M.template middleCols<kAttDim>(L::kAtt.offset) * F.J_att_att.transpose() +
+      M.template middleCols<3>(L::kRate.offset) * F.J_att_rate.transpose();
+  M.template middleCols<3>(L::kPos.offset) += F.dt_s * M.template middleCols<3>(L::kVel.offset) +
+                                              F.pos_accel * M.template middleCols<3>(L::kAccel.offset);
+  M.template middleCols<3>(L::kVel.offset) += F.dt_s * M.template middleCols<3>(L::kAccel.offset);
+  M.template middleCols<kAttDim>(L::kAtt.offset) = cols_att;
+  if (F.decay != T(1)) M.template middleCols<3>(L::kAccel.offset) *= F.decay;
+}
+
+/// F P F^T as a row pass and a column pass rounds the two halves of P differently: copy the
+/// values of one pass onto the other half, for the rows and columns F changed.
+enum class KeepPass { kColumns, kRows };
+template <typename L, typename T, int kAttDim, typename Mat>
+void mirror_changed(const TransitionBlocks<T, kAttDim>& F, KeepPass keep, Mat& P) {
+  auto mirror = [&P, keep](state::Block b) {
+    for (int i = b.offset; i < b.end(); ++i) {
+      if (keep == KeepPass::kColumns) P.row(i) = P.col(i).transpose();
+      else P.col(i) = P.row(i).transpose();
+    }
+  };
+  mirror(L::kAtt);
+  mirror(L::kVel);
+  mirror(L::kPos);
+  if (F.decay != T(1)) mirror(L::kAccel);
 }
 
 /// Per-step variances of the process noise (density^2 * dt).
@@ -168,41 +266,78 @@ template <typename T> VelocityNoise<T> velocity_noise(T q_vel, T dt_s) {
   return {q_vel * dt_s, q_vel * dt_s * dt_s / T(2), q_vel * dt_s * dt_s * dt_s / T(3)};
 }
 
-/// Q of the seed: [q, w] driven by one rate noise through G = [(dt/2) Xi(q); I3] (the
+/// P += Q of the seed, by blocks: [att, w] driven by one rate noise through [G_att; I3] (the
 /// off-diagonal block is the cross term of errata item 8), [a, v, p] through
-/// G = [I; dt I; dt^2/2 I], biases and scale as random walks.
-template <typename T> StateMat<T> process_noise(const StateVec<T>& x, T dt_s, const ProcessNoise& n) {
-  using namespace state;
+/// [I; dt I; dt^2/2 I], biases and scale as random walks; with vel_walk, a noise on v.
+/// Each symmetric pair gets the same value, so a symmetric P stays exactly symmetric.
+template <typename L, typename T, int kAttDim, typename Mat>
+void add_process_noise(const TransitionBlocks<T, kAttDim>& F, const ProcessNoise& n, Mat& P) {
+  static_assert(L::kAtt.size == kAttDim, "the blocks belong to this layout");
+  const T dt_s = F.dt_s;
   const StepNoise<T> s = step_noise<T>(n, dt_s);
-  StateMat<T> Q = StateMat<T>::Zero();
-  const Mat43<T> G_q = T(0.5) * dt_s * quat_xi(quat_of(x));
-  Q.template block<4, 4>(kQuat.offset, kQuat.offset) = s.rate * G_q * G_q.transpose();
+  const Eigen::Matrix<T, kAttDim, kAttDim> Q_att = s.rate * F.G_att * F.G_att.transpose();
+  P.template block<kAttDim, kAttDim>(L::kAtt.offset, L::kAtt.offset) +=
+      T(0.5) * (Q_att + Q_att.transpose());
   if (s.cross_term) {
-    Q.template block<4, 3>(kQuat.offset, kRate.offset) = s.rate * G_q;
-    Q.template block<3, 4>(kRate.offset, kQuat.offset) = s.rate * G_q.transpose();
+    P.template block<kAttDim, 3>(L::kAtt.offset, L::kRate.offset) += s.rate * F.G_att;
+    P.template block<3, kAttDim>(L::kRate.offset, L::kAtt.offset) += s.rate * F.G_att.transpose();
   }
-  Q.template block<3, 3>(kRate.offset, kRate.offset) = s.rate * Mat3<T>::Identity();
-  const T g_v = dt_s, g_p = T(0.5) * dt_s * dt_s;
-  const T gains[3] = {T(1), g_v, g_p};
-  const int rows[3] = {kAccel.offset, kVel.offset, kPos.offset};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      Q.template block<3, 3>(rows[i], rows[j]) = s.accel * gains[i] * gains[j] * Mat3<T>::Identity();
-  if (s.vel > T(0)) {
-    const VelocityNoise<T> qv = velocity_noise<T>(s.vel, dt_s);
-    for (int i = 0; i < 3; ++i) {
-      Q(kVel.offset + i, kVel.offset + i) += qv.vv;
-      Q(kVel.offset + i, kPos.offset + i) += qv.vp;
-      Q(kPos.offset + i, kVel.offset + i) += qv.vp;
-      Q(kPos.offset + i, kPos.offset + i) += qv.pp;
+  const T gains[3] = {T(1), dt_s, T(0.5) * dt_s * dt_s};
+  const int offs[3] = {L::kAccel.offset, L::kVel.offset, L::kPos.offset};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      const T qij = s.accel * gains[i] * gains[j];  // once per pair
+      for (int k = 0; k < 3; ++k) {
+        P(offs[i] + k, offs[j] + k) += qij;
+        if (j != i) P(offs[j] + k, offs[i] + k) += qij;
+      }
     }
   }
-  for (int i = 0; i < 3; ++i) {
-    Q(kBiasAccel.offset + i, kBiasAccel.offset + i) = s.bias_accel;
-    Q(kBiasRate.offset + i, kBiasRate.offset + i) = s.bias_rate;
-    Q(kScaleAccel.offset + i, kScaleAccel.offset + i) = s.scale_accel;
+  if (s.vel > T(0)) {  // velocity noise option: off by default, so the default arithmetic is unchanged
+    const VelocityNoise<T> qv = velocity_noise<T>(s.vel, dt_s);
+    for (int k = 0; k < 3; ++k) {
+      P(L::kVel.offset + k, L::kVel.offset + k) += qv.vv;
+      P(L::kVel.offset + k, L::kPos.offset + k) += qv.vp;
+      P(L::kPos.offset + k, L::kVel.offset + k) += qv.vp;
+      P(L::kPos.offset + k, L::kPos.offset + k) += qv.pp;
+    }
   }
+  for (int k = 0; k < 3; ++k) {
+    P(L::kRate.offset + k, L::kRate.offset + k) += s.rate;
+    P(L::kBiasAccel.offset + k, L::kBiasAccel.offset + k) += s.bias_accel;
+    P(L::kBiasRate.offset + k, L::kBiasRate.offset + k) += s.bias_rate;
+    P(L::kScaleAccel.offset + k, L::kScaleAccel.offset + k) += s.scale_accel;
+  }
+}
+
+/// Dense F = df/dx of the full state (for the double reference and the tests): F applied to I.
+template <typename T>
+StateMat<T> J_f_x(const StateVec<T>& x, T dt_s, ModelVariant variant = ModelVariant::kCorrected,
+                  const ProcessNoise& n = ProcessNoise()) {
+  StateMat<T> F = StateMat<T>::Identity();
+  apply_from_left<state::Layout>(state_transition<T>(x, dt_s, variant, n), F);
+  return F;
+}
+
+/// Dense Q of the full state: add_process_noise applied to 0.
+template <typename T> StateMat<T> process_noise(const StateVec<T>& x, T dt_s, const ProcessNoise& n) {
+  StateMat<T> Q = StateMat<T>::Zero();
+  add_process_noise<state::Layout>(state_transition<T>(x, dt_s, ModelVariant::kCorrected, n), n, Q);
   return Q;
+}
+
+/// x0 and P0 = diag(sigma^2) from the initial state, each block at its place in the layout.
+/// The sigma is cast to T before it is squared (the float filter's P0 is float(sigma)^2).
+template <typename T>
+void initial_state(const InitialState& init, StateVec<T>& x0, StateMat<T>& P0) {
+  P0.setZero();
+  init.for_each_block([&x0, &P0](state::Block b, const double* value, const double* sigma) {
+    for (int i = 0; i < b.size; ++i) {
+      x0(b.offset + i) = static_cast<T>(value[i]);
+      const T s = static_cast<T>(sigma[i]);
+      P0(b.offset + i, b.offset + i) = s * s;
+    }
+  });
 }
 
 /// h1 = s_a o (R_q(q) (a_g + [0, 0, g])) + b_a   (errata items 4 and 6).

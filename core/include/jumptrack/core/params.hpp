@@ -46,15 +46,61 @@ struct MeasurementNoise {
   bool fuse_zero_rate = true;
 };
 
-/// Initial state and 1-sigma uncertainty; defaults are the seed's x0 and P0.
+/// One block of the initial state: value and 1-sigma uncertainty of each entry.
+template <int N> struct InitialBlock {
+  static constexpr int kSize = N;
+  double value[N];
+  double sigma[N];
+};
+
+/// Every entry of a block the same value and sigma (no entry can be left out).
+template <int N> constexpr InitialBlock<N> uniform_block(double value, double sigma) {
+  InitialBlock<N> b{};
+  for (int i = 0; i < N; ++i) {
+    b.value[i] = value;
+    b.sigma[i] = sigma;
+  }
+  return b;
+}
+
+/// Initial state and 1-sigma uncertainty (x0 and a diagonal P0), one member per block of
+/// state.hpp; defaults are the seed's x0 and P0 (docs/filter.md#state). model::initial_state
+/// writes x0 and P0 from it through the layout.
 struct InitialState {
-  double x0[state::kSize] = {1, 0, 0, 0,  0, 0, 0,  0, 0, 0,  0, 0, 0,  0, 0, 0,
-                             0, 0, 0,  0, 0, 0,  1, 1, 1};
-  double sigma0[state::kSize] = {1e-6, 1e-6, 1e-6, 1e-6,  1e-6, 1e-6, 1e-6,  1e-6, 1e-6, 1e-6,
-                                 1e-6, 1e-6, 1e-6,  1e-6, 1e-6, 1e-6,
-                                 0.6, 0.6, 0.8,
-                                 5.0 * kDegToRad, 5.0 * kDegToRad, 5.0 * kDegToRad,
-                                 0.03, 0.03, 0.03};
+  InitialBlock<4> quat = {{1, 0, 0, 0}, {1e-6, 1e-6, 1e-6, 1e-6}};
+  InitialBlock<3> accel_global_mps2 = uniform_block<3>(0.0, 1e-6);
+  InitialBlock<3> vel_global_mps = uniform_block<3>(0.0, 1e-6);
+  InitialBlock<3> pos_global_m = uniform_block<3>(0.0, 1e-6);
+  InitialBlock<3> rate_sensor_radps = uniform_block<3>(0.0, 1e-6);
+  InitialBlock<3> bias_accel_mps2 = {{0, 0, 0}, {0.6, 0.6, 0.8}};
+  InitialBlock<3> bias_rate_radps = uniform_block<3>(0.0, 5.0 * kDegToRad);
+  InitialBlock<3> scale_accel = uniform_block<3>(1.0, 0.03);
+
+  /// Calls fn(block, value, sigma) for every block, with its place in the state layout, in the
+  /// layout's order (value and sigma point to block.size entries).
+  template <typename Fn> void for_each_block(Fn&& fn) { visit(*this, fn); }
+  template <typename Fn> void for_each_block(Fn&& fn) const { visit(*this, fn); }
+
+ private:
+  template <typename Self, typename Fn> static void visit(Self& s, Fn& fn) {
+    static_assert(decltype(s.quat)::kSize == state::kQuat.size &&
+                      decltype(s.accel_global_mps2)::kSize == state::kAccel.size &&
+                      decltype(s.vel_global_mps)::kSize == state::kVel.size &&
+                      decltype(s.pos_global_m)::kSize == state::kPos.size &&
+                      decltype(s.rate_sensor_radps)::kSize == state::kRate.size &&
+                      decltype(s.bias_accel_mps2)::kSize == state::kBiasAccel.size &&
+                      decltype(s.bias_rate_radps)::kSize == state::kBiasRate.size &&
+                      decltype(s.scale_accel)::kSize == state::kScaleAccel.size,
+                  "InitialState's blocks have the layout's sizes");
+    fn(state::kQuat, s.quat.value, s.quat.sigma);
+    fn(state::kAccel, s.accel_global_mps2.value, s.accel_global_mps2.sigma);
+    fn(state::kVel, s.vel_global_mps.value, s.vel_global_mps.sigma);
+    fn(state::kPos, s.pos_global_m.value, s.pos_global_m.sigma);
+    fn(state::kRate, s.rate_sensor_radps.value, s.rate_sensor_radps.sigma);
+    fn(state::kBiasAccel, s.bias_accel_mps2.value, s.bias_accel_mps2.sigma);
+    fn(state::kBiasRate, s.bias_rate_radps.value, s.bias_rate_radps.sigma);
+    fn(state::kScaleAccel, s.scale_accel.value, s.scale_accel.sigma);
+  }
 };
 
 /// Numerical safeguards of the float filter (errata items 9 and 11).

@@ -92,7 +92,7 @@ class RtsSmoother {
   template <typename Ring, typename Out>
   SmootherStats smooth(const Ring& ring, std::uint64_t first, std::uint64_t last, Out&& out);
 
-  static constexpr int kErr = state::kSize - 1;  ///< tangent-space dimension (24)
+  static constexpr int kErr = tangent::kSize;  ///< tangent-space dimension (24, state.hpp)
   using ErrVec = Eigen::Matrix<double, kErr, 1>;
   using ErrMat = Eigen::Matrix<double, kErr, kErr>;
   using StateVecD = Eigen::Matrix<double, state::kSize, 1>;

@@ -36,4 +36,62 @@ constexpr const char* kNames[kSize] = {
     "rate_y",   "rate_z",   "bias_accel_x", "bias_accel_y", "bias_accel_z", "bias_rate_x",
     "bias_rate_y", "bias_rate_z", "scale_accel_x", "scale_accel_y", "scale_accel_z"};
 
+/// The state layout as a type, for code written once for the state and its tangent space
+/// (model.hpp: F and Q by blocks). kAtt is the attitude block: the quaternion here.
+struct Layout {
+  static constexpr Block kAtt = kQuat;
+  static constexpr Block kAccel = state::kAccel;
+  static constexpr Block kVel = state::kVel;
+  static constexpr Block kPos = state::kPos;
+  static constexpr Block kRate = state::kRate;
+  static constexpr Block kBiasAccel = state::kBiasAccel;
+  static constexpr Block kBiasRate = state::kBiasRate;
+  static constexpr Block kScaleAccel = state::kScaleAccel;
+  static constexpr int kSize = state::kSize;
+};
+
 }  // namespace jt::state
+
+/// The 24-entry tangent space of the smoother (docs/filter.md#the-rts-smoother): the attitude error is
+/// a 3-vector (rotation vector) in place of the quaternion's 4 entries; every other block is the
+/// state's, moved down by one.
+namespace jt::tangent {
+
+using state::Block;
+
+constexpr Block after_attitude(Block b) { return {b.offset - state::kQuat.size + 3, b.size}; }
+
+constexpr Block kAtt{0, 3};  ///< attitude error (rad), global frame
+constexpr Block kAccel = after_attitude(state::kAccel);
+constexpr Block kVel = after_attitude(state::kVel);
+constexpr Block kPos = after_attitude(state::kPos);
+constexpr Block kRate = after_attitude(state::kRate);
+constexpr Block kBiasAccel = after_attitude(state::kBiasAccel);
+constexpr Block kBiasRate = after_attitude(state::kBiasRate);
+constexpr Block kScaleAccel = after_attitude(state::kScaleAccel);
+
+constexpr int kSize = state::kSize - state::kQuat.size + kAtt.size;
+
+static_assert(state::kQuat.offset == 0 && kAtt.offset == 0,
+              "the attitude error replaces the quaternion at the start");
+static_assert(kAccel.offset == kAtt.end() && kVel.offset == kAccel.end() &&
+                  kPos.offset == kVel.end() && kRate.offset == kPos.end() &&
+                  kBiasAccel.offset == kRate.end() && kBiasRate.offset == kBiasAccel.end() &&
+                  kScaleAccel.offset == kBiasRate.end(),
+              "tangent blocks are contiguous and in the state's order");
+static_assert(kScaleAccel.end() == kSize && kSize == 24, "the tangent space has 24 entries");
+
+/// The tangent layout as a type (see state::Layout).
+struct Layout {
+  static constexpr Block kAtt = tangent::kAtt;
+  static constexpr Block kAccel = tangent::kAccel;
+  static constexpr Block kVel = tangent::kVel;
+  static constexpr Block kPos = tangent::kPos;
+  static constexpr Block kRate = tangent::kRate;
+  static constexpr Block kBiasAccel = tangent::kBiasAccel;
+  static constexpr Block kBiasRate = tangent::kBiasRate;
+  static constexpr Block kScaleAccel = tangent::kScaleAccel;
+  static constexpr int kSize = tangent::kSize;
+};
+
+}  // namespace jt::tangent
