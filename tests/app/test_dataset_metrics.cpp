@@ -1,6 +1,6 @@
 // The dataset metrics (dataset_metrics.hpp) against values computed by hand on small synthetic
 // trajectories, and one end-to-end run per shared dataset (import, filter with
-// configs/<dataset>.toml, evaluate), skipped with a message when JT_SHARED_DATA_DIR is absent.
+// configs/<dataset>.toml, evaluate), skipped when the shared data are absent (shared_data.hpp).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +16,7 @@
 #include "jumptrack/app/eval.hpp"
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/recording/import.hpp"
+#include "shared_data.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
 #include <CppUTest/TestHarness.h>
@@ -177,13 +178,10 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
                                         const std::string& config,
                                         const std::function<void(AppConfig&)>& tweak = nullptr,
                                         bool rest_from_truth = false) {
-  const std::string data = JT_SHARED_DATA_DIR;
+  const std::string data = jt::test::shared_data_dir();
   std::vector<std::string> inputs;
   for (const auto& r : rel_inputs) {
-    if (!std::filesystem::exists(data + "/" + r)) {
-      std::printf("\n  skipped: %s/%s absent (the shared datasets are not here)\n", data.c_str(), r.c_str());
-      return std::nullopt;
-    }
+    if (!jt::test::need_shared_data(data + "/" + r)) return std::nullopt;
     inputs.push_back(data + "/" + r);
   }
   auto imported = rec::parse_import(format, inputs, rec::ImportOptions{});
@@ -328,6 +326,8 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
 }
 
 // ---- issue 6's PyShoe target over the 7 shared trials (14 runs, ~4 s) ----------------------
+// The 7 trials issue 6 set its targets on (the first 7 of trials_summary.csv); the folder now has
+// 21, which issue 12 uses.
 
 namespace {
 const char* const kPyshoeTrials[] = {"2017-11-22-11-22-03", "2017-11-22-11-27-30", "2017-11-22-11-30-14",

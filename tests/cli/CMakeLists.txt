@@ -1,16 +1,17 @@
 # End-to-end tests of the jumptrack command line (native only: label "long").
 add_test(NAME jumptrack_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_cli PROPERTIES LABELS "long;cli")
+# jumptrack_import, jumptrack_imutk_cli: exit 77 ("Skipped") when ../shared/data is absent.
 add_test(NAME jumptrack_import
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/import_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
-set_tests_properties(jumptrack_import PROPERTIES LABELS "long;cli")
+set_tests_properties(jumptrack_import PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77)
 add_test(NAME jumptrack_calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_calibrate_cli PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_allan_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/allan_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_allan_cli PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_imutk_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/imutk_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
-set_tests_properties(jumptrack_imutk_cli PROPERTIES LABELS "long;cli")
+set_tests_properties(jumptrack_imutk_cli PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77)
 add_test(NAME jumptrack_original_derivation_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/original_derivation_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_original_derivation_cli PROPERTIES LABELS "long;cli")

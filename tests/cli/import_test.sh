@@ -3,16 +3,18 @@
 # export --csv; the csv round trip of our own export; bad input exits non-zero with the message
 # and leaves no output behind.
 #   import_test.sh JUMPTRACK_BINARY SHARED_DATA_DIR
+# Exits 77 (ctest "Skipped") when a dataset is absent and nothing failed, 1 then with
+# JT_REQUIRE_SHARED_DATA=1.
 set -uo pipefail
 J=$1
-D=$2
 source "$(dirname "$0")/lib.sh"
+D=$(shared_data_dir "$2")
 q() { sqlite3 -readonly "$1" "$2"; }
 
 # import FORMAT NAME EXPECTED_SAMPLES EXPECTED_TRUTH_ROWS INPUT... : import, filter, export.
 import_chain() {
   local fmt=$1 name=$2 samples=$3 truth=$4; shift 4
-  if [[ ! -e $1 ]]; then echo "SKIPPED: $1 not found (shared datasets absent)"; return; fi
+  need_shared_data "$1" || return 0
   if ! "$J" import "$fmt" "$@" -o "$T/$name.db"; then check "$name: import" false; return; fi
   check "$name: $samples imu samples" test "$(q "$T/$name.db" 'select count(*) from imu')" = "$samples"
   check "$name: $truth truth rows" test "$(q "$T/$name.db" 'select count(*) from truth')" = "$truth"
@@ -63,5 +65,4 @@ if [[ -e $T/xio.db ]]; then
   check "--overwrite replaces it" "$J" import xio "$D/xio_gait_tracking_ngimu/short_walk.csv" -o "$T/xio.db" --overwrite -q
 fi
 
-echo "$pass passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish import_test

@@ -7,14 +7,14 @@
 #    agrees with the factory 415 / 413 / 415 (README) within 1 %.
 #  - NCSU six faces: jumptrack import csv of each face file; the face named up reads +g.
 #   imutk_test.sh JUMPTRACK_BINARY SHARED_DATA_DIR
+# Exits 77 (ctest "Skipped") when the data are absent, 1 then with JT_REQUIRE_SHARED_DATA=1.
 set -uo pipefail
 J=$1
-D=$2
-if [[ ! -d "$D/imu_tk_xsens_multiposition" || ! -d "$D/ncsu_airbrakes_six_face" ]]; then
-  echo "SKIPPED: $D/imu_tk_xsens_multiposition or $D/ncsu_airbrakes_six_face is absent (the shared data folder); nothing tested"
-  exit 0
-fi
 source "$(dirname "$0")/lib.sh"
+D=$(shared_data_dir "$2")
+for dataset in imu_tk_xsens_multiposition ncsu_airbrakes_six_face; do
+  need_shared_data "$D/$dataset" || finish imutk_test
+done
 
 "$J" import imutk "$D/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv" -o "$T/x.db" -q
 "$J" calibrate "$T/x.db" --gravity-mps2 9.81744 --misalignment -o "$T/cal.toml" > "$T/cal.txt"
@@ -74,5 +74,4 @@ PY
 done
 check "ncsu: the face named up reads +g in each of the six imported clips" test "$faces_ok" = 1
 
-echo "imutk_test: $pass passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish imutk_test

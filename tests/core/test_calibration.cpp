@@ -12,6 +12,7 @@
 #include "jumptrack/core/calibration.hpp"
 #include "jumptrack/host_sim/pose_sequence.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
+#include "shared_data.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -209,13 +210,7 @@ TEST(Calibration, NoStaticIntervalIsAClearError) {
 // are another issue's work.
 namespace {
 
-std::string data_dir() {
-#ifdef JT_SHARED_DATA_DIR
-  return JT_SHARED_DATA_DIR;
-#else
-  return "";
-#endif
-}
+std::string data_dir() { return jt::test::shared_data_dir(); }
 
 // Rows of numbers after a header line (when `header`); empty when the file cannot be read.
 std::vector<std::vector<double>> read_csv(const std::string& path, bool header, char sep) {
@@ -233,18 +228,6 @@ std::vector<std::vector<double>> read_csv(const std::string& path, bool header, 
   return rows;
 }
 
-bool have_file(const std::string& path, std::string& why) {
-  if (data_dir().empty()) {
-    why = "skipped: JT_SHARED_DATA_DIR is not defined";
-    return false;
-  }
-  if (!std::ifstream(path).good()) {
-    why = "skipped: " + path + " not found (the shared data folder is absent)";
-    return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 TEST_GROUP(CalibrationRealData){};
@@ -255,8 +238,7 @@ TEST_GROUP(CalibrationRealData){};
 // m/s^2 is (nominal counts per m/s^2) * s_a.
 TEST(CalibrationRealData, XsensMultipositionMatchesFactoryScale) {
   const std::string path = data_dir() + "/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv";
-  std::string why;
-  if (!have_file(path, why)) { UT_PRINT(why.c_str()); return; }
+  if (!jt::test::need_shared_data(path)) return;
   const auto rows = read_csv(path, true, ',');
   LONGS_EQUAL(51175, static_cast<long>(rows.size()));
   const double g = 9.81744;  // the authors' local gravity (README)
@@ -313,8 +295,7 @@ TEST(CalibrationRealData, NcsuSixFacesNamedAxisReadsPlusG) {
   std::vector<StaticPose> poses;
   for (const Clip& c : clips) {
     const std::string path = data_dir() + "/ncsu_airbrakes_six_face/" + c.file + ".csv";
-    std::string why;
-    if (!have_file(path, why)) { UT_PRINT(why.c_str()); return; }
+    if (!jt::test::need_shared_data(path)) return;
     const auto rows = read_csv(path, true, ',');
     CHECK(!rows.empty());
     StaticPose p;

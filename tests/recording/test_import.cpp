@@ -1,12 +1,14 @@
 // The importers (jumptrack import): each format on a few real lines pasted from the shared
 // files (units, axes, timestamps, truth fields, NaN), every bad-input error with its message,
 // the atomic write, the csv round trip of our own export, and one test per shared dataset that
-// reads the real files (skipped with a message when JT_SHARED_DATA_DIR is absent).
+// reads the real files (skipped when the shared data are absent: tests/support/shared_data.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -16,6 +18,7 @@
 #include "jumptrack/recording/reader.hpp"
 #include "jumptrack/recording/schema.hpp"
 #include "recording_test_support.hpp"
+#include "shared_data.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
 #include <CppUTest/TestHarness.h>
@@ -464,14 +467,10 @@ TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
 
 namespace {
 
-const std::string kShared = JT_SHARED_DATA_DIR;
+const std::string kShared = jt::test::shared_data_dir();
 
-bool have_shared(const std::string& sub) {
-  if (std::filesystem::is_directory(kShared + "/" + sub)) return true;
-  std::printf("\n  SKIPPED: %s/%s not found (the shared datasets are not on this machine)\n", kShared.c_str(),
-              sub.c_str());
-  return false;
-}
+// Skipped (ctest "Skipped") when absent, a failure with JT_REQUIRE_SHARED_DATA=1.
+bool have_shared(const std::string& sub) { return jt::test::need_shared_data(kShared + "/" + sub); }
 
 /// Mean specific-force vector over samples [0, n).
 void mean_accel(const ImportData& d, std::size_t n, double out[3]) {
@@ -506,9 +505,15 @@ TEST(ImportSharedData, PyshoeTrials) {
   std::ifstream summary(kShared + "/pyshoe_vicon_foot/trials_summary.csv");
   std::string line;
   std::getline(summary, line);  // trial,samples,duration_s,vicon_end_minus_start_m,...
-  int trials = 0;
+  // The trials are the summary's rows (21 since issue 13's data note, 7 before): each one has
+  // its CSV file, and every CSV file here is one of them.
+  std::set<std::string> listed, files;
+  for (const auto& e : std::filesystem::directory_iterator(kShared + "/pyshoe_vicon_foot"))
+    if (e.path().extension() == ".csv" && e.path().filename() != "trials_summary.csv")
+      files.insert(e.path().stem().string());
   while (std::getline(summary, line)) {
     const auto f = split_line(line);
+    CHECK_TEXT(listed.insert(f[0]).second, ("listed twice: " + f[0]).c_str());
     const std::string path = kShared + "/pyshoe_vicon_foot/" + f[0] + ".csv";
     auto r = parse_import(ImportFormat::kPyshoe, {path});
     CHECK_OK(r);
@@ -531,9 +536,9 @@ TEST(ImportSharedData, PyshoeTrials) {
     while (rest < d.truth.size() && d.truth[rest].at_rest) ++rest;
     CHECK_TEXT(rest >= 60, f[0].c_str());
     DOUBLES_EQUAL(9.803, mean_norm(d, 60), 0.015);
-    ++trials;
   }
-  LONGS_EQUAL(7, trials);
+  CHECK(!listed.empty());
+  CHECK_TEXT(listed == files, "trials_summary.csv and the trial CSV files differ");
 }
 
 TEST(ImportSharedData, XioShortWalk) {
@@ -558,24 +563,52 @@ TEST(ImportSharedData, BroadTrials) {
     long samples;
     double duration_s, quat_nan_percent;
   };
-  for (const Trial& tr : {Trial{"09_undisturbed_fast_rotation_with_breaks_B", 53711, 188.0, 1.3},
-                          Trial{"14_undisturbed_slow_translation_with_breaks_B", 55402, 193.9, 7.0}}) {
-    auto r = parse_import(ImportFormat::kBroad, {kShared + "/broad_omc/" + tr.name});
+  // The README's table of the trials here (samples, duration, opt_quat NaN %).
+  const Trial kReadme[] = {{"02_undisturbed_slow_rotation_B", 53240, 186.3, 3.2},
+                           {"09_undisturbed_fast_rotation_with_breaks_B", 53711, 188.0, 1.3},
+                           {"14_undisturbed_slow_translation_with_breaks_B", 55402, 193.9, 7.0},
+                           {"24_disturbed_tapping_A", 57746, 202.1, 8.4},
+                           {"27_disturbed_phone_vibration_B", 54952, 192.3, 5.8},
+                           {"30_disturbed_stationary_magnet_C", 50059, 175.2, 2.7}};
+  // The trials are the folders here (6 since issue 13's data note, 2 before); each one is a
+  // trial of trials.json and a row of published_6d.csv.
+  auto read_all = [](const std::string& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::string json = read_all(kShared + "/broad_omc/trials.json");
+  const std::string published = read_all(kShared + "/broad_omc/published_6d.csv");
+  std::set<std::string> trials;
+  for (const auto& e : std::filesystem::directory_iterator(kShared + "/broad_omc"))
+    if (e.is_directory()) trials.insert(e.path().filename().string());
+  CHECK(!trials.empty());
+  for (const std::string& name : trials) {
+    CHECK_TEXT(json.find("\"" + name + "\": {") != std::string::npos,
+               ("not in trials.json: " + name).c_str());
+    CHECK_TEXT(published.find("\n" + name + ",") != std::string::npos,
+               ("not in published_6d.csv: " + name).c_str());
+    const Trial* tr = nullptr;
+    for (const Trial& t : kReadme)
+      if (name == t.name) tr = &t;
+    CHECK_TEXT(tr != nullptr, ("not in the README's table: " + name).c_str());
+    auto r = parse_import(ImportFormat::kBroad, {kShared + "/broad_omc/" + name});
     CHECK_OK(r);
     const ImportData& d = r.value;
     const ImportSummary s = summarize_import(d);
-    LONGS_EQUAL(tr.samples, s.samples);
-    LONGS_EQUAL(tr.samples, s.truth_rows);
-    DOUBLES_EQUAL(tr.duration_s, s.duration_s, 0.05);
+    LONGS_EQUAL(tr->samples, s.samples);
+    LONGS_EQUAL(tr->samples, s.truth_rows);
+    DOUBLES_EQUAL(tr->duration_s, s.duration_s, 0.05);
     DOUBLES_EQUAL(1.0 / 0.0035, s.mean_rate_hz, 1e-6);
     DOUBLES_EQUAL(0.0035, s.dt_max_s, 1e-9);  // the parts join without a gap
     long nan_q = 0;
     for (const auto& t : d.truth) nan_q += std::isnan(t.quat[0]) ? 1 : 0;
-    DOUBLES_EQUAL(tr.quat_nan_percent, 100.0 * static_cast<double>(nan_q) / static_cast<double>(s.samples), 0.1);
-    // Rest 0-30 s, then movement (both trials).
+    DOUBLES_EQUAL(tr->quat_nan_percent,
+                  100.0 * static_cast<double>(nan_q) / static_cast<double>(s.samples), 0.1);
+    // Rest for the first 30 s, movement at 50 s (every trial here: README's rest phases).
     CHECK_TRUE(d.truth[static_cast<std::size_t>(10.0 / 0.0035)].at_rest);
     CHECK_FALSE(d.truth[static_cast<std::size_t>(50.0 / 0.0035)].at_rest);
-    // The quaternion maps sensor to ENU: at rest R(q)·acc = (0.02, -0.03, 9.82) (README).
+    // The quaternion maps sensor to ENU: at rest R(q)·acc = (0.02, -0.03, 9.82) in 09 and 14,
+    // (-0.01…0.03, -0.04…-0.01, 9.82…9.85) in every trial here (README).
     double sum[3] = {0, 0, 0};
     long n = 0;
     for (std::size_t i = 0; i < d.truth.size() && d.truth[i].time_ns < 30000000000LL; ++i) {
@@ -591,7 +624,7 @@ TEST(ImportSharedData, BroadTrials) {
     CHECK(n > 1000);
     DOUBLES_EQUAL(0.0, sum[0] / static_cast<double>(n), 0.1);
     DOUBLES_EQUAL(0.0, sum[1] / static_cast<double>(n), 0.1);
-    DOUBLES_EQUAL(9.82, sum[2] / static_cast<double>(n), 0.03);
+    DOUBLES_EQUAL(9.835, sum[2] / static_cast<double>(n), 0.02);
   }
 }
 
