@@ -18,6 +18,7 @@ HOST_PKGS=(
   libeigen3-dev libcpputest-dev libgpiod-dev libsqlite3-dev
   libcli11-dev libtomlplusplus-dev libbenchmark-dev
   python3-numpy python3-matplotlib sqlite3 jq
+  clang-format clang-tidy
 )
 # Cross compilers and user-mode emulator (native packages).
 CROSS_TOOL_PKGS=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user)

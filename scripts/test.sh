@@ -2,6 +2,7 @@
 # The full jumptrack check, as CI runs it (.ci/run). See docs/building.md.
 #
 #   1. host     Release build in build/release, every test       (ctest)
+#      lint     scripts/lint.sh build/release: clang-format --dry-run -Werror, clang-tidy
 #   2. asan     ASan+UBSan Debug(-O1) build in build/asan         (ctest -LE long)
 #   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE long)
 #   4. armhf    cross build in build/armhf, built but not run
@@ -12,6 +13,7 @@
 #   JT_SKIP_HOST=1     skip pass 1        JT_SKIP_ASAN=1     skip pass 2
 #   JT_SKIP_AARCH64=1  skip pass 3        JT_SKIP_ARMHF=1    skip pass 4
 #   JT_SKIP_CROSS=1    skip passes 3 and 4 (and the cross packages)
+#   JT_SKIP_LINT=1     skip the lint pass (clang-format and clang-tidy; docs/building.md#lint)
 #   JT_JOBS=N          build/ctest parallelism (default 2)
 #   JT_FRESH=1         delete each pass's build directory before configuring
 #   JT_CTEST_TIMEOUT=S per-test timeout in seconds for tests without their own (default 900)
@@ -152,6 +154,16 @@ if flag JT_SKIP_HOST; then skipped host JT_SKIP_HOST=1; else
   configure build/release -DCMAKE_BUILD_TYPE=Release
   build build/release
   run_ctest build/release build/release/ctest.log
+  end_pass
+fi
+
+# ---------------------------------------------------------------- lint
+# After the host pass: clang-tidy reads build/release/compile_commands.json (configured here
+# when the host pass was skipped). Unformatted files or a clang-tidy finding fail the run.
+if flag JT_SKIP_LINT; then skipped lint JT_SKIP_LINT=1; else
+  begin_pass lint "scripts/lint.sh build/release: clang-format --dry-run -Werror, clang-tidy"
+  [[ -f build/release/compile_commands.json ]] || configure build/release -DCMAKE_BUILD_TYPE=Release
+  JT_JOBS=$JOBS scripts/lint.sh build/release
   end_pass
 fi
 
