@@ -8,7 +8,8 @@
 #   scripts/lint.sh [BUILD_DIR]     BUILD_DIR: a configured build (default build/release)
 #
 # Environment: JT_JOBS=N parallel clang-tidy processes; JT_LINT_FORMAT=0 / JT_LINT_TIDY=0 skip
-# one part; CLANG_FORMAT / CLANG_TIDY the binaries (default clang-format / clang-tidy).
+# one part; JT_LINT_TESTS=1 runs clang-tidy on tests/ too; CLANG_FORMAT / CLANG_TIDY the
+# binaries (default clang-format / clang-tidy).
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -50,8 +51,10 @@ if [[ ${JT_LINT_TIDY:-1} != 0 ]]; then
   build_abs=$(cd "$BUILD" && pwd)
   # Our translation units: sources under the repository, not generated into the build tree.
   # A source compiled into several targets (tests/support/*.cpp) is checked once.
+  # tests/ only with JT_LINT_TESTS=1: its Eigen- and CppUTest-heavy units would double the time.
   mapfile -t units < <(jq -r '.[].file' "$db" | sort -u |
-    awk -v root="$ROOT/" -v build="$build_abs/" 'index($0, root) == 1 && index($0, build) != 1')
+    awk -v root="$ROOT/" -v build="$build_abs/" -v tests="${JT_LINT_TESTS:-0}" \
+      'index($0, root) == 1 && index($0, build) != 1 && (tests == 1 || index($0, root "tests/") != 1)')
   ((${#units[@]})) || { echo "lint.sh: no translation unit of $ROOT in $db" >&2; exit 1; }
   start=$SECONDS
   out=$(mktemp)
