@@ -80,8 +80,8 @@ class Ekf {
   // Per-sample constants derived from params_ once.
   Eigen::Matrix<float, 6, 1> r_imu_var_;
   Eigen::Matrix<float, 6, 1> r_zv_var_;
-  float max_ratio_;
-  float variance_floor_;
+  float max_ratio_ = 0.0f;  // set_params() sets both; initialised so no constructor leaves them
+  float variance_floor_ = 0.0f;
   FilterCounters counters_;
 };
 
