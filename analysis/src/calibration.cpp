@@ -134,7 +134,7 @@ Conditioning conditioning(const MatX& J_full, const std::vector<int>& cols, doub
   // SVD of J^T J (n x n) so that fewer poses than parameters still gives n singular values.
   const MatX JtJ = Js.transpose() * Js;
   Eigen::JacobiSVD<MatX> svd(JtJ, Eigen::ComputeFullV);
-  const VecX sv = svd.singularValues();
+  const VecX& sv = svd.singularValues();
   const double smax = sv(0);
   for (Eigen::Index i = 0; i < sv.size(); ++i)
     if (sv(i) > smax * 1e-12 && sv(i) > 0.0) ++c.rank;

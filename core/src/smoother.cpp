@@ -31,8 +31,8 @@ using Mat43d = Mat43<double>;
 // given, not from the Schur complement: for a unit-diagonal M that is no pivoting at all.)
 struct PivotedLdlt {
   ErrMat LD;       ///< strict lower part of columns < rank: L; diagonal: D (rest: scratch)
-  int perm[kErr];  ///< row i of the factored matrix is row perm[i] of M
-  int rank;
+  int perm[kErr] = {};  ///< row i of the factored matrix is row perm[i] of M
+  int rank = 0;
 };
 
 // Column k of L and D from the gathered column c = M(perm, perm[k]): the rows from kFrom
