@@ -1,4 +1,5 @@
 #include "jumptrack/analysis/calibration.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <Eigen/Dense>
 #include <Eigen/SVD>
@@ -13,7 +14,6 @@ namespace jt::calib {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kAccelParams = 9;  // b_a, s_a, misalignment: the fitted part of Param
 
 const char* const kParamNames[kParamCount] = {

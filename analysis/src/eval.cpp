@@ -8,6 +8,7 @@
 
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/core/state.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::app {
 
@@ -17,7 +18,6 @@ using Q4 = Vec4<double>;
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 Q4 quat_of(const double q[4]) { return Q4(q[0], q[1], q[2], q[3]); }
 V3 v3(const double v[3]) { return V3(v[0], v[1], v[2]); }

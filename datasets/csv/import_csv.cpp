@@ -12,6 +12,7 @@
 
 #include "import_internal.hpp"
 #include "jumptrack/recording/schema.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::rec::imp {
 namespace {
@@ -92,7 +93,7 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
       if (is_accel && unit == "mps2") {
         v.factor = 1.0;
       } else if (is_accel && unit == "g") {
-        v.factor = kStandardGravityMps2;
+        v.factor = kStandardGravity_mps2;
       } else if (is_rate && unit == "radps") {
         v.factor = 1.0;
       } else if (is_rate && unit == "dps") {

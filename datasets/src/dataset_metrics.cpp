@@ -7,13 +7,12 @@
 
 #include "jumptrack/analysis/eval.hpp"
 #include "jumptrack/core/state.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::app {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kRadToDeg = 180.0 / kPi;
 
 bool finite(const P3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 bool finite(const Q4d& q) {

@@ -12,8 +12,6 @@
 
 namespace jt::rec::imp {
 
-inline constexpr double kStandardGravityMps2 = 9.80665;  // the unit "g" (ISO 80000-3)
-inline constexpr double kPi = 3.14159265358979323846;
 
 /// A whole CSV file in memory: header line, then one row per line. Fields are split at commas
 /// (no quoting: none of the supported formats quote numbers); "\r\n" endings and blank lines

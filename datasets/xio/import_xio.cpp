@@ -3,6 +3,7 @@
 // resampling. No truth trajectory: the walk is a loop, recorded as meta truth_loop_closure.
 #include "import_internal.hpp"
 #include "jumptrack/recording/schema.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::rec::imp {
 

@@ -6,16 +6,16 @@
 
 #include "commands.hpp"
 #include "jumptrack/app/use_cases.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::cli {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 struct CalibrateArgs {
   std::string in, out = "calibration.toml";
   bool json = false, observable_only = false, misalignment = false, overwrite = false, live = false;
-  double gravity_mps2 = 9.80665, min_static_s = 1.0;
+  double gravity_mps2 = kStandardGravity_mps2, min_static_s = 1.0;
   std::uint64_t seed = 1;
   std::string config;              ///< --live: the board's sensor ([device] of this file)
   std::string source;              ///< --live: replay:REC.db

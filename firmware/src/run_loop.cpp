@@ -21,6 +21,7 @@
 #include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/core/spsc_queue.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::app {
 
@@ -296,15 +297,14 @@ void smoother_thread(Shared& sh) {
 
 /// Body-frame attitude: q_global_body = q_global_sensor * conj(q_body_sensor).
 Vec4<double> mounting_quat(const MountingConfig& m) {
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
   auto axis = [](int i, double angle_rad) {
     Vec4<double> q(std::cos(angle_rad / 2), 0.0, 0.0, 0.0);
     q(1 + i) = std::sin(angle_rad / 2);
     return q;
   };
   // q_body_sensor = yaw (x) pitch (x) roll: rotates sensor-frame vectors into the body frame
-  return quat_multiply(quat_multiply(axis(2, m.yaw_deg * kDeg), axis(1, m.pitch_deg * kDeg)),
-                       axis(0, m.roll_deg * kDeg));
+  return quat_multiply(quat_multiply(axis(2, m.yaw_deg * kDegToRad), axis(1, m.pitch_deg * kDegToRad)),
+                       axis(0, m.roll_deg * kDegToRad));
 }
 
 class Logger {

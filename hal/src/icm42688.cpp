@@ -1,4 +1,5 @@
 #include "jumptrack/hal/icm42688.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <cerrno>
 
@@ -7,8 +8,6 @@ namespace jt::hal {
 using namespace icm42688;
 
 namespace {
-constexpr float kStandardGravity_mps2 = 9.80665f;
-constexpr float kDegToRad = 3.14159265358979323846f / 180.0f;
 // FIFO packets carry an s8 temperature: degC = raw / 2.07 + 25 (PX4
 // InvenSense_ICM42688P_registers.hpp; hal-facts gives only the 16-bit raw / 132.48 + 25).
 constexpr float kFifoTempLsbPerDegC = 2.07f;
@@ -173,8 +172,8 @@ bool Icm42688::convert(const std::uint8_t* p, ImuSample& s) const {
   }
   // Chip frame is right-handed (x forward, y left, z up, PX4) and the accelerometer reads
   // specific force: an axis pointing up reads +1 g, jumptrack's convention, so no sign flips.
-  const float accel_scale = kStandardGravity_mps2 / accel_lsb_per_g_;
-  const float rate_scale = kDegToRad / gyro_lsb_per_dps_;
+  const float accel_scale = kStandardGravityF_mps2 / accel_lsb_per_g_;
+  const float rate_scale = kDegToRadF / gyro_lsb_per_dps_;
   s.flags = kFlagNone;
   for (int i = 0; i < 3; ++i) {
     s.accel_sensor_mps2[i] = static_cast<float>(a[i]) * accel_scale;

@@ -1,4 +1,5 @@
 #include "jumptrack/hal/mpu6050.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <cerrno>
 
@@ -7,8 +8,6 @@ namespace jt::hal {
 using namespace mpu6050;
 
 namespace {
-constexpr float kStandardGravity_mps2 = 9.80665f;
-constexpr float kDegToRad = 3.14159265358979323846f / 180.0f;
 constexpr std::uint32_t kResetWait_us = 100000;  // hal-facts: wait 100 ms after 0x80
 // 131 / 65.5 / 32.8 / 16.4 LSB/dps and 16384 / 8192 / 4096 / 2048 LSB/g (hal-facts, datasheet)
 constexpr float kGyroLsbPerDps[4] = {131.0f, 65.5f, 32.8f, 16.4f};
@@ -173,8 +172,8 @@ Status Mpu6050::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16
     if (!s.ok()) return tag(s);
     batch_temp_c = static_cast<float>(be16(t)) / variant_.temp_lsb_per_degc + variant_.temp_offset_degc;
   }
-  const float accel_scale = kStandardGravity_mps2 / accel_lsb_per_g_;
-  const float rate_scale = kDegToRad / gyro_lsb_per_dps_;
+  const float accel_scale = kStandardGravityF_mps2 / accel_lsb_per_g_;
+  const float rate_scale = kDegToRadF / gyro_lsb_per_dps_;
   for (std::uint16_t i = 0; i < n; ++i) {
     const std::uint8_t* p = fifo_ + i * packet;
     ImuSample& x = out[i];

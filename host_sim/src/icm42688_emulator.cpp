@@ -1,4 +1,5 @@
 #include "jumptrack/host_sim/icm42688_emulator.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -7,8 +8,6 @@
 namespace jt::sim {
 
 namespace {
-constexpr double kG_mps2 = 9.80665;
-constexpr double kPi = 3.14159265358979323846;
 // Bank-0 addresses (hal-facts §2).
 constexpr std::uint8_t kDeviceConfig = 0x11, kFifoConfig = 0x16, kIntStatus = 0x2D,
                        kFifoCountH = 0x2E, kFifoCountL = 0x2F, kFifoData = 0x30,
@@ -119,7 +118,7 @@ void Icm42688Emulator::push_sample(const double accel_sensor_mps2[3],
                                    const double rate_sensor_radps[3], double temperature_c) {
   if (!streaming()) return;
   // 2048 LSB/g at +-16 g and 16.384 LSB/dps at +-2000 dps, doubling per range step.
-  const double accel_lsb_per_mps2 = 2048.0 * std::ldexp(1.0, (regs_[kAccelConfig0] >> 5) & 7) / kG_mps2;
+  const double accel_lsb_per_mps2 = 2048.0 * std::ldexp(1.0, (regs_[kAccelConfig0] >> 5) & 7) / kStandardGravity_mps2;
   const double gyro_lsb_per_radps = 16.384 * std::ldexp(1.0, (regs_[kGyroConfig0] >> 5) & 7) * 180.0 / kPi;
   std::uint8_t p[kPacketBytes] = {};
   p[0] = 0x68;  // accel, gyro, ODR timestamp

@@ -4,13 +4,12 @@
 #include <sstream>
 
 #include "jumptrack/core/quaternion.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 std::string fmt(double x) {
   std::ostringstream s;
@@ -68,7 +67,7 @@ Result<std::unique_ptr<Motion>> make_cube_motion(const CubeOptions& o) {
                           check_range("cube.yaw_deg", o.yaw_deg, -360.0, 360.0)}) {
     if (!s.ok) return Status(s);
   }
-  const double yaw = o.yaw_deg * kDeg;
+  const double yaw = o.yaw_deg * kDegToRad;
   const Vec3d heading_x(std::cos(yaw), std::sin(yaw), 0.0);
   const Vec3d heading_y(-std::sin(yaw), std::cos(yaw), 0.0);
   const Vec3d up(0.0, 0.0, 1.0);
@@ -202,14 +201,14 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     }
 
     if (o.lean_deg != 0.0) {
-      traj.add_rotation(ev.start_s, o.squat_duration_s, pitch_axis, o.lean_deg * kDeg);
-      traj.add_rotation(ev.lowest_s, T_push, pitch_axis, -o.lean_deg * kDeg);
+      traj.add_rotation(ev.start_s, o.squat_duration_s, pitch_axis, o.lean_deg * kDegToRad);
+      traj.add_rotation(ev.lowest_s, T_push, pitch_axis, -o.lean_deg * kDegToRad);
     }
     if (o.landing_lean_deg != 0.0) {
       const double t_upright = absorb.end_s() + 0.15;
       traj.add_rotation(ev.touchdown_s, t_upright - ev.touchdown_s, pitch_axis,
-                        o.landing_lean_deg * kDeg);
-      traj.add_rotation(t_upright, ev.end_s - t_upright, pitch_axis, -o.landing_lean_deg * kDeg);
+                        o.landing_lean_deg * kDegToRad);
+      traj.add_rotation(t_upright, ev.end_s - t_upright, pitch_axis, -o.landing_lean_deg * kDegToRad);
     }
 
     const double tau_apex = v_to / g;

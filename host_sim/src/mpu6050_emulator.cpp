@@ -1,4 +1,5 @@
 #include "jumptrack/host_sim/mpu6050_emulator.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +7,6 @@
 namespace jt::sim {
 
 namespace {
-constexpr double kG_mps2 = 9.80665;
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint8_t kGyroConfig = 0x1B, kAccelConfig = 0x1C, kFifoEn = 0x23,
                        kIntEnable = 0x38, kIntStatus = 0x3A, kTempOutH = 0x41, kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B, kFifoCountH = 0x72,
                        kFifoCountL = 0x73, kFifoRw = 0x74, kWhoAmI = 0x75;
@@ -115,7 +114,7 @@ void Mpu6050Emulator::push_sample(const double accel_sensor_mps2[3],
   regs_[kTempOutH + 1] = static_cast<std::uint8_t>(t & 0xFF);
   if ((regs_[kIntEnable] & 0x01) != 0) faults_.pulse();  // DATA_RDY_EN: one pulse per sample
   if ((regs_[kUserCtrl] & 0x40) == 0 || (regs_[kFifoEn] & 0x78) != 0x78) return;
-  const double accel_lsb = 16384.0 / std::ldexp(1.0, (regs_[kAccelConfig] >> 3) & 3) / kG_mps2;
+  const double accel_lsb = 16384.0 / std::ldexp(1.0, (regs_[kAccelConfig] >> 3) & 3) / kStandardGravity_mps2;
   const double gyro_lsb = kGyroLsbPerDps[(regs_[kGyroConfig] >> 3) & 3] * 180.0 / kPi;
   // ICM-20602: the temperature sits between accel and gyro (Linux inv_mpu_ring.c).
   const bool temp_in_fifo = model_ == MpuModel::kIcm20602;

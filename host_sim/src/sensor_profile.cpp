@@ -1,4 +1,5 @@
 #include "jumptrack/host_sim/sensor_profile.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <cmath>
 
@@ -6,8 +7,6 @@ namespace jt::sim {
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr double kG = 9.80665;
 
 SensorProfile make_mpu6050() {
   SensorProfile p;
@@ -15,8 +14,8 @@ SensorProfile make_mpu6050() {
   p.model = "MPU-6050";
   // The seed's Allan-variance sigmas (per sample, at the DLPF the seed used).
   p.accel_noise_sigma_mps2 = {0.045, 0.045, 0.07};
-  p.gyro_noise_sigma_radps = {0.055 * kDeg, 0.055 * kDeg, 0.055 * kDeg};
-  p.gyro_bias_sigma_radps = {5.0 * kDeg, 5.0 * kDeg, 5.0 * kDeg};
+  p.gyro_noise_sigma_radps = {0.055 * kDegToRad, 0.055 * kDegToRad, 0.055 * kDegToRad};
+  p.gyro_bias_sigma_radps = {5.0 * kDegToRad, 5.0 * kDegToRad, 5.0 * kDegToRad};
   p.source =
       "noise: seed R (sigma_acc_xy 0.045, sigma_acc_z 0.07 m/s^2, sigma_gyr 0.055 deg/s per "
       "sample); errors: seed P0; range/LSB: PS-MPU-6000A (+-16 g, +-2000 dps, 16 bit)";
@@ -27,11 +26,11 @@ SensorProfile make_icm42688() {
   SensorProfile p;
   p.name = "icm42688";
   p.model = "ICM-42688-P";
-  const double a = 70e-6 * kG;     // 70 ug/sqrt(Hz)
-  const double w = 0.0028 * kDeg;  // 0.0028 dps/sqrt(Hz)
+  const double a = 70e-6 * kStandardGravity_mps2;     // 70 ug/sqrt(Hz)
+  const double w = 0.0028 * kDegToRad;  // 0.0028 dps/sqrt(Hz)
   p.accel_noise_density_mps2_per_rthz = {a, a, a};
   p.gyro_noise_density_radps_per_rthz = {w, w, w};
-  p.gyro_bias_sigma_radps = {5.0 * kDeg, 5.0 * kDeg, 5.0 * kDeg};
+  p.gyro_bias_sigma_radps = {5.0 * kDegToRad, 5.0 * kDegToRad, 5.0 * kDegToRad};
   p.source =
       "noise density: ICM-42688-P datasheet (70 ug/rtHz, 0.0028 dps/rtHz), sigma = density * "
       "sqrt(ODR/2); errors: seed P0; range/LSB: datasheet (+-16 g, +-2000 dps, 16 bit)";

@@ -1,4 +1,5 @@
 #include "jumptrack/host_sim/simulator.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -7,7 +8,6 @@ namespace jt::sim {
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // Sub-streams of the user seed (the IMU model derives its own two from the seed as well).
 constexpr std::uint64_t kStreamErrors = 1;
@@ -100,7 +100,7 @@ Result<ImuModelConfig> make_imu_config(const SimOptions& o, const SensorProfile&
   c.accel_full_scale_mps2 =
       (e.accel_range_g > 0.0 ? e.accel_range_g : profile.accel_range_g) * kStandardGravity_mps2;
   c.gyro_full_scale_radps =
-      (e.gyro_range_dps > 0.0 ? e.gyro_range_dps : profile.gyro_range_dps) * kDeg;
+      (e.gyro_range_dps > 0.0 ? e.gyro_range_dps : profile.gyro_range_dps) * kDegToRad;
   c.adc_bits = profile.adc_bits;
   c.quantize = e.quantize;
   c.saturate = e.saturate;

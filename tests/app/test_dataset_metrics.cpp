@@ -19,6 +19,7 @@
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/datasets/import.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "shared_data.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
@@ -29,7 +30,6 @@ using namespace jt::app;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Q4d yaw_quat(double yaw_rad) { return {std::cos(yaw_rad / 2), 0, 0, std::sin(yaw_rad / 2)}; }
 Q4d tilt_x_quat(double rad) { return {std::cos(rad / 2), std::sin(rad / 2), 0, 0}; }

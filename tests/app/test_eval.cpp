@@ -8,6 +8,7 @@
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/core/params.hpp"
 #include "jumptrack/core/state.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <CppUTest/TestHarness.h>
 

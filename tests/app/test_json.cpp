@@ -6,6 +6,7 @@
 
 #include "jumptrack/datasets/dataset_metrics.hpp"
 #include "jumptrack/analysis/json.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -25,7 +26,7 @@ TEST(Json, NumbersAsTheOutputsDocumentThem) {
   STRCMP_EQUAL("1e-12", json::number(1e-12).c_str());
   STRCMP_EQUAL("null", json::number(std::numeric_limits<double>::quiet_NaN()).c_str());
   STRCMP_EQUAL("null", json::number(-std::numeric_limits<double>::infinity()).c_str());
-  STRCMP_EQUAL("9.80665", json::number(9.80665, {10, false, true}).c_str());
+  STRCMP_EQUAL("9.80665", json::number(jt::kStandardGravity_mps2, {10, false, true}).c_str());
   STRCMP_EQUAL("2.0",
                json::number(2.0, {10, false, true}).c_str());  // calibration: integral with ".0"
   STRCMP_EQUAL("1e+20", json::number(1e20, {10, false, true}).c_str());

@@ -7,6 +7,7 @@
 
 #include "jumptrack/app/live_calibration.hpp"
 #include "jumptrack/host_sim/pose_sequence.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -78,7 +79,7 @@ TEST(LiveCalibration, GuidesThroughSixFacesRejectsARepeatAndFits) {
     UT_PRINT(msg.c_str());
     CHECK_TEXT(std::abs(r.errors.bias_accel_mps2[i] - truth.bias_accel_mps2[i]) <= 0.01, msg.c_str());
     CHECK_TEXT(std::abs(r.errors.scale_accel[i] - truth.scale_accel[i]) <= 0.002, msg.c_str());
-    CHECK_TEXT(std::abs(r.errors.bias_rate_radps[i] - truth.bias_rate_radps[i]) <= 0.02 * 3.14159265358979 / 180.0,
+    CHECK_TEXT(std::abs(r.errors.bias_rate_radps[i] - truth.bias_rate_radps[i]) <= 0.02 * kPi / 180.0,
                msg.c_str());
   }
   CHECK(r.has_temperature);

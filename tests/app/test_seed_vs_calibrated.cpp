@@ -20,6 +20,7 @@
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/core/model.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <CppUTest/TestHarness.h>
 

@@ -10,6 +10,7 @@
 
 #include "jumptrack/core/model.hpp"
 #include "jumptrack/core/quaternion.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::test {
 
@@ -34,9 +35,9 @@ struct MotionOptions {
   double turn_rad = 1.6;
   double shift_m = 0.3;
   double accel_noise_mps2 = 0.045;
-  double rate_noise_radps = 0.055 * 3.14159265358979 / 180.0;
+  double rate_noise_radps = 0.055 * kPi / 180.0;
   unsigned seed = 7;
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravity_mps2;
   Vec3<double> bias_accel_mps2 = Vec3<double>::Zero();
   Vec3<double> bias_rate_radps = Vec3<double>::Zero();
 };

@@ -12,6 +12,7 @@
 #include "jumptrack/host_sim/random.hpp"
 #include "jumptrack/host_sim/sensor_profile.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -20,7 +21,6 @@ using namespace jt::allan;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 std::vector<double> white(std::size_t n, double sigma, std::uint64_t seed) {
   sim::Rng rng(seed);
@@ -297,8 +297,8 @@ TEST(AllanSim, Icm42688StaticRecoversConfiguredDensity) {
     UT_PRINT(line);
     CHECK_TEXT(std::fabs(got / configured - 1.0) <= 0.10, line);
   }
-  DOUBLES_EQUAL(70e-6 * 9.80665, r.profile.accel_noise_density_mps2_per_rthz[0], 1e-9);
-  DOUBLES_EQUAL(0.0028 * kDeg, r.profile.gyro_noise_density_radps_per_rthz[0], 1e-9);
+  DOUBLES_EQUAL(70e-6 * kStandardGravity_mps2, r.profile.accel_noise_density_mps2_per_rthz[0], 1e-9);
+  DOUBLES_EQUAL(0.0028 * kDegToRad, r.profile.gyro_noise_density_radps_per_rthz[0], 1e-9);
 }
 
 // A bias random walk configured in the simulator shows up as the walk term.

@@ -12,6 +12,7 @@
 #include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/host_sim/pose_sequence.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "shared_data.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -21,11 +22,10 @@ using namespace jt::calib;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // Targets of issue 5.
 constexpr double kMaxBiasAccel_mps2 = 0.01;
-constexpr double kMaxBiasRate_radps = 0.02 * kDeg;
+constexpr double kMaxBiasRate_radps = 0.02 * kDegToRad;
 constexpr double kMaxScale = 0.002;
 constexpr double kMaxSigmas = 4.0;
 
@@ -291,7 +291,7 @@ TEST(CalibrationRealData, NcsuSixFacesNamedAxisReadsPlusG) {
   struct Clip { const char* file; Face face; double rest_s; };
   const Clip clips[6] = {{"xplus", {0, 1}, 0.11}, {"xminus", {0, -1}, 1.23}, {"yplus", {1, 1}, 0.01},
                          {"yminus", {1, -1}, 0.38}, {"zplus", {2, 1}, 1.35}, {"zminus", {2, -1}, 2.40}};
-  const double g = 9.80665;  // the files are in g; 1 g = 9.80665 m/s^2 by definition
+  const double g = kStandardGravity_mps2;  // the files are in g; 1 g = 9.80665 m/s^2 by definition
   std::vector<StaticPose> poses;
   for (const Clip& c : clips) {
     const std::string path = data_dir() + "/ncsu_airbrakes_six_face/" + c.file + ".csv";

@@ -9,6 +9,7 @@
 
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/analysis/ekf_reference.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "synthetic_motion.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -220,7 +221,7 @@ TEST(EkfVsReference, StartFromTheSeedsX0AndP0) {
   // the layout: q = (1, 0, 0, 0), s_a = 1, everything else 0; sigma 1e-6 for q, a, v, p, w,
   // (0.6, 0.6, 0.8) m/s^2 for b_a, 5 deg/s for b_w, 0.03 for s_a.
   const double x0[kSize] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1};
-  const double deg = 3.14159265358979323846 / 180.0;
+  const double deg = kPi / 180.0;
   double sigma0[kSize];
   for (int i = 0; i < 16; ++i) sigma0[i] = 1e-6;
   const double sensor[9] = {0.6, 0.6, 0.8, 5 * deg, 5 * deg, 5 * deg, 0.03, 0.03, 0.03};
@@ -506,7 +507,7 @@ TEST(EkfAlignment, TiltFromGravityHeadingZero) {
   std::uniform_real_distribution<double> u(-1.2, 1.2);
   for (int trial = 0; trial < 20; ++trial) {
     const Vec4<double> q_true = quat_from_euler_zyx<double>(0.0, u(rng), 2.0 * u(rng));
-    const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, 9.80665);
+    const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, kStandardGravity_mps2);
     Ekf ekf;
     ekf.align_from_rest(f.cast<float>());
     DOUBLES_EQUAL(0.0, attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), q_true), 1e-3);
@@ -519,7 +520,7 @@ TEST(EkfAlignment, TiltFromGravityHeadingZero) {
 TEST(EkfAlignment, StaticRunKeepsAttitudeAndPosition) {
   // At rest, tilted, with zero-velocity fusion: nothing drifts.
   const Vec4<double> q_true = quat_from_euler_zyx<double>(0.0, 0.3, -0.5);
-  const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, 9.80665);
+  const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, kStandardGravity_mps2);
   Ekf ekf;
   ekf.align_from_rest(f.cast<float>());
   for (int k = 0; k < 20000; ++k) ekf.step(1e-3f, f.cast<float>(), Vec3<float>::Zero(), true);

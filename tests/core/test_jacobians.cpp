@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "jumptrack/core/model.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -54,7 +55,6 @@ SV identity_state() {
   return x;
 }
 
-constexpr double kG = 9.80665;
 
 void check_transition_jacobian(const SV& x, double dt, double tol,
                                const ProcessNoise& noise = ProcessNoise()) {
@@ -70,9 +70,9 @@ void check_transition_jacobian(const SV& x, double dt, double tol,
 }
 
 void check_accel_jacobian(const SV& x, double tol) {
-  const Eigen::MatrixXd J = model::J_haccel_x<double>(x, kG);
+  const Eigen::MatrixXd J = model::J_haccel_x<double>(x, kStandardGravity_mps2);
   const Eigen::MatrixXd Jn = numeric_jacobian(
-      [](const SV& s) { return Eigen::VectorXd(model::h_accel<double>(s, kG)); }, x);
+      [](const SV& s) { return Eigen::VectorXd(model::h_accel<double>(s, kStandardGravity_mps2)); }, x);
   DOUBLES_EQUAL(0.0, max_abs_diff(J, Jn), tol);
 }
 
@@ -264,12 +264,12 @@ TEST(Errata, Item3_F21HalfDtSquared) {
 TEST(Errata, Item4_H13UsesGravityOnZOnly) {
   SV x = identity_state();
   x.segment<3>(kAccel.offset) = Vec3<double>(0.4, -0.2, 0.3);
-  const auto H = model::J_haccel_x<double>(x, kG);
+  const auto H = model::J_haccel_x<double>(x, kStandardGravity_mps2);
   const Vec3<double> expected =
-      rotation_global_to_sensor<double>(x.segment<4>(kQuat.offset)) * Vec3<double>(0.4, -0.2, 0.3 + kG);
+      rotation_global_to_sensor<double>(x.segment<4>(kQuat.offset)) * Vec3<double>(0.4, -0.2, 0.3 + kStandardGravity_mps2);
   for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(expected(i), H(i, kScaleAccel.offset + i), 1e-12);
   // at rest, identity attitude: the s_x, s_y columns are zero
-  const auto H0 = model::J_haccel_x<double>(identity_state(), kG);
+  const auto H0 = model::J_haccel_x<double>(identity_state(), kStandardGravity_mps2);
   DOUBLES_EQUAL(0.0, H0(0, kScaleAccel.offset), 1e-15);
   DOUBLES_EQUAL(0.0, H0(1, kScaleAccel.offset + 1), 1e-15);
   CHECK(H0(2, kScaleAccel.offset + 2) > 9.0);  // reading grows with s_z: positive sign
@@ -278,7 +278,7 @@ TEST(Errata, Item4_H13UsesGravityOnZOnly) {
 // Item 5: R has 12 rows: 3 accelerometer, 3 gyroscope, 6 pseudo-measurement.
 TEST(Errata, Item5_MeasurementStackHasTwelveRows) {
   const SV x = identity_state();
-  const int rows = static_cast<int>(model::h_accel<double>(x, kG).size() +
+  const int rows = static_cast<int>(model::h_accel<double>(x, kStandardGravity_mps2).size() +
                                     model::h_rate<double>(x).size() +
                                     model::h_zero_velocity<double>(x).size());
   LONGS_EQUAL(12, rows);
@@ -291,11 +291,11 @@ TEST(Errata, Item5_MeasurementStackHasTwelveRows) {
 // Item 6: an axis pointing up reads +g, for every axis.
 TEST(Errata, Item6_UpAxisReadsPlusG) {
   SV x = identity_state();
-  DOUBLES_EQUAL(kG, model::h_accel<double>(x, kG)(2), 1e-12);
+  DOUBLES_EQUAL(kStandardGravity_mps2, model::h_accel<double>(x, kStandardGravity_mps2)(2), 1e-12);
   // turn the sensor so that +x points up: rotate -90 deg about y (sensor x -> global z)
-  x.segment<4>(kQuat.offset) = quat_from_rotvec<double>(Vec3<double>(0, -M_PI / 2, 0));
-  const Vec3<double> h = model::h_accel<double>(x, kG);
-  DOUBLES_EQUAL(kG, h(0), 1e-12);
+  x.segment<4>(kQuat.offset) = quat_from_rotvec<double>(Vec3<double>(0, -kPi / 2, 0));
+  const Vec3<double> h = model::h_accel<double>(x, kStandardGravity_mps2);
+  DOUBLES_EQUAL(kStandardGravity_mps2, h(0), 1e-12);
   DOUBLES_EQUAL(0.0, h(2), 1e-12);
 }
 
@@ -307,7 +307,7 @@ TEST(Errata, Item7_QuaternionNormTradesWithScale) {
   const double lambda = 1.2;
   y.segment<4>(kQuat.offset) *= lambda;
   y.segment<3>(kScaleAccel.offset) /= lambda * lambda;
-  DOUBLES_EQUAL(0.0, (model::h_accel<double>(x, kG) - model::h_accel<double>(y, kG)).norm(), 1e-12);
+  DOUBLES_EQUAL(0.0, (model::h_accel<double>(x, kStandardGravity_mps2) - model::h_accel<double>(y, kStandardGravity_mps2)).norm(), 1e-12);
 }
 
 // Item 8: Q carries the q-w cross term (dt/2) sigma_w^2 Xi(q) and stays PSD of rank 3 on [q, w].

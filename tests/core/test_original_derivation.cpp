@@ -11,6 +11,7 @@
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/analysis/ekf_reference.hpp"
 #include "jumptrack/core/model.hpp"
+#include "jumptrack/core/constants.hpp"
 
 #include <CppUTest/TestHarness.h>
 #include <CppUTest/TestMemoryAllocator.h>
@@ -21,7 +22,6 @@ using SV = model::StateVec<double>;
 
 namespace {
 
-constexpr double kG = 9.80665;
 constexpr ModelVariant kPrinted = ModelVariant::kOriginalDerivation;
 
 Eigen::MatrixXd numeric_jacobian(const std::function<Eigen::VectorXd(const SV&)>& f, const SV& x) {
@@ -147,16 +147,16 @@ TEST(OriginalDerivation, PrintedAccelerometerJacobianWrongOnlyInH11AndH13) {
   for (int trial = 0; trial < 5; ++trial) {
     const SV x = random_state(rng, 1.0);
     const Eigen::MatrixXd J_fd = numeric_jacobian(
-        [](const SV& s) { return Eigen::VectorXd(model::h_accel<double>(s, kG)); }, x);
-    DOUBLES_EQUAL(0.0, (model::J_haccel_x<double>(x, kG) - J_fd).cwiseAbs().maxCoeff(), 1e-7);
-    const Eigen::MatrixXd J_printed = model::J_haccel_x<double>(x, kG, kPrinted);
+        [](const SV& s) { return Eigen::VectorXd(model::h_accel<double>(s, kStandardGravity_mps2)); }, x);
+    DOUBLES_EQUAL(0.0, (model::J_haccel_x<double>(x, kStandardGravity_mps2) - J_fd).cwiseAbs().maxCoeff(), 1e-7);
+    const Eigen::MatrixXd J_printed = model::J_haccel_x<double>(x, kStandardGravity_mps2, kPrinted);
     check_error_pattern(J_printed, J_fd, 1e-7, [](int i, int j) {
       return j < kQuat.end() || (j >= kScaleAccel.offset && j - kScaleAccel.offset == i);
     }, "H1 printed");
     // independent expectation: finite differences of the printed (alpha, beta, gamma) expression
     const Vec3<double> a = x.segment<3>(kAccel.offset);
     const Vec3<double> s = x.segment<3>(kScaleAccel.offset);
-    const Vec3<double> u_printed = a - kG * Vec3<double>::Ones();
+    const Vec3<double> u_printed = a - kStandardGravity_mps2 * Vec3<double>::Ones();
     const Eigen::MatrixXd J_expr = numeric_jacobian(
         [&](const SV& y) {
           return Eigen::VectorXd(s.cwiseProduct(rotation_global_to_sensor<double>(y.segment<4>(kQuat.offset)) * u_printed));
@@ -167,15 +167,15 @@ TEST(OriginalDerivation, PrintedAccelerometerJacobianWrongOnlyInH11AndH13) {
   }
   // at rest, +z up: the truth is dh/ds = (0, 0, +g); the printed form has -g on every axis, so
   // it moves the unobservable s_x, s_y and moves s_z with the wrong sign
-  const Eigen::MatrixXd H = model::J_haccel_x<double>(identity_state(), kG, kPrinted);
-  for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(-kG, H(i, kScaleAccel.offset + i), 1e-12);
+  const Eigen::MatrixXd H = model::J_haccel_x<double>(identity_state(), kStandardGravity_mps2, kPrinted);
+  for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(-kStandardGravity_mps2, H(i, kScaleAccel.offset + i), 1e-12);
 }
 
 // Item 4 in the float filter: one update from the seed's P0 at rest, +z up, with a true
 // s_z = 1.02 and b_a = (0.3, -0.2, 0): the corrected filter raises s_z and leaves s_x, s_y alone;
 // the printed one moves s_x, s_y and lowers s_z.
 TEST(OriginalDerivation, OneUpdateFromP0MovesScalesAsTheErrataSay) {
-  const Vec3<float> reading(0.3f, -0.2f, static_cast<float>(1.02 * kG));
+  const Vec3<float> reading(0.3f, -0.2f, static_cast<float>(1.02 * kStandardGravity_mps2));
   FilterParams p;
   Ekf ours(p);
   p.variant = kPrinted;

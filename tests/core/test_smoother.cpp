@@ -9,6 +9,7 @@
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/core/model.hpp"
 #include "jumptrack/core/smoother.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "synthetic_motion.hpp"
 
 #include <CppUTest/TestHarness.h>

@@ -14,13 +14,14 @@
 #include "jumptrack/host_sim/emulated_data_ready.hpp"
 #include "jumptrack/host_sim/icm42688_emulator.hpp"
 #include "jumptrack/host_sim/mpu6050_emulator.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "hal_test_util.hpp"
 
 namespace jt::hal::test {
 
-inline double index_accel_mps2(std::int64_t k) { return static_cast<double>(k) * kG / 2048.0; }
+inline double index_accel_mps2(std::int64_t k) { return static_cast<double>(k) * kStandardGravity_mps2 / 2048.0; }
 inline std::int64_t sample_index(const ImuSample& s) {
-  return std::lround(static_cast<double>(s.accel_sensor_mps2[0]) * 2048.0 / kG);
+  return std::lround(static_cast<double>(s.accel_sensor_mps2[0]) * 2048.0 / kStandardGravity_mps2);
 }
 
 /// Emulator `E` (Icm42688Emulator or Mpu6050Emulator) + chip source `S`.
@@ -43,7 +44,7 @@ struct Rig {
   }
 
   bool tick(std::int64_t& t) {
-    const double a[3] = {index_accel_mps2(next), 0.0, kG};
+    const double a[3] = {index_accel_mps2(next), 0.0, kStandardGravity_mps2};
     const double w[3] = {0.0, 0.0, 0.0};
     emu.push_sample(a, w, 25.0);
     t = next * period_ns;

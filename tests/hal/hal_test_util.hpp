@@ -10,8 +10,6 @@
 
 namespace jt::hal::test {
 
-inline constexpr double kG = 9.80665;  ///< the "g" of the datasheets' LSB/g
-inline constexpr double kPi = 3.14159265358979323846;
 
 /// The driver's waits (resets, start-up) add up here instead of sleeping.
 class FakeDelay final : public Delay {

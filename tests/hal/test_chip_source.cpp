@@ -10,6 +10,7 @@
 
 #include "chip_rig.hpp"
 #include "jumptrack/hal/chip_source.hpp"
+#include "jumptrack/core/constants.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
@@ -48,7 +49,7 @@ TEST(HalIcm42688Source, EveryTickArrivesAtItsTimeInWatermarkBatches) {
       LONGS_EQUAL(expect, sample_index(out[i]));
       LONGS_EQUAL(expect * 1000000, out[i].time_ns);  // back-dated from the edge = truth
       LONGS_EQUAL(0, out[i].flags & kFlagGapBefore);
-      DOUBLES_EQUAL(kG, out[i].accel_sensor_mps2[2], 1e-4);
+      DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[i].accel_sensor_mps2[2], 1e-4);
     }
   }
   SourceEvent ev[8];
@@ -331,7 +332,7 @@ TEST(HalMpuSource, Icm20602VariantReadsTemperatureFromItsFifo) {
   ImuSample out[64];
   LONGS_EQUAL(8, rig->read(out, 64));
   LONGS_EQUAL(3, sample_index(out[3]));
-  DOUBLES_EQUAL(kG, out[3].accel_sensor_mps2[2], 1e-4);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[3].accel_sensor_mps2[2], 1e-4);
   DOUBLES_EQUAL(25.0, out[3].temperature_c, 0.5 / 326.8 + 1e-4);
 }
 

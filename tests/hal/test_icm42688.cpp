@@ -12,6 +12,7 @@
 #include "jumptrack/hal/icm42688.hpp"
 #include "jumptrack/hal/spidev_bus.hpp"
 #include "jumptrack/host_sim/icm42688_emulator.hpp"
+#include "jumptrack/core/constants.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
@@ -212,7 +213,7 @@ TEST_GROUP(HalIcm42688Fifo) {
 
 TEST(HalIcm42688Fifo, PacketFormatAndScaleAtLargestRanges) {
   start();
-  push(*emu, 0.0, 0.0, kG, 100.0 * kPi / 180.0, 0.0, -2000.0 * kPi / 180.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 100.0 * jt::kPi / 180.0, 0.0, -2000.0 * jt::kPi / 180.0);
   std::int16_t raw[6];
   std::uint8_t h = 0;
   next_packet_raw(*emu, raw, h);
@@ -225,21 +226,21 @@ TEST(HalIcm42688Fifo, PacketFormatAndScaleAtLargestRanges) {
 
 TEST(HalIcm42688Fifo, ConvertsToSiWithUpReadingPlusG) {
   start();
-  push(*emu, 0.5 * kG, -0.25 * kG, kG, 100.0 * kPi / 180.0, -10.0 * kPi / 180.0, 0.0, 35.0);
+  push(*emu, 0.5 * jt::kStandardGravity_mps2, -0.25 * jt::kStandardGravity_mps2, jt::kStandardGravity_mps2, 100.0 * jt::kPi / 180.0, -10.0 * jt::kPi / 180.0, 0.0, 35.0);
   ImuSample out[4];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(5000000, out, 4, st).ok());
   LONGS_EQUAL(1, st.samples);
   LONGS_EQUAL(16, st.fifo_bytes);
   CHECK_FALSE(st.overflow);
-  const double lsb_mps2 = kG / 2048.0;
-  DOUBLES_EQUAL(0.5 * kG, out[0].accel_sensor_mps2[0], lsb_mps2);
-  DOUBLES_EQUAL(-0.25 * kG, out[0].accel_sensor_mps2[1], lsb_mps2);
-  DOUBLES_EQUAL(kG, out[0].accel_sensor_mps2[2], 1e-5);  // 2048 counts exactly
-  const double lsb_radps = kPi / 180.0 / 16.384;
-  DOUBLES_EQUAL(100.0 * kPi / 180.0, out[0].rate_sensor_radps[0], lsb_radps);
+  const double lsb_mps2 = jt::kStandardGravity_mps2 / 2048.0;
+  DOUBLES_EQUAL(0.5 * jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[0], lsb_mps2);
+  DOUBLES_EQUAL(-0.25 * jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[1], lsb_mps2);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-5);  // 2048 counts exactly
+  const double lsb_radps = jt::kPi / 180.0 / 16.384;
+  DOUBLES_EQUAL(100.0 * jt::kPi / 180.0, out[0].rate_sensor_radps[0], lsb_radps);
   DOUBLES_EQUAL(1638.0 * lsb_radps, out[0].rate_sensor_radps[0], 1e-6);
-  DOUBLES_EQUAL(-10.0 * kPi / 180.0, out[0].rate_sensor_radps[1], lsb_radps);
+  DOUBLES_EQUAL(-10.0 * jt::kPi / 180.0, out[0].rate_sensor_radps[1], lsb_radps);
   CHECK_TRUE(out[0].has_temperature);
   DOUBLES_EQUAL(25.0 + 21.0 / 2.07, out[0].temperature_c, 1e-4);  // round(10 * 2.07) = 21
   LONGS_EQUAL(5000000, out[0].time_ns);
@@ -251,37 +252,37 @@ TEST(HalIcm42688Fifo, SmallestRangesScale) {
   c.accel_range = Icm42688AccelRange::k2g;
   c.gyro_range = Icm42688GyroRange::k250dps;
   start(c);
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 10.0 * kPi / 180.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 10.0 * jt::kPi / 180.0);
   std::int16_t raw[6];
   std::uint8_t h = 0;
   next_packet_raw(*emu, raw, h);
   LONGS_EQUAL(16384, raw[2]);  // 1 g at +-2 g
   LONGS_EQUAL(1311, raw[5]);   // 10 dps * 131.072 = 1310.72
-  push(*emu, 0.0, 0.0, -kG, 0.0, 0.0, 10.0 * kPi / 180.0);
+  push(*emu, 0.0, 0.0, -jt::kStandardGravity_mps2, 0.0, 0.0, 10.0 * jt::kPi / 180.0);
   ImuSample out[1];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(0, out, 1, st).ok());
-  DOUBLES_EQUAL(-kG, out[0].accel_sensor_mps2[2], 1e-5);
-  DOUBLES_EQUAL(10.0 * kPi / 180.0, out[0].rate_sensor_radps[2], kPi / 180.0 / 131.072);
+  DOUBLES_EQUAL(-jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-5);
+  DOUBLES_EQUAL(10.0 * jt::kPi / 180.0, out[0].rate_sensor_radps[2], jt::kPi / 180.0 / 131.072);
 }
 
 TEST(HalIcm42688Fifo, BatchIsBackDatedByThePeriod) {
   start();
-  for (int i = 0; i < 5; ++i) push(*emu, 0.0, 0.0, kG * i, 0.0, 0.0, 0.0);
+  for (int i = 0; i < 5; ++i) push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2 * i, 0.0, 0.0, 0.0);
   ImuSample out[8];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(100000000, out, 8, st).ok());
   LONGS_EQUAL(5, st.samples);
   for (int i = 0; i < 5; ++i) {
     LONGS_EQUAL(100000000 - (4 - i) * 1000000, out[i].time_ns);
-    DOUBLES_EQUAL(kG * i, out[i].accel_sensor_mps2[2], 1e-4);
+    DOUBLES_EQUAL(jt::kStandardGravity_mps2 * i, out[i].accel_sensor_mps2[2], 1e-4);
   }
   LONGS_EQUAL(0, emu->fifo_bytes());
 }
 
 TEST(HalIcm42688Fifo, SmallOutputArrayLeavesTheRestInTheFifo) {
   start();
-  for (int i = 0; i < 5; ++i) push(*emu, 0.0, 0.0, kG * i, 0.0, 0.0, 0.0);
+  for (int i = 0; i < 5; ++i) push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2 * i, 0.0, 0.0, 0.0);
   ImuSample out[2];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(100000000, out, 2, st).ok());
@@ -293,7 +294,7 @@ TEST(HalIcm42688Fifo, SmallOutputArrayLeavesTheRestInTheFifo) {
 
 TEST(HalIcm42688Fifo, SaturationFlags) {
   start();
-  push(*emu, 20.0 * kG, 0.0, -20.0 * kG, 0.0, 3000.0 * kPi / 180.0, 0.0);
+  push(*emu, 20.0 * jt::kStandardGravity_mps2, 0.0, -20.0 * jt::kStandardGravity_mps2, 0.0, 3000.0 * jt::kPi / 180.0, 0.0);
   ImuSample out[1];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(0, out, 1, st).ok());
@@ -302,7 +303,7 @@ TEST(HalIcm42688Fifo, SaturationFlags) {
 
 TEST(HalIcm42688Fifo, OverflowIsReportedAndTheNextSampleFlagged) {
   start();
-  for (int i = 0; i < 130; ++i) push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  for (int i = 0; i < 130; ++i) push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   LONGS_EQUAL(2, emu->lost_packets());  // 2048 bytes hold 128 packets
   ImuSample out[128];
   FifoReadStatus st;
@@ -311,8 +312,8 @@ TEST(HalIcm42688Fifo, OverflowIsReportedAndTheNextSampleFlagged) {
   LONGS_EQUAL(2048, st.fifo_bytes);
   LONGS_EQUAL(128, st.samples);
   LONGS_EQUAL(0, out[0].flags & kFlagGapBefore);
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   CHECK_TRUE(chip->read_fifo(0, out, 128, st).ok());
   CHECK_FALSE(st.overflow);
   LONGS_EQUAL(2, st.samples);
@@ -322,17 +323,17 @@ TEST(HalIcm42688Fifo, OverflowIsReportedAndTheNextSampleFlagged) {
 
 TEST(HalIcm42688Fifo, BadHeaderDropsTheBatchFlushesAndFlagsTheGap) {
   start();
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   std::uint8_t junk[16] = {0x10};  // 20-bit packet header, not what was configured
   emu->push_raw_fifo(junk, 16);
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   ImuSample out[8];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(0, out, 8, st).ok());
   LONGS_EQUAL(1, st.bad_headers);
   LONGS_EQUAL(1, st.samples);
   LONGS_EQUAL(0, emu->fifo_bytes());  // flushed to resynchronise
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   CHECK_TRUE(chip->read_fifo(0, out, 8, st).ok());
   LONGS_EQUAL(1, st.samples);
   LONGS_EQUAL(kFlagGapBefore, out[0].flags & kFlagGapBefore);
@@ -341,9 +342,9 @@ TEST(HalIcm42688Fifo, BadHeaderDropsTheBatchFlushesAndFlagsTheGap) {
 TEST(HalIcm42688Fifo, InvalidSamplesAreDroppedAndCounted) {
   start();
   emu->push_invalid_sample();  // start-up: not a gap
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   emu->push_invalid_sample();  // mid-run: a gap
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   ImuSample out[8];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(0, out, 8, st).ok());
@@ -355,7 +356,7 @@ TEST(HalIcm42688Fifo, InvalidSamplesAreDroppedAndCounted) {
 
 TEST(HalIcm42688Fifo, EioOnFifoDataRead) {
   start();
-  push(*emu, 0.0, 0.0, kG, 0.0, 0.0, 0.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 0.0, 0.0, 0.0);
   emu->fail_transfer(1, EIO);  // status/count burst succeeds, FIFO_DATA read fails
   ImuSample out[8];
   FifoReadStatus st;

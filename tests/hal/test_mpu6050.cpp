@@ -12,6 +12,7 @@
 #include "jumptrack/hal/i2c_bus.hpp"
 #include "jumptrack/hal/mpu6050.hpp"
 #include "jumptrack/host_sim/mpu6050_emulator.hpp"
+#include "jumptrack/core/constants.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
@@ -96,21 +97,21 @@ TEST(HalMpu6050, FifoParseAndScaleAtSmallestRanges) {
   c.accel_range = Mpu6050AccelRange::k2g;
   c.gyro_range = Mpu6050GyroRange::k250dps;
   CHECK_TRUE(chip.configure(c).ok());
-  push(emu, kG, 10.0 * kPi / 180.0);
+  push(emu, jt::kStandardGravity_mps2, 10.0 * jt::kPi / 180.0);
   LONGS_EQUAL(12, emu.fifo_bytes());
   std::uint8_t p[12];
   CHECK_TRUE(emu.read(0x74, p, 12).ok());
   LONGS_EQUAL(16384, (p[4] << 8) | p[5]);   // 1 g at +-2 g, big-endian
   LONGS_EQUAL(1310, (p[10] << 8) | p[11]);  // 10 dps * 131
-  push(emu, -kG, 10.0 * kPi / 180.0);
-  push(emu, kG, 0.0);
+  push(emu, -jt::kStandardGravity_mps2, 10.0 * jt::kPi / 180.0);
+  push(emu, jt::kStandardGravity_mps2, 0.0);
   ImuSample out[4];
   Mpu6050FifoStatus st;
   CHECK_TRUE(chip.read_fifo(50000000, out, 4, st).ok());
   LONGS_EQUAL(2, st.samples);
-  DOUBLES_EQUAL(-kG, out[0].accel_sensor_mps2[2], 1e-5);
-  DOUBLES_EQUAL(10.0 * kPi / 180.0, out[0].rate_sensor_radps[2], kPi / 180.0 / 131.0);
-  DOUBLES_EQUAL(kG, out[1].accel_sensor_mps2[2], 1e-5);
+  DOUBLES_EQUAL(-jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-5);
+  DOUBLES_EQUAL(10.0 * jt::kPi / 180.0, out[0].rate_sensor_radps[2], jt::kPi / 180.0 / 131.0);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[1].accel_sensor_mps2[2], 1e-5);
   LONGS_EQUAL(45000000, out[0].time_ns);
   LONGS_EQUAL(50000000, out[1].time_ns);
   // TEMP_OUT once per batch: raw / 340 + 36.53 (hal-facts §2), 25 degC pushed
@@ -124,18 +125,18 @@ TEST(HalMpu6050, OverflowDropsTheBatchResetsTheFifoAndFlagsTheGap) {
   Mpu6050 chip(emu, d);
   CHECK_TRUE(chip.reset().ok());
   CHECK_TRUE(chip.configure(Mpu6050Config{}).ok());
-  for (int i = 0; i < 86; ++i) push(emu, kG, 0.0);  // 1032 bytes into 1024
+  for (int i = 0; i < 86; ++i) push(emu, jt::kStandardGravity_mps2, 0.0);  // 1032 bytes into 1024
   ImuSample out[90];
   Mpu6050FifoStatus st;
   CHECK_TRUE(chip.read_fifo(0, out, 90, st).ok());
   CHECK_TRUE(st.overflow);
   LONGS_EQUAL(0, st.samples);
   LONGS_EQUAL(0, emu.fifo_bytes());
-  push(emu, kG, 0.0);
+  push(emu, jt::kStandardGravity_mps2, 0.0);
   CHECK_TRUE(chip.read_fifo(0, out, 90, st).ok());
   LONGS_EQUAL(1, st.samples);
   LONGS_EQUAL(kFlagGapBefore, out[0].flags & kFlagGapBefore);
-  DOUBLES_EQUAL(kG, out[0].accel_sensor_mps2[2], 1e-5);  // aligned again
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-5);  // aligned again
 }
 
 TEST(HalMpu6050, EioOnCountRead) {

@@ -15,6 +15,7 @@
 #include "jumptrack/hal/icm42688.hpp"
 #include "jumptrack/hal/mpu6050.hpp"
 #include "jumptrack/hal/spidev_bus.hpp"
+#include "jumptrack/core/constants.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
@@ -113,8 +114,8 @@ TEST(HalMpuFamily, Mpu6500FifoReadOverSpiExactTransfers) {
   check_spi_read(os.spi[3], 0x41, 2);   // TEMP_OUT
   LONGS_EQUAL(2, st.samples);
   // Default configuration: +-16 g = 2048 LSB/g, +-2000 dps = 16.4 LSB/dps (hal-facts §2)
-  DOUBLES_EQUAL(9.80665, out[0].accel_sensor_mps2[2], 1e-4);
-  DOUBLES_EQUAL(131.0 / 16.4 * 3.14159265358979 / 180.0, out[1].rate_sensor_radps[2], 1e-6);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-4);
+  DOUBLES_EQUAL(131.0 / 16.4 * jt::kPi / 180.0, out[1].rate_sensor_radps[2], 1e-6);
   DOUBLES_EQUAL(21.0, out[0].temperature_c, 1e-5);  // raw 0: raw / 333.87 + 21 (MPU-6500)
   LONGS_EQUAL(5000000, out[0].time_ns);              // back-dated 5 ms (200 Hz default)
 }
@@ -136,8 +137,8 @@ TEST(HalMpuFamily, Icm20602HasFourteenBytePacketsWithTemperature) {
   LONGS_EQUAL(3, os.spi.size());  // no TEMP_OUT read: it is in the FIFO
   check_spi_read(os.spi[2], 0x74, 28);
   LONGS_EQUAL(2, st.samples);
-  DOUBLES_EQUAL(9.80665, out[1].accel_sensor_mps2[2], 1e-4);
-  DOUBLES_EQUAL(131.0 / 16.4 * 3.14159265358979 / 180.0, out[1].rate_sensor_radps[2], 1e-6);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[1].accel_sensor_mps2[2], 1e-4);
+  DOUBLES_EQUAL(131.0 / 16.4 * jt::kPi / 180.0, out[1].rate_sensor_radps[2], 1e-6);
   DOUBLES_EQUAL(25.0 + 327.0 / 326.8, out[1].temperature_c, 1e-4);
 }
 

@@ -10,14 +10,13 @@
 
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
+#include "jumptrack/core/constants.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
 
 namespace jt::sim::test {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 inline SimResult run_ok(const SimOptions& options) {
   Result<SimResult> r = simulate(options);
@@ -50,7 +49,7 @@ inline Vec3d up_in_sensor(const Vec4d& q) {
 inline std::string axis_up(const Vec4d& q) {
   const Vec3d u = up_in_sensor(q);
   for (int i = 0; i < 3; ++i) {
-    if (std::abs(u(i)) > std::cos(1.0 * kDeg)) {
+    if (std::abs(u(i)) > std::cos(1.0 * kDegToRad)) {
       return std::string(u(i) > 0 ? "+" : "-") + "xyz"[i];
     }
   }

@@ -13,6 +13,7 @@
 
 #include "jumptrack/hal/imu_source.hpp"
 #include "jumptrack/host_sim/emulated_chip_source.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "sim_test_support.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
@@ -21,7 +22,6 @@
 using namespace jt::sim;
 
 namespace {
-constexpr double kG = 9.80665;
 
 struct Through {
   std::vector<jt::ImuSample> samples;
@@ -66,12 +66,12 @@ void check_matches(jt::hal::ChipKind chip, const char* motion, double chip_gyro_
   LONGS_EQUAL(1, t.events.size());
   CHECK_TRUE(t.events[0].kind == jt::hal::SourceEventKind::kEndOfData);
 
-  const double chip_accel_lsb = kG / 2048.0;
-  const double chip_gyro_lsb = test::kDeg / chip_gyro_lsb_per_dps;
+  const double chip_accel_lsb = jt::kStandardGravity_mps2 / 2048.0;
+  const double chip_gyro_lsb = jt::kDegToRad / chip_gyro_lsb_per_dps;
   const double sim_accel_lsb = direct.accel_lsb_mps2;
   const double sim_gyro_lsb = direct.gyro_lsb_radps;
-  DOUBLES_EQUAL(kG / 2048.0, sim_accel_lsb, 1e-12);
-  DOUBLES_EQUAL(test::kDeg / 16.384, sim_gyro_lsb, 1e-12);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2 / 2048.0, sim_accel_lsb, 1e-12);
+  DOUBLES_EQUAL(jt::kDegToRad / 16.384, sim_gyro_lsb, 1e-12);
   const double eps = 1e-5;  // float storage of ImuSample (|a| < 3 g, |w| < 10 rad/s)
   double worst_accel = 0.0, worst_gyro = 0.0;
   for (std::size_t i = 0; i < t.samples.size(); ++i) {

@@ -9,13 +9,13 @@
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
+#include "jumptrack/core/constants.hpp"
 
 using namespace jt::sim;
 using namespace jt::sim::test;
 
 namespace {
 
-constexpr double kG = 9.80665;
 
 struct Stats {
   double mean[6] = {0, 0, 0, 0, 0, 0};
@@ -79,7 +79,7 @@ TEST(SimErrorModel, Mpu6050WhiteNoiseHasTheSeedSigmas) {
   const SimResult r = run_ok(o);
   LONGS_EQUAL(100000, r.imu.size());
   const Stats s = stats(r.imu);
-  const double expected[6] = {0.045, 0.045, 0.07, 0.055 * kDeg, 0.055 * kDeg, 0.055 * kDeg};
+  const double expected[6] = {0.045, 0.045, 0.07, 0.055 * jt::kDegToRad, 0.055 * jt::kDegToRad, 0.055 * jt::kDegToRad};
   for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(expected[i], s.sd[i], 0.05 * expected[i]);
 }
 
@@ -93,8 +93,8 @@ TEST(SimErrorModel, Icm42688NoiseFollowsTheDensity) {
     const SimResult r = run_ok(o);
     LONGS_EQUAL(100000, r.imu.size());
     const Stats s = stats(r.imu);
-    const double sa = 70e-6 * kG * std::sqrt(rate_hz / 2.0);
-    const double sw = 0.0028 * kDeg * std::sqrt(rate_hz / 2.0);
+    const double sa = 70e-6 * jt::kStandardGravity_mps2 * std::sqrt(rate_hz / 2.0);
+    const double sw = 0.0028 * jt::kDegToRad * std::sqrt(rate_hz / 2.0);
     for (int i = 0; i < 3; ++i) {
       DOUBLES_EQUAL(sa, s.sd[i], 0.05 * sa);
       DOUBLES_EQUAL(sw, s.sd[3 + i], 0.05 * sw);
@@ -111,11 +111,11 @@ TEST(SimErrorModel, StaticMeansAreScaleTimesGravityPlusBias) {
   };
   const double c = std::sqrt(0.5);
   const Pose poses[] = {
-      {{1, 0, 0, 0}, {0, 0, kG}},   // z up
-      {{0, 1, 0, 0}, {0, 0, -kG}},  // 180 deg about x: z down
-      {{c, c, 0, 0}, {0, kG, 0}},   // +90 deg about x: y up
-      {{c, 0, c, 0}, {-kG, 0, 0}},  // +90 deg about y: x down
-      {{c, 0, -c, 0}, {kG, 0, 0}},  // -90 deg about y: x up
+      {{1, 0, 0, 0}, {0, 0, jt::kStandardGravity_mps2}},   // z up
+      {{0, 1, 0, 0}, {0, 0, -jt::kStandardGravity_mps2}},  // 180 deg about x: z down
+      {{c, c, 0, 0}, {0, jt::kStandardGravity_mps2, 0}},   // +90 deg about x: y up
+      {{c, 0, c, 0}, {-jt::kStandardGravity_mps2, 0, 0}},  // +90 deg about y: x down
+      {{c, 0, -c, 0}, {jt::kStandardGravity_mps2, 0, 0}},  // -90 deg about y: x up
   };
   for (const Pose& p : poses) {
     SimOptions o = static_run("mpu6050", 20.0);
@@ -128,7 +128,7 @@ TEST(SimErrorModel, StaticMeansAreScaleTimesGravityPlusBias) {
     for (int i = 0; i < 3; ++i) {
       // Standard error of the mean: sigma / sqrt(20000) <= 5e-4 m/s^2.
       DOUBLES_EQUAL(e.scale_accel[i] * p.f[i] + e.bias_accel_mps2[i], s.mean[i], 2.5e-3);
-      DOUBLES_EQUAL(e.bias_rate_radps[i], s.mean[3 + i], 5 * 0.055 * kDeg / std::sqrt(20000.0));
+      DOUBLES_EQUAL(e.bias_rate_radps[i], s.mean[3 + i], 5 * 0.055 * jt::kDegToRad / std::sqrt(20000.0));
     }
   }
 }
@@ -144,7 +144,7 @@ TEST(SimErrorModel, MisalignmentMixesTheAxesSymmetrically) {
   const SimResult r = run_ok(o);
   const Stats s = stats(r.imu);
   const Vec4d q = Vec4d(0.9, 0.3, -0.2, 0.25).normalized();
-  const Vec3d f = jt::rotation_sensor_to_global(q).transpose() * Vec3d(0, 0, kG);
+  const Vec3d f = jt::rotation_sensor_to_global(q).transpose() * Vec3d(0, 0, jt::kStandardGravity_mps2);
   Eigen::Matrix3d m;
   m << 1.0, 0.0075, -0.015,  //
       0.0075, 1.0, 0.01,     //
@@ -198,7 +198,7 @@ TEST(SimErrorModel, RandomErrorsHaveTheSeedP0Spread) {
   for (int i = 0; i < 3; ++i) {
     DOUBLES_EQUAL(bias_sigma[i], std::sqrt(sb[i] / n), 0.06 * bias_sigma[i]);
     DOUBLES_EQUAL(0.03, std::sqrt(ss[i] / n), 0.06 * 0.03);
-    DOUBLES_EQUAL(5.0 * kDeg, std::sqrt(sw[i] / n), 0.06 * 5.0 * kDeg);
+    DOUBLES_EQUAL(5.0 * jt::kDegToRad, std::sqrt(sw[i] / n), 0.06 * 5.0 * jt::kDegToRad);
   }
   DOUBLES_EQUAL(0.01, std::sqrt(sm / (3 * n)), 0.06 * 0.01);
 }
@@ -218,7 +218,7 @@ TEST(SimErrorModel, IdealDeviceAndExplicitNoiseOverrides) {
   DOUBLES_EQUAL(0.2, s.sd[0], 0.01);
   DOUBLES_EQUAL(0.1, s.sd[1], 0.005);
   DOUBLES_EQUAL(0.05, s.sd[2], 0.0025);
-  DOUBLES_EQUAL(kG, s.mean[2], 0.002);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, s.mean[2], 0.002);
   for (const auto& x : r.imu) CHECK(x.rate_sensor_radps[0] == 0.0f);
 }
 
@@ -232,14 +232,14 @@ TEST(SimSampling, SaturationFlagsExactlyWhereTheTrueReadingIsOutOfRange) {
   o.imu.noise_scale = 0.0;      // the reading is then the true reading
   o.imu.errors = given_errors();
   const SimResult r = run_ok(o);
-  const double lsb_a = 2.0 * kG / 32768.0, lsb_w = 60.0 * kDeg / 32768.0;
+  const double lsb_a = 2.0 * jt::kStandardGravity_mps2 / 32768.0, lsb_w = 60.0 * jt::kDegToRad / 32768.0;
   DOUBLES_EQUAL(lsb_a, r.accel_lsb_mps2, 1e-18);
   DOUBLES_EQUAL(lsb_w, r.gyro_lsb_radps, 1e-18);
   const jt::SensorErrors e = given_errors();
   int saturated_a = 0, saturated_w = 0;
   for (std::size_t k = 0; k < r.imu.size(); ++k) {
     const auto& t = r.truth[k];
-    const Vec3d f = jt::rotation_sensor_to_global(quat(t)).transpose() * (acc(t) + Vec3d(0, 0, kG));
+    const Vec3d f = jt::rotation_sensor_to_global(quat(t)).transpose() * (acc(t) + Vec3d(0, 0, jt::kStandardGravity_mps2));
     for (int i = 0; i < 3; ++i) {
       const double true_a = e.scale_accel[i] * f(i) + e.bias_accel_mps2[i];
       const double true_w = e.scale_rate[i] * t.rate_sensor_radps[i] + e.bias_rate_radps[i];
@@ -273,7 +273,7 @@ TEST(SimSampling, ReadingsAreMultiplesOfTheLsb) {
   o.sensor = "icm42688";
   o.rate_hz = 250.0;
   const SimResult r = run_ok(o);
-  const double lsb_a = 16.0 * kG / 32768.0, lsb_w = 2000.0 * kDeg / 32768.0;
+  const double lsb_a = 16.0 * jt::kStandardGravity_mps2 / 32768.0, lsb_w = 2000.0 * jt::kDegToRad / 32768.0;
   DOUBLES_EQUAL(lsb_a, r.accel_lsb_mps2, 1e-18);
   DOUBLES_EQUAL(lsb_w, r.gyro_lsb_radps, 1e-18);
   for (const auto& x : r.imu) {

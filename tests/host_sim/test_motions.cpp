@@ -10,12 +10,12 @@
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
+#include "jumptrack/core/constants.hpp"
 
 using namespace jt::sim;
 using namespace jt::sim::test;
 
 namespace {
-constexpr double kG = 9.80665;
 }
 
 TEST_GROUP(SimCube){};
@@ -76,7 +76,7 @@ TEST(SimCube, LiftsAndHandMovementsAreSmallAndItEndsNearTheStart) {
   const auto& first = r.truth.front();
   const auto& last = r.truth.back();
   CHECK((pos(last) - pos(first)).norm() < 0.05);
-  CHECK(jt::quat_angle_between(quat(first), quat(last)) < 1.0 * kDeg);
+  CHECK(jt::quat_angle_between(quat(first), quat(last)) < 1.0 * jt::kDegToRad);
   CHECK(last.at_rest);
 }
 
@@ -122,13 +122,13 @@ TEST(SimJump, ApexHeightsAndExactBallisticFlight) {
       apex = std::max(apex, tr[i].pos_global_m[2]);
       CHECK(tr[i].accel_global_mps2[0] == 0.0);
       CHECK(tr[i].accel_global_mps2[1] == 0.0);
-      DOUBLES_EQUAL(-kG, tr[i].accel_global_mps2[2], 1e-12);
+      DOUBLES_EQUAL(-jt::kStandardGravity_mps2, tr[i].accel_global_mps2[2], 1e-12);
       CHECK(rate(tr[i]).norm() == 0.0);
       CHECK(!tr[i].at_rest);
     }
     DOUBLES_EQUAL(0.3, apex, 1e-3);
     // Flight time of a 0.3 m jump: 2 sqrt(2 h / g) = 0.4947 s.
-    DOUBLES_EQUAL(2.0 * std::sqrt(2.0 * 0.3 / kG), static_cast<double>(last - first + 1) * 1e-3,
+    DOUBLES_EQUAL(2.0 * std::sqrt(2.0 * 0.3 / jt::kStandardGravity_mps2), static_cast<double>(last - first + 1) * 1e-3,
                   2e-3);
   }
   for (double h : r.jump_heights_m) DOUBLES_EQUAL(0.3, h, 1e-9);
@@ -142,14 +142,14 @@ TEST(SimJump, TakeoffVelocityAndAccelerationReachMinusGContinuously) {
   for (const JumpEvent& j : jumps) {
     const MotionState before = m.value->evaluate(j.takeoff_s - 1e-7);
     const MotionState after = m.value->evaluate(j.takeoff_s + 1e-7);
-    DOUBLES_EQUAL(std::sqrt(2.0 * kG * 0.3), after.vel_global_mps(2), 1e-5);
-    DOUBLES_EQUAL(-kG, before.accel_global_mps2(2), 1e-2);
-    CHECK(after.accel_global_mps2(2) == -kG);
+    DOUBLES_EQUAL(std::sqrt(2.0 * jt::kStandardGravity_mps2 * 0.3), after.vel_global_mps(2), 1e-5);
+    DOUBLES_EQUAL(-jt::kStandardGravity_mps2, before.accel_global_mps2(2), 1e-2);
+    CHECK(after.accel_global_mps2(2) == -jt::kStandardGravity_mps2);
     const MotionState land_before = m.value->evaluate(j.touchdown_s - 1e-7);
     const MotionState land_after = m.value->evaluate(j.touchdown_s + 1e-7);
-    CHECK(land_before.accel_global_mps2(2) == -kG);
-    DOUBLES_EQUAL(-kG, land_after.accel_global_mps2(2), 1e-2);
-    DOUBLES_EQUAL(-std::sqrt(2.0 * kG * 0.3), land_after.vel_global_mps(2), 1e-5);
+    CHECK(land_before.accel_global_mps2(2) == -jt::kStandardGravity_mps2);
+    DOUBLES_EQUAL(-jt::kStandardGravity_mps2, land_after.accel_global_mps2(2), 1e-2);
+    DOUBLES_EQUAL(-std::sqrt(2.0 * jt::kStandardGravity_mps2 * 0.3), land_after.vel_global_mps(2), 1e-5);
     DOUBLES_EQUAL(0.3, m.value->evaluate(j.apex_s).pos_global_m(2), 1e-12);
   }
 }
@@ -172,16 +172,16 @@ TEST(SimJump, CountermovementAndLandingImpact) {
       pitch_max = std::max(pitch_max, std::acos(std::min(1.0, up_in_sensor(quat(tr[i]))(2))));
     }
     DOUBLES_EQUAL(-0.3, z_min, 1e-3);
-    CHECK(pitch_max > 5.0 * kDeg && pitch_max < 30.0 * kDeg);
+    CHECK(pitch_max > 5.0 * jt::kDegToRad && pitch_max < 30.0 * jt::kDegToRad);
     // Landing: several g upward within about 50-150 ms of touchdown.
     double a_peak = 0.0;
     std::size_t above_g = 0;
     const auto [l0, l1] = in(j.touchdown_s, j.end_s);
     for (std::size_t i = l0; i <= l1; ++i) {
       a_peak = std::max(a_peak, tr[i].accel_global_mps2[2]);
-      if (tr[i].accel_global_mps2[2] > kG) ++above_g;
+      if (tr[i].accel_global_mps2[2] > jt::kStandardGravity_mps2) ++above_g;
     }
-    CHECK(a_peak > 3.0 * kG && a_peak < 8.0 * kG);
+    CHECK(a_peak > 3.0 * jt::kStandardGravity_mps2 && a_peak < 8.0 * jt::kStandardGravity_mps2);
     CHECK(above_g >= 40 && above_g <= 150);
     // Then standing again, at rest, at the start height.
     const auto& stand =
@@ -206,7 +206,7 @@ TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
   const SimResult r = run_ok(o);
   const auto& tr = r.truth;
   const auto flights = runs(tr.size(), [&](std::size_t i) {
-    return std::abs(tr[i].accel_global_mps2[2] + kG) < 1e-12 && tr[i].pos_global_m[2] > 0.05;
+    return std::abs(tr[i].accel_global_mps2[2] + jt::kStandardGravity_mps2) < 1e-12 && tr[i].pos_global_m[2] > 0.05;
   });
   LONGS_EQUAL(4, flights.size());
   for (std::size_t k = 0; k < flights.size(); ++k) {
@@ -216,7 +216,7 @@ TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
     }
     DOUBLES_EQUAL(o.jump.heights_m[k], apex, 1e-3);
     DOUBLES_EQUAL(o.jump.heights_m[k], r.jump_heights_m[k], 1e-9);
-    DOUBLES_EQUAL(std::sqrt(2.0 * kG * (o.jump.heights_m[k] - 0.05)),
+    DOUBLES_EQUAL(std::sqrt(2.0 * jt::kStandardGravity_mps2 * (o.jump.heights_m[k] - 0.05)),
                   r.jumps[k].takeoff_velocity_mps, 1e-12);
   }
 }

@@ -7,6 +7,7 @@
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
+#include "jumptrack/core/constants.hpp"
 
 using namespace jt::sim;
 using namespace jt::sim::test;
@@ -126,14 +127,14 @@ TEST(SimApi, ProfilesAndTheEffectiveConfiguration) {
   o.rate_hz = 500.0;
   const SimResult r = run_ok(o);
   STRCMP_EQUAL("ICM-42688-P", r.profile.model.c_str());
-  DOUBLES_EQUAL(70e-6 * 9.80665 * std::sqrt(250.0), r.imu_config.accel_noise_sigma_mps2[0], 1e-15);
-  DOUBLES_EQUAL(16.0 * 9.80665, r.imu_config.accel_full_scale_mps2, 1e-12);
-  DOUBLES_EQUAL(2000.0 * kDeg, r.imu_config.gyro_full_scale_radps, 1e-12);
-  DOUBLES_EQUAL(9.80665, r.gravity_mps2, 0.0);
+  DOUBLES_EQUAL(70e-6 * jt::kStandardGravity_mps2 * std::sqrt(250.0), r.imu_config.accel_noise_sigma_mps2[0], 1e-15);
+  DOUBLES_EQUAL(16.0 * jt::kStandardGravity_mps2, r.imu_config.accel_full_scale_mps2, 1e-12);
+  DOUBLES_EQUAL(2000.0 * jt::kDegToRad, r.imu_config.gyro_full_scale_radps, 1e-12);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, r.gravity_mps2, 0.0);
   o.sensor = "mpu6050";
   const SimResult m = run_ok(o);
   DOUBLES_EQUAL(0.07, m.imu_config.accel_noise_sigma_mps2[2], 0.0);  // per sample at any rate
-  DOUBLES_EQUAL(0.055 * kDeg, m.imu_config.gyro_noise_sigma_radps[1], 1e-18);
+  DOUBLES_EQUAL(0.055 * jt::kDegToRad, m.imu_config.gyro_noise_sigma_radps[1], 1e-18);
   CHECK(std::string(m.profile.source).find("seed") != std::string::npos);
 }
 

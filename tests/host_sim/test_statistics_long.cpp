@@ -6,6 +6,7 @@
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
+#include "jumptrack/core/constants.hpp"
 
 using namespace jt::sim;
 using namespace jt::sim::test;
@@ -75,7 +76,7 @@ TEST(SimStatisticsLong, DensityModelAcrossRates) {
       const double d = x.rate_sensor_radps[1] - mean;
       var += d * d / (n - 1);
     }
-    const double expected = 0.0028 * kDeg * std::sqrt(rate_hz / 2.0);
+    const double expected = 0.0028 * jt::kDegToRad * std::sqrt(rate_hz / 2.0);
     DOUBLES_EQUAL(expected, std::sqrt(var), 0.02 * expected);
   }
 }

@@ -10,18 +10,16 @@
 #include "jumptrack/host_sim/motion.hpp"
 #include "jumptrack/host_sim/random.hpp"
 #include "jumptrack/host_sim/trajectory.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "sim_test_support.hpp"
 
 // Last: its operator-new macros must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
 
 using namespace jt::sim;
-using jt::sim::test::kDeg;
-using jt::sim::test::kPi;
 
 namespace {
 
-constexpr double kG = 9.80665;
 
 std::unique_ptr<Motion> must(Result<std::unique_ptr<Motion>> r) {
   CHECK_TEXT(r.ok, r.message.c_str());
@@ -163,15 +161,15 @@ TEST(SimTrajectory, HermiteQuinticMeetsItsEndConditions) {
 TEST(SimTrajectory, HermiteReproducesAParabolaAndConstantJerkIsExact) {
   const double T = 0.5, z0 = 0.1, v0 = 2.0;
   const PolySegment s =
-      PolySegment::hermite(0.0, T, z0, v0, -kG, z0 + v0 * T - 0.5 * kG * T * T, v0 - kG * T, -kG);
+      PolySegment::hermite(0.0, T, z0, v0, -jt::kStandardGravity_mps2, z0 + v0 * T - 0.5 * jt::kStandardGravity_mps2 * T * T, v0 - jt::kStandardGravity_mps2 * T, -jt::kStandardGravity_mps2);
   for (int k = 3; k < 6; ++k) DOUBLES_EQUAL(0.0, s.c[k], 1e-9);
-  const PolySegment f = PolySegment::constant_jerk(0.0, T, z0, v0, -kG, 0.0);
+  const PolySegment f = PolySegment::constant_jerk(0.0, T, z0, v0, -jt::kStandardGravity_mps2, 0.0);
   for (double tau = 0.0; tau <= T; tau += 0.01) {
     double z = 0, v = 0, a = 0;
     f.evaluate(tau, z, v, a);
-    CHECK(a == -kG);  // bit for bit
-    DOUBLES_EQUAL(z0 + v0 * tau - 0.5 * kG * tau * tau, z, 1e-14);
-    DOUBLES_EQUAL(v0 - kG * tau, v, 1e-14);
+    CHECK(a == -jt::kStandardGravity_mps2);  // bit for bit
+    DOUBLES_EQUAL(z0 + v0 * tau - 0.5 * jt::kStandardGravity_mps2 * tau * tau, z, 1e-14);
+    DOUBLES_EQUAL(v0 - jt::kStandardGravity_mps2 * tau, v, 1e-14);
   }
 }
 

@@ -1,4 +1,5 @@
 #include "recording_test_support.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::rec::test {
 
@@ -10,7 +11,7 @@ jt::ImuSample imu_sample(int i) {
     s.accel_sensor_mps2[a] = 0.1f * static_cast<float>(i % 17) - 0.7f * static_cast<float>(a);
     s.rate_sensor_radps[a] = 0.001f * static_cast<float>(i) + 0.25f * static_cast<float>(a);
   }
-  s.accel_sensor_mps2[2] += 9.80665f;
+  s.accel_sensor_mps2[2] += kStandardGravityF_mps2;
   if (i % 5 == 3) s.accel_sensor_mps2[1] = kNaNf;
   s.has_temperature = i % 4 != 0;
   s.temperature_c = s.has_temperature ? 25.0f + 0.01f * static_cast<float>(i) : 0.0f;

@@ -17,6 +17,7 @@
 #include "jumptrack/datasets/import.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "jumptrack/recording/schema.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "recording_test_support.hpp"
 #include "shared_data.hpp"
 
@@ -168,7 +169,7 @@ TEST(ImportFormats, XioConvertsDegAndGAndKeepsRepeatedTimestamps) {
   CHECK(d.imu[3].time_ns == 10042191);
   DOUBLES_EQUAL(0.8312204 * 9.81, d.imu[0].accel_sensor_mps2[2], 1e-5);  // z mostly up: +g
   DOUBLES_EQUAL(-0.4937814 * 9.81, d.imu[0].accel_sensor_mps2[0], 1e-5);
-  DOUBLES_EQUAL(-0.7708032 * 3.14159265358979 / 180.0, d.imu[0].rate_sensor_radps[1], 1e-8);
+  DOUBLES_EQUAL(-0.7708032 * jt::kPi / 180.0, d.imu[0].rate_sensor_radps[1], 1e-8);
   DOUBLES_EQUAL(9.80, norm3(d.imu[0].accel_sensor_mps2), 0.05);
   STRCMP_EQUAL("true", meta_of(d, meta_key::kTruthLoopClosure).c_str());
   STRCMP_CONTAINS("1 repeated timestamps (dt = 0), 1 of them exact copies", meta_of(d, meta_key::kImportNotes).c_str());
@@ -228,7 +229,7 @@ TEST(ImportFormats, CsvReadsUnitsFromTheHeaderAndIgnoresIncrements) {
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[0].time_ns == 1730147660436724498LL);  // the integer ns column, exactly
   CHECK(d.imu[1].time_ns == 1730147660437723648LL);
-  DOUBLES_EQUAL(0.99283612 * 9.80665, d.imu[0].accel_sensor_mps2[0], 1e-5);  // +x up reads +g
+  DOUBLES_EQUAL(0.99283612 * jt::kStandardGravity_mps2, d.imu[0].accel_sensor_mps2[0], 1e-5);  // +x up reads +g
   DOUBLES_EQUAL(-0.00029719, d.imu[0].rate_sensor_radps[2], 1e-9);
   CHECK_FALSE(d.imu[0].has_temperature);
   const std::string notes = meta_of(d, meta_key::kImportNotes);
@@ -245,7 +246,7 @@ TEST(ImportFormats, CsvReadsUnitsFromTheHeaderAndIgnoresIncrements) {
   auto dps = parse_import(ImportFormat::kCsv, {g});
   CHECK_OK(dps);
   CHECK(dps.value.imu[0].time_ns == 500000000);
-  DOUBLES_EQUAL(3.14159265, dps.value.imu[0].rate_sensor_radps[0], 1e-6);
+  DOUBLES_EQUAL(jt::kPi, dps.value.imu[0].rate_sensor_radps[0], 1e-6);
   DOUBLES_EQUAL(-1.57079633, dps.value.imu[0].rate_sensor_radps[2], 1e-6);
 }
 
@@ -273,11 +274,10 @@ TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
   const ImportData& d = r.value;
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[1].time_ns == 10000000);
-  DOUBLES_EQUAL(9.80665, d.imu[0].accel_sensor_mps2[2], 1e-5);       // 2048 counts = 1 g, z up
-  DOUBLES_EQUAL(0.5 * 9.80665, d.imu[1].accel_sensor_mps2[0], 1e-5);
-  const double kDegToRad = 3.14159265358979323846 / 180.0;
-  DOUBLES_EQUAL(kDegToRad, d.imu[0].rate_sensor_radps[0], 1e-7);  // 16 counts = 1 deg/s
-  DOUBLES_EQUAL(-2.0 * kDegToRad, d.imu[1].rate_sensor_radps[2], 1e-7);
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, d.imu[0].accel_sensor_mps2[2], 1e-5);       // 2048 counts = 1 g, z up
+  DOUBLES_EQUAL(0.5 * jt::kStandardGravity_mps2, d.imu[1].accel_sensor_mps2[0], 1e-5);
+  DOUBLES_EQUAL(jt::kDegToRad, d.imu[0].rate_sensor_radps[0], 1e-7);  // 16 counts = 1 deg/s
+  DOUBLES_EQUAL(-2.0 * jt::kDegToRad, d.imu[1].rate_sensor_radps[2], 1e-7);
   const std::string units = meta_of(d, meta_key::kImportUnits);
   STRCMP_CONTAINS("--accel-scale", units.c_str());
   STRCMP_CONTAINS("ax as accel_x_g", units.c_str());
@@ -663,9 +663,9 @@ TEST(ImportSharedData, NcsuSixFacesEachNamedAxisReadsPlusG) {
     DOUBLES_EQUAL(1000.0, 1.0 / s.dt_median_s, 10.0);
     double m[3];
     mean_accel(r.value, fc.rest_samples, m);
-    DOUBLES_EQUAL(9.80665, fc.sign * m[fc.axis], 0.25);  // 0.980-1.000 g at rest
+    DOUBLES_EQUAL(jt::kStandardGravity_mps2, fc.sign * m[fc.axis], 0.25);  // 0.980-1.000 g at rest
     const double norm = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-    CHECK_TEXT(norm > 0.975 * 9.80665 && norm < 1.005 * 9.80665, fc.name);
+    CHECK_TEXT(norm > 0.975 * jt::kStandardGravity_mps2 && norm < 1.005 * jt::kStandardGravity_mps2, fc.name);
     STRCMP_CONTAINS("dvel_x_g_s", meta_of(r.value, meta_key::kImportNotes).c_str());
   }
 }

@@ -6,6 +6,7 @@
 
 #include "jumptrack/recording/reader.hpp"
 #include "jumptrack/recording/writer.hpp"
+#include "jumptrack/core/constants.hpp"
 #include "recording_test_support.hpp"
 
 // Last: CppUTest redefines new/malloc for leak detection.
@@ -249,7 +250,7 @@ TEST(RecordingMeta, TypedValuesRoundTrip) {
     CHECK_OK(w.set_meta(meta_key::kSource, source::kSim));
     CHECK_OK(w.set_meta(meta_key::kSensorModel, std::string("ICM-42688-P")));
     CHECK_OK(w.set_meta(meta_key::kNominalRateHz, 1000));
-    CHECK_OK(w.set_meta(meta_key::kGravity, 9.80665));
+    CHECK_OK(w.set_meta(meta_key::kGravity, jt::kStandardGravity_mps2));
     CHECK_OK(w.set_meta(meta_key::kConfigToml, toml));
     CHECK_OK(w.set_meta("tenth", 0.1));
     CHECK_OK(w.set_meta("tiny", 4.9406564584124654e-324));
@@ -269,7 +270,7 @@ TEST(RecordingMeta, TypedValuesRoundTrip) {
   CHECK_TRUE(rate.value == 1000);
   auto g = r.get_meta_double(meta_key::kGravity);
   CHECK_OK(g);
-  CHECK_TRUE(g.value == 9.80665);
+  CHECK_TRUE(g.value == jt::kStandardGravity_mps2);
   auto tenth = r.get_meta(meta_key::kSource);
   CHECK_OK(tenth);
   STRCMP_EQUAL("sim", tenth.value.c_str());

@@ -7,10 +7,11 @@
 #include <jumptrack/core/quaternion.hpp>
 #include <jumptrack/core/state.hpp>
 #include <jumptrack/hal/imu_sample.hpp>
+#include "jumptrack/core/constants.hpp"
 
 int main() {
   // One synthetic rest sample: the sensor tilted 30 degrees about x, not rotating.
-  const float g = 9.80665f;
+  const float g = jt::kStandardGravityF_mps2;
   const float tilt = 0.5235988f;
   jt::ImuSample s;
   s.accel_sensor_mps2[1] = g * std::sin(tilt);

@@ -23,6 +23,7 @@
 #include "jumptrack/core/truth.hpp"
 #include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/core/result.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::calib {
 
@@ -64,7 +65,7 @@ struct StaticPose {
 };
 
 struct CalibrationOptions {
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravity_mps2;
   /// A rest shorter than this is not a pose (the rest detector's minimum duration).
   double min_static_s = 1.0;
   /// Time dropped at both ends of every rest (the detector reacts a window late).
@@ -74,11 +75,11 @@ struct CalibrationOptions {
   double coarse_edge_trim_s = 0.6;
   /// Detector for the first pass, on uncalibrated samples: loose sigmas, because a 3 % scale or
   /// 5 deg/s gyro bias error is far above the noise (rotations still exceed it by far).
-  RestDetectorParams coarse_rest{10, 2.0, 0.5, 3.0, 1.2, 1.0, 9.80665};
+  RestDetectorParams coarse_rest{10, 2.0, 0.5, 3.0, 1.2, 1.0, kStandardGravity_mps2};
   /// Detectors of the later passes, each on samples corrected by the fit of the pass before:
   /// a step between, then the pipeline's own sigmas.
-  RestDetectorParams medium_rest{10, 0.3, 0.05, 3.0, 1.2, 1.0, 9.80665};
-  RestDetectorParams fine_rest{10, 0.1, 0.02, 3.0, 1.2, 1.0, 9.80665};
+  RestDetectorParams medium_rest{10, 0.3, 0.05, 3.0, 1.2, 1.0, kStandardGravity_mps2};
+  RestDetectorParams fine_rest{10, 0.1, 0.02, 3.0, 1.2, 1.0, kStandardGravity_mps2};
   bool fit_misalignment = false;
   /// When some parameters cannot be determined: fit the others, keep these at `nominal`.
   bool observable_only = false;
@@ -118,7 +119,7 @@ struct CalibrationResult {
   int poses = 0;
   int rest_samples = 0;
   double residual_rms_mps2 = 0.0;
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravity_mps2;
   /// Residual sigma used for the parameter sigmas: max(RSS / dof, noise of the means).
   double sigma_residual_mps2 = 0.0;
   int lm_iterations = 0;

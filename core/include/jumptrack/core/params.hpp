@@ -4,11 +4,10 @@
 #pragma once
 
 #include "jumptrack/core/state.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt {
 
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-constexpr double kStandardGravity_mps2 = 9.80665;
 
 /// Process noise. Each entry is the density of a white noise driving a random walk, so the
 /// per-step standard deviation is density * sqrt(dt_s) and one configuration serves any rate.

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "jumptrack/core/quaternion.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt {
 
@@ -23,7 +24,7 @@ struct RestDetectorParams {
   double threshold = 3.0;            ///< gamma: rest while T < gamma
   double exit_factor = 1.2;          ///< hysteresis: leave rest only when T > gamma * factor
   double min_rest_s = 0.05;          ///< T must stay below gamma this long before rest starts
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravity_mps2;
   /// Used by the caller, not by update(): the rest decision for sample k is the detector's after
   /// sample k + lookahead, so that the window reaches past k and a movement that starts just
   /// after k ends the rest in time. Costs that many samples of latency live.

@@ -12,6 +12,7 @@
 #include "jumptrack/hal/imu_source.hpp"
 #include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/core/truth.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::app {
 
@@ -22,7 +23,7 @@ struct CalibrationRecord {
   std::vector<std::string> not_estimated;
   int poses = 0;
   double residual_rms_mps2 = 0.0;
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravity_mps2;
   std::string sensor_id;
   std::string date_utc;  ///< ISO 8601, e.g. 2025-03-01T12:00:00Z
   bool has_temperature = false;

@@ -11,6 +11,7 @@
 #include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/core/imu_sample.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::app {
 
@@ -19,7 +20,7 @@ struct LiveCalibrationOptions {
   double hold_s = 2.0;    ///< still this long per face
   double settle_s = 0.3;  ///< the first part of a hold is not averaged (the hand settles)
   /// Loose detector: the sensor is not calibrated yet (see CalibrationOptions::coarse_rest).
-  RestDetectorParams rest{10, 2.0, 0.5, 3.0, 1.2, 0.2, 9.80665};
+  RestDetectorParams rest{10, 2.0, 0.5, 3.0, 1.2, 0.2, kStandardGravity_mps2};
 };
 
 enum class LivePhase { kWaitStill, kHolding, kWaitMove, kDone, kFailed };

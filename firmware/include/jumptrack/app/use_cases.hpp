@@ -24,6 +24,7 @@
 #include "jumptrack/datasets/import.hpp"
 #include "jumptrack/recording/rows.hpp"
 #include "jumptrack/recording/writer.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::app {
 
@@ -135,7 +136,7 @@ Result<SegmentsReport> segments_of_recording(const std::string& in);
 struct CalibrateRequest {
   std::string in, out = "calibration.toml";
   bool observable_only = false, misalignment = false, overwrite = false;
-  double gravity_mps2 = 9.80665, min_static_s = 1.0;
+  double gravity_mps2 = kStandardGravity_mps2, min_static_s = 1.0;
   // --live
   std::uint64_t seed = 1;
   std::string config;  ///< the board's sensor ([device] of this file)

@@ -15,18 +15,19 @@
 #include "jumptrack/host_sim/random.hpp"
 #include "jumptrack/host_sim/sensor_profile.hpp"
 #include "jumptrack/host_sim/trajectory.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::sim {
 
 struct ImuModelConfig {
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravity_mps2;
   jt::SensorErrors errors;                                         ///< at t = 0
   std::array<double, 3> accel_noise_sigma_mps2 = {0.0, 0.0, 0.0};  ///< per sample
   std::array<double, 3> gyro_noise_sigma_radps = {0.0, 0.0, 0.0};  ///< per sample
   double accel_bias_walk_mps2_per_sqrts = 0.0;  ///< bias random walk: sigma = this * sqrt(dt)
   double gyro_bias_walk_radps_per_sqrts = 0.0;
-  double accel_full_scale_mps2 = 16.0 * 9.80665;
-  double gyro_full_scale_radps = 2000.0 * 3.14159265358979323846 / 180.0;
+  double accel_full_scale_mps2 = 16.0 * kStandardGravity_mps2;
+  double gyro_full_scale_radps = 2000.0 * kPi / 180.0;
   int adc_bits = 16;
   bool quantize = true;  ///< round to a multiple of the LSB
   bool saturate = true;  ///< clip to the ADC range and flag the axis

@@ -9,10 +9,10 @@
 
 #include "jumptrack/host_sim/status.hpp"
 #include "jumptrack/host_sim/trajectory.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::sim {
 
-constexpr double kStandardGravity_mps2 = 9.80665;
 
 /// Truth of one countermovement jump (times from the start of the motion).
 struct JumpEvent {

@@ -15,6 +15,7 @@
 #include "jumptrack/host_sim/simulator.hpp"
 #include "jumptrack/host_sim/status.hpp"
 #include "jumptrack/host_sim/trajectory.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::sim {
 

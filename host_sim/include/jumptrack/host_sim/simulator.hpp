@@ -16,6 +16,7 @@
 #include "jumptrack/host_sim/motion.hpp"
 #include "jumptrack/host_sim/sensor_profile.hpp"
 #include "jumptrack/host_sim/status.hpp"
+#include "jumptrack/core/constants.hpp"
 
 namespace jt::sim {
 
