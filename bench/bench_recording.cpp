@@ -49,17 +49,17 @@ void BM_WriteImu(benchmark::State& state) {
   const std::string path = temp_path("write_imu");
   for (auto _ : state) {
     jt::rec::RecordingWriter w;
-    if (auto s = w.open(path, options); !s.ok) {
-      state.SkipWithError(s.message.c_str());
+    if (auto s = w.open(path, options); !s.ok()) {
+      state.SkipWithError(s.message().c_str());
       break;
     }
     for (std::int64_t i = 0; i < rows; ++i) {
-      if (auto s = w.add_imu(sample(i)); !s.ok) {
-        state.SkipWithError(s.message.c_str());
+      if (auto s = w.add_imu(sample(i)); !s.ok()) {
+        state.SkipWithError(s.message().c_str());
         break;
       }
     }
-    if (auto s = w.close(); !s.ok) state.SkipWithError(s.message.c_str());
+    if (auto s = w.close(); !s.ok()) state.SkipWithError(s.message().c_str());
   }
   state.SetItemsProcessed(state.iterations() * rows);
   remove_recording(path);
@@ -85,18 +85,18 @@ void BM_WriteImuAndEstimate(benchmark::State& state) {
   }
   for (auto _ : state) {
     jt::rec::RecordingWriter w;
-    if (auto s = w.open(path, options); !s.ok) {
-      state.SkipWithError(s.message.c_str());
+    if (auto s = w.open(path, options); !s.ok()) {
+      state.SkipWithError(s.message().c_str());
       break;
     }
     for (std::int64_t i = 0; i < rows; ++i) {
       est.time_ns = i * 1'000'000;
-      if (!w.add_imu(sample(i)).ok || !w.add_estimate(est).ok) {
+      if (!w.add_imu(sample(i)).ok() || !w.add_estimate(est).ok()) {
         state.SkipWithError("insert failed");
         break;
       }
     }
-    if (auto s = w.close(); !s.ok) state.SkipWithError(s.message.c_str());
+    if (auto s = w.close(); !s.ok()) state.SkipWithError(s.message().c_str());
   }
   state.SetItemsProcessed(state.iterations() * rows);  // samples (each = 2 rows)
   remove_recording(path);
@@ -111,17 +111,17 @@ void BM_ReadImu(benchmark::State& state) {
     jt::rec::WriterOptions options;
     options.mode = jt::rec::OpenMode::kOverwrite;
     jt::rec::RecordingWriter w;
-    bool ok = w.open(path, options).ok;
-    for (std::int64_t i = 0; ok && i < rows; ++i) ok = w.add_imu(sample(i)).ok;
-    if (!ok || !w.close().ok) {
+    bool ok = w.open(path, options).ok();
+    for (std::int64_t i = 0; ok && i < rows; ++i) ok = w.add_imu(sample(i)).ok();
+    if (!ok || !w.close().ok()) {
       state.SkipWithError("could not write the input recording");
       return;
     }
   }
   for (auto _ : state) {
     jt::rec::RecordingReader r;
-    if (auto s = r.open(path); !s.ok) {
-      state.SkipWithError(s.message.c_str());
+    if (auto s = r.open(path); !s.ok()) {
+      state.SkipWithError(s.message().c_str());
       break;
     }
     double sum = 0.0;
@@ -129,7 +129,7 @@ void BM_ReadImu(benchmark::State& state) {
       sum += static_cast<double>(x.accel_sensor_mps2[2]);
       return true;
     });
-    if (!s.ok) state.SkipWithError(s.message.c_str());
+    if (!s.ok()) state.SkipWithError(s.message().c_str());
     benchmark::DoNotOptimize(sum);
   }
   state.SetItemsProcessed(state.iterations() * rows);

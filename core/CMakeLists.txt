@@ -8,6 +8,7 @@ add_library(jt_core
   src/history.cpp
   src/segmenter.cpp
   src/smoother.cpp
+  src/result.cpp
 )
 # BUILD_INTERFACE / INSTALL_INTERFACE: the exported jumptrack::core (cmake/JumptrackInstall.cmake).
 target_include_directories(jt_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -3,7 +3,6 @@
 # libgpiod 1.6 (pkg-config libgpiod, scripts/install-deps.sh installs it for the host and for
 # arm64 / armhf); builds for aarch64 and armhf too.
 add_library(jt_hal STATIC
-  src/status.cpp
   src/linux_os.cpp
   src/spidev_bus.cpp
   src/i2c_bus.cpp

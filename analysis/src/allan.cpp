@@ -353,13 +353,13 @@ Result<Analysis> analyse(const std::vector<jt::ImuSample>& samples, const Analys
   times.reserve(samples.size());
   for (const auto& s : samples) times.push_back(s.time_ns);
   auto sampling = check_sampling(times, options.sampling);
-  if (!sampling.ok) return Status(sampling);
+  if (!sampling.ok()) return Status(sampling);
   if (options.check_static) {
     const StaticCheck c = check_static(samples, options.still);
     if (!c.is_static) return Status::failure(c.message);
   }
   Analysis out;
-  out.sampling = sampling.value;
+  out.sampling = sampling.value();
   out.samples = static_cast<std::int64_t>(samples.size());
   std::vector<double> y(samples.size());
   for (int a = 0; a < kAxisCount; ++a) {

@@ -476,13 +476,13 @@ Result<CalibrationResult> calibrate(const std::vector<ImuSample>& imu, const Cal
   partial.observable_only = true;
   for (const RestDetectorParams* rest : {&o.medium_rest, &o.fine_rest}) {
     Result<CalibrationResult> before = fit_calibration(poses, partial);
-    if (!before.ok) break;
-    std::vector<StaticPose> next = find_static_poses(imu, *rest, o, before.value.errors, o.edge_trim_s);
+    if (!before.ok()) break;
+    std::vector<StaticPose> next = find_static_poses(imu, *rest, o, before.value().errors, o.edge_trim_s);
     // Keep the tighter detector's poses unless it lost a face or more than one pose.
     if (faces_of(next, o).size() >= faces_of(poses, o).size() && next.size() + 1 >= poses.size()) poses = next;
   }
   Result<CalibrationResult> r = fit_calibration(poses, o);
-  if (!r.ok) return r;
+  if (!r.ok()) return r;
   double t_sum = 0.0;
   int t_n = 0;
   for (const auto& s : imu)
@@ -490,8 +490,8 @@ Result<CalibrationResult> calibrate(const std::vector<ImuSample>& imu, const Cal
       t_sum += static_cast<double>(s.temperature_c);
       ++t_n;
     }
-  r.value.has_temperature = t_n > 0;
-  r.value.temperature_c = t_n > 0 ? t_sum / static_cast<double>(t_n) : 0.0;
+  r.value().has_temperature = t_n > 0;
+  r.value().temperature_c = t_n > 0 ? t_sum / static_cast<double>(t_n) : 0.0;
   return r;
 }
 

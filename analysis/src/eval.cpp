@@ -70,10 +70,10 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
 Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
                             const std::vector<rec::EstimateRow>& estimates,
                             const std::optional<SensorErrors>& true_errors, const EvalOptions& options) {
-  if (truth.size() < 2) return Error{"the recording has no ground truth (table truth is empty): eval needs a simulated or imported recording with truth"};
-  if (estimates.empty()) return Error{"the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o OUT.db` first and evaluate OUT.db"};
+  if (truth.size() < 2) return Status::failure("the recording has no ground truth (table truth is empty): eval needs a simulated or imported recording with truth");
+  if (estimates.empty()) return Status::failure("the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o OUT.db` first and evaluate OUT.db");
   const std::vector<std::pair<size_t, size_t>> pairs = match_by_time(truth, estimates);
-  if (pairs.empty()) return Error{"no estimate lies within half a truth period of a truth sample: are the estimates from this recording?"};
+  if (pairs.empty()) return Status::failure("no estimate lies within half a truth period of a truth sample: are the estimates from this recording?");
 
   // Alignment: heading (rotation about global z) at the first pair with a truth orientation,
   // position at the first pair with a truth position (imported truth has NaN gaps).

@@ -90,9 +90,9 @@ Status check_parts(const std::vector<std::string>& files) {
 Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
   if (inputs.empty()) return Status::failure("broad: no input file given");
   auto files_r = expand_inputs(inputs);
-  if (!files_r.ok) return Status(files_r);
-  const auto& files = files_r.value;
-  if (auto s = check_parts(files); !s.ok) return s;
+  if (!files_r.ok()) return Status(files_r);
+  const auto& files = files_r.value();
+  if (auto s = check_parts(files); !s.ok()) return s;
 
   enum { kT, kGx, kGy, kGz, kAx, kAy, kAz, kMove, kQw, kQx, kQy, kQz, kPx, kPy, kPz };
   const std::vector<ColumnWant> want = {{"t_s"},        {"gyr_x_radps"}, {"gyr_y_radps"}, {"gyr_z_radps"},
@@ -107,31 +107,31 @@ Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
   imu.rate_x = kGx;
   for (const auto& file : files) {
     auto csv = CsvTable::load(file);
-    if (!csv.ok) return Status(csv);
-    auto col = map_columns(csv.value, want, "broad");
-    if (!col.ok) return Status(col);
-    const auto& c = col.value;
-    auto& t = csv.value;
+    if (!csv.ok()) return Status(csv);
+    auto col = map_columns(csv.value(), want, "broad");
+    if (!col.ok()) return Status(col);
+    const auto& c = col.value();
+    auto& t = csv.value();
     for (;;) {
       auto more = t.next();
-      if (!more.ok) return Status(more);
-      if (!more.value) break;
+      if (!more.ok()) return Status(more);
+      if (!more.value()) break;
         jt::ImuSample s;
-      if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
+      if (auto st = read_imu_row(t, c, imu, order, s); !st.ok()) return st;
       jt::TruthSample truth = unknown_truth(s.time_ns);
       for (int i = 0; i < 3; ++i) {
         auto p = t.number_or_nan(c[kPx + i]);
-        if (!p.ok) return Status(p);
-        truth.pos_global_m[i] = p.value;
+        if (!p.ok()) return Status(p);
+        truth.pos_global_m[i] = p.value();
       }
       for (int i = 0; i < 4; ++i) {
         auto q = t.number_or_nan(c[kQw + i]);
-        if (!q.ok) return Status(q);
-        truth.quat[i] = q.value;
+        if (!q.ok()) return Status(q);
+        truth.quat[i] = q.value();
       }
       auto moving = t.flag01(c[kMove]);
-      if (!moving.ok) return Status(moving);
-      truth.at_rest = !moving.value;
+      if (!moving.ok()) return Status(moving);
+      truth.at_rest = !moving.value();
       d.imu.push_back(s);
       d.truth.push_back(truth);
     }

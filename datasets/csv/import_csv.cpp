@@ -28,10 +28,10 @@ struct VectorColumn {
 }  // namespace
 
 Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const ImportOptions& options) {
-  if (auto s = require_one_input(inputs, "csv"); !s.ok) return s;
+  if (auto s = require_one_input(inputs, "csv"); !s.ok()) return s;
   auto csv = CsvTable::load(inputs[0]);
-  if (!csv.ok) return Status(csv);
-  auto& t = csv.value;
+  if (!csv.ok()) return Status(csv);
+  auto& t = csv.value();
   // --column SRC=NAME renames; every SRC must be a column of the file
   std::vector<std::string> h = t.header();
   std::string renamed;
@@ -107,7 +107,7 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
       v.factor *= is_accel ? options.csv_accel_scale : options.csv_rate_scale;
       s = take(v.col);
     }
-    if (!s.ok) return Status(s);
+    if (!s.ok()) return Status(s);
   }
 
   const int col_t = col_time_ns >= 0 ? col_time_ns : col_timestamp_ns >= 0 ? col_timestamp_ns : col_t_s;
@@ -129,42 +129,42 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
   std::int64_t nan_cells = 0;
   for (;;) {
     auto more = t.next();
-    if (!more.ok) return Status(more);
-    if (!more.value) break;
+    if (!more.ok()) return Status(more);
+    if (!more.value()) break;
     jt::ImuSample s;
     if (time_is_ns) {
       auto ts = t.integer(col_t);
-      if (!ts.ok) return Status(ts);
-      s.time_ns = ts.value;
+      if (!ts.ok()) return Status(ts);
+      s.time_ns = ts.value();
     } else {
       auto ts = t.number(col_t);
-      if (!ts.ok) return Status(ts);
-      s.time_ns = seconds_to_ns(ts.value);
+      if (!ts.ok()) return Status(ts);
+      s.time_ns = seconds_to_ns(ts.value());
     }
-    if (auto st = order.check(t, col_t, s.time_ns); !st.ok) return st;
+    if (auto st = order.check(t, col_t, s.time_ns); !st.ok()) return st;
     for (int i = 0; i < 3; ++i) {
       // Empty = NaN, as our export writes NULL: the filter rejects such samples itself.
       auto a = t.number_or_nan(accel[i].col, true);
       auto g = t.number_or_nan(rate[i].col, true);
-      if (!a.ok) return Status(a);
-      if (!g.ok) return Status(g);
-      nan_cells += (std::isnan(a.value) ? 1 : 0) + (std::isnan(g.value) ? 1 : 0);
-      s.accel_sensor_mps2[i] = static_cast<float>(a.value * accel[i].factor);
-      s.rate_sensor_radps[i] = static_cast<float>(g.value * rate[i].factor);
+      if (!a.ok()) return Status(a);
+      if (!g.ok()) return Status(g);
+      nan_cells += (std::isnan(a.value()) ? 1 : 0) + (std::isnan(g.value()) ? 1 : 0);
+      s.accel_sensor_mps2[i] = static_cast<float>(a.value() * accel[i].factor);
+      s.rate_sensor_radps[i] = static_cast<float>(g.value() * rate[i].factor);
     }
     if (col_temp >= 0) {
       auto temp = t.number_or_nan(col_temp, true);
-      if (!temp.ok) return Status(temp);
-      s.has_temperature = !std::isnan(temp.value);
-      s.temperature_c = s.has_temperature ? static_cast<float>(temp.value) : 0.0f;
+      if (!temp.ok()) return Status(temp);
+      s.has_temperature = !std::isnan(temp.value());
+      s.temperature_c = s.has_temperature ? static_cast<float>(temp.value()) : 0.0f;
     }
     if (col_flags >= 0) {
       auto f = t.integer(col_flags);
-      if (!f.ok) return Status(f);
-      if (f.value < 0 || f.value > 0xFFFFFFFFLL)
+      if (!f.ok()) return Status(f);
+      if (f.value() < 0 || f.value() > 0xFFFFFFFFLL)
         return Status::failure(t.where(col_flags) + "expected a 32-bit unsigned flag word, found " +
-                               std::to_string(f.value));
-      s.flags = static_cast<std::uint32_t>(f.value);
+                               std::to_string(f.value()));
+      s.flags = static_cast<std::uint32_t>(f.value());
     }
     d.imu.push_back(s);
   }

@@ -16,11 +16,11 @@ constexpr double kGyroCountsPerRadps[3] = {4778.0, 4758.0, 4766.0};
 }  // namespace
 
 Result<ImportData> parse_imutk(const std::vector<std::string>& inputs) {
-  if (auto s = require_one_input(inputs, "imutk"); !s.ok) return s;
+  if (auto s = require_one_input(inputs, "imutk"); !s.ok()) return s;
   auto csv = CsvTable::load(inputs[0]);
-  if (!csv.ok) return Status(csv);
+  if (!csv.ok()) return Status(csv);
   enum { kT, kAx, kAy, kAz, kGx, kGy, kGz };
-  auto col = map_columns(csv.value,
+  auto col = map_columns(csv.value(),
                          {{"t_s"},
                           {"acc_x_counts"},
                           {"acc_y_counts"},
@@ -29,8 +29,8 @@ Result<ImportData> parse_imutk(const std::vector<std::string>& inputs) {
                           {"gyro_y_counts"},
                           {"gyro_z_counts"}},
                          "imutk");
-  if (!col.ok) return Status(col);
-  const auto& c = col.value;
+  if (!col.ok()) return Status(col);
+  const auto& c = col.value();
   ImportData d;
   TimeOrder order(false);
   ImuColumns imu;
@@ -44,13 +44,13 @@ Result<ImportData> parse_imutk(const std::vector<std::string>& inputs) {
     imu.rate_offset[i] = kGyroOffsetCounts[i];
     imu.rate_scale[i] = 1.0 / kGyroCountsPerRadps[i];
   }
-  auto& t = csv.value;
+  auto& t = csv.value();
   for (;;) {
     auto more = t.next();
-    if (!more.ok) return Status(more);
-    if (!more.value) break;
+    if (!more.ok()) return Status(more);
+    if (!more.value()) break;
     jt::ImuSample s;
-    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
+    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok()) return st;
     d.imu.push_back(s);
   }
   d.meta = {

@@ -7,7 +7,7 @@
 namespace jt::rec::imp {
 
 Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const ImportOptions& o) {
-  if (auto s = require_one_input(inputs, "pyshoe"); !s.ok) return s;
+  if (auto s = require_one_input(inputs, "pyshoe"); !s.ok()) return s;
   const std::vector<std::string> labels = {"shoe", "ared", "amvd", "mbgtd", "vicon"};
   bool label_ok = false;
   for (const auto& l : labels) label_ok = label_ok || l == o.pyshoe_rest_label;
@@ -16,15 +16,15 @@ Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const Im
                            "': expected shoe, ared, amvd, mbgtd or vicon (the zv_<label>_opt columns)");
 
   auto csv = CsvTable::load(inputs[0]);
-  if (!csv.ok) return Status(csv);
+  if (!csv.ok()) return Status(csv);
   enum { kT, kAx, kAy, kAz, kGx, kGy, kGz, kVx, kVy, kVz, kZv0 };
   std::vector<ColumnWant> want = {{"t_s"},          {"acc_x_mps2"},   {"acc_y_mps2"},   {"acc_z_mps2"},
                                   {"gyro_x_radps"}, {"gyro_y_radps"}, {"gyro_z_radps"}, {"vicon_x_m"},
                                   {"vicon_y_m"},    {"vicon_z_m"}};
   for (const auto& l : labels) want.push_back({"zv_" + l + "_opt", false});
-  auto col = map_columns(csv.value, want, "pyshoe");
-  if (!col.ok) return Status(col);
-  const auto& c = col.value;
+  auto col = map_columns(csv.value(), want, "pyshoe");
+  if (!col.ok()) return Status(col);
+  const auto& c = col.value();
   int rest_col = -1;
   for (std::size_t k = 0; k < labels.size(); ++k)
     if (labels[k] == o.pyshoe_rest_label) rest_col = c[kZv0 + k];
@@ -35,23 +35,23 @@ Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const Im
   imu.time = kT;
   imu.accel_x = kAx;
   imu.rate_x = kGx;
-  auto& t = csv.value;
+  auto& t = csv.value();
   for (;;) {
     auto more = t.next();
-    if (!more.ok) return Status(more);
-    if (!more.value) break;
+    if (!more.ok()) return Status(more);
+    if (!more.value()) break;
     jt::ImuSample s;
-    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
+    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok()) return st;
     jt::TruthSample truth = unknown_truth(s.time_ns);
     for (int i = 0; i < 3; ++i) {
       auto p = t.number_or_nan(c[kVx + i]);
-      if (!p.ok) return Status(p);
-      truth.pos_global_m[i] = p.value;
+      if (!p.ok()) return Status(p);
+      truth.pos_global_m[i] = p.value();
     }
     if (rest_col >= 0) {
       auto r = t.flag01(rest_col);
-      if (!r.ok) return Status(r);
-      truth.at_rest = r.value;
+      if (!r.ok()) return Status(r);
+      truth.at_rest = r.value();
     }
     d.imu.push_back(s);
     d.truth.push_back(truth);

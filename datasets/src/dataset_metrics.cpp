@@ -228,7 +228,7 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
   if (r.dataset != "pyshoe_vicon_foot" && r.dataset != "broad_omc" && r.dataset != "xio_gait_tracking_ngimu" && !loop)
     return std::optional<DatasetReport>{};
   if (filtered.empty())
-    return Error{"the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o OUT.db` first and evaluate OUT.db"};
+    return Status::failure("the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o OUT.db` first and evaluate OUT.db");
   const auto pairs = match_by_time(truth, filtered);
 
   if (r.dataset == "pyshoe_vicon_foot") {
@@ -244,7 +244,7 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
     };
     const PyshoeArmse f = armse(filtered);
     if (f.samples == 0)
-      return Error{"pyshoe recording without Vicon positions in truth: re-import it with `jumptrack import pyshoe`"};
+      return Status::failure("pyshoe recording without Vicon positions in truth: re-import it with `jumptrack import pyshoe`");
     DatasetMetric m{"armse_2d_m", "PyShoe horizontal ARMSE (m)", f.armse_m, kNaNd, kNaNd, ""};
     std::optional<PyshoeArmse> s;
     if (smoothed) { s = armse(*smoothed); m.smoothed = s->armse_m; }
@@ -273,7 +273,7 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
     r.metrics.push_back({"final_displacement_vertical_m", "  its vertical part, end - start (m)", f.vertical_m,
                          s ? s->vertical_m : kNaNd, kNaNd, ""});
   } else {  // broad_omc
-    if (truth.empty()) return Error{"broad recording without truth rows: re-import it with `jumptrack import broad`"};
+    if (truth.empty()) return Status::failure("broad recording without truth rows: re-import it with `jumptrack import broad`");
     const double t0 = static_cast<double>(truth.front().time_ns) * 1e-9;
     auto errors = [&](const std::vector<rec::EstimateRow>& est) {
       std::vector<BroadSample> v;

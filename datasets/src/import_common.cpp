@@ -128,8 +128,8 @@ Result<double> CsvTable::number_or_nan(int col, bool empty_is_nan) const {
 
 Result<double> CsvTable::number(int col) const {
   auto v = number_or_nan(col);
-  if (!v.ok) return v;
-  if (!std::isfinite(v.value))
+  if (!v.ok()) return v;
+  if (!std::isfinite(v.value()))
     return Status::failure(where(col) + "expected a finite number, found " + quoted(field(col)) +
                            " (NaN/inf are allowed only in ground-truth columns)");
   return v;
@@ -202,23 +202,23 @@ Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const 
                     jt::ImuSample& sample) {
   const auto col = [&](int index) { return columns[static_cast<std::size_t>(index)]; };
   auto ts = csv.number(col(imu.time));
-  if (!ts.ok) return Status(ts);
+  if (!ts.ok()) return Status(ts);
   sample = jt::ImuSample{};
-  sample.time_ns = seconds_to_ns(ts.value);
-  if (auto st = order.check(csv, col(imu.time), sample.time_ns); !st.ok) return st;
+  sample.time_ns = seconds_to_ns(ts.value());
+  if (auto st = order.check(csv, col(imu.time), sample.time_ns); !st.ok()) return st;
   const auto raw = [&](int c) -> Result<double> {
     if (!imu.integer_counts) return csv.number(c);
     auto n = csv.integer(c);
-    if (!n.ok) return Status(n);
-    return static_cast<double>(n.value);
+    if (!n.ok()) return Status(n);
+    return static_cast<double>(n.value());
   };
   for (int i = 0; i < 3; ++i) {
     auto a = raw(col(imu.accel_x + i));
-    if (!a.ok) return Status(a);
+    if (!a.ok()) return Status(a);
     auto g = raw(col(imu.rate_x + i));
-    if (!g.ok) return Status(g);
-    sample.accel_sensor_mps2[i] = static_cast<float>((a.value - imu.accel_offset[i]) * imu.accel_scale[i]);
-    sample.rate_sensor_radps[i] = static_cast<float>((g.value - imu.rate_offset[i]) * imu.rate_scale[i]);
+    if (!g.ok()) return Status(g);
+    sample.accel_sensor_mps2[i] = static_cast<float>((a.value() - imu.accel_offset[i]) * imu.accel_scale[i]);
+    sample.rate_sensor_radps[i] = static_cast<float>((g.value() - imu.rate_offset[i]) * imu.rate_scale[i]);
   }
   return Status::success();
 }
@@ -284,17 +284,17 @@ Result<ImportData> parse_import(ImportFormat format, const std::vector<std::stri
     case ImportFormat::kCsv: r = imp::parse_csv(inputs, options); break;
     case ImportFormat::kImutk: r = imp::parse_imutk(inputs); break;
   }
-  if (!r.ok) return r;
+  if (!r.ok()) return r;
   // Common keys first, so that a dataset cannot forget them.
   std::vector<std::pair<std::string, std::string>> meta = {
       {meta_key::kSource, source::kImport}, {meta_key::kImportFormat, import_format_name(format)}};
   bool has_files = false;  // BROAD lists the parts a directory expanded to
-  for (const auto& kv : r.value.meta) has_files = has_files || kv.first == meta_key::kImportFiles;
+  for (const auto& kv : r.value().meta) has_files = has_files || kv.first == meta_key::kImportFiles;
   std::string files;
   for (const auto& in : inputs) files += (files.empty() ? "" : "; ") + imp::file_name(in);
   if (!has_files) meta.emplace_back(meta_key::kImportFiles, files);
-  for (auto& kv : r.value.meta) meta.push_back(std::move(kv));
-  r.value.meta = std::move(meta);
+  for (auto& kv : r.value().meta) meta.push_back(std::move(kv));
+  r.value().meta = std::move(meta);
   return r;
 }
 
@@ -340,13 +340,13 @@ Status write_file(const ImportData& data, const std::string& path) {
   o.mode = OpenMode::kOverwrite;  // our own temporary name; a stale one from a crash is ours too
   o.batch_rows = 16384;
   RecordingWriter w;
-  if (auto s = w.open(path, o); !s.ok) return s;
+  if (auto s = w.open(path, o); !s.ok()) return s;
   for (const auto& kv : data.meta)
-    if (auto s = w.set_meta(kv.first, kv.second); !s.ok) return s;
+    if (auto s = w.set_meta(kv.first, kv.second); !s.ok()) return s;
   for (const auto& x : data.imu)
-    if (auto s = w.add_imu(x); !s.ok) return s;
+    if (auto s = w.add_imu(x); !s.ok()) return s;
   for (const auto& x : data.truth)
-    if (auto s = w.add_truth(x); !s.ok) return s;
+    if (auto s = w.add_truth(x); !s.ok()) return s;
   return w.close();
 }
 
@@ -358,7 +358,7 @@ Status write_import(const ImportData& data, const std::string& out_path, bool ov
   if (!overwrite && std::filesystem::exists(out_path, ec))
     return Status::failure(out_path + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
   const std::string tmp = out_path + ".importing-" + std::to_string(::getpid());
-  if (auto s = write_file(data, tmp); !s.ok) {
+  if (auto s = write_file(data, tmp); !s.ok()) {
     remove_with_side_files(tmp);
     return s;
   }

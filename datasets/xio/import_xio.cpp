@@ -12,11 +12,11 @@ constexpr double kXioG = 9.81;  // x-io's gait_tracking.py multiplies g by 9.81 
 }
 
 Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
-  if (auto s = require_one_input(inputs, "xio"); !s.ok) return s;
+  if (auto s = require_one_input(inputs, "xio"); !s.ok()) return s;
   auto csv = CsvTable::load(inputs[0]);
-  if (!csv.ok) return Status(csv);
+  if (!csv.ok()) return Status(csv);
   enum { kT, kGx, kGy, kGz, kAx, kAy, kAz };
-  auto col = map_columns(csv.value,
+  auto col = map_columns(csv.value(),
                          {{"Time (s)"},
                           {"Gyroscope X (deg/s)"},
                           {"Gyroscope Y (deg/s)"},
@@ -25,8 +25,8 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
                           {"Accelerometer Y (g)"},
                           {"Accelerometer Z (g)"}},
                          "xio");
-  if (!col.ok) return Status(col);
-  const auto& c = col.value;
+  if (!col.ok()) return Status(col);
+  const auto& c = col.value();
   ImportData d;
   TimeOrder order(true);  // repeated timestamps are a known quirk of this file: kept
   ImuColumns imu;
@@ -37,14 +37,14 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
     imu.accel_scale[i] = kXioG;
     imu.rate_scale[i] = kPi / 180.0;
   }
-  auto& t = csv.value;
+  auto& t = csv.value();
   std::int64_t repeated = 0, duplicates = 0;
   for (;;) {
     auto more = t.next();
-    if (!more.ok) return Status(more);
-    if (!more.value) break;
+    if (!more.ok()) return Status(more);
+    if (!more.value()) break;
     jt::ImuSample s;
-    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok) return st;
+    if (auto st = read_imu_row(t, c, imu, order, s); !st.ok()) return st;
     if (!d.imu.empty() && d.imu.back().time_ns == s.time_ns) {
       const auto& b = d.imu.back();
       bool same = true;

@@ -51,7 +51,7 @@ int run_filter(const FilterArgs& a) {
     };
   const auto report = app::filter_recording(r);
   if (progress_shown) std::fprintf(stderr, "\r%30s\r", "");
-  if (!report.ok()) return fail(report.error());
+  if (!report.ok()) return fail(report.message());
   const app::PipelineSummary& summary = report.value().summary;
   if (summary.rejected_segments > 0)
     std::fprintf(stderr, "jumptrack: warning: smoothing of %zu of %zu segments was rejected as diverged "

@@ -53,7 +53,7 @@ int run_run(const RunArgs& a) {
   if (!a.quiet)
     r.note = [](const std::string& line) { std::fprintf(stderr, "jumptrack: %s\n", line.c_str()); };
   const auto report = app::run_device(r);
-  if (!report.ok()) return fail(report.error());
+  if (!report.ok()) return fail(report.message());
   const app::RunResult& run = report.value().result;
   const std::string& first = report.value().first;
   std::FILE* out = a.stream ? stderr : stdout;  // stdout carries only the JSON lines

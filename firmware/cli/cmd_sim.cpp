@@ -44,7 +44,7 @@ int run_sim(const SimArgs& a) {
   r.through_chip = a.through_chip;
   r.overwrite = a.overwrite;
   const auto report = app::simulate_recording(r);
-  if (!report.ok()) return fail(report.error());
+  if (!report.ok()) return fail(report.message());
   const app::SimReport& s = report.value();
   std::printf("wrote %s: %zu samples (%.1f s at %.0f Hz, %s, sensor %s, seed %llu)\n", a.out.c_str(),
               s.samples, static_cast<double>(s.samples) / c.sim.rate_hz, c.sim.rate_hz,

@@ -13,7 +13,7 @@ std::optional<app::AppConfig> config_or_report(const std::string& path, const st
   if (path.empty() && overrides.empty()) return app::AppConfig{};
   auto c = app::load_config(path, overrides);
   if (!c.ok()) {
-    fail(c.error());
+    fail(c.message());
     return std::nullopt;
   }
   return c.value();

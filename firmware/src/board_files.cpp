@@ -53,21 +53,21 @@ Result<std::uint64_t> free_bytes(const std::string& path) {
   const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
   struct statvfs st {};
   if (statvfs(dir.c_str(), &st) != 0)
-    return Error{dir + ": cannot check the free space (statvfs failed): does the log directory exist?"};
+    return Status::failure(dir + ": cannot check the free space (statvfs failed): does the log directory exist?");
   return static_cast<std::uint64_t>(st.f_bavail) * static_cast<std::uint64_t>(st.f_frsize);
 }
 
-Result<Unit> check_free_space(const std::string& path, double min_free_mb) {
+Status check_free_space(const std::string& path, double min_free_mb) {
   auto free = free_bytes(path);
-  if (!free.ok()) return Error{free.error()};
+  if (!free.ok()) return Status::failure(free.message());
   const double free_mb = static_cast<double>(free.value()) / 1e6;
   if (free_mb < min_free_mb) {
     char text[256];
     std::snprintf(text, sizeof text, "only %.1f MB free, below log.min_free_mb = %.1f MB: free some space "
                   "(old recordings) or lower log.min_free_mb", free_mb, min_free_mb);
-    return Error{path + ": " + text};
+    return Status::failure(path + ": " + text);
   }
-  return Unit{};
+  return Status::success();
 }
 
 namespace {
@@ -96,8 +96,8 @@ Result<std::unique_ptr<hal::ImuSource>> open_device_source(const hal::DeviceConf
   source->chip = hal::make_chip_source(device, source->storage, error);
   if (source->chip == nullptr) {
     char line[512];
-    return Error{std::string(hal::format_status(error, line, sizeof line)) +
-                 " (docs/board-setup.md: wiring, enabling spidev / i2c-dev, device permissions)"};
+    return Status::failure(std::string(hal::format_status(error, line, sizeof line)) +
+                 " (docs/board-setup.md: wiring, enabling spidev / i2c-dev, device permissions)");
   }
   return std::unique_ptr<hal::ImuSource>(std::move(source));
 }

@@ -267,22 +267,22 @@ Result<CalibrationRecord> parse_calibration(const std::string& text, const std::
   try {
     table = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
-    return Error{origin + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description())};
+    return Status::failure(origin + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description()));
   }
   CalibrationRecord r;
   std::vector<std::string> seen;
   std::string error;
-  if (!walk(table, "", origin, r, seen, error)) return Error{error};
+  if (!walk(table, "", origin, r, seen, error)) return Status::failure(error);
   for (const auto& [name, key] : keys())
     if (key.required && std::find(seen.begin(), seen.end(), name) == seen.end())
-      return Error{origin + ": missing key '" + name + "' (" + expected(key.kind) +
-                   "); write the file with `jumptrack calibrate` or see docs/calibration.md"};
+      return Status::failure(origin + ": missing key '" + name + "' (" + expected(key.kind) +
+                   "); write the file with `jumptrack calibrate` or see docs/calibration.md");
   return r;
 }
 
 Result<CalibrationRecord> load_calibration(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return Error{"cannot read calibration file " + path + ": no such file or not readable"};
+  if (!f) return Status::failure("cannot read calibration file " + path + ": no such file or not readable");
   std::string text;
   char buf[4096];
   std::size_t n;
@@ -295,15 +295,15 @@ Status save_calibration(const std::string& path, const CalibrationRecord& record
   if (!overwrite) {
     if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
       std::fclose(f);
-      return Error{path + " already exists; pass --overwrite to replace it"};
+      return Status::failure(path + " already exists; pass --overwrite to replace it");
     }
   }
   std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return Error{"cannot write " + path + ": check that the folder exists and is writable"};
+  if (!f) return Status::failure("cannot write " + path + ": check that the folder exists and is writable");
   const std::string text = calibration_to_toml(record);
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) return Error{"writing " + path + " failed (disk full?)"};
-  return ok_status();
+  if (std::fclose(f) != 0 || !ok) return Status::failure("writing " + path + " failed (disk full?)");
+  return Status::success();
 }
 
 std::string calibration_to_json(const CalibrationRecord& r, const calib::CalibrationResult& res) {

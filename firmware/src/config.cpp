@@ -386,34 +386,34 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
   try {
     table = toml::parse(toml_text, origin);
   } catch (const toml::parse_error& e) {
-    return Error{origin + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " +
-                 std::string(e.description())};
+    return Status::failure(origin + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " +
+                 std::string(e.description()));
   }
   std::string error;
-  if (!walk(table, "", origin, config, error)) return Error{error};
+  if (!walk(table, "", origin, config, error)) return Status::failure(error);
   for (const std::string& o : overrides) {
     // "a.b.c=value" is the TOML dotted key a.b.c = value: parsed alone, applied over the file.
     const std::string what = "--set " + o;
     const std::size_t eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
-      return Error{what + ": expects KEY=VALUE, e.g. --set rest_detector.threshold=1e7"};
+      return Status::failure(what + ": expects KEY=VALUE, e.g. --set rest_detector.threshold=1e7");
     toml::table one;
     try {
       one = toml::parse(o.substr(0, eq) + " = " + o.substr(eq + 1), what);
     } catch (const toml::parse_error& e) {
-      return Error{what + ": not a TOML value (" + std::string(e.description()) +
-                   "); strings need quotes, e.g. --set 'log.synchronous=\"full\"'"};
+      return Status::failure(what + ": not a TOML value (" + std::string(e.description()) +
+                   "); strings need quotes, e.g. --set 'log.synchronous=\"full\"'");
     }
     if (!walk(one, "", what, config, error)) {
       // walk names origin:line; one line here, so drop the ":1"
       const std::string prefix = what + ":1";
       if (error.rfind(prefix, 0) == 0) error = what + error.substr(prefix.size());
-      return Error{error};
+      return Status::failure(error);
     }
   }
   // a value given by --set is named with the file, since either may have set it
   if (std::string e = check_values(config, overrides.empty() ? origin : origin + " with --set"); !e.empty())
-    return Error{e};
+    return Status::failure(e);
   return config;
 }
 
@@ -422,7 +422,7 @@ Result<AppConfig> load_config(const std::string& path) { return load_config(path
 Result<AppConfig> load_config(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.empty()) return parse_config("", "(defaults)", overrides);
   std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return Error{"cannot read configuration file " + path + ": no such file or not readable"};
+  if (!f) return Status::failure("cannot read configuration file " + path + ": no such file or not readable");
   std::string text;
   char buf[4096];
   size_t n;

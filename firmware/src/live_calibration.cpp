@@ -136,14 +136,14 @@ LiveEvent LiveCalibration::finish_hold() {
     return e;
   }
   result_ = calib::fit_calibration(poses_, options_.fit);
-  if (result_.ok) {
-    result_.value.has_temperature = has_temperature();
-    result_.value.temperature_c = temperature_c();
+  if (result_.ok()) {
+    result_.value().has_temperature = has_temperature();
+    result_.value().temperature_c = temperature_c();
   }
   prompt_pending_ = false;
-  phase_ = result_.ok ? LivePhase::kDone : LivePhase::kFailed;
-  e.kind = result_.ok ? LiveEvent::kDone : LiveEvent::kFailed;
-  e.text = result_.ok ? "all six faces done: calibrated" : result_.message;
+  phase_ = result_.ok() ? LivePhase::kDone : LivePhase::kFailed;
+  e.kind = result_.ok() ? LiveEvent::kDone : LiveEvent::kFailed;
+  e.text = result_.ok() ? "all six faces done: calibrated" : result_.message();
   return e;
 }
 

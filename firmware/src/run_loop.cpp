@@ -379,9 +379,9 @@ class Logger {
 
  private:
   bool check(const rec::Status& s) {
-    if (s.ok) return true;
+    if (s.ok()) return true;
     if (!sh_.fatal.load()) {
-      sh_.error = s.message + " (the recording up to the last commit is kept)";
+      sh_.error = s.message() + " (the recording up to the last commit is kept)";
       sh_.fatal.store(true);
     }
     return false;

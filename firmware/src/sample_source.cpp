@@ -22,7 +22,7 @@ SampleSource::SampleSource(std::vector<jt::ImuSample> samples, double rate_hz, b
 hal::Status SampleSource::start() {
   start_ns_ = monotonic_ns();
   first_ns_ = samples_.empty() ? 0 : samples_.front().time_ns;
-  return hal::ok_status();
+  return Status::success();
 }
 
 hal::Status SampleSource::read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
@@ -31,7 +31,7 @@ hal::Status SampleSource::read(jt::ImuSample* out, std::uint16_t capacity, std::
   if (next_ >= samples_.size()) {
     result.end_of_data = true;
     if (!end_reported_) end_pending_ = true;
-    return hal::ok_status();
+    return Status::success();
   }
   if (paced_) {
     // Like a FIFO watermark: wait until the next sample is due (at most timeout_ms).
@@ -50,7 +50,7 @@ hal::Status SampleSource::read(jt::ImuSample* out, std::uint16_t capacity, std::
     ++n;
   }
   result.samples = n;
-  return hal::ok_status();
+  return Status::success();
 }
 
 bool SampleSource::poll_event(hal::SourceEvent& event) {
@@ -81,21 +81,21 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
 Result<std::vector<jt::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
                                                      double duration_s) {
   auto r = sim::simulate(sim_options_for_run(config, motion, duration_s));
-  if (!r.ok) return Error{"--source sim:" + motion + ": " + r.message};
-  return std::move(r.value.imu);
+  if (!r.ok()) return Status::failure("--source sim:" + motion + ": " + r.message());
+  return std::move(r.value().imu);
 }
 
 Result<ReplaySource> open_replay_source(const std::string& path, double default_rate_hz, bool paced) {
   rec::RecordingReader reader;
-  if (auto s = reader.open(path); !s.ok) return Error{s.message};
+  if (auto s = reader.open(path); !s.ok()) return Status::failure(s.message());
   auto imu = reader.read_imu();
-  if (!imu.ok) return Error{imu.message};
+  if (!imu.ok()) return Status::failure(imu.message());
   auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz);
   auto model = reader.get_meta(rec::meta_key::kSensorModel);
   ReplaySource r;
-  r.source = std::make_unique<SampleSource>(std::move(imu.value), rate.ok && rate.value > 0 ? rate.value : default_rate_hz,
+  r.source = std::make_unique<SampleSource>(std::move(imu.value()), rate.ok() && rate.value() > 0 ? rate.value() : default_rate_hz,
                                             paced, "replay of " + path);
-  r.sensor_model = model.ok ? model.value : "replay";
+  r.sensor_model = model.ok() ? model.value() : "replay";
   return r;
 }
 

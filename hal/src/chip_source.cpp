@@ -89,7 +89,7 @@ Status ChipSource::reinitialise(const Status& cause, std::int64_t time_ns) {
   gap_pending_ = true;
   previous_chip_time_valid_ = false;
   push(SourceEventKind::kReinitialised, time_ns, 0, cause);
-  return ok_status();
+  return Status::success();
 }
 
 Status ChipSource::recover(const Status& cause, std::int64_t time_ns) {
@@ -100,13 +100,13 @@ Status ChipSource::recover(const Status& cause, std::int64_t time_ns) {
   push(SourceEventKind::kBusError, time_ns, 0, s);
   ++consecutive_failures_;
   if (consecutive_failures_ >= 2 * max_failures()) return s;
-  return ok_status();
+  return Status::success();
 }
 
 Status ChipSource::on_failure(const Status& cause, std::int64_t time_ns) {
   push(SourceEventKind::kBusError, time_ns, 0, cause);
   ++consecutive_failures_;
-  if (consecutive_failures_ < max_failures()) return ok_status();
+  if (consecutive_failures_ < max_failures()) return Status::success();
   return recover(cause, time_ns);
 }
 
@@ -128,7 +128,7 @@ void ChipSource::detect_gaps(ImuSample* out, const ChipBatch& batch) {
     }
     if (lost > 0 || gap_pending_) {
       x.flags |= kFlagGapBefore;
-      if (lost > 0) push(SourceEventKind::kTimestampGap, x.time_ns, lost, ok_status());
+      if (lost > 0) push(SourceEventKind::kTimestampGap, x.time_ns, lost, Status::success());
       lost_samples_ += lost;
       gap_pending_ = false;
     }
@@ -156,12 +156,12 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
   if (!s.ok()) return s;  // the gpio line itself failed: nothing to retry on the chip side
   ++reads_;
   if (timed_out) {
-    push(SourceEventKind::kDataReadyTimeout, last_edge_ns_, 0, ok_status());
+    push(SourceEventKind::kDataReadyTimeout, last_edge_ns_, 0, Status::success());
     // A stuck line or a chip that reset itself (its INT routing is gone with it): check.
     const Status v = verify_chip();
     if (v.code == ErrorCode::kChipReset) return recover(v, last_edge_ns_);
     if (!v.ok()) return on_failure(v, last_edge_ns_);
-    return ok_status();
+    return Status::success();
   }
   last_edge_ns_ = edge_ns;
   if (capacity > icm42688::kMaxPackets) capacity = icm42688::kMaxPackets;
@@ -170,10 +170,10 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
   if (!s.ok()) return on_failure(s, edge_ns);
   // Only delivered samples prove the chip works (a disconnected chip reads 0xFF "fine").
   if (batch.samples > 0) consecutive_failures_ = 0;
-  if (batch.overflow) push(SourceEventKind::kFifoOverflow, edge_ns, batch.overflow_lost, ok_status());
-  if (batch.bad_headers > 0) push(SourceEventKind::kBadHeader, edge_ns, 0, ok_status());
+  if (batch.overflow) push(SourceEventKind::kFifoOverflow, edge_ns, batch.overflow_lost, Status::success());
+  if (batch.bad_headers > 0) push(SourceEventKind::kBadHeader, edge_ns, 0, Status::success());
   if (batch.invalid_samples > 0) {
-    push(SourceEventKind::kInvalidSample, edge_ns, batch.invalid_samples, ok_status());
+    push(SourceEventKind::kInvalidSample, edge_ns, batch.invalid_samples, Status::success());
   }
   detect_gaps(out, batch);
   result.samples = batch.samples;
@@ -182,7 +182,7 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
     if (v.code == ErrorCode::kChipReset) return recover(v, edge_ns);
     if (!v.ok()) return on_failure(v, edge_ns);
   }
-  return ok_status();
+  return Status::success();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -191,7 +191,7 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
 Icm42688Source::Icm42688Source(RegisterBus& bus, DataReady& data_ready, Delay& delay,
                                const DeviceConfig& config)
     : ChipSource(bus, data_ready, config, Icm42688::kChipName), chip_(bus, delay) {
-  driver_config(config, driver_config_);
+  static_cast<void>(driver_config(config, driver_config_));  // start() checks it again and reports it
 }
 
 Status Icm42688Source::driver_config(const DeviceConfig& c, Icm42688Config& out) {
@@ -225,7 +225,7 @@ Status Icm42688Source::driver_config(const DeviceConfig& c, Icm42688Config& out)
   }
   out.watermark_packets = c.watermark_samples;
   out.int_edge = c.data_ready.edge;
-  return ok_status();
+  return Status::success();
 }
 
 Status Icm42688Source::init_chip() {
@@ -259,7 +259,7 @@ Status Icm42688Source::read_batch(std::int64_t edge_time_ns, ImuSample* out, std
     const std::int64_t shift_ns = static_cast<std::int64_t>(batch.overflow_lost) * chip_.period_ns();
     for (std::uint16_t i = 0; i < batch.samples; ++i) out[i].time_ns -= shift_ns;
   }
-  return ok_status();
+  return Status::success();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -268,7 +268,7 @@ Status Icm42688Source::read_batch(std::int64_t edge_time_ns, ImuSample* out, std
 MpuSource::MpuSource(RegisterBus& bus, DataReady& data_ready, Delay& delay, const DeviceConfig& config)
     : ChipSource(bus, data_ready, config, chip_display_name(config.chip)),
       chip_(bus, delay, config.chip) {
-  driver_config(config, driver_config_);
+  static_cast<void>(driver_config(config, driver_config_));  // start() checks it again and reports it
 }
 
 Status MpuSource::driver_config(const DeviceConfig& c, Mpu6050Config& out) {
@@ -295,7 +295,7 @@ Status MpuSource::driver_config(const DeviceConfig& c, Mpu6050Config& out) {
   if (c.watermark_samples == 0 || c.watermark_samples > 64) {
     return unsupported(c.chip, c.path, "watermark_samples must be 1 to 64");
   }
-  return ok_status();
+  return Status::success();
 }
 
 Status MpuSource::init_chip() {
@@ -316,7 +316,7 @@ Status MpuSource::read_batch(std::int64_t edge_time_ns, ImuSample* out, std::uin
   // The batch is dropped on overflow (no headers to realign): at least that many are lost;
   // the host-clock gap at the next sample gives the count.
   if (st.overflow) batch.overflow_lost = st.fifo_bytes / chip_.variant().packet_bytes;
-  return ok_status();
+  return Status::success();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -328,7 +328,7 @@ ImuSource* make_chip_source(const DeviceConfig& config, ChipSourceStorage& stora
   GpiodApi& gpio = seams.gpiod != nullptr ? *seams.gpiod : libgpiod_api();
   MonotonicClock& clock = seams.clock != nullptr ? *seams.clock : linux_clock();
   Delay& delay = seams.delay != nullptr ? *seams.delay : linux_delay();
-  error = ok_status();
+  error = Status::success();
 
   const MpuVariant* mpu = mpu_variant(config.chip);
   const bool icm = config.chip == ChipKind::kIcm42688;

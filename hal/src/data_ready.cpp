@@ -46,7 +46,7 @@ Status GpiodDataReady::open() {
     return fail(BusOp::kGpioRequest, -r);
   }
   line_ = line;
-  return ok_status();
+  return Status::success();
 }
 
 void GpiodDataReady::close() {
@@ -74,7 +74,7 @@ Status GpiodDataReady::wait(std::int32_t timeout_ms, std::int64_t& edge_time_ns,
     if (w < 0) return fail(BusOp::kGpioWait, -w);
     if (w == 0) {
       timed_out = true;
-      return ok_status();
+      return Status::success();
     }
     std::uint32_t drained = 0;
     do {
@@ -85,7 +85,7 @@ Status GpiodDataReady::wait(std::int32_t timeout_ms, std::int64_t& edge_time_ns,
       if (w < 0) return fail(BusOp::kGpioWait, -w);
     } while (w == 1 && ++drained < kMaxDrain);
   }
-  return ok_status();
+  return Status::success();
 }
 
 TimerDataReady::TimerDataReady(MonotonicClock& clock, std::int64_t period_ns)
@@ -101,12 +101,12 @@ Status TimerDataReady::wait(std::int32_t timeout_ms, std::int64_t& edge_time_ns,
     // the timeout, the next call keeps the grid.
     clock_.sleep_until_ns(now + timeout_ns);
     timed_out = true;
-    return ok_status();
+    return Status::success();
   }
   clock_.sleep_until_ns(next_ns_);
   edge_time_ns = next_ns_;
   next_ns_ += period_ns_;
-  return ok_status();
+  return Status::success();
 }
 
 }  // namespace jt::hal

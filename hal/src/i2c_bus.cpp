@@ -26,7 +26,7 @@ Status I2cDevBus::open() {
   const int fd = os_.open(device_, O_RDWR);
   if (fd < 0) return make_error(ErrorCode::kOs, BusOp::kOpen, -fd, 0, device_);
   fd_ = fd;
-  return ok_status();
+  return Status::success();
 }
 
 void I2cDevBus::close() {
@@ -50,7 +50,7 @@ Status I2cDevBus::read(std::uint8_t reg, std::uint8_t* data, std::uint16_t len) 
   i2c_rdwr_ioctl_data rdwr = {msgs, 2};
   const int r = os_.ioctl(fd_, I2C_RDWR, &rdwr);
   if (r < 0) return fail(BusOp::kRead, -r, reg);
-  return ok_status();
+  return Status::success();
 }
 
 Status I2cDevBus::write(std::uint8_t reg, std::uint8_t value) {
@@ -64,7 +64,7 @@ Status I2cDevBus::write(std::uint8_t reg, std::uint8_t value) {
   i2c_rdwr_ioctl_data rdwr = {&msg, 1};
   const int r = os_.ioctl(fd_, I2C_RDWR, &rdwr);
   if (r < 0) return fail(BusOp::kWrite, -r, reg);
-  return ok_status();
+  return Status::success();
 }
 
 }  // namespace jt::hal

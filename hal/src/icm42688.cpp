@@ -56,7 +56,7 @@ Status Icm42688::probe() {
   if (!s.ok()) return tag(s);
   if (id == 0xFF) return fail(ErrorCode::kDisconnected, kRegWhoAmI, kWhoAmIValue, id);
   if (id != kWhoAmIValue) return fail(ErrorCode::kWrongId, kRegWhoAmI, kWhoAmIValue, id);
-  return ok_status();
+  return Status::success();
 }
 
 Status Icm42688::reset() {
@@ -80,7 +80,7 @@ Status Icm42688::reset() {
   if (!s.ok()) return s;
   pending_gap_ = false;
   seen_valid_ = false;
-  return ok_status();
+  return Status::success();
 }
 
 Status Icm42688::write_checked(std::uint8_t reg, std::uint8_t value) {
@@ -90,7 +90,7 @@ Status Icm42688::write_checked(std::uint8_t reg, std::uint8_t value) {
   s = bus_.read(reg, &back, 1);
   if (!s.ok()) return tag(s);
   if (back != value) return fail(ErrorCode::kConfigMismatch, reg, value, back);
-  return ok_status();
+  return Status::success();
 }
 
 Status Icm42688::configure(const Icm42688Config& c) {
@@ -136,7 +136,7 @@ Status Icm42688::configure(const Icm42688Config& c) {
   period_ns_ = period;
   pending_gap_ = false;
   seen_valid_ = false;
-  return ok_status();
+  return Status::success();
 }
 
 Status Icm42688::verify_configuration() {
@@ -150,7 +150,7 @@ Status Icm42688::verify_configuration() {
   s = bus_.read(kRegIntSource0, &v, 1);
   if (!s.ok()) return tag(s);
   if (v != int_source0_) return fail(ErrorCode::kChipReset, kRegIntSource0, int_source0_, v);
-  return ok_status();
+  return Status::success();
 }
 
 Status Icm42688::read_lost_packets(std::uint16_t& lost) {
@@ -158,7 +158,7 @@ Status Icm42688::read_lost_packets(std::uint16_t& lost) {
   Status s = bus_.read(kRegFifoLostPkt0, b, 2);
   if (!s.ok()) return tag(s);
   lost = static_cast<std::uint16_t>(b[0] | (b[1] << 8));
-  return ok_status();
+  return Status::success();
 }
 
 bool Icm42688::convert(const std::uint8_t* p, ImuSample& s) const {
@@ -241,7 +241,7 @@ Status Icm42688::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint1
   // Stream-mode overflow loses packets after the FIFO's content: the gap is before the
   // next sample read (assumption, matches the emulator; see docs/hal.md).
   if (st.overflow) pending_gap_ = true;
-  return ok_status();
+  return Status::success();
 }
 
 }  // namespace jt::hal

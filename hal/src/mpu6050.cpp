@@ -63,7 +63,7 @@ Status Mpu6050::write_checked(std::uint8_t reg, std::uint8_t value, std::uint8_t
   s = bus_.read(reg, &back, 1);
   if (!s.ok()) return tag(s);
   if ((back & mask) != (value & mask)) return fail(ErrorCode::kConfigMismatch, reg, value, back);
-  return ok_status();
+  return Status::success();
 }
 
 Status Mpu6050::probe() {
@@ -72,7 +72,7 @@ Status Mpu6050::probe() {
   if (!s.ok()) return tag(s);
   if (id == 0xFF) return fail(ErrorCode::kDisconnected, kRegWhoAmI, variant_.who_am_i, id);
   if (id != variant_.who_am_i) return fail(ErrorCode::kWrongId, kRegWhoAmI, variant_.who_am_i, id);
-  return ok_status();
+  return Status::success();
 }
 
 Status Mpu6050::reset() {
@@ -82,7 +82,7 @@ Status Mpu6050::reset() {
   s = write_checked(kRegPwrMgmt1, kPwrPllClock);  // PLL clock, not asleep
   if (!s.ok()) return s;
   pending_gap_ = false;
-  return ok_status();
+  return Status::success();
 }
 
 Status Mpu6050::configure(const Mpu6050Config& c, EdgeKind int_edge) {
@@ -111,7 +111,7 @@ Status Mpu6050::configure(const Mpu6050Config& c, EdgeKind int_edge) {
   gyro_lsb_per_dps_ = kGyroLsbPerDps[g];
   period_ns_ = 1000000 * (static_cast<std::int64_t>(c.rate_divider) + 1);
   pending_gap_ = false;
-  return ok_status();
+  return Status::success();
 }
 
 Status Mpu6050::verify_configuration() {
@@ -127,7 +127,7 @@ Status Mpu6050::verify_configuration() {
     return fail(ErrorCode::kChipReset, kRegUserCtrl, user_ctrl(), uc_pm[0]);
   }
   if (fifo_en != kFifoEnAccelGyro) return fail(ErrorCode::kChipReset, kRegFifoEn, kFifoEnAccelGyro, fifo_en);
-  return ok_status();
+  return Status::success();
 }
 
 Status Mpu6050::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16_t capacity,
@@ -147,7 +147,7 @@ Status Mpu6050::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16
     st.overflow = true;
     pending_gap_ = true;
     s = bus_.write(kRegUserCtrl, static_cast<std::uint8_t>(user_ctrl() | kUserCtrlFifoReset));
-    return s.ok() ? ok_status() : tag(s);
+    return s.ok() ? Status::success() : tag(s);
   }
   const std::uint16_t packet = variant_.packet_bytes;
   const auto in_fifo = static_cast<std::uint16_t>(count / packet);
@@ -158,7 +158,7 @@ Status Mpu6050::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16
     n = capacity;
     st.more_pending = true;
   }
-  if (n == 0) return ok_status();
+  if (n == 0) return Status::success();
   s = bus_.read(kRegFifoRw, fifo_, static_cast<std::uint16_t>(n * packet));
   if (!s.ok()) return tag(s);
   // The ICM-20602 has the temperature between accel and gyro in every packet; the others
@@ -196,7 +196,7 @@ Status Mpu6050::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16
     pending_gap_ = false;
     ++st.samples;
   }
-  return ok_status();
+  return Status::success();
 }
 
 }  // namespace jt::hal

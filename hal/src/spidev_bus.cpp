@@ -44,7 +44,7 @@ Status SpidevBus::open() {
     close();
     return make_error(ErrorCode::kOs, BusOp::kSetup, -r, 0, device_);
   }
-  return ok_status();
+  return Status::success();
 }
 
 void SpidevBus::close() {
@@ -73,7 +73,7 @@ Status SpidevBus::read(std::uint8_t reg, std::uint8_t* data, std::uint16_t len) 
   xfer[1].bits_per_word = config_.bits_per_word;
   const int r = os_.ioctl(fd_, SPI_IOC_MESSAGE(2), xfer);
   if (r < 0) return fail(BusOp::kRead, -r, reg);
-  return ok_status();
+  return Status::success();
 }
 
 Status SpidevBus::write(std::uint8_t reg, std::uint8_t value) {
@@ -87,7 +87,7 @@ Status SpidevBus::write(std::uint8_t reg, std::uint8_t value) {
   xfer.bits_per_word = config_.bits_per_word;
   const int r = os_.ioctl(fd_, SPI_IOC_MESSAGE(1), &xfer);
   if (r < 0) return fail(BusOp::kWrite, -r, reg);
-  return ok_status();
+  return Status::success();
 }
 
 }  // namespace jt::hal

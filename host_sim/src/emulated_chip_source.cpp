@@ -83,10 +83,10 @@ Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
   so.imu.accel_range_g = static_cast<double>(dev.accel_range_g);
   so.imu.gyro_range_dps = static_cast<double>(dev.gyro_range_dps);
   auto sim = simulate(so);
-  if (!sim.ok) return Status::failure(sim.message);
+  if (!sim.ok()) return Status::failure(sim.message());
 
   std::unique_ptr<EmulatedChipSource> self(new EmulatedChipSource());
-  self->sim_ = std::move(sim.value);
+  self->sim_ = std::move(sim.value());
   self->parts_ = std::make_unique<Parts>();
   Parts& p = *self->parts_;
   const SimResult& r = self->sim_;
@@ -117,7 +117,7 @@ jt::hal::Status EmulatedChipSource::read(jt::ImuSample* out, std::uint16_t capac
       end_event_pending_ = true;
     }
     result.end_of_data = true;
-    return jt::hal::ok_status();
+    return jt::Status::success();
   }
   return parts_->source().read(out, capacity, timeout_ms, result);
 }

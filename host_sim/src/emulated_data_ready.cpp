@@ -23,11 +23,11 @@ jt::hal::Status EmulatedDataReady::wait(std::int32_t timeout_ms, std::int64_t& e
         // End of data: one last edge so the reader drains a partial batch.
         flushed_ = true;
         edge_time_ns = now_ns_;
-        return jt::hal::ok_status();
+        return jt::Status::success();
       }
       finished_ = true;
       timed_out = true;
-      return jt::hal::ok_status();
+      return jt::Status::success();
     }
     now_ns_ = t;
     const std::uint64_t pulses = faults_.int_pulses();
@@ -36,7 +36,7 @@ jt::hal::Status EmulatedDataReady::wait(std::int32_t timeout_ms, std::int64_t& e
     if (edges >= edges_per_wait_) break;
     if (now_ns_ >= deadline_ns) {
       timed_out = true;
-      return jt::hal::ok_status();
+      return jt::Status::success();
     }
   }
   edge_time_ns = now_ns_;
@@ -47,7 +47,7 @@ jt::hal::Status EmulatedDataReady::wait(std::int32_t timeout_ms, std::int64_t& e
     }
     clock_->sleep_until_ns(wall_start_ns_ + (now_ns_ - emu_start_ns_));
   }
-  return jt::hal::ok_status();
+  return jt::Status::success();
 }
 
 }  // namespace jt::sim

@@ -87,13 +87,13 @@ jt::hal::Status Icm42688Emulator::read(std::uint8_t reg, std::uint8_t* data, std
     data[i] = faults_.disconnected() ? std::uint8_t{0xFF} : read_one(addr);
     if (addr != kFifoData) addr = static_cast<std::uint8_t>(addr + 1);  // bursts stay on FIFO_DATA
   }
-  return jt::hal::ok_status();
+  return jt::Status::success();
 }
 
 jt::hal::Status Icm42688Emulator::write(std::uint8_t reg, std::uint8_t value) {
   const jt::hal::Status st = faults_.on_transfer(jt::hal::BusOp::kWrite, reg, device_.c_str());
   if (!st.ok()) return st;
-  if (faults_.disconnected()) return jt::hal::ok_status();
+  if (faults_.disconnected()) return jt::Status::success();
   switch (reg) {
     case kDeviceConfig:
       if ((value & 0x01) != 0) reset_registers();
@@ -107,7 +107,7 @@ jt::hal::Status Icm42688Emulator::write(std::uint8_t reg, std::uint8_t value) {
     default:
       regs_[reg] = value;
   }
-  return jt::hal::ok_status();
+  return jt::Status::success();
 }
 
 void Icm42688Emulator::push_raw_fifo(const std::uint8_t* bytes, std::size_t n) {

@@ -65,7 +65,7 @@ Result<std::unique_ptr<Motion>> make_cube_motion(const CubeOptions& o) {
                           check_range("cube.turn_duration_s", o.turn_duration_s, 0.2, 20.0),
                           check_range("cube.lift_height_m", o.lift_height_m, 0.0, 1.0),
                           check_range("cube.yaw_deg", o.yaw_deg, -360.0, 360.0)}) {
-    if (!s.ok) return Status(s);
+    if (!s.ok()) return Status(s);
   }
   const double yaw = o.yaw_deg * kDegToRad;
   const Vec3d heading_x(std::cos(yaw), std::sin(yaw), 0.0);
@@ -112,16 +112,16 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
                           check_range("jump.recovery_s", o.recovery_s, 0.3, 10.0),
                           check_range("jump.lean_deg", o.lean_deg, -45.0, 45.0),
                           check_range("jump.landing_lean_deg", o.landing_lean_deg, -45.0, 45.0)}) {
-    if (!s.ok) return Status(s);
+    if (!s.ok()) return Status(s);
   }
   for (double h : heights) {
     Status s = check_range("jump height", h, o.takeoff_height_m + 0.005, 2.0);
-    if (!s.ok) return s;
+    if (!s.ok()) return s;
   }
   Result<Vec4d> mount = unit_quat("jump.mount_quat", o.mount_quat);
-  if (!mount.ok) return Status(mount);
+  if (!mount.ok()) return Status(mount);
 
-  Trajectory traj(mount.value);
+  Trajectory traj(mount.value());
   const Vec3d pitch_axis(0.0, 1.0, 0.0);  // +y: the person's left; +angle leans forward
   const double D = o.squat_depth_m;
   const double zf = o.takeoff_height_m;
@@ -231,10 +231,10 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
 
 Result<std::unique_ptr<Motion>> make_static_motion(const StaticOptions& o) {
   Status s = check_range("static.duration_s", o.duration_s, 1e-3, 1e7);
-  if (!s.ok) return s;
+  if (!s.ok()) return s;
   Result<Vec4d> q = unit_quat("static.quat", o.quat);
-  if (!q.ok) return Status(q);
-  Trajectory traj(q.value);
+  if (!q.ok()) return Status(q);
+  Trajectory traj(q.value());
   traj.finalize(kMinRest_s);
   return std::unique_ptr<Motion>(
       std::make_unique<TrajectoryMotion>("static", std::move(traj), o.duration_s));

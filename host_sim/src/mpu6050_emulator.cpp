@@ -65,13 +65,13 @@ jt::hal::Status Mpu6050Emulator::read(std::uint8_t reg, std::uint8_t* data, std:
     data[i] = faults_.disconnected() ? std::uint8_t{0xFF} : read_one(addr);
     if (addr != kFifoRw) addr = static_cast<std::uint8_t>(addr + 1);
   }
-  return jt::hal::ok_status();
+  return jt::Status::success();
 }
 
 jt::hal::Status Mpu6050Emulator::write(std::uint8_t reg, std::uint8_t value) {
   const jt::hal::Status st = faults_.on_transfer(jt::hal::BusOp::kWrite, reg, device_.c_str());
   if (!st.ok()) return st;
-  if (faults_.disconnected()) return jt::hal::ok_status();
+  if (faults_.disconnected()) return jt::Status::success();
   switch (reg) {
     case kPwrMgmt1:
       if ((value & 0x80) != 0) {
@@ -92,7 +92,7 @@ jt::hal::Status Mpu6050Emulator::write(std::uint8_t reg, std::uint8_t value) {
     default:
       regs_[reg] = value;
   }
-  return jt::hal::ok_status();
+  return jt::Status::success();
 }
 
 void Mpu6050Emulator::push_sample(const double accel_sensor_mps2[3],

@@ -11,16 +11,16 @@ Result<std::shared_ptr<PoseSequenceSource>> PoseSequenceSource::create(const Pos
   if (!(o.rate_hz > 0.0)) return Status::failure("rate_hz must be > 0");
   if (!(o.turn_duration_s >= 0.1)) return Status::failure("turn_duration_s must be at least 0.1 s");
   Result<SensorProfile> profile = find_sensor_profile(o.sensor);
-  if (!profile.ok) return Status(profile);
+  if (!profile.ok()) return Status(profile);
   SimOptions so;
   so.seed = o.seed;
   so.rate_hz = o.rate_hz;
   so.sensor = o.sensor;
   so.gravity_mps2 = o.gravity_mps2;
   so.imu = o.imu;
-  Result<ImuModelConfig> config = make_imu_config(so, profile.value);
-  if (!config.ok) return Status(config);
-  return std::shared_ptr<PoseSequenceSource>(new PoseSequenceSource(o, config.value));
+  Result<ImuModelConfig> config = make_imu_config(so, profile.value());
+  if (!config.ok()) return Status(config);
+  return std::shared_ptr<PoseSequenceSource>(new PoseSequenceSource(o, config.value()));
 }
 
 PoseSequenceSource::PoseSequenceSource(const PoseSequenceOptions& o, const ImuModelConfig& config)

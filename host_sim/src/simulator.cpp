@@ -64,7 +64,7 @@ Result<ImuModelConfig> make_imu_config(const SimOptions& o, const SensorProfile&
                  "imu.gyro_range_dps = " + fmt(e.gyro_range_dps) +
                      " must be in (0, 1e5] (0 = the profile's)"),
        }) {
-    if (!s.ok) return Status(s);
+    if (!s.ok()) return Status(s);
   }
   auto sigmas_ok = [](const std::optional<std::array<double, 3>>& s) {
     if (!s) return true;
@@ -121,22 +121,22 @@ Result<SimResult> simulate(const SimOptions& o) {
            check(finite_nonneg(o.drop_probability) && o.drop_probability < 1.0,
                  "drop_probability = " + fmt(o.drop_probability) + " must be in [0, 1)"),
        }) {
-    if (!s.ok) return Status(s);
+    if (!s.ok()) return Status(s);
   }
   Result<SensorProfile> profile = find_sensor_profile(o.sensor);
-  if (!profile.ok) return Status(profile);
+  if (!profile.ok()) return Status(profile);
   Result<std::unique_ptr<Motion>> motion = make_motion(o);
-  if (!motion.ok) return Status(motion);
-  Result<ImuModelConfig> config = make_imu_config(o, profile.value);
-  if (!config.ok) return Status(config);
+  if (!motion.ok()) return Status(motion);
+  Result<ImuModelConfig> config = make_imu_config(o, profile.value());
+  if (!config.ok()) return Status(config);
 
   SimResult r;
-  r.profile = profile.value;
-  r.imu_config = config.value;
-  r.errors = config.value.errors;
+  r.profile = profile.value();
+  r.imu_config = config.value();
+  r.errors = config.value().errors;
   r.gravity_mps2 = o.gravity_mps2;
   r.rate_hz = o.rate_hz;
-  r.motion = std::shared_ptr<const Motion>(std::move(motion.value));
+  r.motion = std::shared_ptr<const Motion>(std::move(motion.value()));
   r.jumps = r.motion->jumps();
   for (const JumpEvent& j : r.jumps) r.jump_heights_m.push_back(j.apex_height_m);
 
@@ -146,13 +146,13 @@ Result<SimResult> simulate(const SimOptions& o) {
     return Status::failure("duration_s * rate_hz = " + std::to_string(n) + " samples, more than " +
                            std::to_string(kMaxSamples) + "; shorten duration_s or lower rate_hz");
   }
-  ImuModel model(config.value, o.seed);
+  ImuModel model(config.value(), o.seed);
   r.accel_lsb_mps2 = model.accel_lsb_mps2();
   r.gyro_lsb_radps = model.gyro_lsb_radps();
   Rng drop_rng(derive_seed(o.seed, kStreamDrops));
   Rng jitter_rng(derive_seed(o.seed, kStreamJitter));
-  const bool walking = config.value.accel_bias_walk_mps2_per_sqrts > 0.0 ||
-                       config.value.gyro_bias_walk_radps_per_sqrts > 0.0;
+  const bool walking = config.value().accel_bias_walk_mps2_per_sqrts > 0.0 ||
+                       config.value().gyro_bias_walk_radps_per_sqrts > 0.0;
 
   const std::size_t expected = static_cast<std::size_t>(n);
   r.imu.reserve(expected);

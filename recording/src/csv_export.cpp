@@ -95,8 +95,8 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
     const std::string name = table_name(t);
     if (options.skip_empty_tables) {
       auto n = reader.count_rows(t);
-      if (!n.ok) return Status(n);
-      if (n.value == 0) continue;
+      if (!n.ok()) return Status(n);
+      if (n.value() == 0) continue;
     }
     const std::string file = (std::filesystem::path(out_dir) / (name + ".csv")).string();
     if (!options.overwrite && std::filesystem::exists(file, ec)) {
@@ -108,7 +108,7 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
     const std::string sql = "SELECT " + detail::join(names, ", ") + " FROM " + name +
                             (t == Table::kMeta ? " ORDER BY key" : " ORDER BY time_ns, rowid");
     auto st = detail::prepare(db, sql, context + ": reading table " + name);
-    if (!st.ok) return Status(st);
+    if (!st.ok()) return Status(st);
 
     std::FILE* f = std::fopen(file.c_str(), "wb");
     if (f == nullptr) {
@@ -119,10 +119,10 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
     out.put('\n');
     const int ncols = static_cast<int>(names.size());
     int rc = 0;
-    while ((rc = sqlite3_step(st.value.get())) == SQLITE_ROW) {
+    while ((rc = sqlite3_step(st.value().get())) == SQLITE_ROW) {
       for (int c = 0; c < ncols; ++c) {
         if (c > 0) out.put(',');
-        write_cell(out, st.value.get(), c);
+        write_cell(out, st.value().get(), c);
       }
       out.put('\n');
     }
@@ -142,7 +142,7 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
 Result<std::vector<std::string>> export_csv(const std::string& recording_path,
                                             const std::string& out_dir, const CsvOptions& options) {
   RecordingReader reader;
-  if (auto s = reader.open(recording_path); !s.ok) return s;
+  if (auto s = reader.open(recording_path); !s.ok()) return s;
   return export_csv(reader, out_dir, options);
 }
 

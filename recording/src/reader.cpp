@@ -62,15 +62,15 @@ struct RecordingReader::Impl {
                             name +
                             (t == Table::kMeta ? " ORDER BY key" : " ORDER BY time_ns, rowid");
     auto st = detail::prepare(db.get(), sql, path + ": reading table " + name);
-    if (!st.ok) return st;
+    if (!st.ok()) return st;
     for (;;) {
-      const int rc = sqlite3_step(st.value.get());
+      const int rc = sqlite3_step(st.value().get());
       if (rc == SQLITE_DONE) return Status::success();
       if (rc != SQLITE_ROW) {
         return Status::failure(path + ": reading table " + name + ": " +
                                detail::sqlite_error(db.get(), rc));
       }
-      if (!row(st.value.get())) return Status::success();
+      if (!row(st.value().get())) return Status::success();
     }
   }
 
@@ -79,13 +79,13 @@ struct RecordingReader::Impl {
       if (version < first_format_version(t)) continue;
       auto st = detail::prepare(db.get(), "SELECT name FROM pragma_table_info(?1)",
                                 path + ": checking table " + table_name(t));
-      if (!st.ok) return st;
-      sqlite3_bind_text(st.value.get(), 1, table_name(t), -1, SQLITE_STATIC);
+      if (!st.ok()) return st;
+      sqlite3_bind_text(st.value().get(), 1, table_name(t), -1, SQLITE_STATIC);
       std::set<std::string> found;
       std::vector<std::string> found_ordered;
-      while (sqlite3_step(st.value.get()) == SQLITE_ROW) {
-        found.insert(text_of(st.value.get(), 0));
-        found_ordered.push_back(text_of(st.value.get(), 0));
+      while (sqlite3_step(st.value().get()) == SQLITE_ROW) {
+        found.insert(text_of(st.value().get(), 0));
+        found_ordered.push_back(text_of(st.value().get(), 0));
       }
       if (found.empty()) {
         return Status::failure(path + ": table " + table_name(t) + " is missing (format_version " +
@@ -180,13 +180,13 @@ Status RecordingReader::open(const std::string& path) {
   {
     auto q = detail::prepare(raw, "SELECT name FROM sqlite_master WHERE type = 'table'",
                              path + ": listing tables");
-    if (!q.ok) {
+    if (!q.ok()) {
       return fail(path + " is not a jumptrack recording (not a SQLite database: " +
                   detail::sqlite_error(raw, sqlite3_errcode(raw)) +
                   "): give a .db file written by jumptrack (record, simulate or import)");
     }
-    while ((rc = sqlite3_step(q.value.get())) == SQLITE_ROW)
-      tables.push_back(text_of(q.value.get(), 0));
+    while ((rc = sqlite3_step(q.value().get())) == SQLITE_ROW)
+      tables.push_back(text_of(q.value().get(), 0));
     if (rc != SQLITE_DONE) {
       return fail(path + " is not a jumptrack recording (not a SQLite database: " +
                   detail::sqlite_error(raw, rc) +
@@ -207,17 +207,17 @@ Status RecordingReader::open(const std::string& path) {
   {
     auto q = detail::prepare(raw, "SELECT value FROM meta WHERE key = 'format_version'",
                              path + " is not a jumptrack recording (no meta.format_version)");
-    if (!q.ok) {
-      return fail(q.message + ": its meta table lacks the key/value columns");
+    if (!q.ok()) {
+      return fail(q.message() + ": its meta table lacks the key/value columns");
     }
-    rc = sqlite3_step(q.value.get());
+    rc = sqlite3_step(q.value().get());
     if (rc != SQLITE_ROW) {
       return fail(path +
                   " is not a jumptrack recording (no meta.format_version): table meta has no "
                   "row with key 'format_version'" +
                   (rc == SQLITE_DONE ? std::string() : ": " + detail::sqlite_error(raw, rc)));
     }
-    version_text = text_of(q.value.get(), 0);
+    version_text = text_of(q.value().get(), 0);
   }
   std::int64_t version = 0;
   if (!detail::parse_int64(version_text, version)) {
@@ -232,7 +232,7 @@ Status RecordingReader::open(const std::string& path) {
                                           : "convert it with an older jumptrack build"));
   }
   r.version = static_cast<int>(version);
-  if (auto s = r.validate_tables(); !s.ok) return fail(s.message);
+  if (auto s = r.validate_tables(); !s.ok()) return fail(s.message());
   return Status::success();
 }
 
@@ -243,7 +243,7 @@ Result<MetaMap> RecordingReader::read_meta() const {
     meta.emplace(text_of(st, 0), text_of(st, 1));
     return true;
   });
-  if (!s.ok) return s;
+  if (!s.ok()) return s;
   return meta;
 }
 
@@ -251,18 +251,18 @@ Result<std::string> RecordingReader::get_meta(std::string_view key) const {
   if (!is_open()) return not_open("get_meta");
   auto q = detail::prepare(impl_->db.get(), "SELECT value FROM meta WHERE key = ?1",
                            impl_->path + ": reading meta");
-  if (!q.ok) return Status(q);
-  sqlite3_bind_text(q.value.get(), 1, key.data(), static_cast<int>(key.size()), SQLITE_STATIC);
-  const int rc = sqlite3_step(q.value.get());
-  if (rc == SQLITE_ROW) return text_of(q.value.get(), 0);
+  if (!q.ok()) return Status(q);
+  sqlite3_bind_text(q.value().get(), 1, key.data(), static_cast<int>(key.size()), SQLITE_STATIC);
+  const int rc = sqlite3_step(q.value().get());
+  if (rc == SQLITE_ROW) return text_of(q.value().get(), 0);
   if (rc != SQLITE_DONE) {
     return Status::failure(impl_->path + ": reading meta key '" + std::string(key) +
                            "': " + detail::sqlite_error(impl_->db.get(), rc));
   }
   std::vector<std::string> keys;
   auto all = read_meta();
-  if (all.ok) {
-    for (const auto& kv : all.value) keys.push_back(kv.first);
+  if (all.ok()) {
+    for (const auto& kv : all.value()) keys.push_back(kv.first);
   }
   return Status::failure(impl_->path + " has no meta key '" + std::string(key) +
                          "' (keys present: " + detail::join(keys) + ")");
@@ -270,10 +270,10 @@ Result<std::string> RecordingReader::get_meta(std::string_view key) const {
 
 Result<double> RecordingReader::get_meta_double(std::string_view key) const {
   auto text = get_meta(key);
-  if (!text.ok) return Status(text);
+  if (!text.ok()) return Status(text);
   double v = 0.0;
-  if (!detail::parse_double(text.value, v)) {
-    return Status::failure(impl_->path + ": meta." + std::string(key) + " is '" + text.value +
+  if (!detail::parse_double(text.value(), v)) {
+    return Status::failure(impl_->path + ": meta." + std::string(key) + " is '" + text.value() +
                            "', expected a number");
   }
   return v;
@@ -281,10 +281,10 @@ Result<double> RecordingReader::get_meta_double(std::string_view key) const {
 
 Result<std::int64_t> RecordingReader::get_meta_int(std::string_view key) const {
   auto text = get_meta(key);
-  if (!text.ok) return Status(text);
+  if (!text.ok()) return Status(text);
   std::int64_t v = 0;
-  if (!detail::parse_int64(text.value, v)) {
-    return Status::failure(impl_->path + ": meta." + std::string(key) + " is '" + text.value +
+  if (!detail::parse_int64(text.value(), v)) {
+    return Status::failure(impl_->path + ": meta." + std::string(key) + " is '" + text.value() +
                            "', expected an integer");
   }
   return v;
@@ -299,11 +299,11 @@ Result<jt::SensorErrors> RecordingReader::true_sensor_errors() const {
   for (double* g : groups) {
     for (int axis = 0; axis < 3; ++axis) {
       auto v = get_meta_double(keys[k++]);
-      if (!v.ok) {
-        return Status::failure(v.message +
+      if (!v.ok()) {
+        return Status::failure(v.message() +
                                " (true sensor errors are known only for simulated recordings)");
       }
-      g[axis] = v.value;
+      g[axis] = v.value();
     }
   }
   return e;
@@ -315,19 +315,19 @@ Result<std::int64_t> RecordingReader::count_rows(Table table) const {
   const std::string name = table_name(table);
   auto q = detail::prepare(impl_->db.get(), "SELECT count(*) FROM " + name,
                            impl_->path + ": counting rows of " + name);
-  if (!q.ok) return Status(q);
-  const int rc = sqlite3_step(q.value.get());
+  if (!q.ok()) return Status(q);
+  const int rc = sqlite3_step(q.value().get());
   if (rc != SQLITE_ROW) {
     return Status::failure(impl_->path + ": counting rows of " + name + ": " +
                            detail::sqlite_error(impl_->db.get(), rc));
   }
-  return static_cast<std::int64_t>(sqlite3_column_int64(q.value.get(), 0));
+  return static_cast<std::int64_t>(sqlite3_column_int64(q.value().get(), 0));
 }
 
 Status RecordingReader::check_imu_not_empty() const {
   auto n = count_rows(Table::kImu);
-  if (!n.ok) return n;
-  if (n.value == 0) {
+  if (!n.ok()) return n;
+  if (n.value() == 0) {
     return Status::failure(impl_->path +
                            " has no IMU samples (table imu is empty): nothing to process; "
                            "record, simulate or import IMU data first");
@@ -424,13 +424,13 @@ Result<std::vector<T>> collect(const RecordingReader& r, Table t, ForEach for_ea
   std::vector<T> rows;
   if (r.is_open()) {
     auto n = r.count_rows(t);
-    if (n.ok) rows.reserve(static_cast<std::size_t>(n.value));
+    if (n.ok()) rows.reserve(static_cast<std::size_t>(n.value()));
   }
   Status s = for_each([&](const T& v) {
     rows.push_back(v);
     return true;
   });
-  if (!s.ok) return s;
+  if (!s.ok()) return s;
   return rows;
 }
 }  // namespace

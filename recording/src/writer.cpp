@@ -137,7 +137,7 @@ struct RecordingWriter::Impl {
 
   Status begin_if_needed() {
     if (in_transaction) return Status::success();
-    if (auto s = step_once(begin.get(), "starting a transaction"); !s.ok) return s;
+    if (auto s = step_once(begin.get(), "starting a transaction"); !s.ok()) return s;
     in_transaction = true;
     return Status::success();
   }
@@ -181,7 +181,7 @@ struct RecordingWriter::Impl {
   }
 
   Status put_meta(std::string_view key, std::string_view value) {
-    if (auto s = begin_if_needed(); !s.ok) return s;
+    if (auto s = begin_if_needed(); !s.ok()) return s;
     sqlite3_stmt* st = prepared(Table::kMeta);
     sqlite3_bind_text(st, 1, key.data(), static_cast<int>(key.size()), SQLITE_STATIC);
     sqlite3_bind_text(st, 2, value.data(), static_cast<int>(value.size()), SQLITE_STATIC);
@@ -244,8 +244,8 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   bool created = false;
   if (options.mode == OpenMode::kAppend) {
     RecordingReader check;
-    if (auto s = check.open(path); !s.ok) {
-      return Status::failure("cannot append to " + path + ": " + s.message);
+    if (auto s = check.open(path); !s.ok()) {
+      return Status::failure("cannot append to " + path + ": " + s.message());
     }
     if (check.format_version() != kFormatVersion) {
       return Status::failure("cannot append to " + path + ": it has format_version " +
@@ -314,10 +314,10 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
 
   {
     auto st = detail::prepare(raw, "PRAGMA journal_mode=WAL", path + ": setting WAL mode");
-    if (!st.ok) return fail_cleanup(st);
-    const int prc = sqlite3_step(st.value.get());
+    if (!st.ok()) return fail_cleanup(st);
+    const int prc = sqlite3_step(st.value().get());
     const char* mode = prc == SQLITE_ROW
-                           ? reinterpret_cast<const char*>(sqlite3_column_text(st.value.get(), 0))
+                           ? reinterpret_cast<const char*>(sqlite3_column_text(st.value().get(), 0))
                            : nullptr;
     if (mode == nullptr || std::string_view(mode) != "wal") {
       return fail_cleanup(
@@ -328,7 +328,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   }
   if (auto s =
           detail::exec(raw, synchronous_sql(options.synchronous), path + ": setting synchronous");
-      !s.ok) {
+      !s.ok()) {
     return fail_cleanup(s);
   }
 
@@ -340,7 +340,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
       if (!idx.empty()) sql += idx + ";\n";
     }
     sql += "COMMIT;";
-    if (auto s = detail::exec(raw, sql, path + ": creating the schema"); !s.ok) {
+    if (auto s = detail::exec(raw, sql, path + ": creating the schema"); !s.ok()) {
       return fail_cleanup(s);
     }
   }
@@ -348,8 +348,8 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   for (Table t : kAllTables) {
     auto st = detail::prepare(raw, insert_sql(t),
                               path + ": preparing the insert into " + table_name(t), true);
-    if (!st.ok) return fail_cleanup(st);
-    w.insert[index_of(t)] = std::move(st.value);
+    if (!st.ok()) return fail_cleanup(st);
+    w.insert[index_of(t)] = std::move(st.value());
   }
   struct {
     Stmt* target;
@@ -358,8 +358,8 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
       {&w.begin, "BEGIN IMMEDIATE"}, {&w.commit, "COMMIT"}, {&w.rollback, "ROLLBACK"}};
   for (const auto& c : control) {
     auto st = detail::prepare(raw, c.sql, path + ": preparing " + c.sql, true);
-    if (!st.ok) return fail_cleanup(st);
-    *c.target = std::move(st.value);
+    if (!st.ok()) return fail_cleanup(st);
+    *c.target = std::move(st.value());
   }
 
   if (created) {
@@ -373,9 +373,9 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
         {meta_key::kSoftwareVersion, JT_SOFTWARE_VERSION},
     };
     for (const auto& [key, value] : defaults) {
-      if (auto s = w.put_meta(key, value); !s.ok) return fail_cleanup(s);
+      if (auto s = w.put_meta(key, value); !s.ok()) return fail_cleanup(s);
     }
-    if (auto s = w.commit_now(); !s.ok) return fail_cleanup(s);
+    if (auto s = w.commit_now(); !s.ok()) return fail_cleanup(s);
   }
   return Status::success();
 }
@@ -407,7 +407,7 @@ Status RecordingWriter::set_true_sensor_errors(const jt::SensorErrors& e) {
   std::size_t k = 0;
   for (const double* g : groups) {
     for (int axis = 0; axis < 3; ++axis) {
-      if (auto s = set_meta(keys[k++], g[axis]); !s.ok) return s;
+      if (auto s = set_meta(keys[k++], g[axis]); !s.ok()) return s;
     }
   }
   return Status::success();
@@ -416,7 +416,7 @@ Status RecordingWriter::set_true_sensor_errors(const jt::SensorErrors& e) {
 Status RecordingWriter::add_imu(const jt::ImuSample& sample) {
   if (!is_open()) return impl_ ? impl_->not_open("add_imu") : Status::failure("moved-from writer");
   Impl& w = *impl_;
-  if (auto s = w.begin_if_needed(); !s.ok) return s;
+  if (auto s = w.begin_if_needed(); !s.ok()) return s;
   sqlite3_stmt* st = w.prepared(Table::kImu);
   sqlite3_bind_int64(st, 1, sample.time_ns);
   for (int i = 0; i < 3; ++i)
@@ -436,7 +436,7 @@ Status RecordingWriter::add_truth(const jt::TruthSample& t) {
   if (!is_open())
     return impl_ ? impl_->not_open("add_truth") : Status::failure("moved-from writer");
   Impl& w = *impl_;
-  if (auto s = w.begin_if_needed(); !s.ok) return s;
+  if (auto s = w.begin_if_needed(); !s.ok()) return s;
   sqlite3_stmt* st = w.prepared(Table::kTruth);
   sqlite3_bind_int64(st, 1, t.time_ns);
   int i = 2;
@@ -454,7 +454,7 @@ Status RecordingWriter::add_estimate(const EstimateRow& row) {
     return impl_ ? impl_->not_open("add_estimate") : Status::failure("moved-from writer");
   }
   Impl& w = *impl_;
-  if (auto s = w.begin_if_needed(); !s.ok) return s;
+  if (auto s = w.begin_if_needed(); !s.ok()) return s;
   w.bind_estimate(w.prepared(Table::kEstimate), row);
   return w.insert_row(Table::kEstimate);
 }
@@ -464,7 +464,7 @@ Status RecordingWriter::add_smoothed(const EstimateRow& row, std::int64_t segmen
     return impl_ ? impl_->not_open("add_smoothed") : Status::failure("moved-from writer");
   }
   Impl& w = *impl_;
-  if (auto s = w.begin_if_needed(); !s.ok) return s;
+  if (auto s = w.begin_if_needed(); !s.ok()) return s;
   sqlite3_stmt* st = w.prepared(Table::kSmoothed);
   w.bind_estimate(st, row);
   sqlite3_bind_int64(st, 2 * jt::state::kSize + 4, segment_id);
@@ -476,7 +476,7 @@ Status RecordingWriter::add_segment(const SegmentRow& seg) {
     return impl_ ? impl_->not_open("add_segment") : Status::failure("moved-from writer");
   }
   Impl& w = *impl_;
-  if (auto s = w.begin_if_needed(); !s.ok) return s;
+  if (auto s = w.begin_if_needed(); !s.ok()) return s;
   sqlite3_stmt* st = w.prepared(Table::kSegment);
   int c = 1;
   for (std::int64_t v : {seg.start_ns, seg.end_ns, seg.segment_id, seg.samples, seg.moving_start_ns,
@@ -499,7 +499,7 @@ Status RecordingWriter::add_event(std::int64_t time_ns, std::string_view kind,
   if (!is_open())
     return impl_ ? impl_->not_open("add_event") : Status::failure("moved-from writer");
   Impl& w = *impl_;
-  if (auto s = w.begin_if_needed(); !s.ok) return s;
+  if (auto s = w.begin_if_needed(); !s.ok()) return s;
   sqlite3_stmt* st = w.prepared(Table::kEvent);
   sqlite3_bind_int64(st, 1, time_ns);
   sqlite3_bind_text(st, 2, kind.data(), static_cast<int>(kind.size()), SQLITE_STATIC);
@@ -516,7 +516,7 @@ Status RecordingWriter::close() {
   if (!is_open()) return Status::success();
   Impl& w = *impl_;
   Status result = w.commit_now();
-  if (!result.ok && w.in_transaction) {
+  if (!result.ok() && w.in_transaction) {
     sqlite3_step(w.rollback.get());
     sqlite3_reset(w.rollback.get());
   }
@@ -530,14 +530,14 @@ Status RecordingWriter::close() {
   // Best effort: while another connection has the file open the switch is refused (busy) and
   // the file stays in WAL mode, with everything committed. synchronous=FULL first: the
   // checkpoint into the main file is then synced even when the commits were not (kOff).
-  if (result.ok) {
+  if (result.ok()) {
     (void)sqlite3_exec(w.db.get(), "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr);
     (void)sqlite3_exec(w.db.get(), "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
   }
   const int rc = sqlite3_close(w.db.get());
   if (rc == SQLITE_OK) {
     (void)w.db.release();
-  } else if (result.ok) {
+  } else if (result.ok()) {
     result = w.fail("closing", rc);
   }
   w.close_handles();  // sqlite3_close_v2 on anything left: closes once the last handle is gone
@@ -563,22 +563,22 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
                            ": copy_from: source and destination are the same file: "
                            "write the output to a new recording");
   }
-  if (auto s = w.commit_now(); !s.ok) return s;
+  if (auto s = w.commit_now(); !s.ok()) return s;
 
   sqlite3* db = w.db.get();
   const std::string context = w.path + ": copying from " + source.path();
   {
     auto attach = detail::prepare(db, "ATTACH DATABASE ?1 AS jt_src", context);
-    if (!attach.ok) return attach;
+    if (!attach.ok()) return attach;
     const std::string abs = std::filesystem::absolute(source.path(), ec).string();
     const std::string uri = detail::file_uri(ec ? source.path() : abs, "ro");
-    sqlite3_bind_text(attach.value.get(), 1, uri.c_str(), -1, SQLITE_TRANSIENT);
-    const int rc = sqlite3_step(attach.value.get());
+    sqlite3_bind_text(attach.value().get(), 1, uri.c_str(), -1, SQLITE_TRANSIENT);
+    const int rc = sqlite3_step(attach.value().get());
     if (rc != SQLITE_DONE) return w.fail("copying from " + source.path() + ": attaching it", rc);
   }
 
   auto run = [&]() -> Status {
-    if (auto s = w.begin_if_needed(); !s.ok) return s;
+    if (auto s = w.begin_if_needed(); !s.ok()) return s;
     for (Table t : kAllTables) {
       if ((tables & (1u << index_of(t))) == 0 || !source.has_table(t)) continue;
       const std::string name = table_name(t);
@@ -587,32 +587,32 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
         const std::string sql =
             "INSERT OR REPLACE INTO main.meta (key, value) SELECT key, value FROM jt_src.meta "
             "WHERE key NOT IN ('format_version', 'created_utc')";
-        if (auto s = detail::exec(db, sql, context + ": table meta"); !s.ok) return s;
+        if (auto s = detail::exec(db, sql, context + ": table meta"); !s.ok()) return s;
         continue;
       }
       auto any = detail::prepare(db, "SELECT EXISTS (SELECT 1 FROM main." + name + ")", context);
-      if (!any.ok) return any;
-      if (sqlite3_step(any.value.get()) == SQLITE_ROW &&
-          sqlite3_column_int(any.value.get(), 0) != 0) {
+      if (!any.ok()) return any;
+      if (sqlite3_step(any.value().get()) == SQLITE_ROW &&
+          sqlite3_column_int(any.value().get(), 0) != 0) {
         return Status::failure(context + ": the destination table " + name +
                                " already has rows: copy into a new recording (copying would "
                                "duplicate them)");
       }
       const std::string sql = "INSERT INTO main." + name + " (" + cols + ") SELECT " + cols +
                               " FROM jt_src." + name + " ORDER BY rowid";
-      if (auto s = detail::exec(db, sql, context + ": table " + name); !s.ok) return s;
+      if (auto s = detail::exec(db, sql, context + ": table " + name); !s.ok()) return s;
     }
     return w.commit_now();
   };
   Status result = run();
-  if (!result.ok && w.in_transaction) {
+  if (!result.ok() && w.in_transaction) {
     sqlite3_step(w.rollback.get());
     sqlite3_reset(w.rollback.get());
     w.in_transaction = sqlite3_get_autocommit(db) == 0;
   }
   w.pending = 0;
   const Status detached = detail::exec(db, "DETACH DATABASE jt_src", context + ": detaching");
-  return result.ok ? detached : result;
+  return result.ok() ? detached : result;
 }
 
 Status copy_meta_truth_imu(const RecordingReader& source, RecordingWriter& dest) {

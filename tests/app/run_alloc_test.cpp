@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   config.run.realtime = false;  // a host test: no SCHED_FIFO, no mlockall
   auto samples = jt::app::simulate_for_run(config, "jump", seconds);
   if (!samples.ok()) {
-    std::fprintf(stderr, "%s\n", samples.error().c_str());
+    std::fprintf(stderr, "%s\n", samples.message().c_str());
     return 1;
   }
   const std::size_t n = samples.value().size();
@@ -118,20 +118,20 @@ int main(int argc, char** argv) {
 
   // The recording: every sample and estimate, the last estimate finite with a unit quaternion.
   jt::rec::RecordingReader reader;
-  expect(reader.open(path).ok, "the recording opens");
+  expect(reader.open(path).ok(), "the recording opens");
   auto imu = reader.read_imu();
-  expect(imu.ok && imu.value.size() == n, "imu rows = samples");
+  expect(imu.ok() && imu.value().size() == n, "imu rows = samples");
   auto est = reader.read_estimates();
-  bool finite = est.ok && est.value.size() == n;
+  bool finite = est.ok() && est.value().size() == n;
   double worst_norm = 0.0;
   if (finite)
-    for (const auto& row : est.value) {
+    for (const auto& row : est.value()) {
       double q2 = 0.0;
       for (int i = 0; i < jt::state::kSize; ++i) finite = finite && std::isfinite(row.state[i]);
       for (int i = 0; i < 4; ++i) q2 += row.state[i] * row.state[i];
       worst_norm = std::max(worst_norm, std::abs(std::sqrt(q2) - 1.0));
     }
-  expect(finite, "every estimate finite (" + std::to_string(est.ok ? est.value.size() : 0) + " rows)");
+  expect(finite, "every estimate finite (" + std::to_string(est.ok() ? est.value().size() : 0) + " rows)");
   char text[64];
   std::snprintf(text, sizeof text, "%.2g", worst_norm);
   expect(worst_norm <= 1e-6, std::string("| |q| - 1 | <= 1e-6: worst ") + text);

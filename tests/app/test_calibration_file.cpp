@@ -52,7 +52,7 @@ TEST_GROUP(CalibrationFile){};
 TEST(CalibrationFile, RoundTripKeepsEveryValue) {
   const CalibrationRecord a = sample_record();
   auto b = parse_calibration(calibration_to_toml(a), "cal.toml");
-  CHECK_TEXT(b.ok(), b.error().c_str());
+  CHECK_TEXT(b.ok(), b.message().c_str());
   const CalibrationRecord& r = b.value();
   for (int i = 0; i < 3; ++i) {
     DOUBLES_EQUAL(a.errors.bias_accel_mps2[i], r.errors.bias_accel_mps2[i], 1e-12);
@@ -82,51 +82,51 @@ TEST(CalibrationFile, TemperatureIsOptional) {
   CalibrationRecord a = sample_record();
   a.has_temperature = false;
   auto b = parse_calibration(calibration_to_toml(a), "cal.toml");
-  CHECK_TEXT(b.ok(), b.error().c_str());
+  CHECK_TEXT(b.ok(), b.message().c_str());
   CHECK(!b.value().has_temperature);
 }
 
 TEST(CalibrationFile, UnknownKeyNamesFileLineAndKnownKeys) {
   auto r = parse_calibration(edited("[gyro]\n", "[gyro]\nbias_dps = [0, 0, 0]\n"), "cal.toml");
   CHECK(!r.ok());
-  CHECK_TEXT(contains(r.error(), "cal.toml:") && contains(r.error(), "unknown key 'gyro.bias_dps'") &&
-                 contains(r.error(), "bias_radps"),
-             r.error().c_str());
+  CHECK_TEXT(contains(r.message(), "cal.toml:") && contains(r.message(), "unknown key 'gyro.bias_dps'") &&
+                 contains(r.message(), "bias_radps"),
+             r.message().c_str());
   auto s = parse_calibration(edited("", "[extra]\nx = 1\n"), "cal.toml");
   CHECK(!s.ok());
-  CHECK_TEXT(contains(s.error(), "unknown key 'extra'") && contains(s.error(), "[calibration], [accel], [gyro]"),
-             s.error().c_str());
+  CHECK_TEXT(contains(s.message(), "unknown key 'extra'") && contains(s.message(), "[calibration], [accel], [gyro]"),
+             s.message().c_str());
 }
 
 TEST(CalibrationFile, BadValuesSayExpectedAndFound) {
   auto r = parse_calibration(edited("poses = 7", "poses = \"seven\""), "cal.toml");
   CHECK(!r.ok());
-  CHECK_TEXT(contains(r.error(), "key 'calibration.poses' expects an integer, found a string"), r.error().c_str());
+  CHECK_TEXT(contains(r.message(), "key 'calibration.poses' expects an integer, found a string"), r.message().c_str());
   auto s = parse_calibration(edited("scale = [1.0, 1.0, 1.0]", "scale = [1.0, 1.0]"), "cal.toml");
   CHECK(!s.ok());
-  CHECK_TEXT(contains(s.error(), "key 'gyro.scale' expects an array of 3 numbers, found an array of 2"), s.error().c_str());
+  CHECK_TEXT(contains(s.message(), "key 'gyro.scale' expects an array of 3 numbers, found an array of 2"), s.message().c_str());
   auto t = parse_calibration(edited("scale = [0.99", "scale = [-0.99"), "cal.toml");
   CHECK(!t.ok());
-  CHECK_TEXT(contains(t.error(), "key 'accel.scale' entries must be > 0"), t.error().c_str());
+  CHECK_TEXT(contains(t.message(), "key 'accel.scale' entries must be > 0"), t.message().c_str());
   auto u = parse_calibration(edited("2025-03-01T12:00:00Z", "yesterday"), "cal.toml");
   CHECK(!u.ok());
-  CHECK_TEXT(contains(u.error(), "ISO 8601"), u.error().c_str());
+  CHECK_TEXT(contains(u.message(), "ISO 8601"), u.message().c_str());
   auto v = parse_calibration(edited("sigma_bias_radps = [7e-06", "sigma_bias_radps = [-7e-06"), "cal.toml");
   CHECK(!v.ok());
-  CHECK_TEXT(contains(v.error(), "must be >= 0"), v.error().c_str());
+  CHECK_TEXT(contains(v.message(), "must be >= 0"), v.message().c_str());
   auto w = parse_calibration(edited("\"scale_rate_x\"", "\"scale_rate_q\""), "cal.toml");
   CHECK(!w.ok());
-  CHECK_TEXT(contains(w.error(), "unknown parameter name \"scale_rate_q\""), w.error().c_str());
+  CHECK_TEXT(contains(w.message(), "unknown parameter name \"scale_rate_q\""), w.message().c_str());
 }
 
 TEST(CalibrationFile, MissingKeyAndBrokenTomlAreErrors) {
   auto r = parse_calibration(edited("residual_rms_mps2 = 0.00044\n", ""), "cal.toml");
   CHECK(!r.ok());
-  CHECK_TEXT(contains(r.error(), "missing key 'calibration.residual_rms_mps2'"), r.error().c_str());
+  CHECK_TEXT(contains(r.message(), "missing key 'calibration.residual_rms_mps2'"), r.message().c_str());
   auto s = parse_calibration("[accel\nbias = ", "cal.toml");
   CHECK(!s.ok());
-  CHECK_TEXT(contains(s.error(), "cal.toml:1: not valid TOML"), s.error().c_str());
+  CHECK_TEXT(contains(s.message(), "cal.toml:1: not valid TOML"), s.message().c_str());
   auto t = load_calibration("/nonexistent/cal.toml");
   CHECK(!t.ok());
-  CHECK_TEXT(contains(t.error(), "no such file"), t.error().c_str());
+  CHECK_TEXT(contains(t.message(), "no such file"), t.message().c_str());
 }

@@ -200,9 +200,9 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
   import.out = imported;
   import.overwrite = true;
   auto summary = import_recording(import);
-  CHECK_TEXT(summary.ok(), summary.ok() ? "" : summary.error().c_str());
+  CHECK_TEXT(summary.ok(), summary.ok() ? "" : summary.message().c_str());
   auto cfg = load_config(std::string(JT_SOURCE_DIR) + "/configs/" + config + ".toml");
-  CHECK_TEXT(cfg.ok(), cfg.ok() ? "" : cfg.error().c_str());
+  CHECK_TEXT(cfg.ok(), cfg.ok() ? "" : cfg.message().c_str());
   FilterRequest filter;
   filter.in = imported;
   filter.out = filtered;
@@ -211,12 +211,12 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
   filter.overwrite = true;
   filter.rest_from_truth = rest_from_truth;  // the dataset's own zero-velocity labels
   auto filtered_report = filter_recording(filter);
-  CHECK_TEXT(filtered_report.ok(), filtered_report.ok() ? "" : filtered_report.error().c_str());
+  CHECK_TEXT(filtered_report.ok(), filtered_report.ok() ? "" : filtered_report.message().c_str());
   EvalRequest eval;
   eval.in = filtered;
   auto report = evaluate_recording(eval);
   std::filesystem::remove_all(dir);
-  CHECK_TEXT(report.ok(), report.ok() ? "" : report.error().c_str());
+  CHECK_TEXT(report.ok(), report.ok() ? "" : report.message().c_str());
   CHECK(report.value().dataset.has_value());
   return report.value().dataset;
 }

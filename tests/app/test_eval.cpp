@@ -120,10 +120,10 @@ TEST(Eval, HeadingOffsetRemovedByAlignment) {
 TEST(Eval, ClearErrorsWithoutTruthOrEstimates) {
   auto r = evaluate({}, {rec::EstimateRow()}, std::nullopt, Alignment::kFirst);
   CHECK_FALSE(r.ok());
-  STRCMP_CONTAINS("no ground truth", r.error().c_str());
+  STRCMP_CONTAINS("no ground truth", r.message().c_str());
   auto e = evaluate(make_truth(10), {}, std::nullopt, Alignment::kFirst);
   CHECK_FALSE(e.ok());
-  STRCMP_CONTAINS("jumptrack filter", e.error().c_str());
+  STRCMP_CONTAINS("jumptrack filter", e.message().c_str());
 }
 
 TEST(Eval, NaNTruthFieldsAreNotMeasured) {

@@ -20,7 +20,7 @@ TEST(LiveCalibration, GuidesThroughSixFacesRejectsARepeatAndFits) {
   sim::PoseSequenceOptions po;
   po.seed = 11;
   auto src = sim::PoseSequenceSource::create(po);
-  CHECK_TEXT(src.ok, src.message.c_str());
+  CHECK_TEXT(src.ok(), src.message().c_str());
   LiveCalibration live;
   std::vector<LiveEvent> prompts, accepted, rejected;
   int progress_events = 0;
@@ -33,14 +33,14 @@ TEST(LiveCalibration, GuidesThroughSixFacesRejectsARepeatAndFits) {
     // The person gets the third prompt wrong once: turns back to +z up (a face already done).
     if (prompts.size() == 3 && !mistake_made) {
       mistake_made = true;
-      src.value->turn_to_face(2, 1);
+      src.value()->turn_to_face(2, 1);
       return;
     }
-    src.value->turn_to_face(p.face.axis, p.face.sign);
+    src.value()->turn_to_face(p.face.axis, p.face.sign);
   };
   respond(e);
   for (long k = 0; k < 120000 && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed; ++k) {
-    e = live.update(src.value->next());
+    e = live.update(src.value()->next());
     switch (e.kind) {
       case LiveEvent::kPrompt: prompts.push_back(e); respond(e); last_progress = 0.0; break;
       case LiveEvent::kProgress:
@@ -53,7 +53,7 @@ TEST(LiveCalibration, GuidesThroughSixFacesRejectsARepeatAndFits) {
       default: break;
     }
   }
-  CHECK_TEXT(live.phase() == LivePhase::kDone, live.result().message.c_str());
+  CHECK_TEXT(live.phase() == LivePhase::kDone, live.result().message().c_str());
   // Prompts: +z, -z, +x (person repeats +z: rejected), +x again, -x, +y, -y.
   const char* want[] = {"+z up", "-z up", "+x up", "+x up", "-x up", "+y up", "-y up"};
   LONGS_EQUAL(7, static_cast<long>(prompts.size()));
@@ -68,8 +68,8 @@ TEST(LiveCalibration, GuidesThroughSixFacesRejectsARepeatAndFits) {
   CHECK(progress_monotone);
 
   // The fit against the simulated person's true sensor errors.
-  const calib::CalibrationResult& r = live.result().value;
-  const SensorErrors& truth = src.value->errors();
+  const calib::CalibrationResult& r = live.result().value();
+  const SensorErrors& truth = src.value()->errors();
   LONGS_EQUAL(6, r.poses);
   for (int i = 0; i < 3; ++i) {
     const std::string msg = "axis " + std::to_string(i) + ": bias err " +
@@ -89,20 +89,20 @@ TEST(LiveCalibration, MovingDuringTheHoldRestartsTheProgress) {
   sim::PoseSequenceOptions po;
   po.seed = 12;
   auto src = sim::PoseSequenceSource::create(po);
-  CHECK_TEXT(src.ok, src.message.c_str());
+  CHECK_TEXT(src.ok(), src.message().c_str());
   LiveCalibration live;
   (void)live.start();
   // Hold +z for 1 s (half the hold), then turn away before it completes.
   double best = 0.0;
   for (int k = 0; k < 1200; ++k) {
-    const LiveEvent e = live.update(src.value->next());
+    const LiveEvent e = live.update(src.value()->next());
     if (e.kind == LiveEvent::kProgress) best = std::max(best, e.progress);
   }
   CHECK(best > 0.2 && best < 1.0);
-  src.value->turn_to_face(0, 1);
+  src.value()->turn_to_face(0, 1);
   bool restarted = false;
   for (int k = 0; k < 1500; ++k) {
-    const LiveEvent e = live.update(src.value->next());
+    const LiveEvent e = live.update(src.value()->next());
     if (e.kind == LiveEvent::kProgress && e.progress == 0.0) restarted = true;
     CHECK(e.kind != LiveEvent::kPoseAccepted);
   }

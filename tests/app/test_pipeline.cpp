@@ -25,8 +25,8 @@ Run simulate_and_filter(const std::string& motion, bool calibrated) {
   o.motion = motion;
   o.seed = 3;
   auto s = sim::simulate(o);
-  CHECK_TEXT(s.ok, s.message.c_str());
-  Run run{s.value, {}, {}, {}};
+  CHECK_TEXT(s.ok(), s.message().c_str());
+  Run run{s.value(), {}, {}, {}};
   AppConfig config;
   if (calibrated) apply_known_sensor_errors(run.sim.errors, config.filter);
   Pipeline p(config);
@@ -146,13 +146,13 @@ TEST(Pipeline, MovementLongerThanTheHistoryIsSmoothedInParts) {
   o.motion = "cube";
   o.seed = 3;
   auto sim = sim::simulate(o);
-  CHECK(sim.ok);
+  CHECK(sim.ok());
   AppConfig config;
-  apply_known_sensor_errors(sim.value.errors, config.filter);
+  apply_known_sensor_errors(sim.value().errors, config.filter);
   config.smoother.capacity_samples = 500;  // shorter than one turn
   Pipeline p(config);
   size_t overflow_events = 0, truncated = 0;
-  p.run(sim.value.imu, [](const rec::EstimateRow&) {},
+  p.run(sim.value().imu, [](const rec::EstimateRow&) {},
         [&](const PipelineEvent& e) { overflow_events += e.kind == "smoother_overflow"; },
         [&](const SmoothedSegment& seg) {
           truncated += seg.truncated;
@@ -190,19 +190,19 @@ TEST(Pipeline, SmoothedPositionWithinOneCentimetreAtEveryRestOfTheCube) {
     o.motion = "cube";
     o.seed = seed;
     auto sim = sim::simulate(o);
-    CHECK(sim.ok);
+    CHECK(sim.ok());
     AppConfig config;
-    apply_known_sensor_errors(sim.value.errors, config.filter);
+    apply_known_sensor_errors(sim.value().errors, config.filter);
     Pipeline p(config);
     std::vector<rec::EstimateRow> est;
     std::vector<rec::SmoothedRow> smoothed;
-    p.run(sim.value.imu, [&](const rec::EstimateRow& r) { est.push_back(r); }, [](const PipelineEvent&) {},
+    p.run(sim.value().imu, [&](const rec::EstimateRow& r) { est.push_back(r); }, [](const PipelineEvent&) {},
           [&](const SmoothedSegment& seg) {
             if (seg.smoothed)
               for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
           });
-    auto f = evaluate(sim.value.truth, est, std::nullopt, Alignment::kFirst);
-    auto s = evaluate(sim.value.truth, merge_smoothed(est, smoothed), std::nullopt, Alignment::kFirst);
+    auto f = evaluate(sim.value().truth, est, std::nullopt, Alignment::kFirst);
+    auto s = evaluate(sim.value().truth, merge_smoothed(est, smoothed), std::nullopt, Alignment::kFirst);
     CHECK(f.ok() && s.ok());
     CHECK(s.value().rests.size() >= 6);
     for (const auto& rest : s.value().rests) {
@@ -230,20 +230,20 @@ TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
   o.motion = "cube";
   o.seed = 2;
   auto s = sim::simulate(o);
-  CHECK_TEXT(s.ok, s.message.c_str());
+  CHECK_TEXT(s.ok(), s.message().c_str());
   std::vector<jt::ImuSample> with_copies;
   std::vector<size_t> original_index;  // for each row of with_copies, its sample in s.value.imu
-  for (size_t k = 0; k < s.value.imu.size(); ++k) {
-    with_copies.push_back(s.value.imu[k]);
+  for (size_t k = 0; k < s.value().imu.size(); ++k) {
+    with_copies.push_back(s.value().imu[k]);
     original_index.push_back(k);
     if (k % 97 == 50) {
-      with_copies.push_back(s.value.imu[k]);
+      with_copies.push_back(s.value().imu[k]);
       original_index.push_back(k);
     }
   }
-  const size_t copies = with_copies.size() - s.value.imu.size();
+  const size_t copies = with_copies.size() - s.value().imu.size();
   AppConfig config;
-  apply_known_sensor_errors(s.value.errors, config.filter);
+  apply_known_sensor_errors(s.value().errors, config.filter);
   auto run = [&](const std::vector<jt::ImuSample>& imu, PipelineSummary& summary) {
     std::vector<rec::EstimateRow> rows;
     Pipeline p(config);
@@ -251,7 +251,7 @@ TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
     return rows;
   };
   PipelineSummary plain_summary, copies_summary;
-  const auto plain = run(s.value.imu, plain_summary);
+  const auto plain = run(s.value().imu, plain_summary);
   const auto with = run(with_copies, copies_summary);
   LONGS_EQUAL(with_copies.size(), with.size());  // still one estimate per sample
   double worst_m = 0.0;

@@ -87,14 +87,14 @@ TEST(RunLoop, DiskStallFillsTheQueueLossesAreCountedAndRecordedAndTheRunGoesOn) 
   // 1 s at 1 kHz into 256 slots: about 700 lost, never silently
   CHECK_TRUE(r.lost_samples_queue > 500);
   rec::RecordingReader reader;
-  CHECK_TRUE(reader.open(path).ok);
+  CHECK_TRUE(reader.open(path).ok());
   auto imu = reader.read_imu();
-  CHECK_TRUE(imu.ok);
-  UNSIGNED_LONGS_EQUAL(n, imu.value.size() + r.lost_samples_queue);
+  CHECK_TRUE(imu.ok());
+  UNSIGNED_LONGS_EQUAL(n, imu.value().size() + r.lost_samples_queue);
   auto events = reader.read_events();
-  CHECK_TRUE(events.ok);
+  CHECK_TRUE(events.ok());
   unsigned long long lost_in_events = 0;
-  for (const auto& e : events.value) {
+  for (const auto& e : events.value()) {
     unsigned long long samples_lost = 0, estimates_lost = 0;
     if (e.kind == "queue_overflow" &&
         std::sscanf(e.text.c_str(), "%llu raw samples and %llu estimates", &samples_lost, &estimates_lost) == 2)
@@ -102,8 +102,8 @@ TEST(RunLoop, DiskStallFillsTheQueueLossesAreCountedAndRecordedAndTheRunGoesOn) 
   }
   UNSIGNED_LONGS_EQUAL(r.lost_samples_queue, lost_in_events);
   auto lost_meta = reader.get_meta_int("run_lost_samples_queue");
-  CHECK_TRUE(lost_meta.ok);
-  UNSIGNED_LONGS_EQUAL(r.lost_samples_queue, static_cast<unsigned long long>(lost_meta.value));
+  CHECK_TRUE(lost_meta.ok());
+  UNSIGNED_LONGS_EQUAL(r.lost_samples_queue, static_cast<unsigned long long>(lost_meta.value()));
   reader.close();
   std::remove((path + "-wal").c_str());
   std::remove((path + "-shm").c_str());
@@ -251,10 +251,10 @@ TEST(RunLoop, BusFaultsDuringARunAreReportedRecoveredAndCounted) {
   eo.device.chip = hal::ChipKind::kIcm42688;
   eo.device.odr_hz = 1000;
   auto chip = sim::EmulatedChipSource::create(eo);
-  CHECK_TEXT(chip.ok, chip.message.c_str());
-  const std::size_t n = chip.value->simulation().imu.size();
+  CHECK_TEXT(chip.ok(), chip.message().c_str());
+  const std::size_t n = chip.value()->simulation().imu.size();
   const int max_failures = eo.device.max_consecutive_failures;
-  FaultingSource source(*chip.value, 100, 300, max_failures);
+  FaultingSource source(*chip.value(), 100, 300, max_failures);
   AppConfig config;
   config.run.realtime = false;
   char dir[] = "/tmp/jt_run_faults_XXXXXX";
@@ -268,26 +268,26 @@ TEST(RunLoop, BusFaultsDuringARunAreReportedRecoveredAndCounted) {
   LONGS_EQUAL(0, r.exit_code);
 
   rec::RecordingReader reader;
-  CHECK_TRUE(reader.open(path).ok);
+  CHECK_TRUE(reader.open(path).ok());
   auto imu = reader.read_imu();
   auto events = reader.read_events();
-  CHECK_TRUE(imu.ok && events.ok);
+  CHECK_TRUE(imu.ok() && events.ok());
   int bus_errors = 0, reinitialised = 0;
-  for (const auto& e : events.value) {
+  for (const auto& e : events.value()) {
     bus_errors += e.kind == "bus_error";
     reinitialised += e.kind == "chip_reinitialised";
   }
   const std::string msg = std::to_string(bus_errors) + " bus_error, " + std::to_string(reinitialised) +
-                          " chip_reinitialised events; " + std::to_string(imu.value.size()) + " of " +
+                          " chip_reinitialised events; " + std::to_string(imu.value().size()) + " of " +
                           std::to_string(n) + " samples recorded, source lost " + std::to_string(r.source_lost_samples);
   UT_PRINT(msg.c_str());
   LONGS_EQUAL_TEXT(1 + max_failures, bus_errors, msg.c_str());  // every failed transfer reported
   LONGS_EQUAL_TEXT(1, reinitialised, msg.c_str());              // the burst re-initialised the chip
   // The run went on to the end of the simulation, and what was lost is counted, not hidden.
-  CHECK_TEXT(imu.value.back().time_ns >= static_cast<std::int64_t>(5.9e9), msg.c_str());
-  UNSIGNED_LONGS_EQUAL(n, imu.value.size() + r.source_lost_samples);
+  CHECK_TEXT(imu.value().back().time_ns >= static_cast<std::int64_t>(5.9e9), msg.c_str());
+  UNSIGNED_LONGS_EQUAL(n, imu.value().size() + r.source_lost_samples);
   bool gap_flagged = false;
-  for (const auto& s : imu.value) gap_flagged = gap_flagged || (s.flags & jt::kFlagGapBefore) != 0;
+  for (const auto& s : imu.value()) gap_flagged = gap_flagged || (s.flags & jt::kFlagGapBefore) != 0;
   CHECK_TEXT(r.source_lost_samples == 0 || gap_flagged, msg.c_str());
   reader.close();
   std::remove(path.c_str());

@@ -45,12 +45,12 @@ Outcome filter_and_evaluate(const std::string& recording, FilterRequest request)
   request.out = recording + ".filtered.db";
   request.overwrite = true;
   auto filtered = filter_recording(request);
-  CHECK_TEXT(filtered.ok(), filtered.ok() ? "" : filtered.error().c_str());
+  CHECK_TEXT(filtered.ok(), filtered.ok() ? "" : filtered.message().c_str());
   EvalRequest eval;
   eval.in = request.out;
   auto evaluated = evaluate_recording(eval);
   std::remove(request.out.c_str());
-  CHECK_TEXT(evaluated.ok(), evaluated.ok() ? "" : evaluated.error().c_str());
+  CHECK_TEXT(evaluated.ok(), evaluated.ok() ? "" : evaluated.message().c_str());
   CHECK(evaluated.value().smoothed.has_value());
   Outcome r;
   for (const auto& e : evaluated.value().filtered.sensor_errors) {
@@ -90,7 +90,7 @@ TEST(SeedVsCalibrated, OriginalDerivationFailsCalibratedConverges) {
                ("jt_seed_vs_calibrated_" + std::to_string(::getpid()) + ".db")).string();
     sim.overwrite = true;
     auto simulated = simulate_recording(sim);
-    CHECK_TEXT(simulated.ok(), simulated.ok() ? "" : simulated.error().c_str());
+    CHECK_TEXT(simulated.ok(), simulated.ok() ? "" : simulated.message().c_str());
 
     // (a) the original derivation: filter --original-derivation
     FilterRequest original;

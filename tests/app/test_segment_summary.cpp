@@ -39,18 +39,18 @@ void collect(const std::string& motion, std::uint64_t seed, Stats& stats, std::s
   o.motion = motion;
   o.seed = seed;
   auto s = sim::simulate(o);
-  CHECK_TEXT(s.ok, s.message.c_str());
+  CHECK_TEXT(s.ok(), s.message().c_str());
   AppConfig config;
-  apply_known_sensor_errors(s.value.errors, config.filter);
+  apply_known_sensor_errors(s.value().errors, config.filter);
   Pipeline p(config);
   std::vector<SmoothedSegment> segments;
-  p.run(s.value.imu, [](const rec::EstimateRow&) {}, [](const PipelineEvent&) {},
+  p.run(s.value().imu, [](const rec::EstimateRow&) {}, [](const PipelineEvent&) {},
         [&](const SmoothedSegment& seg) { segments.push_back(seg); });
   CHECK(!segments.empty());
   for (const auto& seg : segments) {
     CHECK(seg.smoothed);
     const auto& g = seg.summary;
-    const auto& truth = s.value.truth;
+    const auto& truth = s.value().truth;
     const auto first = static_cast<std::size_t>(seg.first), last = static_cast<std::size_t>(seg.last);
     const auto& a = truth[first];
     const auto& b = truth[last];

@@ -16,3 +16,8 @@ jt_add_cpputest(NAME jt_allan_tests
   SOURCES test_allan.cpp
   LIBS jt_analysis jt_host_sim
   GROUPS Allan AllanSim)
+# The one result type (jt::Status / jt::Result) and its message format.
+jt_add_cpputest(NAME jt_result_tests
+  SOURCES test_result.cpp
+  LIBS jt_core
+  GROUPS Result)

@@ -59,8 +59,8 @@ sim::SimResult sim_static(const std::string& sensor, double rate_hz, double dura
   o.imu.gyro_range_dps = gyro_range_dps;
   o.imu.accel_range_g = accel_range_g;
   auto r = sim::simulate(o);
-  CHECK_TEXT(r.ok, r.message.c_str());
-  return r.value;
+  CHECK_TEXT(r.ok(), r.message().c_str());
+  return r.value();
 }
 
 }  // namespace
@@ -178,34 +178,34 @@ TEST(Allan, TimestampsAreUsed) {
   sim::Rng rng(32);
   for (std::size_t i = 1; i + 1 < t.size(); ++i) t[i] += static_cast<std::int64_t>(std::lround(1e5 * rng.normal()));
   auto s = check_sampling(t);
-  CHECK_TEXT(s.ok, s.message.c_str());
-  const NoiseFit fit = fit_noise(overlapping_adev(integrate_on_grid(t, y, s.value.tau0_s), s.value.tau0_s));
-  DOUBLES_EQUAL(sigma, sigma_per_sample(fit.white_at_1s, s.value.rate_hz), 0.05 * sigma);
+  CHECK_TEXT(s.ok(), s.message().c_str());
+  const NoiseFit fit = fit_noise(overlapping_adev(integrate_on_grid(t, y, s.value().tau0_s), s.value().tau0_s));
+  DOUBLES_EQUAL(sigma, sigma_per_sample(fit.white_at_1s, s.value().rate_hz), 0.05 * sigma);
 }
 
 TEST(Allan, IrregularSamplingIsRefused) {
   std::vector<std::int64_t> t;
   for (std::int64_t i = 0; i < 3000; ++i) t.push_back(i * 10000000);
-  CHECK(check_sampling(t).ok);
-  DOUBLES_EQUAL(100.0, check_sampling(t).value.rate_hz, 1e-9);
+  CHECK(check_sampling(t).ok());
+  DOUBLES_EQUAL(100.0, check_sampling(t).value().rate_hz, 1e-9);
 
   std::vector<std::int64_t> gap(t);
   for (std::size_t i = 1500; i < gap.size(); ++i) gap[i] += 2000000000;  // 2 s lost at 15 s
   auto g = check_sampling(gap);
-  CHECK_FALSE(g.ok);
-  STRCMP_CONTAINS("gap of 2.010 s at 14.990 s", g.message.c_str());
-  STRCMP_CONTAINS("--begin-s/--end-s", g.message.c_str());
+  CHECK_FALSE(g.ok());
+  STRCMP_CONTAINS("gap of 2.010 s at 14.990 s", g.message().c_str());
+  STRCMP_CONTAINS("--begin-s/--end-s", g.message().c_str());
 
   std::vector<std::int64_t> irr(t);
   for (std::size_t i = 0; i < irr.size(); ++i) irr[i] += (i % 2) * 4000000;  // steps 14, 6, 14, ... ms
   auto r = check_sampling(irr);
-  CHECK_FALSE(r.ok);
-  STRCMP_CONTAINS("too irregular", r.message.c_str());
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("too irregular", r.message().c_str());
 
   std::vector<std::int64_t> shortrec(t.begin(), t.begin() + 500);  // 5 s
   auto sh = check_sampling(shortrec);
-  CHECK_FALSE(sh.ok);
-  STRCMP_CONTAINS("too short", sh.message.c_str());
+  CHECK_FALSE(sh.ok());
+  STRCMP_CONTAINS("too short", sh.message().c_str());
 }
 
 // The static check names the axes that move; a static run passes.
@@ -214,8 +214,8 @@ TEST(Allan, MovingRecordingIsRefused) {
   o.motion = "cube";
   o.rate_hz = 200.0;
   auto cube = sim::simulate(o);
-  CHECK_TEXT(cube.ok, cube.message.c_str());
-  const StaticCheck c = check_static(cube.value.imu);
+  CHECK_TEXT(cube.ok(), cube.message().c_str());
+  const StaticCheck c = check_static(cube.value().imu);
   CHECK_FALSE(c.is_static);
   CHECK(c.moving.size() >= 4);
   // The cube's first tip starts after its 3 s initial rest: no axis moves before, some at once.
@@ -226,9 +226,9 @@ TEST(Allan, MovingRecordingIsRefused) {
   }
   DOUBLES_EQUAL(3.0, first_s, 1e-9);
   STRCMP_CONTAINS("not a static recording: accel_x moves in", c.message.c_str());
-  auto a = analyse(cube.value.imu);
-  CHECK_FALSE(a.ok);
-  STRCMP_CONTAINS("not a static recording", a.message.c_str());
+  auto a = analyse(cube.value().imu);
+  CHECK_FALSE(a.ok());
+  STRCMP_CONTAINS("not a static recording", a.message().c_str());
 
   const auto still = sim_static("mpu6050", 200.0, 60.0);
   const StaticCheck s = check_static(still.imu);
@@ -256,10 +256,10 @@ TEST(AllanSim, Mpu6050StaticRecoversConfiguredNoise) {
   const double f = 200.0;
   const auto r = sim_static("mpu6050", f, 600.0);
   auto a = analyse(r.imu);
-  CHECK_TEXT(a.ok, a.message.c_str());
-  DOUBLES_EQUAL(f, a.value.sampling.rate_hz, 1e-6);
+  CHECK_TEXT(a.ok(), a.message().c_str());
+  DOUBLES_EQUAL(f, a.value().sampling.rate_hz, 1e-6);
   const auto cfg_a = sim::accel_noise_sigma_mps2(r.profile, f), cfg_w = sim::gyro_noise_sigma_radps(r.profile, f);
-  for (const auto& ax : a.value.axes) {
+  for (const auto& ax : a.value().axes) {
     const std::size_t i = static_cast<std::size_t>(ax.axis % 3);
     const double configured = axis_is_gyro(ax.axis) ? cfg_w[i] : cfg_a[i];
     const double lsb = axis_is_gyro(ax.axis) ? r.gyro_lsb_radps : r.accel_lsb_mps2;
@@ -285,8 +285,8 @@ TEST(AllanSim, Icm42688StaticRecoversConfiguredDensity) {
   const double f = 200.0;
   const auto r = sim_static("icm42688", f, 600.0, 250.0, 2.0);
   auto a = analyse(r.imu);
-  CHECK_TEXT(a.ok, a.message.c_str());
-  for (const auto& ax : a.value.axes) {
+  CHECK_TEXT(a.ok(), a.message().c_str());
+  for (const auto& ax : a.value().axes) {
     const std::size_t i = static_cast<std::size_t>(ax.axis % 3);
     const double configured = axis_is_gyro(ax.axis) ? r.profile.gyro_noise_density_radps_per_rthz[i]
                                                      : r.profile.accel_noise_density_mps2_per_rthz[i];
@@ -311,13 +311,13 @@ TEST(AllanSim, GyroBiasWalkIsRecovered) {
   o.imu.gyro_range_dps = 250.0;
   o.imu.gyro_bias_walk_radps_per_sqrts = 2e-4;
   auto r = sim::simulate(o);
-  CHECK_TEXT(r.ok, r.message.c_str());
+  CHECK_TEXT(r.ok(), r.message().c_str());
   AnalysisOptions ao;
   ao.axes = {false, false, false, true, true, true};
-  auto a = analyse(r.value.imu, ao);
-  CHECK_TEXT(a.ok, a.message.c_str());
-  LONGS_EQUAL(3, static_cast<long>(a.value.axes.size()));
-  for (const auto& ax : a.value.axes) {
+  auto a = analyse(r.value().imu, ao);
+  CHECK_TEXT(a.ok(), a.message().c_str());
+  LONGS_EQUAL(3, static_cast<long>(a.value().axes.size()));
+  for (const auto& ax : a.value().axes) {
     char line[160];
     std::snprintf(line, sizeof line, "%s: bias walk %.4g rad/s/sqrt(s) (configured 2e-4), upper bound %d",
                   axis_name(ax.axis), ax.fit.bias_walk_per_sqrts, ax.fit.bias_walk_is_upper_bound ? 1 : 0);

@@ -34,8 +34,8 @@ sim::SimResult cube(std::uint64_t seed) {
   o.motion = "cube";
   o.seed = seed;
   auto s = sim::simulate(o);
-  CHECK_TEXT(s.ok, s.message.c_str());
-  return s.value;
+  CHECK_TEXT(s.ok(), s.message().c_str());
+  return s.value();
 }
 
 double truth_of(const SensorErrors& e, int p) {
@@ -75,18 +75,18 @@ std::vector<jt::ImuSample> hold_poses(const std::vector<Eigen::Vector3d>& ups, s
   o.seed = seed;
   o.imu.misalignment_sigma_rad = misalignment_sigma_rad;
   auto src = sim::PoseSequenceSource::create(o);
-  CHECK_TEXT(src.ok, src.message.c_str());
+  CHECK_TEXT(src.ok(), src.message().c_str());
   std::vector<jt::ImuSample> imu;
   auto run = [&](double s) {
     const long n = std::lround(s * 1000.0);
-    for (long k = 0; k < n; ++k) imu.push_back(src.value->next());
+    for (long k = 0; k < n; ++k) imu.push_back(src.value()->next());
   };
   run(3.0);
   for (const auto& up : ups) {
-    src.value->turn_to(up);
+    src.value()->turn_to(up);
     run(1.5 + hold_s);
   }
-  errors = src.value->errors();
+  errors = src.value()->errors();
   return imu;
 }
 
@@ -112,17 +112,17 @@ TEST(Calibration, RecoversSimulatorErrorsOnCube) {
     const sim::SimResult s = cube(seed);
     CalibrationOptions o;
     auto r = calibrate(s.imu, o);
-    CHECK_TEXT(r.ok, r.message.c_str());
+    CHECK_TEXT(r.ok(), r.message().c_str());
     // Seven rests: +z, then the six tips (+y, -x, -z, -y, +x, +z up): every face once.
-    LONGS_EQUAL(7, r.value.poses);
-    LONGS_EQUAL(6, static_cast<long>(r.value.observability.faces_seen.size()));
-    CHECK(r.value.observability.faces_missing.empty());
-    UT_PRINT(("residual RMS " + std::to_string(r.value.residual_rms_mps2) + " m/s^2").c_str());
-    CHECK(r.value.residual_rms_mps2 < 0.005);
-    check_against_truth(r.value, s.errors, "seed " + std::to_string(seed));
-    CHECK(!r.value.estimated[kMisalignYZ]);
-    CHECK(r.value.has_temperature);
-    DOUBLES_EQUAL(25.0, r.value.temperature_c, 1e-6);
+    LONGS_EQUAL(7, r.value().poses);
+    LONGS_EQUAL(6, static_cast<long>(r.value().observability.faces_seen.size()));
+    CHECK(r.value().observability.faces_missing.empty());
+    UT_PRINT(("residual RMS " + std::to_string(r.value().residual_rms_mps2) + " m/s^2").c_str());
+    CHECK(r.value().residual_rms_mps2 < 0.005);
+    check_against_truth(r.value(), s.errors, "seed " + std::to_string(seed));
+    CHECK(!r.value().estimated[kMisalignYZ]);
+    CHECK(r.value().has_temperature);
+    DOUBLES_EQUAL(25.0, r.value().temperature_c, 1e-6);
   }
 }
 
@@ -130,12 +130,12 @@ TEST(Calibration, MissingFaceFailsNamingTheFace) {
   SensorErrors truth;
   const auto imu = hold_poses(six_faces_without(1, -1), 7, 0.0, truth);
   auto r = calibrate(imu, CalibrationOptions());
-  CHECK(!r.ok);
-  UT_PRINT(r.message.c_str());
-  CHECK_TEXT(contains(r.message, "no pose with -y up (+y face down); turn the sensor so that its +y face points down"),
-             r.message.c_str());
-  CHECK_TEXT(contains(r.message, "_accel_y"), r.message.c_str());
-  CHECK_TEXT(!contains(r.message, "_accel_x") && !contains(r.message, "_accel_z"), r.message.c_str());
+  CHECK(!r.ok());
+  UT_PRINT(r.message().c_str());
+  CHECK_TEXT(contains(r.message(), "no pose with -y up (+y face down); turn the sensor so that its +y face points down"),
+             r.message().c_str());
+  CHECK_TEXT(contains(r.message(), "_accel_y"), r.message().c_str());
+  CHECK_TEXT(!contains(r.message(), "_accel_x") && !contains(r.message(), "_accel_z"), r.message().c_str());
 }
 
 TEST(Calibration, ObservableOnlyFitsTheRestAndReportsTheMissing) {
@@ -144,16 +144,16 @@ TEST(Calibration, ObservableOnlyFitsTheRestAndReportsTheMissing) {
   CalibrationOptions o;
   o.observable_only = true;
   auto r = calibrate(imu, o);
-  CHECK_TEXT(r.ok, r.message.c_str());
+  CHECK_TEXT(r.ok(), r.message().c_str());
   // One of b_y, s_y cannot be told apart from the other with +y only: exactly one is held.
-  LONGS_EQUAL(1, static_cast<long>(r.value.observability.unobservable.size()));
-  const int held = r.value.observability.unobservable[0];
+  LONGS_EQUAL(1, static_cast<long>(r.value().observability.unobservable.size()));
+  const int held = r.value().observability.unobservable[0];
   CHECK(held == kBiasAccelY || held == kScaleAccelY);
-  CHECK(!r.value.estimated[static_cast<std::size_t>(held)]);
-  DOUBLES_EQUAL(0.0, r.value.sigma[static_cast<std::size_t>(held)], 0.0);
-  DOUBLES_EQUAL(held == kScaleAccelY ? 1.0 : 0.0, truth_of(r.value.errors, held), 0.0);
+  CHECK(!r.value().estimated[static_cast<std::size_t>(held)]);
+  DOUBLES_EQUAL(0.0, r.value().sigma[static_cast<std::size_t>(held)], 0.0);
+  DOUBLES_EQUAL(held == kScaleAccelY ? 1.0 : 0.0, truth_of(r.value().errors, held), 0.0);
   // The x and z parameters and the gyro bias are as good as with all faces.
-  CalibrationResult xz = r.value;
+  CalibrationResult xz = r.value();
   for (int p : {kBiasAccelY, kScaleAccelY}) xz.estimated[static_cast<std::size_t>(p)] = false;
   check_against_truth(xz, truth, "observable-only");
 }
@@ -164,10 +164,10 @@ TEST(Calibration, MisalignmentNeedsTiltedPoses) {
   CalibrationOptions o;
   o.fit_misalignment = true;
   auto r = calibrate(faces, o);
-  CHECK(!r.ok);
-  UT_PRINT(r.message.c_str());
-  CHECK_TEXT(contains(r.message, "misalignment_accel_yz_rad") && contains(r.message, "tilt the sensor by about 45 deg"),
-             r.message.c_str());
+  CHECK(!r.ok());
+  UT_PRINT(r.message().c_str());
+  CHECK_TEXT(contains(r.message(), "misalignment_accel_yz_rad") && contains(r.message(), "tilt the sensor by about 45 deg"),
+             r.message().c_str());
 }
 
 TEST(Calibration, RecoversMisalignmentFromTwelveEdgePoses) {
@@ -185,16 +185,16 @@ TEST(Calibration, RecoversMisalignmentFromTwelveEdgePoses) {
   CalibrationOptions o;
   o.fit_misalignment = true;
   auto r = calibrate(imu, o);
-  CHECK_TEXT(r.ok, r.message.c_str());
-  LONGS_EQUAL(19, r.value.poses);
-  check_against_truth(r.value, truth, "18 poses + start");
+  CHECK_TEXT(r.ok(), r.message().c_str());
+  LONGS_EQUAL(19, r.value().poses);
+  check_against_truth(r.value(), truth, "18 poses + start");
   // Without the misalignment in the model the same poses leave a residual well above the noise.
   auto plain = calibrate(imu, CalibrationOptions());
-  CHECK_TEXT(plain.ok, plain.message.c_str());
-  const std::string msg = "residual with misalignment " + std::to_string(r.value.residual_rms_mps2) + ", without " +
-                          std::to_string(plain.value.residual_rms_mps2);
+  CHECK_TEXT(plain.ok(), plain.message().c_str());
+  const std::string msg = "residual with misalignment " + std::to_string(r.value().residual_rms_mps2) + ", without " +
+                          std::to_string(plain.value().residual_rms_mps2);
   UT_PRINT(msg.c_str());
-  CHECK_TEXT(plain.value.residual_rms_mps2 > 5.0 * r.value.residual_rms_mps2, msg.c_str());
+  CHECK_TEXT(plain.value().residual_rms_mps2 > 5.0 * r.value().residual_rms_mps2, msg.c_str());
 }
 
 TEST(Calibration, NoStaticIntervalIsAClearError) {
@@ -202,8 +202,8 @@ TEST(Calibration, NoStaticIntervalIsAClearError) {
   auto imu = hold_poses({}, 1, 0.0, truth, 0.0);
   imu.resize(500);  // 0.5 s: shorter than the minimum rest
   auto r = calibrate(imu, CalibrationOptions());
-  CHECK(!r.ok);
-  CHECK_TEXT(contains(r.message, "no static interval of at least 1 s"), r.message.c_str());
+  CHECK(!r.ok());
+  CHECK_TEXT(contains(r.message(), "no static interval of at least 1 s"), r.message().c_str());
 }
 
 // ---- Real recordings (../shared/data). A small CSV reader local to this test; the importers
@@ -261,21 +261,21 @@ TEST(CalibrationRealData, XsensMultipositionMatchesFactoryScale) {
   o.gravity_mps2 = g;
   o.fit_misalignment = true;
   auto r = calibrate(imu, o);
-  CHECK_TEXT(r.ok, r.message.c_str());
+  CHECK_TEXT(r.ok(), r.message().c_str());
   const double factory[3] = {415.0, 413.0, 415.0};
   char line[300];
   std::snprintf(line, sizeof line, "xsens: %d poses, %d faces seen, residual RMS %.5f m/s^2 (target 0.01), condition %.3g",
-                r.value.poses, static_cast<int>(r.value.observability.faces_seen.size()), r.value.residual_rms_mps2,
-                r.value.observability.condition);
+                r.value().poses, static_cast<int>(r.value().observability.faces_seen.size()), r.value().residual_rms_mps2,
+                r.value().observability.condition);
   UT_PRINT(line);
-  CHECK(r.value.poses >= 30);
-  CHECK_TEXT(r.value.residual_rms_mps2 <= 0.01, line);
+  CHECK(r.value().poses >= 30);
+  CHECK_TEXT(r.value().residual_rms_mps2 <= 0.01, line);
   for (int i = 0; i < 3; ++i) {
-    const double scale = counts_per_mps2 * r.value.errors.scale_accel[i];
-    const double offset = 32768.0 + counts_per_mps2 * r.value.errors.bias_accel_mps2[i];
+    const double scale = counts_per_mps2 * r.value().errors.scale_accel[i];
+    const double offset = 32768.0 + counts_per_mps2 * r.value().errors.bias_accel_mps2[i];
     std::snprintf(line, sizeof line, "xsens axis %c: scale %.2f counts/(m/s^2) (factory %.0f, %+.2f %%), offset %.1f counts, "
                   "misalignment %s %+.4f rad", "xyz"[i], scale, factory[i], 100.0 * (scale / factory[i] - 1.0), offset,
-                  param_name(kMisalignYZ + i), r.value.errors.misalignment_accel_rad[i]);
+                  param_name(kMisalignYZ + i), r.value().errors.misalignment_accel_rad[i]);
     UT_PRINT(line);
     // Issue 5: within 1 % of the factory scale (itself good to about 1 %).
     CHECK_TEXT(std::abs(scale / factory[i] - 1.0) <= 0.01, line);
@@ -323,18 +323,18 @@ TEST(CalibrationRealData, NcsuSixFacesNamedAxisReadsPlusG) {
     poses.push_back(p);
   }
   auto r = fit_calibration(poses, CalibrationOptions());
-  CHECK_TEXT(r.ok, r.message.c_str());
-  CHECK(r.value.observability.faces_missing.empty());
-  for (std::size_t k = 0; k < poses.size(); ++k) CHECK(r.value.pose_info[k].face == clips[k].face);
+  CHECK_TEXT(r.ok(), r.message().c_str());
+  CHECK(r.value().observability.faces_missing.empty());
+  for (std::size_t k = 0; k < poses.size(); ++k) CHECK(r.value().pose_info[k].face == clips[k].face);
   for (int i = 0; i < 3; ++i) {
     char line[200];
-    std::snprintf(line, sizeof line, "ncsu axis %c: bias %+.4f m/s^2, scale %.4f", "xyz"[i], r.value.errors.bias_accel_mps2[i],
-                  r.value.errors.scale_accel[i]);
+    std::snprintf(line, sizeof line, "ncsu axis %c: bias %+.4f m/s^2, scale %.4f", "xyz"[i], r.value().errors.bias_accel_mps2[i],
+                  r.value().errors.scale_accel[i]);
     UT_PRINT(line);
     // Six poses, six parameters: an exact fit. A plausible MEMS calibration: scale within 2 %,
     // bias within 0.3 m/s^2 (the README's 0.980-1.000 g at rest).
-    CHECK_TEXT(std::abs(r.value.errors.scale_accel[i] - 1.0) < 0.02, line);
-    CHECK_TEXT(std::abs(r.value.errors.bias_accel_mps2[i]) < 0.3, line);
+    CHECK_TEXT(std::abs(r.value().errors.scale_accel[i] - 1.0) < 0.02, line);
+    CHECK_TEXT(std::abs(r.value().errors.bias_accel_mps2[i]) < 0.3, line);
   }
-  CHECK(r.value.residual_rms_mps2 < 1e-6);
+  CHECK(r.value().residual_rms_mps2 < 1e-6);
 }

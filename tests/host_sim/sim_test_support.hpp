@@ -20,8 +20,8 @@ namespace jt::sim::test {
 
 inline SimResult run_ok(const SimOptions& options) {
   Result<SimResult> r = simulate(options);
-  CHECK_TEXT(r.ok, r.message.c_str());
-  return std::move(r.value);
+  CHECK_TEXT(r.ok(), r.message().c_str());
+  return std::move(r.value());
 }
 
 inline Vec3d pos(const jt::TruthSample& t) {

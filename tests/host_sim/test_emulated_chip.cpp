@@ -36,8 +36,8 @@ Through run_through(const SimOptions& sim, jt::hal::ChipKind chip) {
   o.device.chip = chip;
   o.device.odr_hz = static_cast<std::uint32_t>(sim.rate_hz);
   auto created = EmulatedChipSource::create(o);
-  CHECK_TEXT(created.ok, created.message.c_str());
-  EmulatedChipSource& src = *created.value;
+  CHECK_TEXT(created.ok(), created.message().c_str());
+  EmulatedChipSource& src = *created.value();
   CHECK_TRUE(src.start().ok());
   Through t;
   jt::ImuSample batch[128];
@@ -117,8 +117,8 @@ TEST(SimThroughChip, FaultsInjectedIntoTheEmulatedChipAreReported) {
   eo.sim = o;
   eo.device.chip = jt::hal::ChipKind::kIcm42688;
   auto created = EmulatedChipSource::create(eo);
-  CHECK_TEXT(created.ok, created.message.c_str());
-  EmulatedChipSource& src = *created.value;
+  CHECK_TEXT(created.ok(), created.message().c_str());
+  EmulatedChipSource& src = *created.value();
   CHECK_TRUE(src.start().ok());
   jt::ImuSample batch[128];
   jt::hal::SourceRead got;
@@ -136,12 +136,12 @@ TEST(SimThroughChip, UnsupportedChipOrRateIsAnError) {
   EmulatedChipOptions eo;
   eo.device.chip = jt::hal::ChipKind::kMpu9250;
   auto r = EmulatedChipSource::create(eo);
-  CHECK_FALSE(r.ok);
-  STRCMP_EQUAL("emulated chip 'mpu9250' is not available: use icm42688 or mpu6050", r.message.c_str());
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL("emulated chip 'mpu9250' is not available: use icm42688 or mpu6050", r.message().c_str());
   eo.device.chip = jt::hal::ChipKind::kIcm42688;
   eo.device.odr_hz = 333;
   r = EmulatedChipSource::create(eo);
-  CHECK_FALSE(r.ok);
+  CHECK_FALSE(r.ok());
   STRCMP_EQUAL("ICM-42688-P on /dev/spidev0.0 is not supported: odr_hz must be 100, 200, 500, 1000 or 2000",
-               r.message.c_str());
+               r.message().c_str());
 }

@@ -176,21 +176,21 @@ TEST(SimErrorModel, FreeFallReadsOnlyTheBias) {
 
 TEST(SimErrorModel, RandomErrorsHaveTheSeedP0Spread) {
   const Result<SensorProfile> p = find_sensor_profile("mpu6050");
-  CHECK(p.ok);
+  CHECK(p.ok());
   const int n = 4000;
   double sb[3] = {0, 0, 0}, ss[3] = {0, 0, 0}, sw[3] = {0, 0, 0}, sm = 0;
   for (int k = 0; k < n; ++k) {
     SimOptions o;
     o.seed = static_cast<std::uint64_t>(k) + 1000;
     o.imu.misalignment_sigma_rad = 0.01;
-    const Result<ImuModelConfig> c = make_imu_config(o, p.value);
-    CHECK(c.ok);
+    const Result<ImuModelConfig> c = make_imu_config(o, p.value());
+    CHECK(c.ok());
     for (int i = 0; i < 3; ++i) {
-      sb[i] += c.value.errors.bias_accel_mps2[i] * c.value.errors.bias_accel_mps2[i];
-      ss[i] += (c.value.errors.scale_accel[i] - 1) * (c.value.errors.scale_accel[i] - 1);
-      sw[i] += c.value.errors.bias_rate_radps[i] * c.value.errors.bias_rate_radps[i];
-      sm += c.value.errors.misalignment_accel_rad[i] * c.value.errors.misalignment_accel_rad[i];
-      CHECK(c.value.errors.scale_rate[i] == 1.0);
+      sb[i] += c.value().errors.bias_accel_mps2[i] * c.value().errors.bias_accel_mps2[i];
+      ss[i] += (c.value().errors.scale_accel[i] - 1) * (c.value().errors.scale_accel[i] - 1);
+      sw[i] += c.value().errors.bias_rate_radps[i] * c.value().errors.bias_rate_radps[i];
+      sm += c.value().errors.misalignment_accel_rad[i] * c.value().errors.misalignment_accel_rad[i];
+      CHECK(c.value().errors.scale_rate[i] == 1.0);
     }
   }
   // sqrt of a mean square of n normals: relative standard error 1/sqrt(2n) = 1.1 %.

@@ -100,8 +100,8 @@ TEST(SimCube, BadOptionsAreRejectedWithTheName) {
   o.motion = "cube";
   o.cube.rest_s = 0.1;
   Result<SimResult> r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("cube.rest_s", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("cube.rest_s", r.message().c_str());
 }
 
 TEST_GROUP(SimJump){};
@@ -136,21 +136,21 @@ TEST(SimJump, ApexHeightsAndExactBallisticFlight) {
 
 TEST(SimJump, TakeoffVelocityAndAccelerationReachMinusGContinuously) {
   Result<std::unique_ptr<Motion>> m = make_jump_motion(JumpOptions{});
-  CHECK(m.ok);
-  const std::vector<JumpEvent> jumps = m.value->jumps();
+  CHECK(m.ok());
+  const std::vector<JumpEvent> jumps = m.value()->jumps();
   LONGS_EQUAL(3, jumps.size());
   for (const JumpEvent& j : jumps) {
-    const MotionState before = m.value->evaluate(j.takeoff_s - 1e-7);
-    const MotionState after = m.value->evaluate(j.takeoff_s + 1e-7);
+    const MotionState before = m.value()->evaluate(j.takeoff_s - 1e-7);
+    const MotionState after = m.value()->evaluate(j.takeoff_s + 1e-7);
     DOUBLES_EQUAL(std::sqrt(2.0 * jt::kStandardGravity_mps2 * 0.3), after.vel_global_mps(2), 1e-5);
     DOUBLES_EQUAL(-jt::kStandardGravity_mps2, before.accel_global_mps2(2), 1e-2);
     CHECK(after.accel_global_mps2(2) == -jt::kStandardGravity_mps2);
-    const MotionState land_before = m.value->evaluate(j.touchdown_s - 1e-7);
-    const MotionState land_after = m.value->evaluate(j.touchdown_s + 1e-7);
+    const MotionState land_before = m.value()->evaluate(j.touchdown_s - 1e-7);
+    const MotionState land_after = m.value()->evaluate(j.touchdown_s + 1e-7);
     CHECK(land_before.accel_global_mps2(2) == -jt::kStandardGravity_mps2);
     DOUBLES_EQUAL(-jt::kStandardGravity_mps2, land_after.accel_global_mps2(2), 1e-2);
     DOUBLES_EQUAL(-std::sqrt(2.0 * jt::kStandardGravity_mps2 * 0.3), land_after.vel_global_mps(2), 1e-5);
-    DOUBLES_EQUAL(0.3, m.value->evaluate(j.apex_s).pos_global_m(2), 1e-12);
+    DOUBLES_EQUAL(0.3, m.value()->evaluate(j.apex_s).pos_global_m(2), 1e-12);
   }
 }
 
@@ -226,24 +226,24 @@ TEST(SimJump, BadOptionsAreRejectedWithTheName) {
   o.motion = "jump";
   o.jump.count = 0;
   Result<SimResult> r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("jump.count", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("jump.count", r.message().c_str());
   o.jump.count = 2;
   o.jump.landing_peak_g = 100.0;
   r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("landing_peak_g", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("landing_peak_g", r.message().c_str());
   o.jump.landing_peak_g = 5.0;
   o.jump.takeoff_height_m = 0.1;
   o.jump.heights_m = {0.3};  // lands on the toes and never gets below standing
   r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("takeoff_height_m", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("takeoff_height_m", r.message().c_str());
   o.jump.takeoff_height_m = 0.0;
   o.jump.heights_m = {0.3, -0.1};
   r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("height", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("height", r.message().c_str());
 }
 
 TEST_GROUP(SimStatic){};

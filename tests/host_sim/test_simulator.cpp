@@ -55,44 +55,44 @@ TEST(SimApi, UnknownMotionNamesTheValueAndTheChoices) {
   SimOptions o;
   o.motion = "cubee";
   const Result<SimResult> r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("\"cubee\"", r.message.c_str());
-  STRCMP_CONTAINS("cube, jump, static", r.message.c_str());
-  CHECK(r.value.imu.empty());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("\"cubee\"", r.message().c_str());
+  STRCMP_CONTAINS("cube, jump, static", r.message().c_str());
+  CHECK(r.value().imu.empty());
 }
 
 TEST(SimApi, UnknownSensorNamesTheValueAndTheChoices) {
   SimOptions o;
   o.sensor = "bmi270";
   const Result<SimResult> r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("\"bmi270\"", r.message.c_str());
-  STRCMP_CONTAINS("mpu6050", r.message.c_str());
-  STRCMP_CONTAINS("icm42688", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("\"bmi270\"", r.message().c_str());
+  STRCMP_CONTAINS("mpu6050", r.message().c_str());
+  STRCMP_CONTAINS("icm42688", r.message().c_str());
 }
 
 TEST(SimApi, BadNumbersAreRejected) {
   SimOptions o;
   o.rate_hz = 0.0;
   Result<SimResult> r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("rate_hz", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("rate_hz", r.message().c_str());
   o = SimOptions{};
   o.drop_probability = 1.0;
   r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("drop_probability", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("drop_probability", r.message().c_str());
   o = SimOptions{};
   o.still.quat = {0, 0, 0, 0};
   o.motion = "static";
   r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("static.quat", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("static.quat", r.message().c_str());
   o = SimOptions{};
   o.imu.noise_scale = -1.0;
   r = simulate(o);
-  CHECK(!r.ok);
-  STRCMP_CONTAINS("noise_scale", r.message.c_str());
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("noise_scale", r.message().c_str());
 }
 
 TEST(SimApi, DurationDefaultsToTheMotionAndCanBeChanged) {

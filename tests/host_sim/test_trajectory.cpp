@@ -22,8 +22,8 @@ namespace {
 
 
 std::unique_ptr<Motion> must(Result<std::unique_ptr<Motion>> r) {
-  CHECK_TEXT(r.ok, r.message.c_str());
-  return std::move(r.value);
+  CHECK_TEXT(r.ok(), r.message().c_str());
+  return std::move(r.value());
 }
 
 Vec3d body_rate_from_quat_derivative(const Vec4d& q, const Vec4d& q_dot) {

@@ -18,7 +18,7 @@
 #define CHECK_OK(expr)                     \
   do {                                     \
     const ::jt::rec::Status s_ = (expr);   \
-    CHECK_TEXT(s_.ok, s_.message.c_str()); \
+    CHECK_TEXT(s_.ok(), s_.message().c_str()); \
   } while (0)
 
 namespace jt::rec::test {

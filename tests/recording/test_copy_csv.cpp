@@ -74,10 +74,10 @@ TEST(RecordingCopy, CopiesMetaImuTruthButNotEstimates) {
   CHECK_OK(r.open(out));
   auto imu = r.read_imu();
   CHECK_OK(imu);
-  LONGS_EQUAL(kImuRows, imu.value.size());
+  LONGS_EQUAL(kImuRows, imu.value().size());
   for (int i = 0; i < kImuRows; i += 97) {
     const auto want = test::imu_sample(i);
-    const auto& g = imu.value[static_cast<std::size_t>(i)];
+    const auto& g = imu.value()[static_cast<std::size_t>(i)];
     CHECK_TRUE(g.time_ns == want.time_ns);
     CHECK_TRUE(same(g.accel_sensor_mps2[1], want.accel_sensor_mps2[1]));
     CHECK_EQUAL(want.has_temperature, g.has_temperature);
@@ -85,22 +85,22 @@ TEST(RecordingCopy, CopiesMetaImuTruthButNotEstimates) {
   }
   auto truth = r.read_truth();
   CHECK_OK(truth);
-  LONGS_EQUAL(kTruthRows, truth.value.size());
-  CHECK_TRUE(same(truth.value[8].accel_global_mps2[0], test::truth_sample(8).accel_global_mps2[0]));
-  CHECK_TRUE(truth.value[77].pos_global_m[2] == test::truth_sample(77).pos_global_m[2]);
+  LONGS_EQUAL(kTruthRows, truth.value().size());
+  CHECK_TRUE(same(truth.value()[8].accel_global_mps2[0], test::truth_sample(8).accel_global_mps2[0]));
+  CHECK_TRUE(truth.value()[77].pos_global_m[2] == test::truth_sample(77).pos_global_m[2]);
 
   auto est = r.read_estimates();
   CHECK_OK(est);
-  LONGS_EQUAL(5, est.value.size());  // only the output's own, none of the input's 20
-  CHECK_TRUE(r.count_rows(Table::kEvent).value == 0);
+  LONGS_EQUAL(5, est.value().size());  // only the output's own, none of the input's 20
+  CHECK_TRUE(r.count_rows(Table::kEvent).value() == 0);
 
   auto meta = r.read_meta();
   CHECK_OK(meta);
-  STRCMP_EQUAL("sim", meta.value.at(meta_key::kSource).c_str());
-  STRCMP_EQUAL("1000", meta.value.at(meta_key::kNominalRateHz).c_str());
-  STRCMP_EQUAL("[filter]\n", meta.value.at(meta_key::kConfigToml).c_str());
+  STRCMP_EQUAL("sim", meta.value().at(meta_key::kSource).c_str());
+  STRCMP_EQUAL("1000", meta.value().at(meta_key::kNominalRateHz).c_str());
+  STRCMP_EQUAL("[filter]\n", meta.value().at(meta_key::kConfigToml).c_str());
   STRCMP_EQUAL(std::to_string(kFormatVersion).c_str(),
-               meta.value.at(meta_key::kFormatVersion).c_str());
+               meta.value().at(meta_key::kFormatVersion).c_str());
 }
 
 TEST(RecordingCopy, RefusesDuplicatesAndSelfCopy) {
@@ -113,23 +113,23 @@ TEST(RecordingCopy, RefusesDuplicatesAndSelfCopy) {
   CHECK_OK(w.open(dir.file("out.db")));
   CHECK_OK(w.add_imu(test::imu_sample(0)));
   auto s = copy_meta_truth_imu(src, w);
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS("the destination table imu already has rows", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("the destination table imu already has rows", s.message().c_str());
   // The failed copy rolled back completely and the writer still works.
   CHECK_OK(w.add_imu(test::imu_sample(1)));
   CHECK_OK(w.close());
   RecordingReader r;
   CHECK_OK(r.open(dir.file("out.db")));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 2);
-  CHECK_TRUE(r.count_rows(Table::kTruth).value == 0);
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 2);
+  CHECK_TRUE(r.count_rows(Table::kTruth).value() == 0);
 
   RecordingWriter self;
   WriterOptions o;
   o.mode = OpenMode::kAppend;
   CHECK_OK(self.open(in, o));
   auto t = self.copy_from(src);
-  CHECK_FALSE(t.ok);
-  STRCMP_CONTAINS("same file", t.message.c_str());
+  CHECK_FALSE(t.ok());
+  STRCMP_CONTAINS("same file", t.message().c_str());
 }
 
 TEST(RecordingCopy, CopiesEveryTableOnRequest) {
@@ -145,11 +145,11 @@ TEST(RecordingCopy, CopiesEveryTableOnRequest) {
   }
   RecordingReader r;
   CHECK_OK(r.open(dir.file("all.db")));
-  CHECK_TRUE(r.count_rows(Table::kEstimate).value == 20);
+  CHECK_TRUE(r.count_rows(Table::kEstimate).value() == 20);
   auto ev = r.read_events();
   CHECK_OK(ev);
-  LONGS_EQUAL(1, ev.value.size());
-  STRCMP_EQUAL("lost, 3 \"samples\"", ev.value[0].text.c_str());
+  LONGS_EQUAL(1, ev.value().size());
+  STRCMP_EQUAL("lost, 3 \"samples\"", ev.value()[0].text.c_str());
 }
 
 TEST_GROUP(RecordingCsv) { test::TempDir dir; };
@@ -160,7 +160,7 @@ TEST(RecordingCsv, OneFilePerTableWithUnitsInTheHeader) {
   const std::string out = dir.file("csv");
   auto files = export_csv(in, out);
   CHECK_OK(files);
-  LONGS_EQUAL(kTableCount, files.value.size());  // one per table, segment included
+  LONGS_EQUAL(kTableCount, files.value().size());  // one per table, segment included
 
   const auto imu = read_lines(out + "/imu.csv");
   LONGS_EQUAL(kImuRows + 1, imu.size());
@@ -234,19 +234,19 @@ TEST(RecordingCsv, RefusesToOverwriteAndCanSkipEmptyTables) {
   const std::string out = dir.file("csv");
   CHECK_OK(export_csv(in, out));
   auto again = export_csv(in, out);
-  CHECK_FALSE(again.ok);
-  STRCMP_CONTAINS("meta.csv already exists", again.message.c_str());
+  CHECK_FALSE(again.ok());
+  STRCMP_CONTAINS("meta.csv already exists", again.message().c_str());
 
   CsvOptions o;
   o.overwrite = true;
   o.skip_empty_tables = true;
   auto files = export_csv(in, dir.file("csv2"), o);
   CHECK_OK(files);
-  LONGS_EQUAL(5, files.value.size());  // smoothed is empty
+  LONGS_EQUAL(5, files.value().size());  // smoothed is empty
   std::ifstream probe(dir.file("csv2/smoothed.csv"));
   CHECK_FALSE(probe.good());
 
   auto missing = export_csv(dir.file("nope.db"), out);
-  CHECK_FALSE(missing.ok);
-  STRCMP_CONTAINS("no such file: ", missing.message.c_str());
+  CHECK_FALSE(missing.ok());
+  STRCMP_CONTAINS("no such file: ", missing.message().c_str());
 }

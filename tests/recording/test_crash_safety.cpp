@@ -98,19 +98,19 @@ TEST(RecordingCrashSafety, SnapshotMidWriteHoldsExactlyTheFlushedRows) {
   CHECK_OK(r.open(copy));
   auto imu = r.read_imu();
   CHECK_OK(imu);
-  LONGS_EQUAL(600, imu.value.size());
+  LONGS_EQUAL(600, imu.value().size());
   for (int i = 0; i < 600; i += 37) {
-    const auto& g = imu.value[static_cast<std::size_t>(i)];
+    const auto& g = imu.value()[static_cast<std::size_t>(i)];
     CHECK_TRUE(g.time_ns == test::imu_sample(i).time_ns);
     UNSIGNED_LONGS_EQUAL(test::imu_sample(i).flags, g.flags);
   }
-  STRCMP_EQUAL("board", r.get_meta(meta_key::kSource).value.c_str());
-  CHECK_TRUE(r.count_rows(Table::kEvent).value == 1);
+  STRCMP_EQUAL("board", r.get_meta(meta_key::kSource).value().c_str());
+  CHECK_TRUE(r.count_rows(Table::kEvent).value() == 1);
 
   // The live writer is unaffected and commits the rest on close.
   CHECK_OK(w.close());
   CHECK_OK(r.open(path));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 900);
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 900);
 }
 
 TEST(RecordingCrashSafety, SnapshotHoldsEveryFullBatchWithoutFlush) {
@@ -125,7 +125,7 @@ TEST(RecordingCrashSafety, SnapshotHoldsEveryFullBatchWithoutFlush) {
   snapshot(path, copy);
   RecordingReader r;
   CHECK_OK(r.open(copy));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 200);  // two full batches
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 200);  // two full batches
 }
 
 TEST(RecordingCrashSafety, ForkedWriterDiesAfterFlush) {
@@ -135,14 +135,14 @@ TEST(RecordingCrashSafety, ForkedWriterDiesAfterFlush) {
     WriterOptions o;
     o.batch_rows = 0;
     auto* w = new RecordingWriter;  // never deleted: the process dies without closing
-    if (!w->open(path, o).ok) _exit(2);
-    if (!w->set_meta(meta_key::kSource, "board").ok) _exit(3);
+    if (!w->open(path, o).ok()) _exit(2);
+    if (!w->set_meta(meta_key::kSource, "board").ok()) _exit(3);
     for (int i = 0; i < 700; ++i) {
-      if (!w->add_imu(test::imu_sample(i)).ok) _exit(4);
+      if (!w->add_imu(test::imu_sample(i)).ok()) _exit(4);
     }
-    if (!w->flush().ok) _exit(6);
+    if (!w->flush().ok()) _exit(6);
     for (int i = 700; i < 1000; ++i) {  // never committed
-      if (!w->add_imu(test::imu_sample(i)).ok) _exit(7);
+      if (!w->add_imu(test::imu_sample(i)).ok()) _exit(7);
     }
   });
 
@@ -150,11 +150,11 @@ TEST(RecordingCrashSafety, ForkedWriterDiesAfterFlush) {
   CHECK_OK(r.open(path));
   auto imu = r.read_imu();
   CHECK_OK(imu);
-  LONGS_EQUAL(700, imu.value.size());
+  LONGS_EQUAL(700, imu.value().size());
   for (int i = 0; i < 700; i += 50) {
-    CHECK_TRUE(imu.value[static_cast<std::size_t>(i)].time_ns == test::imu_sample(i).time_ns);
+    CHECK_TRUE(imu.value()[static_cast<std::size_t>(i)].time_ns == test::imu_sample(i).time_ns);
   }
-  STRCMP_EQUAL("board", r.get_meta(meta_key::kSource).value.c_str());
+  STRCMP_EQUAL("board", r.get_meta(meta_key::kSource).value().c_str());
 }
 
 TEST(RecordingCrashSafety, ForkedWriterDiesMidBatchThenFileIsAppendable) {
@@ -164,16 +164,16 @@ TEST(RecordingCrashSafety, ForkedWriterDiesMidBatchThenFileIsAppendable) {
     WriterOptions o;
     o.batch_rows = 100;
     auto* w = new RecordingWriter;
-    if (!w->open(path, o).ok) _exit(2);
+    if (!w->open(path, o).ok()) _exit(2);
     for (int i = 0; i < 250; ++i) {
-      if (!w->add_imu(test::imu_sample(i)).ok) _exit(4);
+      if (!w->add_imu(test::imu_sample(i)).ok()) _exit(4);
     }
     if (w->pending_rows() != 50) _exit(5);
   });
 
   RecordingReader r;
   CHECK_OK(r.open(path));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 200);
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 200);
   RecordingWriter w;
   WriterOptions o;
   o.mode = OpenMode::kAppend;
@@ -181,5 +181,5 @@ TEST(RecordingCrashSafety, ForkedWriterDiesMidBatchThenFileIsAppendable) {
   CHECK_OK(w.add_imu(test::imu_sample(250)));
   CHECK_OK(w.close());
   CHECK_OK(r.open(path));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 201);
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 201);
 }

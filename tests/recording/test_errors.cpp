@@ -46,21 +46,21 @@ TEST(RecordingErrors, RefusesToOverwriteAnExistingFile) {
   make_recording(path);
   RecordingWriter w;
   auto s = w.open(path);
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS((path + " already exists: refusing to overwrite").c_str(), s.message.c_str());
-  STRCMP_CONTAINS("OpenMode::kOverwrite", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS((path + " already exists: refusing to overwrite").c_str(), s.message().c_str());
+  STRCMP_CONTAINS("OpenMode::kOverwrite", s.message().c_str());
   CHECK_FALSE(w.is_open());
   // The existing recording is untouched.
   RecordingReader r;
   CHECK_OK(r.open(path));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 1);
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 1);
 }
 
 TEST(RecordingErrors, RefusesToOverwriteAnyExistingFile) {
   const std::string path = dir.file("notes.txt");
   { std::ofstream(path) << "precious notes\n"; }
   RecordingWriter w;
-  CHECK_FALSE(w.open(path).ok);
+  CHECK_FALSE(w.open(path).ok());
   std::ifstream in(path);
   std::string line;
   std::getline(in, line);
@@ -79,10 +79,10 @@ TEST(RecordingErrors, OverwriteModeStartsAFreshRecording) {
   }
   RecordingReader r;
   CHECK_OK(r.open(path));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 0);
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 0);
   auto s = r.check_imu_not_empty();
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS((path + " has no IMU samples (table imu is empty)").c_str(), s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS((path + " has no IMU samples (table imu is empty)").c_str(), s.message().c_str());
 }
 
 TEST(RecordingErrors, AppendModeAddsRows) {
@@ -99,31 +99,31 @@ TEST(RecordingErrors, AppendModeAddsRows) {
   }
   RecordingReader r;
   CHECK_OK(r.open(path));
-  CHECK_TRUE(r.count_rows(Table::kImu).value == 2);
-  CHECK_TRUE(r.count_rows(Table::kSmoothed).value == 1);
+  CHECK_TRUE(r.count_rows(Table::kImu).value() == 2);
+  CHECK_TRUE(r.count_rows(Table::kSmoothed).value() == 1);
 
   RecordingWriter w;
   WriterOptions o;
   o.mode = OpenMode::kAppend;
   auto s = w.open(dir.file("absent.db"), o);
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS("no such file: ", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("no such file: ", s.message().c_str());
 }
 
 TEST(RecordingErrors, MissingFile) {
   const std::string path = dir.file("nothing_here.db");
   RecordingReader r;
   auto s = r.open(path);
-  CHECK_FALSE(s.ok);
-  STRCMP_EQUAL(("no such file: " + path).c_str(), s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_EQUAL(("no such file: " + path).c_str(), s.message().c_str());
   CHECK_FALSE(r.is_open());
 }
 
 TEST(RecordingErrors, DirectoryIsNotARecording) {
   RecordingReader r;
   auto s = r.open(dir.path());
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS("is a directory", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("is a directory", s.message().c_str());
 }
 
 TEST(RecordingErrors, NotASQLiteFile) {
@@ -135,16 +135,16 @@ TEST(RecordingErrors, NotASQLiteFile) {
   }
   RecordingReader r;
   auto s = r.open(path);
-  CHECK_FALSE(s.ok);
+  CHECK_FALSE(s.ok());
   STRCMP_CONTAINS((path + " is not a jumptrack recording (not a SQLite database").c_str(),
-                  s.message.c_str());
+                  s.message().c_str());
   CHECK_FALSE(r.is_open());
 
   const std::string tiny = dir.file("tiny.bin");
   { std::ofstream(tiny) << "hi"; }
   auto t = r.open(tiny);
-  CHECK_FALSE(t.ok);
-  STRCMP_CONTAINS((tiny + " is not a jumptrack recording").c_str(), t.message.c_str());
+  CHECK_FALSE(t.ok());
+  STRCMP_CONTAINS((tiny + " is not a jumptrack recording").c_str(), t.message().c_str());
 }
 
 TEST(RecordingErrors, EmptyFileIsNotARecording) {
@@ -152,9 +152,9 @@ TEST(RecordingErrors, EmptyFileIsNotARecording) {
   { std::ofstream out(path); }
   RecordingReader r;
   auto s = r.open(path);
-  CHECK_FALSE(s.ok);
+  CHECK_FALSE(s.ok());
   STRCMP_CONTAINS((path + " is not a jumptrack recording (no meta.format_version)").c_str(),
-                  s.message.c_str());
+                  s.message().c_str());
 }
 
 TEST(RecordingErrors, SQLiteFileWithoutMeta) {
@@ -162,10 +162,10 @@ TEST(RecordingErrors, SQLiteFileWithoutMeta) {
   run_sql(path, "CREATE TABLE samples (t INTEGER, x REAL); INSERT INTO samples VALUES (1, 2.0);");
   RecordingReader r;
   auto s = r.open(path);
-  CHECK_FALSE(s.ok);
+  CHECK_FALSE(s.ok());
   STRCMP_CONTAINS((path + " is not a jumptrack recording (no meta.format_version)").c_str(),
-                  s.message.c_str());
-  STRCMP_CONTAINS("tables found: samples", s.message.c_str());
+                  s.message().c_str());
+  STRCMP_CONTAINS("tables found: samples", s.message().c_str());
 }
 
 TEST(RecordingErrors, MetaWithoutFormatVersion) {
@@ -175,9 +175,9 @@ TEST(RecordingErrors, MetaWithoutFormatVersion) {
           "INSERT INTO meta VALUES ('source', 'board');");
   RecordingReader r;
   auto s = r.open(path);
-  CHECK_FALSE(s.ok);
+  CHECK_FALSE(s.ok());
   STRCMP_CONTAINS((path + " is not a jumptrack recording (no meta.format_version)").c_str(),
-                  s.message.c_str());
+                  s.message().c_str());
 }
 
 TEST(RecordingErrors, UnsupportedFormatVersion) {
@@ -186,25 +186,25 @@ TEST(RecordingErrors, UnsupportedFormatVersion) {
   run_sql(path, "UPDATE meta SET value = '99' WHERE key = 'format_version';");
   RecordingReader r;
   auto s = r.open(path);
-  CHECK_FALSE(s.ok);
+  CHECK_FALSE(s.ok());
   STRCMP_CONTAINS((path +
                    " has recording format_version 99, but this build supports "
                    "format_version " +
                    std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion))
                       .c_str(),
-                  s.message.c_str());
-  STRCMP_CONTAINS("newer jumptrack", s.message.c_str());
+                  s.message().c_str());
+  STRCMP_CONTAINS("newer jumptrack", s.message().c_str());
 
   run_sql(path, "UPDATE meta SET value = 'one' WHERE key = 'format_version';");
   auto t = r.open(path);
-  CHECK_FALSE(t.ok);
-  STRCMP_CONTAINS("meta.format_version is 'one', expected an integer", t.message.c_str());
+  CHECK_FALSE(t.ok());
+  STRCMP_CONTAINS("meta.format_version is 'one', expected an integer", t.message().c_str());
 
   // Appending to it is refused as well.
   RecordingWriter w;
   WriterOptions o;
   o.mode = OpenMode::kAppend;
-  CHECK_FALSE(w.open(path, o).ok);
+  CHECK_FALSE(w.open(path, o).ok());
 }
 
 TEST(RecordingErrors, MissingTableOrColumnIsNamed) {
@@ -213,46 +213,46 @@ TEST(RecordingErrors, MissingTableOrColumnIsNamed) {
   run_sql(path, "ALTER TABLE imu DROP COLUMN temperature_c;");
   RecordingReader r;
   auto s = r.open(path);
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS("table imu has no column temperature_c", s.message.c_str());
-  STRCMP_CONTAINS("expects: time_ns, accel_x_mps2", s.message.c_str());
-  STRCMP_CONTAINS("found: time_ns, accel_x_mps2", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("table imu has no column temperature_c", s.message().c_str());
+  STRCMP_CONTAINS("expects: time_ns, accel_x_mps2", s.message().c_str());
+  STRCMP_CONTAINS("found: time_ns, accel_x_mps2", s.message().c_str());
 
   const std::string path2 = dir.file("damaged2.db");
   make_recording(path2);
   run_sql(path2, "DROP TABLE truth;");
   auto t = r.open(path2);
-  CHECK_FALSE(t.ok);
-  STRCMP_CONTAINS("table truth is missing", t.message.c_str());
+  CHECK_FALSE(t.ok());
+  STRCMP_CONTAINS("table truth is missing", t.message().c_str());
 }
 
 TEST(RecordingErrors, CallsOnAClosedWriterOrReaderFailCleanly) {
   RecordingWriter w;
   auto s = w.add_imu(test::imu_sample(0));
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS("no recording is open", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("no recording is open", s.message().c_str());
   CHECK_OK(w.close());  // closing a closed writer is fine
-  CHECK_FALSE(w.flush().ok);
+  CHECK_FALSE(w.flush().ok());
 
   RecordingReader r;
   auto imu = r.read_imu();
-  CHECK_FALSE(imu.ok);
-  STRCMP_CONTAINS("no recording is open", imu.message.c_str());
+  CHECK_FALSE(imu.ok());
+  STRCMP_CONTAINS("no recording is open", imu.message().c_str());
 
   const std::string path = dir.file("twice.db");
   CHECK_OK(w.open(path));
   auto again = w.open(dir.file("other.db"));
-  CHECK_FALSE(again.ok);
-  STRCMP_CONTAINS("already has", again.message.c_str());
+  CHECK_FALSE(again.ok());
+  STRCMP_CONTAINS("already has", again.message().c_str());
 }
 
 TEST(RecordingErrors, WriterReportsAMissingDirectory) {
   const std::string path = dir.file("no/such/dir/x.db");
   RecordingWriter w;
   auto s = w.open(path);
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS(("cannot create " + path).c_str(), s.message.c_str());
-  STRCMP_CONTAINS("directory exists", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS(("cannot create " + path).c_str(), s.message().c_str());
+  STRCMP_CONTAINS("directory exists", s.message().c_str());
 }
 
 TEST_GROUP(RecordingFormatVersion1) {
@@ -271,11 +271,11 @@ TEST(RecordingFormatVersion1, OlderFileWithoutSegmentTableIsReadAndCopied) {
   CHECK_TRUE(r.has_table(Table::kSmoothed));
   auto n = r.count_rows(Table::kSegment);
   CHECK_OK(n);
-  LONGS_EQUAL(0, n.value);
+  LONGS_EQUAL(0, n.value());
   auto segs = r.read_segments();
   CHECK_OK(segs);
-  LONGS_EQUAL(0, segs.value.size());
-  LONGS_EQUAL(1, r.read_imu().value.size());
+  LONGS_EQUAL(0, segs.value().size());
+  LONGS_EQUAL(1, r.read_imu().value().size());
   // copied into a current file (what `jumptrack filter` does), which then has the table
   const std::string new_path = dir.file("v2.db");
   {
@@ -288,14 +288,14 @@ TEST(RecordingFormatVersion1, OlderFileWithoutSegmentTableIsReadAndCopied) {
   CHECK_OK(r2.open(new_path));
   LONGS_EQUAL(kFormatVersion, r2.format_version());
   CHECK_TRUE(r2.has_table(Table::kSegment));
-  LONGS_EQUAL(1, r2.read_imu().value.size());
+  LONGS_EQUAL(1, r2.read_imu().value().size());
   // CSV export of the old file writes the tables it has and no segment.csv
   CsvOptions o;
   o.skip_empty_tables = false;
   auto files = export_csv(old_path, dir.file("csv"), o);
   CHECK_OK(files);
-  for (const auto& f : files.value) CHECK_TRUE(f.find("segment.csv") == std::string::npos);
-  LONGS_EQUAL(6, files.value.size());
+  for (const auto& f : files.value()) CHECK_TRUE(f.find("segment.csv") == std::string::npos);
+  LONGS_EQUAL(6, files.value().size());
 }
 
 TEST(RecordingFormatVersion1, OlderFileMissingAnotherTableIsStillDamaged) {
@@ -304,6 +304,6 @@ TEST(RecordingFormatVersion1, OlderFileMissingAnotherTableIsStillDamaged) {
   run_sql(old_path, "DROP TABLE segment; DROP TABLE event; UPDATE meta SET value = '1' WHERE key = 'format_version';");
   RecordingReader r;
   const Status s = r.open(old_path);
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS("table event is missing (format_version 1", s.message.c_str());
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("table event is missing (format_version 1", s.message().c_str());
 }

@@ -46,8 +46,8 @@ double norm3(const float v[3]) {
 /// Parses and expects failure; returns the message.
 std::string parse_error(ImportFormat f, const std::vector<std::string>& in, const ImportOptions& o = {}) {
   auto r = parse_import(f, in, o);
-  CHECK_FALSE_TEXT(r.ok, "expected the import to fail");
-  return r.message;
+  CHECK_FALSE_TEXT(r.ok(), "expected the import to fail");
+  return r.message();
 }
 
 const char* const kPyshoeHeader =
@@ -112,7 +112,7 @@ TEST(ImportFormats, PyshoeUnitsTimestampsTruthAndLabels) {
   write_text(f, std::string(kPyshoeHeader) + kPyshoeRows);
   auto r = parse_import(ImportFormat::kPyshoe, {f});
   CHECK_OK(r);
-  const ImportData& d = r.value;
+  const ImportData& d = r.value();
   LONGS_EQUAL(3, d.imu.size());
   LONGS_EQUAL(3, d.truth.size());
   CHECK(d.imu[0].time_ns == 5191300);
@@ -149,8 +149,8 @@ TEST(ImportFormats, PyshoeUnitsTimestampsTruthAndLabels) {
   o.pyshoe_rest_label = "vicon";
   auto v = parse_import(ImportFormat::kPyshoe, {f}, o);
   CHECK_OK(v);
-  CHECK_TRUE(v.value.truth[2].at_rest);  // zv_vicon_opt = 1
-  STRCMP_CONTAINS("zv_vicon_opt", meta_of(v.value, meta_key::kTruthAtRestSource).c_str());
+  CHECK_TRUE(v.value().truth[2].at_rest);  // zv_vicon_opt = 1
+  STRCMP_CONTAINS("zv_vicon_opt", meta_of(v.value(), meta_key::kTruthAtRestSource).c_str());
   o.pyshoe_rest_label = "foot";
   STRCMP_CONTAINS("unknown PyShoe rest label 'foot'", parse_error(ImportFormat::kPyshoe, {f}, o).c_str());
 }
@@ -160,7 +160,7 @@ TEST(ImportFormats, XioConvertsDegAndGAndKeepsRepeatedTimestamps) {
   write_text(f, std::string(kXioHeader) + kXioRows);
   auto r = parse_import(ImportFormat::kXio, {f});
   CHECK_OK(r);
-  const ImportData& d = r.value;
+  const ImportData& d = r.value();
   LONGS_EQUAL(4, d.imu.size());
   CHECK(d.truth.empty());  // no fake truth rows
   CHECK(d.imu[0].time_ns == 0);
@@ -185,7 +185,7 @@ TEST(ImportFormats, BroadConcatenatesPartsWithQuaternionPositionAndMovement) {
   write_text(p2, std::string(kBroadHeader) + kBroadPart2);
   auto r = parse_import(ImportFormat::kBroad, {p1, p2});
   CHECK_OK(r);
-  const ImportData& d = r.value;
+  const ImportData& d = r.value();
   LONGS_EQUAL(4, d.imu.size());
   LONGS_EQUAL(4, d.truth.size());
   CHECK(d.imu[1].time_ns == 3500000);
@@ -211,8 +211,8 @@ TEST(ImportFormats, BroadConcatenatesPartsWithQuaternionPositionAndMovement) {
   write_text(dir.file("trial/T_part1of2.csv"), std::string(kBroadHeader) + kBroadPart1);
   auto fromdir = parse_import(ImportFormat::kBroad, {dir.file("trial")});
   CHECK_OK(fromdir);
-  LONGS_EQUAL(4, fromdir.value.imu.size());
-  STRCMP_EQUAL("T", meta_of(fromdir.value, meta_key::kTrial).c_str());
+  LONGS_EQUAL(4, fromdir.value().imu.size());
+  STRCMP_EQUAL("T", meta_of(fromdir.value(), meta_key::kTrial).c_str());
 
   // Parts out of order, or missing, are refused.
   STRCMP_CONTAINS("part 2of2 (" , parse_error(ImportFormat::kBroad, {p2, p1}).c_str());
@@ -225,7 +225,7 @@ TEST(ImportFormats, CsvReadsUnitsFromTheHeaderAndIgnoresIncrements) {
   write_text(f, std::string(kNcsuHeader) + kNcsuRows);
   auto r = parse_import(ImportFormat::kCsv, {f});
   CHECK_OK(r);
-  const ImportData& d = r.value;
+  const ImportData& d = r.value();
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[0].time_ns == 1730147660436724498LL);  // the integer ns column, exactly
   CHECK(d.imu[1].time_ns == 1730147660437723648LL);
@@ -245,9 +245,9 @@ TEST(ImportFormats, CsvReadsUnitsFromTheHeaderAndIgnoresIncrements) {
                 "0.5,0,0,9.81,180,0,-90\n0.51,0,0,9.81,0,0,0\n");
   auto dps = parse_import(ImportFormat::kCsv, {g});
   CHECK_OK(dps);
-  CHECK(dps.value.imu[0].time_ns == 500000000);
-  DOUBLES_EQUAL(jt::kPi, dps.value.imu[0].rate_sensor_radps[0], 1e-6);
-  DOUBLES_EQUAL(-1.57079633, dps.value.imu[0].rate_sensor_radps[2], 1e-6);
+  CHECK(dps.value().imu[0].time_ns == 500000000);
+  DOUBLES_EQUAL(jt::kPi, dps.value().imu[0].rate_sensor_radps[0], 1e-6);
+  DOUBLES_EQUAL(-1.57079633, dps.value().imu[0].rate_sensor_radps[2], 1e-6);
 }
 
 TEST(ImportFormats, AcceptsAByteOrderMarkCrlfAndBlankLines) {
@@ -256,8 +256,8 @@ TEST(ImportFormats, AcceptsAByteOrderMarkCrlfAndBlankLines) {
                     "0.039857,33096,33336,36437,32797,32410,32531\r\n");
   auto r = parse_import(ImportFormat::kImutk, {f});
   CHECK_OK(r);
-  LONGS_EQUAL(2, r.value.imu.size());
-  CHECK(r.value.imu[1].time_ns == 39857000);
+  LONGS_EQUAL(2, r.value().imu.size());
+  CHECK(r.value().imu[1].time_ns == 39857000);
 }
 
 TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
@@ -271,7 +271,7 @@ TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
   o.csv_rate_scale = 1.0 / 16.0;     // counts per deg/s
   auto r = parse_import(ImportFormat::kCsv, {f}, o);
   CHECK_OK(r);
-  const ImportData& d = r.value;
+  const ImportData& d = r.value();
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[1].time_ns == 10000000);
   DOUBLES_EQUAL(jt::kStandardGravity_mps2, d.imu[0].accel_sensor_mps2[2], 1e-5);       // 2048 counts = 1 g, z up
@@ -285,8 +285,8 @@ TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
   // a source column the file does not have: named, with the columns it does have
   o.csv_column_map = {{"acc_x", "accel_x_g"}};
   auto bad = parse_import(ImportFormat::kCsv, {f}, o);
-  CHECK_FALSE(bad.ok);
-  STRCMP_CONTAINS("--column acc_x=accel_x_g: the file has no column 'acc_x' (its columns: time, ax, ay", bad.message.c_str());
+  CHECK_FALSE(bad.ok());
+  STRCMP_CONTAINS("--column acc_x=accel_x_g: the file has no column 'acc_x' (its columns: time, ax, ay", bad.message().c_str());
 }
 
 TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
@@ -294,18 +294,18 @@ TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
   write_text(src, std::string(kPyshoeHeader) + kPyshoeRows);
   auto a = parse_import(ImportFormat::kPyshoe, {src});
   CHECK_OK(a);
-  a.value.imu[1].has_temperature = true;  // exercise the optional columns too
-  a.value.imu[1].temperature_c = 31.25f;
-  a.value.imu[2].flags = jt::kFlagGapBefore;
-  a.value.imu[2].rate_sensor_radps[1] = test::kNaNf;
-  CHECK_OK(write_import(a.value, dir.file("a.db"), false));
+  a.value().imu[1].has_temperature = true;  // exercise the optional columns too
+  a.value().imu[1].temperature_c = 31.25f;
+  a.value().imu[2].flags = jt::kFlagGapBefore;
+  a.value().imu[2].rate_sensor_radps[1] = test::kNaNf;
+  CHECK_OK(write_import(a.value(), dir.file("a.db"), false));
   auto csv = export_csv(dir.file("a.db"), dir.file("csv"));
   CHECK_OK(csv);
   auto b = parse_import(ImportFormat::kCsv, {dir.file("csv/imu.csv")});
   CHECK_OK(b);
-  LONGS_EQUAL(a.value.imu.size(), b.value.imu.size());
-  for (std::size_t i = 0; i < a.value.imu.size(); ++i) {
-    const auto &x = a.value.imu[i], &y = b.value.imu[i];
+  LONGS_EQUAL(a.value().imu.size(), b.value().imu.size());
+  for (std::size_t i = 0; i < a.value().imu.size(); ++i) {
+    const auto &x = a.value().imu[i], &y = b.value().imu[i];
     CHECK(x.time_ns == y.time_ns);
     for (int k = 0; k < 3; ++k) {
       CHECK(test::same(x.accel_sensor_mps2[k], y.accel_sensor_mps2[k]));  // bit for bit
@@ -315,7 +315,7 @@ TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
     if (x.has_temperature) CHECK(x.temperature_c == y.temperature_c);
     CHECK(x.flags == y.flags);
   }
-  STRCMP_CONTAINS("1 empty/nan IMU cells read as NaN", meta_of(b.value, meta_key::kImportNotes).c_str());
+  STRCMP_CONTAINS("1 empty/nan IMU cells read as NaN", meta_of(b.value(), meta_key::kImportNotes).c_str());
 }
 
 TEST(ImportFormats, ImutkAppliesTheNominalScaleAndOffsets) {
@@ -323,7 +323,7 @@ TEST(ImportFormats, ImutkAppliesTheNominalScaleAndOffsets) {
   write_text(f, std::string(kImutkHeader) + kImutkRows);
   auto r = parse_import(ImportFormat::kImutk, {f});
   CHECK_OK(r);
-  const ImportData& d = r.value;
+  const ImportData& d = r.value();
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[0].time_ns == 29840000);
   CHECK(d.imu[1].time_ns == 39857000);
@@ -419,7 +419,7 @@ TEST(ImportErrors, EmptyFilesAndInputCounts) {
   STRCMP_CONTAINS("pyshoe takes exactly one input file (one trial = one recording), got 2",
                   parse_error(ImportFormat::kPyshoe, {header, header}).c_str());
   STRCMP_CONTAINS("unknown import format 'vicon': expected pyshoe, xio, broad, csv or imutk",
-                  parse_import_format("vicon").message.c_str());
+                  parse_import_format("vicon").message().c_str());
 }
 
 TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
@@ -427,32 +427,32 @@ TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
   auto d = parse_import(ImportFormat::kPyshoe, {f});
   CHECK_OK(d);
   const std::string out = dir.file("out.db");
-  CHECK_OK(write_import(d.value, out, false));
+  CHECK_OK(write_import(d.value(), out, false));
   RecordingReader r;
   CHECK_OK(r.open(out));
-  CHECK(r.count_rows(Table::kImu).value == 3);
-  CHECK(r.count_rows(Table::kTruth).value == 3);
+  CHECK(r.count_rows(Table::kImu).value() == 3);
+  CHECK(r.count_rows(Table::kTruth).value() == 3);
   auto truth = r.read_truth();
   CHECK_OK(truth);
-  CHECK(std::isnan(truth.value[0].quat[0]));  // NaN survives as NULL
-  CHECK(std::isnan(truth.value[0].vel_global_mps[2]));
-  DOUBLES_EQUAL(0.125979013024, truth.value[0].pos_global_m[2], 0.0);
-  CHECK_TRUE(truth.value[0].at_rest);
-  CHECK(r.get_meta(meta_key::kSource).value == "import");
+  CHECK(std::isnan(truth.value()[0].quat[0]));  // NaN survives as NULL
+  CHECK(std::isnan(truth.value()[0].vel_global_mps[2]));
+  DOUBLES_EQUAL(0.125979013024, truth.value()[0].pos_global_m[2], 0.0);
+  CHECK_TRUE(truth.value()[0].at_rest);
+  CHECK(r.get_meta(meta_key::kSource).value() == "import");
   r.close();
 
-  auto again = write_import(d.value, out, false);
-  CHECK_FALSE(again.ok);
-  STRCMP_CONTAINS((out + " already exists: refusing to overwrite it (use --overwrite").c_str(), again.message.c_str());
-  d.value.imu.pop_back();
-  CHECK_OK(write_import(d.value, out, true));
+  auto again = write_import(d.value(), out, false);
+  CHECK_FALSE(again.ok());
+  STRCMP_CONTAINS((out + " already exists: refusing to overwrite it (use --overwrite").c_str(), again.message().c_str());
+  d.value().imu.pop_back();
+  CHECK_OK(write_import(d.value(), out, true));
   CHECK_OK(r.open(out));
-  CHECK(r.count_rows(Table::kImu).value == 2);
+  CHECK(r.count_rows(Table::kImu).value() == 2);
   r.close();
 
   // A failed write leaves nothing behind: neither the output nor the temporary file.
-  auto bad = write_import(d.value, dir.file("no_such_dir/out.db"), false);
-  CHECK_FALSE(bad.ok);
+  auto bad = write_import(d.value(), dir.file("no_such_dir/out.db"), false);
+  CHECK_FALSE(bad.ok());
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
     const std::string n = e.path().filename().string();
@@ -517,7 +517,7 @@ TEST(ImportSharedData, PyshoeTrials) {
     const std::string path = kShared + "/pyshoe_vicon_foot/" + f[0] + ".csv";
     auto r = parse_import(ImportFormat::kPyshoe, {path});
     CHECK_OK(r);
-    const ImportData& d = r.value;
+    const ImportData& d = r.value();
     const ImportSummary s = summarize_import(d);
     CHECK_TEXT(s.samples == std::stoll(f[1]), f[0].c_str());
     CHECK(s.truth_rows == s.samples);
@@ -545,7 +545,7 @@ TEST(ImportSharedData, XioShortWalk) {
   if (!have_shared("xio_gait_tracking_ngimu")) return;
   auto r = parse_import(ImportFormat::kXio, {kShared + "/xio_gait_tracking_ngimu/short_walk.csv"});
   CHECK_OK(r);
-  const ImportSummary s = summarize_import(r.value);
+  const ImportSummary s = summarize_import(r.value());
   LONGS_EQUAL(16539, s.samples);
   LONGS_EQUAL(0, s.truth_rows);
   DOUBLES_EQUAL(41.6, s.duration_s, 0.05);
@@ -553,7 +553,7 @@ TEST(ImportSharedData, XioShortWalk) {
   DOUBLES_EQUAL(0.00251, s.dt_median_s, 0.00002);
   LONGS_EQUAL(205, s.zero_dt);  // kept
   CHECK(s.dt_max_s > 0.012 && s.dt_max_s < 0.013);
-  DOUBLES_EQUAL(9.81, mean_norm(r.value, 400), 0.1);  // first second at rest, x-io's 9.81 per g
+  DOUBLES_EQUAL(9.81, mean_norm(r.value(), 400), 0.1);  // first second at rest, x-io's 9.81 per g
 }
 
 TEST(ImportSharedData, BroadTrials) {
@@ -593,7 +593,7 @@ TEST(ImportSharedData, BroadTrials) {
     CHECK_TEXT(tr != nullptr, ("not in the README's table: " + name).c_str());
     auto r = parse_import(ImportFormat::kBroad, {kShared + "/broad_omc/" + name});
     CHECK_OK(r);
-    const ImportData& d = r.value;
+    const ImportData& d = r.value();
     const ImportSummary s = summarize_import(d);
     LONGS_EQUAL(tr->samples, s.samples);
     LONGS_EQUAL(tr->samples, s.truth_rows);
@@ -633,7 +633,7 @@ TEST(ImportSharedData, ImutkNominalScaleGivesTheStatedGravity) {
   auto r = parse_import(ImportFormat::kImutk,
                         {kShared + "/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv"});
   CHECK_OK(r);
-  const ImportSummary s = summarize_import(r.value);
+  const ImportSummary s = summarize_import(r.value());
   LONGS_EQUAL(51175, s.samples);
   DOUBLES_EQUAL(511.718 - 0.02984, s.duration_s, 1e-9);  // the file ends at 511.718 (README: 511.71816)
   DOUBLES_EQUAL(100.0, s.mean_rate_hz, 0.05);
@@ -641,7 +641,7 @@ TEST(ImportSharedData, ImutkNominalScaleGivesTheStatedGravity) {
   DOUBLES_EQUAL(0.0104, s.dt_max_s, 1e-9);
   // README: with these offsets and scales the initial static block has |mean| = 9.8174, +z up.
   double m[3];
-  mean_accel(r.value, 4500, m);  // the first 45 s of the ~51 s rest
+  mean_accel(r.value(), 4500, m);  // the first 45 s of the ~51 s rest
   DOUBLES_EQUAL(9.8174, std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]), 0.01);
   CHECK(m[2] > 9.7);
 }
@@ -658,14 +658,14 @@ TEST(ImportSharedData, NcsuSixFacesEachNamedAxisReadsPlusG) {
                          Face{"yminus", 1, -1.0, 370}, Face{"zplus", 2, 1.0, 1300}, Face{"zminus", 2, -1.0, 2400}}) {
     auto r = parse_import(ImportFormat::kCsv, {kShared + "/ncsu_airbrakes_six_face/" + fc.name + ".csv"});
     CHECK_OK(r);
-    const ImportSummary s = summarize_import(r.value);
+    const ImportSummary s = summarize_import(r.value());
     CHECK_TEXT(s.duration_s > 1.3 && s.duration_s < 4.3, fc.name);  // 1.4-4.2 s clips
     DOUBLES_EQUAL(1000.0, 1.0 / s.dt_median_s, 10.0);
     double m[3];
-    mean_accel(r.value, fc.rest_samples, m);
+    mean_accel(r.value(), fc.rest_samples, m);
     DOUBLES_EQUAL(jt::kStandardGravity_mps2, fc.sign * m[fc.axis], 0.25);  // 0.980-1.000 g at rest
     const double norm = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
     CHECK_TEXT(norm > 0.975 * jt::kStandardGravity_mps2 && norm < 1.005 * jt::kStandardGravity_mps2, fc.name);
-    STRCMP_CONTAINS("dvel_x_g_s", meta_of(r.value, meta_key::kImportNotes).c_str());
+    STRCMP_CONTAINS("dvel_x_g_s", meta_of(r.value(), meta_key::kImportNotes).c_str());
   }
 }

@@ -47,13 +47,13 @@ TEST(RecordingRoundTrip, ImuIdenticalIncludingNaNFlagsAndUnknownTemperature) {
   CHECK_OK(r.open(path));
   auto got = r.read_imu();
   CHECK_OK(got);
-  LONGS_EQUAL(kRows, got.value.size());
+  LONGS_EQUAL(kRows, got.value().size());
   int nan_rows = 0;
   int no_temp = 0;
   int gaps = 0;
   for (int i = 0; i < kRows; ++i) {
     const auto want = test::imu_sample(i);
-    const auto& g = got.value[static_cast<std::size_t>(i)];
+    const auto& g = got.value()[static_cast<std::size_t>(i)];
     CHECK_TRUE(want.time_ns == g.time_ns);
     for (int a = 0; a < 3; ++a) {
       CHECK_TRUE(same(want.accel_sensor_mps2[a], g.accel_sensor_mps2[a]));
@@ -69,7 +69,7 @@ TEST(RecordingRoundTrip, ImuIdenticalIncludingNaNFlagsAndUnknownTemperature) {
   CHECK_TRUE(nan_rows > 0 && no_temp > 0 && gaps > 0);  // the data exercised every case
   auto n = r.count_rows(Table::kImu);
   CHECK_OK(n);
-  CHECK_TRUE(n.value == kRows);
+  CHECK_TRUE(n.value() == kRows);
   CHECK_OK(r.check_imu_not_empty());
 }
 
@@ -84,10 +84,10 @@ TEST(RecordingRoundTrip, TruthIdentical) {
   CHECK_OK(r.open(path));
   auto got = r.read_truth();
   CHECK_OK(got);
-  LONGS_EQUAL(kRows, got.value.size());
+  LONGS_EQUAL(kRows, got.value().size());
   for (int i = 0; i < kRows; ++i) {
     const auto want = test::truth_sample(i);
-    const auto& g = got.value[static_cast<std::size_t>(i)];
+    const auto& g = got.value()[static_cast<std::size_t>(i)];
     CHECK_TRUE(want.time_ns == g.time_ns);
     for (int k = 0; k < 4; ++k) CHECK_TRUE(same(want.quat[k], g.quat[k]));
     for (int a = 0; a < 3; ++a) {
@@ -98,7 +98,7 @@ TEST(RecordingRoundTrip, TruthIdentical) {
     }
     CHECK_EQUAL(want.at_rest, g.at_rest);
   }
-  CHECK_TRUE(std::isnan(got.value[8].accel_global_mps2[0]));
+  CHECK_TRUE(std::isnan(got.value()[8].accel_global_mps2[0]));
 }
 
 TEST(RecordingRoundTrip, EstimateAndSmoothedIdentical) {
@@ -115,18 +115,18 @@ TEST(RecordingRoundTrip, EstimateAndSmoothedIdentical) {
   CHECK_OK(r.open(path));
   auto est = r.read_estimates();
   CHECK_OK(est);
-  LONGS_EQUAL(kRows, est.value.size());
+  LONGS_EQUAL(kRows, est.value().size());
   auto sm = r.read_smoothed();
   CHECK_OK(sm);
-  LONGS_EQUAL(kRows, sm.value.size());
+  LONGS_EQUAL(kRows, sm.value().size());
   for (int i = 0; i < kRows; ++i) {
     const auto want = test::estimate_row(i);
-    check_same_estimate(want, est.value[static_cast<std::size_t>(i)]);
-    check_same_estimate(want, sm.value[static_cast<std::size_t>(i)].row);
-    CHECK_TRUE(sm.value[static_cast<std::size_t>(i)].segment_id == i / 50);
+    check_same_estimate(want, est.value()[static_cast<std::size_t>(i)]);
+    check_same_estimate(want, sm.value()[static_cast<std::size_t>(i)].row);
+    CHECK_TRUE(sm.value()[static_cast<std::size_t>(i)].segment_id == i / 50);
   }
-  CHECK_TRUE(std::isnan(est.value[1].state[10]));
-  CHECK_TRUE(std::isnan(est.value[2].var[24]));
+  CHECK_TRUE(std::isnan(est.value()[1].state[10]));
+  CHECK_TRUE(std::isnan(est.value()[2].var[24]));
 }
 
 TEST(RecordingRoundTrip, SegmentsIdentical) {
@@ -164,10 +164,10 @@ TEST(RecordingRoundTrip, SegmentsIdentical) {
   CHECK_TRUE(r.has_table(Table::kSegment));
   auto got = r.read_segments();
   CHECK_OK(got);
-  LONGS_EQUAL(3, got.value.size());
+  LONGS_EQUAL(3, got.value().size());
   for (std::size_t i = 0; i < 3; ++i) {  // time order, every field exact
     const SegmentRow& a = want[i];
-    const SegmentRow& b = got.value[i];
+    const SegmentRow& b = got.value()[i];
     CHECK_TRUE(a.segment_id == b.segment_id && a.start_ns == b.start_ns && a.end_ns == b.end_ns);
     CHECK_TRUE(a.moving_start_ns == b.moving_start_ns && a.moving_end_ns == b.moving_end_ns);
     CHECK_TRUE(a.samples == b.samples && a.peak_time_ns == b.peak_time_ns);
@@ -195,12 +195,12 @@ TEST(RecordingRoundTrip, EventsIdenticalInTimeOrder) {
   CHECK_OK(r.open(path));
   auto ev = r.read_events();
   CHECK_OK(ev);
-  LONGS_EQUAL(3, ev.value.size());
-  CHECK_TRUE(ev.value[0].time_ns == 1000);
-  STRCMP_EQUAL("gap", ev.value[0].kind.c_str());
-  STRCMP_EQUAL("12 samples lost before t=1000 ns", ev.value[0].text.c_str());
-  STRCMP_EQUAL("saturation", ev.value[1].kind.c_str());
-  STRCMP_EQUAL("text with, comma \"quotes\"\nand a newline", ev.value[2].text.c_str());
+  LONGS_EQUAL(3, ev.value().size());
+  CHECK_TRUE(ev.value()[0].time_ns == 1000);
+  STRCMP_EQUAL("gap", ev.value()[0].kind.c_str());
+  STRCMP_EQUAL("12 samples lost before t=1000 ns", ev.value()[0].text.c_str());
+  STRCMP_EQUAL("saturation", ev.value()[1].kind.c_str());
+  STRCMP_EQUAL("text with, comma \"quotes\"\nand a newline", ev.value()[2].text.c_str());
 }
 
 TEST(RecordingRoundTrip, StreamingReadStopsEarly) {
@@ -267,32 +267,32 @@ TEST(RecordingMeta, TypedValuesRoundTrip) {
   LONGS_EQUAL(kFormatVersion, r.format_version());
   auto rate = r.get_meta_int(meta_key::kNominalRateHz);
   CHECK_OK(rate);
-  CHECK_TRUE(rate.value == 1000);
+  CHECK_TRUE(rate.value() == 1000);
   auto g = r.get_meta_double(meta_key::kGravity);
   CHECK_OK(g);
-  CHECK_TRUE(g.value == jt::kStandardGravity_mps2);
+  CHECK_TRUE(g.value() == jt::kStandardGravity_mps2);
   auto tenth = r.get_meta(meta_key::kSource);
   CHECK_OK(tenth);
-  STRCMP_EQUAL("sim", tenth.value.c_str());
-  CHECK_TRUE(r.get_meta_double("tenth").value == 0.1);
-  STRCMP_EQUAL("0.1", r.get_meta("tenth").value.c_str());
-  CHECK_TRUE(r.get_meta_double("tiny").value == 4.9406564584124654e-324);
-  CHECK_TRUE(std::isnan(r.get_meta_double("not_a_number").value));
-  CHECK_TRUE(r.get_meta_int("big").value == -9'000'000'000'000'000'000LL);
-  STRCMP_EQUAL(toml.c_str(), r.get_meta(meta_key::kConfigToml).value.c_str());
-  CHECK_TRUE(r.get_meta_int("count").value == 42);
-  STRCMP_EQUAL("1", r.get_meta("flag").value.c_str());
+  STRCMP_EQUAL("sim", tenth.value().c_str());
+  CHECK_TRUE(r.get_meta_double("tenth").value() == 0.1);
+  STRCMP_EQUAL("0.1", r.get_meta("tenth").value().c_str());
+  CHECK_TRUE(r.get_meta_double("tiny").value() == 4.9406564584124654e-324);
+  CHECK_TRUE(std::isnan(r.get_meta_double("not_a_number").value()));
+  CHECK_TRUE(r.get_meta_int("big").value() == -9'000'000'000'000'000'000LL);
+  STRCMP_EQUAL(toml.c_str(), r.get_meta(meta_key::kConfigToml).value().c_str());
+  CHECK_TRUE(r.get_meta_int("count").value() == 42);
+  STRCMP_EQUAL("1", r.get_meta("flag").value().c_str());
 
   auto all = r.read_meta();
   CHECK_OK(all);
-  STRCMP_EQUAL("second", all.value.at("replaced").c_str());
-  STRCMP_EQUAL(std::to_string(kFormatVersion).c_str(), all.value.at(meta_key::kFormatVersion).c_str());
+  STRCMP_EQUAL("second", all.value().at("replaced").c_str());
+  STRCMP_EQUAL(std::to_string(kFormatVersion).c_str(), all.value().at(meta_key::kFormatVersion).c_str());
   // Written by the writer itself:
-  CHECK_TRUE(all.value.count(meta_key::kCreatedUtc) == 1);
-  CHECK_TRUE(all.value.count(meta_key::kUnits) == 1);
-  CHECK_TRUE(all.value.count(meta_key::kAxisConvention) == 1);
-  CHECK_TRUE(all.value.count(meta_key::kSoftwareVersion) == 1);
-  LONGS_EQUAL(20, all.value.at(meta_key::kCreatedUtc).size());  // 2024-01-02T03:04:05Z
+  CHECK_TRUE(all.value().count(meta_key::kCreatedUtc) == 1);
+  CHECK_TRUE(all.value().count(meta_key::kUnits) == 1);
+  CHECK_TRUE(all.value().count(meta_key::kAxisConvention) == 1);
+  CHECK_TRUE(all.value().count(meta_key::kSoftwareVersion) == 1);
+  LONGS_EQUAL(20, all.value().at(meta_key::kCreatedUtc).size());  // 2024-01-02T03:04:05Z
 }
 
 TEST(RecordingMeta, WrongTypeAndMissingKeyNameTheProblem) {
@@ -305,25 +305,25 @@ TEST(RecordingMeta, WrongTypeAndMissingKeyNameTheProblem) {
   RecordingReader r;
   CHECK_OK(r.open(path));
   auto i = r.get_meta_int("rate");
-  CHECK_FALSE(i.ok);
-  STRCMP_CONTAINS("meta.rate is '1000.5', expected an integer", i.message.c_str());
+  CHECK_FALSE(i.ok());
+  STRCMP_CONTAINS("meta.rate is '1000.5', expected an integer", i.message().c_str());
   auto d = r.get_meta_double("word");
-  CHECK_FALSE(d.ok);
-  STRCMP_CONTAINS("meta.word is 'abc', expected a number", d.message.c_str());
+  CHECK_FALSE(d.ok());
+  STRCMP_CONTAINS("meta.word is 'abc', expected a number", d.message().c_str());
   auto m = r.get_meta("nominal_rate_hz");
-  CHECK_FALSE(m.ok);
-  STRCMP_CONTAINS("has no meta key 'nominal_rate_hz'", m.message.c_str());
-  STRCMP_CONTAINS(path.c_str(), m.message.c_str());
-  STRCMP_CONTAINS("format_version", m.message.c_str());  // lists the keys present
+  CHECK_FALSE(m.ok());
+  STRCMP_CONTAINS("has no meta key 'nominal_rate_hz'", m.message().c_str());
+  STRCMP_CONTAINS(path.c_str(), m.message().c_str());
+  STRCMP_CONTAINS("format_version", m.message().c_str());  // lists the keys present
 }
 
 TEST(RecordingMeta, FormatVersionIsManagedByTheWriter) {
   RecordingWriter w;
   CHECK_OK(w.open(path));
   auto s = w.set_meta(meta_key::kFormatVersion, 2);
-  CHECK_FALSE(s.ok);
-  STRCMP_CONTAINS("format_version is written by RecordingWriter", s.message.c_str());
-  CHECK_FALSE(w.set_meta("", "x").ok);
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("format_version is written by RecordingWriter", s.message().c_str());
+  CHECK_FALSE(w.set_meta("", "x").ok());
 }
 
 TEST(RecordingMeta, TrueSensorErrorsRoundTrip) {
@@ -342,18 +342,18 @@ TEST(RecordingMeta, TrueSensorErrorsRoundTrip) {
   }
   RecordingReader r;
   CHECK_OK(r.open(path));
-  STRCMP_EQUAL("0.05", r.get_meta("true_bias_accel_x_mps2").value.c_str());
+  STRCMP_EQUAL("0.05", r.get_meta("true_bias_accel_x_mps2").value().c_str());
   CHECK_OK(r.get_meta("true_scale_accel_z"));
   CHECK_OK(r.get_meta("true_bias_rate_y_radps"));
   CHECK_OK(r.get_meta("true_misalignment_accel_xy_rad"));
   auto got = r.true_sensor_errors();
   CHECK_OK(got);
   for (int a = 0; a < 3; ++a) {
-    CHECK_TRUE(got.value.bias_accel_mps2[a] == e.bias_accel_mps2[a]);
-    CHECK_TRUE(got.value.scale_accel[a] == e.scale_accel[a]);
-    CHECK_TRUE(got.value.bias_rate_radps[a] == e.bias_rate_radps[a]);
-    CHECK_TRUE(got.value.scale_rate[a] == e.scale_rate[a]);
-    CHECK_TRUE(got.value.misalignment_accel_rad[a] == e.misalignment_accel_rad[a]);
+    CHECK_TRUE(got.value().bias_accel_mps2[a] == e.bias_accel_mps2[a]);
+    CHECK_TRUE(got.value().scale_accel[a] == e.scale_accel[a]);
+    CHECK_TRUE(got.value().bias_rate_radps[a] == e.bias_rate_radps[a]);
+    CHECK_TRUE(got.value().scale_rate[a] == e.scale_rate[a]);
+    CHECK_TRUE(got.value().misalignment_accel_rad[a] == e.misalignment_accel_rad[a]);
   }
 }
 
@@ -366,7 +366,7 @@ TEST(RecordingMeta, BoardRecordingHasNoTrueSensorErrors) {
   RecordingReader r;
   CHECK_OK(r.open(path));
   auto got = r.true_sensor_errors();
-  CHECK_FALSE(got.ok);
-  STRCMP_CONTAINS("true_bias_accel_x_mps2", got.message.c_str());
-  STRCMP_CONTAINS("only for simulated recordings", got.message.c_str());
+  CHECK_FALSE(got.ok());
+  STRCMP_CONTAINS("true_bias_accel_x_mps2", got.message().c_str());
+  STRCMP_CONTAINS("only for simulated recordings", got.message().c_str());
 }

@@ -28,7 +28,7 @@ int fail(const std::string& msg) {
 int main(int argc, char** argv) {
   if (argc < 3 || argc > 4) return fail("usage: jt_reference_filter IN.db CONFIG.toml [max_conditioning_ratio]");
   auto config = app::load_config(argv[2]);
-  if (!config.ok()) return fail(config.error());
+  if (!config.ok()) return fail(config.message());
   FilterParams params = config.value().filter;
   if (argc == 4) {
     char* end = nullptr;
@@ -37,20 +37,20 @@ int main(int argc, char** argv) {
       return fail(std::string("max_conditioning_ratio: expected a number > 0, found '") + argv[3] + "'");
   }
   rec::RecordingReader reader;
-  if (auto s = reader.open(argv[1]); !s.ok) return fail(s.message);
+  if (auto s = reader.open(argv[1]); !s.ok()) return fail(s.message());
   auto imu = reader.read_imu();
   auto truth = reader.read_truth();
   auto meta = reader.read_meta();
-  if (!imu.ok) return fail(imu.message);
-  if (!truth.ok) return fail(truth.message);
-  if (!meta.ok) return fail(meta.message);
-  if (truth.value.size() != imu.value.size())
+  if (!imu.ok()) return fail(imu.message());
+  if (!truth.ok()) return fail(truth.message());
+  if (!meta.ok()) return fail(meta.message());
+  if (truth.value().size() != imu.value().size())
     return fail(std::string(argv[1]) + ": needs one truth row (with at_rest) per imu sample, found " +
-                std::to_string(truth.value.size()) + " for " + std::to_string(imu.value.size()));
+                std::to_string(truth.value().size()) + " for " + std::to_string(imu.value().size()));
 
   // Initial tilt and gyro bias from the first init.duration_s, as the float pipeline does.
   EkfReference ekf(params);
-  const auto& samples = imu.value;
+  const auto& samples = imu.value();
   Vec3<double> sum_a = Vec3<double>::Zero(), sum_w = Vec3<double>::Zero();
   int n = 0;
   for (const auto& s : samples) {
@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
       accel(j) = samples[k].accel_sensor_mps2[j];
       rate(j) = samples[k].rate_sensor_radps[j];
     }
-    ekf.step(dt_s, accel, rate, truth.value[k].at_rest);
+    ekf.step(dt_s, accel, rate, truth.value()[k].at_rest);
     rec::EstimateRow row;
     row.time_ns = samples[k].time_ns;
     for (int j = 0; j < state::kSize; ++j) {
@@ -85,8 +85,8 @@ int main(int argc, char** argv) {
     }
     estimates.push_back(row);
   }
-  auto report = app::dataset_report(meta.value, truth.value, estimates, std::nullopt);
-  if (!report.ok()) return fail(report.error());
+  auto report = app::dataset_report(meta.value(), truth.value(), estimates, std::nullopt);
+  if (!report.ok()) return fail(report.message());
   if (!report.value()) return fail(std::string(argv[1]) + ": not a dataset recording (meta 'dataset')");
   for (const auto& m : report.value()->metrics)
     std::printf("%s %.6f (published %.6f); inflated updates %lu\n", m.key.c_str(), m.filtered, m.published,

@@ -221,45 +221,45 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
   allan::AnalysisOptions opt;
   std::string bad;
   if (!parse_axes(a.axes, opt.axes, bad))
-    return Error{
+    return Status::failure(
         "unknown axis '" + bad +
-        "': expected accel_x, accel_y, accel_z, gyro_x, gyro_y, gyro_z, accel, gyro or all"};
+        "': expected accel_x, accel_y, accel_z, gyro_x, gyro_y, gyro_z, accel, gyro or all");
   opt.curve.points_per_decade = a.points_per_decade;
   if (!a.out.empty() && !a.overwrite && file_exists(a.out))
-    return Error{a.out +
-                 " already exists: refusing to overwrite it (use --overwrite, or another -o)"};
+    return Status::failure(a.out +
+                 " already exists: refusing to overwrite it (use --overwrite, or another -o)");
 
   rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok) return Error{s.message};
-  if (auto s = reader.check_imu_not_empty(); !s.ok) return Error{s.message};
+  if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.check_imu_not_empty(); !s.ok()) return Status::failure(s.message());
   auto imu = reader.read_imu();
-  if (!imu.ok) return Error{imu.message};
+  if (!imu.ok()) return Status::failure(imu.message());
   std::vector<jt::ImuSample> samples;
-  const std::int64_t t0 = imu.value.front().time_ns;
-  for (const auto& s : imu.value) {
+  const std::int64_t t0 = imu.value().front().time_ns;
+  for (const auto& s : imu.value()) {
     const double t = static_cast<double>(s.time_ns - t0) * 1e-9;
     if ((a.begin_s && t < *a.begin_s) || (a.end_s && t >= *a.end_s)) continue;
     samples.push_back(s);
   }
   if (samples.empty())
-    return Error{a.in + ": no samples between --begin-s and --end-s (the recording lasts " +
-                 num(static_cast<double>(imu.value.back().time_ns - t0) * 1e-9) +
-                 " s from its first sample)"};
+    return Status::failure(a.in + ": no samples between --begin-s and --end-s (the recording lasts " +
+                 num(static_cast<double>(imu.value().back().time_ns - t0) * 1e-9) +
+                 " s from its first sample)");
 
   auto r = allan::analyse(samples, opt);
-  if (!r.ok) return Error{a.in + ": " + r.message};
-  const auto keys = noise_keys(r.value);
+  if (!r.ok()) return Status::failure(a.in + ": " + r.message());
+  const auto keys = noise_keys(r.value());
   if (!a.out.empty()) {
     if (keys.empty())
-      return Error{"-o " + a.out +
-                   ": the selected axes give no filter noise key (select accel or gyro axes)"};
+      return Status::failure("-o " + a.out +
+                   ": the selected axes give no filter noise key (select accel or gyro axes)");
     std::ofstream f(a.out, std::ios::trunc);
-    f << noise_toml(a, r.value, keys);
+    f << noise_toml(a, r.value(), keys);
     f.close();
     if (!f)
-      return Error{"cannot write " + a.out + ": check that the folder exists and is writable"};
+      return Status::failure("cannot write " + a.out + ": check that the folder exists and is writable");
   }
-  return AllanReport{std::move(r.value), keys};
+  return AllanReport{std::move(r.value()), keys};
 }
 
 }  // namespace jt::app

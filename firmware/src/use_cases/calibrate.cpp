@@ -26,7 +26,7 @@ Result<CalibrateReport> finish(const CalibrateRequest& a, const calib::Calibrati
                                const std::string& sensor_id, const std::string& source) {
   CalibrateReport report{make_record(res, sensor_id, source), res};
   if (auto s = save_calibration(a.out, report.record, a.overwrite); !s.ok())
-    return Error{s.error()};
+    return Status::failure(s.message());
   return report;
 }
 
@@ -46,24 +46,24 @@ Result<CalibrateReport> live_simulated(const CalibrateRequest& a) {
   po.seed = a.seed;
   po.gravity_mps2 = a.gravity_mps2;
   auto source = sim::PoseSequenceSource::create(po);
-  if (!source.ok) return Error{source.message};
+  if (!source.ok()) return Status::failure(source.message());
   LiveCalibration live(live_options(a));
   show(a, live.start());
-  source.value->turn_to_face(live.requested().axis, live.requested().sign);
+  source.value()->turn_to_face(live.requested().axis, live.requested().sign);
   const long max_samples =
       static_cast<long>(a.timeout_s * 1000.0);  // the simulated person runs at 1 kHz
   for (long k = 0;
        k < max_samples && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed;
        ++k) {
-    const LiveEvent e = live.update(source.value->next());
+    const LiveEvent e = live.update(source.value()->next());
     show(a, e);
-    if (e.kind == LiveEvent::kPrompt) source.value->turn_to_face(e.face.axis, e.face.sign);
+    if (e.kind == LiveEvent::kPrompt) source.value()->turn_to_face(e.face.axis, e.face.sign);
   }
-  if (live.phase() == LivePhase::kFailed) return Error{live.result().message};
+  if (live.phase() == LivePhase::kFailed) return Status::failure(live.result().message());
   if (live.phase() != LivePhase::kDone)
-    return Error{"live calibration did not finish in " +
-                 std::to_string(static_cast<int>(a.timeout_s)) + " s"};
-  return finish(a, live.result().value, "simulated " + po.sensor, "live");
+    return Status::failure("live calibration did not finish in " +
+                 std::to_string(static_cast<int>(a.timeout_s)) + " s");
+  return finish(a, live.result().value(), "simulated " + po.sensor, "live");
 }
 
 // Live from a sensor source: the board's chip, or a recording replayed through the same loop.
@@ -71,8 +71,8 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
                                     const std::string& sensor) {
   if (const hal::Status st = source.start(); !st.ok()) {
     char why[160];
-    return Error{std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
-                 " (docs/board-setup.md has the wiring and permissions)"};
+    return Status::failure(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
+                 " (docs/board-setup.md has the wiring and permissions)");
   }
   LiveCalibration live(live_options(a));
   show(a, live.start());
@@ -87,15 +87,15 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
     hal::SourceRead r;
     if (const hal::Status st = source.read(batch, kBatch, kWaitMs, r); !st.ok()) {
       char why[160];
-      return Error{std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
+      return Status::failure(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
                    "; live calibration stopped after " + std::to_string(live.faces_done().size()) +
-                   " of 6 faces"};
+                   " of 6 faces");
     }
     empty_reads = r.samples == 0 && !r.end_of_data ? empty_reads + 1 : 0;
     if (empty_reads * kWaitMs >= 10000)
-      return Error{std::string(source.name()) +
+      return Status::failure(std::string(source.name()) +
                    ": no samples for 10 s: check the data-ready (INT) wiring and "
-                   "[device] keys (docs/board-setup.md); nothing was written"};
+                   "[device] keys (docs/board-setup.md); nothing was written");
     for (std::uint16_t i = 0;
          i < r.samples && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed;
          ++i) {
@@ -116,52 +116,52 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
     ended = r.end_of_data ||
             (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s);
   }
-  if (live.phase() == LivePhase::kFailed) return Error{live.result().message};
+  if (live.phase() == LivePhase::kFailed) return Status::failure(live.result().message());
   if (live.phase() != LivePhase::kDone) {
     const std::string why =
         (have_first && static_cast<double>(last_ns - first_ns) * 1e-9 > a.timeout_s)
             ? "did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) +
                   " s (--timeout-s)"
             : "ran out of samples";
-    return Error{"live calibration " + why + " with " + std::to_string(live.faces_done().size()) +
-                 " of 6 faces done: hold the sensor still on each face asked for"};
+    return Status::failure("live calibration " + why + " with " + std::to_string(live.faces_done().size()) +
+                 " of 6 faces done: hold the sensor still on each face asked for");
   }
-  return finish(a, live.result().value, sensor, "live");
+  return finish(a, live.result().value(), sensor, "live");
 }
 
 }  // namespace
 
 Result<CalibrateReport> calibrate_recording(const CalibrateRequest& a) {
   rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok) return Error{s.message};
-  if (auto s = reader.check_imu_not_empty(); !s.ok) return Error{s.message};
+  if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.check_imu_not_empty(); !s.ok()) return Status::failure(s.message());
   auto imu = reader.read_imu();
-  if (!imu.ok) return Error{imu.message};
-  auto r = calib::calibrate(imu.value, fit_options(a));
-  if (!r.ok) return Error{a.in + ": " + r.message};
+  if (!imu.ok()) return Status::failure(imu.message());
+  auto r = calib::calibrate(imu.value(), fit_options(a));
+  if (!r.ok()) return Status::failure(a.in + ": " + r.message());
   auto sensor = reader.get_meta("sensor_model");
-  return finish(a, r.value, sensor.ok ? sensor.value : "unknown", a.in);
+  return finish(a, r.value(), sensor.ok() ? sensor.value() : "unknown", a.in);
 }
 
 Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
   if (!a.config.empty() && !a.source.empty())
-    return Error{"calibrate --live: give --config or --source, not both"};
+    return Status::failure("calibrate --live: give --config or --source, not both");
   if (!a.source.empty()) {
     if (a.source.rfind("replay:", 0) != 0)
-      return Error{"--source " + a.source + ": expects replay:REC.db"};
+      return Status::failure("--source " + a.source + ": expects replay:REC.db");
     auto replay = open_replay_source(a.source.substr(7), 1000.0, false);  // as fast as it reads
-    if (!replay.ok()) return Error{"--source " + a.source + ": " + replay.error()};
+    if (!replay.ok()) return Status::failure("--source " + a.source + ": " + replay.message());
     return live_source(a, *replay.value().source, replay.value().sensor_model);
   }
   if (a.config.empty()) return live_simulated(a);
   auto cfg = load_config(a.config);
-  if (!cfg.ok()) return Error{cfg.error()};
+  if (!cfg.ok()) return Status::failure(cfg.message());
   if (!cfg.value().has_device)
-    return Error{a.config +
+    return Status::failure(a.config +
                  ": no [device] table: calibrate --live reads the board's sensor "
-                 "(configs/device-icm42688.toml); without --config a simulated person is used"};
+                 "(configs/device-icm42688.toml); without --config a simulated person is used");
   auto opened = open_device_source(cfg.value().device);
-  if (!opened.ok()) return Error{a.config + ": [device]: " + opened.error()};
+  if (!opened.ok()) return Status::failure(a.config + ": [device]: " + opened.message());
   return live_source(a, *opened.value(), opened.value()->name());
 }
 

@@ -33,71 +33,71 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   AppConfig cfg = a.config;
   if (a.no_smoother) cfg.smoother.enabled = false;
   rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok) return Error{s.message};
-  if (auto s = reader.check_imu_not_empty(); !s.ok) return Error{s.message};
+  if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.check_imu_not_empty(); !s.ok()) return Status::failure(s.message());
   if (static_cast<int>(a.calibration_from_truth) + static_cast<int>(a.calibrate) +
           static_cast<int>(!a.calibration.empty()) >
       1)
-    return Error{"use one of --calibration FILE, --calibrate and --calibration-from-truth"};
+    return Status::failure("use one of --calibration FILE, --calibrate and --calibration-from-truth");
   if (a.original_derivation && (a.calibration_from_truth || a.calibrate || !a.calibration.empty()))
-    return Error{
+    return Status::failure(
         "--original-derivation is the seed's filter without calibration: it cannot be combined "
         "with "
-        "--calibration, --calibrate or --calibration-from-truth"};
+        "--calibration, --calibrate or --calibration-from-truth");
   if (a.original_derivation) apply_original_derivation(cfg);
   std::optional<CalibrationRecord> calibration;
   if (!a.calibration.empty()) {
     auto c = load_calibration(a.calibration);
-    if (!c.ok()) return Error{c.error()};
+    if (!c.ok()) return Status::failure(c.message());
     calibration = c.value();
   }
   if (a.calibration_from_truth) {
     auto errors = reader.true_sensor_errors();
-    if (!errors.ok)
-      return Error{errors.message + " (--calibration-from-truth needs a simulated recording)"};
-    apply_known_sensor_errors(errors.value, cfg.filter);
+    if (!errors.ok())
+      return Status::failure(errors.message() + " (--calibration-from-truth needs a simulated recording)");
+    apply_known_sensor_errors(errors.value(), cfg.filter);
   }
   auto imu = reader.read_imu();
-  if (!imu.ok) return Error{imu.message};
+  if (!imu.ok()) return Status::failure(imu.message());
   std::vector<bool> rest_labels;
   if (a.rest_from_truth) {
     auto truth = reader.read_truth();
-    if (!truth.ok) return Error{truth.message};
-    if (truth.value.size() != imu.value.size())
-      return Error{a.in + ": --rest-from-truth needs one truth row per imu sample (found " +
-                   std::to_string(truth.value.size()) + " truth rows, " +
-                   std::to_string(imu.value.size()) +
+    if (!truth.ok()) return Status::failure(truth.message());
+    if (truth.value().size() != imu.value().size())
+      return Status::failure(a.in + ": --rest-from-truth needs one truth row per imu sample (found " +
+                   std::to_string(truth.value().size()) + " truth rows, " +
+                   std::to_string(imu.value().size()) +
                    " imu samples): use a simulated recording or an import with labels (jumptrack "
-                   "import pyshoe|broad)"};
-    for (std::size_t k = 0; k < imu.value.size(); ++k) {
-      if (truth.value[k].time_ns != imu.value[k].time_ns)
-        return Error{a.in + ": --rest-from-truth: truth row " + std::to_string(k) + " is at " +
-                     std::to_string(truth.value[k].time_ns) + " ns, imu sample at " +
-                     std::to_string(imu.value[k].time_ns) +
-                     " ns: the truth must be sampled with the imu"};
-      rest_labels.push_back(truth.value[k].at_rest);
+                   "import pyshoe|broad)");
+    for (std::size_t k = 0; k < imu.value().size(); ++k) {
+      if (truth.value()[k].time_ns != imu.value()[k].time_ns)
+        return Status::failure(a.in + ": --rest-from-truth: truth row " + std::to_string(k) + " is at " +
+                     std::to_string(truth.value()[k].time_ns) + " ns, imu sample at " +
+                     std::to_string(imu.value()[k].time_ns) +
+                     " ns: the truth must be sampled with the imu");
+      rest_labels.push_back(truth.value()[k].at_rest);
     }
   }
   if (a.calibrate) {  // pass 1: calibrate from the recording's own rests
     calib::CalibrationOptions co;
     co.gravity_mps2 = cfg.filter.gravity_mps2;
-    auto r = calib::calibrate(imu.value, co);
-    if (!r.ok) return Error{"--calibrate: " + a.in + ": " + r.message};
+    auto r = calib::calibrate(imu.value(), co);
+    if (!r.ok()) return Status::failure("--calibrate: " + a.in + ": " + r.message());
     auto sensor = reader.get_meta("sensor_model");
-    calibration = make_record(r.value, sensor.ok ? sensor.value : "unknown", a.in);
+    calibration = make_record(r.value(), sensor.ok() ? sensor.value() : "unknown", a.in);
     if (a.note) {
       char line[512];
       std::snprintf(line, sizeof line,
-                    "calibrated from %d static poses of %s: residual RMS %.5f m/s^2", r.value.poses,
-                    a.in.c_str(), r.value.residual_rms_mps2);
+                    "calibrated from %d static poses of %s: residual RMS %.5f m/s^2", r.value().poses,
+                    a.in.c_str(), r.value().residual_rms_mps2);
       a.note(line);
     }
   }
   if (calibration) {
     apply_calibration(*calibration, cfg.filter, cfg.init);
-    correct_samples(calibration->errors, imu.value);
+    correct_samples(calibration->errors, imu.value());
     double t_c = 0.0;
-    if (a.warning && calibration->has_temperature && mean_temperature(imu.value, t_c) &&
+    if (a.warning && calibration->has_temperature && mean_temperature(imu.value(), t_c) &&
         std::abs(t_c - calibration->temperature_c) > a.max_temperature_diff_c) {
       char line[1024];
       std::snprintf(line, sizeof line,
@@ -110,8 +110,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   }
 
   rec::RecordingWriter w;
-  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok) return Error{s.message};
-  if (auto s = w.copy_from(reader); !s.ok) return Error{s.message};
+  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok()) return Status::failure(s.message());
+  if (auto s = w.copy_from(reader); !s.ok()) return Status::failure(s.message());
   for (const rec::Status& s :
        {w.set_meta("filter_config_toml", to_toml(cfg)),
         w.set_meta("filter_software_version", software_version()),
@@ -121,7 +121,7 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
                                                                   : "none"),
         w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
         w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")}) {
-    if (!s.ok) return Error{s.message};
+    if (!s.ok()) return Status::failure(s.message());
   }
 
   std::size_t done = 0;
@@ -131,25 +131,25 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   FilterReport report;
   report.out = a.out;
   report.summary = pipeline.run(
-      imu.value,
+      imu.value(),
       [&](const rec::EstimateRow& row) {
-        if (write_status.ok) write_status = w.add_estimate(row);
-        if (a.progress && (++done % 50000) == 0) a.progress(done, imu.value.size());
+        if (write_status.ok()) write_status = w.add_estimate(row);
+        if (a.progress && (++done % 50000) == 0) a.progress(done, imu.value().size());
       },
       [&](const PipelineEvent& e) {
-        if (write_status.ok) write_status = w.add_event(e.time_ns, e.kind, e.text);
+        if (write_status.ok()) write_status = w.add_event(e.time_ns, e.kind, e.text);
       },
       [&](const SmoothedSegment& seg) {
         if (seg.smoothed)
           for (const auto& row : seg.rows)
-            if (write_status.ok) write_status = w.add_smoothed(row, seg.id);
-        if (write_status.ok) write_status = w.add_segment(seg.summary);
+            if (write_status.ok()) write_status = w.add_smoothed(row, seg.id);
+        if (write_status.ok()) write_status = w.add_segment(seg.summary);
       });
-  if (!write_status.ok) {
+  if (!write_status.ok()) {
     (void)w.close();
-    return Error{write_status.message};
+    return Status::failure(write_status.message());
   }
-  if (auto s = w.close(); !s.ok) return Error{s.message};
+  if (auto s = w.close(); !s.ok()) return Status::failure(s.message());
   return report;
 }
 

@@ -12,35 +12,35 @@ namespace jt::app {
 
 Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
   auto format = rec::parse_import_format(a.format);
-  if (!format.ok) return Error{format.message};
+  if (!format.ok()) return Status::failure(format.message());
   rec::ImportOptions o;
   o.pyshoe_rest_label = a.rest_label;
-  if (format.value != rec::ImportFormat::kCsv &&
+  if (format.value() != rec::ImportFormat::kCsv &&
       (!a.columns.empty() || a.accel_scale || a.rate_scale))
-    return Error{"--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only"};
+    return Status::failure("--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only");
   for (const auto& kv : a.columns) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
-      return Error{
+      return Status::failure(
           "--column '" + kv +
-          "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)"};
+          "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)");
     o.csv_column_map.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
   }
   if (a.accel_scale) o.csv_accel_scale = *a.accel_scale;
   if (a.rate_scale) o.csv_rate_scale = *a.rate_scale;
-  auto data = rec::parse_import(format.value, a.inputs, o);
-  if (!data.ok) return Error{data.message};
+  auto data = rec::parse_import(format.value(), a.inputs, o);
+  if (!data.ok()) return Status::failure(data.message());
   for (const auto& kv : a.meta) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
-      return Error{"--meta '" + kv + "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P"};
+      return Status::failure("--meta '" + kv + "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P");
     const std::string key = kv.substr(0, eq);
     if (key == rec::meta_key::kFormatVersion)
-      return Error{"--meta format_version: managed by the writer, cannot be set"};
-    rec::set_import_meta(data.value, key, kv.substr(eq + 1));
+      return Status::failure("--meta format_version: managed by the writer, cannot be set");
+    rec::set_import_meta(data.value(), key, kv.substr(eq + 1));
   }
-  if (auto s = rec::write_import(data.value, a.out, a.overwrite); !s.ok) return Error{s.message};
-  return rec::summarize_import(data.value);
+  if (auto s = rec::write_import(data.value(), a.out, a.overwrite); !s.ok()) return Status::failure(s.message());
+  return rec::summarize_import(data.value());
 }
 
 Result<std::vector<std::string>> export_recording(const std::string& in, const std::string& dir,
@@ -48,31 +48,31 @@ Result<std::vector<std::string>> export_recording(const std::string& in, const s
   rec::CsvOptions o;
   o.overwrite = overwrite;
   auto r = rec::export_csv(in, dir, o);
-  if (!r.ok) return Error{r.message};
-  return r.value;
+  if (!r.ok()) return Status::failure(r.message());
+  return r.value();
 }
 
 Result<SegmentsReport> segments_of_recording(const std::string& in) {
   rec::RecordingReader reader;
-  if (auto s = reader.open(in); !s.ok) return Error{s.message};
+  if (auto s = reader.open(in); !s.ok()) return Status::failure(s.message());
   if (!reader.has_table(rec::Table::kSegment)) {
-    return Error{in + " has format_version " + std::to_string(reader.format_version()) +
-                 ", which has no segment table: run `jumptrack filter` on it again to make one"};
+    return Status::failure(in + " has format_version " + std::to_string(reader.format_version()) +
+                 ", which has no segment table: run `jumptrack filter` on it again to make one");
   }
   auto estimates = reader.count_rows(rec::Table::kEstimate);
-  if (!estimates.ok) return Error{estimates.message};
-  if (estimates.value == 0)
-    return Error{in + " has no estimates: run `jumptrack filter " + in + " -o OUT.db` first"};
+  if (!estimates.ok()) return Status::failure(estimates.message());
+  if (estimates.value() == 0)
+    return Status::failure(in + " has no estimates: run `jumptrack filter " + in + " -o OUT.db` first");
   SegmentsReport report;
   auto segments = reader.read_segments();
-  if (!segments.ok) return Error{segments.message};
-  report.segments = std::move(segments.value);
+  if (!segments.ok()) return Status::failure(segments.message());
+  report.segments = std::move(segments.value());
   if (auto s = reader.for_each_imu([&](const jt::ImuSample& x) {
         report.t0_ns = x.time_ns;
         return false;
       });
-      !s.ok)
-    return Error{s.message};
+      !s.ok())
+    return Status::failure(s.message());
   return report;
 }
 

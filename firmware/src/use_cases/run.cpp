@@ -40,21 +40,21 @@ rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
   std::int64_t first_ns = 0, last_ns = -1;
   {
     rec::RecordingReader reader;
-    if (auto s = reader.open(path); !s.ok) return s;
+    if (auto s = reader.open(path); !s.ok()) return s;
     auto imu = reader.read_imu();
-    if (!imu.ok) return imu;
-    if (imu.value.empty()) return rec::Status{};
-    first_ns = imu.value.front().time_ns;
-    last_ns = imu.value.back().time_ns;
+    if (!imu.ok()) return imu;
+    if (imu.value().empty()) return rec::Status{};
+    first_ns = imu.value().front().time_ns;
+    last_ns = imu.value().back().time_ns;
   }
   rec::RecordingWriter w;
   rec::WriterOptions o;
   o.mode = rec::OpenMode::kAppend;
-  if (auto s = w.open(path, o); !s.ok) return s;
-  if (auto s = w.set_true_sensor_errors(sim.errors); !s.ok) return s;
+  if (auto s = w.open(path, o); !s.ok()) return s;
+  if (auto s = w.set_true_sensor_errors(sim.errors); !s.ok()) return s;
   for (const auto& t : sim.truth) {
     if (t.time_ns < first_ns || t.time_ns > last_ns) continue;
-    if (auto s = w.add_truth(t); !s.ok) return s;
+    if (auto s = w.add_truth(t); !s.ok()) return s;
   }
   return w.close();
 }
@@ -64,14 +64,14 @@ rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
 Result<RunReport> run_device(const RunRequest& a) {
   AppConfig c = a.config;
   if (a.source.empty() && !c.has_device)
-    return Error{
+    return Status::failure(
         "nothing to read: give --config device.toml with a [device] table "
         "(configs/device-icm42688.toml), "
-        "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db"};
+        "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db");
   const bool is_sim = a.source.rfind("sim:", 0) == 0, is_replay = a.source.rfind("replay:", 0) == 0;
   if (!a.source.empty() && !is_sim && !is_replay)
-    return Error{"--source " + a.source +
-                 ": expects sim:cube, sim:jump, sim:static or replay:REC.db"};
+    return Status::failure("--source " + a.source +
+                 ": expects sim:cube, sim:jump, sim:static or replay:REC.db");
 
   // The source, before any file is created: a bad configuration loses nothing.
   std::unique_ptr<hal::ImuSource> source;
@@ -82,7 +82,7 @@ Result<RunReport> run_device(const RunRequest& a) {
     // the real driver: the code path of the board, without the board.
     motion = a.source.substr(4);
     if (motion != "cube" && motion != "jump" && motion != "static")
-      return Error{"--source " + a.source + ": expects sim:cube, sim:jump or sim:static"};
+      return Status::failure("--source " + a.source + ": expects sim:cube, sim:jump or sim:static");
     sim::EmulatedChipOptions eo;
     eo.sim = sim_options_for_run(c, motion, a.duration_s);
     if (c.sim.sensor == "icm42688") {
@@ -90,28 +90,28 @@ Result<RunReport> run_device(const RunRequest& a) {
     } else if (c.sim.sensor == "mpu6050") {
       eo.device.chip = hal::ChipKind::kMpu6050;
     } else {
-      return Error{"--source " + a.source + ": sim.sensor = '" + c.sim.sensor +
-                   "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\""};
+      return Status::failure("--source " + a.source + ": sim.sensor = '" + c.sim.sensor +
+                   "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\"");
     }
     eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
     eo.real_time = !a.as_fast_as_possible;
     auto created = sim::EmulatedChipSource::create(eo);
-    if (!created.ok) return Error{"--source " + a.source + ": " + created.message};
-    emulated = created.value.get();
-    source = std::move(created.value);
+    if (!created.ok()) return Status::failure("--source " + a.source + ": " + created.message());
+    emulated = created.value().get();
+    source = std::move(created.value());
     sensor_model = c.sim.sensor;
     if (a.as_fast_as_possible)
       c.run.realtime = false;  // SCHED_FIFO on a busy loop would starve the host
   } else if (is_replay) {
     // A recording's imu table through the same loop, paced by its own time stamps.
     auto replay = open_replay_source(a.source.substr(7), c.sim.rate_hz, !a.as_fast_as_possible);
-    if (!replay.ok()) return Error{"--source " + a.source + ": " + replay.error()};
+    if (!replay.ok()) return Status::failure("--source " + a.source + ": " + replay.message());
     sensor_model = replay.value().sensor_model;
     source = std::move(replay.value().source);
     if (a.as_fast_as_possible) c.run.realtime = false;
   } else {
     auto opened = open_device_source(c.device);
-    if (!opened.ok()) return Error{c.source_path + ": [device]: " + opened.error()};
+    if (!opened.ok()) return Status::failure(c.source_path + ": [device]: " + opened.message());
     source = std::move(opened.value());
     sensor_model = source->name();
   }
@@ -125,7 +125,7 @@ Result<RunReport> run_device(const RunRequest& a) {
     if (path.front() != '/' && slash != std::string::npos)
       path = c.source_path.substr(0, slash + 1) + path;
     auto cal = load_calibration(path);
-    if (!cal.ok()) return Error{c.source_path + ": key 'run.calibration': " + cal.error()};
+    if (!cal.ok()) return Status::failure(c.source_path + ": key 'run.calibration': " + cal.message());
     apply_calibration(cal.value(), c.filter, c.init);
     if (needs_sample_correction(cal.value().errors)) {
       calibrated = std::make_unique<CalibratedSource>(*source, cal.value().errors);
@@ -152,16 +152,16 @@ Result<RunReport> run_device(const RunRequest& a) {
     const std::string dir = c.log.dir;
     path_for_part = [dir, id, counter](int part) { return run_name(dir, id, counter + part); };
   } else {
-    return Error{
+    return Status::failure(
         "no output: give -o RUN.db, or set log.dir (names run-<bootid>-<counter>.db) or log.path "
         "in the "
-        "configuration"};
+        "configuration");
   }
   first = path_for_part(0);
   if (exists(first))
-    return Error{first +
-                 " exists: recordings are never overwritten; choose another -o or remove it"};
-  if (auto s = check_free_space(first, c.log.min_free_mb); !s.ok()) return Error{s.error()};
+    return Status::failure(first +
+                 " exists: recordings are never overwritten; choose another -o or remove it");
+  if (auto s = check_free_space(first, c.log.min_free_mb); !s.ok()) return Status::failure(s.message());
 
   if (a.before_loop) a.before_loop();
 
@@ -187,15 +187,15 @@ Result<RunReport> run_device(const RunRequest& a) {
           w.set_meta(rec::meta_key::kConfigToml, toml),
           w.set_meta(rec::meta_key::kSoftwareVersion, software_version()),
           w.set_meta("run_boot_id", id), w.set_meta("sim_motion", sim ? motion : std::string())})
-      if (!s.ok) return s;
+      if (!s.ok()) return s;
     return rec::Status{};
   };
   const RunResult r = run_loop(input, o);
-  if (r.exit_code != 0) return Error{r.error};
+  if (r.exit_code != 0) return Status::failure(r.error);
   if (emulated) {
     for (int part = 0; part < r.files; ++part) {
-      if (auto s = append_truth(path_for_part(part), emulated->simulation()); !s.ok)
-        return Error{s.message};
+      if (auto s = append_truth(path_for_part(part), emulated->simulation()); !s.ok())
+        return Status::failure(s.message());
     }
   }
   return RunReport{first, r};

@@ -41,36 +41,36 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
         *a.through_chip == "icm42688" ? hal::ChipKind::kIcm42688 : hal::ChipKind::kMpu6050;
     eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
     if (static_cast<double>(eo.device.odr_hz) != c.sim.rate_hz)
-      return Error{"--through-chip needs an integer --rate-hz the chip supports"};
+      return Status::failure("--through-chip needs an integer --rate-hz the chip supports");
     auto created = sim::EmulatedChipSource::create(eo);
-    if (!created.ok) return Error{created.message};
-    chip = std::move(created.value);
+    if (!created.ok()) return Status::failure(created.message());
+    chip = std::move(created.value());
     char line[256];
     if (hal::Status s = chip->start(); !s.ok())
-      return Error{hal::format_status(s, line, sizeof line)};
+      return Status::failure(hal::format_status(s, line, sizeof line));
     jt::ImuSample batch[128];
     for (;;) {
       hal::SourceRead got;
       const hal::Status s = chip->read(batch, 128, 0, got);
-      if (!s.ok()) return Error{hal::format_status(s, line, sizeof line)};
+      if (!s.ok()) return Status::failure(hal::format_status(s, line, sizeof line));
       chip_samples.insert(chip_samples.end(), batch, batch + got.samples);
       for (hal::SourceEvent e; chip->poll_event(e);) chip_events.push_back(e);
       if (got.end_of_data) break;
     }
-    result.value = chip->simulation();
+    result.value() = chip->simulation();
   } else {
     result = sim::simulate(o);
-    if (!result.ok) return Error{result.message};
+    if (!result.ok()) return Status::failure(result.message());
   }
-  const sim::SimResult& r = result.value;
+  const sim::SimResult& r = result.value();
   const std::vector<jt::ImuSample>& imu = chip ? chip_samples : r.imu;
 
   rec::RecordingWriter w;
-  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok) return Error{s.message};
+  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok()) return Status::failure(s.message());
   std::string error;  // the first failure; the file is closed either way
   auto check = [&error](const rec::Status& s) {
-    if (!s.ok && error.empty()) error = s.message;
-    return s.ok;
+    if (!s.ok() && error.empty()) error = s.message();
+    return s.ok();
   };
   bool ok = check(w.set_meta("source", chip ? "sim-through-chip" : "sim")) &&
             (!chip || check(w.set_meta("chip", chip->name()))) &&
@@ -97,7 +97,7 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
     ok = check(w.add_event(e.time_ns, hal::source_event_name(e.kind), text));
   }
   for (size_t i = 0; ok && i < r.truth.size(); ++i) ok = check(w.add_truth(r.truth[i]));
-  if (!check(w.close()) || !ok) return Error{error};
+  if (!check(w.close()) || !ok) return Status::failure(error);
   SimReport report;
   report.samples = imu.size();
   report.truth_rows = r.truth.size();

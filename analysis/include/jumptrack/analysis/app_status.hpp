@@ -1,33 +1,13 @@
-// Result type of the host-side application code: a value or a message that names the
-// problem and the fix. (core/ and hal/ return status codes instead.)
+// Status and Result of the host-side application code are jt::Status and jt::Result<T>
+// (core/result.hpp): on failure message() names the problem, where it is (file:line of a
+// configuration file) and the fix.
 #pragma once
 
-#include <optional>
-#include <string>
-#include <utility>
+#include "jumptrack/core/result.hpp"
 
 namespace jt::app {
 
-struct Error {
-  std::string message;
-};
-
-template <typename T> class Result {
- public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
-  Result(Error error) : error_(std::move(error.message)) {}  // NOLINT
-  bool ok() const { return value_.has_value(); }
-  const T& value() const { return *value_; }
-  T& value() { return *value_; }
-  const std::string& error() const { return error_; }
-
- private:
-  std::optional<T> value_;
-  std::string error_;
-};
-
-struct Unit {};
-using Status = Result<Unit>;
-inline Status ok_status() { return Unit{}; }
+using jt::Result;
+using jt::Status;
 
 }  // namespace jt::app

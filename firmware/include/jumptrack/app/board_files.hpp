@@ -26,7 +26,7 @@ int run_counter(const std::string& file_name);
 /// Free bytes for an unprivileged writer in the directory holding `path` (statvfs).
 Result<std::uint64_t> free_bytes(const std::string& path);
 /// Ok, or the refusal: "<dir>: only X MB free, below log.min_free_mb = Y MB: ...".
-Result<Unit> check_free_space(const std::string& path, double min_free_mb);
+Status check_free_space(const std::string& path, double min_free_mb);
 
 /// Opens the chip of a [device] table. Not built in this version: returns the error
 /// "chip sources are not built in this version" (wired up when the HAL branch is merged).

@@ -33,7 +33,7 @@ class EmulatorFaults {
     if (index == fail_at_ || (fail_from_ >= 0 && index >= fail_from_)) {
       return jt::hal::make_error(jt::hal::ErrorCode::kOs, op, fail_errno_, reg, device);
     }
-    return jt::hal::ok_status();
+    return jt::Status::success();
   }
 
   /// The chip raises its interrupt output (suppressed when stuck).

@@ -1,9 +1,11 @@
-#include "jumptrack/hal/status.hpp"
+// The formatter of jt::Status (core/result.hpp): the HAL's structured causes as one line
+// (docs/hal.md#error-messages) without heap, and message() for host code.
+#include "jumptrack/core/result.hpp"
 
 #include <cstdio>
 #include <cstring>
 
-namespace jt::hal {
+namespace jt {
 
 void copy_device_path(char (&dst)[kDevicePathMax], const char* path) {
   if (path == nullptr) path = "";
@@ -107,6 +109,9 @@ const char* format_status(const Status& s, char* out, std::size_t out_len) {
     case ErrorCode::kOk:
       std::snprintf(out, out_len, "ok");
       break;
+    case ErrorCode::kFailed:
+      std::snprintf(out, out_len, "%s", s.text.c_str());
+      break;
     case ErrorCode::kOs:
     case ErrorCode::kInvalidArgument:
       if (is_gpio(s.op)) {
@@ -163,4 +168,11 @@ const char* format_status(const Status& s, char* out, std::size_t out_len) {
   return out;
 }
 
-}  // namespace jt::hal
+std::string Status::message() const {
+  if (ok()) return std::string();
+  if (!text.empty()) return text;
+  char buf[512];  // longer than any cause's line (docs/hal.md#error-messages)
+  return format_status(*this, buf, sizeof buf);
+}
+
+}  // namespace jt
