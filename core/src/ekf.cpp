@@ -145,7 +145,7 @@ void Ekf::finish_update(unsigned& status) {
   }
   for (int i = kQuat.offset; i < kQuat.end(); ++i) P_(i, i) = std::max(P_(i, i), 0.0f);
 
-  // q <- q / |q|, P <- J P J^T with J = (I - qn qn^T) / |q| (errata item 7).
+  // q <- q / |q|, P <- J P J^T with J = (I - qn qn^T) / |q| (docs/filter.md#correction-7).
   const Vec4<float> q = x_.segment<4>(kQuat.offset);
   const float norm = q.norm();
   const Vec4<float> qn = q / norm;

@@ -81,7 +81,7 @@ app::CalibrateRequest request_of(const CalibrateArgs& a) {
   return r;
 }
 
-int print_report(const CalibrateArgs& a, const app::Result<app::CalibrateReport>& report) {
+int print_report(const CalibrateArgs& a, const jt::Result<app::CalibrateReport>& report) {
   if (!report.ok()) return fail(report.message());
   if (a.json) {
     std::printf("%s\n", app::calibration_to_json(report.value().record, report.value().result).c_str());

@@ -242,7 +242,7 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
                                    jt::kFlagSaturatedAccelZ);
   // An exact copy of the previous sample (same time, same values: a logging artefact, x-io's
   // short_walk has 205) is no new measurement. Fusing it again counts it twice, and with
-  // hard zero-velocity updates that drives P indefinite in float (errata item 9): on x-io the
+  // hard zero-velocity updates that drives P indefinite in float (docs/filter.md#correction-9): on x-io the
   // result then depended on rounding (0.06 to 2.3 m for a 0.25 % change of one noise value).
   const bool duplicate = k > 0 && same_sample(s, filter_prev_);
   filter_prev_ = s;

@@ -118,7 +118,7 @@ void ChipSource::detect_gaps(ImuSample* out, const ChipBatch& batch) {
     if (have_previous_) {
       const std::int64_t host_dt = x.time_ns - previous_time_ns_;
       if (batch.has_chip_time && previous_chip_time_valid_ && host_dt < kChipTimeWrap_ns / 2) {
-        // The chip's own clock (hal-facts §5): exact even when the host back-dating is off.
+        // The chip's own clock (docs/hal.md#real-time-facts): exact even when the host back-dating is off.
         const auto ticks = static_cast<std::uint16_t>(chip_time_[i] - previous_chip_time_);
         lost = lost_between(static_cast<std::int64_t>(ticks) * icm42688::kFifoTimestampResolution_ns,
                             period);
@@ -248,7 +248,7 @@ Status Icm42688Source::read_batch(std::int64_t edge_time_ns, ImuSample* out, std
   batch.invalid_samples = st.invalid_samples;
   batch.has_chip_time = true;
   if (st.overflow) {
-    // The lost-packet counter (hal-facts §2, 0x6C-0x6D) says how many the full FIFO refused.
+    // The lost-packet counter (docs/hal.md#register-facts, 0x6C-0x6D) says how many the full FIFO refused.
     std::uint16_t now = 0;
     s = chip_.read_lost_packets(now);
     if (!s.ok()) return s;
@@ -273,7 +273,7 @@ MpuSource::MpuSource(RegisterBus& bus, DataReady& data_ready, Delay& delay, cons
 
 Status MpuSource::driver_config(const DeviceConfig& c, Mpu6050Config& out) {
   out = Mpu6050Config{};
-  // rate = 1 kHz / (div + 1) with the filter on (hal-facts §2)
+  // rate = 1 kHz / (div + 1) with the filter on (docs/hal.md#register-facts)
   if (c.odr_hz < 4 || c.odr_hz > 1000 || 1000 % c.odr_hz != 0) {
     return unsupported(c.chip, c.path, "odr_hz must divide 1000 (1000, 500, 250, 200, 100, 50, ...)");
   }

@@ -63,7 +63,7 @@ Status GpiodDataReady::wait(std::int32_t timeout_ms, std::int64_t& edge_time_ns,
   timespec timeout{};
   timeout.tv_sec = static_cast<time_t>(timeout_ms / 1000);
   timeout.tv_nsec = static_cast<long>(timeout_ms % 1000) * 1000000L;
-  // The kernel keeps 16 events and its overflow is undetectable (hal-facts §5): edges only
+  // The kernel keeps 16 events and its overflow is undetectable (docs/hal.md#real-time-facts): edges only
   // pace the reads, losses are found from the FIFO. Queued edges are drained (zero timeout)
   // and the newest one's time is kept.
   const timespec no_wait{};

@@ -9,11 +9,11 @@ using namespace icm42688;
 
 namespace {
 // FIFO packets carry an s8 temperature: degC = raw / 2.07 + 25 (PX4
-// InvenSense_ICM42688P_registers.hpp; hal-facts gives only the 16-bit raw / 132.48 + 25).
+// InvenSense_ICM42688P_registers.hpp; docs/hal.md#register-facts gives only the 16-bit raw / 132.48 + 25).
 constexpr float kFifoTempLsbPerDegC = 2.07f;
 constexpr float kTempOffsetDegC = 25.0f;
-constexpr std::uint32_t kResetWait_us = 1000;   // hal-facts: wait 1 ms after soft reset
-constexpr std::uint32_t kPowerOnWait_us = 200;  // hal-facts: 200 us before the next write
+constexpr std::uint32_t kResetWait_us = 1000;   // docs/hal.md#register-facts: wait 1 ms after soft reset
+constexpr std::uint32_t kPowerOnWait_us = 200;  // docs/hal.md#register-facts: 200 us before the next write
 constexpr int kResetPolls = 3;
 
 std::int16_t be16(const std::uint8_t* p) {
@@ -111,7 +111,7 @@ Status Icm42688::configure(const Icm42688Config& c) {
   if (s.ok()) s = write_checked(kRegFifoConfig3, static_cast<std::uint8_t>((wm_bytes >> 8) & 0x0F));
   if (s.ok()) s = write_checked(kRegFifoConfig, kFifoConfigStream);
   if (s.ok()) {
-    // The default is active low (hal-facts §2): active high for a rising-edge request.
+    // The default is active low (docs/hal.md#register-facts): active high for a rising-edge request.
     const auto polarity = static_cast<std::uint8_t>(c.int_edge == EdgeKind::kRising ? kIntConfigActiveHigh : 0);
     s = write_checked(kRegIntConfig, static_cast<std::uint8_t>(kIntConfigPushPull | polarity));
   }

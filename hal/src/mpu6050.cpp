@@ -8,18 +8,18 @@ namespace jt::hal {
 using namespace mpu6050;
 
 namespace {
-constexpr std::uint32_t kResetWait_us = 100000;  // hal-facts: wait 100 ms after 0x80
-// 131 / 65.5 / 32.8 / 16.4 LSB/dps and 16384 / 8192 / 4096 / 2048 LSB/g (hal-facts, datasheet)
+constexpr std::uint32_t kResetWait_us = 100000;  // docs/hal.md#register-facts: wait 100 ms after 0x80
+// 131 / 65.5 / 32.8 / 16.4 LSB/dps and 16384 / 8192 / 4096 / 2048 LSB/g (docs/hal.md#register-facts, datasheet)
 constexpr float kGyroLsbPerDps[4] = {131.0f, 65.5f, 32.8f, 16.4f};
 
 std::int16_t be16(const std::uint8_t* p) {
   return static_cast<std::int16_t>(static_cast<std::uint16_t>((p[0] << 8) | p[1]));
 }
 
-// Temperature: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250), hal-facts §2.
+// Temperature: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250), docs/hal.md#register-facts.
 // ICM-20602: raw / 326.8 + 25 (Linux inv_mpu_iio.h INV_ICM20602_TEMP_SCALE / _OFFSET, not in
-// hal-facts). FIFO sizes: 1024 (PS-MPU-6000A), 512 (MPU-6500 / 9250 datasheets), 1008
-// (ICM-20602 datasheet): not in hal-facts. The ICM-20602 puts the temperature into the FIFO
+// docs/hal.md#register-facts). FIFO sizes: 1024 (PS-MPU-6000A), 512 (MPU-6500 / 9250 datasheets), 1008
+// (ICM-20602 datasheet): not in the register sources of docs/hal.md#register-facts. The ICM-20602 puts the temperature into the FIFO
 // with the accelerometer (Linux inv_mpu_ring.c, 14-byte packets).
 constexpr MpuVariant kVariants[] = {
     {ChipKind::kMpu6050, "MPU-6050", 0x68, false, 340.0f, 36.53f, 1024, 12},

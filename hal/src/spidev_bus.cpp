@@ -10,7 +10,7 @@
 namespace jt::hal {
 
 namespace {
-// spi_ioc_transfer holds buffers as __u64 (hal-facts §3): go through uintptr_t so the
+// spi_ioc_transfer holds buffers as __u64 (docs/hal.md#linux-bus-apis): go through uintptr_t so the
 // 32-bit armhf build does not narrow.
 __u64 buf_ptr(const void* p) { return static_cast<__u64>(reinterpret_cast<std::uintptr_t>(p)); }
 }  // namespace

@@ -8,7 +8,7 @@
 namespace jt::sim {
 
 namespace {
-// Bank-0 addresses (hal-facts §2).
+// Bank-0 addresses (docs/hal.md#register-facts).
 constexpr std::uint8_t kDeviceConfig = 0x11, kFifoConfig = 0x16, kIntStatus = 0x2D,
                        kFifoCountH = 0x2E, kFifoCountL = 0x2F, kFifoData = 0x30,
                        kSignalPathReset = 0x4B, kPwrMgmt0 = 0x4E, kGyroConfig0 = 0x4F,
@@ -42,7 +42,7 @@ void Icm42688Emulator::reset_registers() {
 }
 
 std::uint32_t Icm42688Emulator::period_us() const {
-  // ODR codes (hal-facts §2: 6 = 1 kHz; the others from Linux inv_icm42600.h)
+  // ODR codes (docs/hal.md#register-facts: 6 = 1 kHz; the others from Linux inv_icm42600.h)
   switch (regs_[kAccelConfig0] & 0x0F) {
     case 5: return 500;
     case 6: return 1000;

@@ -20,7 +20,7 @@ std::uint16_t quantise(double value, double lsb_per_unit) {
 
 Mpu6050Emulator::Mpu6050Emulator(std::string device, MpuModel model)
     : device_(std::move(device)), model_(model) {
-  switch (model) {  // hal-facts §2 ids; FIFO sizes from the datasheets
+  switch (model) {  // docs/hal.md#register-facts ids; FIFO sizes from the datasheets
     case MpuModel::kMpu6050: who_am_i_ = 0x68; fifo_capacity_ = 1024; break;
     case MpuModel::kMpu6500: who_am_i_ = 0x70; fifo_capacity_ = 512; break;
     case MpuModel::kMpu9250: who_am_i_ = 0x71; fifo_capacity_ = 512; break;
@@ -99,7 +99,7 @@ void Mpu6050Emulator::push_sample(const double accel_sensor_mps2[3],
                                   const double rate_sensor_radps[3], double temperature_c) {
   const bool running = (regs_[kPwrMgmt1] & 0x40) == 0;
   if (!running) return;
-  // TEMP_OUT: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250), hal-facts §2;
+  // TEMP_OUT: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250), docs/hal.md#register-facts;
   // raw / 326.8 + 25 (ICM-20602, Linux inv_mpu_iio.h).
   double temp_lsb = 340.0, temp_offset = 36.53;
   if (model_ == MpuModel::kMpu6500 || model_ == MpuModel::kMpu9250) {

@@ -36,8 +36,6 @@ MOVES = [
     ("recording/src/import_broad.cpp", "datasets/broad/import_broad.cpp"),
     ("recording/src/import_imutk.cpp", "datasets/imutk/import_imutk.cpp"),
     ("firmware/src/main.cpp", "firmware/cli/main.cpp"),
-    # app::Result until the one result type (core/result.hpp) replaces it: analysis uses it too
-    ("firmware/include/jumptrack/app/status.hpp", "analysis/include/jumptrack/analysis/app_status.hpp"),
     # the one JSON writer: eval (analysis) and the dataset metrics use it as well as firmware
     ("firmware/include/jumptrack/app/json.hpp", "analysis/include/jumptrack/analysis/json.hpp"),
     ("firmware/src/json.cpp", "analysis/src/json.cpp"),
@@ -67,6 +65,7 @@ def include_map():
                 new_inc = new[len(prefix):]
         if old.endswith(".hpp") and "/include/" in old:
             m[old_inc] = new_inc
+    m["jumptrack/app/status.hpp"] = "jumptrack/core/result.hpp"  # the one result type
     m["cli/commands.hpp"] = "commands.hpp"  # firmware/cli/ includes its own header directly
     return m
 

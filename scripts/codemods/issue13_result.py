@@ -32,9 +32,9 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CORE_RESULT = "core/include/jumptrack/core/result.hpp"
 HAL_STATUS = "hal/include/jumptrack/hal/status.hpp"
-APP_STATUS = "analysis/include/jumptrack/analysis/app_status.hpp"
+APP_STATUS = "firmware/include/jumptrack/app/status.hpp"  # removed after the replay: core/result.hpp
 # where --from (made before the layout move) has a file that moved since
-FROM_PATH = {APP_STATUS: "firmware/include/jumptrack/app/status.hpp"}
+FROM_PATH = {}
 # (file, old text, marked text)
 MARKERS = [
     (CORE_RESULT, "  bool ok = true;", '  [[deprecated("jtcodemod")]] bool ok = true;'),

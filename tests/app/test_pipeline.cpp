@@ -77,7 +77,7 @@ TEST(Pipeline, CalibratedCubeTracksTruth) {
 
 TEST(Pipeline, UncalibratedSeedSetupDoesNotConverge) {
   // The seed's negative result: from x0/P0 without calibration the sensor errors are not
-  // recovered and position drifts (errata, "The seed's negative result").
+  // recovered and position drifts (docs/filter.md#numerics-of-the-float-filter).
   Run run = simulate_and_filter("cube", false);
   auto r = evaluate(run.sim.truth, run.estimates, run.sim.errors, Alignment::kFirst);
   CHECK(r.ok());

@@ -1,5 +1,5 @@
 // The float EKF against the double reference, its numerical safeguards, and the
-// filter-behaviour items of the errata (7, 9, 10, 11).
+// filter-behaviour corrections of docs/filter.md (#correction-7, 9, 10, 11).
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -63,7 +63,7 @@ Comparison compare_with_reference(const std::vector<test::MotionSample>& motion,
 
 // calibrated = the filter starts from the true sensor errors with 1 % of the seed's P0 for
 // them, as it runs after calibration. Uncalibrated, position is ill-conditioned (biases and
-// scales unobservable from one pose, errata "negative result"): float and double then drift
+// scales unobservable from one pose, docs/filter.md#numerics-of-the-float-filter): float and double then drift
 // apart by millimetres in position while still agreeing in attitude.
 void check_comparison(double duration_s, bool calibrated, double max_att_deg, double max_pos_m,
                       double accel_time_constant_s = 0.0, double vel_walk_mps_per_sqrts = 0.0) {
@@ -273,7 +273,7 @@ TEST_GROUP(EkfLong){};
 TEST(EkfLong, SixtySecondsAgreeEveryStep) { check_comparison(60.0, true, 0.01, 1e-3); }
 
 // Ten minutes at 1 kHz, zero-velocity fusion half of the time: P symmetric and PSD to float
-// precision, nothing NaN, |q| = 1 (errata items 7 and 9).
+// precision, nothing NaN, |q| = 1 (docs/filter.md#correction-7, #correction-9).
 TEST(EkfLong, TenMinutesStayConsistent) {
   test::MotionOptions o;
   o.duration_s = 600.0;
@@ -422,7 +422,7 @@ TEST(EkfSafeguards, AllocationAccountantSeesAllocations) {
   CHECK(report.contains("has not noticed") == false);
 }
 
-// Errata item 9: hard pseudo-measurements with duplicate timestamps (dt = 0) keep P PSD.
+// docs/filter.md#correction-9: hard pseudo-measurements with duplicate timestamps (dt = 0) keep P PSD.
 TEST(EkfSafeguards, Item9_HardZeroVelocityAtDuplicateTimestamps) {
   FilterParams p;
   p.measurement.zero_velocity_mps = 1e-9;  // the seed's value, not representable in float
@@ -439,7 +439,7 @@ TEST(EkfSafeguards, Item9_HardZeroVelocityAtDuplicateTimestamps) {
   CHECK(ekf.counters().inflated_updates > 0);
 }
 
-// Errata item 10: each part of h3 is switchable: v = 0 alone leaves w unconstrained.
+// docs/filter.md#correction-10: each part of h3 is switchable: v = 0 alone leaves w unconstrained.
 TEST(EkfSafeguards, Item10_ZeroVelocityPartsSwitchable) {
   FilterParams p;
   p.measurement.fuse_zero_rate = false;
@@ -462,7 +462,7 @@ TEST(EkfSafeguards, Item10_ZeroVelocityPartsSwitchable) {
   CHECK(std::abs(ekf.x()(kRate.offset)) < 1e-3f);
 }
 
-// Errata item 11: huge process noise makes the gyro update ill-conditioned in float; the
+// docs/filter.md#correction-11: huge process noise makes the gyro update ill-conditioned in float; the
 // ratio is bounded by inflating R, counted, and the filter stays finite with no negative
 // variance.
 TEST(EkfSafeguards, Item11_ConditioningRatioBounded) {
@@ -483,7 +483,7 @@ TEST(EkfSafeguards, Item11_ConditioningRatioBounded) {
   CHECK(attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), motion.back().quat) < 2.0);
 }
 
-// Errata item 7: after every fusion |q| = 1 and the norm direction carries no variance.
+// docs/filter.md#correction-7: after every fusion |q| = 1 and the norm direction carries no variance.
 TEST(EkfSafeguards, Item7_QuaternionNormalisedAndProjected) {
   Ekf ekf;
   test::MotionOptions o;

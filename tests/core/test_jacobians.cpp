@@ -1,5 +1,5 @@
 // Every analytic Jacobian of the model against central finite differences in double, and one
-// test per item of ../shared/notes/seed-errata.md that is a property of the model itself.
+// test per item of docs/filter.md#corrections-to-the-seed that is a property of the model itself.
 
 #include <cmath>
 #include <functional>
@@ -186,7 +186,7 @@ TEST(Jacobians, AccelerometerAtIdentityAndRandomStates) {
   check_accel_jacobian(identity_state(), 1e-7);
   std::mt19937 rng(4);
   for (int trial = 0; trial < 20; ++trial) check_accel_jacobian(random_state(rng, 1.0), 1e-7);
-  // with a non-unit q: R_q is quadratic in q, the Jacobian must follow (errata item 7)
+  // with a non-unit q: R_q is quadratic in q, the Jacobian must follow (docs/filter.md#correction-7)
   SV x = random_state(rng, 1.0);
   x.segment<4>(kQuat.offset) *= 1.3;
   check_accel_jacobian(x, 1e-6);
@@ -206,7 +206,7 @@ TEST(Jacobians, GyroscopeAndZeroVelocity) {
 }
 
 TEST(Jacobians, FloatPropagationMatchesDoubleNearZeroRate) {
-  // the closed form cancels in float near |w| = 0 (errata item 2): the series keeps F12 exact
+  // the closed form cancels in float near |w| = 0 (docs/filter.md#correction-2): the series keeps F12 exact
   std::mt19937 rng(6);
   for (double w : {0.0, 1e-8, 1e-4, 1e-2, 1.0, 20.0}) {
     const SV x = random_state(rng, w);
@@ -220,12 +220,12 @@ TEST(Jacobians, FloatPropagationMatchesDoubleNearZeroRate) {
   }
 }
 
-// ---- one test per errata item (model properties; filter behaviour is in test_ekf.cpp) ----
+// ---- one test per correction of docs/filter.md#corrections-to-the-seed (model properties; filter behaviour is in test_ekf.cpp) ----
 
-TEST_GROUP(Errata){};
+TEST_GROUP(SeedCorrections){};
 
 // Item 1: the printed F12 = sin(|w|dt/2)/|w| Xi(q) is off by ~0.29 |w| dt; ours is exact.
-TEST(Errata, Item1_F12IncludesDerivativeOfTrigFactors) {
+TEST(SeedCorrections, Correction1_F12IncludesDerivativeOfTrigFactors) {
   std::mt19937 rng(11);
   const SV x = random_state(rng, 20.0);
   const double dt = 0.01;
@@ -239,12 +239,12 @@ TEST(Errata, Item1_F12IncludesDerivativeOfTrigFactors) {
   const double rel_printed = (printed - numeric_f12).norm() / numeric_f12.norm();
   const double rel_ours =
       (model::propagate_quat<double>(q, w, dt).J_q_w - numeric_f12).norm() / numeric_f12.norm();
-  CHECK(rel_printed > 0.02);  // ~6 % at 20 rad/s and 100 Hz per the errata
+  CHECK(rel_printed > 0.02);  // ~6 % at 20 rad/s and 100 Hz (docs/filter.md#correction-1)
   CHECK(rel_ours < 1e-7);
 }
 
 // Item 2: no division by |w|: f1 -> q, F11 -> I, F12 -> (dt/2) Xi(q) at w = 0.
-TEST(Errata, Item2_LimitsAtZeroRate) {
+TEST(SeedCorrections, Correction2_LimitsAtZeroRate) {
   const Vec4<double> q = Vec4<double>(0.3, -0.5, 0.7, 0.1).normalized();
   const auto p = model::propagate_quat<double>(q, Vec3<double>::Zero(), 0.01);
   DOUBLES_EQUAL(0.0, (p.q_next - q).norm(), 1e-15);
@@ -253,7 +253,7 @@ TEST(Errata, Item2_LimitsAtZeroRate) {
 }
 
 // Item 3: position rows of F21 hold dt^2/2 (not dt^2) in the acceleration columns.
-TEST(Errata, Item3_F21HalfDtSquared) {
+TEST(SeedCorrections, Correction3_F21HalfDtSquared) {
   const double dt = 0.02;
   const auto F = model::J_f_x<double>(identity_state(), dt);
   for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(0.5 * dt * dt, F(kPos.offset + i, kAccel.offset + i), 1e-15);
@@ -261,7 +261,7 @@ TEST(Errata, Item3_F21HalfDtSquared) {
 
 // Item 4: H13 = diag(R_q(q)(g_vec + a_g)), gravity only on z; one update from P0 at rest
 // on z-up must not move s_x, s_y (unobservable), and must move s_z the right way.
-TEST(Errata, Item4_H13UsesGravityOnZOnly) {
+TEST(SeedCorrections, Correction4_H13UsesGravityOnZOnly) {
   SV x = identity_state();
   x.segment<3>(kAccel.offset) = Vec3<double>(0.4, -0.2, 0.3);
   const auto H = model::J_haccel_x<double>(x, kStandardGravity_mps2);
@@ -276,7 +276,7 @@ TEST(Errata, Item4_H13UsesGravityOnZOnly) {
 }
 
 // Item 5: R has 12 rows: 3 accelerometer, 3 gyroscope, 6 pseudo-measurement.
-TEST(Errata, Item5_MeasurementStackHasTwelveRows) {
+TEST(SeedCorrections, Correction5_MeasurementStackHasTwelveRows) {
   const SV x = identity_state();
   const int rows = static_cast<int>(model::h_accel<double>(x, kStandardGravity_mps2).size() +
                                     model::h_rate<double>(x).size() +
@@ -289,7 +289,7 @@ TEST(Errata, Item5_MeasurementStackHasTwelveRows) {
 }
 
 // Item 6: an axis pointing up reads +g, for every axis.
-TEST(Errata, Item6_UpAxisReadsPlusG) {
+TEST(SeedCorrections, Correction6_UpAxisReadsPlusG) {
   SV x = identity_state();
   DOUBLES_EQUAL(kStandardGravity_mps2, model::h_accel<double>(x, kStandardGravity_mps2)(2), 1e-12);
   // turn the sensor so that +x points up: rotate -90 deg about y (sensor x -> global z)
@@ -300,7 +300,7 @@ TEST(Errata, Item6_UpAxisReadsPlusG) {
 }
 
 // Item 7: h1(lambda q, s/lambda^2) = h1(q, s): a free |q| trades with s_a.
-TEST(Errata, Item7_QuaternionNormTradesWithScale) {
+TEST(SeedCorrections, Correction7_QuaternionNormTradesWithScale) {
   std::mt19937 rng(7);
   SV x = random_state(rng, 0.0);
   SV y = x;
@@ -311,7 +311,7 @@ TEST(Errata, Item7_QuaternionNormTradesWithScale) {
 }
 
 // Item 8: Q carries the q-w cross term (dt/2) sigma_w^2 Xi(q) and stays PSD of rank 3 on [q, w].
-TEST(Errata, Item8_ProcessNoiseCrossTerm) {
+TEST(SeedCorrections, Correction8_ProcessNoiseCrossTerm) {
   std::mt19937 rng(8);
   const SV x = random_state(rng, 1.0);
   const double dt = 0.01;

@@ -1,5 +1,5 @@
 // The seed's printed Jacobians (ModelVariant::kOriginalDerivation) against central finite
-// differences: they must differ exactly where ../shared/notes/seed-errata.md says (items 1, 3,
+// differences: they must differ exactly where docs/filter.md#corrections-to-the-seed says (items 1, 3,
 // 4) and nowhere else, while the corrected ones still match. Then the float Ekf in that variant
 // against the double reference, and the seed's item-4 symptom on one update from P0.
 
@@ -72,7 +72,7 @@ void check_error_pattern(const Eigen::MatrixXd& J, const Eigen::MatrixXd& J_fd, 
       if (should_differ && err > tol) ++wrong_as_expected;
       if (!should_differ && err > tol) {
         FAIL((std::string(what) + ": entry (" + std::to_string(i) + ", " + std::to_string(j) +
-              ") differs from finite differences by " + std::to_string(err) + " but the errata list no error there")
+              ") differs from finite differences by " + std::to_string(err) + " but docs/filter.md#corrections-to-the-seed lists no error there")
                  .c_str());
       }
     }
@@ -174,7 +174,7 @@ TEST(OriginalDerivation, PrintedAccelerometerJacobianWrongOnlyInH11AndH13) {
 // Item 4 in the float filter: one update from the seed's P0 at rest, +z up, with a true
 // s_z = 1.02 and b_a = (0.3, -0.2, 0): the corrected filter raises s_z and leaves s_x, s_y alone;
 // the printed one moves s_x, s_y and lowers s_z.
-TEST(OriginalDerivation, OneUpdateFromP0MovesScalesAsTheErrataSay) {
+TEST(OriginalDerivation, OneUpdateFromP0MovesScalesAsTheCorrectionsSay) {
   const Vec3<float> reading(0.3f, -0.2f, static_cast<float>(1.02 * kStandardGravity_mps2));
   FilterParams p;
   Ekf ours(p);

@@ -1,6 +1,6 @@
 // Test rigs: a register-level emulator fed one sample per emulated output period, its INT
 // output driving an EmulatedDataReady, and the real chip source on top. Sample k carries k in
-// accel x (k LSB at +-16 g, 2048 LSB/g per hal-facts §2), so a test can tell exactly which
+// accel x (k LSB at +-16 g, 2048 LSB/g per docs/hal.md#register-facts), so a test can tell exactly which
 // samples arrived and which were lost. Create rigs inside a TEST body (leak check per test).
 #pragma once
 

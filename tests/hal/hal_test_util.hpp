@@ -1,4 +1,4 @@
-// What every HAL test needs: the units of hal-facts §2, a Delay that costs no time, and a
+// What every HAL test needs: the units of docs/hal.md#register-facts, a Delay that costs no time, and a
 // Status as text for CHECK_TEXT messages.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The Linux buses through the fake OS seam: the exact spi_ioc_transfer / i2c_msg contents
-// (hal-facts §3), the setup ioctls, and errno / register / device path in failures.
+// (docs/hal.md#linux-bus-apis), the setup ioctls, and errno / register / device path in failures.
 #include <fcntl.h>
 
 #include <cerrno>

@@ -37,7 +37,7 @@ TEST_GROUP(HalIcm42688Source){};
 TEST(HalIcm42688Source, EveryTickArrivesAtItsTimeInWatermarkBatches) {
   std::unique_ptr<IcmRig> rig(make_icm_rig());
   CHECK_TRUE(rig->src->start().ok());
-  LONGS_EQUAL(0x04, rig->emu.reg(0x65));  // INT_SOURCE0: FIFO threshold to INT1 (hal-facts §2)
+  LONGS_EQUAL(0x04, rig->emu.reg(0x65));  // INT_SOURCE0: FIFO threshold to INT1 (docs/hal.md#register-facts)
   LONGS_EQUAL(0x03, rig->emu.reg(0x14));  // INT_CONFIG: push-pull, active high for rising
   STRCMP_EQUAL("ICM-42688-P on /dev/spidev0.0", rig->src->name());
   DOUBLES_EQUAL(1000.0, rig->src->nominal_rate_hz(), 1e-9);
@@ -242,7 +242,7 @@ TEST_GROUP(HalMpuSource){};
 TEST(HalMpuSource, PerSamplePulsesMakeWatermarkBatchesAtTruthTimes) {
   std::unique_ptr<MpuRig> rig(make_mpu_rig());
   CHECK_TRUE(rig->src->start().ok());
-  LONGS_EQUAL(0x01, rig->emu.reg(0x38));  // INT_ENABLE data ready (hal-facts §2)
+  LONGS_EQUAL(0x01, rig->emu.reg(0x38));  // INT_ENABLE data ready (docs/hal.md#register-facts)
   LONGS_EQUAL(0x00, rig->emu.reg(0x37));  // active high for a rising edge
   LONGS_EQUAL(0, rig->emu.reg(0x19));     // 1 kHz / (0 + 1)
   STRCMP_EQUAL("MPU-6050 on /dev/i2c-1", rig->src->name());

@@ -1,5 +1,5 @@
 // The ICM-42688-P driver against the host_sim register-level emulator: probe, reset,
-// configure (register values), FIFO parse and scale factors against hal-facts §2 (2048 LSB/g
+// configure (register values), FIFO parse and scale factors against docs/hal.md#register-facts (2048 LSB/g
 // at +-16 g, 16.384 LSB/dps at +-2000 dps, doubling per range step), temperature, back-dated
 // timestamps, overflow / bad header / invalid-sample detection, injected faults.
 #include <cerrno>
@@ -114,7 +114,7 @@ TEST(HalIcm42688Config, ResetWaitsAndClearsAsyncReset) {
   const int before = emu.resets();
   CHECK_TRUE(chip.reset().ok());
   LONGS_EQUAL(before + 1, emu.resets());
-  CHECK_TRUE(d.total_us >= 1000);       // hal-facts: wait 1 ms
+  CHECK_TRUE(d.total_us >= 1000);       // docs/hal.md#register-facts: wait 1 ms
   LONGS_EQUAL(0x00, emu.reg(0x64) & 0x10);  // INT_CONFIG1 ASYNC_RESET cleared
 }
 

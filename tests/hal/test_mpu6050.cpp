@@ -1,5 +1,5 @@
 // The MPU-6050 driver against the host_sim emulator: probe (WHO_AM_I 0x68), reset, configure
-// registers, FIFO parse and scale factors against hal-facts §2 (16384 LSB/g at +-2 g down to
+// registers, FIFO parse and scale factors against docs/hal.md#register-facts (16384 LSB/g at +-2 g down to
 // 2048 at +-16 g; 131 LSB/dps at +-250 dps down to 16.4 at +-2000 dps), overflow, faults; and
 // the probe over the real i2c-dev bus through the fake OS seam.
 #include <cerrno>
@@ -114,7 +114,7 @@ TEST(HalMpu6050, FifoParseAndScaleAtSmallestRanges) {
   DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[1].accel_sensor_mps2[2], 1e-5);
   LONGS_EQUAL(45000000, out[0].time_ns);
   LONGS_EQUAL(50000000, out[1].time_ns);
-  // TEMP_OUT once per batch: raw / 340 + 36.53 (hal-facts §2), 25 degC pushed
+  // TEMP_OUT once per batch: raw / 340 + 36.53 (docs/hal.md#register-facts), 25 degC pushed
   CHECK_TRUE(out[0].has_temperature);
   DOUBLES_EQUAL(25.0, out[0].temperature_c, 0.5 / 340.0 + 1e-5);
 }

@@ -1,5 +1,5 @@
 // The MPU-6050 family over the real buses through the fake OS seam: one WHO_AM_I table
-// (hal-facts §2: MPU6050 0x68, MPU6500 0x70, MPU9250 0x71, ICM-20602 0x12), the exact
+// (docs/hal.md#register-facts: MPU6050 0x68, MPU6500 0x70, MPU9250 0x71, ICM-20602 0x12), the exact
 // spi_ioc_transfer contents (read bit 0x80) for the SPI members and i2c_msg contents for the
 // MPU-6050's FIFO read, temperature formulas, and make_chip_source (bus / chip combinations,
 // open errors, data-ready selection).
@@ -113,7 +113,7 @@ TEST(HalMpuFamily, Mpu6500FifoReadOverSpiExactTransfers) {
   check_spi_read(os.spi[2], 0x74, 24);  // FIFO_R_W, two 12-byte packets
   check_spi_read(os.spi[3], 0x41, 2);   // TEMP_OUT
   LONGS_EQUAL(2, st.samples);
-  // Default configuration: +-16 g = 2048 LSB/g, +-2000 dps = 16.4 LSB/dps (hal-facts §2)
+  // Default configuration: +-16 g = 2048 LSB/g, +-2000 dps = 16.4 LSB/dps (docs/hal.md#register-facts)
   DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-4);
   DOUBLES_EQUAL(131.0 / 16.4 * jt::kPi / 180.0, out[1].rate_sensor_radps[2], 1e-6);
   DOUBLES_EQUAL(21.0, out[0].temperature_c, 1e-5);  // raw 0: raw / 333.87 + 21 (MPU-6500)
@@ -278,7 +278,7 @@ TEST(HalChipFactory, Icm42688OnI2cProbesThroughI2cRdwr) {
   Factory f;
   DeviceConfig c;
   c.bus = BusKind::kI2c;
-  c.i2c_address = 0x69;  // AD0 high (hal-facts §2)
+  c.i2c_address = 0x69;  // AD0 high (docs/hal.md#register-facts)
   set_text(c.path, "/dev/i2c-1");
   ImuSource* src = f.make(c);
   CHECK_TRUE(src != nullptr);

@@ -1,7 +1,7 @@
 // sim --through-chip: EmulatedChipSource (simulation -> register-level emulator -> real driver
 // and chip source) matches the direct simulation within quantisation. Bounds, per axis and
 // sample, at the default +-16 g / +-2000 dps:
-//   chip LSB: accel 1/2048 g = 4.788e-3 m/s^2 for both chips (hal-facts §2); gyro 1/16.384 dps
+//   chip LSB: accel 1/2048 g = 4.788e-3 m/s^2 for both chips (docs/hal.md#register-facts); gyro 1/16.384 dps
 //   (ICM-42688-P) or 1/16.4 dps (MPU-6050) = 1.0653e-3 / 1.0642e-3 rad/s;
 //   simulator LSB (docs/simulator.md): full scale / 2^15 = 1/2048 g and 1/16.384 dps.
 // Through-chip vs the unrounded feed: <= 0.5 chip LSB. Through-chip vs the direct (rounded)

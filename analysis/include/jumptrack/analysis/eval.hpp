@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/result.hpp"
 #include "jumptrack/core/truth.hpp"
 #include "jumptrack/recording/rows.hpp"
 

@@ -3,7 +3,7 @@
 // Per sample: predict(dt_s), then fuse_imu() (accelerometer h1 + gyroscope h2 as six scalar
 // updates at one linearisation point), and while at rest fuse_zero_velocity() (h3). Each
 // fusion call ends by normalising q and projecting P onto the unit-norm tangent space
-// (errata item 7). The structure of F and of the H rows is exploited; the plain dense
+// (docs/filter.md#correction-7). The structure of F and of the H rows is exploited; the plain dense
 // equations live in EkfReference, which the tests hold this class against.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The process and measurement model of the seed, with the corrections of
-// ../shared/notes/seed-errata.md. Templated on the scalar so the float filter, the double
+// docs/filter.md#corrections-to-the-seed. Templated on the scalar so the float filter, the double
 // reference and the finite-difference tests share one definition of the equations.
 // Jacobians are named J_<output>_<wrt>.
 #pragma once
@@ -35,7 +35,7 @@ template <typename T> T dsinc_kernel(T theta) {
 
 /// f1 and its Jacobians: exact integration of a constant sensor-frame rate over dt,
 ///   q+ = cos(|w|dt/2) q + sin(|w|dt/2)/|w| Xi(q) w.
-/// Written with sinc so that |w| -> 0 needs no division (errata item 2).
+/// Written with sinc so that |w| -> 0 needs no division (docs/filter.md#correction-2).
 template <typename T> struct QuatPropagation {
   Vec4<T> q_next;
   Mat4<T> J_q_q;   ///< F11 = dq+/dq
@@ -55,7 +55,7 @@ QuatPropagation<T> propagate_quat(const Vec4<T>& q, const Vec3<T>& w, T dt_s,
   out.q_next = c * q + k * xi_w;
   out.J_q_q = c * Mat4<T>::Identity() + k * omega_matrix(w);
   if (variant == ModelVariant::kOriginalDerivation) {
-    // Errata item 1, as printed: F12 = sin(|w|dt/2)/|w| Xi(q), the cos/sin factors taken as
+    // docs/filter.md#correction-1, as printed: F12 = sin(|w|dt/2)/|w| Xi(q), the cos/sin factors taken as
     // constants (kept with sinc, so w = 0 stays finite: item 2 is not part of the comparison).
     out.J_q_w = k * xi;
     return out;
@@ -79,7 +79,7 @@ template <typename T> struct SpecificForce {
 template <typename T>
 SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mps2,
                                 T gravity_mps2, ModelVariant variant = ModelVariant::kCorrected) {
-  // Errata item 6: gravity enters with +g on z, so an axis pointing up reads +g.
+  // docs/filter.md#correction-6: gravity enters with +g on z, so an axis pointing up reads +g.
   Vec3<T> u = accel_global_mps2;
   u(2) += gravity_mps2;
   const T w = q(0);
@@ -89,7 +89,7 @@ SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mp
   out.force_sensor = out.R_sensor_global * u;
   out.J_h_scale = out.force_sensor;
   if (variant == ModelVariant::kOriginalDerivation) {
-    // Errata item 4, as printed: H11 and H13 use (alpha, beta, gamma) = (a_x + g, a_y + g, a_z + g)
+    // docs/filter.md#correction-4, as printed: H11 and H13 use (alpha, beta, gamma) = (a_x + g, a_y + g, a_z + g)
     // with the seed's g_vec = [0, 0, -g]. Our h1 is the seed's with g -> -g (item 6), so the
     // printed vector is a_g - g (1, 1, 1): gravity on x and y, and the wrong sign on z.
     u = accel_global_mps2 - gravity_mps2 * Vec3<T>::Ones();
@@ -127,13 +127,13 @@ template <typename T, int kAttDim> struct TransitionBlocks {
   Eigen::Matrix<T, kAttDim, 3> G_att;
   Vec4<T> q_next;
   T dt_s;
-  T pos_accel;  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation (errata item 3)
+  T pos_accel;  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation (docs/filter.md#correction-3)
   T decay;      ///< accel_decay()
 };
 template <typename T> using StateTransition = TransitionBlocks<T, state::kQuat.size>;
 template <typename T> using TangentTransition = TransitionBlocks<T, tangent::kAtt.size>;
 
-/// The blocks of F for the full state at x: F11, F12 corrected (errata items 1-3) or as
+/// The blocks of F for the full state at x: F11, F12 corrected (docs/filter.md#correction-1, #correction-2, #correction-3) or as
 /// printed; G_att = (dt/2) Xi(q).
 template <typename T>
 StateTransition<T> state_transition(const StateVec<T>& x, T dt_s, ModelVariant variant,
@@ -267,7 +267,7 @@ template <typename T> VelocityNoise<T> velocity_noise(T q_vel, T dt_s) {
 }
 
 /// P += Q of the seed, by blocks: [att, w] driven by one rate noise through [G_att; I3] (the
-/// off-diagonal block is the cross term of errata item 8), [a, v, p] through
+/// off-diagonal block is the cross term of docs/filter.md#correction-8), [a, v, p] through
 /// [I; dt I; dt^2/2 I], biases and scale as random walks; with vel_walk, a noise on v.
 /// Each symmetric pair gets the same value, so a symmetric P stays exactly symmetric.
 template <typename L, typename T, int kAttDim, typename Mat>
@@ -340,7 +340,7 @@ void initial_state(const InitialState& init, StateVec<T>& x0, StateMat<T>& P0) {
   });
 }
 
-/// h1 = s_a o (R_q(q) (a_g + [0, 0, g])) + b_a   (errata items 4 and 6).
+/// h1 = s_a o (R_q(q) (a_g + [0, 0, g])) + b_a   (docs/filter.md#correction-4, #correction-6).
 template <typename T> Vec3<T> h_accel(const StateVec<T>& x, T gravity_mps2) {
   using namespace state;
   const SpecificForce<T> sf = specific_force<T>(quat_of(x), block3(x, kAccel), gravity_mps2);

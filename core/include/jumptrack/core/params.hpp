@@ -27,20 +27,20 @@ struct ProcessNoise {
   double bias_accel_walk_mps2_per_sqrts = 1e-4;
   double bias_rate_walk_radps_per_sqrts = 1e-5;
   double scale_accel_walk_per_sqrts = 1e-5;
-  /// The q-w cross covariance (dt/2) sigma_w^2 Xi(q) that the seed leaves out (errata item 8).
+  /// The q-w cross covariance (dt/2) sigma_w^2 Xi(q) that the seed leaves out (docs/filter.md#correction-8).
   bool quat_rate_cross_term = true;
 };
 
-/// Measurement noise, one standard deviation per sample (errata item 5: R is 12x12 diagonal).
+/// Measurement noise, one standard deviation per sample (docs/filter.md#correction-5: R is 12x12 diagonal).
 struct MeasurementNoise {
   double accel_xy_mps2 = 0.045;
   double accel_z_mps2 = 0.07;
   double rate_radps = 0.055 * kDegToRad;
   /// Zero-velocity pseudo-measurement. The seed's 1e-9 is not representable against the
-  /// variances of P in float (errata item 11); 1e-4 costs nothing in accuracy.
+  /// variances of P in float (docs/filter.md#correction-11); 1e-4 costs nothing in accuracy.
   double zero_velocity_mps = 1e-4;
   double zero_rate_radps = 1e-4;
-  /// Which parts of h3 are fused at rest (errata item 10: on a foot only v = 0 holds).
+  /// Which parts of h3 are fused at rest (docs/filter.md#correction-10: on a foot only v = 0 holds).
   bool fuse_zero_velocity = true;
   bool fuse_zero_rate = true;
 };
@@ -102,7 +102,7 @@ struct InitialState {
   }
 };
 
-/// Numerical safeguards of the float filter (errata items 9 and 11).
+/// Numerical safeguards of the float filter (docs/filter.md#correction-9, #correction-11).
 struct Safeguards {
   /// Largest accepted (H P H^T)_ii / R_i of a scalar update; above it R_i is inflated to
   /// (H P H^T)_ii / limit. float resolves about 8e6; 1e6 keeps a margin.
@@ -122,8 +122,8 @@ struct Safeguards {
 
 /// Which Jacobians the filter linearises with (f and h themselves are the same in both).
 enum class ModelVariant {
-  kCorrected,  ///< every correction of ../shared/notes/seed-errata.md (the default)
-  /// The seed's printed F12, F21, H11 and H13 (errata items 1, 3, 4), to reproduce its result
+  kCorrected,  ///< every correction of docs/filter.md#corrections-to-the-seed (the default)
+  /// The seed's printed F12, F21, H11 and H13 (docs/filter.md#correction-1, #correction-3, #correction-4), to reproduce its result
   /// (docs/seed-vs-calibrated.md). Everything else as kCorrected, so that it runs.
   kOriginalDerivation,
 };

@@ -1,4 +1,4 @@
-// Quaternion helpers. Convention (../shared/notes/seed-errata.md): Hamilton, scalar first,
+// Quaternion helpers. Convention (docs/filter.md#corrections-to-the-seed): Hamilton, scalar first,
 // q = (w, x, y, z) rotates sensor-frame vectors into the global frame:
 //   v_global = q (x) v_sensor (x) q*.
 // Stored as a plain 4-vector so the storage order is never ambiguous (Eigen::Quaternion

@@ -1,4 +1,4 @@
-// The 25-entry state layout, defined once (../shared/notes/seed-errata.md, "State layout").
+// The 25-entry state layout, defined once (docs/filter.md#state).
 // Every other file indexes the state through these blocks, never through bare numbers.
 #pragma once
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/result.hpp"
 #include "jumptrack/core/truth.hpp"
 #include "jumptrack/recording/rows.hpp"
 

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/result.hpp"
 #include "jumptrack/hal/device_config.hpp"
 #include "jumptrack/hal/imu_source.hpp"
 

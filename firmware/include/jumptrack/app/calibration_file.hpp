@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
-#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/result.hpp"
 #include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/hal/imu_source.hpp"
 #include "jumptrack/analysis/calibration.hpp"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/result.hpp"
 #include "jumptrack/core/params.hpp"
 #include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/hal/device_config.hpp"
@@ -17,7 +17,7 @@ namespace jt::app {
 struct InitOptions {
   /// Tilt from the mean accelerometer over the first `duration_s` (heading zero).
   bool align_from_rest = true;
-  /// Gyroscope bias x0 from the mean rate over the same interval (off on a foot: errata 10).
+  /// Gyroscope bias x0 from the mean rate over the same interval (off on a foot: docs/filter.md#correction-10).
   bool gyro_bias_from_first_rest = true;
   double duration_s = 0.5;
 };

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
-#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/result.hpp"
 #include "jumptrack/hal/imu_source.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 

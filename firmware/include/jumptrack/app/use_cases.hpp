@@ -18,7 +18,7 @@
 #include "jumptrack/app/live_calibration.hpp"
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/run_loop.hpp"
-#include "jumptrack/analysis/app_status.hpp"
+#include "jumptrack/core/result.hpp"
 #include "jumptrack/analysis/allan.hpp"
 #include "jumptrack/analysis/calibration.hpp"
 #include "jumptrack/datasets/import.hpp"

@@ -1,5 +1,5 @@
 // Register-bus interface: what a chip driver needs from SPI, I2C or an emulated chip.
-// Implemented by SpidevBus, I2cDevBus and the host_sim chip emulators (hal-facts "HAL layers").
+// Implemented by SpidevBus, I2cDevBus and the host_sim chip emulators (docs/hal.md#layers).
 // Per-sample path: no heap, no exceptions; the caller owns the data buffer.
 #pragma once
 

@@ -69,7 +69,7 @@ class ChipSource : public ImuSource {
  public:
   static constexpr std::uint16_t kEventCapacity = 32;
   /// Re-check the configuration registers every this many reads (PX4 does it periodically,
-  /// hal-facts §5), besides after every data-ready timeout and empty read.
+  /// docs/hal.md#real-time-facts), besides after every data-ready timeout and empty read.
   static constexpr std::uint32_t kVerifyEveryReads = 256;
 
   Status start() override;

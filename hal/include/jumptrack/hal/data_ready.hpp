@@ -1,7 +1,7 @@
 // Data-ready sources (hal::DataReady, imu_source.hpp): libgpiod 1.6 line events on the chip's
 // interrupt pin, or a timer when no line is wired. The libgpiod C calls sit behind GpiodApi, a
 // seam as thin as os.hpp, so tests check chip name, offset, edge, bias flags, consumer and
-// the timeout handling without a kernel (hal-facts §3 "libgpiod 1.6 C API", §4).
+// the timeout handling without a kernel (docs/hal.md#linux-bus-apis "libgpiod 1.6 C API", docs/hal.md#testing-sources).
 #pragma once
 
 #include <cstdint>
@@ -50,7 +50,7 @@ GpiodApi& libgpiod_api();
 bool have_libgpiod();
 
 /// Edge events on one GPIO line. The kernel timestamp of the edge is CLOCK_MONOTONIC on
-/// kernels >= 5.7 (hal-facts §5) and is what the chip source back-dates the FIFO from. A wait
+/// kernels >= 5.7 (docs/hal.md#real-time-facts) and is what the chip source back-dates the FIFO from. A wait
 /// drains the events already queued and reports the newest edge, so a late reader does not
 /// get a stale timestamp.
 class GpiodDataReady final : public DataReady {

@@ -1,6 +1,6 @@
 // MPU-6050 family driver: the MPU-6050 (I2C) and the MPU-6500 / MPU-9250 / ICM-20602 (SPI,
 // read bit 0x80), one register map and one WHO_AM_I table; pure logic over a RegisterBus, no
-// heap, no exceptions. Register facts: hal-facts §2 "MPU-6050 family" unless a comment names
+// heap, no exceptions. Register facts: docs/hal.md#register-facts "MPU-6050 family" unless a comment names
 // another source.
 #pragma once
 
@@ -39,11 +39,11 @@ constexpr std::uint8_t kUserCtrlFifoReset = 0x04;
 constexpr std::uint8_t kIntStatusFifoOverflow = 0x10;
 constexpr std::uint8_t kIntEnableDataReady = 0x01;
 constexpr std::uint8_t kIntPinActiveLow = 0x80;
-/// USER_CTRL I2C_IF_DIS: SPI only (Linux inv_mpu_spi.c sets it; not in hal-facts).
+/// USER_CTRL I2C_IF_DIS: SPI only (Linux inv_mpu_spi.c sets it; not in the register sources of docs/hal.md#register-facts).
 constexpr std::uint8_t kUserCtrlI2cIfDis = 0x10;
 
 constexpr std::uint16_t kPacketBytes = 12;  ///< accel 3 x be16, gyro 3 x be16, no header
-/// MPU-6050 datasheet PS-MPU-6000A §7.17 (not in hal-facts).
+/// MPU-6050 datasheet PS-MPU-6000A §7.17 (not in the register sources of docs/hal.md#register-facts).
 constexpr std::uint16_t kFifoBytes = 1024;
 constexpr std::uint16_t kMaxPackets = kFifoBytes / kPacketBytes;
 }  // namespace mpu6050
@@ -52,11 +52,11 @@ constexpr std::uint16_t kMaxPackets = kFifoBytes / kPacketBytes;
 struct MpuVariant {
   ChipKind chip;
   const char* name;            ///< for messages, e.g. "MPU-6500"
-  std::uint8_t who_am_i;       ///< hal-facts §2
+  std::uint8_t who_am_i;       ///< docs/hal.md#register-facts
   bool spi;                    ///< true: SPI (read bit 0x80); false: I2C
   float temp_lsb_per_degc;     ///< degC = raw / lsb + offset
   float temp_offset_degc;
-  std::uint16_t fifo_bytes;    ///< FIFO size (datasheets, not in hal-facts)
+  std::uint16_t fifo_bytes;    ///< FIFO size (datasheets, not in the register sources of docs/hal.md#register-facts)
   std::uint16_t packet_bytes;  ///< 12, or 14 with the temperature between accel and gyro
 };
 

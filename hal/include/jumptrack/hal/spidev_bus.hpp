@@ -1,4 +1,4 @@
-// Linux spidev register bus (hal-facts §3 spidev). A register read is one SPI_IOC_MESSAGE(2):
+// Linux spidev register bus (docs/hal.md#linux-bus-apis spidev). A register read is one SPI_IOC_MESSAGE(2):
 // a write transfer [reg | read_flag, dummy bytes...] and a read transfer of `len` bytes into
 // the caller's buffer, cs_change = 0 between them (as ArduPilot's SPIDevice.cpp).
 #pragma once
@@ -22,7 +22,7 @@ struct SpiConfig {
 class SpidevBus final : public RegisterBus {
  public:
   static constexpr std::uint8_t kMaxDummyBytes = 3;
-  /// spidev's default bufsiz is 4096 bytes per message (hal-facts §3).
+  /// spidev's default bufsiz is 4096 bytes per message (docs/hal.md#linux-bus-apis).
   static constexpr std::uint32_t kMaxMessageBytes = 4096;
 
   SpidevBus(Os& os, const SpiConfig& config);

@@ -4,7 +4,7 @@
 // lost-packet counter, INT1 pulses at the FIFO watermark (INT_SOURCE0 bit 2), fed with
 // specific force / rate samples in SI that it quantises per the configured ranges. It is a
 // jt::hal::RegisterBus, so the real driver runs against it; faults can be injected.
-// Register facts from ../shared/notes/hal-facts.md §2, written out here independently of the
+// Register facts from docs/hal.md#register-facts, written out here independently of the
 // driver's constants so a wrong driver constant shows up in the tests.
 #pragma once
 

@@ -4,7 +4,7 @@
 // o is the per-axis product, M = I + N the accelerometer axis misalignment (N symmetric,
 // see misalignment_matrix), n white noise, b(t) = b(0) + random walk, and sat_q rounds to
 // the LSB and clips to the ADC range (setting the saturation flag of the axis).
-// An axis pointing up reads +g: the filter's h1 (seed errata item 6).
+// An axis pointing up reads +g: the filter's h1 (docs/filter.md#correction-6).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// Register-level emulator of the MPU-6050 family (hal-facts §2 "MPU-6050 family"): register
+// Register-level emulator of the MPU-6050 family (docs/hal.md#register-facts "MPU-6050 family"): register
 // map, reset (PWR_MGMT_1 = 0x40, asleep), WHO_AM_I, TEMP_OUT, a FIFO of 12-byte accel + gyro
 // packets (14 bytes with the temperature on the ICM-20602) that overwrites its oldest bytes
 // when full and sets FIFO_OFLOW, and a data-ready pulse per sample when INT_ENABLE bit 0 is
