@@ -1,5 +1,6 @@
 // Per-step cost of the float EKF and of the double reference (docs/performance.md).
-// Run: build/release/bench/bench_core --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Run: build/release/bench/bench_core --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "jumptrack/core/ekf.hpp"
@@ -11,7 +12,8 @@ namespace {
 using namespace jt;
 
 // A filter in a realistic moving state (rates, tilt, correlated P) after a warm-up.
-template <typename Filter, typename S> Filter warmed_up() {
+template <typename Filter, typename S>
+Filter warmed_up() {
   Filter f;
   for (int k = 0; k < 2000; ++k) {
     const S t = static_cast<S>(k) * S(1e-3);
@@ -22,18 +24,25 @@ template <typename Filter, typename S> Filter warmed_up() {
   return f;
 }
 
-template <typename Filter, typename S> void BM_Predict(benchmark::State& state) {
+template <typename Filter, typename S>
+void BM_Predict(benchmark::State& state) {
   Filter f = warmed_up<Filter, S>();
   const Filter start = f;
   int n = 0;
   for (auto _ : state) {
     f.predict(S(1e-3));
     benchmark::ClobberMemory();
-    if (++n == 1000) { state.PauseTiming(); f = start; n = 0; state.ResumeTiming(); }
+    if (++n == 1000) {
+      state.PauseTiming();
+      f = start;
+      n = 0;
+      state.ResumeTiming();
+    }
   }
 }
 
-template <typename Filter, typename S> void BM_FuseImu(benchmark::State& state) {
+template <typename Filter, typename S>
+void BM_FuseImu(benchmark::State& state) {
   Filter f = warmed_up<Filter, S>();
   const Vec3<S> accel(S(0.1), S(0.2), S(9.81)), rate(S(0.1), S(0.3), S(-0.2));
   for (auto _ : state) {
@@ -42,7 +51,8 @@ template <typename Filter, typename S> void BM_FuseImu(benchmark::State& state) 
   }
 }
 
-template <typename Filter, typename S> void BM_FuseZeroVelocity(benchmark::State& state) {
+template <typename Filter, typename S>
+void BM_FuseZeroVelocity(benchmark::State& state) {
   Filter f = warmed_up<Filter, S>();
   for (auto _ : state) {
     f.fuse_zero_velocity();
@@ -51,7 +61,8 @@ template <typename Filter, typename S> void BM_FuseZeroVelocity(benchmark::State
 }
 
 // predict + accelerometer + gyroscope: one IMU sample while moving.
-template <typename Filter, typename S> void BM_ImuStep(benchmark::State& state) {
+template <typename Filter, typename S>
+void BM_ImuStep(benchmark::State& state) {
   Filter f = warmed_up<Filter, S>();
   const Vec3<S> accel(S(0.1), S(0.2), S(9.81)), rate(S(0.1), S(0.3), S(-0.2));
   for (auto _ : state) {
@@ -61,7 +72,8 @@ template <typename Filter, typename S> void BM_ImuStep(benchmark::State& state) 
 }
 
 // predict + accelerometer + gyroscope + zero-velocity pseudo-measurement: one sample at rest.
-template <typename Filter, typename S> void BM_ImuStepZeroVelocity(benchmark::State& state) {
+template <typename Filter, typename S>
+void BM_ImuStepZeroVelocity(benchmark::State& state) {
   Filter f = warmed_up<Filter, S>();
   const Vec3<S> accel(S(0.1), S(0.2), S(9.81)), rate(S(0.001), S(0.002), S(-0.001));
   for (auto _ : state) {
@@ -80,7 +92,8 @@ void BM_SmootherStep(benchmark::State& state) {
   for (int k = 0; k < kSteps; ++k) {
     const float t = static_cast<float>(k) * 1e-3f;
     const bool rest = k < 500 || k > 1500;
-    const Vec3<float> rate = rest ? Vec3<float>::Zero() : Vec3<float>(0.5f * std::sin(t), 0.3f, -0.2f);
+    const Vec3<float> rate =
+        rest ? Vec3<float>::Zero() : Vec3<float>(0.5f * std::sin(t), 0.3f, -0.2f);
     const Vec3<float> accel(rest ? 0.0f : 0.3f * std::sin(3.0f * t), 0.0f, 9.8f);
     const float dt = k ? 1e-3f : 0.0f;
     f.step(dt, accel, rate, rest);

@@ -25,7 +25,8 @@ double median_of(std::vector<double> v) {
 }
 
 double sample_value(const jt::ImuSample& s, int axis) {
-  return axis < 3 ? static_cast<double>(s.accel_sensor_mps2[axis]) : static_cast<double>(s.rate_sensor_radps[axis - 3]);
+  return axis < 3 ? static_cast<double>(s.accel_sensor_mps2[axis])
+                  : static_cast<double>(s.rate_sensor_radps[axis - 3]);
 }
 
 }  // namespace
@@ -33,7 +34,8 @@ double sample_value(const jt::ImuSample& s, int axis) {
 std::vector<std::int64_t> cluster_sizes(std::int64_t grid_points, const CurveOptions& options) {
   std::vector<std::int64_t> m;
   const double ppd = std::max(1, options.points_per_decade);
-  const double m_max = std::floor(static_cast<double>(grid_points - 1) / std::max(2.0, options.min_clusters));
+  const double m_max =
+      std::floor(static_cast<double>(grid_points - 1) / std::max(2.0, options.min_clusters));
   for (int j = 0;; ++j) {
     const double v = std::round(std::pow(10.0, static_cast<double>(j) / ppd));
     if (v > m_max) break;
@@ -43,8 +45,10 @@ std::vector<std::int64_t> cluster_sizes(std::int64_t grid_points, const CurveOpt
   return m;
 }
 
-std::vector<AllanPoint> overlapping_adev(const std::vector<double>& theta, double tau0_s, const CurveOptions& options) {
-  return overlapping_adev(theta, tau0_s, cluster_sizes(static_cast<std::int64_t>(theta.size()), options));
+std::vector<AllanPoint> overlapping_adev(const std::vector<double>& theta, double tau0_s,
+                                         const CurveOptions& options) {
+  return overlapping_adev(theta, tau0_s,
+                          cluster_sizes(static_cast<std::int64_t>(theta.size()), options));
 }
 
 std::vector<AllanPoint> overlapping_adev(const std::vector<double>& theta, double tau0_s,
@@ -79,8 +83,8 @@ std::vector<double> integrate_uniform(const std::vector<double>& y, double tau0_
   return theta;
 }
 
-std::vector<double> integrate_on_grid(const std::vector<std::int64_t>& times_ns, const std::vector<double>& y,
-                                      double tau0_s) {
+std::vector<double> integrate_on_grid(const std::vector<std::int64_t>& times_ns,
+                                      const std::vector<double>& y, double tau0_s) {
   const std::size_t n = std::min(times_ns.size(), y.size());
   if (n == 0) return {};
   double mean = 0.0;
@@ -105,7 +109,8 @@ std::vector<double> integrate_on_grid(const std::vector<std::int64_t>& times_ns,
 
 double edf_white_fm(std::int64_t grid_points, std::int64_t m) {
   const double n = static_cast<double>(grid_points), mm = static_cast<double>(m);
-  const double e = (3.0 * (n - 1.0) / (2.0 * mm) - 2.0 * (n - 2.0) / n) * 4.0 * mm * mm / (4.0 * mm * mm + 5.0);
+  const double e =
+      (3.0 * (n - 1.0) / (2.0 * mm) - 2.0 * (n - 2.0) / n) * 4.0 * mm * mm / (4.0 * mm * mm + 5.0);
   return std::max(e, 1.0);
 }
 
@@ -197,15 +202,19 @@ NoiseFit fit_noise(const std::vector<AllanPoint>& curve) {
     // sigma^2(tau) >= K^2 tau / 3 at every tau: K <= sigma_high(tau) sqrt(3 / tau).
     f.bias_walk_is_upper_bound = true;
     f.bias_walk_per_sqrts = std::numeric_limits<double>::infinity();
-    for (const auto& p : curve) f.bias_walk_per_sqrts = std::min(f.bias_walk_per_sqrts, p.adev_high * std::sqrt(3.0 / p.tau_s));
+    for (const auto& p : curve)
+      f.bias_walk_per_sqrts =
+          std::min(f.bias_walk_per_sqrts, p.adev_high * std::sqrt(3.0 / p.tau_s));
   }
   return f;
 }
 
-Result<Sampling> check_sampling(const std::vector<std::int64_t>& times_ns, const SamplingLimits& limits) {
+Result<Sampling> check_sampling(const std::vector<std::int64_t>& times_ns,
+                                const SamplingLimits& limits) {
   const std::size_t n = times_ns.size();
   if (n < 100)
-    return Status::failure(std::to_string(n) + " samples are too few for an Allan deviation: record at least 10 s "
+    return Status::failure(std::to_string(n) +
+                           " samples are too few for an Allan deviation: record at least 10 s "
                            "(10 minutes or more for the bias instability)");
   Sampling s;
   std::vector<double> dt(n - 1);
@@ -222,26 +231,34 @@ Result<Sampling> check_sampling(const std::vector<std::int64_t>& times_ns, const
   s.dt_min_s = *std::min_element(dt.begin(), dt.end());
   s.dt_max_s = *std::max_element(dt.begin(), dt.end());
   if (s.dt_median_s <= 0.0)
-    return Status::failure("most timestamps repeat (median step 0): expected one timestamp per sample");
-  const std::string steps = "(dt min " + fmt("%.3f", s.dt_min_s * 1e3) + " / median " + fmt("%.3f", s.dt_median_s * 1e3) +
-                            " / max " + fmt("%.3f", s.dt_max_s * 1e3) + " ms)";
+    return Status::failure(
+        "most timestamps repeat (median step 0): expected one timestamp per sample");
+  const std::string steps = "(dt min " + fmt("%.3f", s.dt_min_s * 1e3) + " / median " +
+                            fmt("%.3f", s.dt_median_s * 1e3) + " / max " +
+                            fmt("%.3f", s.dt_max_s * 1e3) + " ms)";
   for (std::size_t k = 0; k < dt.size(); ++k) {
     if (dt[k] > limits.max_gap_steps * s.dt_median_s)
-      return Status::failure("gap of " + fmt("%.3f", dt[k]) + " s at " + fmt("%.3f", static_cast<double>(times_ns[k] - times_ns[0]) * 1e-9) +
-                             " s (more than " + fmt("%g", limits.max_gap_steps) + " median steps " + steps +
-                             "): the Allan deviation needs one continuous stretch of samples; select one with --begin-s/--end-s");
-    if (std::fabs(dt[k] - s.dt_median_s) > limits.max_step_deviation * s.dt_median_s) ++s.irregular_steps;
+      return Status::failure("gap of " + fmt("%.3f", dt[k]) + " s at " +
+                             fmt("%.3f", static_cast<double>(times_ns[k] - times_ns[0]) * 1e-9) +
+                             " s (more than " + fmt("%g", limits.max_gap_steps) + " median steps " +
+                             steps +
+                             "): the Allan deviation needs one continuous stretch of samples; "
+                             "select one with --begin-s/--end-s");
+    if (std::fabs(dt[k] - s.dt_median_s) > limits.max_step_deviation * s.dt_median_s)
+      ++s.irregular_steps;
   }
   const double frac = static_cast<double>(s.irregular_steps) / static_cast<double>(dt.size());
   if (frac > limits.max_irregular_fraction)
-    return Status::failure("the sample rate is too irregular for an Allan deviation: " + fmt("%.1f", frac * 100.0) +
-                           " % of the steps differ from the median by more than " +
-                           fmt("%g", limits.max_step_deviation * 100.0) + " % " + steps + ", at most " +
-                           fmt("%g", limits.max_irregular_fraction * 100.0) +
-                           " % may; record with the sensor's own sample clock (regular timestamps)");
+    return Status::failure(
+        "the sample rate is too irregular for an Allan deviation: " + fmt("%.1f", frac * 100.0) +
+        " % of the steps differ from the median by more than " +
+        fmt("%g", limits.max_step_deviation * 100.0) + " % " + steps + ", at most " +
+        fmt("%g", limits.max_irregular_fraction * 100.0) +
+        " % may; record with the sensor's own sample clock (regular timestamps)");
   if (s.duration_s < 10.0)
     return Status::failure("the recording lasts " + fmt("%.2f", s.duration_s) +
-                           " s, too short for an Allan deviation: record at least 10 s (10 minutes or more for the bias instability)");
+                           " s, too short for an Allan deviation: record at least 10 s (10 minutes "
+                           "or more for the bias instability)");
   return s;
 }
 
@@ -250,11 +267,16 @@ StaticCheck check_static(const std::vector<jt::ImuSample>& samples, const Static
   if (samples.empty()) return c;
   const std::int64_t t0 = samples.front().time_ns;
   const double w_s = limits.window_s;
-  struct Win { double begin_s = 0.0; int n = 0; std::array<double, kAxisCount> sum{}, sum2{}; };
+  struct Win {
+    double begin_s = 0.0;
+    int n = 0;
+    std::array<double, kAxisCount> sum{}, sum2{};
+  };
   std::vector<Win> wins;
   std::int64_t current = -1;
   for (const auto& s : samples) {
-    const auto idx = static_cast<std::int64_t>(std::floor(static_cast<double>(s.time_ns - t0) * 1e-9 / w_s));
+    const auto idx =
+        static_cast<std::int64_t>(std::floor(static_cast<double>(s.time_ns - t0) * 1e-9 / w_s));
     if (idx != current) {
       wins.emplace_back();
       wins.back().begin_s = static_cast<double>(idx) * w_s;
@@ -295,7 +317,8 @@ StaticCheck check_static(const std::vector<jt::ImuSample>& samples, const Static
     // The spread against the typical window; the mean against the start (so that the first
     // moving window is where the movement begins).
     const double m_ref = ms.front(), d_ref = median_of(ds);
-    const double d_max = limits.std_factor * d_ref + (gyro ? limits.rate_std_floor_radps : limits.accel_std_floor_mps2);
+    const double d_max = limits.std_factor * d_ref +
+                         (gyro ? limits.rate_std_floor_radps : limits.accel_std_floor_mps2);
     const double m_tol = gyro ? limits.rate_mean_tolerance_radps : limits.accel_mean_tolerance_mps2;
     MovingPart p;
     p.axis = axis_name(static_cast<int>(a));
@@ -312,30 +335,34 @@ StaticCheck check_static(const std::vector<jt::ImuSample>& samples, const Static
       worst_m = std::max(worst_m, std::fabs(mean[i][a] - m_ref));
     }
     if (p.windows == 0) continue;
-    p.why = "std up to " + fmt("%.3g", worst_d) + " " + unit + " (typical " + fmt("%.3g", d_ref) + "), mean off the start by up to " +
-            fmt("%.3g", worst_m) + " " + unit;
-    parts += std::string(parts.empty() ? "" : "; ") + p.axis + " moves in " + std::to_string(p.windows) + " of " +
-             std::to_string(c.windows) + " windows of " + fmt("%g", w_s) + " s, first at " + fmt("%.1f", p.begin_s) + "-" +
+    p.why = "std up to " + fmt("%.3g", worst_d) + " " + unit + " (typical " + fmt("%.3g", d_ref) +
+            "), mean off the start by up to " + fmt("%.3g", worst_m) + " " + unit;
+    parts += std::string(parts.empty() ? "" : "; ") + p.axis + " moves in " +
+             std::to_string(p.windows) + " of " + std::to_string(c.windows) + " windows of " +
+             fmt("%g", w_s) + " s, first at " + fmt("%.1f", p.begin_s) + "-" +
              fmt("%.1f", p.end_s) + " s (" + p.why + ")";
     c.moving.push_back(p);
   }
   if (!c.moving.empty()) {
     c.is_static = false;
     c.message = "not a static recording: " + parts +
-                "; the Allan deviation needs the sensor still for the whole recording: record it standing still on a "
+                "; the Allan deviation needs the sensor still for the whole recording: record it "
+                "standing still on a "
                 "solid surface, or select a still part with --begin-s/--end-s";
   }
   return c;
 }
 
 const char* axis_name(int axis) {
-  static const char* const names[kAxisCount] = {"accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"};
+  static const char* const names[kAxisCount] = {"accel_x", "accel_y", "accel_z",
+                                                "gyro_x",  "gyro_y",  "gyro_z"};
   return axis >= 0 && axis < kAxisCount ? names[axis] : "?";
 }
 
 bool axis_is_gyro(int axis) { return axis >= 3; }
 
-Result<Analysis> analyse(const std::vector<jt::ImuSample>& samples, const AnalysisOptions& options) {
+Result<Analysis> analyse(const std::vector<jt::ImuSample>& samples,
+                         const AnalysisOptions& options) {
   if (samples.empty()) return Status::failure("no IMU samples: record a static recording first");
   const std::int64_t t0 = samples.front().time_ns;
   for (const auto& s : samples) {
@@ -343,10 +370,12 @@ Result<Analysis> analyse(const std::vector<jt::ImuSample>& samples, const Analys
     for (int a = 0; a < kAxisCount; ++a) finite = finite && std::isfinite(sample_value(s, a));
     const double t = static_cast<double>(s.time_ns - t0) * 1e-9;
     if (!finite)
-      return Status::failure("sample at " + fmt("%.3f", t) + " s is not finite (NaN): the Allan deviation needs every "
+      return Status::failure("sample at " + fmt("%.3f", t) +
+                             " s is not finite (NaN): the Allan deviation needs every "
                              "sample; select a stretch without them with --begin-s/--end-s");
     if ((s.flags & jt::kFlagSaturatedAny) != 0)
-      return Status::failure("sample at " + fmt("%.3f", t) + " s is saturated: a static recording must stay within the "
+      return Status::failure("sample at " + fmt("%.3f", t) +
+                             " s is saturated: a static recording must stay within the "
                              "sensor's range; use a larger range");
   }
   std::vector<std::int64_t> times;
@@ -375,14 +404,17 @@ Result<Analysis> analyse(const std::vector<jt::ImuSample>& samples, const Analys
     AxisResult r;
     r.axis = a;
     r.sample_std = std::sqrt(ss / static_cast<double>(y.size() - 1));
-    r.curve = overlapping_adev(integrate_on_grid(times, y, out.sampling.tau0_s), out.sampling.tau0_s, options.curve);
+    r.curve = overlapping_adev(integrate_on_grid(times, y, out.sampling.tau0_s),
+                               out.sampling.tau0_s, options.curve);
     r.fit = fit_noise(r.curve);
     out.axes.push_back(std::move(r));
   }
   return out;
 }
 
-double sigma_per_sample(double white_at_1s, double rate_hz) { return white_at_1s * std::sqrt(rate_hz); }
+double sigma_per_sample(double white_at_1s, double rate_hz) {
+  return white_at_1s * std::sqrt(rate_hz);
+}
 double one_sided_density(double white_at_1s) { return std::sqrt(2.0) * white_at_1s; }
 
 }  // namespace jt::allan

@@ -16,11 +16,18 @@ namespace {
 
 constexpr int kAccelParams = 9;  // b_a, s_a, misalignment: the fitted part of Param
 
-const char* const kParamNames[kParamCount] = {
-    "bias_accel_x_mps2", "bias_accel_y_mps2", "bias_accel_z_mps2",
-    "scale_accel_x",     "scale_accel_y",     "scale_accel_z",
-    "misalignment_accel_yz_rad", "misalignment_accel_zx_rad", "misalignment_accel_xy_rad",
-    "bias_rate_x_radps", "bias_rate_y_radps", "bias_rate_z_radps"};
+const char* const kParamNames[kParamCount] = {"bias_accel_x_mps2",
+                                              "bias_accel_y_mps2",
+                                              "bias_accel_z_mps2",
+                                              "scale_accel_x",
+                                              "scale_accel_y",
+                                              "scale_accel_z",
+                                              "misalignment_accel_yz_rad",
+                                              "misalignment_accel_zx_rad",
+                                              "misalignment_accel_xy_rad",
+                                              "bias_rate_x_radps",
+                                              "bias_rate_y_radps",
+                                              "bias_rate_z_radps"};
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
@@ -75,7 +82,8 @@ struct GravityFunctor {
     SensorErrors e;
     from_vector(expand(x), e);
     for (std::size_t k = 0; k < poses->size(); ++k)
-      fvec(static_cast<Eigen::Index>(k)) = corrected_accel((*poses)[k].accel_mean_sensor_mps2, e).norm() - g;
+      fvec(static_cast<Eigen::Index>(k)) =
+          corrected_accel((*poses)[k].accel_mean_sensor_mps2, e).norm() - g;
     return 0;
   }
 
@@ -125,7 +133,10 @@ struct Conditioning {
 Conditioning conditioning(const MatX& J_full, const std::vector<int>& cols, double g) {
   Conditioning c;
   const Eigen::Index n = static_cast<Eigen::Index>(cols.size());
-  if (n == 0) { c.condition = 1.0; return c; }
+  if (n == 0) {
+    c.condition = 1.0;
+    return c;
+  }
   MatX Js(J_full.rows(), n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const int p = cols[static_cast<std::size_t>(i)];
@@ -164,9 +175,7 @@ const char* param_name(int param) {
   return param >= 0 && param < kParamCount ? kParamNames[param] : "?";
 }
 
-std::string Face::label() const {
-  return std::string(sign > 0 ? "+" : "-") + "xyz"[axis] + " up";
-}
+std::string Face::label() const { return std::string(sign > 0 ? "+" : "-") + "xyz"[axis] + " up"; }
 
 std::array<Face, 6> all_faces() {
   return {Face{0, 1}, Face{0, -1}, Face{1, 1}, Face{1, -1}, Face{2, 1}, Face{2, -1}};
@@ -231,8 +240,9 @@ std::vector<StaticPose> find_static_poses(const std::vector<ImuSample>& imu,
     pose.begin_ns = begin_ns;
     pose.end_ns = end_ns;
     Vec3 sa = Vec3::Zero(), sw = Vec3::Zero(), sa2 = Vec3::Zero(), sw2 = Vec3::Zero();
-    const auto first = std::lower_bound(imu.begin(), imu.end(), begin_ns,
-                                        [](const ImuSample& s, std::int64_t t) { return s.time_ns < t; });
+    const auto first =
+        std::lower_bound(imu.begin(), imu.end(), begin_ns,
+                         [](const ImuSample& s, std::int64_t t) { return s.time_ns < t; });
     int n = 0;
     for (auto it = first; it != imu.end() && it->time_ns <= end_ns; ++it) {
       if (it->flags & kFlagSaturatedAny) continue;
@@ -250,8 +260,10 @@ std::vector<StaticPose> find_static_poses(const std::vector<ImuSample>& imu,
       const double dn = static_cast<double>(n);
       pose.accel_mean_sensor_mps2 = sa / dn;
       pose.rate_mean_sensor_radps = sw / dn;
-      pose.accel_std_mps2 = (sa2 / dn - pose.accel_mean_sensor_mps2.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
-      pose.rate_std_radps = (sw2 / dn - pose.rate_mean_sensor_radps.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+      pose.accel_std_mps2 =
+          (sa2 / dn - pose.accel_mean_sensor_mps2.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+      pose.rate_std_radps =
+          (sw2 / dn - pose.rate_mean_sensor_radps.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
     }
     return pose;
   };
@@ -284,8 +296,10 @@ std::vector<StaticPose> find_static_poses(const std::vector<ImuSample>& imu,
     const Vec3 w(s.rate_sensor_radps[0], s.rate_sensor_radps[1], s.rate_sensor_radps[2]);
     const Vec3 f = corrected_accel(a, correction);
     Vec3 wc;
-    for (int i = 0; i < 3; ++i) wc(i) = (w(i) - correction.bias_rate_radps[i]) / correction.scale_rate[i];
-    const bool rest_now = detector.update(f.cast<float>(), wc.cast<float>(), static_cast<float>(dt_s));
+    for (int i = 0; i < 3; ++i)
+      wc(i) = (w(i) - correction.bias_rate_radps[i]) / correction.scale_rate[i];
+    const bool rest_now =
+        detector.update(f.cast<float>(), wc.cast<float>(), static_cast<float>(dt_s));
     if (rest_now && !in_rest) rest_begin_ns = s.time_ns;
     if (rest_now) last_rest_ns = s.time_ns;
     if (!rest_now && in_rest) close();
@@ -302,18 +316,22 @@ std::vector<Face> faces_of(const std::vector<StaticPose>& poses, const Calibrati
   std::vector<Face> seen;
   for (const auto& p : poses) {
     bool within = false;
-    const Face f = nearest_face(corrected_accel(p.accel_mean_sensor_mps2, o.nominal), o.face_tolerance_deg, within);
+    const Face f = nearest_face(corrected_accel(p.accel_mean_sensor_mps2, o.nominal),
+                                o.face_tolerance_deg, within);
     if (within && std::find(seen.begin(), seen.end(), f) == seen.end()) seen.push_back(f);
   }
   return seen;
 }
 
-Result<CalibrationResult> fit_calibration(const std::vector<StaticPose>& poses, const CalibrationOptions& o) {
+Result<CalibrationResult> fit_calibration(const std::vector<StaticPose>& poses,
+                                          const CalibrationOptions& o) {
   if (!(o.gravity_mps2 > 0.0) || !std::isfinite(o.gravity_mps2))
-    return Status::failure("gravity_mps2 = " + fmt_g(o.gravity_mps2) + " must be a positive number (e.g. 9.80665)");
+    return Status::failure("gravity_mps2 = " + fmt_g(o.gravity_mps2) +
+                           " must be a positive number (e.g. 9.80665)");
   if (poses.empty())
     return Status::failure("no static interval of at least " + fmt_g(o.min_static_s) +
-                           " s found; put the sensor down on each of its six faces in turn and hold it still for 2 s each");
+                           " s found; put the sensor down on each of its six faces in turn and "
+                           "hold it still for 2 s each");
   for (int i = 0; i < 3; ++i)
     if (!(o.nominal.scale_accel[i] > 0.0) || !(o.nominal.scale_rate[i] > 0.0))
       return Status::failure("the nominal sensitivities must be positive");
@@ -339,7 +357,8 @@ Result<CalibrationResult> fit_calibration(const std::vector<StaticPose>& poses, 
       lo = std::min(lo, p.accel_mean_sensor_mps2(i));
       hi = std::max(hi, p.accel_mean_sensor_mps2(i));
     }
-    const double span = (hi - lo) / (2.0 * g * o.nominal.scale_accel[i]);  // ~1 when both faces seen
+    const double span =
+        (hi - lo) / (2.0 * g * o.nominal.scale_accel[i]);  // ~1 when both faces seen
     if (span > 0.8 && span < 1.25) {
       p0(i) = 0.5 * (hi + lo);
       p0(3 + i) = (hi - lo) / (2.0 * g);
@@ -372,19 +391,23 @@ Result<CalibrationResult> fit_calibration(const std::vector<StaticPose>& poses, 
     std::string msg = "the " + std::to_string(poses.size()) + " static poses cannot determine ";
     for (std::size_t i = 0; i < r.observability.unobservable.size(); ++i)
       msg += (i ? ", " : "") + std::string(param_name(r.observability.unobservable[i]));
-    msg += " (rank " + std::to_string(r.observability.rank) + " of " + std::to_string(r.observability.parameters) +
-           ", condition " + fmt_g(r.observability.condition, "%.3g") + ")";
+    msg += " (rank " + std::to_string(r.observability.rank) + " of " +
+           std::to_string(r.observability.parameters) + ", condition " +
+           fmt_g(r.observability.condition, "%.3g") + ")";
     bool misalignment = false;
     for (int p : r.observability.unobservable) misalignment = misalignment || p >= kMisalignYZ;
     for (const Face& f : r.observability.faces_missing) msg += "; " + missing_face_advice(f);
     if (misalignment)
-      msg += "; the misalignment angles need poses between the faces: tilt the sensor by about 45 deg "
-             "between two axes (halfway between +x up and +y up, +y up and +z up, +z up and +x up) and "
-             "hold it still for 2 s each";
+      msg +=
+          "; the misalignment angles need poses between the faces: tilt the sensor by about 45 deg "
+          "between two axes (halfway between +x up and +y up, +y up and +z up, +z up and +x up) "
+          "and "
+          "hold it still for 2 s each";
     msg += "; or fit only the observable parameters (observable_only, --observable-only)";
     return Status::failure(msg);
   }
-  if (free.empty()) return Status::failure("no accelerometer parameter is observable from these poses");
+  if (free.empty())
+    return Status::failure("no accelerometer parameter is observable from these poses");
 
   // Levenberg-Marquardt over the observable parameters (the others stay at nominal).
   VecX full = to_vector(o.nominal);
@@ -400,13 +423,16 @@ Result<CalibrationResult> fit_calibration(const std::vector<StaticPose>& poses, 
   r.lm_iterations = static_cast<int>(lm.iter);
   if (st == Eigen::LevenbergMarquardtSpace::ImproperInputParameters ||
       st == Eigen::LevenbergMarquardtSpace::TooManyFunctionEvaluation || !x.allFinite())
-    return Status::failure("the Levenberg-Marquardt fit did not converge (status " + std::to_string(static_cast<int>(st)) +
-                           "); check that the recording holds still poses of the accelerometer in m/s^2");
+    return Status::failure(
+        "the Levenberg-Marquardt fit did not converge (status " +
+        std::to_string(static_cast<int>(st)) +
+        "); check that the recording holds still poses of the accelerometer in m/s^2");
   const VecX p_fit = fit.expand(x);
   from_vector(p_fit, r.errors);
   for (int i = 0; i < 3; ++i)
     if (!(r.errors.scale_accel[i] > 0.0))
-      return Status::failure("the fit gave a non-positive accelerometer sensitivity; the poses are not consistent");
+      return Status::failure(
+          "the fit gave a non-positive accelerometer sensitivity; the poses are not consistent");
 
   // Residuals, and sigma = sigma_res^2 (J^T J)^-1 over the free parameters.
   VecX res(static_cast<Eigen::Index>(poses.size()));
@@ -465,21 +491,25 @@ Result<CalibrationResult> fit_calibration(const std::vector<StaticPose>& poses, 
   return r;
 }
 
-Result<CalibrationResult> calibrate(const std::vector<ImuSample>& imu, const CalibrationOptions& o) {
+Result<CalibrationResult> calibrate(const std::vector<ImuSample>& imu,
+                                    const CalibrationOptions& o) {
   if (imu.empty()) return Status::failure("the recording has no IMU samples");
   if (!(o.min_static_s > 0.0))
     return Status::failure("min_static_s = " + fmt_g(o.min_static_s) + " must be > 0 (e.g. 1 s)");
   // Pass 1 on the raw samples with loose sigmas; the later ones on corrected samples.
-  std::vector<StaticPose> poses = find_static_poses(imu, o.coarse_rest, o, o.nominal, o.coarse_edge_trim_s);
+  std::vector<StaticPose> poses =
+      find_static_poses(imu, o.coarse_rest, o, o.nominal, o.coarse_edge_trim_s);
   CalibrationOptions partial = o;
   partial.fit_misalignment = false;
   partial.observable_only = true;
   for (const RestDetectorParams* rest : {&o.medium_rest, &o.fine_rest}) {
     Result<CalibrationResult> before = fit_calibration(poses, partial);
     if (!before.ok()) break;
-    std::vector<StaticPose> next = find_static_poses(imu, *rest, o, before.value().errors, o.edge_trim_s);
+    std::vector<StaticPose> next =
+        find_static_poses(imu, *rest, o, before.value().errors, o.edge_trim_s);
     // Keep the tighter detector's poses unless it lost a face or more than one pose.
-    if (faces_of(next, o).size() >= faces_of(poses, o).size() && next.size() + 1 >= poses.size()) poses = next;
+    if (faces_of(next, o).size() >= faces_of(poses, o).size() && next.size() + 1 >= poses.size())
+      poses = next;
   }
   Result<CalibrationResult> r = fit_calibration(poses, o);
   if (!r.ok()) return r;

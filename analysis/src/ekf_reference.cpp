@@ -36,7 +36,8 @@ unsigned EkfReference::predict(double dt_s) {
   return kStatusOk;
 }
 
-unsigned EkfReference::update(const VectorXd& innovation, const MatrixXd& H, const VectorXd& r_var) {
+unsigned EkfReference::update(const VectorXd& innovation, const MatrixXd& H,
+                              const VectorXd& r_var) {
   unsigned status = kStatusOk;
   const int m = static_cast<int>(innovation.size());
   VectorXd r = r_var;
@@ -68,14 +69,16 @@ unsigned EkfReference::update(const VectorXd& innovation, const MatrixXd& H, con
   const double norm = q.norm();
   const Vec4<double> qn = q / norm;
   MatrixXd J = MatrixXd::Identity(kSize, kSize);
-  J.block<4, 4>(kQuat.offset, kQuat.offset) = (Mat4<double>::Identity() - qn * qn.transpose()) / norm;
+  J.block<4, 4>(kQuat.offset, kQuat.offset) =
+      (Mat4<double>::Identity() - qn * qn.transpose()) / norm;
   x_.segment<4>(kQuat.offset) = qn;
   P_ = J * P_ * J.transpose();
   return status;
 }
 
 namespace {
-void append_row(VectorXd& y, MatrixXd& H, VectorXd& r, double yi, const Eigen::RowVectorXd& Hi, double ri) {
+void append_row(VectorXd& y, MatrixXd& H, VectorXd& r, double yi, const Eigen::RowVectorXd& Hi,
+                double ri) {
   const Eigen::Index m = y.size();
   y.conservativeResize(m + 1);
   H.conservativeResize(m + 1, kSize);
@@ -92,7 +95,8 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
   const model::StateVec<double> x = x_;
   const Vec3<double> h1 = model::h_accel<double>(x, params_.gravity_mps2);
   const Vec3<double> h2 = model::h_rate<double>(x);
-  const Eigen::Matrix<double, 3, kSize> H1 = model::J_haccel_x<double>(x, params_.gravity_mps2, params_.variant);
+  const Eigen::Matrix<double, 3, kSize> H1 =
+      model::J_haccel_x<double>(x, params_.gravity_mps2, params_.variant);
   const Eigen::Matrix<double, 3, kSize> H2 = model::J_hrate_x<double>();
   const MeasurementNoise& n = params_.measurement;
   const double sigma1[3] = {n.accel_xy_mps2, n.accel_xy_mps2, n.accel_z_mps2};

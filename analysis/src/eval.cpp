@@ -18,7 +18,6 @@ using Q4 = Vec4<double>;
 
 namespace {
 
-
 Q4 quat_of(const double q[4]) { return Q4(q[0], q[1], q[2], q[3]); }
 V3 v3(const double v[3]) { return V3(v[0], v[1], v[2]); }
 
@@ -36,18 +35,22 @@ bool truth_fields_include_at_rest(const std::optional<std::string>& truth_fields
   return !truth_fields || truth_fields->find("at_rest") != std::string::npos;
 }
 
-std::vector<std::pair<size_t, size_t>> match_by_time(const std::vector<TruthSample>& truth,
-                                                     const std::vector<rec::EstimateRow>& estimates) {
+std::vector<std::pair<size_t, size_t>> match_by_time(
+    const std::vector<TruthSample>& truth, const std::vector<rec::EstimateRow>& estimates) {
   std::vector<std::pair<size_t, size_t>> pairs;
   if (truth.size() < 2 || estimates.empty()) return pairs;
   std::vector<std::int64_t> periods;
-  for (size_t i = 1; i < std::min<size_t>(truth.size(), 1001); ++i) periods.push_back(truth[i].time_ns - truth[i - 1].time_ns);
-  std::nth_element(periods.begin(), periods.begin() + static_cast<long>(periods.size() / 2), periods.end());
+  for (size_t i = 1; i < std::min<size_t>(truth.size(), 1001); ++i)
+    periods.push_back(truth[i].time_ns - truth[i - 1].time_ns);
+  std::nth_element(periods.begin(), periods.begin() + static_cast<long>(periods.size() / 2),
+                   periods.end());
   const std::int64_t tolerance_ns = std::max<std::int64_t>(1, periods[periods.size() / 2] / 2);
   size_t t = 0;
   for (size_t e = 0; e < estimates.size(); ++e) {  // both in time order
     const std::int64_t te = estimates[e].time_ns;
-    while (t + 1 < truth.size() && std::llabs(truth[t + 1].time_ns - te) <= std::llabs(truth[t].time_ns - te)) ++t;
+    while (t + 1 < truth.size() &&
+           std::llabs(truth[t + 1].time_ns - te) <= std::llabs(truth[t].time_ns - te))
+      ++t;
     if (std::llabs(truth[t].time_ns - te) <= tolerance_ns) pairs.emplace_back(e, t);
   }
   return pairs;
@@ -55,9 +58,12 @@ std::vector<std::pair<size_t, size_t>> match_by_time(const std::vector<TruthSamp
 
 namespace {
 bool finite_quat(const TruthSample& s) {
-  return std::isfinite(s.quat[0]) && std::isfinite(s.quat[1]) && std::isfinite(s.quat[2]) && std::isfinite(s.quat[3]);
+  return std::isfinite(s.quat[0]) && std::isfinite(s.quat[1]) && std::isfinite(s.quat[2]) &&
+         std::isfinite(s.quat[3]);
 }
-bool finite3(const double v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+bool finite3(const double v[3]) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
@@ -69,11 +75,21 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
 
 Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
                             const std::vector<rec::EstimateRow>& estimates,
-                            const std::optional<SensorErrors>& true_errors, const EvalOptions& options) {
-  if (truth.size() < 2) return Status::failure("the recording has no ground truth (table truth is empty): eval needs a simulated or imported recording with truth");
-  if (estimates.empty()) return Status::failure("the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o OUT.db` first and evaluate OUT.db");
+                            const std::optional<SensorErrors>& true_errors,
+                            const EvalOptions& options) {
+  if (truth.size() < 2)
+    return Status::failure(
+        "the recording has no ground truth (table truth is empty): eval needs a simulated or "
+        "imported recording with truth");
+  if (estimates.empty())
+    return Status::failure(
+        "the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o "
+        "OUT.db` first and evaluate OUT.db");
   const std::vector<std::pair<size_t, size_t>> pairs = match_by_time(truth, estimates);
-  if (pairs.empty()) return Status::failure("no estimate lies within half a truth period of a truth sample: are the estimates from this recording?");
+  if (pairs.empty())
+    return Status::failure(
+        "no estimate lies within half a truth period of a truth sample: are the estimates from "
+        "this recording?");
 
   // Alignment: heading (rotation about global z) at the first pair with a truth orientation,
   // position at the first pair with a truth position (imported truth has NaN gaps).
@@ -83,7 +99,8 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
   if (options.alignment == Alignment::kFirst) {
     for (const auto& [ei, ti] : pairs) {
       if (!finite_quat(truth[ti])) continue;
-      const double dyaw = yaw_of(quat_of(truth[ti].quat)) - yaw_of(quat_of(estimates[ei].state + kQuat.offset));
+      const double dyaw =
+          yaw_of(quat_of(truth[ti].quat)) - yaw_of(quat_of(estimates[ei].state + kQuat.offset));
       q_align = Q4(std::cos(dyaw / 2), 0, 0, std::sin(dyaw / 2));
       r.heading_aligned = true;
       break;
@@ -96,7 +113,9 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
     }
   }
   const Mat3<double> R_align = rotation_sensor_to_global(q_align);
-  auto p_est_of = [&](size_t ei) { return V3(R_align * (v3(estimates[ei].state + kPos.offset) - p_est0) + p_true0); };
+  auto p_est_of = [&](size_t ei) {
+    return V3(R_align * (v3(estimates[ei].state + kPos.offset) - p_est0) + p_true0);
+  };
 
   double s_att = 0, s_inc = 0, s_pos = 0, s_vel = 0;
   bool in_rest = false;
@@ -117,7 +136,8 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
       const Q4 q_true = quat_of(tr.quat);
       const double att = quat_angle_between(q_est, q_true);
       const double inc = inclination_rad(q_est, q_true);
-      s_att += att * att; s_inc += inc * inc;
+      s_att += att * att;
+      s_inc += inc * inc;
       r.orientation_max_deg = std::max(r.orientation_max_deg, att * kRadToDeg);
       r.inclination_max_deg = std::max(r.inclination_max_deg, inc * kRadToDeg);
       ++r.orientation_samples;
@@ -139,15 +159,28 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
     }
     if (!options.truth_has_at_rest) continue;
     ++ag.samples;
-    if (tr.at_rest) (e.zero_velocity ? ag.true_positive : ag.false_negative) += 1;
-    else (e.zero_velocity ? ag.false_positive : ag.true_negative) += 1;
+    if (tr.at_rest)
+      (e.zero_velocity ? ag.true_positive : ag.false_negative) += 1;
+    else
+      (e.zero_velocity ? ag.false_positive : ag.true_negative) += 1;
     const double time_s = static_cast<double>(tr.time_ns) * 1e-9 - t_origin;
-    if (tr.at_rest && !in_rest) { in_rest = true; current = {time_s, time_s, 0}; rest_sum = 0; rest_n = 0; }
+    if (tr.at_rest && !in_rest) {
+      in_rest = true;
+      current = {time_s, time_s, 0};
+      rest_sum = 0;
+      rest_n = 0;
+    }
     if (tr.at_rest) {
       current.end_s = time_s;
-      if (std::isfinite(pos)) { rest_sum += pos; ++rest_n; }
+      if (std::isfinite(pos)) {
+        rest_sum += pos;
+        ++rest_n;
+      }
     }
-    if (!tr.at_rest && in_rest) { in_rest = false; close_rest(); }
+    if (!tr.at_rest && in_rest) {
+      in_rest = false;
+      close_rest();
+    }
   }
   if (in_rest) close_rest();
 
@@ -175,19 +208,29 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
           rest_count = 0;
           rest_z_est = rest_z_true = 0;
         }
-        rest_z_est = (rest_z_est * static_cast<double>(rest_count) + z_est) / static_cast<double>(rest_count + 1);
-        rest_z_true = (rest_z_true * static_cast<double>(rest_count) + z_true) / static_cast<double>(rest_count + 1);
+        rest_z_est = (rest_z_est * static_cast<double>(rest_count) + z_est) /
+                     static_cast<double>(rest_count + 1);
+        rest_z_true = (rest_z_true * static_cast<double>(rest_count) + z_true) /
+                      static_cast<double>(rest_count + 1);
         ++rest_count;
         seen_rest = true;
       } else if (seen_rest) {
-        if (!moving) { moving = true; m = MovementHeight{}; m.start_s = time_s; peak_est = z_est; peak_true = z_true; }
+        if (!moving) {
+          moving = true;
+          m = MovementHeight{};
+          m.start_s = time_s;
+          peak_est = z_est;
+          peak_true = z_true;
+        }
         peak_est = std::max(peak_est, z_est);
         peak_true = std::max(peak_true, z_true);
       }
     }
   }
   r.matched = pairs.size();
-  auto rms = [](double sum, size_t n) { return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : kNaN; };
+  auto rms = [](double sum, size_t n) {
+    return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : kNaN;
+  };
   r.orientation_rms_deg = rms(s_att, r.orientation_samples) * kRadToDeg;
   r.inclination_rms_deg = rms(s_inc, r.orientation_samples) * kRadToDeg;
   r.position_rms_m = rms(s_pos, r.position_samples);
@@ -196,7 +239,9 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
   if (r.position_samples == 0) r.position_max_m = r.position_final_m = kNaN;
   if (r.velocity_samples == 0) r.velocity_max_mps = kNaN;
   if (ag.samples > 0) {
-    const auto d = [](size_t a, size_t b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : kNaN; };
+    const auto d = [](size_t a, size_t b) {
+      return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : kNaN;
+    };
     ag.precision = d(ag.true_positive, ag.true_positive + ag.false_positive);
     ag.recall = d(ag.true_positive, ag.true_positive + ag.false_negative);
     ag.f1 = d(2 * ag.true_positive, 2 * ag.true_positive + ag.false_positive + ag.false_negative);
@@ -212,8 +257,8 @@ Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
                                  true_errors->bias_accel_mps2[i], 0});
       r.sensor_errors.push_back({"bias_rate_" + a + "_radps", last.state[kBiasRate.offset + i],
                                  true_errors->bias_rate_radps[i], 0});
-      r.sensor_errors.push_back({"scale_accel_" + a, last.state[kScaleAccel.offset + i],
-                                 true_errors->scale_accel[i], 0});
+      r.sensor_errors.push_back(
+          {"scale_accel_" + a, last.state[kScaleAccel.offset + i], true_errors->scale_accel[i], 0});
     }
     for (auto& s : r.sensor_errors) s.error = s.estimate - s.truth;
   }
@@ -259,13 +304,16 @@ void agreement_json(json::Writer& w, const RestAgreement& a) {
 /// A table cell: the number, or n/a where it was not measured (NaN).
 std::string cell(double v, int width = 11, int decimals = 4) {
   char b[48];
-  if (std::isfinite(v)) std::snprintf(b, sizeof b, "%*.*f", width, decimals, v);
-  else std::snprintf(b, sizeof b, "%*s", width, "n/a");
+  if (std::isfinite(v))
+    std::snprintf(b, sizeof b, "%*.*f", width, decimals, v);
+  else
+    std::snprintf(b, sizeof b, "%*s", width, "n/a");
   return b;
 }
 }  // namespace
 
-std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& smoothed, const std::string& extra_json) {
+std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& smoothed,
+                         const std::string& extra_json) {
   json::Writer w;
   w.begin_object();
   w.member("matched_samples", r.matched);
@@ -304,7 +352,12 @@ std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& s
   w.end_array();
   w.key("sensor_errors").begin_object();
   for (const auto& e : r.sensor_errors)
-    w.key(e.name).begin_object().member("estimate", e.estimate).member("truth", e.truth).member("error", e.error).end_object();
+    w.key(e.name)
+        .begin_object()
+        .member("estimate", e.estimate)
+        .member("truth", e.truth)
+        .member("error", e.error)
+        .end_object();
   w.end_object();
   if (smoothed) w.key("smoothed").raw(eval_to_json(*smoothed));
   w.raw_members(extra_json);
@@ -323,35 +376,49 @@ std::string eval_to_table(const EvalResult& r, const std::optional<EvalResult>& 
     out += "\n";
   };
   if (smoothed)
-    std::snprintf(b, sizeof b, "%-26s %11s %11s %11s %11s\n", "metric", "filt. RMS", "filt. max", "smooth RMS", "smooth max");
+    std::snprintf(b, sizeof b, "%-26s %11s %11s %11s %11s\n", "metric", "filt. RMS", "filt. max",
+                  "smooth RMS", "smooth max");
   else
     std::snprintf(b, sizeof b, "%-26s %11s %11s\n", "metric", "RMS", "max");
   out += b;
-  line("orientation error (deg)", r.orientation_rms_deg, r.orientation_max_deg, s.orientation_rms_deg, s.orientation_max_deg);
-  line("inclination error (deg)", r.inclination_rms_deg, r.inclination_max_deg, s.inclination_rms_deg, s.inclination_max_deg);
-  line("position error (m)", r.position_rms_m, r.position_max_m, s.position_rms_m, s.position_max_m);
-  line("velocity error (m/s)", r.velocity_rms_mps, r.velocity_max_mps, s.velocity_rms_mps, s.velocity_max_mps);
+  line("orientation error (deg)", r.orientation_rms_deg, r.orientation_max_deg,
+       s.orientation_rms_deg, s.orientation_max_deg);
+  line("inclination error (deg)", r.inclination_rms_deg, r.inclination_max_deg,
+       s.inclination_rms_deg, s.inclination_max_deg);
+  line("position error (m)", r.position_rms_m, r.position_max_m, s.position_rms_m,
+       s.position_max_m);
+  line("velocity error (m/s)", r.velocity_rms_mps, r.velocity_max_mps, s.velocity_rms_mps,
+       s.velocity_max_mps);
   std::snprintf(b, sizeof b, "%-26s", "final position error (m)");
-  out += b + cell(r.position_final_m, 12) + (smoothed ? std::string(12, ' ') + cell(s.position_final_m, 12) : "") + "\n";
-  if (r.matched != r.orientation_samples || r.matched != r.position_samples || r.matched != r.velocity_samples) {
-    std::snprintf(b, sizeof b, "matched samples %zu; with truth orientation %zu, position %zu, velocity %zu (n/a: not in the truth)\n",
+  out += b + cell(r.position_final_m, 12) +
+         (smoothed ? std::string(12, ' ') + cell(s.position_final_m, 12) : "") + "\n";
+  if (r.matched != r.orientation_samples || r.matched != r.position_samples ||
+      r.matched != r.velocity_samples) {
+    std::snprintf(b, sizeof b,
+                  "matched samples %zu; with truth orientation %zu, position %zu, velocity %zu "
+                  "(n/a: not in the truth)\n",
                   r.matched, r.orientation_samples, r.position_samples, r.velocity_samples);
     out += b;
   }
   if (r.position_samples > 0 && !r.heading_aligned)
-    out += "position errors without heading alignment (the truth has no orientation; see the dataset metrics)\n";
+    out +=
+        "position errors without heading alignment (the truth has no orientation; see the dataset "
+        "metrics)\n";
   const RestAgreement& a = r.rest_agreement;
   if (a.samples > 0) {
-    std::snprintf(b, sizeof b, "rest detector vs truth.at_rest (%zu samples): precision %s, recall %s, F1 %s, agreement %s\n",
-                  a.samples, cell(a.precision, 0, 3).c_str(), cell(a.recall, 0, 3).c_str(), cell(a.f1, 0, 3).c_str(),
-                  cell(a.agreement, 0, 3).c_str());
+    std::snprintf(b, sizeof b,
+                  "rest detector vs truth.at_rest (%zu samples): precision %s, recall %s, F1 %s, "
+                  "agreement %s\n",
+                  a.samples, cell(a.precision, 0, 3).c_str(), cell(a.recall, 0, 3).c_str(),
+                  cell(a.f1, 0, 3).c_str(), cell(a.agreement, 0, 3).c_str());
     out += b;
   }
   // Foot-mounted trials have one rest per step: list them in JSON only.
   constexpr size_t kMaxListed = 20;
   if (!r.rests.empty() && r.rests.size() > kMaxListed) {
-    std::snprintf(b, sizeof b, "%zu rest phases and %zu movements in the truth (listed in --json)\n", r.rests.size(),
-                  r.movements.size());
+    std::snprintf(b, sizeof b,
+                  "%zu rest phases and %zu movements in the truth (listed in --json)\n",
+                  r.rests.size(), r.movements.size());
     out += b;
   }
   if (!r.rests.empty() && r.rests.size() <= kMaxListed) {
@@ -366,24 +433,28 @@ std::string eval_to_table(const EvalResult& r, const std::optional<EvalResult>& 
     }
   }
   if (!r.movements.empty() && r.movements.size() <= kMaxListed) {
-    out += smoothed ? "highest point of each movement above the rest before it (m): true, filtered, smoothed\n"
-                    : "highest point of each movement above the rest before it (m): true, estimated\n";
+    out += smoothed
+               ? "highest point of each movement above the rest before it (m): true, filtered, "
+                 "smoothed\n"
+               : "highest point of each movement above the rest before it (m): true, estimated\n";
     for (size_t i = 0; i < r.movements.size(); ++i) {
       const auto& m = r.movements[i];
       if (smoothed && i < s.movements.size())
-        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %8.4f  %8.4f  %8.4f\n", m.start_s, m.end_s, m.true_height_m,
-                      m.estimated_height_m, s.movements[i].estimated_height_m);
+        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %8.4f  %8.4f  %8.4f\n", m.start_s, m.end_s,
+                      m.true_height_m, m.estimated_height_m, s.movements[i].estimated_height_m);
       else
-        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %8.4f  %8.4f\n", m.start_s, m.end_s, m.true_height_m,
-                      m.estimated_height_m);
+        std::snprintf(b, sizeof b, "  %8.2f - %8.2f s  %8.4f  %8.4f\n", m.start_s, m.end_s,
+                      m.true_height_m, m.estimated_height_m);
       out += b;
     }
   }
   if (!r.sensor_errors.empty()) {
-    std::snprintf(b, sizeof b, "%-26s %11s %11s %11s\n", "sensor error (filtered)", "estimate", "truth", "error");
+    std::snprintf(b, sizeof b, "%-26s %11s %11s %11s\n", "sensor error (filtered)", "estimate",
+                  "truth", "error");
     out += b;
     for (const auto& e : r.sensor_errors) {
-      std::snprintf(b, sizeof b, "%-26s %11.5f %11.5f %11.5f\n", e.name.c_str(), e.estimate, e.truth, e.error);
+      std::snprintf(b, sizeof b, "%-26s %11.5f %11.5f %11.5f\n", e.name.c_str(), e.estimate,
+                    e.truth, e.error);
       out += b;
     }
   }

@@ -13,9 +13,13 @@ namespace {
 constexpr int kPosX = jt::state::kPos.offset;
 constexpr int kPosZ = jt::state::kPos.offset + 2;
 
-double added_sigma(double var_to, double var_from) { return std::sqrt(std::max(0.0, var_to - var_from)); }
+double added_sigma(double var_to, double var_from) {
+  return std::sqrt(std::max(0.0, var_to - var_from));
+}
 
-double seconds(std::int64_t t_ns, std::int64_t t0_ns) { return static_cast<double>(t_ns - t0_ns) * 1e-9; }
+double seconds(std::int64_t t_ns, std::int64_t t0_ns) {
+  return static_cast<double>(t_ns - t0_ns) * 1e-9;
+}
 
 const char* state_word(const rec::SegmentRow& g) {
   if (!g.smoothed) return "filtered";  // RTS rejected
@@ -23,8 +27,9 @@ const char* state_word(const rec::SegmentRow& g) {
 }
 }  // namespace
 
-rec::SegmentRow summarize_segment(std::int64_t segment_id, const std::vector<rec::EstimateRow>& rows,
-                                  bool smoothed, bool truncated) {
+rec::SegmentRow summarize_segment(std::int64_t segment_id,
+                                  const std::vector<rec::EstimateRow>& rows, bool smoothed,
+                                  bool truncated) {
   rec::SegmentRow g;
   g.segment_id = segment_id;
   g.smoothed = smoothed;
@@ -61,7 +66,8 @@ rec::SegmentRow summarize_segment(std::int64_t segment_id, const std::vector<rec
   // sigma of |d| to first order: the sigmas projected on the direction of d
   double var_norm = 0.0;
   for (int i = 0; i < 3; ++i) {
-    const double u = g.displacement_m > 0.0 ? g.displacement_global_m[i] / g.displacement_m : 1.0 / std::sqrt(3.0);
+    const double u = g.displacement_m > 0.0 ? g.displacement_global_m[i] / g.displacement_m
+                                            : 1.0 / std::sqrt(3.0);
     var_norm += u * u * g.sigma_displacement_global_m[i] * g.sigma_displacement_global_m[i];
   }
   g.sigma_displacement_m = std::sqrt(var_norm);
@@ -78,7 +84,8 @@ rec::SegmentRow summarize_segment(std::int64_t segment_id, const std::vector<rec
   g.peak_height_m = rows[peak].state[kPosZ] - z_ref;
   // The smoothed variance can dip mid-movement (both ends are anchored by v = 0) although the
   // error relative to the start does not shrink: take the larger of the peak's and the end's.
-  g.sigma_peak_height_m = std::max(added_sigma(rows[peak].var[kPosZ], var_ref), added_sigma(b.var[kPosZ], var_ref));
+  g.sigma_peak_height_m =
+      std::max(added_sigma(rows[peak].var[kPosZ], var_ref), added_sigma(b.var[kPosZ], var_ref));
   g.peak_time_ns = rows[peak].time_ns;
   return g;
 }
@@ -86,19 +93,23 @@ rec::SegmentRow summarize_segment(std::int64_t segment_id, const std::vector<rec
 std::string segments_to_table(const std::vector<rec::SegmentRow>& segments, std::int64_t t0_ns) {
   std::string out;
   char b[320];
-  std::snprintf(b, sizeof b, "%4s %9s %9s %8s %17s %26s %17s  %s\n", "id", "start_s", "end_s", "moving_s",
-                "displacement_m", "dx dy dz (m)", "peak_height_m", "estimate");
+  std::snprintf(b, sizeof b, "%4s %9s %9s %8s %17s %26s %17s  %s\n", "id", "start_s", "end_s",
+                "moving_s", "displacement_m", "dx dy dz (m)", "peak_height_m", "estimate");
   out += b;
   for (const auto& g : segments) {
-    std::snprintf(b, sizeof b, "%4lld %9.3f %9.3f %8.3f %8.4f +- %6.4f %8.4f %8.4f %8.4f %8.4f +- %6.4f  %s\n",
+    std::snprintf(b, sizeof b,
+                  "%4lld %9.3f %9.3f %8.3f %8.4f +- %6.4f %8.4f %8.4f %8.4f %8.4f +- %6.4f  %s\n",
                   static_cast<long long>(g.segment_id), seconds(g.moving_start_ns, t0_ns),
-                  seconds(g.moving_end_ns, t0_ns), g.moving_duration_s, g.displacement_m, g.sigma_displacement_m,
-                  g.displacement_global_m[0], g.displacement_global_m[1], g.displacement_global_m[2],
-                  g.peak_height_m, g.sigma_peak_height_m, state_word(g));
+                  seconds(g.moving_end_ns, t0_ns), g.moving_duration_s, g.displacement_m,
+                  g.sigma_displacement_m, g.displacement_global_m[0], g.displacement_global_m[1],
+                  g.displacement_global_m[2], g.peak_height_m, g.sigma_peak_height_m,
+                  state_word(g));
     out += b;
   }
   if (!segments.empty())
-    out += "start/end: the movement (first and last sample not at rest); +- 1 sigma; global frame, z up\n";
+    out +=
+        "start/end: the movement (first and last sample not at rest); +- 1 sigma; global frame, z "
+        "up\n";
   return out;
 }
 
@@ -112,12 +123,14 @@ std::string segments_to_json(const std::vector<rec::SegmentRow>& segments, std::
     w.begin_object();
     w.member("segment_id", g.segment_id);
     w.member("start_s", seconds(g.start_ns, t0_ns)).member("end_s", seconds(g.end_ns, t0_ns));
-    w.member("moving_start_s", seconds(g.moving_start_ns, t0_ns)).member("moving_end_s", seconds(g.moving_end_ns, t0_ns));
+    w.member("moving_start_s", seconds(g.moving_start_ns, t0_ns))
+        .member("moving_end_s", seconds(g.moving_end_ns, t0_ns));
     w.member("duration_s", g.duration_s).member("moving_duration_s", g.moving_duration_s);
     w.member("samples", g.samples);
     xyz("displacement_global_m", g.displacement_global_m);
     xyz("sigma_displacement_global_m", g.sigma_displacement_global_m);
-    w.member("displacement_m", g.displacement_m).member("sigma_displacement_m", g.sigma_displacement_m);
+    w.member("displacement_m", g.displacement_m)
+        .member("sigma_displacement_m", g.sigma_displacement_m);
     w.member("peak_height_m", g.peak_height_m).member("sigma_peak_height_m", g.sigma_peak_height_m);
     w.member("peak_time_s", seconds(g.peak_time_ns, t0_ns));
     w.member("smoothed", g.smoothed).member("truncated", g.truncated);

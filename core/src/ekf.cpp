@@ -12,7 +12,10 @@ bool all_finite(const Vec3<float>& v) { return v.allFinite(); }
 
 }  // namespace
 
-Ekf::Ekf(const FilterParams& params) { set_params(params); reset(); }
+Ekf::Ekf(const FilterParams& params) {
+  set_params(params);
+  reset();
+}
 
 void Ekf::set_params(const FilterParams& params) {
   params_ = params;
@@ -123,8 +126,8 @@ unsigned Ekf::fuse_rows(const ScalarRow* rows, int count) {
                     a4 = u[4 * kSize + j], a5 = u[5 * kSize + j];
         float* col = p + j * kSize;
         for (int i = 0; i < kSize; ++i) {
-          col[i] -= u[i] * a0 + u[kSize + i] * a1 + u[2 * kSize + i] * a2 +
-                    u[3 * kSize + i] * a3 + u[4 * kSize + i] * a4 + u[5 * kSize + i] * a5;
+          col[i] -= u[i] * a0 + u[kSize + i] * a1 + u[2 * kSize + i] * a2 + u[3 * kSize + i] * a3 +
+                    u[4 * kSize + i] * a4 + u[5 * kSize + i] * a5;
         }
       }
     }
@@ -154,7 +157,8 @@ void Ekf::finish_update(unsigned& status) {
   const float inv_norm = 1.0f / norm;
   {
     const StateVec p_qn = P_.middleCols<4>(kQuat.offset) * qn;
-    P_.middleCols<4>(kQuat.offset) = inv_norm * (P_.middleCols<4>(kQuat.offset) - p_qn * qn.transpose());
+    P_.middleCols<4>(kQuat.offset) =
+        inv_norm * (P_.middleCols<4>(kQuat.offset) - p_qn * qn.transpose());
   }
   // The same from the left on the q rows; only the 4x4 block needs it again (the rest of
   // the q rows mirrors the q columns just computed).
@@ -170,7 +174,8 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
   const Vec3<float> scale = x_.segment<3>(kScaleAccel.offset);
   const model::SpecificForce<float> sf = model::specific_force<float>(
       q, x_.segment<3>(kAccel.offset), static_cast<float>(params_.gravity_mps2), params_.variant);
-  const Vec3<float> h_accel = scale.cwiseProduct(sf.force_sensor) + x_.segment<3>(kBiasAccel.offset);
+  const Vec3<float> h_accel =
+      scale.cwiseProduct(sf.force_sensor) + x_.segment<3>(kBiasAccel.offset);
   const Vec3<float> h_rate = x_.segment<3>(kRate.offset) + x_.segment<3>(kBiasRate.offset);
 
   // Sparse rows of H1 (q, a_g, b_a,i, s_a,i) and H2 (w_i, b_w,i), all at the prior state.
@@ -182,21 +187,28 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
       continue;
     }
     ScalarRow& row = rows[count++];
-    for (int k = 0; k < 4; ++k) { row.cols[k] = kQuat.offset + k; row.h[k] = scale(i) * sf.J_r_q(i, k); }
+    for (int k = 0; k < 4; ++k) {
+      row.cols[k] = kQuat.offset + k;
+      row.h[k] = scale(i) * sf.J_r_q(i, k);
+    }
     for (int k = 0; k < 3; ++k) {
       row.cols[4 + k] = kAccel.offset + k;
       row.h[4 + k] = scale(i) * sf.R_sensor_global(i, k);
     }
-    row.cols[7] = kBiasAccel.offset + i; row.h[7] = 1.0f;
-    row.cols[8] = kScaleAccel.offset + i; row.h[8] = sf.J_h_scale(i);
+    row.cols[7] = kBiasAccel.offset + i;
+    row.h[7] = 1.0f;
+    row.cols[8] = kScaleAccel.offset + i;
+    row.h[8] = sf.J_h_scale(i);
     row.nnz = 9;
     row.innovation = accel_sensor_mps2(i) - h_accel(i);
     row.r_var = r_imu_var_(i);
   }
   for (int i = 0; i < 3; ++i) {
     ScalarRow& row = rows[count++];
-    row.cols[0] = kRate.offset + i; row.h[0] = 1.0f;
-    row.cols[1] = kBiasRate.offset + i; row.h[1] = 1.0f;
+    row.cols[0] = kRate.offset + i;
+    row.h[0] = 1.0f;
+    row.cols[1] = kBiasRate.offset + i;
+    row.h[1] = 1.0f;
     row.nnz = 2;
     row.innovation = rate_sensor_radps(i) - h_rate(i);
     row.r_var = r_imu_var_(3 + i);
@@ -289,9 +301,8 @@ unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
 }
 
 void Ekf::align_from_rest(const Vec3<float>& mean_accel_sensor_mps2) {
-  const Vec3<float> corrected =
-      (mean_accel_sensor_mps2 - x_.segment<3>(kBiasAccel.offset))
-          .cwiseQuotient(x_.segment<3>(kScaleAccel.offset));
+  const Vec3<float> corrected = (mean_accel_sensor_mps2 - x_.segment<3>(kBiasAccel.offset))
+                                    .cwiseQuotient(x_.segment<3>(kScaleAccel.offset));
   x_.segment<4>(kQuat.offset) = model::quat_from_gravity<float>(corrected);
 }
 

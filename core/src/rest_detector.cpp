@@ -11,7 +11,8 @@ RestDetector::RestDetector(const RestDetectorParams& params) : params_(params) {
   params_.sigma_accel_mps2 = std::max(params_.sigma_accel_mps2, 1e-9);
   params_.sigma_rate_radps = std::max(params_.sigma_rate_radps, 1e-12);
   params_.exit_factor = std::max(params_.exit_factor, 1.0);
-  params_.adaptive_window_samples = std::clamp(params_.adaptive_window_samples, 1, kMaxAdaptiveWindow);
+  params_.adaptive_window_samples =
+      std::clamp(params_.adaptive_window_samples, 1, kMaxAdaptiveWindow);
   params_.adaptive_factor = std::max(params_.adaptive_factor, 0.0);
   window_ = params_.window_samples;
   reset();
@@ -38,15 +39,16 @@ float RestDetector::rolling_min(float value) {
     --min_size_;
   }
   while (min_size_ > 0 &&
-         min_queue_[static_cast<size_t>((min_head_ + min_size_ - 1) % kMaxAdaptiveWindow)].value >= value)
+         min_queue_[static_cast<size_t>((min_head_ + min_size_ - 1) % kMaxAdaptiveWindow)].value >=
+             value)
     --min_size_;
   min_queue_[static_cast<size_t>((min_head_ + min_size_) % kMaxAdaptiveWindow)] = {now, value};
   ++min_size_;
   return min_queue_[static_cast<size_t>(min_head_)].value;
 }
 
-bool RestDetector::update(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
-                          float dt_s) {
+bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
+                          const Vec3<float>& rate_sensor_radps, float dt_s) {
   if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) return at_rest_;
   accel_[static_cast<size_t>(head_)] = accel_sensor_mps2;
   rate_[static_cast<size_t>(head_)] = rate_sensor_radps;
@@ -64,17 +66,23 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2, const Vec3<float
     sum_a += (accel_[static_cast<size_t>(j)] - gravity).squaredNorm();
     sum_w += rate_[static_cast<size_t>(j)].squaredNorm();
   }
-  const float inv_var_a = static_cast<float>(1.0 / (params_.sigma_accel_mps2 * params_.sigma_accel_mps2));
-  const float inv_var_w = static_cast<float>(1.0 / (params_.sigma_rate_radps * params_.sigma_rate_radps));
+  const float inv_var_a =
+      static_cast<float>(1.0 / (params_.sigma_accel_mps2 * params_.sigma_accel_mps2));
+  const float inv_var_w =
+      static_cast<float>(1.0 / (params_.sigma_rate_radps * params_.sigma_rate_radps));
   statistic_ = (sum_a * inv_var_a + sum_w * inv_var_w) / static_cast<float>(window_);
 
   threshold_ = static_cast<float>(params_.threshold);
   if (params_.adaptive_factor > 0.0)
-    threshold_ = std::max(threshold_, static_cast<float>(params_.adaptive_factor) * rolling_min(statistic_));
+    threshold_ =
+        std::max(threshold_, static_cast<float>(params_.adaptive_factor) * rolling_min(statistic_));
   const float enter = threshold_;
   const float leave = threshold_ * static_cast<float>(params_.exit_factor);
   if (at_rest_) {
-    if (statistic_ > leave) { at_rest_ = false; below_s_ = 0.0f; }
+    if (statistic_ > leave) {
+      at_rest_ = false;
+      below_s_ = 0.0f;
+    }
   } else if (statistic_ < enter) {
     below_s_ += std::max(dt_s, 0.0f);
     if (below_s_ >= static_cast<float>(params_.min_rest_s)) at_rest_ = true;

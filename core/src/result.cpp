@@ -28,13 +28,21 @@ namespace {
 
 const char* op_name(BusOp op) {
   switch (op) {
-    case BusOp::kOpen: return "open";
-    case BusOp::kSetup: return "setup";
-    case BusOp::kRead: return "read";
-    case BusOp::kWrite: return "write";
-    case BusOp::kGpioOpen: case BusOp::kGpioLine: case BusOp::kGpioRequest:
-    case BusOp::kGpioWait: return "gpio";
-    case BusOp::kNone: break;
+    case BusOp::kOpen:
+      return "open";
+    case BusOp::kSetup:
+      return "setup";
+    case BusOp::kRead:
+      return "read";
+    case BusOp::kWrite:
+      return "write";
+    case BusOp::kGpioOpen:
+    case BusOp::kGpioLine:
+    case BusOp::kGpioRequest:
+    case BusOp::kGpioWait:
+      return "gpio";
+    case BusOp::kNone:
+      break;
   }
   return "access";
 }
@@ -46,8 +54,9 @@ void format_gpio(const Status& s, const char* dev, char* out, std::size_t out_le
   const char* why = std::strerror(s.err);
   switch (s.op) {
     case BusOp::kGpioOpen:
-      std::snprintf(out, out_len, "cannot open %s: %s (errno %d); check [device.data_ready] gpio_chip",
-                    dev, why, s.err);
+      std::snprintf(out, out_len,
+                    "cannot open %s: %s (errno %d); check [device.data_ready] gpio_chip", dev, why,
+                    s.err);
       break;
     case BusOp::kGpioLine:
       std::snprintf(out, out_len,
@@ -76,14 +85,25 @@ bool is_gpio(BusOp op) {
 
 const char* chip_with_who_am_i(std::uint8_t id) {
   switch (id) {
-    case 0x47: return "ICM-42688-P";
-    case 0x68: return "MPU-6050";
-    case 0x70: return "MPU-6500";
-    case 0x71: return "MPU-9250";
-    case 0x12: return "ICM-20602";
-    case 0x40: case 0x41: case 0x42: case 0x44: case 0x46: case 0x5C:
+    case 0x47:
+      return "ICM-42688-P";
+    case 0x68:
+      return "MPU-6050";
+    case 0x70:
+      return "MPU-6500";
+    case 0x71:
+      return "MPU-9250";
+    case 0x12:
+      return "ICM-20602";
+    case 0x40:
+    case 0x41:
+    case 0x42:
+    case 0x44:
+    case 0x46:
+    case 0x5C:
       return "ICM-426xx family chip (not the ICM-42688-P)";
-    default: return nullptr;
+    default:
+      return nullptr;
   }
 }
 
@@ -142,10 +162,9 @@ const char* format_status(const Status& s, char* out, std::size_t out_len) {
                     dev, static_cast<unsigned>(s.expected), chip_name(s));
       break;
     case ErrorCode::kResetTimeout:
-      std::snprintf(out, out_len,
-                    "%s on %s did not report reset done (register 0x%02X reads 0x%02X)",
-                    chip_name(s), dev, static_cast<unsigned>(s.reg),
-                    static_cast<unsigned>(s.actual));
+      std::snprintf(
+          out, out_len, "%s on %s did not report reset done (register 0x%02X reads 0x%02X)",
+          chip_name(s), dev, static_cast<unsigned>(s.reg), static_cast<unsigned>(s.actual));
       break;
     case ErrorCode::kConfigMismatch:
       std::snprintf(out, out_len,
@@ -161,8 +180,8 @@ const char* format_status(const Status& s, char* out, std::size_t out_len) {
       std::snprintf(out, out_len,
                     "%s on %s lost its configuration (register 0x%02X reads 0x%02X, expected "
                     "0x%02X): it reset itself (power dip?)",
-                    chip_name(s), dev, static_cast<unsigned>(s.reg), static_cast<unsigned>(s.actual),
-                    static_cast<unsigned>(s.expected));
+                    chip_name(s), dev, static_cast<unsigned>(s.reg),
+                    static_cast<unsigned>(s.actual), static_cast<unsigned>(s.expected));
       break;
   }
   return out;

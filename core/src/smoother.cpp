@@ -30,7 +30,7 @@ using Mat43d = Mat43<double>;
 // threshold too. (Eigen::LDLT is left-looking and picks pivots from the diagonal of M as
 // given, not from the Schur complement: for a unit-diagonal M that is no pivoting at all.)
 struct PivotedLdlt {
-  ErrMat LD;       ///< strict lower part of columns < rank: L; diagonal: D (rest: scratch)
+  ErrMat LD;            ///< strict lower part of columns < rank: L; diagonal: D (rest: scratch)
   int perm[kErr] = {};  ///< row i of the factored matrix is row perm[i] of M
   int rank = 0;
 };
@@ -118,7 +118,8 @@ Eigen::Matrix<float, kSize, 1> RtsSmoother::full_variance(const Vec25d& x, const
   const Mat43d B_att = model::tangent_lift<double>(x.segment<4>(kQuat.offset));
   const Mat43d B_P = B_att * Ps.topLeftCorner<3, 3>();
   Eigen::Matrix<float, kSize, 1> var;
-  for (int i = 0; i < kQuat.size; ++i) var(kQuat.offset + i) = static_cast<float>(B_P.row(i).dot(B_att.row(i)));
+  for (int i = 0; i < kQuat.size; ++i)
+    var(kQuat.offset + i) = static_cast<float>(B_P.row(i).dot(B_att.row(i)));
   for (int i = tangent::kAtt.end(); i < kErr; ++i)
     var(i - tangent::kAtt.end() + kQuat.end()) = static_cast<float>(Ps(i, i));
   return var;
@@ -184,7 +185,8 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
   // pivoted LDLT that stops at a relative threshold; directions past the rank carry no
   // information and get no gain.
   ErrVec d_inv;
-  for (int i = 0; i < kErr; ++i) d_inv(i) = P_pred(i, i) > 0.0 ? 1.0 / std::sqrt(P_pred(i, i)) : 1.0;
+  for (int i = 0; i < kErr; ++i)
+    d_inv(i) = P_pred(i, i) > 0.0 ? 1.0 / std::sqrt(P_pred(i, i)) : 1.0;
   PivotedLdlt f;
   factor_pivoted_ldlt(d_inv.asDiagonal() * P_pred * d_inv.asDiagonal(), kPivotThreshold, f);
   const int r = f.rank;
@@ -201,7 +203,7 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
     Y.col(i) = acc;
   }
   for (int i = 0; i < r; ++i) Y.col(i) /= f.LD(i, i);  // D
-  for (int i = r - 2; i >= 0; --i) {  // Y L = Z D^-1
+  for (int i = r - 2; i >= 0; --i) {                   // Y L = Z D^-1
     ErrVec acc = Y.col(i);
     for (int j = i + 1; j < r; ++j) acc -= f.LD(j, i) * Y.col(j);
     Y.col(i) = acc;

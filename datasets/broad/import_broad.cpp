@@ -27,7 +27,9 @@ PartName part_name(const std::string& path) {
   const std::size_t of = tail.find("of");
   if (of == std::string::npos || of == 0 || of + 2 >= tail.size()) return p;
   const std::string k = tail.substr(0, of), n = tail.substr(of + 2);
-  auto digits = [](const std::string& s) { return std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; }); };
+  auto digits = [](const std::string& s) {
+    return std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  };
   if (!digits(k) || !digits(n) || k.size() > 4 || n.size() > 4) return p;
   p.matches = true;
   p.trial = stem.substr(0, at);
@@ -52,7 +54,8 @@ Result<std::vector<std::string>> expand_inputs(const std::vector<std::string>& i
       if (e.path().extension() == ".csv" && pn.matches) parts.emplace_back(pn.k, p);
     }
     if (parts.empty())
-      return Status::failure(in + " is a directory without BROAD parts (<trial>_partKofN.csv): give the part files");
+      return Status::failure(
+          in + " is a directory without BROAD parts (<trial>_partKofN.csv): give the part files");
     std::sort(parts.begin(), parts.end());
     for (auto& kp : parts) files.push_back(kp.second);
   }
@@ -64,24 +67,28 @@ Status check_parts(const std::vector<std::string>& files) {
   const PartName first = part_name(files[0]);
   if (!first.matches) {
     if (files.size() == 1) return Status::success();
-    return Status::failure("broad: " + files[0] +
-                           " is not named <trial>_partKofN.csv: cannot check the order of several parts; rename "
-                           "them as in the dataset or give one file");
+    return Status::failure(
+        "broad: " + files[0] +
+        " is not named <trial>_partKofN.csv: cannot check the order of several parts; rename "
+        "them as in the dataset or give one file");
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     const PartName p = part_name(files[i]);
     const int want = static_cast<int>(i) + 1;
     if (!p.matches || p.trial != first.trial || p.n != first.n)
-      return Status::failure("broad: " + files[i] + " is not a part of trial " + first.trial + " (" +
-                             std::to_string(first.n) + " parts): give the parts of one trial only");
+      return Status::failure("broad: " + files[i] + " is not a part of trial " + first.trial +
+                             " (" + std::to_string(first.n) +
+                             " parts): give the parts of one trial only");
     if (p.k != want)
-      return Status::failure("broad: part " + std::to_string(p.k) + "of" + std::to_string(p.n) + " (" + files[i] +
-                             ") given where part " + std::to_string(want) + "of" + std::to_string(p.n) +
-                             " was expected: give the parts in order, all of them (or the trial directory)");
+      return Status::failure(
+          "broad: part " + std::to_string(p.k) + "of" + std::to_string(p.n) + " (" + files[i] +
+          ") given where part " + std::to_string(want) + "of" + std::to_string(p.n) +
+          " was expected: give the parts in order, all of them (or the trial directory)");
   }
   if (static_cast<int>(files.size()) != first.n)
-    return Status::failure("broad: trial " + first.trial + " has " + std::to_string(first.n) + " parts, got " +
-                           std::to_string(files.size()) + ": give all of them in order (or the trial directory)");
+    return Status::failure("broad: trial " + first.trial + " has " + std::to_string(first.n) +
+                           " parts, got " + std::to_string(files.size()) +
+                           ": give all of them in order (or the trial directory)");
   return Status::success();
 }
 
@@ -95,10 +102,10 @@ Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
   if (auto s = check_parts(files); !s.ok()) return s;
 
   enum { kT, kGx, kGy, kGz, kAx, kAy, kAz, kMove, kQw, kQx, kQy, kQz, kPx, kPy, kPz };
-  const std::vector<ColumnWant> want = {{"t_s"},        {"gyr_x_radps"}, {"gyr_y_radps"}, {"gyr_z_radps"},
-                                        {"acc_x_mps2"}, {"acc_y_mps2"},  {"acc_z_mps2"},  {"movement"},
-                                        {"opt_qw"},     {"opt_qx"},      {"opt_qy"},      {"opt_qz"},
-                                        {"opt_px_m"},   {"opt_py_m"},    {"opt_pz_m"}};
+  const std::vector<ColumnWant> want = {
+      {"t_s"},        {"gyr_x_radps"}, {"gyr_y_radps"}, {"gyr_z_radps"}, {"acc_x_mps2"},
+      {"acc_y_mps2"}, {"acc_z_mps2"},  {"movement"},    {"opt_qw"},      {"opt_qx"},
+      {"opt_qy"},     {"opt_qz"},      {"opt_px_m"},    {"opt_py_m"},    {"opt_pz_m"}};
   ImportData d;
   TimeOrder order(false);  // t_s = i x 3.5 ms: continuous across parts
   ImuColumns imu;          // SI units already
@@ -116,7 +123,7 @@ Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
       auto more = t.next();
       if (!more.ok()) return Status(more);
       if (!more.value()) break;
-        jt::ImuSample s;
+      jt::ImuSample s;
       if (auto st = read_imu_row(t, c, imu, order, s); !st.ok()) return st;
       jt::TruthSample truth = unknown_truth(s.time_ns);
       for (int i = 0; i < 3; ++i) {
@@ -146,17 +153,23 @@ Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
       {meta_key::kSensorModel, "myon aktos-t"},
       {meta_key::kNominalRateHz, "285.7142857142857"},  // 1 / 0.0035 s
       {meta_key::kImportUnits,
-       "none needed: acc_*_mps2 m/s^2 and gyr_*_radps rad/s copied (IMU frame, axis up reads +g); t_s s -> time_ns; "
-       "opt_q* copied to truth q_* (sensor -> ENU, scalar first, as ours); opt_p*_m copied to truth pos_*_m"},
+       "none needed: acc_*_mps2 m/s^2 and gyr_*_radps rad/s copied (IMU frame, axis up reads +g); "
+       "t_s s -> time_ns; "
+       "opt_q* copied to truth q_* (sensor -> ENU, scalar first, as ours); opt_p*_m copied to "
+       "truth pos_*_m"},
       {meta_key::kTruthFields, "quat, pos, at_rest"},
-      {meta_key::kTruthFrame, "OptiTrack ENU (z up, right-handed), aligned to the IMU frame by the authors; "
-                              "position of the marker body (lever arm of a few cm to the IMU unknown)"},
-      {meta_key::kTruthAtRestSource, "not movement (BROAD's movement flag: 1 = movement phase used by its metrics)"},
+      {meta_key::kTruthFrame,
+       "OptiTrack ENU (z up, right-handed), aligned to the IMU frame by the authors; "
+       "position of the marker body (lever arm of a few cm to the IMU unknown)"},
+      {meta_key::kTruthAtRestSource,
+       "not movement (BROAD's movement flag: 1 = movement phase used by its metrics)"},
       {meta_key::kImportNotes,
-       "parts concatenated in order; 'nan' optical samples (no OMC data) are NaN in truth q/pos; imu_mag not in the "
+       "parts concatenated in order; 'nan' optical samples (no OMC data) are NaN in truth q/pos; "
+       "imu_mag not in the "
        "shared files"},
-      {meta_key::kLicence, "CC BY 4.0; D. Laidig, M. Caruso, A. Cereatti, T. Seel, BROAD, Data 6(7):72, 2021, "
-                           "doi:10.3390/data6070072"},
+      {meta_key::kLicence,
+       "CC BY 4.0; D. Laidig, M. Caruso, A. Cereatti, T. Seel, BROAD, Data 6(7):72, 2021, "
+       "doi:10.3390/data6070072"},
   };
   return d;
 }

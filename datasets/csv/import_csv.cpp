@@ -17,7 +17,9 @@
 namespace jt::rec::imp {
 namespace {
 
-bool starts_with(const std::string& s, std::string_view p) { return s.compare(0, p.size(), p) == 0; }
+bool starts_with(const std::string& s, std::string_view p) {
+  return s.compare(0, p.size(), p) == 0;
+}
 
 struct VectorColumn {
   int col = -1;
@@ -40,28 +42,32 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
     if (it == h.end()) {
       std::string have;
       for (const auto& n : t.header()) have += (have.empty() ? "" : ", ") + n;
-      return Status::failure(t.path() + ":1: --column " + from + "=" + to + ": the file has no column '" + from +
-                             "' (its columns: " + have + ")");
+      return Status::failure(t.path() + ":1: --column " + from + "=" + to +
+                             ": the file has no column '" + from + "' (its columns: " + have + ")");
     }
     *it = to;
     renamed += (renamed.empty() ? "" : ", ") + from + " as " + to;
   }
-  if (!(options.csv_accel_scale > 0.0) || !(options.csv_rate_scale > 0.0) || !std::isfinite(options.csv_accel_scale) ||
-      !std::isfinite(options.csv_rate_scale))
-    return Status::failure(t.path() + ": --accel-scale and --rate-scale must be positive finite factors");
+  if (!(options.csv_accel_scale > 0.0) || !(options.csv_rate_scale > 0.0) ||
+      !std::isfinite(options.csv_accel_scale) || !std::isfinite(options.csv_rate_scale))
+    return Status::failure(t.path() +
+                           ": --accel-scale and --rate-scale must be positive finite factors");
 
   int col_time_ns = -1, col_timestamp_ns = -1, col_t_s = -1, col_temp = -1, col_flags = -1;
   VectorColumn accel[3], rate[3];
   std::vector<std::string> ignored;
   const std::string kKnown =
-      "time_ns | timestamp_ns | t_s; {accel,acc}_{x,y,z}_{mps2,g}; {rate,gyro,gyr}_{x,y,z}_{radps,dps}; "
+      "time_ns | timestamp_ns | t_s; {accel,acc}_{x,y,z}_{mps2,g}; "
+      "{rate,gyro,gyr}_{x,y,z}_{radps,dps}; "
       "temperature_c; flags; ignored: dvel_*, dtheta_*, mag_*";
   for (std::size_t ci = 0; ci < h.size(); ++ci) {
     const int c = static_cast<int>(ci);
     const std::string& name = h[ci];
     const std::string at = t.path() + ":1: column " + std::to_string(c + 1) + " '" + name + "'";
     auto take = [&](int& slot) -> Status {
-      if (slot >= 0) return Status::failure(at + ": duplicate column (also column " + std::to_string(slot + 1) + ")");
+      if (slot >= 0)
+        return Status::failure(at + ": duplicate column (also column " + std::to_string(slot + 1) +
+                               ")");
       slot = c;
       return Status::success();
     };
@@ -76,7 +82,8 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
       s = take(col_temp);
     } else if (name == "flags") {
       s = take(col_flags);
-    } else if (starts_with(name, "dvel_") || starts_with(name, "dtheta_") || starts_with(name, "mag_")) {
+    } else if (starts_with(name, "dvel_") || starts_with(name, "dtheta_") ||
+               starts_with(name, "mag_")) {
       ignored.push_back(name);
     } else {
       // <quantity>_<axis>_<unit>
@@ -110,18 +117,23 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
     if (!s.ok()) return Status(s);
   }
 
-  const int col_t = col_time_ns >= 0 ? col_time_ns : col_timestamp_ns >= 0 ? col_timestamp_ns : col_t_s;
+  const int col_t = col_time_ns >= 0        ? col_time_ns
+                    : col_timestamp_ns >= 0 ? col_timestamp_ns
+                                            : col_t_s;
   if (col_t < 0)
-    return Status::failure(t.path() + ":1: missing time column: expected time_ns, timestamp_ns or t_s");
+    return Status::failure(t.path() +
+                           ":1: missing time column: expected time_ns, timestamp_ns or t_s");
   const bool time_is_ns = col_t != col_t_s;
   for (int i = 0; i < 3; ++i) {
     const char axis[2] = {static_cast<char>('x' + i), '\0'};
     if (accel[i].col < 0)
-      return Status::failure(t.path() + ":1: missing accelerometer column for axis " + axis + ": expected accel_" +
-                             axis + "_mps2 or acc_" + axis + "_g (or acc_/accel_ with mps2 or g)");
+      return Status::failure(t.path() + ":1: missing accelerometer column for axis " + axis +
+                             ": expected accel_" + axis + "_mps2 or acc_" + axis +
+                             "_g (or acc_/accel_ with mps2 or g)");
     if (rate[i].col < 0)
-      return Status::failure(t.path() + ":1: missing gyroscope column for axis " + axis + ": expected rate_" + axis +
-                             "_radps or gyro_" + axis + "_dps (or rate_/gyro_/gyr_ with radps or dps)");
+      return Status::failure(t.path() + ":1: missing gyroscope column for axis " + axis +
+                             ": expected rate_" + axis + "_radps or gyro_" + axis +
+                             "_dps (or rate_/gyro_/gyr_ with radps or dps)");
   }
 
   ImportData d;
@@ -169,42 +181,45 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
     d.imu.push_back(s);
   }
 
-  std::string units = std::string(h[static_cast<std::size_t>(col_t)]) + (time_is_ns ? " -> time_ns" : " s -> time_ns (round to ns)");
+  std::string units = std::string(h[static_cast<std::size_t>(col_t)]) +
+                      (time_is_ns ? " -> time_ns" : " s -> time_ns (round to ns)");
   for (int i = 0; i < 3; ++i)
     units += "; " + h[static_cast<std::size_t>(accel[i].col)] +
              (accel[i].unit == "g" ? " x 9.80665 -> accel_mps2" : " -> accel_mps2");
   for (int i = 0; i < 3; ++i)
     units += "; " + h[static_cast<std::size_t>(rate[i].col)] +
              (rate[i].unit == "dps" ? " x pi/180 -> rate_radps" : " -> rate_radps");
-  if (options.csv_accel_scale != 1.0) units += "; accel x " + number_text(options.csv_accel_scale) + " (--accel-scale)";
-  if (options.csv_rate_scale != 1.0) units += "; rate x " + number_text(options.csv_rate_scale) + " (--rate-scale)";
+  if (options.csv_accel_scale != 1.0)
+    units += "; accel x " + number_text(options.csv_accel_scale) + " (--accel-scale)";
+  if (options.csv_rate_scale != 1.0)
+    units += "; rate x " + number_text(options.csv_rate_scale) + " (--rate-scale)";
   if (!renamed.empty()) units += "; columns read " + renamed + " (--column)";
   units += "; axes and signs as in the file (expected: sensor frame, axis up reads +g)";
   std::string notes;
   for (int c : {col_time_ns, col_timestamp_ns, col_t_s})
     if (c >= 0 && c != col_t)
-      notes += (notes.empty() ? "" : "; ") + h[static_cast<std::size_t>(c)] + " ignored (redundant with " +
-               h[static_cast<std::size_t>(col_t)] + ")";
+      notes += (notes.empty() ? "" : "; ") + h[static_cast<std::size_t>(c)] +
+               " ignored (redundant with " + h[static_cast<std::size_t>(col_t)] + ")";
   if (!ignored.empty()) {
     std::string list;
     for (const auto& n : ignored) list += (list.empty() ? "" : ", ") + n;
     notes += (notes.empty() ? "" : "; ") + ("ignored columns (not used by the filter): " + list);
   }
   if (nan_cells > 0)
-    notes += (notes.empty() ? "" : "; ") + std::to_string(nan_cells) + " empty/nan IMU cells read as NaN";
+    notes += (notes.empty() ? "" : "; ") + std::to_string(nan_cells) +
+             " empty/nan IMU cells read as NaN";
 
   // A generic file has no nominal rate: estimate it from the median step.
   const ImportSummary sum = summarize_import(d);
   const double rate_hz = sum.dt_median_s > 0.0 ? std::round(10.0 / sum.dt_median_s) / 10.0 : 0.0;
   d.meta = {
-      {meta_key::kDataset, "csv"},
-      {meta_key::kTrial, file_stem(inputs[0])},
-      {meta_key::kSensorModel, "unknown"},
-      {meta_key::kNominalRateHz, number_text(rate_hz)},
+      {meta_key::kDataset, "csv"},         {meta_key::kTrial, file_stem(inputs[0])},
+      {meta_key::kSensorModel, "unknown"}, {meta_key::kNominalRateHz, number_text(rate_hz)},
       {meta_key::kImportUnits, units},
   };
-  notes += (notes.empty() ? "" : "; ") +
-           std::string("nominal_rate_hz estimated from the median dt; dataset and sensor_model: set with --meta");
+  notes += (notes.empty() ? "" : "; ") + std::string(
+                                             "nominal_rate_hz estimated from the median dt; "
+                                             "dataset and sensor_model: set with --meta");
   d.meta.emplace_back(meta_key::kImportNotes, notes);
   d.meta.emplace_back(meta_key::kTruthFields, "none (no truth rows)");
   return d;

@@ -60,9 +60,12 @@ Result<ImportData> parse_imutk(const std::vector<std::string>& inputs) {
       {meta_key::kNominalRateHz, "100"},
       {meta_key::kGravity, "9.81744"},  // the authors' local g (apps/test_imu_calib.cpp)
       {meta_key::kImportUnits,
-       "NOMINALLY SCALED raw counts: accel_mps2 = (acc_counts - (33123, 33276, 32360)) / (415, 413, 415); "
-       "rate_radps = (gyro_counts - (32768, 32466, 32485)) / (4778, 4758, 4766) (datasheet scale, the authors' "
-       "offsets); datasheet misalignment NOT applied; Xsens sensor frame unchanged (right-handed, axis up reads +g); "
+       "NOMINALLY SCALED raw counts: accel_mps2 = (acc_counts - (33123, 33276, 32360)) / (415, "
+       "413, 415); "
+       "rate_radps = (gyro_counts - (32768, 32466, 32485)) / (4778, 4758, 4766) (datasheet scale, "
+       "the authors' "
+       "offsets); datasheet misalignment NOT applied; Xsens sensor frame unchanged (right-handed, "
+       "axis up reads +g); "
        "t_s -> time_ns"},
       {"import_scaling", "nominal"},
       {"nominal_accel_offset_counts", "33123 33276 32360"},
@@ -70,8 +73,10 @@ Result<ImportData> parse_imutk(const std::vector<std::string>& inputs) {
       {"nominal_gyro_offset_counts", "32768 32466 32485"},
       {"nominal_gyro_scale_counts_per_radps", "4778 4758 4766"},
       {meta_key::kImportNotes,
-       "multi-position calibration recording: ~51 s initial rest, then ~38-40 static poses; residual bias and "
-       "sensitivity (~1 %) and misalignment (up to 0.04) remain for calibration to estimate; no truth rows"},
+       "multi-position calibration recording: ~51 s initial rest, then ~38-40 static poses; "
+       "residual bias and "
+       "sensitivity (~1 %) and misalignment (up to 0.04) remain for calibration to estimate; no "
+       "truth rows"},
       {meta_key::kTruthFields, "none (no truth rows)"},
       {meta_key::kLicence, "BSD 2-clause, (c) 2014 Alberto Pretto (github.com/Kyle-ak/imu_tk)"},
   };

@@ -12,15 +12,16 @@ Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const Im
   bool label_ok = false;
   for (const auto& l : labels) label_ok = label_ok || l == o.pyshoe_rest_label;
   if (!label_ok)
-    return Status::failure("unknown PyShoe rest label '" + o.pyshoe_rest_label +
-                           "': expected shoe, ared, amvd, mbgtd or vicon (the zv_<label>_opt columns)");
+    return Status::failure(
+        "unknown PyShoe rest label '" + o.pyshoe_rest_label +
+        "': expected shoe, ared, amvd, mbgtd or vicon (the zv_<label>_opt columns)");
 
   auto csv = CsvTable::load(inputs[0]);
   if (!csv.ok()) return Status(csv);
   enum { kT, kAx, kAy, kAz, kGx, kGy, kGz, kVx, kVy, kVz, kZv0 };
-  std::vector<ColumnWant> want = {{"t_s"},          {"acc_x_mps2"},   {"acc_y_mps2"},   {"acc_z_mps2"},
-                                  {"gyro_x_radps"}, {"gyro_y_radps"}, {"gyro_z_radps"}, {"vicon_x_m"},
-                                  {"vicon_y_m"},    {"vicon_z_m"}};
+  std::vector<ColumnWant> want = {
+      {"t_s"},          {"acc_x_mps2"},   {"acc_y_mps2"}, {"acc_z_mps2"}, {"gyro_x_radps"},
+      {"gyro_y_radps"}, {"gyro_z_radps"}, {"vicon_x_m"},  {"vicon_y_m"},  {"vicon_z_m"}};
   for (const auto& l : labels) want.push_back({"zv_" + l + "_opt", false});
   auto col = map_columns(csv.value(), want, "pyshoe");
   if (!col.ok()) return Status(col);
@@ -65,17 +66,23 @@ Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const Im
       {meta_key::kNominalRateHz, "200"},
       {meta_key::kGravity, "9.8029"},  // PyShoe's g (README); the measured |acc| at rest is 9.803
       {meta_key::kImportUnits,
-       "none needed: acc_*_mps2 m/s^2 and gyro_*_radps rad/s copied to accel_*_mps2/rate_*_radps (sensor frame, "
-       "axis up reads +g); t_s s -> time_ns (round to ns); vicon_*_m m copied to truth pos_*_m unchanged"},
+       "none needed: acc_*_mps2 m/s^2 and gyro_*_radps rad/s copied to accel_*_mps2/rate_*_radps "
+       "(sensor frame, "
+       "axis up reads +g); t_s s -> time_ns (round to ns); vicon_*_m m copied to truth pos_*_m "
+       "unchanged"},
       {meta_key::kTruthFields, rest_col >= 0 ? "pos, at_rest" : "pos"},
       {meta_key::kTruthFrame,
-       "Vicon, z up, LEFT-HANDED (PyShoe's (x, y, -z) of its z-down navigation frame), not aligned in heading: "
+       "Vicon, z up, LEFT-HANDED (PyShoe's (x, y, -z) of its z-down navigation frame), not aligned "
+       "in heading: "
        "mirror a right-handed estimate (y -> -y) before comparing"},
       {meta_key::kTruthAtRestSource,
-       rest_col >= 0 ? rest_name + " (the dataset's zero-velocity labels at the per-trial optimised threshold)"
-                     : "none: the file has no " + rest_name + " column (at_rest is 0)"},
+       rest_col >= 0
+           ? rest_name +
+                 " (the dataset's zero-velocity labels at the per-trial optimised threshold)"
+           : "none: the file has no " + rest_name + " column (at_rest is 0)"},
       {meta_key::kLicence,
-       "MIT (redistributor github.com/mtahakoroglu/gait-driven-inertial-navigation-dataset); data by Wagstaff, "
+       "MIT (redistributor github.com/mtahakoroglu/gait-driven-inertial-navigation-dataset); data "
+       "by Wagstaff, "
        "Peretroukhin, Kelly, IEEE DataPort doi:10.21227/v1z6-9z84 (upstream licence unverified)"},
   };
   return d;

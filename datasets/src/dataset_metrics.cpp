@@ -13,8 +13,9 @@ namespace jt::app {
 
 namespace {
 
-
-bool finite(const P3& p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+bool finite(const P3& p) {
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
 bool finite(const Q4d& q) {
   return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
 }
@@ -46,11 +47,11 @@ P3 rotate_z(const P3& p, double angle_rad) {
   return {c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]};
 }
 
-
 }  // namespace
 
-PyshoeArmse pyshoe_armse_2d(const std::vector<P3>& est_m, const std::vector<P3>& truth_m, bool mirror_estimate_y,
-                            double align_distance_m, std::size_t fallback_index) {
+PyshoeArmse pyshoe_armse_2d(const std::vector<P3>& est_m, const std::vector<P3>& truth_m,
+                            bool mirror_estimate_y, double align_distance_m,
+                            std::size_t fallback_index) {
   PyshoeArmse r;
   const std::size_t n = std::min(est_m.size(), truth_m.size());
   if (n == 0) return r;
@@ -66,7 +67,10 @@ PyshoeArmse pyshoe_armse_2d(const std::vector<P3>& est_m, const std::vector<P3>&
   // 2. the first sample 0.8 m (horizontally) from the estimate's start
   r.align_index = std::min(fallback_index, n - 1);
   for (std::size_t k = 0; k < n; ++k) {
-    if (std::hypot(e[k][0], e[k][1]) >= align_distance_m) { r.align_index = k; break; }
+    if (std::hypot(e[k][0], e[k][1]) >= align_distance_m) {
+      r.align_index = k;
+      break;
+    }
   }
   const P3& ev = e[r.align_index];
   const P3& tv = t[r.align_index];
@@ -117,10 +121,15 @@ BroadErrors broad_errors(const std::vector<BroadSample>& samples) {
     const BroadSample& s = samples[k];
     if (finite(s.q_opt)) {
       const double h = signed_heading_rad(broad_error_quat(s.q_est, s.q_opt));
-      s_sin += std::sin(h); s_cos += std::cos(h); ++n_q;
+      s_sin += std::sin(h);
+      s_cos += std::cos(h);
+      ++n_q;
     }
     if (finite(s.p_opt)) {
-      for (std::size_t i = 0; i < 3; ++i) { mean_est[i] += s.p_est[i]; mean_opt[i] += s.p_opt[i]; }
+      for (std::size_t i = 0; i < 3; ++i) {
+        mean_est[i] += s.p_est[i];
+        mean_opt[i] += s.p_opt[i];
+      }
       ++n_p;
     }
   }
@@ -145,10 +154,17 @@ BroadErrors broad_errors(const std::vector<BroadSample>& samples) {
       const double inc = broad_inclination_rad(broad_error_quat(s.q_est, s.q_opt));
       const Q4d e = broad_error_quat(multiply(q_align, s.q_est), s.q_opt);
       const double head = broad_heading_rad(e), tot = broad_total_rad(e);
-      s_inc += inc * inc; s_head += head * head; s_tot += tot * tot;
+      s_inc += inc * inc;
+      s_head += head * head;
+      s_tot += tot * tot;
       ++r.movement_samples;
     }
-    if (!s.moving && !in_rest) { in_rest = true; rest = BroadRest{}; rest.start_s = s.time_s; rest_sum = 0; }
+    if (!s.moving && !in_rest) {
+      in_rest = true;
+      rest = BroadRest{};
+      rest.start_s = s.time_s;
+      rest_sum = 0;
+    }
     if (!s.moving) {
       rest.end_s = s.time_s;
       if (finite(s.p_opt) && n_p > 0) {
@@ -160,7 +176,10 @@ BroadErrors broad_errors(const std::vector<BroadSample>& samples) {
         ++rest.samples;
       }
     }
-    if (s.moving && in_rest) { in_rest = false; close_rest(); }
+    if (s.moving && in_rest) {
+      in_rest = false;
+      close_rest();
+    }
   }
   if (in_rest) close_rest();
   if (r.movement_samples > 0) {
@@ -184,7 +203,8 @@ const std::map<std::string, double> kPyshoeErrShoeM = {
 std::optional<Published> published_pyshoe(const std::string& trial) {
   const auto it = kPyshoeErrShoeM.find(trial);
   if (it == kPyshoeErrShoeM.end()) return std::nullopt;
-  return Published{it->second, "PyShoe SHOE, per-trial optimised threshold (trials_summary.csv err_shoe_m)"};
+  return Published{it->second,
+                   "PyShoe SHOE, per-trial optimised threshold (trials_summary.csv err_shoe_m)"};
 }
 
 std::optional<Published> published_xio(const std::string& trial) {
@@ -194,8 +214,10 @@ std::optional<Published> published_xio(const std::string& trial) {
 
 std::optional<Published> published_broad_inclination(const std::string& trial) {
   // BROAD README, Mahony at the trial-agnostic global optimum (Kp 0.74, Ki 0.0012), 9D.
-  if (trial.rfind("09_", 0) == 0) return Published{1.56, "BROAD Mahony 9D, one setting for all trials (TAGP)"};
-  if (trial.rfind("14_", 0) == 0) return Published{1.61, "BROAD Mahony 9D, one setting for all trials (TAGP)"};
+  if (trial.rfind("09_", 0) == 0)
+    return Published{1.56, "BROAD Mahony 9D, one setting for all trials (TAGP)"};
+  if (trial.rfind("14_", 0) == 0)
+    return Published{1.61, "BROAD Mahony 9D, one setting for all trials (TAGP)"};
   return std::nullopt;
 }
 
@@ -207,7 +229,8 @@ P3 pos_of(const rec::EstimateRow& e) {
   return {e.state[kPos.offset], e.state[kPos.offset + 1], e.state[kPos.offset + 2]};
 }
 Q4d quat_of(const rec::EstimateRow& e) {
-  return {e.state[kQuat.offset], e.state[kQuat.offset + 1], e.state[kQuat.offset + 2], e.state[kQuat.offset + 3]};
+  return {e.state[kQuat.offset], e.state[kQuat.offset + 1], e.state[kQuat.offset + 2],
+          e.state[kQuat.offset + 3]};
 }
 
 std::string meta_or(const std::map<std::string, std::string>& m, const std::string& k) {
@@ -217,18 +240,21 @@ std::string meta_or(const std::map<std::string, std::string>& m, const std::stri
 
 }  // namespace
 
-Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, std::string>& meta,
-                                                    const std::vector<TruthSample>& truth,
-                                                    const std::vector<rec::EstimateRow>& filtered,
-                                                    const std::optional<std::vector<rec::EstimateRow>>& smoothed) {
+Result<std::optional<DatasetReport>> dataset_report(
+    const std::map<std::string, std::string>& meta, const std::vector<TruthSample>& truth,
+    const std::vector<rec::EstimateRow>& filtered,
+    const std::optional<std::vector<rec::EstimateRow>>& smoothed) {
   DatasetReport r;
   r.dataset = meta_or(meta, "dataset");
   r.trial = meta_or(meta, "trial");
   const bool loop = meta_or(meta, "truth_loop_closure") == "true";
-  if (r.dataset != "pyshoe_vicon_foot" && r.dataset != "broad_omc" && r.dataset != "xio_gait_tracking_ngimu" && !loop)
+  if (r.dataset != "pyshoe_vicon_foot" && r.dataset != "broad_omc" &&
+      r.dataset != "xio_gait_tracking_ngimu" && !loop)
     return std::optional<DatasetReport>{};
   if (filtered.empty())
-    return Status::failure("the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o OUT.db` first and evaluate OUT.db");
+    return Status::failure(
+        "the recording has no estimates (table estimate is empty): run `jumptrack filter IN.db -o "
+        "OUT.db` first and evaluate OUT.db");
   const auto pairs = match_by_time(truth, filtered);
 
   if (r.dataset == "pyshoe_vicon_foot") {
@@ -244,15 +270,25 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
     };
     const PyshoeArmse f = armse(filtered);
     if (f.samples == 0)
-      return Status::failure("pyshoe recording without Vicon positions in truth: re-import it with `jumptrack import pyshoe`");
+      return Status::failure(
+          "pyshoe recording without Vicon positions in truth: re-import it with `jumptrack import "
+          "pyshoe`");
     DatasetMetric m{"armse_2d_m", "PyShoe horizontal ARMSE (m)", f.armse_m, kNaNd, kNaNd, ""};
     std::optional<PyshoeArmse> s;
-    if (smoothed) { s = armse(*smoothed); m.smoothed = s->armse_m; }
-    if (auto p = published_pyshoe(r.trial)) { m.published = p->value; m.published_by = p->by; }
+    if (smoothed) {
+      s = armse(*smoothed);
+      m.smoothed = s->armse_m;
+    }
+    if (auto p = published_pyshoe(r.trial)) {
+      m.published = p->value;
+      m.published_by = p->by;
+    }
     r.metrics.push_back(m);
     char b[200];
-    std::snprintf(b, sizeof b, "estimate mirrored (y -> -y), rotated %.2f deg about z at sample %zu (0.8 m rule)%s",
-                  f.rotation_rad * kRadToDeg, f.align_index, s ? " (filtered)" : "");
+    std::snprintf(
+        b, sizeof b,
+        "estimate mirrored (y -> -y), rotated %.2f deg about z at sample %zu (0.8 m rule)%s",
+        f.rotation_rad * kRadToDeg, f.align_index, s ? " (filtered)" : "");
     r.notes.push_back(b);
   } else if (r.dataset == "xio_gait_tracking_ngimu" || (loop && r.dataset != "broad_omc")) {
     auto lc = [](const std::vector<rec::EstimateRow>& est) {
@@ -264,16 +300,25 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
     const LoopClosure f = lc(filtered);
     std::optional<LoopClosure> s;
     if (smoothed) s = lc(*smoothed);
-    DatasetMetric d{"final_displacement_m", "final displacement |p_end - p_start| (m)", f.displacement_m,
-                    s ? s->displacement_m : kNaNd, kNaNd, ""};
-    if (auto p = published_xio(r.trial)) { d.published = p->value; d.published_by = p->by; }
+    DatasetMetric d{"final_displacement_m",
+                    "final displacement |p_end - p_start| (m)",
+                    f.displacement_m,
+                    s ? s->displacement_m : kNaNd,
+                    kNaNd,
+                    ""};
+    if (auto p = published_xio(r.trial)) {
+      d.published = p->value;
+      d.published_by = p->by;
+    }
     r.metrics.push_back(d);
-    r.metrics.push_back({"final_displacement_horizontal_m", "  its horizontal part (m)", f.horizontal_m,
-                         s ? s->horizontal_m : kNaNd, kNaNd, ""});
-    r.metrics.push_back({"final_displacement_vertical_m", "  its vertical part, end - start (m)", f.vertical_m,
-                         s ? s->vertical_m : kNaNd, kNaNd, ""});
+    r.metrics.push_back({"final_displacement_horizontal_m", "  its horizontal part (m)",
+                         f.horizontal_m, s ? s->horizontal_m : kNaNd, kNaNd, ""});
+    r.metrics.push_back({"final_displacement_vertical_m", "  its vertical part, end - start (m)",
+                         f.vertical_m, s ? s->vertical_m : kNaNd, kNaNd, ""});
   } else {  // broad_omc
-    if (truth.empty()) return Status::failure("broad recording without truth rows: re-import it with `jumptrack import broad`");
+    if (truth.empty())
+      return Status::failure(
+          "broad recording without truth rows: re-import it with `jumptrack import broad`");
     const double t0 = static_cast<double>(truth.front().time_ns) * 1e-9;
     auto errors = [&](const std::vector<rec::EstimateRow>& est) {
       std::vector<BroadSample> v;
@@ -294,14 +339,22 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
     const BroadErrors f = errors(filtered);
     std::optional<BroadErrors> s;
     if (smoothed) s = errors(*smoothed);
-    DatasetMetric inc{"inclination_rmse_deg", "BROAD inclination RMSE, movement (deg)", f.inclination_rmse_deg,
-                      s ? s->inclination_rmse_deg : kNaNd, kNaNd, ""};
-    if (auto p = published_broad_inclination(r.trial)) { inc.published = p->value; inc.published_by = p->by; }
+    DatasetMetric inc{"inclination_rmse_deg",
+                      "BROAD inclination RMSE, movement (deg)",
+                      f.inclination_rmse_deg,
+                      s ? s->inclination_rmse_deg : kNaNd,
+                      kNaNd,
+                      ""};
+    if (auto p = published_broad_inclination(r.trial)) {
+      inc.published = p->value;
+      inc.published_by = p->by;
+    }
     r.metrics.push_back(inc);
-    r.metrics.push_back({"heading_rmse_deg", "heading RMSE, movement, initial heading aligned (deg)",
+    r.metrics.push_back({"heading_rmse_deg",
+                         "heading RMSE, movement, initial heading aligned (deg)",
                          f.heading_rmse_deg, s ? s->heading_rmse_deg : kNaNd, kNaNd, ""});
-    r.metrics.push_back({"total_rmse_deg", "total RMSE, movement, initial heading aligned (deg)", f.total_rmse_deg,
-                         s ? s->total_rmse_deg : kNaNd, kNaNd, ""});
+    r.metrics.push_back({"total_rmse_deg", "total RMSE, movement, initial heading aligned (deg)",
+                         f.total_rmse_deg, s ? s->total_rmse_deg : kNaNd, kNaNd, ""});
     double worst_f = kNaNd, worst_s = kNaNd;
     for (std::size_t i = 0; i < f.rests.size(); ++i) {
       const double fs = f.rests[i].position_error_m;
@@ -310,11 +363,14 @@ Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, 
       if (std::isfinite(fs)) worst_f = std::isfinite(worst_f) ? std::max(worst_f, fs) : fs;
       if (std::isfinite(ss)) worst_s = std::isfinite(worst_s) ? std::max(worst_s, ss) : ss;
     }
-    r.metrics.push_back({"rest_position_max_m", "worst rest-phase position error, first rest aligned (m)", worst_f,
+    r.metrics.push_back({"rest_position_max_m",
+                         "worst rest-phase position error, first rest aligned (m)", worst_f,
                          worst_s, kNaNd, ""});
     char b[200];
-    std::snprintf(b, sizeof b, "heading offset %.2f deg removed (mean over the first rest phase, filtered); "
-                  "%zu movement samples with optical orientation", f.heading_offset_deg, f.movement_samples);
+    std::snprintf(b, sizeof b,
+                  "heading offset %.2f deg removed (mean over the first rest phase, filtered); "
+                  "%zu movement samples with optical orientation",
+                  f.heading_offset_deg, f.movement_samples);
     r.notes.push_back(b);
   }
   return std::optional<DatasetReport>{r};
@@ -329,9 +385,12 @@ std::string dataset_report_json(const DatasetReport& r) {
   for (const DatasetMetric& m : r.metrics) {
     w.key(m.key).begin_object().member("filtered", m.filtered).member("smoothed", m.smoothed);
     w.member("published", m.published).key("published_by");
-    if (m.published_by.empty()) w.null();
-    else w.value(m.published_by);
-    w.member("ratio_filtered", m.filtered / m.published).member("ratio_smoothed", m.smoothed / m.published);
+    if (m.published_by.empty())
+      w.null();
+    else
+      w.value(m.published_by);
+    w.member("ratio_filtered", m.filtered / m.published)
+        .member("ratio_smoothed", m.smoothed / m.published);
     w.end_object();
   }
   w.end_object();
@@ -354,19 +413,21 @@ std::string dataset_report_json(const DatasetReport& r) {
 std::string dataset_report_table(const DatasetReport& r) {
   auto cell = [](double v, int decimals) {
     char b[32];
-    if (std::isfinite(v)) std::snprintf(b, sizeof b, " %10.*f", decimals, v);
-    else std::snprintf(b, sizeof b, " %10s", "n/a");
+    if (std::isfinite(v))
+      std::snprintf(b, sizeof b, " %10.*f", decimals, v);
+    else
+      std::snprintf(b, sizeof b, " %10s", "n/a");
     return std::string(b);
   };
   char b[256];
   std::string out = "dataset " + r.dataset + ", trial " + r.trial + "\n";
-  std::snprintf(b, sizeof b, "%-56s %10s %10s %10s %10s\n", "dataset metric", "filtered", "smoothed", "published",
-                "ratio s/p");
+  std::snprintf(b, sizeof b, "%-56s %10s %10s %10s %10s\n", "dataset metric", "filtered",
+                "smoothed", "published", "ratio s/p");
   out += b;
   for (const auto& m : r.metrics) {
     std::snprintf(b, sizeof b, "%-56s", m.label.c_str());
-    out += b + cell(m.filtered, 4) + cell(m.smoothed, 4) + cell(m.published, 4) + cell(m.smoothed / m.published, 2) +
-           "\n";
+    out += b + cell(m.filtered, 4) + cell(m.smoothed, 4) + cell(m.published, 4) +
+           cell(m.smoothed / m.published, 2) + "\n";
   }
   for (const auto& m : r.metrics)
     if (!m.published_by.empty()) out += "  published: " + m.published_by + "\n";

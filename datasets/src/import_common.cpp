@@ -60,9 +60,11 @@ Result<CsvTable> CsvTable::load(const std::string& path) {
   CsvTable t;
   t.path_ = path;
   t.text_ = ss.str();
-  if (t.text_.compare(0, 3, "\xEF\xBB\xBF") == 0) t.text_.erase(0, 3);  // UTF-8 BOM (spreadsheet exports)
+  if (t.text_.compare(0, 3, "\xEF\xBB\xBF") == 0)
+    t.text_.erase(0, 3);  // UTF-8 BOM (spreadsheet exports)
   if (t.text_.find_first_not_of(" \t\r\n") == std::string::npos)
-    return Status::failure(path + " is empty: expected a header line of column names and data rows");
+    return Status::failure(path +
+                           " is empty: expected a header line of column names and data rows");
   // Header: the first non-blank line.
   std::string_view rest(t.text_);
   for (;;) {
@@ -79,8 +81,9 @@ Result<CsvTable> CsvTable::load(const std::string& path) {
     ++t.line_no_;
   }
   if (rest.find_first_not_of(" \t\r\n") == std::string_view::npos)
-    return Status::failure(path + ":" + std::to_string(t.line_no_) +
-                           ": header only, no data rows: expected at least one sample after the header");
+    return Status::failure(
+        path + ":" + std::to_string(t.line_no_) +
+        ": header only, no data rows: expected at least one sample after the header");
   return t;
 }
 
@@ -90,14 +93,15 @@ Result<bool> CsvTable::next() {
     ++line_no_;
     const std::string_view all(text_);
     const std::size_t nl = all.find('\n', pos_);
-    const std::string_view line =
-        trim_cr(all.substr(pos_, nl == std::string_view::npos ? std::string_view::npos : nl - pos_));
+    const std::string_view line = trim_cr(
+        all.substr(pos_, nl == std::string_view::npos ? std::string_view::npos : nl - pos_));
     pos_ = nl == std::string_view::npos ? text_.size() : nl + 1;
     if (line.find_first_not_of(" \t") == std::string_view::npos) continue;  // blank line
     split(line, fields_);
     if (fields_.size() != header_.size())
       return Status::failure(path_ + ":" + std::to_string(line_no_) + ": expected " +
-                             std::to_string(header_.size()) + " comma-separated fields (as in the header), found " +
+                             std::to_string(header_.size()) +
+                             " comma-separated fields (as in the header), found " +
                              std::to_string(fields_.size()) + " (a truncated or damaged line?)");
     return true;
   }
@@ -166,11 +170,13 @@ Result<std::vector<int>> map_columns(const CsvTable& csv, const std::vector<Colu
     while (k < want.size() && want[k].name != h[c]) ++k;
     const std::string at = csv.path() + ":1: column " + std::to_string(c + 1) + " '" + h[c] + "'";
     if (k == want.size())
-      return Status::failure(at + ": unknown column for a " + std::string(format_name) +
-                             " file; expected only: " + known +
-                             " (wrong format? `jumptrack import csv` reads files whose header names carry units)");
+      return Status::failure(
+          at + ": unknown column for a " + std::string(format_name) +
+          " file; expected only: " + known +
+          " (wrong format? `jumptrack import csv` reads files whose header names carry units)");
     if (idx[k] >= 0)
-      return Status::failure(at + ": duplicate column (also column " + std::to_string(idx[k] + 1) + ")");
+      return Status::failure(at + ": duplicate column (also column " + std::to_string(idx[k] + 1) +
+                             ")");
     idx[k] = static_cast<int>(c);
   }
   for (std::size_t k = 0; k < want.size(); ++k)
@@ -184,12 +190,14 @@ std::int64_t seconds_to_ns(double t_s) { return std::llround(t_s * 1e9); }
 
 Status TimeOrder::check(const CsvTable& csv, int col, std::int64_t t_ns) {
   if (have_ && (t_ns < prev_ns_ || (t_ns == prev_ns_ && !allow_equal_))) {
-    const std::string prev = prev_path_ == csv.path() ? "line " + std::to_string(prev_line_)
-                                                      : prev_path_ + ":" + std::to_string(prev_line_);
+    const std::string prev = prev_path_ == csv.path()
+                                 ? "line " + std::to_string(prev_line_)
+                                 : prev_path_ + ":" + std::to_string(prev_line_);
     const std::string what = t_ns < prev_ns_ ? "time goes backwards" : "repeated timestamp";
-    return Status::failure(csv.where(col) + what + ": " + std::string(csv.field(col)) + " (" +
-                           std::to_string(t_ns) + " ns) after " + std::to_string(prev_ns_) + " ns at " + prev +
-                           "; expected increasing timestamps (give files/parts in time order, or fix the file)");
+    return Status::failure(
+        csv.where(col) + what + ": " + std::string(csv.field(col)) + " (" + std::to_string(t_ns) +
+        " ns) after " + std::to_string(prev_ns_) + " ns at " + prev +
+        "; expected increasing timestamps (give files/parts in time order, or fix the file)");
   }
   have_ = true;
   prev_ns_ = t_ns;
@@ -198,8 +206,8 @@ Status TimeOrder::check(const CsvTable& csv, int col, std::int64_t t_ns) {
   return Status::success();
 }
 
-Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const ImuColumns& imu, TimeOrder& order,
-                    jt::ImuSample& sample) {
+Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const ImuColumns& imu,
+                    TimeOrder& order, jt::ImuSample& sample) {
   const auto col = [&](int index) { return columns[static_cast<std::size_t>(index)]; };
   auto ts = csv.number(col(imu.time));
   if (!ts.ok()) return Status(ts);
@@ -217,8 +225,10 @@ Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const 
     if (!a.ok()) return Status(a);
     auto g = raw(col(imu.rate_x + i));
     if (!g.ok()) return Status(g);
-    sample.accel_sensor_mps2[i] = static_cast<float>((a.value() - imu.accel_offset[i]) * imu.accel_scale[i]);
-    sample.rate_sensor_radps[i] = static_cast<float>((g.value() - imu.rate_offset[i]) * imu.rate_scale[i]);
+    sample.accel_sensor_mps2[i] =
+        static_cast<float>((a.value() - imu.accel_offset[i]) * imu.accel_scale[i]);
+    sample.rate_sensor_radps[i] =
+        static_cast<float>((g.value() - imu.rate_offset[i]) * imu.rate_scale[i]);
   }
   return Status::success();
 }
@@ -237,8 +247,12 @@ jt::TruthSample unknown_truth(std::int64_t time_ns) {
   return t;
 }
 
-std::string file_stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
-std::string file_name(const std::string& path) { return std::filesystem::path(path).filename().string(); }
+std::string file_stem(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
+std::string file_name(const std::string& path) {
+  return std::filesystem::path(path).filename().string();
+}
 
 std::string number_text(double v) {
   char buf[64];
@@ -249,26 +263,32 @@ std::string number_text(double v) {
 Status require_one_input(const std::vector<std::string>& inputs, std::string_view format_name) {
   if (inputs.size() == 1) return Status::success();
   if (inputs.empty()) return Status::failure(std::string(format_name) + ": no input file given");
-  return Status::failure(std::string(format_name) + " takes exactly one input file (one trial = one recording), got " +
-                         std::to_string(inputs.size()) + ": import each file into its own recording");
+  return Status::failure(
+      std::string(format_name) + " takes exactly one input file (one trial = one recording), got " +
+      std::to_string(inputs.size()) + ": import each file into its own recording");
 }
 
 }  // namespace imp
 
 const char* import_format_name(ImportFormat format) {
   switch (format) {
-    case ImportFormat::kPyshoe: return "pyshoe";
-    case ImportFormat::kXio: return "xio";
-    case ImportFormat::kBroad: return "broad";
-    case ImportFormat::kCsv: return "csv";
-    case ImportFormat::kImutk: return "imutk";
+    case ImportFormat::kPyshoe:
+      return "pyshoe";
+    case ImportFormat::kXio:
+      return "xio";
+    case ImportFormat::kBroad:
+      return "broad";
+    case ImportFormat::kCsv:
+      return "csv";
+    case ImportFormat::kImutk:
+      return "imutk";
   }
   return "?";
 }
 
 Result<ImportFormat> parse_import_format(std::string_view name) {
-  for (ImportFormat f : {ImportFormat::kPyshoe, ImportFormat::kXio, ImportFormat::kBroad, ImportFormat::kCsv,
-                         ImportFormat::kImutk})
+  for (ImportFormat f : {ImportFormat::kPyshoe, ImportFormat::kXio, ImportFormat::kBroad,
+                         ImportFormat::kCsv, ImportFormat::kImutk})
     if (name == import_format_name(f)) return f;
   return Status::failure("unknown import format '" + std::string(name) +
                          "': expected pyshoe, xio, broad, csv or imutk");
@@ -278,11 +298,21 @@ Result<ImportData> parse_import(ImportFormat format, const std::vector<std::stri
                                 const ImportOptions& options) {
   Result<ImportData> r;
   switch (format) {
-    case ImportFormat::kPyshoe: r = imp::parse_pyshoe(inputs, options); break;
-    case ImportFormat::kXio: r = imp::parse_xio(inputs); break;
-    case ImportFormat::kBroad: r = imp::parse_broad(inputs); break;
-    case ImportFormat::kCsv: r = imp::parse_csv(inputs, options); break;
-    case ImportFormat::kImutk: r = imp::parse_imutk(inputs); break;
+    case ImportFormat::kPyshoe:
+      r = imp::parse_pyshoe(inputs, options);
+      break;
+    case ImportFormat::kXio:
+      r = imp::parse_xio(inputs);
+      break;
+    case ImportFormat::kBroad:
+      r = imp::parse_broad(inputs);
+      break;
+    case ImportFormat::kCsv:
+      r = imp::parse_csv(inputs, options);
+      break;
+    case ImportFormat::kImutk:
+      r = imp::parse_imutk(inputs);
+      break;
   }
   if (!r.ok()) return r;
   // Common keys first, so that a dataset cannot forget them.
@@ -332,7 +362,8 @@ namespace {
 
 void remove_with_side_files(const std::string& path) {
   std::error_code ec;
-  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + suffix, ec);
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+    std::filesystem::remove(path + suffix, ec);
 }
 
 Status write_file(const ImportData& data, const std::string& path) {
@@ -353,10 +384,12 @@ Status write_file(const ImportData& data, const std::string& path) {
 }  // namespace
 
 Status write_import(const ImportData& data, const std::string& out_path, bool overwrite) {
-  if (data.imu.empty()) return Status::failure("nothing to write to " + out_path + ": no IMU samples");
+  if (data.imu.empty())
+    return Status::failure("nothing to write to " + out_path + ": no IMU samples");
   std::error_code ec;
   if (!overwrite && std::filesystem::exists(out_path, ec))
-    return Status::failure(out_path + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
+    return Status::failure(
+        out_path + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
   const std::string tmp = out_path + ".importing-" + std::to_string(::getpid());
   if (auto s = write_file(data, tmp); !s.ok()) {
     remove_with_side_files(tmp);
@@ -371,12 +404,14 @@ Status write_import(const ImportData& data, const std::string& out_path, bool ov
     const int err = errno;
     if (err == EEXIST) {
       remove_with_side_files(tmp);
-      return Status::failure(out_path + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
+      return Status::failure(
+          out_path + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
     }
     // Filesystems without hard links (e.g. FAT): fall through to rename(), existence checked above.
   } else {
     // Stale side files of the old recording would be replayed into the new one.
-    for (const char* suffix : {"-wal", "-shm", "-journal"}) std::filesystem::remove(out_path + suffix, ec);
+    for (const char* suffix : {"-wal", "-shm", "-journal"})
+      std::filesystem::remove(out_path + suffix, ec);
   }
   if (std::rename(tmp.c_str(), out_path.c_str()) != 0) {
     const std::string why = std::strerror(errno);

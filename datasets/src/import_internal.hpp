@@ -12,7 +12,6 @@
 
 namespace jt::rec::imp {
 
-
 /// A whole CSV file in memory: header line, then one row per line. Fields are split at commas
 /// (no quoting: none of the supported formats quote numbers); "\r\n" endings and blank lines
 /// are accepted.
@@ -80,16 +79,16 @@ class TimeOrder {
 /// Where a format keeps one IMU sample and how it converts to SI: value = (raw - offset) * scale
 /// per axis. Accelerometer and gyroscope columns are three consecutive entries of map_columns.
 struct ImuColumns {
-  int time = -1;      ///< seconds
-  int accel_x = -1;   ///< x; y and z follow
+  int time = -1;     ///< seconds
+  int accel_x = -1;  ///< x; y and z follow
   int rate_x = -1;
   double accel_offset[3] = {0, 0, 0}, accel_scale[3] = {1, 1, 1};
   double rate_offset[3] = {0, 0, 0}, rate_scale[3] = {1, 1, 1};
   bool integer_counts = false;  ///< raw counts: the fields must be integers
 };
 /// The current row's time (checked by `order`) and accelerometer and gyroscope values.
-Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const ImuColumns& imu, TimeOrder& order,
-                    jt::ImuSample& sample);
+Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const ImuColumns& imu,
+                    TimeOrder& order, jt::ImuSample& sample);
 
 /// A truth row with every field unknown (NaN) and at_rest false.
 jt::TruthSample unknown_truth(std::int64_t time_ns);

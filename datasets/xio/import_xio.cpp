@@ -49,7 +49,8 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
       const auto& b = d.imu.back();
       bool same = true;
       for (int i = 0; i < 3; ++i)
-        same = same && b.accel_sensor_mps2[i] == s.accel_sensor_mps2[i] && b.rate_sensor_radps[i] == s.rate_sensor_radps[i];
+        same = same && b.accel_sensor_mps2[i] == s.accel_sensor_mps2[i] &&
+               b.rate_sensor_radps[i] == s.rate_sensor_radps[i];
       ++repeated;
       duplicates += same ? 1 : 0;
     }
@@ -61,15 +62,19 @@ Result<ImportData> parse_xio(const std::vector<std::string>& inputs) {
       {meta_key::kSensorModel, "x-io NGIMU"},
       {meta_key::kNominalRateHz, "400"},
       {meta_key::kImportUnits,
-       "Accelerometer * (g) x 9.81 -> accel_*_mps2 (x-io's own factor); Gyroscope * (deg/s) x pi/180 -> "
-       "rate_*_radps; NGIMU sensor frame unchanged (axis up reads +1 g); Time (s) -> time_ns (round to ns)"},
+       "Accelerometer * (g) x 9.81 -> accel_*_mps2 (x-io's own factor); Gyroscope * (deg/s) x "
+       "pi/180 -> "
+       "rate_*_radps; NGIMU sensor frame unchanged (axis up reads +1 g); Time (s) -> time_ns "
+       "(round to ns)"},
       {meta_key::kImportNotes,
-       "timestamps kept as recorded, no resampling: irregular (median dt 2.5 ms), gaps up to ~12.5 ms, " +
-           std::to_string(repeated) + " repeated timestamps (dt = 0), " + std::to_string(duplicates) +
-           " of them exact copies of the previous row"},
+       "timestamps kept as recorded, no resampling: irregular (median dt 2.5 ms), gaps up to ~12.5 "
+       "ms, " +
+           std::to_string(repeated) + " repeated timestamps (dt = 0), " +
+           std::to_string(duplicates) + " of them exact copies of the previous row"},
       {meta_key::kTruthFields, "none (no truth rows)"},
       {meta_key::kTruthLoopClosure, "true"},
-      {meta_key::kLicence, "MIT, (c) 2022 x-io Technologies (github.com/xioTechnologies/Gait-Tracking)"},
+      {meta_key::kLicence,
+       "MIT, (c) 2022 x-io Technologies (github.com/xioTechnologies/Gait-Tracking)"},
   };
   return d;
 }

@@ -14,8 +14,10 @@ int run_eval(const std::string& in, bool json, const std::string& align) {
   r.alignment = align == "none" ? app::Alignment::kNone : app::Alignment::kFirst;
   const auto report = app::evaluate_recording(r);
   if (!report.ok()) return fail(report.message());
-  if (json) std::printf("%s\n", app::evaluation_to_json(report.value()).c_str());
-  else std::printf("%s", app::evaluation_to_table(report.value()).c_str());
+  if (json)
+    std::printf("%s\n", app::evaluation_to_json(report.value()).c_str());
+  else
+    std::printf("%s", app::evaluation_to_table(report.value()).c_str());
   return 0;
 }
 
@@ -28,10 +30,12 @@ struct EvalArgs {
 
 Command add_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
-  CLI::App* sub = app.add_subcommand("eval", "Compare a filtered recording's estimates with its truth");
+  CLI::App* sub =
+      app.add_subcommand("eval", "Compare a filtered recording's estimates with its truth");
   sub->add_option("input", a->in, "filtered recording")->required();
   sub->add_flag("--json", a->json, "one JSON object (keys in docs/eval.md)");
-  sub->add_option("--align", a->align, "first: remove heading and position offset at the first sample; none")
+  sub->add_option("--align", a->align,
+                  "first: remove heading and position offset at the first sample; none")
       ->check(CLI::IsMember({"first", "none"}));
   return {sub, [a] { return run_eval(a->in, a->json, a->align); }};
 }

@@ -19,8 +19,8 @@ struct FilterArgs {
   bool calibration_from_truth = false;
   bool rest_from_truth = false;
   bool quiet = false;
-  std::string calibration;  ///< --calibration FILE
-  bool calibrate = false;   ///< --calibrate: from the recording's own static phases
+  std::string calibration;           ///< --calibration FILE
+  bool calibrate = false;            ///< --calibrate: from the recording's own static phases
   bool original_derivation = false;  ///< --original-derivation: the seed's filter as printed
   double max_temperature_diff_c = 10.0;
 };
@@ -41,30 +41,37 @@ int run_filter(const FilterArgs& a) {
   r.original_derivation = a.original_derivation;
   r.max_temperature_diff_c = a.max_temperature_diff_c;
   if (!a.quiet) r.note = [](const std::string& line) { std::printf("%s\n", line.c_str()); };
-  r.warning = [](const std::string& line) { std::fprintf(stderr, "jumptrack: warning: %s\n", line.c_str()); };
+  r.warning = [](const std::string& line) {
+    std::fprintf(stderr, "jumptrack: warning: %s\n", line.c_str());
+  };
   bool progress_shown = false;
   if (!a.quiet && isatty(STDERR_FILENO))
     r.progress = [&progress_shown](std::size_t done, std::size_t total) {
       if (total <= 200000) return;
       progress_shown = true;
-      std::fprintf(stderr, "\rfiltering: %5.1f %%", 100.0 * static_cast<double>(done) / static_cast<double>(total));
+      std::fprintf(stderr, "\rfiltering: %5.1f %%",
+                   100.0 * static_cast<double>(done) / static_cast<double>(total));
     };
   const auto report = app::filter_recording(r);
   if (progress_shown) std::fprintf(stderr, "\r%30s\r", "");
   if (!report.ok()) return fail(report.message());
   const app::PipelineSummary& summary = report.value().summary;
   if (summary.rejected_segments > 0)
-    std::fprintf(stderr, "jumptrack: warning: smoothing of %zu of %zu segments was rejected as diverged "
+    std::fprintf(stderr,
+                 "jumptrack: warning: smoothing of %zu of %zu segments was rejected as diverged "
                  "(events 'smoother_rejected' in %s); calibrate the sensor first\n",
                  summary.rejected_segments, summary.segments, a.out.c_str());
   if (!a.quiet) {
-    std::printf("wrote %s: %zu estimates, %zu at rest, %zu segments (%zu smoothing rejected), %zu rejected samples, "
-                "%zu duplicate samples not fused again, %lu inflated / %lu rejected updates\n",
-                a.out.c_str(), summary.samples, summary.rest_samples, summary.segments, summary.rejected_segments,
-                summary.rejected_samples, summary.duplicate_samples,
-                summary.counters.inflated_updates, summary.counters.rejected_updates);
+    std::printf(
+        "wrote %s: %zu estimates, %zu at rest, %zu segments (%zu smoothing rejected), %zu rejected "
+        "samples, "
+        "%zu duplicate samples not fused again, %lu inflated / %lu rejected updates\n",
+        a.out.c_str(), summary.samples, summary.rest_samples, summary.segments,
+        summary.rejected_segments, summary.rejected_samples, summary.duplicate_samples,
+        summary.counters.inflated_updates, summary.counters.rejected_updates);
     if (summary.counters.velocity_resets > 0)
-      std::printf("%lu velocity re-initialisations (events 'velocity_reset')\n", summary.counters.velocity_resets);
+      std::printf("%lu velocity re-initialisations (events 'velocity_reset')\n",
+                  summary.counters.velocity_resets);
   }
   return 0;
 }
@@ -73,26 +80,34 @@ int run_filter(const FilterArgs& a) {
 
 Command add_filter(CLI::App& app) {
   auto a = std::make_shared<FilterArgs>();
-  CLI::App* sub = app.add_subcommand("filter", "Run the EKF over a recording and write its estimates");
+  CLI::App* sub =
+      app.add_subcommand("filter", "Run the EKF over a recording and write its estimates");
   sub->add_option("input", a->in, "input recording")->required();
-  sub->add_option("-o,--output", a->out, "output recording (input's meta, imu, truth + estimates)")->required();
+  sub->add_option("-o,--output", a->out, "output recording (input's meta, imu, truth + estimates)")
+      ->required();
   sub->add_option("--config", a->config, "TOML configuration")->check(CLI::ExistingFile);
   add_set_option(sub, a->overrides);
   sub->add_flag("--calibration-from-truth", a->calibration_from_truth,
-                   "start from the simulator's true sensor errors (simulated recordings only)");
+                "start from the simulator's true sensor errors (simulated recordings only)");
   sub->add_flag("--rest-from-truth", a->rest_from_truth,
-                "zero-velocity updates where truth.at_rest is set (a dataset's own labels), not the detector's");
-  sub->add_option("--calibration", a->calibration, "calibration.toml of `jumptrack calibrate`: x0/P0 of b_a, s_a, b_w; "
+                "zero-velocity updates where truth.at_rest is set (a dataset's own labels), not "
+                "the detector's");
+  sub->add_option("--calibration", a->calibration,
+                  "calibration.toml of `jumptrack calibrate`: x0/P0 of b_a, s_a, b_w; "
                   "misalignment and gyro scale corrected in the samples");
-  sub->add_flag("--calibrate", a->calibrate, "calibrate from the recording's own static poses first, then filter");
+  sub->add_flag("--calibrate", a->calibrate,
+                "calibrate from the recording's own static poses first, then filter");
   sub->add_flag("--original-derivation", a->original_derivation,
-                "the seed's filter as printed (its F12, F21, H11/H13, x0 and P0; no calibration), for comparison: "
+                "the seed's filter as printed (its F12, F21, H11/H13, x0 and P0; no calibration), "
+                "for comparison: "
                 "docs/seed-vs-calibrated.md");
   sub->add_option("--max-temperature-diff-c", a->max_temperature_diff_c,
-                  "warn when the recording's mean temperature is further than this from the calibration's (default 10)")
+                  "warn when the recording's mean temperature is further than this from the "
+                  "calibration's (default 10)")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--overwrite", a->overwrite, "replace an existing output file");
-  sub->add_flag("--no-smoother", a->no_smoother, "forward filter only (no RTS pass, no smoothed table)");
+  sub->add_flag("--no-smoother", a->no_smoother,
+                "forward filter only (no RTS pass, no smoothed table)");
   sub->add_flag("-q,--quiet", a->quiet, "no summary or progress");
 
   return {sub, [a] { return run_filter(*a); }};

@@ -37,11 +37,13 @@ int run_import(const ImportArgs& a) {
   if (!summary.ok()) return fail(summary.message());
   if (!a.quiet) {
     const rec::ImportSummary& s = summary.value();
-    std::printf("wrote %s: %lld imu samples, %.3f s, mean %.2f Hz (dt min %.3f / median %.3f / max %.3f ms, "
-                "%lld repeated timestamps), %lld truth rows\n",
-                a.out.c_str(), static_cast<long long>(s.samples), s.duration_s, s.mean_rate_hz, s.dt_min_s * 1e3,
-                s.dt_median_s * 1e3, s.dt_max_s * 1e3, static_cast<long long>(s.zero_dt),
-                static_cast<long long>(s.truth_rows));
+    std::printf(
+        "wrote %s: %lld imu samples, %.3f s, mean %.2f Hz (dt min %.3f / median %.3f / max %.3f "
+        "ms, "
+        "%lld repeated timestamps), %lld truth rows\n",
+        a.out.c_str(), static_cast<long long>(s.samples), s.duration_s, s.mean_rate_hz,
+        s.dt_min_s * 1e3, s.dt_median_s * 1e3, s.dt_max_s * 1e3, static_cast<long long>(s.zero_dt),
+        static_cast<long long>(s.truth_rows));
   }
   return 0;
 }
@@ -50,7 +52,8 @@ int run_import(const ImportArgs& a) {
 
 Command add_import(CLI::App& app) {
   auto a = std::make_shared<ImportArgs>();
-  CLI::App* sub = app.add_subcommand("import", "Convert a public dataset file into a recording (docs/import.md)");
+  CLI::App* sub = app.add_subcommand(
+      "import", "Convert a public dataset file into a recording (docs/import.md)");
   sub->add_option("format", a->format, "pyshoe | xio | broad | csv | imutk")
       ->required()
       ->check(CLI::IsMember({"pyshoe", "xio", "broad", "csv", "imutk"}));
@@ -62,13 +65,17 @@ Command add_import(CLI::App& app) {
   sub->add_option("--rest-label", a->rest_label,
                   "pyshoe: zero-velocity labels for truth.at_rest (zv_<label>_opt)")
       ->check(CLI::IsMember({"shoe", "ared", "amvd", "mbgtd", "vicon"}));
-  sub->add_option("--column", a->columns,
-                  "csv: SOURCE=NAME, read column SOURCE as NAME (e.g. ax=accel_x_g, time=t_s; repeatable)");
-  sub->add_option("--accel-scale", a->accel_scale, "csv: multiply the accelerometer after its unit (e.g. m/s^2 per count)")
+  sub->add_option(
+      "--column", a->columns,
+      "csv: SOURCE=NAME, read column SOURCE as NAME (e.g. ax=accel_x_g, time=t_s; repeatable)");
+  sub->add_option("--accel-scale", a->accel_scale,
+                  "csv: multiply the accelerometer after its unit (e.g. m/s^2 per count)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--rate-scale", a->rate_scale, "csv: multiply the gyroscope after its unit (e.g. rad/s per count)")
+  sub->add_option("--rate-scale", a->rate_scale,
+                  "csv: multiply the gyroscope after its unit (e.g. rad/s per count)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--meta", a->meta, "KEY=VALUE meta entry to set or replace (repeatable), e.g. sensor_model=...");
+  sub->add_option("--meta", a->meta,
+                  "KEY=VALUE meta entry to set or replace (repeatable), e.g. sensor_model=...");
   sub->add_flag("-q,--quiet", a->quiet, "no summary");
   return {sub, [a] { return run_import(*a); }};
 }

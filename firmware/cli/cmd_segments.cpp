@@ -23,8 +23,9 @@ int run_segments(const SegmentsArgs& a) {
     return 0;
   }
   if (r.segments.empty()) {
-    std::printf("%s: no movement segments (filtered with --no-smoother, or the sensor never moved)\n",
-                a.in.c_str());
+    std::printf(
+        "%s: no movement segments (filtered with --no-smoother, or the sensor never moved)\n",
+        a.in.c_str());
     return 0;
   }
   std::printf("%s", app::segments_to_table(r.segments, r.t0_ns).c_str());
@@ -35,10 +36,12 @@ int run_segments(const SegmentsArgs& a) {
 
 Command add_segments(CLI::App& app) {
   auto a = std::make_shared<SegmentsArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "segments", "Summarise each movement of a filtered recording (duration, displacement, peak height, 1 sigma)");
+  CLI::App* sub = app.add_subcommand("segments",
+                                     "Summarise each movement of a filtered recording (duration, "
+                                     "displacement, peak height, 1 sigma)");
   sub->add_option("input", a->in, "filtered recording")->required();
-  sub->add_flag("--json", a->json, "one JSON object (keys in docs/recording-format.md, table segment)");
+  sub->add_flag("--json", a->json,
+                "one JSON object (keys in docs/recording-format.md, table segment)");
   return {sub, [a] { return run_segments(*a); }};
 }
 

@@ -30,8 +30,10 @@ int run_sim(const SimArgs& a) {
   if (a.seed) c.sim.seed = *a.seed;
   if (a.rate_hz) c.sim.rate_hz = *a.rate_hz;
   if (a.duration_s) c.sim.duration_s = *a.duration_s;
-  if (a.sensor) c.sim.sensor = *a.sensor;
-  else if (a.through_chip) c.sim.sensor = *a.through_chip;  // the chip's noise profile
+  if (a.sensor)
+    c.sim.sensor = *a.sensor;
+  else if (a.through_chip)
+    c.sim.sensor = *a.through_chip;  // the chip's noise profile
   if (a.jumps) c.sim.jumps = *a.jumps;
   if (a.jump_height_m) c.sim.jump_height_m = *a.jump_height_m;
   if (a.jitter_s) c.sim.timestamp_jitter_s = *a.jitter_s;
@@ -46,12 +48,14 @@ int run_sim(const SimArgs& a) {
   const auto report = app::simulate_recording(r);
   if (!report.ok()) return fail(report.message());
   const app::SimReport& s = report.value();
-  std::printf("wrote %s: %zu samples (%.1f s at %.0f Hz, %s, sensor %s, seed %llu)\n", a.out.c_str(),
-              s.samples, static_cast<double>(s.samples) / c.sim.rate_hz, c.sim.rate_hz,
-              c.sim.motion.c_str(), c.sim.sensor.c_str(), static_cast<unsigned long long>(c.sim.seed));
+  std::printf("wrote %s: %zu samples (%.1f s at %.0f Hz, %s, sensor %s, seed %llu)\n",
+              a.out.c_str(), s.samples, static_cast<double>(s.samples) / c.sim.rate_hz,
+              c.sim.rate_hz, c.sim.motion.c_str(), c.sim.sensor.c_str(),
+              static_cast<unsigned long long>(c.sim.seed));
   if (!s.chip.empty()) {
     std::printf("through %s: %zu of %zu simulated samples, %llu lost, %zu events\n", s.chip.c_str(),
-                s.samples, s.truth_rows, static_cast<unsigned long long>(s.lost_samples), s.chip_events);
+                s.samples, s.truth_rows, static_cast<unsigned long long>(s.lost_samples),
+                s.chip_events);
   }
   return 0;
 }
@@ -60,23 +64,33 @@ int run_sim(const SimArgs& a) {
 
 Command add_sim(CLI::App& app) {
   auto a = std::make_shared<SimArgs>();
-  CLI::App* sub = app.add_subcommand("sim", "Simulate a JumpSensor recording (motion, truth, sensor errors)");
-  sub->add_option("motion", a->motion, "cube | jump | static")->required()
+  CLI::App* sub =
+      app.add_subcommand("sim", "Simulate a JumpSensor recording (motion, truth, sensor errors)");
+  sub->add_option("motion", a->motion, "cube | jump | static")
+      ->required()
       ->check(CLI::IsMember({"cube", "jump", "static"}));
   sub->add_option("-o,--output", a->out, "output recording (.db)")->required();
-  sub->add_option("--config", a->config, "TOML configuration ([sim] section)")->check(CLI::ExistingFile);
+  sub->add_option("--config", a->config, "TOML configuration ([sim] section)")
+      ->check(CLI::ExistingFile);
   add_set_option(sub, a->overrides);
   sub->add_option("--seed", a->seed, "random seed (same seed, same recording)");
-  sub->add_option("--rate-hz", a->rate_hz, "sample rate (default 1000)")->check(CLI::PositiveNumber);
-  sub->add_option("--duration-s", a->duration_s, "length (default: the motion's own)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--sensor", a->sensor, "mpu6050 | icm42688")->check(CLI::IsMember({"mpu6050", "icm42688"}));
+  sub->add_option("--rate-hz", a->rate_hz, "sample rate (default 1000)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--duration-s", a->duration_s, "length (default: the motion's own)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--sensor", a->sensor, "mpu6050 | icm42688")
+      ->check(CLI::IsMember({"mpu6050", "icm42688"}));
   sub->add_option("--jumps", a->jumps, "number of jumps (jump)")->check(CLI::PositiveNumber);
-  sub->add_option("--jump-height-m", a->jump_height_m, "jump height (jump, default 0.3)")->check(CLI::PositiveNumber);
-  sub->add_option("--jitter-s", a->jitter_s, "1-sigma timestamp error (default 0)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--drop-probability", a->drop_probability, "probability that a sample is lost (default 0)")
+  sub->add_option("--jump-height-m", a->jump_height_m, "jump height (jump, default 0.3)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--jitter-s", a->jitter_s, "1-sigma timestamp error (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--drop-probability", a->drop_probability,
+                  "probability that a sample is lost (default 0)")
       ->check(CLI::Range(0.0, 0.999));
-  sub->add_option("--through-chip", a->through_chip,
-                  "record through a register-level emulated chip and the real driver: icm42688 | mpu6050")
+  sub->add_option(
+         "--through-chip", a->through_chip,
+         "record through a register-level emulated chip and the real driver: icm42688 | mpu6050")
       ->check(CLI::IsMember({"icm42688", "mpu6050"}));
   sub->add_flag("--ideal-sensor", a->ideal, "no bias, unit sensitivity (noise stays)");
   sub->add_flag("--overwrite", a->overwrite, "replace an existing output file");

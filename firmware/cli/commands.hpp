@@ -38,7 +38,8 @@ int fail(const std::string& message);
 /// Loads a --config file (the defaults when empty); reports errors with file and line.
 /// The configuration file (defaults when path is empty) with the --set KEY=VALUE overrides;
 /// on error prints it (file, line, key) and returns nothing.
-std::optional<app::AppConfig> config_or_report(const std::string& path, const std::vector<std::string>& overrides = {});
+std::optional<app::AppConfig> config_or_report(const std::string& path,
+                                               const std::vector<std::string>& overrides = {});
 /// Adds the repeatable --set KEY=VALUE option to a command.
 void add_set_option(CLI::App* sub, std::vector<std::string>& overrides);
 

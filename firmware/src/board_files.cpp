@@ -23,7 +23,9 @@ std::string boot_id8(const std::string& boot_id_path) {
 
 int run_counter(const std::string& name) {
   // run-XXXXXXXX-NNNN.db
-  if (name.size() < 12 || name.rfind("run-", 0) != 0 || name.compare(name.size() - 3, 3, ".db") != 0) return -1;
+  if (name.size() < 12 || name.rfind("run-", 0) != 0 ||
+      name.compare(name.size() - 3, 3, ".db") != 0)
+    return -1;
   const std::size_t dash = name.rfind('-');
   if (dash == std::string::npos || dash < 4) return -1;
   const std::string digits = name.substr(dash + 1, name.size() - 3 - dash - 1);
@@ -50,10 +52,13 @@ std::string next_run_name(const std::string& dir, const std::string& id) {
 
 Result<std::uint64_t> free_bytes(const std::string& path) {
   const std::size_t slash = path.rfind('/');
-  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  const std::string dir = slash == std::string::npos ? "."
+                          : slash == 0               ? "/"
+                                                     : path.substr(0, slash);
   struct statvfs st {};
   if (statvfs(dir.c_str(), &st) != 0)
-    return Status::failure(dir + ": cannot check the free space (statvfs failed): does the log directory exist?");
+    return Status::failure(
+        dir + ": cannot check the free space (statvfs failed): does the log directory exist?");
   return static_cast<std::uint64_t>(st.f_bavail) * static_cast<std::uint64_t>(st.f_frsize);
 }
 
@@ -63,8 +68,10 @@ Status check_free_space(const std::string& path, double min_free_mb) {
   const double free_mb = static_cast<double>(free.value()) / 1e6;
   if (free_mb < min_free_mb) {
     char text[256];
-    std::snprintf(text, sizeof text, "only %.1f MB free, below log.min_free_mb = %.1f MB: free some space "
-                  "(old recordings) or lower log.min_free_mb", free_mb, min_free_mb);
+    std::snprintf(text, sizeof text,
+                  "only %.1f MB free, below log.min_free_mb = %.1f MB: free some space "
+                  "(old recordings) or lower log.min_free_mb",
+                  free_mb, min_free_mb);
     return Status::failure(path + ": " + text);
   }
   return Status::success();
@@ -96,8 +103,9 @@ Result<std::unique_ptr<hal::ImuSource>> open_device_source(const hal::DeviceConf
   source->chip = hal::make_chip_source(device, source->storage, error);
   if (source->chip == nullptr) {
     char line[512];
-    return Status::failure(std::string(hal::format_status(error, line, sizeof line)) +
-                 " (docs/board-setup.md: wiring, enabling spidev / i2c-dev, device permissions)");
+    return Status::failure(
+        std::string(hal::format_status(error, line, sizeof line)) +
+        " (docs/board-setup.md: wiring, enabling spidev / i2c-dev, device permissions)");
   }
   return std::unique_ptr<hal::ImuSource>(std::move(source));
 }

@@ -29,7 +29,9 @@ std::string num(double v) {
   return out;
 }
 
-std::string triple(const double v[3]) { return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]"; }
+std::string triple(const double v[3]) {
+  return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]";
+}
 
 std::string quoted(const std::string& s) {
   std::string out = "\"";
@@ -55,30 +57,43 @@ enum class Kind { kTriple, kNumber, kInteger, kString, kStringArray };
 struct Key {
   Kind kind;
   bool required;
-  std::function<bool(const toml::node&, CalibrationRecord&, std::string&)> read;  // string: what is wrong
+  std::function<bool(const toml::node&, CalibrationRecord&, std::string&)>
+      read;  // string: what is wrong
 };
 
 const char* expected(Kind k) {
   switch (k) {
-    case Kind::kTriple: return "an array of 3 numbers";
-    case Kind::kNumber: return "a number";
-    case Kind::kInteger: return "an integer";
-    case Kind::kString: return "a string";
-    case Kind::kStringArray: return "an array of strings";
+    case Kind::kTriple:
+      return "an array of 3 numbers";
+    case Kind::kNumber:
+      return "a number";
+    case Kind::kInteger:
+      return "an integer";
+    case Kind::kString:
+      return "a string";
+    case Kind::kStringArray:
+      return "an array of strings";
   }
   return "";
 }
 
 Key triple_key(double* (*get)(CalibrationRecord&), bool positive, bool nonneg) {
-  return {Kind::kTriple, true, [get, positive, nonneg](const toml::node& n, CalibrationRecord& r, std::string& why) {
+  return {Kind::kTriple, true,
+          [get, positive, nonneg](const toml::node& n, CalibrationRecord& r, std::string& why) {
             const toml::array* a = n.as_array();
             if (!a || a->size() != 3) return false;
             double v[3];
             for (std::size_t i = 0; i < 3; ++i) {
               auto x = (*a)[i].value<double>();
               if (!x || !std::isfinite(*x)) return false;
-              if (positive && !(*x > 0.0)) { why = "entries must be > 0, found " + num(*x); return false; }
-              if (nonneg && *x < 0.0) { why = "entries must be >= 0, found " + num(*x); return false; }
+              if (positive && !(*x > 0.0)) {
+                why = "entries must be > 0, found " + num(*x);
+                return false;
+              }
+              if (nonneg && *x < 0.0) {
+                why = "entries must be >= 0, found " + num(*x);
+                return false;
+              }
               v[i] = *x;
             }
             std::copy(v, v + 3, get(r));
@@ -86,56 +101,113 @@ Key triple_key(double* (*get)(CalibrationRecord&), bool positive, bool nonneg) {
           }};
 }
 
-#define JT_R(expr) [](CalibrationRecord & r) -> double* { return r.expr; }
+#define JT_R(expr) [](CalibrationRecord& r) -> double* { return r.expr; }
 
 std::map<std::string, Key> make_keys() {
   {
     std::map<std::string, Key> m;
-    m["calibration.format_version"] = {Kind::kInteger, true, [](const toml::node& n, CalibrationRecord&, std::string& why) {
-      auto v = n.value_exact<std::int64_t>();
-      if (!v) return false;
-      if (*v != kFormatVersion) { why = "this program reads format_version " + std::to_string(kFormatVersion) + ", found " + std::to_string(*v); return false; }
-      return true;
-    }};
-    m["calibration.sensor_id"] = {Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string&) {
-      auto v = n.value_exact<std::string>(); if (!v) return false; r.sensor_id = *v; return true; }};
-    m["calibration.source"] = {Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string&) {
-      auto v = n.value_exact<std::string>(); if (!v) return false; r.source = *v; return true; }};
-    m["calibration.date_utc"] = {Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
-      auto v = n.value_exact<std::string>(); if (!v) return false;
-      int Y, M, D, h, mi, s;
-      char z = 0;
-      if (std::sscanf(v->c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &Y, &M, &D, &h, &mi, &s, &z) != 7 || z != 'Z' || v->size() != 20) {
-        why = "expects ISO 8601 UTC like 2025-03-01T12:00:00Z, found \"" + *v + "\"";
-        return false;
-      }
-      r.date_utc = *v; return true; }};
-    m["calibration.gravity_mps2"] = {Kind::kNumber, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
-      auto v = n.value<double>(); if (!v) return false;
-      if (!(*v > 1.0 && *v < 30.0)) { why = "must be in (1, 30) m/s^2, found " + num(*v); return false; }
-      r.gravity_mps2 = *v; return true; }};
-    m["calibration.poses"] = {Kind::kInteger, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
-      auto v = n.value_exact<std::int64_t>(); if (!v) return false;
-      if (*v < 1 || *v > 1000000) { why = "must be at least 1, found " + std::to_string(*v); return false; }
-      r.poses = static_cast<int>(*v); return true; }};
-    m["calibration.residual_rms_mps2"] = {Kind::kNumber, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
-      auto v = n.value<double>(); if (!v) return false;
-      if (!(*v >= 0.0)) { why = "must be >= 0, found " + num(*v); return false; }
-      r.residual_rms_mps2 = *v; return true; }};
-    m["calibration.temperature_c"] = {Kind::kNumber, false, [](const toml::node& n, CalibrationRecord& r, std::string&) {
-      auto v = n.value<double>(); if (!v || !std::isfinite(*v)) return false;
-      r.has_temperature = true; r.temperature_c = *v; return true; }};
-    m["calibration.not_estimated"] = {Kind::kStringArray, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
-      const toml::array* a = n.as_array(); if (!a) return false;
-      r.not_estimated.clear();
-      for (const auto& e : *a) {
-        auto v = e.value_exact<std::string>(); if (!v) return false;
-        bool known = std::find(std::begin(kRateScaleNames), std::end(kRateScaleNames), *v) != std::end(kRateScaleNames);
-        for (int p = 0; p < calib::kParamCount; ++p) known = known || *v == calib::param_name(p);
-        if (!known) { why = "unknown parameter name \"" + *v + "\" (names as in [accel] and [gyro], e.g. scale_accel_y)"; return false; }
-        r.not_estimated.push_back(*v);
-      }
-      return true; }};
+    m["calibration.format_version"] = {
+        Kind::kInteger, true, [](const toml::node& n, CalibrationRecord&, std::string& why) {
+          auto v = n.value_exact<std::int64_t>();
+          if (!v) return false;
+          if (*v != kFormatVersion) {
+            why = "this program reads format_version " + std::to_string(kFormatVersion) +
+                  ", found " + std::to_string(*v);
+            return false;
+          }
+          return true;
+        }};
+    m["calibration.sensor_id"] = {Kind::kString, true,
+                                  [](const toml::node& n, CalibrationRecord& r, std::string&) {
+                                    auto v = n.value_exact<std::string>();
+                                    if (!v) return false;
+                                    r.sensor_id = *v;
+                                    return true;
+                                  }};
+    m["calibration.source"] = {Kind::kString, true,
+                               [](const toml::node& n, CalibrationRecord& r, std::string&) {
+                                 auto v = n.value_exact<std::string>();
+                                 if (!v) return false;
+                                 r.source = *v;
+                                 return true;
+                               }};
+    m["calibration.date_utc"] = {
+        Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+          auto v = n.value_exact<std::string>();
+          if (!v) return false;
+          int Y, M, D, h, mi, s;
+          char z = 0;
+          if (std::sscanf(v->c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &Y, &M, &D, &h, &mi, &s, &z) !=
+                  7 ||
+              z != 'Z' || v->size() != 20) {
+            why = "expects ISO 8601 UTC like 2025-03-01T12:00:00Z, found \"" + *v + "\"";
+            return false;
+          }
+          r.date_utc = *v;
+          return true;
+        }};
+    m["calibration.gravity_mps2"] = {
+        Kind::kNumber, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+          auto v = n.value<double>();
+          if (!v) return false;
+          if (!(*v > 1.0 && *v < 30.0)) {
+            why = "must be in (1, 30) m/s^2, found " + num(*v);
+            return false;
+          }
+          r.gravity_mps2 = *v;
+          return true;
+        }};
+    m["calibration.poses"] = {Kind::kInteger, true,
+                              [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+                                auto v = n.value_exact<std::int64_t>();
+                                if (!v) return false;
+                                if (*v < 1 || *v > 1000000) {
+                                  why = "must be at least 1, found " + std::to_string(*v);
+                                  return false;
+                                }
+                                r.poses = static_cast<int>(*v);
+                                return true;
+                              }};
+    m["calibration.residual_rms_mps2"] = {
+        Kind::kNumber, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+          auto v = n.value<double>();
+          if (!v) return false;
+          if (!(*v >= 0.0)) {
+            why = "must be >= 0, found " + num(*v);
+            return false;
+          }
+          r.residual_rms_mps2 = *v;
+          return true;
+        }};
+    m["calibration.temperature_c"] = {Kind::kNumber, false,
+                                      [](const toml::node& n, CalibrationRecord& r, std::string&) {
+                                        auto v = n.value<double>();
+                                        if (!v || !std::isfinite(*v)) return false;
+                                        r.has_temperature = true;
+                                        r.temperature_c = *v;
+                                        return true;
+                                      }};
+    m["calibration.not_estimated"] = {
+        Kind::kStringArray, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+          const toml::array* a = n.as_array();
+          if (!a) return false;
+          r.not_estimated.clear();
+          for (const auto& e : *a) {
+            auto v = e.value_exact<std::string>();
+            if (!v) return false;
+            bool known = std::find(std::begin(kRateScaleNames), std::end(kRateScaleNames), *v) !=
+                         std::end(kRateScaleNames);
+            for (int p = 0; p < calib::kParamCount; ++p)
+              known = known || *v == calib::param_name(p);
+            if (!known) {
+              why = "unknown parameter name \"" + *v +
+                    "\" (names as in [accel] and [gyro], e.g. scale_accel_y)";
+              return false;
+            }
+            r.not_estimated.push_back(*v);
+          }
+          return true;
+        }};
     m["accel.bias_mps2"] = triple_key(JT_R(errors.bias_accel_mps2), false, false);
     m["accel.sigma_bias_mps2"] = triple_key(JT_R(sigma.bias_accel_mps2), false, true);
     m["accel.scale"] = triple_key(JT_R(errors.scale_accel), true, false);
@@ -160,21 +232,23 @@ std::string line_of(const std::string& origin, const toml::node& n) {
   return origin + ":" + std::to_string(n.source().begin.line);
 }
 
-bool walk(const toml::table& t, const std::string& prefix, const std::string& origin, CalibrationRecord& r,
-          std::vector<std::string>& seen, std::string& error) {
+bool walk(const toml::table& t, const std::string& prefix, const std::string& origin,
+          CalibrationRecord& r, std::vector<std::string>& seen, std::string& error) {
   for (const auto& [key, node] : t) {
-    const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    const std::string path =
+        prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     const auto it = keys().find(path);
     if (it == keys().end()) {
-      if (const toml::table* sub = node.as_table(); sub && prefix.empty() &&
-          (path == "calibration" || path == "accel" || path == "gyro")) {
+      if (const toml::table* sub = node.as_table();
+          sub && prefix.empty() && (path == "calibration" || path == "accel" || path == "gyro")) {
         if (!walk(*sub, path, origin, r, seen, error)) return false;
         continue;
       }
       std::string known;
       for (const auto& [name, unused] : keys()) {
         (void)unused;
-        if (name.rfind(prefix + ".", 0) == 0) known += (known.empty() ? "" : ", ") + name.substr(prefix.size() + 1);
+        if (name.rfind(prefix + ".", 0) == 0)
+          known += (known.empty() ? "" : ", ") + name.substr(prefix.size() + 1);
       }
       error = line_of(origin, node) + ": unknown key '" + path + "'" +
               (prefix.empty() ? std::string(" (sections: [calibration], [accel], [gyro])")
@@ -184,7 +258,9 @@ bool walk(const toml::table& t, const std::string& prefix, const std::string& or
     std::string why;
     if (!it->second.read(node, r, why)) {
       error = line_of(origin, node) + ": key '" + path + "' " +
-              (why.empty() ? "expects " + std::string(expected(it->second.kind)) + ", found " + found(node) : why);
+              (why.empty()
+                   ? "expects " + std::string(expected(it->second.kind)) + ", found " + found(node)
+                   : why);
       return false;
     }
     seen.push_back(path);
@@ -220,7 +296,8 @@ CalibrationRecord make_record(const calib::CalibrationResult& res, const std::st
     r.sigma.scale_rate[i] = 0.0;
   }
   for (int p = 0; p < calib::kParamCount; ++p)
-    if (!res.estimated[static_cast<std::size_t>(p)]) r.not_estimated.push_back(calib::param_name(p));
+    if (!res.estimated[static_cast<std::size_t>(p)])
+      r.not_estimated.push_back(calib::param_name(p));
   for (const char* n : kRateScaleNames) r.not_estimated.push_back(n);  // not fitted yet
   r.poses = res.poses;
   r.residual_rms_mps2 = res.residual_rms_mps2;
@@ -234,9 +311,11 @@ CalibrationRecord make_record(const calib::CalibrationResult& res, const std::st
 }
 
 std::string calibration_to_toml(const CalibrationRecord& r) {
-  std::string o = "# jumptrack calibration (docs/calibration.md). Model: accel = scale o (M f) + bias,\n"
-                  "# M = I + N, N symmetric with N_yz = m_yz/2, N_zx = m_zx/2, N_xy = m_xy/2; rate = scale o w + bias.\n"
-                  "# Every sigma is 1 sigma; parameters in not_estimated were held at nominal.\n";
+  std::string o =
+      "# jumptrack calibration (docs/calibration.md). Model: accel = scale o (M f) + bias,\n"
+      "# M = I + N, N symmetric with N_yz = m_yz/2, N_zx = m_zx/2, N_xy = m_xy/2; rate = scale o w "
+      "+ bias.\n"
+      "# Every sigma is 1 sigma; parameters in not_estimated were held at nominal.\n";
   o += "[calibration]\n";
   o += "format_version = " + std::to_string(kFormatVersion) + "\n";
   o += "sensor_id = " + quoted(r.sensor_id) + "\n";
@@ -247,7 +326,8 @@ std::string calibration_to_toml(const CalibrationRecord& r) {
   o += "residual_rms_mps2 = " + num(r.residual_rms_mps2) + "\n";
   if (r.has_temperature) o += "temperature_c = " + num(r.temperature_c) + "\n";
   o += "not_estimated = [";
-  for (std::size_t i = 0; i < r.not_estimated.size(); ++i) o += (i ? ", " : "") + quoted(r.not_estimated[i]);
+  for (std::size_t i = 0; i < r.not_estimated.size(); ++i)
+    o += (i ? ", " : "") + quoted(r.not_estimated[i]);
   o += "]\n\n[accel]\n";
   o += "bias_mps2 = " + triple(r.errors.bias_accel_mps2) + "\n";
   o += "sigma_bias_mps2 = " + triple(r.sigma.bias_accel_mps2) + "\n";
@@ -267,7 +347,8 @@ Result<CalibrationRecord> parse_calibration(const std::string& text, const std::
   try {
     table = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
-    return Status::failure(origin + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " + std::string(e.description()));
+    return Status::failure(origin + ":" + std::to_string(e.source().begin.line) +
+                           ": not valid TOML: " + std::string(e.description()));
   }
   CalibrationRecord r;
   std::vector<std::string> seen;
@@ -275,14 +356,17 @@ Result<CalibrationRecord> parse_calibration(const std::string& text, const std::
   if (!walk(table, "", origin, r, seen, error)) return Status::failure(error);
   for (const auto& [name, key] : keys())
     if (key.required && std::find(seen.begin(), seen.end(), name) == seen.end())
-      return Status::failure(origin + ": missing key '" + name + "' (" + expected(key.kind) +
-                   "); write the file with `jumptrack calibrate` or see docs/calibration.md");
+      return Status::failure(
+          origin + ": missing key '" + name + "' (" + expected(key.kind) +
+          "); write the file with `jumptrack calibrate` or see docs/calibration.md");
   return r;
 }
 
 Result<CalibrationRecord> load_calibration(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return Status::failure("cannot read calibration file " + path + ": no such file or not readable");
+  if (!f)
+    return Status::failure("cannot read calibration file " + path +
+                           ": no such file or not readable");
   std::string text;
   char buf[4096];
   std::size_t n;
@@ -299,10 +383,13 @@ Status save_calibration(const std::string& path, const CalibrationRecord& record
     }
   }
   std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return Status::failure("cannot write " + path + ": check that the folder exists and is writable");
+  if (!f)
+    return Status::failure("cannot write " + path +
+                           ": check that the folder exists and is writable");
   const std::string text = calibration_to_toml(record);
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) return Status::failure("writing " + path + " failed (disk full?)");
+  if (std::fclose(f) != 0 || !ok)
+    return Status::failure("writing " + path + " failed (disk full?)");
   return Status::success();
 }
 
@@ -316,8 +403,10 @@ std::string calibration_to_json(const CalibrationRecord& r, const calib::Calibra
   w.member("sensor_id", r.sensor_id).member("source", r.source).member("date_utc", r.date_utc);
   w.member("gravity_mps2", r.gravity_mps2).member("poses", r.poses);
   w.member("residual_rms_mps2", r.residual_rms_mps2).key("temperature_c");
-  if (r.has_temperature) w.value(r.temperature_c);
-  else w.null();
+  if (r.has_temperature)
+    w.value(r.temperature_c);
+  else
+    w.null();
   xyz("bias_accel_mps2", r.errors.bias_accel_mps2);
   xyz("sigma_bias_accel_mps2", r.sigma.bias_accel_mps2);
   xyz("scale_accel", r.errors.scale_accel);
@@ -342,8 +431,10 @@ std::string calibration_to_json(const CalibrationRecord& r, const calib::Calibra
     w.member("samples", p.pose.samples);
     xyz("up_sensor", up);
     w.key("face");
-    if (p.is_face) w.value(p.face.label());
-    else w.null();
+    if (p.is_face)
+      w.value(p.face.label());
+    else
+      w.null();
     w.member("residual_mps2", p.residual_mps2);
     w.end_object();
   }
@@ -377,7 +468,8 @@ void apply_calibration(const CalibrationRecord& c, FilterParams& p, InitOptions&
 // Misalignment and gyro sensitivity have no state: corrected in the samples (bias and scale stay).
 bool needs_sample_correction(const SensorErrors& e) {
   bool any = false;
-  for (int i = 0; i < 3; ++i) any = any || e.misalignment_accel_rad[i] != 0.0 || e.scale_rate[i] != 1.0;
+  for (int i = 0; i < 3; ++i)
+    any = any || e.misalignment_accel_rad[i] != 0.0 || e.scale_rate[i] != 1.0;
   return any;
 }
 
@@ -398,8 +490,8 @@ std::size_t correct_samples(const SensorErrors& e, std::vector<jt::ImuSample>& i
   return imu.size();
 }
 
-hal::Status CalibratedSource::read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
-                                   hal::SourceRead& result) {
+hal::Status CalibratedSource::read(jt::ImuSample* out, std::uint16_t capacity,
+                                   std::int32_t timeout_ms, hal::SourceRead& result) {
   const hal::Status st = inner_.read(out, capacity, timeout_ms, result);
   for (std::uint16_t i = 0; i < result.samples; ++i) correct_sample(errors_, out[i]);
   return st;
@@ -409,11 +501,13 @@ bool mean_temperature(const std::vector<jt::ImuSample>& imu, double& mean_c) {
   double sum = 0.0;
   double n = 0.0;
   for (const auto& s : imu)
-    if (s.has_temperature && std::isfinite(s.temperature_c)) { sum += static_cast<double>(s.temperature_c); n += 1.0; }
+    if (s.has_temperature && std::isfinite(s.temperature_c)) {
+      sum += static_cast<double>(s.temperature_c);
+      n += 1.0;
+    }
   if (n == 0.0) return false;
   mean_c = sum / n;
   return true;
 }
-
 
 }  // namespace jt::app

@@ -12,16 +12,17 @@ const calib::Face kOrder[6] = {{2, 1}, {2, -1}, {0, 1}, {0, -1}, {1, 1}, {1, -1}
 std::string how_to(const calib::Face& f) {
   const char axis = "xyz"[f.axis];
   const char down = f.sign > 0 ? '-' : '+';
-  return "turn the sensor so that its " + std::string(1, down) + axis + " face points down (" + f.label() +
-         ") and hold it still";
+  return "turn the sensor so that its " + std::string(1, down) + axis + " face points down (" +
+         f.label() + ") and hold it still";
 }
 }  // namespace
 
-LiveCalibration::LiveCalibration(const LiveCalibrationOptions& o) : options_(o), detector_([&] {
-  RestDetectorParams p = o.rest;
-  p.gravity_mps2 = o.fit.gravity_mps2;
-  return p;
-}()) {
+LiveCalibration::LiveCalibration(const LiveCalibrationOptions& o)
+    : options_(o), detector_([&] {
+        RestDetectorParams p = o.rest;
+        p.gravity_mps2 = o.fit.gravity_mps2;
+        return p;
+      }()) {
   sum_a_ = sum_a2_ = sum_w_ = sum_w2_ = Eigen::Vector3d::Zero();
 }
 
@@ -45,7 +46,9 @@ LiveEvent LiveCalibration::prompt() {
 LiveEvent LiveCalibration::update(const jt::ImuSample& s) {
   LiveEvent none;
   if (phase_ == LivePhase::kDone || phase_ == LivePhase::kFailed) return none;
-  const float dt_s = previous_ns_ < 0 ? 0.0f : static_cast<float>(static_cast<double>(s.time_ns - previous_ns_) * 1e-9);
+  const float dt_s = previous_ns_ < 0
+                         ? 0.0f
+                         : static_cast<float>(static_cast<double>(s.time_ns - previous_ns_) * 1e-9);
   previous_ns_ = s.time_ns;
   if (s.has_temperature && std::isfinite(s.temperature_c)) {
     temperature_sum_ += static_cast<double>(s.temperature_c);
@@ -110,10 +113,13 @@ LiveEvent LiveCalibration::finish_hold() {
   p.samples = n_;
   p.accel_mean_sensor_mps2 = sum_a_ / n_;
   p.rate_mean_sensor_radps = sum_w_ / n_;
-  p.accel_std_mps2 = (sum_a2_ / n_ - p.accel_mean_sensor_mps2.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
-  p.rate_std_radps = (sum_w2_ / n_ - p.rate_mean_sensor_radps.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+  p.accel_std_mps2 =
+      (sum_a2_ / n_ - p.accel_mean_sensor_mps2.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+  p.rate_std_radps =
+      (sum_w2_ / n_ - p.rate_mean_sensor_radps.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
   bool within = false;
-  const calib::Face f = calib::nearest_face(p.accel_mean_sensor_mps2, options_.fit.face_tolerance_deg, within);
+  const calib::Face f =
+      calib::nearest_face(p.accel_mean_sensor_mps2, options_.fit.face_tolerance_deg, within);
   phase_ = LivePhase::kWaitMove;
   prompt_pending_ = true;
   LiveEvent e;

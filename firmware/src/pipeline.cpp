@@ -12,13 +12,13 @@ namespace jt::app {
 namespace {
 bool same_sample(const jt::ImuSample& a, const jt::ImuSample& b) {
   for (int i = 0; i < 3; ++i) {
-    if (a.accel_sensor_mps2[i] != b.accel_sensor_mps2[i] || a.rate_sensor_radps[i] != b.rate_sensor_radps[i])
+    if (a.accel_sensor_mps2[i] != b.accel_sensor_mps2[i] ||
+        a.rate_sensor_radps[i] != b.rate_sensor_radps[i])
       return false;
   }
   return a.time_ns == b.time_ns;
 }
 }  // namespace
-
 
 using namespace jt::state;
 
@@ -72,7 +72,8 @@ SegmenterParams segmenter_params(const AppConfig& config) {
   p.margin_s = config.smoother.margin_s;
   p.rest_window_samples = config.rest.window_samples;
   p.min_rest_s = config.rest.min_rest_s;
-  p.capacity_samples = config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1;
+  p.capacity_samples =
+      config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1;
   return p;
 }
 }  // namespace
@@ -85,9 +86,11 @@ StreamingPipeline::StreamingPipeline(const AppConfig& config, std::size_t max_in
       history_(config.smoother.enabled
                    ? static_cast<std::size_t>(config.smoother.capacity_samples) + history_headroom
                    : 1),
-      segment_limit_(config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1),
+      segment_limit_(
+          config.smoother.enabled ? static_cast<std::size_t>(config.smoother.capacity_samples) : 1),
       segmenter_(segmenter_params(config)),
-      lookahead_(static_cast<std::size_t>(std::clamp(config.rest.lookahead_samples, 0, RestDetector::kMaxWindow))) {
+      lookahead_(static_cast<std::size_t>(
+          std::clamp(config.rest.lookahead_samples, 0, RestDetector::kMaxWindow))) {
   init_max_ = std::max<std::size_t>(1, max_init_samples);
   init_.reserve(init_max_);
   ekf_.reset();
@@ -123,8 +126,7 @@ void StreamingPipeline::initialise(StreamSink& sink) {
     sink.on_event(e);
   }
   Ekf::StateVec x = ekf_.x();
-  if (config_.init.gyro_bias_from_first_rest)
-    x.segment<3>(kBiasRate.offset) = mean_w.cast<float>();
+  if (config_.init.gyro_bias_from_first_rest) x.segment<3>(kBiasRate.offset) = mean_w.cast<float>();
   ekf_.set_state(x, ekf_.P());
   if (config_.init.align_from_rest)
     ekf_.align_from_rest((sum_a / static_cast<double>(n)).cast<float>());
@@ -152,7 +154,8 @@ void StreamingPipeline::push(const jt::ImuSample& sample, StreamSink& sink) {
     previous_ns_ = sample.time_ns;
   }
   if (!initialised_) {
-    const std::int64_t end_ns = first_ns_ + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
+    const std::int64_t end_ns =
+        first_ns_ + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
     if (sample.time_ns <= end_ns && init_.size() < init_max_) {
       init_.push_back(sample);  // within the reserved capacity: no allocation
       return;
@@ -181,14 +184,16 @@ void StreamingPipeline::filter_delayed(StreamSink& sink) {
 
 void StreamingPipeline::finish(StreamSink& sink) {
   if (!initialised_) start_filter(sink);
-  while (delay_size_ > 0) filter_delayed(sink);  // the last samples: the detector has seen all there is
+  while (delay_size_ > 0)
+    filter_delayed(sink);  // the last samples: the detector has seen all there is
   if (config_.smoother.enabled) report(segmenter_.finish(history_), sink);  // end of run
   if (summary_.duplicate_samples > 0) {
     StreamEvent e;
     set_event(e, filter_prev_.time_ns, "duplicate_samples");
-    std::snprintf(e.text, sizeof e.text,
-                  "%zu samples were exact copies of the previous one (same time and values): not fused again",
-                  summary_.duplicate_samples);
+    std::snprintf(
+        e.text, sizeof e.text,
+        "%zu samples were exact copies of the previous one (same time and values): not fused again",
+        summary_.duplicate_samples);
     sink.on_event(e);
   }
   summary_.counters = ekf_.counters();
@@ -201,20 +206,25 @@ void StreamingPipeline::report(const SegmenterStep& step, StreamSink& sink) {
     switch (se.kind) {
       case SegmenterEvent::kStartOverflow:
         set_event(e, se.time_ns, "smoother_overflow");
-        std::snprintf(e.text, sizeof e.text, "the recording starts moving for longer than the smoother "
-                      "history: only its last %zu samples are smoothed", segment_limit_);
+        std::snprintf(e.text, sizeof e.text,
+                      "the recording starts moving for longer than the smoother "
+                      "history: only its last %zu samples are smoothed",
+                      segment_limit_);
         break;
       case SegmenterEvent::kOverflow:
         set_event(e, se.time_ns, "smoother_overflow");
-        std::snprintf(e.text, sizeof e.text, "movement longer than the smoother history (%zu samples): "
+        std::snprintf(e.text, sizeof e.text,
+                      "movement longer than the smoother history (%zu samples): "
                       "smoothed the last %zu samples only; raise smoother.capacity_samples",
                       segment_limit_, segment_limit_);
         break;
       case SegmenterEvent::kOverrun:
         set_event(e, se.time_ns, "smoother_overrun");
-        std::snprintf(e.text, sizeof e.text, "samples %llu..%llu not smoothed: the smoother thread fell behind "
+        std::snprintf(e.text, sizeof e.text,
+                      "samples %llu..%llu not smoothed: the smoother thread fell behind "
                       "(history full); raise run.smoother_headroom_samples",
-                      static_cast<unsigned long long>(se.first), static_cast<unsigned long long>(se.last));
+                      static_cast<unsigned long long>(se.first),
+                      static_cast<unsigned long long>(se.last));
         break;
     }
     sink.on_event(e);
@@ -230,23 +240,28 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   StreamEvent e;
   if (dt_s > max_dt_s) {
     set_event(e, s.time_ns, "gap");
-    std::snprintf(e.text, sizeof e.text, "gap of %.3f s before this sample (more than max_dt_s = %.3f s): "
-                  "predicting over max_dt_s only", static_cast<double>(dt_s), static_cast<double>(max_dt_s));
+    std::snprintf(e.text, sizeof e.text,
+                  "gap of %.3f s before this sample (more than max_dt_s = %.3f s): "
+                  "predicting over max_dt_s only",
+                  static_cast<double>(dt_s), static_cast<double>(max_dt_s));
     sink.on_event(e);
     dt_s = max_dt_s;
   }
   const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
-  const bool at_rest = rest_override_ && k < rest_override_->size() ? bool((*rest_override_)[static_cast<std::size_t>(k)])
-                                                                     : detector_.at_rest();
-  const unsigned skip = s.flags & (jt::kFlagSaturatedAccelX | jt::kFlagSaturatedAccelY |
-                                   jt::kFlagSaturatedAccelZ);
+  const bool at_rest = rest_override_ && k < rest_override_->size()
+                           ? bool((*rest_override_)[static_cast<std::size_t>(k)])
+                           : detector_.at_rest();
+  const unsigned skip =
+      s.flags & (jt::kFlagSaturatedAccelX | jt::kFlagSaturatedAccelY | jt::kFlagSaturatedAccelZ);
   // An exact copy of the previous sample (same time, same values: a logging artefact, x-io's
   // short_walk has 205) is no new measurement. Fusing it again counts it twice, and with
-  // hard zero-velocity updates that drives P indefinite in float (docs/filter.md#correction-9): on x-io the
-  // result then depended on rounding (0.06 to 2.3 m for a 0.25 % change of one noise value).
+  // hard zero-velocity updates that drives P indefinite in float (docs/filter.md#correction-9): on
+  // x-io the result then depended on rounding (0.06 to 2.3 m for a 0.25 % change of one noise
+  // value).
   const bool duplicate = k > 0 && same_sample(s, filter_prev_);
   filter_prev_ = s;
-  const unsigned status = duplicate ? previous_status_ : ekf_.step(dt_s, accel, rate, at_rest, skip);
+  const unsigned status =
+      duplicate ? previous_status_ : ekf_.step(dt_s, accel, rate, at_rest, skip);
   previous_status_ = status;
   summary_.duplicate_samples += duplicate ? 1 : 0;
   if (status & kStatusRejectedInput) {
@@ -257,9 +272,11 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   }
   if (status & kStatusVelocityReset && !duplicate) {
     set_event(e, s.time_ns, "velocity_reset");
-    std::snprintf(e.text, sizeof e.text, "velocity inconsistent with its covariance at the zero-velocity update "
-                  "(NIS above filter.safeguards.velocity_reset_nis = %g): re-initialised before fusing",
-                  config_.filter.safeguards.velocity_reset_nis);
+    std::snprintf(
+        e.text, sizeof e.text,
+        "velocity inconsistent with its covariance at the zero-velocity update "
+        "(NIS above filter.safeguards.velocity_reset_nis = %g): re-initialised before fusing",
+        config_.filter.safeguards.velocity_reset_nis);
     sink.on_event(e);
   }
   if (s.flags & jt::kFlagGapBefore) {
@@ -283,7 +300,8 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   if (!config_.smoother.enabled) return;
   const std::uint64_t index = history_.total_pushed();
   // a duplicate repeats the status, but the reset happened once, at the previous step
-  history_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P(), duplicate ? status & ~kStatusVelocityReset : status);
+  history_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P(),
+                duplicate ? status & ~kStatusVelocityReset : status);
   report(segmenter_.update(index, s.time_ns, at_rest, dt_s, history_), sink);
 }
 
@@ -313,19 +331,21 @@ bool smooth_segment(RtsSmoother& smoother, const HistoryRing& history, const Seg
       const int diag = i * kSize - i * (i - 1) / 2;  // (i, i) in the packed upper triangle
       const double sigma = std::sqrt(std::max(0.0, static_cast<double>(f.P_packed[diag])));
       const double moved = std::abs(row.state[i] - static_cast<double>(f.x[i]));
-      if (!diverged && i >= kAccel.offset && (!std::isfinite(row.state[i]) || moved > kMaxSigmas * sigma + 1e-6)) {
+      if (!diverged && i >= kAccel.offset &&
+          (!std::isfinite(row.state[i]) || moved > kMaxSigmas * sigma + 1e-6)) {
         diverged = true;
-        std::snprintf(why, sizeof why, "%s moved by %.3g, %g filtered sigmas = %.3g", state::kNames[i], moved,
-                      kMaxSigmas, kMaxSigmas * sigma);
+        std::snprintf(why, sizeof why, "%s moved by %.3g, %g filtered sigmas = %.3g",
+                      state::kNames[i], moved, kMaxSigmas, kMaxSigmas * sigma);
       }
     }
   });
   if (diverged) {
     if (rejected_event)
-      *rejected_event = {seg.rows.front().time_ns, "smoother_rejected",
-                         "smoothing of segment " + std::to_string(seg.id) + " rejected (" + why +
-                             "): the filtered estimate is kept; the forward run is inconsistent, e.g. the sensor "
-                             "errors are not calibrated"};
+      *rejected_event = {
+          seg.rows.front().time_ns, "smoother_rejected",
+          "smoothing of segment " + std::to_string(seg.id) + " rejected (" + why +
+              "): the filtered estimate is kept; the forward run is inconsistent, e.g. the sensor "
+              "errors are not calibrated"};
     seg.smoothed = false;
     for (std::uint64_t k = first; k <= last; ++k) {  // the filtered estimate, for the summary
       const HistoryEntry& f = history.at(k);
@@ -352,10 +372,14 @@ namespace {
 /// The batch run's sink: rows and events to the callbacks, each segment smoothed at once.
 class BatchSink : public StreamSink {
  public:
-  BatchSink(const AppConfig& config, StreamingPipeline& pipeline, const Pipeline::EstimateFn& on_estimate,
-            const Pipeline::EventFn& on_event, const Pipeline::SegmentFn& on_segment)
-      : pipeline_(pipeline), smoother_(config.filter), on_estimate_(on_estimate),
-        on_event_(on_event), on_segment_(on_segment) {}
+  BatchSink(const AppConfig& config, StreamingPipeline& pipeline,
+            const Pipeline::EstimateFn& on_estimate, const Pipeline::EventFn& on_event,
+            const Pipeline::SegmentFn& on_segment)
+      : pipeline_(pipeline),
+        smoother_(config.filter),
+        on_estimate_(on_estimate),
+        on_event_(on_event),
+        on_segment_(on_segment) {}
   void on_estimate(const LiveEstimate& e) override { on_estimate_(to_row(e)); }
   void on_event(const StreamEvent& e) override { on_event_({e.time_ns, e.kind, e.text}); }
   void on_segment(const SegmentJob& job) override {
@@ -385,7 +409,8 @@ PipelineSummary Pipeline::run(const std::vector<jt::ImuSample>& imu, const Estim
   // The initialisation interval holds exactly the samples of the first init.duration_s.
   std::size_t init_samples = 0;
   if (!imu.empty()) {
-    const std::int64_t end_ns = imu.front().time_ns + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
+    const std::int64_t end_ns =
+        imu.front().time_ns + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
     while (init_samples < imu.size() && imu[init_samples].time_ns <= end_ns) ++init_samples;
   }
   StreamingPipeline p(config_, init_samples, 0);

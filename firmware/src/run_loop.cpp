@@ -26,11 +26,16 @@
 namespace jt::app {
 
 bool parse_synchronous(const std::string& name, rec::Synchronous& out) {
-  if (name == "off") out = rec::Synchronous::kOff;
-  else if (name == "normal") out = rec::Synchronous::kNormal;
-  else if (name == "full") out = rec::Synchronous::kFull;
-  else if (name == "extra") out = rec::Synchronous::kExtra;
-  else return false;
+  if (name == "off")
+    out = rec::Synchronous::kOff;
+  else if (name == "normal")
+    out = rec::Synchronous::kNormal;
+  else if (name == "full")
+    out = rec::Synchronous::kFull;
+  else if (name == "extra")
+    out = rec::Synchronous::kExtra;
+  else
+    return false;
   return true;
 }
 
@@ -77,7 +82,8 @@ class LatencyHistogram {
     std::uint64_t seen = 0;
     for (std::size_t i = 0; i < kBins; ++i) {
       seen += counts_[i];
-      if (static_cast<double>(seen) >= want) return static_cast<double>((static_cast<std::int64_t>(i) + 1) * kBinNs) / 1e3;
+      if (static_cast<double>(seen) >= want)
+        return static_cast<double>((static_cast<std::int64_t>(i) + 1) * kBinNs) / 1e3;
     }
     return static_cast<double>(max_ns_) / 1e3;
   }
@@ -122,8 +128,10 @@ struct Shared {
   std::atomic<float> live_pos[3] = {{0.0f}, {0.0f}, {0.0f}};
   std::atomic<bool> live_rest{false};
   // counters
-  std::atomic<std::uint64_t> lost_samples{0}, lost_estimates{0}, lost_events{0}, segments{0}, overruns{0};
-  std::uint64_t smoothed_rows = 0, commits = 0, events_written = 0, samples_written = 0, estimates_written = 0;
+  std::atomic<std::uint64_t> lost_samples{0}, lost_estimates{0}, lost_events{0}, segments{0},
+      overruns{0};
+  std::uint64_t smoothed_rows = 0, commits = 0, events_written = 0, samples_written = 0,
+                estimates_written = 0;
   int files = 0;
   std::string error;  ///< first fatal error (set by one thread before `fatal`)
 };
@@ -135,7 +143,8 @@ class RtSink : public StreamSink {
   void on_estimate(const LiveEstimate& e) override {
     if (!sh_.estimates.try_push(e)) sh_.lost_estimates.fetch_add(1, std::memory_order_relaxed);
     sh_.estimates.note_fill();
-    for (int i = 0; i < 3; ++i) sh_.live_pos[i].store(e.x[kPos.offset + i], std::memory_order_relaxed);
+    for (int i = 0; i < 3; ++i)
+      sh_.live_pos[i].store(e.x[kPos.offset + i], std::memory_order_relaxed);
     sh_.live_rest.store(e.at_rest, std::memory_order_relaxed);
   }
   void on_event(const StreamEvent& e) override {
@@ -148,8 +157,10 @@ class RtSink : public StreamSink {
       StreamEvent e;
       e.time_ns = sh_.pipeline.history().at(job.last).time_ns;
       e.kind = "smoother_queue_full";
-      std::snprintf(e.text, sizeof e.text, "segment %lld (samples %llu..%llu) not smoothed: %zu segments wait for "
-                    "the smoother", static_cast<long long>(job.id), static_cast<unsigned long long>(job.first),
+      std::snprintf(e.text, sizeof e.text,
+                    "segment %lld (samples %llu..%llu) not smoothed: %zu segments wait for "
+                    "the smoother",
+                    static_cast<long long>(job.id), static_cast<unsigned long long>(job.first),
                     static_cast<unsigned long long>(job.last), HistoryRing::kMaxPinned);
       on_event(e);
       return;
@@ -172,7 +183,8 @@ void report_losses(Shared& sh, std::uint64_t& reported_samples, std::uint64_t& r
   StreamEvent e;
   e.time_ns = time_ns;
   e.kind = "queue_overflow";
-  std::snprintf(e.text, sizeof e.text, "%llu raw samples and %llu estimates not recorded: the logger queue was full "
+  std::snprintf(e.text, sizeof e.text,
+                "%llu raw samples and %llu estimates not recorded: the logger queue was full "
                 "(disk too slow); the filter did not miss them",
                 static_cast<unsigned long long>(ls - reported_samples),
                 static_cast<unsigned long long>(le - reported_estimates));
@@ -193,13 +205,15 @@ void realtime_thread(Shared& sh, hal::ImuSource& source) {
   std::uint64_t reported_samples = 0, reported_estimates = 0;
   std::int64_t reported_ns = INT64_MIN / 2;
   hal::SourceEvent se;
-  while (!(o.stop && o.stop->load(std::memory_order_relaxed)) && !sh.fatal.load(std::memory_order_relaxed)) {
+  while (!(o.stop && o.stop->load(std::memory_order_relaxed)) &&
+         !sh.fatal.load(std::memory_order_relaxed)) {
     if (o.wait_for_queues) {
       // Room for one read and the estimates it can release (the init interval's burst too).
       const std::size_t need = std::size_t{kReadBatch} + 4096;
       while (!sh.fatal.load(std::memory_order_relaxed) &&
              (sh.samples.capacity() - sh.samples.size() < kReadBatch ||
-              sh.estimates.capacity() - sh.estimates.size() < std::min(need, sh.estimates.capacity() / 2) ||
+              sh.estimates.capacity() - sh.estimates.size() <
+                  std::min(need, sh.estimates.capacity() / 2) ||
               sh.events.capacity() - sh.events.size() < sh.events.capacity() / 2))
         sleep_ms(1);
     }
@@ -210,7 +224,8 @@ void realtime_thread(Shared& sh, hal::ImuSource& source) {
       e.time_ns = last_ns;
       e.kind = "source_error";
       char why[160];
-      std::snprintf(e.text, sizeof e.text, "%s: %s; the run stops", source.name(), hal::format_status(st, why, sizeof why));
+      std::snprintf(e.text, sizeof e.text, "%s: %s; the run stops", source.name(),
+                    hal::format_status(st, why, sizeof why));
       sink.on_event(e);
       break;
     }
@@ -266,7 +281,8 @@ void smoother_thread(Shared& sh) {
       continue;
     }
     PipelineEvent rejected{0, "", ""};
-    const bool held = smooth_segment(sh.smoother, sh.pipeline.history(), job, sh.segment, &rejected);
+    const bool held =
+        smooth_segment(sh.smoother, sh.pipeline.history(), job, sh.segment, &rejected);
     sh.pipeline.history().note_done();  // the rows are copied: the ring entries may be reused
     if (!held) continue;
     if (!sh.segment.smoothed) {
@@ -303,8 +319,9 @@ Vec4<double> mounting_quat(const MountingConfig& m) {
     return q;
   };
   // q_body_sensor = yaw (x) pitch (x) roll: rotates sensor-frame vectors into the body frame
-  return quat_multiply(quat_multiply(axis(2, m.yaw_deg * kDegToRad), axis(1, m.pitch_deg * kDegToRad)),
-                       axis(0, m.roll_deg * kDegToRad));
+  return quat_multiply(
+      quat_multiply(axis(2, m.yaw_deg * kDegToRad), axis(1, m.pitch_deg * kDegToRad)),
+      axis(0, m.roll_deg * kDegToRad));
 }
 
 class Logger {
@@ -355,21 +372,27 @@ class Logger {
         if (ok && rotation_due()) ok = open_part();
       }
       if (n == 0) {
-        if (producers_done && sh_.samples.empty() && sh_.estimates.empty() && sh_.events.empty() && sh_.smoothed.empty())
+        if (producers_done && sh_.samples.empty() && sh_.estimates.empty() && sh_.events.empty() &&
+            sh_.smoothed.empty())
           break;
         sleep_ms(5);
       }
     }
     if (ok) {
       const std::uint64_t lost = sh_.lost_events.load();
-      if (lost > 0) ok = check(w_.add_event(0, "queue_overflow", std::to_string(lost) + " events not recorded: the event queue was full"));
-      if (ok) ok = check(w_.set_meta("run_lost_samples_queue", sh_.lost_samples.load())) &&
-                   check(w_.set_meta("run_lost_estimates_queue", sh_.lost_estimates.load())) &&
-                   check(w_.set_meta("run_lost_events_queue", lost));
+      if (lost > 0)
+        ok = check(
+            w_.add_event(0, "queue_overflow",
+                         std::to_string(lost) + " events not recorded: the event queue was full"));
+      if (ok)
+        ok = check(w_.set_meta("run_lost_samples_queue", sh_.lost_samples.load())) &&
+             check(w_.set_meta("run_lost_estimates_queue", sh_.lost_estimates.load())) &&
+             check(w_.set_meta("run_lost_events_queue", lost));
       // rt_done was read with acquire above (producers_done): the histogram is complete.
-      if (ok) ok = check(w_.set_meta("run_latency_median_us", sh_.latency.percentile_us(0.5))) &&
-                   check(w_.set_meta("run_latency_p999_us", sh_.latency.percentile_us(0.999))) &&
-                   check(w_.set_meta("run_latency_max_us", sh_.latency.max_us()));
+      if (ok)
+        ok = check(w_.set_meta("run_latency_median_us", sh_.latency.percentile_us(0.5))) &&
+             check(w_.set_meta("run_latency_p999_us", sh_.latency.percentile_us(0.999))) &&
+             check(w_.set_meta("run_latency_max_us", sh_.latency.max_us()));
     }
     if (w_.is_open()) {
       if (ok && (ok = check(w_.close()))) ++sh_.commits;
@@ -404,8 +427,8 @@ class Logger {
 
   bool rotation_due() const {
     const LogConfig& l = sh_.config.log;
-    if (l.rotate_duration_s > 0 &&
-        std::chrono::steady_clock::now() - opened_ >= std::chrono::duration<double>(l.rotate_duration_s))
+    if (l.rotate_duration_s > 0 && std::chrono::steady_clock::now() - opened_ >=
+                                       std::chrono::duration<double>(l.rotate_duration_s))
       return true;
     if (l.rotate_size_mb > 0) {
       double bytes = 0;
@@ -418,16 +441,24 @@ class Logger {
   }
 
   void stream(const LiveEstimate& e) {
-    Vec4<double> q(static_cast<double>(e.x[kQuat.offset]), static_cast<double>(e.x[kQuat.offset + 1]),
-                   static_cast<double>(e.x[kQuat.offset + 2]), static_cast<double>(e.x[kQuat.offset + 3]));
+    Vec4<double> q(
+        static_cast<double>(e.x[kQuat.offset]), static_cast<double>(e.x[kQuat.offset + 1]),
+        static_cast<double>(e.x[kQuat.offset + 2]), static_cast<double>(e.x[kQuat.offset + 3]));
     const bool body = sh_.config.mounting.report_body_frame;
     if (body) q = quat_multiply(q, quat_conjugate(q_body_sensor_));  // q_global_body
     // The logger thread, never the real-time one: the line is built on the heap (docs/run.md).
     const json::NumberFormat quat{7, true, false}, metres{5, true, false};
     json::Writer w(json::Spacing::kCompact);
     w.begin_object().member("index", static_cast<unsigned long long>(e.index));
-    w.member("time_ns", static_cast<long long>(e.time_ns)).member("frame", body ? "body" : "sensor");
-    w.key("q").begin_array().value(q(0), quat).value(q(1), quat).value(q(2), quat).value(q(3), quat).end_array();
+    w.member("time_ns", static_cast<long long>(e.time_ns))
+        .member("frame", body ? "body" : "sensor");
+    w.key("q")
+        .begin_array()
+        .value(q(0), quat)
+        .value(q(1), quat)
+        .value(q(2), quat)
+        .value(q(3), quat)
+        .end_array();
     auto xyz = [&](const char* name, int offset) {
       w.key(name).begin_array();
       for (int i = 0; i < 3; ++i) w.value(static_cast<double>(e.x[offset + i]), metres);
@@ -476,9 +507,11 @@ RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
     } else {
       rlimit rl{};
       getrlimit(RLIMIT_MEMLOCK, &rl);
-      std::fprintf(stderr, "jumptrack: warning: mlockall failed (%s, RLIMIT_MEMLOCK %llu kB): memory not locked, page "
-                   "faults can delay samples; run as root or set LimitMEMLOCK=infinity\n", std::strerror(errno),
-                   static_cast<unsigned long long>(rl.rlim_cur / 1024));
+      std::fprintf(stderr,
+                   "jumptrack: warning: mlockall failed (%s, RLIMIT_MEMLOCK %llu kB): memory not "
+                   "locked, page "
+                   "faults can delay samples; run as root or set LimitMEMLOCK=infinity\n",
+                   std::strerror(errno), static_cast<unsigned long long>(rl.rlim_cur / 1024));
     }
   }
   std::thread logger([&] { Logger(*sh).run(); });
@@ -488,8 +521,11 @@ RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
       std::string why;
       result.realtime_scheduling = make_realtime(options.config.run.realtime_priority, why);
       if (!result.realtime_scheduling)
-        std::fprintf(stderr, "jumptrack: warning: SCHED_FIFO refused (%s): the real-time thread runs with normal "
-                     "priority; run as root or give jumptrack CAP_SYS_NICE\n", why.c_str());
+        std::fprintf(
+            stderr,
+            "jumptrack: warning: SCHED_FIFO refused (%s): the real-time thread runs with normal "
+            "priority; run as root or give jumptrack CAP_SYS_NICE\n",
+            why.c_str());
     }
     realtime_thread(*sh, source);
   });
@@ -502,14 +538,17 @@ RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
     if (!options.status_line) continue;
     const auto now = std::chrono::steady_clock::now();
     const std::uint64_t n = sh->live_samples.load();
-    const double rate = static_cast<double>(n - prev_samples) / std::chrono::duration<double>(now - prev_t).count();
+    const double rate =
+        static_cast<double>(n - prev_samples) / std::chrono::duration<double>(now - prev_t).count();
     prev_samples = n;
     prev_t = now;
-    std::fprintf(stderr, "\r%8.1f s  %7.0f Hz  %llu samples  drops %llu  %-6s  p = (%+.2f, %+.2f, %+.2f) m   ",
-                 std::chrono::duration<double>(now - t0).count(), rate, static_cast<unsigned long long>(n),
-                 static_cast<unsigned long long>(sh->live_lost.load() + sh->lost_samples.load()),
-                 sh->live_rest.load() ? "rest" : "moving", static_cast<double>(sh->live_pos[0].load()),
-                 static_cast<double>(sh->live_pos[1].load()), static_cast<double>(sh->live_pos[2].load()));
+    std::fprintf(
+        stderr,
+        "\r%8.1f s  %7.0f Hz  %llu samples  drops %llu  %-6s  p = (%+.2f, %+.2f, %+.2f) m   ",
+        std::chrono::duration<double>(now - t0).count(), rate, static_cast<unsigned long long>(n),
+        static_cast<unsigned long long>(sh->live_lost.load() + sh->lost_samples.load()),
+        sh->live_rest.load() ? "rest" : "moving", static_cast<double>(sh->live_pos[0].load()),
+        static_cast<double>(sh->live_pos[1].load()), static_cast<double>(sh->live_pos[2].load()));
   }
   rt.join();
   smoother.join();

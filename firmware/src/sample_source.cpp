@@ -16,7 +16,8 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-SampleSource::SampleSource(std::vector<jt::ImuSample> samples, double rate_hz, bool paced, std::string name)
+SampleSource::SampleSource(std::vector<jt::ImuSample> samples, double rate_hz, bool paced,
+                           std::string name)
     : samples_(std::move(samples)), rate_hz_(rate_hz), paced_(paced), name_(std::move(name)) {}
 
 hal::Status SampleSource::start() {
@@ -26,7 +27,7 @@ hal::Status SampleSource::start() {
 }
 
 hal::Status SampleSource::read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
-                            hal::SourceRead& result) {
+                               hal::SourceRead& result) {
   result = {};
   if (next_ >= samples_.size()) {
     result.end_of_data = true;
@@ -36,8 +37,10 @@ hal::Status SampleSource::read(jt::ImuSample* out, std::uint16_t capacity, std::
   if (paced_) {
     // Like a FIFO watermark: wait until the next sample is due (at most timeout_ms).
     const std::int64_t due_ns = start_ns_ + (samples_[next_].time_ns - first_ns_);
-    const std::int64_t wake_ns = std::min(due_ns, monotonic_ns() + std::int64_t{timeout_ms} * 1'000'000);
-    timespec ts{static_cast<time_t>(wake_ns / 1'000'000'000), static_cast<long>(wake_ns % 1'000'000'000)};
+    const std::int64_t wake_ns =
+        std::min(due_ns, monotonic_ns() + std::int64_t{timeout_ms} * 1'000'000);
+    timespec ts{static_cast<time_t>(wake_ns / 1'000'000'000),
+                static_cast<long>(wake_ns % 1'000'000'000)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
     }
   }
@@ -63,7 +66,8 @@ bool SampleSource::poll_event(hal::SourceEvent& event) {
   return true;
 }
 
-sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& motion, double duration_s) {
+sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& motion,
+                                    double duration_s) {
   sim::SimOptions o;
   o.motion = motion;
   o.seed = config.sim.seed;
@@ -78,14 +82,15 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
   return o;
 }
 
-Result<std::vector<jt::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
-                                                     double duration_s) {
+Result<std::vector<jt::ImuSample>> simulate_for_run(const AppConfig& config,
+                                                    const std::string& motion, double duration_s) {
   auto r = sim::simulate(sim_options_for_run(config, motion, duration_s));
   if (!r.ok()) return Status::failure("--source sim:" + motion + ": " + r.message());
   return std::move(r.value().imu);
 }
 
-Result<ReplaySource> open_replay_source(const std::string& path, double default_rate_hz, bool paced) {
+Result<ReplaySource> open_replay_source(const std::string& path, double default_rate_hz,
+                                        bool paced) {
   rec::RecordingReader reader;
   if (auto s = reader.open(path); !s.ok()) return Status::failure(s.message());
   auto imu = reader.read_imu();
@@ -93,8 +98,9 @@ Result<ReplaySource> open_replay_source(const std::string& path, double default_
   auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz);
   auto model = reader.get_meta(rec::meta_key::kSensorModel);
   ReplaySource r;
-  r.source = std::make_unique<SampleSource>(std::move(imu.value()), rate.ok() && rate.value() > 0 ? rate.value() : default_rate_hz,
-                                            paced, "replay of " + path);
+  r.source = std::make_unique<SampleSource>(
+      std::move(imu.value()), rate.ok() && rate.value() > 0 ? rate.value() : default_rate_hz, paced,
+      "replay of " + path);
   r.sensor_model = model.ok() ? model.value() : "replay";
   return r;
 }

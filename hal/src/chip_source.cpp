@@ -27,11 +27,16 @@ std::uint32_t lost_between(std::int64_t dt_ns, std::int64_t period_ns) {
 
 const char* chip_config_name(ChipKind chip) {
   switch (chip) {
-    case ChipKind::kIcm42688: return "icm42688";
-    case ChipKind::kMpu6050: return "mpu6050";
-    case ChipKind::kMpu6500: return "mpu6500";
-    case ChipKind::kMpu9250: return "mpu9250";
-    case ChipKind::kIcm20602: return "icm20602";
+    case ChipKind::kIcm42688:
+      return "icm42688";
+    case ChipKind::kMpu6050:
+      return "mpu6050";
+    case ChipKind::kMpu6500:
+      return "mpu6500";
+    case ChipKind::kMpu9250:
+      return "mpu9250";
+    case ChipKind::kIcm20602:
+      return "icm20602";
   }
   return "unknown";
 }
@@ -118,10 +123,11 @@ void ChipSource::detect_gaps(ImuSample* out, const ChipBatch& batch) {
     if (have_previous_) {
       const std::int64_t host_dt = x.time_ns - previous_time_ns_;
       if (batch.has_chip_time && previous_chip_time_valid_ && host_dt < kChipTimeWrap_ns / 2) {
-        // The chip's own clock (docs/hal.md#real-time-facts): exact even when the host back-dating is off.
+        // The chip's own clock (docs/hal.md#real-time-facts): exact even when the host back-dating
+        // is off.
         const auto ticks = static_cast<std::uint16_t>(chip_time_[i] - previous_chip_time_);
-        lost = lost_between(static_cast<std::int64_t>(ticks) * icm42688::kFifoTimestampResolution_ns,
-                            period);
+        lost = lost_between(
+            static_cast<std::int64_t>(ticks) * icm42688::kFifoTimestampResolution_ns, period);
       } else {
         lost = lost_between(host_dt, period);
       }
@@ -170,7 +176,8 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
   if (!s.ok()) return on_failure(s, edge_ns);
   // Only delivered samples prove the chip works (a disconnected chip reads 0xFF "fine").
   if (batch.samples > 0) consecutive_failures_ = 0;
-  if (batch.overflow) push(SourceEventKind::kFifoOverflow, edge_ns, batch.overflow_lost, Status::success());
+  if (batch.overflow)
+    push(SourceEventKind::kFifoOverflow, edge_ns, batch.overflow_lost, Status::success());
   if (batch.bad_headers > 0) push(SourceEventKind::kBadHeader, edge_ns, 0, Status::success());
   if (batch.invalid_samples > 0) {
     push(SourceEventKind::kInvalidSample, edge_ns, batch.invalid_samples, Status::success());
@@ -191,34 +198,65 @@ Status ChipSource::read(ImuSample* out, std::uint16_t capacity, std::int32_t tim
 Icm42688Source::Icm42688Source(RegisterBus& bus, DataReady& data_ready, Delay& delay,
                                const DeviceConfig& config)
     : ChipSource(bus, data_ready, config, Icm42688::kChipName), chip_(bus, delay) {
-  static_cast<void>(driver_config(config, driver_config_));  // start() checks it again and reports it
+  static_cast<void>(
+      driver_config(config, driver_config_));  // start() checks it again and reports it
 }
 
 Status Icm42688Source::driver_config(const DeviceConfig& c, Icm42688Config& out) {
   out = Icm42688Config{};
   switch (c.odr_hz) {
-    case 100: out.odr = Icm42688Odr::k100Hz; break;
-    case 200: out.odr = Icm42688Odr::k200Hz; break;
-    case 500: out.odr = Icm42688Odr::k500Hz; break;
-    case 1000: out.odr = Icm42688Odr::k1kHz; break;
-    case 2000: out.odr = Icm42688Odr::k2kHz; break;
+    case 100:
+      out.odr = Icm42688Odr::k100Hz;
+      break;
+    case 200:
+      out.odr = Icm42688Odr::k200Hz;
+      break;
+    case 500:
+      out.odr = Icm42688Odr::k500Hz;
+      break;
+    case 1000:
+      out.odr = Icm42688Odr::k1kHz;
+      break;
+    case 2000:
+      out.odr = Icm42688Odr::k2kHz;
+      break;
     default:
       return unsupported(c.chip, c.path, "odr_hz must be 100, 200, 500, 1000 or 2000");
   }
   switch (c.accel_range_g) {
-    case 2: out.accel_range = Icm42688AccelRange::k2g; break;
-    case 4: out.accel_range = Icm42688AccelRange::k4g; break;
-    case 8: out.accel_range = Icm42688AccelRange::k8g; break;
-    case 16: out.accel_range = Icm42688AccelRange::k16g; break;
-    default: return unsupported(c.chip, c.path, "accel_range_g must be 2, 4, 8 or 16");
+    case 2:
+      out.accel_range = Icm42688AccelRange::k2g;
+      break;
+    case 4:
+      out.accel_range = Icm42688AccelRange::k4g;
+      break;
+    case 8:
+      out.accel_range = Icm42688AccelRange::k8g;
+      break;
+    case 16:
+      out.accel_range = Icm42688AccelRange::k16g;
+      break;
+    default:
+      return unsupported(c.chip, c.path, "accel_range_g must be 2, 4, 8 or 16");
   }
   switch (c.gyro_range_dps) {
-    case 125: out.gyro_range = Icm42688GyroRange::k125dps; break;
-    case 250: out.gyro_range = Icm42688GyroRange::k250dps; break;
-    case 500: out.gyro_range = Icm42688GyroRange::k500dps; break;
-    case 1000: out.gyro_range = Icm42688GyroRange::k1000dps; break;
-    case 2000: out.gyro_range = Icm42688GyroRange::k2000dps; break;
-    default: return unsupported(c.chip, c.path, "gyro_range_dps must be 125, 250, 500, 1000 or 2000");
+    case 125:
+      out.gyro_range = Icm42688GyroRange::k125dps;
+      break;
+    case 250:
+      out.gyro_range = Icm42688GyroRange::k250dps;
+      break;
+    case 500:
+      out.gyro_range = Icm42688GyroRange::k500dps;
+      break;
+    case 1000:
+      out.gyro_range = Icm42688GyroRange::k1000dps;
+      break;
+    case 2000:
+      out.gyro_range = Icm42688GyroRange::k2000dps;
+      break;
+    default:
+      return unsupported(c.chip, c.path, "gyro_range_dps must be 125, 250, 500, 1000 or 2000");
   }
   if (c.watermark_samples == 0 || c.watermark_samples > icm42688::kMaxPackets) {
     return unsupported(c.chip, c.path, "watermark_samples must be 1 to 128");
@@ -248,7 +286,8 @@ Status Icm42688Source::read_batch(std::int64_t edge_time_ns, ImuSample* out, std
   batch.invalid_samples = st.invalid_samples;
   batch.has_chip_time = true;
   if (st.overflow) {
-    // The lost-packet counter (docs/hal.md#register-facts, 0x6C-0x6D) says how many the full FIFO refused.
+    // The lost-packet counter (docs/hal.md#register-facts, 0x6C-0x6D) says how many the full FIFO
+    // refused.
     std::uint16_t now = 0;
     s = chip_.read_lost_packets(now);
     if (!s.ok()) return s;
@@ -256,7 +295,8 @@ Status Icm42688Source::read_batch(std::int64_t edge_time_ns, ImuSample* out, std
     lost_counter_ = now;
     // The full FIFO refused the newest packets, so its newest one is older than the edge by
     // the refused ones (the emulator's behaviour; docs/hal.md): re-date the batch.
-    const std::int64_t shift_ns = static_cast<std::int64_t>(batch.overflow_lost) * chip_.period_ns();
+    const std::int64_t shift_ns =
+        static_cast<std::int64_t>(batch.overflow_lost) * chip_.period_ns();
     for (std::uint16_t i = 0; i < batch.samples; ++i) out[i].time_ns -= shift_ns;
   }
   return Status::success();
@@ -265,32 +305,53 @@ Status Icm42688Source::read_batch(std::int64_t edge_time_ns, ImuSample* out, std
 // ---------------------------------------------------------------------------------------------
 // MPU family
 
-MpuSource::MpuSource(RegisterBus& bus, DataReady& data_ready, Delay& delay, const DeviceConfig& config)
+MpuSource::MpuSource(RegisterBus& bus, DataReady& data_ready, Delay& delay,
+                     const DeviceConfig& config)
     : ChipSource(bus, data_ready, config, chip_display_name(config.chip)),
       chip_(bus, delay, config.chip) {
-  static_cast<void>(driver_config(config, driver_config_));  // start() checks it again and reports it
+  static_cast<void>(
+      driver_config(config, driver_config_));  // start() checks it again and reports it
 }
 
 Status MpuSource::driver_config(const DeviceConfig& c, Mpu6050Config& out) {
   out = Mpu6050Config{};
   // rate = 1 kHz / (div + 1) with the filter on (docs/hal.md#register-facts)
   if (c.odr_hz < 4 || c.odr_hz > 1000 || 1000 % c.odr_hz != 0) {
-    return unsupported(c.chip, c.path, "odr_hz must divide 1000 (1000, 500, 250, 200, 100, 50, ...)");
+    return unsupported(c.chip, c.path,
+                       "odr_hz must divide 1000 (1000, 500, 250, 200, 100, 50, ...)");
   }
   out.rate_divider = static_cast<std::uint8_t>(1000 / c.odr_hz - 1);
   switch (c.accel_range_g) {
-    case 2: out.accel_range = Mpu6050AccelRange::k2g; break;
-    case 4: out.accel_range = Mpu6050AccelRange::k4g; break;
-    case 8: out.accel_range = Mpu6050AccelRange::k8g; break;
-    case 16: out.accel_range = Mpu6050AccelRange::k16g; break;
-    default: return unsupported(c.chip, c.path, "accel_range_g must be 2, 4, 8 or 16");
+    case 2:
+      out.accel_range = Mpu6050AccelRange::k2g;
+      break;
+    case 4:
+      out.accel_range = Mpu6050AccelRange::k4g;
+      break;
+    case 8:
+      out.accel_range = Mpu6050AccelRange::k8g;
+      break;
+    case 16:
+      out.accel_range = Mpu6050AccelRange::k16g;
+      break;
+    default:
+      return unsupported(c.chip, c.path, "accel_range_g must be 2, 4, 8 or 16");
   }
   switch (c.gyro_range_dps) {
-    case 250: out.gyro_range = Mpu6050GyroRange::k250dps; break;
-    case 500: out.gyro_range = Mpu6050GyroRange::k500dps; break;
-    case 1000: out.gyro_range = Mpu6050GyroRange::k1000dps; break;
-    case 2000: out.gyro_range = Mpu6050GyroRange::k2000dps; break;
-    default: return unsupported(c.chip, c.path, "gyro_range_dps must be 250, 500, 1000 or 2000");
+    case 250:
+      out.gyro_range = Mpu6050GyroRange::k250dps;
+      break;
+    case 500:
+      out.gyro_range = Mpu6050GyroRange::k500dps;
+      break;
+    case 1000:
+      out.gyro_range = Mpu6050GyroRange::k1000dps;
+      break;
+    case 2000:
+      out.gyro_range = Mpu6050GyroRange::k2000dps;
+      break;
+    default:
+      return unsupported(c.chip, c.path, "gyro_range_dps must be 250, 500, 1000 or 2000");
   }
   if (c.watermark_samples == 0 || c.watermark_samples > 64) {
     return unsupported(c.chip, c.path, "watermark_samples must be 1 to 64");
@@ -333,21 +394,27 @@ ImuSource* make_chip_source(const DeviceConfig& config, ChipSourceStorage& stora
   const MpuVariant* mpu = mpu_variant(config.chip);
   const bool icm = config.chip == ChipKind::kIcm42688;
   if (!icm && mpu == nullptr) {
-    error = unsupported(config.chip, config.path, "unknown chip: use icm42688, mpu6050, mpu6500, mpu9250 or icm20602");
+    error = unsupported(config.chip, config.path,
+                        "unknown chip: use icm42688, mpu6050, mpu6500, mpu9250 or icm20602");
     return nullptr;
   }
   if (mpu != nullptr && mpu->spi && config.bus != BusKind::kSpi) {
-    error = unsupported(config.chip, config.path, "this chip is driven over SPI only: set bus = \"spi\" and a /dev/spidevB.C path");
+    error = unsupported(
+        config.chip, config.path,
+        "this chip is driven over SPI only: set bus = \"spi\" and a /dev/spidevB.C path");
     return nullptr;
   }
   if (mpu != nullptr && !mpu->spi && config.bus != BusKind::kI2c) {
-    error = unsupported(config.chip, config.path, "the MPU-6050 has no SPI interface: set bus = \"i2c\" and a /dev/i2c-N path");
+    error =
+        unsupported(config.chip, config.path,
+                    "the MPU-6050 has no SPI interface: set bus = \"i2c\" and a /dev/i2c-N path");
     return nullptr;
   }
   // Validate the rates and ranges before opening anything.
   Icm42688Config icm_cfg;
   Mpu6050Config mpu_cfg;
-  error = icm ? Icm42688Source::driver_config(config, icm_cfg) : MpuSource::driver_config(config, mpu_cfg);
+  error = icm ? Icm42688Source::driver_config(config, icm_cfg)
+              : MpuSource::driver_config(config, mpu_cfg);
   if (!error.ok()) return nullptr;
 
   RegisterBus* bus = nullptr;

@@ -9,10 +9,14 @@ namespace jt::hal {
 namespace {
 int bias_flags(BiasKind bias) {
   switch (bias) {
-    case BiasKind::kAsIs: return 0;
-    case BiasKind::kDisabled: return kGpiodFlagBiasDisable;
-    case BiasKind::kPullUp: return kGpiodFlagBiasPullUp;
-    case BiasKind::kPullDown: return kGpiodFlagBiasPullDown;
+    case BiasKind::kAsIs:
+      return 0;
+    case BiasKind::kDisabled:
+      return kGpiodFlagBiasDisable;
+    case BiasKind::kPullUp:
+      return kGpiodFlagBiasPullUp;
+    case BiasKind::kPullDown:
+      return kGpiodFlagBiasPullDown;
   }
   return 0;
 }
@@ -40,7 +44,8 @@ Status GpiodDataReady::open() {
     close();
     return fail(BusOp::kGpioLine, err != 0 ? err : EINVAL);
   }
-  const int r = api_.line_request_edge_events(line, config_.edge, kConsumer, bias_flags(config_.bias));
+  const int r =
+      api_.line_request_edge_events(line, config_.edge, kConsumer, bias_flags(config_.bias));
   if (r < 0) {
     close();
     return fail(BusOp::kGpioRequest, -r);
@@ -63,9 +68,9 @@ Status GpiodDataReady::wait(std::int32_t timeout_ms, std::int64_t& edge_time_ns,
   timespec timeout{};
   timeout.tv_sec = static_cast<time_t>(timeout_ms / 1000);
   timeout.tv_nsec = static_cast<long>(timeout_ms % 1000) * 1000000L;
-  // The kernel keeps 16 events and its overflow is undetectable (docs/hal.md#real-time-facts): edges only
-  // pace the reads, losses are found from the FIFO. Queued edges are drained (zero timeout)
-  // and the newest one's time is kept.
+  // The kernel keeps 16 events and its overflow is undetectable (docs/hal.md#real-time-facts):
+  // edges only pace the reads, losses are found from the FIFO. Queued edges are drained (zero
+  // timeout) and the newest one's time is kept.
   const timespec no_wait{};
   constexpr std::uint32_t kMaxDrain = 64;  // the kernel queues 16; bounds a misbehaving line
   std::uint32_t edges = 0;
@@ -95,7 +100,8 @@ Status TimerDataReady::wait(std::int32_t timeout_ms, std::int64_t& edge_time_ns,
   timed_out = false;
   const std::int64_t now = clock_.now_ns();
   if (next_ns_ < 0 || now - next_ns_ > period_ns_) next_ns_ = now + period_ns_;
-  const std::int64_t timeout_ns = static_cast<std::int64_t>(timeout_ms < 0 ? 0 : timeout_ms) * 1000000;
+  const std::int64_t timeout_ns =
+      static_cast<std::int64_t>(timeout_ms < 0 ? 0 : timeout_ms) * 1000000;
   if (next_ns_ - now > timeout_ns) {
     // The period is longer than the caller wants to wait: report a timeout after sleeping
     // the timeout, the next call keeps the grid.

@@ -9,11 +9,14 @@ using namespace icm42688;
 
 namespace {
 // FIFO packets carry an s8 temperature: degC = raw / 2.07 + 25 (PX4
-// InvenSense_ICM42688P_registers.hpp; docs/hal.md#register-facts gives only the 16-bit raw / 132.48 + 25).
+// InvenSense_ICM42688P_registers.hpp; docs/hal.md#register-facts gives only the 16-bit raw / 132.48
+// + 25).
 constexpr float kFifoTempLsbPerDegC = 2.07f;
 constexpr float kTempOffsetDegC = 25.0f;
-constexpr std::uint32_t kResetWait_us = 1000;   // docs/hal.md#register-facts: wait 1 ms after soft reset
-constexpr std::uint32_t kPowerOnWait_us = 200;  // docs/hal.md#register-facts: 200 us before the next write
+constexpr std::uint32_t kResetWait_us =
+    1000;  // docs/hal.md#register-facts: wait 1 ms after soft reset
+constexpr std::uint32_t kPowerOnWait_us =
+    200;  // docs/hal.md#register-facts: 200 us before the next write
 constexpr int kResetPolls = 3;
 
 std::int16_t be16(const std::uint8_t* p) {
@@ -22,11 +25,16 @@ std::int16_t be16(const std::uint8_t* p) {
 
 std::int64_t odr_period_ns(Icm42688Odr odr) {
   switch (odr) {
-    case Icm42688Odr::k2kHz: return 500000;
-    case Icm42688Odr::k1kHz: return 1000000;
-    case Icm42688Odr::k500Hz: return 2000000;
-    case Icm42688Odr::k200Hz: return 5000000;
-    case Icm42688Odr::k100Hz: return 10000000;
+    case Icm42688Odr::k2kHz:
+      return 500000;
+    case Icm42688Odr::k1kHz:
+      return 1000000;
+    case Icm42688Odr::k500Hz:
+      return 2000000;
+    case Icm42688Odr::k200Hz:
+      return 5000000;
+    case Icm42688Odr::k100Hz:
+      return 10000000;
   }
   return 0;
 }
@@ -111,8 +119,10 @@ Status Icm42688::configure(const Icm42688Config& c) {
   if (s.ok()) s = write_checked(kRegFifoConfig3, static_cast<std::uint8_t>((wm_bytes >> 8) & 0x0F));
   if (s.ok()) s = write_checked(kRegFifoConfig, kFifoConfigStream);
   if (s.ok()) {
-    // The default is active low (docs/hal.md#register-facts): active high for a rising-edge request.
-    const auto polarity = static_cast<std::uint8_t>(c.int_edge == EdgeKind::kRising ? kIntConfigActiveHigh : 0);
+    // The default is active low (docs/hal.md#register-facts): active high for a rising-edge
+    // request.
+    const auto polarity =
+        static_cast<std::uint8_t>(c.int_edge == EdgeKind::kRising ? kIntConfigActiveHigh : 0);
     s = write_checked(kRegIntConfig, static_cast<std::uint8_t>(kIntConfigPushPull | polarity));
   }
   if (s.ok()) s = write_checked(kRegIntSource0, int_source0_);
@@ -143,10 +153,12 @@ Status Icm42688::verify_configuration() {
   std::uint8_t v = 0;
   Status s = bus_.read(kRegFifoConfig, &v, 1);
   if (!s.ok()) return tag(s);
-  if (v != kFifoConfigStream) return fail(ErrorCode::kChipReset, kRegFifoConfig, kFifoConfigStream, v);
+  if (v != kFifoConfigStream)
+    return fail(ErrorCode::kChipReset, kRegFifoConfig, kFifoConfigStream, v);
   s = bus_.read(kRegPwrMgmt0, &v, 1);
   if (!s.ok()) return tag(s);
-  if (v != kPwrMgmt0LowNoise) return fail(ErrorCode::kChipReset, kRegPwrMgmt0, kPwrMgmt0LowNoise, v);
+  if (v != kPwrMgmt0LowNoise)
+    return fail(ErrorCode::kChipReset, kRegPwrMgmt0, kPwrMgmt0LowNoise, v);
   s = bus_.read(kRegIntSource0, &v, 1);
   if (!s.ok()) return tag(s);
   if (v != int_source0_) return fail(ErrorCode::kChipReset, kRegIntSource0, int_source0_, v);
@@ -212,7 +224,8 @@ Status Icm42688::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint1
   for (std::uint16_t i = 0; i < n; ++i) {
     const std::uint8_t* p = fifo_ + i * kPacketBytes;
     const std::uint8_t h = p[0];
-    if ((h & kHeaderEmpty) != 0 || (h & (kHeaderAccel | kHeaderGyro)) != (kHeaderAccel | kHeaderGyro) ||
+    if ((h & kHeaderEmpty) != 0 ||
+        (h & (kHeaderAccel | kHeaderGyro)) != (kHeaderAccel | kHeaderGyro) ||
         (h & kHeader20Bit) != 0) {
       // Unexpected header: packet boundaries are lost, so drop the rest and resynchronise.
       ++st.bad_headers;

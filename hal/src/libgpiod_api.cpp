@@ -1,5 +1,5 @@
-// The real GpiodApi over libgpiod 1.6 (docs/hal.md#linux-bus-apis), or ENOSYS stubs when jt_hal is built
-// without it (hal/CMakeLists.txt sets JT_HAVE_LIBGPIOD).
+// The real GpiodApi over libgpiod 1.6 (docs/hal.md#linux-bus-apis), or ENOSYS stubs when jt_hal is
+// built without it (hal/CMakeLists.txt sets JT_HAVE_LIBGPIOD).
 #include <time.h>
 
 #include <cerrno>

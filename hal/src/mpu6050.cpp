@@ -8,19 +8,22 @@ namespace jt::hal {
 using namespace mpu6050;
 
 namespace {
-constexpr std::uint32_t kResetWait_us = 100000;  // docs/hal.md#register-facts: wait 100 ms after 0x80
-// 131 / 65.5 / 32.8 / 16.4 LSB/dps and 16384 / 8192 / 4096 / 2048 LSB/g (docs/hal.md#register-facts, datasheet)
+constexpr std::uint32_t kResetWait_us =
+    100000;  // docs/hal.md#register-facts: wait 100 ms after 0x80
+// 131 / 65.5 / 32.8 / 16.4 LSB/dps and 16384 / 8192 / 4096 / 2048 LSB/g
+// (docs/hal.md#register-facts, datasheet)
 constexpr float kGyroLsbPerDps[4] = {131.0f, 65.5f, 32.8f, 16.4f};
 
 std::int16_t be16(const std::uint8_t* p) {
   return static_cast<std::int16_t>(static_cast<std::uint16_t>((p[0] << 8) | p[1]));
 }
 
-// Temperature: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250), docs/hal.md#register-facts.
-// ICM-20602: raw / 326.8 + 25 (Linux inv_mpu_iio.h INV_ICM20602_TEMP_SCALE / _OFFSET, not in
-// docs/hal.md#register-facts). FIFO sizes: 1024 (PS-MPU-6000A), 512 (MPU-6500 / 9250 datasheets), 1008
-// (ICM-20602 datasheet): not in the register sources of docs/hal.md#register-facts. The ICM-20602 puts the temperature into the FIFO
-// with the accelerometer (Linux inv_mpu_ring.c, 14-byte packets).
+// Temperature: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250),
+// docs/hal.md#register-facts. ICM-20602: raw / 326.8 + 25 (Linux inv_mpu_iio.h
+// INV_ICM20602_TEMP_SCALE / _OFFSET, not in docs/hal.md#register-facts). FIFO sizes: 1024
+// (PS-MPU-6000A), 512 (MPU-6500 / 9250 datasheets), 1008 (ICM-20602 datasheet): not in the register
+// sources of docs/hal.md#register-facts. The ICM-20602 puts the temperature into the FIFO with the
+// accelerometer (Linux inv_mpu_ring.c, 14-byte packets).
 constexpr MpuVariant kVariants[] = {
     {ChipKind::kMpu6050, "MPU-6050", 0x68, false, 340.0f, 36.53f, 1024, 12},
     {ChipKind::kMpu6500, "MPU-6500", 0x70, true, 333.87f, 21.0f, 512, 12},
@@ -37,7 +40,9 @@ const MpuVariant* mpu_variant(ChipKind chip) {
 }
 
 Mpu6050::Mpu6050(RegisterBus& bus, Delay& delay, ChipKind chip)
-    : bus_(bus), delay_(delay), variant_(mpu_variant(chip) != nullptr ? *mpu_variant(chip) : kVariants[0]) {}
+    : bus_(bus),
+      delay_(delay),
+      variant_(mpu_variant(chip) != nullptr ? *mpu_variant(chip) : kVariants[0]) {}
 
 Status Mpu6050::tag(Status s) const {
   s.chip = variant_.name;
@@ -98,7 +103,8 @@ Status Mpu6050::configure(const Mpu6050Config& c, EdgeKind int_edge) {
   if (s.ok()) s = write_checked(kRegAccelConfig, static_cast<std::uint8_t>(a << 3), 0x18);
   if (s.ok()) s = write_checked(kRegFifoEn, kFifoEnAccelGyro);
   if (s.ok()) {
-    const auto pin = static_cast<std::uint8_t>(int_edge == EdgeKind::kFalling ? kIntPinActiveLow : 0);
+    const auto pin =
+        static_cast<std::uint8_t>(int_edge == EdgeKind::kFalling ? kIntPinActiveLow : 0);
     s = write_checked(kRegIntPinCfg, pin);
   }
   if (s.ok()) s = write_checked(kRegIntEnable, kIntEnableDataReady);
@@ -122,11 +128,13 @@ Status Mpu6050::verify_configuration() {
   std::uint8_t fifo_en = 0;
   s = bus_.read(kRegFifoEn, &fifo_en, 1);
   if (!s.ok()) return tag(s);
-  if (uc_pm[1] != kPwrPllClock) return fail(ErrorCode::kChipReset, kRegPwrMgmt1, kPwrPllClock, uc_pm[1]);
+  if (uc_pm[1] != kPwrPllClock)
+    return fail(ErrorCode::kChipReset, kRegPwrMgmt1, kPwrPllClock, uc_pm[1]);
   if ((uc_pm[0] & kUserCtrlFifoEn) == 0) {
     return fail(ErrorCode::kChipReset, kRegUserCtrl, user_ctrl(), uc_pm[0]);
   }
-  if (fifo_en != kFifoEnAccelGyro) return fail(ErrorCode::kChipReset, kRegFifoEn, kFifoEnAccelGyro, fifo_en);
+  if (fifo_en != kFifoEnAccelGyro)
+    return fail(ErrorCode::kChipReset, kRegFifoEn, kFifoEnAccelGyro, fifo_en);
   return Status::success();
 }
 
@@ -170,7 +178,8 @@ Status Mpu6050::read_fifo(std::int64_t read_time_ns, ImuSample* out, std::uint16
     std::uint8_t t[2] = {};
     s = bus_.read(kRegTempOutH, t, 2);
     if (!s.ok()) return tag(s);
-    batch_temp_c = static_cast<float>(be16(t)) / variant_.temp_lsb_per_degc + variant_.temp_offset_degc;
+    batch_temp_c =
+        static_cast<float>(be16(t)) / variant_.temp_lsb_per_degc + variant_.temp_offset_degc;
   }
   const float accel_scale = kStandardGravityF_mps2 / accel_lsb_per_g_;
   const float rate_scale = kDegToRadF / gyro_lsb_per_dps_;

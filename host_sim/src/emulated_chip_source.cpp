@@ -57,7 +57,7 @@ Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
   const bool icm = dev.chip == jt::hal::ChipKind::kIcm42688;
   if (!icm && dev.chip != jt::hal::ChipKind::kMpu6050) {
     return Status::failure(std::string("emulated chip '") + jt::hal::chip_config_name(dev.chip) +
-                      "' is not available: use icm42688 or mpu6050");
+                           "' is not available: use icm42688 or mpu6050");
   }
   dev.bus = icm ? jt::hal::BusKind::kSpi : jt::hal::BusKind::kI2c;
   dev.data_ready.gpio_chip[0] = 'e';  // an interrupt line (emulated), not the timer
@@ -126,7 +126,8 @@ bool EmulatedChipSource::poll_event(jt::hal::SourceEvent& event) {
   jt::hal::SourceEvent e;
   while (parts_->source().poll_event(e)) {
     // The wait after the last sample ends as a timeout: that is the end of the data.
-    if (e.kind == jt::hal::SourceEventKind::kDataReadyTimeout && parts_->data_ready->finished()) continue;
+    if (e.kind == jt::hal::SourceEventKind::kDataReadyTimeout && parts_->data_ready->finished())
+      continue;
     event = e;
     return true;
   }

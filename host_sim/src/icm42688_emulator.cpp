@@ -44,12 +44,18 @@ void Icm42688Emulator::reset_registers() {
 std::uint32_t Icm42688Emulator::period_us() const {
   // ODR codes (docs/hal.md#register-facts: 6 = 1 kHz; the others from Linux inv_icm42600.h)
   switch (regs_[kAccelConfig0] & 0x0F) {
-    case 5: return 500;
-    case 6: return 1000;
-    case 15: return 2000;
-    case 7: return 5000;
-    case 8: return 10000;
-    default: return 0;
+    case 5:
+      return 500;
+    case 6:
+      return 1000;
+    case 15:
+      return 2000;
+    case 7:
+      return 5000;
+    case 8:
+      return 10000;
+    default:
+      return 0;
   }
 }
 
@@ -65,17 +71,22 @@ std::uint8_t Icm42688Emulator::read_one(std::uint8_t addr) {
       regs_[kIntStatus] = 0;  // clear on read
       return v;
     }
-    case kFifoCountH: return static_cast<std::uint8_t>(fifo_.size() >> 8);
-    case kFifoCountL: return static_cast<std::uint8_t>(fifo_.size() & 0xFF);
+    case kFifoCountH:
+      return static_cast<std::uint8_t>(fifo_.size() >> 8);
+    case kFifoCountL:
+      return static_cast<std::uint8_t>(fifo_.size() & 0xFF);
     case kFifoData: {
       if (fifo_.empty()) return 0xFF;
       const std::uint8_t v = fifo_.front();
       fifo_.pop_front();
       return v;
     }
-    case kLostPkt0: return static_cast<std::uint8_t>(lost_packets_ & 0xFF);
-    case kLostPkt1: return static_cast<std::uint8_t>((lost_packets_ >> 8) & 0xFF);
-    default: return regs_[addr];
+    case kLostPkt0:
+      return static_cast<std::uint8_t>(lost_packets_ & 0xFF);
+    case kLostPkt1:
+      return static_cast<std::uint8_t>((lost_packets_ >> 8) & 0xFF);
+    default:
+      return regs_[addr];
   }
 }
 
@@ -102,7 +113,11 @@ jt::hal::Status Icm42688Emulator::write(std::uint8_t reg, std::uint8_t value) {
       if ((value & 0x02) != 0) fifo_.clear();  // FIFO flush, self-clearing
       regs_[reg] = static_cast<std::uint8_t>(value & ~0x02);
       break;
-    case kWhoAmI: case kIntStatus: case kFifoCountH: case kFifoCountL: case kFifoData:
+    case kWhoAmI:
+    case kIntStatus:
+    case kFifoCountH:
+    case kFifoCountL:
+    case kFifoData:
       break;  // read-only
     default:
       regs_[reg] = value;
@@ -118,8 +133,10 @@ void Icm42688Emulator::push_sample(const double accel_sensor_mps2[3],
                                    const double rate_sensor_radps[3], double temperature_c) {
   if (!streaming()) return;
   // 2048 LSB/g at +-16 g and 16.384 LSB/dps at +-2000 dps, doubling per range step.
-  const double accel_lsb_per_mps2 = 2048.0 * std::ldexp(1.0, (regs_[kAccelConfig0] >> 5) & 7) / kStandardGravity_mps2;
-  const double gyro_lsb_per_radps = 16.384 * std::ldexp(1.0, (regs_[kGyroConfig0] >> 5) & 7) * 180.0 / kPi;
+  const double accel_lsb_per_mps2 =
+      2048.0 * std::ldexp(1.0, (regs_[kAccelConfig0] >> 5) & 7) / kStandardGravity_mps2;
+  const double gyro_lsb_per_radps =
+      16.384 * std::ldexp(1.0, (regs_[kGyroConfig0] >> 5) & 7) * 180.0 / kPi;
   std::uint8_t p[kPacketBytes] = {};
   p[0] = 0x68;  // accel, gyro, ODR timestamp
   for (int i = 0; i < 3; ++i) {

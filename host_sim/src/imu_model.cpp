@@ -10,8 +10,8 @@ namespace jt::sim {
 
 namespace {
 
-constexpr std::uint32_t kAccelFlag[3] = {
-    jt::kFlagSaturatedAccelX, jt::kFlagSaturatedAccelY, jt::kFlagSaturatedAccelZ};
+constexpr std::uint32_t kAccelFlag[3] = {jt::kFlagSaturatedAccelX, jt::kFlagSaturatedAccelY,
+                                         jt::kFlagSaturatedAccelZ};
 constexpr std::uint32_t kRateFlag[3] = {jt::kFlagSaturatedRateX, jt::kFlagSaturatedRateY,
                                         jt::kFlagSaturatedRateZ};
 

@@ -10,7 +10,6 @@ namespace jt::sim {
 
 namespace {
 
-
 std::string fmt(double x) {
   std::ostringstream s;
   s << x;
@@ -208,7 +207,8 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       const double t_upright = absorb.end_s() + 0.15;
       traj.add_rotation(ev.touchdown_s, t_upright - ev.touchdown_s, pitch_axis,
                         o.landing_lean_deg * kDegToRad);
-      traj.add_rotation(t_upright, ev.end_s - t_upright, pitch_axis, -o.landing_lean_deg * kDegToRad);
+      traj.add_rotation(t_upright, ev.end_s - t_upright, pitch_axis,
+                        -o.landing_lean_deg * kDegToRad);
     }
 
     const double tau_apex = v_to / g;

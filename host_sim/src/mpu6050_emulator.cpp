@@ -7,9 +7,9 @@
 namespace jt::sim {
 
 namespace {
-constexpr std::uint8_t kGyroConfig = 0x1B, kAccelConfig = 0x1C, kFifoEn = 0x23,
-                       kIntEnable = 0x38, kIntStatus = 0x3A, kTempOutH = 0x41, kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B, kFifoCountH = 0x72,
-                       kFifoCountL = 0x73, kFifoRw = 0x74, kWhoAmI = 0x75;
+constexpr std::uint8_t kGyroConfig = 0x1B, kAccelConfig = 0x1C, kFifoEn = 0x23, kIntEnable = 0x38,
+                       kIntStatus = 0x3A, kTempOutH = 0x41, kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B,
+                       kFifoCountH = 0x72, kFifoCountL = 0x73, kFifoRw = 0x74, kWhoAmI = 0x75;
 constexpr double kGyroLsbPerDps[4] = {131.0, 65.5, 32.8, 16.4};
 
 std::uint16_t quantise(double value, double lsb_per_unit) {
@@ -21,10 +21,22 @@ std::uint16_t quantise(double value, double lsb_per_unit) {
 Mpu6050Emulator::Mpu6050Emulator(std::string device, MpuModel model)
     : device_(std::move(device)), model_(model) {
   switch (model) {  // docs/hal.md#register-facts ids; FIFO sizes from the datasheets
-    case MpuModel::kMpu6050: who_am_i_ = 0x68; fifo_capacity_ = 1024; break;
-    case MpuModel::kMpu6500: who_am_i_ = 0x70; fifo_capacity_ = 512; break;
-    case MpuModel::kMpu9250: who_am_i_ = 0x71; fifo_capacity_ = 512; break;
-    case MpuModel::kIcm20602: who_am_i_ = 0x12; fifo_capacity_ = 1008; break;
+    case MpuModel::kMpu6050:
+      who_am_i_ = 0x68;
+      fifo_capacity_ = 1024;
+      break;
+    case MpuModel::kMpu6500:
+      who_am_i_ = 0x70;
+      fifo_capacity_ = 512;
+      break;
+    case MpuModel::kMpu9250:
+      who_am_i_ = 0x71;
+      fifo_capacity_ = 512;
+      break;
+    case MpuModel::kIcm20602:
+      who_am_i_ = 0x12;
+      fifo_capacity_ = 1008;
+      break;
   }
   reset_registers();
   resets_ = 0;
@@ -45,15 +57,18 @@ std::uint8_t Mpu6050Emulator::read_one(std::uint8_t addr) {
       regs_[kIntStatus] = 0;
       return v;
     }
-    case kFifoCountH: return static_cast<std::uint8_t>(fifo_.size() >> 8);
-    case kFifoCountL: return static_cast<std::uint8_t>(fifo_.size() & 0xFF);
+    case kFifoCountH:
+      return static_cast<std::uint8_t>(fifo_.size() >> 8);
+    case kFifoCountL:
+      return static_cast<std::uint8_t>(fifo_.size() & 0xFF);
     case kFifoRw: {
       if (fifo_.empty()) return 0xFF;
       const std::uint8_t v = fifo_.front();
       fifo_.pop_front();
       return v;
     }
-    default: return regs_[addr];
+    default:
+      return regs_[addr];
   }
 }
 
@@ -84,7 +99,11 @@ jt::hal::Status Mpu6050Emulator::write(std::uint8_t reg, std::uint8_t value) {
       if ((value & 0x04) != 0) fifo_.clear();  // FIFO_RESET, self-clearing
       regs_[reg] = static_cast<std::uint8_t>(value & ~0x04);
       break;
-    case kWhoAmI: case kIntStatus: case kFifoCountH: case kFifoCountL: case kTempOutH:
+    case kWhoAmI:
+    case kIntStatus:
+    case kFifoCountH:
+    case kFifoCountL:
+    case kTempOutH:
     case kTempOutH + 1:
       break;
     case kFifoRw:
@@ -99,8 +118,8 @@ void Mpu6050Emulator::push_sample(const double accel_sensor_mps2[3],
                                   const double rate_sensor_radps[3], double temperature_c) {
   const bool running = (regs_[kPwrMgmt1] & 0x40) == 0;
   if (!running) return;
-  // TEMP_OUT: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250), docs/hal.md#register-facts;
-  // raw / 326.8 + 25 (ICM-20602, Linux inv_mpu_iio.h).
+  // TEMP_OUT: raw / 340 + 36.53 (MPU-6050), raw / 333.87 + 21 (MPU-6500/9250),
+  // docs/hal.md#register-facts; raw / 326.8 + 25 (ICM-20602, Linux inv_mpu_iio.h).
   double temp_lsb = 340.0, temp_offset = 36.53;
   if (model_ == MpuModel::kMpu6500 || model_ == MpuModel::kMpu9250) {
     temp_lsb = 333.87;
@@ -114,7 +133,8 @@ void Mpu6050Emulator::push_sample(const double accel_sensor_mps2[3],
   regs_[kTempOutH + 1] = static_cast<std::uint8_t>(t & 0xFF);
   if ((regs_[kIntEnable] & 0x01) != 0) faults_.pulse();  // DATA_RDY_EN: one pulse per sample
   if ((regs_[kUserCtrl] & 0x40) == 0 || (regs_[kFifoEn] & 0x78) != 0x78) return;
-  const double accel_lsb = 16384.0 / std::ldexp(1.0, (regs_[kAccelConfig] >> 3) & 3) / kStandardGravity_mps2;
+  const double accel_lsb =
+      16384.0 / std::ldexp(1.0, (regs_[kAccelConfig] >> 3) & 3) / kStandardGravity_mps2;
   const double gyro_lsb = kGyroLsbPerDps[(regs_[kGyroConfig] >> 3) & 3] * 180.0 / kPi;
   // ICM-20602: the temperature sits between accel and gyro (Linux inv_mpu_ring.c).
   const bool temp_in_fifo = model_ == MpuModel::kIcm20602;

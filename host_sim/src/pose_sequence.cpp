@@ -7,7 +7,8 @@
 
 namespace jt::sim {
 
-Result<std::shared_ptr<PoseSequenceSource>> PoseSequenceSource::create(const PoseSequenceOptions& o) {
+Result<std::shared_ptr<PoseSequenceSource>> PoseSequenceSource::create(
+    const PoseSequenceOptions& o) {
   if (!(o.rate_hz > 0.0)) return Status::failure("rate_hz must be > 0");
   if (!(o.turn_duration_s >= 0.1)) return Status::failure("turn_duration_s must be at least 0.1 s");
   Result<SensorProfile> profile = find_sensor_profile(o.sensor);

@@ -7,7 +7,6 @@ namespace jt::sim {
 
 namespace {
 
-
 SensorProfile make_mpu6050() {
   SensorProfile p;
   p.name = "mpu6050";
@@ -26,8 +25,8 @@ SensorProfile make_icm42688() {
   SensorProfile p;
   p.name = "icm42688";
   p.model = "ICM-42688-P";
-  const double a = 70e-6 * kStandardGravity_mps2;     // 70 ug/sqrt(Hz)
-  const double w = 0.0028 * kDegToRad;  // 0.0028 dps/sqrt(Hz)
+  const double a = 70e-6 * kStandardGravity_mps2;  // 70 ug/sqrt(Hz)
+  const double w = 0.0028 * kDegToRad;             // 0.0028 dps/sqrt(Hz)
   p.accel_noise_density_mps2_per_rthz = {a, a, a};
   p.gyro_noise_density_radps_per_rthz = {w, w, w};
   p.gyro_bias_sigma_radps = {5.0 * kDegToRad, 5.0 * kDegToRad, 5.0 * kDegToRad};

@@ -8,7 +8,6 @@ namespace jt::sim {
 
 namespace {
 
-
 // Sub-streams of the user seed (the IMU model derives its own two from the seed as well).
 constexpr std::uint64_t kStreamErrors = 1;
 constexpr std::uint64_t kStreamDrops = 3;

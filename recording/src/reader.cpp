@@ -56,7 +56,8 @@ struct RecordingReader::Impl {
 
   /// Runs SELECT <columns of t> FROM t in time order and calls `row` for each result row.
   Status query(Table t, const std::function<bool(sqlite3_stmt*)>& row) const {
-    if (version < first_format_version(t)) return Status::success();  // an older file: no such table
+    if (version < first_format_version(t))
+      return Status::success();  // an older file: no such table
     const std::string name = table_name(t);
     const std::string sql = "SELECT " + detail::join(detail::column_names(t), ", ") + " FROM " +
                             name +
@@ -335,8 +336,7 @@ Status RecordingReader::check_imu_not_empty() const {
   return Status::success();
 }
 
-Status RecordingReader::for_each_imu(
-    const std::function<bool(const jt::ImuSample&)>& fn) const {
+Status RecordingReader::for_each_imu(const std::function<bool(const jt::ImuSample&)>& fn) const {
   if (!is_open()) return not_open("for_each_imu");
   jt::ImuSample s;
   return impl_->query(Table::kImu, [&](sqlite3_stmt* st) {
@@ -402,14 +402,15 @@ Status RecordingReader::for_each_segment(const std::function<bool(const SegmentR
   SegmentRow g;
   return impl_->query(Table::kSegment, [&](sqlite3_stmt* st) {
     int c = 0;
-    for (std::int64_t* v : {&g.start_ns, &g.end_ns, &g.segment_id, &g.samples, &g.moving_start_ns,
-                            &g.moving_end_ns})
+    for (std::int64_t* v :
+         {&g.start_ns, &g.end_ns, &g.segment_id, &g.samples, &g.moving_start_ns, &g.moving_end_ns})
       *v = sqlite3_column_int64(st, c++);
     g.duration_s = column_real(st, c++);
     g.moving_duration_s = column_real(st, c++);
     for (double& v : g.displacement_global_m) v = column_real(st, c++);
     for (double& v : g.sigma_displacement_global_m) v = column_real(st, c++);
-    for (double* v : {&g.displacement_m, &g.sigma_displacement_m, &g.peak_height_m, &g.sigma_peak_height_m})
+    for (double* v :
+         {&g.displacement_m, &g.sigma_displacement_m, &g.peak_height_m, &g.sigma_peak_height_m})
       *v = column_real(st, c++);
     g.peak_time_ns = sqlite3_column_int64(st, c++);
     g.smoothed = sqlite3_column_int64(st, c++) != 0;
@@ -437,7 +438,7 @@ Result<std::vector<T>> collect(const RecordingReader& r, Table t, ForEach for_ea
 
 Result<std::vector<jt::ImuSample>> RecordingReader::read_imu() const {
   return collect<jt::ImuSample>(*this, Table::kImu,
-                                     [this](const auto& f) { return for_each_imu(f); });
+                                [this](const auto& f) { return for_each_imu(f); });
 }
 Result<std::vector<jt::TruthSample>> RecordingReader::read_truth() const {
   return collect<jt::TruthSample>(*this, Table::kTruth,

@@ -100,7 +100,7 @@ std::vector<Column> make_event() { return {integer("time_ns"), text("kind"), tex
 
 // One row per closed movement segment (SegmentRow in rows.hpp); time_ns is its first sample.
 std::vector<Column> make_segment() {
-  std::vector<Column> c{integer("time_ns"), integer("end_ns"), integer("segment_id"),
+  std::vector<Column> c{integer("time_ns"), integer("end_ns"),          integer("segment_id"),
                         integer("samples"), integer("moving_start_ns"), integer("moving_end_ns"),
                         real("duration_s"), real("moving_duration_s")};
   add_xyz(c, "displacement_", "_m");

@@ -486,7 +486,8 @@ Status RecordingWriter::add_segment(const SegmentRow& seg) {
   bind_real(st, c++, seg.moving_duration_s);
   for (double v : seg.displacement_global_m) bind_real(st, c++, v);
   for (double v : seg.sigma_displacement_global_m) bind_real(st, c++, v);
-  for (double v : {seg.displacement_m, seg.sigma_displacement_m, seg.peak_height_m, seg.sigma_peak_height_m})
+  for (double v :
+       {seg.displacement_m, seg.sigma_displacement_m, seg.peak_height_m, seg.sigma_peak_height_m})
     bind_real(st, c++, v);
   sqlite3_bind_int64(st, c++, seg.peak_time_ns);
   sqlite3_bind_int(st, c++, seg.smoothed ? 1 : 0);
@@ -551,11 +552,12 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
   if (!source.is_open()) {
     return Status::failure(w.path + ": copy_from: the source reader is not open: open() it first");
   }
-  if (source.format_version() > kFormatVersion || source.format_version() < kOldestReadableFormatVersion) {
-    return Status::failure(w.path + ": copy_from " + source.path() +
-                           ": source has format_version " +
-                           std::to_string(source.format_version()) + ", copying needs " +
-                           std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion));
+  if (source.format_version() > kFormatVersion ||
+      source.format_version() < kOldestReadableFormatVersion) {
+    return Status::failure(
+        w.path + ": copy_from " + source.path() + ": source has format_version " +
+        std::to_string(source.format_version()) + ", copying needs " +
+        std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion));
   }
   std::error_code ec;
   if (std::filesystem::equivalent(source.path(), w.path, ec)) {

@@ -85,21 +85,30 @@ int main(int argc, char** argv) {
       std::fclose(f);
     }
   };
-  o.on_rt_start = [&] { t_counting = true; started = true; };
-  o.on_rt_stop = [&] { t_counting = false; stopped = true; };
+  o.on_rt_start = [&] {
+    t_counting = true;
+    started = true;
+  };
+  o.on_rt_stop = [&] {
+    t_counting = false;
+    stopped = true;
+  };
   const jt::app::RunResult r = jt::app::run_loop(source, o);
 
   expect(r.exit_code == 0, "run_loop exit 0 " + r.error);
   expect(started && stopped, "the real-time thread ran its loop");
-  expect(g_counted.load() == 0, "real-time thread allocations after start-up: " + std::to_string(g_counted.load()) +
-                                     " over " + std::to_string(n) + " samples");
-  expect(r.samples == n, "samples filtered " + std::to_string(r.samples) + " of " + std::to_string(n));
+  expect(g_counted.load() == 0,
+         "real-time thread allocations after start-up: " + std::to_string(g_counted.load()) +
+             " over " + std::to_string(n) + " samples");
+  expect(r.samples == n,
+         "samples filtered " + std::to_string(r.samples) + " of " + std::to_string(n));
   expect(r.lost_samples_queue == 0 && r.lost_estimates_queue == 0, "nothing lost in the queues");
   expect(r.segments >= 3, "segments closed and smoothed: " + std::to_string(r.segments));
 #if defined(__SANITIZE_ADDRESS__)
   // AddressSanitizer keeps freed blocks in its quarantine (256 MB by default) before reusing
   // them, so resident memory grows with every free in any thread: no measure of a leak there.
-  std::printf("note: resident-memory check skipped under AddressSanitizer (its quarantine grows)\n");
+  std::printf(
+      "note: resident-memory check skipped under AddressSanitizer (its quarantine grows)\n");
   rss_pages.clear();
 #endif
   if (rss_pages.size() >= 8) {
@@ -107,12 +116,15 @@ int main(int argc, char** argv) {
     const double page_mb = static_cast<double>(sysconf(_SC_PAGESIZE)) / 1e6;
     const long quarter = rss_pages[rss_pages.size() / 4];
     long peak = 0;
-    for (std::size_t i = rss_pages.size() / 4; i < rss_pages.size(); ++i) peak = std::max(peak, rss_pages[i]);
+    for (std::size_t i = rss_pages.size() / 4; i < rss_pages.size(); ++i)
+      peak = std::max(peak, rss_pages[i]);
     const double growth_mb = static_cast<double>(peak - quarter) * page_mb;
     char rss[160];
-    std::snprintf(rss, sizeof rss, "resident memory levels off: %.1f MB at a quarter of the run, peak %.1f MB after "
-                  "(growth %.1f MB, limit 16 MB; %zu commits)", static_cast<double>(quarter) * page_mb,
-                  static_cast<double>(peak) * page_mb, growth_mb, rss_pages.size());
+    std::snprintf(rss, sizeof rss,
+                  "resident memory levels off: %.1f MB at a quarter of the run, peak %.1f MB after "
+                  "(growth %.1f MB, limit 16 MB; %zu commits)",
+                  static_cast<double>(quarter) * page_mb, static_cast<double>(peak) * page_mb,
+                  growth_mb, rss_pages.size());
     expect(growth_mb < 16.0, rss);
   }
 
@@ -131,7 +143,8 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 4; ++i) q2 += row.state[i] * row.state[i];
       worst_norm = std::max(worst_norm, std::abs(std::sqrt(q2) - 1.0));
     }
-  expect(finite, "every estimate finite (" + std::to_string(est.ok() ? est.value().size() : 0) + " rows)");
+  expect(finite,
+         "every estimate finite (" + std::to_string(est.ok() ? est.value().size() : 0) + " rows)");
   char text[64];
   std::snprintf(text, sizeof text, "%.2g", worst_norm);
   expect(worst_norm <= 1e-6, std::string("| |q| - 1 | <= 1e-6: worst ") + text);

@@ -34,7 +34,9 @@ CalibrationRecord sample_record() {
   return r;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 // The sample file with one line replaced (or appended when `from` is empty).
 std::string edited(const std::string& from, const std::string& to) {
@@ -89,29 +91,35 @@ TEST(CalibrationFile, TemperatureIsOptional) {
 TEST(CalibrationFile, UnknownKeyNamesFileLineAndKnownKeys) {
   auto r = parse_calibration(edited("[gyro]\n", "[gyro]\nbias_dps = [0, 0, 0]\n"), "cal.toml");
   CHECK(!r.ok());
-  CHECK_TEXT(contains(r.message(), "cal.toml:") && contains(r.message(), "unknown key 'gyro.bias_dps'") &&
+  CHECK_TEXT(contains(r.message(), "cal.toml:") &&
+                 contains(r.message(), "unknown key 'gyro.bias_dps'") &&
                  contains(r.message(), "bias_radps"),
              r.message().c_str());
   auto s = parse_calibration(edited("", "[extra]\nx = 1\n"), "cal.toml");
   CHECK(!s.ok());
-  CHECK_TEXT(contains(s.message(), "unknown key 'extra'") && contains(s.message(), "[calibration], [accel], [gyro]"),
+  CHECK_TEXT(contains(s.message(), "unknown key 'extra'") &&
+                 contains(s.message(), "[calibration], [accel], [gyro]"),
              s.message().c_str());
 }
 
 TEST(CalibrationFile, BadValuesSayExpectedAndFound) {
   auto r = parse_calibration(edited("poses = 7", "poses = \"seven\""), "cal.toml");
   CHECK(!r.ok());
-  CHECK_TEXT(contains(r.message(), "key 'calibration.poses' expects an integer, found a string"), r.message().c_str());
+  CHECK_TEXT(contains(r.message(), "key 'calibration.poses' expects an integer, found a string"),
+             r.message().c_str());
   auto s = parse_calibration(edited("scale = [1.0, 1.0, 1.0]", "scale = [1.0, 1.0]"), "cal.toml");
   CHECK(!s.ok());
-  CHECK_TEXT(contains(s.message(), "key 'gyro.scale' expects an array of 3 numbers, found an array of 2"), s.message().c_str());
+  CHECK_TEXT(
+      contains(s.message(), "key 'gyro.scale' expects an array of 3 numbers, found an array of 2"),
+      s.message().c_str());
   auto t = parse_calibration(edited("scale = [0.99", "scale = [-0.99"), "cal.toml");
   CHECK(!t.ok());
   CHECK_TEXT(contains(t.message(), "key 'accel.scale' entries must be > 0"), t.message().c_str());
   auto u = parse_calibration(edited("2025-03-01T12:00:00Z", "yesterday"), "cal.toml");
   CHECK(!u.ok());
   CHECK_TEXT(contains(u.message(), "ISO 8601"), u.message().c_str());
-  auto v = parse_calibration(edited("sigma_bias_radps = [7e-06", "sigma_bias_radps = [-7e-06"), "cal.toml");
+  auto v = parse_calibration(edited("sigma_bias_radps = [7e-06", "sigma_bias_radps = [-7e-06"),
+                             "cal.toml");
   CHECK(!v.ok());
   CHECK_TEXT(contains(v.message(), "must be >= 0"), v.message().c_str());
   auto w = parse_calibration(edited("\"scale_rate_x\"", "\"scale_rate_q\""), "cal.toml");
@@ -122,7 +130,8 @@ TEST(CalibrationFile, BadValuesSayExpectedAndFound) {
 TEST(CalibrationFile, MissingKeyAndBrokenTomlAreErrors) {
   auto r = parse_calibration(edited("residual_rms_mps2 = 0.00044\n", ""), "cal.toml");
   CHECK(!r.ok());
-  CHECK_TEXT(contains(r.message(), "missing key 'calibration.residual_rms_mps2'"), r.message().c_str());
+  CHECK_TEXT(contains(r.message(), "missing key 'calibration.residual_rms_mps2'"),
+             r.message().c_str());
   auto s = parse_calibration("[accel\nbias = ", "cal.toml");
   CHECK(!s.ok());
   CHECK_TEXT(contains(s.message(), "cal.toml:1: not valid TOML"), s.message().c_str());

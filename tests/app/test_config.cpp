@@ -63,7 +63,9 @@ TEST(Config, InvalidTomlAndMissingFile) {
 }
 
 TEST(Config, RoundTripThroughToml) {
-  auto c = parse_config("[filter.process_noise]\naccel_walk_mps2_per_sqrts = 12.5\n[sim]\nsensor = \"icm42688\"\n", "a");
+  auto c = parse_config(
+      "[filter.process_noise]\naccel_walk_mps2_per_sqrts = 12.5\n[sim]\nsensor = \"icm42688\"\n",
+      "a");
   CHECK(c.ok());
   const std::string text = to_toml(c.value());
   auto back = parse_config(text, "b");
@@ -78,8 +80,10 @@ TEST(Config, ConsistencyOptionsForLongUnaidedMotion) {
   AppConfig defaults;
   DOUBLES_EQUAL(0.0, defaults.filter.safeguards.velocity_reset_nis, 0.0);
   DOUBLES_EQUAL(0.0, defaults.filter.process.vel_walk_mps_per_sqrts, 0.0);
-  auto c = parse_config("[filter.safeguards]\nvelocity_reset_nis = 100\n[filter.process_noise]\n"
-                        "vel_walk_mps_per_sqrts = 0.3\n", "a.toml");
+  auto c = parse_config(
+      "[filter.safeguards]\nvelocity_reset_nis = 100\n[filter.process_noise]\n"
+      "vel_walk_mps_per_sqrts = 0.3\n",
+      "a.toml");
   CHECK_TEXT(c.ok(), c.ok() ? "" : c.message().c_str());
   DOUBLES_EQUAL(100.0, c.value().filter.safeguards.velocity_reset_nis, 0.0);
   DOUBLES_EQUAL(0.3, c.value().filter.process.vel_walk_mps_per_sqrts, 0.0);
@@ -97,9 +101,11 @@ TEST(Config, ConsistencyOptionsForLongUnaidedMotion) {
 
 TEST(Config, DeviceTableFillsTheHalDeviceConfig) {
   auto c = parse_config(
-      "[device]\nchip = \"mpu6050\"\nbus = \"i2c\"\npath = \"/dev/i2c-1\"\ni2c_address = 0x69\nodr_hz = 500\n"
+      "[device]\nchip = \"mpu6050\"\nbus = \"i2c\"\npath = \"/dev/i2c-1\"\ni2c_address = "
+      "0x69\nodr_hz = 500\n"
       "accel_range_g = 8\ngyro_range_dps = 1000\nwatermark_samples = 10\n"
-      "[device.data_ready]\ngpio_chip = \"gpiochip0\"\nline_offset = 17\nedge = \"falling\"\nbias = \"pull-down\"\n"
+      "[device.data_ready]\ngpio_chip = \"gpiochip0\"\nline_offset = 17\nedge = \"falling\"\nbias "
+      "= \"pull-down\"\n"
       "timeout_ms = 250\n",
       "dev.toml");
   CHECK_TEXT(c.ok(), c.message().c_str());
@@ -134,33 +140,43 @@ TEST(Config, DeviceErrorsNameFileKeyAndExpected) {
     const char* text;
     const char* want;
   } cases[] = {
-      {"[device]\nchip = \"bmi088\"\n", "d.toml:2: key 'device.chip' expects one of \"icm42688\", \"mpu6050\""},
+      {"[device]\nchip = \"bmi088\"\n",
+       "d.toml:2: key 'device.chip' expects one of \"icm42688\", \"mpu6050\""},
       {"[device]\nspi_mode = 4\n", "d.toml:2: key 'device.spi_mode' expects an integer in 0..3"},
       {"[device]\ni2c_address = 300\n", "key 'device.i2c_address' expects an integer in 8..119"},
-      {"[device]\naccel_range_g = 6\n", "key 'device.accel_range_g' expects 2, 4, 8 or 16, found 6"},
+      {"[device]\naccel_range_g = 6\n",
+       "key 'device.accel_range_g' expects 2, 4, 8 or 16, found 6"},
       {"[device]\nchip = \"mpu6050\"\nbus = \"spi\"\n", "the MPU-6050 has no SPI"},
-      {"[device.data_ready]\nedge = \"both\"\n", "key 'device.data_ready.edge' expects one of \"rising\", \"falling\""},
-      {"[device]\nwatermark = 8\n", "d.toml:2: unknown key 'device.watermark' (known keys in [device]:"},
-      {"[log]\nsynchronous = \"fast\"\n", "key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\""},
+      {"[device.data_ready]\nedge = \"both\"\n",
+       "key 'device.data_ready.edge' expects one of \"rising\", \"falling\""},
+      {"[device]\nwatermark = 8\n",
+       "d.toml:2: unknown key 'device.watermark' (known keys in [device]:"},
+      {"[log]\nsynchronous = \"fast\"\n",
+       "key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\""},
       {"[log]\ncommit_interval_s = 0\n", "key 'log.commit_interval_s' must be > 0"},
-      {"[run]\nrealtime_priority = 120\n", "key 'run.realtime_priority' expects an integer in 1..99"},
+      {"[run]\nrealtime_priority = 120\n",
+       "key 'run.realtime_priority' expects an integer in 1..99"},
   };
   for (const Case& k : cases) {
     auto c = parse_config(k.text, "d.toml");
     CHECK_FALSE_TEXT(c.ok(), k.text);
-    CHECK_TEXT(c.message().find(k.want) != std::string::npos, (c.message() + " | wanted: " + k.want).c_str());
+    CHECK_TEXT(c.message().find(k.want) != std::string::npos,
+               (c.message() + " | wanted: " + k.want).c_str());
   }
   std::string long_path = "[device]\npath = \"" + std::string(80, 'x') + "\"\n";
   auto c = parse_config(long_path, "d.toml");
   CHECK_FALSE(c.ok());
-  CHECK_TEXT(c.message().find("key 'device.path' expects a string of at most 63 bytes") != std::string::npos,
+  CHECK_TEXT(c.message().find("key 'device.path' expects a string of at most 63 bytes") !=
+                 std::string::npos,
              c.message().c_str());
 }
 
 TEST(Config, RunLogAndMountingKeys) {
   auto c = parse_config(
-      "[log]\ndir = \"/var/lib/jumptrack\"\nsynchronous = \"full\"\ncommit_interval_s = 0.25\nrotate_size_mb = 64\n"
-      "min_free_mb = 10\n[run]\nsample_queue_capacity = 4096\nsmoother_headroom_samples = 2000\nrealtime = false\n"
+      "[log]\ndir = \"/var/lib/jumptrack\"\nsynchronous = \"full\"\ncommit_interval_s = "
+      "0.25\nrotate_size_mb = 64\n"
+      "min_free_mb = 10\n[run]\nsample_queue_capacity = 4096\nsmoother_headroom_samples = "
+      "2000\nrealtime = false\n"
       "[mounting]\nyaw_deg = 90\nreport_body_frame = true\n",
       "run.toml");
   CHECK_TEXT(c.ok(), c.message().c_str());
@@ -178,8 +194,10 @@ TEST(Config, RunLogAndMountingKeys) {
 
 TEST(Config, SetOverridesReplaceTheFilesKeys) {
   const std::string file = "[rest_detector]\nthreshold = 3.0\nwindow_samples = 10\n";
-  auto c = parse_config(file, "f.toml", {"rest_detector.threshold=1e7", "filter.initial.bias_accel_mps2=[0.1, 0.2, 0.3]",
-                                         "log.synchronous=\"full\"", "init.align_from_rest=false"});
+  auto c =
+      parse_config(file, "f.toml",
+                   {"rest_detector.threshold=1e7", "filter.initial.bias_accel_mps2=[0.1, 0.2, 0.3]",
+                    "log.synchronous=\"full\"", "init.align_from_rest=false"});
   CHECK_TEXT(c.ok(), c.message().c_str());
   DOUBLES_EQUAL(1e7, c.value().rest.threshold, 0.0);
   LONGS_EQUAL(10, c.value().rest.window_samples);  // not overridden: the file's value stays
@@ -195,7 +213,8 @@ TEST(Config, SetOverridesReplaceTheFilesKeys) {
 TEST(Config, SetOverrideErrorsNameTheOverride) {
   auto unknown = parse_config("", "f.toml", {"rest_detector.thresh=1"});
   CHECK_FALSE(unknown.ok());
-  STRCMP_CONTAINS("--set rest_detector.thresh=1: unknown key 'rest_detector.thresh'", unknown.message().c_str());
+  STRCMP_CONTAINS("--set rest_detector.thresh=1: unknown key 'rest_detector.thresh'",
+                  unknown.message().c_str());
   STRCMP_CONTAINS("threshold", unknown.message().c_str());  // the known keys are listed
   auto no_eq = parse_config("", "f.toml", {"threshold"});
   CHECK_FALSE(no_eq.ok());
@@ -208,5 +227,6 @@ TEST(Config, SetOverrideErrorsNameTheOverride) {
   STRCMP_CONTAINS("expects a number", type.message().c_str());
   auto range = parse_config("", "f.toml", {"rest_detector.adaptive_factor=-1"});
   CHECK_FALSE(range.ok());
-  STRCMP_CONTAINS("f.toml with --set: key 'rest_detector.adaptive_factor' must be >= 0", range.message().c_str());
+  STRCMP_CONTAINS("f.toml with --set: key 'rest_detector.adaptive_factor' must be >= 0",
+                  range.message().c_str());
 }

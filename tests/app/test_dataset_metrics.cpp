@@ -30,7 +30,6 @@ using namespace jt::app;
 
 namespace {
 
-
 Q4d yaw_quat(double yaw_rad) { return {std::cos(yaw_rad / 2), 0, 0, std::sin(yaw_rad / 2)}; }
 Q4d tilt_x_quat(double rad) { return {std::cos(rad / 2), std::sin(rad / 2), 0, 0}; }
 
@@ -71,7 +70,8 @@ TEST(DatasetMetrics, PyshoeRotationRuleRemovesAHeadingOffsetExactly) {
   for (int k = 0; k < 200; ++k) {
     const double x = 0.01 * k, y = 0.3 * std::sin(0.05 * k);
     truth.push_back({x, y, 0.1});
-    est.push_back({std::cos(a) * x - std::sin(a) * y + 2.0, -(std::sin(a) * x + std::cos(a) * y) + 3.0, 0.0});
+    est.push_back(
+        {std::cos(a) * x - std::sin(a) * y + 2.0, -(std::sin(a) * x + std::cos(a) * y) + 3.0, 0.0});
   }
   const PyshoeArmse r = pyshoe_armse_2d(est, truth);
   DOUBLES_EQUAL(0.0, r.armse_m, 1e-12);
@@ -134,14 +134,16 @@ TEST(DatasetMetrics, BroadInclinationOnlyDuringMovementAndHeadingAlignedFromTheF
     // q_est = z (x) t (x) q_opt: tilt error in the optical global frame, then the heading offset
     const Q4d tq{t[0] * q_opt[0] - t[3] * q_opt[3], t[1] * q_opt[0] + t[2] * q_opt[3],
                  -t[1] * q_opt[3] + t[2] * q_opt[0], t[0] * q_opt[3] + t[3] * q_opt[0]};
-    s.q_est = {z[0] * tq[0] - z[3] * tq[3], z[0] * tq[1] - z[3] * tq[2], z[0] * tq[2] + z[3] * tq[1],
-               z[0] * tq[3] + z[3] * tq[0]};
+    s.q_est = {z[0] * tq[0] - z[3] * tq[3], z[0] * tq[1] - z[3] * tq[2],
+               z[0] * tq[2] + z[3] * tq[1], z[0] * tq[3] + z[3] * tq[0]};
     s.q_opt = q_opt;
     const P3 p_opt{1.0 + (k >= 200 ? 0.5 : 0.0), 2.0, 0.3};
     s.p_opt = p_opt;
-    // estimate: positions relative to (10, 10, 10) in a frame turned by off; 0.1 m more x at the 2nd rest
+    // estimate: positions relative to (10, 10, 10) in a frame turned by off; 0.1 m more x at the
+    // 2nd rest
     const double px = p_opt[0] - 1.0 + (k >= 200 ? 0.1 : 0.0), py = p_opt[1] - 2.0;
-    s.p_est = {10 + std::cos(off) * px - std::sin(off) * py, 10 + std::sin(off) * px + std::cos(off) * py, 10};
+    s.p_est = {10 + std::cos(off) * px - std::sin(off) * py,
+               10 + std::sin(off) * px + std::cos(off) * py, 10};
     if (k == 150) s.q_opt = {kNaNd, kNaNd, kNaNd, kNaNd};  // OMC dropout: not counted
     v.push_back(s);
   }
@@ -161,8 +163,10 @@ TEST(DatasetMetrics, PublishedNumbersFromTheReadmes) {
   DOUBLES_EQUAL(0.107, published_pyshoe("2017-11-27-11-13-41")->value, 0);
   CHECK_FALSE(published_pyshoe("2099-01-01-00-00-00").has_value());
   DOUBLES_EQUAL(0.082, published_xio("short_walk")->value, 0);
-  DOUBLES_EQUAL(1.56, published_broad_inclination("09_undisturbed_fast_rotation_with_breaks_B")->value, 0);
-  DOUBLES_EQUAL(1.61, published_broad_inclination("14_undisturbed_slow_translation_with_breaks_B")->value, 0);
+  DOUBLES_EQUAL(
+      1.56, published_broad_inclination("09_undisturbed_fast_rotation_with_breaks_B")->value, 0);
+  DOUBLES_EQUAL(
+      1.61, published_broad_inclination("14_undisturbed_slow_translation_with_breaks_B")->value, 0);
 }
 
 TEST(DatasetMetrics, NoReportForTheSimulator) {
@@ -178,7 +182,8 @@ namespace {
 /// Imports, filters with configs/<config>.toml (smoother on), evaluates and returns the dataset
 /// report, as `jumptrack import`, `filter` and `eval` do;
 /// nullopt (with a message) when the shared data are absent.
-std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vector<std::string>& rel_inputs,
+std::optional<DatasetReport> run_shared(rec::ImportFormat format,
+                                        const std::vector<std::string>& rel_inputs,
                                         const std::string& config,
                                         const std::function<void(AppConfig&)>& tweak = nullptr,
                                         bool rest_from_truth = false) {
@@ -193,7 +198,8 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("jt_dataset_tests_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const std::string imported = (dir / "imported.db").string(), filtered = (dir / "filtered.db").string();
+  const std::string imported = (dir / "imported.db").string(),
+                    filtered = (dir / "filtered.db").string();
   ImportRequest import;
   import.format = rec::import_format_name(format);
   import.inputs = inputs;
@@ -226,7 +232,8 @@ std::optional<DatasetReport> run_shared(rec::ImportFormat format, const std::vec
 TEST_GROUP(DatasetEndToEnd){};
 
 TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
-  auto r = run_shared(rec::ImportFormat::kPyshoe, {"pyshoe_vicon_foot/2017-12-15-18-00-13.csv"}, "pyshoe");
+  auto r = run_shared(rec::ImportFormat::kPyshoe, {"pyshoe_vicon_foot/2017-12-15-18-00-13.csv"},
+                      "pyshoe");
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("armse_2d_m", m.key.c_str());
@@ -239,7 +246,8 @@ TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
 TEST(DatasetEndToEnd, PyshoeRunningTrialNeedsTheAdaptiveDetector) {
   // The running trial's stances have a SHOE statistic ~100x a walker's: with one fixed threshold
   // (1e7) it reached 4.2 m; the adaptive threshold of configs/pyshoe.toml finds them.
-  auto r = run_shared(rec::ImportFormat::kPyshoe, {"pyshoe_vicon_foot/2017-11-27-11-13-41.csv"}, "pyshoe");
+  auto r = run_shared(rec::ImportFormat::kPyshoe, {"pyshoe_vicon_foot/2017-11-27-11-13-41.csv"},
+                      "pyshoe");
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
   // regression guard: current value 0.109 m smoothed (published err_shoe_m 0.107)
@@ -258,16 +266,19 @@ TEST(DatasetEndToEnd, XioShortWalkLoopClosure) {
   // The result must not hinge on rounding. Before exact duplicate rows were skipped, a 0.25 %
   // change of one noise value moved it from 0.12 m to 2.3 m (aarch64's FMA alone: 2.1 m).
   for (const double factor : {0.9975, 1.0025}) {
-    auto perturbed = run_shared(rec::ImportFormat::kXio, {"xio_gait_tracking_ngimu/short_walk.csv"}, "xio",
-                                [factor](AppConfig& c) { c.filter.measurement.accel_xy_mps2 *= factor; });
+    auto perturbed =
+        run_shared(rec::ImportFormat::kXio, {"xio_gait_tracking_ngimu/short_walk.csv"}, "xio",
+                   [factor](AppConfig& c) { c.filter.measurement.accel_xy_mps2 *= factor; });
     const double moved_m = std::abs(perturbed->metrics.at(0).smoothed - m.smoothed);
     CHECK_TEXT(moved_m < 0.05, (std::to_string(m.smoothed) + " -> " +
-                                std::to_string(perturbed->metrics.at(0).smoothed)).c_str());
+                                std::to_string(perturbed->metrics.at(0).smoothed))
+                                   .c_str());
   }
 }
 
 TEST(DatasetEndToEnd, BroadTrial14Inclination) {
-  auto r = run_shared(rec::ImportFormat::kBroad, {"broad_omc/14_undisturbed_slow_translation_with_breaks_B"}, "broad");
+  auto r = run_shared(rec::ImportFormat::kBroad,
+                      {"broad_omc/14_undisturbed_slow_translation_with_breaks_B"}, "broad");
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
@@ -299,8 +310,10 @@ TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
     c.filter.process.accel_walk_mps2_per_sqrts = 30.0;
     c.filter.process.accel_time_constant_s = 0.0;
   });
-  const double mean_reverting = r->metrics.at(0).filtered, random_walk = walk->metrics.at(0).filtered;
-  const std::string msg = std::to_string(mean_reverting) + " deg vs " + std::to_string(random_walk) + " deg";
+  const double mean_reverting = r->metrics.at(0).filtered,
+               random_walk = walk->metrics.at(0).filtered;
+  const std::string msg =
+      std::to_string(mean_reverting) + " deg vs " + std::to_string(random_walk) + " deg";
   CHECK_TEXT(mean_reverting < r->metrics.at(0).published, msg.c_str());
   CHECK_TEXT(mean_reverting < 0.85 * random_walk, msg.c_str());
 }
@@ -318,13 +331,15 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
     if (!r) return;
     const DatasetMetric& m = r->metrics.at(0);
     STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
-    const std::string msg = std::string(trial) + ": filtered " + std::to_string(m.filtered) + " deg, smoothed " +
-                            std::to_string(m.smoothed) + " deg, " + std::to_string(r->rejected_segments) + " of " +
+    const std::string msg = std::string(trial) + ": filtered " + std::to_string(m.filtered) +
+                            " deg, smoothed " + std::to_string(m.smoothed) + " deg, " +
+                            std::to_string(r->rejected_segments) + " of " +
                             std::to_string(r->segments) + " segments rejected";
     UT_PRINT(msg.c_str());
     CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed <= 1.0, msg.c_str());
-    CHECK_TEXT(r->segments >= 4 && r->rejected_segments == 0, msg.c_str());  // 4 movements, each smoothed
-    CHECK_TEXT(m.smoothed < m.filtered, msg.c_str());                       // the smoother does act
+    CHECK_TEXT(r->segments >= 4 && r->rejected_segments == 0,
+               msg.c_str());                           // 4 movements, each smoothed
+    CHECK_TEXT(m.smoothed < m.filtered, msg.c_str());  // the smoother does act
     // the cause: with the seed's sensor-error P0 the guard rejects segments again
     auto seed = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [](AppConfig& c) {
       const InitialState seed_p0;
@@ -335,7 +350,8 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
         init.scale_accel.sigma[i] = seed_p0.scale_accel.sigma[i];
       }
     });
-    const std::string msg_seed = msg + "; with the seed's P0 " + std::to_string(seed->rejected_segments) + " of " +
+    const std::string msg_seed = msg + "; with the seed's P0 " +
+                                 std::to_string(seed->rejected_segments) + " of " +
                                  std::to_string(seed->segments) + " rejected";
     CHECK_TEXT(seed->rejected_segments >= 2, msg_seed.c_str());
   }
@@ -346,16 +362,17 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
 // 21, which issue 12 uses.
 
 namespace {
-const char* const kPyshoeTrials[] = {"2017-11-22-11-22-03", "2017-11-22-11-27-30", "2017-11-22-11-30-14",
-                                     "2017-11-22-11-49-29", "2017-11-27-11-13-41", "2017-12-15-18-00-13",
-                                     "2018-02-22-10-09-36"};
+const char* const kPyshoeTrials[] = {
+    "2017-11-22-11-22-03", "2017-11-22-11-27-30", "2017-11-22-11-30-14", "2017-11-22-11-49-29",
+    "2017-11-27-11-13-41", "2017-12-15-18-00-13", "2018-02-22-10-09-36"};
 
 /// Mean smoothed 2-D ARMSE and mean published err_shoe_m; nullopt when the data are absent.
 std::optional<std::pair<double, double>> pyshoe_means(bool rest_from_truth) {
   double ours = 0.0, published = 0.0;
   for (const char* trial : kPyshoeTrials) {
-    auto r = run_shared(rec::ImportFormat::kPyshoe, {std::string("pyshoe_vicon_foot/") + trial + ".csv"}, "pyshoe",
-                        nullptr, rest_from_truth);
+    auto r =
+        run_shared(rec::ImportFormat::kPyshoe, {std::string("pyshoe_vicon_foot/") + trial + ".csv"},
+                   "pyshoe", nullptr, rest_from_truth);
     if (!r) return std::nullopt;
     ours += r->metrics.at(0).smoothed;
     published += r->metrics.at(0).published;
@@ -372,7 +389,8 @@ TEST(DatasetTargets, PyshoeWithTheDatasetLabelsBeatsPyshoe) {
   // Current value 0.0523 m against PyShoe's 0.0549 m (its per-trial optimised thresholds).
   auto m = pyshoe_means(true);
   if (!m) return;
-  const std::string msg = std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
+  const std::string msg =
+      std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(m->first <= m->second, msg.c_str());
 }
@@ -383,7 +401,8 @@ TEST(DatasetTargets, PyshoeWithOurDetector) {
   // what the hysteresis gained (0.0644 m without it).
   auto m = pyshoe_means(false);
   if (!m) return;
-  const std::string msg = std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
+  const std::string msg =
+      std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(m->first < 0.0635, msg.c_str());
 }

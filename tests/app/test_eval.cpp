@@ -74,7 +74,8 @@ TEST(Eval, KnownOffsetsReportedExactly) {
   const Vec4<double> tilt = quat_from_rotvec<double>(Vec3<double>(2.0 * kDegToRad, 0, 0));
   for (const auto& s : truth) {
     rec::EstimateRow e = estimate_of(s);
-    const Vec4<double> q = quat_multiply(tilt, Vec4<double>(s.quat[0], s.quat[1], s.quat[2], s.quat[3]));
+    const Vec4<double> q =
+        quat_multiply(tilt, Vec4<double>(s.quat[0], s.quat[1], s.quat[2], s.quat[3]));
     for (int i = 0; i < 4; ++i) e.state[kQuat.offset + i] = q(i);
     e.state[kPos.offset + 2] += 0.05;
     e.state[kVel.offset] += 0.1;
@@ -104,9 +105,11 @@ TEST(Eval, HeadingOffsetRemovedByAlignment) {
   const Mat3<double> R = rotation_sensor_to_global(yaw);
   for (const auto& s : truth) {
     rec::EstimateRow e = estimate_of(s);
-    const Vec4<double> q = quat_multiply(yaw, Vec4<double>(s.quat[0], s.quat[1], s.quat[2], s.quat[3]));
+    const Vec4<double> q =
+        quat_multiply(yaw, Vec4<double>(s.quat[0], s.quat[1], s.quat[2], s.quat[3]));
     for (int i = 0; i < 4; ++i) e.state[kQuat.offset + i] = q(i);
-    const Vec3<double> p = R * Vec3<double>(s.pos_global_m[0], s.pos_global_m[1], s.pos_global_m[2]);
+    const Vec3<double> p =
+        R * Vec3<double>(s.pos_global_m[0], s.pos_global_m[1], s.pos_global_m[2]);
     for (int i = 0; i < 3; ++i) e.state[kPos.offset + i] = p(i) + 3.0;
     est.push_back(e);
   }

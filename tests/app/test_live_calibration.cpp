@@ -39,29 +39,41 @@ TEST(LiveCalibration, GuidesThroughSixFacesRejectsARepeatAndFits) {
     src.value()->turn_to_face(p.face.axis, p.face.sign);
   };
   respond(e);
-  for (long k = 0; k < 120000 && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed; ++k) {
+  for (long k = 0;
+       k < 120000 && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed; ++k) {
     e = live.update(src.value()->next());
     switch (e.kind) {
-      case LiveEvent::kPrompt: prompts.push_back(e); respond(e); last_progress = 0.0; break;
+      case LiveEvent::kPrompt:
+        prompts.push_back(e);
+        respond(e);
+        last_progress = 0.0;
+        break;
       case LiveEvent::kProgress:
         ++progress_events;
         if (e.progress > 0.0 && e.progress < last_progress) progress_monotone = false;
         last_progress = e.progress;
         break;
-      case LiveEvent::kPoseAccepted: accepted.push_back(e); break;
-      case LiveEvent::kPoseRejected: rejected.push_back(e); break;
-      default: break;
+      case LiveEvent::kPoseAccepted:
+        accepted.push_back(e);
+        break;
+      case LiveEvent::kPoseRejected:
+        rejected.push_back(e);
+        break;
+      default:
+        break;
     }
   }
   CHECK_TEXT(live.phase() == LivePhase::kDone, live.result().message().c_str());
   // Prompts: +z, -z, +x (person repeats +z: rejected), +x again, -x, +y, -y.
   const char* want[] = {"+z up", "-z up", "+x up", "+x up", "-x up", "+y up", "-y up"};
   LONGS_EQUAL(7, static_cast<long>(prompts.size()));
-  for (std::size_t i = 0; i < prompts.size(); ++i) STRCMP_EQUAL(want[i], prompts[i].face.label().c_str());
+  for (std::size_t i = 0; i < prompts.size(); ++i)
+    STRCMP_EQUAL(want[i], prompts[i].face.label().c_str());
   CHECK(prompts[0].text.find("-z face points down") != std::string::npos);
   LONGS_EQUAL(1, static_cast<long>(rejected.size()));
   STRCMP_EQUAL("+z up", rejected[0].face.label().c_str());
-  CHECK_TEXT(rejected[0].text.find("+z up is done already") != std::string::npos, rejected[0].text.c_str());
+  CHECK_TEXT(rejected[0].text.find("+z up is done already") != std::string::npos,
+             rejected[0].text.c_str());
   LONGS_EQUAL(5, static_cast<long>(accepted.size()));  // the sixth ends in kDone
   LONGS_EQUAL(6, static_cast<long>(live.faces_done().size()));
   CHECK(progress_events > 6 * 1000);  // 2 s holds at 1 kHz
@@ -72,15 +84,18 @@ TEST(LiveCalibration, GuidesThroughSixFacesRejectsARepeatAndFits) {
   const SensorErrors& truth = src.value()->errors();
   LONGS_EQUAL(6, r.poses);
   for (int i = 0; i < 3; ++i) {
-    const std::string msg = "axis " + std::to_string(i) + ": bias err " +
-                            std::to_string(r.errors.bias_accel_mps2[i] - truth.bias_accel_mps2[i]) + ", scale err " +
-                            std::to_string(r.errors.scale_accel[i] - truth.scale_accel[i]) + ", gyro bias err " +
-                            std::to_string(r.errors.bias_rate_radps[i] - truth.bias_rate_radps[i]);
+    const std::string msg =
+        "axis " + std::to_string(i) + ": bias err " +
+        std::to_string(r.errors.bias_accel_mps2[i] - truth.bias_accel_mps2[i]) + ", scale err " +
+        std::to_string(r.errors.scale_accel[i] - truth.scale_accel[i]) + ", gyro bias err " +
+        std::to_string(r.errors.bias_rate_radps[i] - truth.bias_rate_radps[i]);
     UT_PRINT(msg.c_str());
-    CHECK_TEXT(std::abs(r.errors.bias_accel_mps2[i] - truth.bias_accel_mps2[i]) <= 0.01, msg.c_str());
-    CHECK_TEXT(std::abs(r.errors.scale_accel[i] - truth.scale_accel[i]) <= 0.002, msg.c_str());
-    CHECK_TEXT(std::abs(r.errors.bias_rate_radps[i] - truth.bias_rate_radps[i]) <= 0.02 * kPi / 180.0,
+    CHECK_TEXT(std::abs(r.errors.bias_accel_mps2[i] - truth.bias_accel_mps2[i]) <= 0.01,
                msg.c_str());
+    CHECK_TEXT(std::abs(r.errors.scale_accel[i] - truth.scale_accel[i]) <= 0.002, msg.c_str());
+    CHECK_TEXT(
+        std::abs(r.errors.bias_rate_radps[i] - truth.bias_rate_radps[i]) <= 0.02 * kPi / 180.0,
+        msg.c_str());
   }
   CHECK(r.has_temperature);
 }

@@ -30,9 +30,10 @@ Run simulate_and_filter(const std::string& motion, bool calibrated) {
   AppConfig config;
   if (calibrated) apply_known_sensor_errors(run.sim.errors, config.filter);
   Pipeline p(config);
-  run.summary = p.run(run.sim.imu, [&](const rec::EstimateRow& r) { run.estimates.push_back(r); },
-                      [](const PipelineEvent&) {},
-                      [&](const SmoothedSegment& seg) { run.segments.push_back(seg); });
+  run.summary = p.run(
+      run.sim.imu, [&](const rec::EstimateRow& r) { run.estimates.push_back(r); },
+      [](const PipelineEvent&) {},
+      [&](const SmoothedSegment& seg) { run.segments.push_back(seg); });
   return run;
 }
 
@@ -54,8 +55,8 @@ TEST(Pipeline, RestDetectorAgreesWithTruthOnCubeAndJump) {
     }
     const double precision = static_cast<double>(tp) / static_cast<double>(tp + fp);
     const double recall = static_cast<double>(tp) / static_cast<double>(tp + fn);
-    const std::string msg =
-        std::string(motion) + ": precision " + std::to_string(precision) + ", recall " + std::to_string(recall);
+    const std::string msg = std::string(motion) + ": precision " + std::to_string(precision) +
+                            ", recall " + std::to_string(recall);
     UT_PRINT(msg.c_str());
     CHECK_TEXT(precision >= 0.98, msg.c_str());
     CHECK_TEXT(recall >= 0.98, msg.c_str());
@@ -83,7 +84,8 @@ TEST(Pipeline, UncalibratedSeedSetupDoesNotConverge) {
   CHECK(r.ok());
   double worst_scale_error = 0;
   for (const auto& s : r.value().sensor_errors)
-    if (s.name.rfind("scale_accel", 0) == 0) worst_scale_error = std::max(worst_scale_error, std::abs(s.error));
+    if (s.name.rfind("scale_accel", 0) == 0)
+      worst_scale_error = std::max(worst_scale_error, std::abs(s.error));
   CHECK(worst_scale_error > 0.02 || r.value().position_rms_m > 1.0);
   // the smoother must not turn that into NaN or astronomical numbers: diverged segments are
   // rejected (and counted), the others stay finite
@@ -117,7 +119,8 @@ TEST(Pipeline, SmootherClosesOneSegmentPerMovement) {
       ++movements;
       bool covered = false;
       for (const auto& seg : run.segments) covered |= seg.first <= k && seg.last >= end - 1;
-      CHECK_TEXT(covered, ("movement at sample " + std::to_string(k) + " not inside one segment").c_str());
+      CHECK_TEXT(covered,
+                 ("movement at sample " + std::to_string(k) + " not inside one segment").c_str());
     }
   }
   CHECK(movements >= 6);
@@ -127,15 +130,17 @@ TEST(Pipeline, SmootherClosesOneSegmentPerMovement) {
   for (const auto& seg : run.segments)
     for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
   auto f = evaluate(run.sim.truth, run.estimates, std::nullopt, Alignment::kFirst);
-  auto s = evaluate(run.sim.truth, merge_smoothed(run.estimates, smoothed), std::nullopt, Alignment::kFirst);
-  const std::string msg = "velocity RMS filtered " + std::to_string(f.value().velocity_rms_mps) + ", smoothed " +
-                          std::to_string(s.value().velocity_rms_mps);
+  auto s = evaluate(run.sim.truth, merge_smoothed(run.estimates, smoothed), std::nullopt,
+                    Alignment::kFirst);
+  const std::string msg = "velocity RMS filtered " + std::to_string(f.value().velocity_rms_mps) +
+                          ", smoothed " + std::to_string(s.value().velocity_rms_mps);
   UT_PRINT(msg.c_str());
   CHECK_TEXT(s.value().velocity_rms_mps < f.value().velocity_rms_mps, msg.c_str());
   // issue 4's accuracy targets on the cube (known sensor errors): smoothed orientation
   // <= 0.3 deg RMS and position <= 1 cm RMS over the run
-  const std::string acc = "smoothed orientation RMS " + std::to_string(s.value().orientation_rms_deg) +
-                          " deg, position RMS " + std::to_string(s.value().position_rms_m) + " m";
+  const std::string acc = "smoothed orientation RMS " +
+                          std::to_string(s.value().orientation_rms_deg) + " deg, position RMS " +
+                          std::to_string(s.value().position_rms_m) + " m";
   UT_PRINT(acc.c_str());
   CHECK_TEXT(s.value().orientation_rms_deg <= 0.3, acc.c_str());
   CHECK_TEXT(s.value().position_rms_m <= 0.01, acc.c_str());
@@ -152,12 +157,13 @@ TEST(Pipeline, MovementLongerThanTheHistoryIsSmoothedInParts) {
   config.smoother.capacity_samples = 500;  // shorter than one turn
   Pipeline p(config);
   size_t overflow_events = 0, truncated = 0;
-  p.run(sim.value().imu, [](const rec::EstimateRow&) {},
-        [&](const PipelineEvent& e) { overflow_events += e.kind == "smoother_overflow"; },
-        [&](const SmoothedSegment& seg) {
-          truncated += seg.truncated;
-          CHECK(seg.rows.size() <= 500);
-        });
+  p.run(
+      sim.value().imu, [](const rec::EstimateRow&) {},
+      [&](const PipelineEvent& e) { overflow_events += e.kind == "smoother_overflow"; },
+      [&](const SmoothedSegment& seg) {
+        truncated += seg.truncated;
+        CHECK(seg.rows.size() <= 500);
+      });
   CHECK(overflow_events > 0);
   LONGS_EQUAL(overflow_events, truncated);
 }
@@ -169,14 +175,16 @@ TEST(Pipeline, SmoothedJumpHeightsWithinOneCentimetre) {
   std::vector<rec::SmoothedRow> smoothed;
   for (const auto& seg : run.segments)
     for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
-  auto s = evaluate(run.sim.truth, merge_smoothed(run.estimates, smoothed), std::nullopt, Alignment::kFirst);
+  auto s = evaluate(run.sim.truth, merge_smoothed(run.estimates, smoothed), std::nullopt,
+                    Alignment::kFirst);
   CHECK(s.ok());
   LONGS_EQUAL(run.sim.jump_heights_m.size(), s.value().movements.size());
   for (size_t i = 0; i < s.value().movements.size(); ++i) {
     const auto& m = s.value().movements[i];
     DOUBLES_EQUAL(run.sim.jump_heights_m[i], m.true_height_m, 1e-5);  // apex between samples
-    const std::string msg = "jump " + std::to_string(i) + ": true " + std::to_string(m.true_height_m) +
-                            " m, smoothed " + std::to_string(m.estimated_height_m) + " m";
+    const std::string msg = "jump " + std::to_string(i) + ": true " +
+                            std::to_string(m.true_height_m) + " m, smoothed " +
+                            std::to_string(m.estimated_height_m) + " m";
     UT_PRINT(msg.c_str());
     CHECK_TEXT(std::abs(m.error_m) <= 0.01, msg.c_str());
   }
@@ -196,23 +204,28 @@ TEST(Pipeline, SmoothedPositionWithinOneCentimetreAtEveryRestOfTheCube) {
     Pipeline p(config);
     std::vector<rec::EstimateRow> est;
     std::vector<rec::SmoothedRow> smoothed;
-    p.run(sim.value().imu, [&](const rec::EstimateRow& r) { est.push_back(r); }, [](const PipelineEvent&) {},
-          [&](const SmoothedSegment& seg) {
-            if (seg.smoothed)
-              for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
-          });
+    p.run(
+        sim.value().imu, [&](const rec::EstimateRow& r) { est.push_back(r); },
+        [](const PipelineEvent&) {},
+        [&](const SmoothedSegment& seg) {
+          if (seg.smoothed)
+            for (const auto& row : seg.rows) smoothed.push_back({row, seg.id});
+        });
     auto f = evaluate(sim.value().truth, est, std::nullopt, Alignment::kFirst);
-    auto s = evaluate(sim.value().truth, merge_smoothed(est, smoothed), std::nullopt, Alignment::kFirst);
+    auto s =
+        evaluate(sim.value().truth, merge_smoothed(est, smoothed), std::nullopt, Alignment::kFirst);
     CHECK(f.ok() && s.ok());
     CHECK(s.value().rests.size() >= 6);
     for (const auto& rest : s.value().rests) {
-      const std::string msg = "seed " + std::to_string(seed) + ", rest at " + std::to_string(rest.start_s) +
-                              " s: smoothed position error " + std::to_string(rest.position_error_m) + " m";
+      const std::string msg = "seed " + std::to_string(seed) + ", rest at " +
+                              std::to_string(rest.start_s) + " s: smoothed position error " +
+                              std::to_string(rest.position_error_m) + " m";
       CHECK_TEXT(rest.position_error_m <= 0.01, msg.c_str());
     }
     const std::string msg = "seed " + std::to_string(seed) + ": position max filtered " +
                             std::to_string(f.value().position_max_m) + ", smoothed " +
-                            std::to_string(s.value().position_max_m) + " m; velocity RMS filtered " +
+                            std::to_string(s.value().position_max_m) +
+                            " m; velocity RMS filtered " +
                             std::to_string(f.value().velocity_rms_mps) + ", smoothed " +
                             std::to_string(s.value().velocity_rms_mps) + " m/s";
     UT_PRINT(msg.c_str());
@@ -247,7 +260,8 @@ TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
   auto run = [&](const std::vector<jt::ImuSample>& imu, PipelineSummary& summary) {
     std::vector<rec::EstimateRow> rows;
     Pipeline p(config);
-    summary = p.run(imu, [&](const rec::EstimateRow& r) { rows.push_back(r); }, [](const PipelineEvent&) {});
+    summary = p.run(
+        imu, [&](const rec::EstimateRow& r) { rows.push_back(r); }, [](const PipelineEvent&) {});
     return rows;
   };
   PipelineSummary plain_summary, copies_summary;
@@ -259,7 +273,8 @@ TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
     const auto& a = with[r];
     const auto& b = plain[original_index[r]];
     for (int i = 0; i < 3; ++i)
-      worst_m = std::max(worst_m, std::abs(a.state[state::kPos.offset + i] - b.state[state::kPos.offset + i]));
+      worst_m = std::max(
+          worst_m, std::abs(a.state[state::kPos.offset + i] - b.state[state::kPos.offset + i]));
   }
   // The detector's look-ahead counts rows, so decisions near a copy may shift by a sample.
   CHECK_TEXT(worst_m < 1e-3, std::to_string(worst_m).c_str());

@@ -1,6 +1,6 @@
 // The run loop's hand-offs: the history ring's pins as the pipeline uses them (the ring's own
-// tests are tests/core/test_history.cpp), a smoother that falls behind, and a disk stall that fills the
-// logger queue (losses counted and recorded, the run goes on).
+// tests are tests/core/test_history.cpp), a smoother that falls behind, and a disk stall that fills
+// the logger queue (losses counted and recorded, the run goes on).
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -29,7 +29,9 @@ class StalledSmootherSink : public StreamSink {
  public:
   explicit StalledSmootherSink(StreamingPipeline& p) : p_(p) {}
   void on_estimate(const LiveEstimate&) override { ++estimates; }
-  void on_event(const StreamEvent& e) override { overruns += std::string(e.kind) == "smoother_overrun"; }
+  void on_event(const StreamEvent& e) override {
+    overruns += std::string(e.kind) == "smoother_overrun";
+  }
   void on_segment(const SegmentJob& job) override {
     // every job handed out lies after any hole (entries the writer had to skip)
     if (p_.history().has_hole() && job.first <= p_.history().hole_last()) ++jobs_into_hole;
@@ -53,7 +55,8 @@ TEST(RunLoop, StalledSmootherLeavesHolesAndNoSegmentStartsInOne) {
   StalledSmootherSink sink(p);
   for (const auto& s : samples.value()) p.push(s, sink);
   p.finish(sink);
-  LONGS_EQUAL(static_cast<long>(samples.value().size()), sink.estimates);  // the filter never waited
+  LONGS_EQUAL(static_cast<long>(samples.value().size()),
+              sink.estimates);  // the filter never waited
   CHECK_TRUE(p.history().has_hole());
   // The first movement stays pinned for good: the other two (of the jump's three) fall into
   // the hole, each reported, none handed out.
@@ -97,7 +100,8 @@ TEST(RunLoop, DiskStallFillsTheQueueLossesAreCountedAndRecordedAndTheRunGoesOn) 
   for (const auto& e : events.value()) {
     unsigned long long samples_lost = 0, estimates_lost = 0;
     if (e.kind == "queue_overflow" &&
-        std::sscanf(e.text.c_str(), "%llu raw samples and %llu estimates", &samples_lost, &estimates_lost) == 2)
+        std::sscanf(e.text.c_str(), "%llu raw samples and %llu estimates", &samples_lost,
+                    &estimates_lost) == 2)
       lost_in_events += samples_lost;
   }
   UNSIGNED_LONGS_EQUAL(r.lost_samples_queue, lost_in_events);
@@ -122,7 +126,9 @@ class SlowSmootherSink : public StreamSink {
       busy_ = false;
     }
   }
-  void on_event(const StreamEvent& e) override { overruns += std::string(e.kind) == "smoother_overrun"; }
+  void on_event(const StreamEvent& e) override {
+    overruns += std::string(e.kind) == "smoother_overrun";
+  }
   void on_segment(const SegmentJob& job) override {
     CHECK_FALSE(busy_);
     CHECK_TRUE(p_.history().note_handed(job.first));
@@ -205,7 +211,8 @@ TEST(RunLoop, BadSamplesAreFlaggedAndTheFilterStaysFinite) {
   double worst = 0.0;
   for (const auto& e : sink.estimates) {
     double q2 = 0.0;
-    for (int i = 0; i < state::kSize; ++i) CHECK_TRUE(std::isfinite(e.x[i]) && std::isfinite(e.var[i]));
+    for (int i = 0; i < state::kSize; ++i)
+      CHECK_TRUE(std::isfinite(e.x[i]) && std::isfinite(e.var[i]));
     for (int i = 0; i < 4; ++i) q2 += static_cast<double>(e.x[i]) * static_cast<double>(e.x[i]);
     worst = std::max(worst, std::abs(std::sqrt(q2) - 1.0));
   }
@@ -227,7 +234,8 @@ class FaultingSource : public hal::ImuSource {
   hal::Status read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                    hal::SourceRead& result) override {
     const int n = reads_++;
-    if (n == single_ || (n >= burst_from_ && n < burst_from_ + burst_)) chip_.faults().fail_transfer(0, EIO);
+    if (n == single_ || (n >= burst_from_ && n < burst_from_ + burst_))
+      chip_.faults().fail_transfer(0, EIO);
     return chip_.read(out, capacity, timeout_ms, result);
   }
   bool poll_event(hal::SourceEvent& event) override { return chip_.poll_event(event); }
@@ -277,9 +285,10 @@ TEST(RunLoop, BusFaultsDuringARunAreReportedRecoveredAndCounted) {
     bus_errors += e.kind == "bus_error";
     reinitialised += e.kind == "chip_reinitialised";
   }
-  const std::string msg = std::to_string(bus_errors) + " bus_error, " + std::to_string(reinitialised) +
-                          " chip_reinitialised events; " + std::to_string(imu.value().size()) + " of " +
-                          std::to_string(n) + " samples recorded, source lost " + std::to_string(r.source_lost_samples);
+  const std::string msg = std::to_string(bus_errors) + " bus_error, " +
+                          std::to_string(reinitialised) + " chip_reinitialised events; " +
+                          std::to_string(imu.value().size()) + " of " + std::to_string(n) +
+                          " samples recorded, source lost " + std::to_string(r.source_lost_samples);
   UT_PRINT(msg.c_str());
   LONGS_EQUAL_TEXT(1 + max_failures, bus_errors, msg.c_str());  // every failed transfer reported
   LONGS_EQUAL_TEXT(1, reinitialised, msg.c_str());              // the burst re-initialised the chip
@@ -287,7 +296,8 @@ TEST(RunLoop, BusFaultsDuringARunAreReportedRecoveredAndCounted) {
   CHECK_TEXT(imu.value().back().time_ns >= static_cast<std::int64_t>(5.9e9), msg.c_str());
   UNSIGNED_LONGS_EQUAL(n, imu.value().size() + r.source_lost_samples);
   bool gap_flagged = false;
-  for (const auto& s : imu.value()) gap_flagged = gap_flagged || (s.flags & jt::kFlagGapBefore) != 0;
+  for (const auto& s : imu.value())
+    gap_flagged = gap_flagged || (s.flags & jt::kFlagGapBefore) != 0;
   CHECK_TEXT(r.source_lost_samples == 0 || gap_flagged, msg.c_str());
   reader.close();
   std::remove(path.c_str());

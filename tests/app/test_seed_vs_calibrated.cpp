@@ -32,8 +32,8 @@ namespace {
 struct Outcome {
   double bias_accel_error_mps2 = 0;  ///< worst axis, final filtered state
   double bias_rate_error_dps = 0;
-  double scale_error = 0;            ///< worst axis, as a fraction (0.002 = 0.2 %)
-  double orientation_rms_deg = 0;    ///< smoothed trajectory (filtered where smoothing was rejected)
+  double scale_error = 0;          ///< worst axis, as a fraction (0.002 = 0.2 %)
+  double orientation_rms_deg = 0;  ///< smoothed trajectory (filtered where smoothing was rejected)
   double position_rms_m = 0;
   std::size_t rejected_segments = 0, segments = 0;
 };
@@ -55,8 +55,10 @@ Outcome filter_and_evaluate(const std::string& recording, FilterRequest request)
   Outcome r;
   for (const auto& e : evaluated.value().filtered.sensor_errors) {
     const double err = std::abs(e.error);
-    if (e.name.rfind("bias_accel", 0) == 0) r.bias_accel_error_mps2 = std::max(r.bias_accel_error_mps2, err);
-    if (e.name.rfind("bias_rate", 0) == 0) r.bias_rate_error_dps = std::max(r.bias_rate_error_dps, err / kDegToRad);
+    if (e.name.rfind("bias_accel", 0) == 0)
+      r.bias_accel_error_mps2 = std::max(r.bias_accel_error_mps2, err);
+    if (e.name.rfind("bias_rate", 0) == 0)
+      r.bias_rate_error_dps = std::max(r.bias_rate_error_dps, err / kDegToRad);
     if (e.name.rfind("scale_accel", 0) == 0) r.scale_error = std::max(r.scale_error, err);
   }
   r.orientation_rms_deg = evaluated.value().smoothed->orientation_rms_deg;
@@ -68,11 +70,13 @@ Outcome filter_and_evaluate(const std::string& recording, FilterRequest request)
 
 std::string describe(const char* name, std::uint64_t seed, const Outcome& r) {
   char b[300];
-  std::snprintf(b, sizeof b,
-                "seed %llu %-26s worst b_a error %.4f m/s^2, b_w error %.4f deg/s, s_a error %.3f %%; "
-                "smoothed orientation RMS %.3f deg, position RMS %.4f m; %zu of %zu segments rejected",
-                static_cast<unsigned long long>(seed), name, r.bias_accel_error_mps2, r.bias_rate_error_dps,
-                100.0 * r.scale_error, r.orientation_rms_deg, r.position_rms_m, r.rejected_segments, r.segments);
+  std::snprintf(
+      b, sizeof b,
+      "seed %llu %-26s worst b_a error %.4f m/s^2, b_w error %.4f deg/s, s_a error %.3f %%; "
+      "smoothed orientation RMS %.3f deg, position RMS %.4f m; %zu of %zu segments rejected",
+      static_cast<unsigned long long>(seed), name, r.bias_accel_error_mps2, r.bias_rate_error_dps,
+      100.0 * r.scale_error, r.orientation_rms_deg, r.position_rms_m, r.rejected_segments,
+      r.segments);
   return b;
 }
 
@@ -87,7 +91,8 @@ TEST(SeedVsCalibrated, OriginalDerivationFailsCalibratedConverges) {
     sim.config.sim.motion = "cube";
     sim.config.sim.seed = seed;
     sim.out = (std::filesystem::temp_directory_path() /
-               ("jt_seed_vs_calibrated_" + std::to_string(::getpid()) + ".db")).string();
+               ("jt_seed_vs_calibrated_" + std::to_string(::getpid()) + ".db"))
+                  .string();
     sim.overwrite = true;
     auto simulated = simulate_recording(sim);
     CHECK_TEXT(simulated.ok(), simulated.ok() ? "" : simulated.message().c_str());

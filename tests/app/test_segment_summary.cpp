@@ -44,14 +44,16 @@ void collect(const std::string& motion, std::uint64_t seed, Stats& stats, std::s
   apply_known_sensor_errors(s.value().errors, config.filter);
   Pipeline p(config);
   std::vector<SmoothedSegment> segments;
-  p.run(s.value().imu, [](const rec::EstimateRow&) {}, [](const PipelineEvent&) {},
-        [&](const SmoothedSegment& seg) { segments.push_back(seg); });
+  p.run(
+      s.value().imu, [](const rec::EstimateRow&) {}, [](const PipelineEvent&) {},
+      [&](const SmoothedSegment& seg) { segments.push_back(seg); });
   CHECK(!segments.empty());
   for (const auto& seg : segments) {
     CHECK(seg.smoothed);
     const auto& g = seg.summary;
     const auto& truth = s.value().truth;
-    const auto first = static_cast<std::size_t>(seg.first), last = static_cast<std::size_t>(seg.last);
+    const auto first = static_cast<std::size_t>(seg.first),
+               last = static_cast<std::size_t>(seg.last);
     const auto& a = truth[first];
     const auto& b = truth[last];
     for (int i = 0; i < 3; ++i) {
@@ -70,9 +72,11 @@ void collect(const std::string& motion, std::uint64_t seed, Stats& stats, std::s
     stats.worst_height_error_m = std::max(stats.worst_height_error_m, std::abs(height_err));
     stats.normalized_height.push_back(height_err / std::max(g.sigma_peak_height_m, 1e-6));
     char b2[200];
-    std::snprintf(b2, sizeof b2, "%s seed %llu seg %lld: height %.4f (true %.4f, sigma %.4f), |d| %.4f +- %.4f\n",
-                  motion.c_str(), static_cast<unsigned long long>(seed), static_cast<long long>(g.segment_id),
-                  g.peak_height_m, z_max - z_ref, g.sigma_peak_height_m, g.displacement_m, g.sigma_displacement_m);
+    std::snprintf(b2, sizeof b2,
+                  "%s seed %llu seg %lld: height %.4f (true %.4f, sigma %.4f), |d| %.4f +- %.4f\n",
+                  motion.c_str(), static_cast<unsigned long long>(seed),
+                  static_cast<long long>(g.segment_id), g.peak_height_m, z_max - z_ref,
+                  g.sigma_peak_height_m, g.displacement_m, g.sigma_displacement_m);
     log += b2;
   }
 }
@@ -84,7 +88,7 @@ TEST_GROUP(SegmentSummary){};
 TEST(SegmentSummary, HandComputedRows) {
   // rest at z = 1.0 (two rows), a move up to 1.5 and across, rest again
   std::vector<rec::EstimateRow> rows = {
-      row_at(1000, 0.0, 0.0, 1.0, 1e-4, true),  row_at(2000, 0.0, 0.0, 1.0, 1e-4, true),
+      row_at(1000, 0.0, 0.0, 1.0, 1e-4, true), row_at(2000, 0.0, 0.0, 1.0, 1e-4, true),
       row_at(3000, 0.5, 0.0, 1.5, 2e-4, false), row_at(4000, 3.0, 4.0, 1.2, 5e-4, false),
       row_at(5000, 3.0, 4.0, 1.0, 5e-4, true)};
   const rec::SegmentRow g = summarize_segment(7, rows, true, false);
@@ -104,14 +108,16 @@ TEST(SegmentSummary, HandComputedRows) {
   DOUBLES_EQUAL(sigma_axis, g.sigma_displacement_global_m[0], 1e-12);
   DOUBLES_EQUAL(sigma_axis, g.sigma_displacement_m, 1e-12);  // (0.6^2 + 0.8^2) sigma^2
   DOUBLES_EQUAL(0.5, g.peak_height_m, 1e-12);
-  DOUBLES_EQUAL(std::sqrt(5e-4 - 1e-4), g.sigma_peak_height_m, 1e-12);  // the end's, larger than the peak's
+  DOUBLES_EQUAL(std::sqrt(5e-4 - 1e-4), g.sigma_peak_height_m,
+                1e-12);  // the end's, larger than the peak's
   LONGS_EQUAL(3000, g.peak_time_ns);
 }
 
 TEST(SegmentSummary, EmptyAndRestOnlySegments) {
   const rec::SegmentRow empty = summarize_segment(0, {}, true, false);
   LONGS_EQUAL(0, empty.samples);
-  std::vector<rec::EstimateRow> rows = {row_at(0, 1, 2, 3, 1e-4, true), row_at(10, 1, 2, 3, 1e-4, true)};
+  std::vector<rec::EstimateRow> rows = {row_at(0, 1, 2, 3, 1e-4, true),
+                                        row_at(10, 1, 2, 3, 1e-4, true)};
   const rec::SegmentRow g = summarize_segment(1, rows, false, true);
   DOUBLES_EQUAL(0.0, g.displacement_m, 1e-12);
   DOUBLES_EQUAL(0.0, g.peak_height_m, 1e-12);
@@ -138,8 +144,8 @@ TEST(SegmentSummary, JumpHeightsAndDisplacementsAgreeWithTruthWithinTheirSigmas)
     }
     const double rms = std::sqrt(sum2 / static_cast<double>(z->size()));
     const std::string msg = std::string(z == &stats.normalized ? "displacement" : "peak height") +
-                            ": normalized error RMS " + std::to_string(rms) + ", worst " + std::to_string(worst) +
-                            " over " + std::to_string(z->size());
+                            ": normalized error RMS " + std::to_string(rms) + ", worst " +
+                            std::to_string(worst) + " over " + std::to_string(z->size());
     UT_PRINT(msg.c_str());
     CHECK_TEXT(rms > 0.3 && rms < 2.0, msg.c_str());
     CHECK_TEXT(worst < 5.0, msg.c_str());

@@ -83,7 +83,8 @@ TEST(UseCases, FilterWritesWhatItReportsAndItsMeta) {
   CHECK(ev.value().has_truth && ev.value().smoothed.has_value() && !ev.value().dataset.has_value());
   LONGS_EQUAL(estimates.value().size(), ev.value().filtered.matched);
   const std::string j = evaluation_to_json(ev.value());
-  CHECK(j.rfind("{\"matched_samples\": " + std::to_string(estimates.value().size()) + ", ", 0) == 0);
+  CHECK(j.rfind("{\"matched_samples\": " + std::to_string(estimates.value().size()) + ", ", 0) ==
+        0);
   auto sg = segments_of_recording(filtered_path);
   CHECK(sg.ok());
   LONGS_EQUAL(segments.value().size(), sg.value().segments.size());

@@ -98,8 +98,10 @@ inline std::vector<MotionSample> make_motion(const MotionOptions& o) {
     const model::SpecificForce<double> sf =
         model::specific_force<double>(s.quat, s.accel_global_mps2, o.gravity_mps2);
     for (int i = 0; i < 3; ++i) {
-      s.accel_meas_mps2(i) = sf.force_sensor(i) + o.bias_accel_mps2(i) + o.accel_noise_mps2 * nd(rng);
-      s.rate_meas_radps(i) = s.rate_sensor_radps(i) + o.bias_rate_radps(i) + o.rate_noise_radps * nd(rng);
+      s.accel_meas_mps2(i) =
+          sf.force_sensor(i) + o.bias_accel_mps2(i) + o.accel_noise_mps2 * nd(rng);
+      s.rate_meas_radps(i) =
+          s.rate_sensor_radps(i) + o.bias_rate_radps(i) + o.rate_noise_radps * nd(rng);
     }
     out.push_back(s);
   }

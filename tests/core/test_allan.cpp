@@ -21,7 +21,6 @@ using namespace jt::allan;
 
 namespace {
 
-
 std::vector<double> white(std::size_t n, double sigma, std::uint64_t seed) {
   sim::Rng rng(seed);
   std::vector<double> y(n);
@@ -29,7 +28,8 @@ std::vector<double> white(std::size_t n, double sigma, std::uint64_t seed) {
   return y;
 }
 
-std::vector<double> random_walk(std::size_t n, double k_per_sqrts, double tau0_s, std::uint64_t seed) {
+std::vector<double> random_walk(std::size_t n, double k_per_sqrts, double tau0_s,
+                                std::uint64_t seed) {
   sim::Rng rng(seed);
   std::vector<double> y(n);
   double b = 0.0;
@@ -48,8 +48,8 @@ double adev_at(const std::vector<AllanPoint>& c, double tau_s) {
   return best->adev;
 }
 
-sim::SimResult sim_static(const std::string& sensor, double rate_hz, double duration_s, double gyro_range_dps = 0.0,
-                          double accel_range_g = 0.0) {
+sim::SimResult sim_static(const std::string& sensor, double rate_hz, double duration_s,
+                          double gyro_range_dps = 0.0, double accel_range_g = 0.0) {
   sim::SimOptions o;
   o.motion = "static";
   o.sensor = sensor;
@@ -79,7 +79,8 @@ TEST(Allan, WhiteNoiseIsSigmaOverSqrtTauRate) {
     // 4 sigma per point: about 40 correlated points, so that one run passes by chance with ~0.3 %.
     const auto ci4 = adev_interval(p.adev, p.edf, 4.0);
     char line[200];
-    std::snprintf(line, sizeof line, "tau %8.3f s adev %.4e expected %.4e 68%% [%.4e, %.4e] edf %.0f", p.tau_s, p.adev,
+    std::snprintf(line, sizeof line,
+                  "tau %8.3f s adev %.4e expected %.4e 68%% [%.4e, %.4e] edf %.0f", p.tau_s, p.adev,
                   expected, p.adev_low, p.adev_high, p.edf);
     CHECK_TEXT(expected >= ci4.first && expected <= ci4.second, line);
     if (expected >= p.adev_low && expected <= p.adev_high) ++inside_1;
@@ -107,7 +108,9 @@ TEST(Allan, ConfidenceMatchesTheSpreadOverRuns) {
   std::vector<double> sum(3, 0.0), sum2(3, 0.0), edf(3, 0.0);
   const int runs = 40;
   for (int r = 0; r < runs; ++r) {
-    const auto c = overlapping_adev(integrate_uniform(white(100000, sigma, 100 + static_cast<std::uint64_t>(r)), tau0), tau0, m);
+    const auto c = overlapping_adev(
+        integrate_uniform(white(100000, sigma, 100 + static_cast<std::uint64_t>(r)), tau0), tau0,
+        m);
     LONGS_EQUAL(3, static_cast<long>(c.size()));
     for (std::size_t i = 0; i < 3; ++i) {
       const double ratio = c[i].adev / (sigma / std::sqrt(c[i].tau_s * f));
@@ -120,10 +123,12 @@ TEST(Allan, ConfidenceMatchesTheSpreadOverRuns) {
     const double mean = sum[i] / runs, sd = std::sqrt((sum2[i] - runs * mean * mean) / (runs - 1));
     const double predicted = 1.0 / std::sqrt(2.0 * edf[i]);
     char line[160];
-    std::snprintf(line, sizeof line, "m %lld: mean ratio %.4f, spread %.4f, predicted %.4f (edf %.0f)",
+    std::snprintf(line, sizeof line,
+                  "m %lld: mean ratio %.4f, spread %.4f, predicted %.4f (edf %.0f)",
                   static_cast<long long>(m[i]), mean, sd, predicted, edf[i]);
     UT_PRINT(line);
-    CHECK_TEXT(std::fabs(mean - 1.0) <= 4.0 * predicted / std::sqrt(static_cast<double>(runs)), line);
+    CHECK_TEXT(std::fabs(mean - 1.0) <= 4.0 * predicted / std::sqrt(static_cast<double>(runs)),
+               line);
     // The spread of a standard deviation from 40 runs is itself known to about 11 %.
     CHECK_TEXT(sd >= 0.6 * predicted && sd <= 1.4 * predicted, line);
   }
@@ -132,7 +137,8 @@ TEST(Allan, ConfidenceMatchesTheSpreadOverRuns) {
 // A random walk b of K per sqrt(s): sigma^2(tau) = K^2 tau / 3: slope +1/2.
 TEST(Allan, RandomWalkHasSlopePlusHalf) {
   const double f = 100.0, tau0 = 1.0 / f, k = 1e-3;
-  const auto curve = overlapping_adev(integrate_uniform(random_walk(200000, k, tau0, 12), tau0), tau0);
+  const auto curve =
+      overlapping_adev(integrate_uniform(random_walk(200000, k, tau0, 12), tau0), tau0);
   const double s1 = adev_at(curve, 1.0), s10 = adev_at(curve, 10.0), s100 = adev_at(curve, 100.0);
   const double slope_short = std::log(s10 / s1) / std::log(10.0);
   const double slope_long = std::log(s100 / s10) / std::log(10.0);
@@ -154,7 +160,8 @@ TEST(Allan, WhitePlusWalkRecoversBoth) {
   DOUBLES_EQUAL(sigma / std::sqrt(f), fit.white_at_1s, 0.05 * sigma / std::sqrt(f));
   CHECK_FALSE(fit.bias_walk_is_upper_bound);
   DOUBLES_EQUAL(k, fit.bias_walk_per_sqrts, 0.3 * k);
-  // The minimum is near where white and walk cross, N^2 / tau = K^2 tau / 3 at tau = sqrt(3) N / K = 8.7 s.
+  // The minimum is near where white and walk cross, N^2 / tau = K^2 tau / 3 at tau = sqrt(3) N / K
+  // = 8.7 s.
   CHECK(fit.bias_instability_tau_s > 3.0 && fit.bias_instability_tau_s < 25.0);
   CHECK_FALSE(fit.bias_instability_is_upper_bound);
 }
@@ -176,10 +183,12 @@ TEST(Allan, TimestampsAreUsed) {
   for (std::size_t i = 0; i < a.size(); ++i) DOUBLES_EQUAL(b[i], a[i], 1e-12);
 
   sim::Rng rng(32);
-  for (std::size_t i = 1; i + 1 < t.size(); ++i) t[i] += static_cast<std::int64_t>(std::lround(1e5 * rng.normal()));
+  for (std::size_t i = 1; i + 1 < t.size(); ++i)
+    t[i] += static_cast<std::int64_t>(std::lround(1e5 * rng.normal()));
   auto s = check_sampling(t);
   CHECK_TEXT(s.ok(), s.message().c_str());
-  const NoiseFit fit = fit_noise(overlapping_adev(integrate_on_grid(t, y, s.value().tau0_s), s.value().tau0_s));
+  const NoiseFit fit =
+      fit_noise(overlapping_adev(integrate_on_grid(t, y, s.value().tau0_s), s.value().tau0_s));
   DOUBLES_EQUAL(sigma, sigma_per_sample(fit.white_at_1s, s.value().rate_hz), 0.05 * sigma);
 }
 
@@ -197,7 +206,8 @@ TEST(Allan, IrregularSamplingIsRefused) {
   STRCMP_CONTAINS("--begin-s/--end-s", g.message().c_str());
 
   std::vector<std::int64_t> irr(t);
-  for (std::size_t i = 0; i < irr.size(); ++i) irr[i] += (i % 2) * 4000000;  // steps 14, 6, 14, ... ms
+  for (std::size_t i = 0; i < irr.size(); ++i)
+    irr[i] += (i % 2) * 4000000;  // steps 14, 6, 14, ... ms
   auto r = check_sampling(irr);
   CHECK_FALSE(r.ok());
   STRCMP_CONTAINS("too irregular", r.message().c_str());
@@ -258,7 +268,8 @@ TEST(AllanSim, Mpu6050StaticRecoversConfiguredNoise) {
   auto a = analyse(r.imu);
   CHECK_TEXT(a.ok(), a.message().c_str());
   DOUBLES_EQUAL(f, a.value().sampling.rate_hz, 1e-6);
-  const auto cfg_a = sim::accel_noise_sigma_mps2(r.profile, f), cfg_w = sim::gyro_noise_sigma_radps(r.profile, f);
+  const auto cfg_a = sim::accel_noise_sigma_mps2(r.profile, f),
+             cfg_w = sim::gyro_noise_sigma_radps(r.profile, f);
   for (const auto& ax : a.value().axes) {
     const std::size_t i = static_cast<std::size_t>(ax.axis % 3);
     const double configured = axis_is_gyro(ax.axis) ? cfg_w[i] : cfg_a[i];
@@ -266,15 +277,19 @@ TEST(AllanSim, Mpu6050StaticRecoversConfiguredNoise) {
     const double with_quantisation = std::sqrt(configured * configured + lsb * lsb / 12.0);
     const double got = sigma_per_sample(ax.fit.white_at_1s, f);
     char line[200];
-    std::snprintf(line, sizeof line, "%s: sigma per sample %.5g, configured %.5g (%+.1f %%), with quantisation %.5g (%+.1f %%)",
-                  axis_name(ax.axis), got, configured, 100.0 * (got / configured - 1.0), with_quantisation,
-                  100.0 * (got / with_quantisation - 1.0));
+    std::snprintf(
+        line, sizeof line,
+        "%s: sigma per sample %.5g, configured %.5g (%+.1f %%), with quantisation %.5g (%+.1f %%)",
+        axis_name(ax.axis), got, configured, 100.0 * (got / configured - 1.0), with_quantisation,
+        100.0 * (got / with_quantisation - 1.0));
     UT_PRINT(line);
     CHECK_TEXT(ax.fit.white_found, line);
     CHECK_TEXT(std::fabs(got / configured - 1.0) <= 0.10, line);
-    CHECK_TEXT(std::fabs(got / with_quantisation - 1.0) <= 3.0 * ax.fit.white_relative_sigma + 0.01, line);
+    CHECK_TEXT(std::fabs(got / with_quantisation - 1.0) <= 3.0 * ax.fit.white_relative_sigma + 0.01,
+               line);
     // The one-sided density, the profile's convention: sigma = density sqrt(f / 2).
-    DOUBLES_EQUAL(configured / std::sqrt(f / 2.0), one_sided_density(ax.fit.white_at_1s), 0.10 * configured / std::sqrt(f / 2.0));
+    DOUBLES_EQUAL(configured / std::sqrt(f / 2.0), one_sided_density(ax.fit.white_at_1s),
+                  0.10 * configured / std::sqrt(f / 2.0));
     CHECK(ax.fit.bias_instability_is_upper_bound);  // constant biases: no floor
   }
 }
@@ -288,16 +303,18 @@ TEST(AllanSim, Icm42688StaticRecoversConfiguredDensity) {
   CHECK_TEXT(a.ok(), a.message().c_str());
   for (const auto& ax : a.value().axes) {
     const std::size_t i = static_cast<std::size_t>(ax.axis % 3);
-    const double configured = axis_is_gyro(ax.axis) ? r.profile.gyro_noise_density_radps_per_rthz[i]
-                                                     : r.profile.accel_noise_density_mps2_per_rthz[i];
+    const double configured = axis_is_gyro(ax.axis)
+                                  ? r.profile.gyro_noise_density_radps_per_rthz[i]
+                                  : r.profile.accel_noise_density_mps2_per_rthz[i];
     const double got = one_sided_density(ax.fit.white_at_1s);
     char line[160];
-    std::snprintf(line, sizeof line, "%s: density %.5g, configured %.5g per rtHz (%+.1f %%)", axis_name(ax.axis), got,
-                  configured, 100.0 * (got / configured - 1.0));
+    std::snprintf(line, sizeof line, "%s: density %.5g, configured %.5g per rtHz (%+.1f %%)",
+                  axis_name(ax.axis), got, configured, 100.0 * (got / configured - 1.0));
     UT_PRINT(line);
     CHECK_TEXT(std::fabs(got / configured - 1.0) <= 0.10, line);
   }
-  DOUBLES_EQUAL(70e-6 * kStandardGravity_mps2, r.profile.accel_noise_density_mps2_per_rthz[0], 1e-9);
+  DOUBLES_EQUAL(70e-6 * kStandardGravity_mps2, r.profile.accel_noise_density_mps2_per_rthz[0],
+                1e-9);
   DOUBLES_EQUAL(0.0028 * kDegToRad, r.profile.gyro_noise_density_radps_per_rthz[0], 1e-9);
 }
 
@@ -319,8 +336,9 @@ TEST(AllanSim, GyroBiasWalkIsRecovered) {
   LONGS_EQUAL(3, static_cast<long>(a.value().axes.size()));
   for (const auto& ax : a.value().axes) {
     char line[160];
-    std::snprintf(line, sizeof line, "%s: bias walk %.4g rad/s/sqrt(s) (configured 2e-4), upper bound %d",
-                  axis_name(ax.axis), ax.fit.bias_walk_per_sqrts, ax.fit.bias_walk_is_upper_bound ? 1 : 0);
+    std::snprintf(
+        line, sizeof line, "%s: bias walk %.4g rad/s/sqrt(s) (configured 2e-4), upper bound %d",
+        axis_name(ax.axis), ax.fit.bias_walk_per_sqrts, ax.fit.bias_walk_is_upper_bound ? 1 : 0);
     UT_PRINT(line);
     CHECK_TEXT(!ax.fit.bias_walk_is_upper_bound, line);
     DOUBLES_EQUAL(2e-4, ax.fit.bias_walk_per_sqrts, 0.35 * 2e-4);

@@ -22,7 +22,6 @@ using namespace jt::calib;
 
 namespace {
 
-
 // Targets of issue 5.
 constexpr double kMaxBiasAccel_mps2 = 0.01;
 constexpr double kMaxBiasRate_radps = 0.02 * kDegToRad;
@@ -53,13 +52,15 @@ double limit_of(int p) {
 }
 
 // Every estimated parameter within its target and within kMaxSigmas of its reported sigma.
-void check_against_truth(const CalibrationResult& r, const SensorErrors& truth, const std::string& what) {
+void check_against_truth(const CalibrationResult& r, const SensorErrors& truth,
+                         const std::string& what) {
   for (int p = 0; p < kParamCount; ++p) {
     if (!r.estimated[static_cast<std::size_t>(p)]) continue;
     const double est = truth_of(r.errors, p), tru = truth_of(truth, p);
     const double err = est - tru, sigma = r.sigma[static_cast<std::size_t>(p)];
     char line[240];
-    std::snprintf(line, sizeof line, "%s %-26s est %+.6f truth %+.6f err %+.2e sigma %.2e (%.1f sigma)", what.c_str(),
+    std::snprintf(line, sizeof line,
+                  "%s %-26s est %+.6f truth %+.6f err %+.2e sigma %.2e (%.1f sigma)", what.c_str(),
                   param_name(p), est, tru, err, sigma, std::abs(err) / sigma);
     UT_PRINT(line);
     CHECK_TEXT(std::abs(err) <= limit_of(p), line);
@@ -70,7 +71,8 @@ void check_against_truth(const CalibrationResult& r, const SensorErrors& truth, 
 // A simulated person: +z up for 3 s, then each target up direction in turn (1.5 s turn, hold_s
 // still). Returns the samples; `errors` receives the truth.
 std::vector<jt::ImuSample> hold_poses(const std::vector<Eigen::Vector3d>& ups, std::uint64_t seed,
-                                       double misalignment_sigma_rad, SensorErrors& errors, double hold_s = 3.0) {
+                                      double misalignment_sigma_rad, SensorErrors& errors,
+                                      double hold_s = 3.0) {
   sim::PoseSequenceOptions o;
   o.seed = seed;
   o.imu.misalignment_sigma_rad = misalignment_sigma_rad;
@@ -101,7 +103,9 @@ std::vector<Eigen::Vector3d> six_faces_without(int axis, int sign) {
   return ups;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 }  // namespace
 
@@ -132,10 +136,14 @@ TEST(Calibration, MissingFaceFailsNamingTheFace) {
   auto r = calibrate(imu, CalibrationOptions());
   CHECK(!r.ok());
   UT_PRINT(r.message().c_str());
-  CHECK_TEXT(contains(r.message(), "no pose with -y up (+y face down); turn the sensor so that its +y face points down"),
-             r.message().c_str());
+  CHECK_TEXT(
+      contains(
+          r.message(),
+          "no pose with -y up (+y face down); turn the sensor so that its +y face points down"),
+      r.message().c_str());
   CHECK_TEXT(contains(r.message(), "_accel_y"), r.message().c_str());
-  CHECK_TEXT(!contains(r.message(), "_accel_x") && !contains(r.message(), "_accel_z"), r.message().c_str());
+  CHECK_TEXT(!contains(r.message(), "_accel_x") && !contains(r.message(), "_accel_z"),
+             r.message().c_str());
 }
 
 TEST(Calibration, ObservableOnlyFitsTheRestAndReportsTheMissing) {
@@ -166,7 +174,8 @@ TEST(Calibration, MisalignmentNeedsTiltedPoses) {
   auto r = calibrate(faces, o);
   CHECK(!r.ok());
   UT_PRINT(r.message().c_str());
-  CHECK_TEXT(contains(r.message(), "misalignment_accel_yz_rad") && contains(r.message(), "tilt the sensor by about 45 deg"),
+  CHECK_TEXT(contains(r.message(), "misalignment_accel_yz_rad") &&
+                 contains(r.message(), "tilt the sensor by about 45 deg"),
              r.message().c_str());
 }
 
@@ -191,7 +200,8 @@ TEST(Calibration, RecoversMisalignmentFromTwelveEdgePoses) {
   // Without the misalignment in the model the same poses leave a residual well above the noise.
   auto plain = calibrate(imu, CalibrationOptions());
   CHECK_TEXT(plain.ok(), plain.message().c_str());
-  const std::string msg = "residual with misalignment " + std::to_string(r.value().residual_rms_mps2) + ", without " +
+  const std::string msg = "residual with misalignment " +
+                          std::to_string(r.value().residual_rms_mps2) + ", without " +
                           std::to_string(plain.value().residual_rms_mps2);
   UT_PRINT(msg.c_str());
   CHECK_TEXT(plain.value().residual_rms_mps2 > 5.0 * r.value().residual_rms_mps2, msg.c_str());
@@ -237,7 +247,8 @@ TEST_GROUP(CalibrationRealData){};
 // example's 1/6258 rad/s per count, 30 % off), then calibrated; the fitted scale in counts per
 // m/s^2 is (nominal counts per m/s^2) * s_a.
 TEST(CalibrationRealData, XsensMultipositionMatchesFactoryScale) {
-  const std::string path = data_dir() + "/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv";
+  const std::string path =
+      data_dir() + "/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv";
   if (!jt::test::need_shared_data(path)) return;
   const auto rows = read_csv(path, true, ',');
   LONGS_EQUAL(51175, static_cast<long>(rows.size()));
@@ -245,15 +256,20 @@ TEST(CalibrationRealData, XsensMultipositionMatchesFactoryScale) {
   Eigen::Vector3d first = Eigen::Vector3d::Zero();
   int n_first = 0;
   for (const auto& r : rows)
-    if (r[0] < 40.0) { first += Eigen::Vector3d(r[1], r[2], r[3]) - Eigen::Vector3d::Constant(32768.0); ++n_first; }
+    if (r[0] < 40.0) {
+      first += Eigen::Vector3d(r[1], r[2], r[3]) - Eigen::Vector3d::Constant(32768.0);
+      ++n_first;
+    }
   const double counts_per_mps2 = (first / n_first).norm() / g;
   std::vector<jt::ImuSample> imu;
   for (const auto& r : rows) {
     jt::ImuSample s;
     s.time_ns = std::llround(r[0] * 1e9);
     for (int i = 0; i < 3; ++i) {
-      s.accel_sensor_mps2[i] = static_cast<float>((r[static_cast<std::size_t>(1 + i)] - 32768.0) / counts_per_mps2);
-      s.rate_sensor_radps[i] = static_cast<float>((r[static_cast<std::size_t>(4 + i)] - 32768.0) / 6258.0);
+      s.accel_sensor_mps2[i] =
+          static_cast<float>((r[static_cast<std::size_t>(1 + i)] - 32768.0) / counts_per_mps2);
+      s.rate_sensor_radps[i] =
+          static_cast<float>((r[static_cast<std::size_t>(4 + i)] - 32768.0) / 6258.0);
     }
     imu.push_back(s);
   }
@@ -264,18 +280,23 @@ TEST(CalibrationRealData, XsensMultipositionMatchesFactoryScale) {
   CHECK_TEXT(r.ok(), r.message().c_str());
   const double factory[3] = {415.0, 413.0, 415.0};
   char line[300];
-  std::snprintf(line, sizeof line, "xsens: %d poses, %d faces seen, residual RMS %.5f m/s^2 (target 0.01), condition %.3g",
-                r.value().poses, static_cast<int>(r.value().observability.faces_seen.size()), r.value().residual_rms_mps2,
-                r.value().observability.condition);
+  std::snprintf(
+      line, sizeof line,
+      "xsens: %d poses, %d faces seen, residual RMS %.5f m/s^2 (target 0.01), condition %.3g",
+      r.value().poses, static_cast<int>(r.value().observability.faces_seen.size()),
+      r.value().residual_rms_mps2, r.value().observability.condition);
   UT_PRINT(line);
   CHECK(r.value().poses >= 30);
   CHECK_TEXT(r.value().residual_rms_mps2 <= 0.01, line);
   for (int i = 0; i < 3; ++i) {
     const double scale = counts_per_mps2 * r.value().errors.scale_accel[i];
     const double offset = 32768.0 + counts_per_mps2 * r.value().errors.bias_accel_mps2[i];
-    std::snprintf(line, sizeof line, "xsens axis %c: scale %.2f counts/(m/s^2) (factory %.0f, %+.2f %%), offset %.1f counts, "
-                  "misalignment %s %+.4f rad", "xyz"[i], scale, factory[i], 100.0 * (scale / factory[i] - 1.0), offset,
-                  param_name(kMisalignYZ + i), r.value().errors.misalignment_accel_rad[i]);
+    std::snprintf(
+        line, sizeof line,
+        "xsens axis %c: scale %.2f counts/(m/s^2) (factory %.0f, %+.2f %%), offset %.1f counts, "
+        "misalignment %s %+.4f rad",
+        "xyz"[i], scale, factory[i], 100.0 * (scale / factory[i] - 1.0), offset,
+        param_name(kMisalignYZ + i), r.value().errors.misalignment_accel_rad[i]);
     UT_PRINT(line);
     // Issue 5: within 1 % of the factory scale (itself good to about 1 %).
     CHECK_TEXT(std::abs(scale / factory[i] - 1.0) <= 0.01, line);
@@ -288,9 +309,14 @@ TEST(CalibrationRealData, XsensMultipositionMatchesFactoryScale) {
 // NCSU six faces: one short clip per face, each starting at rest with the named axis up. The
 // initial rests (README) are combined into one six-pose calibration.
 TEST(CalibrationRealData, NcsuSixFacesNamedAxisReadsPlusG) {
-  struct Clip { const char* file; Face face; double rest_s; };
-  const Clip clips[6] = {{"xplus", {0, 1}, 0.11}, {"xminus", {0, -1}, 1.23}, {"yplus", {1, 1}, 0.01},
-                         {"yminus", {1, -1}, 0.38}, {"zplus", {2, 1}, 1.35}, {"zminus", {2, -1}, 2.40}};
+  struct Clip {
+    const char* file;
+    Face face;
+    double rest_s;
+  };
+  const Clip clips[6] = {{"xplus", {0, 1}, 0.11}, {"xminus", {0, -1}, 1.23},
+                         {"yplus", {1, 1}, 0.01}, {"yminus", {1, -1}, 0.38},
+                         {"zplus", {2, 1}, 1.35}, {"zminus", {2, -1}, 2.40}};
   const double g = kStandardGravity_mps2;  // the files are in g; 1 g = 9.80665 m/s^2 by definition
   std::vector<StaticPose> poses;
   for (const Clip& c : clips) {
@@ -299,7 +325,8 @@ TEST(CalibrationRealData, NcsuSixFacesNamedAxisReadsPlusG) {
     const auto rows = read_csv(path, true, ',');
     CHECK(!rows.empty());
     StaticPose p;
-    Eigen::Vector3d sa = Eigen::Vector3d::Zero(), sa2 = Eigen::Vector3d::Zero(), sw = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sa = Eigen::Vector3d::Zero(), sa2 = Eigen::Vector3d::Zero(),
+                    sw = Eigen::Vector3d::Zero();
     for (const auto& r : rows) {
       if (r[1] > c.rest_s && p.samples > 0) break;
       const Eigen::Vector3d a = g * Eigen::Vector3d(r[2], r[3], r[4]);
@@ -310,13 +337,15 @@ TEST(CalibrationRealData, NcsuSixFacesNamedAxisReadsPlusG) {
     }
     p.accel_mean_sensor_mps2 = sa / p.samples;
     p.rate_mean_sensor_radps = sw / p.samples;
-    p.accel_std_mps2 = (sa2 / p.samples - p.accel_mean_sensor_mps2.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+    p.accel_std_mps2 =
+        (sa2 / p.samples - p.accel_mean_sensor_mps2.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
     // Axis signs: the named axis reads about +g (README: |acc| at rest 0.980-1.000 g).
     bool within = false;
     const Face f = nearest_face(p.accel_mean_sensor_mps2, 10.0, within);
     char line[200];
-    std::snprintf(line, sizeof line, "%s: %d samples, mean (%+.3f, %+.3f, %+.3f) m/s^2 -> %s", c.file, p.samples,
-                  p.accel_mean_sensor_mps2(0), p.accel_mean_sensor_mps2(1), p.accel_mean_sensor_mps2(2), f.label().c_str());
+    std::snprintf(line, sizeof line, "%s: %d samples, mean (%+.3f, %+.3f, %+.3f) m/s^2 -> %s",
+                  c.file, p.samples, p.accel_mean_sensor_mps2(0), p.accel_mean_sensor_mps2(1),
+                  p.accel_mean_sensor_mps2(2), f.label().c_str());
     UT_PRINT(line);
     CHECK_TEXT(within && f == c.face, line);
     DOUBLES_EQUAL(g, c.face.sign * p.accel_mean_sensor_mps2(c.face.axis), 0.03 * g);
@@ -325,11 +354,12 @@ TEST(CalibrationRealData, NcsuSixFacesNamedAxisReadsPlusG) {
   auto r = fit_calibration(poses, CalibrationOptions());
   CHECK_TEXT(r.ok(), r.message().c_str());
   CHECK(r.value().observability.faces_missing.empty());
-  for (std::size_t k = 0; k < poses.size(); ++k) CHECK(r.value().pose_info[k].face == clips[k].face);
+  for (std::size_t k = 0; k < poses.size(); ++k)
+    CHECK(r.value().pose_info[k].face == clips[k].face);
   for (int i = 0; i < 3; ++i) {
     char line[200];
-    std::snprintf(line, sizeof line, "ncsu axis %c: bias %+.4f m/s^2, scale %.4f", "xyz"[i], r.value().errors.bias_accel_mps2[i],
-                  r.value().errors.scale_accel[i]);
+    std::snprintf(line, sizeof line, "ncsu axis %c: bias %+.4f m/s^2, scale %.4f", "xyz"[i],
+                  r.value().errors.bias_accel_mps2[i], r.value().errors.scale_accel[i]);
     UT_PRINT(line);
     // Six poses, six parameters: an exact fit. A plausible MEMS calibration: scale within 2 %,
     // bias within 0.3 m/s^2 (the README's 0.980-1.000 g at rest).

@@ -63,8 +63,8 @@ Comparison compare_with_reference(const std::vector<test::MotionSample>& motion,
 
 // calibrated = the filter starts from the true sensor errors with 1 % of the seed's P0 for
 // them, as it runs after calibration. Uncalibrated, position is ill-conditioned (biases and
-// scales unobservable from one pose, docs/filter.md#numerics-of-the-float-filter): float and double then drift
-// apart by millimetres in position while still agreeing in attitude.
+// scales unobservable from one pose, docs/filter.md#numerics-of-the-float-filter): float and double
+// then drift apart by millimetres in position while still agreeing in attitude.
 void check_comparison(double duration_s, bool calibrated, double max_att_deg, double max_pos_m,
                       double accel_time_constant_s = 0.0, double vel_walk_mps_per_sqrts = 0.0) {
   test::MotionOptions o;
@@ -143,13 +143,15 @@ TEST(EkfVsReference, VelocityResetAgreesEveryStep) {
       ++resets;
       CHECK(s.at_rest && !motion[k - 1].at_rest);  // the first zero-velocity update of a rest
     }
-    max_att_deg = std::max(max_att_deg, attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), ref.x().segment<4>(0)));
-    max_vel_mps = std::max(max_vel_mps, (ekf.x().segment<3>(kVel.offset).cast<double>() -
-                                         ref.x().segment<3>(kVel.offset)).norm());
+    max_att_deg = std::max(max_att_deg, attitude_error_deg(ekf.x().segment<4>(0).cast<double>(),
+                                                           ref.x().segment<4>(0)));
+    max_vel_mps = std::max(
+        max_vel_mps,
+        (ekf.x().segment<3>(kVel.offset).cast<double>() - ref.x().segment<3>(kVel.offset)).norm());
   }
   const std::string msg = std::to_string(resets) + " resets; float vs double: attitude " +
-                          std::to_string(max_att_deg) + " deg, velocity " + std::to_string(max_vel_mps * 1e3) +
-                          " mm/s";
+                          std::to_string(max_att_deg) + " deg, velocity " +
+                          std::to_string(max_vel_mps * 1e3) + " mm/s";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(resets >= 2, msg.c_str());  // 10 s: rests at 4 and 8 s follow a movement
   LONGS_EQUAL(resets, ekf.counters().velocity_resets);
@@ -192,8 +194,11 @@ TEST(EkfVsReference, PredictAloneMatchesDenseForm) {
     double tau_s, vel_walk;
     bool cross_term, printed;
   };
-  const Case cases[] = {{0.0, 0.0, true, false}, {0.05, 0.0, true, false}, {0.0, 0.8, true, false},
-                        {0.0, 0.0, false, false}, {0.05, 0.8, true, true}};
+  const Case cases[] = {{0.0, 0.0, true, false},
+                        {0.05, 0.0, true, false},
+                        {0.0, 0.8, true, false},
+                        {0.0, 0.0, false, false},
+                        {0.05, 0.8, true, true}};
   for (const Case& c : cases) {
     const double tau_s = c.tau_s;
     FilterParams params;
@@ -220,7 +225,8 @@ TEST(EkfVsReference, StartFromTheSeedsX0AndP0) {
   // InitialState's defaults are the seed's x0 and P0 (docs/filter.md#state), written through
   // the layout: q = (1, 0, 0, 0), s_a = 1, everything else 0; sigma 1e-6 for q, a, v, p, w,
   // (0.6, 0.6, 0.8) m/s^2 for b_a, 5 deg/s for b_w, 0.03 for s_a.
-  const double x0[kSize] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1};
+  const double x0[kSize] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+                            0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1};
   const double deg = kPi / 180.0;
   double sigma0[kSize];
   for (int i = 0; i < 16; ++i) sigma0[i] = 1e-6;
@@ -254,7 +260,8 @@ TEST(EkfVsReference, ImuUpdateMatchesBatchUpdate) {
   EkfReference ref;
   for (size_t k = 0; k < 3500; ++k) {  // into the first movement
     const auto& s = motion[k];
-    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(),
+             s.at_rest);
   }
   ref.set_state(ekf.x().cast<double>(), ekf.P().cast<double>());
   const Ekf::StateVec x0 = ekf.x();
@@ -282,9 +289,11 @@ TEST(EkfLong, TenMinutesStayConsistent) {
   double worst_eig = 1.0, worst_norm = 0.0, worst_asym = 0.0;
   for (size_t k = 0; k < motion.size(); ++k) {
     const auto& s = motion[k];
-    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(),
+             s.at_rest);
     CHECK(ekf.x().allFinite());
-    worst_norm = std::max(worst_norm, std::abs(static_cast<double>(ekf.x().segment<4>(0).norm()) - 1.0));
+    worst_norm =
+        std::max(worst_norm, std::abs(static_cast<double>(ekf.x().segment<4>(0).norm()) - 1.0));
     if (k % 997 == 0) {
       CHECK(ekf.P().allFinite());
       worst_eig = std::min(worst_eig, min_eig_ratio(ekf.P()));
@@ -319,32 +328,37 @@ TEST(EkfSafeguards, VelocityResetKeepsTheVelocityErrorOutOfTheOtherStates) {
     size_t k = 1;
     for (; k < motion.size(); ++k) {
       const auto& s = motion[k];
-      if (s.at_rest && !motion[k - 1].at_rest) break;  // the first zero-velocity update after a movement
+      if (s.at_rest && !motion[k - 1].at_rest)
+        break;  // the first zero-velocity update after a movement
       ekf.step(1e-3f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
     }
     CHECK(k < motion.size());
     const auto& s = motion[k];
     Ekf with_zv = ekf, without_zv = ekf;
     const float v_before_mps = ekf.x().segment<3>(kVel.offset).norm();
-    const unsigned status = with_zv.step(1e-3f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), true);
+    const unsigned status =
+        with_zv.step(1e-3f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), true);
     without_zv.step(1e-3f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), false);
     const double att_deg = attitude_error_deg(with_zv.x().segment<4>(0).cast<double>(),
                                               without_zv.x().segment<4>(0).cast<double>());
-    const std::string msg = "nis " + std::to_string(nis) + ": |v| before " + std::to_string(v_before_mps) +
-                            " m/s, attitude moved by the update " + std::to_string(att_deg) + " deg";
+    const std::string msg = "nis " + std::to_string(nis) + ": |v| before " +
+                            std::to_string(v_before_mps) + " m/s, attitude moved by the update " +
+                            std::to_string(att_deg) + " deg";
     UT_PRINT(msg.c_str());
     CHECK_TEXT(v_before_mps > 0.1f, msg.c_str());  // the drift is real
     if (nis > 0.0) {
       CHECK((status & kStatusVelocityReset) != 0);
       for (int i = 0; i < kSize; ++i) {
         if (i >= kVel.offset && i < kVel.end()) continue;
-        DOUBLES_EQUAL(without_zv.x()(i), with_zv.x()(i), 1e-6 * (1.0 + std::abs(without_zv.x()(i))));
+        DOUBLES_EQUAL(without_zv.x()(i), with_zv.x()(i),
+                      1e-6 * (1.0 + std::abs(without_zv.x()(i))));
         for (int j = 0; j < kSize; ++j) {
           if (j >= kVel.offset && j < kVel.end()) {
             DOUBLES_EQUAL(0.0, with_zv.P()(i, j), 0.0);  // v is independent of the rest
             continue;
           }
-          DOUBLES_EQUAL(without_zv.P()(i, j), with_zv.P()(i, j), 1e-6 * std::abs(without_zv.P()(i, i)) + 1e-12);
+          DOUBLES_EQUAL(without_zv.P()(i, j), with_zv.P()(i, j),
+                        1e-6 * std::abs(without_zv.P()(i, i)) + 1e-12);
         }
       }
       CHECK(with_zv.x().segment<3>(kVel.offset).norm() < 1e-6f);
@@ -357,7 +371,8 @@ TEST(EkfSafeguards, VelocityResetKeepsTheVelocityErrorOutOfTheOtherStates) {
 
 TEST(EkfSafeguards, RejectedInputsLeaveStateBitIdentical) {
   Ekf ekf;
-  for (int k = 0; k < 100; ++k) ekf.step(1e-3f, Vec3<float>(0.1f, 0.0f, 9.8f), Vec3<float>(0.01f, 0, 0), false);
+  for (int k = 0; k < 100; ++k)
+    ekf.step(1e-3f, Vec3<float>(0.1f, 0.0f, 9.8f), Vec3<float>(0.01f, 0, 0), false);
   const Ekf::StateVec x = ekf.x();
   const Ekf::StateMat P = ekf.P();
   const float nan = std::nanf(""), inf = INFINITY;
@@ -393,7 +408,8 @@ TEST(EkfSafeguards, NoHeapAllocationInSteadyState) {
   options.process.accel_time_constant_s = 0.02;
   for (const FilterParams& params : {FilterParams(), options}) {
     Ekf ekf(params);
-    for (int k = 0; k < 10; ++k) ekf.step(1e-3f, Vec3<float>(0, 0, 9.8f), Vec3<float>(0, 0, 0), true);
+    for (int k = 0; k < 10; ++k)
+      ekf.step(1e-3f, Vec3<float>(0, 0, 9.8f), Vec3<float>(0, 0, 0), true);
     GlobalMemoryAccountant accountant;
     accountant.start();
     Eigen::internal::set_is_malloc_allowed(false);  // Eigen asserts on any allocation
@@ -422,7 +438,8 @@ TEST(EkfSafeguards, AllocationAccountantSeesAllocations) {
   CHECK(report.contains("has not noticed") == false);
 }
 
-// docs/filter.md#correction-9: hard pseudo-measurements with duplicate timestamps (dt = 0) keep P PSD.
+// docs/filter.md#correction-9: hard pseudo-measurements with duplicate timestamps (dt = 0) keep P
+// PSD.
 TEST(EkfSafeguards, Item9_HardZeroVelocityAtDuplicateTimestamps) {
   FilterParams p;
   p.measurement.zero_velocity_mps = 1e-9;  // the seed's value, not representable in float
@@ -448,7 +465,10 @@ TEST(EkfSafeguards, Item10_ZeroVelocityPartsSwitchable) {
   x.segment<3>(kVel.offset) = Vec3<float>(0.5f, -0.5f, 0.2f);
   x.segment<3>(kRate.offset) = Vec3<float>(0.3f, 0.0f, 0.0f);
   Ekf::StateMat P = ekf.P();
-  for (int i = 0; i < 3; ++i) { P(kVel.offset + i, kVel.offset + i) = 1.0f; P(kRate.offset + i, kRate.offset + i) = 1.0f; }
+  for (int i = 0; i < 3; ++i) {
+    P(kVel.offset + i, kVel.offset + i) = 1.0f;
+    P(kRate.offset + i, kRate.offset + i) = 1.0f;
+  }
   ekf.set_state(x, P);
   ekf.fuse_zero_velocity();
   CHECK(ekf.x().segment<3>(kVel.offset).norm() < 1e-3f);
@@ -462,8 +482,8 @@ TEST(EkfSafeguards, Item10_ZeroVelocityPartsSwitchable) {
   CHECK(std::abs(ekf.x()(kRate.offset)) < 1e-3f);
 }
 
-// docs/filter.md#correction-11: huge process noise makes the gyro update ill-conditioned in float; the
-// ratio is bounded by inflating R, counted, and the filter stays finite with no negative
+// docs/filter.md#correction-11: huge process noise makes the gyro update ill-conditioned in float;
+// the ratio is bounded by inflating R, counted, and the filter stays finite with no negative
 // variance.
 TEST(EkfSafeguards, Item11_ConditioningRatioBounded) {
   FilterParams p;
@@ -475,7 +495,8 @@ TEST(EkfSafeguards, Item11_ConditioningRatioBounded) {
   const auto motion = test::make_motion(o);
   for (size_t k = 0; k < motion.size(); ++k) {
     const auto& s = motion[k];
-    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(),
+             s.at_rest);
   }
   CHECK(ekf.counters().inflated_updates > 0);
   CHECK(ekf.x().allFinite());
@@ -483,7 +504,8 @@ TEST(EkfSafeguards, Item11_ConditioningRatioBounded) {
   CHECK(attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), motion.back().quat) < 2.0);
 }
 
-// docs/filter.md#correction-7: after every fusion |q| = 1 and the norm direction carries no variance.
+// docs/filter.md#correction-7: after every fusion |q| = 1 and the norm direction carries no
+// variance.
 TEST(EkfSafeguards, Item7_QuaternionNormalisedAndProjected) {
   Ekf ekf;
   test::MotionOptions o;
@@ -491,7 +513,8 @@ TEST(EkfSafeguards, Item7_QuaternionNormalisedAndProjected) {
   const auto motion = test::make_motion(o);
   for (size_t k = 0; k < motion.size(); ++k) {
     const auto& s = motion[k];
-    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    ekf.step(k ? 1e-3f : 0.0f, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(),
+             s.at_rest);
     DOUBLES_EQUAL(1.0, ekf.x().segment<4>(0).norm(), 1e-6);
   }
   const Vec4<float> q = ekf.x().segment<4>(0);
@@ -507,7 +530,8 @@ TEST(EkfAlignment, TiltFromGravityHeadingZero) {
   std::uniform_real_distribution<double> u(-1.2, 1.2);
   for (int trial = 0; trial < 20; ++trial) {
     const Vec4<double> q_true = quat_from_euler_zyx<double>(0.0, u(rng), 2.0 * u(rng));
-    const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, kStandardGravity_mps2);
+    const Vec3<double> f =
+        rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, kStandardGravity_mps2);
     Ekf ekf;
     ekf.align_from_rest(f.cast<float>());
     DOUBLES_EQUAL(0.0, attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), q_true), 1e-3);
@@ -520,7 +544,8 @@ TEST(EkfAlignment, TiltFromGravityHeadingZero) {
 TEST(EkfAlignment, StaticRunKeepsAttitudeAndPosition) {
   // At rest, tilted, with zero-velocity fusion: nothing drifts.
   const Vec4<double> q_true = quat_from_euler_zyx<double>(0.0, 0.3, -0.5);
-  const Vec3<double> f = rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, kStandardGravity_mps2);
+  const Vec3<double> f =
+      rotation_global_to_sensor<double>(q_true) * Vec3<double>(0, 0, kStandardGravity_mps2);
   Ekf ekf;
   ekf.align_from_rest(f.cast<float>());
   for (int k = 0; k < 20000; ++k) ekf.step(1e-3f, f.cast<float>(), Vec3<float>::Zero(), true);

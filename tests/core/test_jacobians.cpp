@@ -55,12 +55,14 @@ SV identity_state() {
   return x;
 }
 
-
 void check_transition_jacobian(const SV& x, double dt, double tol,
                                const ProcessNoise& noise = ProcessNoise()) {
   const Eigen::MatrixXd J = model::J_f_x<double>(x, dt, ModelVariant::kCorrected, noise);
   const Eigen::MatrixXd Jn = numeric_jacobian(
-      [dt, &noise](const SV& s) { return Eigen::VectorXd(model::transition<double>(s, dt, noise)); }, x);
+      [dt, &noise](const SV& s) {
+        return Eigen::VectorXd(model::transition<double>(s, dt, noise));
+      },
+      x);
   const double err = max_abs_diff(J, Jn);
   if (err > tol) {
     FAIL(("J_f_x differs from finite differences by " + std::to_string(err) + " at |w| = " +
@@ -72,7 +74,8 @@ void check_transition_jacobian(const SV& x, double dt, double tol,
 void check_accel_jacobian(const SV& x, double tol) {
   const Eigen::MatrixXd J = model::J_haccel_x<double>(x, kStandardGravity_mps2);
   const Eigen::MatrixXd Jn = numeric_jacobian(
-      [](const SV& s) { return Eigen::VectorXd(model::h_accel<double>(s, kStandardGravity_mps2)); }, x);
+      [](const SV& s) { return Eigen::VectorXd(model::h_accel<double>(s, kStandardGravity_mps2)); },
+      x);
   DOUBLES_EQUAL(0.0, max_abs_diff(J, Jn), tol);
 }
 
@@ -123,10 +126,12 @@ TEST(Jacobians, TransitionWithMeanRevertingAcceleration) {
       DOUBLES_EQUAL(std::exp(-dt / 0.3), decay, 1e-15);
       check_transition_jacobian(x, dt, 1e-8, n);
       const SV xn = model::transition<double>(x, dt, n);
-      for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(decay * x(kAccel.offset + i), xn(kAccel.offset + i), 1e-15);
+      for (int i = 0; i < 3; ++i)
+        DOUBLES_EQUAL(decay * x(kAccel.offset + i), xn(kAccel.offset + i), 1e-15);
     }
   }
-  DOUBLES_EQUAL(1.0, model::accel_decay<double>(ProcessNoise(), 0.01), 0.0);  // default: random walk
+  DOUBLES_EQUAL(1.0, model::accel_decay<double>(ProcessNoise(), 0.01),
+                0.0);  // default: random walk
 }
 
 TEST(Jacobians, VelocityNoiseIsTheExactDiscretisationOfWhiteNoiseOnV) {
@@ -140,7 +145,8 @@ TEST(Jacobians, VelocityNoiseIsTheExactDiscretisationOfWhiteNoiseOnV) {
   on.vel_walk_mps_per_sqrts = 0.7;
   const double q = 0.49;
   auto block = [&](double dt) {
-    const model::StateMat<double> d = model::process_noise<double>(x, dt, on) - model::process_noise<double>(x, dt, off);
+    const model::StateMat<double> d =
+        model::process_noise<double>(x, dt, on) - model::process_noise<double>(x, dt, off);
     Eigen::Matrix2d b;
     b << d(kVel.offset, kVel.offset), d(kVel.offset, kPos.offset), d(kPos.offset, kVel.offset),
         d(kPos.offset, kPos.offset);
@@ -157,7 +163,8 @@ TEST(Jacobians, VelocityNoiseIsTheExactDiscretisationOfWhiteNoiseOnV) {
     Eigen::Matrix2d phi;
     phi << 1, 0, dt / 2, 1;
     const Eigen::Matrix2d composed = phi * half * phi.transpose() + half;
-    CHECK_TEXT((composed - full).cwiseAbs().maxCoeff() <= 1e-12 * full.cwiseAbs().maxCoeff(), "composition");
+    CHECK_TEXT((composed - full).cwiseAbs().maxCoeff() <= 1e-12 * full.cwiseAbs().maxCoeff(),
+               "composition");
     // brute force: N steps of v += w (var q h), p += h v (the new v: p then carries the walk)
     const int N = 20000;
     const double h = dt / N;
@@ -168,17 +175,23 @@ TEST(Jacobians, VelocityNoiseIsTheExactDiscretisationOfWhiteNoiseOnV) {
       P(0, 0) += q * h;
       P = step * P * step.transpose();
     }
-    CHECK_TEXT((P - full).cwiseAbs().maxCoeff() <= 1e-3 * full.cwiseAbs().maxCoeff(), "random-walk limit");
+    CHECK_TEXT((P - full).cwiseAbs().maxCoeff() <= 1e-3 * full.cwiseAbs().maxCoeff(),
+               "random-walk limit");
   }
-  DOUBLES_EQUAL(0.0, (model::process_noise<double>(x, 0.01, off) -
-                      model::process_noise<double>(x, 0.01, ProcessNoise())).cwiseAbs().maxCoeff(), 0.0);
+  DOUBLES_EQUAL(0.0,
+                (model::process_noise<double>(x, 0.01, off) -
+                 model::process_noise<double>(x, 0.01, ProcessNoise()))
+                    .cwiseAbs()
+                    .maxCoeff(),
+                0.0);
 }
 
 TEST(Jacobians, TransitionSeriesBranchMatchesClosedForm) {
   // The series of (t cos t - sin t) / t^3 used below t = 0.5 equals the closed form there
   // (in double the closed form is still accurate at these t).
   for (double t : {0.1, 0.3, 0.4999999}) {
-    DOUBLES_EQUAL((t * std::cos(t) - std::sin(t)) / (t * t * t), model::dsinc_kernel<double>(t), 1e-11);
+    DOUBLES_EQUAL((t * std::cos(t) - std::sin(t)) / (t * t * t), model::dsinc_kernel<double>(t),
+                  1e-11);
   }
 }
 
@@ -186,7 +199,8 @@ TEST(Jacobians, AccelerometerAtIdentityAndRandomStates) {
   check_accel_jacobian(identity_state(), 1e-7);
   std::mt19937 rng(4);
   for (int trial = 0; trial < 20; ++trial) check_accel_jacobian(random_state(rng, 1.0), 1e-7);
-  // with a non-unit q: R_q is quadratic in q, the Jacobian must follow (docs/filter.md#correction-7)
+  // with a non-unit q: R_q is quadratic in q, the Jacobian must follow
+  // (docs/filter.md#correction-7)
   SV x = random_state(rng, 1.0);
   x.segment<4>(kQuat.offset) *= 1.3;
   check_accel_jacobian(x, 1e-6);
@@ -196,8 +210,8 @@ TEST(Jacobians, GyroscopeAndZeroVelocity) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 5; ++trial) {
     const SV x = random_state(rng, 2.0);
-    const Eigen::MatrixXd Jr = numeric_jacobian(
-        [](const SV& s) { return Eigen::VectorXd(model::h_rate<double>(s)); }, x);
+    const Eigen::MatrixXd Jr =
+        numeric_jacobian([](const SV& s) { return Eigen::VectorXd(model::h_rate<double>(s)); }, x);
     DOUBLES_EQUAL(0.0, max_abs_diff(model::J_hrate_x<double>(), Jr), 1e-9);
     const Eigen::MatrixXd Jz = numeric_jacobian(
         [](const SV& s) { return Eigen::VectorXd(model::h_zero_velocity<double>(s)); }, x);
@@ -206,7 +220,8 @@ TEST(Jacobians, GyroscopeAndZeroVelocity) {
 }
 
 TEST(Jacobians, FloatPropagationMatchesDoubleNearZeroRate) {
-  // the closed form cancels in float near |w| = 0 (docs/filter.md#correction-2): the series keeps F12 exact
+  // the closed form cancels in float near |w| = 0 (docs/filter.md#correction-2): the series keeps
+  // F12 exact
   std::mt19937 rng(6);
   for (double w : {0.0, 1e-8, 1e-4, 1e-2, 1.0, 20.0}) {
     const SV x = random_state(rng, w);
@@ -220,7 +235,8 @@ TEST(Jacobians, FloatPropagationMatchesDoubleNearZeroRate) {
   }
 }
 
-// ---- one test per correction of docs/filter.md#corrections-to-the-seed (model properties; filter behaviour is in test_ekf.cpp) ----
+// ---- one test per correction of docs/filter.md#corrections-to-the-seed (model properties; filter
+// behaviour is in test_ekf.cpp) ----
 
 TEST_GROUP(SeedCorrections){};
 
@@ -256,7 +272,8 @@ TEST(SeedCorrections, Correction2_LimitsAtZeroRate) {
 TEST(SeedCorrections, Correction3_F21HalfDtSquared) {
   const double dt = 0.02;
   const auto F = model::J_f_x<double>(identity_state(), dt);
-  for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(0.5 * dt * dt, F(kPos.offset + i, kAccel.offset + i), 1e-15);
+  for (int i = 0; i < 3; ++i)
+    DOUBLES_EQUAL(0.5 * dt * dt, F(kPos.offset + i, kAccel.offset + i), 1e-15);
 }
 
 // Item 4: H13 = diag(R_q(q)(g_vec + a_g)), gravity only on z; one update from P0 at rest
@@ -265,8 +282,8 @@ TEST(SeedCorrections, Correction4_H13UsesGravityOnZOnly) {
   SV x = identity_state();
   x.segment<3>(kAccel.offset) = Vec3<double>(0.4, -0.2, 0.3);
   const auto H = model::J_haccel_x<double>(x, kStandardGravity_mps2);
-  const Vec3<double> expected =
-      rotation_global_to_sensor<double>(x.segment<4>(kQuat.offset)) * Vec3<double>(0.4, -0.2, 0.3 + kStandardGravity_mps2);
+  const Vec3<double> expected = rotation_global_to_sensor<double>(x.segment<4>(kQuat.offset)) *
+                                Vec3<double>(0.4, -0.2, 0.3 + kStandardGravity_mps2);
   for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(expected(i), H(i, kScaleAccel.offset + i), 1e-12);
   // at rest, identity attitude: the s_x, s_y columns are zero
   const auto H0 = model::J_haccel_x<double>(identity_state(), kStandardGravity_mps2);
@@ -278,9 +295,9 @@ TEST(SeedCorrections, Correction4_H13UsesGravityOnZOnly) {
 // Item 5: R has 12 rows: 3 accelerometer, 3 gyroscope, 6 pseudo-measurement.
 TEST(SeedCorrections, Correction5_MeasurementStackHasTwelveRows) {
   const SV x = identity_state();
-  const int rows = static_cast<int>(model::h_accel<double>(x, kStandardGravity_mps2).size() +
-                                    model::h_rate<double>(x).size() +
-                                    model::h_zero_velocity<double>(x).size());
+  const int rows =
+      static_cast<int>(model::h_accel<double>(x, kStandardGravity_mps2).size() +
+                       model::h_rate<double>(x).size() + model::h_zero_velocity<double>(x).size());
   LONGS_EQUAL(12, rows);
   const MeasurementNoise n;
   DOUBLES_EQUAL(0.045, n.accel_xy_mps2, 0);
@@ -307,7 +324,11 @@ TEST(SeedCorrections, Correction7_QuaternionNormTradesWithScale) {
   const double lambda = 1.2;
   y.segment<4>(kQuat.offset) *= lambda;
   y.segment<3>(kScaleAccel.offset) /= lambda * lambda;
-  DOUBLES_EQUAL(0.0, (model::h_accel<double>(x, kStandardGravity_mps2) - model::h_accel<double>(y, kStandardGravity_mps2)).norm(), 1e-12);
+  DOUBLES_EQUAL(0.0,
+                (model::h_accel<double>(x, kStandardGravity_mps2) -
+                 model::h_accel<double>(y, kStandardGravity_mps2))
+                    .norm(),
+                1e-12);
 }
 
 // Item 8: Q carries the q-w cross term (dt/2) sigma_w^2 Xi(q) and stays PSD of rank 3 on [q, w].
@@ -330,9 +351,11 @@ TEST(SeedCorrections, Correction8_ProcessNoiseCrossTerm) {
   LONGS_EQUAL(3, rank);
   // switched off, the block is zero
   n.quat_rate_cross_term = false;
-  const double cross_off = model::process_noise<double>(x, dt, n).block<4, 3>(0, kRate.offset).norm();
+  const double cross_off =
+      model::process_noise<double>(x, dt, n).block<4, 3>(0, kRate.offset).norm();
   DOUBLES_EQUAL(0.0, cross_off, 0.0);
   // Q_a = sigma_a^2 G G^T: seed's block with dt^4/4 on the position diagonal
-  DOUBLES_EQUAL(n.accel_walk_mps2_per_sqrts * n.accel_walk_mps2_per_sqrts * dt * dt * dt * dt * dt / 4,
-                Q(kPos.offset, kPos.offset), 1e-18);
+  DOUBLES_EQUAL(
+      n.accel_walk_mps2_per_sqrts * n.accel_walk_mps2_per_sqrts * dt * dt * dt * dt * dt / 4,
+      Q(kPos.offset, kPos.offset), 1e-18);
 }

@@ -1,6 +1,6 @@
 // The seed's printed Jacobians (ModelVariant::kOriginalDerivation) against central finite
-// differences: they must differ exactly where docs/filter.md#corrections-to-the-seed says (items 1, 3,
-// 4) and nowhere else, while the corrected ones still match. Then the float Ekf in that variant
+// differences: they must differ exactly where docs/filter.md#corrections-to-the-seed says (items 1,
+// 3, 4) and nowhere else, while the corrected ones still match. Then the float Ekf in that variant
 // against the double reference, and the seed's item-4 symptom on one update from P0.
 
 #include <cmath>
@@ -72,7 +72,8 @@ void check_error_pattern(const Eigen::MatrixXd& J, const Eigen::MatrixXd& J_fd, 
       if (should_differ && err > tol) ++wrong_as_expected;
       if (!should_differ && err > tol) {
         FAIL((std::string(what) + ": entry (" + std::to_string(i) + ", " + std::to_string(j) +
-              ") differs from finite differences by " + std::to_string(err) + " but docs/filter.md#corrections-to-the-seed lists no error there")
+              ") differs from finite differences by " + std::to_string(err) +
+              " but docs/filter.md#corrections-to-the-seed lists no error there")
                  .c_str());
       }
     }
@@ -101,10 +102,13 @@ TEST(OriginalDerivation, PrintedTransitionJacobianWrongOnlyInF12AndF21) {
     const Eigen::MatrixXd J_printed = model::J_f_x<double>(x, dt, kPrinted);
     const Eigen::MatrixXd J_ours = model::J_f_x<double>(x, dt);
     DOUBLES_EQUAL(0.0, (J_ours - J_fd).cwiseAbs().maxCoeff(), 1e-8);
-    check_error_pattern(J_printed, J_fd, 1e-8, [](int i, int j) {
-      return in_block(i, j, kQuat, kRate) ||
-             (in_block(i, j, kPos, kAccel) && i - kPos.offset == j - kAccel.offset);
-    }, "F printed");
+    check_error_pattern(
+        J_printed, J_fd, 1e-8,
+        [](int i, int j) {
+          return in_block(i, j, kQuat, kRate) ||
+                 (in_block(i, j, kPos, kAccel) && i - kPos.offset == j - kAccel.offset);
+        },
+        "F printed");
     // Item 3: dt^2 instead of dt^2/2, a factor 2 exactly against the corrected F (which matches
     // the finite differences above); against those within their rounding: a step of 1e-6 in
     // a_g moves p by 5e-11, resolved against |p| ~ 1 to a few 1e-6 relative.
@@ -125,10 +129,12 @@ TEST(OriginalDerivation, PrintedF12RelativeErrorGrowsWithRateTimesDt) {
     const Eigen::MatrixXd J_fd = numeric_jacobian(
         [dt](const SV& s) { return Eigen::VectorXd(model::transition<double>(s, dt)); }, x);
     const Eigen::MatrixXd fd_f12 = J_fd.block(kQuat.offset, kRate.offset, 4, 3);
-    const Eigen::MatrixXd printed = model::J_f_x<double>(x, dt, kPrinted).block(kQuat.offset, kRate.offset, 4, 3);
+    const Eigen::MatrixXd printed =
+        model::J_f_x<double>(x, dt, kPrinted).block(kQuat.offset, kRate.offset, 4, 3);
     const double per_wdt = (printed - fd_f12).norm() / fd_f12.norm() / (w * dt);
-    const std::string msg = "|w| = " + std::to_string(w) + " rad/s: printed F12 relative error / (|w| dt) = " +
-                            std::to_string(per_wdt);
+    const std::string msg =
+        "|w| = " + std::to_string(w) +
+        " rad/s: printed F12 relative error / (|w| dt) = " + std::to_string(per_wdt);
     UT_PRINT(msg.c_str());
     CHECK_TEXT(per_wdt > 0.27 && per_wdt < 0.31, msg.c_str());
   }
@@ -136,7 +142,8 @@ TEST(OriginalDerivation, PrintedF12RelativeErrorGrowsWithRateTimesDt) {
   const Vec4<double> q = Vec4<double>(0.3, -0.5, 0.7, 0.1).normalized();
   const auto p = model::propagate_quat<double>(q, Vec3<double>::Zero(), 0.01, kPrinted);
   DOUBLES_EQUAL(0.0, (p.J_q_w - 0.005 * quat_xi(q)).norm(), 1e-15);
-  CHECK(model::propagate_quat<double>(q, Vec3<double>(1e-9, 0, 0), 0.01, kPrinted).J_q_w.allFinite());
+  CHECK(
+      model::propagate_quat<double>(q, Vec3<double>(1e-9, 0, 0), 0.01, kPrinted).J_q_w.allFinite());
 }
 
 // Item 4: the printed H11 and H13 use (alpha, beta, gamma) with gravity on every axis; they
@@ -147,28 +154,43 @@ TEST(OriginalDerivation, PrintedAccelerometerJacobianWrongOnlyInH11AndH13) {
   for (int trial = 0; trial < 5; ++trial) {
     const SV x = random_state(rng, 1.0);
     const Eigen::MatrixXd J_fd = numeric_jacobian(
-        [](const SV& s) { return Eigen::VectorXd(model::h_accel<double>(s, kStandardGravity_mps2)); }, x);
-    DOUBLES_EQUAL(0.0, (model::J_haccel_x<double>(x, kStandardGravity_mps2) - J_fd).cwiseAbs().maxCoeff(), 1e-7);
+        [](const SV& s) {
+          return Eigen::VectorXd(model::h_accel<double>(s, kStandardGravity_mps2));
+        },
+        x);
+    DOUBLES_EQUAL(
+        0.0, (model::J_haccel_x<double>(x, kStandardGravity_mps2) - J_fd).cwiseAbs().maxCoeff(),
+        1e-7);
     const Eigen::MatrixXd J_printed = model::J_haccel_x<double>(x, kStandardGravity_mps2, kPrinted);
-    check_error_pattern(J_printed, J_fd, 1e-7, [](int i, int j) {
-      return j < kQuat.end() || (j >= kScaleAccel.offset && j - kScaleAccel.offset == i);
-    }, "H1 printed");
+    check_error_pattern(
+        J_printed, J_fd, 1e-7,
+        [](int i, int j) {
+          return j < kQuat.end() || (j >= kScaleAccel.offset && j - kScaleAccel.offset == i);
+        },
+        "H1 printed");
     // independent expectation: finite differences of the printed (alpha, beta, gamma) expression
     const Vec3<double> a = x.segment<3>(kAccel.offset);
     const Vec3<double> s = x.segment<3>(kScaleAccel.offset);
     const Vec3<double> u_printed = a - kStandardGravity_mps2 * Vec3<double>::Ones();
     const Eigen::MatrixXd J_expr = numeric_jacobian(
         [&](const SV& y) {
-          return Eigen::VectorXd(s.cwiseProduct(rotation_global_to_sensor<double>(y.segment<4>(kQuat.offset)) * u_printed));
-        }, x);
-    DOUBLES_EQUAL(0.0, (J_printed.leftCols<4>() - J_expr.leftCols<4>()).cwiseAbs().maxCoeff(), 1e-7);
-    const Vec3<double> diag_h13 = rotation_global_to_sensor<double>(x.segment<4>(kQuat.offset)) * u_printed;
-    for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(diag_h13(i), J_printed(i, kScaleAccel.offset + i), 1e-12);
+          return Eigen::VectorXd(s.cwiseProduct(
+              rotation_global_to_sensor<double>(y.segment<4>(kQuat.offset)) * u_printed));
+        },
+        x);
+    DOUBLES_EQUAL(0.0, (J_printed.leftCols<4>() - J_expr.leftCols<4>()).cwiseAbs().maxCoeff(),
+                  1e-7);
+    const Vec3<double> diag_h13 =
+        rotation_global_to_sensor<double>(x.segment<4>(kQuat.offset)) * u_printed;
+    for (int i = 0; i < 3; ++i)
+      DOUBLES_EQUAL(diag_h13(i), J_printed(i, kScaleAccel.offset + i), 1e-12);
   }
   // at rest, +z up: the truth is dh/ds = (0, 0, +g); the printed form has -g on every axis, so
   // it moves the unobservable s_x, s_y and moves s_z with the wrong sign
-  const Eigen::MatrixXd H = model::J_haccel_x<double>(identity_state(), kStandardGravity_mps2, kPrinted);
-  for (int i = 0; i < 3; ++i) DOUBLES_EQUAL(-kStandardGravity_mps2, H(i, kScaleAccel.offset + i), 1e-12);
+  const Eigen::MatrixXd H =
+      model::J_haccel_x<double>(identity_state(), kStandardGravity_mps2, kPrinted);
+  for (int i = 0; i < 3; ++i)
+    DOUBLES_EQUAL(-kStandardGravity_mps2, H(i, kScaleAccel.offset + i), 1e-12);
 }
 
 // Item 4 in the float filter: one update from the seed's P0 at rest, +z up, with a true
@@ -184,10 +206,11 @@ TEST(OriginalDerivation, OneUpdateFromP0MovesScalesAsTheCorrectionsSay) {
   printed.fuse_imu(reading, Vec3<float>::Zero());
   const Vec3<float> ds_ours = ours.x().segment<3>(kScaleAccel.offset) - Vec3<float>::Ones();
   const Vec3<float> ds_printed = printed.x().segment<3>(kScaleAccel.offset) - Vec3<float>::Ones();
-  const std::string msg = "s_a - 1 after one update: corrected (" + std::to_string(ds_ours(0)) + ", " +
-                          std::to_string(ds_ours(1)) + ", " + std::to_string(ds_ours(2)) + "), printed (" +
-                          std::to_string(ds_printed(0)) + ", " + std::to_string(ds_printed(1)) + ", " +
-                          std::to_string(ds_printed(2)) + ")";
+  const std::string msg = "s_a - 1 after one update: corrected (" + std::to_string(ds_ours(0)) +
+                          ", " + std::to_string(ds_ours(1)) + ", " + std::to_string(ds_ours(2)) +
+                          "), printed (" + std::to_string(ds_printed(0)) + ", " +
+                          std::to_string(ds_printed(1)) + ", " + std::to_string(ds_printed(2)) +
+                          ")";
   UT_PRINT(msg.c_str());
   DOUBLES_EQUAL(0.0, ds_ours(0), 0.0);
   DOUBLES_EQUAL(0.0, ds_ours(1), 0.0);
@@ -224,8 +247,9 @@ TEST(OriginalDerivation, FloatFilterMatchesReferenceInPrintedVariant) {
   DOUBLES_EQUAL(0.0, float_error, 1e-5 * ref.P().cwiseAbs().maxCoeff());
   // control: the variant changes P by far more than float and double differ
   const double variant_change = (ref_corrected.P() - ref.P()).cwiseAbs().maxCoeff();
-  UT_PRINT(("predict: printed vs corrected max |dP| " + std::to_string(variant_change) + ", float vs double " +
-            std::to_string(float_error)).c_str());
+  UT_PRINT(("predict: printed vs corrected max |dP| " + std::to_string(variant_change) +
+            ", float vs double " + std::to_string(float_error))
+               .c_str());
   CHECK(variant_change > 10.0 * float_error);
   // from the predicted state, one accelerometer + gyroscope update
   ekf.set_state(ref.x().cast<float>(), ref.P().cast<float>());
@@ -239,7 +263,8 @@ TEST(OriginalDerivation, FloatFilterMatchesReferenceInPrintedVariant) {
   CHECK(dx_d.norm() > 1e-3);
   DOUBLES_EQUAL(0.0, (dx_f - dx_d).norm() / dx_d.norm(), 1e-3);
   CHECK((ref_corrected.x() - ref.x()).norm() > 1e-2 * dx_d.norm());
-  DOUBLES_EQUAL(0.0, (ekf.P().cast<double>() - ref.P()).cwiseAbs().maxCoeff(), 1e-4 * ref.P().cwiseAbs().maxCoeff());
+  DOUBLES_EQUAL(0.0, (ekf.P().cast<double>() - ref.P()).cwiseAbs().maxCoeff(),
+                1e-4 * ref.P().cwiseAbs().maxCoeff());
 }
 
 TEST(OriginalDerivation, NoHeapAllocationInPrintedVariant) {

@@ -29,7 +29,8 @@ RestDetectorParams params() {
 // A sample whose statistic is exactly t: accelerometer reads g along z, rate only about x.
 bool feed(RestDetector& d, double t, const RestDetectorParams& p) {
   const float rate = static_cast<float>(std::sqrt(t) * p.sigma_rate_radps);
-  return d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2)), Vec3<float>(rate, 0.0f, 0.0f), kDt);
+  return d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2)),
+                  Vec3<float>(rate, 0.0f, 0.0f), kDt);
 }
 
 }  // namespace
@@ -41,7 +42,8 @@ TEST(RestDetector, StatisticIsTheShoeFormula) {
   RestDetectorParams p = params();
   RestDetector d(p);
   for (int k = 0; k < 5; ++k)
-    d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2 + 0.02)), Vec3<float>(0.003f, 0.0f, 0.0f), kDt);
+    d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2 + 0.02)),
+             Vec3<float>(0.003f, 0.0f, 0.0f), kDt);
   DOUBLES_EQUAL(4.0 + 9.0, d.statistic(), 1e-3);
 }
 
@@ -67,7 +69,8 @@ TEST(RestDetector, AdaptiveThresholdIsFactorTimesTheRollingMinimum) {
     t.push_back(stat(rng));
     feed(d, t.back(), p);
     double m = t.back();
-    for (int j = std::max(0, k - 36); j <= k; ++j) m = std::min(m, static_cast<double>(static_cast<float>(t[j])));
+    for (int j = std::max(0, k - 36); j <= k; ++j)
+      m = std::min(m, static_cast<double>(static_cast<float>(t[j])));
     const double want = std::max(p.threshold, p.adaptive_factor * m);
     DOUBLES_EQUAL(want, d.threshold(), 1e-4 * want);
   }

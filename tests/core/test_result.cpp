@@ -47,7 +47,8 @@ TEST(Result, ResultCarriesAValueOrTheFailure) {
   const jt::Result<int> bad = cause;
   CHECK_FALSE(bad.ok());
   LONGS_EQUAL(0x12, bad.actual);  // the cause survives the conversion
-  STRCMP_EQUAL("WHO_AM_I of /dev/x reads 0x12, expected 0x47 (ICM-42688-P): check wiring, chip "
-               "select and the 'chip' setting; 0x12 is the WHO_AM_I of the ICM-20602",
-               bad.message().c_str());
+  STRCMP_EQUAL(
+      "WHO_AM_I of /dev/x reads 0x12, expected 0x47 (ICM-42688-P): check wiring, chip "
+      "select and the 'chip' setting; 0x12 is the WHO_AM_I of the ICM-20602",
+      bad.message().c_str());
 }

@@ -188,15 +188,15 @@ void first_segment_pinned(Run& r) {
 TEST(Segmenter, AHoleMovesTheStartPastIt) {
   Run r(30, 10);
   first_segment_pinned(r);
-  r.steps(true, 25);                   // 66..90: from 85 on, the slots are 45's: holes
+  r.steps(true, 25);  // 66..90: from 85 on, the slots are 45's: holes
   r.ring.note_done();
   CHECK_TRUE(r.ring.has_hole());
   UNSIGNED_LONGS_EQUAL(90, r.ring.hole_last());
-  r.steps(true, 2);    // 91, 92
+  r.steps(true, 2);  // 91, 92
   // 93..100: the margin would reach 88, inside the hole. (A hole's slot keeps the pinned
   // entry's older time, so the margin's time test stops there as well as the hole test.)
   r.steps(false, 8);
-  r.steps(true, 10);   // 101..: closes at 106
+  r.steps(true, 10);  // 101..: closes at 106
   LONGS_EQUAL(2, static_cast<long>(r.segments.size()));
   check_segment(r.segments[1], 1, 91, 106, false);
   LONGS_EQUAL(0, static_cast<long>(r.events.size()));

@@ -87,9 +87,10 @@ std::vector<Eigen::VectorXd> reference_smooth(const HistoryRing& ring, std::uint
     const Eigen::MatrixXd M = d.asDiagonal() * Pp * d.asDiagonal();
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::VectorXd inv = svd.singularValues();
-    for (int i = 0; i < inv.size(); ++i) inv(i) = inv(i) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(i) : 0.0;
-    const Eigen::MatrixXd C = Pe * Fe.transpose() * d.asDiagonal() * svd.matrixV() * inv.asDiagonal() *
-                              svd.matrixU().transpose() * d.asDiagonal();
+    for (int i = 0; i < inv.size(); ++i)
+      inv(i) = inv(i) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(i) : 0.0;
+    const Eigen::MatrixXd C = Pe * Fe.transpose() * d.asDiagonal() * svd.matrixV() *
+                              inv.asDiagonal() * svd.matrixU().transpose() * d.asDiagonal();
     Vec4<double> qs = xs.segment<4>(0);
     const Vec4<double> qp = xp.segment<4>(0);
     if (qs.dot(qp) < 0) qs = -qs;
@@ -99,7 +100,8 @@ std::vector<Eigen::VectorXd> reference_smooth(const HistoryRing& ring, std::uint
     const Eigen::VectorXd corr = C * delta;
     Eigen::VectorXd xn = x;
     // additive small-angle form here (the smoother composes quaternions): equal to first order
-    xn.segment<4>(0) = (x.segment<4>(0) + 0.5 * quat_xi<double>(x.segment<4>(0)) * corr.head(3)).normalized();
+    xn.segment<4>(0) =
+        (x.segment<4>(0) + 0.5 * quat_xi<double>(x.segment<4>(0)) * corr.head(3)).normalized();
     xn.tail(kSize - 4) += corr.tail(kSize - 4);
     xs = xn;
     Ps = Pe + C * (Ps - Pp) * C.transpose();
@@ -147,35 +149,38 @@ TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
   // (0.5 m/s/sqrt(s), with the mean-reverting a_g as configs/broad.toml combines them)
   const double cases[][2] = {{0.0, 0.0}, {0.5, 0.0}, {0.5, 0.5}};
   for (const auto& c : cases) {
-  const double tau_s = c[0];
-  Forward f;
-  run_forward(f, 6.0, tau_s, c[1]);  // rest, movement, rest
-  const std::uint64_t first = 1500, last = 4800;  // spans a movement with rests both sides
-  std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
-  RtsSmoother smoother(f.params);
-  const SmootherStats stats = smoother.smooth(f.ring, first, last, [&](const SmoothedSample& s) {
-    got[static_cast<size_t>(s.index - first)] = s;
-  });
-  LONGS_EQUAL(last - first, stats.steps);
-  const auto ref = reference_smooth(f.ring, first, last, f.params);
-  double worst_pos = 0, worst_att = 0;
-  for (size_t i = 0; i < got.size(); ++i) {
-    const Eigen::VectorXd x = got[i].x.cast<double>();
-    worst_pos = std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
-    worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
-    CHECK(got[i].var.minCoeff() >= -1e-6f);
-  }
-  const std::string msg = "tau " + std::to_string(tau_s) + " s, velocity noise " + std::to_string(c[1]) +
-                          ": smoother vs double reference: position " +
-                          std::to_string(worst_pos * 1e3) + " mm, attitude " + std::to_string(worst_att / kDegToRad) +
-                          " deg, singular pivots " + std::to_string(stats.singular_directions);
-  UT_PRINT(msg.c_str());
-  CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
-  CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
-  // the history does hold hard zero-velocity updates (v variance near R = 1e-8)
-  Ekf::StateMat P;
-  unpack_upper(f.ring.at(4500).P_packed, P);
-  CHECK(P(kVel.offset, kVel.offset) < 1e-7f);
+    const double tau_s = c[0];
+    Forward f;
+    run_forward(f, 6.0, tau_s, c[1]);               // rest, movement, rest
+    const std::uint64_t first = 1500, last = 4800;  // spans a movement with rests both sides
+    std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
+    RtsSmoother smoother(f.params);
+    const SmootherStats stats = smoother.smooth(f.ring, first, last, [&](const SmoothedSample& s) {
+      got[static_cast<size_t>(s.index - first)] = s;
+    });
+    LONGS_EQUAL(last - first, stats.steps);
+    const auto ref = reference_smooth(f.ring, first, last, f.params);
+    double worst_pos = 0, worst_att = 0;
+    for (size_t i = 0; i < got.size(); ++i) {
+      const Eigen::VectorXd x = got[i].x.cast<double>();
+      worst_pos =
+          std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+      worst_att =
+          std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+      CHECK(got[i].var.minCoeff() >= -1e-6f);
+    }
+    const std::string msg = "tau " + std::to_string(tau_s) + " s, velocity noise " +
+                            std::to_string(c[1]) + ": smoother vs double reference: position " +
+                            std::to_string(worst_pos * 1e3) + " mm, attitude " +
+                            std::to_string(worst_att / kDegToRad) + " deg, singular pivots " +
+                            std::to_string(stats.singular_directions);
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
+    CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
+    // the history does hold hard zero-velocity updates (v variance near R = 1e-8)
+    Ekf::StateMat P;
+    unpack_upper(f.ring.at(4500).P_packed, P);
+    CHECK(P(kVel.offset, kVel.offset) < 1e-7f);
   }
 }
 
@@ -202,7 +207,8 @@ TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
   for (size_t k = 0; k < motion.size(); ++k) {
     const auto& m = motion[k];
     const float dt = k ? 1e-3f : 0.0f;
-    const unsigned status = ekf.step(dt, m.accel_meas_mps2.cast<float>(), m.rate_meas_radps.cast<float>(), m.at_rest);
+    const unsigned status =
+        ekf.step(dt, m.accel_meas_mps2.cast<float>(), m.rate_meas_radps.cast<float>(), m.at_rest);
     ring.push(static_cast<std::int64_t>(k) * 1000000, dt, ekf.x(), ekf.P(), status);
     if ((status & kStatusVelocityReset) && reset_k == 0) reset_k = k;
   }
@@ -210,23 +216,30 @@ TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
   const std::uint64_t first = 1500, last = 4800;
   std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
   RtsSmoother smoother(params);
-  smoother.smooth(ring, first, last, [&](const SmoothedSample& s) { got[static_cast<size_t>(s.index - first)] = s; });
+  smoother.smooth(ring, first, last,
+                  [&](const SmoothedSample& s) { got[static_cast<size_t>(s.index - first)] = s; });
   const auto ref = reference_smooth(ring, first, last, params);
   double worst_pos = 0, worst_att = 0, worst_vel = 0;
   for (size_t i = 0; i < got.size(); ++i) {
     const Eigen::VectorXd x = got[i].x.cast<double>();
-    worst_pos = std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
-    worst_vel = std::max(worst_vel, (x.segment<3>(kVel.offset) - ref[i].segment<3>(kVel.offset)).norm());
-    worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+    worst_pos =
+        std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+    worst_vel =
+        std::max(worst_vel, (x.segment<3>(kVel.offset) - ref[i].segment<3>(kVel.offset)).norm());
+    worst_att =
+        std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
   }
   const HistoryEntry& before = ring.at(reset_k - 1);
-  const Vec3<double> v_filt(before.x[kVel.offset], before.x[kVel.offset + 1], before.x[kVel.offset + 2]);
-  const Vec3<double> v_smooth = got[static_cast<size_t>(reset_k - 1 - first)].x.segment<3>(kVel.offset).cast<double>();
+  const Vec3<double> v_filt(before.x[kVel.offset], before.x[kVel.offset + 1],
+                            before.x[kVel.offset + 2]);
+  const Vec3<double> v_smooth =
+      got[static_cast<size_t>(reset_k - 1 - first)].x.segment<3>(kVel.offset).cast<double>();
   const std::string msg = "reset at step " + std::to_string(reset_k) + ", |v| filtered before it " +
-                          std::to_string(v_filt.norm()) + " m/s, smoothed " + std::to_string(v_smooth.norm()) +
-                          " m/s; vs double reference: position " + std::to_string(worst_pos * 1e3) + " mm, velocity " +
-                          std::to_string(worst_vel * 1e3) + " mm/s, attitude " + std::to_string(worst_att / kDegToRad) +
-                          " deg";
+                          std::to_string(v_filt.norm()) + " m/s, smoothed " +
+                          std::to_string(v_smooth.norm()) + " m/s; vs double reference: position " +
+                          std::to_string(worst_pos * 1e3) + " mm, velocity " +
+                          std::to_string(worst_vel * 1e3) + " mm/s, attitude " +
+                          std::to_string(worst_att / kDegToRad) + " deg";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(v_filt.norm() > 0.1, msg.c_str());
   CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
@@ -245,9 +258,12 @@ TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
   double moved_m = 0;
   smoother.smooth(unflagged, first, last, [&](const SmoothedSample& s) {
     const size_t i = static_cast<size_t>(s.index - first);
-    moved_m = std::max(moved_m, (s.x.segment<3>(kPos.offset).cast<double>() - ref[i].segment<3>(kPos.offset)).norm());
+    moved_m = std::max(
+        moved_m,
+        (s.x.segment<3>(kPos.offset).cast<double>() - ref[i].segment<3>(kPos.offset)).norm());
   });
-  const std::string msg2 = "without the flag: position differs from the reference by " + std::to_string(moved_m * 1e3) + " mm";
+  const std::string msg2 = "without the flag: position differs from the reference by " +
+                           std::to_string(moved_m * 1e3) + " mm";
   UT_PRINT(msg2.c_str());
   CHECK_TEXT(moved_m > 0.1, msg2.c_str());
 }
@@ -267,8 +283,10 @@ TEST(Smoother, ReducesPositionErrorOfTheForwardFilter) {
     fwd2 += (pf - truth.pos_global_m).squaredNorm();
     DOUBLES_EQUAL(1.0, s.x.segment<4>(0).norm(), 1e-5);
   });
-  const std::string msg = "position RMS forward " + std::to_string(std::sqrt(fwd2 / static_cast<double>(last + 1)) * 1e3) +
-                          " mm, smoothed " + std::to_string(std::sqrt(smo2 / static_cast<double>(last + 1)) * 1e3) + " mm";
+  const std::string msg =
+      "position RMS forward " +
+      std::to_string(std::sqrt(fwd2 / static_cast<double>(last + 1)) * 1e3) + " mm, smoothed " +
+      std::to_string(std::sqrt(smo2 / static_cast<double>(last + 1)) * 1e3) + " mm";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(smo2 < fwd2, msg.c_str());
 }
@@ -308,7 +326,8 @@ TEST(Smoother, StructuredProductsEqualDenseOnes) {
         const model::StateVec<double> xp = model::transition<double>(x, dt, noise);
         CHECK_TEXT(rel_diff(pr.x_pred, xp) < 1e-15, "x_pred");
         const Eigen::MatrixXd Tp = tangent_T(xp);
-        const Eigen::MatrixXd Fe = Tp * model::J_f_x<double>(x, dt, ModelVariant::kCorrected, noise) * Bk;
+        const Eigen::MatrixXd Fe =
+            Tp * model::J_f_x<double>(x, dt, ModelVariant::kCorrected, noise) * Bk;
         const Eigen::MatrixXd PFt_dense = Pe_dense * Fe.transpose();
         const Eigen::MatrixXd Pp_dense =
             Fe * PFt_dense + Tp * model::process_noise<double>(x, dt, noise) * Tp.transpose();
@@ -354,8 +373,10 @@ TEST(Smoother, RankDeficientPredictionMatchesPseudoInverse) {
   double worst_pos = 0, worst_att = 0;
   for (size_t i = 0; i < got.size(); ++i) {
     const Eigen::VectorXd x = got[i].x.cast<double>();
-    worst_pos = std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
-    worst_att = std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+    worst_pos =
+        std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+    worst_att =
+        std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
     CHECK(got[i].var.minCoeff() >= -1e-6f);
     for (int k = 0; k < 3; ++k) {  // no gain: the gyro bias stays the filtered one
       CHECK(ring.at(first + i).x[kBiasRate.offset + k] == got[i].x(kBiasRate.offset + k));

@@ -1,7 +1,7 @@
 // Test rigs: a register-level emulator fed one sample per emulated output period, its INT
 // output driving an EmulatedDataReady, and the real chip source on top. Sample k carries k in
-// accel x (k LSB at +-16 g, 2048 LSB/g per docs/hal.md#register-facts), so a test can tell exactly which
-// samples arrived and which were lost. Create rigs inside a TEST body (leak check per test).
+// accel x (k LSB at +-16 g, 2048 LSB/g per docs/hal.md#register-facts), so a test can tell exactly
+// which samples arrived and which were lost. Create rigs inside a TEST body (leak check per test).
 #pragma once
 
 #include <cmath>
@@ -19,7 +19,9 @@
 
 namespace jt::hal::test {
 
-inline double index_accel_mps2(std::int64_t k) { return static_cast<double>(k) * kStandardGravity_mps2 / 2048.0; }
+inline double index_accel_mps2(std::int64_t k) {
+  return static_cast<double>(k) * kStandardGravity_mps2 / 2048.0;
+}
 inline std::int64_t sample_index(const ImuSample& s) {
   return std::lround(static_cast<double>(s.accel_sensor_mps2[0]) * 2048.0 / kStandardGravity_mps2);
 }
@@ -28,7 +30,7 @@ inline std::int64_t sample_index(const ImuSample& s) {
 template <class E, class S>
 struct Rig {
   E emu;
-  std::int64_t next = 0;          ///< index of the next sample the chip takes
+  std::int64_t next = 0;  ///< index of the next sample the chip takes
   std::int64_t period_ns = 1000000;
   sim::EmulatedDataReady dr;
   FakeDelay delay;
@@ -37,7 +39,8 @@ struct Rig {
 
   Rig(E emulator, std::uint16_t edges_per_wait, const DeviceConfig& c)
       : emu(std::move(emulator)),
-        dr(emu.faults(), [this](std::int64_t& t) { return tick(t); }, edges_per_wait),
+        dr(
+            emu.faults(), [this](std::int64_t& t) { return tick(t); }, edges_per_wait),
         config(c) {
     period_ns = 1000000000LL / config.odr_hz;
     src.emplace(emu, dr, delay, config);

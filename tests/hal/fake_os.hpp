@@ -37,10 +37,10 @@ struct SetupCall {
 class FakeOs final : public Os {
  public:
   // Script
-  int open_errno = 0;                   ///< open fails with this errno when non-zero
-  int fail_ioctl_index = -1;            ///< 0-based ioctl call that fails
+  int open_errno = 0;         ///< open fails with this errno when non-zero
+  int fail_ioctl_index = -1;  ///< 0-based ioctl call that fails
   int fail_errno = EIO;
-  std::vector<std::uint8_t> rx_bytes;   ///< consumed in order by rx_buf / I2C_M_RD buffers
+  std::vector<std::uint8_t> rx_bytes;  ///< consumed in order by rx_buf / I2C_M_RD buffers
 
   // Record
   std::string opened_path;
@@ -106,7 +106,8 @@ class FakeOs final : public Os {
       m.xfers.push_back(x);
       std::vector<std::uint8_t> tx;
       if (x.tx_buf != 0) {
-        const auto* p = reinterpret_cast<const std::uint8_t*>(static_cast<std::uintptr_t>(x.tx_buf));
+        const auto* p =
+            reinterpret_cast<const std::uint8_t*>(static_cast<std::uintptr_t>(x.tx_buf));
         tx.assign(p, p + x.len);
       }
       m.tx.push_back(tx);

@@ -1,5 +1,5 @@
-// What every HAL test needs: the units of docs/hal.md#register-facts, a Delay that costs no time, and a
-// Status as text for CHECK_TEXT messages.
+// What every HAL test needs: the units of docs/hal.md#register-facts, a Delay that costs no time,
+// and a Status as text for CHECK_TEXT messages.
 #pragma once
 
 #include <cstdint>
@@ -9,7 +9,6 @@
 #include "jumptrack/hal/status.hpp"
 
 namespace jt::hal::test {
-
 
 /// The driver's waits (resets, start-up) add up here instead of sleeping.
 class FakeDelay final : public Delay {

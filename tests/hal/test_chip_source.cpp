@@ -37,7 +37,8 @@ TEST_GROUP(HalIcm42688Source){};
 TEST(HalIcm42688Source, EveryTickArrivesAtItsTimeInWatermarkBatches) {
   std::unique_ptr<IcmRig> rig(make_icm_rig());
   CHECK_TRUE(rig->src->start().ok());
-  LONGS_EQUAL(0x04, rig->emu.reg(0x65));  // INT_SOURCE0: FIFO threshold to INT1 (docs/hal.md#register-facts)
+  LONGS_EQUAL(0x04, rig->emu.reg(
+                        0x65));  // INT_SOURCE0: FIFO threshold to INT1 (docs/hal.md#register-facts)
   LONGS_EQUAL(0x03, rig->emu.reg(0x14));  // INT_CONFIG: push-pull, active high for rising
   STRCMP_EQUAL("ICM-42688-P on /dev/spidev0.0", rig->src->name());
   DOUBLES_EQUAL(1000.0, rig->src->nominal_rate_hz(), 1e-9);

@@ -218,8 +218,9 @@ TEST(HalGpiodDataReady, WaitErrorAndUnopenedLine) {
   CHECK_TRUE(dr.open().ok());
   api.wait_errno = EINTR;
   const Status s = dr.wait(10, t, timed_out);
-  STRCMP_EQUAL("waiting for an edge on line 24 of gpiochip0 failed: Interrupted system call (errno 4)",
-               message(s).c_str());
+  STRCMP_EQUAL(
+      "waiting for an edge on line 24 of gpiochip0 failed: Interrupted system call (errno 4)",
+      message(s).c_str());
 }
 
 TEST_GROUP(HalTimerDataReady){};

@@ -1,7 +1,7 @@
 // The ICM-42688-P driver against the host_sim register-level emulator: probe, reset,
-// configure (register values), FIFO parse and scale factors against docs/hal.md#register-facts (2048 LSB/g
-// at +-16 g, 16.384 LSB/dps at +-2000 dps, doubling per range step), temperature, back-dated
-// timestamps, overflow / bad header / invalid-sample detection, injected faults.
+// configure (register values), FIFO parse and scale factors against docs/hal.md#register-facts
+// (2048 LSB/g at +-16 g, 16.384 LSB/dps at +-2000 dps, doubling per range step), temperature,
+// back-dated timestamps, overflow / bad header / invalid-sample detection, injected faults.
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -35,7 +35,8 @@ void next_packet_raw(Icm42688Emulator& emu, std::int16_t raw[6], std::uint8_t& h
   CHECK_TRUE(emu.read(0x30, p, 16).ok());
   header = p[0];
   for (int i = 0; i < 6; ++i) {
-    raw[i] = static_cast<std::int16_t>(static_cast<std::uint16_t>((p[1 + 2 * i] << 8) | p[2 + 2 * i]));
+    raw[i] =
+        static_cast<std::int16_t>(static_cast<std::uint16_t>((p[1 + 2 * i] << 8) | p[2 + 2 * i]));
   }
 }
 }  // namespace
@@ -114,7 +115,7 @@ TEST(HalIcm42688Config, ResetWaitsAndClearsAsyncReset) {
   const int before = emu.resets();
   CHECK_TRUE(chip.reset().ok());
   LONGS_EQUAL(before + 1, emu.resets());
-  CHECK_TRUE(d.total_us >= 1000);       // docs/hal.md#register-facts: wait 1 ms
+  CHECK_TRUE(d.total_us >= 1000);           // docs/hal.md#register-facts: wait 1 ms
   LONGS_EQUAL(0x00, emu.reg(0x64) & 0x10);  // INT_CONFIG1 ASYNC_RESET cleared
 }
 
@@ -213,20 +214,22 @@ TEST_GROUP(HalIcm42688Fifo) {
 
 TEST(HalIcm42688Fifo, PacketFormatAndScaleAtLargestRanges) {
   start();
-  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 100.0 * jt::kPi / 180.0, 0.0, -2000.0 * jt::kPi / 180.0);
+  push(*emu, 0.0, 0.0, jt::kStandardGravity_mps2, 100.0 * jt::kPi / 180.0, 0.0,
+       -2000.0 * jt::kPi / 180.0);
   std::int16_t raw[6];
   std::uint8_t h = 0;
   next_packet_raw(*emu, raw, h);
   LONGS_EQUAL(0x68, h);
   LONGS_EQUAL(0, raw[0]);
-  LONGS_EQUAL(2048, raw[2]);      // 1 g at +-16 g
-  LONGS_EQUAL(1638, raw[3]);      // 100 dps * 16.384 = 1638.4
-  LONGS_EQUAL(-32767, raw[5]);    // -2000 dps clamps: -32768 is the invalid marker
+  LONGS_EQUAL(2048, raw[2]);    // 1 g at +-16 g
+  LONGS_EQUAL(1638, raw[3]);    // 100 dps * 16.384 = 1638.4
+  LONGS_EQUAL(-32767, raw[5]);  // -2000 dps clamps: -32768 is the invalid marker
 }
 
 TEST(HalIcm42688Fifo, ConvertsToSiWithUpReadingPlusG) {
   start();
-  push(*emu, 0.5 * jt::kStandardGravity_mps2, -0.25 * jt::kStandardGravity_mps2, jt::kStandardGravity_mps2, 100.0 * jt::kPi / 180.0, -10.0 * jt::kPi / 180.0, 0.0, 35.0);
+  push(*emu, 0.5 * jt::kStandardGravity_mps2, -0.25 * jt::kStandardGravity_mps2,
+       jt::kStandardGravity_mps2, 100.0 * jt::kPi / 180.0, -10.0 * jt::kPi / 180.0, 0.0, 35.0);
   ImuSample out[4];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(5000000, out, 4, st).ok());
@@ -236,7 +239,8 @@ TEST(HalIcm42688Fifo, ConvertsToSiWithUpReadingPlusG) {
   const double lsb_mps2 = jt::kStandardGravity_mps2 / 2048.0;
   DOUBLES_EQUAL(0.5 * jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[0], lsb_mps2);
   DOUBLES_EQUAL(-0.25 * jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[1], lsb_mps2);
-  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-5);  // 2048 counts exactly
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2],
+                1e-5);  // 2048 counts exactly
   const double lsb_radps = jt::kPi / 180.0 / 16.384;
   DOUBLES_EQUAL(100.0 * jt::kPi / 180.0, out[0].rate_sensor_radps[0], lsb_radps);
   DOUBLES_EQUAL(1638.0 * lsb_radps, out[0].rate_sensor_radps[0], 1e-6);
@@ -294,7 +298,8 @@ TEST(HalIcm42688Fifo, SmallOutputArrayLeavesTheRestInTheFifo) {
 
 TEST(HalIcm42688Fifo, SaturationFlags) {
   start();
-  push(*emu, 20.0 * jt::kStandardGravity_mps2, 0.0, -20.0 * jt::kStandardGravity_mps2, 0.0, 3000.0 * jt::kPi / 180.0, 0.0);
+  push(*emu, 20.0 * jt::kStandardGravity_mps2, 0.0, -20.0 * jt::kStandardGravity_mps2, 0.0,
+       3000.0 * jt::kPi / 180.0, 0.0);
   ImuSample out[1];
   FifoReadStatus st;
   CHECK_TRUE(chip->read_fifo(0, out, 1, st).ok());

@@ -1,7 +1,7 @@
 // The MPU-6050 driver against the host_sim emulator: probe (WHO_AM_I 0x68), reset, configure
-// registers, FIFO parse and scale factors against docs/hal.md#register-facts (16384 LSB/g at +-2 g down to
-// 2048 at +-16 g; 131 LSB/dps at +-250 dps down to 16.4 at +-2000 dps), overflow, faults; and
-// the probe over the real i2c-dev bus through the fake OS seam.
+// registers, FIFO parse and scale factors against docs/hal.md#register-facts (16384 LSB/g at +-2 g
+// down to 2048 at +-16 g; 131 LSB/dps at +-250 dps down to 16.4 at +-2000 dps), overflow, faults;
+// and the probe over the real i2c-dev bus through the fake OS seam.
 #include <cerrno>
 #include <cmath>
 #include <cstdint>

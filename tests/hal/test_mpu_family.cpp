@@ -21,9 +21,9 @@
 #include <CppUTest/TestHarness.h>
 
 using namespace jt::hal;
+using jt::hal::test::FakeDelay;
 using jt::hal::test::FakeOs;
 using jt::hal::test::message;
-using jt::hal::test::FakeDelay;
 
 namespace {
 SpiConfig spi_1mhz() {
@@ -113,11 +113,12 @@ TEST(HalMpuFamily, Mpu6500FifoReadOverSpiExactTransfers) {
   check_spi_read(os.spi[2], 0x74, 24);  // FIFO_R_W, two 12-byte packets
   check_spi_read(os.spi[3], 0x41, 2);   // TEMP_OUT
   LONGS_EQUAL(2, st.samples);
-  // Default configuration: +-16 g = 2048 LSB/g, +-2000 dps = 16.4 LSB/dps (docs/hal.md#register-facts)
+  // Default configuration: +-16 g = 2048 LSB/g, +-2000 dps = 16.4 LSB/dps
+  // (docs/hal.md#register-facts)
   DOUBLES_EQUAL(jt::kStandardGravity_mps2, out[0].accel_sensor_mps2[2], 1e-4);
   DOUBLES_EQUAL(131.0 / 16.4 * jt::kPi / 180.0, out[1].rate_sensor_radps[2], 1e-6);
   DOUBLES_EQUAL(21.0, out[0].temperature_c, 1e-5);  // raw 0: raw / 333.87 + 21 (MPU-6500)
-  LONGS_EQUAL(5000000, out[0].time_ns);              // back-dated 5 ms (200 Hz default)
+  LONGS_EQUAL(5000000, out[0].time_ns);             // back-dated 5 ms (200 Hz default)
 }
 
 TEST(HalMpuFamily, Icm20602HasFourteenBytePacketsWithTemperature) {

@@ -17,7 +17,6 @@
 
 namespace jt::sim::test {
 
-
 inline SimResult run_ok(const SimOptions& options) {
   Result<SimResult> r = simulate(options);
   CHECK_TEXT(r.ok(), r.message().c_str());

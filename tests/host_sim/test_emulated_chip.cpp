@@ -1,9 +1,9 @@
 // sim --through-chip: EmulatedChipSource (simulation -> register-level emulator -> real driver
 // and chip source) matches the direct simulation within quantisation. Bounds, per axis and
 // sample, at the default +-16 g / +-2000 dps:
-//   chip LSB: accel 1/2048 g = 4.788e-3 m/s^2 for both chips (docs/hal.md#register-facts); gyro 1/16.384 dps
-//   (ICM-42688-P) or 1/16.4 dps (MPU-6050) = 1.0653e-3 / 1.0642e-3 rad/s;
-//   simulator LSB (docs/simulator.md): full scale / 2^15 = 1/2048 g and 1/16.384 dps.
+//   chip LSB: accel 1/2048 g = 4.788e-3 m/s^2 for both chips (docs/hal.md#register-facts); gyro
+//   1/16.384 dps (ICM-42688-P) or 1/16.4 dps (MPU-6050) = 1.0653e-3 / 1.0642e-3 rad/s; simulator
+//   LSB (docs/simulator.md): full scale / 2^15 = 1/2048 g and 1/16.384 dps.
 // Through-chip vs the unrounded feed: <= 0.5 chip LSB. Through-chip vs the direct (rounded)
 // simulation: <= 0.5 chip LSB + 0.5 simulator LSB. Times must be identical and nothing lost.
 #include <cmath>
@@ -81,8 +81,10 @@ void check_matches(jt::hal::ChipKind chip, const char* motion, double chip_gyro_
     LONGS_EQUAL(direct.truth[i].time_ns, c.time_ns);
     LONGS_EQUAL(0, c.flags & jt::kFlagGapBefore);
     for (int k = 0; k < 3; ++k) {
-      const double da = std::fabs(static_cast<double>(c.accel_sensor_mps2[k]) - d.accel_sensor_mps2[k]);
-      const double dw = std::fabs(static_cast<double>(c.rate_sensor_radps[k]) - d.rate_sensor_radps[k]);
+      const double da =
+          std::fabs(static_cast<double>(c.accel_sensor_mps2[k]) - d.accel_sensor_mps2[k]);
+      const double dw =
+          std::fabs(static_cast<double>(c.rate_sensor_radps[k]) - d.rate_sensor_radps[k]);
       worst_accel = std::fmax(worst_accel, da);
       worst_gyro = std::fmax(worst_gyro, dw);
       CHECK(da <= 0.5 * chip_accel_lsb + 0.5 * sim_accel_lsb + eps);
@@ -137,11 +139,13 @@ TEST(SimThroughChip, UnsupportedChipOrRateIsAnError) {
   eo.device.chip = jt::hal::ChipKind::kMpu9250;
   auto r = EmulatedChipSource::create(eo);
   CHECK_FALSE(r.ok());
-  STRCMP_EQUAL("emulated chip 'mpu9250' is not available: use icm42688 or mpu6050", r.message().c_str());
+  STRCMP_EQUAL("emulated chip 'mpu9250' is not available: use icm42688 or mpu6050",
+               r.message().c_str());
   eo.device.chip = jt::hal::ChipKind::kIcm42688;
   eo.device.odr_hz = 333;
   r = EmulatedChipSource::create(eo);
   CHECK_FALSE(r.ok());
-  STRCMP_EQUAL("ICM-42688-P on /dev/spidev0.0 is not supported: odr_hz must be 100, 200, 500, 1000 or 2000",
-               r.message().c_str());
+  STRCMP_EQUAL(
+      "ICM-42688-P on /dev/spidev0.0 is not supported: odr_hz must be 100, 200, 500, 1000 or 2000",
+      r.message().c_str());
 }

@@ -16,7 +16,6 @@ using namespace jt::sim::test;
 
 namespace {
 
-
 struct Stats {
   double mean[6] = {0, 0, 0, 0, 0, 0};
   double sd[6] = {0, 0, 0, 0, 0, 0};
@@ -79,7 +78,8 @@ TEST(SimErrorModel, Mpu6050WhiteNoiseHasTheSeedSigmas) {
   const SimResult r = run_ok(o);
   LONGS_EQUAL(100000, r.imu.size());
   const Stats s = stats(r.imu);
-  const double expected[6] = {0.045, 0.045, 0.07, 0.055 * jt::kDegToRad, 0.055 * jt::kDegToRad, 0.055 * jt::kDegToRad};
+  const double expected[6] = {
+      0.045, 0.045, 0.07, 0.055 * jt::kDegToRad, 0.055 * jt::kDegToRad, 0.055 * jt::kDegToRad};
   for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(expected[i], s.sd[i], 0.05 * expected[i]);
 }
 
@@ -128,7 +128,8 @@ TEST(SimErrorModel, StaticMeansAreScaleTimesGravityPlusBias) {
     for (int i = 0; i < 3; ++i) {
       // Standard error of the mean: sigma / sqrt(20000) <= 5e-4 m/s^2.
       DOUBLES_EQUAL(e.scale_accel[i] * p.f[i] + e.bias_accel_mps2[i], s.mean[i], 2.5e-3);
-      DOUBLES_EQUAL(e.bias_rate_radps[i], s.mean[3 + i], 5 * 0.055 * jt::kDegToRad / std::sqrt(20000.0));
+      DOUBLES_EQUAL(e.bias_rate_radps[i], s.mean[3 + i],
+                    5 * 0.055 * jt::kDegToRad / std::sqrt(20000.0));
     }
   }
 }
@@ -144,7 +145,8 @@ TEST(SimErrorModel, MisalignmentMixesTheAxesSymmetrically) {
   const SimResult r = run_ok(o);
   const Stats s = stats(r.imu);
   const Vec4d q = Vec4d(0.9, 0.3, -0.2, 0.25).normalized();
-  const Vec3d f = jt::rotation_sensor_to_global(q).transpose() * Vec3d(0, 0, jt::kStandardGravity_mps2);
+  const Vec3d f =
+      jt::rotation_sensor_to_global(q).transpose() * Vec3d(0, 0, jt::kStandardGravity_mps2);
   Eigen::Matrix3d m;
   m << 1.0, 0.0075, -0.015,  //
       0.0075, 1.0, 0.01,     //
@@ -232,14 +234,16 @@ TEST(SimSampling, SaturationFlagsExactlyWhereTheTrueReadingIsOutOfRange) {
   o.imu.noise_scale = 0.0;      // the reading is then the true reading
   o.imu.errors = given_errors();
   const SimResult r = run_ok(o);
-  const double lsb_a = 2.0 * jt::kStandardGravity_mps2 / 32768.0, lsb_w = 60.0 * jt::kDegToRad / 32768.0;
+  const double lsb_a = 2.0 * jt::kStandardGravity_mps2 / 32768.0,
+               lsb_w = 60.0 * jt::kDegToRad / 32768.0;
   DOUBLES_EQUAL(lsb_a, r.accel_lsb_mps2, 1e-18);
   DOUBLES_EQUAL(lsb_w, r.gyro_lsb_radps, 1e-18);
   const jt::SensorErrors e = given_errors();
   int saturated_a = 0, saturated_w = 0;
   for (std::size_t k = 0; k < r.imu.size(); ++k) {
     const auto& t = r.truth[k];
-    const Vec3d f = jt::rotation_sensor_to_global(quat(t)).transpose() * (acc(t) + Vec3d(0, 0, jt::kStandardGravity_mps2));
+    const Vec3d f = jt::rotation_sensor_to_global(quat(t)).transpose() *
+                    (acc(t) + Vec3d(0, 0, jt::kStandardGravity_mps2));
     for (int i = 0; i < 3; ++i) {
       const double true_a = e.scale_accel[i] * f(i) + e.bias_accel_mps2[i];
       const double true_w = e.scale_rate[i] * t.rate_sensor_radps[i] + e.bias_rate_radps[i];
@@ -273,7 +277,8 @@ TEST(SimSampling, ReadingsAreMultiplesOfTheLsb) {
   o.sensor = "icm42688";
   o.rate_hz = 250.0;
   const SimResult r = run_ok(o);
-  const double lsb_a = 16.0 * jt::kStandardGravity_mps2 / 32768.0, lsb_w = 2000.0 * jt::kDegToRad / 32768.0;
+  const double lsb_a = 16.0 * jt::kStandardGravity_mps2 / 32768.0,
+               lsb_w = 2000.0 * jt::kDegToRad / 32768.0;
   DOUBLES_EQUAL(lsb_a, r.accel_lsb_mps2, 1e-18);
   DOUBLES_EQUAL(lsb_w, r.gyro_lsb_radps, 1e-18);
   for (const auto& x : r.imu) {

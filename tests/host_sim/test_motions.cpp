@@ -15,8 +15,7 @@
 using namespace jt::sim;
 using namespace jt::sim::test;
 
-namespace {
-}
+namespace {}
 
 TEST_GROUP(SimCube){};
 
@@ -128,8 +127,8 @@ TEST(SimJump, ApexHeightsAndExactBallisticFlight) {
     }
     DOUBLES_EQUAL(0.3, apex, 1e-3);
     // Flight time of a 0.3 m jump: 2 sqrt(2 h / g) = 0.4947 s.
-    DOUBLES_EQUAL(2.0 * std::sqrt(2.0 * 0.3 / jt::kStandardGravity_mps2), static_cast<double>(last - first + 1) * 1e-3,
-                  2e-3);
+    DOUBLES_EQUAL(2.0 * std::sqrt(2.0 * 0.3 / jt::kStandardGravity_mps2),
+                  static_cast<double>(last - first + 1) * 1e-3, 2e-3);
   }
   for (double h : r.jump_heights_m) DOUBLES_EQUAL(0.3, h, 1e-9);
 }
@@ -149,7 +148,8 @@ TEST(SimJump, TakeoffVelocityAndAccelerationReachMinusGContinuously) {
     const MotionState land_after = m.value()->evaluate(j.touchdown_s + 1e-7);
     CHECK(land_before.accel_global_mps2(2) == -jt::kStandardGravity_mps2);
     DOUBLES_EQUAL(-jt::kStandardGravity_mps2, land_after.accel_global_mps2(2), 1e-2);
-    DOUBLES_EQUAL(-std::sqrt(2.0 * jt::kStandardGravity_mps2 * 0.3), land_after.vel_global_mps(2), 1e-5);
+    DOUBLES_EQUAL(-std::sqrt(2.0 * jt::kStandardGravity_mps2 * 0.3), land_after.vel_global_mps(2),
+                  1e-5);
     DOUBLES_EQUAL(0.3, m.value()->evaluate(j.apex_s).pos_global_m(2), 1e-12);
   }
 }
@@ -206,7 +206,8 @@ TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
   const SimResult r = run_ok(o);
   const auto& tr = r.truth;
   const auto flights = runs(tr.size(), [&](std::size_t i) {
-    return std::abs(tr[i].accel_global_mps2[2] + jt::kStandardGravity_mps2) < 1e-12 && tr[i].pos_global_m[2] > 0.05;
+    return std::abs(tr[i].accel_global_mps2[2] + jt::kStandardGravity_mps2) < 1e-12 &&
+           tr[i].pos_global_m[2] > 0.05;
   });
   LONGS_EQUAL(4, flights.size());
   for (std::size_t k = 0; k < flights.size(); ++k) {

@@ -127,7 +127,8 @@ TEST(SimApi, ProfilesAndTheEffectiveConfiguration) {
   o.rate_hz = 500.0;
   const SimResult r = run_ok(o);
   STRCMP_EQUAL("ICM-42688-P", r.profile.model.c_str());
-  DOUBLES_EQUAL(70e-6 * jt::kStandardGravity_mps2 * std::sqrt(250.0), r.imu_config.accel_noise_sigma_mps2[0], 1e-15);
+  DOUBLES_EQUAL(70e-6 * jt::kStandardGravity_mps2 * std::sqrt(250.0),
+                r.imu_config.accel_noise_sigma_mps2[0], 1e-15);
   DOUBLES_EQUAL(16.0 * jt::kStandardGravity_mps2, r.imu_config.accel_full_scale_mps2, 1e-12);
   DOUBLES_EQUAL(2000.0 * jt::kDegToRad, r.imu_config.gyro_full_scale_radps, 1e-12);
   DOUBLES_EQUAL(jt::kStandardGravity_mps2, r.gravity_mps2, 0.0);

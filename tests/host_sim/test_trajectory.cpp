@@ -20,7 +20,6 @@ using namespace jt::sim;
 
 namespace {
 
-
 std::unique_ptr<Motion> must(Result<std::unique_ptr<Motion>> r) {
   CHECK_TEXT(r.ok(), r.message().c_str());
   return std::move(r.value());
@@ -161,7 +160,9 @@ TEST(SimTrajectory, HermiteQuinticMeetsItsEndConditions) {
 TEST(SimTrajectory, HermiteReproducesAParabolaAndConstantJerkIsExact) {
   const double T = 0.5, z0 = 0.1, v0 = 2.0;
   const PolySegment s =
-      PolySegment::hermite(0.0, T, z0, v0, -jt::kStandardGravity_mps2, z0 + v0 * T - 0.5 * jt::kStandardGravity_mps2 * T * T, v0 - jt::kStandardGravity_mps2 * T, -jt::kStandardGravity_mps2);
+      PolySegment::hermite(0.0, T, z0, v0, -jt::kStandardGravity_mps2,
+                           z0 + v0 * T - 0.5 * jt::kStandardGravity_mps2 * T * T,
+                           v0 - jt::kStandardGravity_mps2 * T, -jt::kStandardGravity_mps2);
   for (int k = 3; k < 6; ++k) DOUBLES_EQUAL(0.0, s.c[k], 1e-9);
   const PolySegment f = PolySegment::constant_jerk(0.0, T, z0, v0, -jt::kStandardGravity_mps2, 0.0);
   for (double tau = 0.0; tau <= T; tau += 0.01) {

@@ -15,9 +15,9 @@
 #include "jumptrack/recording/status.hpp"
 
 /// Checks a Status (or Result) and shows its message when it failed.
-#define CHECK_OK(expr)                     \
-  do {                                     \
-    const ::jt::rec::Status s_ = (expr);   \
+#define CHECK_OK(expr)                         \
+  do {                                         \
+    const ::jt::rec::Status s_ = (expr);       \
     CHECK_TEXT(s_.ok(), s_.message().c_str()); \
   } while (0)
 

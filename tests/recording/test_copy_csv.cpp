@@ -86,7 +86,8 @@ TEST(RecordingCopy, CopiesMetaImuTruthButNotEstimates) {
   auto truth = r.read_truth();
   CHECK_OK(truth);
   LONGS_EQUAL(kTruthRows, truth.value().size());
-  CHECK_TRUE(same(truth.value()[8].accel_global_mps2[0], test::truth_sample(8).accel_global_mps2[0]));
+  CHECK_TRUE(
+      same(truth.value()[8].accel_global_mps2[0], test::truth_sample(8).accel_global_mps2[0]));
   CHECK_TRUE(truth.value()[77].pos_global_m[2] == test::truth_sample(77).pos_global_m[2]);
 
   auto est = r.read_estimates();

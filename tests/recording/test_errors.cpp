@@ -187,12 +187,13 @@ TEST(RecordingErrors, UnsupportedFormatVersion) {
   RecordingReader r;
   auto s = r.open(path);
   CHECK_FALSE(s.ok());
-  STRCMP_CONTAINS((path +
-                   " has recording format_version 99, but this build supports "
-                   "format_version " +
-                   std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion))
-                      .c_str(),
-                  s.message().c_str());
+  STRCMP_CONTAINS(
+      (path +
+       " has recording format_version 99, but this build supports "
+       "format_version " +
+       std::to_string(kOldestReadableFormatVersion) + ".." + std::to_string(kFormatVersion))
+          .c_str(),
+      s.message().c_str());
   STRCMP_CONTAINS("newer jumptrack", s.message().c_str());
 
   run_sql(path, "UPDATE meta SET value = 'one' WHERE key = 'format_version';");
@@ -255,15 +256,14 @@ TEST(RecordingErrors, WriterReportsAMissingDirectory) {
   STRCMP_CONTAINS("directory exists", s.message().c_str());
 }
 
-TEST_GROUP(RecordingFormatVersion1) {
-  test::TempDir dir;
-};
+TEST_GROUP(RecordingFormatVersion1) { test::TempDir dir; };
 
 TEST(RecordingFormatVersion1, OlderFileWithoutSegmentTableIsReadAndCopied) {
   // A format_version 1 file as the previous build wrote it: no segment table.
   const std::string old_path = dir.file("v1.db");
   make_recording(old_path);
-  run_sql(old_path, "DROP TABLE segment; UPDATE meta SET value = '1' WHERE key = 'format_version';");
+  run_sql(old_path,
+          "DROP TABLE segment; UPDATE meta SET value = '1' WHERE key = 'format_version';");
   RecordingReader r;
   CHECK_OK(r.open(old_path));
   LONGS_EQUAL(1, r.format_version());
@@ -301,7 +301,9 @@ TEST(RecordingFormatVersion1, OlderFileWithoutSegmentTableIsReadAndCopied) {
 TEST(RecordingFormatVersion1, OlderFileMissingAnotherTableIsStillDamaged) {
   const std::string old_path = dir.file("v1_damaged.db");
   make_recording(old_path);
-  run_sql(old_path, "DROP TABLE segment; DROP TABLE event; UPDATE meta SET value = '1' WHERE key = 'format_version';");
+  run_sql(old_path,
+          "DROP TABLE segment; DROP TABLE event; UPDATE meta SET value = '1' WHERE key = "
+          "'format_version';");
   RecordingReader r;
   const Status s = r.open(old_path);
   CHECK_FALSE(s.ok());

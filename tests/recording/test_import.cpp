@@ -44,26 +44,30 @@ double norm3(const float v[3]) {
 }
 
 /// Parses and expects failure; returns the message.
-std::string parse_error(ImportFormat f, const std::vector<std::string>& in, const ImportOptions& o = {}) {
+std::string parse_error(ImportFormat f, const std::vector<std::string>& in,
+                        const ImportOptions& o = {}) {
   auto r = parse_import(f, in, o);
   CHECK_FALSE_TEXT(r.ok(), "expected the import to fail");
   return r.message();
 }
 
 const char* const kPyshoeHeader =
-    "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,vicon_x_m,vicon_y_m,vicon_z_m,"
+    "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,vicon_x_m,vicon_y_"
+    "m,vicon_z_m,"
     "zv_shoe_opt,zv_ared_opt,zv_amvd_opt,zv_mbgtd_opt,zv_vicon_opt\n";
 // 2017-11-22-11-22-03.csv lines 2-3, and a line from 3.16 s where the labels disagree.
 const char* const kPyshoeRows =
     "0.0051913,-2.78189194097,0.29965848948199997,-9.35264366497,0.00396896712482,0.0123349372298,"
     "-0.00847847294062,-0.027581451797599996,0.0634275512077,0.125979013024,1,1,1,1,1\n"
-    "0.010160356,-2.8412451704299997,0.315209785689,-9.33981516306,0.00362065760419,-0.00110919959843,"
+    "0.010160356,-2.8412451704299997,0.315209785689,-9.33981516306,0.00362065760419,-0."
+    "00110919959843,"
     "0.00157288601622,-0.0276005388154,0.06342131728900001,0.126002191379,1,1,1,1,1\n"
     "3.16009423,-2.78233880796,0.157069726522,-9.44859936291,0.09773683547969998,-0.0788369774818,"
     "-0.0591747276485,-0.0281960668321,0.0640617447635,0.123970153421,0,0,1,0,1\n";
 
 const char* const kXioHeader =
-    "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y "
+    "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X "
+    "(g),Accelerometer Y "
     "(g),Accelerometer Z (g)\n";
 // short_walk.csv lines 2-5: line 4 repeats line 3 exactly (a dt = 0 quirk of the file).
 const char* const kXioRows =
@@ -73,35 +77,47 @@ const char* const kXioRows =
     "0.010042191,0.1039857,-0.8307213,-0.2930447,-0.492319,0.2425327,0.8365696\n";
 
 const char* const kBroadHeader =
-    "t_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2,movement,opt_qw,opt_qx,opt_qy,opt_qz,"
+    "t_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2,movement,opt_qw,opt_"
+    "qx,opt_qy,opt_qz,"
     "opt_px_m,opt_py_m,opt_pz_m\n";
 // Trial 09, part 1 lines 2-3 (rest, no OMC orientation) and part 2 lines 2-3 (movement).
 const char* const kBroadPart1 =
-    "0,0.002131047016685077,0.003195697860401617,-0.0031956978604016175,0.04875828800383582,0.05996021226543749,"
-    "9.783553125378162,0,nan,nan,nan,nan,0.0946408264367325,-0.5621402904337444,1.2236578674547118\n"
+    "0,0.002131047016685077,0.003195697860401617,-0.0031956978604016175,0.04875828800383582,0."
+    "05996021226543749,"
+    "9.783553125378162,0,nan,nan,nan,nan,0.0946408264367325,-0.5621402904337444,1."
+    "2236578674547118\n"
     "0.0035,0.003195697860401618,0.003195697860401617,-0.0053267448770866945,-0.014025711996164189,"
-    "-0.03617778773456252,9.821812125378163,0,nan,nan,nan,nan,0.0946408264367325,-0.5621402904337444,"
+    "-0.03617778773456252,9.821812125378163,0,nan,nan,nan,nan,0.0946408264367325,-0."
+    "5621402904337444,"
     "1.2236578674547118\n";
 const char* const kBroadPart2 =
-    "54.054,-0.2045368803704674,0.38457282870143855,-1.561725850672282,-0.7850917119961642,0.8074822122654376,"
-    "9.893425125378162,1,0.7968396401778082,-0.0011491081523990572,0.011795603057439425,0.6040746072632643,"
+    "54.054,-0.2045368803704674,0.38457282870143855,-1.561725850672282,-0.7850917119961642,0."
+    "8074822122654376,"
+    "9.893425125378162,1,0.7968396401778082,-0.0011491081523990572,0.011795603057439425,0."
+    "6040746072632643,"
     "-0.006090008881513814,-0.052222926309170595,1.5964564345477477\n"
     "54.0575,-0.14807547906845087,0.5145387714511963,-1.5947492254492668,-0.018930711996164126,"
-    "0.4052722122654374,9.807097125378162,1,0.7985330192268076,-0.0020294371087523945,0.012522557442165568,"
+    "0.4052722122654374,9.807097125378162,1,0.7985330192268076,-0.0020294371087523945,0."
+    "012522557442165568,"
     "0.6018173179168648,-0.006303304528502054,-0.05206848101936909,1.5961258949726438\n";
 
 const char* const kNcsuHeader =
-    "timestamp_ns,t_s,acc_x_g,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps,dvel_x_g_s,dvel_y_g_s,"
+    "timestamp_ns,t_s,acc_x_g,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps,dvel_x_g_s,"
+    "dvel_y_g_s,"
     "dvel_z_g_s,dtheta_x_rad,dtheta_y_rad,dtheta_z_rad\n";
 // xplus.csv lines 2-3: +x up.
 const char* const kNcsuRows =
-    "1730147660436724498,0,0.99283612,-0.03946202,0.03641900,0.00536354,0.03680181,-0.00029719,0.00099273,"
+    "1730147660436724498,0,0.99283612,-0.03946202,0.03641900,0.00536354,0.03680181,-0.00029719,0."
+    "00099273,"
     "-0.00003876,0.00003675,0.00000335,0.00003732,0.00000076\n"
-    "1730147660437723648,0.00099915,0.99228966,-0.04044139,0.03629276,0.00287682,0.03564964,-0.00393389,"
+    "1730147660437723648,0.00099915,0.99228966,-0.04044139,0.03629276,0.00287682,0.03564964,-0."
+    "00393389,"
     "0.00099254,-0.00004142,0.00003598,0.00000385,0.00003617,-0.00000265\n";
 
-const char* const kImutkHeader = "t_s,acc_x_counts,acc_y_counts,acc_z_counts,gyro_x_counts,gyro_y_counts,gyro_z_counts\n";
-const char* const kImutkRows = "0.02984,33108,33329,36429,32786,32429,32499\n0.039857,33096,33336,36437,32797,32410,32531\n";
+const char* const kImutkHeader =
+    "t_s,acc_x_counts,acc_y_counts,acc_z_counts,gyro_x_counts,gyro_y_counts,gyro_z_counts\n";
+const char* const kImutkRows =
+    "0.02984,33108,33329,36429,32786,32429,32499\n0.039857,33096,33336,36437,32797,32410,32531\n";
 
 }  // namespace
 
@@ -152,7 +168,8 @@ TEST(ImportFormats, PyshoeUnitsTimestampsTruthAndLabels) {
   CHECK_TRUE(v.value().truth[2].at_rest);  // zv_vicon_opt = 1
   STRCMP_CONTAINS("zv_vicon_opt", meta_of(v.value(), meta_key::kTruthAtRestSource).c_str());
   o.pyshoe_rest_label = "foot";
-  STRCMP_CONTAINS("unknown PyShoe rest label 'foot'", parse_error(ImportFormat::kPyshoe, {f}, o).c_str());
+  STRCMP_CONTAINS("unknown PyShoe rest label 'foot'",
+                  parse_error(ImportFormat::kPyshoe, {f}, o).c_str());
 }
 
 TEST(ImportFormats, XioConvertsDegAndGAndKeepsRepeatedTimestamps) {
@@ -172,7 +189,8 @@ TEST(ImportFormats, XioConvertsDegAndGAndKeepsRepeatedTimestamps) {
   DOUBLES_EQUAL(-0.7708032 * jt::kPi / 180.0, d.imu[0].rate_sensor_radps[1], 1e-8);
   DOUBLES_EQUAL(9.80, norm3(d.imu[0].accel_sensor_mps2), 0.05);
   STRCMP_EQUAL("true", meta_of(d, meta_key::kTruthLoopClosure).c_str());
-  STRCMP_CONTAINS("1 repeated timestamps (dt = 0), 1 of them exact copies", meta_of(d, meta_key::kImportNotes).c_str());
+  STRCMP_CONTAINS("1 repeated timestamps (dt = 0), 1 of them exact copies",
+                  meta_of(d, meta_key::kImportNotes).c_str());
   STRCMP_CONTAINS("9.81", meta_of(d, meta_key::kImportUnits).c_str());
   const ImportSummary s = summarize_import(d);
   LONGS_EQUAL(1, s.zero_dt);
@@ -215,7 +233,7 @@ TEST(ImportFormats, BroadConcatenatesPartsWithQuaternionPositionAndMovement) {
   STRCMP_EQUAL("T", meta_of(fromdir.value(), meta_key::kTrial).c_str());
 
   // Parts out of order, or missing, are refused.
-  STRCMP_CONTAINS("part 2of2 (" , parse_error(ImportFormat::kBroad, {p2, p1}).c_str());
+  STRCMP_CONTAINS("part 2of2 (", parse_error(ImportFormat::kBroad, {p2, p1}).c_str());
   STRCMP_CONTAINS("give the parts in order", parse_error(ImportFormat::kBroad, {p2, p1}).c_str());
   STRCMP_CONTAINS("has 2 parts, got 1", parse_error(ImportFormat::kBroad, {p1}).c_str());
 }
@@ -229,20 +247,23 @@ TEST(ImportFormats, CsvReadsUnitsFromTheHeaderAndIgnoresIncrements) {
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[0].time_ns == 1730147660436724498LL);  // the integer ns column, exactly
   CHECK(d.imu[1].time_ns == 1730147660437723648LL);
-  DOUBLES_EQUAL(0.99283612 * jt::kStandardGravity_mps2, d.imu[0].accel_sensor_mps2[0], 1e-5);  // +x up reads +g
+  DOUBLES_EQUAL(0.99283612 * jt::kStandardGravity_mps2, d.imu[0].accel_sensor_mps2[0],
+                1e-5);  // +x up reads +g
   DOUBLES_EQUAL(-0.00029719, d.imu[0].rate_sensor_radps[2], 1e-9);
   CHECK_FALSE(d.imu[0].has_temperature);
   const std::string notes = meta_of(d, meta_key::kImportNotes);
   STRCMP_CONTAINS("t_s ignored (redundant with timestamp_ns)", notes.c_str());
-  STRCMP_CONTAINS("ignored columns (not used by the filter): dvel_x_g_s, dvel_y_g_s", notes.c_str());
+  STRCMP_CONTAINS("ignored columns (not used by the filter): dvel_x_g_s, dvel_y_g_s",
+                  notes.c_str());
   STRCMP_CONTAINS("dtheta_z_rad", notes.c_str());
   STRCMP_CONTAINS("acc_x_g x 9.80665", meta_of(d, meta_key::kImportUnits).c_str());
   STRCMP_EQUAL("1000.9", meta_of(d, meta_key::kNominalRateHz).c_str());
 
   // Degrees per second and seconds.
   const std::string g = dir.file("dps.csv");
-  write_text(g, "t_s,accel_x_mps2,accel_y_mps2,accel_z_mps2,gyro_x_dps,gyro_y_dps,gyro_z_dps\n"
-                "0.5,0,0,9.81,180,0,-90\n0.51,0,0,9.81,0,0,0\n");
+  write_text(g,
+             "t_s,accel_x_mps2,accel_y_mps2,accel_z_mps2,gyro_x_dps,gyro_y_dps,gyro_z_dps\n"
+             "0.5,0,0,9.81,180,0,-90\n0.51,0,0,9.81,0,0,0\n");
   auto dps = parse_import(ImportFormat::kCsv, {g});
   CHECK_OK(dps);
   CHECK(dps.value().imu[0].time_ns == 500000000);
@@ -252,7 +273,8 @@ TEST(ImportFormats, CsvReadsUnitsFromTheHeaderAndIgnoresIncrements) {
 
 TEST(ImportFormats, AcceptsAByteOrderMarkCrlfAndBlankLines) {
   const std::string f = dir.file("bom.csv");
-  write_text(f, std::string("\xEF\xBB\xBF") + kImutkHeader + "0.02984,33108,33329,36429,32786,32429,32499\r\n\r\n" +
+  write_text(f, std::string("\xEF\xBB\xBF") + kImutkHeader +
+                    "0.02984,33108,33329,36429,32786,32429,32499\r\n\r\n" +
                     "0.039857,33096,33336,36437,32797,32410,32531\r\n");
   auto r = parse_import(ImportFormat::kImutk, {f});
   CHECK_OK(r);
@@ -265,8 +287,9 @@ TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
   const std::string f = dir.file("raw.csv");
   write_text(f, "time,ax,ay,az,gx,gy,gz\n0.0,0,0,2048,16,0,0\n0.01,1024,0,2048,0,0,-32\n");
   ImportOptions o;
-  o.csv_column_map = {{"time", "t_s"},      {"ax", "accel_x_g"},   {"ay", "accel_y_g"}, {"az", "accel_z_g"},
-                      {"gx", "gyro_x_dps"}, {"gy", "gyro_y_dps"}, {"gz", "gyro_z_dps"}};
+  o.csv_column_map = {{"time", "t_s"},     {"ax", "accel_x_g"},  {"ay", "accel_y_g"},
+                      {"az", "accel_z_g"}, {"gx", "gyro_x_dps"}, {"gy", "gyro_y_dps"},
+                      {"gz", "gyro_z_dps"}};
   o.csv_accel_scale = 1.0 / 2048.0;  // counts per g of a +-16 g range
   o.csv_rate_scale = 1.0 / 16.0;     // counts per deg/s
   auto r = parse_import(ImportFormat::kCsv, {f}, o);
@@ -274,7 +297,8 @@ TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
   const ImportData& d = r.value();
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[1].time_ns == 10000000);
-  DOUBLES_EQUAL(jt::kStandardGravity_mps2, d.imu[0].accel_sensor_mps2[2], 1e-5);       // 2048 counts = 1 g, z up
+  DOUBLES_EQUAL(jt::kStandardGravity_mps2, d.imu[0].accel_sensor_mps2[2],
+                1e-5);  // 2048 counts = 1 g, z up
   DOUBLES_EQUAL(0.5 * jt::kStandardGravity_mps2, d.imu[1].accel_sensor_mps2[0], 1e-5);
   DOUBLES_EQUAL(jt::kDegToRad, d.imu[0].rate_sensor_radps[0], 1e-7);  // 16 counts = 1 deg/s
   DOUBLES_EQUAL(-2.0 * jt::kDegToRad, d.imu[1].rate_sensor_radps[2], 1e-7);
@@ -286,7 +310,9 @@ TEST(ImportFormats, CsvColumnMapAndScalesReadRawCounts) {
   o.csv_column_map = {{"acc_x", "accel_x_g"}};
   auto bad = parse_import(ImportFormat::kCsv, {f}, o);
   CHECK_FALSE(bad.ok());
-  STRCMP_CONTAINS("--column acc_x=accel_x_g: the file has no column 'acc_x' (its columns: time, ax, ay", bad.message().c_str());
+  STRCMP_CONTAINS(
+      "--column acc_x=accel_x_g: the file has no column 'acc_x' (its columns: time, ax, ay",
+      bad.message().c_str());
 }
 
 TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
@@ -315,7 +341,8 @@ TEST(ImportFormats, CsvRoundTripsOurOwnExport) {
     if (x.has_temperature) CHECK(x.temperature_c == y.temperature_c);
     CHECK(x.flags == y.flags);
   }
-  STRCMP_CONTAINS("1 empty/nan IMU cells read as NaN", meta_of(b.value(), meta_key::kImportNotes).c_str());
+  STRCMP_CONTAINS("1 empty/nan IMU cells read as NaN",
+                  meta_of(b.value(), meta_key::kImportNotes).c_str());
 }
 
 TEST(ImportFormats, ImutkAppliesTheNominalScaleAndOffsets) {
@@ -327,7 +354,8 @@ TEST(ImportFormats, ImutkAppliesTheNominalScaleAndOffsets) {
   LONGS_EQUAL(2, d.imu.size());
   CHECK(d.imu[0].time_ns == 29840000);
   CHECK(d.imu[1].time_ns == 39857000);
-  DOUBLES_EQUAL((36429.0 - 32360.0) / 415.0, d.imu[0].accel_sensor_mps2[2], 1e-5);  // +z up: about +9.8
+  DOUBLES_EQUAL((36429.0 - 32360.0) / 415.0, d.imu[0].accel_sensor_mps2[2],
+                1e-5);  // +z up: about +9.8
   DOUBLES_EQUAL((33108.0 - 33123.0) / 415.0, d.imu[0].accel_sensor_mps2[0], 1e-6);
   DOUBLES_EQUAL((32429.0 - 32466.0) / 4758.0, d.imu[0].rate_sensor_radps[1], 1e-7);
   CHECK(d.truth.empty());
@@ -350,30 +378,48 @@ TEST(ImportErrors, UnknownAndMissingColumnsAndUnits) {
   h.insert(h.size() - 1, ",heel_m");
   const std::string extra = file("extra.csv", h + "1,2,3,4,5,6,7,8,9,10,1,1,1,1,1,0\n");
   const std::string m = parse_error(ImportFormat::kPyshoe, {extra});
-  STRCMP_CONTAINS((extra + ":1: column 16 'heel_m': unknown column for a pyshoe file; expected only: t_s").c_str(),
-                  m.c_str());
+  STRCMP_CONTAINS(
+      (extra + ":1: column 16 'heel_m': unknown column for a pyshoe file; expected only: t_s")
+          .c_str(),
+      m.c_str());
 
-  const std::string missing = file("missing.csv", std::string(kXioHeader).substr(0, std::string(kXioHeader).rfind(',')) +
-                                                      "\n0,1,2,3,4,5\n");
+  const std::string missing =
+      file("missing.csv", std::string(kXioHeader).substr(0, std::string(kXioHeader).rfind(',')) +
+                              "\n0,1,2,3,4,5\n");
   STRCMP_CONTAINS((missing + ":1: missing column 'Accelerometer Z (g)' for a xio file").c_str(),
                   parse_error(ImportFormat::kXio, {missing}).c_str());
 
-  const std::string unit = file("unit.csv", "t_s,acc_x_ms2,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps\n0,1,2,3,4,5,6\n");
-  STRCMP_CONTAINS((unit + ":1: column 2 'acc_x_ms2': unknown unit 'ms2' for an accelerometer column: expected mps2 or g").c_str(),
+  const std::string unit =
+      file("unit.csv",
+           "t_s,acc_x_ms2,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps\n0,1,2,3,4,5,6\n");
+  STRCMP_CONTAINS((unit + ":1: column 2 'acc_x_ms2': unknown unit 'ms2' for an accelerometer "
+                          "column: expected mps2 or g")
+                      .c_str(),
                   parse_error(ImportFormat::kCsv, {unit}).c_str());
-  const std::string gunit = file("gunit.csv", "t_s,acc_x_g,acc_y_g,acc_z_g,gyro_x_rads,gyro_y_radps,gyro_z_radps\n0,1,2,3,4,5,6\n");
+  const std::string gunit =
+      file("gunit.csv",
+           "t_s,acc_x_g,acc_y_g,acc_z_g,gyro_x_rads,gyro_y_radps,gyro_z_radps\n0,1,2,3,4,5,6\n");
   STRCMP_CONTAINS("unknown unit 'rads' for a gyroscope column: expected radps or dps",
                   parse_error(ImportFormat::kCsv, {gunit}).c_str());
-  const std::string unk = file("unk.csv", "t_s,acc_x_g,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps,baro_pa\n0,1,2,3,4,5,6,7\n");
+  const std::string unk = file("unk.csv",
+                               "t_s,acc_x_g,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps,"
+                               "baro_pa\n0,1,2,3,4,5,6,7\n");
   STRCMP_CONTAINS((unk + ":1: column 8 'baro_pa': unknown column; expected: time_ns").c_str(),
                   parse_error(ImportFormat::kCsv, {unk}).c_str());
-  const std::string notime = file("notime.csv", "acc_x_g,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps\n1,2,3,4,5,6\n");
+  const std::string notime =
+      file("notime.csv",
+           "acc_x_g,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps\n1,2,3,4,5,6\n");
   STRCMP_CONTAINS("missing time column: expected time_ns, timestamp_ns or t_s",
                   parse_error(ImportFormat::kCsv, {notime}).c_str());
-  const std::string noz = file("noz.csv", "t_s,acc_x_g,acc_y_g,gyro_x_radps,gyro_y_radps,gyro_z_radps\n1,2,3,4,5,6\n");
-  STRCMP_CONTAINS("missing accelerometer column for axis z", parse_error(ImportFormat::kCsv, {noz}).c_str());
-  const std::string dup = file("dup.csv", "t_s,acc_x_g,accel_x_mps2,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,gyro_z_radps\n0,1,1,2,3,4,5,6\n");
-  STRCMP_CONTAINS("column 3 'accel_x_mps2': duplicate column (also column 2)", parse_error(ImportFormat::kCsv, {dup}).c_str());
+  const std::string noz =
+      file("noz.csv", "t_s,acc_x_g,acc_y_g,gyro_x_radps,gyro_y_radps,gyro_z_radps\n1,2,3,4,5,6\n");
+  STRCMP_CONTAINS("missing accelerometer column for axis z",
+                  parse_error(ImportFormat::kCsv, {noz}).c_str());
+  const std::string dup = file("dup.csv",
+                               "t_s,acc_x_g,accel_x_mps2,acc_y_g,acc_z_g,gyro_x_radps,gyro_y_radps,"
+                               "gyro_z_radps\n0,1,1,2,3,4,5,6\n");
+  STRCMP_CONTAINS("column 3 'accel_x_mps2': duplicate column (also column 2)",
+                  parse_error(ImportFormat::kCsv, {dup}).c_str());
 }
 
 TEST(ImportErrors, NonNumericFieldsNamesFileLineAndColumn) {
@@ -381,13 +427,16 @@ TEST(ImportErrors, NonNumericFieldsNamesFileLineAndColumn) {
                                             "3.2,abc,0,9.8,0,0,0,0,0,0,1,1,1,1,1\n");
   STRCMP_CONTAINS((f + ":5: column 2 'acc_x_mps2': expected a number, found 'abc'").c_str(),
                   parse_error(ImportFormat::kPyshoe, {f}).c_str());
-  const std::string n = file("nan.csv", std::string(kPyshoeHeader) + "3.2,nan,0,9.8,0,0,0,0,0,0,1,1,1,1,1\n");
+  const std::string n =
+      file("nan.csv", std::string(kPyshoeHeader) + "3.2,nan,0,9.8,0,0,0,0,0,0,1,1,1,1,1\n");
   STRCMP_CONTAINS((n + ":2: column 2 'acc_x_mps2': expected a finite number, found 'nan'").c_str(),
                   parse_error(ImportFormat::kPyshoe, {n}).c_str());
   const std::string e = file("empty_field.csv", std::string(kImutkHeader) + "0.1,1,2,,4,5,6\n");
-  STRCMP_CONTAINS((e + ":2: column 4 'acc_z_counts': expected an integer, found an empty field").c_str(),
-                  parse_error(ImportFormat::kImutk, {e}).c_str());
-  const std::string l = file("label.csv", std::string(kPyshoeHeader) + "3.2,0,0,9.8,0,0,0,0,0,0,2,1,1,1,1\n");
+  STRCMP_CONTAINS(
+      (e + ":2: column 4 'acc_z_counts': expected an integer, found an empty field").c_str(),
+      parse_error(ImportFormat::kImutk, {e}).c_str());
+  const std::string l =
+      file("label.csv", std::string(kPyshoeHeader) + "3.2,0,0,9.8,0,0,0,0,0,0,2,1,1,1,1\n");
   STRCMP_CONTAINS((l + ":2: column 11 'zv_shoe_opt': expected 0 or 1, found '2'").c_str(),
                   parse_error(ImportFormat::kPyshoe, {l}).c_str());
   const std::string c = file("count.csv", std::string(kXioHeader) + "0,1,2,3,4,5\n");
@@ -396,26 +445,37 @@ TEST(ImportErrors, NonNumericFieldsNamesFileLineAndColumn) {
 }
 
 TEST(ImportErrors, TimestampsMustNotDecrease) {
-  const std::string back = file("back.csv", std::string(kXioHeader) + kXioRows + "0.009,0,0,0,0,0,1\n");
-  STRCMP_CONTAINS((back + ":6: column 1 'Time (s)': time goes backwards: 0.009 (9000000 ns) after 10042191 ns at line 5").c_str(),
+  const std::string back =
+      file("back.csv", std::string(kXioHeader) + kXioRows + "0.009,0,0,0,0,0,1\n");
+  STRCMP_CONTAINS((back + ":6: column 1 'Time (s)': time goes backwards: 0.009 (9000000 ns) after "
+                          "10042191 ns at line 5")
+                      .c_str(),
                   parse_error(ImportFormat::kXio, {back}).c_str());
   // Equal timestamps: a known x-io quirk (accepted above); in PyShoe they mean a broken file.
-  const std::string eq = file("eq.csv", std::string(kPyshoeHeader) + "0.1,0,0,9.8,0,0,0,0,0,0,1,1,1,1,1\n"
-                                                                     "0.1,0,0,9.8,0,0,0,0,0,0,1,1,1,1,1\n");
-  STRCMP_CONTAINS((eq + ":3: column 1 't_s': repeated timestamp").c_str(), parse_error(ImportFormat::kPyshoe, {eq}).c_str());
+  const std::string eq = file("eq.csv", std::string(kPyshoeHeader) +
+                                            "0.1,0,0,9.8,0,0,0,0,0,0,1,1,1,1,1\n"
+                                            "0.1,0,0,9.8,0,0,0,0,0,0,1,1,1,1,1\n");
+  STRCMP_CONTAINS((eq + ":3: column 1 't_s': repeated timestamp").c_str(),
+                  parse_error(ImportFormat::kPyshoe, {eq}).c_str());
   // Across BROAD parts too.
   const std::string p1 = file("B_part1of2.csv", std::string(kBroadHeader) + kBroadPart2);
   const std::string p2 = file("B_part2of2.csv", std::string(kBroadHeader) + kBroadPart1);
-  STRCMP_CONTAINS((p2 + ":2: column 1 't_s': time goes backwards: 0 (0 ns) after 54057500000 ns at " + p1 + ":3").c_str(),
-                  parse_error(ImportFormat::kBroad, {p1, p2}).c_str());
+  STRCMP_CONTAINS(
+      (p2 + ":2: column 1 't_s': time goes backwards: 0 (0 ns) after 54057500000 ns at " + p1 +
+       ":3")
+          .c_str(),
+      parse_error(ImportFormat::kBroad, {p1, p2}).c_str());
 }
 
 TEST(ImportErrors, EmptyFilesAndInputCounts) {
   const std::string empty = file("empty.csv", "");
-  STRCMP_CONTAINS((empty + " is empty: expected a header line").c_str(), parse_error(ImportFormat::kXio, {empty}).c_str());
+  STRCMP_CONTAINS((empty + " is empty: expected a header line").c_str(),
+                  parse_error(ImportFormat::kXio, {empty}).c_str());
   const std::string header = file("header.csv", kImutkHeader);
-  STRCMP_CONTAINS((header + ":1: header only, no data rows").c_str(), parse_error(ImportFormat::kImutk, {header}).c_str());
-  STRCMP_CONTAINS("no such file: " , parse_error(ImportFormat::kCsv, {dir.file("none.csv")}).c_str());
+  STRCMP_CONTAINS((header + ":1: header only, no data rows").c_str(),
+                  parse_error(ImportFormat::kImutk, {header}).c_str());
+  STRCMP_CONTAINS("no such file: ",
+                  parse_error(ImportFormat::kCsv, {dir.file("none.csv")}).c_str());
   STRCMP_CONTAINS("pyshoe takes exactly one input file (one trial = one recording), got 2",
                   parse_error(ImportFormat::kPyshoe, {header, header}).c_str());
   STRCMP_CONTAINS("unknown import format 'vicon': expected pyshoe, xio, broad, csv or imutk",
@@ -443,7 +503,8 @@ TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
 
   auto again = write_import(d.value(), out, false);
   CHECK_FALSE(again.ok());
-  STRCMP_CONTAINS((out + " already exists: refusing to overwrite it (use --overwrite").c_str(), again.message().c_str());
+  STRCMP_CONTAINS((out + " already exists: refusing to overwrite it (use --overwrite").c_str(),
+                  again.message().c_str());
   d.value().imu.pop_back();
   CHECK_OK(write_import(d.value(), out, true));
   CHECK_OK(r.open(out));
@@ -498,7 +559,7 @@ std::vector<std::string> split_line(const std::string& line) {
 
 }  // namespace
 
-TEST_GROUP(ImportSharedData) {};
+TEST_GROUP(ImportSharedData){};
 
 TEST(ImportSharedData, PyshoeTrials) {
   if (!have_shared("pyshoe_vicon_foot")) return;
@@ -526,8 +587,9 @@ TEST(ImportSharedData, PyshoeTrials) {
     CHECK(s.dt_max_s < 0.010);  // "occasional gaps up to about 9 ms"
     // Truth unchanged: its end-start distance is the summary's.
     const auto &p0 = d.truth.front().pos_global_m, &p1 = d.truth.back().pos_global_m;
-    DOUBLES_EQUAL(std::stod(f[3]), std::sqrt((p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]) +
-                                             (p1[2] - p0[2]) * (p1[2] - p0[2])),
+    DOUBLES_EQUAL(std::stod(f[3]),
+                  std::sqrt((p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]) +
+                            (p1[2] - p0[2]) * (p1[2] - p0[2])),
                   1e-9);
     // Initial rest by the dataset's labels: |acc| = 9.803 (PyShoe's g 9.8029).
     // The labelled initial rest is >= 85 samples in every trial, but at the optimised threshold
@@ -616,9 +678,12 @@ TEST(ImportSharedData, BroadTrials) {
       if (std::isnan(q[0])) continue;
       const double w = q[0], x = q[1], y = q[2], z = q[3];
       const float* a = d.imu[i].accel_sensor_mps2;
-      sum[0] += (1 - 2 * (y * y + z * z)) * a[0] + 2 * (x * y - w * z) * a[1] + 2 * (x * z + w * y) * a[2];
-      sum[1] += 2 * (x * y + w * z) * a[0] + (1 - 2 * (x * x + z * z)) * a[1] + 2 * (y * z - w * x) * a[2];
-      sum[2] += 2 * (x * z - w * y) * a[0] + 2 * (y * z + w * x) * a[1] + (1 - 2 * (x * x + y * y)) * a[2];
+      sum[0] += (1 - 2 * (y * y + z * z)) * a[0] + 2 * (x * y - w * z) * a[1] +
+                2 * (x * z + w * y) * a[2];
+      sum[1] += 2 * (x * y + w * z) * a[0] + (1 - 2 * (x * x + z * z)) * a[1] +
+                2 * (y * z - w * x) * a[2];
+      sum[2] += 2 * (x * z - w * y) * a[0] + 2 * (y * z + w * x) * a[1] +
+                (1 - 2 * (x * x + y * y)) * a[2];
       ++n;
     }
     CHECK(n > 1000);
@@ -630,12 +695,14 @@ TEST(ImportSharedData, BroadTrials) {
 
 TEST(ImportSharedData, ImutkNominalScaleGivesTheStatedGravity) {
   if (!have_shared("imu_tk_xsens_multiposition")) return;
-  auto r = parse_import(ImportFormat::kImutk,
-                        {kShared + "/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv"});
+  auto r = parse_import(
+      ImportFormat::kImutk,
+      {kShared + "/imu_tk_xsens_multiposition/xsens_mti_multiposition_raw_counts.csv"});
   CHECK_OK(r);
   const ImportSummary s = summarize_import(r.value());
   LONGS_EQUAL(51175, s.samples);
-  DOUBLES_EQUAL(511.718 - 0.02984, s.duration_s, 1e-9);  // the file ends at 511.718 (README: 511.71816)
+  DOUBLES_EQUAL(511.718 - 0.02984, s.duration_s,
+                1e-9);  // the file ends at 511.718 (README: 511.71816)
   DOUBLES_EQUAL(100.0, s.mean_rate_hz, 0.05);
   DOUBLES_EQUAL(0.009, s.dt_min_s, 1e-9);
   DOUBLES_EQUAL(0.0104, s.dt_max_s, 1e-9);
@@ -654,9 +721,11 @@ TEST(ImportSharedData, NcsuSixFacesEachNamedAxisReadsPlusG) {
     double sign;
     std::size_t rest_samples;  // the README's initial rest at ~1 kHz
   };
-  for (const Face& fc : {Face{"xplus", 0, 1.0, 100}, Face{"xminus", 0, -1.0, 1200}, Face{"yplus", 1, 1.0, 10},
-                         Face{"yminus", 1, -1.0, 370}, Face{"zplus", 2, 1.0, 1300}, Face{"zminus", 2, -1.0, 2400}}) {
-    auto r = parse_import(ImportFormat::kCsv, {kShared + "/ncsu_airbrakes_six_face/" + fc.name + ".csv"});
+  for (const Face& fc :
+       {Face{"xplus", 0, 1.0, 100}, Face{"xminus", 0, -1.0, 1200}, Face{"yplus", 1, 1.0, 10},
+        Face{"yminus", 1, -1.0, 370}, Face{"zplus", 2, 1.0, 1300}, Face{"zminus", 2, -1.0, 2400}}) {
+    auto r = parse_import(ImportFormat::kCsv,
+                          {kShared + "/ncsu_airbrakes_six_face/" + fc.name + ".csv"});
     CHECK_OK(r);
     const ImportSummary s = summarize_import(r.value());
     CHECK_TEXT(s.duration_s > 1.3 && s.duration_s < 4.3, fc.name);  // 1.4-4.2 s clips
@@ -665,7 +734,8 @@ TEST(ImportSharedData, NcsuSixFacesEachNamedAxisReadsPlusG) {
     mean_accel(r.value(), fc.rest_samples, m);
     DOUBLES_EQUAL(jt::kStandardGravity_mps2, fc.sign * m[fc.axis], 0.25);  // 0.980-1.000 g at rest
     const double norm = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-    CHECK_TEXT(norm > 0.975 * jt::kStandardGravity_mps2 && norm < 1.005 * jt::kStandardGravity_mps2, fc.name);
+    CHECK_TEXT(norm > 0.975 * jt::kStandardGravity_mps2 && norm < 1.005 * jt::kStandardGravity_mps2,
+               fc.name);
     STRCMP_CONTAINS("dvel_x_g_s", meta_of(r.value(), meta_key::kImportNotes).c_str());
   }
 }

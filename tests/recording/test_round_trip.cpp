@@ -177,8 +177,10 @@ TEST(RecordingRoundTrip, SegmentsIdentical) {
       CHECK_TRUE(same(a.sigma_displacement_global_m[k], b.sigma_displacement_global_m[k]));
     }
     CHECK_TRUE(same(a.duration_s, b.duration_s) && same(a.moving_duration_s, b.moving_duration_s));
-    CHECK_TRUE(same(a.displacement_m, b.displacement_m) && same(a.sigma_displacement_m, b.sigma_displacement_m));
-    CHECK_TRUE(same(a.peak_height_m, b.peak_height_m) && same(a.sigma_peak_height_m, b.sigma_peak_height_m));
+    CHECK_TRUE(same(a.displacement_m, b.displacement_m) &&
+               same(a.sigma_displacement_m, b.sigma_displacement_m));
+    CHECK_TRUE(same(a.peak_height_m, b.peak_height_m) &&
+               same(a.sigma_peak_height_m, b.sigma_peak_height_m));
   }
 }
 
@@ -286,7 +288,8 @@ TEST(RecordingMeta, TypedValuesRoundTrip) {
   auto all = r.read_meta();
   CHECK_OK(all);
   STRCMP_EQUAL("second", all.value().at("replaced").c_str());
-  STRCMP_EQUAL(std::to_string(kFormatVersion).c_str(), all.value().at(meta_key::kFormatVersion).c_str());
+  STRCMP_EQUAL(std::to_string(kFormatVersion).c_str(),
+               all.value().at(meta_key::kFormatVersion).c_str());
   // Written by the writer itself:
   CHECK_TRUE(all.value().count(meta_key::kCreatedUtc) == 1);
   CHECK_TRUE(all.value().count(meta_key::kUnits) == 1);

@@ -226,8 +226,8 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
         "': expected accel_x, accel_y, accel_z, gyro_x, gyro_y, gyro_z, accel, gyro or all");
   opt.curve.points_per_decade = a.points_per_decade;
   if (!a.out.empty() && !a.overwrite && file_exists(a.out))
-    return Status::failure(a.out +
-                 " already exists: refusing to overwrite it (use --overwrite, or another -o)");
+    return Status::failure(
+        a.out + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
 
   rec::RecordingReader reader;
   if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
@@ -242,22 +242,25 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
     samples.push_back(s);
   }
   if (samples.empty())
-    return Status::failure(a.in + ": no samples between --begin-s and --end-s (the recording lasts " +
-                 num(static_cast<double>(imu.value().back().time_ns - t0) * 1e-9) +
-                 " s from its first sample)");
+    return Status::failure(a.in +
+                           ": no samples between --begin-s and --end-s (the recording lasts " +
+                           num(static_cast<double>(imu.value().back().time_ns - t0) * 1e-9) +
+                           " s from its first sample)");
 
   auto r = allan::analyse(samples, opt);
   if (!r.ok()) return Status::failure(a.in + ": " + r.message());
   const auto keys = noise_keys(r.value());
   if (!a.out.empty()) {
     if (keys.empty())
-      return Status::failure("-o " + a.out +
-                   ": the selected axes give no filter noise key (select accel or gyro axes)");
+      return Status::failure(
+          "-o " + a.out +
+          ": the selected axes give no filter noise key (select accel or gyro axes)");
     std::ofstream f(a.out, std::ios::trunc);
     f << noise_toml(a, r.value(), keys);
     f.close();
     if (!f)
-      return Status::failure("cannot write " + a.out + ": check that the folder exists and is writable");
+      return Status::failure("cannot write " + a.out +
+                             ": check that the folder exists and is writable");
   }
   return AllanReport{std::move(r.value()), keys};
 }

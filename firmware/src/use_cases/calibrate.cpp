@@ -62,7 +62,7 @@ Result<CalibrateReport> live_simulated(const CalibrateRequest& a) {
   if (live.phase() == LivePhase::kFailed) return Status::failure(live.result().message());
   if (live.phase() != LivePhase::kDone)
     return Status::failure("live calibration did not finish in " +
-                 std::to_string(static_cast<int>(a.timeout_s)) + " s");
+                           std::to_string(static_cast<int>(a.timeout_s)) + " s");
   return finish(a, live.result().value(), "simulated " + po.sensor, "live");
 }
 
@@ -71,8 +71,9 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
                                     const std::string& sensor) {
   if (const hal::Status st = source.start(); !st.ok()) {
     char why[160];
-    return Status::failure(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
-                 " (docs/board-setup.md has the wiring and permissions)");
+    return Status::failure(std::string(source.name()) + ": " +
+                           hal::format_status(st, why, sizeof why) +
+                           " (docs/board-setup.md has the wiring and permissions)");
   }
   LiveCalibration live(live_options(a));
   show(a, live.start());
@@ -87,15 +88,16 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
     hal::SourceRead r;
     if (const hal::Status st = source.read(batch, kBatch, kWaitMs, r); !st.ok()) {
       char why[160];
-      return Status::failure(std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why) +
-                   "; live calibration stopped after " + std::to_string(live.faces_done().size()) +
-                   " of 6 faces");
+      return Status::failure(std::string(source.name()) + ": " +
+                             hal::format_status(st, why, sizeof why) +
+                             "; live calibration stopped after " +
+                             std::to_string(live.faces_done().size()) + " of 6 faces");
     }
     empty_reads = r.samples == 0 && !r.end_of_data ? empty_reads + 1 : 0;
     if (empty_reads * kWaitMs >= 10000)
       return Status::failure(std::string(source.name()) +
-                   ": no samples for 10 s: check the data-ready (INT) wiring and "
-                   "[device] keys (docs/board-setup.md); nothing was written");
+                             ": no samples for 10 s: check the data-ready (INT) wiring and "
+                             "[device] keys (docs/board-setup.md); nothing was written");
     for (std::uint16_t i = 0;
          i < r.samples && live.phase() != LivePhase::kDone && live.phase() != LivePhase::kFailed;
          ++i) {
@@ -123,8 +125,9 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
             ? "did not finish in " + std::to_string(static_cast<int>(a.timeout_s)) +
                   " s (--timeout-s)"
             : "ran out of samples";
-    return Status::failure("live calibration " + why + " with " + std::to_string(live.faces_done().size()) +
-                 " of 6 faces done: hold the sensor still on each face asked for");
+    return Status::failure("live calibration " + why + " with " +
+                           std::to_string(live.faces_done().size()) +
+                           " of 6 faces done: hold the sensor still on each face asked for");
   }
   return finish(a, live.result().value(), sensor, "live");
 }
@@ -157,9 +160,10 @@ Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
   auto cfg = load_config(a.config);
   if (!cfg.ok()) return Status::failure(cfg.message());
   if (!cfg.value().has_device)
-    return Status::failure(a.config +
-                 ": no [device] table: calibrate --live reads the board's sensor "
-                 "(configs/device-icm42688.toml); without --config a simulated person is used");
+    return Status::failure(
+        a.config +
+        ": no [device] table: calibrate --live reads the board's sensor "
+        "(configs/device-icm42688.toml); without --config a simulated person is used");
   auto opened = open_device_source(cfg.value().device);
   if (!opened.ok()) return Status::failure(a.config + ": [device]: " + opened.message());
   return live_source(a, *opened.value(), opened.value()->name());

@@ -62,9 +62,10 @@ Result<EvalReport> evaluate_recording(const EvalRequest& request) {
 
   if (truth.value().empty() && report.dataset) {  // x-io: no trajectory, only the loop closure
     if (estimates.value().empty())
-      return Status::failure(in +
-                   ": the recording has no estimates: run `jumptrack filter IN.db -o OUT.db` first "
-                   "and evaluate OUT.db");
+      return Status::failure(
+          in +
+          ": the recording has no estimates: run `jumptrack filter IN.db -o OUT.db` first "
+          "and evaluate OUT.db");
     report.has_truth = false;
     return report;
   }

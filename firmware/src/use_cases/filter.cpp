@@ -38,7 +38,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   if (static_cast<int>(a.calibration_from_truth) + static_cast<int>(a.calibrate) +
           static_cast<int>(!a.calibration.empty()) >
       1)
-    return Status::failure("use one of --calibration FILE, --calibrate and --calibration-from-truth");
+    return Status::failure(
+        "use one of --calibration FILE, --calibrate and --calibration-from-truth");
   if (a.original_derivation && (a.calibration_from_truth || a.calibrate || !a.calibration.empty()))
     return Status::failure(
         "--original-derivation is the seed's filter without calibration: it cannot be combined "
@@ -54,7 +55,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   if (a.calibration_from_truth) {
     auto errors = reader.true_sensor_errors();
     if (!errors.ok())
-      return Status::failure(errors.message() + " (--calibration-from-truth needs a simulated recording)");
+      return Status::failure(errors.message() +
+                             " (--calibration-from-truth needs a simulated recording)");
     apply_known_sensor_errors(errors.value(), cfg.filter);
   }
   auto imu = reader.read_imu();
@@ -64,17 +66,18 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     auto truth = reader.read_truth();
     if (!truth.ok()) return Status::failure(truth.message());
     if (truth.value().size() != imu.value().size())
-      return Status::failure(a.in + ": --rest-from-truth needs one truth row per imu sample (found " +
-                   std::to_string(truth.value().size()) + " truth rows, " +
-                   std::to_string(imu.value().size()) +
-                   " imu samples): use a simulated recording or an import with labels (jumptrack "
-                   "import pyshoe|broad)");
+      return Status::failure(
+          a.in + ": --rest-from-truth needs one truth row per imu sample (found " +
+          std::to_string(truth.value().size()) + " truth rows, " +
+          std::to_string(imu.value().size()) +
+          " imu samples): use a simulated recording or an import with labels (jumptrack "
+          "import pyshoe|broad)");
     for (std::size_t k = 0; k < imu.value().size(); ++k) {
       if (truth.value()[k].time_ns != imu.value()[k].time_ns)
-        return Status::failure(a.in + ": --rest-from-truth: truth row " + std::to_string(k) + " is at " +
-                     std::to_string(truth.value()[k].time_ns) + " ns, imu sample at " +
-                     std::to_string(imu.value()[k].time_ns) +
-                     " ns: the truth must be sampled with the imu");
+        return Status::failure(a.in + ": --rest-from-truth: truth row " + std::to_string(k) +
+                               " is at " + std::to_string(truth.value()[k].time_ns) +
+                               " ns, imu sample at " + std::to_string(imu.value()[k].time_ns) +
+                               " ns: the truth must be sampled with the imu");
       rest_labels.push_back(truth.value()[k].at_rest);
     }
   }
@@ -88,8 +91,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     if (a.note) {
       char line[512];
       std::snprintf(line, sizeof line,
-                    "calibrated from %d static poses of %s: residual RMS %.5f m/s^2", r.value().poses,
-                    a.in.c_str(), r.value().residual_rms_mps2);
+                    "calibrated from %d static poses of %s: residual RMS %.5f m/s^2",
+                    r.value().poses, a.in.c_str(), r.value().residual_rms_mps2);
       a.note(line);
     }
   }
@@ -110,7 +113,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   }
 
   rec::RecordingWriter w;
-  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok()) return Status::failure(s.message());
+  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok())
+    return Status::failure(s.message());
   if (auto s = w.copy_from(reader); !s.ok()) return Status::failure(s.message());
   for (const rec::Status& s :
        {w.set_meta("filter_config_toml", to_toml(cfg)),

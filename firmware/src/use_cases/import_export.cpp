@@ -17,7 +17,8 @@ Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
   o.pyshoe_rest_label = a.rest_label;
   if (format.value() != rec::ImportFormat::kCsv &&
       (!a.columns.empty() || a.accel_scale || a.rate_scale))
-    return Status::failure("--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only");
+    return Status::failure(
+        "--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only");
   for (const auto& kv : a.columns) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
@@ -33,13 +34,15 @@ Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
   for (const auto& kv : a.meta) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
-      return Status::failure("--meta '" + kv + "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P");
+      return Status::failure("--meta '" + kv +
+                             "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P");
     const std::string key = kv.substr(0, eq);
     if (key == rec::meta_key::kFormatVersion)
       return Status::failure("--meta format_version: managed by the writer, cannot be set");
     rec::set_import_meta(data.value(), key, kv.substr(eq + 1));
   }
-  if (auto s = rec::write_import(data.value(), a.out, a.overwrite); !s.ok()) return Status::failure(s.message());
+  if (auto s = rec::write_import(data.value(), a.out, a.overwrite); !s.ok())
+    return Status::failure(s.message());
   return rec::summarize_import(data.value());
 }
 
@@ -56,13 +59,15 @@ Result<SegmentsReport> segments_of_recording(const std::string& in) {
   rec::RecordingReader reader;
   if (auto s = reader.open(in); !s.ok()) return Status::failure(s.message());
   if (!reader.has_table(rec::Table::kSegment)) {
-    return Status::failure(in + " has format_version " + std::to_string(reader.format_version()) +
-                 ", which has no segment table: run `jumptrack filter` on it again to make one");
+    return Status::failure(
+        in + " has format_version " + std::to_string(reader.format_version()) +
+        ", which has no segment table: run `jumptrack filter` on it again to make one");
   }
   auto estimates = reader.count_rows(rec::Table::kEstimate);
   if (!estimates.ok()) return Status::failure(estimates.message());
   if (estimates.value() == 0)
-    return Status::failure(in + " has no estimates: run `jumptrack filter " + in + " -o OUT.db` first");
+    return Status::failure(in + " has no estimates: run `jumptrack filter " + in +
+                           " -o OUT.db` first");
   SegmentsReport report;
   auto segments = reader.read_segments();
   if (!segments.ok()) return Status::failure(segments.message());

@@ -71,7 +71,7 @@ Result<RunReport> run_device(const RunRequest& a) {
   const bool is_sim = a.source.rfind("sim:", 0) == 0, is_replay = a.source.rfind("replay:", 0) == 0;
   if (!a.source.empty() && !is_sim && !is_replay)
     return Status::failure("--source " + a.source +
-                 ": expects sim:cube, sim:jump, sim:static or replay:REC.db");
+                           ": expects sim:cube, sim:jump, sim:static or replay:REC.db");
 
   // The source, before any file is created: a bad configuration loses nothing.
   std::unique_ptr<hal::ImuSource> source;
@@ -90,8 +90,9 @@ Result<RunReport> run_device(const RunRequest& a) {
     } else if (c.sim.sensor == "mpu6050") {
       eo.device.chip = hal::ChipKind::kMpu6050;
     } else {
-      return Status::failure("--source " + a.source + ": sim.sensor = '" + c.sim.sensor +
-                   "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\"");
+      return Status::failure(
+          "--source " + a.source + ": sim.sensor = '" + c.sim.sensor +
+          "' has no emulated chip: use sim.sensor = \"icm42688\" or \"mpu6050\"");
     }
     eo.device.odr_hz = static_cast<std::uint32_t>(c.sim.rate_hz);
     eo.real_time = !a.as_fast_as_possible;
@@ -125,7 +126,8 @@ Result<RunReport> run_device(const RunRequest& a) {
     if (path.front() != '/' && slash != std::string::npos)
       path = c.source_path.substr(0, slash + 1) + path;
     auto cal = load_calibration(path);
-    if (!cal.ok()) return Status::failure(c.source_path + ": key 'run.calibration': " + cal.message());
+    if (!cal.ok())
+      return Status::failure(c.source_path + ": key 'run.calibration': " + cal.message());
     apply_calibration(cal.value(), c.filter, c.init);
     if (needs_sample_correction(cal.value().errors)) {
       calibrated = std::make_unique<CalibratedSource>(*source, cal.value().errors);
@@ -159,9 +161,10 @@ Result<RunReport> run_device(const RunRequest& a) {
   }
   first = path_for_part(0);
   if (exists(first))
-    return Status::failure(first +
-                 " exists: recordings are never overwritten; choose another -o or remove it");
-  if (auto s = check_free_space(first, c.log.min_free_mb); !s.ok()) return Status::failure(s.message());
+    return Status::failure(
+        first + " exists: recordings are never overwritten; choose another -o or remove it");
+  if (auto s = check_free_space(first, c.log.min_free_mb); !s.ok())
+    return Status::failure(s.message());
 
   if (a.before_loop) a.before_loop();
 

@@ -66,7 +66,8 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
   const std::vector<jt::ImuSample>& imu = chip ? chip_samples : r.imu;
 
   rec::RecordingWriter w;
-  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok()) return Status::failure(s.message());
+  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok())
+    return Status::failure(s.message());
   std::string error;  // the first failure; the file is closed either way
   auto check = [&error](const rec::Status& s) {
     if (!s.ok() && error.empty()) error = s.message();

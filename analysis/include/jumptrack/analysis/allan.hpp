@@ -5,7 +5,8 @@
 // Estimator (IEEE Std 952 / NIST SP 1065): the samples y_k (rate or specific force) are
 // integrated over their real timestamps, theta(t) = integral of y, and theta is read on a uniform
 // grid t_0 + j tau0 (tau0 = mean step). For a cluster time tau = m tau0,
-//   sigma^2(tau) = 1 / (2 tau^2 (N - 2m)) sum_{j=0}^{N-2m-1} (theta_{j+2m} - 2 theta_{j+m} + theta_j)^2,
+//   sigma^2(tau) = 1 / (2 tau^2 (N - 2m)) sum_{j=0}^{N-2m-1} (theta_{j+2m} - 2 theta_{j+m} +
+//   theta_j)^2,
 // N grid points (every overlapping cluster pair, not only the disjoint ones).
 // Confidence: chi-square with the equivalent degrees of freedom of white frequency noise
 // (Howe's formula, NIST SP 1065 table 5), quantiles by the Wilson-Hilferty approximation.
@@ -45,7 +46,8 @@ struct CurveOptions {
 };
 
 /// Log-spaced cluster sizes m = 1 .. (N - 1) / min_clusters, unique.
-std::vector<std::int64_t> cluster_sizes(std::int64_t grid_points, const CurveOptions& options = CurveOptions());
+std::vector<std::int64_t> cluster_sizes(std::int64_t grid_points,
+                                        const CurveOptions& options = CurveOptions());
 
 /// The overlapping Allan deviation of the integrated signal `theta` (on a uniform grid of step
 /// tau0_s) at the given cluster sizes (default: cluster_sizes()).
@@ -54,13 +56,14 @@ std::vector<AllanPoint> overlapping_adev(const std::vector<double>& theta, doubl
 std::vector<AllanPoint> overlapping_adev(const std::vector<double>& theta, double tau0_s,
                                          const std::vector<std::int64_t>& cluster_sizes);
 
-/// Integrates regularly sampled values y_k (step tau0_s): theta_0 = 0, theta_{k+1} = theta_k + y_k tau0.
+/// Integrates regularly sampled values y_k (step tau0_s): theta_0 = 0, theta_{k+1} = theta_k + y_k
+/// tau0.
 std::vector<double> integrate_uniform(const std::vector<double>& y, double tau0_s);
 /// Integrates values held over their real time steps (y_k over [t_k, t_k+1]; the last over the
 /// mean step) after removing their mean, and reads theta on the grid t_0 + j tau0 by linear
 /// interpolation. `times_ns` must be strictly increasing.
-std::vector<double> integrate_on_grid(const std::vector<std::int64_t>& times_ns, const std::vector<double>& y,
-                                      double tau0_s);
+std::vector<double> integrate_on_grid(const std::vector<std::int64_t>& times_ns,
+                                      const std::vector<double>& y, double tau0_s);
 
 /// Equivalent degrees of freedom of the overlapping Allan variance for white frequency noise
 /// (white rate noise here): [3(N-1)/(2m) - 2(N-2)/N] * 4m^2 / (4m^2 + 5), N phase points.
@@ -81,7 +84,8 @@ struct NoiseFit {
   double white_fit_tau_min_s = 0.0, white_fit_tau_max_s = 0.0;
   int white_fit_points = 0;
   bool white_found = false;  ///< false: no point with a slope near -1/2; N from the closest one
-  /// Bias instability B = (minimum of the curve) / 0.664 (flicker floor sigma = B sqrt(2 ln 2 / pi)).
+  /// Bias instability B = (minimum of the curve) / 0.664 (flicker floor sigma = B sqrt(2 ln 2 /
+  /// pi)).
   double bias_instability = 0.0;
   double bias_instability_tau_s = 0.0;
   /// The curve still falls at its last point: no floor reached, B is only an upper bound.
@@ -98,9 +102,9 @@ NoiseFit fit_noise(const std::vector<AllanPoint>& curve);
 
 /// Sampling of a recording, and the limits beyond which the Allan deviation is refused.
 struct SamplingLimits {
-  double max_step_deviation = 0.25;    ///< a step is irregular when |dt - median| > this * median
+  double max_step_deviation = 0.25;      ///< a step is irregular when |dt - median| > this * median
   double max_irregular_fraction = 0.01;  ///< refused above this fraction of irregular steps
-  double max_gap_steps = 5.0;          ///< refused when any step exceeds this many median steps
+  double max_gap_steps = 5.0;            ///< refused when any step exceeds this many median steps
 };
 struct Sampling {
   double tau0_s = 0.0;   ///< mean step (duration / (samples - 1))
@@ -109,7 +113,8 @@ struct Sampling {
   std::int64_t irregular_steps = 0;
   double duration_s = 0.0;
 };
-Result<Sampling> check_sampling(const std::vector<std::int64_t>& times_ns, const SamplingLimits& limits = SamplingLimits());
+Result<Sampling> check_sampling(const std::vector<std::int64_t>& times_ns,
+                                const SamplingLimits& limits = SamplingLimits());
 
 /// Static check: the recording is cut into windows; a window moves when an axis's standard
 /// deviation exceeds `std_factor` x the median window's plus a floor, or its mean leaves the
@@ -123,10 +128,10 @@ struct StaticLimits {
   double rate_mean_tolerance_radps = 0.02;  ///< about 1.1 deg/s
 };
 struct MovingPart {
-  std::string axis;  ///< "accel_z", "gyro_x"
+  std::string axis;                   ///< "accel_z", "gyro_x"
   double begin_s = 0.0, end_s = 0.0;  ///< the first moving window of this axis (from the start)
-  int windows = 0;                   ///< moving windows of this axis
-  std::string why;                   ///< "std 1.3 m/s^2 (typical 0.07)" or "mean moved by 4.2 m/s^2"
+  int windows = 0;                    ///< moving windows of this axis
+  std::string why;  ///< "std 1.3 m/s^2 (typical 0.07)" or "mean moved by 4.2 m/s^2"
 };
 struct StaticCheck {
   bool is_static = true;
@@ -135,7 +140,8 @@ struct StaticCheck {
   /// One message naming the moving axes and windows and the fix (empty when static).
   std::string message;
 };
-StaticCheck check_static(const std::vector<jt::ImuSample>& samples, const StaticLimits& limits = StaticLimits());
+StaticCheck check_static(const std::vector<jt::ImuSample>& samples,
+                         const StaticLimits& limits = StaticLimits());
 
 /// The six series, in this order: accel_x, accel_y, accel_z, gyro_x, gyro_y, gyro_z.
 constexpr int kAxisCount = 6;
@@ -165,7 +171,8 @@ struct Analysis {
 
 /// Checks the samples (finite, unsaturated, regular, static) and computes every selected curve
 /// and its fit. Errors name the problem and the fix.
-Result<Analysis> analyse(const std::vector<jt::ImuSample>& samples, const AnalysisOptions& options = AnalysisOptions());
+Result<Analysis> analyse(const std::vector<jt::ImuSample>& samples,
+                         const AnalysisOptions& options = AnalysisOptions());
 
 /// White-noise conversions. N = sigma(1 s) (unit/sqrt(s) = unit/sqrt(Hz)):
 ///  - per-sample sigma at rate f: N sqrt(f);

@@ -33,10 +33,18 @@ using jt::Status;
 
 /// Parameter order of the fit (and of CalibrationResult::estimated / sigma).
 enum Param : int {
-  kBiasAccelX, kBiasAccelY, kBiasAccelZ,
-  kScaleAccelX, kScaleAccelY, kScaleAccelZ,
-  kMisalignYZ, kMisalignZX, kMisalignXY,
-  kBiasRateX, kBiasRateY, kBiasRateZ,
+  kBiasAccelX,
+  kBiasAccelY,
+  kBiasAccelZ,
+  kScaleAccelX,
+  kScaleAccelY,
+  kScaleAccelZ,
+  kMisalignYZ,
+  kMisalignZX,
+  kMisalignXY,
+  kBiasRateX,
+  kBiasRateY,
+  kBiasRateZ,
   kParamCount
 };
 /// "bias_accel_x_mps2", ..., "misalignment_accel_xy_rad", "bias_rate_z_radps".
@@ -97,25 +105,25 @@ struct PoseInfo {
   StaticPose pose;
   /// Unit gravity direction ("up") in the sensor frame, from the corrected mean.
   Eigen::Vector3d up_sensor = Eigen::Vector3d::UnitZ();
-  bool is_face = false;  ///< within face_tolerance_deg of an axis
-  Face face;             ///< the nearest face
+  bool is_face = false;        ///< within face_tolerance_deg of an axis
+  Face face;                   ///< the nearest face
   double residual_mps2 = 0.0;  ///< |corrected mean| - g
 };
 
 struct Observability {
   std::vector<Face> faces_seen;
   std::vector<Face> faces_missing;
-  int rank = 0;               ///< of J^T J over the parameters asked for
-  int parameters = 0;         ///< how many were asked for
-  double condition = 0.0;     ///< of the parameter-scaled J^T J
+  int rank = 0;                   ///< of J^T J over the parameters asked for
+  int parameters = 0;             ///< how many were asked for
+  double condition = 0.0;         ///< of the parameter-scaled J^T J
   std::vector<int> unobservable;  ///< Param values that the poses cannot determine
 };
 
 struct CalibrationResult {
   /// The fitted errors, in the simulator's form (scale_rate stays at nominal: not estimated).
   SensorErrors errors;
-  std::array<double, kParamCount> sigma{};     ///< 1 sigma; 0 when not estimated
-  std::array<bool, kParamCount> estimated{};   ///< false: held at nominal
+  std::array<double, kParamCount> sigma{};    ///< 1 sigma; 0 when not estimated
+  std::array<bool, kParamCount> estimated{};  ///< false: held at nominal
   int poses = 0;
   int rest_samples = 0;
   double residual_rms_mps2 = 0.0;
@@ -159,7 +167,8 @@ Eigen::Vector3d correct_misalignment(const Eigen::Vector3d& accel_sensor_mps2,
 Eigen::Vector3d correct_rate_scale(const Eigen::Vector3d& rate_sensor_radps,
                                    const SensorErrors& errors);
 /// Full inverse of the accelerometer model: M^-1 ((a - b) / s).
-Eigen::Vector3d corrected_accel(const Eigen::Vector3d& accel_sensor_mps2, const SensorErrors& errors);
+Eigen::Vector3d corrected_accel(const Eigen::Vector3d& accel_sensor_mps2,
+                                const SensorErrors& errors);
 
 /// M = I + N of the errors (the same matrix as jt::sim::misalignment_matrix).
 Eigen::Matrix3d misalignment_matrix(const SensorErrors& errors);

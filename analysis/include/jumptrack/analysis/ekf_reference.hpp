@@ -28,7 +28,10 @@ class EkfReference {
 
   const Eigen::VectorXd& x() const { return x_; }
   const Eigen::MatrixXd& P() const { return P_; }
-  void set_state(const Eigen::VectorXd& x, const Eigen::MatrixXd& P) { x_ = x; P_ = P; }
+  void set_state(const Eigen::VectorXd& x, const Eigen::MatrixXd& P) {
+    x_ = x;
+    P_ = P;
+  }
   const FilterCounters& counters() const { return counters_; }
 
  private:

@@ -20,7 +20,7 @@ enum class Alignment {
 };
 
 struct RestError {
-  double start_s, end_s;   ///< relative to the first truth sample
+  double start_s, end_s;    ///< relative to the first truth sample
   double position_error_m;  ///< mean |p_err| over the rest phase
 };
 
@@ -81,24 +81,28 @@ bool truth_fields_include_at_rest(const std::optional<std::string>& truth_fields
 /// quaternion is finite, position at the first pair whose truth position is finite.
 Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
                             const std::vector<rec::EstimateRow>& estimates,
-                            const std::optional<SensorErrors>& true_errors, const EvalOptions& options);
+                            const std::optional<SensorErrors>& true_errors,
+                            const EvalOptions& options);
 /// The simulator's case: truth.at_rest is meaningful.
 Result<EvalResult> evaluate(const std::vector<TruthSample>& truth,
                             const std::vector<rec::EstimateRow>& estimates,
                             const std::optional<SensorErrors>& true_errors, Alignment alignment);
 
 /// Estimate/truth index pairs, nearest in time within half the median truth period.
-std::vector<std::pair<std::size_t, std::size_t>> match_by_time(const std::vector<TruthSample>& truth,
-                                                               const std::vector<rec::EstimateRow>& estimates);
+std::vector<std::pair<std::size_t, std::size_t>> match_by_time(
+    const std::vector<TruthSample>& truth, const std::vector<rec::EstimateRow>& estimates);
 
 /// The smoothed trajectory: the filtered estimates with the smoothed rows in their place.
 std::vector<rec::EstimateRow> merge_smoothed(const std::vector<rec::EstimateRow>& estimates,
                                              const std::vector<rec::SmoothedRow>& smoothed);
 
 /// `smoothed`, when given, appears as the key "smoothed" (same keys) / a second column.
-/// `extra_json`, when not empty, is appended as further top-level members (e.g. "\"dataset\": {...}").
-std::string eval_to_json(const EvalResult& r, const std::optional<EvalResult>& smoothed = std::nullopt,
+/// `extra_json`, when not empty, is appended as further top-level members (e.g. "\"dataset\":
+/// {...}").
+std::string eval_to_json(const EvalResult& r,
+                         const std::optional<EvalResult>& smoothed = std::nullopt,
                          const std::string& extra_json = "");
-std::string eval_to_table(const EvalResult& r, const std::optional<EvalResult>& smoothed = std::nullopt);
+std::string eval_to_table(const EvalResult& r,
+                          const std::optional<EvalResult>& smoothed = std::nullopt);
 
 }  // namespace jt::app

@@ -19,12 +19,14 @@ namespace jt::app {
 /// when the position error at a is uncorrelated with the error accumulated from a to b, which
 /// holds at rest (velocity known to be zero; only the drift since then is new); the absolute
 /// position uncertainty carried over from earlier movements cancels in a difference.
-rec::SegmentRow summarize_segment(std::int64_t segment_id, const std::vector<rec::EstimateRow>& rows,
-                                  bool smoothed, bool truncated);
+rec::SegmentRow summarize_segment(std::int64_t segment_id,
+                                  const std::vector<rec::EstimateRow>& rows, bool smoothed,
+                                  bool truncated);
 
 /// `jumptrack segments` output. Times are seconds from t0_ns (the recording's first sample).
 std::string segments_to_table(const std::vector<rec::SegmentRow>& segments, std::int64_t t0_ns);
-/// One JSON object: {"segments": [{...}, ...]}, keys as the table columns (docs/recording-format.md).
+/// One JSON object: {"segments": [{...}, ...]}, keys as the table columns
+/// (docs/recording-format.md).
 std::string segments_to_json(const std::vector<rec::SegmentRow>& segments, std::int64_t t0_ns);
 
 }  // namespace jt::app

@@ -50,7 +50,10 @@ class Ekf {
 
   const StateVec& x() const { return x_; }
   const StateMat& P() const { return P_; }
-  void set_state(const StateVec& x, const StateMat& P) { x_ = x; P_ = P; }
+  void set_state(const StateVec& x, const StateMat& P) {
+    x_ = x;
+    P_ = P;
+  }
   const FilterCounters& counters() const { return counters_; }
   const FilterParams& params() const { return params_; }
 

@@ -1,6 +1,7 @@
 // One IMU sample as every source delivers it (chip driver, simulator, replay, importer).
 // Plain arrays, no Eigen: the HAL produces it and its interface stays free of math-library
-// types. Defined in core (which depends on nothing but Eigen); hal/imu_sample.hpp names it in jt::hal.
+// types. Defined in core (which depends on nothing but Eigen); hal/imu_sample.hpp names it in
+// jt::hal.
 #pragma once
 
 #include <cstdint>

@@ -12,19 +12,25 @@
 
 namespace jt::model {
 
-template <typename T> using StateVec = Eigen::Matrix<T, state::kSize, 1>;
-template <typename T> using StateMat = Eigen::Matrix<T, state::kSize, state::kSize>;
-template <typename T> using Mat34 = Eigen::Matrix<T, 3, 4>;
+template <typename T>
+using StateVec = Eigen::Matrix<T, state::kSize, 1>;
+template <typename T>
+using StateMat = Eigen::Matrix<T, state::kSize, state::kSize>;
+template <typename T>
+using Mat34 = Eigen::Matrix<T, 3, 4>;
 
-template <typename T> Vec4<T> quat_of(const StateVec<T>& x) {
+template <typename T>
+Vec4<T> quat_of(const StateVec<T>& x) {
   return x.template segment<4>(state::kQuat.offset);
 }
-template <typename T> Vec3<T> block3(const StateVec<T>& x, state::Block b) {
+template <typename T>
+Vec3<T> block3(const StateVec<T>& x, state::Block b) {
   return x.template segment<3>(b.offset);
 }
 
 /// (theta cos theta - sin theta) / theta^3, with its series where the quotient cancels.
-template <typename T> T dsinc_kernel(T theta) {
+template <typename T>
+T dsinc_kernel(T theta) {
   const T t2 = theta * theta;
   if (std::abs(theta) < T(0.5)) {
     return T(-1) / T(3) +
@@ -36,7 +42,8 @@ template <typename T> T dsinc_kernel(T theta) {
 /// f1 and its Jacobians: exact integration of a constant sensor-frame rate over dt,
 ///   q+ = cos(|w|dt/2) q + sin(|w|dt/2)/|w| Xi(q) w.
 /// Written with sinc so that |w| -> 0 needs no division (docs/filter.md#correction-2).
-template <typename T> struct QuatPropagation {
+template <typename T>
+struct QuatPropagation {
   Vec4<T> q_next;
   Mat4<T> J_q_q;   ///< F11 = dq+/dq
   Mat43<T> J_q_w;  ///< F12 = dq+/dw, including the derivative of the cos/sin factors (item 1)
@@ -55,8 +62,9 @@ QuatPropagation<T> propagate_quat(const Vec4<T>& q, const Vec3<T>& w, T dt_s,
   out.q_next = c * q + k * xi_w;
   out.J_q_q = c * Mat4<T>::Identity() + k * omega_matrix(w);
   if (variant == ModelVariant::kOriginalDerivation) {
-    // docs/filter.md#correction-1, as printed: F12 = sin(|w|dt/2)/|w| Xi(q), the cos/sin factors taken as
-    // constants (kept with sinc, so w = 0 stays finite: item 2 is not part of the comparison).
+    // docs/filter.md#correction-1, as printed: F12 = sin(|w|dt/2)/|w| Xi(q), the cos/sin factors
+    // taken as constants (kept with sinc, so w = 0 stays finite: item 2 is not part of the
+    // comparison).
     out.J_q_w = k * xi;
     return out;
   }
@@ -69,7 +77,8 @@ QuatPropagation<T> propagate_quat(const Vec4<T>& q, const Vec3<T>& w, T dt_s,
 
 /// The accelerometer's view of the state: r = R_q(q) (a_g + [0, 0, +g]) in the sensor frame,
 /// with R_q global -> sensor, quadratic in q (not normalised, so |q| and s_a trade: item 7).
-template <typename T> struct SpecificForce {
+template <typename T>
+struct SpecificForce {
   Vec3<T> force_sensor;     ///< r
   Mat3<T> R_sensor_global;  ///< R_q(q) = dr/da_g
   Mat34<T> J_r_q;           ///< dr/dq (H11 / s_a)
@@ -77,8 +86,8 @@ template <typename T> struct SpecificForce {
 };
 
 template <typename T>
-SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mps2,
-                                T gravity_mps2, ModelVariant variant = ModelVariant::kCorrected) {
+SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mps2, T gravity_mps2,
+                                ModelVariant variant = ModelVariant::kCorrected) {
   // docs/filter.md#correction-6: gravity enters with +g on z, so an axis pointing up reads +g.
   Vec3<T> u = accel_global_mps2;
   u(2) += gravity_mps2;
@@ -89,17 +98,16 @@ SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mp
   out.force_sensor = out.R_sensor_global * u;
   out.J_h_scale = out.force_sensor;
   if (variant == ModelVariant::kOriginalDerivation) {
-    // docs/filter.md#correction-4, as printed: H11 and H13 use (alpha, beta, gamma) = (a_x + g, a_y + g, a_z + g)
-    // with the seed's g_vec = [0, 0, -g]. Our h1 is the seed's with g -> -g (item 6), so the
-    // printed vector is a_g - g (1, 1, 1): gravity on x and y, and the wrong sign on z.
+    // docs/filter.md#correction-4, as printed: H11 and H13 use (alpha, beta, gamma) = (a_x + g, a_y
+    // + g, a_z + g) with the seed's g_vec = [0, 0, -g]. Our h1 is the seed's with g -> -g (item 6),
+    // so the printed vector is a_g - g (1, 1, 1): gravity on x and y, and the wrong sign on z.
     u = accel_global_mps2 - gravity_mps2 * Vec3<T>::Ones();
     out.J_h_scale = out.R_sensor_global * u;
   }
   // R_q(q) u = (w^2 - v.v) u + 2 (v.u) v - 2 w (v x u)
   out.J_r_q.col(0) = T(2) * (w * u - v.cross(u));
   out.J_r_q.template rightCols<3>() =
-      T(2) * (v.dot(u) * Mat3<T>::Identity() + v * u.transpose() - u * v.transpose() +
-              w * skew(u));
+      T(2) * (v.dot(u) * Mat3<T>::Identity() + v * u.transpose() - u * v.transpose() + w * skew(u));
   return out;
 }
 
@@ -109,7 +117,8 @@ SpecificForce<T> specific_force(const Vec4<T>& q, const Vec3<T>& accel_global_mp
 
 /// a_g's factor over one step: 1 for the seed's random walk, exp(-dt / tau) for the
 /// mean-reverting option (ProcessNoise::accel_time_constant_s > 0).
-template <typename T> T accel_decay(const ProcessNoise& n, T dt_s) {
+template <typename T>
+T accel_decay(const ProcessNoise& n, T dt_s) {
   if (!(n.accel_time_constant_s > 0.0)) return T(1);
   return static_cast<T>(std::exp(-static_cast<double>(dt_s) / n.accel_time_constant_s));
 }
@@ -121,20 +130,24 @@ template <typename T> T accel_decay(const ProcessNoise& n, T dt_s) {
 ///   position rows: + dt in the velocity columns, + pos_accel in the a_g columns;
 ///   a_g rows: x decay (mean-reverting option).
 /// G_att is the attitude block's input map of the rate noise (for Q), q_next is f1(x).
-template <typename T, int kAttDim> struct TransitionBlocks {
+template <typename T, int kAttDim>
+struct TransitionBlocks {
   Eigen::Matrix<T, kAttDim, kAttDim> J_att_att;
   Eigen::Matrix<T, kAttDim, 3> J_att_rate;
   Eigen::Matrix<T, kAttDim, 3> G_att;
   Vec4<T> q_next;
   T dt_s;
-  T pos_accel;  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation (docs/filter.md#correction-3)
+  T pos_accel;  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation
+                ///< (docs/filter.md#correction-3)
   T decay;      ///< accel_decay()
 };
-template <typename T> using StateTransition = TransitionBlocks<T, state::kQuat.size>;
-template <typename T> using TangentTransition = TransitionBlocks<T, tangent::kAtt.size>;
+template <typename T>
+using StateTransition = TransitionBlocks<T, state::kQuat.size>;
+template <typename T>
+using TangentTransition = TransitionBlocks<T, tangent::kAtt.size>;
 
-/// The blocks of F for the full state at x: F11, F12 corrected (docs/filter.md#correction-1, #correction-2, #correction-3) or as
-/// printed; G_att = (dt/2) Xi(q).
+/// The blocks of F for the full state at x: F11, F12 corrected (docs/filter.md#correction-1,
+/// #correction-2, #correction-3) or as printed; G_att = (dt/2) Xi(q).
 template <typename T>
 StateTransition<T> state_transition(const StateVec<T>& x, T dt_s, ModelVariant variant,
                                     const ProcessNoise& n) {
@@ -154,11 +167,15 @@ StateTransition<T> state_transition(const StateVec<T>& x, T dt_s, ModelVariant v
 
 /// The tangent map of the attitude, T(q) = 2 Xi(q)^T: quaternion differences at q to attitude
 /// errors (rad). The full map is blockdiag(T(q), I).
-template <typename T> Mat34<T> tangent_map(const Vec4<T>& q) {
+template <typename T>
+Mat34<T> tangent_map(const Vec4<T>& q) {
   return T(2) * quat_xi<T>(q).transpose();
 }
 /// Its right inverse B(q) = Xi(q) / 2: attitude errors to quaternion differences at q.
-template <typename T> Mat43<T> tangent_lift(const Vec4<T>& q) { return T(0.5) * quat_xi<T>(q); }
+template <typename T>
+Mat43<T> tangent_lift(const Vec4<T>& q) {
+  return T(0.5) * quat_xi<T>(q);
+}
 
 /// F_e = T(q_next) F B(q) in the tangent space: attitude blocks Xi(q_next)^T F11 Xi(q) (the
 /// 2 and 1/2 cancel) and 2 Xi(q_next)^T F12, noise input map 2 Xi(q_next)^T (dt/2) Xi(q); the
@@ -179,7 +196,8 @@ TangentTransition<T> tangent_transition(const StateTransition<T>& F, const Vec4<
 
 /// x = f(x): the seed's constant-rate, constant-acceleration, constant-bias transition; with
 /// decay < 1, a_g decays by that factor (v and p integrate the a_g of the interval's start).
-template <typename T> void transition_in_place(const StateTransition<T>& F, StateVec<T>& x) {
+template <typename T>
+void transition_in_place(const StateTransition<T>& F, StateVec<T>& x) {
   using namespace state;
   const Vec3<T> a = block3(x, kAccel), v = block3(x, kVel);
   const T half_dt2 = T(0.5) * F.dt_s * F.dt_s;
@@ -204,8 +222,9 @@ void apply_from_left(const TransitionBlocks<T, kAttDim>& F, Mat& M) {
   const Eigen::Matrix<T, kAttDim, Mat::ColsAtCompileTime> rows_att =
       F.J_att_att * M.template middleRows<kAttDim>(L::kAtt.offset) +
       F.J_att_rate * M.template middleRows<3>(L::kRate.offset);
-  M.template middleRows<3>(L::kPos.offset) += F.dt_s * M.template middleRows<3>(L::kVel.offset) +
-                                              F.pos_accel * M.template middleRows<3>(L::kAccel.offset);
+  M.template middleRows<3>(L::kPos.offset) +=
+      F.dt_s * M.template middleRows<3>(L::kVel.offset) +
+      F.pos_accel * M.template middleRows<3>(L::kAccel.offset);
   M.template middleRows<3>(L::kVel.offset) += F.dt_s * M.template middleRows<3>(L::kAccel.offset);
   M.template middleRows<kAttDim>(L::kAtt.offset) = rows_att;
   if (F.decay != T(1)) M.template middleRows<3>(L::kAccel.offset) *= F.decay;
@@ -218,8 +237,9 @@ void apply_transpose_from_right(const TransitionBlocks<T, kAttDim>& F, Mat& M) {
   const Eigen::Matrix<T, Mat::RowsAtCompileTime, kAttDim> cols_att =
       M.template middleCols<kAttDim>(L::kAtt.offset) * F.J_att_att.transpose() +
       M.template middleCols<3>(L::kRate.offset) * F.J_att_rate.transpose();
-  M.template middleCols<3>(L::kPos.offset) += F.dt_s * M.template middleCols<3>(L::kVel.offset) +
-                                              F.pos_accel * M.template middleCols<3>(L::kAccel.offset);
+  M.template middleCols<3>(L::kPos.offset) +=
+      F.dt_s * M.template middleCols<3>(L::kVel.offset) +
+      F.pos_accel * M.template middleCols<3>(L::kAccel.offset);
   M.template middleCols<3>(L::kVel.offset) += F.dt_s * M.template middleCols<3>(L::kAccel.offset);
   M.template middleCols<kAttDim>(L::kAtt.offset) = cols_att;
   if (F.decay != T(1)) M.template middleCols<3>(L::kAccel.offset) *= F.decay;
@@ -232,8 +252,10 @@ template <typename L, typename T, int kAttDim, typename Mat>
 void mirror_changed(const TransitionBlocks<T, kAttDim>& F, KeepPass keep, Mat& P) {
   auto mirror = [&P, keep](state::Block b) {
     for (int i = b.offset; i < b.end(); ++i) {
-      if (keep == KeepPass::kColumns) P.row(i) = P.col(i).transpose();
-      else P.col(i) = P.row(i).transpose();
+      if (keep == KeepPass::kColumns)
+        P.row(i) = P.col(i).transpose();
+      else
+        P.col(i) = P.row(i).transpose();
     }
   };
   mirror(L::kAtt);
@@ -243,26 +265,33 @@ void mirror_changed(const TransitionBlocks<T, kAttDim>& F, KeepPass keep, Mat& P
 }
 
 /// Per-step variances of the process noise (density^2 * dt).
-template <typename T> struct StepNoise {
+template <typename T>
+struct StepNoise {
   T rate, accel, bias_accel, bias_rate, scale_accel;
   bool cross_term;
   T vel;  ///< velocity noise density^2 (not times dt: its v, p blocks need dt, dt^2/2, dt^3/3)
 };
 
-template <typename T> StepNoise<T> step_noise(const ProcessNoise& n, T dt_s) {
+template <typename T>
+StepNoise<T> step_noise(const ProcessNoise& n, T dt_s) {
   auto var = [dt_s](double density) { return T(density * density) * dt_s; };
-  return {var(n.rate_walk_radps_per_sqrts), var(n.accel_walk_mps2_per_sqrts),
-          var(n.bias_accel_walk_mps2_per_sqrts), var(n.bias_rate_walk_radps_per_sqrts),
-          var(n.scale_accel_walk_per_sqrts), n.quat_rate_cross_term,
+  return {var(n.rate_walk_radps_per_sqrts),
+          var(n.accel_walk_mps2_per_sqrts),
+          var(n.bias_accel_walk_mps2_per_sqrts),
+          var(n.bias_rate_walk_radps_per_sqrts),
+          var(n.scale_accel_walk_per_sqrts),
+          n.quat_rate_cross_term,
           T(n.vel_walk_mps_per_sqrts * n.vel_walk_mps_per_sqrts)};
 }
 
 /// The [v, p] block of Q from a white noise of spectral density q_vel on v (the exact
 /// discretisation: v gains q dt, p gains q dt^3/3, their covariance q dt^2/2).
-template <typename T> struct VelocityNoise {
+template <typename T>
+struct VelocityNoise {
   T vv, vp, pp;
 };
-template <typename T> VelocityNoise<T> velocity_noise(T q_vel, T dt_s) {
+template <typename T>
+VelocityNoise<T> velocity_noise(T q_vel, T dt_s) {
   return {q_vel * dt_s, q_vel * dt_s * dt_s / T(2), q_vel * dt_s * dt_s * dt_s / T(3)};
 }
 
@@ -293,7 +322,8 @@ void add_process_noise(const TransitionBlocks<T, kAttDim>& F, const ProcessNoise
       }
     }
   }
-  if (s.vel > T(0)) {  // velocity noise option: off by default, so the default arithmetic is unchanged
+  if (s.vel >
+      T(0)) {  // velocity noise option: off by default, so the default arithmetic is unchanged
     const VelocityNoise<T> qv = velocity_noise<T>(s.vel, dt_s);
     for (int k = 0; k < 3; ++k) {
       P(L::kVel.offset + k, L::kVel.offset + k) += qv.vv;
@@ -320,7 +350,8 @@ StateMat<T> J_f_x(const StateVec<T>& x, T dt_s, ModelVariant variant = ModelVari
 }
 
 /// Dense Q of the full state: add_process_noise applied to 0.
-template <typename T> StateMat<T> process_noise(const StateVec<T>& x, T dt_s, const ProcessNoise& n) {
+template <typename T>
+StateMat<T> process_noise(const StateVec<T>& x, T dt_s, const ProcessNoise& n) {
   StateMat<T> Q = StateMat<T>::Zero();
   add_process_noise<state::Layout>(state_transition<T>(x, dt_s, ModelVariant::kCorrected, n), n, Q);
   return Q;
@@ -341,7 +372,8 @@ void initial_state(const InitialState& init, StateVec<T>& x0, StateMat<T>& P0) {
 }
 
 /// h1 = s_a o (R_q(q) (a_g + [0, 0, g])) + b_a   (docs/filter.md#correction-4, #correction-6).
-template <typename T> Vec3<T> h_accel(const StateVec<T>& x, T gravity_mps2) {
+template <typename T>
+Vec3<T> h_accel(const StateVec<T>& x, T gravity_mps2) {
   using namespace state;
   const SpecificForce<T> sf = specific_force<T>(quat_of(x), block3(x, kAccel), gravity_mps2);
   return block3(x, kScaleAccel).cwiseProduct(sf.force_sensor) + block3(x, kBiasAccel);
@@ -352,7 +384,8 @@ template <typename T>
 Eigen::Matrix<T, 3, state::kSize> J_haccel_x(const StateVec<T>& x, T gravity_mps2,
                                              ModelVariant variant = ModelVariant::kCorrected) {
   using namespace state;
-  const SpecificForce<T> sf = specific_force<T>(quat_of(x), block3(x, kAccel), gravity_mps2, variant);
+  const SpecificForce<T> sf =
+      specific_force<T>(quat_of(x), block3(x, kAccel), gravity_mps2, variant);
   const Vec3<T> s = block3(x, kScaleAccel);
   Eigen::Matrix<T, 3, kSize> H = Eigen::Matrix<T, 3, kSize>::Zero();
   H.template block<3, 4>(0, kQuat.offset) = s.asDiagonal() * sf.J_r_q;
@@ -363,11 +396,13 @@ Eigen::Matrix<T, 3, state::kSize> J_haccel_x(const StateVec<T>& x, T gravity_mps
 }
 
 /// h2 = w_s + b_w.
-template <typename T> Vec3<T> h_rate(const StateVec<T>& x) {
+template <typename T>
+Vec3<T> h_rate(const StateVec<T>& x) {
   return block3(x, state::kRate) + block3(x, state::kBiasRate);
 }
 
-template <typename T> Eigen::Matrix<T, 3, state::kSize> J_hrate_x() {
+template <typename T>
+Eigen::Matrix<T, 3, state::kSize> J_hrate_x() {
   using namespace state;
   Eigen::Matrix<T, 3, kSize> H = Eigen::Matrix<T, 3, kSize>::Zero();
   H.template block<3, 3>(0, kRate.offset) = Mat3<T>::Identity();
@@ -376,13 +411,15 @@ template <typename T> Eigen::Matrix<T, 3, state::kSize> J_hrate_x() {
 }
 
 /// h3 = [v_g; w_s], the zero-velocity pseudo-measurement.
-template <typename T> Eigen::Matrix<T, 6, 1> h_zero_velocity(const StateVec<T>& x) {
+template <typename T>
+Eigen::Matrix<T, 6, 1> h_zero_velocity(const StateVec<T>& x) {
   Eigen::Matrix<T, 6, 1> h;
   h << block3(x, state::kVel), block3(x, state::kRate);
   return h;
 }
 
-template <typename T> Eigen::Matrix<T, 6, state::kSize> J_hzv_x() {
+template <typename T>
+Eigen::Matrix<T, 6, state::kSize> J_hzv_x() {
   using namespace state;
   Eigen::Matrix<T, 6, kSize> H = Eigen::Matrix<T, 6, kSize>::Zero();
   H.template block<3, 3>(0, kVel.offset) = Mat3<T>::Identity();
@@ -392,7 +429,8 @@ template <typename T> Eigen::Matrix<T, 6, state::kSize> J_hzv_x() {
 
 /// Tilt from a mean accelerometer reading at rest (an up axis reads +g), heading zero.
 /// Solves R_q(q) [0, 0, 1] = f / |f| for q with yaw = 0.
-template <typename T> Vec4<T> quat_from_gravity(const Vec3<T>& force_sensor) {
+template <typename T>
+Vec4<T> quat_from_gravity(const Vec3<T>& force_sensor) {
   const T roll = std::atan2(force_sensor(1), force_sensor(2));
   const T pitch = std::atan2(-force_sensor(0), std::hypot(force_sensor(1), force_sensor(2)));
   return quat_from_euler_zyx<T>(T(0), pitch, roll);

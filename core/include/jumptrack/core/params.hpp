@@ -8,7 +8,6 @@
 
 namespace jt {
 
-
 /// Process noise. Each entry is the density of a white noise driving a random walk, so the
 /// per-step standard deviation is density * sqrt(dt_s) and one configuration serves any rate.
 struct ProcessNoise {
@@ -27,11 +26,13 @@ struct ProcessNoise {
   double bias_accel_walk_mps2_per_sqrts = 1e-4;
   double bias_rate_walk_radps_per_sqrts = 1e-5;
   double scale_accel_walk_per_sqrts = 1e-5;
-  /// The q-w cross covariance (dt/2) sigma_w^2 Xi(q) that the seed leaves out (docs/filter.md#correction-8).
+  /// The q-w cross covariance (dt/2) sigma_w^2 Xi(q) that the seed leaves out
+  /// (docs/filter.md#correction-8).
   bool quat_rate_cross_term = true;
 };
 
-/// Measurement noise, one standard deviation per sample (docs/filter.md#correction-5: R is 12x12 diagonal).
+/// Measurement noise, one standard deviation per sample (docs/filter.md#correction-5: R is 12x12
+/// diagonal).
 struct MeasurementNoise {
   double accel_xy_mps2 = 0.045;
   double accel_z_mps2 = 0.07;
@@ -40,20 +41,23 @@ struct MeasurementNoise {
   /// variances of P in float (docs/filter.md#correction-11); 1e-4 costs nothing in accuracy.
   double zero_velocity_mps = 1e-4;
   double zero_rate_radps = 1e-4;
-  /// Which parts of h3 are fused at rest (docs/filter.md#correction-10: on a foot only v = 0 holds).
+  /// Which parts of h3 are fused at rest (docs/filter.md#correction-10: on a foot only v = 0
+  /// holds).
   bool fuse_zero_velocity = true;
   bool fuse_zero_rate = true;
 };
 
 /// One block of the initial state: value and 1-sigma uncertainty of each entry.
-template <int N> struct InitialBlock {
+template <int N>
+struct InitialBlock {
   static constexpr int kSize = N;
   double value[N];
   double sigma[N];
 };
 
 /// Every entry of a block the same value and sigma (no entry can be left out).
-template <int N> constexpr InitialBlock<N> uniform_block(double value, double sigma) {
+template <int N>
+constexpr InitialBlock<N> uniform_block(double value, double sigma) {
   InitialBlock<N> b{};
   for (int i = 0; i < N; ++i) {
     b.value[i] = value;
@@ -77,11 +81,18 @@ struct InitialState {
 
   /// Calls fn(block, value, sigma) for every block, with its place in the state layout, in the
   /// layout's order (value and sigma point to block.size entries).
-  template <typename Fn> void for_each_block(Fn&& fn) { visit(*this, fn); }
-  template <typename Fn> void for_each_block(Fn&& fn) const { visit(*this, fn); }
+  template <typename Fn>
+  void for_each_block(Fn&& fn) {
+    visit(*this, fn);
+  }
+  template <typename Fn>
+  void for_each_block(Fn&& fn) const {
+    visit(*this, fn);
+  }
 
  private:
-  template <typename Self, typename Fn> static void visit(Self& s, Fn& fn) {
+  template <typename Self, typename Fn>
+  static void visit(Self& s, Fn& fn) {
     static_assert(decltype(s.quat)::kSize == state::kQuat.size &&
                       decltype(s.accel_global_mps2)::kSize == state::kAccel.size &&
                       decltype(s.vel_global_mps)::kSize == state::kVel.size &&
@@ -123,8 +134,9 @@ struct Safeguards {
 /// Which Jacobians the filter linearises with (f and h themselves are the same in both).
 enum class ModelVariant {
   kCorrected,  ///< every correction of docs/filter.md#corrections-to-the-seed (the default)
-  /// The seed's printed F12, F21, H11 and H13 (docs/filter.md#correction-1, #correction-3, #correction-4), to reproduce its result
-  /// (docs/seed-vs-calibrated.md). Everything else as kCorrected, so that it runs.
+  /// The seed's printed F12, F21, H11 and H13 (docs/filter.md#correction-1, #correction-3,
+  /// #correction-4), to reproduce its result (docs/seed-vs-calibrated.md). Everything else as
+  /// kCorrected, so that it runs.
   kOriginalDerivation,
 };
 
@@ -140,13 +152,13 @@ struct FilterParams {
 /// Status bits of one filter call; also stored per sample in the recording's estimate table.
 enum FilterStatus : unsigned {
   kStatusOk = 0,
-  kStatusRejectedInput = 1u << 0,       ///< NaN/Inf sample or bad dt: state untouched
-  kStatusInflatedNoise = 1u << 1,       ///< a scalar update exceeded the conditioning ratio
-  kStatusRejectedUpdate = 1u << 2,      ///< a scalar update would make a variance negative
-  kStatusVarianceFloored = 1u << 3,     ///< a variance was lifted to the floor
-  kStatusSkippedSaturated = 1u << 4,    ///< a saturated accelerometer axis was not fused
-  kStatusZeroVelocity = 1u << 5,        ///< zero-velocity pseudo-measurement fused
-  kStatusVelocityReset = 1u << 6,       ///< v re-initialised before it (Safeguards::velocity_reset_nis)
+  kStatusRejectedInput = 1u << 0,     ///< NaN/Inf sample or bad dt: state untouched
+  kStatusInflatedNoise = 1u << 1,     ///< a scalar update exceeded the conditioning ratio
+  kStatusRejectedUpdate = 1u << 2,    ///< a scalar update would make a variance negative
+  kStatusVarianceFloored = 1u << 3,   ///< a variance was lifted to the floor
+  kStatusSkippedSaturated = 1u << 4,  ///< a saturated accelerometer axis was not fused
+  kStatusZeroVelocity = 1u << 5,      ///< zero-velocity pseudo-measurement fused
+  kStatusVelocityReset = 1u << 6,  ///< v re-initialised before it (Safeguards::velocity_reset_nis)
 };
 
 /// Running counts of the events above, for logs and tests.

@@ -18,12 +18,12 @@ struct RestDetectorParams {
   // Defaults measured on the simulated MPU-6050 cube and jump runs (docs/accuracy.md): a strict
   // threshold and a short exit hysteresis, because a zero-velocity update fused while the
   // sensor already moves costs far more than a rest sample missed.
-  int window_samples = 10;           ///< W (at 1 kHz: 10 ms)
-  double sigma_accel_mps2 = 0.1;     ///< accelerometer noise assumed by the statistic
-  double sigma_rate_radps = 0.02;    ///< gyroscope noise assumed by the statistic
-  double threshold = 3.0;            ///< gamma: rest while T < gamma
-  double exit_factor = 1.2;          ///< hysteresis: leave rest only when T > gamma * factor
-  double min_rest_s = 0.05;          ///< T must stay below gamma this long before rest starts
+  int window_samples = 10;         ///< W (at 1 kHz: 10 ms)
+  double sigma_accel_mps2 = 0.1;   ///< accelerometer noise assumed by the statistic
+  double sigma_rate_radps = 0.02;  ///< gyroscope noise assumed by the statistic
+  double threshold = 3.0;          ///< gamma: rest while T < gamma
+  double exit_factor = 1.2;        ///< hysteresis: leave rest only when T > gamma * factor
+  double min_rest_s = 0.05;        ///< T must stay below gamma this long before rest starts
   double gravity_mps2 = kStandardGravity_mps2;
   /// Used by the caller, not by update(): the rest decision for sample k is the detector's after
   /// sample k + lookahead, so that the window reaches past k and a movement that starts just
@@ -34,7 +34,8 @@ struct RestDetectorParams {
   /// runner's stance (T far above a walker's) is still found while the fixed threshold stays the
   /// floor for slow motion and long rests.
   double adaptive_factor = 0.0;
-  int adaptive_window_samples = 200;  ///< about one stride (1 s at 200 Hz); at most kMaxAdaptiveWindow
+  int adaptive_window_samples =
+      200;  ///< about one stride (1 s at 200 Hz); at most kMaxAdaptiveWindow
 };
 
 class RestDetector {
@@ -47,7 +48,8 @@ class RestDetector {
   void reset();
 
   /// Adds one sample (time step dt_s since the previous one) and returns the rest decision.
-  bool update(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps, float dt_s);
+  bool update(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
+              float dt_s);
 
   bool at_rest() const { return at_rest_; }
   /// The last statistic T (NaN until the window has filled).

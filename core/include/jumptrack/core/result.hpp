@@ -22,35 +22,43 @@ constexpr std::size_t kDevicePathMax = 64;  ///< bytes, including the terminatin
 
 enum class ErrorCode : std::uint8_t {
   kOk = 0,
-  kOs,              ///< a system call failed; `err` holds errno
-  kInvalidArgument, ///< the caller asked for something the bus or chip cannot do
-  kWrongId,         ///< WHO_AM_I mismatch; `expected` / `actual`
-  kDisconnected,    ///< every byte reads 0xFF: nothing drives MISO / SDA
-  kResetTimeout,    ///< the chip did not report reset done
-  kConfigMismatch,  ///< a configuration register read back differently; `expected` / `actual`
-  kUnsupported,     ///< a chip / bus / setting combination the HAL does not support; `detail`
-  kChipReset,       ///< the chip lost its configuration mid-run (reset itself); `reg` / `actual`
-  kFailed,          ///< a host-side failure: the message says what and where
+  kOs,               ///< a system call failed; `err` holds errno
+  kInvalidArgument,  ///< the caller asked for something the bus or chip cannot do
+  kWrongId,          ///< WHO_AM_I mismatch; `expected` / `actual`
+  kDisconnected,     ///< every byte reads 0xFF: nothing drives MISO / SDA
+  kResetTimeout,     ///< the chip did not report reset done
+  kConfigMismatch,   ///< a configuration register read back differently; `expected` / `actual`
+  kUnsupported,      ///< a chip / bus / setting combination the HAL does not support; `detail`
+  kChipReset,        ///< the chip lost its configuration mid-run (reset itself); `reg` / `actual`
+  kFailed,           ///< a host-side failure: the message says what and where
 };
 
 /// What the bus was doing when it failed (part of the message).
 /// The kGpio* operations are the data-ready line (libgpiod): `device` holds the gpiochip,
 /// `line` the line offset.
 enum class BusOp : std::uint8_t {
-  kNone = 0, kOpen, kSetup, kRead, kWrite, kGpioOpen, kGpioLine, kGpioRequest, kGpioWait
+  kNone = 0,
+  kOpen,
+  kSetup,
+  kRead,
+  kWrite,
+  kGpioOpen,
+  kGpioLine,
+  kGpioRequest,
+  kGpioWait
 };
 
 /// Outcome of a call. Success is a default-constructed Status (no heap).
 struct [[nodiscard]] Status {
   ErrorCode code = ErrorCode::kOk;
   BusOp op = BusOp::kNone;
-  int err = 0;                    ///< errno for kOs (and kInvalidArgument: EINVAL)
-  std::uint8_t reg = 0;           ///< register involved (kRead / kWrite / kWrongId ...)
+  int err = 0;           ///< errno for kOs (and kInvalidArgument: EINVAL)
+  std::uint8_t reg = 0;  ///< register involved (kRead / kWrite / kWrongId ...)
   std::uint8_t expected = 0;
   std::uint8_t actual = 0;
-  const char* chip = nullptr;     ///< static chip name, e.g. "ICM-42688-P", or nullptr
-  const char* detail = nullptr;   ///< static text for kUnsupported (what to change), or nullptr
-  std::uint32_t line = 0;         ///< GPIO line offset for the kGpio* operations
+  const char* chip = nullptr;    ///< static chip name, e.g. "ICM-42688-P", or nullptr
+  const char* detail = nullptr;  ///< static text for kUnsupported (what to change), or nullptr
+  std::uint32_t line = 0;        ///< GPIO line offset for the kGpio* operations
   char device[kDevicePathMax] = {};
   /// The host-side message of kFailed; empty for a structured cause (and on the HAL's paths).
   std::string text;
@@ -72,10 +80,11 @@ struct [[nodiscard]] Status {
 };
 
 /// A value or an error. When ok() is false, value() is default-constructed and must not be used.
-template <class T> class [[nodiscard]] Result : public Status {
+template <class T>
+class [[nodiscard]] Result : public Status {
  public:
   Result() = default;
-  Result(T v) : Status{}, value_(std::move(v)) {}        // NOLINT: implicit on purpose
+  Result(T v) : Status{}, value_(std::move(v)) {}       // NOLINT: implicit on purpose
   Result(Status failed) : Status(std::move(failed)) {}  // NOLINT: implicit on purpose
 
   T& value() { return value_; }

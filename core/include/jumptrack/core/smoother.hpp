@@ -4,13 +4,14 @@
 // this sample, the filtered state and the packed upper triangle of the filtered P (1.4 kB).
 // The backward pass recomputes each prediction in double from the stored state (f, F and Q of
 // the model) and runs in the 24-dimensional tangent space of the state: the quaternion's
-// norm direction carries exactly zero variance after the filter's projection (docs/filter.md#correction-7), and
-// a 25-state RTS divides by it. Attitude differences are 3-vectors (2 Xi(q)^T dq), corrections
-// are applied multiplicatively. F, T, B and Q are never formed: their blocks are applied
-// directly (F_e is I plus the attitude rows and the dt, dt^2/2 blocks). The gain solves
-// against the predicted P without inverting it (hard zero-velocity updates make it nearly
-// singular, docs/filter.md#correction-9): a diagonally pivoted LDLT of its unit-diagonal scaling that stops at
-// the first pivot below a relative threshold; directions past that rank get no gain.
+// norm direction carries exactly zero variance after the filter's projection
+// (docs/filter.md#correction-7), and a 25-state RTS divides by it. Attitude differences are
+// 3-vectors (2 Xi(q)^T dq), corrections are applied multiplicatively. F, T, B and Q are never
+// formed: their blocks are applied directly (F_e is I plus the attitude rows and the dt, dt^2/2
+// blocks). The gain solves against the predicted P without inverting it (hard zero-velocity updates
+// make it nearly singular, docs/filter.md#correction-9): a diagonally pivoted LDLT of its
+// unit-diagonal scaling that stops at the first pivot below a relative threshold; directions past
+// that rank get no gain.
 //
 // The history ring is history.hpp's. Memory: no allocation per pass.
 #pragma once
@@ -69,7 +70,8 @@ class RtsSmoother {
   /// With velocity_reset (the forward filter re-initialised v at the step predicted into), v's
   /// rows of F_e are zero: v's columns of PFt and v's couplings in P_pred vanish.
   static void predict_tangent(const StateVecD& x_filt, double dt_s, const ProcessNoise& noise,
-                              const ErrMat& P_e, TangentPrediction& out, bool velocity_reset = false);
+                              const ErrMat& P_e, TangentPrediction& out,
+                              bool velocity_reset = false);
   /// diag(B Ps B^T): the smoothed variances of the 25 states.
   static Eigen::Matrix<float, state::kSize, 1> full_variance(const StateVecD& x, const ErrMat& Ps);
 

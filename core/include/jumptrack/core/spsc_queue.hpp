@@ -19,7 +19,8 @@ namespace jt {
 
 template <typename T>
 class SpscQueue {
-  static_assert(std::is_trivially_copyable_v<T>, "items are copied into the ring with plain assignment");
+  static_assert(std::is_trivially_copyable_v<T>,
+                "items are copied into the ring with plain assignment");
 
  public:
   /// Capacity is rounded up to a power of two (at least 2).
@@ -68,7 +69,8 @@ class SpscQueue {
   void note_fill() {
     const std::size_t n = static_cast<std::size_t>(head_.load(std::memory_order_relaxed) -
                                                    tail_.load(std::memory_order_acquire));
-    if (n > high_water_.load(std::memory_order_relaxed)) high_water_.store(n, std::memory_order_relaxed);
+    if (n > high_water_.load(std::memory_order_relaxed))
+      high_water_.store(n, std::memory_order_relaxed);
   }
 
  private:

@@ -8,7 +8,7 @@ namespace jt {
 
 struct TruthSample {
   std::int64_t time_ns = 0;
-  double quat[4] = {1.0, 0.0, 0.0, 0.0};      ///< (w, x, y, z), sensor -> global
+  double quat[4] = {1.0, 0.0, 0.0, 0.0};  ///< (w, x, y, z), sensor -> global
   double pos_global_m[3] = {0.0, 0.0, 0.0};
   double vel_global_mps[3] = {0.0, 0.0, 0.0};
   double accel_global_mps2[3] = {0.0, 0.0, 0.0};  ///< kinematic, without gravity

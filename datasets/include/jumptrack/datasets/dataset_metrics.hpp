@@ -127,10 +127,10 @@ struct DatasetReport {
 
 /// The metrics of meta `dataset` (pyshoe_vicon_foot, xio_gait_tracking_ngimu, broad_omc);
 /// nullopt for other recordings (simulator, csv). smoothed: the merged trajectory, if any.
-Result<std::optional<DatasetReport>> dataset_report(const std::map<std::string, std::string>& meta,
-                                                    const std::vector<TruthSample>& truth,
-                                                    const std::vector<rec::EstimateRow>& filtered,
-                                                    const std::optional<std::vector<rec::EstimateRow>>& smoothed);
+Result<std::optional<DatasetReport>> dataset_report(
+    const std::map<std::string, std::string>& meta, const std::vector<TruthSample>& truth,
+    const std::vector<rec::EstimateRow>& filtered,
+    const std::optional<std::vector<rec::EstimateRow>>& smoothed);
 
 /// `"dataset": {...}` (a JSON member, for eval_to_json's extra_json).
 std::string dataset_report_json(const DatasetReport& r);

@@ -55,8 +55,8 @@ struct ImportOptions {
 /// A parsed dataset, ready to be written.
 struct ImportData {
   std::vector<jt::ImuSample> imu;
-  std::vector<jt::TruthSample> truth;                       ///< empty when the dataset has none
-  std::vector<std::pair<std::string, std::string>> meta;   ///< written in this order
+  std::vector<jt::TruthSample> truth;                     ///< empty when the dataset has none
+  std::vector<std::pair<std::string, std::string>> meta;  ///< written in this order
 };
 
 /// Reads and converts `inputs` (several only for BROAD: the parts of one trial, in order; a
@@ -68,10 +68,10 @@ Result<ImportData> parse_import(ImportFormat format, const std::vector<std::stri
 struct ImportSummary {
   std::int64_t samples = 0;
   std::int64_t truth_rows = 0;
-  double duration_s = 0.0;       ///< last minus first timestamp
-  double mean_rate_hz = 0.0;     ///< (samples - 1) / duration_s
+  double duration_s = 0.0;    ///< last minus first timestamp
+  double mean_rate_hz = 0.0;  ///< (samples - 1) / duration_s
   double dt_min_s = 0.0, dt_median_s = 0.0, dt_max_s = 0.0;
-  std::int64_t zero_dt = 0;      ///< steps with a repeated timestamp (x-io has some)
+  std::int64_t zero_dt = 0;  ///< steps with a repeated timestamp (x-io has some)
 };
 ImportSummary summarize_import(const ImportData& data);
 

@@ -18,7 +18,8 @@ namespace jt::app {
 
 struct CalibrationRecord {
   SensorErrors errors;  ///< the parameter values
-  SensorErrors sigma;   ///< 1 sigma of each value, same layout (scale entries: 1 sigma, not 1 + sigma)
+  SensorErrors
+      sigma;  ///< 1 sigma of each value, same layout (scale entries: 1 sigma, not 1 + sigma)
   /// Parameter names (jt::calib::param_name, plus "scale_rate_x" ...) held at nominal, not fitted.
   std::vector<std::string> not_estimated;
   int poses = 0;
@@ -41,7 +42,8 @@ std::string utc_now_iso8601();
 
 std::string calibration_to_toml(const CalibrationRecord& record);
 /// Parses calibration TOML; errors name the origin, line, key, what was expected and found.
-Result<CalibrationRecord> parse_calibration(const std::string& toml_text, const std::string& origin);
+Result<CalibrationRecord> parse_calibration(const std::string& toml_text,
+                                            const std::string& origin);
 Result<CalibrationRecord> load_calibration(const std::string& path);
 /// Writes the file; refuses to replace an existing one unless `overwrite`.
 Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite);
@@ -60,7 +62,8 @@ void correct_sample(const SensorErrors& e, jt::ImuSample& s);
 /// `jumptrack run` with a calibration: the source's samples corrected by correct_sample().
 class CalibratedSource final : public hal::ImuSource {
  public:
-  CalibratedSource(hal::ImuSource& inner, const SensorErrors& errors) : inner_(inner), errors_(errors) {}
+  CalibratedSource(hal::ImuSource& inner, const SensorErrors& errors)
+      : inner_(inner), errors_(errors) {}
   hal::Status start() override { return inner_.start(); }
   hal::Status read(jt::ImuSample* out, std::uint16_t capacity, std::int32_t timeout_ms,
                    hal::SourceRead& result) override;
@@ -77,6 +80,7 @@ class CalibratedSource final : public hal::ImuSource {
 bool mean_temperature(const std::vector<jt::ImuSample>& imu, double& mean_c);
 
 /// One JSON object of a fit (for `jumptrack calibrate --json`).
-std::string calibration_to_json(const CalibrationRecord& record, const calib::CalibrationResult& result);
+std::string calibration_to_json(const CalibrationRecord& record,
+                                const calib::CalibrationResult& result);
 
 }  // namespace jt::app

@@ -17,7 +17,8 @@ namespace jt::app {
 struct InitOptions {
   /// Tilt from the mean accelerometer over the first `duration_s` (heading zero).
   bool align_from_rest = true;
-  /// Gyroscope bias x0 from the mean rate over the same interval (off on a foot: docs/filter.md#correction-10).
+  /// Gyroscope bias x0 from the mean rate over the same interval (off on a foot:
+  /// docs/filter.md#correction-10).
   bool gyro_bias_from_first_rest = true;
   double duration_s = 0.5;
 };
@@ -60,11 +61,12 @@ struct RunConfig {
   int sample_queue_capacity = 16384;    ///< raw samples to the logger: 16.4 s at 1 kHz
   int estimate_queue_capacity = 16384;  ///< live estimates to the logger: 16.4 s at 1 kHz
   int event_queue_capacity = 1024;
-  int smoothed_queue_capacity = 8192;   ///< smoothed rows to the logger (the smoother waits)
-  int smoother_headroom_samples = 10000;  ///< history beyond smoother.capacity_samples: 10 s at 1 kHz
-  bool realtime = true;         ///< try SCHED_FIFO and mlockall (a warning when not permitted)
-  int realtime_priority = 50;   ///< SCHED_FIFO priority 1..99
-  double stream_rate_hz = 10.0; ///< --stream lines per second
+  int smoothed_queue_capacity = 8192;  ///< smoothed rows to the logger (the smoother waits)
+  int smoother_headroom_samples =
+      10000;                     ///< history beyond smoother.capacity_samples: 10 s at 1 kHz
+  bool realtime = true;          ///< try SCHED_FIFO and mlockall (a warning when not permitted)
+  int realtime_priority = 50;    ///< SCHED_FIFO priority 1..99
+  double stream_rate_hz = 10.0;  ///< --stream lines per second
   /// calibration.toml of this sensor (`jumptrack calibrate`), relative to the configuration
   /// file's folder; "" for none. Applied as `filter --calibration` applies it.
   std::string calibration;

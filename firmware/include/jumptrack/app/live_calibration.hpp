@@ -49,7 +49,9 @@ class LiveCalibration {
   const calib::Result<calib::CalibrationResult>& result() const { return result_; }
   /// Mean temperature of the samples that had one.
   bool has_temperature() const { return temperature_n_ > 0; }
-  double temperature_c() const { return temperature_n_ > 0 ? temperature_sum_ / temperature_n_ : 0.0; }
+  double temperature_c() const {
+    return temperature_n_ > 0 ? temperature_sum_ / temperature_n_ : 0.0;
+  }
 
  private:
   LiveEvent prompt();

@@ -97,7 +97,8 @@ class StreamingPipeline {
   /// the filter initialises from those held). `history_headroom`: ring entries beyond
   /// smoother.capacity_samples, for a smoother that runs on another thread (0 when it runs
   /// inside on_segment).
-  StreamingPipeline(const AppConfig& config, std::size_t max_init_samples, std::size_t history_headroom);
+  StreamingPipeline(const AppConfig& config, std::size_t max_init_samples,
+                    std::size_t history_headroom);
 
   void push(const jt::ImuSample& sample, StreamSink& sink);
   /// End of data: filters the samples still delayed and closes an open movement.
@@ -147,7 +148,7 @@ class StreamingPipeline {
   // filter
   std::uint64_t next_index_ = 0;
   std::int64_t previous_ns_ = 0;
-  jt::ImuSample filter_prev_;     ///< the last sample filtered (exact copies are not fused again)
+  jt::ImuSample filter_prev_;  ///< the last sample filtered (exact copies are not fused again)
   unsigned previous_status_ = 0;
 };
 

@@ -36,8 +36,8 @@ class SampleSource : public hal::ImuSource {
   bool paced_;
   std::string name_;
   std::size_t next_ = 0;
-  std::int64_t start_ns_ = 0;   ///< CLOCK_MONOTONIC at start()
-  std::int64_t first_ns_ = 0;   ///< time of the first sample
+  std::int64_t start_ns_ = 0;  ///< CLOCK_MONOTONIC at start()
+  std::int64_t first_ns_ = 0;  ///< time of the first sample
   std::uint64_t lost_ = 0;
   bool end_reported_ = false, end_pending_ = false;
 };
@@ -49,16 +49,18 @@ struct ReplaySource {
 };
 /// Reads `path`'s imu table; the rate is its meta.nominal_rate_hz, else `default_rate_hz`.
 /// Errors name the file and what is wrong with it.
-Result<ReplaySource> open_replay_source(const std::string& path, double default_rate_hz, bool paced);
+Result<ReplaySource> open_replay_source(const std::string& path, double default_rate_hz,
+                                        bool paced);
 
 /// The simulator options of `--source sim:<motion>`: the configuration's [sim] table;
 /// duration_s > 0 extends the motion (the simulator holds still at the end).
-sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& motion, double duration_s);
+sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& motion,
+                                    double duration_s);
 
 /// Simulates `motion` (cube, jump, static) with sim_options_for_run(). The error names the
 /// motion and the fix.
-Result<std::vector<jt::ImuSample>> simulate_for_run(const AppConfig& config, const std::string& motion,
-                                                     double duration_s);
+Result<std::vector<jt::ImuSample>> simulate_for_run(const AppConfig& config,
+                                                    const std::string& motion, double duration_s);
 
 /// CLOCK_MONOTONIC in nanoseconds.
 std::int64_t monotonic_ns();

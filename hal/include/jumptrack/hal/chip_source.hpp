@@ -60,7 +60,7 @@ struct ChipBatch {
   std::uint32_t overflow_lost = 0;  ///< the chip's own estimate of the samples the overflow lost
   std::uint16_t bad_headers = 0;
   std::uint16_t invalid_samples = 0;
-  bool has_chip_time = false;       ///< `chip_time` holds the packets' 16-bit timestamps
+  bool has_chip_time = false;  ///< `chip_time` holds the packets' 16-bit timestamps
 };
 
 /// The logic both chips share: waiting, events, gap detection, failure counting and
@@ -102,7 +102,8 @@ class ChipSource : public ImuSource {
   Status on_failure(const Status& cause, std::int64_t time_ns);
   Status recover(const Status& cause, std::int64_t time_ns);
   std::uint16_t max_failures() const {
-    return config_.max_consecutive_failures > 0 ? config_.max_consecutive_failures : std::uint16_t{1};
+    return config_.max_consecutive_failures > 0 ? config_.max_consecutive_failures
+                                                : std::uint16_t{1};
   }
   void push(SourceEventKind kind, std::int64_t time_ns, std::uint32_t lost, const Status& s);
   void detect_gaps(ImuSample* out, const ChipBatch& batch);
@@ -114,7 +115,7 @@ class ChipSource : public ImuSource {
   EventQueue<kEventCapacity> events_;
   bool started_ = false;
   bool have_previous_ = false;
-  bool gap_pending_ = false;         ///< next sample follows a re-initialisation
+  bool gap_pending_ = false;  ///< next sample follows a re-initialisation
   std::int64_t previous_time_ns_ = 0;
   std::uint16_t previous_chip_time_ = 0;
   bool previous_chip_time_valid_ = false;
@@ -179,18 +180,18 @@ struct ChipSourceStorage {
 
 /// The seams make_chip_source opens things through (the real Linux ones by default).
 struct ChipSourceSeams {
-  Os* os = nullptr;               ///< nullptr: linux_os()
-  GpiodApi* gpiod = nullptr;      ///< nullptr: libgpiod_api()
-  MonotonicClock* clock = nullptr;///< nullptr: linux_clock()
-  Delay* delay = nullptr;         ///< nullptr: linux_delay()
+  Os* os = nullptr;                 ///< nullptr: linux_os()
+  GpiodApi* gpiod = nullptr;        ///< nullptr: libgpiod_api()
+  MonotonicClock* clock = nullptr;  ///< nullptr: linux_clock()
+  Delay* delay = nullptr;           ///< nullptr: linux_delay()
 };
 
 /// Opens the bus (spidev or i2c-dev), the data-ready (gpio line, or a timer at the watermark
 /// period when gpio_chip is empty) and builds the chip source in `storage`. Does not start
 /// it: call start(). nullptr and `error` (one line via format_status) on failure, e.g. an
 /// unsupported chip / bus combination or a device that does not open.
-ImuSource* make_chip_source(const DeviceConfig& config, ChipSourceStorage& storage,
-                            Status& error, const ChipSourceSeams& seams = {});
+ImuSource* make_chip_source(const DeviceConfig& config, ChipSourceStorage& storage, Status& error,
+                            const ChipSourceSeams& seams = {});
 
 /// "icm42688", "mpu6050", ... (the [device] chip values) and the datasheet name.
 const char* chip_config_name(ChipKind chip);

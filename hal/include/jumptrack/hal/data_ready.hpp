@@ -1,7 +1,8 @@
 // Data-ready sources (hal::DataReady, imu_source.hpp): libgpiod 1.6 line events on the chip's
 // interrupt pin, or a timer when no line is wired. The libgpiod C calls sit behind GpiodApi, a
 // seam as thin as os.hpp, so tests check chip name, offset, edge, bias flags, consumer and
-// the timeout handling without a kernel (docs/hal.md#linux-bus-apis "libgpiod 1.6 C API", docs/hal.md#testing-sources).
+// the timeout handling without a kernel (docs/hal.md#linux-bus-apis "libgpiod 1.6 C API",
+// docs/hal.md#testing-sources).
 #pragma once
 
 #include <cstdint>
@@ -50,9 +51,9 @@ GpiodApi& libgpiod_api();
 bool have_libgpiod();
 
 /// Edge events on one GPIO line. The kernel timestamp of the edge is CLOCK_MONOTONIC on
-/// kernels >= 5.7 (docs/hal.md#real-time-facts) and is what the chip source back-dates the FIFO from. A wait
-/// drains the events already queued and reports the newest edge, so a late reader does not
-/// get a stale timestamp.
+/// kernels >= 5.7 (docs/hal.md#real-time-facts) and is what the chip source back-dates the FIFO
+/// from. A wait drains the events already queued and reports the newest edge, so a late reader does
+/// not get a stale timestamp.
 class GpiodDataReady final : public DataReady {
  public:
   static constexpr const char* kConsumer = "jumptrack";

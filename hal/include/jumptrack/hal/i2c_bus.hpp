@@ -1,6 +1,7 @@
-// Linux i2c-dev register bus (docs/hal.md#linux-bus-apis i2c-dev). A register read is one I2C_RDWR with two
-// messages (write the register, then read `len` bytes, repeated start, no stop in between);
-// plain read()/write() cannot do this combined transaction. The address goes in every message.
+// Linux i2c-dev register bus (docs/hal.md#linux-bus-apis i2c-dev). A register read is one I2C_RDWR
+// with two messages (write the register, then read `len` bytes, repeated start, no stop in
+// between); plain read()/write() cannot do this combined transaction. The address goes in every
+// message.
 #pragma once
 
 #include <cstdint>

@@ -34,7 +34,8 @@ constexpr std::uint8_t kRegBankSel = 0x76;
 
 constexpr std::uint8_t kWhoAmIValue = 0x47;
 constexpr std::uint8_t kIntStatusResetDone = 0x10;
-constexpr std::uint8_t kIntStatusFifoFull = 0x02;  ///< Linux inv_icm42600.h (not in the register sources of docs/hal.md#register-facts)
+constexpr std::uint8_t kIntStatusFifoFull =
+    0x02;  ///< Linux inv_icm42600.h (not in the register sources of docs/hal.md#register-facts)
 constexpr std::uint8_t kIntConfig1AsyncReset = 0x10;
 constexpr std::uint8_t kSignalPathFifoFlush = 0x02;
 constexpr std::uint8_t kFifoConfigStream = 0x40;
@@ -44,8 +45,10 @@ constexpr std::uint8_t kPwrMgmt0LowNoise = 0x0F;  ///< gyro bits 3:2 = 3, accel 
 /// positions from Linux inv_icm42600.h (docs/hal.md#register-facts names the register only).
 constexpr std::uint8_t kIntConfigPushPull = 0x02;
 constexpr std::uint8_t kIntConfigActiveHigh = 0x01;
-constexpr std::uint8_t kIntSource0FifoThreshold = 0x04;  ///< watermark to INT1 (docs/hal.md#register-facts)
-/// FIFO timestamp resolution with TMST_RES = 0 (datasheet default; not in the register sources of docs/hal.md#register-facts).
+constexpr std::uint8_t kIntSource0FifoThreshold =
+    0x04;  ///< watermark to INT1 (docs/hal.md#register-facts)
+/// FIFO timestamp resolution with TMST_RES = 0 (datasheet default; not in the register sources of
+/// docs/hal.md#register-facts).
 constexpr std::int64_t kFifoTimestampResolution_ns = 1000;
 
 constexpr std::uint8_t kHeaderEmpty = 0x80;
@@ -62,16 +65,21 @@ constexpr std::int16_t kInvalid = -32768;
 /// Full-scale codes of ACCEL_CONFIG0 / GYRO_CONFIG0 bits 7:5 (0 = largest, each step halves).
 enum class Icm42688AccelRange : std::uint8_t { k16g = 0, k8g = 1, k4g = 2, k2g = 3 };
 enum class Icm42688GyroRange : std::uint8_t {
-  k2000dps = 0, k1000dps = 1, k500dps = 2, k250dps = 3, k125dps = 4
+  k2000dps = 0,
+  k1000dps = 1,
+  k500dps = 2,
+  k250dps = 3,
+  k125dps = 4
 };
-/// Output-rate codes, bits 3:0 (6 = 1 kHz per docs/hal.md#register-facts; the others from Linux inv_icm42600.h).
+/// Output-rate codes, bits 3:0 (6 = 1 kHz per docs/hal.md#register-facts; the others from Linux
+/// inv_icm42600.h).
 enum class Icm42688Odr : std::uint8_t { k2kHz = 5, k1kHz = 6, k200Hz = 7, k100Hz = 8, k500Hz = 15 };
 
 struct Icm42688Config {
   Icm42688AccelRange accel_range = Icm42688AccelRange::k16g;
   Icm42688GyroRange gyro_range = Icm42688GyroRange::k2000dps;
   Icm42688Odr odr = Icm42688Odr::k1kHz;
-  std::uint16_t watermark_packets = 4;  ///< 1..128 (docs/hal.md#real-time-facts: 4-10 samples)
+  std::uint16_t watermark_packets = 4;    ///< 1..128 (docs/hal.md#real-time-facts: 4-10 samples)
   EdgeKind int_edge = EdgeKind::kRising;  ///< INT1 active high for rising, low for falling
 };
 

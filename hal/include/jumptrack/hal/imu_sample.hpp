@@ -7,15 +7,15 @@
 namespace jt::hal {
 
 using jt::ImuSample;
-using jt::SampleFlags;
+using jt::kFlagGapBefore;
 using jt::kFlagNone;
 using jt::kFlagSaturatedAccelX;
 using jt::kFlagSaturatedAccelY;
 using jt::kFlagSaturatedAccelZ;
+using jt::kFlagSaturatedAny;
 using jt::kFlagSaturatedRateX;
 using jt::kFlagSaturatedRateY;
 using jt::kFlagSaturatedRateZ;
-using jt::kFlagGapBefore;
-using jt::kFlagSaturatedAny;
+using jt::SampleFlags;
 
 }  // namespace jt::hal

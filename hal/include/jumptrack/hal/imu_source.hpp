@@ -13,21 +13,21 @@ namespace jt::hal {
 /// Something a source noticed besides the samples; the run loop records each as an `event`.
 enum class SourceEventKind : std::uint8_t {
   kNone = 0,
-  kFifoOverflow,     ///< the chip's FIFO filled: `lost_samples` is an estimate
-  kTimestampGap,     ///< consecutive samples further apart than 1.5 output periods
-  kBadHeader,        ///< a FIFO packet header was invalid; the batch was dropped
-  kInvalidSample,    ///< a packet held the chip's "invalid" code
-  kDataReadyTimeout, ///< no data-ready edge within the timeout (stuck or unwired line)
-  kBusError,         ///< a transfer failed; `status` holds the cause
-  kReinitialised,    ///< after repeated failures the chip was reset and configured again
-  kEndOfData,        ///< replay / simulation finished
+  kFifoOverflow,      ///< the chip's FIFO filled: `lost_samples` is an estimate
+  kTimestampGap,      ///< consecutive samples further apart than 1.5 output periods
+  kBadHeader,         ///< a FIFO packet header was invalid; the batch was dropped
+  kInvalidSample,     ///< a packet held the chip's "invalid" code
+  kDataReadyTimeout,  ///< no data-ready edge within the timeout (stuck or unwired line)
+  kBusError,          ///< a transfer failed; `status` holds the cause
+  kReinitialised,     ///< after repeated failures the chip was reset and configured again
+  kEndOfData,         ///< replay / simulation finished
 };
 
 struct SourceEvent {
   SourceEventKind kind = SourceEventKind::kNone;
-  std::int64_t time_ns = 0;          ///< time of the sample (or read) it concerns
-  std::uint32_t lost_samples = 0;    ///< known or estimated number of samples lost
-  Status status;                     ///< the low-level cause, where there is one
+  std::int64_t time_ns = 0;        ///< time of the sample (or read) it concerns
+  std::uint32_t lost_samples = 0;  ///< known or estimated number of samples lost
+  Status status;                   ///< the low-level cause, where there is one
 };
 
 /// Short name of an event kind for the recording's `event.kind` column, e.g. "fifo_overflow".
@@ -35,8 +35,8 @@ const char* source_event_name(SourceEventKind kind);
 
 /// Result of one read() call.
 struct SourceRead {
-  std::uint16_t samples = 0;   ///< written to the caller's array, in time order
-  bool end_of_data = false;    ///< no more samples will come (replay or simulation done)
+  std::uint16_t samples = 0;  ///< written to the caller's array, in time order
+  bool end_of_data = false;   ///< no more samples will come (replay or simulation done)
 };
 
 class ImuSource {

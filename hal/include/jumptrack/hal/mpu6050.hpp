@@ -1,7 +1,7 @@
 // MPU-6050 family driver: the MPU-6050 (I2C) and the MPU-6500 / MPU-9250 / ICM-20602 (SPI,
 // read bit 0x80), one register map and one WHO_AM_I table; pure logic over a RegisterBus, no
-// heap, no exceptions. Register facts: docs/hal.md#register-facts "MPU-6050 family" unless a comment names
-// another source.
+// heap, no exceptions. Register facts: docs/hal.md#register-facts "MPU-6050 family" unless a
+// comment names another source.
 #pragma once
 
 #include <cstdint>
@@ -39,11 +39,13 @@ constexpr std::uint8_t kUserCtrlFifoReset = 0x04;
 constexpr std::uint8_t kIntStatusFifoOverflow = 0x10;
 constexpr std::uint8_t kIntEnableDataReady = 0x01;
 constexpr std::uint8_t kIntPinActiveLow = 0x80;
-/// USER_CTRL I2C_IF_DIS: SPI only (Linux inv_mpu_spi.c sets it; not in the register sources of docs/hal.md#register-facts).
+/// USER_CTRL I2C_IF_DIS: SPI only (Linux inv_mpu_spi.c sets it; not in the register sources of
+/// docs/hal.md#register-facts).
 constexpr std::uint8_t kUserCtrlI2cIfDis = 0x10;
 
 constexpr std::uint16_t kPacketBytes = 12;  ///< accel 3 x be16, gyro 3 x be16, no header
-/// MPU-6050 datasheet PS-MPU-6000A §7.17 (not in the register sources of docs/hal.md#register-facts).
+/// MPU-6050 datasheet PS-MPU-6000A §7.17 (not in the register sources of
+/// docs/hal.md#register-facts).
 constexpr std::uint16_t kFifoBytes = 1024;
 constexpr std::uint16_t kMaxPackets = kFifoBytes / kPacketBytes;
 }  // namespace mpu6050
@@ -51,12 +53,13 @@ constexpr std::uint16_t kMaxPackets = kFifoBytes / kPacketBytes;
 /// What differs between the members of the family.
 struct MpuVariant {
   ChipKind chip;
-  const char* name;            ///< for messages, e.g. "MPU-6500"
-  std::uint8_t who_am_i;       ///< docs/hal.md#register-facts
-  bool spi;                    ///< true: SPI (read bit 0x80); false: I2C
-  float temp_lsb_per_degc;     ///< degC = raw / lsb + offset
+  const char* name;         ///< for messages, e.g. "MPU-6500"
+  std::uint8_t who_am_i;    ///< docs/hal.md#register-facts
+  bool spi;                 ///< true: SPI (read bit 0x80); false: I2C
+  float temp_lsb_per_degc;  ///< degC = raw / lsb + offset
   float temp_offset_degc;
-  std::uint16_t fifo_bytes;    ///< FIFO size (datasheets, not in the register sources of docs/hal.md#register-facts)
+  std::uint16_t fifo_bytes;    ///< FIFO size (datasheets, not in the register sources of
+                               ///< docs/hal.md#register-facts)
   std::uint16_t packet_bytes;  ///< 12, or 14 with the temperature between accel and gyro
 };
 
@@ -78,7 +81,7 @@ struct Mpu6050Config {
 struct Mpu6050FifoStatus {
   std::uint16_t samples = 0;
   std::uint16_t fifo_bytes = 0;
-  bool overflow = false;      ///< INT_STATUS FIFO_OFLOW: batch dropped, FIFO reset
+  bool overflow = false;  ///< INT_STATUS FIFO_OFLOW: batch dropped, FIFO reset
   bool more_pending = false;
 };
 

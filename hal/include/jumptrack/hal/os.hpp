@@ -1,5 +1,5 @@
-// Thin, injectable OS seam (docs/hal.md#testing-sources and "HAL layers"): the buses call open / ioctl /
-// poll / read / close through it, so tests can check the exact spi_ioc_transfer and i2c_msg
+// Thin, injectable OS seam (docs/hal.md#testing-sources and "HAL layers"): the buses call open /
+// ioctl / poll / read / close through it, so tests can check the exact spi_ioc_transfer and i2c_msg
 // contents without a kernel. Every call returns its result or -errno (never touches the
 // caller's errno), which keeps fakes simple.
 #pragma once

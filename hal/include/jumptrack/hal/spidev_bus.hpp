@@ -1,6 +1,6 @@
-// Linux spidev register bus (docs/hal.md#linux-bus-apis spidev). A register read is one SPI_IOC_MESSAGE(2):
-// a write transfer [reg | read_flag, dummy bytes...] and a read transfer of `len` bytes into
-// the caller's buffer, cs_change = 0 between them (as ArduPilot's SPIDevice.cpp).
+// Linux spidev register bus (docs/hal.md#linux-bus-apis spidev). A register read is one
+// SPI_IOC_MESSAGE(2): a write transfer [reg | read_flag, dummy bytes...] and a read transfer of
+// `len` bytes into the caller's buffer, cs_change = 0 between them (as ArduPilot's SPIDevice.cpp).
 #pragma once
 
 #include <cstdint>
@@ -12,11 +12,11 @@ namespace jt::hal {
 
 struct SpiConfig {
   const char* device = "/dev/spidev0.0";
-  std::uint8_t mode = 0;               ///< SPI_MODE_0..3 (PilotPi uses 0, the DT example 3)
-  std::uint32_t speed_hz = 8000000;    ///< ICM-42688-P allows up to 24 MHz
+  std::uint8_t mode = 0;             ///< SPI_MODE_0..3 (PilotPi uses 0, the DT example 3)
+  std::uint32_t speed_hz = 8000000;  ///< ICM-42688-P allows up to 24 MHz
   std::uint8_t bits_per_word = 8;
-  std::uint8_t read_flag = 0x80;       ///< OR-ed into the register on reads (InvenSense)
-  std::uint8_t dummy_bytes = 0;        ///< sent after the register on reads (e.g. BMI088 accel)
+  std::uint8_t read_flag = 0x80;  ///< OR-ed into the register on reads (InvenSense)
+  std::uint8_t dummy_bytes = 0;   ///< sent after the register on reads (e.g. BMI088 accel)
 };
 
 class SpidevBus final : public RegisterBus {

@@ -40,11 +40,11 @@
 namespace jt::sim {
 
 struct EmulatedChipOptions {
-  SimOptions sim;               ///< motion and error model; rate_hz := device.odr_hz
+  SimOptions sim;  ///< motion and error model; rate_hz := device.odr_hz
   /// chip (kIcm42688 or kMpu6050), odr_hz, ranges, watermark_samples,
   /// max_consecutive_failures; the bus, path and data-ready fields are ignored.
   jt::hal::DeviceConfig device;
-  bool real_time = false;       ///< pace reads like the real chip (CLOCK_MONOTONIC)
+  bool real_time = false;  ///< pace reads like the real chip (CLOCK_MONOTONIC)
 };
 
 class EmulatedChipSource final : public jt::hal::ImuSource {

@@ -42,7 +42,10 @@ class Icm42688Emulator final : public jt::hal::RegisterBus {
   // Faults
   /// The transfer `after` transfers from now (0 = the next one) fails with `err`.
   void fail_transfer(int after, int err) { faults_.fail_transfer(after, err); }
-  void set_who_am_i(std::uint8_t value) { who_am_i_ = value; regs_[0x75] = value; }
+  void set_who_am_i(std::uint8_t value) {
+    who_am_i_ = value;
+    regs_[0x75] = value;
+  }
   /// Nothing answers: reads return 0xFF, writes are lost.
   void set_disconnected(bool d) { faults_.set_disconnected(d); }
   /// The chip resets itself (power dip): registers back at their defaults, FIFO off and empty.

@@ -13,7 +13,6 @@
 
 namespace jt::sim {
 
-
 /// Truth of one countermovement jump (times from the start of the motion).
 struct JumpEvent {
   double start_s = 0.0;    ///< end of the standing rest before the jump

@@ -1,6 +1,6 @@
-// Register-level emulator of the MPU-6050 family (docs/hal.md#register-facts "MPU-6050 family"): register
-// map, reset (PWR_MGMT_1 = 0x40, asleep), WHO_AM_I, TEMP_OUT, a FIFO of 12-byte accel + gyro
-// packets (14 bytes with the temperature on the ICM-20602) that overwrites its oldest bytes
+// Register-level emulator of the MPU-6050 family (docs/hal.md#register-facts "MPU-6050 family"):
+// register map, reset (PWR_MGMT_1 = 0x40, asleep), WHO_AM_I, TEMP_OUT, a FIFO of 12-byte accel +
+// gyro packets (14 bytes with the temperature on the ICM-20602) that overwrites its oldest bytes
 // when full and sets FIFO_OFLOW, and a data-ready pulse per sample when INT_ENABLE bit 0 is
 // set. Variants: MPU-6050 (WHO_AM_I 0x68, 1024-byte FIFO), MPU-6500 (0x70) and MPU-9250
 // (0x71) with 512 bytes, ICM-20602 (0x12) with 1008 bytes. A RegisterBus, so the real driver
@@ -36,7 +36,10 @@ class Mpu6050Emulator final : public jt::hal::RegisterBus {
                    double temperature_c = 25.0);
 
   void fail_transfer(int after, int err) { faults_.fail_transfer(after, err); }
-  void set_who_am_i(std::uint8_t value) { who_am_i_ = value; regs_[0x75] = value; }
+  void set_who_am_i(std::uint8_t value) {
+    who_am_i_ = value;
+    regs_[0x75] = value;
+  }
   void set_disconnected(bool d) { faults_.set_disconnected(d); }
   /// The chip resets itself (power dip): registers at their defaults, asleep, FIFO off.
   void power_on_reset() { reset_registers(); }

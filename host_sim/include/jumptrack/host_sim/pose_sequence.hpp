@@ -24,7 +24,7 @@ struct PoseSequenceOptions {
   double rate_hz = 1000.0;
   std::string sensor = "mpu6050";
   double gravity_mps2 = kStandardGravity_mps2;
-  ImuErrorOptions imu;        ///< as in SimOptions (random errors from the seed by default)
+  ImuErrorOptions imu;           ///< as in SimOptions (random errors from the seed by default)
   double turn_duration_s = 1.5;  ///< one turn (minimum-jerk angle profile)
   double temperature_c = 25.0;
   Vec4d start_quat = Vec4d(1.0, 0.0, 0.0, 0.0);  ///< (w, x, y, z), sensor -> global

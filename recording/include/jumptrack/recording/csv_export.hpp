@@ -16,10 +16,10 @@ struct CsvOptions {
   bool skip_empty_tables = false;
 };
 
-/// Writes OUT_DIR/meta.csv, imu.csv, truth.csv, estimate.csv, smoothed.csv, event.csv, segment.csv from the
-/// recording at `recording_path`; creates out_dir if needed. Rows in time_ns order (meta by key).
-/// NULL (NaN) cells are empty; reals in shortest round-trip form; text quoted per RFC 4180 when
-/// it holds a comma, quote or line break. Returns the paths written.
+/// Writes OUT_DIR/meta.csv, imu.csv, truth.csv, estimate.csv, smoothed.csv, event.csv, segment.csv
+/// from the recording at `recording_path`; creates out_dir if needed. Rows in time_ns order (meta
+/// by key). NULL (NaN) cells are empty; reals in shortest round-trip form; text quoted per RFC 4180
+/// when it holds a comma, quote or line break. Returns the paths written.
 Result<std::vector<std::string>> export_csv(const std::string& recording_path,
                                             const std::string& out_dir,
                                             const CsvOptions& options = {});

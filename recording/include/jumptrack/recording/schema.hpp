@@ -55,19 +55,22 @@ constexpr const char* kUnits = "units";                     ///< default text wr
 constexpr const char* kAxisConvention = "axis_convention";  ///< default text written by the writer
 constexpr const char* kConfigToml = "config_toml";          ///< the full configuration used (TOML)
 constexpr const char* kSoftwareVersion = "software_version";
-constexpr const char* kGravity = "gravity_mps2";  ///< local gravity the simulator used (imports: the dataset's local g)
+constexpr const char* kGravity =
+    "gravity_mps2";  ///< local gravity the simulator used (imports: the dataset's local g)
 // Written by `jumptrack import` (docs/import.md).
-constexpr const char* kDataset = "dataset";              ///< e.g. "pyshoe_vicon_foot", "broad_omc"
-constexpr const char* kTrial = "trial";                  ///< the trial's file stem
-constexpr const char* kImportFormat = "import_format";   ///< pyshoe, xio, broad, csv or imutk
-constexpr const char* kImportFiles = "import_files";     ///< input file names, in order, "; "-separated
-constexpr const char* kImportUnits = "import_units";     ///< the unit/axis conversion applied
-constexpr const char* kImportNotes = "import_notes";     ///< ignored columns, quirks kept as they are
-constexpr const char* kLicence = "licence";              ///< the dataset's licence and attribution
-constexpr const char* kTruthFields = "truth_fields";     ///< which truth columns hold data (others NaN)
-constexpr const char* kTruthFrame = "truth_frame";       ///< the frame of truth pos/quat
+constexpr const char* kDataset = "dataset";             ///< e.g. "pyshoe_vicon_foot", "broad_omc"
+constexpr const char* kTrial = "trial";                 ///< the trial's file stem
+constexpr const char* kImportFormat = "import_format";  ///< pyshoe, xio, broad, csv or imutk
+constexpr const char* kImportFiles =
+    "import_files";  ///< input file names, in order, "; "-separated
+constexpr const char* kImportUnits = "import_units";  ///< the unit/axis conversion applied
+constexpr const char* kImportNotes = "import_notes";  ///< ignored columns, quirks kept as they are
+constexpr const char* kLicence = "licence";           ///< the dataset's licence and attribution
+constexpr const char* kTruthFields =
+    "truth_fields";                                 ///< which truth columns hold data (others NaN)
+constexpr const char* kTruthFrame = "truth_frame";  ///< the frame of truth pos/quat
 constexpr const char* kTruthAtRestSource = "truth_at_rest_source";  ///< what truth.at_rest means
-constexpr const char* kTruthLoopClosure = "truth_loop_closure";     ///< "true": end position = start
+constexpr const char* kTruthLoopClosure = "truth_loop_closure";  ///< "true": end position = start
 }  // namespace meta_key
 
 /// Values of meta.source.
