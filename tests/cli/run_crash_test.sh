@@ -29,10 +29,23 @@ for ((i = 1; i <= RUNS; ++i)); do
   wait "$pid" 2> /dev/null
   if [[ ! -f $db ]]; then echo "FAIL run $i (kill at $kill_ms ms): no recording"; failures=$((failures + 1)); continue; fi
   integrity=$(sqlite3 "$db" 'pragma integrity_check' 2>&1)
-  read -r n distinct tmin tmax < <(sqlite3 -separator ' ' "$db" \
-    'select count(*), count(distinct time_ns), coalesce(min(time_ns), 0), coalesce(max(time_ns), -1000000) from imu' 2>&1)
   last_streamed=$(tail -n 1 "$T/stream$i.jsonl" | sed -n 's/^{"index":\([0-9]*\),.*/\1/p')
   last_streamed=${last_streamed:--1}
+  # Killed while the writer was still creating the schema (a loaded machine can take longer than
+  # the kill delay to get there): the file holds no table yet. That loses nothing only if no
+  # sample had reached the logger, which the stream tells.
+  if [[ $(sqlite3 "$db" "select count(*) from sqlite_master where type = 'table' and name = 'imu'" 2>&1) != 1 ]]; then
+    if [[ $integrity == ok && $last_streamed == -1 ]]; then
+      printf 'run %2d: SIGKILL at %4d ms: before the schema existed, nothing streamed yet, integrity ok\n' "$i" "$kill_ms"
+    else
+      echo "FAIL run $i (kill at $kill_ms ms): no imu table, integrity '$integrity', last streamed estimate $last_streamed"
+      failures=$((failures + 1))
+    fi
+    rm -f "$db" "$db-wal" "$db-shm"
+    continue
+  fi
+  read -r n distinct tmin tmax < <(sqlite3 -separator ' ' "$db" \
+    'select count(*), count(distinct time_ns), coalesce(min(time_ns), 0), coalesce(max(time_ns), -1000000) from imu' 2>&1)
   expected_n=$(( (tmax - tmin) / (1000000000 / rate_hz) + 1 ))
   ok=1
   [[ $integrity == ok ]] || { echo "FAIL run $i: integrity_check: $integrity"; ok=0; }
