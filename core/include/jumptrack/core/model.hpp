@@ -136,10 +136,10 @@ struct TransitionBlocks {
   Eigen::Matrix<T, kAttDim, 3> J_att_rate;
   Eigen::Matrix<T, kAttDim, 3> G_att;
   Vec4<T> q_next;
-  T dt_s;
-  T pos_accel;  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation
-                ///< (docs/filter.md#correction-3)
-  T decay;      ///< accel_decay()
+  T dt_s = T(0);
+  T pos_accel = T(0);  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation
+                       ///< (docs/filter.md#correction-3)
+  T decay = T(1);      ///< accel_decay()
 };
 template <typename T>
 using StateTransition = TransitionBlocks<T, state::kQuat.size>;
