@@ -130,6 +130,10 @@ const char* format_status(const Status& s, char* out, std::size_t out_len) {
       std::snprintf(out, out_len, "ok");
       break;
     case ErrorCode::kFailed:
+    case ErrorCode::kUsage:
+    case ErrorCode::kBadInput:
+    case ErrorCode::kOutputRefused:
+    case ErrorCode::kWriteFailed:
       std::snprintf(out, out_len, "%s", s.text.c_str());
       break;
     case ErrorCode::kOs:

@@ -70,7 +70,7 @@ int run_allan(const AllanArgs& a) {
   r.end_s = a.end_s;
   r.points_per_decade = a.points_per_decade;
   const auto report = app::allan_recording(r);
-  if (!report.ok()) return fail(report.message());
+  if (!report.ok()) return fail(report);
   if (a.json) {
     std::printf("%s\n", app::allan_to_json(r, report.value()).c_str());
   } else {

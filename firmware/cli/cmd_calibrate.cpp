@@ -91,7 +91,7 @@ app::CalibrateRequest request_of(const CalibrateArgs& a) {
 }
 
 int print_report(const CalibrateArgs& a, const jt::Result<app::CalibrateReport>& report) {
-  if (!report.ok()) return fail(report.message());
+  if (!report.ok()) return fail(report);
   if (a.json) {
     std::printf("%s\n",
                 app::calibration_to_json(report.value().record, report.value().result).c_str());
@@ -177,11 +177,11 @@ Command add_calibrate(CLI::App& app) {
   return {
       sub, [a] {
         if (!a->live && (!a->config.empty() || !a->source.empty()))
-          return fail(
+          return fail_usage(
               "--config and --source are for calibrate --live; a recording is calibrated as it is");
         if (a->live == !a->in.empty())
-          return fail(a->live ? "calibrate --live takes no input recording"
-                              : "calibrate needs an input recording (or --live)");
+          return fail_usage(a->live ? "calibrate --live takes no input recording"
+                                    : "calibrate needs an input recording (or --live)");
         return a->live ? run_live(*a) : run_recording(*a);
       }};
 }

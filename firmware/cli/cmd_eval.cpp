@@ -13,7 +13,7 @@ int run_eval(const std::string& in, bool json, const std::string& align) {
   r.in = in;
   r.alignment = align == "none" ? app::Alignment::kNone : app::Alignment::kFirst;
   const auto report = app::evaluate_recording(r);
-  if (!report.ok()) return fail(report.message());
+  if (!report.ok()) return fail(report);
   if (json)
     std::printf("%s\n", app::evaluation_to_json(report.value()).c_str());
   else

@@ -10,7 +10,7 @@ namespace {
 
 int run_export(const std::string& in, const std::string& dir, bool overwrite) {
   auto r = app::export_recording(in, dir, overwrite);
-  if (!r.ok()) return fail(r.message());
+  if (!r.ok()) return fail(r);
   for (const auto& f : r.value()) std::printf("%s\n", f.c_str());
   return 0;
 }

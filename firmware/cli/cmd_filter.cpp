@@ -27,7 +27,7 @@ struct FilterArgs {
 
 int run_filter(const FilterArgs& a) {
   auto cfg = config_or_report(a.config, a.overrides);
-  if (!cfg) return 1;
+  if (!cfg) return kExitUsage;
   app::FilterRequest r;
   r.in = a.in;
   r.out = a.out;
@@ -54,7 +54,7 @@ int run_filter(const FilterArgs& a) {
     };
   const auto report = app::filter_recording(r);
   if (progress_shown) std::fprintf(stderr, "\r%30s\r", "");
-  if (!report.ok()) return fail(report.message());
+  if (!report.ok()) return fail(report);
   const app::PipelineSummary& summary = report.value().summary;
   if (summary.rejected_segments > 0)
     std::fprintf(stderr,

@@ -34,7 +34,7 @@ int run_import(const ImportArgs& a) {
   r.rate_scale = a.rate_scale;
   r.overwrite = a.overwrite;
   const auto summary = app::import_recording(r);
-  if (!summary.ok()) return fail(summary.message());
+  if (!summary.ok()) return fail(summary);
   if (!a.quiet) {
     const rec::ImportSummary& s = summary.value();
     std::printf(

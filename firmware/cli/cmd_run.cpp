@@ -30,7 +30,7 @@ extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 int run_run(const RunArgs& a) {
   auto cfg = config_or_report(a.config, a.overrides);
-  if (!cfg) return 1;
+  if (!cfg) return kExitUsage;
   app::AppConfig& c = *cfg;
   if (a.stream_rate_hz) c.run.stream_rate_hz = *a.stream_rate_hz;
   app::RunRequest r;
@@ -54,7 +54,7 @@ int run_run(const RunArgs& a) {
   if (!a.quiet)
     r.note = [](const std::string& line) { std::fprintf(stderr, "jumptrack: %s\n", line.c_str()); };
   const auto report = app::run_device(r);
-  if (!report.ok()) return fail(report.message());
+  if (!report.ok()) return fail(report);
   const app::RunResult& run = report.value().result;
   const std::string& first = report.value().first;
   std::FILE* out = a.stream ? stderr : stdout;  // stdout carries only the JSON lines

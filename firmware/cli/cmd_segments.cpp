@@ -16,7 +16,7 @@ struct SegmentsArgs {
 
 int run_segments(const SegmentsArgs& a) {
   const auto report = app::segments_of_recording(a.in);
-  if (!report.ok()) return fail(report.message());
+  if (!report.ok()) return fail(report);
   const app::SegmentsReport& r = report.value();
   if (a.json) {
     std::printf("%s\n", app::segments_to_json(r.segments, r.t0_ns).c_str());

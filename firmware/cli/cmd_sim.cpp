@@ -24,7 +24,7 @@ struct SimArgs {
 
 int run_sim(const SimArgs& a) {
   auto cfg = config_or_report(a.config, a.overrides);
-  if (!cfg) return 1;
+  if (!cfg) return kExitUsage;
   app::AppConfig& c = *cfg;
   c.sim.motion = a.motion;
   if (a.seed) c.sim.seed = *a.seed;
@@ -46,7 +46,7 @@ int run_sim(const SimArgs& a) {
   r.through_chip = a.through_chip;
   r.overwrite = a.overwrite;
   const auto report = app::simulate_recording(r);
-  if (!report.ok()) return fail(report.message());
+  if (!report.ok()) return fail(report);
   const app::SimReport& s = report.value();
   std::printf("wrote %s: %zu samples (%.1f s at %.0f Hz, %s, sensor %s, seed %llu)\n",
               a.out.c_str(), s.samples, static_cast<double>(s.samples) / c.sim.rate_hz,

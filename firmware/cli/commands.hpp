@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
+#include "jumptrack/core/result.hpp"
 
 #ifndef JT_SOFTWARE_VERSION
 #define JT_SOFTWARE_VERSION "0.0.0"
@@ -32,9 +33,28 @@ Command add_calibrate(CLI::App& app);
 Command add_allan(CLI::App& app);
 Command add_run(CLI::App& app);
 
+/// The exit codes of every command (README.md#exit-codes). A signal that stops `run` cleanly
+/// (SIGINT, SIGTERM, SIGHUP, a closed --stream) is not a failure: 0.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailed = 1,         ///< the command could not do its work (the message says why)
+  kExitUsage = 2,          ///< bad command line, configuration file or --set value
+  kExitBadInput = 3,       ///< an input file that cannot be read or holds invalid values
+  kExitOutputRefused = 4,  ///< output exists (no --overwrite), is an input, or is being written
+  kExitWriteFailed = 5,    ///< writing an output failed (disk full, I/O error, permissions)
+  kExitDevice = 6,  ///< the sensor, bus or data-ready line failed (`run`, `calibrate --live`)
+};
+
+/// The exit code of a failed Status (kExitOk for success).
+int exit_code(const Status& status);
+
 // Shared helpers (common.cpp).
-/// Prints "jumptrack: <message>" to stderr and returns 1 (the exit code).
+/// Prints "jumptrack: <message>" to stderr and returns kExitFailed.
 int fail(const std::string& message);
+/// Prints "jumptrack: <message>" to stderr and returns its exit_code().
+int fail(const Status& status);
+/// Prints "jumptrack: <message>" to stderr and returns kExitUsage (a bad command line).
+int fail_usage(const std::string& message);
 /// Loads a --config file (the defaults when empty); reports errors with file and line.
 /// The configuration file (defaults when path is empty) with the --set KEY=VALUE overrides;
 /// on error prints it (file, line, key) and returns nothing.

@@ -4,9 +4,37 @@
 
 namespace jt::cli {
 
+int exit_code(const Status& status) {
+  switch (status.code) {
+    case ErrorCode::kOk:
+      return kExitOk;
+    case ErrorCode::kFailed:
+      return kExitFailed;
+    case ErrorCode::kUsage:
+      return kExitUsage;
+    case ErrorCode::kBadInput:
+      return kExitBadInput;
+    case ErrorCode::kOutputRefused:
+      return kExitOutputRefused;
+    case ErrorCode::kWriteFailed:
+      return kExitWriteFailed;
+    default:
+      return kExitDevice;  // the HAL's structured causes
+  }
+}
+
 int fail(const std::string& message) {
   std::fprintf(stderr, "jumptrack: %s\n", message.c_str());
-  return 1;
+  return kExitFailed;
+}
+
+int fail_usage(const std::string& message) {
+  return fail(Status::failure(ErrorCode::kUsage, message));
+}
+
+int fail(const Status& status) {
+  std::fprintf(stderr, "jumptrack: %s\n", status.message().c_str());
+  return exit_code(status);
 }
 
 std::optional<app::AppConfig> config_or_report(const std::string& path,
@@ -14,7 +42,7 @@ std::optional<app::AppConfig> config_or_report(const std::string& path,
   if (path.empty() && overrides.empty()) return app::AppConfig{};
   auto c = app::load_config(path, overrides);
   if (!c.ok()) {
-    fail(c.message());
+    fail(Status::failure(ErrorCode::kUsage, c.message()));
     return std::nullopt;
   }
   return c.value();

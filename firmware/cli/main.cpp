@@ -14,8 +14,13 @@ int main(int argc, char** argv) {
       jt::cli::add_calibrate(app), jt::cli::add_allan(app),    jt::cli::add_run(app),
   };
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every command-line error is a usage error.
+    return app.exit(e) == 0 ? jt::cli::kExitOk : jt::cli::kExitUsage;
+  }
   for (const auto& c : commands)
     if (c.app->parsed()) return c.run();
-  return 1;
+  return jt::cli::kExitUsage;
 }

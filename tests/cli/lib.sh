@@ -2,6 +2,8 @@
 # exit, pass / failure counters, and the two checks every script uses.
 #   check NAME CONDITION-COMMAND...                passes when the command succeeds
 #   expect_error NAME EXPECTED-SUBSTRING COMMAND... passes on a non-zero exit whose output has it
+#   expect_exit NAME CODE EXPECTED-SUBSTRING COMMAND... passes on exit CODE (README.md#exit-codes)
+#                                                  whose output has the substring
 # and, for the tests of the shared recordings (docs/building.md#tests-that-need-the-shared-data):
 #   shared_data_dir DEFAULT    $JT_SHARED_DATA_DIR when set, else DEFAULT (the path CMake passes)
 #   need_shared_data PATH      true when PATH exists; else counts a skip (finish then exits 77:
@@ -21,6 +23,13 @@ expect_error() {
   out=$("$@" 2>&1); local rc=$?
   if [[ $rc -ne 0 && $out == *"$want"* ]]; then pass=$((pass + 1)); else
     echo "FAIL: $name: exit $rc, output: $out (wanted non-zero and '$want')"; failures=$((failures + 1)); fi
+}
+expect_exit() {
+  local name=$1 code=$2 want=$3; shift 3
+  local out
+  out=$("$@" 2>&1); local rc=$?
+  if [[ $rc -eq $code && $out == *"$want"* ]]; then pass=$((pass + 1)); else
+    echo "FAIL: $name: exit $rc, output: $out (wanted exit $code and '$want')"; failures=$((failures + 1)); fi
 }
 skipped=0
 shared_data_dir() { echo "${JT_SHARED_DATA_DIR:-$1}"; }

@@ -31,6 +31,12 @@ enum class ErrorCode : std::uint8_t {
   kUnsupported,      ///< a chip / bus / setting combination the HAL does not support; `detail`
   kChipReset,        ///< the chip lost its configuration mid-run (reset itself); `reg` / `actual`
   kFailed,           ///< a host-side failure: the message says what and where
+  // Host-side failures by what the user must fix; each has its own exit code of the jumptrack
+  // command (README.md#exit-codes). The message says what and where, like kFailed.
+  kUsage,          ///< a bad command line, configuration file or --set value
+  kBadInput,       ///< an input file that cannot be read or holds invalid values
+  kOutputRefused,  ///< an output that exists (no --overwrite), is an input, or is being written
+  kWriteFailed,    ///< writing an output failed (disk full, I/O error, permissions)
 };
 
 /// What the bus was doing when it failed (part of the message).
@@ -71,11 +77,19 @@ struct [[nodiscard]] Status {
 
   static Status success() { return Status{}; }
   /// A host-side failure; `why` names the problem and the fix.
-  static Status failure(std::string why) {
+  static Status failure(std::string why) { return failure(ErrorCode::kFailed, std::move(why)); }
+  /// A host-side failure of one of the categories kUsage .. kWriteFailed (or kFailed).
+  static Status failure(ErrorCode category, std::string why) {
     Status s;
-    s.code = ErrorCode::kFailed;
+    s.code = category;
     s.text = std::move(why);
     return s;
+  }
+  /// True for the host-side categories (a message in `text`, no structured cause).
+  bool is_host_failure() const {
+    return code == ErrorCode::kFailed || code == ErrorCode::kUsage ||
+           code == ErrorCode::kBadInput || code == ErrorCode::kOutputRefused ||
+           code == ErrorCode::kWriteFailed;
   }
 };
 
