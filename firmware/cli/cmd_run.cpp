@@ -46,8 +46,14 @@ int run_run(const RunArgs& a) {
     struct sigaction sa {};
     sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
+    // Ctrl-C, systemctl stop and a dropped SSH session all stop the run cleanly: final commit,
+    // final meta, exit 0 (docs/run.md#stopping).
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
+    sigaction(SIGHUP, &sa, nullptr);
+    // A --stream reader that goes away (`| head`) must not kill the recorder: the write fails
+    // with EPIPE instead and only the stream stops.
+    signal(SIGPIPE, SIG_IGN);
     signal(SIGXFSZ,
            SIG_IGN);  // a file-size limit: the write fails (SQLITE_FULL), the run stops cleanly
   };

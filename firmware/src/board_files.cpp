@@ -103,9 +103,10 @@ Result<std::unique_ptr<hal::ImuSource>> open_device_source(const hal::DeviceConf
   source->chip = hal::make_chip_source(device, source->storage, error);
   if (source->chip == nullptr) {
     char line[512];
-    return Status::failure(
-        std::string(hal::format_status(error, line, sizeof line)) +
-        " (docs/board-setup.md: wiring, enabling spidev / i2c-dev, device permissions)");
+    Status failed = error;  // the HAL's cause stays (exit 6), with the hint in the text
+    failed.text = std::string(hal::format_status(error, line, sizeof line)) +
+                  " (docs/board-setup.md: wiring, enabling spidev / i2c-dev, device permissions)";
+    return failed;
   }
   return std::unique_ptr<hal::ImuSource>(std::move(source));
 }

@@ -134,6 +134,9 @@ struct Shared {
                 estimates_written = 0;
   int files = 0;
   std::string error;  ///< first fatal error (set by one thread before `fatal`)
+  ErrorCode error_code = ErrorCode::kFailed;  ///< its category (exit code)
+  std::uint64_t lost_at_write_failure = 0;    ///< journal rows that did not fit when it gave up
+  std::uint64_t write_recoveries = 0;         ///< failed writes recovered by smaller commits
 };
 
 /// The real-time thread's sink: every output goes to a queue, never waits.
@@ -337,36 +340,44 @@ class Logger {
     for (;;) {
       const bool producers_done = sh_.rt_done.load(std::memory_order_acquire) &&
                                   sh_.smoother_done.load(std::memory_order_acquire);
+      // What is queued now, estimates counted first: an estimate is queued after its sample, so
+      // every estimate of this pass has its sample in this pass or an earlier one (what a full
+      // disk keeps stays paired).
+      const std::size_t estimates_now = std::min<std::size_t>(sh_.estimates.size(), 8192);
+      const std::size_t samples_now = std::min<std::size_t>(sh_.samples.size(), 8192);
       std::size_t n = 0;
       jt::ImuSample s;
-      for (; n < 8192 && sh_.samples.try_pop(s); ++n)
-        if (ok && (ok = check(w_.add_imu(s)))) ++sh_.samples_written;
+      for (; n < samples_now && sh_.samples.try_pop(s); ++n)
+        if (ok) ok = add(Journaled::kImu, [&] { imu_.push_back(s); });
       LiveEstimate e;
-      for (std::size_t k = 0; k < 8192 && sh_.estimates.try_pop(e); ++k, ++n) {
-        if (ok && (ok = check(w_.add_estimate(to_row(e))))) ++sh_.estimates_written;
+      for (std::size_t k = 0; k < estimates_now && sh_.estimates.try_pop(e); ++k, ++n) {
+        if (ok) ok = add(Journaled::kEstimate, [&] { estimates_.push_back(e); });
         if (o.stream && static_cast<double>(e.time_ns - last_stream_ns_) >= stream_period_ns) {
           last_stream_ns_ = e.time_ns;
-          stream(e);
+          if (!stream_closed_) due_.push_back(e);  // streamed once committed
         }
       }
       StreamEvent ev;
       for (std::size_t k = 0; k < 1024 && sh_.events.try_pop(ev); ++k, ++n)
-        if (ok && (ok = check(w_.add_event(ev.time_ns, ev.kind, ev.text)))) ++sh_.events_written;
+        if (ok) ok = add(Journaled::kEvent, [&] { events_.push_back(ev); });
       SmoothedItem it;
       for (std::size_t k = 0; k < 8192 && sh_.smoothed.try_pop(it); ++k, ++n) {
         if (!ok) continue;
         if (it.kind == SmoothedItem::kRow) {
-          if ((ok = check(w_.add_smoothed(to_row(it.row), it.segment_id)))) ++sh_.smoothed_rows;
+          ok = add(Journaled::kSmoothed, [&] { smoothed_.push_back({it.row, it.segment_id}); });
         } else if (it.kind == SmoothedItem::kSegment) {
-          ok = check(w_.add_segment(it.segment));
-        } else if ((ok = check(w_.add_event(it.event.time_ns, it.event.kind, it.event.text)))) {
-          ++sh_.events_written;
+          ok = add(Journaled::kSegment, [&] { segments_.push_back(it.segment); });
+        } else {
+          ok = add(Journaled::kEvent, [&] { events_.push_back(it.event); });
         }
       }
       const auto now = std::chrono::steady_clock::now();
       if (ok && now - last_commit >= interval) {
-        ok = check(w_.flush());
-        ++sh_.commits;
+        ok = commit();
+        if (ok && stream_closed_ && !stream_close_recorded_) {
+          stream_close_recorded_ = true;
+          ok = add(Journaled::kEvent, [&] { events_.push_back(stream_closed_event()); });
+        }
         if (o.on_logger_commit) o.on_logger_commit();
         last_commit = std::chrono::steady_clock::now();
         if (ok && rotation_due()) ok = open_part();
@@ -378,6 +389,7 @@ class Logger {
         sleep_ms(5);
       }
     }
+    if (ok) ok = commit();
     if (ok) {
       const std::uint64_t lost = sh_.lost_events.load();
       if (lost > 0)
@@ -401,17 +413,177 @@ class Logger {
   }
 
  private:
+  /// The rows added since the last commit, in the order they were added, so that a failed
+  /// insert or commit (a full disk) can be retried in smaller batches (docs/logging.md#full-disk).
+  /// Cleared by every commit; its vectors keep their capacity (no allocation in the steady state).
+  struct Journaled {
+    enum Kind : std::uint8_t { kImu, kEstimate, kEvent, kSmoothed, kSegment } kind;
+    std::uint32_t index;  ///< into the vector of its kind
+  };
+  struct SmoothedJournaled {
+    LiveEstimate row;
+    std::int64_t segment_id;
+  };
+  /// Rows per commit at most: bounds the journal (and what one failed commit puts at risk) when
+  /// the logger runs as fast as possible; paced, the interval commits long before.
+  static constexpr std::size_t kMaxJournalRows = 2048;
+
+  /// Journals one row (`keep` appends it to its vector) and inserts it; a failed insert starts
+  /// the recovery.
+  template <class Keep>
+  bool add(Journaled::Kind kind, Keep keep) {
+    keep();
+    order_.push_back({kind, static_cast<std::uint32_t>(count(kind) - 1)});
+    const rec::Status s = insert(order_.back());
+    if (!s.ok()) return recover(s);
+    // A transaction needs its size twice on disk (WAL, then the checkpoint into the file): a
+    // small one keeps a filling disk usable to the end.
+    return order_.size() < kMaxJournalRows || commit();
+  }
+
+  std::size_t count(Journaled::Kind kind) const {
+    switch (kind) {
+      case Journaled::kImu:
+        return imu_.size();
+      case Journaled::kEstimate:
+        return estimates_.size();
+      case Journaled::kEvent:
+        return events_.size();
+      case Journaled::kSmoothed:
+        return smoothed_.size();
+      case Journaled::kSegment:
+        return segments_.size();
+    }
+    return 0;
+  }
+
+  rec::Status insert(const Journaled& j) {
+    switch (j.kind) {
+      case Journaled::kImu:
+        return w_.add_imu(imu_[j.index]);
+      case Journaled::kEstimate:
+        return w_.add_estimate(to_row(estimates_[j.index]));
+      case Journaled::kEvent: {
+        const StreamEvent& ev = events_[j.index];
+        return w_.add_event(ev.time_ns, ev.kind, ev.text);
+      }
+      case Journaled::kSmoothed:
+        return w_.add_smoothed(to_row(smoothed_[j.index].row), smoothed_[j.index].segment_id);
+      case Journaled::kSegment:
+        return w_.add_segment(segments_[j.index]);
+    }
+    return rec::Status::success();
+  }
+
+  /// The journal's rows [first, last) are committed: count them, stream what they made safe.
+  void committed(std::size_t first, std::size_t last) {
+    for (std::size_t k = first; k < last; ++k) {
+      switch (order_[k].kind) {
+        case Journaled::kImu:
+          ++sh_.samples_written;
+          committed_sample_ns_ = imu_[order_[k].index].time_ns;
+          break;
+        case Journaled::kEstimate:
+          ++sh_.estimates_written;
+          committed_estimate_ns_ = estimates_[order_[k].index].time_ns;
+          break;
+        case Journaled::kEvent:
+          ++sh_.events_written;
+          break;
+        case Journaled::kSmoothed:
+          ++sh_.smoothed_rows;
+          break;
+        case Journaled::kSegment:
+          break;
+      }
+    }
+    ++sh_.commits;
+    // A streamed estimate is in the file, with its sample (docs/run.md#--stream): what another
+    // program saw live survives a kill.
+    std::size_t streamed = 0;
+    while (!stream_closed_ && streamed < due_.size() &&
+           due_[streamed].time_ns <= committed_sample_ns_ &&
+           due_[streamed].time_ns <= committed_estimate_ns_)
+      stream(due_[streamed++]);
+    if (stream_closed_) {
+      due_.clear();
+    } else {
+      due_.erase(due_.begin(), due_.begin() + static_cast<std::ptrdiff_t>(streamed));
+    }
+  }
+
+  StreamEvent stream_closed_event() const {
+    StreamEvent ev;
+    ev.time_ns = committed_sample_ns_;
+    ev.kind = "stream_closed";
+    copy_text(ev.text, "--stream: stdout was closed (EPIPE): streaming stopped, recording goes on");
+    std::fprintf(stderr, "jumptrack: %s\n", ev.text);
+    return ev;
+  }
+
+  void clear_journal() {
+    order_.clear();
+    imu_.clear();
+    estimates_.clear();
+    events_.clear();
+    smoothed_.clear();
+    segments_.clear();
+  }
+
+  /// Commits the journal; a failure starts the recovery.
+  bool commit() {
+    if (order_.empty()) return true;
+    const rec::Status s = w_.flush();
+    if (!s.ok()) return recover(s);
+    committed(0, order_.size());
+    clear_journal();
+    return true;
+  }
+
+  /// After a failed insert or commit: roll back and commit the journal again in halves, quarters
+  /// ... down to single rows, so that a disk that fills up keeps every row that still fits. Gives
+  /// up (the run stops, everything committed so far stays) when one row does not fit.
+  bool recover(const rec::Status& first_failure) {
+    if (!w_.rollback().ok()) return check(first_failure);
+    // The raw samples first: they are the recording; estimates can be made again (`filter`).
+    std::stable_partition(order_.begin(), order_.end(),
+                          [](const Journaled& j) { return j.kind == Journaled::kImu; });
+    std::size_t done = 0, chunk = std::max<std::size_t>(order_.size() / 2, 1);
+    rec::Status last = first_failure;
+    while (done < order_.size()) {
+      chunk = std::min(chunk, order_.size() - done);
+      rec::Status s;
+      for (std::size_t k = done; k < done + chunk && s.ok(); ++k) s = insert(order_[k]);
+      if (s.ok()) s = w_.flush();
+      if (s.ok()) {
+        committed(done, done + chunk);
+        done += chunk;
+        continue;
+      }
+      last = s;
+      if (!w_.rollback().ok() || chunk == 1) {
+        sh_.lost_at_write_failure = order_.size() - done;
+        return check(last);
+      }
+      chunk /= 2;
+    }
+    ++sh_.write_recoveries;
+    clear_journal();
+    return true;
+  }
+
   bool check(const rec::Status& s) {
     if (s.ok()) return true;
     if (!sh_.fatal.load()) {
       sh_.error = s.message() + " (the recording up to the last commit is kept)";
+      sh_.error_code = s.code;
       sh_.fatal.store(true);
     }
     return false;
   }
 
   bool open_part() {
-    if (w_.is_open() && !check(w_.close())) return false;
+    if (w_.is_open() && !(commit() && check(w_.close()))) return false;
     const std::string path = sh_.options.path_for_part(sh_.files);
     rec::WriterOptions wo;
     wo.mode = rec::OpenMode::kCreateNew;
@@ -467,8 +639,11 @@ class Logger {
     xyz("pos_global_m", kPos.offset);
     xyz("vel_global_mps", kVel.offset);
     w.member("at_rest", e.at_rest).end_object();
-    std::printf("%s\n", w.str().c_str());
-    std::fflush(stdout);
+    // SIGPIPE is ignored (cli/cmd_run.cpp): a reader that went away gives EPIPE here, which
+    // stops the stream, not the recording (docs/run.md#--stream).
+    if (std::printf("%s\n", w.str().c_str()) < 0 || std::fflush(stdout) != 0) {
+      stream_closed_ = true;
+    }
   }
 
   Shared& sh_;
@@ -477,6 +652,16 @@ class Logger {
   std::chrono::steady_clock::time_point opened_;
   std::int64_t last_stream_ns_ = INT64_MIN / 2;
   Vec4<double> q_body_sensor_;
+  // The journal (rows since the last commit) and the estimates waiting to be streamed.
+  std::vector<Journaled> order_;
+  std::vector<jt::ImuSample> imu_;
+  std::vector<LiveEstimate> estimates_;
+  std::vector<StreamEvent> events_;
+  std::vector<SmoothedJournaled> smoothed_;
+  std::vector<rec::SegmentRow> segments_;
+  std::vector<LiveEstimate> due_;
+  std::int64_t committed_sample_ns_ = INT64_MIN, committed_estimate_ns_ = INT64_MIN;
+  bool stream_closed_ = false, stream_close_recorded_ = false;
 };
 
 /// SCHED_FIFO for the calling thread; false (and why) when not permitted.
@@ -497,6 +682,7 @@ RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
   if (const hal::Status st = source.start(); !st.ok()) {
     char why[200];
     result.exit_code = 1;
+    result.error_code = st.code;
     result.error = std::string(source.name()) + ": " + hal::format_status(st, why, sizeof why);
     return result;
   }
@@ -574,8 +760,11 @@ RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
   result.latency_median_us = sh->latency.percentile_us(0.5);
   result.latency_p999_us = sh->latency.percentile_us(0.999);
   result.latency_max_us = sh->latency.max_us();
+  result.write_recoveries = sh->write_recoveries;
+  result.lost_at_write_failure = sh->lost_at_write_failure;
   if (sh->fatal.load()) {
     result.exit_code = 1;
+    result.error_code = sh->error_code;
     result.error = sh->error;
   }
   return result;

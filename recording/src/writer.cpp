@@ -121,8 +121,14 @@ struct RecordingWriter::Impl {
   }
 
   Status fail(const std::string& what, int rc) const {
-    return Status::failure(path + ": " + what + ": " + detail::sqlite_error(db.get(), rc) +
-                           write_hint(rc));
+    // A file-size limit (ulimit -f, SIGXFSZ ignored) surfaces as an I/O error: say which.
+    const bool size_limit = db != nullptr && sqlite3_system_errno(db.get()) == EFBIG;
+    return Status::failure(
+        ErrorCode::kWriteFailed,
+        path + ": " + what + ": " + detail::sqlite_error(db.get(), rc) +
+            (size_limit ? " (the file reached the process's file-size limit (ulimit -f): raise it, "
+                          "or rotate files with log.rotate_size_mb)"
+                        : write_hint(rc)));
   }
 
   Status step_once(sqlite3_stmt* s, const std::string& what) {
@@ -511,6 +517,20 @@ Status RecordingWriter::add_event(std::int64_t time_ns, std::string_view kind,
 Status RecordingWriter::flush() {
   if (!is_open()) return impl_ ? impl_->not_open("flush") : Status::failure("moved-from writer");
   return impl_->commit_now();
+}
+
+Status RecordingWriter::rollback() {
+  if (!is_open()) return impl_ ? impl_->not_open("rollback") : Status::failure("moved-from writer");
+  Impl& w = *impl_;
+  int rc = SQLITE_DONE;
+  if (sqlite3_get_autocommit(w.db.get()) == 0) {
+    rc = sqlite3_step(w.rollback.get());
+    sqlite3_reset(w.rollback.get());
+  }
+  w.in_transaction = sqlite3_get_autocommit(w.db.get()) == 0;
+  w.pending = 0;
+  if (rc != SQLITE_DONE) return w.fail("rolling back", rc);
+  return Status::success();
 }
 
 Status RecordingWriter::close() {

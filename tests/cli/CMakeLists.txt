@@ -23,6 +23,9 @@ set_tests_properties(jumptrack_run_cli PROPERTIES LABELS "long;cli")
 # jumptrack run killed with SIGKILL at 20 random moments (40 .. 60 s): fork/kill, so a shell test.
 add_test(NAME jumptrack_run_crash_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_crash_test.sh $<TARGET_FILE:jumptrack> 20)
 set_tests_properties(jumptrack_run_crash_cli PROPERTIES LABELS "long;cli")
+# jumptrack run and SIGHUP, a closed --stream, a full disk (tmpfs when mountable, ulimit -f) (issue 14).
+add_test(NAME jumptrack_run_signals_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_signals_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
+set_tests_properties(jumptrack_run_signals_cli PROPERTIES LABELS "long;cli")
 # tools/splice_rest.py (docs/accuracy.md's detector analysis) on a simulated recording.
 add_test(NAME jumptrack_tools_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_tools_cli PROPERTIES LABELS "long;cli")

@@ -54,7 +54,7 @@ for t in imu estimate segment; do
     test "$(q "$T/jump_r.db" "select * from $t" | md5sum)" = "$(q "$T/replay.db" "select * from $t" | md5sum)"
 done
 check "replay: meta source = replay" test "$(q "$T/replay.db" "select value from meta where key = 'source'")" = replay
-expect_error "replay of a missing file" "no such file" "$J" run --source replay:"$T/none.db" -o "$T/r2.db"
+expect_exit "replay of a missing file" 3 "no such file" "$J" run --source replay:"$T/none.db" -o "$T/r2.db"
 
 # --- run.calibration: the live filter converges, eval against the appended truth ------------
 "$J" sim cube --config "$S/configs/sim.toml" -o "$T/cube.db" > /dev/null
@@ -65,7 +65,7 @@ expect_error "replay of a missing file" "no such file" "$J" run --source replay:
 check "run.calibration: live position RMS below 2 cm (seed's P0 alone: > 100 m)" \
   python3 -c "import json,sys; e=json.load(open(sys.argv[1])); sys.exit(0 if e['position_rms_m'] < 0.02 else 1)" "$T/cal.json"
 printf '[run]\ncalibration = "missing.toml"\n' > "$T/nocal.toml"
-expect_error "run.calibration: a missing file names the key" "key 'run.calibration'" \
+expect_exit "run.calibration: a missing file names the key" 3 "key 'run.calibration'" \
   "$J" run --source sim:static --config "$T/nocal.toml" -o "$T/nocal.db"
 check "run.calibration refused: no file created" test ! -e "$T/nocal.db"
 check "as fast as possible: nothing lost in the queues" \
@@ -115,7 +115,7 @@ check "log.dir: the next run continues the counter" \
 
 # --- disk full (a 1 MB file-size limit): a clear stop, the recording valid up to the last commit
 out=$( (ulimit -f 1024; "$J" run --source sim:cube -o "$T/full.db" -q) 2>&1); rc=$?
-check "disk full: non-zero exit" test $rc -ne 0
+check "disk full: exit 5 (write failed)" test $rc -eq 5
 check "disk full: the message says what and that the recording is kept" \
   bash -c "[[ '$out' == *'full.db'*'error'*'the recording up to the last commit is kept'* ]]"
 check "disk full: integrity_check ok" test "$(q "$T/full.db" 'pragma integrity_check')" = ok
@@ -123,26 +123,26 @@ check "disk full: the committed samples are consecutive and not empty" \
   bash -c "$(declare -f consecutive q); consecutive '$T/full.db' && test \$(sqlite3 '$T/full.db' 'select count(*) > 500 from imu') = 1"
 
 # --- bad input: one clear line, non-zero exit, nothing lost ----------------------------------
-expect_error "no source" "give --config device.toml with a [device] table" "$J" run -o "$T/x.db"
-expect_error "bad --source" "expects sim:cube, sim:jump or sim:static" "$J" run --source sim:walk -o "$T/x.db"
-expect_error "no output" "no output: give -o RUN.db" "$J" run --source sim:static
+expect_exit "no source" 2 "give --config device.toml with a [device] table" "$J" run -o "$T/x.db"
+expect_exit "bad --source" 2 "expects sim:cube, sim:jump or sim:static" "$J" run --source sim:walk -o "$T/x.db"
+expect_exit "no output" 2 "no output: give -o RUN.db" "$J" run --source sim:static
 touch "$T/exists.db"
-expect_error "existing output refused" "exists: recordings are never overwritten" "$J" run --source sim:static -o "$T/exists.db"
+expect_exit "existing output refused" 4 "exists: recordings are never overwritten" "$J" run --source sim:static -o "$T/exists.db"
 check "existing output untouched" test ! -s "$T/exists.db"
 printf '[log]\nmin_free_mb = 1e12\n' > "$T/full.toml"
-expect_error "free space below the threshold" "below log.min_free_mb" "$J" run --source sim:static --config "$T/full.toml" -o "$T/y.db"
+expect_exit "free space below the threshold" 5 "below log.min_free_mb" "$J" run --source sim:static --config "$T/full.toml" -o "$T/y.db"
 check "refused: no file created" test ! -e "$T/y.db"
 printf '[device]\nchip = "icm42688"\nbus = "spi"\npath = "/dev/jt-no-spidev0.0"\n' > "$T/dev.toml"
-expect_error "device: a missing bus device names the path and the errno" \
+expect_exit "device: a missing bus device names the path and the errno" 6 \
   "open of /dev/jt-no-spidev0.0 failed: No such file or directory (errno 2)" "$J" run --config "$T/dev.toml" -o "$T/z.db"
 check "device refused: no file created" test ! -e "$T/z.db"
 printf '[device]\nchip = "bmi088"\n' > "$T/bad.toml"
-expect_error "device: unknown chip names file, key and expected" "bad.toml:2: key 'device.chip' expects one of \"icm42688\"" \
+expect_exit "device: unknown chip names file, key and expected" 2 "bad.toml:2: key 'device.chip' expects one of \"icm42688\"" \
   "$J" run --config "$T/bad.toml" -o "$T/z.db"
 printf '[device]\nchip = "mpu6050"\nbus = "i2c"\ni2c_adress = 104\n' > "$T/typo.toml"
-expect_error "device: unknown key" "unknown key 'device.i2c_adress'" "$J" run --config "$T/typo.toml" -o "$T/z.db"
+expect_exit "device: unknown key" 2 "unknown key 'device.i2c_adress'" "$J" run --config "$T/typo.toml" -o "$T/z.db"
 printf '[log]\nsynchronous = "sometimes"\n' > "$T/sync.toml"
-expect_error "log.synchronous validated" "key 'log.synchronous' expects one of" "$J" run --source sim:static --config "$T/sync.toml" -o "$T/z.db"
+expect_exit "log.synchronous validated" 2 "key 'log.synchronous' expects one of" "$J" run --source sim:static --config "$T/sync.toml" -o "$T/z.db"
 for c in "$S"/configs/device-*.toml; do  # parses, then stops at the bus device this host lacks
   [[ -e /dev/spidev0.0 || -e /dev/i2c-1 ]] && continue  # a board: opening would really start
   expect_error "$(basename "$c") parses (then stops at the missing bus device)" "failed: No such file or directory" \

@@ -64,14 +64,15 @@ rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
 Result<RunReport> run_device(const RunRequest& a) {
   AppConfig c = a.config;
   if (a.source.empty() && !c.has_device)
-    return Status::failure(
-        "nothing to read: give --config device.toml with a [device] table "
-        "(configs/device-icm42688.toml), "
-        "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db");
+    return Status::failure(ErrorCode::kUsage,
+                           "nothing to read: give --config device.toml with a [device] table "
+                           "(configs/device-icm42688.toml), "
+                           "or --source sim:cube|sim:jump|sim:static, or --source replay:REC.db");
   const bool is_sim = a.source.rfind("sim:", 0) == 0, is_replay = a.source.rfind("replay:", 0) == 0;
   if (!a.source.empty() && !is_sim && !is_replay)
-    return Status::failure("--source " + a.source +
-                           ": expects sim:cube, sim:jump, sim:static or replay:REC.db");
+    return Status::failure(
+        ErrorCode::kUsage,
+        "--source " + a.source + ": expects sim:cube, sim:jump, sim:static or replay:REC.db");
 
   // The source, before any file is created: a bad configuration loses nothing.
   std::unique_ptr<hal::ImuSource> source;
@@ -82,7 +83,8 @@ Result<RunReport> run_device(const RunRequest& a) {
     // the real driver: the code path of the board, without the board.
     motion = a.source.substr(4);
     if (motion != "cube" && motion != "jump" && motion != "static")
-      return Status::failure("--source " + a.source + ": expects sim:cube, sim:jump or sim:static");
+      return Status::failure(ErrorCode::kUsage,
+                             "--source " + a.source + ": expects sim:cube, sim:jump or sim:static");
     sim::EmulatedChipOptions eo;
     eo.sim = sim_options_for_run(c, motion, a.duration_s);
     if (c.sim.sensor == "icm42688") {
@@ -106,13 +108,19 @@ Result<RunReport> run_device(const RunRequest& a) {
   } else if (is_replay) {
     // A recording's imu table through the same loop, paced by its own time stamps.
     auto replay = open_replay_source(a.source.substr(7), c.sim.rate_hz, !a.as_fast_as_possible);
-    if (!replay.ok()) return Status::failure("--source " + a.source + ": " + replay.message());
+    if (!replay.ok())
+      return Status::failure(ErrorCode::kBadInput,
+                             "--source " + a.source + ": " + replay.message());
     sensor_model = replay.value().sensor_model;
     source = std::move(replay.value().source);
     if (a.as_fast_as_possible) c.run.realtime = false;
   } else {
     auto opened = open_device_source(c.device);
-    if (!opened.ok()) return Status::failure(c.source_path + ": [device]: " + opened.message());
+    if (!opened.ok()) {  // keeps the HAL's cause (exit 6)
+      Status failed = opened;
+      failed.text = c.source_path + ": [device]: " + opened.message();
+      return failed;
+    }
     source = std::move(opened.value());
     sensor_model = source->name();
   }
@@ -127,7 +135,8 @@ Result<RunReport> run_device(const RunRequest& a) {
       path = c.source_path.substr(0, slash + 1) + path;
     auto cal = load_calibration(path);
     if (!cal.ok())
-      return Status::failure(c.source_path + ": key 'run.calibration': " + cal.message());
+      return Status::failure(ErrorCode::kBadInput,
+                             c.source_path + ": key 'run.calibration': " + cal.message());
     apply_calibration(cal.value(), c.filter, c.init);
     if (needs_sample_correction(cal.value().errors)) {
       calibrated = std::make_unique<CalibratedSource>(*source, cal.value().errors);
@@ -155,6 +164,7 @@ Result<RunReport> run_device(const RunRequest& a) {
     path_for_part = [dir, id, counter](int part) { return run_name(dir, id, counter + part); };
   } else {
     return Status::failure(
+        ErrorCode::kUsage,
         "no output: give -o RUN.db, or set log.dir (names run-<bootid>-<counter>.db) or log.path "
         "in the "
         "configuration");
@@ -162,9 +172,10 @@ Result<RunReport> run_device(const RunRequest& a) {
   first = path_for_part(0);
   if (exists(first))
     return Status::failure(
+        ErrorCode::kOutputRefused,
         first + " exists: recordings are never overwritten; choose another -o or remove it");
   if (auto s = check_free_space(first, c.log.min_free_mb); !s.ok())
-    return Status::failure(s.message());
+    return Status::failure(ErrorCode::kWriteFailed, s.message());
 
   if (a.before_loop) a.before_loop();
 
@@ -194,7 +205,7 @@ Result<RunReport> run_device(const RunRequest& a) {
     return rec::Status{};
   };
   const RunResult r = run_loop(input, o);
-  if (r.exit_code != 0) return Status::failure(r.error);
+  if (r.exit_code != 0) return Status::failure(r.error_code, r.error);
   if (emulated) {
     for (int part = 0; part < r.files; ++part) {
       if (auto s = append_truth(path_for_part(part), emulated->simulation()); !s.ok())

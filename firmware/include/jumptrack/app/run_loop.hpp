@@ -43,7 +43,11 @@ struct RunOptions {
 
 struct RunResult {
   int exit_code = 0;
-  std::string error;  ///< one line, when exit_code != 0
+  std::string error;                          ///< one line, when exit_code != 0
+  ErrorCode error_code = ErrorCode::kFailed;  ///< the category of `error` (its exit code)
+  /// Failed writes (a full disk) after which smaller commits kept every row; and the rows that
+  /// did not fit when the last one failed (docs/logging.md#full-disk).
+  std::uint64_t write_recoveries = 0, lost_at_write_failure = 0;
   std::uint64_t samples = 0, estimates = 0, events = 0, segments = 0, smoothed_rows = 0;
   std::uint64_t lost_samples_queue = 0, lost_estimates_queue = 0, lost_events_queue = 0;
   std::uint64_t source_lost_samples = 0;

@@ -100,6 +100,9 @@ class RecordingWriter {
 
   /// Commits the rows added so far.
   Status flush();
+  /// Drops the rows added since the last commit (after a failed insert or commit, e.g. a full
+  /// disk: SQLite may or may not have rolled back by itself). The writer stays open.
+  Status rollback();
   /// Commits and closes. Safe to call twice; the writer can then open() another file.
   Status close();
 
