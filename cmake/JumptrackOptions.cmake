@@ -11,3 +11,17 @@ if(JT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# JT_BUILD_FUZZ=ON (clang only; scripts/fuzz.sh, docs/fuzzing.md): everything is built with
+# -fsanitize=fuzzer-no-link,address,undefined (coverage for libFuzzer) and fuzz/ adds the
+# libFuzzer binaries (linked with -fsanitize=fuzzer). A separate build directory (build/fuzz).
+option(JT_BUILD_FUZZ "Build the libFuzzer targets of fuzz/ (clang)" OFF)
+if(JT_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "JT_BUILD_FUZZ=ON needs clang (libFuzzer), found ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++-14 (scripts/fuzz.sh does)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()

@@ -19,6 +19,7 @@ HOST_PKGS=(
   libcli11-dev libtomlplusplus-dev libbenchmark-dev
   python3-numpy python3-matplotlib sqlite3 jq
   clang-format clang-tidy
+  clang-14 libfuzzer-14-dev   # scripts/fuzz.sh: libFuzzer targets (docs/fuzzing.md)
 )
 # Cross compilers and user-mode emulator (native packages).
 CROSS_TOOL_PKGS=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user)

@@ -7,6 +7,8 @@
 #   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE long)
 #   4. armhf    cross build in build/armhf, built but not run
 #   (3 and 4 end with the board package: scripts/build-board.sh + tests/install/deb_check.sh)
+#   5. fuzz     scripts/fuzz.sh: build/fuzz (clang, libFuzzer), every fuzz target for
+#               JT_FUZZ_SECONDS (default 6) s each, about a minute in all (docs/fuzzing.md)
 #
 # Environment flags (all default to running everything):
 #   JT_SKIP_DEPS=1     do not call scripts/install-deps.sh
@@ -14,6 +16,7 @@
 #   JT_SKIP_AARCH64=1  skip pass 3        JT_SKIP_ARMHF=1    skip pass 4
 #   JT_SKIP_CROSS=1    skip passes 3 and 4 (and the cross packages)
 #   JT_SKIP_LINT=1     skip the lint pass (clang-format and clang-tidy; docs/building.md#lint)
+#   JT_SKIP_FUZZ=1     skip pass 5            JT_FUZZ_SECONDS=S  seconds per fuzz target (default 6)
 #   JT_JOBS=N          build/ctest parallelism (default 2)
 #   JT_FRESH=1         delete each pass's build directory before configuring
 #   JT_CTEST_TIMEOUT=S per-test timeout in seconds for tests without their own (default 900)
@@ -218,4 +221,13 @@ if flag JT_SKIP_CROSS || flag JT_SKIP_ARMHF; then skipped armhf "JT_SKIP_CROSS/J
   build build/armhf
   package_check armhf build/armhf
   end_pass "built only (not run, as intended); $PACKAGE_NOTE"
+fi
+
+# ---------------------------------------------------------------- 5. fuzz
+# Keeps the fuzz targets building and passing: a crash, leak, timeout or OOM fails the run
+# and names the reproducing input (docs/fuzzing.md). The long run is `scripts/fuzz.sh 600`.
+if flag JT_SKIP_FUZZ; then skipped fuzz JT_SKIP_FUZZ=1; else
+  begin_pass fuzz "scripts/fuzz.sh ${JT_FUZZ_SECONDS:-6}: libFuzzer targets in build/fuzz"
+  JT_JOBS=$JOBS scripts/fuzz.sh "${JT_FUZZ_SECONDS:-6}"
+  end_pass "${JT_FUZZ_SECONDS:-6} s per target"
 fi
