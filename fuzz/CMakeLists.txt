@@ -4,7 +4,8 @@
 #   - with -DJT_BUILD_FUZZ=ON and clang (scripts/fuzz.sh, build/fuzz), <target>: the libFuzzer
 #     binary (-fsanitize=fuzzer,address,undefined; cmake/JumptrackOptions.cmake instruments the
 #     libraries with fuzzer-no-link). `cmake --build build/fuzz --target jt_fuzz_all`.
-# Inputs in known/<name>/ reproduce findings that are not fixed yet: not replayed (docs/fuzzing.md).
+# Inputs in known/<name>/ reproduce findings that are not fixed yet: their ctest
+# fuzz_<name>_known is DISABLED (fuzz/known/README.md, docs/fuzzing.md#findings).
 
 set(JT_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(JT_FUZZ_TARGETS "")
@@ -36,6 +37,12 @@ function(jt_fuzz_target name source)
     endif()
     add_test(NAME fuzz_${name}_replay COMMAND fuzz_${name}_replay ${inputs})
     set_tests_properties(fuzz_${name}_replay PROPERTIES LABELS "unit;fuzz")
+    # known/<name>: findings not fixed yet, listed by ctest as "Disabled" (fuzz/known/README.md);
+    # `ctest -R fuzz_<name>_known` runs nothing until the property is removed.
+    if(EXISTS ${JT_FUZZ_DIR}/known/${name})
+      add_test(NAME fuzz_${name}_known COMMAND fuzz_${name}_replay ${JT_FUZZ_DIR}/known/${name})
+      set_tests_properties(fuzz_${name}_known PROPERTIES LABELS "fuzz" DISABLED TRUE)
+    endif()
   endif()
   set(JT_FUZZ_TARGETS ${JT_FUZZ_TARGETS} fuzz_${name} PARENT_SCOPE)
 endfunction()
