@@ -17,6 +17,7 @@
 #   JT_FUZZ_CXX=clang++-14           the compiler (clang)
 #   JT_JOBS=N                        build parallelism (default 2)
 #   JT_CCACHE=0                      do not use ccache even when it is installed
+#   JT_FRESH=1                       delete build/fuzz before configuring
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -46,6 +47,7 @@ if [[ ${JT_CCACHE:-1} != 0 ]] && command -v ccache >/dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$(dirname "$ROOT")}
 fi
+[[ ${JT_FRESH:-0} != 1 ]] || rm -rf "$BUILD"
 echo "[fuzz.sh] build: $BUILD ($CXX_FUZZ, -fsanitize=fuzzer,address,undefined)"
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$CXX_FUZZ" \
   "${launcher[@]}" -DJT_BUILD_FUZZ=ON -DJT_BUILD_TESTS=OFF -DJT_BUILD_BENCH=OFF > "$BUILD.configure.log" 2>&1 ||
