@@ -31,11 +31,9 @@ function(jt_fuzz_target name source)
     jt_set_warnings(${exe})
   endforeach()
   if(JT_BUILD_TESTS)
-    set(inputs ${JT_FUZZ_DIR}/corpus/${name})
-    if(EXISTS ${JT_FUZZ_DIR}/regressions/${name})
-      list(APPEND inputs ${JT_FUZZ_DIR}/regressions/${name})
-    endif()
-    add_test(NAME fuzz_${name}_replay COMMAND fuzz_${name}_replay ${inputs})
+    # regressions/<name> may not exist yet (and may appear without a re-configure): --optional.
+    add_test(NAME fuzz_${name}_replay COMMAND fuzz_${name}_replay ${JT_FUZZ_DIR}/corpus/${name}
+                                              --optional ${JT_FUZZ_DIR}/regressions/${name})
     set_tests_properties(fuzz_${name}_replay PROPERTIES LABELS "unit;fuzz")
     # known/<name>: findings not fixed yet, listed by ctest as "Disabled" (fuzz/known/README.md);
     # `ctest -R fuzz_<name>_known` runs nothing until the property is removed.

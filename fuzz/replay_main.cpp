@@ -2,6 +2,8 @@
 // given, or every file of every directory given (sorted, README.md skipped), through the
 // target's LLVMFuzzerTestOneInput once. A crash or an invariant violation aborts, so the ctest
 // <target>_replay fails; replaying no file at all fails too (a test that cannot fail).
+//   fuzz_<target>_replay PATH... [--optional PATH]...   (--optional: a path that may be absent,
+//   e.g. fuzz/regressions/<target>/ before the target's first finding)
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -19,8 +21,14 @@ int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   std::vector<fs::path> files;
   for (int i = 1; i < argc; ++i) {
+    bool optional = false;
+    if (std::string(argv[i]) == "--optional" && i + 1 < argc) {
+      optional = true;
+      ++i;
+    }
     const fs::path arg(argv[i]);
     std::error_code ec;
+    if (optional && !fs::exists(arg, ec)) continue;
     if (fs::is_directory(arg, ec)) {
       std::vector<fs::path> here;
       for (const auto& e : fs::directory_iterator(arg, ec))
