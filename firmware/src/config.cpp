@@ -2,7 +2,13 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
+#include <string_view>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -14,12 +20,128 @@ namespace {
 
 using state::Block;
 
-// One configuration key: how to read it from TOML, how to write it back, what it expects.
-struct Binding {
-  std::string expected;  ///< e.g. "a number", "true or false", "an array of 3 numbers"
-  std::function<bool(const toml::node&, AppConfig&)> read;
-  std::function<std::string(const AppConfig&)> write;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The accepted range of every key: the single source of docs/configuration.md's range table
+// (tests/app/test_config_ranges.cpp checks both ways). Numbers and integers: lo..hi, each end
+// open or closed; strings: at most `hi` bytes; booleans and names: their type is the range.
+// NaN and infinities are outside every range.
+enum class Kind : std::uint8_t { kNumber, kInteger, kTriple, kString, kBool, kName };
+struct KeyRange {
+  const char* key;
+  Kind kind;
+  double lo, hi;
+  bool lo_open, hi_open;
+  const char* unit;
+  const char* why;
 };
+
+constexpr double kMaxSmootherCapacity = 120000;  // 2 min at 1 kHz, 1416 B each: 170 MB
+constexpr double kMaxHeadroom = 60000;           // 1 min at 1 kHz: 85 MB
+constexpr double kMaxPathBytes = 4096;           // PATH_MAX on Linux
+constexpr double kMaxNameBytes = 64;
+
+// clang-format off
+constexpr KeyRange kRanges[] = {
+  {"filter.gravity_mps2", Kind::kNumber, 9.7, 9.9, false, false, "m/s²", "Earth's surface gravity is 9.78..9.83 m/s²"},
+  {"filter.process_noise.rate_walk_radps_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "rad/s/√s", "a density must be > 0; configs/xio.toml uses 1e4 (free rate)"},
+  {"filter.process_noise.accel_walk_mps2_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "m/s²/√s", "a density must be > 0; 1e5 is far beyond any motion"},
+  {"filter.process_noise.accel_time_constant_s", Kind::kNumber, 0, 3600, false, false, "s", "0 = random walk; longer than an hour is a random walk"},
+  {"filter.process_noise.vel_walk_mps_per_sqrts", Kind::kNumber, 0, 100, false, false, "m/s/√s", "0 = off"},
+  {"filter.process_noise.bias_accel_walk_mps2_per_sqrts", Kind::kNumber, 0, 1, true, false, "m/s²/√s", "a density must be > 0; a bias drifting 1 m/s² per √s is no bias"},
+  {"filter.process_noise.bias_rate_walk_radps_per_sqrts", Kind::kNumber, 0, 1, true, false, "rad/s/√s", "a density must be > 0"},
+  {"filter.process_noise.scale_accel_walk_per_sqrts", Kind::kNumber, 0, 1, true, false, "1/√s", "a density must be > 0"},
+  {"filter.process_noise.quat_rate_cross_term", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"filter.measurement_noise.accel_xy_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "a σ must be > 0; 100 m/s² is 10 g of noise"},
+  {"filter.measurement_noise.accel_z_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "a σ must be > 0"},
+  {"filter.measurement_noise.rate_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "a σ must be > 0"},
+  {"filter.measurement_noise.zero_velocity_mps", Kind::kNumber, 0, 10, true, false, "m/s", "a σ must be > 0"},
+  {"filter.measurement_noise.zero_rate_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "a σ must be > 0"},
+  {"filter.measurement_noise.fuse_zero_velocity", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"filter.measurement_noise.fuse_zero_rate", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"filter.initial.bias_accel_mps2", Kind::kTriple, -20, 20, false, false, "m/s²", "each entry; 2 g of bias is a broken sensor"},
+  {"filter.initial.bias_rate_radps", Kind::kTriple, -10, 10, false, false, "rad/s", "each entry; 570 °/s of bias is a broken sensor"},
+  {"filter.initial.scale_accel", Kind::kTriple, 0.5, 2, false, false, "1", "each entry; a sensitivity off by 2x is a wrong range setting"},
+  {"filter.initial.sigma_bias_accel_mps2", Kind::kTriple, 0, 20, false, false, "m/s²", "each entry; a σ is >= 0"},
+  {"filter.initial.sigma_bias_rate_radps", Kind::kTriple, 0, 10, false, false, "rad/s", "each entry; a σ is >= 0"},
+  {"filter.initial.sigma_scale_accel", Kind::kTriple, 0, 1, false, false, "1", "each entry; a σ is >= 0"},
+  {"filter.initial.sigma_quat", Kind::kNumber, 0, 1, false, false, "1", "a σ is >= 0; a unit quaternion's entries are <= 1"},
+  {"filter.initial.sigma_accel_mps2", Kind::kNumber, 0, 1000, false, false, "m/s²", "a σ is >= 0"},
+  {"filter.initial.sigma_vel_mps", Kind::kNumber, 0, 1000, false, false, "m/s", "a σ is >= 0"},
+  {"filter.initial.sigma_pos_m", Kind::kNumber, 0, 1e6, false, false, "m", "a σ is >= 0"},
+  {"filter.initial.sigma_rate_radps", Kind::kNumber, 0, 100, false, false, "rad/s", "a σ is >= 0"},
+  {"filter.safeguards.max_conditioning_ratio", Kind::kNumber, 1, 1e12, false, false, "1", "a ratio >= 1; float P holds about 7 digits"},
+  {"filter.safeguards.variance_floor", Kind::kNumber, 0, 1e-2, false, false, "(state unit)²", "0 = no floor; larger would swamp the smallest σ"},
+  {"filter.safeguards.max_dt_s", Kind::kNumber, 0, 60, true, false, "s", "a step must be > 0; a minute without samples is a gap"},
+  {"filter.safeguards.velocity_reset_nis", Kind::kNumber, 0, 1e9, false, false, "1", "0 = off"},
+  {"rest_detector.window_samples", Kind::kInteger, 1, 256, false, false, "samples", "RestDetector::kMaxWindow, a fixed array"},
+  {"rest_detector.lookahead_samples", Kind::kInteger, 0, 256, false, false, "samples", "0 = trailing window; at most RestDetector::kMaxWindow"},
+  {"rest_detector.adaptive_window_samples", Kind::kInteger, 1, 4096, false, false, "samples", "RestDetector::kMaxAdaptiveWindow, a fixed array"},
+  {"rest_detector.sigma_accel_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "a σ must be > 0 (it divides)"},
+  {"rest_detector.sigma_rate_radps", Kind::kNumber, 0, 100, true, false, "rad/s", "a σ must be > 0 (it divides)"},
+  {"rest_detector.threshold", Kind::kNumber, 0, 1e12, true, false, "1", "the statistic is >= 0: a threshold <= 0 never finds rest; pyshoe uses up to 2e8"},
+  {"rest_detector.exit_factor", Kind::kNumber, 1, 1000, false, false, "1", "hysteresis: rest ends above threshold x factor, so >= 1"},
+  {"rest_detector.adaptive_factor", Kind::kNumber, 0, 1e6, false, false, "1", "0 = off"},
+  {"rest_detector.min_rest_s", Kind::kNumber, 0, 60, false, false, "s", "0 = at once"},
+  {"init.align_from_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"init.gyro_bias_from_first_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"init.duration_s", Kind::kNumber, 0, 60, false, false, "s", "the samples are held in memory; a first rest longer than a minute adds nothing"},
+  {"smoother.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1416 B each: 120000 = 170 MB, what a 1 GB board can spare"},
+  {"smoother.margin_s", Kind::kNumber, 0, 60, false, false, "s", "rest before and after a movement"},
+  {"sim.motion", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "a motion name"},
+  {"sim.seed", Kind::kInteger, 0, 9007199254740992.0, false, false, "1", "0..2^53 (exact as a TOML number everywhere)"},
+  {"sim.rate_hz", Kind::kNumber, 0, 100000, true, false, "Hz", "> 0; 100 kHz is beyond any MEMS IMU"},
+  {"sim.duration_s", Kind::kNumber, 0, 86400, false, false, "s", "0 = the motion's length; a day at most (the samples are held in memory)"},
+  {"sim.sensor", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "a sensor name"},
+  {"sim.jumps", Kind::kInteger, 0, 1000, false, false, "1", "jumps of the jump motion"},
+  {"sim.jump_height_m", Kind::kNumber, 0, 3, true, false, "m", "> 0; the high-jump record is 2.45 m"},
+  {"sim.timestamp_jitter_s", Kind::kNumber, 0, 1, false, false, "s", "0 = exact timestamps"},
+  {"sim.drop_probability", Kind::kNumber, 0, 1, false, true, "1", "a probability; 1 would drop everything"},
+  {"log.path", Kind::kString, 0, kMaxPathBytes, false, false, "bytes", "PATH_MAX"},
+  {"log.dir", Kind::kString, 0, kMaxPathBytes, false, false, "bytes", "PATH_MAX"},
+  {"log.synchronous", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "off, normal, full or extra"},
+  {"log.commit_interval_s", Kind::kNumber, 0, 60, true, false, "s", "> 0; a crash loses at most one interval"},
+  {"log.rotate_size_mb", Kind::kNumber, 0, 1e6, false, false, "MB", "0 = off"},
+  {"log.rotate_duration_s", Kind::kNumber, 0, 1e7, false, false, "s", "0 = off"},
+  {"log.min_free_mb", Kind::kNumber, 0, 1e6, false, false, "MB", "0 = no check"},
+  {"run.sample_queue_capacity", Kind::kInteger, 16, 1 << 20, false, false, "samples", "48 B each: 50 MB at most"},
+  {"run.estimate_queue_capacity", Kind::kInteger, 16, 1 << 20, false, false, "estimates", "224 B each: 235 MB at most"},
+  {"run.event_queue_capacity", Kind::kInteger, 16, 1 << 16, false, false, "events", "events are rare"},
+  {"run.smoothed_queue_capacity", Kind::kInteger, 16, 1 << 20, false, false, "rows", "the smoother waits when full"},
+  {"run.smoother_headroom_samples", Kind::kInteger, 0, kMaxHeadroom, false, false, "samples", "history beyond smoother.capacity_samples, 1416 B each: 85 MB at most"},
+  {"run.realtime", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"run.realtime_priority", Kind::kInteger, 1, 99, false, false, "1", "SCHED_FIFO priorities"},
+  {"run.stream_rate_hz", Kind::kNumber, 0, 1000, true, false, "Hz", "> 0; a terminal reads no more"},
+  {"run.calibration", Kind::kString, 0, kMaxPathBytes, false, false, "bytes", "PATH_MAX"},
+  {"mounting.roll_deg", Kind::kNumber, -360, 360, false, false, "°", "one turn either way"},
+  {"mounting.pitch_deg", Kind::kNumber, -360, 360, false, false, "°", "one turn either way"},
+  {"mounting.yaw_deg", Kind::kNumber, -360, 360, false, false, "°", "one turn either way"},
+  {"mounting.report_body_frame", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"device.chip", Kind::kName, 0, 0, false, false, "", "the chips the HAL drives"},
+  {"device.bus", Kind::kName, 0, 0, false, false, "", "spi or i2c"},
+  {"device.path", Kind::kString, 0, 63, false, false, "bytes", "hal::DeviceConfig's fixed buffer"},
+  {"device.spi_speed_hz", Kind::kInteger, 100000, 50000000, false, false, "Hz", "spidev clocks"},
+  {"device.spi_mode", Kind::kInteger, 0, 3, false, false, "1", "SPI modes"},
+  {"device.i2c_address", Kind::kInteger, 0x08, 0x77, false, false, "1", "7-bit addresses not reserved"},
+  {"device.odr_hz", Kind::kInteger, 1, 32000, false, false, "Hz", "the chips' fastest output rate"},
+  {"device.accel_range_g", Kind::kInteger, 2, 16, false, false, "g", "2, 4, 8 or 16"},
+  {"device.gyro_range_dps", Kind::kInteger, 125, 2000, false, false, "°/s", "250, 500, 1000, 2000 (ICM-42688-P also 125)"},
+  {"device.watermark_samples", Kind::kInteger, 1, 512, false, false, "samples", "FIFO size"},
+  {"device.max_consecutive_failures", Kind::kInteger, 1, 1000, false, false, "1", "transfers"},
+  {"device.data_ready.gpio_chip", Kind::kString, 0, 63, false, false, "bytes", "hal::DeviceConfig's fixed buffer"},
+  {"device.data_ready.line_offset", Kind::kInteger, 0, 1023, false, false, "1", "GPIO lines of a chip"},
+  {"device.data_ready.edge", Kind::kName, 0, 0, false, false, "", "rising or falling"},
+  {"device.data_ready.bias", Kind::kName, 0, 0, false, false, "", "as-is, disabled, pull-up, pull-down"},
+  {"device.data_ready.timeout_ms", Kind::kInteger, 1, 60000, false, false, "ms", "a minute at most"},
+};
+// clang-format on
+
+const KeyRange* find_range(std::string_view key) {
+  for (const KeyRange& r : kRanges)
+    if (key == r.key) return &r;
+  return nullptr;
+}
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -30,15 +152,75 @@ std::string fmt(double v) {
   return out;
 }
 
+/// Short text of a bound: 1e+06 -> 1e6, 9.7 -> 9.7, 100000 -> 100000.
+std::string bound_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::string t(buf);
+  const std::size_t e = t.find("e+");
+  if (e != std::string::npos) {
+    std::size_t d = e + 2;
+    while (d + 1 < t.size() && t[d] == '0') ++d;
+    t = t.substr(0, e) + "e" + t.substr(d);
+  }
+  return t;
+}
+
+/// Shortest text that reads back as `v` ("1e+300", "nan", "-1").
+std::string value_text(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string range_text(const KeyRange& r) {
+  switch (r.kind) {
+    case Kind::kBool:
+      return "true or false";
+    case Kind::kName:
+      return "a name (see meaning)";
+    case Kind::kString:
+      return "at most " + bound_text(r.hi) + " bytes";
+    default:
+      return std::string(r.lo_open ? "(" : "[") + bound_text(r.lo) + ", " + bound_text(r.hi) +
+             (r.hi_open ? ")" : "]");
+  }
+}
+
+bool in_range(const KeyRange& r, double v) {
+  if (!std::isfinite(v)) return false;
+  if (r.lo_open ? !(v > r.lo) : !(v >= r.lo)) return false;
+  if (r.hi_open ? !(v < r.hi) : !(v <= r.hi)) return false;
+  return true;
+}
+
+// What reading one key found: ok, a wrong type (the binding's `expected`), or a value outside
+// its range (`found` is the value as text).
+struct ReadResult {
+  bool ok = true;
+  bool wrong_type = false;
+  std::string found;
+};
+ReadResult ok_result() { return {}; }
+ReadResult wrong_type() { return {false, true, {}}; }
+ReadResult out_of_range(std::string found) { return {false, false, std::move(found)}; }
+
+// One configuration key: how to read it from TOML, how to write it back, what it expects.
+struct Binding {
+  std::string expected;  ///< e.g. "a number", "true or false", "an array of 3 numbers"
+  std::function<ReadResult(const toml::node&, AppConfig&, const KeyRange&)> read;
+  std::function<std::string(const AppConfig&)> write;
+};
+
 template <typename Get>
 Binding number_key(Get get) {
   return {"a number",
-          [get](const toml::node& n, AppConfig& c) {
-            if (auto v = n.value<double>()) {
-              get(c) = *v;
-              return true;
-            }
-            return false;
+          [get](const toml::node& n, AppConfig& c, const KeyRange& r) {
+            auto v = n.value<double>();
+            if (!v) return wrong_type();
+            if (!in_range(r, *v)) return out_of_range(value_text(*v));
+            get(c) = *v;
+            return ok_result();
           },
           [get](const AppConfig& c) { return fmt(get(const_cast<AppConfig&>(c))); }};
 }
@@ -46,39 +228,41 @@ Binding number_key(Get get) {
 template <typename Get>
 Binding bool_key(Get get) {
   return {"true or false",
-          [get](const toml::node& n, AppConfig& c) {
-            if (auto v = n.value_exact<bool>()) {
-              get(c) = *v;
-              return true;
-            }
-            return false;
+          [get](const toml::node& n, AppConfig& c, const KeyRange&) {
+            auto v = n.value_exact<bool>();
+            if (!v) return wrong_type();
+            get(c) = *v;
+            return ok_result();
           },
           [get](const AppConfig& c) { return get(const_cast<AppConfig&>(c)) ? "true" : "false"; }};
 }
 
+/// An integer, checked against its range before the cast (no silent wrap).
 template <typename T, typename Get>
 Binding integer_key(Get get) {
   return {"an integer",
-          [get](const toml::node& n, AppConfig& c) {
-            if (auto v = n.value_exact<std::int64_t>()) {
-              if (*v < 0) return false;
-              get(c) = static_cast<T>(*v);
-              return true;
-            }
-            return false;
+          [get](const toml::node& n, AppConfig& c, const KeyRange& r) {
+            auto v = n.value_exact<std::int64_t>();
+            if (!v) return wrong_type();
+            if (!in_range(r, static_cast<double>(*v))) return out_of_range(std::to_string(*v));
+            get(c) = static_cast<T>(*v);
+            return ok_result();
           },
-          [get](const AppConfig& c) { return std::to_string(get(const_cast<AppConfig&>(c))); }};
+          [get](const AppConfig& c) {
+            return std::to_string(static_cast<std::int64_t>(get(const_cast<AppConfig&>(c))));
+          }};
 }
 
 template <typename Get>
 Binding string_key(Get get) {
   return {"a string",
-          [get](const toml::node& n, AppConfig& c) {
-            if (auto v = n.value_exact<std::string>()) {
-              get(c) = *v;
-              return true;
-            }
-            return false;
+          [get](const toml::node& n, AppConfig& c, const KeyRange& r) {
+            auto v = n.value_exact<std::string>();
+            if (!v) return wrong_type();
+            if (static_cast<double>(v->size()) > r.hi)
+              return out_of_range("a string of " + std::to_string(v->size()) + " bytes");
+            get(c) = *v;
+            return ok_result();
           },
           [get](const AppConfig& c) { return "\"" + get(const_cast<AppConfig&>(c)) + "\""; }};
 }
@@ -86,18 +270,20 @@ Binding string_key(Get get) {
 /// Three entries of a double array (value or sigma of one 3-entry block of the initial state).
 Binding triple_key(double* (*get)(AppConfig&)) {
   return {"an array of 3 numbers",
-          [get](const toml::node& n, AppConfig& c) {
+          [get](const toml::node& n, AppConfig& c, const KeyRange& r) {
             const toml::array* a = n.as_array();
-            if (!a || a->size() != 3) return false;
+            if (!a || a->size() != 3) return wrong_type();
             double tmp[3];
             for (size_t i = 0; i < 3; ++i) {
               auto v = (*a)[i].value<double>();
-              if (!v) return false;
+              if (!v) return wrong_type();
+              if (!in_range(r, *v))
+                return out_of_range("entry " + std::to_string(i + 1) + " = " + value_text(*v));
               tmp[i] = *v;
             }
             double* dst = get(c);
             for (int i = 0; i < 3; ++i) dst[i] = tmp[i];
-            return true;
+            return ok_result();
           },
           [get](const AppConfig& c) {
             const double* v = get(const_cast<AppConfig&>(c));
@@ -109,28 +295,14 @@ Binding triple_key(double* (*get)(AppConfig&)) {
 template <int N>
 Binding block_sigma_key(InitialBlock<N>& (*get)(AppConfig&)) {
   return {"a number",
-          [get](const toml::node& n, AppConfig& c) {
+          [get](const toml::node& n, AppConfig& c, const KeyRange& r) {
             auto v = n.value<double>();
-            if (!v || *v < 0) return false;
+            if (!v) return wrong_type();
+            if (!in_range(r, *v)) return out_of_range(value_text(*v));
             for (double& s : get(c).sigma) s = *v;
-            return true;
+            return ok_result();
           },
           [get](const AppConfig& c) { return fmt(get(const_cast<AppConfig&>(c)).sigma[0]); }};
-}
-
-/// An integer within [lo, hi] (fixed-size fields of the device table).
-template <typename T, typename Get>
-Binding bounded_key(Get get, std::int64_t lo, std::int64_t hi) {
-  return {"an integer in " + std::to_string(lo) + ".." + std::to_string(hi),
-          [get, lo, hi](const toml::node& n, AppConfig& c) {
-            auto v = n.value_exact<std::int64_t>();
-            if (!v || *v < lo || *v > hi) return false;
-            get(c) = static_cast<T>(*v);
-            return true;
-          },
-          [get](const AppConfig& c) {
-            return std::to_string(static_cast<std::int64_t>(get(const_cast<AppConfig&>(c))));
-          }};
 }
 
 /// One of a fixed list of names, stored as the matching enum value.
@@ -140,15 +312,15 @@ Binding enum_key(Get get, std::vector<std::pair<std::string, E>> names) {
   for (std::size_t i = 0; i < names.size(); ++i)
     expected += (i ? ", \"" : " \"") + names[i].first + "\"";
   return {expected,
-          [get, names](const toml::node& n, AppConfig& c) {
+          [get, names](const toml::node& n, AppConfig& c, const KeyRange&) {
             auto v = n.value_exact<std::string>();
-            if (!v) return false;
+            if (!v) return wrong_type();
             for (const auto& [name, value] : names)
               if (name == *v) {
                 get(c) = value;
-                return true;
+                return ok_result();
               }
-            return false;
+            return wrong_type();
           },
           [get, names](const AppConfig& c) {
             for (const auto& [name, value] : names)
@@ -161,12 +333,12 @@ Binding enum_key(Get get, std::vector<std::pair<std::string, E>> names) {
 template <typename Get>
 Binding name_key(Get get) {
   return {"a string of at most " + std::to_string(hal::kNameMax - 1) + " bytes",
-          [get](const toml::node& n, AppConfig& c) {
+          [get](const toml::node& n, AppConfig& c, const KeyRange&) {
             auto v = n.value_exact<std::string>();
-            if (!v || v->size() >= hal::kNameMax) return false;
+            if (!v || v->size() >= hal::kNameMax) return wrong_type();
             char* dst = get(c);
             std::memcpy(dst, v->c_str(), v->size() + 1);
-            return true;
+            return ok_result();
           },
           [get](const AppConfig& c) {
             return "\"" + std::string(get(const_cast<AppConfig&>(c))) + "\"";
@@ -176,9 +348,9 @@ Binding name_key(Get get) {
 /// Marks the configuration as having a [device] table when any of its keys is read.
 Binding device(Binding b) {
   auto read = b.read;
-  b.read = [read](const toml::node& n, AppConfig& c) {
+  b.read = [read](const toml::node& n, AppConfig& c, const KeyRange& r) {
     c.has_device = true;
-    return read(n, c);
+    return read(n, c, r);
   };
   return b;
 }
@@ -273,18 +445,13 @@ std::map<std::string, Binding> make_bindings() {
     m["log.rotate_size_mb"] = number_key(JT_FIELD(log.rotate_size_mb));
     m["log.rotate_duration_s"] = number_key(JT_FIELD(log.rotate_duration_s));
     m["log.min_free_mb"] = number_key(JT_FIELD(log.min_free_mb));
-    m["run.sample_queue_capacity"] =
-        bounded_key<int>(JT_FIELD(run.sample_queue_capacity), 16, 1 << 22);
-    m["run.estimate_queue_capacity"] =
-        bounded_key<int>(JT_FIELD(run.estimate_queue_capacity), 16, 1 << 22);
-    m["run.event_queue_capacity"] =
-        bounded_key<int>(JT_FIELD(run.event_queue_capacity), 16, 1 << 20);
-    m["run.smoothed_queue_capacity"] =
-        bounded_key<int>(JT_FIELD(run.smoothed_queue_capacity), 16, 1 << 22);
-    m["run.smoother_headroom_samples"] =
-        bounded_key<int>(JT_FIELD(run.smoother_headroom_samples), 0, 1 << 22);
+    m["run.sample_queue_capacity"] = integer_key<int>(JT_FIELD(run.sample_queue_capacity));
+    m["run.estimate_queue_capacity"] = integer_key<int>(JT_FIELD(run.estimate_queue_capacity));
+    m["run.event_queue_capacity"] = integer_key<int>(JT_FIELD(run.event_queue_capacity));
+    m["run.smoothed_queue_capacity"] = integer_key<int>(JT_FIELD(run.smoothed_queue_capacity));
+    m["run.smoother_headroom_samples"] = integer_key<int>(JT_FIELD(run.smoother_headroom_samples));
     m["run.realtime"] = bool_key(JT_FIELD(run.realtime));
-    m["run.realtime_priority"] = bounded_key<int>(JT_FIELD(run.realtime_priority), 1, 99);
+    m["run.realtime_priority"] = integer_key<int>(JT_FIELD(run.realtime_priority));
     m["run.stream_rate_hz"] = number_key(JT_FIELD(run.stream_rate_hz));
     m["run.calibration"] = string_key(JT_FIELD(run.calibration));
     m["mounting.roll_deg"] = number_key(JT_FIELD(mounting.roll_deg));
@@ -301,24 +468,21 @@ std::map<std::string, Binding> make_bindings() {
     m["device.bus"] = device(enum_key<hal::BusKind>(
         JT_FIELD(device.bus), {{"spi", hal::BusKind::kSpi}, {"i2c", hal::BusKind::kI2c}}));
     m["device.path"] = device(name_key([](AppConfig& c) -> char* { return c.device.path; }));
-    m["device.spi_speed_hz"] =
-        device(bounded_key<std::uint32_t>(JT_FIELD(device.spi_speed_hz), 100000, 50000000));
-    m["device.spi_mode"] = device(bounded_key<std::uint8_t>(JT_FIELD(device.spi_mode), 0, 3));
-    m["device.i2c_address"] =
-        device(bounded_key<std::uint8_t>(JT_FIELD(device.i2c_address), 0x08, 0x77));
-    m["device.odr_hz"] = device(bounded_key<std::uint32_t>(JT_FIELD(device.odr_hz), 1, 32000));
-    m["device.accel_range_g"] =
-        device(bounded_key<std::uint32_t>(JT_FIELD(device.accel_range_g), 2, 16));
+    m["device.spi_speed_hz"] = device(integer_key<std::uint32_t>(JT_FIELD(device.spi_speed_hz)));
+    m["device.spi_mode"] = device(integer_key<std::uint8_t>(JT_FIELD(device.spi_mode)));
+    m["device.i2c_address"] = device(integer_key<std::uint8_t>(JT_FIELD(device.i2c_address)));
+    m["device.odr_hz"] = device(integer_key<std::uint32_t>(JT_FIELD(device.odr_hz)));
+    m["device.accel_range_g"] = device(integer_key<std::uint32_t>(JT_FIELD(device.accel_range_g)));
     m["device.gyro_range_dps"] =
-        device(bounded_key<std::uint32_t>(JT_FIELD(device.gyro_range_dps), 125, 2000));
+        device(integer_key<std::uint32_t>(JT_FIELD(device.gyro_range_dps)));
     m["device.watermark_samples"] =
-        device(bounded_key<std::uint16_t>(JT_FIELD(device.watermark_samples), 1, 512));
+        device(integer_key<std::uint16_t>(JT_FIELD(device.watermark_samples)));
     m["device.max_consecutive_failures"] =
-        device(bounded_key<std::uint16_t>(JT_FIELD(device.max_consecutive_failures), 1, 1000));
+        device(integer_key<std::uint16_t>(JT_FIELD(device.max_consecutive_failures)));
     m["device.data_ready.gpio_chip"] =
         device(name_key([](AppConfig& c) -> char* { return c.device.data_ready.gpio_chip; }));
     m["device.data_ready.line_offset"] =
-        device(bounded_key<std::uint32_t>(JT_FIELD(device.data_ready.line_offset), 0, 1023));
+        device(integer_key<std::uint32_t>(JT_FIELD(device.data_ready.line_offset)));
     m["device.data_ready.edge"] = device(enum_key<hal::EdgeKind>(
         JT_FIELD(device.data_ready.edge),
         {{"rising", hal::EdgeKind::kRising}, {"falling", hal::EdgeKind::kFalling}}));
@@ -328,7 +492,7 @@ std::map<std::string, Binding> make_bindings() {
                                            {"pull-up", hal::BiasKind::kPullUp},
                                            {"pull-down", hal::BiasKind::kPullDown}}));
     m["device.data_ready.timeout_ms"] =
-        device(bounded_key<std::int32_t>(JT_FIELD(device.data_ready.timeout_ms), 1, 60000));
+        device(integer_key<std::int32_t>(JT_FIELD(device.data_ready.timeout_ms)));
     return m;
   }
 }
@@ -344,13 +508,80 @@ std::string where(const std::string& origin, const toml::node& n) {
   return origin + ":" + std::to_string(src.begin.line);
 }
 
-bool walk(const toml::table& table, const std::string& prefix, const std::string& origin,
+/// The first bytes of a key for a message (a hostile key may be megabytes long).
+std::string key_excerpt(std::string_view key) {
+  constexpr std::size_t kShown = 60;
+  if (key.size() <= kShown) return std::string(key);
+  return std::string(key.substr(0, kShown)) + "... (" + std::to_string(key.size()) + " bytes)";
+}
+
+std::string too_deep(std::string_view path) {
+  return "key '" + key_excerpt(path) + "' nests deeper than " + std::to_string(kMaxConfigDepth) +
+         " levels (or is longer than " + std::to_string(kMaxConfigKeyBytes) +
+         " bytes): no key of the schema does (docs/configuration.md lists them)";
+}
+
+// The TOML parser nests one table per part of a dotted key, recursively: a key of 300 000
+// parts overflows its stack before walk() sees it. So the text is scanned first: outside
+// strings and comments no line may hold more than kMaxDotsPerLine dots. "" when it holds.
+constexpr int kMaxDotsPerLine = 64;
+std::string check_dots(std::string_view text, const std::string& origin) {
+  int line = 1, dots = 0;
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      dots = 0;
+    } else if (c == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const std::string_view triple = c == '"' ? R"(""")" : R"(''')";
+      const bool multi = text.compare(i, 3, triple) == 0;
+      i += multi ? 3 : 1;
+      for (; i < n; ++i) {
+        if (text[i] == '\n') {
+          if (!multi) break;  // an unterminated string: the parser reports it
+          ++line;
+        } else if (c == '"' && text[i] == '\\') {
+          if (i + 1 < n && text[i + 1] == '\n') ++line;
+          ++i;
+        } else if (text[i] == c && (!multi || text.compare(i, 3, triple) == 0)) {
+          if (multi) i += 2;
+          break;
+        }
+      }
+      if (i < n && text[i] == '\n') {
+        ++line;
+        dots = 0;
+      }
+    } else if (c == '.' && ++dots > kMaxDotsPerLine) {
+      return origin + ":" + std::to_string(line) + ": more than " +
+             std::to_string(kMaxDotsPerLine) +
+             " '.' on one line: a key of the schema has at most " +
+             std::to_string(kMaxConfigDepth) + " parts (docs/configuration.md lists them)";
+    }
+  }
+  return "";
+}
+
+// Recursion is bounded by kMaxConfigDepth, not by the input.
+bool walk(const toml::table& table, const std::string& prefix, int depth, const std::string& origin,
           AppConfig& config, std::string& error) {
   for (const auto& [key, node] : table) {
+    if (key.str().size() > kMaxConfigKeyBytes ||
+        prefix.size() + 1 + key.str().size() > kMaxConfigKeyBytes) {
+      error = where(origin, node) + ": " + too_deep(prefix + "." + std::string(key.str()));
+      return false;
+    }
     const std::string path =
         prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     if (const toml::table* sub = node.as_table()) {
-      if (!walk(*sub, path, origin, config, error)) return false;
+      if (depth + 1 >= kMaxConfigDepth) {
+        error = where(origin, node) + ": " + too_deep(path + ".");
+        return false;
+      }
+      if (!walk(*sub, path, depth + 1, origin, config, error)) return false;
       continue;
     }
     const auto& b = bindings();
@@ -368,8 +599,23 @@ bool walk(const toml::table& table, const std::string& prefix, const std::string
                              : " (known keys in [" + prefix + "]: " + known + ")");
       return false;
     }
-    if (!it->second.read(node, config)) {
+    const KeyRange* rp = find_range(path);
+    if (rp == nullptr) {
+      error = where(origin, node) + ": key '" + path + "' has no range (a bug: add it to kRanges)";
+      return false;
+    }
+    const KeyRange& range = *rp;
+    const ReadResult r = it->second.read(node, config, range);
+    if (r.wrong_type) {
       error = where(origin, node) + ": key '" + path + "' expects " + it->second.expected;
+      return false;
+    }
+    if (!r.ok) {
+      error = where(origin, node) + ": key '" + path + "' = " + r.found +
+              " is out of range: " + "expects " + range_text(range) +
+              (*range.unit && std::string_view(range.unit) != "1" ? std::string(" ") + range.unit
+                                                                  : "") +
+              " (" + range.why + "; docs/configuration.md)";
       return false;
     }
   }
@@ -378,52 +624,14 @@ bool walk(const toml::table& table, const std::string& prefix, const std::string
 
 // Value checks after all keys are read: "" when the configuration is usable, else the message.
 std::string check_values(const AppConfig& config, const std::string& origin) {
-  if (config.sim.rate_hz <= 0) return origin + ": key 'sim.rate_hz' must be > 0";
-  if (config.smoother.capacity_samples < 2)
-    return origin + ": key 'smoother.capacity_samples' must be at least 2";
-  if (config.sim.drop_probability < 0 || config.sim.drop_probability >= 1)
-    return origin + ": key 'sim.drop_probability' must be in [0, 1)";
-  if (config.filter.safeguards.max_dt_s <= 0)
-    return origin + ": key 'filter.safeguards.max_dt_s' must be > 0";
-  if (config.rest.window_samples < 1 || config.rest.window_samples > RestDetector::kMaxWindow)
-    return origin + ": key 'rest_detector.window_samples' must be in 1.." +
-           std::to_string(RestDetector::kMaxWindow);
-  if (!(config.filter.process.accel_time_constant_s >= 0.0))
-    return origin +
-           ": key 'filter.process_noise.accel_time_constant_s' must be >= 0 (0 = the seed's "
-           "random walk), found " +
-           std::to_string(config.filter.process.accel_time_constant_s);
-  if (!(config.filter.safeguards.velocity_reset_nis >= 0.0))
-    return origin + ": key 'filter.safeguards.velocity_reset_nis' must be >= 0 (0 = off), found " +
-           std::to_string(config.filter.safeguards.velocity_reset_nis);
-  if (!(config.filter.process.vel_walk_mps_per_sqrts >= 0.0))
-    return origin +
-           ": key 'filter.process_noise.vel_walk_mps_per_sqrts' must be >= 0 (0 = off), found " +
-           std::to_string(config.filter.process.vel_walk_mps_per_sqrts);
-  if (config.rest.adaptive_factor < 0)
-    return origin + ": key 'rest_detector.adaptive_factor' must be >= 0 (0 = off), found " +
-           std::to_string(config.rest.adaptive_factor);
-  if (config.rest.adaptive_window_samples < 1 ||
-      config.rest.adaptive_window_samples > RestDetector::kMaxAdaptiveWindow)
-    return origin + ": key 'rest_detector.adaptive_window_samples' must be in 1.." +
-           std::to_string(RestDetector::kMaxAdaptiveWindow) + ", found " +
-           std::to_string(config.rest.adaptive_window_samples);
+  // Each key's own range is checked as it is read (kRanges); here what depends on several keys
+  // or on a list of names.
   if (config.log.synchronous != "off" && config.log.synchronous != "normal" &&
       config.log.synchronous != "full" && config.log.synchronous != "extra")
     return origin +
            ": key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\", found "
            "\"" +
            config.log.synchronous + "\"";
-  for (const auto& [key, v] :
-       {std::pair<const char*, double>{"log.commit_interval_s", config.log.commit_interval_s},
-        {"run.stream_rate_hz", config.run.stream_rate_hz}})
-    if (!(v > 0)) return origin + ": key '" + key + "' must be > 0, found " + std::to_string(v);
-  for (const auto& [key, v] :
-       {std::pair<const char*, double>{"log.rotate_size_mb", config.log.rotate_size_mb},
-        {"log.rotate_duration_s", config.log.rotate_duration_s},
-        {"log.min_free_mb", config.log.min_free_mb}})
-    if (!(v >= 0))
-      return origin + ": key '" + key + "' must be >= 0 (0 = off), found " + std::to_string(v);
   if (config.has_device) {
     const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
     const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;
@@ -438,14 +646,25 @@ std::string check_values(const AppConfig& config, const std::string& origin) {
     if (config.device.bus == hal::BusKind::kSpi && config.device.chip == hal::ChipKind::kMpu6050)
       return origin + ": key 'device.bus': the MPU-6050 has no SPI, expects \"i2c\"";
   }
-  if (config.rest.lookahead_samples < 0 || config.rest.lookahead_samples > RestDetector::kMaxWindow)
-    return origin + ": key 'rest_detector.lookahead_samples' must be in 0.." +
-           std::to_string(RestDetector::kMaxWindow) + ", found " +
-           std::to_string(config.rest.lookahead_samples);
   return "";
 }
 
 }  // namespace
+
+std::vector<std::string> config_keys() {
+  std::vector<std::string> keys;
+  for (const auto& [name, unused] : bindings()) {
+    (void)unused;
+    keys.push_back(name);
+  }
+  return keys;
+}
+
+std::vector<ConfigKeyRange> config_key_ranges() {
+  std::vector<ConfigKeyRange> out;
+  for (const KeyRange& r : kRanges) out.push_back({r.key, r.unit, range_text(r), r.why});
+  return out;
+}
 
 Result<AppConfig> parse_config(const std::string& toml_text, const std::string& origin) {
   return parse_config(toml_text, origin, {});
@@ -455,39 +674,60 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
                                const std::vector<std::string>& overrides) {
   AppConfig config;
   config.source_path = origin;
+  if (toml_text.size() > kMaxConfigFileBytes)
+    return Status::failure(ErrorCode::kUsage,
+                           origin + ": configuration is " + std::to_string(toml_text.size()) +
+                               " bytes, more than the " + std::to_string(kMaxConfigFileBytes) +
+                               " accepted (a configuration is a few kB: wrong file?)");
+  if (std::string e = check_dots(toml_text, origin); !e.empty())
+    return Status::failure(ErrorCode::kUsage, e);
   toml::table table;
   try {
     table = toml::parse(toml_text, origin);
   } catch (const toml::parse_error& e) {
-    return Status::failure(origin + ":" + std::to_string(e.source().begin.line) +
-                           ": not valid TOML: " + std::string(e.description()));
+    return Status::failure(ErrorCode::kUsage,
+                           origin + ":" + std::to_string(e.source().begin.line) +
+                               ": not valid TOML: " + std::string(e.description()));
   }
   std::string error;
-  if (!walk(table, "", origin, config, error)) return Status::failure(error);
+  if (!walk(table, "", 0, origin, config, error)) return Status::failure(ErrorCode::kUsage, error);
   for (const std::string& o : overrides) {
     // "a.b.c=value" is the TOML dotted key a.b.c = value: parsed alone, applied over the file.
     const std::string what = "--set " + o;
     const std::size_t eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
-      return Status::failure(what + ": expects KEY=VALUE, e.g. --set rest_detector.threshold=1e7");
+      return Status::failure(ErrorCode::kUsage,
+                             what + ": expects KEY=VALUE, e.g. --set rest_detector.threshold=1e7");
+    // Bounded before TOML sees it: a dotted key of 30 000 parts nests 30 000 tables.
+    const std::string_view set_key = std::string_view(o).substr(0, eq);
+    if (set_key.size() > kMaxConfigKeyBytes ||
+        static_cast<std::size_t>(std::count(set_key.begin(), set_key.end(), '.')) >=
+            kMaxConfigDepth)
+      return Status::failure(ErrorCode::kUsage,
+                             "--set " + key_excerpt(o) + ": " + too_deep(set_key));
+    if (o.size() - eq - 1 > kMaxConfigValueBytes)
+      return Status::failure(ErrorCode::kUsage,
+                             "--set " + key_excerpt(o) + ": the value is longer than " +
+                                 std::to_string(kMaxConfigValueBytes) + " bytes");
     toml::table one;
     try {
       one = toml::parse(o.substr(0, eq) + " = " + o.substr(eq + 1), what);
     } catch (const toml::parse_error& e) {
-      return Status::failure(what + ": not a TOML value (" + std::string(e.description()) +
-                             "); strings need quotes, e.g. --set 'log.synchronous=\"full\"'");
+      return Status::failure(ErrorCode::kUsage,
+                             what + ": not a TOML value (" + std::string(e.description()) +
+                                 "); strings need quotes, e.g. --set 'log.synchronous=\"full\"'");
     }
-    if (!walk(one, "", what, config, error)) {
+    if (!walk(one, "", 0, what, config, error)) {
       // walk names origin:line; one line here, so drop the ":1"
       const std::string prefix = what + ":1";
       if (error.rfind(prefix, 0) == 0) error = what + error.substr(prefix.size());
-      return Status::failure(error);
+      return Status::failure(ErrorCode::kUsage, error);
     }
   }
   // a value given by --set is named with the file, since either may have set it
   if (std::string e = check_values(config, overrides.empty() ? origin : origin + " with --set");
       !e.empty())
-    return Status::failure(e);
+    return Status::failure(ErrorCode::kUsage, e);
   return config;
 }
 
@@ -497,13 +737,24 @@ Result<AppConfig> load_config(const std::string& path, const std::vector<std::st
   if (path.empty()) return parse_config("", "(defaults)", overrides);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f)
-    return Status::failure("cannot read configuration file " + path +
-                           ": no such file or not readable");
+    return Status::failure(ErrorCode::kUsage, "cannot read configuration file " + path +
+                                                  ": no such file or not readable");
   std::string text;
   char buf[4096];
   size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  // Read at most one byte past the bound: a huge file is refused without reading it all.
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0 && text.size() <= kMaxConfigFileBytes)
+    text.append(buf, n);
+  const bool read_error = std::ferror(f) != 0;
   std::fclose(f);
+  if (read_error)
+    return Status::failure(ErrorCode::kUsage,
+                           "cannot read configuration file " + path + ": read error (a folder?)");
+  if (text.size() > kMaxConfigFileBytes)
+    return Status::failure(ErrorCode::kUsage,
+                           path + ": configuration file is larger than " +
+                               std::to_string(kMaxConfigFileBytes) +
+                               " bytes (a configuration is a few kB: wrong file?)");
   return parse_config(text, path, overrides);
 }
 

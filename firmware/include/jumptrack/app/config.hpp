@@ -2,6 +2,7 @@
 // A TOML file sets any subset; command-line options override it; unknown keys are errors.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -91,6 +92,24 @@ struct AppConfig {
   bool has_device = false;  ///< the file has a [device] table
   std::string source_path;  ///< the file it came from ("" for defaults)
 };
+
+/// Bounds on what a configuration file or --set may hold (docs/configuration.md#limits).
+constexpr std::size_t kMaxConfigFileBytes = std::size_t{1} << 20;  ///< 1 MiB; ours are a few kB
+constexpr int kMaxConfigDepth = 4;                  ///< parts of a dotted key; ours have at most 3
+constexpr std::size_t kMaxConfigKeyBytes = 128;     ///< a full dotted key
+constexpr std::size_t kMaxConfigValueBytes = 8192;  ///< the value text of one --set
+
+/// The accepted range of one key, as docs/configuration.md's range table shows it.
+struct ConfigKeyRange {
+  std::string key;    ///< e.g. "filter.gravity_mps2"
+  std::string unit;   ///< e.g. "m/s²" ("" for booleans and names)
+  std::string range;  ///< e.g. "[9.7, 9.9]", "(0, 1e5]", "at most 4096 bytes", "true or false"
+  std::string why;    ///< the reason for the bound
+};
+/// Every key's range (the single source; values outside are refused when read).
+std::vector<ConfigKeyRange> config_key_ranges();
+/// Every key of the schema.
+std::vector<std::string> config_keys();
 
 /// Loads a configuration file over the defaults. Errors name the file, line and key.
 Result<AppConfig> load_config(const std::string& path);
