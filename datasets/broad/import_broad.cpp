@@ -55,6 +55,7 @@ Result<std::vector<std::string>> expand_inputs(const std::vector<std::string>& i
     }
     if (parts.empty())
       return Status::failure(
+          ErrorCode::kUsage,
           in + " is a directory without BROAD parts (<trial>_partKofN.csv): give the part files");
     std::sort(parts.begin(), parts.end());
     for (auto& kp : parts) files.push_back(kp.second);
@@ -68,34 +69,37 @@ Status check_parts(const std::vector<std::string>& files) {
   if (!first.matches) {
     if (files.size() == 1) return Status::success();
     return Status::failure(
+        ErrorCode::kUsage,
         "broad: " + files[0] +
-        " is not named <trial>_partKofN.csv: cannot check the order of several parts; rename "
-        "them as in the dataset or give one file");
+            " is not named <trial>_partKofN.csv: cannot check the order of several parts; rename "
+            "them as in the dataset or give one file");
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     const PartName p = part_name(files[i]);
     const int want = static_cast<int>(i) + 1;
     if (!p.matches || p.trial != first.trial || p.n != first.n)
-      return Status::failure("broad: " + files[i] + " is not a part of trial " + first.trial +
-                             " (" + std::to_string(first.n) +
-                             " parts): give the parts of one trial only");
+      return Status::failure(ErrorCode::kUsage, "broad: " + files[i] + " is not a part of trial " +
+                                                    first.trial + " (" + std::to_string(first.n) +
+                                                    " parts): give the parts of one trial only");
     if (p.k != want)
       return Status::failure(
+          ErrorCode::kUsage,
           "broad: part " + std::to_string(p.k) + "of" + std::to_string(p.n) + " (" + files[i] +
-          ") given where part " + std::to_string(want) + "of" + std::to_string(p.n) +
-          " was expected: give the parts in order, all of them (or the trial directory)");
+              ") given where part " + std::to_string(want) + "of" + std::to_string(p.n) +
+              " was expected: give the parts in order, all of them (or the trial directory)");
   }
   if (static_cast<int>(files.size()) != first.n)
-    return Status::failure("broad: trial " + first.trial + " has " + std::to_string(first.n) +
-                           " parts, got " + std::to_string(files.size()) +
-                           ": give all of them in order (or the trial directory)");
+    return Status::failure(ErrorCode::kUsage,
+                           "broad: trial " + first.trial + " has " + std::to_string(first.n) +
+                               " parts, got " + std::to_string(files.size()) +
+                               ": give all of them in order (or the trial directory)");
   return Status::success();
 }
 
 }  // namespace
 
 Result<ImportData> parse_broad(const std::vector<std::string>& inputs) {
-  if (inputs.empty()) return Status::failure("broad: no input file given");
+  if (inputs.empty()) return Status::failure(ErrorCode::kUsage, "broad: no input file given");
   auto files_r = expand_inputs(inputs);
   if (!files_r.ok()) return Status(files_r);
   const auto& files = files_r.value();

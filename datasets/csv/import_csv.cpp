@@ -17,6 +17,8 @@
 namespace jt::rec::imp {
 namespace {
 
+constexpr double kMinScale = 1e-6, kMaxScale = 1e6;  // counts to SI and back, with room
+
 bool starts_with(const std::string& s, std::string_view p) {
   return s.compare(0, p.size(), p) == 0;
 }
@@ -42,16 +44,21 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
     if (it == h.end()) {
       std::string have;
       for (const auto& n : t.header()) have += (have.empty() ? "" : ", ") + n;
-      return Status::failure(t.path() + ":1: --column " + from + "=" + to +
-                             ": the file has no column '" + from + "' (its columns: " + have + ")");
+      return Status::failure(ErrorCode::kBadInput, t.path() + ":1: --column " + from + "=" + to +
+                                                       ": the file has no column '" + from +
+                                                       "' (its columns: " + have + ")");
     }
     *it = to;
     renamed += (renamed.empty() ? "" : ", ") + from + " as " + to;
   }
-  if (!(options.csv_accel_scale > 0.0) || !(options.csv_rate_scale > 0.0) ||
-      !std::isfinite(options.csv_accel_scale) || !std::isfinite(options.csv_rate_scale))
-    return Status::failure(t.path() +
-                           ": --accel-scale and --rate-scale must be positive finite factors");
+  for (const auto& [name, v] :
+       {std::pair<const char*, double>{"--accel-scale", options.csv_accel_scale},
+        {"--rate-scale", options.csv_rate_scale}})
+    if (!(v >= kMinScale && v <= kMaxScale))
+      return Status::failure(ErrorCode::kUsage,
+                             std::string(name) + " " + number_text(v) + ": expects a factor in " +
+                                 number_text(kMinScale) + " .. " + number_text(kMaxScale) +
+                                 " (docs/import.md#csv)");
 
   int col_time_ns = -1, col_timestamp_ns = -1, col_t_s = -1, col_temp = -1, col_flags = -1;
   VectorColumn accel[3], rate[3];
@@ -66,8 +73,8 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
     const std::string at = t.path() + ":1: column " + std::to_string(c + 1) + " '" + name + "'";
     auto take = [&](int& slot) -> Status {
       if (slot >= 0)
-        return Status::failure(at + ": duplicate column (also column " + std::to_string(slot + 1) +
-                               ")");
+        return Status::failure(ErrorCode::kBadInput, at + ": duplicate column (also column " +
+                                                         std::to_string(slot + 1) + ")");
       slot = c;
       return Status::success();
     };
@@ -94,7 +101,7 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
       const bool is_rate = q == "rate" || q == "gyro" || q == "gyr";
       const std::string axis = u2 == std::string::npos ? "" : name.substr(u1 + 1, u2 - u1 - 1);
       if (!(is_accel || is_rate) || axis.size() != 1 || axis[0] < 'x' || axis[0] > 'z')
-        return Status::failure(at + ": unknown column; expected: " + kKnown);
+        return Status::failure(ErrorCode::kBadInput, at + ": unknown column; expected: " + kKnown);
       const std::string unit = name.substr(u2 + 1);
       VectorColumn& v = (is_accel ? accel : rate)[axis[0] - 'x'];
       if (is_accel && unit == "mps2") {
@@ -106,9 +113,10 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
       } else if (is_rate && unit == "dps") {
         v.factor = kPi / 180.0;
       } else {
-        return Status::failure(at + ": unknown unit '" + unit + "' for " +
-                               (is_accel ? "an accelerometer column: expected mps2 or g"
-                                         : "a gyroscope column: expected radps or dps"));
+        return Status::failure(ErrorCode::kBadInput,
+                               at + ": unknown unit '" + unit + "' for " +
+                                   (is_accel ? "an accelerometer column: expected mps2 or g"
+                                             : "a gyroscope column: expected radps or dps"));
       }
       v.unit = unit;
       v.factor *= is_accel ? options.csv_accel_scale : options.csv_rate_scale;
@@ -121,19 +129,22 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
                     : col_timestamp_ns >= 0 ? col_timestamp_ns
                                             : col_t_s;
   if (col_t < 0)
-    return Status::failure(t.path() +
-                           ":1: missing time column: expected time_ns, timestamp_ns or t_s");
+    return Status::failure(
+        ErrorCode::kBadInput,
+        t.path() + ":1: missing time column: expected time_ns, timestamp_ns or t_s");
   const bool time_is_ns = col_t != col_t_s;
   for (int i = 0; i < 3; ++i) {
     const char axis[2] = {static_cast<char>('x' + i), '\0'};
     if (accel[i].col < 0)
-      return Status::failure(t.path() + ":1: missing accelerometer column for axis " + axis +
-                             ": expected accel_" + axis + "_mps2 or acc_" + axis +
-                             "_g (or acc_/accel_ with mps2 or g)");
+      return Status::failure(ErrorCode::kBadInput,
+                             t.path() + ":1: missing accelerometer column for axis " + axis +
+                                 ": expected accel_" + axis + "_mps2 or acc_" + axis +
+                                 "_g (or acc_/accel_ with mps2 or g)");
     if (rate[i].col < 0)
-      return Status::failure(t.path() + ":1: missing gyroscope column for axis " + axis +
-                             ": expected rate_" + axis + "_radps or gyro_" + axis +
-                             "_dps (or rate_/gyro_/gyr_ with radps or dps)");
+      return Status::failure(ErrorCode::kBadInput,
+                             t.path() + ":1: missing gyroscope column for axis " + axis +
+                                 ": expected rate_" + axis + "_radps or gyro_" + axis +
+                                 "_dps (or rate_/gyro_/gyr_ with radps or dps)");
   }
 
   ImportData d;
@@ -147,11 +158,14 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
     if (time_is_ns) {
       auto ts = t.integer(col_t);
       if (!ts.ok()) return Status(ts);
+      if (auto st = check_time_ns(t, col_t, ts.value()); !st.ok()) return st;
       s.time_ns = ts.value();
     } else {
       auto ts = t.number(col_t);
       if (!ts.ok()) return Status(ts);
-      s.time_ns = seconds_to_ns(ts.value());
+      auto t_ns = time_from_seconds(t, col_t, ts.value());
+      if (!t_ns.ok()) return Status(t_ns);
+      s.time_ns = t_ns.value();
     }
     if (auto st = order.check(t, col_t, s.time_ns); !st.ok()) return st;
     for (int i = 0; i < 3; ++i) {
@@ -161,12 +175,16 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
       if (!a.ok()) return Status(a);
       if (!g.ok()) return Status(g);
       nan_cells += (std::isnan(a.value()) ? 1 : 0) + (std::isnan(g.value()) ? 1 : 0);
-      s.accel_sensor_mps2[i] = static_cast<float>(a.value() * accel[i].factor);
-      s.rate_sensor_radps[i] = static_cast<float>(g.value() * rate[i].factor);
+      const double a_si = a.value() * accel[i].factor, g_si = g.value() * rate[i].factor;
+      if (auto st = check_bound(t, accel[i].col, a_si, kAccelBound); !st.ok()) return st;
+      if (auto st = check_bound(t, rate[i].col, g_si, kRateBound); !st.ok()) return st;
+      s.accel_sensor_mps2[i] = static_cast<float>(a_si);
+      s.rate_sensor_radps[i] = static_cast<float>(g_si);
     }
     if (col_temp >= 0) {
       auto temp = t.number_or_nan(col_temp, true);
       if (!temp.ok()) return Status(temp);
+      if (auto st = check_bound(t, col_temp, temp.value(), kTemperatureBound); !st.ok()) return st;
       s.has_temperature = !std::isnan(temp.value());
       s.temperature_c = s.has_temperature ? static_cast<float>(temp.value()) : 0.0f;
     }
@@ -174,8 +192,9 @@ Result<ImportData> parse_csv(const std::vector<std::string>& inputs, const Impor
       auto f = t.integer(col_flags);
       if (!f.ok()) return Status(f);
       if (f.value() < 0 || f.value() > 0xFFFFFFFFLL)
-        return Status::failure(t.where(col_flags) + "expected a 32-bit unsigned flag word, found " +
-                               std::to_string(f.value()));
+        return Status::failure(ErrorCode::kBadInput,
+                               t.where(col_flags) + "expected a 32-bit unsigned flag word, found " +
+                                   std::to_string(f.value()));
       s.flags = static_cast<std::uint32_t>(f.value());
     }
     d.imu.push_back(s);

@@ -13,8 +13,9 @@ Result<ImportData> parse_pyshoe(const std::vector<std::string>& inputs, const Im
   for (const auto& l : labels) label_ok = label_ok || l == o.pyshoe_rest_label;
   if (!label_ok)
     return Status::failure(
+        ErrorCode::kUsage,
         "unknown PyShoe rest label '" + o.pyshoe_rest_label +
-        "': expected shoe, ared, amvd, mbgtd or vicon (the zv_<label>_opt columns)");
+            "': expected shoe, ared, amvd, mbgtd or vicon (the zv_<label>_opt columns)");
 
   auto csv = CsvTable::load(inputs[0]);
   if (!csv.ok()) return Status(csv);

@@ -21,11 +21,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string_view trim_cr(std::string_view s) {
-  if (!s.empty() && s.back() == '\r') s.remove_suffix(1);
-  return s;
-}
-
 void split(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
   std::size_t start = 0;
@@ -52,59 +47,87 @@ std::string quoted(std::string_view s) {
 Result<CsvTable> CsvTable::load(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
-    return Status::failure(path + " is a directory: expected a CSV file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::failure("no such file: " + path + " (cannot open it for reading)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+    return Status::failure(ErrorCode::kBadInput, path + " is a directory: expected a CSV file");
   CsvTable t;
+  t.in_ = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!*t.in_)
+    return Status::failure(ErrorCode::kBadInput,
+                           "no such file: " + path + " (cannot open it for reading)");
   t.path_ = path;
-  t.text_ = ss.str();
-  if (t.text_.compare(0, 3, "\xEF\xBB\xBF") == 0)
-    t.text_.erase(0, 3);  // UTF-8 BOM (spreadsheet exports)
-  if (t.text_.find_first_not_of(" \t\r\n") == std::string::npos)
-    return Status::failure(path +
-                           " is empty: expected a header line of column names and data rows");
+  t.line_no_ = 0;
   // Header: the first non-blank line.
-  std::string_view rest(t.text_);
-  for (;;) {
-    const std::size_t nl = rest.find('\n');
-    const std::string_view line = trim_cr(rest.substr(0, nl));
-    t.pos_ = nl == std::string_view::npos ? t.text_.size() : t.pos_ + nl + 1;
-    rest = std::string_view(t.text_).substr(t.pos_);
-    if (!line.empty()) {
-      std::vector<std::string_view> f;
-      split(line, f);
-      for (auto v : f) t.header_.emplace_back(v);
-      break;
-    }
-    ++t.line_no_;
-  }
-  if (rest.find_first_not_of(" \t\r\n") == std::string_view::npos)
+  auto header = t.fetch();
+  if (!header.ok()) return Status(header);
+  if (!header.value())
     return Status::failure(
-        path + ":" + std::to_string(t.line_no_) +
-        ": header only, no data rows: expected at least one sample after the header");
+        ErrorCode::kBadInput,
+        path + " is empty: expected a header line of column names and data rows");
+  std::string_view line(t.line_);
+  if (line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.remove_prefix(3);  // UTF-8 BOM
+  std::vector<std::string_view> f;
+  split(line, f);
+  for (auto v : f) t.header_.emplace_back(v);
+  t.line_no_ = t.pending_line_;
+  const int header_line = t.pending_line_;
+  auto first = t.fetch();
+  if (!first.ok()) return Status(first);
+  if (!first.value())
+    return Status::failure(
+        ErrorCode::kBadInput,
+        path + ":" + std::to_string(header_line) +
+            ": header only, no data rows: expected at least one sample after the header");
+  t.pending_ = true;
   return t;
 }
 
-Result<bool> CsvTable::next() {
+// Reads up to the next non-blank line into line_ (pending_line_ its number); false at the end.
+// A line ends at "\n", "\r\n" or a lone "\r" (old Mac files). Never holds more than
+// kMaxLineBytes of a line, nor splits a line into more than kMaxColumns fields.
+Result<bool> CsvTable::fetch() {
+  std::streambuf* buf = in_->rdbuf();
+  using Traits = std::streambuf::traits_type;
   for (;;) {
-    if (pos_ >= text_.size()) return false;
+    line_.clear();
+    int c = buf->sbumpc();
+    if (c == Traits::eof()) return false;
     ++line_no_;
-    const std::string_view all(text_);
-    const std::size_t nl = all.find('\n', pos_);
-    const std::string_view line = trim_cr(
-        all.substr(pos_, nl == std::string_view::npos ? std::string_view::npos : nl - pos_));
-    pos_ = nl == std::string_view::npos ? text_.size() : nl + 1;
-    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;  // blank line
-    split(line, fields_);
-    if (fields_.size() != header_.size())
-      return Status::failure(path_ + ":" + std::to_string(line_no_) + ": expected " +
-                             std::to_string(header_.size()) +
-                             " comma-separated fields (as in the header), found " +
-                             std::to_string(fields_.size()) + " (a truncated or damaged line?)");
-    return true;
+    std::size_t commas = 0;
+    while (c != Traits::eof() && c != '\n' && c != '\r') {
+      if (line_.size() >= kMaxLineBytes)
+        return Status::failure(ErrorCode::kBadInput,
+                               path_ + ":" + std::to_string(line_no_) + ": line longer than " +
+                                   std::to_string(kMaxLineBytes) +
+                                   " bytes: not a CSV of samples (a binary or damaged file?)");
+      if (c == ',' && ++commas >= kMaxColumns)
+        return Status::failure(ErrorCode::kBadInput,
+                               path_ + ":" + std::to_string(line_no_) + ": more than " +
+                                   std::to_string(kMaxColumns) +
+                                   " comma-separated fields: not a CSV of samples");
+      line_.push_back(static_cast<char>(c));
+      c = buf->sbumpc();
+    }
+    if (c == '\r' && buf->sgetc() == '\n') buf->sbumpc();  // CRLF: one line end
+    pending_line_ = line_no_;
+    if (std::string_view(line_).find_first_not_of(" \t") != std::string_view::npos) return true;
   }
+}
+
+Result<bool> CsvTable::next() {
+  if (!pending_) {
+    auto more = fetch();
+    if (!more.ok()) return more;
+    if (!more.value()) return false;
+  }
+  pending_ = false;
+  line_no_ = pending_line_;
+  split(line_, fields_);
+  if (fields_.size() != header_.size())
+    return Status::failure(ErrorCode::kBadInput,
+                           path_ + ":" + std::to_string(line_no_) + ": expected " +
+                               std::to_string(header_.size()) +
+                               " comma-separated fields (as in the header), found " +
+                               std::to_string(fields_.size()) + " (a truncated or damaged line?)");
+  return true;
 }
 
 std::string CsvTable::where(int col) const {
@@ -118,15 +141,23 @@ Result<double> CsvTable::number_or_nan(int col, bool empty_is_nan) const {
   while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
   if (s.empty()) {
     if (empty_is_nan) return kNaN;
-    return Status::failure(where(col) + "expected a number, found an empty field");
+    return Status::failure(ErrorCode::kBadInput,
+                           where(col) + "expected a number, found an empty field");
   }
   if (s.front() == '+') s.remove_prefix(1);  // from_chars refuses a leading '+'
   double v = 0.0;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   if (r.ec == std::errc::result_out_of_range)
-    return Status::failure(where(col) + "number out of range: " + quoted(field(col)));
+    return Status::failure(ErrorCode::kBadInput,
+                           where(col) + "number out of range: " + quoted(field(col)));
   if (r.ec != std::errc() || r.ptr != s.data() + s.size())
-    return Status::failure(where(col) + "expected a number, found " + quoted(field(col)));
+    return Status::failure(ErrorCode::kBadInput,
+                           where(col) + "expected a number, found " + quoted(field(col)));
+  if (std::isinf(v))
+    return Status::failure(ErrorCode::kBadInput,
+                           where(col) +
+                               "expected a finite number (or nan for missing data), found " +
+                               quoted(field(col)));
   return v;
 }
 
@@ -134,8 +165,9 @@ Result<double> CsvTable::number(int col) const {
   auto v = number_or_nan(col);
   if (!v.ok()) return v;
   if (!std::isfinite(v.value()))
-    return Status::failure(where(col) + "expected a finite number, found " + quoted(field(col)) +
-                           " (NaN/inf are allowed only in ground-truth columns)");
+    return Status::failure(ErrorCode::kBadInput,
+                           where(col) + "expected a finite number, found " + quoted(field(col)) +
+                               " (NaN/inf are allowed only in ground-truth columns)");
   return v;
 }
 
@@ -146,8 +178,9 @@ Result<std::int64_t> CsvTable::integer(int col) const {
   std::int64_t v = 0;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
-    return Status::failure(where(col) + "expected an integer, found " +
-                           (s.empty() ? std::string("an empty field") : quoted(field(col))));
+    return Status::failure(ErrorCode::kBadInput,
+                           where(col) + "expected an integer, found " +
+                               (s.empty() ? std::string("an empty field") : quoted(field(col))));
   return v;
 }
 
@@ -155,8 +188,9 @@ Result<bool> CsvTable::flag01(int col) const {
   const std::string_view s = field(col);
   if (s == "0" || s == "0.0") return false;
   if (s == "1" || s == "1.0") return true;
-  return Status::failure(where(col) + "expected 0 or 1, found " +
-                         (s.empty() ? std::string("an empty field") : quoted(s)));
+  return Status::failure(ErrorCode::kBadInput,
+                         where(col) + "expected 0 or 1, found " +
+                             (s.empty() ? std::string("an empty field") : quoted(s)));
 }
 
 Result<std::vector<int>> map_columns(const CsvTable& csv, const std::vector<ColumnWant>& want,
@@ -171,22 +205,53 @@ Result<std::vector<int>> map_columns(const CsvTable& csv, const std::vector<Colu
     const std::string at = csv.path() + ":1: column " + std::to_string(c + 1) + " '" + h[c] + "'";
     if (k == want.size())
       return Status::failure(
+          ErrorCode::kBadInput,
           at + ": unknown column for a " + std::string(format_name) +
-          " file; expected only: " + known +
-          " (wrong format? `jumptrack import csv` reads files whose header names carry units)");
+              " file; expected only: " + known +
+              " (wrong format? `jumptrack import csv` reads files whose header names carry units)");
     if (idx[k] >= 0)
-      return Status::failure(at + ": duplicate column (also column " + std::to_string(idx[k] + 1) +
-                             ")");
+      return Status::failure(ErrorCode::kBadInput, at + ": duplicate column (also column " +
+                                                       std::to_string(idx[k] + 1) + ")");
     idx[k] = static_cast<int>(c);
   }
   for (std::size_t k = 0; k < want.size(); ++k)
     if (want[k].required && idx[k] < 0)
-      return Status::failure(csv.path() + ":1: missing column '" + want[k].name + "' for a " +
-                             std::string(format_name) + " file; expected: " + known);
+      return Status::failure(ErrorCode::kBadInput,
+                             csv.path() + ":1: missing column '" + want[k].name + "' for a " +
+                                 std::string(format_name) + " file; expected: " + known);
   return idx;
 }
 
 std::int64_t seconds_to_ns(double t_s) { return std::llround(t_s * 1e9); }
+
+Result<std::int64_t> time_from_seconds(const CsvTable& csv, int col, double t_s) {
+  if (!(std::fabs(t_s) <= kMaxAbsTime_s))
+    return Status::failure(ErrorCode::kBadInput,
+                           csv.where(col) + "time " + quoted(csv.field(col)) + " s is outside ±" +
+                               number_text(kMaxAbsTime_s) +
+                               " s (about 127 years; a time in ms or ns in a seconds column?)");
+  return seconds_to_ns(t_s);
+}
+
+Status check_time_ns(const CsvTable& csv, int col, std::int64_t t_ns) {
+  constexpr auto kMaxNs = static_cast<std::int64_t>(kMaxAbsTime_s * 1e9);
+  if (t_ns < -kMaxNs || t_ns > kMaxNs)
+    return Status::failure(ErrorCode::kBadInput, csv.where(col) + "time " + std::to_string(t_ns) +
+                                                     " ns is outside ±" + std::to_string(kMaxNs) +
+                                                     " ns (about 127 years)");
+  return Status::success();
+}
+
+Status check_bound(const CsvTable& csv, int col, double value, const ValueBound& bound) {
+  if (std::isnan(value)) return Status::success();  // missing data: the filter skips it
+  const auto as_float = static_cast<double>(static_cast<float>(value));
+  if (std::isfinite(as_float) && value >= bound.lo && value <= bound.hi) return Status::success();
+  return Status::failure(ErrorCode::kBadInput,
+                         csv.where(col) + quoted(csv.field(col)) + " is " + number_text(value) +
+                             " " + bound.unit + " as " + bound.what + ", outside " +
+                             number_text(bound.lo) + " .. " + number_text(bound.hi) + " " +
+                             bound.unit + " (" + bound.why + "; docs/import.md#bounds)");
+}
 
 Status TimeOrder::check(const CsvTable& csv, int col, std::int64_t t_ns) {
   if (have_ && (t_ns < prev_ns_ || (t_ns == prev_ns_ && !allow_equal_))) {
@@ -195,9 +260,10 @@ Status TimeOrder::check(const CsvTable& csv, int col, std::int64_t t_ns) {
                                  : prev_path_ + ":" + std::to_string(prev_line_);
     const std::string what = t_ns < prev_ns_ ? "time goes backwards" : "repeated timestamp";
     return Status::failure(
+        ErrorCode::kBadInput,
         csv.where(col) + what + ": " + std::string(csv.field(col)) + " (" + std::to_string(t_ns) +
-        " ns) after " + std::to_string(prev_ns_) + " ns at " + prev +
-        "; expected increasing timestamps (give files/parts in time order, or fix the file)");
+            " ns) after " + std::to_string(prev_ns_) + " ns at " + prev +
+            "; expected increasing timestamps (give files/parts in time order, or fix the file)");
   }
   have_ = true;
   prev_ns_ = t_ns;
@@ -212,7 +278,9 @@ Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const 
   auto ts = csv.number(col(imu.time));
   if (!ts.ok()) return Status(ts);
   sample = jt::ImuSample{};
-  sample.time_ns = seconds_to_ns(ts.value());
+  auto t_ns = time_from_seconds(csv, col(imu.time), ts.value());
+  if (!t_ns.ok()) return Status(t_ns);
+  sample.time_ns = t_ns.value();
   if (auto st = order.check(csv, col(imu.time), sample.time_ns); !st.ok()) return st;
   const auto raw = [&](int c) -> Result<double> {
     if (!imu.integer_counts) return csv.number(c);
@@ -225,10 +293,12 @@ Status read_imu_row(const CsvTable& csv, const std::vector<int>& columns, const 
     if (!a.ok()) return Status(a);
     auto g = raw(col(imu.rate_x + i));
     if (!g.ok()) return Status(g);
-    sample.accel_sensor_mps2[i] =
-        static_cast<float>((a.value() - imu.accel_offset[i]) * imu.accel_scale[i]);
-    sample.rate_sensor_radps[i] =
-        static_cast<float>((g.value() - imu.rate_offset[i]) * imu.rate_scale[i]);
+    const double a_si = (a.value() - imu.accel_offset[i]) * imu.accel_scale[i];
+    const double g_si = (g.value() - imu.rate_offset[i]) * imu.rate_scale[i];
+    if (auto st = check_bound(csv, col(imu.accel_x + i), a_si, kAccelBound); !st.ok()) return st;
+    if (auto st = check_bound(csv, col(imu.rate_x + i), g_si, kRateBound); !st.ok()) return st;
+    sample.accel_sensor_mps2[i] = static_cast<float>(a_si);
+    sample.rate_sensor_radps[i] = static_cast<float>(g_si);
   }
   return Status::success();
 }
@@ -262,10 +332,12 @@ std::string number_text(double v) {
 
 Status require_one_input(const std::vector<std::string>& inputs, std::string_view format_name) {
   if (inputs.size() == 1) return Status::success();
-  if (inputs.empty()) return Status::failure(std::string(format_name) + ": no input file given");
+  if (inputs.empty())
+    return Status::failure(ErrorCode::kUsage, std::string(format_name) + ": no input file given");
   return Status::failure(
+      ErrorCode::kUsage,
       std::string(format_name) + " takes exactly one input file (one trial = one recording), got " +
-      std::to_string(inputs.size()) + ": import each file into its own recording");
+          std::to_string(inputs.size()) + ": import each file into its own recording");
 }
 
 }  // namespace imp
@@ -290,8 +362,8 @@ Result<ImportFormat> parse_import_format(std::string_view name) {
   for (ImportFormat f : {ImportFormat::kPyshoe, ImportFormat::kXio, ImportFormat::kBroad,
                          ImportFormat::kCsv, ImportFormat::kImutk})
     if (name == import_format_name(f)) return f;
-  return Status::failure("unknown import format '" + std::string(name) +
-                         "': expected pyshoe, xio, broad, csv or imutk");
+  return Status::failure(ErrorCode::kUsage, "unknown import format '" + std::string(name) +
+                                                "': expected pyshoe, xio, broad, csv or imutk");
 }
 
 Result<ImportData> parse_import(ImportFormat format, const std::vector<std::string>& inputs,

@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,13 +14,17 @@
 
 namespace jt::rec::imp {
 
-/// A whole CSV file in memory: header line, then one row per line. Fields are split at commas
-/// (no quoting: none of the supported formats quote numbers); "\r\n" endings and blank lines
-/// are accepted.
+/// A CSV file read line by line (never whole into memory): header line, then one row per line.
+/// Fields are split at commas (no quoting: none of the supported formats quote numbers); "\n",
+/// "\r\n" and lone "\r" (old Mac) line ends and blank lines are accepted. A line longer than
+/// kMaxLineBytes or with more than kMaxColumns fields is refused (docs/import.md#limits).
 class CsvTable {
  public:
   /// Reads `path`; fails when it cannot be read, is empty, or has no data rows.
   static Result<CsvTable> load(const std::string& path);
+
+  static constexpr std::size_t kMaxLineBytes = 65536;
+  static constexpr std::size_t kMaxColumns = 256;
 
   const std::string& path() const { return path_; }
   const std::vector<std::string>& header() const { return header_; }
@@ -41,9 +47,13 @@ class CsvTable {
   Result<bool> flag01(int col) const;
 
  private:
+  Result<bool> fetch();
+
   std::string path_;
-  std::string text_;
-  std::size_t pos_ = 0;
+  std::unique_ptr<std::ifstream> in_;
+  std::string line_;      ///< the current (or pending) line
+  bool pending_ = false;  ///< line_ holds the first data row, read ahead by load()
+  int pending_line_ = 0;  ///< line number of line_
   int line_no_ = 1;
   std::vector<std::string> header_;
   std::vector<std::string_view> fields_;
@@ -61,6 +71,29 @@ Result<std::vector<int>> map_columns(const CsvTable& csv, const std::vector<Colu
 
 /// Seconds as written (e.g. "0.0035") -> ns, rounded to the nearest ns.
 std::int64_t seconds_to_ns(double t_s);
+
+/// Bounds of every imported value (docs/import.md#bounds): checked after scaling to SI and
+/// with the value as float (what the recording stores).
+constexpr double kMaxAbsTime_s = 4e9;  ///< about 127 years; int64 ns would reach 9.2e9 s
+struct ValueBound {
+  double lo, hi;
+  const char* unit;
+  const char* what;
+  const char* why;
+};
+constexpr ValueBound kAccelBound{-2000.0, 2000.0, "m/s²", "acceleration",
+                                 "about 200 g, the widest MEMS accelerometer range"};
+constexpr ValueBound kRateBound{-200.0, 200.0, "rad/s", "angular rate",
+                                "about 11 500 °/s, 3x the widest MEMS gyroscope range"};
+constexpr ValueBound kTemperatureBound{-100.0, 200.0, "°C", "temperature",
+                                       "beyond any IMU's operating range"};
+/// A time in seconds -> ns; fails outside ±kMaxAbsTime_s (before the conversion overflows).
+Result<std::int64_t> time_from_seconds(const CsvTable& csv, int col, double t_s);
+/// Fails when an integer ns time is outside ±kMaxAbsTime_s.
+Status check_time_ns(const CsvTable& csv, int col, std::int64_t t_ns);
+/// Fails when `value` (already in SI) is outside `bound` or not finite as float; NaN passes
+/// (missing data). Names file, line, column, the text of the cell, the value and the bound.
+Status check_bound(const CsvTable& csv, int col, double value, const ValueBound& bound);
 
 /// Checks that timestamps do not decrease (and, unless allowed, do not repeat), across files.
 class TimeOrder {

@@ -12,33 +12,37 @@ namespace jt::app {
 
 Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
   auto format = rec::parse_import_format(a.format);
-  if (!format.ok()) return Status::failure(format.message());
+  if (!format.ok()) return Status(format);
   rec::ImportOptions o;
   o.pyshoe_rest_label = a.rest_label;
   if (format.value() != rec::ImportFormat::kCsv &&
       (!a.columns.empty() || a.accel_scale || a.rate_scale))
     return Status::failure(
+        ErrorCode::kUsage,
         "--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only");
   for (const auto& kv : a.columns) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
       return Status::failure(
+          ErrorCode::kUsage,
           "--column '" + kv +
-          "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)");
+              "': expected SOURCE=NAME, e.g. --column ax=accel_x_g (names: docs/import.md#csv)");
     o.csv_column_map.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
   }
   if (a.accel_scale) o.csv_accel_scale = *a.accel_scale;
   if (a.rate_scale) o.csv_rate_scale = *a.rate_scale;
   auto data = rec::parse_import(format.value(), a.inputs, o);
-  if (!data.ok()) return Status::failure(data.message());
+  if (!data.ok()) return Status(data);  // keeps the category (bad input, usage)
   for (const auto& kv : a.meta) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
-      return Status::failure("--meta '" + kv +
-                             "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P");
+      return Status::failure(
+          ErrorCode::kUsage,
+          "--meta '" + kv + "': expected KEY=VALUE, e.g. --meta sensor_model=ICM-42688-P");
     const std::string key = kv.substr(0, eq);
     if (key == rec::meta_key::kFormatVersion)
-      return Status::failure("--meta format_version: managed by the writer, cannot be set");
+      return Status::failure(ErrorCode::kUsage,
+                             "--meta format_version: managed by the writer, cannot be set");
     rec::set_import_meta(data.value(), key, kv.substr(eq + 1));
   }
   if (auto s = rec::write_import(data.value(), a.out, a.overwrite); !s.ok())
