@@ -18,6 +18,7 @@ namespace jt::app {
 namespace {
 
 constexpr std::int64_t kFormatVersion = 1;
+constexpr std::size_t kMaxCalibrationFileBytes = 64 * 1024;  // ours are about 1 kB
 const char* const kRateScaleNames[3] = {"scale_rate_x", "scale_rate_y", "scale_rate_z"};
 
 std::string num(double v) {
@@ -77,21 +78,19 @@ const char* expected(Kind k) {
   return "";
 }
 
-Key triple_key(double* (*get)(CalibrationRecord&), bool positive, bool nonneg) {
+/// Three finite entries within [lo, hi] (physical bounds: docs/calibration.md#file-bounds).
+Key triple_key(double* (*get)(CalibrationRecord&), double lo, double hi, const char* unit) {
   return {Kind::kTriple, true,
-          [get, positive, nonneg](const toml::node& n, CalibrationRecord& r, std::string& why) {
+          [get, lo, hi, unit](const toml::node& n, CalibrationRecord& r, std::string& why) {
             const toml::array* a = n.as_array();
             if (!a || a->size() != 3) return false;
             double v[3];
             for (std::size_t i = 0; i < 3; ++i) {
               auto x = (*a)[i].value<double>();
-              if (!x || !std::isfinite(*x)) return false;
-              if (positive && !(*x > 0.0)) {
-                why = "entries must be > 0, found " + num(*x);
-                return false;
-              }
-              if (nonneg && *x < 0.0) {
-                why = "entries must be >= 0, found " + num(*x);
+              if (!x) return false;
+              if (!(*x >= lo && *x <= hi)) {  // NaN and inf fail too
+                why = "entry " + std::to_string(i + 1) + " = " + num(*x) +
+                      " is out of range: expects [" + num(lo) + ", " + num(hi) + "] " + unit;
                 return false;
               }
               v[i] = *x;
@@ -99,6 +98,20 @@ Key triple_key(double* (*get)(CalibrationRecord&), bool positive, bool nonneg) {
             std::copy(v, v + 3, get(r));
             return true;
           }};
+}
+
+/// A string of at most kMaxCalibrationString bytes.
+constexpr std::size_t kMaxCalibrationString = 256;
+bool read_string(const toml::node& n, std::string& out, std::string& why) {
+  auto v = n.value_exact<std::string>();
+  if (!v) return false;
+  if (v->size() > kMaxCalibrationString) {
+    why = "is a string of " + std::to_string(v->size()) + " bytes: expects at most " +
+          std::to_string(kMaxCalibrationString);
+    return false;
+  }
+  out = *v;
+  return true;
 }
 
 #define JT_R(expr) [](CalibrationRecord& r) -> double* { return r.expr; }
@@ -118,18 +131,12 @@ std::map<std::string, Key> make_keys() {
           return true;
         }};
     m["calibration.sensor_id"] = {Kind::kString, true,
-                                  [](const toml::node& n, CalibrationRecord& r, std::string&) {
-                                    auto v = n.value_exact<std::string>();
-                                    if (!v) return false;
-                                    r.sensor_id = *v;
-                                    return true;
+                                  [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+                                    return read_string(n, r.sensor_id, why);
                                   }};
     m["calibration.source"] = {Kind::kString, true,
-                               [](const toml::node& n, CalibrationRecord& r, std::string&) {
-                                 auto v = n.value_exact<std::string>();
-                                 if (!v) return false;
-                                 r.source = *v;
-                                 return true;
+                               [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+                                 return read_string(n, r.source, why);
                                }};
     m["calibration.date_utc"] = {
         Kind::kString, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
@@ -172,26 +179,34 @@ std::map<std::string, Key> make_keys() {
         Kind::kNumber, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
           auto v = n.value<double>();
           if (!v) return false;
-          if (!(*v >= 0.0)) {
-            why = "must be >= 0, found " + num(*v);
+          if (!(*v >= 0.0 && *v <= 100.0)) {
+            why = "must be in [0, 100] m/s^2, found " + num(*v);
             return false;
           }
           r.residual_rms_mps2 = *v;
           return true;
         }};
-    m["calibration.temperature_c"] = {Kind::kNumber, false,
-                                      [](const toml::node& n, CalibrationRecord& r, std::string&) {
-                                        auto v = n.value<double>();
-                                        if (!v || !std::isfinite(*v)) return false;
-                                        r.has_temperature = true;
-                                        r.temperature_c = *v;
-                                        return true;
-                                      }};
+    m["calibration.temperature_c"] = {
+        Kind::kNumber, false, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
+          auto v = n.value<double>();
+          if (!v) return false;
+          if (!(*v >= -100.0 && *v <= 200.0)) {
+            why = "must be in [-100, 200] °C, found " + num(*v);
+            return false;
+          }
+          r.has_temperature = true;
+          r.temperature_c = *v;
+          return true;
+        }};
     m["calibration.not_estimated"] = {
         Kind::kStringArray, true, [](const toml::node& n, CalibrationRecord& r, std::string& why) {
           const toml::array* a = n.as_array();
           if (!a) return false;
           r.not_estimated.clear();
+          if (a->size() > 64) {
+            why = "lists " + std::to_string(a->size()) + " names: expects at most 64";
+            return false;
+          }
           for (const auto& e : *a) {
             auto v = e.value_exact<std::string>();
             if (!v) return false;
@@ -208,16 +223,17 @@ std::map<std::string, Key> make_keys() {
           }
           return true;
         }};
-    m["accel.bias_mps2"] = triple_key(JT_R(errors.bias_accel_mps2), false, false);
-    m["accel.sigma_bias_mps2"] = triple_key(JT_R(sigma.bias_accel_mps2), false, true);
-    m["accel.scale"] = triple_key(JT_R(errors.scale_accel), true, false);
-    m["accel.sigma_scale"] = triple_key(JT_R(sigma.scale_accel), false, true);
-    m["accel.misalignment_rad"] = triple_key(JT_R(errors.misalignment_accel_rad), false, false);
-    m["accel.sigma_misalignment_rad"] = triple_key(JT_R(sigma.misalignment_accel_rad), false, true);
-    m["gyro.bias_radps"] = triple_key(JT_R(errors.bias_rate_radps), false, false);
-    m["gyro.sigma_bias_radps"] = triple_key(JT_R(sigma.bias_rate_radps), false, true);
-    m["gyro.scale"] = triple_key(JT_R(errors.scale_rate), true, false);
-    m["gyro.sigma_scale"] = triple_key(JT_R(sigma.scale_rate), false, true);
+    m["accel.bias_mps2"] = triple_key(JT_R(errors.bias_accel_mps2), -20, 20, "m/s^2");
+    m["accel.sigma_bias_mps2"] = triple_key(JT_R(sigma.bias_accel_mps2), 0, 20, "m/s^2");
+    m["accel.scale"] = triple_key(JT_R(errors.scale_accel), 0.5, 2, "(sensitivity)");
+    m["accel.sigma_scale"] = triple_key(JT_R(sigma.scale_accel), 0, 1, "");
+    m["accel.misalignment_rad"] = triple_key(JT_R(errors.misalignment_accel_rad), -0.5, 0.5, "rad");
+    m["accel.sigma_misalignment_rad"] =
+        triple_key(JT_R(sigma.misalignment_accel_rad), 0, 0.5, "rad");
+    m["gyro.bias_radps"] = triple_key(JT_R(errors.bias_rate_radps), -10, 10, "rad/s");
+    m["gyro.sigma_bias_radps"] = triple_key(JT_R(sigma.bias_rate_radps), 0, 10, "rad/s");
+    m["gyro.scale"] = triple_key(JT_R(errors.scale_rate), 0.5, 2, "(sensitivity)");
+    m["gyro.sigma_scale"] = triple_key(JT_R(sigma.scale_rate), 0, 1, "");
     return m;
   }
 }
@@ -343,34 +359,45 @@ std::string calibration_to_toml(const CalibrationRecord& r) {
 }
 
 Result<CalibrationRecord> parse_calibration(const std::string& text, const std::string& origin) {
+  if (text.size() > kMaxCalibrationFileBytes)
+    return Status::failure(ErrorCode::kBadInput,
+                           origin + ": calibration file is larger than " +
+                               std::to_string(kMaxCalibrationFileBytes) +
+                               " bytes (`jumptrack calibrate` writes about 1 kB: wrong file?)");
+  if (std::string e = check_toml_dots(text, origin); !e.empty())
+    return Status::failure(ErrorCode::kBadInput, e);
   toml::table table;
   try {
     table = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
-    return Status::failure(origin + ":" + std::to_string(e.source().begin.line) +
-                           ": not valid TOML: " + std::string(e.description()));
+    return Status::failure(ErrorCode::kBadInput,
+                           origin + ":" + std::to_string(e.source().begin.line) +
+                               ": not valid TOML: " + std::string(e.description()));
   }
   CalibrationRecord r;
   std::vector<std::string> seen;
   std::string error;
-  if (!walk(table, "", origin, r, seen, error)) return Status::failure(error);
+  if (!walk(table, "", origin, r, seen, error)) return Status::failure(ErrorCode::kBadInput, error);
   for (const auto& [name, key] : keys())
     if (key.required && std::find(seen.begin(), seen.end(), name) == seen.end())
       return Status::failure(
+          ErrorCode::kBadInput,
           origin + ": missing key '" + name + "' (" + expected(key.kind) +
-          "); write the file with `jumptrack calibrate` or see docs/calibration.md");
+              "); write the file with `jumptrack calibrate` or see docs/calibration.md");
   return r;
 }
 
 Result<CalibrationRecord> load_calibration(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f)
-    return Status::failure("cannot read calibration file " + path +
-                           ": no such file or not readable");
+    return Status::failure(ErrorCode::kBadInput, "cannot read calibration file " + path +
+                                                     ": no such file or not readable");
   std::string text;
   char buf[4096];
   std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  // At most one buffer past the bound: a huge file is refused without reading it all.
+  while (text.size() <= kMaxCalibrationFileBytes && (n = std::fread(buf, 1, sizeof buf, f)) > 0)
+    text.append(buf, n);
   std::fclose(f);
   return parse_calibration(text, path);
 }

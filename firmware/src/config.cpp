@@ -525,7 +525,7 @@ std::string too_deep(std::string_view path) {
 // parts overflows its stack before walk() sees it. So the text is scanned first: outside
 // strings and comments no line may hold more than kMaxDotsPerLine dots. "" when it holds.
 constexpr int kMaxDotsPerLine = 64;
-std::string check_dots(std::string_view text, const std::string& origin) {
+std::string check_dots_impl(std::string_view text, const std::string& origin) {
   int line = 1, dots = 0;
   const std::size_t n = text.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -651,6 +651,10 @@ std::string check_values(const AppConfig& config, const std::string& origin) {
 
 }  // namespace
 
+std::string check_toml_dots(std::string_view text, const std::string& origin) {
+  return check_dots_impl(text, origin);
+}
+
 std::vector<std::string> config_keys() {
   std::vector<std::string> keys;
   for (const auto& [name, unused] : bindings()) {
@@ -679,7 +683,7 @@ Result<AppConfig> parse_config(const std::string& toml_text, const std::string& 
                            origin + ": configuration is " + std::to_string(toml_text.size()) +
                                " bytes, more than the " + std::to_string(kMaxConfigFileBytes) +
                                " accepted (a configuration is a few kB: wrong file?)");
-  if (std::string e = check_dots(toml_text, origin); !e.empty())
+  if (std::string e = check_toml_dots(toml_text, origin); !e.empty())
     return Status::failure(ErrorCode::kUsage, e);
   toml::table table;
   try {

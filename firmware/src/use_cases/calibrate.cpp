@@ -158,7 +158,7 @@ Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
   }
   if (a.config.empty()) return live_simulated(a);
   auto cfg = load_config(a.config);
-  if (!cfg.ok()) return Status::failure(cfg.message());
+  if (!cfg.ok()) return Status(cfg);  // keeps the category (usage)
   if (!cfg.value().has_device)
     return Status::failure(
         a.config +

@@ -49,7 +49,7 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   std::optional<CalibrationRecord> calibration;
   if (!a.calibration.empty()) {
     auto c = load_calibration(a.calibration);
-    if (!c.ok()) return Status::failure(c.message());
+    if (!c.ok()) return Status(c);  // keeps the category (bad input)
     calibration = c.value();
   }
   if (a.calibration_from_truth) {

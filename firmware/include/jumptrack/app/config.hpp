@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "jumptrack/core/result.hpp"
@@ -108,6 +109,9 @@ struct ConfigKeyRange {
 };
 /// Every key's range (the single source; values outside are refused when read).
 std::vector<ConfigKeyRange> config_key_ranges();
+/// "" when no line of the TOML text holds more than 64 '.' outside strings and comments, else
+/// "ORIGIN:LINE: ..." (the TOML parser recurses once per part of a dotted key: checked first).
+std::string check_toml_dots(std::string_view text, const std::string& origin);
 /// Every key of the schema.
 std::vector<std::string> config_keys();
 
