@@ -44,7 +44,7 @@ constexpr double kMaxNameBytes = 64;
 // clang-format off
 constexpr KeyRange kRanges[] = {
   {"filter.gravity_mps2", Kind::kNumber, 9.7, 9.9, false, false, "m/s²", "Earth's surface gravity is 9.78..9.83 m/s²"},
-  {"filter.process_noise.rate_walk_radps_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "rad/s/√s", "a density must be > 0; configs/xio.toml uses 1e4 (free rate)"},
+  {"filter.process_noise.rate_walk_radps_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "rad/s/√s", "a density must be > 0; configs/pyshoe.toml uses 1e4 (a free rate on a foot)"},
   {"filter.process_noise.accel_walk_mps2_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "m/s²/√s", "a density must be > 0; 1e5 is far beyond any motion"},
   {"filter.process_noise.accel_time_constant_s", Kind::kNumber, 0, 3600, false, false, "s", "0 = random walk; longer than an hour is a random walk"},
   {"filter.process_noise.vel_walk_mps_per_sqrts", Kind::kNumber, 0, 100, false, false, "m/s/√s", "0 = off"},
@@ -90,7 +90,7 @@ constexpr KeyRange kRanges[] = {
   {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1416 B each: 120000 = 170 MB, what a 1 GB board can spare"},
   {"smoother.margin_s", Kind::kNumber, 0, 60, false, false, "s", "rest before and after a movement"},
   {"sim.motion", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "a motion name"},
-  {"sim.seed", Kind::kInteger, 0, 9007199254740992.0, false, false, "1", "0..2^53 (exact as a TOML number everywhere)"},
+  {"sim.seed", Kind::kInteger, 0, 1e15, false, false, "1", "any seed; 1e15 stays exact in every TOML reader"},
   {"sim.rate_hz", Kind::kNumber, 0, 100000, true, false, "Hz", "> 0; 100 kHz is beyond any MEMS IMU"},
   {"sim.duration_s", Kind::kNumber, 0, 86400, false, false, "s", "0 = the motion's length; a day at most (the samples are held in memory)"},
   {"sim.sensor", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "a sensor name"},
@@ -152,11 +152,15 @@ std::string fmt(double v) {
   return out;
 }
 
-/// Short text of a bound: 1e+06 -> 1e6, 9.7 -> 9.7, 100000 -> 100000.
+/// Short text of a bound: 9.7, 120000, 1048576; round powers as 1e6, 5e7.
 std::string bound_text(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   std::string t(buf);
+  std::size_t zeros = 0;
+  while (zeros < t.size() && t[t.size() - 1 - zeros] == '0') ++zeros;
+  if (t.find_first_of(".e") == std::string::npos && zeros >= 5)
+    t = t.substr(0, t.size() - zeros) + "e" + std::to_string(zeros);
   const std::size_t e = t.find("e+");
   if (e != std::string::npos) {
     std::size_t d = e + 2;

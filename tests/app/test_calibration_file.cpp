@@ -114,14 +114,17 @@ TEST(CalibrationFile, BadValuesSayExpectedAndFound) {
       s.message().c_str());
   auto t = parse_calibration(edited("scale = [0.99", "scale = [-0.99"), "cal.toml");
   CHECK(!t.ok());
-  CHECK_TEXT(contains(t.message(), "key 'accel.scale' entries must be > 0"), t.message().c_str());
+  CHECK_TEXT(contains(t.message(),
+                      "key 'accel.scale' entry 1 = -0.99 is out of range: expects [0.5, 2.0]"),
+             t.message().c_str());
   auto u = parse_calibration(edited("2025-03-01T12:00:00Z", "yesterday"), "cal.toml");
   CHECK(!u.ok());
   CHECK_TEXT(contains(u.message(), "ISO 8601"), u.message().c_str());
   auto v = parse_calibration(edited("sigma_bias_radps = [7e-06", "sigma_bias_radps = [-7e-06"),
                              "cal.toml");
   CHECK(!v.ok());
-  CHECK_TEXT(contains(v.message(), "must be >= 0"), v.message().c_str());
+  CHECK_TEXT(contains(v.message(), "entry 1 = -7e-06 is out of range: expects [0.0, 10.0]"),
+             v.message().c_str());
   auto w = parse_calibration(edited("\"scale_rate_x\"", "\"scale_rate_q\""), "cal.toml");
   CHECK(!w.ok());
   CHECK_TEXT(contains(w.message(), "unknown parameter name \"scale_rate_q\""), w.message().c_str());

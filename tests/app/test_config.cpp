@@ -93,10 +93,12 @@ TEST(Config, ConsistencyOptionsForLongUnaidedMotion) {
   DOUBLES_EQUAL(0.3, back.value().filter.process.vel_walk_mps_per_sqrts, 0.0);
   auto neg = parse_config("[filter.safeguards]\nvelocity_reset_nis = -1\n", "n.toml");
   CHECK_FALSE(neg.ok());
-  STRCMP_CONTAINS("filter.safeguards.velocity_reset_nis' must be >= 0", neg.message().c_str());
+  STRCMP_CONTAINS("filter.safeguards.velocity_reset_nis' = -1 is out of range: expects [0, 1e9]",
+                  neg.message().c_str());
   auto neg2 = parse_config("[filter.process_noise]\nvel_walk_mps_per_sqrts = -0.1\n", "n.toml");
   CHECK_FALSE(neg2.ok());
-  STRCMP_CONTAINS("vel_walk_mps_per_sqrts' must be >= 0", neg2.message().c_str());
+  STRCMP_CONTAINS("vel_walk_mps_per_sqrts' = -0.1 is out of range: expects [0, 100]",
+                  neg2.message().c_str());
 }
 
 TEST(Config, DeviceTableFillsTheHalDeviceConfig) {
@@ -142,8 +144,10 @@ TEST(Config, DeviceErrorsNameFileKeyAndExpected) {
   } cases[] = {
       {"[device]\nchip = \"bmi088\"\n",
        "d.toml:2: key 'device.chip' expects one of \"icm42688\", \"mpu6050\""},
-      {"[device]\nspi_mode = 4\n", "d.toml:2: key 'device.spi_mode' expects an integer in 0..3"},
-      {"[device]\ni2c_address = 300\n", "key 'device.i2c_address' expects an integer in 8..119"},
+      {"[device]\nspi_mode = 4\n",
+       "d.toml:2: key 'device.spi_mode' = 4 is out of range: expects [0, 3]"},
+      {"[device]\ni2c_address = 300\n",
+       "key 'device.i2c_address' = 300 is out of range: expects [8, 119]"},
       {"[device]\naccel_range_g = 6\n",
        "key 'device.accel_range_g' expects 2, 4, 8 or 16, found 6"},
       {"[device]\nchip = \"mpu6050\"\nbus = \"spi\"\n", "the MPU-6050 has no SPI"},
@@ -153,9 +157,10 @@ TEST(Config, DeviceErrorsNameFileKeyAndExpected) {
        "d.toml:2: unknown key 'device.watermark' (known keys in [device]:"},
       {"[log]\nsynchronous = \"fast\"\n",
        "key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\""},
-      {"[log]\ncommit_interval_s = 0\n", "key 'log.commit_interval_s' must be > 0"},
+      {"[log]\ncommit_interval_s = 0\n",
+       "d.toml:2: key 'log.commit_interval_s' = 0 is out of range: expects (0, 60] s"},
       {"[run]\nrealtime_priority = 120\n",
-       "key 'run.realtime_priority' expects an integer in 1..99"},
+       "key 'run.realtime_priority' = 120 is out of range: expects [1, 99]"},
   };
   for (const Case& k : cases) {
     auto c = parse_config(k.text, "d.toml");
@@ -227,6 +232,8 @@ TEST(Config, SetOverrideErrorsNameTheOverride) {
   STRCMP_CONTAINS("expects a number", type.message().c_str());
   auto range = parse_config("", "f.toml", {"rest_detector.adaptive_factor=-1"});
   CHECK_FALSE(range.ok());
-  STRCMP_CONTAINS("f.toml with --set: key 'rest_detector.adaptive_factor' must be >= 0",
-                  range.message().c_str());
+  STRCMP_CONTAINS(
+      "--set rest_detector.adaptive_factor=-1: key 'rest_detector.adaptive_factor' = -1 is out "
+      "of range: expects [0, 1e6]",
+      range.message().c_str());
 }
