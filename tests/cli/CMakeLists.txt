@@ -26,3 +26,6 @@ set_tests_properties(jumptrack_run_crash_cli PROPERTIES LABELS "long;cli")
 # tools/splice_rest.py (docs/accuracy.md's detector analysis) on a simulated recording.
 add_test(NAME jumptrack_tools_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_tools_cli PROPERTIES LABELS "long;cli")
+# Issue 14: every configuration and imported value checked, bounded memory (ulimit -v 300 MB).
+add_test(NAME jumptrack_limits_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/limits_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_limits_cli PROPERTIES LABELS "cli")
