@@ -78,7 +78,8 @@ const char* expected(Kind k) {
   return "";
 }
 
-/// Three finite entries within [lo, hi] (physical bounds: docs/calibration.md#file-bounds).
+/// Three finite entries within [lo, hi] (physical bounds:
+/// docs/configuration.md#calibration-file-bounds).
 Key triple_key(double* (*get)(CalibrationRecord&), double lo, double hi, const char* unit) {
   return {Kind::kTriple, true,
           [get, lo, hi, unit](const toml::node& n, CalibrationRecord& r, std::string& why) {
