@@ -482,6 +482,76 @@ TEST(ImportErrors, EmptyFilesAndInputCounts) {
                   parse_import_format("vicon").message().c_str());
 }
 
+TEST(ImportErrors, ValuesOutsideTheirBoundsAndTimeRange) {
+  const std::string h =
+      "t_s,accel_x_mps2,accel_y_mps2,accel_z_mps2,rate_x_radps,rate_y_radps,"
+      "rate_z_radps\n";
+  const std::string ok = "0,0.1,0.2,9.8,0.01,0.02,0.03\n";
+  const std::string a = file("a.csv", h + ok + "0.001,1e39,0.2,9.8,0.01,0.02,0.03\n");
+  auto ra = parse_import(ImportFormat::kCsv, {a}, {});
+  CHECK(ra.code == jt::ErrorCode::kBadInput);
+  STRCMP_CONTAINS((a + ":3: column 2 'accel_x_mps2': '1e39' is 1e+39 m/s² as acceleration, "
+                       "outside -2000 .. 2000 m/s²")
+                      .c_str(),
+                  ra.message().c_str());
+  // just inside the bound is kept as written
+  const std::string edge = file("edge.csv", h + "0,2000,-2000,9.8,200,-200,0\n");
+  auto re = parse_import(ImportFormat::kCsv, {edge}, {});
+  CHECK_TEXT(re.ok(), re.message().c_str());
+  DOUBLES_EQUAL(2000.0, re.value().imu[0].accel_sensor_mps2[0], 0.0);
+  DOUBLES_EQUAL(-200.0, re.value().imu[0].rate_sensor_radps[1], 0.0);
+  const std::string i = file("i.csv", h + ok + "0.001,0.1,-inf,9.8,0.01,0.02,0.03\n");
+  STRCMP_CONTAINS((i + ":3: column 3 'accel_y_mps2': expected a finite number (or nan for missing "
+                       "data), found '-inf'")
+                      .c_str(),
+                  parse_error(ImportFormat::kCsv, {i}).c_str());
+  const std::string t = file("t.csv", h + ok + "1e10,0.1,0.2,9.8,0.01,0.02,0.03\n");
+  STRCMP_CONTAINS((t + ":3: column 1 't_s': time '1e10' s is outside ±4e+09 s").c_str(),
+                  parse_error(ImportFormat::kCsv, {t}).c_str());
+  // a scale that pushes a valid cell past the bound; a scale outside its own range
+  ImportOptions big;
+  big.csv_accel_scale = 1e3;
+  STRCMP_CONTAINS("'2000' is 2e+06 m/s² as acceleration",
+                  parse_error(ImportFormat::kCsv, {edge}, big).c_str());
+  big.csv_accel_scale = 1e300;
+  auto rs = parse_import(ImportFormat::kCsv, {edge}, big);
+  CHECK(rs.code == jt::ErrorCode::kUsage);
+  STRCMP_CONTAINS("--accel-scale 1e+300: expects a factor in 1e-06 .. 1e+06", rs.message().c_str());
+  // raw counts (imutk): (counts - offset) / scale checked in SI
+  const std::string c = file(
+      "c.csv", std::string(kImutkHeader) + "0.1,1,2,3,4,5,6\n" + "0.2,1,2,3,99999999999,5,6\n");
+  STRCMP_CONTAINS((c + ":3: column 5 'gyro_x_counts': '99999999999' is").c_str(),
+                  parse_error(ImportFormat::kImutk, {c}).c_str());
+}
+
+TEST(ImportErrors, LineEndingsAndLineLimits) {
+  const std::string lf = std::string(kXioHeader) + kXioRows;
+  std::string cr = lf, crlf;
+  std::replace(cr.begin(), cr.end(), '\n', '\r');
+  for (char ch : lf) crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+  auto a = parse_import(ImportFormat::kXio, {file("lf.csv", lf)}, {});
+  auto b = parse_import(ImportFormat::kXio, {file("cr.csv", cr)}, {});
+  auto d = parse_import(ImportFormat::kXio, {file("crlf.csv", crlf)}, {});
+  CHECK_TEXT(a.ok(), a.message().c_str());
+  CHECK_TEXT(b.ok(), b.message().c_str());
+  CHECK_TEXT(d.ok(), d.message().c_str());
+  CHECK(a.value().imu.size() >= 2);
+  LONGS_EQUAL(a.value().imu.size(), b.value().imu.size());
+  LONGS_EQUAL(a.value().imu.size(), d.value().imu.size());
+  for (std::size_t k = 0; k < a.value().imu.size(); ++k) {
+    CHECK(a.value().imu[k].time_ns == b.value().imu[k].time_ns);
+    CHECK(a.value().imu[k].time_ns == d.value().imu[k].time_ns);
+    DOUBLES_EQUAL(a.value().imu[k].accel_sensor_mps2[2], b.value().imu[k].accel_sensor_mps2[2], 0);
+  }
+  const std::string longline =
+      file("long.csv", std::string(kXioHeader) + std::string(70000, '1') + "\n");
+  STRCMP_CONTAINS((longline + ":2: line longer than 65536 bytes").c_str(),
+                  parse_error(ImportFormat::kXio, {longline}).c_str());
+  const std::string commas = file("commas.csv", std::string(300, ',') + "\n1\n");
+  STRCMP_CONTAINS((commas + ":1: more than 256 comma-separated fields").c_str(),
+                  parse_error(ImportFormat::kCsv, {commas}).c_str());
+}
+
 TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
   const std::string f = file("w.csv", std::string(kPyshoeHeader) + kPyshoeRows);
   auto d = parse_import(ImportFormat::kPyshoe, {f});
