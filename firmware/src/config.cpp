@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <string_view>
 #include <functional>
 #include <map>
@@ -20,10 +19,8 @@ namespace {
 
 using state::Block;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // The accepted range of every key: the single source of docs/configuration.md's range table
-// (tests/app/test_config_ranges.cpp checks both ways). Numbers and integers: lo..hi, each end
+// (tests/app/test_config_limits.cpp checks both ways). Numbers and integers: lo..hi, each end
 // open or closed; strings: at most `hi` bytes; booleans and names: their type is the range.
 // NaN and infinities are outside every range.
 enum class Kind : std::uint8_t { kNumber, kInteger, kTriple, kString, kBool, kName };
