@@ -1,6 +1,7 @@
 // jumptrack filter as a library function (use_cases.hpp).
 #include <cmath>
 #include <cstdio>
+#include <new>
 #include <optional>
 #include <string>
 #include <vector>
@@ -134,21 +135,34 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   pipeline.set_rest_override(std::move(rest_labels));
   FilterReport report;
   report.out = a.out;
-  report.summary = pipeline.run(
-      imu.value(),
-      [&](const rec::EstimateRow& row) {
-        if (write_status.ok()) write_status = w.add_estimate(row);
-        if (a.progress && (++done % 50000) == 0) a.progress(done, imu.value().size());
-      },
-      [&](const PipelineEvent& e) {
-        if (write_status.ok()) write_status = w.add_event(e.time_ns, e.kind, e.text);
-      },
-      [&](const SmoothedSegment& seg) {
-        if (seg.smoothed)
-          for (const auto& row : seg.rows)
-            if (write_status.ok()) write_status = w.add_smoothed(row, seg.id);
-        if (write_status.ok()) write_status = w.add_segment(seg.summary);
-      });
+  try {  // the smoother's history ring is allocated here: name the key when it does not fit
+    report.summary = pipeline.run(
+        imu.value(),
+        [&](const rec::EstimateRow& row) {
+          if (write_status.ok()) write_status = w.add_estimate(row);
+          if (a.progress && (++done % 50000) == 0) a.progress(done, imu.value().size());
+        },
+        [&](const PipelineEvent& e) {
+          if (write_status.ok()) write_status = w.add_event(e.time_ns, e.kind, e.text);
+        },
+        [&](const SmoothedSegment& seg) {
+          if (seg.smoothed)
+            for (const auto& row : seg.rows)
+              if (write_status.ok()) write_status = w.add_smoothed(row, seg.id);
+          if (write_status.ok()) write_status = w.add_segment(seg.summary);
+        });
+  } catch (const std::bad_alloc&) {
+    (void)w.close();
+    const double mb = static_cast<double>(cfg.smoother.capacity_samples) *
+                      static_cast<double>(sizeof(HistoryEntry)) / 1e6;
+    return Status::failure(
+        ErrorCode::kUsage,
+        "out of memory for the smoother's history: smoother.capacity_samples = " +
+            std::to_string(cfg.smoother.capacity_samples) + " needs " +
+            std::to_string(static_cast<long long>(mb)) +
+            " MB; lower it (--set smoother.capacity_samples=30000) or turn the smoother off "
+            "(--no-smoother)");
+  }
   if (!write_status.ok()) {
     (void)w.close();
     return Status::failure(write_status.message());
