@@ -8,6 +8,7 @@ add_library(jt_recording STATIC
   src/writer.cpp
   src/reader.cpp
   src/csv_export.cpp
+  src/atomic_file.cpp
 )
 target_include_directories(jt_recording
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

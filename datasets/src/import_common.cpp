@@ -360,17 +360,14 @@ ImportSummary summarize_import(const ImportData& data) {
 
 namespace {
 
-void remove_with_side_files(const std::string& path) {
-  std::error_code ec;
-  for (const char* suffix : {"", "-wal", "-shm", "-journal"})
-    std::filesystem::remove(path + suffix, ec);
-}
-
-Status write_file(const ImportData& data, const std::string& path) {
+Status write_file(const ImportData& data, const std::string& path, bool overwrite,
+                  const std::vector<std::string>& inputs) {
   WriterOptions o;
-  o.mode = OpenMode::kOverwrite;  // our own temporary name; a stale one from a crash is ours too
+  o.mode = overwrite ? OpenMode::kOverwrite : OpenMode::kCreateNew;
+  o.atomic = true;  // a temporary next to `path`, moved into place by close() (atomic_file.hpp)
+  o.inputs = inputs;
   o.batch_rows = 16384;
-  RecordingWriter w;
+  RecordingWriter w;  // destroyed without a successful close(): the temporary is removed
   if (auto s = w.open(path, o); !s.ok()) return s;
   for (const auto& kv : data.meta)
     if (auto s = w.set_meta(kv.first, kv.second); !s.ok()) return s;
@@ -383,42 +380,12 @@ Status write_file(const ImportData& data, const std::string& path) {
 
 }  // namespace
 
-Status write_import(const ImportData& data, const std::string& out_path, bool overwrite) {
+Status write_import(const ImportData& data, const std::string& out_path, bool overwrite,
+                    const std::vector<std::string>& inputs) {
   if (data.imu.empty())
-    return Status::failure("nothing to write to " + out_path + ": no IMU samples");
-  std::error_code ec;
-  if (!overwrite && std::filesystem::exists(out_path, ec))
-    return Status::failure(
-        out_path + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
-  const std::string tmp = out_path + ".importing-" + std::to_string(::getpid());
-  if (auto s = write_file(data, tmp); !s.ok()) {
-    remove_with_side_files(tmp);
-    return s;
-  }
-  if (!overwrite) {
-    // link() fails if out_path appeared meanwhile: no file is ever replaced by accident.
-    if (::link(tmp.c_str(), out_path.c_str()) == 0) {
-      remove_with_side_files(tmp);
-      return Status::success();
-    }
-    const int err = errno;
-    if (err == EEXIST) {
-      remove_with_side_files(tmp);
-      return Status::failure(
-          out_path + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
-    }
-    // Filesystems without hard links (e.g. FAT): fall through to rename(), existence checked above.
-  } else {
-    // Stale side files of the old recording would be replayed into the new one.
-    for (const char* suffix : {"-wal", "-shm", "-journal"})
-      std::filesystem::remove(out_path + suffix, ec);
-  }
-  if (std::rename(tmp.c_str(), out_path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    remove_with_side_files(tmp);
-    return Status::failure("cannot move the finished import to " + out_path + ": " + why);
-  }
-  return Status::success();
+    return Status::failure(ErrorCode::kBadInput,
+                           "nothing to write to " + out_path + ": no IMU samples");
+  return write_file(data, out_path, overwrite, inputs);
 }
 
 }  // namespace jt::rec

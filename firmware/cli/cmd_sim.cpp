@@ -45,6 +45,7 @@ int run_sim(const SimArgs& a) {
   r.ideal = a.ideal;
   r.through_chip = a.through_chip;
   r.overwrite = a.overwrite;
+  r.inputs = {a.config};
   const auto report = app::simulate_recording(r);
   if (!report.ok()) return fail(report);
   const app::SimReport& s = report.value();

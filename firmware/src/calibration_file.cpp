@@ -2,6 +2,7 @@
 #include "jumptrack/analysis/json.hpp"
 
 #include "jumptrack/core/state.hpp"
+#include "jumptrack/recording/atomic_file.hpp"
 
 #include <toml++/toml.h>
 
@@ -375,22 +376,10 @@ Result<CalibrationRecord> load_calibration(const std::string& path) {
   return parse_calibration(text, path);
 }
 
-Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite) {
-  if (!overwrite) {
-    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-      std::fclose(f);
-      return Status::failure(path + " already exists; pass --overwrite to replace it");
-    }
-  }
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f)
-    return Status::failure("cannot write " + path +
-                           ": check that the folder exists and is writable");
-  const std::string text = calibration_to_toml(record);
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok)
-    return Status::failure("writing " + path + " failed (disk full?)");
-  return Status::success();
+Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite,
+                        const std::vector<std::string>& inputs) {
+  // A full disk or a signal leaves nothing at `path`; an existing file keeps what it had.
+  return rec::write_text_file(path, calibration_to_toml(record), overwrite, inputs);
 }
 
 std::string calibration_to_json(const CalibrationRecord& r, const calib::CalibrationResult& res) {

@@ -1,11 +1,13 @@
 #include "jumptrack/recording/csv_export.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
 
+#include "jumptrack/recording/atomic_file.hpp"
 #include "sqlite_util.hpp"
 
 namespace jt::rec {
@@ -21,8 +23,12 @@ class CsvFile {
     if (f_ != nullptr) std::fclose(f_);
   }
 
-  void put(std::string_view s) { std::fwrite(s.data(), 1, s.size(), f_); }
-  void put(char c) { std::fputc(c, f_); }
+  void put(std::string_view s) {
+    if (std::fwrite(s.data(), 1, s.size(), f_) != s.size() && err_ == 0) err_ = errno;
+  }
+  void put(char c) {
+    if (std::fputc(c, f_) == EOF && err_ == 0) err_ = errno;
+  }
 
   void text(std::string_view s) {
     if (s.find_first_of(",\"\r\n") == std::string_view::npos) {
@@ -37,16 +43,18 @@ class CsvFile {
     put('"');
   }
 
-  /// Flushes and closes; false when any write failed.
-  bool finish() {
-    const bool ok = std::ferror(f_) == 0;
-    const bool closed = std::fclose(f_) == 0;
+  /// Flushes and closes; 0, or the errno of the first failed write (EIO when unknown).
+  int finish() {
+    if (err_ == 0 && std::fflush(f_) != 0) err_ = errno;
+    if (err_ == 0 && std::ferror(f_) != 0) err_ = EIO;
+    if (std::fclose(f_) != 0 && err_ == 0) err_ = errno;
     f_ = nullptr;
-    return ok && closed;
+    return err_;
   }
 
  private:
   std::FILE* f_;
+  int err_ = 0;  ///< errno of the first failed write
 };
 
 void write_cell(CsvFile& out, sqlite3_stmt* st, int col) {
@@ -82,38 +90,53 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
     return Status::failure("export_csv: the reader is not open: open the recording first");
   }
   std::error_code ec;
+  if (same_file(out_dir, reader.path())) {
+    return Status::failure(ErrorCode::kOutputRefused,
+                           "export_csv: the output directory " + out_dir + " is the input " +
+                               reader.path() + ": give a directory for the CSV files");
+  }
   std::filesystem::create_directories(out_dir, ec);
   if (ec || !std::filesystem::is_directory(out_dir)) {
-    return Status::failure("export_csv: cannot create the output directory " + out_dir + ": " +
-                           (ec ? ec.message() : std::string("a file of that name exists")));
+    return Status::failure(ErrorCode::kWriteFailed,
+                           "export_csv: cannot create the output directory " + out_dir + ": " +
+                               (ec ? ec.message() : std::string("a file of that name exists")) +
+                               ": choose another directory");
   }
   const std::string context = "export_csv " + reader.path();
 
-  std::vector<std::string> written;
+  // Every CSV file goes to its own temporary; they are moved into place together once all are
+  // complete, so a failure leaves no partial CSV and the existing files as they were.
+  std::vector<Table> tables;
+  std::vector<std::string> files;
   for (Table t : kAllTables) {
     if (!reader.has_table(t)) continue;  // an older file
-    const std::string name = table_name(t);
     if (options.skip_empty_tables) {
       auto n = reader.count_rows(t);
       if (!n.ok()) return Status(n);
       if (n.value() == 0) continue;
     }
-    const std::string file = (std::filesystem::path(out_dir) / (name + ".csv")).string();
-    if (!options.overwrite && std::filesystem::exists(file, ec)) {
-      return Status::failure(context + ": " + file +
-                             " already exists: remove it, export to an empty directory, or set "
-                             "CsvOptions::overwrite");
+    tables.push_back(t);
+    files.push_back(
+        (std::filesystem::path(out_dir) / (std::string(table_name(t)) + ".csv")).string());
+  }
+  std::vector<AtomicOutput> outputs(files.size());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (auto s = outputs[i].prepare(files[i], options.overwrite, {reader.path()}); !s.ok()) {
+      return Status::failure(s.code, context + ": " + s.message());
     }
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const Table t = tables[i];
+    const std::string name = table_name(t);
+    const std::string& file = files[i];
     const auto names = detail::column_names(t);
     const std::string sql = "SELECT " + detail::join(names, ", ") + " FROM " + name +
                             (t == Table::kMeta ? " ORDER BY key" : " ORDER BY time_ns, rowid");
     auto st = detail::prepare(db, sql, context + ": reading table " + name);
-    if (!st.ok()) return Status(st);
+    if (!st.ok()) return Status::failure(ErrorCode::kBadInput, st.message());
 
-    std::FILE* f = std::fopen(file.c_str(), "wb");
-    if (f == nullptr) {
-      return Status::failure(context + ": cannot write " + file + ": " + std::strerror(errno));
-    }
+    std::FILE* f = std::fopen(outputs[i].temp_path().c_str(), "wb");
+    if (f == nullptr) return write_error(context + ": writing " + file, errno);
     CsvFile out(f);
     out.put(detail::join(names, ","));
     out.put('\n');
@@ -127,14 +150,18 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
       out.put('\n');
     }
     if (rc != SQLITE_DONE) {
-      return Status::failure(context + ": reading table " + name + ": " +
-                             detail::sqlite_error(db, rc));
+      return Status::failure(ErrorCode::kBadInput, context + ": reading table " + name + ": " +
+                                                       detail::sqlite_error(db, rc));
     }
-    if (!out.finish()) {
-      return Status::failure(context + ": writing " + file +
-                             " failed (disk full or I/O error): free space and export again");
+    if (const int err = out.finish(); err != 0) {
+      return write_error(context + ": writing " + file, err);
     }
-    written.push_back(file);
+  }
+  std::vector<std::string> written;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (auto s = outputs[i].commit(); !s.ok())
+      return Status::failure(s.code, context + ": " + s.message());
+    written.push_back(files[i]);
   }
   return written;
 }

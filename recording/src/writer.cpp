@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "jumptrack/recording/atomic_file.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "sqlite_util.hpp"
 
@@ -63,7 +64,15 @@ std::string utc_now_iso8601() {
 }
 
 /// What the user can do about an SQLite failure while writing.
-std::string write_hint(int rc) {
+std::string write_hint(sqlite3* db, int rc) {
+  const int err = db != nullptr ? sqlite3_system_errno(db) : 0;
+  if (err == EFBIG) {
+    return " (the file is larger than the file size limit allows (ulimit -f): raise the limit or "
+           "write less)";
+  }
+  if (err == ENOSPC || err == EDQUOT) {
+    return " (the disk is full: free space or write to another device)";
+  }
   switch (rc & 0xFF) {
     case SQLITE_FULL:
       return " (the disk is full: free space or write to another device)";
@@ -78,6 +87,24 @@ std::string write_hint(int rc) {
       return " (cannot open: check that the directory exists and is writable)";
     default:
       return "";
+  }
+}
+
+/// The category of an SQLite failure while writing: the storage refused (kWriteFailed), another
+/// writer holds the file (kOutputRefused), anything else kFailed.
+ErrorCode write_category(int rc) {
+  switch (rc & 0xFF) {
+    case SQLITE_FULL:
+    case SQLITE_READONLY:
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+      return ErrorCode::kWriteFailed;
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return ErrorCode::kOutputRefused;
+    default:
+      return ErrorCode::kFailed;
   }
 }
 
@@ -111,6 +138,7 @@ struct RecordingWriter::Impl {
   Stmt rollback;
   bool in_transaction = false;
   std::uint64_t pending = 0;
+  AtomicOutput atomic;  ///< active while an atomic output's temporary is written
 
   bool open() const { return db != nullptr; }
 
@@ -121,8 +149,9 @@ struct RecordingWriter::Impl {
   }
 
   Status fail(const std::string& what, int rc) const {
-    return Status::failure(path + ": " + what + ": " + detail::sqlite_error(db.get(), rc) +
-                           write_hint(rc));
+    return Status::failure(
+        write_category(rc),
+        path + ": " + what + ": " + detail::sqlite_error(db.get(), rc) + write_hint(db.get(), rc));
   }
 
   Status step_once(sqlite3_stmt* s, const std::string& what) {
@@ -201,15 +230,35 @@ struct RecordingWriter::Impl {
 
 RecordingWriter::RecordingWriter() : impl_(std::make_unique<Impl>()) {}
 RecordingWriter::~RecordingWriter() {
-  if (impl_) (void)close();
+  if (!impl_) return;
+  if (impl_->atomic.active()) {
+    abandon();
+  } else {
+    (void)close();
+  }
 }
 RecordingWriter::RecordingWriter(RecordingWriter&&) noexcept = default;
 RecordingWriter& RecordingWriter::operator=(RecordingWriter&& other) noexcept {
   if (this != &other) {
-    if (impl_) (void)close();
+    if (impl_ && impl_->atomic.active()) {
+      abandon();
+    } else if (impl_) {
+      (void)close();
+    }
     impl_ = std::move(other.impl_);
   }
   return *this;
+}
+
+void RecordingWriter::abandon() {
+  if (!impl_) return;
+  Impl& w = *impl_;
+  if (w.open() && w.in_transaction && w.rollback) {
+    sqlite3_step(w.rollback.get());
+    sqlite3_reset(w.rollback.get());
+  }
+  w.close_handles();
+  w.atomic.discard();
 }
 
 bool RecordingWriter::is_open() const { return impl_ && impl_->open(); }
@@ -238,11 +287,23 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
 
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    return Status::failure(path + " is a directory: give a file name for the recording");
+    return Status::failure(ErrorCode::kUsage,
+                           path + " is a directory: give a file name for the recording");
+  }
+  if (options.mode != OpenMode::kAppend) {
+    if (auto s = check_output_not_input(path, options.inputs); !s.ok()) return s;
   }
 
   bool created = false;
-  if (options.mode == OpenMode::kAppend) {
+  std::string db_path = path;  // the temporary of an atomic output
+  if (options.mode != OpenMode::kAppend && options.atomic) {
+    if (auto s = w.atomic.prepare(path, options.mode == OpenMode::kOverwrite, options.inputs);
+        !s.ok()) {
+      return s;
+    }
+    db_path = w.atomic.temp_path();
+    created = true;
+  } else if (options.mode == OpenMode::kAppend) {
     RecordingReader check;
     if (auto s = check.open(path); !s.ok()) {
       return Status::failure("cannot append to " + path + ": " + s.message());
@@ -259,16 +320,18 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
       for (const std::string& p : {path, path + "-wal", path + "-shm", path + "-journal"}) {
         std::filesystem::remove(p, ec);
         if (ec) {
-          return Status::failure("cannot overwrite " + path + ": removing " + p + " failed: " +
-                                 ec.message() + " (check the directory's permissions)");
+          return Status::failure(ErrorCode::kWriteFailed,
+                                 "cannot overwrite " + path + ": removing " + p + " failed: " +
+                                     ec.message() + " (check the directory's permissions)");
         }
       }
     } else {
       for (const char* suffix : kSidecars) {
         if (!exists(path) && exists(path + suffix)) {
-          return Status::failure(path + suffix + " exists without " + path +
-                                 ": a stale SQLite side file would be applied to the new "
-                                 "recording; delete it or choose another path");
+          return Status::failure(ErrorCode::kOutputRefused,
+                                 path + suffix + " exists without " + path +
+                                     ": a stale SQLite side file would be applied to the new "
+                                     "recording; delete it or choose another -o");
         }
       }
     }
@@ -277,13 +340,9 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
     if (fd < 0) {
       const int err = errno;
       if (err == EEXIST) {
-        return Status::failure(path +
-                               " already exists: refusing to overwrite a recording; choose "
-                               "another path, delete the file, or open with "
-                               "OpenMode::kOverwrite");
+        return Status::failure(ErrorCode::kOutputRefused, already_exists_message(path));
       }
-      return Status::failure("cannot create " + path + ": " + std::strerror(err) +
-                             " (check that the directory exists and is writable)");
+      return write_error("creating " + path, err);
     }
     ::close(fd);
     created = true;
@@ -291,7 +350,9 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
 
   auto fail_cleanup = [&](Status s) {
     w.close_handles();
-    if (created) {
+    if (w.atomic.active()) {
+      w.atomic.discard();
+    } else if (created) {
       std::error_code ignored;
       for (const std::string& p : {path, path + "-wal", path + "-shm", path + "-journal"}) {
         std::filesystem::remove(p, ignored);
@@ -302,7 +363,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
 
   // URI filenames are enabled for ATTACH ... ?mode=ro in copy_from(); keep a main path that
   // happens to start with "file:" a plain path.
-  const std::string open_name = path.rfind("file:", 0) == 0 ? "./" + path : path;
+  const std::string open_name = db_path.rfind("file:", 0) == 0 ? "./" + db_path : db_path;
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(
       open_name.c_str(), &raw,
@@ -542,6 +603,13 @@ Status RecordingWriter::close() {
     result = w.fail("closing", rc);
   }
   w.close_handles();  // sqlite3_close_v2 on anything left: closes once the last handle is gone
+  if (w.atomic.active()) {
+    if (result.ok()) {
+      result = w.atomic.commit();  // removes the temporary itself when it fails
+    } else {
+      w.atomic.discard();
+    }
+  }
   return result;
 }
 

@@ -48,7 +48,7 @@ TEST(RecordingErrors, RefusesToOverwriteAnExistingFile) {
   auto s = w.open(path);
   CHECK_FALSE(s.ok());
   STRCMP_CONTAINS((path + " already exists: refusing to overwrite").c_str(), s.message().c_str());
-  STRCMP_CONTAINS("OpenMode::kOverwrite", s.message().c_str());
+  STRCMP_CONTAINS("(pass --overwrite to replace it, or choose another -o)", s.message().c_str());
   CHECK_FALSE(w.is_open());
   // The existing recording is untouched.
   RecordingReader r;

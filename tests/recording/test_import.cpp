@@ -503,7 +503,7 @@ TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
 
   auto again = write_import(d.value(), out, false);
   CHECK_FALSE(again.ok());
-  STRCMP_CONTAINS((out + " already exists: refusing to overwrite it (use --overwrite").c_str(),
+  STRCMP_CONTAINS((out + " already exists: refusing to overwrite it (pass --overwrite").c_str(),
                   again.message().c_str());
   d.value().imu.pop_back();
   CHECK_OK(write_import(d.value(), out, true));
@@ -517,7 +517,7 @@ TEST(ImportErrors, WriteIsAtomicAndNeverOverwritesByAccident) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
     const std::string n = e.path().filename().string();
-    CHECK_TEXT(n.find(".importing-") == std::string::npos, n.c_str());
+    CHECK_TEXT(n.find(".tmp-") == std::string::npos, n.c_str());
     ++files;
   }
   // w.csv and out.db: a closed recording is one file, and reading it above made no -wal / -shm

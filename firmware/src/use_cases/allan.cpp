@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <initializer_list>
 #include <sstream>
 #include <string>
@@ -17,6 +16,7 @@
 #include "jumptrack/analysis/json.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/analysis/allan.hpp"
+#include "jumptrack/recording/atomic_file.hpp"
 #include "jumptrack/recording/reader.hpp"
 
 namespace jt::app {
@@ -225,15 +225,18 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
         "unknown axis '" + bad +
         "': expected accel_x, accel_y, accel_z, gyro_x, gyro_y, gyro_z, accel, gyro or all");
   opt.curve.points_per_decade = a.points_per_decade;
+  // Refused before the analysis; write_text_file() checks again.
   if (!a.out.empty() && !a.overwrite && file_exists(a.out))
-    return Status::failure(
-        a.out + " already exists: refusing to overwrite it (use --overwrite, or another -o)");
+    return Status::failure(ErrorCode::kOutputRefused, rec::already_exists_message(a.out));
+  if (!a.out.empty()) {
+    if (auto s = rec::check_output_not_input(a.out, {a.in}); !s.ok()) return s;
+  }
 
   rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
-  if (auto s = reader.check_imu_not_empty(); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.open(a.in); !s.ok()) return input_failure(s);
+  if (auto s = reader.check_imu_not_empty(); !s.ok()) return input_failure(s);
   auto imu = reader.read_imu();
-  if (!imu.ok()) return Status::failure(imu.message());
+  if (!imu.ok()) return input_failure(imu);
   std::vector<jt::ImuSample> samples;
   const std::int64_t t0 = imu.value().front().time_ns;
   for (const auto& s : imu.value()) {
@@ -255,12 +258,10 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
       return Status::failure(
           "-o " + a.out +
           ": the selected axes give no filter noise key (select accel or gyro axes)");
-    std::ofstream f(a.out, std::ios::trunc);
-    f << noise_toml(a, r.value(), keys);
-    f.close();
-    if (!f)
-      return Status::failure("cannot write " + a.out +
-                             ": check that the folder exists and is writable");
+    // A temporary moved into place when complete: a full disk leaves nothing at a.out.
+    if (auto s = rec::write_text_file(a.out, noise_toml(a, r.value(), keys), a.overwrite, {a.in});
+        !s.ok())
+      return s;
   }
   return AllanReport{std::move(r.value()), keys};
 }

@@ -1,6 +1,9 @@
 // jumptrack calibrate (a recording, or --live) as library functions (use_cases.hpp).
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "jumptrack/app/board_files.hpp"
 #include "jumptrack/app/calibration_file.hpp"
@@ -8,10 +11,27 @@
 #include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/host_sim/pose_sequence.hpp"
+#include "jumptrack/recording/atomic_file.hpp"
 #include "jumptrack/recording/reader.hpp"
 
 namespace jt::app {
 namespace {
+
+/// The files calibrate reads: the output must never be one of them.
+std::vector<std::string> inputs_of(const CalibrateRequest& a) {
+  std::vector<std::string> inputs = {a.in, a.config};
+  if (a.source.rfind("replay:", 0) == 0) inputs.push_back(a.source.substr(7));
+  return inputs;
+}
+
+/// Refused before the fit (which can take long): an input as output, an existing output.
+Status check_output(const CalibrateRequest& a) {
+  if (auto s = rec::check_output_not_input(a.out, inputs_of(a)); !s.ok()) return s;
+  struct stat st {};
+  if (!a.overwrite && ::lstat(a.out.c_str(), &st) == 0)
+    return Status::failure(ErrorCode::kOutputRefused, rec::already_exists_message(a.out));
+  return Status::success();
+}
 
 calib::CalibrationOptions fit_options(const CalibrateRequest& a) {
   calib::CalibrationOptions o;
@@ -25,8 +45,7 @@ calib::CalibrationOptions fit_options(const CalibrateRequest& a) {
 Result<CalibrateReport> finish(const CalibrateRequest& a, const calib::CalibrationResult& res,
                                const std::string& sensor_id, const std::string& source) {
   CalibrateReport report{make_record(res, sensor_id, source), res};
-  if (auto s = save_calibration(a.out, report.record, a.overwrite); !s.ok())
-    return Status::failure(s.message());
+  if (auto s = save_calibration(a.out, report.record, a.overwrite, inputs_of(a)); !s.ok()) return s;
   return report;
 }
 
@@ -135,11 +154,12 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
 }  // namespace
 
 Result<CalibrateReport> calibrate_recording(const CalibrateRequest& a) {
+  if (auto s = check_output(a); !s.ok()) return s;
   rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
-  if (auto s = reader.check_imu_not_empty(); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.open(a.in); !s.ok()) return input_failure(s);
+  if (auto s = reader.check_imu_not_empty(); !s.ok()) return input_failure(s);
   auto imu = reader.read_imu();
-  if (!imu.ok()) return Status::failure(imu.message());
+  if (!imu.ok()) return input_failure(imu);
   auto r = calib::calibrate(imu.value(), fit_options(a));
   if (!r.ok()) return Status::failure(a.in + ": " + r.message());
   auto sensor = reader.get_meta("sensor_model");
@@ -147,6 +167,7 @@ Result<CalibrateReport> calibrate_recording(const CalibrateRequest& a) {
 }
 
 Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
+  if (auto s = check_output(a); !s.ok()) return s;
   if (!a.config.empty() && !a.source.empty())
     return Status::failure("calibrate --live: give --config or --source, not both");
   if (!a.source.empty()) {

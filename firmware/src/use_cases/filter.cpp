@@ -9,6 +9,7 @@
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/analysis/calibration.hpp"
+#include "jumptrack/recording/atomic_file.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "jumptrack/recording/writer.hpp"
 
@@ -20,21 +21,31 @@ namespace jt::app {
 
 const char* software_version() { return JT_SOFTWARE_VERSION; }
 
-rec::WriterOptions derived_output_options(bool overwrite) {
+rec::WriterOptions derived_output_options(bool overwrite, std::vector<std::string> inputs) {
   rec::WriterOptions o;
   o.mode = overwrite ? rec::OpenMode::kOverwrite : rec::OpenMode::kCreateNew;
   // Outputs made from other files (sim, filter) can be made again: no sync per commit (a
   // quarter of filter's time), one at close (RecordingWriter::close). `run` keeps its own.
   o.synchronous = rec::Synchronous::kOff;
+  // Nothing at the output path until the file is complete; never over an input.
+  o.atomic = true;
+  o.inputs = std::move(inputs);
   return o;
+}
+
+Status input_failure(Status s) {
+  if (s.code == ErrorCode::kFailed) s.code = ErrorCode::kBadInput;
+  return s;
 }
 
 Result<FilterReport> filter_recording(const FilterRequest& a) {
   AppConfig cfg = a.config;
   if (a.no_smoother) cfg.smoother.enabled = false;
   rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
-  if (auto s = reader.check_imu_not_empty(); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.open(a.in); !s.ok()) return input_failure(s);
+  if (auto s = reader.check_imu_not_empty(); !s.ok()) return input_failure(s);
+  // Refused before the (long) filter run; open() below checks again.
+  if (auto s = rec::check_output_not_input(a.out, {a.in, a.calibration}); !s.ok()) return s;
   if (static_cast<int>(a.calibration_from_truth) + static_cast<int>(a.calibrate) +
           static_cast<int>(!a.calibration.empty()) >
       1)
@@ -49,7 +60,7 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   std::optional<CalibrationRecord> calibration;
   if (!a.calibration.empty()) {
     auto c = load_calibration(a.calibration);
-    if (!c.ok()) return Status::failure(c.message());
+    if (!c.ok()) return input_failure(c);
     calibration = c.value();
   }
   if (a.calibration_from_truth) {
@@ -60,11 +71,11 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     apply_known_sensor_errors(errors.value(), cfg.filter);
   }
   auto imu = reader.read_imu();
-  if (!imu.ok()) return Status::failure(imu.message());
+  if (!imu.ok()) return input_failure(imu);
   std::vector<bool> rest_labels;
   if (a.rest_from_truth) {
     auto truth = reader.read_truth();
-    if (!truth.ok()) return Status::failure(truth.message());
+    if (!truth.ok()) return input_failure(truth);
     if (truth.value().size() != imu.value().size())
       return Status::failure(
           a.in + ": --rest-from-truth needs one truth row per imu sample (found " +
@@ -112,10 +123,12 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     }
   }
 
+  // Destroyed without a successful close() (an error, an exception), the writer removes its
+  // temporary: nothing partial reaches a.out.
   rec::RecordingWriter w;
-  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok())
-    return Status::failure(s.message());
-  if (auto s = w.copy_from(reader); !s.ok()) return Status::failure(s.message());
+  if (auto s = w.open(a.out, derived_output_options(a.overwrite, {a.in, a.calibration})); !s.ok())
+    return s;
+  if (auto s = w.copy_from(reader); !s.ok()) return s;
   for (const rec::Status& s :
        {w.set_meta("filter_config_toml", to_toml(cfg)),
         w.set_meta("filter_software_version", software_version()),
@@ -125,7 +138,7 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
                                                                   : "none"),
         w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
         w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")}) {
-    if (!s.ok()) return Status::failure(s.message());
+    if (!s.ok()) return s;
   }
 
   std::size_t done = 0;
@@ -150,10 +163,10 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
         if (write_status.ok()) write_status = w.add_segment(seg.summary);
       });
   if (!write_status.ok()) {
-    (void)w.close();
-    return Status::failure(write_status.message());
+    w.abandon();  // removes the temporary; an existing a.out keeps what it had
+    return write_status;
   }
-  if (auto s = w.close(); !s.ok()) return Status::failure(s.message());
+  if (auto s = w.close(); !s.ok()) return s;
   return report;
 }
 

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "jumptrack/app/use_cases.hpp"
+#include "jumptrack/recording/atomic_file.hpp"
 #include "jumptrack/recording/csv_export.hpp"
 #include "jumptrack/datasets/import.hpp"
 #include "jumptrack/recording/reader.hpp"
@@ -29,8 +30,10 @@ Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
   }
   if (a.accel_scale) o.csv_accel_scale = *a.accel_scale;
   if (a.rate_scale) o.csv_rate_scale = *a.rate_scale;
+  // Refused before parsing; write_import checks again when it creates the temporary.
+  if (auto s = rec::check_output_not_input(a.out, a.inputs); !s.ok()) return s;
   auto data = rec::parse_import(format.value(), a.inputs, o);
-  if (!data.ok()) return Status::failure(data.message());
+  if (!data.ok()) return input_failure(data);
   for (const auto& kv : a.meta) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -41,8 +44,7 @@ Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
       return Status::failure("--meta format_version: managed by the writer, cannot be set");
     rec::set_import_meta(data.value(), key, kv.substr(eq + 1));
   }
-  if (auto s = rec::write_import(data.value(), a.out, a.overwrite); !s.ok())
-    return Status::failure(s.message());
+  if (auto s = rec::write_import(data.value(), a.out, a.overwrite, a.inputs); !s.ok()) return s;
   return rec::summarize_import(data.value());
 }
 
@@ -50,8 +52,10 @@ Result<std::vector<std::string>> export_recording(const std::string& in, const s
                                                   bool overwrite) {
   rec::CsvOptions o;
   o.overwrite = overwrite;
-  auto r = rec::export_csv(in, dir, o);
-  if (!r.ok()) return Status::failure(r.message());
+  rec::RecordingReader reader;
+  if (auto s = reader.open(in); !s.ok()) return input_failure(s);
+  auto r = rec::export_csv(reader, dir, o);  // each CSV atomic; kOutputRefused / kWriteFailed
+  if (!r.ok()) return Status(r);
   return r.value();
 }
 

@@ -65,12 +65,11 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
   const sim::SimResult& r = result.value();
   const std::vector<jt::ImuSample>& imu = chip ? chip_samples : r.imu;
 
-  rec::RecordingWriter w;
-  if (auto s = w.open(a.out, derived_output_options(a.overwrite)); !s.ok())
-    return Status::failure(s.message());
-  std::string error;  // the first failure; the file is closed either way
+  rec::RecordingWriter w;  // atomic: destroyed without a successful close, nothing at a.out
+  if (auto s = w.open(a.out, derived_output_options(a.overwrite, a.inputs)); !s.ok()) return s;
+  Status error;  // the first failure
   auto check = [&error](const rec::Status& s) {
-    if (!s.ok() && error.empty()) error = s.message();
+    if (!s.ok() && error.ok()) error = s;
     return s.ok();
   };
   bool ok = check(w.set_meta("source", chip ? "sim-through-chip" : "sim")) &&
@@ -98,7 +97,11 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
     ok = check(w.add_event(e.time_ns, hal::source_event_name(e.kind), text));
   }
   for (size_t i = 0; ok && i < r.truth.size(); ++i) ok = check(w.add_truth(r.truth[i]));
-  if (!check(w.close()) || !ok) return Status::failure(error);
+  if (!ok) {
+    w.abandon();  // removes the temporary; an existing a.out keeps what it had
+    return error;
+  }
+  if (auto s = w.close(); !s.ok()) return s;
   SimReport report;
   report.samples = imu.size();
   report.truth_rows = r.truth.size();

@@ -76,8 +76,11 @@ struct ImportSummary {
 ImportSummary summarize_import(const ImportData& data);
 
 /// Writes `data` to `out_path`: into a temporary file in the same directory, renamed into place
-/// when complete (removed on any failure). Refuses an existing output unless `overwrite`.
-Status write_import(const ImportData& data, const std::string& out_path, bool overwrite);
+/// when complete (removed on any failure or signal; recording/atomic_file.hpp). Refuses
+/// (kOutputRefused) an existing output unless `overwrite`, and an output that is one of `inputs`
+/// (the imported files) even with it.
+Status write_import(const ImportData& data, const std::string& out_path, bool overwrite,
+                    const std::vector<std::string>& inputs = {});
 
 /// Sets or replaces one meta key of `data` (e.g. from `jumptrack import --meta KEY=VALUE`).
 void set_import_meta(ImportData& data, std::string_view key, std::string_view value);

@@ -45,8 +45,10 @@ std::string calibration_to_toml(const CalibrationRecord& record);
 Result<CalibrationRecord> parse_calibration(const std::string& toml_text,
                                             const std::string& origin);
 Result<CalibrationRecord> load_calibration(const std::string& path);
-/// Writes the file; refuses to replace an existing one unless `overwrite`.
-Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite);
+/// Writes the file atomically (a temporary moved into place: recording/atomic_file.hpp); refuses
+/// (kOutputRefused) to replace an existing one unless `overwrite`, and one of `inputs` always.
+Status save_calibration(const std::string& path, const CalibrationRecord& record, bool overwrite,
+                        const std::vector<std::string>& inputs = {});
 
 /// `jumptrack filter --calibration/--calibrate`: parameters with a state (b_a, s_a, b_w) set x0
 /// and sigma0 from value and 1 sigma; the gyro bias then no longer comes from the first rest.

@@ -31,8 +31,14 @@ namespace jt::app {
 /// The version written to the recordings' meta (software_version, filter_software_version).
 const char* software_version();
 
-/// Writer options of outputs made from other files (sim, filter): no sync per commit.
-rec::WriterOptions derived_output_options(bool overwrite);
+/// Writer options of outputs made from other files (sim, filter): no sync per commit, atomic (a
+/// temporary moved into place by a successful close: recording/atomic_file.hpp), refused when
+/// the output is one of `inputs`.
+rec::WriterOptions derived_output_options(bool overwrite, std::vector<std::string> inputs = {});
+
+/// A failed read of an input file: kBadInput (exit 3) unless it already has a category other
+/// than kFailed.
+Status input_failure(Status s);
 
 // ---- filter ---------------------------------------------------------------------------------
 
@@ -66,7 +72,8 @@ Result<FilterReport> filter_recording(const FilterRequest& request);
 
 struct SimRequest {
   std::string out;
-  AppConfig config;  ///< with the command's options applied to config.sim
+  std::vector<std::string> inputs;  ///< files read (--config): the output must not be one
+  AppConfig config;                 ///< with the command's options applied to config.sim
   bool ideal = false;
   std::optional<std::string> through_chip;  ///< icm42688 | mpu6050
   bool overwrite = false;

@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 #include "jumptrack/core/truth.hpp"
 #include "jumptrack/core/imu_sample.hpp"
@@ -43,6 +44,14 @@ struct WriterOptions {
   /// Rows (of all tables together) per transaction; a commit happens when this many are pending.
   /// 0 means commit only on flush() and close().
   std::uint32_t batch_rows = 1024;
+  /// Derived outputs (filter, sim, import): write a temporary next to `path` (AtomicOutput,
+  /// atomic_file.hpp) that a successful close() moves into place; a failed close(), abandon(),
+  /// the destructor or a move onto the writer remove it, and `path` keeps what it had. false
+  /// (`run`): rows go into `path` itself, so a kill keeps every committed row. kAppend ignores it.
+  bool atomic = false;
+  /// The files the output is made from: open() refuses (kOutputRefused) when `path` is one of
+  /// them (same device and inode), before anything is opened for writing.
+  std::vector<std::string> inputs;
 };
 
 /// Tables copy_from() can copy.
@@ -59,7 +68,9 @@ enum CopyTables : unsigned {
 class RecordingWriter {
  public:
   RecordingWriter();
-  ~RecordingWriter();  ///< close()s; call close() yourself to see its Status
+  /// close()s; call close() yourself to see its Status. An atomic writer abandon()s instead: an
+  /// output is only moved into place by a close() the caller sees succeed.
+  ~RecordingWriter();
   RecordingWriter(RecordingWriter&&) noexcept;
   RecordingWriter& operator=(RecordingWriter&&) noexcept;
   RecordingWriter(const RecordingWriter&) = delete;
@@ -100,8 +111,13 @@ class RecordingWriter {
 
   /// Commits the rows added so far.
   Status flush();
-  /// Commits and closes. Safe to call twice; the writer can then open() another file.
+  /// Commits and closes (atomic: then moves the file into place). Safe to call twice; the writer
+  /// can then open() another file. A failure: the rows not committed are lost (atomic: the whole
+  /// temporary is removed).
   Status close();
+  /// Closes without committing the pending rows (atomic: removes the temporary, `path` keeps
+  /// what it had). For a caller that stops on an error.
+  void abandon();
 
   bool is_open() const;
   const std::string& path() const;
