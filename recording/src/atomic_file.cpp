@@ -138,24 +138,23 @@ bool same_file(const std::string& a, const std::string& b) {
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
-Status check_output_not_input(const std::string& out, const std::vector<std::string>& inputs) {
+Status check_output_not_input(const std::string& out, const std::vector<std::string>& inputs,
+                              const char* choose) {
   for (const std::string& in : inputs) {
     if (in.empty() || !same_file(in, out)) continue;
     const std::string what = in == out ? out + " is also the input"
                                        : out + " is the same file as the input " + in +
                                              " (a link or another path to it)";
-    return Status::failure(ErrorCode::kOutputRefused,
-                           what +
-                               ": refusing to write over an input, even with --overwrite: "
-                               "choose another -o");
+    return Status::failure(
+        ErrorCode::kOutputRefused,
+        what + ": refusing to write over an input, even with --overwrite: " + "choose " + choose);
   }
   return Status::success();
 }
 
-std::string already_exists_message(const std::string& path) {
-  return path +
-         " already exists: refusing to overwrite it (pass --overwrite to replace it, or choose "
-         "another -o)";
+std::string already_exists_message(const std::string& path, const char* choose) {
+  return path + " already exists: refusing to overwrite it (pass --overwrite to replace it, or " +
+         "choose " + choose + ")";
 }
 
 Status write_error(const std::string& what, int err) {

@@ -119,6 +119,16 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
     files.push_back(
         (std::filesystem::path(out_dir) / (std::string(table_name(t)) + ".csv")).string());
   }
+  constexpr const char* kChoose = "another --csv directory";
+  for (const std::string& file : files) {
+    if (auto s = check_output_not_input(file, {reader.path()}, kChoose); !s.ok()) {
+      return Status::failure(s.code, context + ": " + s.message());
+    }
+    if (!options.overwrite && std::filesystem::exists(std::filesystem::symlink_status(file, ec))) {
+      return Status::failure(ErrorCode::kOutputRefused,
+                             context + ": " + already_exists_message(file, kChoose));
+    }
+  }
   std::vector<AtomicOutput> outputs(files.size());
   for (std::size_t i = 0; i < files.size(); ++i) {
     if (auto s = outputs[i].prepare(files[i], options.overwrite, {reader.path()}); !s.ok()) {

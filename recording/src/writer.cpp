@@ -1,6 +1,7 @@
 #include "jumptrack/recording/writer.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -66,7 +67,11 @@ std::string utc_now_iso8601() {
 /// What the user can do about an SQLite failure while writing.
 std::string write_hint(sqlite3* db, int rc) {
   const int err = db != nullptr ? sqlite3_system_errno(db) : 0;
-  if (err == EFBIG) {
+  // SQLite reports EFBIG as SQLITE_IOERR_WRITE and its saved errno may be a later call's.
+  struct rlimit fsize {};
+  const bool size_limited =
+      ::getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY;
+  if (err == EFBIG || ((rc & 0xFF) == SQLITE_IOERR && size_limited)) {
     return " (the file is larger than the file size limit allows (ulimit -f): raise the limit or "
            "write less)";
   }
@@ -380,6 +385,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
     const char* mode = prc == SQLITE_ROW
                            ? reinterpret_cast<const char*>(sqlite3_column_text(st.value().get(), 0))
                            : nullptr;
+    if (prc != SQLITE_ROW) return fail_cleanup(w.fail("setting WAL mode", prc));
     if (mode == nullptr || std::string_view(mode) != "wal") {
       return fail_cleanup(
           Status::failure(path + ": the file system refused WAL journal mode (got '" +

@@ -29,10 +29,12 @@ bool same_file(const std::string& a, const std::string& b);
 
 /// kOutputRefused when `out` exists and is the same file as one of `inputs` (empty entries are
 /// skipped); the message names both and says what to type.
-Status check_output_not_input(const std::string& out, const std::vector<std::string>& inputs);
+/// `choose` is what the user picks instead (export: "another --csv directory").
+Status check_output_not_input(const std::string& out, const std::vector<std::string>& inputs,
+                              const char* choose = "another -o");
 
 /// The user's message for an output that exists without --overwrite.
-std::string already_exists_message(const std::string& path);
+std::string already_exists_message(const std::string& path, const char* choose = "another -o");
 
 /// A kWriteFailed Status for errno `err` while `what` (e.g. "writing x.toml"), with the fix: a
 /// full disk (ENOSPC, EDQUOT), the file size limit (EFBIG), an I/O error, permissions.
