@@ -159,6 +159,18 @@ struct RecordingWriter::Impl {
         path + ": " + what + ": " + detail::sqlite_error(db.get(), rc) + write_hint(db.get(), rc));
   }
 
+  /// A failure of detail::exec / prepare (kFailed) gets the category and hint of the SQLite
+  /// error behind it (a full disk: kWriteFailed).
+  Status categorize(Status s) const {
+    if (s.code != ErrorCode::kFailed || !db) return s;
+    const int rc = sqlite3_extended_errcode(db.get());
+    const ErrorCode c = write_category(rc);
+    if (c == ErrorCode::kFailed) return s;
+    s.code = c;
+    s.text += write_hint(db.get(), rc);
+    return s;
+  }
+
   Status step_once(sqlite3_stmt* s, const std::string& what) {
     const int rc = sqlite3_step(s);
     sqlite3_reset(s);
@@ -354,6 +366,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   }
 
   auto fail_cleanup = [&](Status s) {
+    s = w.categorize(std::move(s));
     w.close_handles();
     if (w.atomic.active()) {
       w.atomic.discard();
@@ -680,7 +693,7 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
     }
     return w.commit_now();
   };
-  Status result = run();
+  Status result = w.categorize(run());
   if (!result.ok() && w.in_transaction) {
     sqlite3_step(w.rollback.get());
     sqlite3_reset(w.rollback.get());

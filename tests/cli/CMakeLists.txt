@@ -26,3 +26,7 @@ set_tests_properties(jumptrack_run_crash_cli PROPERTIES LABELS "long;cli")
 # tools/splice_rest.py (docs/accuracy.md's detector analysis) on a simulated recording.
 add_test(NAME jumptrack_tools_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_tools_cli PROPERTIES LABELS "long;cli")
+# Atomic outputs, inputs never overwritten (docs/outputs.md): real signals, concurrent writers,
+# ulimit -f, and a full tmpfs when run as root or with passwordless sudo.
+add_test(NAME jumptrack_outputs_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:jumptrack>)
+set_tests_properties(jumptrack_outputs_cli PROPERTIES LABELS "cli")
