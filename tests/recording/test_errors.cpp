@@ -49,6 +49,7 @@ TEST(RecordingErrors, RefusesToOverwriteAnExistingFile) {
   CHECK_FALSE(s.ok());
   STRCMP_CONTAINS((path + " already exists: refusing to overwrite").c_str(), s.message().c_str());
   STRCMP_CONTAINS("(pass --overwrite to replace it, or choose another -o)", s.message().c_str());
+  CHECK_TRUE(s.code == jt::ErrorCode::kOutputRefused);
   CHECK_FALSE(w.is_open());
   // The existing recording is untouched.
   RecordingReader r;
@@ -252,8 +253,9 @@ TEST(RecordingErrors, WriterReportsAMissingDirectory) {
   RecordingWriter w;
   auto s = w.open(path);
   CHECK_FALSE(s.ok());
-  STRCMP_CONTAINS(("cannot create " + path).c_str(), s.message().c_str());
-  STRCMP_CONTAINS("directory exists", s.message().c_str());
+  CHECK_TRUE(s.code == jt::ErrorCode::kWriteFailed);
+  STRCMP_CONTAINS(("creating " + path).c_str(), s.message().c_str());
+  STRCMP_CONTAINS("the folder does not exist", s.message().c_str());
 }
 
 TEST_GROUP(RecordingFormatVersion1) { test::TempDir dir; };
