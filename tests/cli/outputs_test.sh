@@ -106,6 +106,10 @@ kill_mid_write TERM "$T/ecsv/.*.tmp-*" "$J" export "$T/long.db" --csv "$T/ecsv"
 check "SIGTERM on export: exit 143" test $? -eq 143
 check "SIGTERM on export: no CSV file" test -z "$(ls -A "$T/ecsv")"
 check "no temporaries after the signals" no_temps "$T"
+# std::bad_alloc (uncaught: terminate -> SIGABRT), or a refusal of the value: never a partial file
+"$J" filter "$T/in.db" -o "$T/ba.db" --set smoother.capacity_samples=100000000000 >/dev/null 2>&1
+check "bad_alloc: no partial output" absent "$T/ba.db"
+check "bad_alloc: no temporary" no_temps "$T"
 
 # ---- two concurrent writers of one output: both succeed, the file is always complete ----------
 bad=0
