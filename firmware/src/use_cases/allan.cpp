@@ -251,7 +251,7 @@ Result<AllanReport> allan_recording(const AllanRequest& a) {
                            " s from its first sample)");
 
   auto r = allan::analyse(samples, opt);
-  if (!r.ok()) return Status::failure(a.in + ": " + r.message());
+  if (!r.ok()) return with_context(r, a.in + ": ");
   const auto keys = noise_keys(r.value());
   if (!a.out.empty()) {
     if (keys.empty())

@@ -65,7 +65,7 @@ Result<CalibrateReport> live_simulated(const CalibrateRequest& a) {
   po.seed = a.seed;
   po.gravity_mps2 = a.gravity_mps2;
   auto source = sim::PoseSequenceSource::create(po);
-  if (!source.ok()) return Status::failure(source.message());
+  if (!source.ok()) return Status(source);
   LiveCalibration live(live_options(a));
   show(a, live.start());
   source.value()->turn_to_face(live.requested().axis, live.requested().sign);
@@ -161,7 +161,7 @@ Result<CalibrateReport> calibrate_recording(const CalibrateRequest& a) {
   auto imu = reader.read_imu();
   if (!imu.ok()) return input_failure(imu);
   auto r = calib::calibrate(imu.value(), fit_options(a));
-  if (!r.ok()) return Status::failure(a.in + ": " + r.message());
+  if (!r.ok()) return with_context(r, a.in + ": ");
   auto sensor = reader.get_meta("sensor_model");
   return finish(a, r.value(), sensor.ok() ? sensor.value() : "unknown", a.in);
 }
@@ -174,19 +174,19 @@ Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
     if (a.source.rfind("replay:", 0) != 0)
       return Status::failure("--source " + a.source + ": expects replay:REC.db");
     auto replay = open_replay_source(a.source.substr(7), 1000.0, false);  // as fast as it reads
-    if (!replay.ok()) return Status::failure("--source " + a.source + ": " + replay.message());
+    if (!replay.ok()) return input_failure(with_context(replay, "--source " + a.source + ": "));
     return live_source(a, *replay.value().source, replay.value().sensor_model);
   }
   if (a.config.empty()) return live_simulated(a);
   auto cfg = load_config(a.config);
-  if (!cfg.ok()) return Status::failure(cfg.message());
+  if (!cfg.ok()) return Status(cfg);
   if (!cfg.value().has_device)
     return Status::failure(
         a.config +
         ": no [device] table: calibrate --live reads the board's sensor "
         "(configs/device-icm42688.toml); without --config a simulated person is used");
   auto opened = open_device_source(cfg.value().device);
-  if (!opened.ok()) return Status::failure(a.config + ": [device]: " + opened.message());
+  if (!opened.ok()) return with_context(opened, a.config + ": [device]: ");
   return live_source(a, *opened.value(), opened.value()->name());
 }
 

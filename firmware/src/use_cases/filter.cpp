@@ -38,6 +38,11 @@ Status input_failure(Status s) {
   return s;
 }
 
+Status with_context(Status s, const std::string& prefix) {
+  s.text = prefix + s.message();
+  return s;
+}
+
 Result<FilterReport> filter_recording(const FilterRequest& a) {
   AppConfig cfg = a.config;
   if (a.no_smoother) cfg.smoother.enabled = false;
@@ -96,7 +101,7 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     calib::CalibrationOptions co;
     co.gravity_mps2 = cfg.filter.gravity_mps2;
     auto r = calib::calibrate(imu.value(), co);
-    if (!r.ok()) return Status::failure("--calibrate: " + a.in + ": " + r.message());
+    if (!r.ok()) return with_context(r, "--calibrate: " + a.in + ": ");
     auto sensor = reader.get_meta("sensor_model");
     calibration = make_record(r.value(), sensor.ok() ? sensor.value() : "unknown", a.in);
     if (a.note) {

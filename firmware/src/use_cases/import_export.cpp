@@ -13,7 +13,7 @@ namespace jt::app {
 
 Result<rec::ImportSummary> import_recording(const ImportRequest& a) {
   auto format = rec::parse_import_format(a.format);
-  if (!format.ok()) return Status::failure(format.message());
+  if (!format.ok()) return Status(format);
   rec::ImportOptions o;
   o.pyshoe_rest_label = a.rest_label;
   if (format.value() != rec::ImportFormat::kCsv &&
@@ -61,27 +61,27 @@ Result<std::vector<std::string>> export_recording(const std::string& in, const s
 
 Result<SegmentsReport> segments_of_recording(const std::string& in) {
   rec::RecordingReader reader;
-  if (auto s = reader.open(in); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.open(in); !s.ok()) return input_failure(s);
   if (!reader.has_table(rec::Table::kSegment)) {
     return Status::failure(
         in + " has format_version " + std::to_string(reader.format_version()) +
         ", which has no segment table: run `jumptrack filter` on it again to make one");
   }
   auto estimates = reader.count_rows(rec::Table::kEstimate);
-  if (!estimates.ok()) return Status::failure(estimates.message());
+  if (!estimates.ok()) return input_failure(estimates);
   if (estimates.value() == 0)
     return Status::failure(in + " has no estimates: run `jumptrack filter " + in +
                            " -o OUT.db` first");
   SegmentsReport report;
   auto segments = reader.read_segments();
-  if (!segments.ok()) return Status::failure(segments.message());
+  if (!segments.ok()) return input_failure(segments);
   report.segments = std::move(segments.value());
   if (auto s = reader.for_each_imu([&](const jt::ImuSample& x) {
         report.t0_ns = x.time_ns;
         return false;
       });
       !s.ok())
-    return Status::failure(s.message());
+    return input_failure(s);
   return report;
 }
 

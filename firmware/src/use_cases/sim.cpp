@@ -43,7 +43,7 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
     if (static_cast<double>(eo.device.odr_hz) != c.sim.rate_hz)
       return Status::failure("--through-chip needs an integer --rate-hz the chip supports");
     auto created = sim::EmulatedChipSource::create(eo);
-    if (!created.ok()) return Status::failure(created.message());
+    if (!created.ok()) return Status(created);
     chip = std::move(created.value());
     char line[256];
     if (hal::Status s = chip->start(); !s.ok())
@@ -60,7 +60,7 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
     result.value() = chip->simulation();
   } else {
     result = sim::simulate(o);
-    if (!result.ok()) return Status::failure(result.message());
+    if (!result.ok()) return Status(result);
   }
   const sim::SimResult& r = result.value();
   const std::vector<jt::ImuSample>& imu = chip ? chip_samples : r.imu;

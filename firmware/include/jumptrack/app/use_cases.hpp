@@ -39,6 +39,8 @@ rec::WriterOptions derived_output_options(bool overwrite, std::vector<std::strin
 /// A failed read of an input file: kBadInput (exit 3) unless it already has a category other
 /// than kFailed.
 Status input_failure(Status s);
+/// `s` with "`prefix`" before its message, its category (and a HAL cause's exit code) kept.
+Status with_context(Status s, const std::string& prefix);
 
 // ---- filter ---------------------------------------------------------------------------------
 
