@@ -74,7 +74,8 @@ check "no temporaries after the refusals" no_temps "$T"
 
 # ---- a signal mid-write: no partial file, an existing output untouched, no temporary -----------
 "$J" sim cube --duration-s 300 -o "$T/long.db" >/dev/null
-# Waits (up to 60 s) until the command writes its temporary, then sends the signal.
+# Waits (up to 60 s) until the command writes its temporary, then KILL_DELAY_S (default 0.5 s)
+# more, and sends the signal.
 kill_mid_write() {  # SIGNAL TEMP-GLOB COMMAND...
   local sig=$1 glob=$2; shift 2
   env --default-signal="$sig" "$@" >/dev/null 2>&1 &
@@ -83,7 +84,7 @@ kill_mid_write() {  # SIGNAL TEMP-GLOB COMMAND...
     compgen -G "$glob" >/dev/null && break
     sleep 0.1
   done
-  sleep 0.5
+  sleep "${KILL_DELAY_S:-0.5}"
   kill -"$sig" "$pid"
   wait "$pid"
 }
@@ -102,7 +103,8 @@ done
 kill_mid_write TERM "$T/.s.db.tmp-*" "$J" sim cube --duration-s 600 -o "$T/s.db"
 check "SIGTERM on sim: exit 143" test $? -eq 143
 check "SIGTERM on sim: no partial output" absent "$T/s.db"
-kill_mid_write TERM "$T/ecsv/.*.tmp-*" "$J" export "$T/long.db" --csv "$T/ecsv"
+# export creates its 7 temporaries first, then writes them (about 3 s for this file)
+KILL_DELAY_S=0.2 kill_mid_write TERM "$T/ecsv/.*.tmp-*" "$J" export "$T/long.db" --csv "$T/ecsv"
 check "SIGTERM on export: exit 143" test $? -eq 143
 check "SIGTERM on export: no CSV file" test -z "$(ls -A "$T/ecsv")"
 check "no temporaries after the signals" no_temps "$T"
