@@ -1,6 +1,7 @@
 #include "jumptrack/recording/writer.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "jumptrack/recording/atomic_file.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "sqlite_util.hpp"
 
@@ -63,7 +65,19 @@ std::string utc_now_iso8601() {
 }
 
 /// What the user can do about an SQLite failure while writing.
-std::string write_hint(int rc) {
+std::string write_hint(sqlite3* db, int rc) {
+  const int err = db != nullptr ? sqlite3_system_errno(db) : 0;
+  // SQLite reports EFBIG as SQLITE_IOERR_WRITE and its saved errno may be a later call's.
+  struct rlimit fsize {};
+  const bool size_limited =
+      ::getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY;
+  if (err == EFBIG || ((rc & 0xFF) == SQLITE_IOERR && size_limited)) {
+    return " (the file is larger than the file size limit allows (ulimit -f): raise the limit or "
+           "write less)";
+  }
+  if (err == ENOSPC || err == EDQUOT) {
+    return " (the disk is full: free space or write to another device)";
+  }
   switch (rc & 0xFF) {
     case SQLITE_FULL:
       return " (the disk is full: free space or write to another device)";
@@ -78,6 +92,24 @@ std::string write_hint(int rc) {
       return " (cannot open: check that the directory exists and is writable)";
     default:
       return "";
+  }
+}
+
+/// The category of an SQLite failure while writing: the storage refused (kWriteFailed), another
+/// writer holds the file (kOutputRefused), anything else kFailed.
+ErrorCode write_category(int rc) {
+  switch (rc & 0xFF) {
+    case SQLITE_FULL:
+    case SQLITE_READONLY:
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+      return ErrorCode::kWriteFailed;
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return ErrorCode::kOutputRefused;
+    default:
+      return ErrorCode::kFailed;
   }
 }
 
@@ -111,6 +143,7 @@ struct RecordingWriter::Impl {
   Stmt rollback;
   bool in_transaction = false;
   std::uint64_t pending = 0;
+  AtomicOutput atomic;  ///< active while an atomic output's temporary is written
 
   bool open() const { return db != nullptr; }
 
@@ -121,14 +154,21 @@ struct RecordingWriter::Impl {
   }
 
   Status fail(const std::string& what, int rc) const {
-    // A file-size limit (ulimit -f, SIGXFSZ ignored) surfaces as an I/O error: say which.
-    const bool size_limit = db != nullptr && sqlite3_system_errno(db.get()) == EFBIG;
     return Status::failure(
-        ErrorCode::kWriteFailed,
-        path + ": " + what + ": " + detail::sqlite_error(db.get(), rc) +
-            (size_limit ? " (the file reached the process's file-size limit (ulimit -f): raise it, "
-                          "or rotate files with log.rotate_size_mb)"
-                        : write_hint(rc)));
+        write_category(rc),
+        path + ": " + what + ": " + detail::sqlite_error(db.get(), rc) + write_hint(db.get(), rc));
+  }
+
+  /// A failure of detail::exec / prepare (kFailed) gets the category and hint of the SQLite
+  /// error behind it (a full disk: kWriteFailed).
+  Status categorize(Status s) const {
+    if (s.code != ErrorCode::kFailed || !db) return s;
+    const int rc = sqlite3_extended_errcode(db.get());
+    const ErrorCode c = write_category(rc);
+    if (c == ErrorCode::kFailed) return s;
+    s.code = c;
+    s.text += write_hint(db.get(), rc);
+    return s;
   }
 
   Status step_once(sqlite3_stmt* s, const std::string& what) {
@@ -207,15 +247,35 @@ struct RecordingWriter::Impl {
 
 RecordingWriter::RecordingWriter() : impl_(std::make_unique<Impl>()) {}
 RecordingWriter::~RecordingWriter() {
-  if (impl_) (void)close();
+  if (!impl_) return;
+  if (impl_->atomic.active()) {
+    abandon();
+  } else {
+    (void)close();
+  }
 }
 RecordingWriter::RecordingWriter(RecordingWriter&&) noexcept = default;
 RecordingWriter& RecordingWriter::operator=(RecordingWriter&& other) noexcept {
   if (this != &other) {
-    if (impl_) (void)close();
+    if (impl_ && impl_->atomic.active()) {
+      abandon();
+    } else if (impl_) {
+      (void)close();
+    }
     impl_ = std::move(other.impl_);
   }
   return *this;
+}
+
+void RecordingWriter::abandon() {
+  if (!impl_) return;
+  Impl& w = *impl_;
+  if (w.open() && w.in_transaction && w.rollback) {
+    sqlite3_step(w.rollback.get());
+    sqlite3_reset(w.rollback.get());
+  }
+  w.close_handles();
+  w.atomic.discard();
 }
 
 bool RecordingWriter::is_open() const { return impl_ && impl_->open(); }
@@ -244,11 +304,23 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
 
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    return Status::failure(path + " is a directory: give a file name for the recording");
+    return Status::failure(ErrorCode::kUsage,
+                           path + " is a directory: give a file name for the recording");
+  }
+  if (options.mode != OpenMode::kAppend) {
+    if (auto s = check_output_not_input(path, options.inputs); !s.ok()) return s;
   }
 
   bool created = false;
-  if (options.mode == OpenMode::kAppend) {
+  std::string db_path = path;  // the temporary of an atomic output
+  if (options.mode != OpenMode::kAppend && options.atomic) {
+    if (auto s = w.atomic.prepare(path, options.mode == OpenMode::kOverwrite, options.inputs);
+        !s.ok()) {
+      return s;
+    }
+    db_path = w.atomic.temp_path();
+    created = true;
+  } else if (options.mode == OpenMode::kAppend) {
     RecordingReader check;
     if (auto s = check.open(path); !s.ok()) {
       return Status::failure("cannot append to " + path + ": " + s.message());
@@ -265,16 +337,18 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
       for (const std::string& p : {path, path + "-wal", path + "-shm", path + "-journal"}) {
         std::filesystem::remove(p, ec);
         if (ec) {
-          return Status::failure("cannot overwrite " + path + ": removing " + p + " failed: " +
-                                 ec.message() + " (check the directory's permissions)");
+          return Status::failure(ErrorCode::kWriteFailed,
+                                 "cannot overwrite " + path + ": removing " + p + " failed: " +
+                                     ec.message() + " (check the directory's permissions)");
         }
       }
     } else {
       for (const char* suffix : kSidecars) {
         if (!exists(path) && exists(path + suffix)) {
-          return Status::failure(path + suffix + " exists without " + path +
-                                 ": a stale SQLite side file would be applied to the new "
-                                 "recording; delete it or choose another path");
+          return Status::failure(ErrorCode::kOutputRefused,
+                                 path + suffix + " exists without " + path +
+                                     ": a stale SQLite side file would be applied to the new "
+                                     "recording; delete it or choose another -o");
         }
       }
     }
@@ -283,21 +357,20 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
     if (fd < 0) {
       const int err = errno;
       if (err == EEXIST) {
-        return Status::failure(path +
-                               " already exists: refusing to overwrite a recording; choose "
-                               "another path, delete the file, or open with "
-                               "OpenMode::kOverwrite");
+        return Status::failure(ErrorCode::kOutputRefused, already_exists_message(path));
       }
-      return Status::failure("cannot create " + path + ": " + std::strerror(err) +
-                             " (check that the directory exists and is writable)");
+      return write_error("creating " + path, err);
     }
     ::close(fd);
     created = true;
   }
 
   auto fail_cleanup = [&](Status s) {
+    s = w.categorize(std::move(s));
     w.close_handles();
-    if (created) {
+    if (w.atomic.active()) {
+      w.atomic.discard();
+    } else if (created) {
       std::error_code ignored;
       for (const std::string& p : {path, path + "-wal", path + "-shm", path + "-journal"}) {
         std::filesystem::remove(p, ignored);
@@ -308,7 +381,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
 
   // URI filenames are enabled for ATTACH ... ?mode=ro in copy_from(); keep a main path that
   // happens to start with "file:" a plain path.
-  const std::string open_name = path.rfind("file:", 0) == 0 ? "./" + path : path;
+  const std::string open_name = db_path.rfind("file:", 0) == 0 ? "./" + db_path : db_path;
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(
       open_name.c_str(), &raw,
@@ -325,6 +398,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
     const char* mode = prc == SQLITE_ROW
                            ? reinterpret_cast<const char*>(sqlite3_column_text(st.value().get(), 0))
                            : nullptr;
+    if (prc != SQLITE_ROW) return fail_cleanup(w.fail("setting WAL mode", prc));
     if (mode == nullptr || std::string_view(mode) != "wal") {
       return fail_cleanup(
           Status::failure(path + ": the file system refused WAL journal mode (got '" +
@@ -562,6 +636,13 @@ Status RecordingWriter::close() {
     result = w.fail("closing", rc);
   }
   w.close_handles();  // sqlite3_close_v2 on anything left: closes once the last handle is gone
+  if (w.atomic.active()) {
+    if (result.ok()) {
+      result = w.atomic.commit();  // removes the temporary itself when it fails
+    } else {
+      w.atomic.discard();
+    }
+  }
   return result;
 }
 
@@ -626,7 +707,7 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
     }
     return w.commit_now();
   };
-  Status result = run();
+  Status result = w.categorize(run());
   if (!result.ok() && w.in_transaction) {
     sqlite3_step(w.rollback.get());
     sqlite3_reset(w.rollback.get());

@@ -1,6 +1,9 @@
 // jumptrack calibrate (a recording, or --live) as library functions (use_cases.hpp).
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "jumptrack/app/board_files.hpp"
 #include "jumptrack/app/calibration_file.hpp"
@@ -8,10 +11,27 @@
 #include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/host_sim/pose_sequence.hpp"
+#include "jumptrack/recording/atomic_file.hpp"
 #include "jumptrack/recording/reader.hpp"
 
 namespace jt::app {
 namespace {
+
+/// The files calibrate reads: the output must never be one of them.
+std::vector<std::string> inputs_of(const CalibrateRequest& a) {
+  std::vector<std::string> inputs = {a.in, a.config};
+  if (a.source.rfind("replay:", 0) == 0) inputs.push_back(a.source.substr(7));
+  return inputs;
+}
+
+/// Refused before the fit (which can take long): an input as output, an existing output.
+Status check_output(const CalibrateRequest& a) {
+  if (auto s = rec::check_output_not_input(a.out, inputs_of(a)); !s.ok()) return s;
+  struct stat st {};
+  if (!a.overwrite && ::lstat(a.out.c_str(), &st) == 0)
+    return Status::failure(ErrorCode::kOutputRefused, rec::already_exists_message(a.out));
+  return Status::success();
+}
 
 calib::CalibrationOptions fit_options(const CalibrateRequest& a) {
   calib::CalibrationOptions o;
@@ -25,8 +45,7 @@ calib::CalibrationOptions fit_options(const CalibrateRequest& a) {
 Result<CalibrateReport> finish(const CalibrateRequest& a, const calib::CalibrationResult& res,
                                const std::string& sensor_id, const std::string& source) {
   CalibrateReport report{make_record(res, sensor_id, source), res};
-  if (auto s = save_calibration(a.out, report.record, a.overwrite); !s.ok())
-    return Status::failure(s.message());
+  if (auto s = save_calibration(a.out, report.record, a.overwrite, inputs_of(a)); !s.ok()) return s;
   return report;
 }
 
@@ -46,7 +65,7 @@ Result<CalibrateReport> live_simulated(const CalibrateRequest& a) {
   po.seed = a.seed;
   po.gravity_mps2 = a.gravity_mps2;
   auto source = sim::PoseSequenceSource::create(po);
-  if (!source.ok()) return Status::failure(source.message());
+  if (!source.ok()) return Status(source);
   LiveCalibration live(live_options(a));
   show(a, live.start());
   source.value()->turn_to_face(live.requested().axis, live.requested().sign);
@@ -135,25 +154,27 @@ Result<CalibrateReport> live_source(const CalibrateRequest& a, hal::ImuSource& s
 }  // namespace
 
 Result<CalibrateReport> calibrate_recording(const CalibrateRequest& a) {
+  if (auto s = check_output(a); !s.ok()) return s;
   rec::RecordingReader reader;
-  if (auto s = reader.open(a.in); !s.ok()) return Status::failure(s.message());
-  if (auto s = reader.check_imu_not_empty(); !s.ok()) return Status::failure(s.message());
+  if (auto s = reader.open(a.in); !s.ok()) return input_failure(s);
+  if (auto s = reader.check_imu_not_empty(); !s.ok()) return input_failure(s);
   auto imu = reader.read_imu();
-  if (!imu.ok()) return Status::failure(imu.message());
+  if (!imu.ok()) return input_failure(imu);
   auto r = calib::calibrate(imu.value(), fit_options(a));
-  if (!r.ok()) return Status::failure(a.in + ": " + r.message());
+  if (!r.ok()) return with_context(r, a.in + ": ");
   auto sensor = reader.get_meta("sensor_model");
   return finish(a, r.value(), sensor.ok() ? sensor.value() : "unknown", a.in);
 }
 
 Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
+  if (auto s = check_output(a); !s.ok()) return s;
   if (!a.config.empty() && !a.source.empty())
     return Status::failure("calibrate --live: give --config or --source, not both");
   if (!a.source.empty()) {
     if (a.source.rfind("replay:", 0) != 0)
       return Status::failure("--source " + a.source + ": expects replay:REC.db");
     auto replay = open_replay_source(a.source.substr(7), 1000.0, false);  // as fast as it reads
-    if (!replay.ok()) return Status::failure("--source " + a.source + ": " + replay.message());
+    if (!replay.ok()) return input_failure(with_context(replay, "--source " + a.source + ": "));
     return live_source(a, *replay.value().source, replay.value().sensor_model);
   }
   if (a.config.empty()) return live_simulated(a);
@@ -165,7 +186,7 @@ Result<CalibrateReport> calibrate_live(const CalibrateRequest& a) {
         ": no [device] table: calibrate --live reads the board's sensor "
         "(configs/device-icm42688.toml); without --config a simulated person is used");
   auto opened = open_device_source(cfg.value().device);
-  if (!opened.ok()) return Status::failure(a.config + ": [device]: " + opened.message());
+  if (!opened.ok()) return with_context(opened, a.config + ": [device]: ");
   return live_source(a, *opened.value(), opened.value()->name());
 }
 
