@@ -31,8 +31,8 @@ add_test(NAME jumptrack_tools_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools_test
 set_tests_properties(jumptrack_tools_cli PROPERTIES LABELS "long;cli")
 # Issue 14: every configuration and imported value checked, bounded memory (ulimit -v 300 MB).
 add_test(NAME jumptrack_limits_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/limits_test.sh $<TARGET_FILE:jumptrack>)
-set_tests_properties(jumptrack_limits_cli PROPERTIES LABELS "cli")
+set_tests_properties(jumptrack_limits_cli PROPERTIES LABELS "long;cli")
 # Atomic outputs, inputs never overwritten (docs/outputs.md): real signals, concurrent writers,
 # ulimit -f, and a full tmpfs when run as root or with passwordless sudo.
 add_test(NAME jumptrack_outputs_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:jumptrack>)
-set_tests_properties(jumptrack_outputs_cli PROPERTIES LABELS "cli")
+set_tests_properties(jumptrack_outputs_cli PROPERTIES LABELS "long;cli")

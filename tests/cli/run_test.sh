@@ -129,7 +129,7 @@ expect_exit "no output" 2 "no output: give -o RUN.db" "$J" run --source sim:stat
 touch "$T/exists.db"
 expect_exit "existing output refused" 4 "exists: recordings are never overwritten" "$J" run --source sim:static -o "$T/exists.db"
 check "existing output untouched" test ! -s "$T/exists.db"
-printf '[log]\nmin_free_mb = 1e12\n' > "$T/full.toml"
+printf '[log]\nmin_free_mb = 1e6\n' > "$T/full.toml"
 expect_exit "free space below the threshold" 5 "below log.min_free_mb" "$J" run --source sim:static --config "$T/full.toml" -o "$T/y.db"
 check "refused: no file created" test ! -e "$T/y.db"
 printf '[device]\nchip = "icm42688"\nbus = "spi"\npath = "/dev/jt-no-spidev0.0"\n' > "$T/dev.toml"
