@@ -1,5 +1,6 @@
 // jumptrack sim: the options into the configuration's [sim], app::simulate_recording, its report.
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,21 +24,33 @@ struct SimArgs {
 };
 
 int run_sim(const SimArgs& a) {
-  auto cfg = config_or_report(a.config, a.overrides);
+  // The numeric options are [sim] keys: applied as --set after the user's, so that the one table
+  // of accepted ranges checks them too (docs/configuration.md#accepted-ranges-and-limits).
+  std::vector<std::string> overrides = a.overrides;
+  auto set = [&](const char* key, const std::optional<double>& v) {
+    if (!v) return;
+    char value[64];
+    for (int digits = 6; digits <= 17; ++digits) {  // the shortest text that reads back exactly
+      std::snprintf(value, sizeof value, "%.*g", digits, *v);
+      if (std::strtod(value, nullptr) == *v) break;
+    }
+    overrides.push_back(std::string(key) + "=" + value);
+  };
+  set("sim.rate_hz", a.rate_hz);
+  set("sim.duration_s", a.duration_s);
+  set("sim.jump_height_m", a.jump_height_m);
+  set("sim.timestamp_jitter_s", a.jitter_s);
+  set("sim.drop_probability", a.drop_probability);
+  if (a.jumps) overrides.push_back("sim.jumps=" + std::to_string(*a.jumps));
+  auto cfg = config_or_report(a.config, overrides);
   if (!cfg) return kExitUsage;
   app::AppConfig& c = *cfg;
   c.sim.motion = a.motion;
   if (a.seed) c.sim.seed = *a.seed;
-  if (a.rate_hz) c.sim.rate_hz = *a.rate_hz;
-  if (a.duration_s) c.sim.duration_s = *a.duration_s;
   if (a.sensor)
     c.sim.sensor = *a.sensor;
   else if (a.through_chip)
     c.sim.sensor = *a.through_chip;  // the chip's noise profile
-  if (a.jumps) c.sim.jumps = *a.jumps;
-  if (a.jump_height_m) c.sim.jump_height_m = *a.jump_height_m;
-  if (a.jitter_s) c.sim.timestamp_jitter_s = *a.jitter_s;
-  if (a.drop_probability) c.sim.drop_probability = *a.drop_probability;
 
   app::SimRequest r;
   r.out = a.out;

@@ -116,6 +116,12 @@ expect_exit "calibration scale 1e300" 3 "entry 1 = 1e+300 is out of range: expec
 { cat "$T/cal.toml"; head -c 100000 /dev/zero | tr '\0' '#'; echo; } > "$T/cal_huge.toml"
 expect_exit "calibration file size" 3 "larger than 65536 bytes" filt --calibration "$T/cal_huge.toml"
 
+# sim's own options are [sim] keys, checked by the same ranges (a day, 100 kHz at most)
+expect_exit "sim --duration-s 1e300" 2 "key 'sim.duration_s' = 1e+300 is out of range: expects [0, 86400] s" \
+  "$J" sim cube -o "$T/simlong.db" --duration-s 1e300
+check "sim --duration-s 1e300: no file" test ! -e "$T/simlong.db"
+expect_exit "sim --rate-hz 1e9" 2 "key 'sim.rate_hz' = 1e+09 is out of range" "$J" sim cube -o "$T/simlong.db" --rate-hz 1e9
+
 # ---- imported values ---------------------------------------------------------------------
 H=t_s,accel_x_mps2,accel_y_mps2,accel_z_mps2,rate_x_radps,rate_y_radps,rate_z_radps
 row() { printf '%s,0.1,0.2,9.8,0.01,0.02,0.03\n' "$1"; }
