@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <new>
 #include <thread>
 #include <vector>
 
@@ -678,7 +679,22 @@ bool make_realtime(int priority, std::string& why) {
 
 RunResult run_loop(hal::ImuSource& source, const RunOptions& options) {
   RunResult result;
-  auto sh = std::make_unique<Shared>(options);  // every buffer, before locking memory
+  // Every buffer, before locking memory and before the recording exists: a board without the
+  // memory for the configured sizes gets a message naming them, and no file.
+  std::unique_ptr<Shared> sh;
+  try {
+    sh = std::make_unique<Shared>(options);
+  } catch (const std::bad_alloc&) {
+    const RunConfig& rc = options.config.run;
+    result.exit_code = 1;
+    result.error_code = ErrorCode::kUsage;
+    result.error =
+        "not enough memory for the run's buffers: lower smoother.capacity_samples (" +
+        std::to_string(options.config.smoother.capacity_samples) +
+        "), run.smoother_headroom_samples (" + std::to_string(rc.smoother_headroom_samples) +
+        ") or the run.*_queue_capacity sizes (docs/configuration.md#accepted-ranges-and-limits)";
+    return result;
+  }
   if (const hal::Status st = source.start(); !st.ok()) {
     char why[200];
     result.exit_code = 1;

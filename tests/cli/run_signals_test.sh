@@ -2,6 +2,7 @@
 # `jumptrack run` against the signals and the full disk of issue 14 (docs/reliability.md):
 #   - SIGHUP (an SSH session dropping) stops cleanly like SIGINT: exit 0, final meta, truth;
 #   - `run --stream | head -n 3`: the closed stream stops the stream, not the recording;
+#   - not enough memory (ulimit -v) for the configured buffers: exit 2 naming the keys;
 #   - a real full file system (an 8 MB tmpfs, when this user may mount one) as fast as possible
 #     keeps as many samples as a paced run on the same disk, exit 5, a valid file; else the same
 #     with a file-size limit (`ulimit -f`), which needs no privilege.
@@ -78,5 +79,12 @@ check "ulimit -f: integrity ok" test "$(q "$T/limited.db" 'pragma integrity_chec
 check "ulimit -f: samples consecutive from 0" consecutive "$T/limited.db"
 check "ulimit -f: kept more than 2000 samples" test "$limited" -gt 2000
 echo "ulimit -f 4096: as fast as possible kept $limited samples; $(tail -n 1 "$T/limited.out")"
+
+# --- not enough memory for the configured buffers: a message naming the keys, exit 2, no file ---
+out=$( (ulimit -v 150000; "$J" run --source sim:static -o "$T/mem.db" --duration-s 1 --as-fast-as-possible \
+  --set smoother.capacity_samples=120000 -q) 2>&1); rc=$?
+check "out of memory: exit 2 (was std::bad_alloc, exit 134)" test $rc = 2
+check "out of memory: names smoother.capacity_samples" grep -q "lower smoother.capacity_samples (120000)" <<< "$out"
+check "out of memory: no recording created" test ! -e "$T/mem.db"
 
 finish run_signals_test
