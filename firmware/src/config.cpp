@@ -254,6 +254,26 @@ Binding integer_key(Get get) {
           }};
 }
 
+/// `v` as a TOML basic string: quotes, backslashes and control characters escaped, so that
+/// to_toml() (kept in every recording's meta.config_toml) always parses again (a fuzz finding).
+std::string toml_quote(std::string_view v) {
+  std::string out = "\"";
+  for (const char ch : v) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7F) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\u%04X", static_cast<unsigned>(c));
+      out += esc;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 template <typename Get>
 Binding string_key(Get get) {
   return {"a string",
@@ -265,7 +285,7 @@ Binding string_key(Get get) {
             get(c) = *v;
             return ok_result();
           },
-          [get](const AppConfig& c) { return "\"" + get(const_cast<AppConfig&>(c)) + "\""; }};
+          [get](const AppConfig& c) { return toml_quote(get(const_cast<AppConfig&>(c))); }};
 }
 
 /// Three entries of a double array (value or sigma of one 3-entry block of the initial state).
@@ -341,9 +361,7 @@ Binding name_key(Get get) {
             std::memcpy(dst, v->c_str(), v->size() + 1);
             return ok_result();
           },
-          [get](const AppConfig& c) {
-            return "\"" + std::string(get(const_cast<AppConfig&>(c))) + "\"";
-          }};
+          [get](const AppConfig& c) { return toml_quote(get(const_cast<AppConfig&>(c))); }};
 }
 
 /// Marks the configuration as having a [device] table when any of its keys is read.
