@@ -35,9 +35,18 @@ std::string triple(const double v[3]) {
   return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]";
 }
 
+/// A TOML basic string; control characters as \uXXXX, which TOML forbids raw (a fuzz finding:
+/// the written file did not parse again).
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7F) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\u%04X", static_cast<unsigned>(u));
+      out += esc;
+      continue;
+    }
     if (c == '"' || c == '\\') out += '\\';
     out += c;
   }
