@@ -1,5 +1,6 @@
 #include "jumptrack/app/calibration_file.hpp"
 #include "jumptrack/analysis/json.hpp"
+#include "jumptrack/app/config.hpp"
 
 #include "jumptrack/core/state.hpp"
 #include "jumptrack/recording/atomic_file.hpp"
@@ -35,23 +36,7 @@ std::string triple(const double v[3]) {
   return "[" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + "]";
 }
 
-/// A TOML basic string; control characters as \uXXXX, which TOML forbids raw (a fuzz finding:
-/// the written file did not parse again).
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7F) {
-      char esc[8];
-      std::snprintf(esc, sizeof esc, "\\u%04X", static_cast<unsigned>(u));
-      out += esc;
-      continue;
-    }
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+std::string quoted(const std::string& s) { return toml_quote(s); }
 
 std::string found(const toml::node& n) {
   if (n.is_string()) return "a string";

@@ -254,26 +254,6 @@ Binding integer_key(Get get) {
           }};
 }
 
-/// `v` as a TOML basic string: quotes, backslashes and control characters escaped, so that
-/// to_toml() (kept in every recording's meta.config_toml) always parses again (a fuzz finding).
-std::string toml_quote(std::string_view v) {
-  std::string out = "\"";
-  for (const char ch : v) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20 || c == 0x7F) {
-      char esc[8];
-      std::snprintf(esc, sizeof esc, "\\u%04X", static_cast<unsigned>(c));
-      out += esc;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
 template <typename Get>
 Binding string_key(Get get) {
   return {"a string",
@@ -796,6 +776,24 @@ std::string to_toml(const AppConfig& config) {
     out += "\n";
   }
   return out;
+}
+
+std::string toml_quote(std::string_view v) {
+  std::string out = "\"";
+  for (const char ch : v) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7F) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\u%04X", static_cast<unsigned>(c));
+      out += esc;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
 }
 
 }  // namespace jt::app

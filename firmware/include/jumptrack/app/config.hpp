@@ -112,6 +112,10 @@ std::vector<ConfigKeyRange> config_key_ranges();
 /// "" when no line of the TOML text holds more than 64 '.' outside strings and comments, else
 /// "ORIGIN:LINE: ..." (the TOML parser recurses once per part of a dotted key: checked first).
 std::string check_toml_dots(std::string_view text, const std::string& origin);
+
+/// `v` as a TOML basic string: quotes and backslashes escaped, control characters as \uXXXX, so
+/// that what to_toml() and calibration_to_toml() write always parses again (a fuzz finding).
+std::string toml_quote(std::string_view v);
 /// Every key of the schema.
 std::vector<std::string> config_keys();
 
