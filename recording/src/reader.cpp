@@ -419,6 +419,28 @@ Status RecordingReader::for_each_segment(const std::function<bool(const SegmentR
   });
 }
 
+Status RecordingReader::for_each_jump(Table table,
+                                      const std::function<bool(const JumpRow&)>& fn) const {
+  if (!is_open()) return not_open("for_each_jump");
+  if (table != Table::kJump && table != Table::kTruthJump)
+    return Status::failure("for_each_jump: table must be jump or truth_jump");
+  JumpRow j;
+  return impl_->query(table, [&](sqlite3_stmt* st) {
+    int c = 0;
+    for (std::int64_t* v :
+         {&j.takeoff_ns, &j.landing_ns, &j.start_ns, &j.lowest_ns, &j.end_ns, &j.jump_id})
+      *v = sqlite3_column_int64(st, c++);
+    j.kind = text_of(st, c++);
+    for (const JumpMetric& m : jump_metrics()) {
+      j.*m.value = column_real(st, c++);
+      j.*m.sigma = column_real(st, c++);
+    }
+    j.landing_saturated = sqlite3_column_int64(st, c++) != 0;
+    j.smoothed = sqlite3_column_int64(st, c) != 0;
+    return fn(j);
+  });
+}
+
 namespace {
 template <class T, class ForEach>
 Result<std::vector<T>> collect(const RecordingReader& r, Table t, ForEach for_each) {
@@ -454,6 +476,10 @@ Result<std::vector<SmoothedRow>> RecordingReader::read_smoothed() const {
 }
 Result<std::vector<Event>> RecordingReader::read_events() const {
   return collect<Event>(*this, Table::kEvent, [this](const auto& f) { return for_each_event(f); });
+}
+Result<std::vector<JumpRow>> RecordingReader::read_jumps(Table table) const {
+  return collect<JumpRow>(*this, table,
+                          [this, table](const auto& f) { return for_each_jump(table, f); });
 }
 Result<std::vector<SegmentRow>> RecordingReader::read_segments() const {
   return collect<SegmentRow>(*this, Table::kSegment,

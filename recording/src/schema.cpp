@@ -2,6 +2,8 @@
 
 #include <array>
 
+#include "jumptrack/recording/rows.hpp"
+
 namespace jt::rec {
 namespace {
 
@@ -115,6 +117,21 @@ std::vector<Column> make_segment() {
   return c;
 }
 
+// One row per jump (JumpRow in rows.hpp), detected (`jump`) or true (`truth_jump`, the
+// simulator's; sigma columns NULL); time_ns is the take-off.
+std::vector<Column> make_jump() {
+  std::vector<Column> c{integer("time_ns"),   integer("landing_ns"), integer("start_ns"),
+                        integer("lowest_ns"), integer("end_ns"),     integer("jump_id"),
+                        text("kind")};
+  for (const JumpMetric& m : jump_metrics()) {
+    c.push_back(real(m.column));
+    c.push_back(real(std::string("sigma_") + m.column));
+  }
+  c.push_back(integer("landing_saturated"));
+  c.push_back(integer("smoothed"));
+  return c;
+}
+
 std::vector<std::string> make_sensor_error_keys() {
   std::vector<std::string> k;
   for (const char* a : {"x", "y", "z"}) k.push_back(std::string("true_bias_accel_") + a + "_mps2");
@@ -145,6 +162,7 @@ struct Schema {
   std::vector<Column> smoothed = make_smoothed();
   std::vector<Column> event = make_event();
   std::vector<Column> segment = make_segment();
+  std::vector<Column> jump = make_jump();
   std::vector<std::string> sensor_error_keys = make_sensor_error_keys();
 };
 
@@ -176,6 +194,10 @@ const char* table_name(Table table) {
       return "event";
     case Table::kSegment:
       return "segment";
+    case Table::kJump:
+      return "jump";
+    case Table::kTruthJump:
+      return "truth_jump";
   }
   return "?";
 }
@@ -196,8 +218,31 @@ const std::vector<Column>& columns(Table table) {
       return schema().event;
     case Table::kSegment:
       return schema().segment;
+    case Table::kJump:
+    case Table::kTruthJump:
+      return schema().jump;
   }
   return schema().meta;
+}
+
+const std::vector<JumpMetric>& jump_metrics() {
+  static const std::vector<JumpMetric> m = {
+      {"flight_time_s", &JumpRow::flight_time_s, &JumpRow::sigma_flight_time_s},
+      {"height_flight_m", &JumpRow::height_flight_m, &JumpRow::sigma_height_flight_m},
+      {"height_velocity_m", &JumpRow::height_velocity_m, &JumpRow::sigma_height_velocity_m},
+      {"apex_rise_m", &JumpRow::apex_rise_m, &JumpRow::sigma_apex_rise_m},
+      {"takeoff_velocity_mps", &JumpRow::takeoff_velocity_mps,
+       &JumpRow::sigma_takeoff_velocity_mps},
+      {"countermovement_depth_m", &JumpRow::countermovement_depth_m,
+       &JumpRow::sigma_countermovement_depth_m},
+      {"peak_landing_accel_mps2", &JumpRow::peak_landing_accel_mps2,
+       &JumpRow::sigma_peak_landing_accel_mps2},
+      {"contact_time_s", &JumpRow::contact_time_s, &JumpRow::sigma_contact_time_s},
+      {"rsi", &JumpRow::rsi, &JumpRow::sigma_rsi},
+      {"horizontal_displacement_m", &JumpRow::horizontal_displacement_m,
+       &JumpRow::sigma_horizontal_displacement_m},
+  };
+  return m;
 }
 
 const std::string& state_column(int i) { return names().state[static_cast<std::size_t>(i)]; }

@@ -575,6 +575,32 @@ Status RecordingWriter::add_segment(const SegmentRow& seg) {
   return w.insert_row(Table::kSegment);
 }
 
+Status RecordingWriter::add_jump(const JumpRow& jump) { return add_jump_to(Table::kJump, jump); }
+
+Status RecordingWriter::add_truth_jump(const JumpRow& jump) {
+  return add_jump_to(Table::kTruthJump, jump);
+}
+
+Status RecordingWriter::add_jump_to(Table table, const JumpRow& j) {
+  if (!is_open()) {
+    return impl_ ? impl_->not_open("add_jump") : Status::failure("moved-from writer");
+  }
+  Impl& w = *impl_;
+  if (auto s = w.begin_if_needed(); !s.ok()) return s;
+  sqlite3_stmt* st = w.prepared(table);
+  int c = 1;
+  for (std::int64_t v : {j.takeoff_ns, j.landing_ns, j.start_ns, j.lowest_ns, j.end_ns, j.jump_id})
+    sqlite3_bind_int64(st, c++, v);
+  sqlite3_bind_text(st, c++, j.kind.data(), static_cast<int>(j.kind.size()), SQLITE_STATIC);
+  for (const JumpMetric& m : jump_metrics()) {
+    bind_real(st, c++, j.*m.value);
+    bind_real(st, c++, j.*m.sigma);
+  }
+  sqlite3_bind_int(st, c++, j.landing_saturated ? 1 : 0);
+  sqlite3_bind_int(st, c, j.smoothed ? 1 : 0);
+  return w.insert_row(table);
+}
+
 Status RecordingWriter::add_event(std::int64_t time_ns, std::string_view kind,
                                   std::string_view text) {
   if (!is_open())
@@ -719,7 +745,7 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
 }
 
 Status copy_meta_truth_imu(const RecordingReader& source, RecordingWriter& dest) {
-  return dest.copy_from(source, kCopyMeta | kCopyImu | kCopyTruth);
+  return dest.copy_from(source, kCopyMeta | kCopyImu | kCopyTruth | kCopyTruthJump);
 }
 
 }  // namespace jt::rec

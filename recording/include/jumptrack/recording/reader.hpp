@@ -73,6 +73,9 @@ class RecordingReader {
   Result<std::vector<SmoothedRow>> read_smoothed() const;
   Result<std::vector<Event>> read_events() const;
   Result<std::vector<SegmentRow>> read_segments() const;
+  /// Rows of `jump` (detected) or `truth_jump` (the simulator's truth), in take-off order; none
+  /// for files older than format_version 3.
+  Result<std::vector<JumpRow>> read_jumps(Table table = Table::kJump) const;
 
   /// Streaming variants: the callback returns false to stop early (still ok).
   Status for_each_imu(const std::function<bool(const jt::ImuSample&)>& fn) const;
@@ -81,6 +84,7 @@ class RecordingReader {
   Status for_each_smoothed(const std::function<bool(const SmoothedRow&)>& fn) const;
   Status for_each_event(const std::function<bool(const Event&)>& fn) const;
   Status for_each_segment(const std::function<bool(const SegmentRow&)>& fn) const;
+  Status for_each_jump(Table table, const std::function<bool(const JumpRow&)>& fn) const;
 
   struct Impl;
 

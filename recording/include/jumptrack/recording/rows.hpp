@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "jumptrack/core/state.hpp"
@@ -43,6 +44,37 @@ struct SegmentRow {
   std::int64_t peak_time_ns = 0;
   bool smoothed = true;    ///< false: the RTS pass was rejected, values are the filtered ones
   bool truncated = false;  ///< longer than the smoother history: only its last part is held
+};
+
+/// One jump: detected (`jump` table, from the smoothed or the filtered estimate and the IMU) or
+/// true (`truth_jump`, the simulator's; sigmas NaN). docs/jumps.md defines every value. NaN where
+/// a value does not apply (e.g. contact time of a jump from standing) or is unknown.
+struct JumpRow {
+  std::int64_t jump_id = 0;
+  std::int64_t takeoff_ns = 0;  ///< last sample on the ground (the table's time_ns)
+  std::int64_t landing_ns = 0;  ///< first sample on the ground again
+  std::int64_t start_ns = 0;    ///< movement starts (end of the standing before it)
+  std::int64_t lowest_ns = 0;   ///< bottom of the countermovement (take-off when there is none)
+  std::int64_t end_ns = 0;      ///< landing absorbed: standing (or the next take-off) again
+  /// "cmj" (countermovement or squat jump from standing), "drop_jump" (after a fall from a box:
+  /// contact, rebound), "hop" (a take-off within the contact time of the previous landing),
+  /// "fall" (the drop itself: no upward take-off); truth may also say "squat_jump".
+  std::string kind;
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double flight_time_s = kNaN, sigma_flight_time_s = kNaN;
+  double height_flight_m = kNaN, sigma_height_flight_m = kNaN;      ///< g t^2 / 8
+  double height_velocity_m = kNaN, sigma_height_velocity_m = kNaN;  ///< v_to^2 / 2g
+  double apex_rise_m = kNaN, sigma_apex_rise_m = kNaN;  ///< highest z in flight above standing
+  double takeoff_velocity_mps = kNaN, sigma_takeoff_velocity_mps = kNaN;  ///< vertical, up > 0
+  double countermovement_depth_m = kNaN, sigma_countermovement_depth_m = kNaN;  ///< below standing
+  /// Peak |specific force| within the landing (m/s^2); a lower bound when landing_saturated.
+  double peak_landing_accel_mps2 = kNaN, sigma_peak_landing_accel_mps2 = kNaN;
+  double contact_time_s = kNaN, sigma_contact_time_s = kNaN;  ///< previous landing to take-off
+  double rsi = kNaN, sigma_rsi = kNaN;  ///< reactive strength index: height_flight_m / contact
+  double horizontal_displacement_m = kNaN,
+         sigma_horizontal_displacement_m = kNaN;  ///< |p_xy(landing) - p_xy(take-off)|
+  bool landing_saturated = false;  ///< an accelerometer axis clipped during the landing
+  bool smoothed = false;           ///< 1: from the RTS smoother; 0: from the forward filter
 };
 
 /// Common values of Event::kind (others are allowed).

@@ -8,21 +8,25 @@
 #include <vector>
 
 #include "jumptrack/core/state.hpp"
+#include "jumptrack/recording/rows.hpp"
 
 namespace jt::rec {
 
 /// Schema version written to meta.format_version. Readers refuse files with a higher version.
-constexpr int kFormatVersion = 2;  // 2: table segment added
+constexpr int kFormatVersion = 3;  // 2: table segment added; 3: jump, truth_jump
 /// Oldest format_version this build reads.
 constexpr int kOldestReadableFormatVersion = 1;
 
-enum class Table { kMeta, kImu, kTruth, kEstimate, kSmoothed, kEvent, kSegment };
-constexpr Table kAllTables[] = {Table::kMeta,     Table::kImu,   Table::kTruth,  Table::kEstimate,
-                                Table::kSmoothed, Table::kEvent, Table::kSegment};
+enum class Table { kMeta, kImu, kTruth, kEstimate, kSmoothed, kEvent, kSegment, kJump, kTruthJump };
+constexpr Table kAllTables[] = {Table::kMeta,     Table::kImu,      Table::kTruth,
+                                Table::kEstimate, Table::kSmoothed, Table::kEvent,
+                                Table::kSegment,  Table::kJump,     Table::kTruthJump};
 constexpr int kTableCount = static_cast<int>(sizeof kAllTables / sizeof kAllTables[0]);
 
 /// The format_version that introduced a table (files of older versions lack it).
-constexpr int first_format_version(Table table) { return table == Table::kSegment ? 2 : 1; }
+constexpr int first_format_version(Table table) {
+  return table == Table::kJump || table == Table::kTruthJump ? 3 : table == Table::kSegment ? 2 : 1;
+}
 
 /// SQL type affinity of a column.
 enum class ColumnType { kInteger, kReal, kText };
@@ -33,7 +37,7 @@ struct Column {
   bool not_null;  ///< REAL columns are nullable: NULL stands for NaN
 };
 
-/// "meta", "imu", "truth", "estimate", "smoothed", "event", "segment".
+/// "meta", "imu", "truth", "estimate", "smoothed", "event", "segment", "jump", "truth_jump".
 const char* table_name(Table table);
 
 /// The columns of a table in schema order (without SQLite's implicit rowid).
@@ -41,6 +45,15 @@ const std::vector<Column>& columns(Table table);
 
 /// Column name of state index i in estimate/smoothed, e.g. "pos_x_m", "q_w", "scale_accel_x".
 const std::string& state_column(int i);
+/// A metric column of the jump tables: `column` and `sigma_<column>`, and where JumpRow keeps them.
+struct JumpMetric {
+  const char* column;
+  double JumpRow::*value;
+  double JumpRow::*sigma;
+};
+/// The metric columns of `jump` and `truth_jump`, in schema order (after the times, jump_id, kind).
+const std::vector<JumpMetric>& jump_metrics();
+
 /// Column name of the variance P(i,i), e.g. "var_pos_x_m2", "var_rate_x_rad2ps2", "var_q_w".
 const std::string& variance_column(int i);
 

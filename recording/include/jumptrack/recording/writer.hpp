@@ -63,6 +63,8 @@ enum CopyTables : unsigned {
   kCopySmoothed = 1u << 4,
   kCopyEvent = 1u << 5,
   kCopySegment = 1u << 6,
+  kCopyJump = 1u << 7,
+  kCopyTruthJump = 1u << 8,
 };
 
 class RecordingWriter {
@@ -100,6 +102,9 @@ class RecordingWriter {
   Status add_smoothed(const EstimateRow& row, std::int64_t segment_id);
   Status add_event(std::int64_t time_ns, std::string_view kind, std::string_view text);
   Status add_segment(const SegmentRow& segment);
+  /// A detected jump (table `jump`) or a true one (table `truth_jump`, the simulator's).
+  Status add_jump(const JumpRow& jump);
+  Status add_truth_jump(const JumpRow& jump);
 
   /// Copies the selected tables of `source` into this recording with INSERT ... SELECT inside
   /// SQLite (fast: no rows pass through C++). Meta keys of the source replace keys of the same
@@ -107,7 +112,7 @@ class RecordingWriter {
   /// Refuses to copy a data table into one that already has rows, and a file into itself.
   /// Sources of an older format_version are accepted; tables they lack are skipped.
   Status copy_from(const RecordingReader& source,
-                   unsigned tables = kCopyMeta | kCopyImu | kCopyTruth);
+                   unsigned tables = kCopyMeta | kCopyImu | kCopyTruth | kCopyTruthJump);
 
   /// Commits the rows added so far.
   Status flush();
@@ -130,6 +135,7 @@ class RecordingWriter {
   struct Impl;
 
  private:
+  Status add_jump_to(Table table, const JumpRow& jump);
   std::unique_ptr<Impl> impl_;
 };
 
