@@ -4,6 +4,7 @@
 add_library(jt_core
   src/model.cpp
   src/ekf.cpp
+  src/body_rest_detector.cpp
   src/rest_detector.cpp
   src/history.cpp
   src/segmenter.cpp

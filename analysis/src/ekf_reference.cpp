@@ -112,14 +112,18 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
     append_row(y, H, r, rate_sensor_radps(i) - h2(i), H2.row(i), n.rate_radps * n.rate_radps);
 }
 
-void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd& r) const {
+void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd& r,
+                                             RestKind rest) const {
   const MeasurementNoise& n = params_.measurement;
   const model::StateVec<double> x = x_;
   const Eigen::Matrix<double, 6, 1> h3 = model::h_zero_velocity<double>(x);
   const Eigen::Matrix<double, 6, kSize> H3 = model::J_hzv_x<double>();
   for (int i = 0; i < 6; ++i) {
-    if ((i < 3 && !n.fuse_zero_velocity) || (i >= 3 && !n.fuse_zero_rate)) continue;
-    const double s = i < 3 ? n.zero_velocity_mps : n.zero_rate_radps;
+    const bool body = rest == RestKind::kBody;
+    if ((i < 3 && !n.fuse_zero_velocity) || (i >= 3 && (body || !n.fuse_zero_rate))) continue;
+    const double s = i >= 3 ? n.zero_rate_radps
+                     : body ? n.body_rest_velocity_mps
+                            : n.zero_velocity_mps;
     append_row(y, H, r, -h3(i), H3.row(i), s * s);
   }
 }
@@ -172,22 +176,24 @@ unsigned EkfReference::fuse_zero_velocity() {
 }
 
 unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
-                            const Vec3<double>& rate_sensor_radps, bool at_rest,
+                            const Vec3<double>& rate_sensor_radps, RestKind rest,
                             unsigned skip_accel_axes) {
+  const bool at_rest = rest != RestKind::kMoving;
   if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite() || !(dt_s >= 0.0) ||
       !std::isfinite(dt_s) || dt_s > params_.safeguards.max_dt_s) {
     ++counters_.rejected_inputs;
     return kStatusRejectedInput;
   }
   unsigned status = predict(dt_s);
-  if (at_rest) status |= reset_inconsistent_velocity();
+  if (rest == RestKind::kStill) status |= reset_inconsistent_velocity();
   VectorXd y, r;
   MatrixXd H;
   append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
   if (at_rest) {
     const Eigen::Index before = y.size();
-    append_zero_velocity_rows(y, H, r);
-    if (y.size() > before) status |= kStatusZeroVelocity;
+    append_zero_velocity_rows(y, H, r, rest);
+    if (y.size() > before)
+      status |= kStatusZeroVelocity | (rest == RestKind::kBody ? kStatusBodyRest : 0u);
   }
   return status | update(y, H, r);
 }

@@ -25,6 +25,7 @@ void Ekf::set_params(const FilterParams& params) {
       sq(m.rate_radps), sq(m.rate_radps);
   r_zv_var_ << sq(m.zero_velocity_mps), sq(m.zero_velocity_mps), sq(m.zero_velocity_mps),
       sq(m.zero_rate_radps), sq(m.zero_rate_radps), sq(m.zero_rate_radps);
+  r_body_var_ = sq(m.body_rest_velocity_mps);
   max_ratio_ = static_cast<float>(params.safeguards.max_conditioning_ratio);
   variance_floor_ = static_cast<float>(params.safeguards.variance_floor);
 }
@@ -216,18 +217,19 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
   return count;
 }
 
-int Ekf::zero_velocity_rows(ScalarRow* rows) const {
+int Ekf::zero_velocity_rows(ScalarRow* rows, RestKind rest) const {
   const MeasurementNoise& m = params_.measurement;
+  const bool body = rest == RestKind::kBody;
   int count = 0;
   for (int i = 0; i < 6; ++i) {
     const bool is_vel = i < 3;
-    if ((is_vel && !m.fuse_zero_velocity) || (!is_vel && !m.fuse_zero_rate)) continue;
+    if ((is_vel && !m.fuse_zero_velocity) || (!is_vel && (body || !m.fuse_zero_rate))) continue;
     ScalarRow& row = rows[count++];
     row.cols[0] = is_vel ? kVel.offset + i : kRate.offset + (i - 3);
     row.h[0] = 1.0f;
     row.nnz = 1;
     row.innovation = -x_(row.cols[0]);
-    row.r_var = r_zv_var_(i);
+    row.r_var = body ? r_body_var_ : r_zv_var_(i);
   }
   return count;
 }
@@ -279,7 +281,8 @@ unsigned Ekf::fuse_zero_velocity() {
 }
 
 unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
-                   const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes) {
+                   const Vec3<float>& rate_sensor_radps, RestKind rest, unsigned skip_accel_axes) {
+  const bool at_rest = rest != RestKind::kMoving;
   // Validate everything first so that a rejected sample leaves the state untouched.
   if (!all_finite(accel_sensor_mps2) || !all_finite(rate_sensor_radps) || !(dt_s >= 0.0f) ||
       !std::isfinite(dt_s) || dt_s > static_cast<float>(params_.safeguards.max_dt_s)) {
@@ -287,12 +290,13 @@ unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
     return kStatusRejectedInput;
   }
   unsigned status = predict(dt_s);
-  if (at_rest) status |= reset_inconsistent_velocity();
+  // The velocity reset judges v against the hard zero; a standing body's sway is not hard.
+  if (rest == RestKind::kStill) status |= reset_inconsistent_velocity();
   ScalarRow rows[kMaxRows];
   int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
   if (at_rest) {
-    const int zv = zero_velocity_rows(rows + count);
-    if (zv > 0) status |= kStatusZeroVelocity;
+    const int zv = zero_velocity_rows(rows + count, rest);
+    if (zv > 0) status |= kStatusZeroVelocity | (rest == RestKind::kBody ? kStatusBodyRest : 0u);
     count += zv;
   }
   status |= fuse_rows(rows, count);

@@ -56,6 +56,7 @@ constexpr KeyRange kRanges[] = {
   {"filter.measurement_noise.zero_rate_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "a σ must be > 0"},
   {"filter.measurement_noise.fuse_zero_velocity", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"filter.measurement_noise.fuse_zero_rate", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"filter.measurement_noise.body_rest_velocity_mps", Kind::kNumber, 0, 10, true, false, "m/s", "a σ must be > 0"},
   {"filter.initial.bias_accel_mps2", Kind::kTriple, -20, 20, false, false, "m/s²", "each entry; 2 g of bias is a broken sensor"},
   {"filter.initial.bias_rate_radps", Kind::kTriple, -10, 10, false, false, "rad/s", "each entry; 570 °/s of bias is a broken sensor"},
   {"filter.initial.scale_accel", Kind::kTriple, 0.5, 2, false, false, "1", "each entry; a sensitivity off by 2x is a wrong range setting"},
@@ -83,6 +84,14 @@ constexpr KeyRange kRanges[] = {
   {"init.align_from_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"init.gyro_bias_from_first_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"init.duration_s", Kind::kNumber, 0, 60, false, false, "s", "the samples are held in memory; a first rest longer than a minute adds nothing"},
+  {"init.wait_for_quiet", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"init.quiet_rate_spread_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "> 0: a spread is >= 0"},
+  {"init.quiet_accel_spread_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "> 0: a spread is >= 0"},
+  {"body_rest.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"body_rest.time_constant_s", Kind::kNumber, 0.001, 60, false, false, "s", "at least 1 ms; a minute would never see a movement end"},
+  {"body_rest.accel_std_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "> 0: a standard deviation bound"},
+  {"body_rest.rate_std_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "> 0: a standard deviation bound"},
+  {"body_rest.min_rest_s", Kind::kNumber, 0, 60, false, false, "s", "0 = at once"},
   {"smoother.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1416 B each: 120000 = 170 MB, what a 1 GB board can spare"},
   {"smoother.margin_s", Kind::kNumber, 0, 60, false, false, "s", "rest before and after a movement"},
@@ -381,6 +390,8 @@ std::map<std::string, Binding> make_bindings() {
     m[mn + "rate_radps"] = number_key(JT_FIELD(filter.measurement.rate_radps));
     m[mn + "zero_velocity_mps"] = number_key(JT_FIELD(filter.measurement.zero_velocity_mps));
     m[mn + "zero_rate_radps"] = number_key(JT_FIELD(filter.measurement.zero_rate_radps));
+    m[mn + "body_rest_velocity_mps"] =
+        number_key(JT_FIELD(filter.measurement.body_rest_velocity_mps));
     m[mn + "fuse_zero_velocity"] = bool_key(JT_FIELD(filter.measurement.fuse_zero_velocity));
     m[mn + "fuse_zero_rate"] = bool_key(JT_FIELD(filter.measurement.fuse_zero_rate));
     const std::string in = "filter.initial.";
@@ -425,6 +436,14 @@ std::map<std::string, Binding> make_bindings() {
     m["init.align_from_rest"] = bool_key(JT_FIELD(init.align_from_rest));
     m["init.gyro_bias_from_first_rest"] = bool_key(JT_FIELD(init.gyro_bias_from_first_rest));
     m["init.duration_s"] = number_key(JT_FIELD(init.duration_s));
+    m["init.wait_for_quiet"] = bool_key(JT_FIELD(init.wait_for_quiet));
+    m["init.quiet_rate_spread_radps"] = number_key(JT_FIELD(init.quiet_rate_spread_radps));
+    m["init.quiet_accel_spread_mps2"] = number_key(JT_FIELD(init.quiet_accel_spread_mps2));
+    m["body_rest.enabled"] = bool_key(JT_FIELD(body_rest.enabled));
+    m["body_rest.time_constant_s"] = number_key(JT_FIELD(body_rest.time_constant_s));
+    m["body_rest.accel_std_mps2"] = number_key(JT_FIELD(body_rest.accel_std_mps2));
+    m["body_rest.rate_std_radps"] = number_key(JT_FIELD(body_rest.rate_std_radps));
+    m["body_rest.min_rest_s"] = number_key(JT_FIELD(body_rest.min_rest_s));
     m["smoother.enabled"] = bool_key(JT_FIELD(smoother.enabled));
     m["smoother.capacity_samples"] = integer_key<int>(JT_FIELD(smoother.capacity_samples));
     m["smoother.margin_s"] = number_key(JT_FIELD(smoother.margin_s));

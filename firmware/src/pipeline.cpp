@@ -83,6 +83,7 @@ StreamingPipeline::StreamingPipeline(const AppConfig& config, std::size_t max_in
     : config_(config),
       ekf_(config.filter),
       detector_(config.rest),
+      body_detector_(config.body_rest),
       history_(config.smoother.enabled
                    ? static_cast<std::size_t>(config.smoother.capacity_samples) + history_headroom
                    : 1),
@@ -95,6 +96,7 @@ StreamingPipeline::StreamingPipeline(const AppConfig& config, std::size_t max_in
   init_.reserve(init_max_);
   ekf_.reset();
   detector_.reset();
+  body_detector_.reset();
   initialised_ = !config_.init.align_from_rest && !config_.init.gyro_bias_from_first_rest;
 }
 
@@ -145,6 +147,31 @@ void StreamingPipeline::feed_detector(const jt::ImuSample& s) {
   const float dt_s = std::min(static_cast<float>(static_cast<double>(s.time_ns - before_ns) * 1e-9),
                               static_cast<float>(config_.filter.safeguards.max_dt_s));
   detector_.update(accel_corrected, rate_corrected, dt_s);
+  if (config_.body_rest.enabled)
+    body_detector_.update(vec(s.accel_sensor_mps2), vec(s.rate_sensor_radps), dt_s);
+}
+
+bool StreamingPipeline::init_window_quiet() const {
+  Vec3<double> sum_a = Vec3<double>::Zero(), sum_a2 = Vec3<double>::Zero();
+  Vec3<double> sum_w = Vec3<double>::Zero(), sum_w2 = Vec3<double>::Zero();
+  std::size_t n = 0;
+  for (const auto& s : init_) {
+    const Vec3<double> a = vec(s.accel_sensor_mps2).cast<double>();
+    const Vec3<double> w = vec(s.rate_sensor_radps).cast<double>();
+    if (!a.allFinite() || !w.allFinite()) return false;
+    sum_a += a;
+    sum_a2 += a.cwiseAbs2();
+    sum_w += w;
+    sum_w2 += w.cwiseAbs2();
+    ++n;
+  }
+  if (n < 2) return false;
+  const double inv_n = 1.0 / static_cast<double>(n);
+  auto spread = [&](const Vec3<double>& sum, const Vec3<double>& sum2) {
+    return std::sqrt(std::max(0.0, (sum2 * inv_n - (sum * inv_n).cwiseAbs2()).sum()));
+  };
+  return spread(sum_w, sum_w2) <= config_.init.quiet_rate_spread_radps &&
+         spread(sum_a, sum_a2) <= config_.init.quiet_accel_spread_mps2;
 }
 
 void StreamingPipeline::push(const jt::ImuSample& sample, StreamSink& sink) {
@@ -156,11 +183,40 @@ void StreamingPipeline::push(const jt::ImuSample& sample, StreamSink& sink) {
   if (!initialised_) {
     const std::int64_t end_ns =
         first_ns_ + static_cast<std::int64_t>(config_.init.duration_s * 1e9);
-    if (sample.time_ns <= end_ns && init_.size() < init_max_) {
+    if (!waiting_ && sample.time_ns <= end_ns && init_.size() < init_max_) {
       init_.push_back(sample);  // within the reserved capacity: no allocation
       return;
     }
-    start_filter(sink);
+    if (!waiting_ && (!config_.init.wait_for_quiet || init_.empty() || init_window_quiet())) {
+      start_filter(sink);
+    } else {
+      // Moving at the start (the sensor being put on): the window slides on, one sample in,
+      // the oldest out, until it is quiet; the filter starts there (docs/jumps.md).
+      if (!waiting_) {
+        waiting_ = true;
+        init_head_ = 0;
+        wait_start_ns_ = init_.front().time_ns;
+      }
+      init_[init_head_] = sample;
+      init_head_ = (init_head_ + 1) % init_.size();
+      ++summary_.waited_samples;
+      if (!init_window_quiet()) return;
+      std::rotate(init_.begin(), init_.begin() + static_cast<std::ptrdiff_t>(init_head_),
+                  init_.end());  // oldest first
+      StreamEvent e;
+      set_event(e, wait_start_ns_, "init");
+      std::snprintf(e.text, sizeof e.text,
+                    "the recording starts moving: the filter starts at the first quiet %.2f s, "
+                    "%.2f s later (%zu samples before it have no estimate)",
+                    config_.init.duration_s,
+                    static_cast<double>(init_.front().time_ns - wait_start_ns_) * 1e-9,
+                    summary_.waited_samples);
+      sink.on_event(e);
+      waiting_ = false;
+      previous_ns_ = init_.front().time_ns;  // the first step is from the window's first sample
+      start_filter(sink);
+      return;
+    }
   }
   // The detector runs `lookahead` samples ahead of the filter (see RestDetectorParams).
   feed_detector(sample);
@@ -183,7 +239,15 @@ void StreamingPipeline::filter_delayed(StreamSink& sink) {
 }
 
 void StreamingPipeline::finish(StreamSink& sink) {
-  if (!initialised_) start_filter(sink);
+  if (!initialised_) {
+    if (waiting_) {  // never quiet: the last window it held, with initialise()'s warning
+      std::rotate(init_.begin(), init_.begin() + static_cast<std::ptrdiff_t>(init_head_),
+                  init_.end());
+      waiting_ = false;
+      previous_ns_ = init_.front().time_ns;
+    }
+    start_filter(sink);
+  }
   while (delay_size_ > 0)
     filter_delayed(sink);  // the last samples: the detector has seen all there is
   if (config_.smoother.enabled) report(segmenter_.finish(history_), sink);  // end of run
@@ -248,9 +312,15 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
     dt_s = max_dt_s;
   }
   const Vec3<float> accel = vec(s.accel_sensor_mps2), rate = vec(s.rate_sensor_radps);
-  const bool at_rest = rest_override_ && k < rest_override_->size()
-                           ? bool((*rest_override_)[static_cast<std::size_t>(k)])
-                           : detector_.at_rest();
+  RestKind rest = RestKind::kMoving;
+  const std::size_t sample_index = static_cast<std::size_t>(k) + summary_.waited_samples;
+  if (rest_override_ && sample_index < rest_override_->size())
+    rest = (*rest_override_)[sample_index] ? RestKind::kStill : RestKind::kMoving;
+  else if (detector_.at_rest())
+    rest = RestKind::kStill;
+  else if (config_.body_rest.enabled && body_detector_.at_rest())
+    rest = RestKind::kBody;
+  const bool at_rest = rest != RestKind::kMoving;
   const unsigned skip =
       s.flags & (jt::kFlagSaturatedAccelX | jt::kFlagSaturatedAccelY | jt::kFlagSaturatedAccelZ);
   // An exact copy of the previous sample (same time, same values: a logging artefact, x-io's
@@ -260,8 +330,7 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   // value).
   const bool duplicate = k > 0 && same_sample(s, filter_prev_);
   filter_prev_ = s;
-  const unsigned status =
-      duplicate ? previous_status_ : ekf_.step(dt_s, accel, rate, at_rest, skip);
+  const unsigned status = duplicate ? previous_status_ : ekf_.step(dt_s, accel, rate, rest, skip);
   previous_status_ = status;
   summary_.duplicate_samples += duplicate ? 1 : 0;
   if (status & kStatusRejectedInput) {
@@ -286,6 +355,7 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   }
   ++summary_.samples;
   summary_.rest_samples += at_rest ? 1 : 0;
+  summary_.body_rest_samples += rest == RestKind::kBody ? 1 : 0;
   LiveEstimate est;
   est.index = k;
   est.time_ns = s.time_ns;
@@ -295,6 +365,7 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   }
   est.status = status;
   est.at_rest = at_rest;
+  est.rest = rest;
   sink.on_estimate(est);
 
   if (!config_.smoother.enabled) return;

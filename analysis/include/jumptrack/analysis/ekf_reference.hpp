@@ -23,7 +23,13 @@ class EkfReference {
                     unsigned skip_accel_axes = 0);
   unsigned fuse_zero_velocity();
   unsigned step(double dt_s, const Vec3<double>& accel_sensor_mps2,
-                const Vec3<double>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0);
+                const Vec3<double>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0) {
+    return step(dt_s, accel_sensor_mps2, rate_sensor_radps,
+                at_rest ? RestKind::kStill : RestKind::kMoving, skip_accel_axes);
+  }
+  /// kBody: the soft v = 0 of a standing body (body_rest_velocity_mps), no w = 0, no reset.
+  unsigned step(double dt_s, const Vec3<double>& accel_sensor_mps2,
+                const Vec3<double>& rate_sensor_radps, RestKind rest, unsigned skip_accel_axes = 0);
   void align_from_rest(const Vec3<double>& mean_accel_sensor_mps2);
 
   const Eigen::VectorXd& x() const { return x_; }
@@ -39,7 +45,8 @@ class EkfReference {
   void append_imu_rows(const Vec3<double>& accel_sensor_mps2, const Vec3<double>& rate_sensor_radps,
                        unsigned skip_accel_axes, Eigen::VectorXd& y, Eigen::MatrixXd& H,
                        Eigen::VectorXd& r, unsigned& status);
-  void append_zero_velocity_rows(Eigen::VectorXd& y, Eigen::MatrixXd& H, Eigen::VectorXd& r) const;
+  void append_zero_velocity_rows(Eigen::VectorXd& y, Eigen::MatrixXd& H, Eigen::VectorXd& r,
+                                 RestKind rest = RestKind::kStill) const;
   /// Safeguards::velocity_reset_nis, written from its definition (dense H_v, S, NIS).
   unsigned reset_inconsistent_velocity();
   /// Dense update z = h + H dx + noise with diagonal R; then floors and normalisation.

@@ -42,7 +42,15 @@ class Ekf {
   /// predict + fuse_imu (+ fuse_zero_velocity when at_rest): one sample. At rest the
   /// twelve rows of h1, h2, h3 are fused as one update at one linearisation point.
   unsigned step(float dt_s, const Vec3<float>& accel_sensor_mps2,
-                const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0);
+                const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0) {
+    return step(dt_s, accel_sensor_mps2, rate_sensor_radps,
+                at_rest ? RestKind::kStill : RestKind::kMoving, skip_accel_axes);
+  }
+  /// The same with the kind of rest: kBody fuses the soft v = 0 of a standing body
+  /// (MeasurementNoise::body_rest_velocity_mps) and no w = 0; status kStatusZeroVelocity |
+  /// kStatusBodyRest.
+  unsigned step(float dt_s, const Vec3<float>& accel_sensor_mps2,
+                const Vec3<float>& rate_sensor_radps, RestKind rest, unsigned skip_accel_axes = 0);
 
   /// Initial alignment from a rest period: tilt from the mean accelerometer reading
   /// (corrected by the current b_a and s_a), heading zero. The rest of the state is kept.
@@ -70,7 +78,7 @@ class Ekf {
   static constexpr int kMaxRows = 12;  // h1, h2 and h3 of one sample at rest
   int imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
                unsigned skip_accel_axes, ScalarRow* rows, unsigned& status);
-  int zero_velocity_rows(ScalarRow* rows) const;
+  int zero_velocity_rows(ScalarRow* rows, RestKind rest = RestKind::kStill) const;
   unsigned fuse_rows(const ScalarRow* rows, int count);
   /// The velocity re-initialisation of Safeguards::velocity_reset_nis, before a zero-velocity
   /// update; returns kStatusVelocityReset when it fired.
@@ -83,7 +91,8 @@ class Ekf {
   // Per-sample constants derived from params_ once.
   Eigen::Matrix<float, 6, 1> r_imu_var_;
   Eigen::Matrix<float, 6, 1> r_zv_var_;
-  float max_ratio_ = 0.0f;  // set_params() sets both; initialised so no constructor leaves them
+  float r_body_var_ = 0.0f;  ///< body_rest_velocity_mps squared
+  float max_ratio_ = 0.0f;   // set_params() sets both; initialised so no constructor leaves them
   float variance_floor_ = 0.0f;
   FilterCounters counters_;
 };

@@ -41,6 +41,10 @@ struct MeasurementNoise {
   /// variances of P in float (docs/filter.md#correction-11); 1e-4 costs nothing in accuracy.
   double zero_velocity_mps = 1e-4;
   double zero_rate_radps = 1e-4;
+  /// The soft v = 0 of a body at rest (quiet standing, BodyRestDetector): postural sway moves
+  /// the trunk at about 1 cm/s, so v = 0 holds to this sigma, and w = 0 is not claimed at all
+  /// (docs/jumps.md#standing).
+  double body_rest_velocity_mps = 0.02;
   /// Which parts of h3 are fused at rest (docs/filter.md#correction-10: on a foot only v = 0
   /// holds).
   bool fuse_zero_velocity = true;
@@ -159,7 +163,12 @@ enum FilterStatus : unsigned {
   kStatusSkippedSaturated = 1u << 4,  ///< a saturated accelerometer axis was not fused
   kStatusZeroVelocity = 1u << 5,      ///< zero-velocity pseudo-measurement fused
   kStatusVelocityReset = 1u << 6,  ///< v re-initialised before it (Safeguards::velocity_reset_nis)
+  kStatusBodyRest = 1u << 7,       ///< the zero-velocity update was the soft one of a body at rest
 };
+
+/// What the rest detection says of one sample: moving, still (v = 0 and w = 0, RestDetector) or
+/// a body at rest (quiet standing: a soft v = 0 only, BodyRestDetector).
+enum class RestKind : unsigned char { kMoving, kStill, kBody };
 
 /// Running counts of the events above, for logs and tests.
 struct FilterCounters {

@@ -10,6 +10,7 @@
 
 #include "jumptrack/core/result.hpp"
 #include "jumptrack/core/params.hpp"
+#include "jumptrack/core/body_rest_detector.hpp"
 #include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/hal/device_config.hpp"
 
@@ -23,6 +24,15 @@ struct InitOptions {
   /// docs/filter.md#correction-10).
   bool gyro_bias_from_first_rest = true;
   double duration_s = 0.5;
+  /// A recording may start in motion (the sensor being put on): when the first duration_s are
+  /// not quiet, slide the window on until one is, and start the filter there (no estimates
+  /// before it), instead of aligning on motion (docs/jumps.md#starting-in-motion).
+  bool wait_for_quiet = true;
+  /// Quiet: the spread sqrt(sum of the per-axis variances) of the raw rate and specific force
+  /// over the window below these: a sensor being handled spreads by about 1 rad/s and several m/s²,
+  /// a foot at rest with the 3DM-GX5 of PyShoe by up to 0.08 rad/s.
+  double quiet_rate_spread_radps = 0.1;
+  double quiet_accel_spread_mps2 = 0.5;
 };
 
 /// The deferred RTS pass over each movement (docs/smoother.md).
@@ -83,6 +93,7 @@ struct MountingConfig {
 struct AppConfig {
   FilterParams filter;
   RestDetectorParams rest;
+  BodyRestParams body_rest;  ///< [body_rest]: quiet standing, a soft v = 0
   InitOptions init;
   SmootherConfig smoother;
   SimConfig sim;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "jumptrack/app/config.hpp"
+#include "jumptrack/core/body_rest_detector.hpp"
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/core/history.hpp"
 #include "jumptrack/core/rest_detector.hpp"
@@ -30,6 +31,8 @@ struct PipelineSummary {
   std::size_t segments = 0;
   std::size_t rejected_segments = 0;  ///< smoothing rejected by the divergence guard
   std::size_t rest_samples = 0;
+  std::size_t body_rest_samples = 0;  ///< of rest_samples: a body at rest (soft v = 0)
+  std::size_t waited_samples = 0;     ///< not filtered: before the first quiet window (init)
   std::size_t rejected_samples = 0;
   std::size_t duplicate_samples = 0;  ///< exact copies of the previous sample, not fused again
   FilterCounters counters;
@@ -67,9 +70,10 @@ struct LiveEstimate {
   std::uint64_t index = 0;  ///< sample index of the run (0, 1, ...)
   std::int64_t time_ns = 0;
   float x[state::kSize] = {};
-  float var[state::kSize] = {};  ///< diagonal of P
-  std::uint32_t status = 0;      ///< fusion status bits (kStatus*)
-  bool at_rest = false;          ///< the rest decision used for this sample
+  float var[state::kSize] = {};       ///< diagonal of P
+  std::uint32_t status = 0;           ///< fusion status bits (kStatus*)
+  bool at_rest = false;               ///< the rest decision used for this sample
+  RestKind rest = RestKind::kMoving;  ///< which rest (still: v = w = 0; body: a soft v = 0)
 };
 
 /// A closed movement to smooth: sample indices [first, last] held in the history.
@@ -121,6 +125,8 @@ class StreamingPipeline {
   /// Filters the oldest sample of the delay line.
   void filter_delayed(StreamSink& sink);
   void feed_detector(const jt::ImuSample& s);
+  /// While waiting for a quiet start: whether the held window is quiet (init.quiet_*).
+  bool init_window_quiet() const;
   void filter_one(const jt::ImuSample& s, StreamSink& sink);
   /// The segmenter's events (with their text) and its closed segment, in that order.
   void report(const SegmenterStep& step, StreamSink& sink);
@@ -128,6 +134,7 @@ class StreamingPipeline {
   AppConfig config_;
   Ekf ekf_;
   RestDetector detector_;
+  BodyRestDetector body_detector_;  ///< raw samples, no estimate: quiet standing
   HistoryRing history_;
   std::size_t segment_limit_;  ///< longest segment smoothed at once (smoother.capacity_samples)
   MovementSegmenter segmenter_;
@@ -138,6 +145,9 @@ class StreamingPipeline {
   std::vector<jt::ImuSample> init_;  ///< reserved at construction
   std::size_t init_max_ = 1;
   bool initialised_ = false, any_sample_ = false;
+  bool waiting_ = false;       ///< the first window was not quiet: init_ is a ring, sliding on
+  std::size_t init_head_ = 0;  ///< oldest sample of the ring while waiting_
+  std::int64_t wait_start_ns_ = 0;
   std::int64_t first_ns_ = 0;
   // detector delay line
   static constexpr std::size_t kDelay = RestDetector::kMaxWindow + 1;
