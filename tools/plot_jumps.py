@@ -62,6 +62,14 @@ def table(con, name, where="", args=()):
     rows = cur.fetchall()
     if not rows:
         return None
+    try:  # all numeric (None -> NaN): one conversion
+        data = np.array(rows, dtype=float)
+        out = {c: data[:, i] for i, c in enumerate(cols)}
+        ti = cols.index("time_ns")
+        out["time_ns"] = np.array([r[ti] for r in rows], dtype=np.int64)  # exact beyond 2^53
+        return out
+    except (TypeError, ValueError):
+        pass
     data = np.array(rows, dtype=object)
     out = {}
     for i, c in enumerate(cols):
@@ -333,6 +341,10 @@ def main():
     if jumps is None:
         fail(f"{a.recording} has no jump rows (format_version {meta.get('format_version', '?')}): "
              f"run `jumptrack filter {a.recording} -o OUT.db` first, then plot OUT.db")
+    ids = [int(i) for i in jumps["jump_id"]]
+    if a.jump is not None and a.jump not in ids:
+        fail(f"--jump {a.jump}: no such jump in {a.recording}; its jump_id values are "
+             f"{', '.join(map(str, ids))}", 2)
     est = table(con, "estimate")
     if est is None:
         fail(f"{a.recording} has jump rows but no estimates: run `jumptrack filter` on the recording again")
@@ -343,10 +355,6 @@ def main():
     if truth is not None and not np.isfinite(truth["pos_z_m"]).any():
         truth = None  # a dataset's truth without positions
     truth_jumps = table(con, "truth_jump") if "truth_jump" in names else None
-    ids = [int(i) for i in jumps["jump_id"]]
-    if a.jump is not None and a.jump not in ids:
-        fail(f"--jump {a.jump}: no such jump in {a.recording}; its jump_id values are "
-             f"{', '.join(map(str, ids))}", 2)
     os.makedirs(a.output, exist_ok=True)
     written = []
     matched = []
