@@ -18,6 +18,7 @@ HOST_PKGS=(
   libeigen3-dev libcpputest-dev libgpiod-dev libsqlite3-dev
   libcli11-dev libtomlplusplus-dev libbenchmark-dev
   python3-numpy python3-matplotlib sqlite3 jq
+  python3-pil                 # tools/animate_run.py writes its .gif with Pillow (docs/plots.md)
   clang-format clang-tidy
   clang-14 libfuzzer-14-dev   # scripts/fuzz.sh: libFuzzer targets (docs/fuzzing.md)
 )

@@ -36,3 +36,6 @@ set_tests_properties(jumptrack_limits_cli PROPERTIES LABELS "long;cli")
 # ulimit -f, and a full tmpfs when run as root or with passwordless sudo.
 add_test(NAME jumptrack_outputs_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_outputs_cli PROPERTIES LABELS "long;cli")
+# Issue 15: tools/plot_jumps.py, tools/animate_run.py (gif frame counts, R(q)) and scripts/demo.sh's steps.
+add_test(NAME jumptrack_plots_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plots_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
+set_tests_properties(jumptrack_plots_cli PROPERTIES LABELS "long;cli")
