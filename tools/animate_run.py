@@ -156,6 +156,33 @@ class Panel:
         self.trail.set_data_3d(tr[:, 0], tr[:, 1], tr[:, 2])
 
 
+def write_gif(fig, panels, clock, set_frame, n, fps, dpi, path):
+    """Draws the static part (axes, panes, ticks) once and only the moving lines per frame
+    (blitting: several times faster than a full redraw); each frame is quantised to a palette
+    right away, so memory stays at about a byte a pixel."""
+    from PIL import Image
+
+    moving = [clock] + [line for p in panels for line in p.edges + p.axes + [p.trail]]
+    for artist in moving:
+        artist.set_animated(True)  # left out of the full draw
+    fig.set_dpi(dpi)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    frames = []
+    for k in range(n):
+        set_frame(k)
+        canvas.restore_region(background)
+        for p in panels:
+            for line in p.edges + p.axes + [p.trail]:
+                p.ax.draw_artist(line)
+        fig.draw_artist(clock)
+        rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[:, :, :3])
+        frames.append(rgb.quantize(colors=128, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE))
+    frames[0].save(path, format="GIF", save_all=True, append_images=frames[1:],
+                   duration=int(round(1000 / fps)), loop=0, disposal=1)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("recording", help="a recording with estimates (the output of `jumptrack filter`)")
@@ -210,18 +237,22 @@ def main():
     clock = fig.text(0.5, 0.02, "", ha="center", fontsize=9)
     fig.suptitle(f"{os.path.basename(a.recording)}: box = sensor (axes x red, y green, z blue), "
                  f"line = trail", fontsize=9)
-    if ext == ".gif":
-        writer = animation.PillowWriter(fps=fps)
-    else:
-        writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
     t_render = time.monotonic()
     tmp = a.output + ".part" + ext
-    with writer.saving(fig, tmp, a.dpi):
-        for k in range(n):
-            for panel in panels:
-                panel.draw(k)
-            clock.set_text(f"t = {(frame_ns[k] - t_first) * 1e-9:7.2f} s   (×{a.speed:g})")
-            writer.grab_frame()
+
+    def set_frame(k):
+        for panel in panels:
+            panel.draw(k)
+        clock.set_text(f"t = {(frame_ns[k] - t_first) * 1e-9:7.2f} s   (×{a.speed:g})")
+
+    if ext == ".gif":
+        write_gif(fig, panels, clock, set_frame, n, fps, a.dpi, tmp)
+    else:
+        writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+        with writer.saving(fig, tmp, a.dpi):
+            for k in range(n):
+                set_frame(k)
+                writer.grab_frame()
     plt.close(fig)
     os.replace(tmp, a.output)
     print(f"wrote {a.output}: {n} frames at {fps:.4g} fps, t = {a.start_s:.2f} .. "
