@@ -44,7 +44,9 @@ step() { echo; echo "== [$1/$STEPS] $2 =="; }
 # need_command NAME: stop with a message when this jumptrack has no NAME subcommand (the list
 # under "Subcommands:" of `jumptrack --help`; `jumptrack NAME --help` would print the main help)
 need_command() {
-  "$J" --help 2> /dev/null | awk '/^Subcommands:/ { on = 1; next } on { print $1 }' | grep -qx -- "$1" ||
+  local commands
+  commands=$("$J" --help 2> /dev/null | awk '/^Subcommands:/ { on = 1; next } on { print $1 }') || true
+  grep -qx -- "$1" <<< "$commands" ||
     die "this jumptrack ($J) has no '$1' command (issue 15: \`jumptrack $1 REC.db\`); build a version that has it"
 }
 # run DESCRIPTION COMMAND...: runs it; on failure names the step and the command

@@ -90,6 +90,8 @@ def load(path):
     t, est = read(con, "estimate", COLS)
     if t is None:
         fail(f"{path} has no estimate rows: run `jumptrack filter {path} -o OUT.db` and replay OUT.db")
+    if len(t) < 2:
+        fail(f"{path} has a single estimate row: nothing to replay")
     ts, smo = read(con, "smoothed", COLS)
     n_smoothed = 0
     if ts is not None:  # smoothed where present (same time_ns), else filtered

@@ -128,7 +128,8 @@ check "demo: calibration and jumps with the same sensor (15 identical true_* err
 check "demo: no --calibration-from-truth" bash -c "! grep -q -- '--calibration-from-truth' '$R/scripts/demo.sh'"
 check "demo: the jumps were filtered with the calibration" \
   test "$(sqlite3 "$T/out/demo_jumps_filtered.db" "select value from meta where key = 'filter_calibration'")" = "$T/out/demo_calibration.toml"
-if "$J" --help | awk '/^Subcommands:/ { on = 1; next } on { print $1 }' | grep -qx jumps; then
+commands=$("$J" --help | awk '/^Subcommands:/ { on = 1; next } on { print $1 }')
+if grep -qx jumps <<< "$commands"; then
   check "demo: exit 0 with jumptrack jumps" test $demo_rc = 0
   check "demo: ends with the list of what it wrote" grep -q "demo_replay.gif" "$T/demo.txt"
   check "demo: the plots and the replay exist" test -s "$T/out/demo_replay.gif" -a -s "$T/out/demo_jump_plots/jumps_summary.png"
