@@ -282,7 +282,7 @@ def plot_summary(path, jumps, matched):
     ids = [int(i) for i in jumps["jump_id"]]
     x = np.arange(n)
     has_truth = any(m is not None for m in matched)
-    fig, axs = plt.subplots(2, 1, figsize=(max(6, 1.2 * n + 3), 7))
+    fig, axs = plt.subplots(2, 1, figsize=(max(6, 1.2 * n + 3) + 3, 7))
     w = 0.25
     for k, (col, label, colour) in enumerate(METHODS):
         h = jumps[col]
@@ -296,7 +296,7 @@ def plot_summary(path, jumps, matched):
                             capsize=3, label=label)
     axs[0].set_ylabel("height (cm)")
     axs[0].set_xticks(x, [f"{i}\n{k}" for i, k in zip(ids, jumps["kind"])])
-    axs[0].legend(fontsize=7)
+    legend(axs[0])
     axs[0].set_title("jump heights, ±1σ" + (" (black: truth_jump)" if has_truth else ""))
     if has_truth:
         axs[1].axhline(0, color="k", lw=0.6)
@@ -304,7 +304,7 @@ def plot_summary(path, jumps, matched):
             axs[1].axhline(lim, color="0.6", ls=":", lw=0.8)
         axs[1].set_ylabel("estimate − truth (cm)")
         axs[1].set_title("height errors against the truth, ±1σ (dotted: ±1 cm)")
-        axs[1].legend(fontsize=7)
+        legend(axs[1])
     else:
         axs[1].errorbar(x, jumps["flight_time_s"] * 1e3,
                         yerr=np.nan_to_num(jumps["sigma_flight_time_s"], nan=0.0) * 1e3, fmt="o",
@@ -312,6 +312,7 @@ def plot_summary(path, jumps, matched):
         axs[1].set_ylabel("flight time (ms)")
         axs[1].set_title("flight time, ±1σ (no truth_jump rows)")
     axs[1].set_xticks(x, [str(i) for i in ids])
+    axs[1].set_xlim(axs[0].get_xlim())
     axs[1].set_xlabel("jump")
     fig.tight_layout()
     fig.savefig(path, dpi=100)

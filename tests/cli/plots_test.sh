@@ -66,6 +66,18 @@ cp "$T/f.db" "$T/nt.db" && sqlite3 "$T/nt.db" "delete from truth_jump; delete fr
 "$plot" "$T/nt.db" -o "$T/p3" > "$T/plot3.txt" 2>&1
 check "plot_jumps without truth: exit 0, no comparison printed" \
   bash -c "[[ -f '$T/p3/jumps_summary.png' ]] && ! grep -q 'truth' '$T/plot3.txt'"
+# Rows that do not all apply: a fall (no take-off velocity, no heights from it), a jump without a
+# countermovement (lowest = start) and a saturated landing, ids not 1..n, a jump without truth.
+cp "$T/f.db" "$T/odd.db"
+sqlite3 "$T/odd.db" "update jump set kind = 'fall', height_flight_m = NULL, height_velocity_m = NULL,
+  takeoff_velocity_mps = NULL, sigma_height_velocity_m = NULL where jump_id = 1;
+  update jump set lowest_ns = start_ns, countermovement_depth_m = NULL, landing_saturated = 1,
+  jump_id = 7 where jump_id = 2; delete from truth_jump where jump_id = 2"
+"$plot" "$T/odd.db" -o "$T/p4" > "$T/plot4.txt" 2>&1
+check "plot_jumps: a fall, no countermovement, id 7, a jump without truth: all plotted" \
+  bash -c "[[ \$(ls '$T/p4' | tr '\n' ' ') == 'jump_1.png jump_7.png jumps_summary.png ' ]] &&
+           grep -q 'jump 1 (fall): .*flight n/a, velocity n/a' '$T/plot4.txt' &&
+           grep -q 'jump 7 .*no truth_jump row matches' '$T/plot4.txt'"
 
 # ---- animate_run.py
 check "animate_run: R(q) rotates as q ⊗ v ⊗ q* (Hamilton, sensor -> global); the box has 12 edges" \
