@@ -148,12 +148,24 @@ if grep -qx jumps <<< "$commands"; then
 else  # until `jumptrack jumps` exists: the demo must stop there, loudly
   check "demo: stops loudly at the missing jumps command" \
     bash -c "[[ $demo_rc == 1 ]] && grep -q \"FAILED: this jumptrack .* has no 'jumps' command\" '$T/demo.txt'"
-  # its last step on its own output, with jump rows from the truth
-  "$PY" "$rows" "$T/out/demo_jumps_filtered.db" > /dev/null
-  "$plot" "$T/out/demo_jumps_filtered.db" -o "$T/out/plots" > "$T/demo_plot.txt"
-  check "demo's recording: plot_jumps plots its 4 jumps" test "$(ls "$T/out/plots" | wc -l)" = 5
-  check "demo's recording (calibrated): every truth curve apex 0.300 m" \
-    test "$(grep -c 'truth curve apex 0.300 m' "$T/demo_plot.txt")" = 4
+  # The rest of the demo through a stand-in jumptrack: the real one, plus jump rows from the truth
+  # after `filter` and a `jumps` that counts them (until the real command exists).
+  cat > "$T/jumptrack" <<STANDIN
+#!/usr/bin/env bash
+if [[ \${1:-} == --help ]]; then "$J" --help; echo "  jumps   (the test's stand-in)"; exit 0; fi
+if [[ \${1:-} == jumps ]]; then sqlite3 "\$2" "select 'stand-in jumps table', count(*) from jump"; exit 0; fi
+"$J" "\$@" || exit \$?
+if [[ \$1 == filter ]]; then "$PY" "$rows" "\$4" > /dev/null; fi
+STANDIN
+  chmod +x "$T/jumptrack"
+  JT_SKIP_DEPS=1 JT_SKIP_BUILD=1 JT_JUMPTRACK="$T/jumptrack" JT_DEMO_OUT="$T/out2" "$R/scripts/demo.sh" > "$T/demo2.txt" 2>&1
+  demo2_rc=$?
+  check "demo with a jumps command: exit 0, the table printed, ends with the list of what it wrote" \
+    bash -c "[[ $demo2_rc == 0 ]] && grep -q 'stand-in jumps table|4' '$T/demo2.txt' && tail -12 '$T/demo2.txt' | grep -q 'demo_replay.gif'"
+  check "demo with a jumps command: 4 jump plots and the summary, every truth curve apex 0.300 m" \
+    bash -c "[[ \$(ls '$T/out2/demo_jump_plots' | wc -l) == 5 && \$(grep -c 'truth curve apex 0.300 m' '$T/demo2.txt') == 4 ]]"
+  check "demo with a jumps command: the replay, 359 frames (23.9 s at 15 fps)" \
+    test "$(frames "$T/out2/demo_replay.gif")" = 359
 fi
 [[ $failures -eq 0 ]] || { echo "--- demo output:"; tail -20 "$T/demo.txt"; }
 
