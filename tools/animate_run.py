@@ -250,7 +250,8 @@ def main():
     if ext == ".gif":
         write_gif(fig, panels, clock, set_frame, n, fps, a.dpi, tmp)
     else:
-        writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+        # codec "h264": Matplotlib then rounds the frame to even sizes and picks yuv420p
+        writer = animation.FFMpegWriter(fps=fps, codec="h264")
         with writer.saving(fig, tmp, a.dpi):
             for k in range(n):
                 set_frame(k)
