@@ -84,6 +84,7 @@ check "animate_run: R(q) rotates as q ⊗ v ⊗ q* (Hamilton, sensor -> global);
   "$PY" - "$R/tools" <<'PY'
 import sys
 import numpy as np
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, sys.argv[1])
 import animate_run as ar
 
