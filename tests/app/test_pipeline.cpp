@@ -281,3 +281,80 @@ TEST(Pipeline, ExactDuplicateSamplesAreNotFusedAgain) {
   LONGS_EQUAL(0, plain_summary.duplicate_samples);
   LONGS_EQUAL(copies, copies_summary.duplicate_samples);
 }
+
+TEST(Pipeline, ARecordingThatStartsMovingStartsTheFilterAtTheFirstQuietWindow) {
+  // Five seconds of handling (the sensor being put on: 2 rad/s, several m/s^2) before the
+  // simulated cube run. The filter must not align on the handling: it waits for the first
+  // quiet init.duration_s, which is the cube's first rest, and from there gives what the run
+  // without the handling gives, sample for sample; one `init` event says so, and there is no
+  // gap event for the samples it skipped.
+  sim::SimOptions o;
+  o.motion = "cube";
+  o.seed = 3;
+  auto s = sim::simulate(o);
+  CHECK_TEXT(s.ok(), s.message().c_str());
+  const std::vector<jt::ImuSample>& plain = s.value().imu;
+  constexpr std::int64_t kHandling_ns = 5'000'000'000;
+  std::vector<jt::ImuSample> handled;
+  const std::int64_t dt_ns = plain[1].time_ns - plain[0].time_ns;
+  for (std::int64_t t = 0; t < kHandling_ns; t += dt_ns) {
+    const double ts = static_cast<double>(t) * 1e-9;
+    jt::ImuSample h = plain.front();
+    h.time_ns = t;
+    for (int i = 0; i < 3; ++i) {
+      h.rate_sensor_radps[i] = static_cast<float>(2.0 * std::sin(3.0 * ts + i));
+      h.accel_sensor_mps2[i] =
+          static_cast<float>((i == 2 ? 9.81 : 0.0) + 4.0 * std::sin(5.0 * ts + 2.0 * i));
+    }
+    handled.push_back(h);
+  }
+  const std::size_t prefix = handled.size();
+  for (jt::ImuSample x : plain) {
+    x.time_ns += kHandling_ns;
+    handled.push_back(x);
+  }
+  AppConfig config;
+  apply_known_sensor_errors(s.value().errors, config.filter);
+  auto run = [&](const std::vector<jt::ImuSample>& imu, std::vector<PipelineEvent>& events,
+                 PipelineSummary& summary) {
+    std::vector<rec::EstimateRow> rows;
+    Pipeline p(config);
+    summary = p.run(
+        imu, [&](const rec::EstimateRow& r) { rows.push_back(r); },
+        [&](const PipelineEvent& e) { events.push_back(e); });
+    return rows;
+  };
+  std::vector<PipelineEvent> plain_events, events;
+  PipelineSummary plain_summary, summary;
+  const auto want = run(plain, plain_events, plain_summary);
+  const auto got = run(handled, events, summary);
+  LONGS_EQUAL(prefix, summary.waited_samples);
+  LONGS_EQUAL(want.size(), got.size());
+  int init_events = 0;
+  for (const auto& e : events) {
+    CHECK_TEXT(e.kind != "gap", e.text.c_str());
+    if (e.kind == "init") {
+      ++init_events;
+      CHECK_TEXT(e.text.find("starts moving") != std::string::npos, e.text.c_str());
+      CHECK_TEXT(e.text.find("5.00 s later") != std::string::npos, e.text.c_str());
+    }
+  }
+  LONGS_EQUAL(1, init_events);
+  double worst = 0.0;
+  for (size_t k = 0; k < want.size(); ++k) {
+    LONGS_EQUAL(want[k].time_ns + kHandling_ns, got[k].time_ns);
+    for (int i = 0; i < state::kSize; ++i)
+      worst = std::max(worst, std::abs(want[k].state[i] - got[k].state[i]));
+  }
+  DOUBLES_EQUAL(0.0, worst, 0.0);  // the same samples from the same start: the same floats
+
+  // Without waiting (the old behaviour) the filter aligns on the handling and warns.
+  config.init.wait_for_quiet = false;
+  std::vector<PipelineEvent> old_events;
+  PipelineSummary old_summary;
+  const auto old_rows = run(handled, old_events, old_summary);
+  LONGS_EQUAL(handled.size(), old_rows.size());
+  bool warned = false;
+  for (const auto& e : old_events) warned |= e.kind == "init";
+  CHECK(warned);
+}

@@ -39,3 +39,7 @@ set_tests_properties(jumptrack_outputs_cli PROPERTIES LABELS "long;cli")
 # Issue 15: tools/plot_jumps.py, tools/animate_run.py (gif frame counts, R(q)) and scripts/demo.sh's steps.
 add_test(NAME jumptrack_plots_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plots_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_plots_cli PROPERTIES LABELS "long;cli")
+# Issue 15: the real belt recording with configs/body-worn.toml (standing as rest, a start in motion).
+add_test(NAME jumptrack_body_worn_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/body_worn_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data ${CMAKE_SOURCE_DIR})
+set_tests_properties(jumptrack_body_worn_cli PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77)

@@ -552,3 +552,52 @@ TEST(EkfAlignment, StaticRunKeepsAttitudeAndPosition) {
   CHECK(attitude_error_deg(ekf.x().segment<4>(0).cast<double>(), q_true) < 0.01);
   CHECK(ekf.x().segment<3>(kPos.offset).norm() < 1e-4f);
 }
+
+TEST(EkfVsReference, BodyRestSoftZeroVelocityAgreesEveryStep) {
+  // Every rest of the motion fused as a standing body's: the soft v = 0 only (sigma
+  // body_rest_velocity_mps), no w = 0, no velocity reset. Float against double, and the status
+  // bits say which update it was.
+  test::MotionOptions o;
+  o.duration_s = 10.0;
+  const auto motion = test::make_motion(o);
+  FilterParams params;
+  params.measurement.body_rest_velocity_mps = 0.02;
+  params.safeguards.velocity_reset_nis = 1.0;  // would fire on a hard rest; never on a body
+  Ekf ekf(params);
+  EkfReference ref(params);
+  double max_att_deg = 0.0, max_vel_mps = 0.0;
+  int body_steps = 0;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    const double dt = k == 0 ? 0.0 : s.t_s - motion[k - 1].t_s;
+    const RestKind rest = s.at_rest ? RestKind::kBody : RestKind::kMoving;
+    const unsigned sf = ekf.step(static_cast<float>(dt), s.accel_meas_mps2.cast<float>(),
+                                 s.rate_meas_radps.cast<float>(), rest);
+    const unsigned sd = ref.step(dt, s.accel_meas_mps2, s.rate_meas_radps, rest);
+    CHECK_EQUAL(s.at_rest, (sf & kStatusBodyRest) != 0);
+    CHECK_EQUAL(s.at_rest, (sf & kStatusZeroVelocity) != 0);
+    CHECK_EQUAL(sf & (kStatusBodyRest | kStatusZeroVelocity | kStatusVelocityReset),
+                sd & (kStatusBodyRest | kStatusZeroVelocity | kStatusVelocityReset));
+    CHECK_EQUAL(0u, sf & kStatusVelocityReset);
+    if (s.at_rest) ++body_steps;
+    // w = 0 is not fused: once the gyroscope has set it, the rate variance stays what the
+    // gyroscope alone leaves (0.055 deg/s: ~1e-6 rad^2/s^2), far above the 1e-8 rad^2/s^2 that a
+    // hard zero-rate update (1e-4 rad/s) would drive it to
+    if (s.at_rest && k > 100) CHECK(ekf.P()(kRate.offset, kRate.offset) > 1e-7f);
+    max_att_deg = std::max(max_att_deg, attitude_error_deg(ekf.x().segment<4>(0).cast<double>(),
+                                                           ref.x().segment<4>(0)));
+    max_vel_mps = std::max(
+        max_vel_mps,
+        (ekf.x().segment<3>(kVel.offset).cast<double>() - ref.x().segment<3>(kVel.offset)).norm());
+  }
+  const std::string msg =
+      std::to_string(body_steps) + " body-rest steps; float vs double: " + "attitude " +
+      std::to_string(max_att_deg) + " deg, velocity " + std::to_string(max_vel_mps * 1e3) + " mm/s";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(body_steps > 1000, msg.c_str());
+  CHECK_TEXT(max_att_deg < 0.01, msg.c_str());
+  CHECK_TEXT(max_vel_mps < 1e-3, msg.c_str());
+  // at the end (at rest) the velocity is anchored to about the soft sigma, not to 1e-4 m/s
+  const double sigma_v = std::sqrt(static_cast<double>(ekf.P()(kVel.offset, kVel.offset)));
+  CHECK_TEXT(sigma_v > 1e-3 && sigma_v < 0.02, ("sigma_v " + std::to_string(sigma_v)).c_str());
+}

@@ -185,6 +185,12 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     w.abandon();  // removes the temporary; an existing a.out keeps what it had
     return write_status;
   }
+  if (a.warning && report.summary.samples > 0 && report.summary.rest_samples == 0 &&
+      !cfg.body_rest.enabled) {
+    a.warning("no rest found in " + std::to_string(report.summary.samples) +
+              " samples, so velocity and position drift freely: for a sensor worn on the body, "
+              "whose rest is standing, use --config configs/body-worn.toml (docs/jumps.md)");
+  }
   if (auto s = w.close(); !s.ok()) return s;
   return report;
 }
