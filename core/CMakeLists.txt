@@ -5,6 +5,7 @@ add_library(jt_core
   src/model.cpp
   src/ekf.cpp
   src/rest_detector.cpp
+  src/jump_detector.cpp
   src/history.cpp
   src/segmenter.cpp
   src/smoother.cpp

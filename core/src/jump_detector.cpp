@@ -1,0 +1,243 @@
+#include "jumptrack/core/jump_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace jt {
+
+namespace {
+float valid_or(float v, float fallback) { return std::isfinite(v) && v > 0.0f ? v : fallback; }
+constexpr std::uint32_t kAccelSaturated =
+    kFlagSaturatedAccelX | kFlagSaturatedAccelY | kFlagSaturatedAccelZ;
+float seconds(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns) * 1e-9); }
+std::int64_t nanoseconds(float s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+}  // namespace
+
+JumpDetector::JumpDetector(const JumpDetectorParams& p) {
+  const JumpDetectorParams d;
+  params_.flight_threshold_mps2 = valid_or(p.flight_threshold_mps2, d.flight_threshold_mps2);
+  params_.min_flight_s = valid_or(p.min_flight_s, d.min_flight_s);
+  params_.max_flight_s = std::max(valid_or(p.max_flight_s, d.max_flight_s), params_.min_flight_s);
+  params_.max_excursion_s = valid_or(p.max_excursion_s, d.max_excursion_s);
+  params_.max_contact_s = valid_or(p.max_contact_s, d.max_contact_s);
+  params_.landing_window_s = valid_or(p.landing_window_s, d.landing_window_s);
+  reset();
+}
+
+void JumpDetector::reset() {
+  state_ = State::kGround;
+  ring_head_ = ring_size_ = 0;
+  before_size_ = head_size_ = 0;
+  for (double& v : floor_sum_) v = 0.0;
+  floor_count_ = 0;
+  excursion_before_ = excursion_size_ = 0;
+  in_excursion_ = false;
+  pending_ = JumpDetection();
+  previous_landing_ns_ = 0;
+  any_landing_ = false;
+  count_ = 0;
+}
+
+void JumpDetector::start_flight(const Point& p) {
+  state_ = State::kFlight;
+  before_size_ = ring_size_;  // the ring holds the samples before p (p is pushed after)
+  for (int k = 0; k < ring_size_; ++k)
+    before_[static_cast<std::size_t>(k)] =
+        ring_[static_cast<std::size_t>((ring_head_ - ring_size_ + k + kEdge) % kEdge)];
+  head_size_ = 0;
+  for (double& v : floor_sum_) v = 0.0;
+  floor_count_ = 0;
+  in_excursion_ = false;
+  excursion_size_ = excursion_before_ = 0;
+  pending_ = JumpDetection();
+  pending_.last_ground_ns = before_size_ > 0 ? before_[before_size_ - 1].t_ns : p.t_ns;
+}
+
+std::int64_t JumpDetector::refine_takeoff() const {
+  // S = the samples before the flight, then its first samples.
+  std::array<Point, kEdge + kFlightHead> s{};
+  int n = 0;
+  for (int k = 0; k < before_size_; ++k) s[static_cast<std::size_t>(n++)] = before_[k];
+  for (int k = 0; k < head_size_; ++k) s[static_cast<std::size_t>(n++)] = head_[k];
+  const int first = before_size_;  // first flight sample
+  if (first == 0 || n == 0) return n > 0 ? s[0].t_ns : 0;
+  const float level = 0.25f * params_.flight_threshold_mps2;
+  // i: the last sample of the falling edge above `level` (the last ground sample at least); the
+  // edge ends where it stops falling.
+  int i = first - 1;
+  for (int k = first; k < n; ++k) {
+    const float ek = edge(s[static_cast<std::size_t>(k)]);
+    if (!(ek > level) || !(ek < edge(s[static_cast<std::size_t>(k - 1)]))) break;  // floor reached
+    i = k;
+  }
+  const Point& pi = s[static_cast<std::size_t>(i)];
+  const float ei = edge(pi);
+  const int hi = std::min(i + 2, n - 1);
+  const std::int64_t latest = s[static_cast<std::size_t>(hi)].t_ns;
+  if (i >= 1) {
+    const Point& pp = s[static_cast<std::size_t>(i - 1)];
+    const float ep = edge(pp);
+    const float dt_s = seconds(pi.t_ns - pp.t_ns);
+    if (dt_s > 0.0f && ep > ei) {
+      const float slope = (ei - ep) / dt_s;  // < 0
+      const std::int64_t t = pi.t_ns + nanoseconds(-ei / slope);
+      return std::clamp(t, pi.t_ns, latest);
+    }
+  }
+  return pi.t_ns;
+}
+
+std::int64_t JumpDetector::refine_landing() const {
+  const float level = 0.25f * params_.flight_threshold_mps2;
+  auto e = [&](int k) { return edge(excursion_[static_cast<std::size_t>(k)]); };
+  // j: the first sample of the rising edge (above `level`, rising up to the excursion).
+  int j = excursion_before_;
+  while (j >= 1 && e(j - 1) > level && e(j - 1) < e(j)) --j;
+  const Point& pj = excursion_[static_cast<std::size_t>(j)];
+  const float ej = e(j);
+  const std::int64_t earliest =
+      excursion_[static_cast<std::size_t>(std::max(j - 2, 0))].t_ns;  // at most two samples back
+  auto through = [&](const Point& a, const Point& b) -> std::int64_t {
+    const float dt_s = seconds(b.t_ns - a.t_ns);
+    const float ea = edge(a), eb = edge(b);
+    if (!(dt_s > 0.0f) || !(eb > ea)) return -1;
+    const float slope = (eb - ea) / dt_s;
+    return std::clamp(pj.t_ns - nanoseconds(ej / slope), earliest, pj.t_ns);
+  };
+  if (j + 1 < excursion_size_) {
+    const std::int64_t t = through(pj, excursion_[static_cast<std::size_t>(j + 1)]);
+    if (t >= 0) return t;
+  }
+  if (j >= 1) {
+    const std::int64_t t = through(excursion_[static_cast<std::size_t>(j - 1)], pj);
+    if (t >= 0) return t;
+  }
+  return pj.t_ns;
+}
+
+float JumpDetector::edge(const Point& p) const {
+  const float x = p.a[0] - floor_[0], y = p.a[1] - floor_[1], z = p.a[2] - floor_[2];
+  return std::sqrt(x * x + y * y + z * z);
+}
+
+bool JumpDetector::land() {
+  // The mean specific force in flight, then again without the take-off edge's samples (the
+  // first flight samples still well above it), which would pull it towards the push.
+  const double n = static_cast<double>(floor_count_);
+  for (int i = 0; i < 3; ++i)
+    floor_[i] = floor_count_ > 0 ? static_cast<float>(floor_sum_[i] / n) : 0.0f;
+  double sum[3] = {floor_sum_[0], floor_sum_[1], floor_sum_[2]};
+  std::uint32_t count = floor_count_;
+  for (int k = 0; k < head_size_; ++k) {
+    const Point& p = head_[static_cast<std::size_t>(k)];
+    if (p.f >= params_.flight_threshold_mps2 || edge(p) <= 0.1f * params_.flight_threshold_mps2)
+      continue;
+    for (int i = 0; i < 3; ++i) sum[i] -= static_cast<double>(p.a[i]);
+    --count;
+  }
+  if (count > 0)
+    for (int i = 0; i < 3; ++i) floor_[i] = static_cast<float>(sum[i] / static_cast<double>(count));
+  pending_.floor_mps2 =
+      std::sqrt(floor_[0] * floor_[0] + floor_[1] * floor_[1] + floor_[2] * floor_[2]);
+  pending_.first_ground_ns = excursion_[static_cast<std::size_t>(excursion_before_)].t_ns;
+  pending_.takeoff_ns = refine_takeoff();
+  pending_.landing_ns = refine_landing();
+  pending_.flight_time_s = seconds(pending_.landing_ns - pending_.takeoff_ns);
+  if (pending_.flight_time_s < params_.min_flight_s ||
+      pending_.flight_time_s > params_.max_flight_s)
+    return false;
+  const int first = before_size_;
+  pending_.sample_period_s =
+      first >= 1 && head_size_ >= 1 ? seconds(head_[0].t_ns - before_[first - 1].t_ns) : 0.0f;
+  pending_.after_contact =
+      any_landing_ && seconds(pending_.takeoff_ns - previous_landing_ns_) < params_.max_contact_s;
+  pending_.contact_time_s =
+      pending_.after_contact ? seconds(pending_.takeoff_ns - previous_landing_ns_) : 0.0f;
+  any_landing_ = true;
+  previous_landing_ns_ = pending_.landing_ns;
+  return true;
+}
+
+void JumpDetector::emit(JumpDetection& out) {
+  pending_.index = count_++;
+  out = pending_;
+  state_ = State::kGround;
+}
+
+bool JumpDetector::update(std::int64_t time_ns, const float a[3], std::uint32_t flags,
+                          JumpDetection& out) {
+  const float f = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  if (!std::isfinite(f)) return false;  // a broken sample is no evidence either way
+  const Point p{time_ns, {a[0], a[1], a[2]}, f};
+  const float thr = params_.flight_threshold_mps2;
+  bool reported = false;
+  if (state_ == State::kLanding) {
+    const bool window_closed = seconds(time_ns - pending_.landing_ns) >= params_.landing_window_s;
+    if (window_closed || f < thr) {  // f < thr: the next flight begins (a hop)
+      emit(out);
+      reported = true;
+    } else {
+      if (f > pending_.peak_landing_mps2) {
+        pending_.peak_landing_mps2 = f;
+        pending_.peak_ns = time_ns;
+      }
+      pending_.landing_saturated = pending_.landing_saturated || (flags & kAccelSaturated) != 0;
+    }
+  }
+  if (state_ == State::kGround) {
+    if (f < thr) start_flight(p);
+  } else if (state_ == State::kFlight) {
+    if (f < thr) {
+      in_excursion_ = false;
+    } else if (!in_excursion_) {
+      in_excursion_ = true;  // keep the samples before it for the landing edge
+      excursion_before_ = ring_size_;
+      for (int k = 0; k < ring_size_; ++k)
+        excursion_[static_cast<std::size_t>(k)] =
+            ring_[static_cast<std::size_t>((ring_head_ - ring_size_ + k + kEdge) % kEdge)];
+      excursion_[static_cast<std::size_t>(ring_size_)] = p;
+      excursion_size_ = ring_size_ + 1;
+      pending_.peak_landing_mps2 = f;
+      pending_.peak_ns = time_ns;
+      pending_.landing_saturated = (flags & kAccelSaturated) != 0;
+    } else {
+      if (excursion_size_ < kEdge + 2) excursion_[static_cast<std::size_t>(excursion_size_++)] = p;
+      if (f > pending_.peak_landing_mps2) {
+        pending_.peak_landing_mps2 = f;
+        pending_.peak_ns = time_ns;
+      }
+      pending_.landing_saturated = pending_.landing_saturated || (flags & kAccelSaturated) != 0;
+    }
+  }
+  if (state_ == State::kFlight) {
+    if (f < thr) {
+      for (int i = 0; i < 3; ++i) floor_sum_[i] += static_cast<double>(a[i]);
+      ++floor_count_;
+    }
+    if (head_size_ < kFlightHead) head_[static_cast<std::size_t>(head_size_++)] = p;
+    const std::int64_t excursion_ns =
+        in_excursion_ ? time_ns - excursion_[static_cast<std::size_t>(excursion_before_)].t_ns : 0;
+    if (in_excursion_ && seconds(excursion_ns) >= params_.max_excursion_s) {
+      state_ = land() ? State::kLanding : State::kGround;
+    } else if (seconds(time_ns - pending_.last_ground_ns) > params_.max_flight_s) {
+      state_ = State::kGround;  // free fall this long: a dropped sensor, not a jump
+    }
+  }
+  if (state_ == State::kLanding && !reported &&
+      seconds(time_ns - pending_.landing_ns) >= params_.landing_window_s) {
+    emit(out);
+    reported = true;
+  }
+  ring_[static_cast<std::size_t>(ring_head_)] = p;
+  ring_head_ = (ring_head_ + 1) % kEdge;
+  ring_size_ = std::min(ring_size_ + 1, kEdge);
+  return reported;
+}
+
+bool JumpDetector::finish(JumpDetection& out) {
+  if (state_ != State::kLanding) return false;
+  emit(out);
+  return true;
+}
+
+}  // namespace jt
