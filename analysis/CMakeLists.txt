@@ -7,6 +7,7 @@ add_library(jt_analysis STATIC
   src/allan.cpp
   src/eval.cpp
   src/segment_summary.cpp
+  src/jump_metrics.cpp
   src/json.cpp
 )
 target_include_directories(jt_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

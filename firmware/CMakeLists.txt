@@ -19,6 +19,7 @@ add_library(jt_app STATIC
   src/use_cases/calibrate.cpp
   src/use_cases/allan.cpp
   src/use_cases/run.cpp
+  src/use_cases/jumps.cpp
 )
 target_include_directories(jt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)

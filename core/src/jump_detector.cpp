@@ -7,6 +7,9 @@ namespace jt {
 
 namespace {
 float valid_or(float v, float fallback) { return std::isfinite(v) && v > 0.0f ? v : fallback; }
+float non_negative_or(float v, float fallback) {
+  return std::isfinite(v) && v >= 0.0f ? v : fallback;
+}
 constexpr std::uint32_t kAccelSaturated =
     kFlagSaturatedAccelX | kFlagSaturatedAccelY | kFlagSaturatedAccelZ;
 float seconds(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns) * 1e-9); }
@@ -18,8 +21,8 @@ JumpDetector::JumpDetector(const JumpDetectorParams& p) {
   params_.flight_threshold_mps2 = valid_or(p.flight_threshold_mps2, d.flight_threshold_mps2);
   params_.min_flight_s = valid_or(p.min_flight_s, d.min_flight_s);
   params_.max_flight_s = std::max(valid_or(p.max_flight_s, d.max_flight_s), params_.min_flight_s);
-  params_.max_excursion_s = valid_or(p.max_excursion_s, d.max_excursion_s);
-  params_.max_contact_s = valid_or(p.max_contact_s, d.max_contact_s);
+  params_.max_excursion_s = non_negative_or(p.max_excursion_s, d.max_excursion_s);
+  params_.max_contact_s = non_negative_or(p.max_contact_s, d.max_contact_s);
   params_.landing_window_s = valid_or(p.landing_window_s, d.landing_window_s);
   reset();
 }
@@ -74,6 +77,36 @@ std::int64_t JumpDetector::refine_takeoff() const {
   const float ei = edge(pi);
   const int hi = std::min(i + 2, n - 1);
   const std::int64_t latest = s[static_cast<std::size_t>(hi)].t_ns;
+  // Three samples about 4 ms apart (i, i - step, i - 2 step): the quadratic through them meets
+  // zero where the push's edge, which steepens towards the take-off, does.
+  const float dt0_s = i >= 1 ? seconds(pi.t_ns - s[static_cast<std::size_t>(i - 1)].t_ns) : 0.0f;
+  const int step = dt0_s > 0.0f ? std::max(1, static_cast<int>(std::lround(0.004f / dt0_s))) : 1;
+  if (i >= 2 * step) {
+    const Point& p1 = s[static_cast<std::size_t>(i - step)];
+    const Point& p2 = s[static_cast<std::size_t>(i - 2 * step)];
+    const float e1 = edge(p1), e2 = edge(p2);
+    // in time from pi: x0 = 0, x1 < 0, x2 < x1
+    const float x1 = seconds(p1.t_ns - pi.t_ns), x2 = seconds(p2.t_ns - pi.t_ns);
+    if (e2 > e1 && e1 > ei && x1 < 0.0f && x2 < x1) {
+      // Newton form: e(x) = ei + b x + c x (x - x1)
+      const float b = (e1 - ei) / x1;
+      const float b2 = (e2 - e1) / (x2 - x1);
+      const float c = (b2 - b) / x2;
+      // solve c x^2 + (b - c x1) x + ei = 0 for the smallest x > 0
+      const float B = b - c * x1;
+      float x = -ei / B;  // linear when c ~ 0
+      if (std::abs(c) > 1e-3f) {
+        const float disc = B * B - 4.0f * c * ei;
+        if (disc >= 0.0f) {
+          const float r = std::sqrt(disc);
+          const float xa = (-B + r) / (2.0f * c), xb = (-B - r) / (2.0f * c);
+          x = xa > 0.0f && (xb <= 0.0f || xa < xb) ? xa : xb;
+        }
+      }
+      if (std::isfinite(x) && x > 0.0f)
+        return std::clamp(pi.t_ns + nanoseconds(x), pi.t_ns, latest);
+    }
+  }
   if (i >= 1) {
     const Point& pp = s[static_cast<std::size_t>(i - 1)];
     const float ep = edge(pp);

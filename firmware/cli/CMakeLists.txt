@@ -8,6 +8,7 @@ add_executable(jumptrack
   cmd_eval.cpp
   cmd_export.cpp
   cmd_segments.cpp
+  cmd_jumps.cpp
   cmd_import.cpp
   cmd_calibrate.cpp
   cmd_allan.cpp

@@ -72,6 +72,8 @@ int run_filter(const FilterArgs& a) {
     if (summary.counters.velocity_resets > 0)
       std::printf("%lu velocity re-initialisations (events 'velocity_reset')\n",
                   summary.counters.velocity_resets);
+    std::printf("%zu jumps (table jump; see them with `jumptrack jumps %s`)\n",
+                report.value().jumps.size(), a.out.c_str());
   }
   return 0;
 }

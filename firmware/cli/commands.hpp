@@ -32,6 +32,7 @@ Command add_import(CLI::App& app);
 Command add_calibrate(CLI::App& app);
 Command add_allan(CLI::App& app);
 Command add_run(CLI::App& app);
+Command add_jumps(CLI::App& app);
 
 /// The exit codes of every command (README.md#exit-codes). A signal that stops `run` cleanly
 /// (SIGINT, SIGTERM, SIGHUP, a closed --stream) is not a failure: 0.

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
       jt::cli::add_sim(app),       jt::cli::add_filter(app),   jt::cli::add_eval(app),
       jt::cli::add_export(app),    jt::cli::add_segments(app), jt::cli::add_import(app),
       jt::cli::add_calibrate(app), jt::cli::add_allan(app),    jt::cli::add_run(app),
+      jt::cli::add_jumps(app),
   };
 
   try {

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <string_view>
 #include <functional>
+#include <initializer_list>
+#include <utility>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -115,6 +117,13 @@ constexpr KeyRange kRanges[] = {
   {"mounting.pitch_deg", Kind::kNumber, -360, 360, false, false, "°", "one turn either way"},
   {"mounting.yaw_deg", Kind::kNumber, -360, 360, false, false, "°", "one turn either way"},
   {"mounting.report_body_frame", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"jumps.flight_threshold_mps2", Kind::kNumber, 0, 9.8, true, true, "m/s²", "free fall reads 0; a standing sensor reads g"},
+  {"jumps.min_flight_s", Kind::kNumber, 0, 2, true, false, "s", "> 0; a 2 m jump flies 1.3 s"},
+  {"jumps.max_flight_s", Kind::kNumber, 0, 10, true, false, "s", "> 0; longer free fall is a dropped sensor"},
+  {"jumps.max_excursion_s", Kind::kNumber, 0, 0.2, false, false, "s", "0 = any sample above the threshold lands"},
+  {"jumps.max_contact_s", Kind::kNumber, 0, 5, false, false, "s", "0 = no contacts (every jump from standing)"},
+  {"jumps.landing_window_s", Kind::kNumber, 0, 0.4, true, false, "s", "> 0; run --stream reports a jump this long after landing (within 0.5 s)"},
+  {"jumps.fall_velocity_mps", Kind::kNumber, -5, 5, false, false, "m/s", "stepping off a box leaves at about 0 m/s"},
   {"device.chip", Kind::kName, 0, 0, false, false, "", "the chips the HAL drives"},
   {"device.bus", Kind::kName, 0, 0, false, false, "", "spi or i2c"},
   {"device.path", Kind::kString, 0, 63, false, false, "bytes", "hal::DeviceConfig's fixed buffer"},
@@ -453,6 +462,19 @@ std::map<std::string, Binding> make_bindings() {
     m["run.realtime_priority"] = integer_key<int>(JT_FIELD(run.realtime_priority));
     m["run.stream_rate_hz"] = number_key(JT_FIELD(run.stream_rate_hz));
     m["run.calibration"] = string_key(JT_FIELD(run.calibration));
+    for (const auto& [name, field] :
+         std::initializer_list<std::pair<const char*, double JumpsConfig::*>>{
+             {"flight_threshold_mps2", &JumpsConfig::flight_threshold_mps2},
+             {"min_flight_s", &JumpsConfig::min_flight_s},
+             {"max_flight_s", &JumpsConfig::max_flight_s},
+             {"max_excursion_s", &JumpsConfig::max_excursion_s},
+             {"max_contact_s", &JumpsConfig::max_contact_s},
+             {"landing_window_s", &JumpsConfig::landing_window_s},
+             {"fall_velocity_mps", &JumpsConfig::fall_velocity_mps}}) {
+      const auto member = field;
+      m[std::string("jumps.") + name] =
+          number_key([member](AppConfig& c) -> double& { return c.jumps.*member; });
+    }
     m["mounting.roll_deg"] = number_key(JT_FIELD(mounting.roll_deg));
     m["mounting.pitch_deg"] = number_key(JT_FIELD(mounting.pitch_deg));
     m["mounting.yaw_deg"] = number_key(JT_FIELD(mounting.yaw_deg));
@@ -759,6 +781,17 @@ Result<AppConfig> load_config(const std::string& path, const std::vector<std::st
                                std::to_string(kMaxConfigFileBytes) +
                                " bytes (a configuration is a few kB: wrong file?)");
   return parse_config(text, path, overrides);
+}
+
+JumpDetectorParams jump_detector_params(const JumpsConfig& j) {
+  JumpDetectorParams p;
+  p.flight_threshold_mps2 = static_cast<float>(j.flight_threshold_mps2);
+  p.min_flight_s = static_cast<float>(j.min_flight_s);
+  p.max_flight_s = static_cast<float>(j.max_flight_s);
+  p.max_excursion_s = static_cast<float>(j.max_excursion_s);
+  p.max_contact_s = static_cast<float>(j.max_contact_s);
+  p.landing_window_s = static_cast<float>(j.landing_window_s);
+  return p;
 }
 
 std::string to_toml(const AppConfig& config) {

@@ -147,6 +147,11 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     if (!s.ok()) return s;
   }
 
+  // Jumps: the detector over the (corrected) samples, the rows around each kept during the run.
+  auto recorded_g = reader.get_meta_double(rec::meta_key::kGravity);
+  JumpCollector jumps(imu.value(), cfg,
+                      recorded_g.ok() ? recorded_g.value() : cfg.filter.gravity_mps2);
+
   std::size_t done = 0;
   rec::Status write_status;
   Pipeline pipeline(cfg);
@@ -158,6 +163,7 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
         imu.value(),
         [&](const rec::EstimateRow& row) {
           if (write_status.ok()) write_status = w.add_estimate(row);
+          jumps.add_estimate(row);
           if (a.progress && (++done % 50000) == 0) a.progress(done, imu.value().size());
         },
         [&](const PipelineEvent& e) {
@@ -168,6 +174,7 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
             for (const auto& row : seg.rows)
               if (write_status.ok()) write_status = w.add_smoothed(row, seg.id);
           if (write_status.ok()) write_status = w.add_segment(seg.summary);
+          jumps.add_segment(seg);
         });
   } catch (const std::bad_alloc&) {
     (void)w.close();
@@ -181,6 +188,12 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
             " MB; lower it (--set smoother.capacity_samples=30000) or turn the smoother off "
             "(--no-smoother)");
   }
+  // after the smoother has run: each jump from its smoothed rows where there are
+  report.jumps = jumps.measure();
+  for (const rec::JumpRow& j : report.jumps)
+    if (write_status.ok()) write_status = w.add_jump(j);
+  if (write_status.ok())
+    write_status = w.set_meta("jumps_detected", static_cast<std::int64_t>(report.jumps.size()));
   if (!write_status.ok()) {
     w.abandon();  // removes the temporary; an existing a.out keeps what it had
     return write_status;

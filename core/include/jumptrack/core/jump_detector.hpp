@@ -52,7 +52,8 @@ class JumpDetector {
   static constexpr int kEdge = 8;         ///< samples kept before a flight and before a landing
   static constexpr int kFlightHead = 64;  ///< first flight samples kept for the take-off edge
 
-  /// Non-positive or non-finite parameters are replaced by the defaults.
+  /// Parameters out of range (not finite, not positive; max_excursion_s and max_contact_s may be
+  /// 0) are replaced by the defaults.
   explicit JumpDetector(const JumpDetectorParams& params = JumpDetectorParams());
   void reset();
 

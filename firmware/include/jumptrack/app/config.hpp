@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "jumptrack/core/result.hpp"
+#include "jumptrack/core/jump_detector.hpp"
 #include "jumptrack/core/params.hpp"
 #include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/hal/device_config.hpp"
@@ -74,6 +75,19 @@ struct RunConfig {
   std::string calibration;
 };
 
+/// Jump detection and metrics (docs/jumps.md): the JumpDetector's parameters and the fall rule.
+struct JumpsConfig {
+  double flight_threshold_mps2 = 5.0;  ///< |f| below: free fall
+  double min_flight_s = 0.15;          ///< shorter dips are no flight
+  double max_flight_s = 2.0;           ///< longer free fall: a dropped sensor
+  double max_excursion_s = 0.02;   ///< |f| above the threshold this briefly in flight: no landing
+  double max_contact_s = 0.5;      ///< take-off this soon after a landing: a contact (hop)
+  double landing_window_s = 0.15;  ///< landing peak searched this long; reported then
+  double fall_velocity_mps = 0.3;  ///< take-off velocity below this: a fall (off a box)
+};
+/// The detector's parameters of a configuration.
+JumpDetectorParams jump_detector_params(const JumpsConfig& jumps);
+
 /// Sensor-to-body mounting rotation (roll, then pitch, then yaw about the sensor axes).
 struct MountingConfig {
   double roll_deg = 0.0, pitch_deg = 0.0, yaw_deg = 0.0;
@@ -89,6 +103,7 @@ struct AppConfig {
   LogConfig log;
   RunConfig run;
   MountingConfig mounting;
+  JumpsConfig jumps;
   hal::DeviceConfig device;
   bool has_device = false;  ///< the file has a [device] table
   std::string source_path;  ///< the file it came from ("" for defaults)

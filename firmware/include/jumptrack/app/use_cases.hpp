@@ -15,6 +15,7 @@
 #include "jumptrack/app/config.hpp"
 #include "jumptrack/datasets/dataset_metrics.hpp"
 #include "jumptrack/analysis/eval.hpp"
+#include "jumptrack/analysis/jump_metrics.hpp"
 #include "jumptrack/app/live_calibration.hpp"
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/run_loop.hpp"
@@ -25,6 +26,7 @@
 #include "jumptrack/recording/rows.hpp"
 #include "jumptrack/recording/writer.hpp"
 #include "jumptrack/core/constants.hpp"
+#include "jumptrack/core/jump_detector.hpp"
 
 namespace jt::app {
 
@@ -64,6 +66,7 @@ struct FilterRequest {
 struct FilterReport {
   std::string out;
   PipelineSummary summary;
+  std::vector<rec::JumpRow> jumps;  ///< as written to table `jump`
 };
 
 /// jumptrack filter: calibration (file, self or truth), rest labels, the pipeline, and the
@@ -139,6 +142,46 @@ struct SegmentsReport {
 };
 
 Result<SegmentsReport> segments_of_recording(const std::string& in);
+
+// ---- jumps ----------------------------------------------------------------------------------
+
+/// The jumps of a `filter` run (docs/jumps.md): the JumpDetector over the samples first (raw IMU
+/// only), then, while the pipeline runs, the estimate rows around each jump (filtered, and the
+/// smoothed ones of a segment that holds its flight); measure() after the run.
+class JumpCollector {
+ public:
+  JumpCollector(const std::vector<jt::ImuSample>& imu, const AppConfig& config,
+                double gravity_mps2);
+  void add_estimate(const rec::EstimateRow& row);
+  void add_segment(const SmoothedSegment& segment);
+  /// One row per detected jump, in take-off order: from the smoothed rows where the flight was
+  /// smoothed (smoothed = 1), else from the filtered ones.
+  std::vector<rec::JumpRow> measure() const;
+  const std::vector<JumpDetection>& detections() const { return detections_; }
+
+ private:
+  struct Window {
+    std::int64_t from_ns = 0, to_ns = 0;
+    std::vector<rec::EstimateRow> filtered, smoothed;
+  };
+  std::vector<JumpDetection> detections_;
+  std::vector<Window> windows_;
+  std::size_t first_open_ = 0;
+  JumpMetricOptions options_;
+};
+
+/// The JumpDetector over a whole recording's samples.
+std::vector<JumpDetection> detect_jumps(const std::vector<jt::ImuSample>& imu,
+                                        const JumpsConfig& config);
+
+struct JumpsReport {
+  std::vector<rec::JumpRow> jumps, truth;
+  std::int64_t t0_ns = 0;  ///< first imu sample: times are relative to it
+};
+
+/// `jumptrack jumps IN`: the jump rows (and truth_jump rows) of a filtered or `run` recording.
+/// A recording without jump rows that was never filtered: kFailed (run `jumptrack filter` first).
+Result<JumpsReport> jumps_of_recording(const std::string& in);
 
 // ---- calibrate ------------------------------------------------------------------------------
 

@@ -1,0 +1,67 @@
+// The metrics of one detected jump (flight time, the two heights, apex rise, countermovement
+// depth, take-off velocity, landing peak, contact time, RSI, horizontal displacement), each with
+// 1 sigma, from the estimate rows around it (smoothed where the smoother ran, else filtered) and
+// the detector's timing. docs/jumps.md#metrics defines each value and its sigma. Offline and
+// in `run`'s logger thread: may allocate.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "jumptrack/core/constants.hpp"
+#include "jumptrack/core/jump_detector.hpp"
+#include "jumptrack/recording/rows.hpp"
+
+namespace jt::app {
+
+struct JumpMetricOptions {
+  double gravity_mps2 = kStandardGravity_mps2;
+  /// Take-off velocity below this (m/s, up > 0): a fall (stepping off a box), not a jump.
+  double fall_velocity_mps = 0.3;
+  double standing_s = 0.5;        ///< standing averaged for the reference height
+  double quiet_speed_mps = 0.05;  ///< |vertical velocity| below this: standing (start, end)
+};
+
+/// Rows measure_jump() reads: from this long before the take-off ...
+constexpr double kJumpRowsBefore_s = 3.0;
+/// ... to this long after the landing.
+constexpr double kJumpRowsAfter_s = 1.5;
+
+/// One jump from the detection and the estimate rows (time order, covering the take-off and the
+/// landing; more before and after for start, lowest point, standing and end). `previous`: the
+/// jump before it in the recording (its kind makes a rebound a drop jump), or null. `smoothed`
+/// is copied into the row.
+rec::JumpRow measure_jump(const JumpDetection& detection, const std::vector<rec::EstimateRow>& rows,
+                          bool smoothed, const rec::JumpRow* previous,
+                          const JumpMetricOptions& options);
+
+/// The quick metrics of `jumptrack run` (no rows at hand): flight time, height from flight time,
+/// landing peak and contact; the take-off velocity and its height from `takeoff_velocity_mps`
+/// (the filtered vertical velocity at take-off) when finite.
+rec::JumpRow quick_jump(const JumpDetection& detection, double takeoff_velocity_mps,
+                        double sigma_takeoff_velocity_mps, const rec::JumpRow* previous,
+                        const JumpMetricOptions& options);
+
+/// A true jump matched to a detected one (index into the detected jumps, -1: missed).
+struct JumpMatch {
+  std::size_t truth = 0;
+  long detected = -1;
+};
+/// Each true jump to the detected jump whose flight overlaps its flight most (each used once).
+std::vector<JumpMatch> match_jumps(const std::vector<rec::JumpRow>& detected,
+                                   const std::vector<rec::JumpRow>& truth);
+
+/// `jumptrack jumps`: a table a coach can read; with truth, the true values under each matched
+/// jump and the errors (mean, RMS, max) at the end. Times relative to t0_ns.
+std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
+                           const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns);
+/// `jumptrack jumps --json`: {"jumps": [...], "truth": [...], "errors": {...}}.
+std::string jumps_to_json(const std::vector<rec::JumpRow>& jumps,
+                          const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns);
+/// `jumptrack jumps --csv`: one line per jump, the columns of table `jump` (times in s from
+/// t0_ns), plus truth_ columns when there is truth.
+std::string jumps_to_csv(const std::vector<rec::JumpRow>& jumps,
+                         const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns);
+
+}  // namespace jt::app

@@ -1,0 +1,528 @@
+#include "jumptrack/analysis/jump_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "jumptrack/analysis/json.hpp"
+#include "jumptrack/core/state.hpp"
+#include "jumptrack/recording/schema.hpp"
+
+namespace jt::app {
+
+namespace {
+constexpr int kPosX = jt::state::kPos.offset;
+constexpr int kPosZ = jt::state::kPos.offset + 2;
+constexpr int kVelZ = jt::state::kVel.offset + 2;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double added_sigma(double var_to, double var_from) {
+  return std::sqrt(std::max(0.0, var_to - var_from));
+}
+double seconds(std::int64_t t_ns, std::int64_t t0_ns) {
+  return static_cast<double>(t_ns - t0_ns) * 1e-9;
+}
+
+/// The row index at or after t_ns (rows.size() when none).
+std::size_t index_at(const std::vector<rec::EstimateRow>& rows, std::int64_t t_ns) {
+  return static_cast<std::size_t>(
+      std::lower_bound(rows.begin(), rows.end(), t_ns,
+                       [](const rec::EstimateRow& r, std::int64_t t) { return r.time_ns < t; }) -
+      rows.begin());
+}
+
+/// State (or variance) i at t_ns, linear between the rows around it.
+double interpolate(const std::vector<rec::EstimateRow>& rows, std::int64_t t_ns, int i,
+                   bool variance) {
+  if (rows.empty()) return kNaN;
+  const std::size_t k = index_at(rows, t_ns);
+  auto get = [&](std::size_t j) { return variance ? rows[j].var[i] : rows[j].state[i]; };
+  if (k == 0) return get(0);
+  if (k >= rows.size()) return get(rows.size() - 1);
+  const double t0 = static_cast<double>(rows[k - 1].time_ns),
+               t1 = static_cast<double>(rows[k].time_ns);
+  const double w = t1 > t0 ? (static_cast<double>(t_ns) - t0) / (t1 - t0) : 1.0;
+  return get(k - 1) + w * (get(k) - get(k - 1));
+}
+
+void set_kind(rec::JumpRow& j, const JumpDetection& d, const rec::JumpRow* previous,
+              const JumpMetricOptions& o) {
+  if (std::isfinite(j.takeoff_velocity_mps) && j.takeoff_velocity_mps < o.fall_velocity_mps) {
+    j.kind = "fall";
+  } else if (d.after_contact) {
+    j.kind = previous && previous->kind == "fall" ? "drop_jump" : "hop";
+  } else {
+    j.kind = "cmj";
+  }
+}
+
+/// Flight time, its height, landing peak, contact and RSI: the detector's part.
+void timing_metrics(rec::JumpRow& j, const JumpDetection& d, const JumpMetricOptions& o) {
+  const double g = o.gravity_mps2;
+  const double period_s = d.sample_period_s > 0.0f ? static_cast<double>(d.sample_period_s) : 0.0;
+  // Each edge is placed within about one sample period: a uniform error over one period has
+  // sigma period / sqrt(12); two independent edges: period / sqrt(6).
+  const double sigma_interval_s = period_s / std::sqrt(6.0);
+  j.takeoff_ns = d.takeoff_ns;
+  j.landing_ns = d.landing_ns;
+  j.flight_time_s = static_cast<double>(d.landing_ns - d.takeoff_ns) * 1e-9;
+  j.sigma_flight_time_s = sigma_interval_s;
+  j.height_flight_m = g * j.flight_time_s * j.flight_time_s / 8.0;
+  j.sigma_height_flight_m = g * j.flight_time_s / 4.0 * sigma_interval_s;
+  j.peak_landing_accel_mps2 = static_cast<double>(d.peak_landing_mps2);
+  // The sampled peak is a lower bound of the true one (the samples straddle it); no sigma.
+  j.sigma_peak_landing_accel_mps2 = kNaN;
+  j.landing_saturated = d.landing_saturated;
+  if (d.after_contact) {
+    j.contact_time_s = static_cast<double>(d.contact_time_s);
+    j.sigma_contact_time_s = sigma_interval_s;
+  }
+}
+
+/// Contact time and RSI apply to hops and drop jumps; falls have no jump height.
+void finish_kind(rec::JumpRow& j) {
+  if (j.kind == "fall") {
+    j.height_flight_m = j.sigma_height_flight_m = kNaN;
+    j.height_velocity_m = j.sigma_height_velocity_m = kNaN;
+    j.apex_rise_m = j.sigma_apex_rise_m = kNaN;
+  }
+  if (j.kind != "hop" && j.kind != "drop_jump") {
+    j.contact_time_s = j.sigma_contact_time_s = kNaN;
+    j.rsi = j.sigma_rsi = kNaN;
+    return;
+  }
+  if (std::isfinite(j.contact_time_s) && j.contact_time_s > 0.0) {
+    j.rsi = j.height_flight_m / j.contact_time_s;
+    const double rh = j.sigma_height_flight_m / j.height_flight_m;
+    const double rc = j.sigma_contact_time_s / j.contact_time_s;
+    j.sigma_rsi = std::abs(j.rsi) * std::sqrt(rh * rh + rc * rc);
+  }
+}
+}  // namespace
+
+rec::JumpRow quick_jump(const JumpDetection& d, double v_to, double sigma_v,
+                        const rec::JumpRow* previous, const JumpMetricOptions& o) {
+  rec::JumpRow j;
+  j.jump_id = static_cast<std::int64_t>(d.index);
+  timing_metrics(j, d, o);
+  j.start_ns = j.lowest_ns = d.takeoff_ns;
+  j.end_ns = d.landing_ns;
+  if (std::isfinite(v_to)) {
+    j.takeoff_velocity_mps = v_to;
+    j.sigma_takeoff_velocity_mps = sigma_v;
+    j.height_velocity_m = v_to * v_to / (2.0 * o.gravity_mps2);
+    j.sigma_height_velocity_m = std::abs(v_to) * sigma_v / o.gravity_mps2;
+  }
+  j.smoothed = false;
+  set_kind(j, d, previous, o);
+  finish_kind(j);
+  return j;
+}
+
+rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::EstimateRow>& rows,
+                          bool smoothed, const rec::JumpRow* previous, const JumpMetricOptions& o) {
+  rec::JumpRow j;
+  j.jump_id = static_cast<std::int64_t>(d.index);
+  j.smoothed = smoothed;
+  timing_metrics(j, d, o);
+  j.start_ns = j.lowest_ns = d.takeoff_ns;
+  j.end_ns = d.landing_ns;
+  if (rows.size() < 2) {
+    set_kind(j, d, previous, o);
+    finish_kind(j);
+    return j;
+  }
+  const double g = o.gravity_mps2;
+  const double period_s = static_cast<double>(d.sample_period_s);
+  const std::int64_t to = d.takeoff_ns, land = d.landing_ns;
+
+  // Take-off velocity: the ballistic parabola z(t) = z_to + v_to u - g u^2 / 2 (u = t - t_to)
+  // fitted to the flight's heights (its middle 80 %: the edges carry the estimate's lag at the
+  // jerks of take-off and landing); least squares of z + g u^2 / 2 on u. The heights, not the
+  // velocities: the estimated velocity in flight is offset by about 0.6 sample periods of g (the
+  // acceleration state lags the take-off's jerk), the heights are not (docs/jumps.md#metrics).
+  // Too few rows: the vertical velocity at the take-off instant.
+  const double flight_s = j.flight_time_s;
+  const std::int64_t fit_from = to + static_cast<std::int64_t>(0.1 * flight_s * 1e9);
+  const std::int64_t fit_to = land - static_cast<std::int64_t>(0.1 * flight_s * 1e9);
+  double su = 0.0, sy = 0.0, suu = 0.0, suy = 0.0, syy = 0.0;
+  std::size_t n = 0, first_fit = rows.size(), last_fit = 0;
+  for (std::size_t k = index_at(rows, fit_from); k < rows.size() && rows[k].time_ns <= fit_to;
+       ++k) {
+    const double u = static_cast<double>(rows[k].time_ns - to) * 1e-9;
+    const double y = rows[k].state[kPosZ] + 0.5 * g * u * u;
+    su += u;
+    sy += y;
+    suu += u * u;
+    suy += u * y;
+    syy += y * y;
+    first_fit = std::min(first_fit, k);
+    last_fit = k;
+    ++n;
+  }
+  double v_to = 0.0, var_v = 0.0;
+  const double nn = static_cast<double>(n);
+  const double spread = suu - su * su / std::max(nn, 1.0);  // sum of (u - mean u)^2
+  if (n >= 3 && spread > 0.0) {
+    v_to = (suy - su * sy / nn) / spread;
+    // the regression's standard error (residual scatter) and the height error the flight adds
+    // across the fit, over the fit's length: the slope's sigma
+    const double sse = std::max(0.0, (syy - sy * sy / nn) - v_to * v_to * spread);
+    const double fit_s =
+        static_cast<double>(rows[last_fit].time_ns - rows[first_fit].time_ns) * 1e-9;
+    const double drift = added_sigma(rows[last_fit].var[kPosZ], rows[first_fit].var[kPosZ]);
+    var_v = sse / (nn - 2.0) / spread + (fit_s > 0.0 ? drift * drift / (fit_s * fit_s) : 0.0);
+  } else {
+    v_to = interpolate(rows, to, kVelZ, false);
+    var_v = interpolate(rows, to, kVelZ, true);
+  }
+  // a take-off placed dt late reads the line g dt lower: sigma of the instant, period/sqrt(12)
+  const double sigma_to_s = period_s / std::sqrt(12.0);
+  const double sigma_v = std::sqrt(std::max(0.0, var_v) + g * g * sigma_to_s * sigma_to_s);
+  j.takeoff_velocity_mps = v_to;
+  j.sigma_takeoff_velocity_mps = sigma_v;
+  j.height_velocity_m = v_to * v_to / (2.0 * g);
+  j.sigma_height_velocity_m = std::abs(v_to) * sigma_v / g;
+  set_kind(j, d, previous, o);
+
+  // Lowest point before the take-off: after the previous landing when this is a rebound.
+  std::int64_t search_from = rows.front().time_ns;
+  if (d.after_contact)
+    search_from = std::max(search_from, to - static_cast<std::int64_t>(d.contact_time_s * 1e9));
+  const std::size_t i_to = std::min(index_at(rows, to), rows.size() - 1);
+  std::size_t i_low = index_at(rows, search_from);
+  for (std::size_t k = i_low; k <= i_to; ++k)
+    if (rows[k].state[kPosZ] < rows[i_low].state[kPosZ]) i_low = k;
+  // Start: standing before it (|v_z| below quiet_speed_mps), or the previous touchdown.
+  std::size_t i_start = i_low;
+  if (d.after_contact) {
+    i_start = index_at(rows, search_from);
+  } else {
+    // back from the fastest descent to the countermovement to the last quiet row before it
+    std::size_t i_desc = i_low;
+    for (std::size_t k = index_at(rows, search_from); k < i_low; ++k)
+      if (rows[k].state[kVelZ] < rows[i_desc].state[kVelZ]) i_desc = k;
+    i_start = i_desc;
+    while (i_start > 0 && std::abs(rows[i_start].state[kVelZ]) >= o.quiet_speed_mps) --i_start;
+  }
+  i_start = std::min(i_start, i_low);
+  j.start_ns = rows[i_start].time_ns;
+  j.lowest_ns = rows[i_low].time_ns;
+  // Reference height: the mean over standing_s before the start (after a contact: the height at
+  // the previous touchdown, the body about as extended as when standing).
+  double z_ref = rows[i_start].state[kPosZ];
+  if (!d.after_contact) {
+    const std::int64_t from = j.start_ns - static_cast<std::int64_t>(o.standing_s * 1e9);
+    double sum = 0.0;
+    std::size_t m = 0;
+    for (std::size_t k = index_at(rows, from); k <= i_start; ++k, ++m) sum += rows[k].state[kPosZ];
+    if (m > 0) z_ref = sum / static_cast<double>(m);
+  }
+  const double var_ref = rows[i_start].var[kPosZ];
+  // From standing, the take-off velocity as a force plate gets it (impulse-momentum): the
+  // estimated vertical acceleration integrated (trapezoids) from the quiet start to the refined
+  // take-off instant, plus the (near-zero) velocity there. The estimated velocity itself is
+  // offset in flight at low rates (about g * 0.4 dt at 100 Hz: the forward model integrates the
+  // acceleration of each interval's start, and the smoother spreads the landing impact's error
+  // back over the flight); the estimated acceleration is not.
+  if (!d.after_contact && i_start < i_to) {
+    constexpr int kAccelZ = jt::state::kAccel.offset + 2;
+    double v = rows[i_start].state[kVelZ];
+    double var_a_sum = 0.0;
+    std::size_t k = i_start;
+    for (; k + 1 < rows.size() && rows[k + 1].time_ns <= to; ++k) {
+      const double dt = static_cast<double>(rows[k + 1].time_ns - rows[k].time_ns) * 1e-9;
+      v += 0.5 * (rows[k].state[kAccelZ] + rows[k + 1].state[kAccelZ]) * dt;
+      var_a_sum += rows[k].var[kAccelZ] * dt * dt;
+    }
+    if (k + 1 < rows.size()) {  // the part-interval up to the take-off instant
+      const double dt = static_cast<double>(to - rows[k].time_ns) * 1e-9;
+      const double a_to = interpolate(rows, to, kAccelZ, false);
+      v += 0.5 * (rows[k].state[kAccelZ] + a_to) * dt;
+    }
+    // sigma: the velocity variance the movement added (the filter's own account of the
+    // integration), and the take-off instant's
+    const double var_added =
+        std::max(0.0, interpolate(rows, to, kVelZ, true) - rows[i_start].var[kVelZ]);
+    (void)var_a_sum;
+    j.takeoff_velocity_mps = v;
+    j.sigma_takeoff_velocity_mps =
+        std::sqrt(var_added + rows[i_start].var[kVelZ] + g * g * sigma_to_s * sigma_to_s);
+    j.height_velocity_m = v * v / (2.0 * g);
+    j.sigma_height_velocity_m = std::abs(v) * j.sigma_takeoff_velocity_mps / g;
+    set_kind(j, d, previous, o);
+  }
+  j.countermovement_depth_m = z_ref - rows[i_low].state[kPosZ];
+  j.sigma_countermovement_depth_m = added_sigma(rows[i_low].var[kPosZ], var_ref);
+  // Apex: the highest row in flight.
+  std::size_t i_apex = i_to;
+  for (std::size_t k = i_to; k < rows.size() && rows[k].time_ns <= land; ++k)
+    if (rows[k].state[kPosZ] > rows[i_apex].state[kPosZ]) i_apex = k;
+  j.apex_rise_m = rows[i_apex].state[kPosZ] - z_ref;
+  j.sigma_apex_rise_m = added_sigma(rows[i_apex].var[kPosZ], var_ref);
+  // End: standing again after the landing peak (|v_z| quiet), else the last row.
+  std::size_t i_end = index_at(rows, std::max<std::int64_t>(d.peak_ns, land));
+  while (i_end + 1 < rows.size() && std::abs(rows[i_end].state[kVelZ]) >= o.quiet_speed_mps)
+    ++i_end;
+  j.end_ns = rows[std::min(i_end, rows.size() - 1)].time_ns;
+  // Horizontal displacement take-off -> landing; sigma projected on its direction.
+  double dxy[2], var_xy[2], d2 = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    dxy[i] = interpolate(rows, land, kPosX + i, false) - interpolate(rows, to, kPosX + i, false);
+    var_xy[i] = std::max(
+        0.0, interpolate(rows, land, kPosX + i, true) - interpolate(rows, to, kPosX + i, true));
+    d2 += dxy[i] * dxy[i];
+  }
+  j.horizontal_displacement_m = std::sqrt(d2);
+  double var_d = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double u = j.horizontal_displacement_m > 0.0 ? dxy[i] / j.horizontal_displacement_m
+                                                       : 1.0 / std::sqrt(2.0);
+    var_d += u * u * var_xy[i];
+  }
+  j.sigma_horizontal_displacement_m = std::sqrt(var_d);
+  finish_kind(j);
+  return j;
+}
+
+std::vector<JumpMatch> match_jumps(const std::vector<rec::JumpRow>& detected,
+                                   const std::vector<rec::JumpRow>& truth) {
+  std::vector<JumpMatch> out;
+  std::vector<bool> used(detected.size(), false);
+  for (std::size_t t = 0; t < truth.size(); ++t) {
+    JumpMatch m{t, -1};
+    std::int64_t best = 0;
+    for (std::size_t k = 0; k < detected.size(); ++k) {
+      if (used[k]) continue;
+      const std::int64_t overlap = std::min(truth[t].landing_ns, detected[k].landing_ns) -
+                                   std::max(truth[t].takeoff_ns, detected[k].takeoff_ns);
+      if (overlap > best) {
+        best = overlap;
+        m.detected = static_cast<long>(k);
+      }
+    }
+    if (m.detected >= 0) used[static_cast<std::size_t>(m.detected)] = true;
+    out.push_back(m);
+  }
+  return out;
+}
+
+namespace {
+
+std::string num(double v, const char* format) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, format, v);
+  return b;
+}
+/// "31.2±0.4" in cm.
+std::string cm(double v, double sigma) {
+  if (!std::isfinite(v)) return "-";
+  return num(v * 100.0, "%.1f") + (std::isfinite(sigma) ? "±" + num(sigma * 100.0, "%.1f") : "");
+}
+
+/// The values the error summary compares: name, unit factor, member.
+struct Compared {
+  const char* name;
+  const char* unit;
+  double scale;
+  double rec::JumpRow::*value;
+};
+const Compared kCompared[] = {
+    {"flight", "ms", 1e3, &rec::JumpRow::flight_time_s},
+    {"h_flight", "cm", 1e2, &rec::JumpRow::height_flight_m},
+    {"h_velocity", "cm", 1e2, &rec::JumpRow::height_velocity_m},
+    {"apex", "cm", 1e2, &rec::JumpRow::apex_rise_m},
+    {"v_takeoff", "m/s", 1.0, &rec::JumpRow::takeoff_velocity_mps},
+    {"depth", "cm", 1e2, &rec::JumpRow::countermovement_depth_m},
+    {"contact", "ms", 1e3, &rec::JumpRow::contact_time_s},
+};
+
+struct ErrorStats {
+  std::size_t n = 0;
+  double mean = 0.0, rms = 0.0, max_abs = 0.0;
+};
+
+ErrorStats error_stats(const Compared& c, const std::vector<rec::JumpRow>& jumps,
+                       const std::vector<rec::JumpRow>& truth,
+                       const std::vector<JumpMatch>& matches) {
+  ErrorStats s;
+  double sum = 0.0, sum2 = 0.0;
+  for (const JumpMatch& m : matches) {
+    if (m.detected < 0) continue;
+    const double e =
+        (jumps[static_cast<std::size_t>(m.detected)].*c.value - truth[m.truth].*c.value) * c.scale;
+    if (!std::isfinite(e)) continue;
+    ++s.n;
+    sum += e;
+    sum2 += e * e;
+    s.max_abs = std::max(s.max_abs, std::abs(e));
+  }
+  if (s.n > 0) {
+    s.mean = sum / static_cast<double>(s.n);
+    s.rms = std::sqrt(sum2 / static_cast<double>(s.n));
+  }
+  return s;
+}
+
+std::string table_line(const rec::JumpRow& j, std::int64_t t0_ns, bool is_truth) {
+  char b[400];
+  const std::string peak = is_truth
+                               ? "-"
+                               : num(j.peak_landing_accel_mps2 / kStandardGravity_mps2, "%.1f") +
+                                     (j.landing_saturated ? ">" : "");
+  // the cm columns hold one '±' (2 bytes, 1 column)
+  std::snprintf(b, sizeof b, "%-5s %8s %-9s %7s %12s %12s %12s %6s %7s %7s %8s %5s\n",
+                is_truth ? "truth" : std::to_string(j.jump_id).c_str(),
+                num(seconds(j.takeoff_ns, t0_ns), "%.3f").c_str(), j.kind.c_str(),
+                num(j.flight_time_s * 1e3, "%.1f").c_str(),
+                cm(j.height_flight_m, j.sigma_height_flight_m).c_str(),
+                cm(j.height_velocity_m, j.sigma_height_velocity_m).c_str(),
+                cm(j.apex_rise_m, j.sigma_apex_rise_m).c_str(),
+                num(j.takeoff_velocity_mps, "%.2f").c_str(),
+                num(j.countermovement_depth_m * 100.0, "%.1f").c_str(), peak.c_str(),
+                num(j.contact_time_s * 1e3, "%.0f").c_str(), num(j.rsi, "%.2f").c_str());
+  return b;
+}
+
+}  // namespace
+
+std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
+                           const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns) {
+  std::string out;
+  char b[400];
+  std::snprintf(b, sizeof b, "%-5s %8s %-9s %7s %11s %11s %11s %6s %7s %7s %8s %5s\n", "jump",
+                "time_s", "kind", "flight", "h_flight", "h_velocity", "apex", "v_to", "depth",
+                "landing", "contact", "RSI");
+  out += b;
+  std::snprintf(b, sizeof b, "%-5s %8s %-9s %7s %13s %13s %13s %6s %7s %7s %8s %5s\n", "", "", "",
+                "ms", "cm ±1σ", "cm ±1σ", "cm ±1σ", "m/s", "cm", "g", "ms", "");
+  out += b;
+  const std::vector<JumpMatch> matches = match_jumps(jumps, truth);
+  std::vector<long> truth_of(jumps.size(), -1);
+  for (const JumpMatch& m : matches)
+    if (m.detected >= 0)
+      truth_of[static_cast<std::size_t>(m.detected)] = static_cast<long>(m.truth);
+  for (std::size_t k = 0; k < jumps.size(); ++k) {
+    out += table_line(jumps[k], t0_ns, false);
+    if (truth_of[k] >= 0)
+      out += table_line(truth[static_cast<std::size_t>(truth_of[k])], t0_ns, true);
+  }
+  bool any_saturated = false;
+  for (const auto& j : jumps) any_saturated = any_saturated || j.landing_saturated;
+  if (any_saturated) out += "landing g with '>': the accelerometer clipped, a lower bound\n";
+  std::size_t smoothed = 0;
+  for (const auto& j : jumps) smoothed += j.smoothed ? 1 : 0;
+  std::snprintf(b, sizeof b, "%zu jumps (%zu from the smoothed estimate, %zu filtered)\n",
+                jumps.size(), smoothed, jumps.size() - smoothed);
+  out += b;
+  if (truth.empty()) return out;
+  std::size_t missed = 0;
+  for (const JumpMatch& m : matches) missed += m.detected < 0 ? 1 : 0;
+  const std::size_t matched = truth.size() - missed;
+  std::snprintf(b, sizeof b,
+                "truth: %zu jumps, %zu matched, %zu missed, %zu detected without truth\n",
+                truth.size(), matched, missed, jumps.size() - matched);
+  out += b;
+  out += "errors (detected - truth):";
+  for (const Compared& c : kCompared) {
+    const ErrorStats s = error_stats(c, jumps, truth, matches);
+    if (s.n == 0) continue;
+    std::snprintf(b, sizeof b, "  %s mean %+.2f RMS %.2f max %.2f %s;", c.name, s.mean, s.rms,
+                  s.max_abs, c.unit);
+    out += b;
+  }
+  out += "\n";
+  return out;
+}
+
+namespace {
+void jump_members(json::Writer& w, const rec::JumpRow& j, std::int64_t t0_ns) {
+  w.member("jump_id", static_cast<long long>(j.jump_id)).member("kind", j.kind);
+  w.member("takeoff_s", seconds(j.takeoff_ns, t0_ns))
+      .member("landing_s", seconds(j.landing_ns, t0_ns))
+      .member("start_s", seconds(j.start_ns, t0_ns))
+      .member("lowest_s", seconds(j.lowest_ns, t0_ns))
+      .member("end_s", seconds(j.end_ns, t0_ns));
+  for (const rec::JumpMetric& m : rec::jump_metrics()) {
+    w.member(m.column, j.*m.value);
+    w.member(std::string("sigma_") + m.column, j.*m.sigma);
+  }
+  w.member("landing_saturated", j.landing_saturated).member("smoothed", j.smoothed);
+}
+}  // namespace
+
+std::string jumps_to_json(const std::vector<rec::JumpRow>& jumps,
+                          const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns) {
+  json::Writer w;
+  const std::vector<JumpMatch> matches = match_jumps(jumps, truth);
+  w.begin_object().key("jumps").begin_array();
+  for (std::size_t k = 0; k < jumps.size(); ++k) {
+    w.begin_object();
+    jump_members(w, jumps[k], t0_ns);
+    for (const JumpMatch& m : matches)
+      if (m.detected == static_cast<long>(k))
+        w.member("truth_index", static_cast<long long>(m.truth));
+    w.end_object();
+  }
+  w.end_array();
+  if (!truth.empty()) {
+    w.key("truth").begin_array();
+    for (const auto& j : truth) {
+      w.begin_object();
+      jump_members(w, j, t0_ns);
+      w.end_object();
+    }
+    w.end_array();
+    w.key("errors").begin_object();
+    for (const Compared& c : kCompared) {
+      const ErrorStats s = error_stats(c, jumps, truth, matches);
+      if (s.n == 0) continue;
+      w.key(c.name).begin_object();
+      w.member("unit", c.unit).member("n", static_cast<long long>(s.n));
+      w.member("mean", s.mean).member("rms", s.rms).member("max_abs", s.max_abs);
+      w.end_object();
+    }
+    w.end_object();
+  }
+  w.end_object();
+  return w.str();
+}
+
+std::string jumps_to_csv(const std::vector<rec::JumpRow>& jumps,
+                         const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns) {
+  const std::vector<JumpMatch> matches = match_jumps(jumps, truth);
+  std::string out = "jump_id,kind,takeoff_s,landing_s,start_s,lowest_s,end_s";
+  for (const rec::JumpMetric& m : rec::jump_metrics())
+    out += std::string(",") + m.column + ",sigma_" + m.column;
+  out += ",landing_saturated,smoothed";
+  if (!truth.empty()) {
+    out += ",truth_kind,truth_takeoff_s";
+    for (const rec::JumpMetric& m : rec::jump_metrics()) out += std::string(",truth_") + m.column;
+  }
+  out += "\n";
+  auto value = [](double v) { return std::isfinite(v) ? json::number(v) : std::string(); };
+  for (std::size_t k = 0; k < jumps.size(); ++k) {
+    const rec::JumpRow& j = jumps[k];
+    out += std::to_string(j.jump_id) + "," + j.kind + "," + value(seconds(j.takeoff_ns, t0_ns)) +
+           "," + value(seconds(j.landing_ns, t0_ns)) + "," + value(seconds(j.start_ns, t0_ns)) +
+           "," + value(seconds(j.lowest_ns, t0_ns)) + "," + value(seconds(j.end_ns, t0_ns));
+    for (const rec::JumpMetric& m : rec::jump_metrics())
+      out += "," + value(j.*m.value) + "," + value(j.*m.sigma);
+    out += std::string(",") + (j.landing_saturated ? "1" : "0") + "," + (j.smoothed ? "1" : "0");
+    if (!truth.empty()) {
+      const rec::JumpRow* t = nullptr;
+      for (const JumpMatch& m : matches)
+        if (m.detected == static_cast<long>(k)) t = &truth[m.truth];
+      out += "," + (t ? t->kind : std::string()) + "," +
+             (t ? value(seconds(t->takeoff_ns, t0_ns)) : std::string());
+      for (const rec::JumpMetric& m : rec::jump_metrics())
+        out += "," + (t ? value(t->*m.value) : std::string());
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace jt::app

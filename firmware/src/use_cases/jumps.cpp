@@ -1,0 +1,96 @@
+// Jumps of a recording (use_cases.hpp): the detector pre-pass and row collection of `filter`,
+// and `jumptrack jumps`.
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "jumptrack/app/use_cases.hpp"
+#include "jumptrack/recording/reader.hpp"
+
+namespace jt::app {
+
+std::vector<JumpDetection> detect_jumps(const std::vector<jt::ImuSample>& imu,
+                                        const JumpsConfig& config) {
+  JumpDetector detector(jump_detector_params(config));
+  std::vector<JumpDetection> out;
+  JumpDetection d;
+  for (const jt::ImuSample& s : imu)
+    if (detector.update(s, d)) out.push_back(d);
+  if (detector.finish(d)) out.push_back(d);
+  return out;
+}
+
+JumpCollector::JumpCollector(const std::vector<jt::ImuSample>& imu, const AppConfig& config,
+                             double gravity_mps2)
+    : detections_(detect_jumps(imu, config.jumps)) {
+  options_.gravity_mps2 = gravity_mps2;
+  options_.fall_velocity_mps = config.jumps.fall_velocity_mps;
+  for (const JumpDetection& d : detections_) {
+    Window w;
+    w.from_ns = d.takeoff_ns - static_cast<std::int64_t>(kJumpRowsBefore_s * 1e9);
+    w.to_ns = d.landing_ns + static_cast<std::int64_t>(kJumpRowsAfter_s * 1e9);
+    windows_.push_back(std::move(w));
+  }
+}
+
+void JumpCollector::add_estimate(const rec::EstimateRow& row) {
+  while (first_open_ < windows_.size() && windows_[first_open_].to_ns < row.time_ns) ++first_open_;
+  for (std::size_t k = first_open_; k < windows_.size() && windows_[k].from_ns <= row.time_ns; ++k)
+    if (row.time_ns <= windows_[k].to_ns) windows_[k].filtered.push_back(row);
+}
+
+void JumpCollector::add_segment(const SmoothedSegment& seg) {
+  if (!seg.smoothed || seg.rows.empty()) return;
+  for (std::size_t k = 0; k < windows_.size(); ++k) {
+    const JumpDetection& d = detections_[k];
+    // the whole flight and its take-off and landing in this segment
+    if (seg.rows.front().time_ns > d.takeoff_ns || seg.rows.back().time_ns < d.landing_ns) continue;
+    Window& w = windows_[k];
+    w.smoothed.clear();
+    for (const rec::EstimateRow& r : seg.rows)
+      if (r.time_ns >= w.from_ns && r.time_ns <= w.to_ns) w.smoothed.push_back(r);
+  }
+}
+
+std::vector<rec::JumpRow> JumpCollector::measure() const {
+  std::vector<rec::JumpRow> out;
+  for (std::size_t k = 0; k < detections_.size(); ++k) {
+    const Window& w = windows_[k];
+    const bool smoothed = !w.smoothed.empty();
+    out.push_back(measure_jump(detections_[k], smoothed ? w.smoothed : w.filtered, smoothed,
+                               out.empty() ? nullptr : &out.back(), options_));
+  }
+  return out;
+}
+
+Result<JumpsReport> jumps_of_recording(const std::string& in) {
+  rec::RecordingReader reader;
+  if (auto s = reader.open(in); !s.ok()) return input_failure(s);
+  if (!reader.has_table(rec::Table::kJump)) {
+    return Status::failure(in + " has format_version " + std::to_string(reader.format_version()) +
+                           ", which has no jump table: run `jumptrack filter " + in +
+                           " -o OUT.db` on it to detect and measure its jumps");
+  }
+  JumpsReport report;
+  auto jumps = reader.read_jumps(rec::Table::kJump);
+  if (!jumps.ok()) return input_failure(jumps);
+  report.jumps = std::move(jumps.value());
+  if (report.jumps.empty() && !reader.get_meta("jumps_detected").ok()) {
+    return Status::failure(in +
+                           " has no jump rows and was not filtered by a version that detects "
+                           "jumps: run `jumptrack filter " +
+                           in + " -o OUT.db` first, then `jumptrack jumps OUT.db`");
+  }
+  auto truth = reader.read_jumps(rec::Table::kTruthJump);
+  if (!truth.ok()) return input_failure(truth);
+  report.truth = std::move(truth.value());
+  if (auto s = reader.for_each_imu([&](const jt::ImuSample& x) {
+        report.t0_ns = x.time_ns;
+        return false;
+      });
+      !s.ok())
+    return input_failure(s);
+  return report;
+}
+
+}  // namespace jt::app
