@@ -48,7 +48,12 @@ double interpolate(const std::vector<rec::EstimateRow>& rows, std::int64_t t_ns,
 
 void set_kind(rec::JumpRow& j, const JumpDetection& d, const rec::JumpRow* previous,
               const JumpMetricOptions& o) {
-  if (std::isfinite(j.takeoff_velocity_mps) && j.takeoff_velocity_mps < o.fall_velocity_mps) {
+  // A fall needs a take-off velocity the estimate vouches for (sigma below 0.25 m/s): a diverged
+  // filter must not turn a jump into a fall (a jump's flight-time height needs no estimate).
+  const bool trusted = std::isfinite(j.takeoff_velocity_mps) &&
+                       std::isfinite(j.sigma_takeoff_velocity_mps) &&
+                       j.sigma_takeoff_velocity_mps < 0.25;
+  if (trusted && j.takeoff_velocity_mps < o.fall_velocity_mps) {
     j.kind = "fall";
   } else if (d.after_contact) {
     j.kind = previous && previous->kind == "fall" ? "drop_jump" : "hop";

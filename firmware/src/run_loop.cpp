@@ -13,13 +13,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <new>
 #include <thread>
 #include <vector>
 
+#include "jumptrack/analysis/jump_metrics.hpp"
 #include "jumptrack/app/pipeline.hpp"
 #include "jumptrack/app/sample_source.hpp"
+#include "jumptrack/core/jump_detector.hpp"
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/core/spsc_queue.hpp"
 #include "jumptrack/core/constants.hpp"
@@ -60,6 +63,52 @@ void copy_text(char (&dst)[sizeof(StreamEvent::text)], const char* src) {
 void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
 constexpr std::uint16_t kReadBatch = 64;  ///< samples per source read (a FIFO watermark's worth)
+
+/// A landed jump from the real-time thread: the detection and the filtered vertical velocity at
+/// its take-off (NaN when the estimate of that instant was not there).
+struct LiveJump {
+  JumpDetection detection;
+  float takeoff_velocity_mps = 0.0f;
+  float var_takeoff_velocity = 0.0f;
+};
+
+/// The recent filtered vertical velocities (the real-time thread's, for the take-off velocity of
+/// a landed jump): a fixed ring, no heap after construction.
+class VelocityRing {
+ public:
+  explicit VelocityRing(std::size_t capacity) : entries_(std::max<std::size_t>(capacity, 2)) {}
+  void push(std::int64_t time_ns, float vz_mps, float var) {
+    entries_[head_] = {time_ns, vz_mps, var};
+    head_ = (head_ + 1) % entries_.size();
+    size_ = std::min(size_ + 1, entries_.size());
+  }
+  /// v_z (and its variance) at t_ns, linear between the entries around it; false when t_ns is
+  /// not within the held entries.
+  bool at(std::int64_t t_ns, float& vz_mps, float& var) const {
+    for (std::size_t k = 1; k < size_; ++k) {  // newest first
+      const Entry& b = entries_[(head_ + entries_.size() - k) % entries_.size()];
+      const Entry& a = entries_[(head_ + entries_.size() - k - 1) % entries_.size()];
+      if (a.time_ns <= t_ns && t_ns <= b.time_ns) {
+        const float w = b.time_ns > a.time_ns
+                            ? static_cast<float>(static_cast<double>(t_ns - a.time_ns) /
+                                                 static_cast<double>(b.time_ns - a.time_ns))
+                            : 1.0f;
+        vz_mps = a.vz + w * (b.vz - a.vz);
+        var = a.var + w * (b.var - a.var);
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  struct Entry {
+    std::int64_t time_ns = 0;
+    float vz = 0.0f, var = 0.0f;
+  };
+  std::vector<Entry> entries_;
+  std::size_t head_ = 0, size_ = 0;
+};
 
 /// Everything the three threads share; allocated in full before any thread starts.
 /// Per-sample processing time of the real-time thread (source sample -> pipeline done), in
@@ -107,7 +156,10 @@ struct Shared {
         events(static_cast<std::size_t>(o.config.run.event_queue_capacity)),
         jobs(HistoryRing::kMaxPinned),
         smoothed(static_cast<std::size_t>(o.config.run.smoothed_queue_capacity)),
-        smoother(o.config.filter) {
+        smoother(o.config.filter),
+        jump_detector(jump_detector_params(o.config.jumps)),
+        jumps(64),
+        velocities(8192) {
     segment.rows.reserve(static_cast<std::size_t>(o.config.smoother.capacity_samples));
   }
   const RunOptions& options;
@@ -120,6 +172,9 @@ struct Shared {
   SpscQueue<SmoothedItem> smoothed;
   RtsSmoother smoother;
   SmoothedSegment segment{0, 0, 0, {}, false, true, {}};
+  JumpDetector jump_detector;  ///< the real-time thread's, on the raw samples
+  SpscQueue<LiveJump> jumps;   ///< landed jumps to the logger
+  VelocityRing velocities;     ///< filtered v_z of the last 8192 estimates (real-time thread)
   jt::ImuSample read_buf[kReadBatch];
   LatencyHistogram latency;  ///< written by the real-time thread; read once rt_done is set
 
@@ -130,7 +185,7 @@ struct Shared {
   std::atomic<bool> live_rest{false};
   // counters
   std::atomic<std::uint64_t> lost_samples{0}, lost_estimates{0}, lost_events{0}, segments{0},
-      overruns{0};
+      overruns{0}, lost_jumps{0};
   std::uint64_t smoothed_rows = 0, commits = 0, events_written = 0, samples_written = 0,
                 estimates_written = 0;
   int files = 0;
@@ -150,6 +205,7 @@ class RtSink : public StreamSink {
     for (int i = 0; i < 3; ++i)
       sh_.live_pos[i].store(e.x[kPos.offset + i], std::memory_order_relaxed);
     sh_.live_rest.store(e.at_rest, std::memory_order_relaxed);
+    sh_.velocities.push(e.time_ns, e.x[kVel.offset + 2], e.var[kVel.offset + 2]);
   }
   void on_event(const StreamEvent& e) override {
     if (!sh_.events.try_push(e)) sh_.lost_events.fetch_add(1, std::memory_order_relaxed);
@@ -197,6 +253,17 @@ void report_losses(Shared& sh, std::uint64_t& reported_samples, std::uint64_t& r
     reported_samples = ls;
     reported_estimates = le;
   }
+}
+
+/// A landed jump to the logger, with the filtered take-off velocity (real-time thread).
+void hand_jump(Shared& sh, const JumpDetection& d) {
+  LiveJump j;
+  j.detection = d;
+  if (!sh.velocities.at(d.takeoff_ns, j.takeoff_velocity_mps, j.var_takeoff_velocity)) {
+    j.takeoff_velocity_mps = std::numeric_limits<float>::quiet_NaN();
+    j.var_takeoff_velocity = std::numeric_limits<float>::quiet_NaN();
+  }
+  if (!sh.jumps.try_push(j)) sh.lost_jumps.fetch_add(1, std::memory_order_relaxed);
 }
 
 void realtime_thread(Shared& sh, hal::ImuSource& source) {
@@ -249,6 +316,8 @@ void realtime_thread(Shared& sh, hal::ImuSource& source) {
       sh.samples.note_fill();
       const std::int64_t t0_ns = monotonic_ns();
       sh.pipeline.push(s, sink);
+      JumpDetection jump;
+      if (sh.jump_detector.update(s, jump)) hand_jump(sh, jump);
       sh.latency.record(monotonic_ns() - t0_ns);
       sh.live_samples.fetch_add(1, std::memory_order_relaxed);
     }
@@ -267,6 +336,8 @@ void realtime_thread(Shared& sh, hal::ImuSource& source) {
     if (past_end || r.end_of_data) break;
   }
   sh.pipeline.finish(sink);  // the delayed samples and the open movement
+  JumpDetection jump;
+  if (sh.jump_detector.finish(jump)) hand_jump(sh, jump);  // landed, window still open
   report_losses(sh, reported_samples, reported_estimates, last_ns, reported_ns, true);
   if (o.on_rt_stop) o.on_rt_stop();
   sh.rt_done.store(true, std::memory_order_release);
@@ -330,7 +401,10 @@ Vec4<double> mounting_quat(const MountingConfig& m) {
 
 class Logger {
  public:
-  explicit Logger(Shared& sh) : sh_(sh), q_body_sensor_(mounting_quat(sh.config.mounting)) {}
+  explicit Logger(Shared& sh) : sh_(sh), q_body_sensor_(mounting_quat(sh.config.mounting)) {
+    jump_options_.gravity_mps2 = sh.config.filter.gravity_mps2;
+    jump_options_.fall_velocity_mps = sh.config.jumps.fall_velocity_mps;
+  }
 
   void run() {
     const RunOptions& o = sh_.options;
@@ -361,6 +435,18 @@ class Logger {
       StreamEvent ev;
       for (std::size_t k = 0; k < 1024 && sh_.events.try_pop(ev); ++k, ++n)
         if (ok) ok = add(Journaled::kEvent, [&] { events_.push_back(ev); });
+      LiveJump lj;
+      for (std::size_t k = 0; k < 64 && sh_.jumps.try_pop(lj); ++k, ++n) {
+        if (!ok) continue;
+        const double v = static_cast<double>(lj.takeoff_velocity_mps);
+        const double sigma = std::sqrt(std::max(0.0, static_cast<double>(lj.var_takeoff_velocity)));
+        rec::JumpRow row = quick_jump(lj.detection, v, std::isfinite(v) ? sigma : v,
+                                      any_jump_ ? &previous_jump_ : nullptr, jump_options_);
+        previous_jump_ = row;
+        any_jump_ = true;
+        ++jumps_detected_;
+        ok = add(Journaled::kJump, [&] { jumps_.push_back(std::move(row)); });
+      }
       SmoothedItem it;
       for (std::size_t k = 0; k < 8192 && sh_.smoothed.try_pop(it); ++k, ++n) {
         if (!ok) continue;
@@ -385,7 +471,7 @@ class Logger {
       }
       if (n == 0) {
         if (producers_done && sh_.samples.empty() && sh_.estimates.empty() && sh_.events.empty() &&
-            sh_.smoothed.empty())
+            sh_.smoothed.empty() && sh_.jumps.empty())
           break;
         sleep_ms(5);
       }
@@ -397,6 +483,11 @@ class Logger {
         ok = check(
             w_.add_event(0, "queue_overflow",
                          std::to_string(lost) + " events not recorded: the event queue was full"));
+      if (ok && sh_.lost_jumps.load() > 0)
+        ok = check(w_.add_event(0, "queue_overflow",
+                                std::to_string(sh_.lost_jumps.load()) +
+                                    " jumps not recorded: the jump queue was full"));
+      if (ok) ok = check(w_.set_meta("jumps_detected", jumps_detected_));
       if (ok)
         ok = check(w_.set_meta("run_lost_samples_queue", sh_.lost_samples.load())) &&
              check(w_.set_meta("run_lost_estimates_queue", sh_.lost_estimates.load())) &&
@@ -418,7 +509,7 @@ class Logger {
   /// insert or commit (a full disk) can be retried in smaller batches (docs/logging.md#full-disk).
   /// Cleared by every commit; its vectors keep their capacity (no allocation in the steady state).
   struct Journaled {
-    enum Kind : std::uint8_t { kImu, kEstimate, kEvent, kSmoothed, kSegment } kind;
+    enum Kind : std::uint8_t { kImu, kEstimate, kEvent, kSmoothed, kSegment, kJump } kind;
     std::uint32_t index;  ///< into the vector of its kind
   };
   struct SmoothedJournaled {
@@ -454,6 +545,8 @@ class Logger {
         return smoothed_.size();
       case Journaled::kSegment:
         return segments_.size();
+      case Journaled::kJump:
+        return jumps_.size();
     }
     return 0;
   }
@@ -472,6 +565,8 @@ class Logger {
         return w_.add_smoothed(to_row(smoothed_[j.index].row), smoothed_[j.index].segment_id);
       case Journaled::kSegment:
         return w_.add_segment(segments_[j.index]);
+      case Journaled::kJump:
+        return w_.add_jump(jumps_[j.index]);
     }
     return rec::Status::success();
   }
@@ -495,6 +590,10 @@ class Logger {
           ++sh_.smoothed_rows;
           break;
         case Journaled::kSegment:
+          break;
+        case Journaled::kJump:
+          // a landed jump is streamed once its row is in the file (docs/run.md#--stream)
+          if (sh_.options.stream && !stream_closed_) stream_jump(jumps_[order_[k].index]);
           break;
       }
     }
@@ -529,6 +628,7 @@ class Logger {
     events_.clear();
     smoothed_.clear();
     segments_.clear();
+    jumps_.clear();
   }
 
   /// Commits the journal; a failure starts the recovery.
@@ -647,6 +747,26 @@ class Logger {
     }
   }
 
+  /// One --stream line per landed jump: {"type":"jump", ...} (docs/run.md#--stream).
+  void stream_jump(const rec::JumpRow& j) {
+    const json::NumberFormat metres{5, true, false}, ms{1, true, false};
+    json::Writer w(json::Spacing::kCompact);
+    w.begin_object().member("type", "jump").member("jump_id", static_cast<long long>(j.jump_id));
+    w.member("kind", j.kind)
+        .member("takeoff_ns", static_cast<long long>(j.takeoff_ns))
+        .member("landing_ns", static_cast<long long>(j.landing_ns));
+    w.member("flight_time_ms", j.flight_time_s * 1e3, ms)
+        .member("height_flight_m", j.height_flight_m, metres)
+        .member("height_velocity_m", j.height_velocity_m, metres)
+        .member("takeoff_velocity_mps", j.takeoff_velocity_mps, metres)
+        .member("peak_landing_g", j.peak_landing_accel_mps2 / kStandardGravity_mps2, ms)
+        .member("landing_saturated", j.landing_saturated)
+        .member("contact_time_ms", j.contact_time_s * 1e3, ms)
+        .member("rsi", j.rsi, metres);
+    w.end_object();
+    if (std::printf("%s\n", w.str().c_str()) < 0 || std::fflush(stdout) != 0) stream_closed_ = true;
+  }
+
   Shared& sh_;
   rec::RecordingWriter w_;
   std::string path_;
@@ -660,7 +780,12 @@ class Logger {
   std::vector<StreamEvent> events_;
   std::vector<SmoothedJournaled> smoothed_;
   std::vector<rec::SegmentRow> segments_;
+  std::vector<rec::JumpRow> jumps_;
   std::vector<LiveEstimate> due_;
+  JumpMetricOptions jump_options_;
+  rec::JumpRow previous_jump_;
+  bool any_jump_ = false;
+  std::int64_t jumps_detected_ = 0;
   std::int64_t committed_sample_ns_ = INT64_MIN, committed_estimate_ns_ = INT64_MIN;
   bool stream_closed_ = false, stream_close_recorded_ = false;
 };

@@ -36,3 +36,6 @@ set_tests_properties(jumptrack_limits_cli PROPERTIES LABELS "long;cli")
 # ulimit -f, and a full tmpfs when run as root or with passwordless sudo.
 add_test(NAME jumptrack_outputs_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_outputs_cli PROPERTIES LABELS "long;cli")
+add_test(NAME jumptrack_jumps_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/jumps_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
+set_tests_properties(jumptrack_jumps_cli PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77)

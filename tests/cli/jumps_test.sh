@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# End-to-end checks of the jumps: `filter` writes table jump, `jumptrack jumps` prints it (table,
+# --json, --csv with its refusal), an unfiltered recording is refused, `run --stream` prints one
+# {"type":"jump"} line per jump and records the jump rows, and the real sacrum-belt CMJ of the
+# shared data is exactly one jump with a flight of 0.25 to 0.6 s (docs/jumps.md).
+#   jumps_test.sh JUMPTRACK_BINARY SHARED_DATA_DIR
+set -uo pipefail
+J=$1
+source "$(dirname "$0")/lib.sh"
+D=$(shared_data_dir "$2")
+q() { sqlite3 -readonly "$1" "$2"; }
+PY=/usr/bin/python3
+
+cat > "$T/sim.toml" <<'TOML'
+[sim]
+motion = "jump"
+rate_hz = 200.0
+jumps = 3
+jump_height_m = 0.3
+TOML
+
+check "sim" bash -c "'$J' sim jump --config '$T/sim.toml' -o '$T/sim.db' > /dev/null"
+expect_exit "jumps before filter" 1 "jumptrack filter" "$J" jumps "$T/sim.db"
+check "filter" "$J" filter "$T/sim.db" -o "$T/f.db" -q
+check "3 jump rows" test "$(q "$T/f.db" 'select count(*) from jump')" = 3
+check "all smoothed" test "$(q "$T/f.db" 'select count(*) from jump where smoothed = 1')" = 3
+check "meta jumps_detected" test "$(q "$T/f.db" "select value from meta where key='jumps_detected'")" = 3
+# the simulated jumps fly 0.3 m: g t^2 / 8 within 1 cm, all cmj
+check "heights from flight time" test "$(q "$T/f.db" \
+  "select count(*) from jump where kind = 'cmj' and abs(height_flight_m - 0.3) < 0.01")" = 3
+out=$("$J" jumps "$T/f.db")
+check "table: 3 cmj lines" test "$(grep -c ' cmj ' <<< "$out")" = 3
+check "table: header" grep -q "h_velocity" <<< "$out"
+check "json parses" "$PY" -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert len(d['jumps']) == 3, d
+for j in d['jumps']:
+    assert j['kind'] == 'cmj' and abs(j['flight_time_s'] - 0.4946) < 0.007, j
+    assert j['contact_time_s'] is None and j['smoothed'] is True, j
+" <("$J" jumps "$T/f.db" --json)
+check "csv written" bash -c "'$J' jumps '$T/f.db' --csv '$T/j.csv' > /dev/null"
+check "csv: header and 3 lines" test "$(wc -l < "$T/j.csv")" = 4
+expect_exit "csv not overwritten" 4 "already exists" "$J" jumps "$T/f.db" --csv "$T/j.csv"
+check "csv --overwrite" bash -c "'$J' jumps '$T/f.db' --csv '$T/j.csv' --overwrite > /dev/null"
+# --no-smoother: the filtered estimate
+check "filter --no-smoother" "$J" filter "$T/sim.db" -o "$T/n.db" -q --no-smoother
+check "no-smoother: smoothed = 0" test "$(q "$T/n.db" 'select count(*) from jump where smoothed = 0')" = 3
+expect_exit "jumps of a missing file" 3 "no such file" "$J" jumps "$T/none.db"
+
+# run: the detector in the real-time path, a jump row per landed jump, a stream line per jump
+check "run --stream" bash -c "'$J' run --source sim:jump --config '$T/sim.toml' --as-fast-as-possible \
+  --stream -o '$T/live.db' > '$T/stream.txt' 2> '$T/run.err'"
+check "run: 3 jump lines" test "$(grep -c '"type":"jump"' "$T/stream.txt")" = 3
+check "run: estimate lines unchanged" "$PY" -c "
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+est = [l for l in lines if 'type' not in l]
+jumps = [l for l in lines if l.get('type') == 'jump']
+assert est and all(set(l) == {'index', 'time_ns', 'frame', 'q', 'pos_global_m', 'vel_global_mps', 'at_rest'} for l in est)
+for j in jumps:
+    assert j['kind'] == 'cmj' and abs(j['flight_time_ms'] - 494.6) < 7 and abs(j['height_flight_m'] - 0.3) < 0.01, j
+" "$T/stream.txt"
+check "run: 3 jump rows, filtered" test "$(q "$T/live.db" 'select count(*) from jump where smoothed = 0')" = 3
+check "run: jumps reads them" bash -c "'$J' jumps '$T/live.db' | grep -c ' cmj ' | grep -qx 3"
+
+# the real 128 Hz sacrum belt: one CMJ, flight 0.25 to 0.6 s
+BELT=$D/jump_belt_imu_mcginnis/example_cmj.csv
+if need_shared_data "$BELT"; then
+  check "belt: import" "$J" import csv "$BELT" -o "$T/belt.db" -q
+  check "belt: filter" "$J" filter "$T/belt.db" -o "$T/beltf.db" -q
+  check "belt: one jump, flight 0.25-0.6 s" "$PY" -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert len(d['jumps']) == 1, d['jumps']
+assert 0.25 < d['jumps'][0]['flight_time_s'] < 0.6, d['jumps'][0]
+assert 82.2 < d['jumps'][0]['takeoff_s'] < 82.4, d['jumps'][0]
+" <("$J" jumps "$T/beltf.db" --json)
+fi
+finish jumps_test
