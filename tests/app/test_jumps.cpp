@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "jumptrack/analysis/jump_metrics.hpp"
 #include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/core/state.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 #include "jumptrack/recording/reader.hpp"
@@ -141,6 +143,88 @@ TEST(Jumps, WithoutTheSmootherFromTheFilteredEstimate) {
     CHECK_FALSE(run.jumps[k].smoothed);
     DOUBLES_EQUAL(run.sim.jumps[k].takeoff_velocity_mps, run.jumps[k].takeoff_velocity_mps, 0.1);
   }
+}
+
+namespace {
+/// Rows at 200 Hz: standing, a push of constant acceleration over the 0.4 s before the take-off at
+/// 2 s (from rest to v_to), then ballistic until back at the take-off height, then standing; a_g
+/// z is the true acceleration.
+std::vector<rec::EstimateRow> ballistic_rows(double v_to, double g, double& landing_s) {
+  constexpr int kVz = jt::state::kVel.offset + 2, kPz = jt::state::kPos.offset + 2,
+                kAz = jt::state::kAccel.offset + 2;
+  const double to_s = 2.0, push_s = 0.4, a_push = v_to / push_s, flight_s = 2.0 * v_to / g;
+  landing_s = to_s + flight_s;
+  std::vector<rec::EstimateRow> rows;
+  for (int k = 0; k < 1000; ++k) {
+    rec::EstimateRow r;
+    const double t = k * 0.005, u = t - to_s;
+    r.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    const double w = std::clamp(-u, 0.0, push_s);  // time left in the push
+    double z = -0.5 * a_push * w * w, v = v_to - a_push * w,
+           a = u <= 0.0 && w < push_s ? a_push : 0.0;
+    if (u < -push_s) v = 0.0;
+    if (u > 0.0) {
+      const bool flying = u < flight_s;
+      z = flying ? v_to * u - 0.5 * g * u * u : 0.0;
+      v = flying ? v_to - g * u : 0.0;
+      a = flying ? -g : 0.0;
+    }
+    r.state[kPz] = z;
+    r.state[kVz] = v;
+    r.state[kAz] = a;
+    for (double& x : r.var) x = 1e-6;
+    rows.push_back(r);
+  }
+  return rows;
+}
+}  // namespace
+
+// measure_jump on hand-made rows: a rebound after a contact is a hop (a drop jump after a fall),
+// its take-off velocity from the flight's parabola, contact time and RSI; a step off a box is a
+// fall with no heights.
+TEST(Jumps, MetricsOfAHopADropJumpAndAFall) {
+  const double g = 9.81, v_to = 2.0;
+  double landing_s = 0.0;
+  const std::vector<rec::EstimateRow> rows = ballistic_rows(v_to, g, landing_s);
+  JumpDetection d;
+  d.takeoff_ns = 2'000'000'000;
+  d.landing_ns = static_cast<std::int64_t>(std::llround(landing_s * 1e9));
+  d.sample_period_s = 0.005f;
+  d.peak_landing_mps2 = 60.0f;
+  d.after_contact = true;
+  d.contact_time_s = 0.2f;
+  JumpMetricOptions o;
+  o.gravity_mps2 = g;
+  const rec::JumpRow hop = measure_jump(d, rows, true, nullptr, o);
+  STRCMP_EQUAL("hop", hop.kind.c_str());
+  DOUBLES_EQUAL(v_to, hop.takeoff_velocity_mps, 1e-6);
+  DOUBLES_EQUAL(v_to * v_to / (2 * g), hop.height_velocity_m, 1e-6);
+  DOUBLES_EQUAL(2 * v_to / g, hop.flight_time_s, 1e-9);
+  DOUBLES_EQUAL(0.2, hop.contact_time_s, 1e-6);
+  DOUBLES_EQUAL(hop.height_flight_m / 0.2, hop.rsi, 1e-5);
+  CHECK(hop.sigma_rsi > 0.0 && std::isfinite(hop.sigma_rsi));
+  // above the height at the previous touchdown (0.2 s before the take-off: 0.1 m below it)
+  DOUBLES_EQUAL(v_to * v_to / (2 * g) + 0.1, hop.apex_rise_m, 1e-3);
+  CHECK_TRUE(std::isnan(hop.sigma_peak_landing_accel_mps2));
+  rec::JumpRow fall;
+  fall.kind = "fall";
+  STRCMP_EQUAL("drop_jump", measure_jump(d, rows, true, &fall, o).kind.c_str());
+  // from standing, the impulse-momentum integral: the same velocity
+  d.after_contact = false;
+  const rec::JumpRow cmj = measure_jump(d, rows, true, nullptr, o);
+  STRCMP_EQUAL("cmj", cmj.kind.c_str());
+  DOUBLES_EQUAL(v_to, cmj.takeoff_velocity_mps, 0.05);  // the a_g step lies inside one interval
+  DOUBLES_EQUAL(v_to * v_to / (2 * g) + 0.4, cmj.apex_rise_m, 1e-3);  // above standing
+  DOUBLES_EQUAL(0.0, cmj.countermovement_depth_m, 1e-9);              // a push without a dip
+  CHECK_TRUE(std::isnan(cmj.contact_time_s));
+  CHECK_TRUE(std::isnan(cmj.rsi));
+  // stepping off: no upward velocity
+  const std::vector<rec::EstimateRow> off = ballistic_rows(0.0, g, landing_s);
+  d.landing_ns = d.takeoff_ns + 400'000'000;
+  const rec::JumpRow step = measure_jump(d, off, true, nullptr, o);
+  STRCMP_EQUAL("fall", step.kind.c_str());
+  CHECK_TRUE(std::isnan(step.height_flight_m));
+  CHECK_TRUE(std::isnan(step.height_velocity_m));
 }
 
 // filter writes one jump row per jump with meta jumps_detected; jumps reads them back; an

@@ -46,6 +46,10 @@ check "csv --overwrite" bash -c "'$J' jumps '$T/f.db' --csv '$T/j.csv' --overwri
 # --no-smoother: the filtered estimate
 check "filter --no-smoother" "$J" filter "$T/sim.db" -o "$T/n.db" -q --no-smoother
 check "no-smoother: smoothed = 0" test "$(q "$T/n.db" 'select count(*) from jump where smoothed = 0')" = 3
+# a format_version 2 recording (no jump tables) is refused with the command to run
+cp "$T/f.db" "$T/v2.db"
+sqlite3 "$T/v2.db" "DROP TABLE jump; DROP TABLE truth_jump; UPDATE meta SET value = '2' WHERE key = 'format_version';"
+expect_exit "jumps of a version 2 file" 1 "jumptrack filter" "$J" jumps "$T/v2.db"
 expect_exit "jumps of a missing file" 3 "no such file" "$J" jumps "$T/none.db"
 
 # run: the detector in the real-time path, a jump row per landed jump, a stream line per jump
