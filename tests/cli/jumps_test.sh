@@ -81,4 +81,18 @@ assert 0.25 < d['jumps'][0]['flight_time_s'] < 0.6, d['jumps'][0]
 assert 82.2 < d['jumps'][0]['takeoff_s'] < 82.4, d['jumps'][0]
 " <("$J" jumps "$T/beltf.db" --json)
 fi
+# no false jump in walking and running (foot-mounted sensors of the shared data)
+RUNF=$D/pyshoe_vicon_foot/2017-11-27-11-13-41.csv
+if need_shared_data "$RUNF"; then
+  check "running: import" "$J" import pyshoe "$RUNF" -o "$T/run.db" -q
+  check "running: filter" bash -c "'$J' filter '$T/run.db' -o '$T/runf.db' -q 2> /dev/null"
+  check "running: no jump" test "$(q "$T/runf.db" 'select count(*) from jump')" = 0
+fi
+WALK=$D/xio_gait_tracking_ngimu/short_walk.csv
+if need_shared_data "$WALK"; then
+  check "walking: import" "$J" import xio "$WALK" -o "$T/walk.db" -q
+  check "walking: filter" bash -c "'$J' filter '$T/walk.db' -o '$T/walkf.db' -q 2> /dev/null"
+  check "walking: no jump" test "$(q "$T/walkf.db" 'select count(*) from jump')" = 0
+  check "walking: jumps says none" bash -c "'$J' jumps '$T/walkf.db' | grep -q 'no jumps detected'"
+fi
 finish jumps_test
