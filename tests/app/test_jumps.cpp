@@ -227,6 +227,42 @@ TEST(Jumps, MetricsOfAHopADropJumpAndAFall) {
   CHECK_TRUE(std::isnan(step.height_velocity_m));
 }
 
+// With truth: each true jump matched to the detected one its flight overlaps, the true values
+// under it and the errors line (mean, RMS, max) computed by hand here.
+TEST(Jumps, TableWithTruthShowsTheErrors) {
+  auto row = [](std::int64_t to_ms, double flight_s, double h) {
+    rec::JumpRow j;
+    j.kind = "cmj";
+    j.takeoff_ns = to_ms * 1'000'000;
+    j.landing_ns = j.takeoff_ns + static_cast<std::int64_t>(flight_s * 1e9);
+    j.flight_time_s = flight_s;
+    j.height_flight_m = h;
+    return j;
+  };
+  const std::vector<rec::JumpRow> detected = {row(1000, 0.50, 0.31), row(5000, 0.40, 0.19),
+                                              row(9000, 0.30, 0.10)};  // the last: no truth
+  const std::vector<rec::JumpRow> truth = {row(4990, 0.41, 0.20), row(1002, 0.49, 0.30),
+                                           row(20000, 0.3, 0.1)};  // the last: missed
+  const std::vector<JumpMatch> m = match_jumps(detected, truth);
+  LONGS_EQUAL(3, m.size());
+  LONGS_EQUAL(1, m[0].detected);
+  LONGS_EQUAL(0, m[1].detected);
+  LONGS_EQUAL(-1, m[2].detected);
+  const std::string table = jumps_to_table(detected, truth, 0);
+  CHECK(table.find("truth: 3 jumps, 2 matched, 1 missed, 1 detected without truth") !=
+        std::string::npos);
+  // h_flight errors: +1 cm and -1 cm: mean 0, RMS 1, max 1
+  CHECK_TEXT(table.find("h_flight mean +0.00 RMS 1.00 max 1.00 cm") != std::string::npos,
+             table.c_str());
+  // flight: +10 ms and -10 ms (truth 0.49 vs 0.50; 0.41 vs 0.40)
+  CHECK_TEXT(table.find("flight mean +0.00 RMS 10.00 max 10.00 ms") != std::string::npos,
+             table.c_str());
+  const std::string json = jumps_to_json(detected, truth, 0);
+  CHECK(json.find("\"truth_index\": 1") != std::string::npos);
+  const std::string csv = jumps_to_csv(detected, truth, 0);
+  CHECK(csv.find(",truth_kind,truth_takeoff_s,truth_flight_time_s") != std::string::npos);
+}
+
 // filter writes one jump row per jump with meta jumps_detected; jumps reads them back; an
 // unfiltered recording is refused with the command to run.
 TEST(Jumps, FilterWritesJumpRowsAndJumpsReadsThem) {
