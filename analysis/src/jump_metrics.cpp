@@ -20,6 +20,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double added_sigma(double var_to, double var_from) {
   return std::sqrt(std::max(0.0, var_to - var_from));
 }
+/// The error of a refined edge beyond the sampling: the push's edge is not a straight line, and the
+/// detector's take-off lands up to 2.3 ms off at 1000 Hz on the simulator (docs/jumps.md).
+constexpr double kEdgeShape_s = 0.001;
+/// 1 sigma of one refined instant (take-off or landing).
+double edge_sigma_s(double period_s) {
+  return std::sqrt(period_s * period_s / 12.0 + kEdgeShape_s * kEdgeShape_s);
+}
+
 double seconds(std::int64_t t_ns, std::int64_t t0_ns) {
   return static_cast<double>(t_ns - t0_ns) * 1e-9;
 }
@@ -66,9 +74,9 @@ void set_kind(rec::JumpRow& j, const JumpDetection& d, const rec::JumpRow* previ
 void timing_metrics(rec::JumpRow& j, const JumpDetection& d, const JumpMetricOptions& o) {
   const double g = o.gravity_mps2;
   const double period_s = d.sample_period_s > 0.0f ? static_cast<double>(d.sample_period_s) : 0.0;
-  // Each edge is placed within about one sample period: a uniform error over one period has
-  // sigma period / sqrt(12); two independent edges: period / sqrt(6).
-  const double sigma_interval_s = period_s / std::sqrt(6.0);
+  // Each edge is placed within about one sample period (a uniform error over one period:
+  // dt/sqrt(12)) and no better than the edge's shape allows (kEdgeShape_s); two independent edges.
+  const double sigma_interval_s = std::sqrt(2.0) * edge_sigma_s(period_s);
   j.takeoff_ns = d.takeoff_ns;
   j.landing_ns = d.landing_ns;
   j.flight_time_s = static_cast<double>(d.landing_ns - d.takeoff_ns) * 1e-9;
@@ -183,7 +191,7 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
     var_v = interpolate(rows, to, kVelZ, true);
   }
   // a take-off placed dt late reads the line g dt lower: sigma of the instant, period/sqrt(12)
-  const double sigma_to_s = period_s / std::sqrt(12.0);
+  const double sigma_to_s = edge_sigma_s(period_s);
   const double sigma_v = std::sqrt(std::max(0.0, var_v) + g * g * sigma_to_s * sigma_to_s);
   j.takeoff_velocity_mps = v_to;
   j.sigma_takeoff_velocity_mps = sigma_v;

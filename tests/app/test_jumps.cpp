@@ -91,8 +91,15 @@ TEST(Jumps, CalibratedSimulatedCmjsMeetTheTargets) {
     LONGS_EQUAL(run.sim.jumps.size(), run.jumps.size());
     Errors e;
     std::size_t smoothed = 0;
+    double worst_z[4] = {0.0, 0.0, 0.0, 0.0};  // max |error| / sigma: h_flight, h_velocity, apex, v
     for (std::size_t k = 0; k < run.jumps.size(); ++k) {
       e.add(run.jumps[k], run.sim.jumps[k], run.sim.gravity_mps2);
+      const rec::JumpRow& j = run.jumps[k];
+      const double z[4] = {e.h_flight_m.back() / j.sigma_height_flight_m,
+                           e.h_velocity_m.back() / j.sigma_height_velocity_m,
+                           e.apex_m.back() / j.sigma_apex_rise_m,
+                           e.v_to_mps.back() / j.sigma_takeoff_velocity_mps};
+      for (int i = 0; i < 4; ++i) worst_z[i] = std::max(worst_z[i], std::abs(z[i]));
       STRCMP_EQUAL("cmj", run.jumps[k].kind.c_str());
       CHECK_TRUE(std::isnan(run.jumps[k].contact_time_s));
       CHECK_TRUE(std::isfinite(run.jumps[k].sigma_height_velocity_m));
@@ -105,6 +112,10 @@ TEST(Jumps, CalibratedSimulatedCmjsMeetTheTargets) {
         max_abs(e.h_velocity_m) * 1e2, rms(e.h_velocity_m) * 1e2, max_abs(e.apex_m) * 1e2,
         rms(e.apex_m) * 1e2, max_abs(e.v_to_mps), max_abs(e.depth_m) * 1e2, smoothed,
         run.jumps.size());
+    std::printf(
+        "\n         max |error|/sigma: h_flight %.2f, h_velocity %.2f, apex %.2f, v_to %.2f",
+        worst_z[0], worst_z[1], worst_z[2], worst_z[3]);
+    for (const double z : worst_z) CHECK(z <= 3.0);  // the sigmas hold
     LONGS_EQUAL(run.jumps.size(), smoothed);
     CHECK(max_abs(e.flight_s) <= 1.0 / rate_hz + 0.002);
     CHECK(max_abs(e.h_flight_m) <= 0.01);
