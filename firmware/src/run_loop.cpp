@@ -422,8 +422,24 @@ class Logger {
       const std::size_t samples_now = std::min<std::size_t>(sh_.samples.size(), 8192);
       std::size_t n = 0;
       jt::ImuSample s;
+      // Landed jumps before this pass's estimates: a jump handed over before an estimate was made
+      // is journaled (so committed and streamed) no later than that estimate (docs/run.md).
+      LiveJump lj;
+      std::size_t jumps_popped = 0;
+      for (; jumps_popped < 64 && sh_.jumps.try_pop(lj); ++jumps_popped) {
+        if (!ok) continue;
+        const double v = static_cast<double>(lj.takeoff_velocity_mps);
+        const double sigma = std::sqrt(std::max(0.0, static_cast<double>(lj.var_takeoff_velocity)));
+        rec::JumpRow row = quick_jump(lj.detection, v, std::isfinite(v) ? sigma : v,
+                                      any_jump_ ? &previous_jump_ : nullptr, jump_options_);
+        previous_jump_ = row;
+        any_jump_ = true;
+        ++jumps_detected_;
+        ok = add(Journaled::kJump, [&] { jumps_.push_back(std::move(row)); });
+      }
       for (; n < samples_now && sh_.samples.try_pop(s); ++n)
         if (ok) ok = add(Journaled::kImu, [&] { imu_.push_back(s); });
+      n += jumps_popped;
       LiveEstimate e;
       for (std::size_t k = 0; k < estimates_now && sh_.estimates.try_pop(e); ++k, ++n) {
         if (ok) ok = add(Journaled::kEstimate, [&] { estimates_.push_back(e); });
@@ -435,18 +451,6 @@ class Logger {
       StreamEvent ev;
       for (std::size_t k = 0; k < 1024 && sh_.events.try_pop(ev); ++k, ++n)
         if (ok) ok = add(Journaled::kEvent, [&] { events_.push_back(ev); });
-      LiveJump lj;
-      for (std::size_t k = 0; k < 64 && sh_.jumps.try_pop(lj); ++k, ++n) {
-        if (!ok) continue;
-        const double v = static_cast<double>(lj.takeoff_velocity_mps);
-        const double sigma = std::sqrt(std::max(0.0, static_cast<double>(lj.var_takeoff_velocity)));
-        rec::JumpRow row = quick_jump(lj.detection, v, std::isfinite(v) ? sigma : v,
-                                      any_jump_ ? &previous_jump_ : nullptr, jump_options_);
-        previous_jump_ = row;
-        any_jump_ = true;
-        ++jumps_detected_;
-        ok = add(Journaled::kJump, [&] { jumps_.push_back(std::move(row)); });
-      }
       SmoothedItem it;
       for (std::size_t k = 0; k < 8192 && sh_.smoothed.try_pop(it); ++k, ++n) {
         if (!ok) continue;

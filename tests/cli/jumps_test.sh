@@ -64,6 +64,12 @@ jumps = [l for l in lines if l.get('type') == 'jump']
 assert est and all(set(l) == {'index', 'time_ns', 'frame', 'q', 'pos_global_m', 'vel_global_mps', 'at_rest'} for l in est)
 for j in jumps:
     assert j['kind'] == 'cmj' and abs(j['flight_time_ms'] - 494.6) < 7 and abs(j['height_flight_m'] - 0.3) < 0.01, j
+# in sample time, each jump line comes before the estimate lines of 0.5 s after its landing
+# (the real-time thread hands the jump over before it makes those estimates)
+for i, l in enumerate(lines):
+    if l.get('type') == 'jump':
+        before = [e['time_ns'] for e in lines[:i] if 'type' not in e]
+        assert max(before, default=0) <= l['landing_ns'] + 500000000, (max(before, default=0), l)
 " "$T/stream.txt"
 check "run: 3 jump rows, filtered" test "$(q "$T/live.db" 'select count(*) from jump where smoothed = 0')" = 3
 check "run: jumps reads them" bash -c "'$J' jumps '$T/live.db' | grep -c ' cmj ' | grep -qx 3"
