@@ -6,6 +6,7 @@ add_library(jt_core
   src/ekf.cpp
   src/body_rest_detector.cpp
   src/rest_detector.cpp
+  src/jump_detector.cpp
   src/history.cpp
   src/segmenter.cpp
   src/smoother.cpp

@@ -43,3 +43,7 @@ set_tests_properties(jumptrack_plots_cli PROPERTIES LABELS "long;cli")
 add_test(NAME jumptrack_body_worn_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/body_worn_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_body_worn_cli PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77)
+# Issue 15: jump detection, jumptrack jumps, run's jump rows and stream lines, the belt recording.
+add_test(NAME jumptrack_jumps_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/jumps_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
+set_tests_properties(jumptrack_jumps_cli PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77)

@@ -1,0 +1,317 @@
+// Jump metrics against the simulator's truth (JumpEvent and the trajectory) at 100, 200 and
+// 1000 Hz, heights 0.1 to 0.6 m, fixed seeds; `filter` writes the jump rows, `jumps` reads them.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "jumptrack/analysis/jump_metrics.hpp"
+#include "jumptrack/app/pipeline.hpp"
+#include "jumptrack/core/state.hpp"
+#include "jumptrack/app/use_cases.hpp"
+#include "jumptrack/host_sim/simulator.hpp"
+#include "jumptrack/recording/reader.hpp"
+#include "jumptrack/recording/writer.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace jt;
+using namespace jt::app;
+
+namespace {
+
+struct JumpRun {
+  sim::SimResult sim;
+  std::vector<rec::JumpRow> jumps;
+};
+
+JumpRun simulate_and_measure(double rate_hz, const std::vector<double>& heights, std::uint64_t seed,
+                             bool calibrated, bool smoother = true) {
+  sim::SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = rate_hz;
+  o.seed = seed;
+  o.jump.heights_m = heights;
+  o.jump.rest_s = 2.0;
+  auto s = sim::simulate(o);
+  CHECK_TEXT(s.ok(), s.message().c_str());
+  JumpRun run{std::move(s.value()), {}};
+  AppConfig config;
+  config.smoother.enabled = smoother;
+  if (calibrated) apply_known_sensor_errors(run.sim.errors, config.filter);
+  JumpCollector collector(run.sim.imu, config, run.sim.gravity_mps2);
+  Pipeline p(config);
+  p.run(
+      run.sim.imu, [&](const rec::EstimateRow& r) { collector.add_estimate(r); },
+      [](const PipelineEvent&) {}, [&](const SmoothedSegment& seg) { collector.add_segment(seg); });
+  run.jumps = collector.measure();
+  return run;
+}
+
+struct Errors {
+  std::vector<double> flight_s, h_flight_m, h_velocity_m, apex_m, v_to_mps, depth_m;
+  void add(const rec::JumpRow& j, const sim::JumpEvent& t, double g) {
+    const double flight = t.touchdown_s - t.takeoff_s;
+    flight_s.push_back(j.flight_time_s - flight);
+    h_flight_m.push_back(j.height_flight_m - g * flight * flight / 8.0);
+    h_velocity_m.push_back(j.height_velocity_m -
+                           t.takeoff_velocity_mps * t.takeoff_velocity_mps / (2.0 * g));
+    apex_m.push_back(j.apex_rise_m - t.apex_height_m);
+    v_to_mps.push_back(j.takeoff_velocity_mps - t.takeoff_velocity_mps);
+    depth_m.push_back(j.countermovement_depth_m - t.squat_depth_m);
+  }
+};
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+double rms(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+
+const std::vector<double> kHeights = {0.1, 0.2, 0.3, 0.45, 0.6};
+
+}  // namespace
+
+TEST_GROUP(Jumps){};
+
+// The brief's targets with the sensor errors known (calibrated): every jump found, flight time
+// within one sample + 2 ms, both heights and the apex within 1 cm, height RMS <= 0.5 cm.
+TEST(Jumps, CalibratedSimulatedCmjsMeetTheTargets) {
+  std::printf(
+      "\n  rate  | flight max ms | h_flight max/RMS cm | h_velocity max/RMS cm | apex max/RMS cm"
+      " | v_to max m/s | depth max cm | smoothed");
+  for (const double rate_hz : {100.0, 200.0, 1000.0}) {
+    const JumpRun run = simulate_and_measure(rate_hz, kHeights, 11, true);
+    LONGS_EQUAL(run.sim.jumps.size(), run.jumps.size());
+    Errors e;
+    std::size_t smoothed = 0;
+    double worst_z[4] = {0.0, 0.0, 0.0, 0.0};  // max |error| / sigma: h_flight, h_velocity, apex, v
+    for (std::size_t k = 0; k < run.jumps.size(); ++k) {
+      e.add(run.jumps[k], run.sim.jumps[k], run.sim.gravity_mps2);
+      const rec::JumpRow& j = run.jumps[k];
+      const double z[4] = {e.h_flight_m.back() / j.sigma_height_flight_m,
+                           e.h_velocity_m.back() / j.sigma_height_velocity_m,
+                           e.apex_m.back() / j.sigma_apex_rise_m,
+                           e.v_to_mps.back() / j.sigma_takeoff_velocity_mps};
+      for (int i = 0; i < 4; ++i) worst_z[i] = std::max(worst_z[i], std::abs(z[i]));
+      STRCMP_EQUAL("cmj", run.jumps[k].kind.c_str());
+      CHECK_TRUE(std::isnan(run.jumps[k].contact_time_s));
+      CHECK_TRUE(std::isfinite(run.jumps[k].sigma_height_velocity_m));
+      smoothed += run.jumps[k].smoothed ? 1 : 0;
+    }
+    std::printf(
+        "\n  %5.0f | %13.2f | %8.2f / %5.2f    | %8.2f / %5.2f      | %6.2f / %5.2f  "
+        "| %12.3f | %12.2f | %zu/%zu",
+        rate_hz, max_abs(e.flight_s) * 1e3, max_abs(e.h_flight_m) * 1e2, rms(e.h_flight_m) * 1e2,
+        max_abs(e.h_velocity_m) * 1e2, rms(e.h_velocity_m) * 1e2, max_abs(e.apex_m) * 1e2,
+        rms(e.apex_m) * 1e2, max_abs(e.v_to_mps), max_abs(e.depth_m) * 1e2, smoothed,
+        run.jumps.size());
+    std::printf(
+        "\n         max |error|/sigma: h_flight %.2f, h_velocity %.2f, apex %.2f, v_to %.2f",
+        worst_z[0], worst_z[1], worst_z[2], worst_z[3]);
+    for (const double z : worst_z) CHECK(z <= 3.0);  // the sigmas hold
+    LONGS_EQUAL(run.jumps.size(), smoothed);
+    CHECK(max_abs(e.flight_s) <= 1.0 / rate_hz + 0.002);
+    CHECK(max_abs(e.h_flight_m) <= 0.01);
+    CHECK(rms(e.h_flight_m) <= 0.005);
+    CHECK(max_abs(e.h_velocity_m) <= 0.01);
+    CHECK(rms(e.h_velocity_m) <= 0.005);
+    CHECK(max_abs(e.apex_m) <= 0.01);
+    CHECK(max_abs(e.depth_m) <= 0.02);
+  }
+}
+
+// Uncalibrated (the filter estimates the simulated MPU-6050's errors itself): every jump found and
+// the height from flight time within 1 cm (it needs no estimate); the estimate's heights are
+// printed, not checked: they depend on the estimator, not on the jump code (calibrate first).
+TEST(Jumps, UncalibratedSimulatedCmjs) {
+  for (const double rate_hz : {100.0, 1000.0}) {
+    const JumpRun run = simulate_and_measure(rate_hz, kHeights, 11, false);
+    LONGS_EQUAL(run.sim.jumps.size(), run.jumps.size());
+    Errors e;
+    for (std::size_t k = 0; k < run.jumps.size(); ++k)
+      e.add(run.jumps[k], run.sim.jumps[k], run.sim.gravity_mps2);
+    std::printf(
+        "\n  uncalibrated %4.0f Hz: max |error| h_flight %.2f cm, h_velocity %.2f cm, apex "
+        "%.2f cm, depth %.2f cm",
+        rate_hz, max_abs(e.h_flight_m) * 1e2, max_abs(e.h_velocity_m) * 1e2,
+        max_abs(e.apex_m) * 1e2, max_abs(e.depth_m) * 1e2);
+    CHECK(max_abs(e.h_flight_m) <= 0.01);  // the flight time does not depend on the estimate
+  }
+}
+
+// Without the smoother the metrics come from the forward filter (smoothed = 0).
+TEST(Jumps, WithoutTheSmootherFromTheFilteredEstimate) {
+  const JumpRun run = simulate_and_measure(200.0, {0.3, 0.4}, 5, true, false);
+  LONGS_EQUAL(2, run.jumps.size());
+  for (std::size_t k = 0; k < run.jumps.size(); ++k) {
+    CHECK_FALSE(run.jumps[k].smoothed);
+    DOUBLES_EQUAL(run.sim.jumps[k].takeoff_velocity_mps, run.jumps[k].takeoff_velocity_mps, 0.1);
+  }
+}
+
+namespace {
+/// Rows at 200 Hz: standing, a push of constant acceleration over the 0.4 s before the take-off at
+/// 2 s (from rest to v_to), then ballistic until back at the take-off height, then standing; a_g
+/// z is the true acceleration.
+std::vector<rec::EstimateRow> ballistic_rows(double v_to, double g, double& landing_s) {
+  constexpr int kVz = jt::state::kVel.offset + 2, kPz = jt::state::kPos.offset + 2,
+                kAz = jt::state::kAccel.offset + 2;
+  const double to_s = 2.0, push_s = 0.4, a_push = v_to / push_s, flight_s = 2.0 * v_to / g;
+  landing_s = to_s + flight_s;
+  std::vector<rec::EstimateRow> rows;
+  for (int k = 0; k < 1000; ++k) {
+    rec::EstimateRow r;
+    const double t = k * 0.005, u = t - to_s;
+    r.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    const double w = std::clamp(-u, 0.0, push_s);  // time left in the push
+    double z = -0.5 * a_push * w * w, v = v_to - a_push * w,
+           a = u <= 0.0 && w < push_s ? a_push : 0.0;
+    if (u < -push_s) v = 0.0;
+    if (u > 0.0) {
+      const bool flying = u < flight_s;
+      z = flying ? v_to * u - 0.5 * g * u * u : 0.0;
+      v = flying ? v_to - g * u : 0.0;
+      a = flying ? -g : 0.0;
+    }
+    r.state[kPz] = z;
+    r.state[kVz] = v;
+    r.state[kAz] = a;
+    for (double& x : r.var) x = 1e-6;
+    rows.push_back(r);
+  }
+  return rows;
+}
+}  // namespace
+
+// measure_jump on hand-made rows: a rebound after a contact is a hop (a drop jump after a fall),
+// its take-off velocity from the flight's parabola, contact time and RSI; a step off a box is a
+// fall with no heights.
+TEST(Jumps, MetricsOfAHopADropJumpAndAFall) {
+  const double g = 9.81, v_to = 2.0;
+  double landing_s = 0.0;
+  const std::vector<rec::EstimateRow> rows = ballistic_rows(v_to, g, landing_s);
+  JumpDetection d;
+  d.takeoff_ns = 2'000'000'000;
+  d.landing_ns = static_cast<std::int64_t>(std::llround(landing_s * 1e9));
+  d.sample_period_s = 0.005f;
+  d.peak_landing_mps2 = 60.0f;
+  d.after_contact = true;
+  d.contact_time_s = 0.2f;
+  JumpMetricOptions o;
+  o.gravity_mps2 = g;
+  const rec::JumpRow hop = measure_jump(d, rows, true, nullptr, o);
+  STRCMP_EQUAL("hop", hop.kind.c_str());
+  DOUBLES_EQUAL(v_to, hop.takeoff_velocity_mps, 1e-6);
+  DOUBLES_EQUAL(v_to * v_to / (2 * g), hop.height_velocity_m, 1e-6);
+  DOUBLES_EQUAL(2 * v_to / g, hop.flight_time_s, 1e-9);
+  DOUBLES_EQUAL(0.2, hop.contact_time_s, 1e-6);
+  DOUBLES_EQUAL(hop.height_flight_m / 0.2, hop.rsi, 1e-5);
+  CHECK(hop.sigma_rsi > 0.0 && std::isfinite(hop.sigma_rsi));
+  // above the height at the previous touchdown (0.2 s before the take-off: 0.1 m below it)
+  DOUBLES_EQUAL(v_to * v_to / (2 * g) + 0.1, hop.apex_rise_m, 1e-3);
+  CHECK_TRUE(std::isnan(hop.sigma_peak_landing_accel_mps2));
+  rec::JumpRow fall;
+  fall.kind = "fall";
+  STRCMP_EQUAL("drop_jump", measure_jump(d, rows, true, &fall, o).kind.c_str());
+  // from standing, the impulse-momentum integral: the same velocity
+  d.after_contact = false;
+  const rec::JumpRow cmj = measure_jump(d, rows, true, nullptr, o);
+  STRCMP_EQUAL("cmj", cmj.kind.c_str());
+  DOUBLES_EQUAL(v_to, cmj.takeoff_velocity_mps, 0.05);  // the a_g step lies inside one interval
+  DOUBLES_EQUAL(v_to * v_to / (2 * g) + 0.4, cmj.apex_rise_m, 1e-3);  // above standing
+  DOUBLES_EQUAL(0.0, cmj.countermovement_depth_m, 1e-9);              // a push without a dip
+  CHECK_TRUE(std::isnan(cmj.contact_time_s));
+  CHECK_TRUE(std::isnan(cmj.rsi));
+  // stepping off: no upward velocity
+  const std::vector<rec::EstimateRow> off = ballistic_rows(0.0, g, landing_s);
+  d.landing_ns = d.takeoff_ns + 400'000'000;
+  const rec::JumpRow step = measure_jump(d, off, true, nullptr, o);
+  STRCMP_EQUAL("fall", step.kind.c_str());
+  CHECK_TRUE(std::isnan(step.height_flight_m));
+  CHECK_TRUE(std::isnan(step.height_velocity_m));
+}
+
+// With truth: each true jump matched to the detected one its flight overlaps, the true values
+// under it and the errors line (mean, RMS, max) computed by hand here.
+TEST(Jumps, TableWithTruthShowsTheErrors) {
+  auto row = [](std::int64_t to_ms, double flight_s, double h) {
+    rec::JumpRow j;
+    j.kind = "cmj";
+    j.takeoff_ns = to_ms * 1'000'000;
+    j.landing_ns = j.takeoff_ns + static_cast<std::int64_t>(flight_s * 1e9);
+    j.flight_time_s = flight_s;
+    j.height_flight_m = h;
+    return j;
+  };
+  const std::vector<rec::JumpRow> detected = {row(1000, 0.50, 0.31), row(5000, 0.40, 0.19),
+                                              row(9000, 0.30, 0.10)};  // the last: no truth
+  const std::vector<rec::JumpRow> truth = {row(4990, 0.41, 0.20), row(1002, 0.49, 0.30),
+                                           row(20000, 0.3, 0.1)};  // the last: missed
+  const std::vector<JumpMatch> m = match_jumps(detected, truth);
+  LONGS_EQUAL(3, m.size());
+  LONGS_EQUAL(1, m[0].detected);
+  LONGS_EQUAL(0, m[1].detected);
+  LONGS_EQUAL(-1, m[2].detected);
+  const std::string table = jumps_to_table(detected, truth, 0);
+  CHECK(table.find("truth: 3 jumps, 2 matched, 1 missed, 1 detected without truth") !=
+        std::string::npos);
+  // h_flight errors: +1 cm and -1 cm: mean 0, RMS 1, max 1
+  CHECK_TEXT(table.find("h_flight mean +0.00 RMS 1.00 max 1.00 cm") != std::string::npos,
+             table.c_str());
+  // flight: +10 ms and -10 ms (truth 0.49 vs 0.50; 0.41 vs 0.40)
+  CHECK_TEXT(table.find("flight mean +0.00 RMS 10.00 max 10.00 ms") != std::string::npos,
+             table.c_str());
+  const std::string json = jumps_to_json(detected, truth, 0);
+  CHECK(json.find("\"truth_index\": 1") != std::string::npos);
+  const std::string csv = jumps_to_csv(detected, truth, 0);
+  CHECK(csv.find(",truth_kind,truth_takeoff_s,truth_flight_time_s") != std::string::npos);
+}
+
+// filter writes one jump row per jump with meta jumps_detected; jumps reads them back; an
+// unfiltered recording is refused with the command to run.
+TEST(Jumps, FilterWritesJumpRowsAndJumpsReadsThem) {
+  const std::string dir = "jumps_test_tmp";
+  (void)std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  SimRequest sr;
+  sr.out = dir + "/sim.db";
+  sr.config.sim.motion = "jump";
+  sr.config.sim.rate_hz = 200.0;
+  sr.config.sim.jumps = 2;
+  auto sim = simulate_recording(sr);
+  CHECK_TEXT(sim.ok(), sim.message().c_str());
+  auto unfiltered = jumps_of_recording(sr.out);
+  CHECK_FALSE(unfiltered.ok());
+  CHECK(unfiltered.message().find("jumptrack filter") != std::string::npos);
+  FilterRequest fr;
+  fr.in = sr.out;
+  fr.out = dir + "/filtered.db";
+  auto filtered = filter_recording(fr);
+  CHECK_TEXT(filtered.ok(), filtered.message().c_str());
+  LONGS_EQUAL(2, filtered.value().jumps.size());
+  auto report = jumps_of_recording(fr.out);
+  CHECK_TEXT(report.ok(), report.message().c_str());
+  LONGS_EQUAL(2, report.value().jumps.size());
+  for (std::size_t k = 0; k < 2; ++k) {
+    const rec::JumpRow& a = filtered.value().jumps[k];
+    const rec::JumpRow& b = report.value().jumps[k];
+    LONGS_EQUAL(a.takeoff_ns, b.takeoff_ns);
+    DOUBLES_EQUAL(a.height_flight_m, b.height_flight_m, 1e-12);
+    CHECK_TRUE(b.smoothed);
+    DOUBLES_EQUAL(0.3, b.height_flight_m, 0.02);
+  }
+  rec::RecordingReader r;
+  CHECK(r.open(fr.out).ok());
+  auto n = r.get_meta_int("jumps_detected");
+  CHECK(n.ok());
+  LONGS_EQUAL(2, n.value());
+  const std::string table = jumps_to_table(report.value().jumps, report.value().truth, 0);
+  CHECK(table.find("cmj") != std::string::npos);
+  (void)std::system(("rm -rf " + dir).c_str());
+}
