@@ -42,22 +42,31 @@ void JumpCollector::add_estimate(const rec::EstimateRow& row) {
 void JumpCollector::add_segment(const SmoothedSegment& seg) {
   if (!seg.smoothed || seg.rows.empty()) return;
   for (std::size_t k = 0; k < windows_.size(); ++k) {
+    Window& w = windows_[k];
+    if (seg.rows.front().time_ns > w.to_ns || seg.rows.back().time_ns < w.from_ns) continue;
     const JumpDetection& d = detections_[k];
     // the whole flight and its take-off and landing in this segment
-    if (seg.rows.front().time_ns > d.takeoff_ns || seg.rows.back().time_ns < d.landing_ns) continue;
-    Window& w = windows_[k];
-    w.smoothed.clear();
+    if (seg.rows.front().time_ns <= d.takeoff_ns && seg.rows.back().time_ns >= d.landing_ns)
+      w.flight_smoothed = true;
     for (const rec::EstimateRow& r : seg.rows)
-      if (r.time_ns >= w.from_ns && r.time_ns <= w.to_ns) w.smoothed.push_back(r);
+      if (r.time_ns >= w.from_ns && r.time_ns <= w.to_ns) w.smoothed[r.time_ns] = r;
   }
 }
 
 std::vector<rec::JumpRow> JumpCollector::measure() const {
   std::vector<rec::JumpRow> out;
+  std::vector<rec::EstimateRow> rows;
   for (std::size_t k = 0; k < detections_.size(); ++k) {
     const Window& w = windows_[k];
-    const bool smoothed = !w.smoothed.empty();
-    out.push_back(measure_jump(detections_[k], smoothed ? w.smoothed : w.filtered, smoothed,
+    // With the flight smoothed, every row of the window that a smoothed segment holds is the
+    // smoothed one, the others filtered: a held squat before a squat jump is a rest, so the
+    // flight's segment starts there, and the standing before the squat is in the previous one.
+    rows.clear();
+    for (const rec::EstimateRow& f : w.filtered) {
+      const auto it = w.flight_smoothed ? w.smoothed.find(f.time_ns) : w.smoothed.end();
+      rows.push_back(it != w.smoothed.end() ? it->second : f);
+    }
+    out.push_back(measure_jump(detections_[k], rows, w.flight_smoothed,
                                out.empty() ? nullptr : &out.back(), options_));
   }
   return out;

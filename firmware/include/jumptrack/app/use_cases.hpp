@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -162,7 +163,11 @@ class JumpCollector {
  private:
   struct Window {
     std::int64_t from_ns = 0, to_ns = 0;
-    std::vector<rec::EstimateRow> filtered, smoothed;
+    std::vector<rec::EstimateRow> filtered;
+    /// Smoothed rows of every segment that overlaps the window, by time (a later segment's row
+    /// replaces an earlier one's at the same time).
+    std::map<std::int64_t, rec::EstimateRow> smoothed;
+    bool flight_smoothed = false;  ///< one smoothed segment holds the whole flight
   };
   std::vector<JumpDetection> detections_;
   std::vector<Window> windows_;
