@@ -1,10 +1,12 @@
 #include "jumptrack/host_sim/motion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/core/constants.hpp"
+#include "jumptrack/host_sim/random.hpp"
 
 namespace jt::sim {
 
@@ -45,6 +47,189 @@ constexpr CubeTip kCubeTips[6] = {
     {0, 0.86, 1.0, 0.04, 0.01},     {1, 1.07, 0.75, -0.02, 0.03}, {0, 0.93, 1.125, 0.03, -0.02},
     {1, 1.14, 0.875, -0.04, -0.03}, {0, 1.0, 1.0, 0.01, 0.02},    {1, 0.86, 1.125, -0.02, -0.01},
 };
+
+// A value and its first two time derivatives; products follow the product rule, so every
+// overlay below stays an exact analytic function with exact derivatives.
+struct D2 {
+  double v = 0.0;
+  double d = 0.0;
+  double dd = 0.0;
+};
+D2 operator*(const D2& a, const D2& b) {
+  return D2{a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * a.d * b.d + a.v * b.dd};
+}
+// Minimum-jerk ramp from 0 (t <= t0) to 1 (t >= t0 + T) as a function of t.
+D2 ramp_up(double t_s, double t0_s, double T_s) {
+  const Blend b = minimum_jerk((t_s - t0_s) / T_s);
+  return D2{b.s, b.ds / T_s, b.d2s / (T_s * T_s)};
+}
+D2 ramp_down(double t_s, double t0_s, double T_s) {
+  const D2 u = ramp_up(t_s, t0_s, T_s);
+  return D2{1.0 - u.v, -u.d, -u.dd};
+}
+
+// Postural sway: five channels (x, y, z displacement, tilt about global x, tilt about global y),
+// each amp * sum_i k_i sin(2 pi f_i t + phase), RMS = amp.
+constexpr int kSwayChannels = 5;
+constexpr int kSwayTones = 4;
+constexpr double kSwayHz[kSwayTones] = {0.13, 0.27, 0.48, 0.83};
+
+struct Wobble {
+  double t0_s;       // touchdown
+  double ramp_s;     // ramp-in length (one period)
+  double fade_at_s;  // fade-out start
+  double fade_s;     // fade-out length (ends at the end of the recovery)
+};
+
+struct Overlay {
+  bool sway = false;
+  double amp[kSwayChannels] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  double k[kSwayTones] = {0.0, 0.0, 0.0, 0.0};
+  double phase[kSwayChannels][kSwayTones] = {};
+  double fade_s = 0.4;
+  std::vector<Interval> moving;  // [start, end] of each jump: no sway inside, faded at both ends
+  bool wobble = false;
+  double wobble_omega = 0.0;
+  double wobble_amp_m = 0.0;
+  double wobble_decay_s = 0.1;
+  Vec3d wobble_dir = Vec3d(0.6, 0.0, 0.8);
+  std::vector<Wobble> wobbles;
+};
+
+// The sway weight: 1 while standing, 0 during a jump, C2 fades in between.
+D2 sway_window(const Overlay& o, double t_s) {
+  for (const Interval& m : o.moving) {
+    if (t_s <= m.begin_s - o.fade_s) return D2{1.0, 0.0, 0.0};
+    if (t_s < m.begin_s) return ramp_down(t_s, m.begin_s - o.fade_s, o.fade_s);
+    if (t_s <= m.end_s) return D2{0.0, 0.0, 0.0};
+    if (t_s < m.end_s + o.fade_s) return ramp_up(t_s, m.end_s, o.fade_s);
+  }
+  return D2{1.0, 0.0, 0.0};
+}
+
+D2 sway_channel(const Overlay& o, int c, double t_s) {
+  D2 out;
+  for (int i = 0; i < kSwayTones; ++i) {
+    const double w = 2.0 * kPi * kSwayHz[i];
+    const double a = o.amp[c] * o.k[i];
+    const double th = w * t_s + o.phase[c][i];
+    out.v += a * std::sin(th);
+    out.d += a * w * std::cos(th);
+    out.dd -= a * w * w * std::sin(th);
+  }
+  return out;
+}
+
+// A jump motion: the base trajectory plus the sway and the wobble (docs/simulator.md).
+class JumpMotion final : public Motion {
+ public:
+  JumpMotion(Trajectory base, double duration_s, Overlay overlay)
+      : base_(std::move(base)), duration_s_(duration_s), overlay_(std::move(overlay)) {}
+  void set_jumps(std::vector<JumpEvent> jumps) { jumps_ = std::move(jumps); }
+  const std::string& name() const override { return name_; }
+  double duration_s() const override { return duration_s_; }
+  std::vector<Interval> rest_intervals() const override { return base_.rest_intervals(); }
+  std::vector<JumpEvent> jumps() const override { return jumps_; }
+  std::vector<double> breakpoints() const override {
+    std::vector<double> t = base_.breakpoints();
+    if (overlay_.sway) {
+      for (const Interval& m : overlay_.moving) {
+        t.push_back(m.begin_s - overlay_.fade_s);
+        t.push_back(m.end_s + overlay_.fade_s);
+      }
+    }
+    if (overlay_.wobble) {
+      for (const Wobble& w : overlay_.wobbles) {
+        t.push_back(w.t0_s + w.ramp_s);
+        t.push_back(w.fade_at_s);
+        t.push_back(w.fade_at_s + w.fade_s);
+      }
+    }
+    std::sort(t.begin(), t.end());
+    t.erase(std::unique(t.begin(), t.end()), t.end());
+    return t;
+  }
+
+  MotionState evaluate(double t_s) const override {
+    MotionState out = base_.evaluate(t_s);
+    const Overlay& o = overlay_;
+    if (o.sway) {
+      const D2 w = sway_window(o, t_s);
+      if (w.v != 0.0 || w.d != 0.0 || w.dd != 0.0) {
+        D2 ch[kSwayChannels];
+        for (int c = 0; c < kSwayChannels; ++c) ch[c] = w * sway_channel(o, c, t_s);
+        for (int i = 0; i < 3; ++i) {
+          out.pos_global_m(i) += ch[i].v;
+          out.vel_global_mps(i) += ch[i].d;
+          out.accel_global_mps2(i) += ch[i].dd;
+        }
+        // q = qx(alpha) (x) qy(beta) (x) q_base: tilts about the global x and y axes. The body
+        // rate of qa = qx (x) qy is R(qy)^T alpha' e_x + beta' e_y; of qa (x) q_base it is
+        // R(q_base)^T (that) + rate_base.
+        const double al = ch[3].v, be = ch[4].v;
+        const Vec4d qx(std::cos(0.5 * al), std::sin(0.5 * al), 0.0, 0.0);
+        const Vec4d qy(std::cos(0.5 * be), 0.0, std::sin(0.5 * be), 0.0);
+        const Vec3d rate_a = jt::rotation_sensor_to_global(qy).transpose() * Vec3d(ch[3].d, 0, 0) +
+                             Vec3d(0.0, ch[4].d, 0.0);
+        out.rate_sensor_radps += jt::rotation_sensor_to_global(out.quat).transpose() * rate_a;
+        out.quat = jt::quat_multiply(jt::quat_multiply(qx, qy), Vec4d(out.quat));
+      }
+    }
+    if (o.wobble) {
+      for (const Wobble& wb : o.wobbles) {
+        if (t_s <= wb.t0_s || t_s >= wb.fade_at_s + wb.fade_s) continue;
+        const double tau = t_s - wb.t0_s;
+        const double e = std::exp(-tau / o.wobble_decay_s);
+        const D2 env = D2{o.wobble_amp_m, 0.0, 0.0} * ramp_up(t_s, wb.t0_s, wb.ramp_s) *
+                       ramp_down(t_s, wb.fade_at_s, wb.fade_s) *
+                       D2{e, -e / o.wobble_decay_s, e / (o.wobble_decay_s * o.wobble_decay_s)};
+        const double th = o.wobble_omega * tau;
+        const D2 osc{std::sin(th), o.wobble_omega * std::cos(th),
+                     -o.wobble_omega * o.wobble_omega * std::sin(th)};
+        const D2 x = env * osc;
+        out.pos_global_m += x.v * o.wobble_dir;
+        out.vel_global_mps += x.d * o.wobble_dir;
+        out.accel_global_mps2 += x.dd * o.wobble_dir;
+      }
+    }
+    return out;
+  }
+
+ private:
+  std::string name_ = "jump";
+  Trajectory base_;
+  double duration_s_;
+  Overlay overlay_;
+  std::vector<JumpEvent> jumps_;
+};
+
+// The truth_jump metrics of each jump, measured on the full motion (sensor point).
+void measure_jumps(const Motion& m, double g, std::vector<JumpEvent>& events) {
+  double standing_from = 0.0;
+  for (JumpEvent& ev : events) {
+    // Mean z over the standing before the jump (midpoint rule, 1 ms steps).
+    const double len = ev.start_s - standing_from;
+    const int n = std::max(1, static_cast<int>(std::ceil(len / 1e-3)));
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i)
+      sum += m.evaluate(standing_from + (i + 0.5) * len / n).pos_global_m(2);
+    ev.standing_z_m = sum / n;
+    const MotionState to = m.evaluate(ev.takeoff_s);
+    const MotionState td = m.evaluate(ev.touchdown_s);
+    ev.flight_time_s = ev.touchdown_s - ev.takeoff_s;
+    ev.takeoff_velocity_mps = to.vel_global_mps(2);
+    ev.apex_rise_m = m.evaluate(ev.apex_s).pos_global_m(2) - ev.standing_z_m;
+    ev.countermovement_depth_m = ev.standing_z_m - m.evaluate(ev.lowest_s).pos_global_m(2);
+    ev.horizontal_displacement_m = (td.pos_global_m - to.pos_global_m).head<2>().norm();
+    double peak = 0.0;
+    const Vec3d up(0.0, 0.0, g);
+    for (double t = ev.touchdown_s; t <= ev.end_s; t += 1e-5) {
+      peak = std::max(peak, (m.evaluate(t).accel_global_mps2 + up).norm());
+    }
+    ev.peak_specific_force_mps2 = peak;
+    standing_from = ev.end_s;
+  }
+}
 
 }  // namespace
 
@@ -110,7 +295,14 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
                           check_range("jump.landing_rise_s", o.landing_rise_s, 0.005, 0.5),
                           check_range("jump.recovery_s", o.recovery_s, 0.3, 10.0),
                           check_range("jump.lean_deg", o.lean_deg, -45.0, 45.0),
-                          check_range("jump.landing_lean_deg", o.landing_lean_deg, -45.0, 45.0)}) {
+                          check_range("jump.landing_lean_deg", o.landing_lean_deg, -45.0, 45.0),
+                          check_range("jump.sway_m", o.sway_m, 0.0, 0.1),
+                          check_range("jump.sway_vertical_m", o.sway_vertical_m, 0.0, 0.01),
+                          check_range("jump.sway_angle_deg", o.sway_angle_deg, 0.0, 10.0),
+                          check_range("jump.sway_fade_s", o.sway_fade_s, 0.05, 5.0),
+                          check_range("jump.wobble_hz", o.wobble_hz, 5.0, 60.0),
+                          check_range("jump.wobble_mps2", o.wobble_mps2, 0.0, 50.0),
+                          check_range("jump.wobble_decay_s", o.wobble_decay_s, 0.01, 1.0)}) {
     if (!s.ok()) return Status(s);
   }
   for (double h : heights) {
@@ -225,8 +417,38 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   }
   const double duration = traj.activity_end_s() + o.rest_s;
   traj.finalize(kMinRest_s);
-  return std::unique_ptr<Motion>(
-      std::make_unique<TrajectoryMotion>("jump", std::move(traj), duration, std::move(events)));
+
+  Overlay ov;
+  ov.sway = o.sway && (o.sway_m > 0.0 || o.sway_vertical_m > 0.0 || o.sway_angle_deg > 0.0);
+  ov.fade_s = std::min(o.sway_fade_s, 0.5 * o.rest_s);
+  ov.amp[0] = ov.amp[1] = o.sway_m / std::sqrt(2.0);
+  ov.amp[2] = o.sway_vertical_m;
+  ov.amp[3] = ov.amp[4] = o.sway_angle_deg * kDegToRad;
+  double sum_sq = 0.0;
+  for (double f : kSwayHz) sum_sq += 1.0 / (f * f);
+  for (int i = 0; i < kSwayTones; ++i) ov.k[i] = (1.0 / kSwayHz[i]) / std::sqrt(0.5 * sum_sq);
+  Rng rng(o.seed);
+  for (auto& channel : ov.phase) {
+    for (double& ph : channel) ph = 2.0 * kPi * rng.uniform();
+  }
+  ov.wobble = o.wobble && o.wobble_mps2 > 0.0;
+  ov.wobble_omega = 2.0 * kPi * o.wobble_hz;
+  ov.wobble_amp_m = o.wobble_mps2 / (ov.wobble_omega * ov.wobble_omega);
+  ov.wobble_decay_s = o.wobble_decay_s;
+  ov.wobble_dir = Vec3d(0.6, 0.0, 0.8);
+  for (const JumpEvent& ev : events) {
+    ov.moving.push_back({ev.start_s, ev.end_s});
+    Wobble w;
+    w.t0_s = ev.touchdown_s;
+    w.ramp_s = 1.0 / o.wobble_hz;
+    w.fade_s = std::min(0.2, 0.5 * (ev.end_s - ev.touchdown_s - w.ramp_s));
+    w.fade_at_s = ev.end_s - w.fade_s;
+    ov.wobbles.push_back(w);
+  }
+  auto motion = std::make_unique<JumpMotion>(std::move(traj), duration, std::move(ov));
+  measure_jumps(*motion, g, events);
+  motion->set_jumps(std::move(events));
+  return std::unique_ptr<Motion>(std::move(motion));
 }
 
 Result<std::unique_ptr<Motion>> make_static_motion(const StaticOptions& o) {

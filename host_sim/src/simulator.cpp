@@ -12,6 +12,7 @@ namespace {
 constexpr std::uint64_t kStreamErrors = 1;
 constexpr std::uint64_t kStreamDrops = 3;
 constexpr std::uint64_t kStreamJitter = 4;
+constexpr std::uint64_t kStreamMotion = 5;  // the jump's sway phases
 
 // About 9 GB of output; a run this long is better split.
 constexpr long long kMaxSamples = 50'000'000;
@@ -38,7 +39,11 @@ bool finite_nonneg(double x) { return std::isfinite(x) && x >= 0.0; }
 
 Result<std::unique_ptr<Motion>> make_motion(const SimOptions& o) {
   if (o.motion == "cube") return make_cube_motion(o.cube);
-  if (o.motion == "jump") return make_jump_motion(o.jump, o.gravity_mps2);
+  if (o.motion == "jump") {
+    JumpOptions j = o.jump;
+    j.seed = derive_seed(o.seed, kStreamMotion);
+    return make_jump_motion(j, o.gravity_mps2);
+  }
   if (o.motion == "static") return make_static_motion(o.still);
   return Status::failure("unknown motion \"" + o.motion +
                          "\"; valid motions: " + joined(motion_names()));
@@ -199,6 +204,18 @@ Result<SimResult> simulate(const SimOptions& o) {
         b.bias_rate_radps[i] = now.bias_rate_radps[i];
       }
       r.bias_history.push_back(b);
+    }
+  }
+  // A landing is saturated when any accelerometer axis clipped between touchdown and the end.
+  constexpr std::uint32_t kAccelSaturated =
+      jt::kFlagSaturatedAccelX | jt::kFlagSaturatedAccelY | jt::kFlagSaturatedAccelZ;
+  for (JumpEvent& j : r.jumps) {
+    for (std::size_t i = 0; i < r.truth.size(); ++i) {
+      const double t = static_cast<double>(r.truth[i].time_ns) * 1e-9;
+      if (t >= j.touchdown_s && t <= j.end_s && (r.imu[i].flags & kAccelSaturated) != 0u) {
+        j.landing_saturated = true;
+        break;
+      }
     }
   }
   return r;

@@ -10,7 +10,8 @@ jt_add_cpputest(NAME jt_host_sim_tests
     test_statistics_long.cpp
     test_emulated_chip.cpp
   LIBS jt_host_sim
-  GROUPS SimRandom SimTrajectory SimKinematics SimCube SimJump SimStatic SimErrorModel
+  GROUPS SimRandom SimTrajectory SimKinematics SimCube SimJump SimJumpRealism SimStatic
+         SimErrorModel
          SimSampling SimApi SimDeterminism SimThroughChip
   LONG_GROUPS SimStatisticsLong
 )

@@ -162,6 +162,8 @@ TEST(SimErrorModel, MisalignmentMixesTheAxesSymmetrically) {
 TEST(SimErrorModel, FreeFallReadsOnlyTheBias) {
   SimOptions o;
   o.motion = "jump";
+  o.jump.sway = false;  // flight = above the standing height
+  o.jump.wobble = false;
   o.imu.noise_scale = 0.0;
   o.imu.quantize = false;
   const SimResult r = run_ok(o);

@@ -15,7 +15,17 @@
 using namespace jt::sim;
 using namespace jt::sim::test;
 
-namespace {}
+namespace {
+
+Vec3d pos_of(const MotionState& s) { return s.pos_global_m; }
+
+// The jump as it was before the realism: perfectly still rests, no wobble.
+void still_jump(SimOptions& o) {
+  o.jump.sway = false;
+  o.jump.wobble = false;
+}
+
+}  // namespace
 
 TEST_GROUP(SimCube){};
 
@@ -108,6 +118,7 @@ TEST_GROUP(SimJump){};
 TEST(SimJump, ApexHeightsAndExactBallisticFlight) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   const SimResult r = run_ok(o);
   const auto& tr = r.truth;
   // Flight = the sensor above its standing height (take-off is at standing height by default;
@@ -157,6 +168,7 @@ TEST(SimJump, TakeoffVelocityAndAccelerationReachMinusGContinuously) {
 TEST(SimJump, CountermovementAndLandingImpact) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   const SimResult r = run_ok(o);
   const auto& tr = r.truth;
   for (const JumpEvent& j : r.jumps) {
@@ -199,6 +211,7 @@ TEST(SimJump, CountermovementAndLandingImpact) {
 TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   o.rate_hz = 2000.0;
   o.jump.heights_m = {0.2, 0.35, 0.5, 0.25};
   o.jump.takeoff_height_m = 0.05;
@@ -225,6 +238,7 @@ TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
 TEST(SimJump, BadOptionsAreRejectedWithTheName) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   o.jump.count = 0;
   Result<SimResult> r = simulate(o);
   CHECK(!r.ok());
@@ -260,5 +274,161 @@ TEST(SimStatic, RestsInTheGivenOrientationForTheGivenTime) {
     CHECK(s.at_rest);
     CHECK(axis_up(quat(s)) == "-z");
     CHECK(pos(s).norm() == 0.0 && vel(s).norm() == 0.0 && acc(s).norm() == 0.0);
+  }
+}
+
+// The realism of the jump motion (docs/simulator.md#realistic-standing-and-landing): sway while
+// standing, wobble after landing, landing peaks, and the sensor's errors independent of it.
+TEST_GROUP(SimJumpRealism){};
+
+TEST(SimJumpRealism, StandingSwaysMillimetresAtLowFrequencyAndStopsForTheFlight) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 100.0;
+  o.jump.count = 1;
+  o.jump.initial_rest_s = 120.0;  // long enough for the RMS of 0.13 Hz content
+  const SimResult r = run_ok(o);
+  const auto& tr = r.truth;
+  const JumpEvent& j = r.jumps.at(0);
+  // The standing before the jump, without its fade.
+  const std::size_t n = static_cast<std::size_t>((j.start_s - o.jump.sway_fade_s) * o.rate_hz);
+  Vec3d mean = Vec3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) mean += pos(tr[i]);
+  mean /= static_cast<double>(n);
+  double h2 = 0.0, z2 = 0.0, v2 = 0.0, a2 = 0.0, tilt2 = 0.0;
+  std::size_t still = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3d d = pos(tr[i]) - mean;
+    h2 += d.head<2>().squaredNorm();
+    z2 += d(2) * d(2);
+    v2 += vel(tr[i]).squaredNorm();
+    a2 += acc(tr[i]).squaredNorm();
+    tilt2 += std::pow(std::acos(std::min(1.0, up_in_sensor(quat(tr[i]))(2))), 2);
+    if (vel(tr[i]).norm() == 0.0) ++still;
+    CHECK(tr[i].at_rest);  // a body's rest: standing, not still
+  }
+  const double N = static_cast<double>(n);
+  const double h_rms = std::sqrt(h2 / N), z_rms = std::sqrt(z2 / N);
+  CHECK_TEXT(h_rms > 0.003 && h_rms < 0.005, std::to_string(h_rms).c_str());  // 4 mm
+  CHECK(z_rms > 1e-4 && z_rms < 1e-3);                                        // < 1 mm
+  CHECK(std::sqrt(v2 / N) > 0.001 && std::sqrt(v2 / N) < 0.01);               // a few mm/s
+  CHECK(std::sqrt(a2 / N) < 0.1);  // no high-frequency content
+  // Tilt of the vertical: two axes of 0.5 deg RMS each.
+  const double tilt_rms_deg = std::sqrt(tilt2 / N) / jt::kDegToRad;
+  CHECK_TEXT(tilt_rms_deg > 0.5 && tilt_rms_deg < 0.9, std::to_string(tilt_rms_deg).c_str());
+  LONGS_EQUAL(0, still);
+  // The flight stays exactly ballistic: the sway is faded out, the wobble not started.
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    const double t = static_cast<double>(tr[i].time_ns) * 1e-9;
+    if (t <= j.takeoff_s || t >= j.touchdown_s) continue;
+    CHECK(tr[i].accel_global_mps2[0] == 0.0 && tr[i].accel_global_mps2[1] == 0.0);
+    DOUBLES_EQUAL(-jt::kStandardGravity_mps2, tr[i].accel_global_mps2[2], 1e-12);
+    CHECK(!tr[i].at_rest);
+  }
+}
+
+TEST(SimJumpRealism, SwayIsSwitchableAndSeedDependent) {
+  JumpOptions a;
+  a.count = 1;
+  a.seed = 7;
+  JumpOptions b = a;
+  b.seed = 8;
+  JumpOptions off = a;
+  off.sway = false;
+  off.wobble = false;
+  auto ma = make_jump_motion(a), mb = make_jump_motion(b), moff = make_jump_motion(off);
+  CHECK(ma.ok() && mb.ok() && moff.ok());
+  const MotionState sa = ma.value()->evaluate(1.0), sb = mb.value()->evaluate(1.0);
+  const MotionState s0 = moff.value()->evaluate(1.0);
+  CHECK((pos_of(sa) - pos_of(sb)).norm() > 1e-5);
+  CHECK(s0.vel_global_mps.norm() == 0.0 && s0.pos_global_m.norm() == 0.0);
+  CHECK(s0.rate_sensor_radps.norm() == 0.0);
+}
+
+TEST(SimJumpRealism, WobbleRingsAfterEachLandingAndDiesBeforeStanding) {
+  JumpOptions on;
+  on.sway = false;
+  JumpOptions off = on;
+  off.wobble = false;
+  auto m_on = make_jump_motion(on), m_off = make_jump_motion(off);
+  CHECK(m_on.ok() && m_off.ok());
+  for (const JumpEvent& j : m_on.value()->jumps()) {
+    double peak = 0.0, disp = 0.0;
+    int crossings = 0;
+    double prev = 0.0;
+    for (double t = j.touchdown_s - 0.05; t < j.end_s + 0.05; t += 1e-4) {
+      const MotionState x = m_on.value()->evaluate(t), y = m_off.value()->evaluate(t);
+      const Vec3d da = x.accel_global_mps2 - y.accel_global_mps2;
+      if (t <= j.touchdown_s || t >= j.end_s) {
+        CHECK(da.norm() == 0.0);
+        continue;
+      }
+      peak = std::max(peak, da.norm());
+      disp = std::max(disp, (x.pos_global_m - y.pos_global_m).norm());
+      const double s = da(2);
+      if (t < j.touchdown_s + 0.3 && prev * s < 0.0) ++crossings;
+      if (s != 0.0) prev = s;
+    }
+    CHECK_TEXT(peak > 1.5 && peak < 4.0, std::to_string(peak).c_str());  // 3 m/s^2
+    CHECK(disp < 5e-4);                                                  // tiny displacement
+    // 18 Hz: two zero crossings per period, 10.8 in 0.3 s.
+    CHECK_TEXT(crossings >= 9 && crossings <= 12, std::to_string(crossings).c_str());
+  }
+}
+
+TEST(SimJumpRealism, LandingPeaksOf5To15gClipAtALowAccelerometerRange) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 500.0;
+  o.jump.heights_m = {0.1, 0.3, 0.6};
+  const SimResult full = run_ok(o);
+  for (const JumpEvent& j : full.jumps) {
+    const double g = jt::kStandardGravity_mps2;
+    CHECK_TEXT(j.peak_specific_force_mps2 > 5.0 * g && j.peak_specific_force_mps2 < 15.0 * g,
+               std::to_string(j.peak_specific_force_mps2 / g).c_str());
+    CHECK(!j.landing_saturated);  // 16 g
+  }
+  o.imu.accel_range_g = 8.0;
+  const SimResult low = run_ok(o);
+  for (std::size_t k = 0; k < low.jumps.size(); ++k) {
+    const JumpEvent& j = low.jumps[k];
+    // The true peak is the same; the chip clipped where it exceeds 8 g (plus errors).
+    DOUBLES_EQUAL(full.jumps[k].peak_specific_force_mps2, j.peak_specific_force_mps2, 0.0);
+    std::size_t flagged = 0;
+    for (std::size_t i = 0; i < low.imu.size(); ++i) {
+      const double t = static_cast<double>(low.truth[i].time_ns) * 1e-9;
+      if (t >= j.touchdown_s && t <= j.end_s && (low.imu[i].flags & 0x7u) != 0u) ++flagged;
+    }
+    CHECK_EQUAL(j.landing_saturated, flagged > 0);
+    // 0.1 m: about 5.3 g, far below the range; 0.6 m: about 11.6 g, far above it.
+    if (k == 0) CHECK(!j.landing_saturated);
+    if (k == 2) CHECK(j.landing_saturated);
+  }
+}
+
+TEST(SimJumpRealism, TheSensorErrorsDoNotDependOnTheMotion) {
+  SimOptions cube;
+  cube.motion = "cube";
+  cube.seed = 42;
+  cube.duration_s = 1.0;
+  SimOptions jump = cube;
+  jump.motion = "jump";
+  SimOptions still = jump;
+  still.jump.sway = false;
+  still.jump.wobble = false;
+  const SimResult a = run_ok(cube), b = run_ok(jump), c = run_ok(still);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(a.errors.bias_accel_mps2[i] == b.errors.bias_accel_mps2[i]);
+    CHECK(a.errors.scale_accel[i] == b.errors.scale_accel[i]);
+    CHECK(a.errors.bias_rate_radps[i] == b.errors.bias_rate_radps[i]);
+    CHECK(a.errors.bias_accel_mps2[i] == c.errors.bias_accel_mps2[i]);
+    CHECK(a.errors.scale_accel[i] == c.errors.scale_accel[i]);
+  }
+  // Same seed, same bytes.
+  const SimResult b2 = run_ok(jump);
+  CHECK(b.imu.size() == b2.imu.size());
+  for (std::size_t i = 0; i < b.imu.size(); ++i) {
+    for (int k = 0; k < 3; ++k)
+      CHECK(b.imu[i].accel_sensor_mps2[k] == b2.imu[i].accel_sensor_mps2[k]);
   }
 }

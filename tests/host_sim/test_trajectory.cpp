@@ -43,7 +43,7 @@ bool near_any(double t, const std::vector<double>& points, double radius) {
 //   acceleration from the second difference of position, h = 1e-4: h^2/12 * snap -> 1e-4;
 //   rate from the quaternion, h = 1e-5: |q'''| <= 2e3 1/s^3 -> 3e-8 rad/s.
 // Rounding adds eps * |x| / h: 3e-11 m/s, 3e-11 m/s^2, 1e-8 m/s^2 (second difference), 2e-11.
-void check_kinematics(const Motion& m, int samples, std::uint64_t seed) {
+void check_kinematics(const Motion& m, int samples, std::uint64_t seed, bool still_rests = true) {
   Rng rng(seed);
   const std::vector<double> bps = m.breakpoints();
   const double h = 1e-5;
@@ -67,10 +67,15 @@ void check_kinematics(const Motion& m, int samples, std::uint64_t seed) {
     CHECK_TEXT((a_fd2 - s.accel_global_mps2).norm() < 5e-4, "acceleration != d2p/dt2");
     CHECK_TEXT((w_fd - s.rate_sensor_radps).norm() < 1e-6, "rate != 2 vec(q* dq/dt)");
     DOUBLES_EQUAL(1.0, s.quat.norm(), 1e-12);
-    if (s.at_rest) {
+    if (s.at_rest && still_rests) {
       CHECK(s.vel_global_mps == Vec3d::Zero());
       CHECK(s.accel_global_mps2 == Vec3d::Zero());
       CHECK(s.rate_sensor_radps == Vec3d::Zero());
+    } else if (s.at_rest) {  // a body's rest: standing, swaying by millimetres
+      CHECK(s.vel_global_mps.norm() < 0.03);
+      CHECK(s.accel_global_mps2.norm() < 0.2);
+      CHECK_TEXT(s.rate_sensor_radps.norm() < 0.1,
+                 (std::to_string(t) + " " + std::to_string(s.rate_sensor_radps.norm())).c_str());
     }
   }
   CHECK(checked > samples / 2);
@@ -228,12 +233,17 @@ TEST(SimKinematics, CubeDerivativesMatchFiniteDifferences) {
 }
 
 TEST(SimKinematics, JumpDerivativesMatchFiniteDifferences) {
-  check_kinematics(*must(make_jump_motion(JumpOptions{})), 3000, 3);
+  check_kinematics(*must(make_jump_motion(JumpOptions{})), 3000, 3, false);
+  JumpOptions still;
+  still.sway = false;
+  still.wobble = false;
+  check_kinematics(*must(make_jump_motion(still)), 1000, 5);
   JumpOptions o;
   o.heights_m = {0.2, 0.45};
   o.takeoff_height_m = 0.05;
   o.mount_quat = {0.9, 0.1, -0.3, 0.2};
-  check_kinematics(*must(make_jump_motion(o)), 1000, 4);
+  o.seed = 11;
+  check_kinematics(*must(make_jump_motion(o)), 1000, 4, false);
 }
 
 TEST(SimKinematics, StaticIsStill) {

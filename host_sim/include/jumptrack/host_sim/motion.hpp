@@ -3,6 +3,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,19 +15,31 @@
 
 namespace jt::sim {
 
-/// Truth of one countermovement jump (times from the start of the motion).
+/// Truth of one jump (times from the start of the motion). The metrics are those of the sensor
+/// point, measured on the true trajectory (sway and wobble included) by make_jump_motion();
+/// landing_saturated is filled by simulate() from the samples. NaN = does not apply.
 struct JumpEvent {
   double start_s = 0.0;    ///< end of the standing rest before the jump
   double lowest_s = 0.0;   ///< bottom of the countermovement
-  double takeoff_s = 0.0;  ///< acceleration reaches -g: flight begins
+  double takeoff_s = 0.0;  ///< acceleration reaches -g: the ballistic flight begins
   double apex_s = 0.0;
   double touchdown_s = 0.0;    ///< flight ends at the take-off height
   double end_s = 0.0;          ///< standing again, start of the next rest
-  double apex_height_m = 0.0;  ///< highest point of the sensor above its standing height
-  double takeoff_velocity_mps = 0.0;
+  double apex_height_m = 0.0;  ///< highest point of the sensor above its standing height (0 z)
+  double takeoff_velocity_mps = 0.0;     ///< vertical velocity of the sensor at take-off
   double squat_depth_m = 0.0;            ///< lowest point of the countermovement below standing
   double landing_depth_m = 0.0;          ///< lowest point after landing below standing
   double landing_peak_accel_mps2 = 0.0;  ///< peak upward kinematic acceleration at landing
+  // The truth_jump metrics (jt::rec::JumpRow), measured on the full trajectory.
+  std::string kind = "cmj";               ///< "cmj", "squat_jump", "drop_jump", "hop", "fall"
+  double standing_z_m = 0.0;              ///< mean sensor z over the standing before the jump
+  double flight_time_s = 0.0;             ///< touchdown - take-off
+  double apex_rise_m = 0.0;               ///< highest sensor z in flight - standing_z_m
+  double countermovement_depth_m = 0.0;   ///< standing_z_m - lowest z before take-off
+  double peak_specific_force_mps2 = 0.0;  ///< peak |a + g| in [touchdown, end] (before clipping)
+  double contact_time_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN from standing
+  double horizontal_displacement_m = 0.0;  ///< |p_xy(touchdown) - p_xy(take-off)|
+  bool landing_saturated = false;          ///< an accelerometer axis clipped in [touchdown, end]
 };
 
 /// A motion: truth at any time t (also before 0 and after the end, where it holds still).
@@ -97,14 +111,36 @@ struct JumpOptions {
   double push_duration_s = 0.0;
   double takeoff_height_m = 0.0;  ///< sensor at take-off above standing (v_to = sqrt(2g(h - this)))
   /// Peak upward kinematic acceleration at landing, in g, for a 0.3 m fall (touchdown at
-  /// 2.43 m/s); proportional to the touchdown speed (a spring-like landing).
-  double landing_peak_g = 5.0;
+  /// 2.43 m/s); proportional to the touchdown speed (a spring-like landing). The default 7.5
+  /// gives a peak specific force of about 5.3 g at 0.1 m, 8.5 g at 0.3 m, 11.6 g at 0.6 m
+  /// (a sacrum mount; the wobble adds up to wobble_mps2).
+  double landing_peak_g = 7.5;
   double landing_rise_s = 0.03;    ///< touchdown to the impact peak (acceleration linear in t)
   double recovery_s = 0.8;         ///< bottom of the landing back to standing
   double lean_deg = 15.0;          ///< forward pitch at the bottom of the countermovement
   double landing_lean_deg = 10.0;  ///< forward pitch while absorbing the landing
   /// Sensor orientation (w, x, y, z) while standing; the person faces +x, pitch is about +y.
   std::array<double, 4> mount_quat = {1.0, 0.0, 0.0, 0.0};
+
+  // Realism (docs/simulator.md#realistic-standing-and-landing). Part of the true trajectory.
+  /// Postural sway during every standing phase: a sum of four sinusoids (0.13, 0.27, 0.48,
+  /// 0.83 Hz, amplitudes ~ 1/f, phases from `seed`), faded out (minimum-jerk, C2) over
+  /// sway_fade_s before each jump and in again over sway_fade_s after it.
+  bool sway = true;
+  double sway_m = 0.004;            ///< RMS of the horizontal displacement (both axes together)
+  double sway_vertical_m = 0.0003;  ///< RMS of the vertical displacement
+  double sway_angle_deg = 0.5;      ///< RMS of each of the two tilts (about global x and y)
+  double sway_fade_s = 1.0;         ///< fade length; at most half of every rest
+  /// Soft-tissue / strap wobble after each landing: a damped oscillation of the sensor along
+  /// (0.6, 0, 0.8) (forward and up), acceleration amplitude wobble_mps2, ramped in over one
+  /// period, decaying with wobble_decay_s, faded to exactly 0 at the end of the recovery.
+  bool wobble = true;
+  double wobble_hz = 18.0;
+  double wobble_mps2 = 3.0;
+  double wobble_decay_s = 0.1;
+  /// Seed of the sway phases; simulate() sets it from the run's seed (its own sub-stream, so
+  /// the sensor's error draw does not depend on the motion).
+  std::uint64_t seed = 0;
 };
 
 /// "static": the sensor lies still for the whole run.
