@@ -31,7 +31,9 @@ jt="${2:-$repo/build/release}/firmware/jumptrack"
 for motion in cube jump; do
   for seed in 1 2 3; do
     name="sim_${motion}_$seed"
-    "$jt" sim "$motion" --seed "$seed" -o "$work/$name.db" --overwrite >/dev/null
+    # still rests, as before issue 15's realism (sway, wobble), so the values stay comparable
+    "$jt" sim "$motion" --seed "$seed" -o "$work/$name.db" --overwrite \
+      --set sim.jump.sway=false --set sim.jump.wobble=false >/dev/null
     eval_of "$name" --calibration-from-truth
   done
 done

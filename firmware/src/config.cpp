@@ -95,6 +95,24 @@ constexpr KeyRange kRanges[] = {
   {"sim.jump_height_m", Kind::kNumber, 0, 3, true, false, "m", "> 0; the high-jump record is 2.45 m"},
   {"sim.timestamp_jitter_s", Kind::kNumber, 0, 1, false, false, "s", "0 = exact timestamps"},
   {"sim.drop_probability", Kind::kNumber, 0, 1, false, true, "1", "a probability; 1 would drop everything"},
+  {"sim.accel_range_g", Kind::kNumber, 0, 400, false, false, "g", "0 = the sensor profile's (16 g); chips offer 2 to 400 g (H3LIS331)"},
+  {"sim.jump.type", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "cmj, squat or hops"},
+  {"sim.jump.squat_hold_s", Kind::kNumber, 0.1, 10, false, false, "s", "a squat jump holds the bottom about 1 s; 10 s is a wall sit"},
+  {"sim.jump.hop_contact_s", Kind::kNumber, 0.08, 1, false, false, "s", "hops touch the ground 0.15 to 0.3 s; below 0.08 s no athlete rebounds"},
+  {"sim.jump.hop_depth_m", Kind::kNumber, 0.01, 0.5, false, false, "m", "the knee bend before the first hop; deeper is a countermovement jump"},
+  {"sim.jump.sway", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"sim.jump.sway_m", Kind::kNumber, 0, 0.1, false, false, "m", "0 = none; quiet standing sways millimetres, 10 cm is a stagger"},
+  {"sim.jump.sway_vertical_m", Kind::kNumber, 0, 0.01, false, false, "m", "0 = none; standing bobs well below 1 cm"},
+  {"sim.jump.sway_angle_deg", Kind::kNumber, 0, 10, false, false, "°", "0 = none; a trunk tilting 10° RMS is not standing"},
+  {"sim.jump.sway_fade_s", Kind::kNumber, 0.05, 5, false, false, "s", "shorter is a jerk; clamped to half of sim.jump.rest_s"},
+  {"sim.jump.wobble", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"sim.jump.wobble_hz", Kind::kNumber, 5, 60, false, false, "Hz", "soft tissue and straps ring at 10 to 30 Hz"},
+  {"sim.jump.wobble_mps2", Kind::kNumber, 0, 50, false, false, "m/s²", "0 = none; 5 g of wobble is a loose sensor"},
+  {"sim.jump.wobble_decay_s", Kind::kNumber, 0.01, 1, false, false, "s", "a ringing strap dies within a second"},
+  {"sim.jump.landing_peak_g", Kind::kNumber, 1.5, 50, false, false, "g", "a landing needs more than 1 g; 50 g breaks bones"},
+  {"sim.jump.initial_rest_s", Kind::kNumber, 0.5, 1e5, false, false, "s", "the filter aligns on at least 0.5 s of standing"},
+  {"sim.jump.rest_s", Kind::kNumber, 0.5, 1e5, false, false, "s", "standing between jumps; at least 0.5 s to count as rest"},
+  {"sim.jump.squat_depth_m", Kind::kNumber, 0.01, 1, false, false, "m", "the countermovement; deeper than 1 m is no squat"},
   {"log.path", Kind::kString, 0, kMaxPathBytes, false, false, "bytes", "PATH_MAX"},
   {"log.dir", Kind::kString, 0, kMaxPathBytes, false, false, "bytes", "PATH_MAX"},
   {"log.synchronous", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "off, normal, full or extra"},
@@ -437,6 +455,25 @@ std::map<std::string, Binding> make_bindings() {
     m["sim.jump_height_m"] = number_key(JT_FIELD(sim.jump_height_m));
     m["sim.timestamp_jitter_s"] = number_key(JT_FIELD(sim.timestamp_jitter_s));
     m["sim.drop_probability"] = number_key(JT_FIELD(sim.drop_probability));
+    m["sim.accel_range_g"] = number_key(JT_FIELD(sim.accel_range_g));
+    const std::string sj = "sim.jump.";
+    m[sj + "type"] = string_key(JT_FIELD(sim.jump.type));
+    m[sj + "squat_hold_s"] = number_key(JT_FIELD(sim.jump.squat_hold_s));
+    m[sj + "hop_contact_s"] = number_key(JT_FIELD(sim.jump.hop_contact_s));
+    m[sj + "hop_depth_m"] = number_key(JT_FIELD(sim.jump.hop_depth_m));
+    m[sj + "sway"] = bool_key(JT_FIELD(sim.jump.sway));
+    m[sj + "sway_m"] = number_key(JT_FIELD(sim.jump.sway_m));
+    m[sj + "sway_vertical_m"] = number_key(JT_FIELD(sim.jump.sway_vertical_m));
+    m[sj + "sway_angle_deg"] = number_key(JT_FIELD(sim.jump.sway_angle_deg));
+    m[sj + "sway_fade_s"] = number_key(JT_FIELD(sim.jump.sway_fade_s));
+    m[sj + "wobble"] = bool_key(JT_FIELD(sim.jump.wobble));
+    m[sj + "wobble_hz"] = number_key(JT_FIELD(sim.jump.wobble_hz));
+    m[sj + "wobble_mps2"] = number_key(JT_FIELD(sim.jump.wobble_mps2));
+    m[sj + "wobble_decay_s"] = number_key(JT_FIELD(sim.jump.wobble_decay_s));
+    m[sj + "landing_peak_g"] = number_key(JT_FIELD(sim.jump.landing_peak_g));
+    m[sj + "initial_rest_s"] = number_key(JT_FIELD(sim.jump.initial_rest_s));
+    m[sj + "rest_s"] = number_key(JT_FIELD(sim.jump.rest_s));
+    m[sj + "squat_depth_m"] = number_key(JT_FIELD(sim.jump.squat_depth_m));
     m["log.path"] = string_key(JT_FIELD(log.path));
     m["log.dir"] = string_key(JT_FIELD(log.dir));
     m["log.synchronous"] = string_key(JT_FIELD(log.synchronous));

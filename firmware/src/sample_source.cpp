@@ -79,6 +79,25 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
   o.jump.height_m = config.sim.jump_height_m;
   o.timestamp_jitter_s = config.sim.timestamp_jitter_s;
   o.drop_probability = config.sim.drop_probability;
+  o.imu.accel_range_g = config.sim.accel_range_g;
+  const SimJumpConfig& j = config.sim.jump;  // [sim.jump] (docs/simulator.md)
+  o.jump.type = j.type;
+  o.jump.squat_hold_s = j.squat_hold_s;
+  o.jump.hop_contact_s = j.hop_contact_s;
+  o.jump.hop_depth_m = j.hop_depth_m;
+  o.jump.sway = j.sway;
+  o.jump.sway_m = j.sway_m;
+  o.jump.sway_vertical_m = j.sway_vertical_m;
+  o.jump.sway_angle_deg = j.sway_angle_deg;
+  o.jump.sway_fade_s = j.sway_fade_s;
+  o.jump.wobble = j.wobble;
+  o.jump.wobble_hz = j.wobble_hz;
+  o.jump.wobble_mps2 = j.wobble_mps2;
+  o.jump.wobble_decay_s = j.wobble_decay_s;
+  o.jump.landing_peak_g = j.landing_peak_g;
+  o.jump.initial_rest_s = j.initial_rest_s;
+  o.jump.rest_s = j.rest_s;
+  o.jump.squat_depth_m = j.squat_depth_m;
   return o;
 }
 

@@ -205,14 +205,13 @@ class JumpMotion final : public Motion {
 
 // The truth_jump metrics of each jump, measured on the full motion (sensor point).
 void measure_jumps(const Motion& m, double g, std::vector<JumpEvent>& events) {
-  double standing_from = 0.0;
   for (JumpEvent& ev : events) {
     // Mean z over the standing before the jump (midpoint rule, 1 ms steps).
-    const double len = ev.start_s - standing_from;
+    const double from = ev.standing_begin_s;
+    const double len = ev.standing_end_s - from;
     const int n = std::max(1, static_cast<int>(std::ceil(len / 1e-3)));
     double sum = 0.0;
-    for (int i = 0; i < n; ++i)
-      sum += m.evaluate(standing_from + (i + 0.5) * len / n).pos_global_m(2);
+    for (int i = 0; i < n; ++i) sum += m.evaluate(from + (i + 0.5) * len / n).pos_global_m(2);
     ev.standing_z_m = sum / n;
     const MotionState to = m.evaluate(ev.takeoff_s);
     const MotionState td = m.evaluate(ev.touchdown_s);
@@ -227,7 +226,6 @@ void measure_jumps(const Motion& m, double g, std::vector<JumpEvent>& events) {
       peak = std::max(peak, (m.evaluate(t).accel_global_mps2 + up).norm());
     }
     ev.peak_specific_force_mps2 = peak;
-    standing_from = ev.end_s;
   }
 }
 
@@ -302,8 +300,16 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
                           check_range("jump.sway_fade_s", o.sway_fade_s, 0.05, 5.0),
                           check_range("jump.wobble_hz", o.wobble_hz, 5.0, 60.0),
                           check_range("jump.wobble_mps2", o.wobble_mps2, 0.0, 50.0),
-                          check_range("jump.wobble_decay_s", o.wobble_decay_s, 0.01, 1.0)}) {
+                          check_range("jump.wobble_decay_s", o.wobble_decay_s, 0.01, 1.0),
+                          check_range("jump.squat_hold_s", o.squat_hold_s, 0.1, 10.0),
+                          check_range("jump.hop_contact_s", o.hop_contact_s, 0.08, 1.0),
+                          check_range("jump.hop_depth_m", o.hop_depth_m, 0.01, 0.5)}) {
     if (!s.ok()) return Status(s);
+  }
+  if (o.type != "cmj" && o.type != "squat" && o.type != "hops") {
+    return Status::failure("jump.type = \"" + o.type +
+                           "\" is not a jump type; expected cmj, squat "
+                           "or hops");
   }
   for (double h : heights) {
     Status s = check_range("jump height", h, o.takeoff_height_m + 0.005, 2.0);
@@ -332,71 +338,142 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     return true;
   };
 
-  double t = o.initial_rest_s;
-  for (double h : heights) {
-    JumpEvent ev;
-    const double v_to = std::sqrt(2.0 * g * (h - zf));
-    const double T_push = o.push_duration_s > 0.0 ? o.push_duration_s : 1.78 * (D + zf) / v_to;
-    const double T_flight = 2.0 * v_to / g;
+  const bool squat = o.type == "squat";
+  const bool hops = o.type == "hops";
+  // Velocity changes sign at most once inside the piece (a contact: down, then up).
+  auto one_reversal = [](const PolySegment& s) {
+    int changes = 0;
+    double prev = 0.0;
+    for (int i = 1; i < 400; ++i) {
+      double z = 0.0, v = 0.0, a = 0.0;
+      s.evaluate(s.duration_s * i / 400.0, z, v, a);
+      if (prev * v < 0.0) ++changes;
+      if (v != 0.0) prev = v;
+    }
+    return changes <= 1;
+  };
 
-    ev.start_s = t;
-    const PolySegment down =
-        PolySegment::hermite(t, o.squat_duration_s, 0.0, 0.0, 0.0, -D, 0.0, o.bottom_accel_mps2);
-    ev.lowest_s = down.end_s();
-    const PolySegment push =
-        PolySegment::hermite(ev.lowest_s, T_push, -D, 0.0, o.bottom_accel_mps2, zf, v_to, -g);
-    ev.takeoff_s = push.end_s();
+  double t = o.initial_rest_s;
+  double standing_from = 0.0;
+  double v_landing = 0.0;  // touchdown speed of the previous hop
+  for (std::size_t k = 0; k < heights.size(); ++k) {
+    const double h = heights[k];
+    const bool first_of_bout = !hops || k == 0;
+    const bool last_of_bout = !hops || k + 1 == heights.size();
+    JumpEvent ev;
+    ev.kind = squat ? "squat_jump" : (hops && k > 0 ? "hop" : "cmj");
+    ev.standing_begin_s = standing_from;
+    const double v_to = std::sqrt(2.0 * g * (h - zf));
+    const double T_flight = 2.0 * v_to / g;
+    std::vector<PolySegment> pieces;
+    double T_push = 0.0;
+    if (first_of_bout) {
+      const double depth = hops ? o.hop_depth_m : D;
+      const double bend_s = hops ? 0.5 * o.squat_duration_s : o.squat_duration_s;
+      // A squat jump pushes from rest; a hop's small bend scales the bottom acceleration.
+      const double a_bottom = squat ? 0.0 : o.bottom_accel_mps2 * depth / D;
+      T_push = o.push_duration_s > 0.0 ? o.push_duration_s : 1.78 * (depth + zf) / v_to;
+      ev.start_s = t;
+      ev.standing_end_s = t;
+      const PolySegment down =
+          PolySegment::hermite(t, bend_s, 0.0, 0.0, 0.0, -depth, 0.0, a_bottom);
+      pieces.push_back(down);
+      ev.lowest_s = down.end_s();
+      double push_from = down.end_s();
+      if (squat) {  // hold the bottom, then push from rest: no countermovement
+        pieces.push_back(
+            PolySegment::constant_jerk(push_from, o.squat_hold_s, -depth, 0.0, 0.0, 0.0));
+        push_from += o.squat_hold_s;
+        ev.lowest_s = push_from;
+      }
+      const PolySegment push =
+          PolySegment::hermite(push_from, T_push, -depth, 0.0, a_bottom, zf, v_to, -g);
+      pieces.push_back(push);
+      if (!monotone(down, -1.0) || !monotone(push, 1.0)) {
+        return Status::failure("jump: squat_depth_m = " + fmt(depth) +
+                               ", squat_duration_s = " + fmt(o.squat_duration_s) +
+                               ", bottom_accel_mps2 = " + fmt(o.bottom_accel_mps2) +
+                               " and push duration " + fmt(T_push) +
+                               " s give a countermovement that overshoots; " + "change them");
+      }
+    } else {  // a hop: ground contact from the previous touchdown straight into this take-off
+      ev.start_s = t;
+      ev.standing_end_s = events.back().standing_end_s;
+      const PolySegment contact =
+          PolySegment::hermite(t, o.hop_contact_s, zf, -v_landing, -g, zf, v_to, -g);
+      if (!one_reversal(contact)) {
+        return Status::failure("jump: hop_contact_s = " + fmt(o.hop_contact_s) +
+                               " does not give one down-and-up contact between hops of " +
+                               fmt(heights[k - 1]) + " and " + fmt(h) + " m; change it");
+      }
+      pieces.push_back(contact);
+      // Lowest point of the contact: where v = 0 (bisection on the one reversal).
+      double lo = 0.0, hi = o.hop_contact_s;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        double z = 0.0, v = 0.0, a = 0.0;
+        contact.evaluate(mid, z, v, a);
+        (v < 0.0 ? lo : hi) = mid;
+      }
+      ev.lowest_s = t + 0.5 * (lo + hi);
+      ev.contact_time_s = o.hop_contact_s;
+      events.back().end_s = t + o.hop_contact_s;  // the previous hop ends at this take-off
+    }
+    ev.takeoff_s = pieces.back().end_s();
     const PolySegment flight =
         PolySegment::constant_jerk(ev.takeoff_s, T_flight, zf, v_to, -g, 0.0);
+    pieces.push_back(flight);
     ev.touchdown_s = flight.end_s();
-    // Impact: acceleration linear from -g to the peak, then linear down until v = 0.
-    // Peak proportional to the touchdown speed (a spring-like landing: a_peak = v omega).
-    const double A = o.landing_peak_g * g * v_to / v_ref;
-    const double T_rise = o.landing_rise_s;
-    const PolySegment rise =
-        PolySegment::constant_jerk(ev.touchdown_s, T_rise, zf, -v_to, -g, (A + g) / T_rise);
-    double z4 = 0.0, v4 = 0.0, a4 = 0.0;
-    rise.evaluate(T_rise, z4, v4, a4);
-    if (!(v4 < 0.0)) {
-      return Status::failure("jump: the landing peak (landing_peak_g = " + fmt(o.landing_peak_g) +
-                             ", landing_rise_s = " + fmt(T_rise) + ") stops the fall from " +
-                             fmt(h) + " m before the peak; lower either");
-    }
-    const double T_absorb = -2.0 * v4 / (A + a_bottom_landing);
-    const PolySegment absorb = PolySegment::constant_jerk(rise.end_s(), T_absorb, z4, v4, A,
-                                                          (a_bottom_landing - A) / T_absorb);
-    double z5 = 0.0, v5 = 0.0, a5 = 0.0;
-    absorb.evaluate(T_absorb, z5, v5, a5);
-    const PolySegment recover =
-        PolySegment::hermite(absorb.end_s(), o.recovery_s, z5, 0.0, a5, 0.0, 0.0, 0.0);
-    ev.end_s = recover.end_s();
+    v_landing = v_to;
 
-    if (!monotone(down, -1.0) || !monotone(push, 1.0)) {
-      return Status::failure(
-          "jump: squat_depth_m = " + fmt(D) + ", squat_duration_s = " + fmt(o.squat_duration_s) +
-          ", bottom_accel_mps2 = " + fmt(o.bottom_accel_mps2) + " and push duration " +
-          fmt(T_push) + " s give a countermovement that overshoots; change them");
+    double z5 = 0.0;
+    double A = 0.0;
+    double absorb_end = ev.touchdown_s;
+    if (last_of_bout) {
+      // Impact: acceleration linear from -g to the peak, then linear down until v = 0.
+      // Peak proportional to the touchdown speed (a spring-like landing: a_peak = v omega).
+      A = o.landing_peak_g * g * v_to / v_ref;
+      const double T_rise = o.landing_rise_s;
+      const PolySegment rise =
+          PolySegment::constant_jerk(ev.touchdown_s, T_rise, zf, -v_to, -g, (A + g) / T_rise);
+      double z4 = 0.0, v4 = 0.0, a4 = 0.0;
+      rise.evaluate(T_rise, z4, v4, a4);
+      if (!(v4 < 0.0)) {
+        return Status::failure("jump: the landing peak (landing_peak_g = " + fmt(o.landing_peak_g) +
+                               ", landing_rise_s = " + fmt(T_rise) + ") stops the fall from " +
+                               fmt(h) + " m before the peak; lower either");
+      }
+      const double T_absorb = -2.0 * v4 / (A + a_bottom_landing);
+      const PolySegment absorb = PolySegment::constant_jerk(rise.end_s(), T_absorb, z4, v4, A,
+                                                            (a_bottom_landing - A) / T_absorb);
+      double v5 = 0.0, a5 = 0.0;
+      absorb.evaluate(T_absorb, z5, v5, a5);
+      const PolySegment recover =
+          PolySegment::hermite(absorb.end_s(), o.recovery_s, z5, 0.0, a5, 0.0, 0.0, 0.0);
+      ev.end_s = recover.end_s();
+      absorb_end = absorb.end_s();
+      if (z5 >= 0.0) {
+        return Status::failure("jump: the landing from " + fmt(h) +
+                               " m with takeoff_height_m = " + fmt(zf) +
+                               " does not come down below standing height; lower "
+                               "takeoff_height_m or raise the jump height");
+      }
+      if (!monotone(recover, 1.0)) {
+        return Status::failure("jump: recovery_s = " + fmt(o.recovery_s) +
+                               " overshoots standing height after landing; shorten it");
+      }
+      pieces.push_back(rise);
+      pieces.push_back(absorb);
+      pieces.push_back(recover);
     }
-    if (z5 >= 0.0) {
-      return Status::failure("jump: the landing from " + fmt(h) +
-                             " m with takeoff_height_m = " + fmt(zf) +
-                             " does not come down below standing height; lower "
-                             "takeoff_height_m or raise the jump height");
-    }
-    if (!monotone(recover, 1.0)) {
-      return Status::failure("jump: recovery_s = " + fmt(o.recovery_s) +
-                             " overshoots standing height after landing; shorten it");
-    }
-    for (const PolySegment* piece : {&down, &push, &flight, &rise, &absorb, &recover}) {
-      traj.add_vertical(*piece);
-    }
+    for (const PolySegment& piece : pieces) traj.add_vertical(piece);
 
-    if (o.lean_deg != 0.0) {
+    if (o.lean_deg != 0.0 && first_of_bout && !hops) {
       traj.add_rotation(ev.start_s, o.squat_duration_s, pitch_axis, o.lean_deg * kDegToRad);
-      traj.add_rotation(ev.lowest_s, T_push, pitch_axis, -o.lean_deg * kDegToRad);
+      traj.add_rotation(ev.takeoff_s - T_push, T_push, pitch_axis, -o.lean_deg * kDegToRad);
     }
-    if (o.landing_lean_deg != 0.0) {
-      const double t_upright = absorb.end_s() + 0.15;
+    if (o.landing_lean_deg != 0.0 && last_of_bout) {
+      const double t_upright = absorb_end + 0.15;
       traj.add_rotation(ev.touchdown_s, t_upright - ev.touchdown_s, pitch_axis,
                         o.landing_lean_deg * kDegToRad);
       traj.add_rotation(t_upright, ev.end_s - t_upright, pitch_axis,
@@ -409,11 +486,16 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     ev.apex_s = ev.takeoff_s + tau_apex;
     ev.apex_height_m = z_apex;
     ev.takeoff_velocity_mps = v_to;
-    ev.squat_depth_m = D;
+    ev.squat_depth_m = first_of_bout ? (hops ? o.hop_depth_m : D) : 0.0;
     ev.landing_depth_m = -z5;
     ev.landing_peak_accel_mps2 = A;
     events.push_back(ev);
-    t = ev.end_s + o.rest_s;
+    if (last_of_bout) {
+      t = ev.end_s + o.rest_s;
+      standing_from = ev.end_s;
+    } else {
+      t = ev.touchdown_s;
+    }
   }
   const double duration = traj.activity_end_s() + o.rest_s;
   traj.finalize(kMinRest_s);
@@ -437,7 +519,11 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   ov.wobble_decay_s = o.wobble_decay_s;
   ov.wobble_dir = Vec3d(0.6, 0.0, 0.8);
   for (const JumpEvent& ev : events) {
-    ov.moving.push_back({ev.start_s, ev.end_s});
+    if (!ov.moving.empty() && ev.start_s <= ov.moving.back().end_s) {
+      ov.moving.back().end_s = ev.end_s;  // hops: one bout
+    } else {
+      ov.moving.push_back({ev.start_s, ev.end_s});
+    }
     Wobble w;
     w.t0_s = ev.touchdown_s;
     w.ramp_s = 1.0 / o.wobble_hz;

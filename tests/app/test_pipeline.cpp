@@ -24,6 +24,8 @@ Run simulate_and_filter(const std::string& motion, bool calibrated) {
   sim::SimOptions o;
   o.motion = motion;
   o.seed = 3;
+  o.jump.sway = false;  // perfectly still rests: the jump as before issue 15's realism
+  o.jump.wobble = false;
   auto s = sim::simulate(o);
   CHECK_TEXT(s.ok(), s.message().c_str());
   Run run{s.value(), {}, {}, {}};

@@ -49,6 +49,8 @@ TEST_GROUP(RunLoop){};
 TEST(RunLoop, StalledSmootherLeavesHolesAndNoSegmentStartsInOne) {
   AppConfig config;
   config.smoother.capacity_samples = 4000;
+  config.sim.jump.sway = false;  // still rests: one movement per jump, as before the realism
+  config.sim.jump.wobble = false;
   auto samples = simulate_for_run(config, "jump", 0.0);
   CHECK_TRUE(samples.ok());
   StreamingPipeline p(config, 1000, 1000);  // 5000 entries: the jump's 3 movements need more
@@ -145,6 +147,8 @@ class SlowSmootherSink : public StreamSink {
 TEST(RunLoop, HeadroomCoversASmootherThatTakesItsTime) {
   AppConfig config;
   config.smoother.capacity_samples = 4000;
+  config.sim.jump.sway = false;  // still rests: one movement per jump, as before the realism
+  config.sim.jump.wobble = false;
   auto samples = simulate_for_run(config, "jump", 0.0);
   CHECK_TRUE(samples.ok());
   {

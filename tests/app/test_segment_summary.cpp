@@ -38,6 +38,8 @@ void collect(const std::string& motion, std::uint64_t seed, Stats& stats, std::s
   sim::SimOptions o;
   o.motion = motion;
   o.seed = seed;
+  o.jump.sway = false;  // perfectly still rests: the jump as before issue 15's realism
+  o.jump.wobble = false;
   auto s = sim::simulate(o);
   CHECK_TEXT(s.ok(), s.message().c_str());
   AppConfig config;

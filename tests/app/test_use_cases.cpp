@@ -1,5 +1,7 @@
 // The use cases (use_cases.hpp) on a short simulated recording: what each returns and reports,
 // checked against the recording itself and against the messages the CLI prints.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -8,6 +10,7 @@
 #include <unistd.h>
 
 #include "jumptrack/app/use_cases.hpp"
+#include "jumptrack/host_sim/simulator.hpp"
 #include "jumptrack/recording/reader.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -119,4 +122,107 @@ TEST(UseCases, ErrorsAreTheCliMessages) {
   CHECK_FALSE(import.ok());
   STRCMP_EQUAL("--column, --accel-scale and --rate-scale apply to `jumptrack import csv` only",
                import.message().c_str());
+}
+
+// sim jump writes one truth_jump row per jump; every value is checked against the motion
+// evaluated here independently (take-off = where the true specific force reaches 0, landing =
+// where it leaves 0, velocities by central differences, extremes and means on a finer grid).
+TEST(UseCases, SimJumpWritesTheTruthOfEveryJump) {
+  const std::string path = scratch("jump.db");
+  SimRequest s;
+  s.config.sim.motion = "jump";
+  s.config.sim.seed = 5;
+  s.config.sim.rate_hz = 200.0;
+  s.config.sim.jumps = 3;
+  s.config.sim.jump_height_m = 0.5;
+  s.config.sim.accel_range_g = 8.0;  // the landings (about 10.5 g) clip
+  s.out = path;
+  s.overwrite = true;
+  auto r = simulate_recording(s);
+  CHECK_TEXT(r.ok(), r.ok() ? "" : r.message().c_str());
+  rec::RecordingReader reader;
+  CHECK(reader.open(path).ok());
+  auto rows = reader.read_jumps(rec::Table::kTruthJump);
+  CHECK_TEXT(rows.ok(), rows.ok() ? "" : rows.message().c_str());
+  LONGS_EQUAL(3, rows.value().size());
+  auto imu = reader.read_imu();
+  CHECK(imu.ok());
+
+  sim::SimOptions o;  // the same motion, built here
+  o.motion = "jump";
+  o.seed = 5;
+  o.jump.count = 3;
+  o.jump.height_m = 0.5;
+  auto motion = sim::make_motion(o);
+  CHECK(motion.ok());
+  const sim::Motion& m = *motion.value();
+  const double g = s.config.filter.gravity_mps2;
+  auto f_norm = [&](double t) {
+    const sim::MotionState x = m.evaluate(t);
+    return (x.accel_global_mps2 + Eigen::Vector3d(0.0, 0.0, g)).norm();
+  };
+  // First t in [a, b] where pred(t) holds (1e-4 s grid, then bisection to 1e-10 s).
+  auto first = [&](double a, double b, auto pred) {
+    double t = a;
+    while (t < b && !pred(t)) t += 1e-4;
+    double lo = t - 1e-4, hi = t;
+    while (hi - lo > 1e-10) {
+      const double mid = 0.5 * (lo + hi);
+      (pred(mid) ? hi : lo) = mid;
+    }
+    return hi;
+  };
+  double standing_from = 0.0;
+  for (const rec::JumpRow& j : rows.value()) {
+    const double start = static_cast<double>(j.start_ns) * 1e-9;
+    const double end = static_cast<double>(j.end_ns) * 1e-9;
+    const double takeoff = first(start, end, [&](double t) { return f_norm(t) < 1e-6; });
+    const double landing = first(takeoff + 0.05, end, [&](double t) { return f_norm(t) > 1e-6; });
+    DOUBLES_EQUAL(takeoff, static_cast<double>(j.takeoff_ns) * 1e-9, 2e-9);
+    DOUBLES_EQUAL(landing, static_cast<double>(j.landing_ns) * 1e-9, 2e-9);
+    const double T = landing - takeoff;
+    DOUBLES_EQUAL(T, j.flight_time_s, 1e-8);
+    DOUBLES_EQUAL(g * T * T / 8.0, j.height_flight_m, 1e-7);
+    const double h = 1e-6;
+    const double v_to =
+        (m.evaluate(takeoff + h).pos_global_m(2) - m.evaluate(takeoff - h).pos_global_m(2)) /
+        (2.0 * h);
+    DOUBLES_EQUAL(v_to, j.takeoff_velocity_mps, 1e-5);
+    DOUBLES_EQUAL(v_to * v_to / (2.0 * g), j.height_velocity_m, 1e-5);
+    // Standing before: trapezoid on a 0.25 ms grid.
+    double sum = 0.0;
+    const int n = static_cast<int>((start - standing_from) / 2.5e-4);
+    for (int i = 0; i <= n; ++i) {
+      const double w = (i == 0 || i == n) ? 0.5 : 1.0;
+      sum += w * m.evaluate(standing_from + (start - standing_from) * i / n).pos_global_m(2);
+    }
+    const double standing = sum / n;
+    double z_apex = -1.0, z_low = 1.0, peak = 0.0;
+    for (double t = takeoff; t <= landing; t += 5e-5)
+      z_apex = std::max(z_apex, m.evaluate(t).pos_global_m(2));
+    for (double t = start; t <= takeoff; t += 5e-5)
+      z_low = std::min(z_low, m.evaluate(t).pos_global_m(2));
+    for (double t = landing; t <= end; t += 3e-6) peak = std::max(peak, f_norm(t));
+    DOUBLES_EQUAL(z_apex - standing, j.apex_rise_m, 2e-6);
+    DOUBLES_EQUAL(standing - z_low, j.countermovement_depth_m, 2e-6);
+    DOUBLES_EQUAL(peak, j.peak_landing_accel_mps2, 0.05);
+    CHECK(peak > 8.0 * g);
+    const Eigen::Vector3d dp = m.evaluate(landing).pos_global_m - m.evaluate(takeoff).pos_global_m;
+    DOUBLES_EQUAL(dp.head<2>().norm(), j.horizontal_displacement_m, 1e-9);
+    // The chip clipped during the landing: flags bits 0-2 of a sample in it.
+    bool clipped = false;
+    for (const ImuSample& x : imu.value()) {
+      if (x.time_ns >= j.landing_ns && x.time_ns <= j.end_ns && (x.flags & 0x7u) != 0u)
+        clipped = true;
+    }
+    CHECK(clipped);
+    CHECK(j.landing_saturated);
+    STRCMP_EQUAL("cmj", j.kind.c_str());
+    CHECK(std::isnan(j.contact_time_s) && std::isnan(j.rsi));  // from standing
+    CHECK(std::isnan(j.sigma_flight_time_s) && std::isnan(j.sigma_apex_rise_m));
+    CHECK(!j.smoothed);
+    CHECK(j.start_ns < j.lowest_ns && j.lowest_ns < j.takeoff_ns && j.landing_ns < j.end_ns);
+    standing_from = end;
+  }
+  std::remove(path.c_str());
 }

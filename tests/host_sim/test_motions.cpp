@@ -432,3 +432,74 @@ TEST(SimJumpRealism, TheSensorErrorsDoNotDependOnTheMotion) {
       CHECK(b.imu[i].accel_sensor_mps2[k] == b2.imu[i].accel_sensor_mps2[k]);
   }
 }
+
+TEST(SimJump, SquatJumpsHoldTheBottomAndPushFromRest) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 500.0;
+  o.jump.type = "squat";
+  o.jump.heights_m = {0.2, 0.4};
+  const SimResult r = run_ok(o);
+  LONGS_EQUAL(2, r.jumps.size());
+  for (std::size_t k = 0; k < r.jumps.size(); ++k) {
+    const JumpEvent& j = r.jumps[k];
+    STRCMP_EQUAL("squat_jump", j.kind.c_str());
+    // The hold: still at the bottom for squat_hold_s before the push, and not a rest.
+    const MotionState bottom = r.motion->evaluate(j.lowest_s - 0.5 * o.jump.squat_hold_s);
+    DOUBLES_EQUAL(-o.jump.squat_depth_m, bottom.pos_global_m(2), 1e-12);
+    CHECK(bottom.vel_global_mps.norm() == 0.0 && bottom.accel_global_mps2.norm() == 0.0);
+    CHECK(!bottom.at_rest);
+    // Then pushed from rest: velocity only upward until the take-off.
+    for (double t = j.lowest_s; t < j.takeoff_s; t += 1e-3)
+      CHECK(r.motion->evaluate(t).vel_global_mps(2) >= -1e-12);
+    DOUBLES_EQUAL(o.jump.heights_m[k], j.apex_rise_m, 2e-3);  // sway: standing mean not 0
+    DOUBLES_EQUAL(o.jump.squat_depth_m, j.countermovement_depth_m, 2e-3);
+    CHECK(std::isnan(j.contact_time_s));
+  }
+}
+
+TEST(SimJump, HopsTurnEachLandingIntoTheNextTakeoff) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 1000.0;
+  o.jump.type = "hops";
+  o.jump.heights_m = {0.15, 0.2, 0.25, 0.2};
+  const SimResult r = run_ok(o);
+  LONGS_EQUAL(4, r.jumps.size());
+  const double g = jt::kStandardGravity_mps2;
+  for (std::size_t k = 0; k < r.jumps.size(); ++k) {
+    const JumpEvent& j = r.jumps[k];
+    STRCMP_EQUAL(k == 0 ? "cmj" : "hop", j.kind.c_str());
+    DOUBLES_EQUAL(2.0 * std::sqrt(2.0 * o.jump.heights_m[k] / g), j.flight_time_s, 1e-12);
+    if (k == 0) {
+      CHECK(std::isnan(j.contact_time_s));
+      continue;
+    }
+    const JumpEvent& prev = r.jumps[k - 1];
+    DOUBLES_EQUAL(0.2, j.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(j.takeoff_s - prev.touchdown_s, j.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(j.takeoff_s, prev.end_s, 0.0);
+    // The contact: on the ground (below take-off height), never at rest, specific force high.
+    double peak = 0.0;
+    for (double t = prev.touchdown_s + 1e-4; t < j.takeoff_s; t += 1e-4) {
+      const MotionState s = r.motion->evaluate(t);
+      CHECK(s.pos_global_m(2) < 0.01 && !s.at_rest);
+      peak = std::max(peak, (s.accel_global_mps2 + Vec3d(0.0, 0.0, g)).norm());
+    }
+    CHECK_TEXT(peak > 3.0 * g && peak < 10.0 * g, std::to_string(peak / g).c_str());
+    CHECK(j.lowest_s > prev.touchdown_s && j.lowest_s < j.takeoff_s);
+    // Every flight exactly ballistic (no sway, no wobble inside).
+    for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 1e-3) {
+      const MotionState s = r.motion->evaluate(t);
+      CHECK(s.accel_global_mps2(0) == 0.0 && s.accel_global_mps2(1) == 0.0);
+      DOUBLES_EQUAL(-g, s.accel_global_mps2(2), 1e-12);
+    }
+  }
+  // One bout: no rest from the first knee bend to the final landing's end.
+  for (double t = r.jumps.front().start_s + 1e-4; t < r.jumps.back().end_s; t += 1e-3)
+    CHECK(!r.motion->evaluate(t).at_rest);
+  o.jump.type = "skip";
+  Result<SimResult> bad = simulate(o);
+  CHECK(!bad.ok());
+  STRCMP_CONTAINS("jump.type", bad.message().c_str());
+}

@@ -244,6 +244,13 @@ TEST(SimKinematics, JumpDerivativesMatchFiniteDifferences) {
   o.mount_quat = {0.9, 0.1, -0.3, 0.2};
   o.seed = 11;
   check_kinematics(*must(make_jump_motion(o)), 1000, 4, false);
+  JumpOptions squat;
+  squat.type = "squat";
+  check_kinematics(*must(make_jump_motion(squat)), 1000, 6, false);
+  JumpOptions hops;
+  hops.type = "hops";
+  hops.heights_m = {0.1, 0.3, 0.2};
+  check_kinematics(*must(make_jump_motion(hops)), 1000, 7, false);
 }
 
 TEST(SimKinematics, StaticIsStill) {
@@ -263,6 +270,9 @@ TEST(SimKinematics, StaticIsStill) {
 TEST(SimKinematics, ContinuousAcrossBreakpoints) {
   check_continuity(*must(make_cube_motion(CubeOptions{})));
   check_continuity(*must(make_jump_motion(JumpOptions{})));
+  JumpOptions hops;
+  hops.type = "hops";
+  check_continuity(*must(make_jump_motion(hops)));
 }
 
 TEST(SimKinematics, IntegratedRatesReproduceTheOrientation) {

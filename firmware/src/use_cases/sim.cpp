@@ -1,9 +1,11 @@
 // jumptrack sim as a library function (use_cases.hpp).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "jumptrack/app/sample_source.hpp"
 #include "jumptrack/app/use_cases.hpp"
 #include "jumptrack/hal/imu_source.hpp"
 #include "jumptrack/host_sim/emulated_chip_source.hpp"
@@ -13,20 +15,43 @@
 
 namespace jt::app {
 
+namespace {
+
+std::int64_t to_ns(double t_s) { return std::llround(t_s * 1e9); }
+
+// One truth_jump row from the simulator's truth of a jump (sigmas NaN: truth is exact).
+rec::JumpRow truth_jump_row(const sim::JumpEvent& e, std::int64_t jump_id, double gravity_mps2) {
+  rec::JumpRow row;
+  row.jump_id = jump_id;
+  row.takeoff_ns = to_ns(e.takeoff_s);
+  row.landing_ns = to_ns(e.touchdown_s);
+  row.start_ns = to_ns(e.start_s);
+  row.lowest_ns = to_ns(e.lowest_s);
+  row.end_ns = to_ns(e.end_s);
+  row.kind = e.kind;
+  row.flight_time_s = e.flight_time_s;
+  row.height_flight_m = gravity_mps2 * e.flight_time_s * e.flight_time_s / 8.0;
+  row.height_velocity_m = e.takeoff_velocity_mps * e.takeoff_velocity_mps / (2.0 * gravity_mps2);
+  row.apex_rise_m = e.apex_rise_m;
+  row.takeoff_velocity_mps = e.takeoff_velocity_mps;
+  row.countermovement_depth_m = e.countermovement_depth_m;
+  row.peak_landing_accel_mps2 = e.peak_specific_force_mps2;
+  row.contact_time_s = e.contact_time_s;
+  row.rsi =
+      std::isnan(e.contact_time_s) ? rec::JumpRow::kNaN : row.height_flight_m / e.contact_time_s;
+  row.horizontal_displacement_m = e.horizontal_displacement_m;
+  row.landing_saturated = e.landing_saturated;
+  row.smoothed = false;
+  return row;
+}
+
+}  // namespace
+
 Result<SimReport> simulate_recording(const SimRequest& a) {
   const AppConfig& c = a.config;
-  sim::SimOptions o;
-  o.motion = c.sim.motion;
-  o.seed = c.sim.seed;
-  o.rate_hz = c.sim.rate_hz;
-  o.duration_s = c.sim.duration_s;
-  o.sensor = c.sim.sensor;
-  o.gravity_mps2 = c.filter.gravity_mps2;
-  o.jump.count = c.sim.jumps;
-  o.jump.height_m = c.sim.jump_height_m;
+  // The same mapping as `run --source sim:*` (sample_source.cpp), [sim.jump] included.
+  sim::SimOptions o = sim_options_for_run(c, c.sim.motion, 0.0);
   o.imu.random_errors = !a.ideal;
-  o.timestamp_jitter_s = c.sim.timestamp_jitter_s;
-  o.drop_probability = c.sim.drop_probability;
   // --through-chip: the simulation feeds a register-level emulator and the real driver reads
   // it through the chip source (host_sim/emulated_chip_source.hpp); the recording holds what
   // the driver delivered, the truth and errors are the simulation's.
@@ -97,6 +122,9 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
     ok = check(w.add_event(e.time_ns, hal::source_event_name(e.kind), text));
   }
   for (size_t i = 0; ok && i < r.truth.size(); ++i) ok = check(w.add_truth(r.truth[i]));
+  for (size_t i = 0; ok && i < r.jumps.size(); ++i)
+    ok = check(
+        w.add_truth_jump(truth_jump_row(r.jumps[i], static_cast<std::int64_t>(i), r.gravity_mps2)));
   if (!ok) {
     w.abandon();  // removes the temporary; an existing a.out keeps what it had
     return error;

@@ -32,6 +32,27 @@ struct SmootherConfig {
   double margin_s = 0.2;         ///< rest included before and after each movement
 };
 
+/// [sim.jump]: the jump motion's realism and shape (host_sim JumpOptions, docs/simulator.md).
+struct SimJumpConfig {
+  std::string type = "cmj";  ///< cmj, squat, hops
+  double squat_hold_s = 1.0;
+  double hop_contact_s = 0.2;
+  double hop_depth_m = 0.08;
+  bool sway = true;       ///< postural sway while standing
+  double sway_m = 0.004;  ///< horizontal RMS
+  double sway_vertical_m = 0.0003;
+  double sway_angle_deg = 0.5;  ///< RMS of each tilt
+  double sway_fade_s = 1.0;
+  bool wobble = true;  ///< strap / soft-tissue wobble after each landing
+  double wobble_hz = 18.0;
+  double wobble_mps2 = 3.0;
+  double wobble_decay_s = 0.1;
+  double landing_peak_g = 7.5;  ///< peak kinematic acceleration of a 0.3 m landing
+  double initial_rest_s = 3.0;
+  double rest_s = 3.0;
+  double squat_depth_m = 0.3;
+};
+
 struct SimConfig {
   std::string motion = "cube";
   std::uint64_t seed = 1;
@@ -42,6 +63,8 @@ struct SimConfig {
   double jump_height_m = 0.3;
   double timestamp_jitter_s = 0.0;  ///< 1-sigma error of the IMU timestamps
   double drop_probability = 0.0;    ///< each sample lost with this probability
+  double accel_range_g = 0.0;       ///< accelerometer full scale; 0 = the sensor profile's
+  SimJumpConfig jump;
 };
 
 /// Where and how `jumptrack run` records (docs/logging.md).

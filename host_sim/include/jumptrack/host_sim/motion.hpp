@@ -32,7 +32,9 @@ struct JumpEvent {
   double landing_peak_accel_mps2 = 0.0;  ///< peak upward kinematic acceleration at landing
   // The truth_jump metrics (jt::rec::JumpRow), measured on the full trajectory.
   std::string kind = "cmj";               ///< "cmj", "squat_jump", "drop_jump", "hop", "fall"
-  double standing_z_m = 0.0;              ///< mean sensor z over the standing before the jump
+  double standing_begin_s = 0.0;          ///< the standing the metrics refer to: the one before the
+  double standing_end_s = 0.0;            ///< jump (before the bout of hops for a hop)
+  double standing_z_m = 0.0;              ///< mean sensor z over [standing_begin_s, standing_end_s]
   double flight_time_s = 0.0;             ///< touchdown - take-off
   double apex_rise_m = 0.0;               ///< highest sensor z in flight - standing_z_m
   double countermovement_depth_m = 0.0;   ///< standing_z_m - lowest z before take-off
@@ -99,6 +101,14 @@ struct CubeOptions {
 /// "jump": quiet standing, countermovement (squat), push-off, exact ballistic flight, landing
 /// with an impact peak, settling back to standing; repeated. The sensor is on the hip.
 struct JumpOptions {
+  /// "cmj" (countermovement jumps from standing), "squat" (squat jumps: down, hold the bottom
+  /// for squat_hold_s, push from rest), "hops" (all heights in one bout of repeated hops: a
+  /// small knee bend of hop_depth_m, then each landing turns into the next take-off within
+  /// hop_contact_s; one landing and recovery at the end).
+  std::string type = "cmj";
+  double squat_hold_s = 1.0;
+  double hop_contact_s = 0.2;
+  double hop_depth_m = 0.08;
   int count = 3;
   double height_m = 0.3;          ///< apex of the sensor above its standing height
   std::vector<double> heights_m;  ///< one per jump; when not empty, replaces count/height_m
