@@ -85,6 +85,8 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
   o.jump.squat_hold_s = j.squat_hold_s;
   o.jump.hop_contact_s = j.hop_contact_s;
   o.jump.hop_depth_m = j.hop_depth_m;
+  o.jump.box_height_m = j.box_height_m;
+  o.jump.drop_contact_s = j.drop_contact_s;
   o.jump.sway = j.sway;
   o.jump.sway_m = j.sway_m;
   o.jump.sway_vertical_m = j.sway_vertical_m;

@@ -303,13 +303,14 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
                           check_range("jump.wobble_decay_s", o.wobble_decay_s, 0.01, 1.0),
                           check_range("jump.squat_hold_s", o.squat_hold_s, 0.1, 10.0),
                           check_range("jump.hop_contact_s", o.hop_contact_s, 0.08, 1.0),
-                          check_range("jump.hop_depth_m", o.hop_depth_m, 0.01, 0.5)}) {
+                          check_range("jump.hop_depth_m", o.hop_depth_m, 0.01, 0.5),
+                          check_range("jump.box_height_m", o.box_height_m, 0.1, 1.0),
+                          check_range("jump.drop_contact_s", o.drop_contact_s, 0.08, 1.0)}) {
     if (!s.ok()) return Status(s);
   }
-  if (o.type != "cmj" && o.type != "squat" && o.type != "hops") {
+  if (o.type != "cmj" && o.type != "squat" && o.type != "hops" && o.type != "drop") {
     return Status::failure("jump.type = \"" + o.type +
-                           "\" is not a jump type; expected cmj, squat "
-                           "or hops");
+                           "\" is not a jump type; expected cmj, squat, hops or drop");
   }
   for (double h : heights) {
     Status s = check_range("jump height", h, o.takeoff_height_m + 0.005, 2.0);
@@ -318,7 +319,10 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   Result<Vec4d> mount = unit_quat("jump.mount_quat", o.mount_quat);
   if (!mount.ok()) return Status(mount);
 
-  Trajectory traj(mount.value());
+  const bool drop = o.type == "drop";
+  // A drop jump starts standing on the box: p0 is on it, the floor is at zb in the pieces' z.
+  Trajectory traj(mount.value(), Vec3d(0.0, 0.0, drop ? o.box_height_m : 0.0));
+  const double zb = drop ? -o.box_height_m : 0.0;
   const Vec3d pitch_axis(0.0, 1.0, 0.0);  // +y: the person's left; +angle leans forward
   const double D = o.squat_depth_m;
   const double zf = o.takeoff_height_m;
@@ -355,13 +359,48 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
 
   double t = o.initial_rest_s;
   double standing_from = 0.0;
-  double v_landing = 0.0;  // touchdown speed of the previous hop
+  double v_landing = 0.0;  // touchdown speed of the previous hop (or the fall)
+  double z_touch = 0.0;    // z of the previous touchdown
   for (std::size_t k = 0; k < heights.size(); ++k) {
     const double h = heights[k];
-    const bool first_of_bout = !hops || k == 0;
+    if (drop) {  // step off the box (after climbing back onto it), fall to the floor
+      if (k > 0) {
+        const PolySegment up = PolySegment::hermite(t, 1.2, zb, 0.0, 0.0, 0.0, 0.0, 0.0);
+        traj.add_vertical(up);
+        standing_from = up.end_s();
+        t = up.end_s() + o.rest_s;
+      }
+      JumpEvent fall;
+      fall.kind = "fall";
+      fall.standing_begin_s = standing_from;
+      fall.standing_end_s = t;
+      fall.start_s = t;
+      const double v0 = 0.3, dip = 0.02;  // leaving the box edge: 2 cm down, 0.3 m/s
+      const PolySegment step = PolySegment::hermite(t, 0.15, 0.0, 0.0, 0.0, -dip, -v0, -g);
+      const double T_fall = (-v0 + std::sqrt(v0 * v0 + 2.0 * g * (o.box_height_m - dip - zf))) / g;
+      const PolySegment fall_piece =
+          PolySegment::constant_jerk(step.end_s(), T_fall, -dip, -v0, -g, 0.0);
+      if (!monotone(step, -1.0) || !(o.box_height_m - dip - zf > 0.0)) {
+        return Status::failure("jump: box_height_m = " + fmt(o.box_height_m) +
+                               " is too low for a fall with takeoff_height_m = " + fmt(zf));
+      }
+      traj.add_vertical(step);
+      traj.add_vertical(fall_piece);
+      fall.takeoff_s = step.end_s();
+      fall.lowest_s = fall.takeoff_s;  // no countermovement
+      fall.apex_s = fall.takeoff_s;    // falling from the start
+      fall.touchdown_s = fall_piece.end_s();
+      fall.apex_height_m = -dip;
+      fall.takeoff_velocity_mps = -v0;
+      events.push_back(fall);
+      v_landing = v0 + g * T_fall;
+      z_touch = fall_piece.z_end;
+      t = fall.touchdown_s;
+    }
+    const bool first_of_bout = (!hops || k == 0) && !drop;
     const bool last_of_bout = !hops || k + 1 == heights.size();
     JumpEvent ev;
-    ev.kind = squat ? "squat_jump" : (hops && k > 0 ? "hop" : "cmj");
+    ev.kind = drop ? "drop_jump" : squat ? "squat_jump" : (hops && k > 0 ? "hop" : "cmj");
     ev.standing_begin_s = standing_from;
     const double v_to = std::sqrt(2.0 * g * (h - zf));
     const double T_flight = 2.0 * v_to / g;
@@ -396,19 +435,22 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
                                " and push duration " + fmt(T_push) +
                                " s give a countermovement that overshoots; " + "change them");
       }
-    } else {  // a hop: ground contact from the previous touchdown straight into this take-off
+    } else {  // a hop or the rebound: from the previous touchdown straight into this take-off
+      const double contact_s = drop ? o.drop_contact_s : o.hop_contact_s;
       ev.start_s = t;
+      ev.standing_begin_s = events.back().standing_begin_s;
       ev.standing_end_s = events.back().standing_end_s;
       const PolySegment contact =
-          PolySegment::hermite(t, o.hop_contact_s, zf, -v_landing, -g, zf, v_to, -g);
+          PolySegment::hermite(t, contact_s, z_touch, -v_landing, -g, zb + zf, v_to, -g);
       if (!one_reversal(contact)) {
-        return Status::failure("jump: hop_contact_s = " + fmt(o.hop_contact_s) +
-                               " does not give one down-and-up contact between hops of " +
-                               fmt(heights[k - 1]) + " and " + fmt(h) + " m; change it");
+        return Status::failure(std::string("jump: ") +
+                               (drop ? "drop_contact_s = " : "hop_contact_s = ") + fmt(contact_s) +
+                               " does not give one down-and-up contact before the " + fmt(h) +
+                               " m jump; change it");
       }
       pieces.push_back(contact);
       // Lowest point of the contact: where v = 0 (bisection on the one reversal).
-      double lo = 0.0, hi = o.hop_contact_s;
+      double lo = 0.0, hi = contact_s;
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (lo + hi);
         double z = 0.0, v = 0.0, a = 0.0;
@@ -416,15 +458,16 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
         (v < 0.0 ? lo : hi) = mid;
       }
       ev.lowest_s = t + 0.5 * (lo + hi);
-      ev.contact_time_s = o.hop_contact_s;
-      events.back().end_s = t + o.hop_contact_s;  // the previous hop ends at this take-off
+      ev.contact_time_s = contact_s;
+      events.back().end_s = t + contact_s;  // the previous hop (or fall) ends at this take-off
     }
     ev.takeoff_s = pieces.back().end_s();
     const PolySegment flight =
-        PolySegment::constant_jerk(ev.takeoff_s, T_flight, zf, v_to, -g, 0.0);
+        PolySegment::constant_jerk(ev.takeoff_s, T_flight, zb + zf, v_to, -g, 0.0);
     pieces.push_back(flight);
     ev.touchdown_s = flight.end_s();
     v_landing = v_to;
+    z_touch = flight.z_end;
 
     double z5 = 0.0;
     double A = 0.0;
@@ -435,7 +478,7 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       A = o.landing_peak_g * g * v_to / v_ref;
       const double T_rise = o.landing_rise_s;
       const PolySegment rise =
-          PolySegment::constant_jerk(ev.touchdown_s, T_rise, zf, -v_to, -g, (A + g) / T_rise);
+          PolySegment::constant_jerk(ev.touchdown_s, T_rise, z_touch, -v_to, -g, (A + g) / T_rise);
       double z4 = 0.0, v4 = 0.0, a4 = 0.0;
       rise.evaluate(T_rise, z4, v4, a4);
       if (!(v4 < 0.0)) {
@@ -449,10 +492,10 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       double v5 = 0.0, a5 = 0.0;
       absorb.evaluate(T_absorb, z5, v5, a5);
       const PolySegment recover =
-          PolySegment::hermite(absorb.end_s(), o.recovery_s, z5, 0.0, a5, 0.0, 0.0, 0.0);
+          PolySegment::hermite(absorb.end_s(), o.recovery_s, z5, 0.0, a5, zb, 0.0, 0.0);
       ev.end_s = recover.end_s();
       absorb_end = absorb.end_s();
-      if (z5 >= 0.0) {
+      if (z5 >= zb) {
         return Status::failure("jump: the landing from " + fmt(h) +
                                " m with takeoff_height_m = " + fmt(zf) +
                                " does not come down below standing height; lower "
@@ -484,10 +527,14 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     double z_apex = 0.0, v_apex = 0.0, a_apex = 0.0;
     flight.evaluate(tau_apex, z_apex, v_apex, a_apex);
     ev.apex_s = ev.takeoff_s + tau_apex;
-    ev.apex_height_m = z_apex;
+    ev.apex_height_m = z_apex - zb;
     ev.takeoff_velocity_mps = v_to;
     ev.squat_depth_m = first_of_bout ? (hops ? o.hop_depth_m : D) : 0.0;
-    ev.landing_depth_m = -z5;
+    ev.landing_depth_m = zb - z5;
+    if (drop) {  // the rebound's standing is the one after it, on the floor
+      ev.standing_begin_s = ev.end_s;
+      ev.standing_end_s = ev.end_s + o.rest_s;
+    }
     ev.landing_peak_accel_mps2 = A;
     events.push_back(ev);
     if (last_of_bout) {

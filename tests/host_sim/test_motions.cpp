@@ -503,3 +503,37 @@ TEST(SimJump, HopsTurnEachLandingIntoTheNextTakeoff) {
   CHECK(!bad.ok());
   STRCMP_CONTAINS("jump.type", bad.message().c_str());
 }
+
+TEST(SimJump, DropJumpsFallFromTheBoxThenRebound) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 1000.0;
+  o.jump.type = "drop";
+  o.jump.box_height_m = 0.4;
+  o.jump.heights_m = {0.3, 0.25};
+  const SimResult r = run_ok(o);
+  LONGS_EQUAL(4, r.jumps.size());  // fall, drop_jump, fall, drop_jump
+  const double g = jt::kStandardGravity_mps2;
+  CHECK(std::abs(r.truth.front().pos_global_m[2] - 0.4) < 0.003);  // standing on the box
+  for (std::size_t k = 0; k < 4; k += 2) {
+    const JumpEvent& fall = r.jumps[k];
+    const JumpEvent& dj = r.jumps[k + 1];
+    STRCMP_EQUAL("fall", fall.kind.c_str());
+    STRCMP_EQUAL("drop_jump", dj.kind.c_str());
+    // The fall: ballistic from the box edge (2 cm below standing, 0.3 m/s down) to the floor.
+    DOUBLES_EQUAL(-0.3, fall.takeoff_velocity_mps, 1e-9);
+    DOUBLES_EQUAL(0.4 - 0.02, r.motion->evaluate(fall.takeoff_s).pos_global_m(2), 1e-9);
+    CHECK(std::abs(r.motion->evaluate(fall.touchdown_s).pos_global_m(2)) < 1e-9);
+    for (double t = fall.takeoff_s + 1e-4; t < fall.touchdown_s; t += 1e-3)
+      DOUBLES_EQUAL(-g, r.motion->evaluate(t).accel_global_mps2(2), 1e-12);
+    // Contact on the floor, then the rebound of the given height above the floor.
+    DOUBLES_EQUAL(0.25, dj.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(dj.takeoff_s - fall.touchdown_s, dj.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(fall.end_s, dj.takeoff_s, 0.0);
+    DOUBLES_EQUAL(o.jump.heights_m[k / 2], r.motion->evaluate(dj.apex_s).pos_global_m(2), 1e-9);
+    DOUBLES_EQUAL(o.jump.heights_m[k / 2], dj.apex_rise_m, 3e-3);  // above the floor standing
+    CHECK(fall.peak_specific_force_mps2 > 3.0 * g);
+    // After it: standing on the floor.
+    CHECK(std::abs(r.motion->evaluate(dj.end_s + 0.1).pos_global_m(2)) < 0.003);
+  }
+}

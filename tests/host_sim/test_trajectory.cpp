@@ -251,6 +251,11 @@ TEST(SimKinematics, JumpDerivativesMatchFiniteDifferences) {
   hops.type = "hops";
   hops.heights_m = {0.1, 0.3, 0.2};
   check_kinematics(*must(make_jump_motion(hops)), 1000, 7, false);
+  JumpOptions drop;
+  drop.type = "drop";
+  drop.count = 2;
+  check_kinematics(*must(make_jump_motion(drop)), 1000, 8, false);
+  check_continuity(*must(make_jump_motion(drop)));
 }
 
 TEST(SimKinematics, StaticIsStill) {

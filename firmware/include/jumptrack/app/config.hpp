@@ -38,8 +38,10 @@ struct SimJumpConfig {
   double squat_hold_s = 1.0;
   double hop_contact_s = 0.2;
   double hop_depth_m = 0.08;
-  bool sway = true;       ///< postural sway while standing
-  double sway_m = 0.004;  ///< horizontal RMS
+  double box_height_m = 0.3;     ///< drop jumps
+  double drop_contact_s = 0.25;  ///< drop jumps: floor contact before the rebound
+  bool sway = true;              ///< postural sway while standing
+  double sway_m = 0.004;         ///< horizontal RMS
   double sway_vertical_m = 0.0003;
   double sway_angle_deg = 0.5;  ///< RMS of each tilt
   double sway_fade_s = 1.0;

@@ -104,8 +104,12 @@ struct JumpOptions {
   /// "cmj" (countermovement jumps from standing), "squat" (squat jumps: down, hold the bottom
   /// for squat_hold_s, push from rest), "hops" (all heights in one bout of repeated hops: a
   /// small knee bend of hop_depth_m, then each landing turns into the next take-off within
-  /// hop_contact_s; one landing and recovery at the end).
+  /// hop_contact_s; one landing and recovery at the end), "drop" (drop jumps: standing on a
+  /// box of box_height_m, step off, free fall, drop_contact_s on the floor, rebound jump of the
+  /// height; climb back onto the box before the next).
   std::string type = "cmj";
+  double box_height_m = 0.3;
+  double drop_contact_s = 0.25;
   double squat_hold_s = 1.0;
   double hop_contact_s = 0.2;
   double hop_depth_m = 0.08;
