@@ -94,7 +94,13 @@ struct Overlay {
   double wobble_decay_s = 0.1;
   Vec3d wobble_dir = Vec3d(0.6, 0.0, 0.8);
   std::vector<Wobble> wobbles;
+  std::vector<Interval> walks;  // steps at 2 Hz: 2 cm vertical, 2 cm lateral at 1 Hz
 };
+
+constexpr double kWalkFade_s = 0.5;
+constexpr double kWalkVertical_m = 0.02;
+constexpr double kWalkLateral_m = 0.02;
+constexpr double kStepHz = 2.0;
 
 // The sway weight: 1 while standing, 0 during a jump, C2 fades in between.
 D2 sway_window(const Overlay& o, double t_s) {
@@ -138,6 +144,10 @@ class JumpMotion final : public Motion {
         t.push_back(m.end_s + overlay_.fade_s);
       }
     }
+    for (const Interval& wk : overlay_.walks) {
+      for (double b : {wk.begin_s, wk.begin_s + kWalkFade_s, wk.end_s - kWalkFade_s, wk.end_s})
+        t.push_back(b);
+    }
     if (overlay_.wobble) {
       for (const Wobble& w : overlay_.wobbles) {
         t.push_back(w.t0_s + w.ramp_s);
@@ -174,6 +184,25 @@ class JumpMotion final : public Motion {
         out.rate_sensor_radps += jt::rotation_sensor_to_global(out.quat).transpose() * rate_a;
         out.quat = jt::quat_multiply(jt::quat_multiply(qx, qy), Vec4d(out.quat));
       }
+    }
+    for (const Interval& wk : o.walks) {
+      if (t_s <= wk.begin_s || t_s >= wk.end_s) continue;
+      const D2 w = ramp_up(t_s, wk.begin_s, kWalkFade_s) *
+                   ramp_down(t_s, wk.end_s - kWalkFade_s, kWalkFade_s);
+      const double tau = t_s - wk.begin_s;
+      const double wz = 2.0 * kPi * kStepHz, wy = kPi * kStepHz;
+      const D2 z =
+          w * D2{kWalkVertical_m * std::sin(wz * tau), kWalkVertical_m * wz * std::cos(wz * tau),
+                 -kWalkVertical_m * wz * wz * std::sin(wz * tau)};
+      const D2 y =
+          w * D2{kWalkLateral_m * std::sin(wy * tau), kWalkLateral_m * wy * std::cos(wy * tau),
+                 -kWalkLateral_m * wy * wy * std::sin(wy * tau)};
+      out.pos_global_m(1) += y.v;
+      out.vel_global_mps(1) += y.d;
+      out.accel_global_mps2(1) += y.dd;
+      out.pos_global_m(2) += z.v;
+      out.vel_global_mps(2) += z.d;
+      out.accel_global_mps2(2) += z.dd;
     }
     if (o.wobble) {
       for (const Wobble& wb : o.wobbles) {
@@ -308,9 +337,10 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
                           check_range("jump.drop_contact_s", o.drop_contact_s, 0.08, 1.0)}) {
     if (!s.ok()) return Status(s);
   }
-  if (o.type != "cmj" && o.type != "squat" && o.type != "hops" && o.type != "drop") {
+  if (o.type != "cmj" && o.type != "squat" && o.type != "hops" && o.type != "drop" &&
+      o.type != "series") {
     return Status::failure("jump.type = \"" + o.type +
-                           "\" is not a jump type; expected cmj, squat, hops or drop");
+                           "\" is not a jump type; expected cmj, squat, hops, drop or series");
   }
   for (double h : heights) {
     Status s = check_range("jump height", h, o.takeoff_height_m + 0.005, 2.0);
@@ -319,10 +349,39 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   Result<Vec4d> mount = unit_quat("jump.mount_quat", o.mount_quat);
   if (!mount.ok()) return Status(mount);
 
-  const bool drop = o.type == "drop";
-  // A drop jump starts standing on the box: p0 is on it, the floor is at zb in the pieces' z.
-  Trajectory traj(mount.value(), Vec3d(0.0, 0.0, drop ? o.box_height_m : 0.0));
-  const double zb = drop ? -o.box_height_m : 0.0;
+  // The plan: one item per take-off. A series cycles cmj, squat, hops (a bout of three),
+  // drop, with walking after every second item and standing between all.
+  struct Item {
+    std::string type;
+    double h;
+    bool bout_start, bout_end, walk_after;
+  };
+  std::vector<Item> plan;
+  const bool series = o.type == "series";
+  for (std::size_t k = 0; k < heights.size(); ++k) {
+    if (series) {
+      static const char* const kCycle[4] = {"cmj", "squat", "hops", "drop"};
+      const std::string type = kCycle[k % 4];
+      const bool walk = k % 2 == 0 && k + 1 < heights.size();
+      if (type == "hops") {
+        for (int i = 0; i < 3; ++i)
+          plan.push_back({type, heights[k], i == 0, i == 2, i == 2 && walk});
+      } else {
+        plan.push_back({type, heights[k], true, true, walk});
+      }
+    } else {
+      const bool bout = o.type != "hops";
+      plan.push_back({o.type, heights[k], bout || k == 0, bout || k + 1 == heights.size(), false});
+    }
+  }
+  // A drop jump first starts standing on the box: p0 is on it, the floor is at zb in the
+  // pieces' z; otherwise the floor is at 0 and the box top at box_height_m.
+  const bool starts_on_box = plan.front().type == "drop";
+  Trajectory traj(mount.value(), Vec3d(0.0, 0.0, starts_on_box ? o.box_height_m : 0.0));
+  const double zb = starts_on_box ? -o.box_height_m : 0.0;
+  const double z_box = zb + o.box_height_m;
+  bool on_box = starts_on_box;
+  std::vector<Interval> walks;
   const Vec3d pitch_axis(0.0, 1.0, 0.0);  // +y: the person's left; +angle leans forward
   const double D = o.squat_depth_m;
   const double zf = o.takeoff_height_m;
@@ -342,8 +401,6 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     return true;
   };
 
-  const bool squat = o.type == "squat";
-  const bool hops = o.type == "hops";
   // Velocity changes sign at most once inside the piece (a contact: down, then up).
   auto one_reversal = [](const PolySegment& s) {
     int changes = 0;
@@ -361,11 +418,15 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   double standing_from = 0.0;
   double v_landing = 0.0;  // touchdown speed of the previous hop (or the fall)
   double z_touch = 0.0;    // z of the previous touchdown
-  for (std::size_t k = 0; k < heights.size(); ++k) {
-    const double h = heights[k];
-    if (drop) {  // step off the box (after climbing back onto it), fall to the floor
-      if (k > 0) {
-        const PolySegment up = PolySegment::hermite(t, 1.2, zb, 0.0, 0.0, 0.0, 0.0, 0.0);
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const Item& it = plan[k];
+    const double h = it.h;
+    const bool squat = it.type == "squat";
+    const bool hops = it.type == "hops";
+    const bool drop = it.type == "drop";
+    if (drop) {  // step off the box (after climbing onto it), fall to the floor
+      if (!on_box) {
+        const PolySegment up = PolySegment::hermite(t, 1.2, zb, 0.0, 0.0, z_box, 0.0, 0.0);
         traj.add_vertical(up);
         standing_from = up.end_s();
         t = up.end_s() + o.rest_s;
@@ -376,10 +437,10 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       fall.standing_end_s = t;
       fall.start_s = t;
       const double v0 = 0.3, dip = 0.02;  // leaving the box edge: 2 cm down, 0.3 m/s
-      const PolySegment step = PolySegment::hermite(t, 0.15, 0.0, 0.0, 0.0, -dip, -v0, -g);
+      const PolySegment step = PolySegment::hermite(t, 0.15, z_box, 0.0, 0.0, z_box - dip, -v0, -g);
       const double T_fall = (-v0 + std::sqrt(v0 * v0 + 2.0 * g * (o.box_height_m - dip - zf))) / g;
       const PolySegment fall_piece =
-          PolySegment::constant_jerk(step.end_s(), T_fall, -dip, -v0, -g, 0.0);
+          PolySegment::constant_jerk(step.end_s(), T_fall, z_box - dip, -v0, -g, 0.0);
       if (!monotone(step, -1.0) || !(o.box_height_m - dip - zf > 0.0)) {
         return Status::failure("jump: box_height_m = " + fmt(o.box_height_m) +
                                " is too low for a fall with takeoff_height_m = " + fmt(zf));
@@ -396,11 +457,12 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       v_landing = v0 + g * T_fall;
       z_touch = fall_piece.z_end;
       t = fall.touchdown_s;
+      on_box = false;
     }
-    const bool first_of_bout = (!hops || k == 0) && !drop;
-    const bool last_of_bout = !hops || k + 1 == heights.size();
+    const bool first_of_bout = it.bout_start && !drop;
+    const bool last_of_bout = it.bout_end;
     JumpEvent ev;
-    ev.kind = drop ? "drop_jump" : squat ? "squat_jump" : (hops && k > 0 ? "hop" : "cmj");
+    ev.kind = drop ? "drop_jump" : squat ? "squat_jump" : (hops && !it.bout_start ? "hop" : "cmj");
     ev.standing_begin_s = standing_from;
     const double v_to = std::sqrt(2.0 * g * (h - zf));
     const double T_flight = 2.0 * v_to / g;
@@ -415,18 +477,18 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       ev.start_s = t;
       ev.standing_end_s = t;
       const PolySegment down =
-          PolySegment::hermite(t, bend_s, 0.0, 0.0, 0.0, -depth, 0.0, a_bottom);
+          PolySegment::hermite(t, bend_s, zb, 0.0, 0.0, zb - depth, 0.0, a_bottom);
       pieces.push_back(down);
       ev.lowest_s = down.end_s();
       double push_from = down.end_s();
       if (squat) {  // hold the bottom, then push from rest: no countermovement
         pieces.push_back(
-            PolySegment::constant_jerk(push_from, o.squat_hold_s, -depth, 0.0, 0.0, 0.0));
+            PolySegment::constant_jerk(push_from, o.squat_hold_s, zb - depth, 0.0, 0.0, 0.0));
         push_from += o.squat_hold_s;
         ev.lowest_s = push_from;
       }
       const PolySegment push =
-          PolySegment::hermite(push_from, T_push, -depth, 0.0, a_bottom, zf, v_to, -g);
+          PolySegment::hermite(push_from, T_push, zb - depth, 0.0, a_bottom, zb + zf, v_to, -g);
       pieces.push_back(push);
       if (!monotone(down, -1.0) || !monotone(push, 1.0)) {
         return Status::failure("jump: squat_depth_m = " + fmt(depth) +
@@ -540,6 +602,13 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     if (last_of_bout) {
       t = ev.end_s + o.rest_s;
       standing_from = ev.end_s;
+      if (it.walk_after) {  // walking: forward travel with steps (the overlay), no flight
+        constexpr double kWalk_s = 4.0;
+        traj.add_move(t, kWalk_s, Vec3d(2.4, 0.0, 0.0));
+        walks.push_back({t, t + kWalk_s});
+        standing_from = t + kWalk_s;
+        t += kWalk_s + o.rest_s;
+      }
     } else {
       t = ev.touchdown_s;
     }
@@ -560,6 +629,7 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   for (auto& channel : ov.phase) {
     for (double& ph : channel) ph = 2.0 * kPi * rng.uniform();
   }
+  ov.walks = walks;
   ov.wobble = o.wobble && o.wobble_mps2 > 0.0;
   ov.wobble_omega = 2.0 * kPi * o.wobble_hz;
   ov.wobble_amp_m = o.wobble_mps2 / (ov.wobble_omega * ov.wobble_omega);

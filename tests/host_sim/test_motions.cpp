@@ -537,3 +537,40 @@ TEST(SimJump, DropJumpsFallFromTheBoxThenRebound) {
     CHECK(std::abs(r.motion->evaluate(dj.end_s + 0.1).pos_global_m(2)) < 0.003);
   }
 }
+
+TEST(SimJump, ASeriesMixesTheTypesWithStandingAndWalkingBetween) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 200.0;
+  o.jump.type = "series";
+  o.jump.heights_m = {0.3, 0.25, 0.2, 0.35, 0.4};
+  const SimResult r = run_ok(o);
+  std::vector<std::string> kinds;
+  for (const JumpEvent& j : r.jumps) kinds.push_back(j.kind);
+  const std::vector<std::string> expected = {"cmj", "squat_jump", "cmj",       "hop",
+                                             "hop", "fall",       "drop_jump", "cmj"};
+  std::string got;
+  for (const auto& k : kinds) got += k + " ";
+  CHECK_TEXT(kinds == expected, got.c_str());
+  // Walking after the 1st and the 3rd item: forward travel of 2.4 m each, steps, no flight.
+  const auto& tr = r.truth;
+  DOUBLES_EQUAL(4.8, tr.back().pos_global_m[0], 0.01);
+  const double g = jt::kStandardGravity_mps2;
+  const double walk_from = r.jumps[0].end_s + o.jump.rest_s, walk_to = walk_from + 4.0;
+  double z_min = 1.0, z_max = -1.0;
+  for (double t = walk_from + 1.0; t < walk_to - 1.0; t += 1e-3) {
+    const MotionState s = r.motion->evaluate(t);
+    CHECK(s.accel_global_mps2(2) > -g + 1.0);  // always on the ground
+    CHECK(!s.at_rest);
+    z_min = std::min(z_min, s.pos_global_m(2));
+    z_max = std::max(z_max, s.pos_global_m(2));
+  }
+  CHECK(z_max - z_min > 0.03 && z_max - z_min < 0.06);  // a few cm of vertical oscillation
+  // Every flight is exactly ballistic.
+  for (const JumpEvent& j : r.jumps) {
+    for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 2e-3) {
+      DOUBLES_EQUAL(-g, r.motion->evaluate(t).accel_global_mps2(2), 1e-12);
+      CHECK(r.motion->evaluate(t).accel_global_mps2.head<2>().norm() == 0.0);
+    }
+  }
+}

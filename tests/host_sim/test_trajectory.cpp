@@ -256,6 +256,12 @@ TEST(SimKinematics, JumpDerivativesMatchFiniteDifferences) {
   drop.count = 2;
   check_kinematics(*must(make_jump_motion(drop)), 1000, 8, false);
   check_continuity(*must(make_jump_motion(drop)));
+  JumpOptions series;
+  series.type = "series";
+  series.heights_m = {0.3, 0.2, 0.25, 0.3, 0.2};
+  check_kinematics(*must(make_jump_motion(series)), 2000, 9, false);
+  check_continuity(*must(make_jump_motion(series)));
+  check_rates_integrate_to_orientation(*must(make_jump_motion(series)));
 }
 
 TEST(SimKinematics, StaticIsStill) {

@@ -106,7 +106,9 @@ struct JumpOptions {
   /// small knee bend of hop_depth_m, then each landing turns into the next take-off within
   /// hop_contact_s; one landing and recovery at the end), "drop" (drop jumps: standing on a
   /// box of box_height_m, step off, free fall, drop_contact_s on the floor, rebound jump of the
-  /// height; climb back onto the box before the next).
+  /// height; climb back onto the box before the next), "series" (the heights in turn as cmj,
+  /// squat, hops (a bout of three), drop, ..., with standing between and 4 s of walking after
+  /// every second: steps at 2 Hz, 2 cm vertical and 2 cm lateral oscillation, 2.4 m forward).
   std::string type = "cmj";
   double box_height_m = 0.3;
   double drop_contact_s = 0.25;
