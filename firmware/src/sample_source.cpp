@@ -82,6 +82,7 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
   o.imu.accel_range_g = config.sim.accel_range_g;
   const SimJumpConfig& j = config.sim.jump;  // [sim.jump] (docs/simulator.md)
   o.jump.type = j.type;
+  o.jump.mount = j.mount;
   o.jump.squat_hold_s = j.squat_hold_s;
   o.jump.hop_contact_s = j.hop_contact_s;
   o.jump.hop_depth_m = j.hop_depth_m;

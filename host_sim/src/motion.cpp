@@ -95,6 +95,10 @@ struct Overlay {
   Vec3d wobble_dir = Vec3d(0.6, 0.0, 0.8);
   std::vector<Wobble> wobbles;
   std::vector<Interval> walks;  // steps at 2 Hz: 2 cm vertical, 2 cm lateral at 1 Hz
+  // The mount: the sensor at lever_m from the body point (standing, global frame), turning
+  // with the segment (the base trajectory's rotation since standing: R(q(t)) R(q0)^T).
+  Vec3d lever_m = Vec3d::Zero();
+  Eigen::Matrix3d R0T = Eigen::Matrix3d::Identity();
 };
 
 constexpr double kWalkFade_s = 0.5;
@@ -163,6 +167,14 @@ class JumpMotion final : public Motion {
   MotionState evaluate(double t_s) const override {
     MotionState out = base_.evaluate(t_s);
     const Overlay& o = overlay_;
+    if (o.lever_m.squaredNorm() > 0.0) {
+      const Vec3d r = jt::rotation_sensor_to_global(out.quat) * o.R0T * o.lever_m;
+      Vec3d w, al;
+      base_.angular_global(t_s, w, al);
+      out.pos_global_m += r;
+      out.vel_global_mps += w.cross(r);
+      out.accel_global_mps2 += al.cross(r) + w.cross(w.cross(r));
+    }
     if (o.sway) {
       const D2 w = sway_window(o, t_s);
       if (w.v != 0.0 || w.d != 0.0 || w.dd != 0.0) {
@@ -247,7 +259,11 @@ void measure_jumps(const Motion& m, double g, std::vector<JumpEvent>& events) {
     ev.flight_time_s = ev.touchdown_s - ev.takeoff_s;
     ev.takeoff_velocity_mps = to.vel_global_mps(2);
     ev.apex_rise_m = m.evaluate(ev.apex_s).pos_global_m(2) - ev.standing_z_m;
-    ev.countermovement_depth_m = ev.standing_z_m - m.evaluate(ev.lowest_s).pos_global_m(2);
+    // Lowest sensor z before take-off (a mount's lever arm may move it from the body's).
+    double z_low = m.evaluate(ev.lowest_s).pos_global_m(2);
+    for (double t = ev.start_s; t <= ev.takeoff_s; t += 1e-4)
+      z_low = std::min(z_low, m.evaluate(t).pos_global_m(2));
+    ev.countermovement_depth_m = ev.standing_z_m - z_low;
     ev.horizontal_displacement_m = (td.pos_global_m - to.pos_global_m).head<2>().norm();
     double peak = 0.0;
     const Vec3d up(0.0, 0.0, g);
@@ -346,8 +362,30 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     Status s = check_range("jump height", h, o.takeoff_height_m + 0.005, 2.0);
     if (!s.ok()) return s;
   }
-  Result<Vec4d> mount = unit_quat("jump.mount_quat", o.mount_quat);
-  if (!mount.ok()) return Status(mount);
+  Result<Vec4d> mount_q = unit_quat("jump.mount_quat", o.mount_quat);
+  if (!mount_q.ok()) return Status(mount_q);
+  // Named mounts: lever arm from the body point (the sacrum) and the sensor's orientation.
+  Vec3d lever = Vec3d::Zero();
+  Vec4d q_named(1.0, 0.0, 0.0, 0.0);
+  double wobble_factor = 1.0;
+  auto about = [](const Vec3d& axis, double deg) {
+    const double h = 0.5 * deg * kDegToRad;
+    return Vec4d(std::cos(h), std::sin(h) * axis(0), std::sin(h) * axis(1), std::sin(h) * axis(2));
+  };
+  if (o.mount == "chest") {  // on the sternum, 35 cm above and 12 cm in front, tilted 10 deg
+    lever = Vec3d(0.12, 0.0, 0.35);
+    q_named = about(Vec3d(0.0, 1.0, 0.0), -10.0);
+  } else if (o.mount == "phone") {  // held in the hand at the chest, screen up and turned
+    lever = Vec3d(0.30, 0.05, 0.30);
+    q_named =
+        jt::quat_multiply(about(Vec3d(0.0, 0.0, 1.0), 25.0), about(Vec3d(0.0, 1.0, 0.0), -65.0));
+    wobble_factor = 2.0;  // a hand is a loose mount
+  } else if (o.mount != "sacrum") {
+    return Status::failure("jump.mount = \"" + o.mount +
+                           "\" is not a simulated mount; expected sacrum, chest or phone");
+  }
+  const Vec4d mount_value = jt::quat_multiply(q_named, mount_q.value()).normalized();
+  Result<Vec4d> mount = mount_value;
 
   // The plan: one item per take-off. A series cycles cmj, squat, hops (a bout of three),
   // drop, with walking after every second item and standing between all.
@@ -632,7 +670,9 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   ov.walks = walks;
   ov.wobble = o.wobble && o.wobble_mps2 > 0.0;
   ov.wobble_omega = 2.0 * kPi * o.wobble_hz;
-  ov.wobble_amp_m = o.wobble_mps2 / (ov.wobble_omega * ov.wobble_omega);
+  ov.wobble_amp_m = wobble_factor * o.wobble_mps2 / (ov.wobble_omega * ov.wobble_omega);
+  ov.lever_m = lever;
+  ov.R0T = jt::rotation_sensor_to_global(mount_value).transpose();
   ov.wobble_decay_s = o.wobble_decay_s;
   ov.wobble_dir = Vec3d(0.6, 0.0, 0.8);
   for (const JumpEvent& ev : events) {

@@ -165,6 +165,19 @@ std::vector<double> Trajectory::breakpoints() const {
   return t;
 }
 
+void Trajectory::angular_global(double t_s, Vec3d& w, Vec3d& alpha) const {
+  w = alpha = Vec3d::Zero();
+  const auto it = std::upper_bound(rotations_.begin(), rotations_.end(), t_s,
+                                   [](double t, const Rotation& r) { return t < r.t0_s; });
+  if (it == rotations_.begin()) return;
+  const Rotation& r = *(it - 1);
+  if (t_s >= r.t0_s + r.duration_s) return;
+  const Blend b = minimum_jerk((t_s - r.t0_s) / r.duration_s);
+  const Vec3d axis_global = jt::rotation_sensor_to_global(r.q_start) * r.axis_sensor;
+  w = (r.angle_rad * b.ds / r.duration_s) * axis_global;
+  alpha = (r.angle_rad * b.d2s / (r.duration_s * r.duration_s)) * axis_global;
+}
+
 MotionState Trajectory::evaluate(double t_s) const {
   MotionState out;
 

@@ -574,3 +574,39 @@ TEST(SimJump, ASeriesMixesTheTypesWithStandingAndWalkingBetween) {
     }
   }
 }
+
+TEST(SimJump, ChestAndPhoneMountsSwingWithTheTrunkAndFlyBallistically) {
+  for (const char* mount : {"chest", "phone"}) {
+    SimOptions o;
+    o.motion = "jump";
+    o.rate_hz = 500.0;
+    o.jump.mount = mount;
+    o.jump.count = 1;
+    const SimResult r = run_ok(o);
+    const JumpEvent& j = r.jumps.at(0);
+    const MotionState stand = r.motion->evaluate(1.0);
+    const Vec3d lever =
+        std::string(mount) == "chest" ? Vec3d(0.12, 0.0, 0.35) : Vec3d(0.3, 0.05, 0.3);
+    CHECK((stand.pos_global_m - lever).norm() < 0.02);  // at the lever arm, swaying
+    // The 15 deg lean of the countermovement carries the sensor forward.
+    const double x_low = r.motion->evaluate(j.lowest_s).pos_global_m(0);
+    CHECK_TEXT(x_low - lever(0) > 0.05, std::to_string(x_low).c_str());
+    // Upright again at take-off: the flight is ballistic at the lever arm, apex 0.3 m above
+    // the standing sensor.
+    for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 1e-3) {
+      const MotionState s = r.motion->evaluate(t);
+      CHECK(s.accel_global_mps2.head<2>().norm() == 0.0);
+      DOUBLES_EQUAL(-jt::kStandardGravity_mps2, s.accel_global_mps2(2), 1e-12);
+    }
+    DOUBLES_EQUAL(0.3, j.apex_rise_m, 2e-3);
+    // The body goes down 0.30 m; the lever adds 1.2 cm (chest) or 8.8 cm (phone, in front).
+    CHECK_TEXT(j.countermovement_depth_m > 0.30 && j.countermovement_depth_m < 0.40,
+               std::to_string(j.countermovement_depth_m).c_str());
+  }
+  SimOptions bad;
+  bad.motion = "jump";
+  bad.jump.mount = "knee";
+  Result<SimResult> r = simulate(bad);
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("jump.mount", r.message().c_str());
+}

@@ -262,6 +262,14 @@ TEST(SimKinematics, JumpDerivativesMatchFiniteDifferences) {
   check_kinematics(*must(make_jump_motion(series)), 2000, 9, false);
   check_continuity(*must(make_jump_motion(series)));
   check_rates_integrate_to_orientation(*must(make_jump_motion(series)));
+  for (const char* mount : {"chest", "phone"}) {
+    JumpOptions m;
+    m.mount = mount;
+    m.count = 2;
+    check_kinematics(*must(make_jump_motion(m)), 1000, 10, false);
+    check_continuity(*must(make_jump_motion(m)));
+    check_rates_integrate_to_orientation(*must(make_jump_motion(m)));
+  }
 }
 
 TEST(SimKinematics, StaticIsStill) {

@@ -110,6 +110,11 @@ struct JumpOptions {
   /// squat, hops (a bout of three), drop, ..., with standing between and 4 s of walking after
   /// every second: steps at 2 Hz, 2 cm vertical and 2 cm lateral oscillation, 2.4 m forward).
   std::string type = "cmj";
+  /// Where the sensor is: "sacrum" (the body point itself, a belt), "chest" (sternum strap: 12 cm
+  /// forward, 35 cm up, tilted 10 deg), "phone" (held at the chest: 30 cm forward, 5 cm left,
+  /// 30 cm up, turned 25 deg about z and 65 deg about y, twice the wobble). The lever arm turns
+  /// with the trunk's lean; mount_quat turns the sensor further.
+  std::string mount = "sacrum";
   double box_height_m = 0.3;
   double drop_contact_s = 0.25;
   double squat_hold_s = 1.0;

@@ -100,6 +100,9 @@ class Trajectory {
   void finalize(double min_rest_s);
 
   MotionState evaluate(double t_s) const;
+  /// Angular velocity and acceleration in the global frame (rotations are about fixed axes:
+  /// theta' a_g and theta'' a_g); zero outside the rotations.
+  void angular_global(double t_s, Vec3d& rate_global_radps, Vec3d& accel_global_radps2) const;
   const std::vector<Interval>& rest_intervals() const { return rests_; }
   /// Start and end times of all pieces, sorted, unique: where derivatives above the second
   /// may jump (finite differences should not straddle them).
