@@ -670,7 +670,14 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   ov.walks = walks;
   ov.wobble = o.wobble && o.wobble_mps2 > 0.0;
   ov.wobble_omega = 2.0 * kPi * o.wobble_hz;
-  ov.wobble_amp_m = wobble_factor * o.wobble_mps2 / (ov.wobble_omega * ov.wobble_omega);
+  // Amplitude such that the envelope's peak (ramp-in times decay) gives wobble_mps2.
+  double envelope_peak = 0.0;
+  for (double tau = 0.0; tau < 1.0 / o.wobble_hz + 5.0 * o.wobble_decay_s; tau += 1e-5) {
+    envelope_peak = std::max(envelope_peak,
+                             minimum_jerk(tau * o.wobble_hz).s * std::exp(-tau / o.wobble_decay_s));
+  }
+  ov.wobble_amp_m = wobble_factor * o.wobble_mps2 /
+                    (ov.wobble_omega * ov.wobble_omega * std::max(envelope_peak, 1e-3));
   ov.lever_m = lever;
   ov.R0T = jt::rotation_sensor_to_global(mount_value).transpose();
   ov.wobble_decay_s = o.wobble_decay_s;

@@ -13,8 +13,10 @@ consecutive() {  # consecutive DB: imu time stamps 0, 1 ms, 2 ms, ... each once
 }
 
 # --- SIGINT while moving: exit 0, every sample, the open movement smoothed -------------------
-# sim jump moves from 3.0 to 5.25 s; the signal comes at about 4.3 s.
-"$J" run --source sim:jump --config "$S/configs/sim.toml" -o "$T/int.db" -q & pid=$!
+# sim jump moves from 3.0 to 5.25 s; the signal comes at about 4.3 s. Still rests (no sway, no
+# wobble): one movement, as the checks below expect.
+"$J" run --source sim:jump --config "$S/configs/sim.toml" --set sim.jump.sway=false \
+  --set sim.jump.wobble=false -o "$T/int.db" -q & pid=$!
 sleep 4.5; kill -INT $pid; wait $pid; rc=$?
 check "SIGINT: exit 0" test $rc = 0
 check "SIGINT: integrity_check ok" test "$(q "$T/int.db" 'pragma integrity_check')" = ok
