@@ -18,6 +18,7 @@ struct SimArgs {
   std::optional<double> rate_hz, duration_s, jump_height_m, jitter_s, drop_probability;
   std::optional<std::string> sensor;
   std::optional<std::string> through_chip;
+  std::optional<std::string> jump_type, mount;  ///< [sim.jump] type and mount
   std::optional<int> jumps;
   bool overwrite = false;
   bool ideal = false;
@@ -42,6 +43,8 @@ int run_sim(const SimArgs& a) {
   set("sim.timestamp_jitter_s", a.jitter_s);
   set("sim.drop_probability", a.drop_probability);
   if (a.jumps) overrides.push_back("sim.jumps=" + std::to_string(*a.jumps));
+  if (a.jump_type) overrides.push_back("sim.jump.type=\"" + *a.jump_type + "\"");
+  if (a.mount) overrides.push_back("sim.jump.mount=\"" + *a.mount + "\"");
   auto cfg = config_or_report(a.config, overrides);
   if (!cfg) return kExitUsage;
   app::AppConfig& c = *cfg;
@@ -97,6 +100,12 @@ Command add_sim(CLI::App& app) {
   sub->add_option("--jumps", a->jumps, "number of jumps (jump)")->check(CLI::PositiveNumber);
   sub->add_option("--jump-height-m", a->jump_height_m, "jump height (jump, default 0.3)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--jump-type", a->jump_type,
+                  "jump: cmj (default) | squat | hops | drop | series (sim.jump.type)")
+      ->check(CLI::IsMember({"cmj", "squat", "hops", "drop", "series"}));
+  sub->add_option("--mount", a->mount,
+                  "jump: where the sensor is: sacrum (default) | chest | phone")
+      ->check(CLI::IsMember({"sacrum", "chest", "phone"}));
   sub->add_option("--jitter-s", a->jitter_s, "1-sigma timestamp error (default 0)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--drop-probability", a->drop_probability,

@@ -36,3 +36,6 @@ set_tests_properties(jumptrack_limits_cli PROPERTIES LABELS "long;cli")
 # ulimit -f, and a full tmpfs when run as root or with passwordless sudo.
 add_test(NAME jumptrack_outputs_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/outputs_test.sh $<TARGET_FILE:jumptrack>)
 set_tests_properties(jumptrack_outputs_cli PROPERTIES LABELS "long;cli")
+# jumptrack sim jump: truth_jump rows per type, 128 Hz series, clipping, same sensor per seed (issue 15).
+add_test(NAME jumptrack_sim_jump_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_jump_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
+set_tests_properties(jumptrack_sim_jump_cli PROPERTIES LABELS "long;cli")

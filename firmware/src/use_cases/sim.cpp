@@ -85,7 +85,11 @@ Result<SimReport> simulate_recording(const SimRequest& a) {
     result.value() = chip->simulation();
   } else {
     result = sim::simulate(o);
-    if (!result.ok()) return Status(result);
+    // The simulator refuses only option values: a usage error (exit 2) naming the option.
+    if (!result.ok())
+      return Status::failure(
+          ErrorCode::kUsage,
+          result.message() + " (the [sim] / [sim.jump] keys, docs/simulator.md)");
   }
   const sim::SimResult& r = result.value();
   const std::vector<jt::ImuSample>& imu = chip ? chip_samples : r.imu;
