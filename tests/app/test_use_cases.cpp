@@ -226,3 +226,70 @@ TEST(UseCases, SimJumpWritesTheTruthOfEveryJump) {
   }
   std::remove(path.c_str());
 }
+
+// Drop jumps: the contact time and RSI of each rebound against the motion evaluated here (the
+// fall's touchdown and the rebound's take-off where the true specific force leaves and reaches 0).
+TEST(UseCases, SimDropJumpRowsCarryTheTrueContactTime) {
+  const std::string path = scratch("drop.db");
+  SimRequest s;
+  s.config.sim.motion = "jump";
+  s.config.sim.seed = 8;
+  s.config.sim.rate_hz = 500.0;
+  s.config.sim.jumps = 2;
+  s.config.sim.jump.type = "drop";
+  s.config.sim.jump.box_height_m = 0.4;
+  s.config.sim.jump.drop_contact_s = 0.22;
+  s.out = path;
+  s.overwrite = true;
+  auto r = simulate_recording(s);
+  CHECK_TEXT(r.ok(), r.ok() ? "" : r.message().c_str());
+  rec::RecordingReader reader;
+  CHECK(reader.open(path).ok());
+  auto rows = reader.read_jumps(rec::Table::kTruthJump);
+  CHECK(rows.ok());
+  LONGS_EQUAL(4, rows.value().size());
+
+  sim::SimOptions o;
+  o.motion = "jump";
+  o.seed = 8;
+  o.jump.count = 2;
+  o.jump.type = "drop";
+  o.jump.box_height_m = 0.4;
+  o.jump.drop_contact_s = 0.22;
+  auto motion = sim::make_motion(o);
+  CHECK(motion.ok());
+  const sim::Motion& m = *motion.value();
+  const double g = s.config.filter.gravity_mps2;
+  auto in_flight = [&](double t) {
+    return (m.evaluate(t).accel_global_mps2 + Eigen::Vector3d(0.0, 0.0, g)).norm() < 1e-6;
+  };
+  auto edge = [&](double a, bool want) {  // first t >= a where in_flight(t) == want
+    double t = a;
+    while (in_flight(t) != want) t += 1e-4;
+    double lo = t - 1e-4, hi = t;
+    while (hi - lo > 1e-10) {
+      const double mid = 0.5 * (lo + hi);
+      (in_flight(mid) == want ? hi : lo) = mid;
+    }
+    return hi;
+  };
+  for (std::size_t k = 0; k < 4; k += 2) {
+    const rec::JumpRow& fall = rows.value()[k];
+    const rec::JumpRow& dj = rows.value()[k + 1];
+    STRCMP_EQUAL("fall", fall.kind.c_str());
+    STRCMP_EQUAL("drop_jump", dj.kind.c_str());
+    const double fall_start = edge(static_cast<double>(fall.start_ns) * 1e-9, true);
+    const double touchdown = edge(fall_start + 0.05, false);
+    const double takeoff = edge(touchdown, true);
+    DOUBLES_EQUAL(touchdown, static_cast<double>(fall.landing_ns) * 1e-9, 2e-9);
+    DOUBLES_EQUAL(takeoff, static_cast<double>(dj.takeoff_ns) * 1e-9, 2e-9);
+    DOUBLES_EQUAL(takeoff - touchdown, dj.contact_time_s, 1e-8);
+    DOUBLES_EQUAL(0.22, dj.contact_time_s, 1e-9);
+    DOUBLES_EQUAL(dj.height_flight_m / (takeoff - touchdown), dj.rsi, 1e-6);
+    // The fall starts 2 cm below the box standing (0.4 m above the floor), leaving at 0.3 m/s.
+    DOUBLES_EQUAL(0.38, m.evaluate(fall_start).pos_global_m(2), 1e-6);
+    DOUBLES_EQUAL(-0.3, fall.takeoff_velocity_mps, 1e-9);
+    CHECK(std::isnan(fall.contact_time_s) && std::isnan(fall.rsi));
+  }
+  std::remove(path.c_str());
+}

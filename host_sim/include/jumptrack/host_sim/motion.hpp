@@ -1,5 +1,6 @@
-// The simulated motions: "cube" (the seed's calibration movement), "jump" (countermovement
-// jumps) and "static" (one long rest). docs/simulator.md describes each with its parameters.
+// The simulated motions: "cube" (the seed's calibration movement), "jump" (jumps of a body-worn
+// sensor: countermovement and squat jumps, hops, drop jumps, series with walking; postural sway
+// and strap wobble) and "static" (one long rest). docs/simulator.md describes each.
 #pragma once
 
 #include <array>
@@ -98,8 +99,9 @@ struct CubeOptions {
   double yaw_deg = 0.0;
 };
 
-/// "jump": quiet standing, countermovement (squat), push-off, exact ballistic flight, landing
-/// with an impact peak, settling back to standing; repeated. The sensor is on the hip.
+/// "jump": quiet standing (swaying), countermovement (squat), push-off, exact ballistic flight,
+/// landing with an impact peak and strap wobble, settling back to standing; repeated, in the
+/// variants of `type`. The body point is the sacrum; `mount` puts the sensor elsewhere.
 struct JumpOptions {
   /// "cmj" (countermovement jumps from standing), "squat" (squat jumps: down, hold the bottom
   /// for squat_hold_s, push from rest), "hops" (all heights in one bout of repeated hops: a
