@@ -47,3 +47,6 @@ set_tests_properties(jumptrack_body_worn_cli PROPERTIES LABELS "long;cli" SKIP_R
 add_test(NAME jumptrack_jumps_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/jumps_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
 set_tests_properties(jumptrack_jumps_cli PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77)
+# jumptrack sim jump: truth_jump rows per type, 128 Hz series, clipping, same sensor per seed (issue 15).
+add_test(NAME jumptrack_sim_jump_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_jump_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
+set_tests_properties(jumptrack_sim_jump_cli PROPERTIES LABELS "long;cli")

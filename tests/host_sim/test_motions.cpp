@@ -15,7 +15,17 @@
 using namespace jt::sim;
 using namespace jt::sim::test;
 
-namespace {}
+namespace {
+
+Vec3d pos_of(const MotionState& s) { return s.pos_global_m; }
+
+// The jump as it was before the realism: perfectly still rests, no wobble.
+void still_jump(SimOptions& o) {
+  o.jump.sway = false;
+  o.jump.wobble = false;
+}
+
+}  // namespace
 
 TEST_GROUP(SimCube){};
 
@@ -108,6 +118,7 @@ TEST_GROUP(SimJump){};
 TEST(SimJump, ApexHeightsAndExactBallisticFlight) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   const SimResult r = run_ok(o);
   const auto& tr = r.truth;
   // Flight = the sensor above its standing height (take-off is at standing height by default;
@@ -157,6 +168,7 @@ TEST(SimJump, TakeoffVelocityAndAccelerationReachMinusGContinuously) {
 TEST(SimJump, CountermovementAndLandingImpact) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   const SimResult r = run_ok(o);
   const auto& tr = r.truth;
   for (const JumpEvent& j : r.jumps) {
@@ -199,6 +211,7 @@ TEST(SimJump, CountermovementAndLandingImpact) {
 TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   o.rate_hz = 2000.0;
   o.jump.heights_m = {0.2, 0.35, 0.5, 0.25};
   o.jump.takeoff_height_m = 0.05;
@@ -225,6 +238,7 @@ TEST(SimJump, PerJumpHeightsAndTakeoffAboveStanding) {
 TEST(SimJump, BadOptionsAreRejectedWithTheName) {
   SimOptions o;
   o.motion = "jump";
+  still_jump(o);
   o.jump.count = 0;
   Result<SimResult> r = simulate(o);
   CHECK(!r.ok());
@@ -261,4 +275,338 @@ TEST(SimStatic, RestsInTheGivenOrientationForTheGivenTime) {
     CHECK(axis_up(quat(s)) == "-z");
     CHECK(pos(s).norm() == 0.0 && vel(s).norm() == 0.0 && acc(s).norm() == 0.0);
   }
+}
+
+// The realism of the jump motion (docs/simulator.md#realistic-standing-and-landing): sway while
+// standing, wobble after landing, landing peaks, and the sensor's errors independent of it.
+TEST_GROUP(SimJumpRealism){};
+
+TEST(SimJumpRealism, StandingSwaysMillimetresAtLowFrequencyAndStopsForTheFlight) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 100.0;
+  o.jump.count = 1;
+  o.jump.initial_rest_s = 120.0;  // long enough for the RMS of 0.13 Hz content
+  const SimResult r = run_ok(o);
+  const auto& tr = r.truth;
+  const JumpEvent& j = r.jumps.at(0);
+  // The standing before the jump, without its fade.
+  const std::size_t n = static_cast<std::size_t>((j.start_s - o.jump.sway_fade_s) * o.rate_hz);
+  Vec3d mean = Vec3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) mean += pos(tr[i]);
+  mean /= static_cast<double>(n);
+  double h2 = 0.0, z2 = 0.0, v2 = 0.0, a2 = 0.0, tilt2 = 0.0;
+  std::size_t still = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3d d = pos(tr[i]) - mean;
+    h2 += d.head<2>().squaredNorm();
+    z2 += d(2) * d(2);
+    v2 += vel(tr[i]).squaredNorm();
+    a2 += acc(tr[i]).squaredNorm();
+    tilt2 += std::pow(std::acos(std::min(1.0, up_in_sensor(quat(tr[i]))(2))), 2);
+    if (vel(tr[i]).norm() == 0.0) ++still;
+    CHECK(tr[i].at_rest);  // a body's rest: standing, not still
+  }
+  const double N = static_cast<double>(n);
+  const double h_rms = std::sqrt(h2 / N), z_rms = std::sqrt(z2 / N);
+  CHECK_TEXT(h_rms > 0.003 && h_rms < 0.005, std::to_string(h_rms).c_str());  // 4 mm
+  CHECK(z_rms > 1e-4 && z_rms < 1e-3);                                        // < 1 mm
+  CHECK(std::sqrt(v2 / N) > 0.001 && std::sqrt(v2 / N) < 0.01);               // a few mm/s
+  CHECK(std::sqrt(a2 / N) < 0.1);  // no high-frequency content
+  // Tilt of the vertical: two axes of 0.5 deg RMS each.
+  const double tilt_rms_deg = std::sqrt(tilt2 / N) / jt::kDegToRad;
+  CHECK_TEXT(tilt_rms_deg > 0.5 && tilt_rms_deg < 0.9, std::to_string(tilt_rms_deg).c_str());
+  LONGS_EQUAL(0, still);
+  // The flight stays exactly ballistic: the sway is faded out, the wobble not started.
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    const double t = static_cast<double>(tr[i].time_ns) * 1e-9;
+    if (t <= j.takeoff_s || t >= j.touchdown_s) continue;
+    CHECK(tr[i].accel_global_mps2[0] == 0.0 && tr[i].accel_global_mps2[1] == 0.0);
+    DOUBLES_EQUAL(-jt::kStandardGravity_mps2, tr[i].accel_global_mps2[2], 1e-12);
+    CHECK(!tr[i].at_rest);
+  }
+}
+
+TEST(SimJumpRealism, SwayIsSwitchableAndSeedDependent) {
+  JumpOptions a;
+  a.count = 1;
+  a.seed = 7;
+  JumpOptions b = a;
+  b.seed = 8;
+  JumpOptions off = a;
+  off.sway = false;
+  off.wobble = false;
+  auto ma = make_jump_motion(a), mb = make_jump_motion(b), moff = make_jump_motion(off);
+  CHECK(ma.ok() && mb.ok() && moff.ok());
+  const MotionState sa = ma.value()->evaluate(1.0), sb = mb.value()->evaluate(1.0);
+  const MotionState s0 = moff.value()->evaluate(1.0);
+  CHECK((pos_of(sa) - pos_of(sb)).norm() > 1e-5);
+  CHECK(s0.vel_global_mps.norm() == 0.0 && s0.pos_global_m.norm() == 0.0);
+  CHECK(s0.rate_sensor_radps.norm() == 0.0);
+}
+
+TEST(SimJumpRealism, WobbleRingsAfterEachLandingAndDiesBeforeStanding) {
+  JumpOptions on;
+  on.sway = false;
+  JumpOptions off = on;
+  off.wobble = false;
+  auto m_on = make_jump_motion(on), m_off = make_jump_motion(off);
+  CHECK(m_on.ok() && m_off.ok());
+  for (const JumpEvent& j : m_on.value()->jumps()) {
+    double peak = 0.0, disp = 0.0;
+    int crossings = 0;
+    double prev = 0.0;
+    for (double t = j.touchdown_s - 0.05; t < j.end_s + 0.05; t += 1e-4) {
+      const MotionState x = m_on.value()->evaluate(t), y = m_off.value()->evaluate(t);
+      const Vec3d da = x.accel_global_mps2 - y.accel_global_mps2;
+      if (t <= j.touchdown_s || t >= j.end_s) {
+        CHECK(da.norm() == 0.0);
+        continue;
+      }
+      peak = std::max(peak, da.norm());
+      disp = std::max(disp, (x.pos_global_m - y.pos_global_m).norm());
+      const double s = da(2);
+      if (t < j.touchdown_s + 0.3 && prev * s < 0.0) ++crossings;
+      if (s != 0.0) prev = s;
+    }
+    CHECK_TEXT(peak > 1.5 && peak < 4.0, std::to_string(peak).c_str());  // 3 m/s^2
+    CHECK(disp < 5e-4);                                                  // tiny displacement
+    // 18 Hz: two zero crossings per period, 10.8 in 0.3 s.
+    CHECK_TEXT(crossings >= 9 && crossings <= 12, std::to_string(crossings).c_str());
+  }
+}
+
+TEST(SimJumpRealism, LandingPeaksOf5To15gClipAtALowAccelerometerRange) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 500.0;
+  o.jump.heights_m = {0.1, 0.3, 0.6};
+  const SimResult full = run_ok(o);
+  for (const JumpEvent& j : full.jumps) {
+    const double g = jt::kStandardGravity_mps2;
+    CHECK_TEXT(j.peak_specific_force_mps2 > 5.0 * g && j.peak_specific_force_mps2 < 15.0 * g,
+               std::to_string(j.peak_specific_force_mps2 / g).c_str());
+    CHECK(!j.landing_saturated);  // 16 g
+  }
+  o.imu.accel_range_g = 8.0;
+  const SimResult low = run_ok(o);
+  for (std::size_t k = 0; k < low.jumps.size(); ++k) {
+    const JumpEvent& j = low.jumps[k];
+    // The true peak is the same; the chip clipped where it exceeds 8 g (plus errors).
+    DOUBLES_EQUAL(full.jumps[k].peak_specific_force_mps2, j.peak_specific_force_mps2, 0.0);
+    std::size_t flagged = 0;
+    for (std::size_t i = 0; i < low.imu.size(); ++i) {
+      const double t = static_cast<double>(low.truth[i].time_ns) * 1e-9;
+      if (t >= j.touchdown_s && t <= j.end_s && (low.imu[i].flags & 0x7u) != 0u) ++flagged;
+    }
+    CHECK_EQUAL(j.landing_saturated, flagged > 0);
+    // 0.1 m: about 5.3 g, far below the range; 0.6 m: about 11.6 g, far above it.
+    if (k == 0) CHECK(!j.landing_saturated);
+    if (k == 2) CHECK(j.landing_saturated);
+  }
+}
+
+TEST(SimJumpRealism, TheSensorErrorsDoNotDependOnTheMotion) {
+  SimOptions cube;
+  cube.motion = "cube";
+  cube.seed = 42;
+  cube.duration_s = 1.0;
+  SimOptions jump = cube;
+  jump.motion = "jump";
+  SimOptions still = jump;
+  still.jump.sway = false;
+  still.jump.wobble = false;
+  const SimResult a = run_ok(cube), b = run_ok(jump), c = run_ok(still);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(a.errors.bias_accel_mps2[i] == b.errors.bias_accel_mps2[i]);
+    CHECK(a.errors.scale_accel[i] == b.errors.scale_accel[i]);
+    CHECK(a.errors.bias_rate_radps[i] == b.errors.bias_rate_radps[i]);
+    CHECK(a.errors.bias_accel_mps2[i] == c.errors.bias_accel_mps2[i]);
+    CHECK(a.errors.scale_accel[i] == c.errors.scale_accel[i]);
+  }
+  // Same seed, same bytes.
+  const SimResult b2 = run_ok(jump);
+  CHECK(b.imu.size() == b2.imu.size());
+  for (std::size_t i = 0; i < b.imu.size(); ++i) {
+    for (int k = 0; k < 3; ++k)
+      CHECK(b.imu[i].accel_sensor_mps2[k] == b2.imu[i].accel_sensor_mps2[k]);
+  }
+}
+
+TEST(SimJump, SquatJumpsHoldTheBottomAndPushFromRest) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 500.0;
+  o.jump.type = "squat";
+  o.jump.heights_m = {0.2, 0.4};
+  const SimResult r = run_ok(o);
+  LONGS_EQUAL(2, r.jumps.size());
+  for (std::size_t k = 0; k < r.jumps.size(); ++k) {
+    const JumpEvent& j = r.jumps[k];
+    STRCMP_EQUAL("squat_jump", j.kind.c_str());
+    // The hold: still at the bottom for squat_hold_s before the push, and not a rest.
+    const MotionState bottom = r.motion->evaluate(j.lowest_s - 0.5 * o.jump.squat_hold_s);
+    DOUBLES_EQUAL(-o.jump.squat_depth_m, bottom.pos_global_m(2), 1e-12);
+    CHECK(bottom.vel_global_mps.norm() == 0.0 && bottom.accel_global_mps2.norm() == 0.0);
+    CHECK(!bottom.at_rest);
+    // Then pushed from rest: velocity only upward until the take-off.
+    for (double t = j.lowest_s; t < j.takeoff_s; t += 1e-3)
+      CHECK(r.motion->evaluate(t).vel_global_mps(2) >= -1e-12);
+    DOUBLES_EQUAL(o.jump.heights_m[k], j.apex_rise_m, 2e-3);  // sway: standing mean not 0
+    DOUBLES_EQUAL(o.jump.squat_depth_m, j.countermovement_depth_m, 2e-3);
+    CHECK(std::isnan(j.contact_time_s));
+  }
+}
+
+TEST(SimJump, HopsTurnEachLandingIntoTheNextTakeoff) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 1000.0;
+  o.jump.type = "hops";
+  o.jump.heights_m = {0.15, 0.2, 0.25, 0.2};
+  const SimResult r = run_ok(o);
+  LONGS_EQUAL(4, r.jumps.size());
+  const double g = jt::kStandardGravity_mps2;
+  for (std::size_t k = 0; k < r.jumps.size(); ++k) {
+    const JumpEvent& j = r.jumps[k];
+    STRCMP_EQUAL(k == 0 ? "cmj" : "hop", j.kind.c_str());
+    DOUBLES_EQUAL(2.0 * std::sqrt(2.0 * o.jump.heights_m[k] / g), j.flight_time_s, 1e-12);
+    if (k == 0) {
+      CHECK(std::isnan(j.contact_time_s));
+      continue;
+    }
+    const JumpEvent& prev = r.jumps[k - 1];
+    DOUBLES_EQUAL(0.2, j.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(j.takeoff_s - prev.touchdown_s, j.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(j.takeoff_s, prev.end_s, 0.0);
+    // The contact: on the ground (below take-off height), never at rest, specific force high.
+    double peak = 0.0;
+    for (double t = prev.touchdown_s + 1e-4; t < j.takeoff_s; t += 1e-4) {
+      const MotionState s = r.motion->evaluate(t);
+      CHECK(s.pos_global_m(2) < 0.01 && !s.at_rest);
+      peak = std::max(peak, (s.accel_global_mps2 + Vec3d(0.0, 0.0, g)).norm());
+    }
+    CHECK_TEXT(peak > 3.0 * g && peak < 10.0 * g, std::to_string(peak / g).c_str());
+    CHECK(j.lowest_s > prev.touchdown_s && j.lowest_s < j.takeoff_s);
+    // Every flight exactly ballistic (no sway, no wobble inside).
+    for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 1e-3) {
+      const MotionState s = r.motion->evaluate(t);
+      CHECK(s.accel_global_mps2(0) == 0.0 && s.accel_global_mps2(1) == 0.0);
+      DOUBLES_EQUAL(-g, s.accel_global_mps2(2), 1e-12);
+    }
+  }
+  // One bout: no rest from the first knee bend to the final landing's end.
+  for (double t = r.jumps.front().start_s + 1e-4; t < r.jumps.back().end_s; t += 1e-3)
+    CHECK(!r.motion->evaluate(t).at_rest);
+  o.jump.type = "skip";
+  Result<SimResult> bad = simulate(o);
+  CHECK(!bad.ok());
+  STRCMP_CONTAINS("jump.type", bad.message().c_str());
+}
+
+TEST(SimJump, DropJumpsFallFromTheBoxThenRebound) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 1000.0;
+  o.jump.type = "drop";
+  o.jump.box_height_m = 0.4;
+  o.jump.heights_m = {0.3, 0.25};
+  const SimResult r = run_ok(o);
+  LONGS_EQUAL(4, r.jumps.size());  // fall, drop_jump, fall, drop_jump
+  const double g = jt::kStandardGravity_mps2;
+  CHECK(std::abs(r.truth.front().pos_global_m[2] - 0.4) < 0.003);  // standing on the box
+  for (std::size_t k = 0; k < 4; k += 2) {
+    const JumpEvent& fall = r.jumps[k];
+    const JumpEvent& dj = r.jumps[k + 1];
+    STRCMP_EQUAL("fall", fall.kind.c_str());
+    STRCMP_EQUAL("drop_jump", dj.kind.c_str());
+    // The fall: ballistic from the box edge (2 cm below standing, 0.3 m/s down) to the floor.
+    DOUBLES_EQUAL(-0.3, fall.takeoff_velocity_mps, 1e-9);
+    DOUBLES_EQUAL(0.4 - 0.02, r.motion->evaluate(fall.takeoff_s).pos_global_m(2), 1e-9);
+    CHECK(std::abs(r.motion->evaluate(fall.touchdown_s).pos_global_m(2)) < 1e-9);
+    for (double t = fall.takeoff_s + 1e-4; t < fall.touchdown_s; t += 1e-3)
+      DOUBLES_EQUAL(-g, r.motion->evaluate(t).accel_global_mps2(2), 1e-12);
+    // Contact on the floor, then the rebound of the given height above the floor.
+    DOUBLES_EQUAL(0.25, dj.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(dj.takeoff_s - fall.touchdown_s, dj.contact_time_s, 1e-12);
+    DOUBLES_EQUAL(fall.end_s, dj.takeoff_s, 0.0);
+    DOUBLES_EQUAL(o.jump.heights_m[k / 2], r.motion->evaluate(dj.apex_s).pos_global_m(2), 1e-9);
+    DOUBLES_EQUAL(o.jump.heights_m[k / 2], dj.apex_rise_m, 3e-3);  // above the floor standing
+    CHECK(fall.peak_specific_force_mps2 > 3.0 * g);
+    // After it: standing on the floor.
+    CHECK(std::abs(r.motion->evaluate(dj.end_s + 0.1).pos_global_m(2)) < 0.003);
+  }
+}
+
+TEST(SimJump, ASeriesMixesTheTypesWithStandingAndWalkingBetween) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 200.0;
+  o.jump.type = "series";
+  o.jump.heights_m = {0.3, 0.25, 0.2, 0.35, 0.4};
+  const SimResult r = run_ok(o);
+  std::vector<std::string> kinds;
+  for (const JumpEvent& j : r.jumps) kinds.push_back(j.kind);
+  const std::vector<std::string> expected = {"cmj", "squat_jump", "cmj",       "hop",
+                                             "hop", "fall",       "drop_jump", "cmj"};
+  std::string got;
+  for (const auto& k : kinds) got += k + " ";
+  CHECK_TEXT(kinds == expected, got.c_str());
+  // Walking after the 1st and the 3rd item: forward travel of 2.4 m each, steps, no flight.
+  const auto& tr = r.truth;
+  DOUBLES_EQUAL(4.8, tr.back().pos_global_m[0], 0.01);
+  const double g = jt::kStandardGravity_mps2;
+  const double walk_from = r.jumps[0].end_s + o.jump.rest_s, walk_to = walk_from + 4.0;
+  double z_min = 1.0, z_max = -1.0;
+  for (double t = walk_from + 1.0; t < walk_to - 1.0; t += 1e-3) {
+    const MotionState s = r.motion->evaluate(t);
+    CHECK(s.accel_global_mps2(2) > -g + 1.0);  // always on the ground
+    CHECK(!s.at_rest);
+    z_min = std::min(z_min, s.pos_global_m(2));
+    z_max = std::max(z_max, s.pos_global_m(2));
+  }
+  CHECK(z_max - z_min > 0.03 && z_max - z_min < 0.06);  // a few cm of vertical oscillation
+  // Every flight is exactly ballistic.
+  for (const JumpEvent& j : r.jumps) {
+    for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 2e-3) {
+      DOUBLES_EQUAL(-g, r.motion->evaluate(t).accel_global_mps2(2), 1e-12);
+      CHECK(r.motion->evaluate(t).accel_global_mps2.head<2>().norm() == 0.0);
+    }
+  }
+}
+
+TEST(SimJump, ChestAndPhoneMountsSwingWithTheTrunkAndFlyBallistically) {
+  for (const char* mount : {"chest", "phone"}) {
+    SimOptions o;
+    o.motion = "jump";
+    o.rate_hz = 500.0;
+    o.jump.mount = mount;
+    o.jump.count = 1;
+    const SimResult r = run_ok(o);
+    const JumpEvent& j = r.jumps.at(0);
+    const MotionState stand = r.motion->evaluate(1.0);
+    const Vec3d lever =
+        std::string(mount) == "chest" ? Vec3d(0.12, 0.0, 0.35) : Vec3d(0.3, 0.05, 0.3);
+    CHECK((stand.pos_global_m - lever).norm() < 0.02);  // at the lever arm, swaying
+    // The 15 deg lean of the countermovement carries the sensor forward.
+    const double x_low = r.motion->evaluate(j.lowest_s).pos_global_m(0);
+    CHECK_TEXT(x_low - lever(0) > 0.05, std::to_string(x_low).c_str());
+    // Upright again at take-off: the flight is ballistic at the lever arm, apex 0.3 m above
+    // the standing sensor.
+    for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 1e-3) {
+      const MotionState s = r.motion->evaluate(t);
+      CHECK(s.accel_global_mps2.head<2>().norm() == 0.0);
+      DOUBLES_EQUAL(-jt::kStandardGravity_mps2, s.accel_global_mps2(2), 1e-12);
+    }
+    DOUBLES_EQUAL(0.3, j.apex_rise_m, 2e-3);
+    // The body goes down 0.30 m; the lever adds 1.2 cm (chest) or 8.8 cm (phone, in front).
+    CHECK_TEXT(j.countermovement_depth_m > 0.30 && j.countermovement_depth_m < 0.40,
+               std::to_string(j.countermovement_depth_m).c_str());
+  }
+  SimOptions bad;
+  bad.motion = "jump";
+  bad.jump.mount = "knee";
+  Result<SimResult> r = simulate(bad);
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("jump.mount", r.message().c_str());
 }
