@@ -224,7 +224,10 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
   j.lowest_ns = rows[i_low].time_ns;
   // Reference height: the mean over standing_s before the start (after a contact: the height at
   // the previous touchdown, the body about as extended as when standing).
-  double z_ref = rows[i_start].state[kPosZ];
+  // After a contact the reference is the height at the previous touchdown instant itself (the
+  // first row after it is up to one sample period of a 2-3 m/s descent lower: 2 cm at 128 Hz).
+  double z_ref =
+      d.after_contact ? interpolate(rows, search_from, kPosZ, false) : rows[i_start].state[kPosZ];
   if (!d.after_contact) {
     const std::int64_t from = j.start_ns - static_cast<std::int64_t>(o.standing_s * 1e9);
     double sum = 0.0;

@@ -74,6 +74,7 @@ constexpr KeyRange kRanges[] = {
   {"filter.safeguards.variance_floor", Kind::kNumber, 0, 1e-2, false, false, "(state unit)²", "0 = no floor; larger would swamp the smallest σ"},
   {"filter.safeguards.max_dt_s", Kind::kNumber, 0, 60, true, false, "s", "a step must be > 0; a minute without samples is a gap"},
   {"filter.safeguards.velocity_reset_nis", Kind::kNumber, 0, 1e9, false, false, "1", "0 = off"},
+  {"rest_detector.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"rest_detector.window_samples", Kind::kInteger, 1, 256, false, false, "samples", "RestDetector::kMaxWindow, a fixed array"},
   {"rest_detector.lookahead_samples", Kind::kInteger, 0, 256, false, false, "samples", "0 = trailing window; at most RestDetector::kMaxWindow"},
   {"rest_detector.adaptive_window_samples", Kind::kInteger, 1, 4096, false, false, "samples", "RestDetector::kMaxAdaptiveWindow, a fixed array"},
@@ -94,6 +95,7 @@ constexpr KeyRange kRanges[] = {
   {"body_rest.accel_std_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "> 0: a standard deviation bound"},
   {"body_rest.rate_std_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "> 0: a standard deviation bound"},
   {"body_rest.min_rest_s", Kind::kNumber, 0, 60, false, false, "s", "0 = at once"},
+  {"body_rest.lookahead_s", Kind::kNumber, 0, 0.25, false, false, "s", "held in the 256-sample delay line: 0.25 s at 1 kHz"},
   {"smoother.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1416 B each: 120000 = 170 MB, what a 1 GB board can spare"},
   {"smoother.margin_s", Kind::kNumber, 0, 60, false, false, "s", "rest before and after a movement"},
@@ -454,6 +456,7 @@ std::map<std::string, Binding> make_bindings() {
     m[sg + "max_dt_s"] = number_key(JT_FIELD(filter.safeguards.max_dt_s));
     m[sg + "velocity_reset_nis"] = number_key(JT_FIELD(filter.safeguards.velocity_reset_nis));
     const std::string rd = "rest_detector.";
+    m[rd + "enabled"] = bool_key(JT_FIELD(rest.enabled));
     m[rd + "window_samples"] = integer_key<int>(JT_FIELD(rest.window_samples));
     m[rd + "lookahead_samples"] = integer_key<int>(JT_FIELD(rest.lookahead_samples));
     m[rd + "adaptive_window_samples"] = integer_key<int>(JT_FIELD(rest.adaptive_window_samples));
@@ -474,6 +477,7 @@ std::map<std::string, Binding> make_bindings() {
     m["body_rest.accel_std_mps2"] = number_key(JT_FIELD(body_rest.accel_std_mps2));
     m["body_rest.rate_std_radps"] = number_key(JT_FIELD(body_rest.rate_std_radps));
     m["body_rest.min_rest_s"] = number_key(JT_FIELD(body_rest.min_rest_s));
+    m["body_rest.lookahead_s"] = number_key(JT_FIELD(body_rest.lookahead_s));
     m["smoother.enabled"] = bool_key(JT_FIELD(smoother.enabled));
     m["smoother.capacity_samples"] = integer_key<int>(JT_FIELD(smoother.capacity_samples));
     m["smoother.margin_s"] = number_key(JT_FIELD(smoother.margin_s));

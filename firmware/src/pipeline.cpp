@@ -226,6 +226,18 @@ void StreamingPipeline::push(const jt::ImuSample& sample, StreamSink& sink) {
 }
 
 void StreamingPipeline::start_filter(StreamSink& sink) {
+  // Standing ends slowly (a countermovement starts with little acceleration): the body-rest
+  // decision of sample k is the detector's after body_rest.lookahead_s more, in samples at the
+  // rate of the held window, so that the soft v = 0 stops before the movement does.
+  if (config_.body_rest.enabled && init_.size() >= 2 &&
+      init_.back().time_ns > init_.front().time_ns) {
+    const double rate_hz =
+        static_cast<double>(init_.size() - 1) /
+        (static_cast<double>(init_.back().time_ns - init_.front().time_ns) * 1e-9);
+    const long body = std::lround(config_.body_rest.lookahead_s * rate_hz);
+    lookahead_ = std::max(
+        lookahead_, static_cast<std::size_t>(std::clamp<long>(body, 0, RestDetector::kMaxWindow)));
+  }
   initialise(sink);
   for (const auto& s : init_) push(s, sink);
   init_.clear();
@@ -316,7 +328,7 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   const std::size_t sample_index = static_cast<std::size_t>(k) + summary_.waited_samples;
   if (rest_override_ && sample_index < rest_override_->size())
     rest = (*rest_override_)[sample_index] ? RestKind::kStill : RestKind::kMoving;
-  else if (detector_.at_rest())
+  else if (config_.rest.enabled && detector_.at_rest())
     rest = RestKind::kStill;
   else if (config_.body_rest.enabled && body_detector_.at_rest())
     rest = RestKind::kBody;

@@ -27,6 +27,14 @@ struct JumpRun {
   std::vector<rec::JumpRow> jumps;
 };
 
+// configs/body-worn.toml: what a user filters a body-worn sensor with (standing as rest).
+AppConfig body_worn_config() {
+  auto c = load_config(std::string(JT_SOURCE_DIR) + "/configs/body-worn.toml");
+  CHECK_TEXT(c.ok(), c.message().c_str());
+  return c.value();
+}
+
+// The simulator's default jump: postural sway while standing, strap wobble after each landing.
 JumpRun simulate_and_measure(double rate_hz, const std::vector<double>& heights, std::uint64_t seed,
                              bool calibrated, bool smoother = true) {
   sim::SimOptions o;
@@ -38,7 +46,7 @@ JumpRun simulate_and_measure(double rate_hz, const std::vector<double>& heights,
   auto s = sim::simulate(o);
   CHECK_TEXT(s.ok(), s.message().c_str());
   JumpRun run{std::move(s.value()), {}};
-  AppConfig config;
+  AppConfig config = body_worn_config();
   config.smoother.enabled = smoother;
   if (calibrated) apply_known_sensor_errors(run.sim.errors, config.filter);
   JumpCollector collector(run.sim.imu, config, run.sim.gravity_mps2);
@@ -292,6 +300,7 @@ TEST(Jumps, FilterWritesJumpRowsAndJumpsReadsThem) {
   FilterRequest fr;
   fr.in = sr.out;
   fr.out = dir + "/filtered.db";
+  fr.config = body_worn_config();
   auto filtered = filter_recording(fr);
   CHECK_TEXT(filtered.ok(), filtered.message().c_str());
   LONGS_EQUAL(2, filtered.value().jumps.size());

@@ -22,6 +22,10 @@ struct BodyRestParams {
   double accel_std_mps2 = 0.3;
   double rate_std_radps = 0.1;  ///< trunk rotation while standing: ~0.5 deg at ~0.5 Hz
   double min_rest_s = 0.5;      ///< steady this long before it counts as standing
+  /// Used by the caller, not by update(): the decision for sample k is the detector's this much
+  /// later (at most RestDetector::kMaxWindow samples), so that standing ends before the movement
+  /// does: the running std needs ~0.1 s to see a countermovement's slow start.
+  double lookahead_s = 0.1;
 };
 
 class BodyRestDetector {

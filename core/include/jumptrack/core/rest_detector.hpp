@@ -36,6 +36,10 @@ struct RestDetectorParams {
   double adaptive_factor = 0.0;
   int adaptive_window_samples =
       200;  ///< about one stride (1 s at 200 Hz); at most kMaxAdaptiveWindow
+  /// Used by the caller, not by update(): false = never a (strict) rest. A body's sway is not the
+  /// v = 0, w = 0 this detector claims: configs/body-worn.toml turns it off and uses
+  /// BodyRestDetector.
+  bool enabled = true;
 };
 
 class RestDetector {
