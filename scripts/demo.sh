@@ -5,7 +5,7 @@
 #   2. calibrates it (`jumptrack calibrate` -> out/demo_calibration.toml),
 #   3. simulates a series of jumps with the same sensor (same --seed and --sensor: the sensor's
 #      errors are drawn from the seed; checked on the meta true_* keys of both recordings),
-#   4. filters the jumps with that calibration (`filter --calibration`),
+#   4. filters the jumps with that calibration and configs/body-worn.toml (`filter --calibration`),
 #   5. prints the `jumptrack jumps` table (with the simulator's truth beside it),
 #   6. writes the jump plots (tools/plot_jumps.py) and the 3D replay (tools/animate_run.py),
 # and lists what it wrote. Every step stops the demo with a message when it fails.
@@ -69,7 +69,10 @@ run "calibrate" "$J" calibrate "$OUT/demo_calibration_movement.db" -o "$OUT/demo
 
 step 3 "a series of jumps with the same sensor"
 need_command sim
-run "simulate the jumps" "$J" sim jump --seed "$SEED" --sensor "$SENSOR" --jumps 4 -o "$OUT/demo_jumps.db" --overwrite
+# A series at the sacrum: a countermovement jump, a squat jump, three hops, a drop jump off a
+# 0.3 m box, with postural sway while standing, walking between, strap wobble after each landing
+# (docs/simulator.md).
+run "simulate the jumps" "$J" sim jump --seed "$SEED" --sensor "$SENSOR" --jump-type series --jumps 4 -o "$OUT/demo_jumps.db" --overwrite
 # The sensor's errors (bias, sensitivity, misalignment) are drawn from the seed: both recordings
 # must carry the same ones, else the calibration would be of another sensor.
 sensor_errors() {
@@ -85,8 +88,8 @@ cmp -s "$OUT/demo_sensor_errors_calibration.txt" "$OUT/demo_sensor_errors_jumps.
 echo "same sensor: the $n_errors true sensor errors in the meta of both recordings are identical, e.g."
 grep -E 'true_bias_accel_x|true_scale_accel_x|true_bias_rate_x' "$OUT/demo_sensor_errors_jumps.txt" | sed 's/^/  /'
 
-step 4 "filter the jumps with the calibration"
-run "filter" "$J" filter "$OUT/demo_jumps.db" -o "$OUT/demo_jumps_filtered.db" --calibration "$OUT/demo_calibration.toml" --overwrite
+step 4 "filter the jumps with the calibration and the body-worn configuration (standing is rest)"
+run "filter" "$J" filter "$OUT/demo_jumps.db" -o "$OUT/demo_jumps_filtered.db" --config configs/body-worn.toml --calibration "$OUT/demo_calibration.toml" --overwrite
 
 step 5 "the jumps (and the simulator's truth)"
 need_command jumps

@@ -45,7 +45,7 @@ add_test(NAME jumptrack_body_worn_cli
 set_tests_properties(jumptrack_body_worn_cli PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77)
 # Issue 15: jump detection, jumptrack jumps, run's jump rows and stream lines, the belt recording.
 add_test(NAME jumptrack_jumps_cli
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/jumps_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data)
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/jumps_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_jumps_cli PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77)
 # jumptrack sim jump: truth_jump rows per type, 128 Hz series, clipping, same sensor per seed (issue 15).
 add_test(NAME jumptrack_sim_jump_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_jump_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})

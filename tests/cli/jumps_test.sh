@@ -3,9 +3,10 @@
 # --json, --csv with its refusal), an unfiltered recording is refused, `run --stream` prints one
 # {"type":"jump"} line per jump and records the jump rows, and the real sacrum-belt CMJ of the
 # shared data is exactly one jump with a flight of 0.25 to 0.6 s (docs/jumps.md).
-#   jumps_test.sh JUMPTRACK_BINARY SHARED_DATA_DIR
+#   jumps_test.sh JUMPTRACK_BINARY SHARED_DATA_DIR SOURCE_DIR
 set -uo pipefail
 J=$1
+BODY=$3/configs/body-worn.toml  # the configuration for a body-worn sensor (standing is rest)
 source "$(dirname "$0")/lib.sh"
 D=$(shared_data_dir "$2")
 q() { sqlite3 -readonly "$1" "$2"; }
@@ -21,7 +22,7 @@ TOML
 
 check "sim" bash -c "'$J' sim jump --config '$T/sim.toml' -o '$T/sim.db' > /dev/null"
 expect_exit "jumps before filter" 1 "jumptrack filter" "$J" jumps "$T/sim.db"
-check "filter" "$J" filter "$T/sim.db" -o "$T/f.db" -q
+check "filter" "$J" filter "$T/sim.db" -o "$T/f.db" -q --config "$BODY"
 check "3 jump rows" test "$(q "$T/f.db" 'select count(*) from jump')" = 3
 check "all smoothed" test "$(q "$T/f.db" 'select count(*) from jump where smoothed = 1')" = 3
 check "meta jumps_detected" test "$(q "$T/f.db" "select value from meta where key='jumps_detected'")" = 3
@@ -29,7 +30,8 @@ check "meta jumps_detected" test "$(q "$T/f.db" "select value from meta where ke
 check "heights from flight time" test "$(q "$T/f.db" \
   "select count(*) from jump where kind = 'cmj' and abs(height_flight_m - 0.3) < 0.01")" = 3
 out=$("$J" jumps "$T/f.db")
-check "table: 3 cmj lines" test "$(grep -c ' cmj ' <<< "$out")" = 3
+check "table: 3 cmj lines" test "$(grep -cE '^[0-9]+ +[0-9.]+ cmj ' <<< "$out")" = 3
+check "table: 3 truth lines beside them" test "$(grep -cE '^truth +[0-9.]+ cmj ' <<< "$out")" = 3
 check "table: header" grep -q "h_velocity" <<< "$out"
 check "json parses" "$PY" -c "
 import json, sys
@@ -44,7 +46,7 @@ check "csv: header and 3 lines" test "$(wc -l < "$T/j.csv")" = 4
 expect_exit "csv not overwritten" 4 "already exists" "$J" jumps "$T/f.db" --csv "$T/j.csv"
 check "csv --overwrite" bash -c "'$J' jumps '$T/f.db' --csv '$T/j.csv' --overwrite > /dev/null"
 # --no-smoother: the filtered estimate
-check "filter --no-smoother" "$J" filter "$T/sim.db" -o "$T/n.db" -q --no-smoother
+check "filter --no-smoother" "$J" filter "$T/sim.db" -o "$T/n.db" -q --no-smoother --config "$BODY"
 check "no-smoother: smoothed = 0" test "$(q "$T/n.db" 'select count(*) from jump where smoothed = 0')" = 3
 # a format_version 2 recording (no jump tables) is refused with the command to run
 cp "$T/f.db" "$T/v2.db"
@@ -72,13 +74,13 @@ for i, l in enumerate(lines):
         assert max(before, default=0) <= l['landing_ns'] + 500000000, (max(before, default=0), l)
 " "$T/stream.txt"
 check "run: 3 jump rows, filtered" test "$(q "$T/live.db" 'select count(*) from jump where smoothed = 0')" = 3
-check "run: jumps reads them" bash -c "'$J' jumps '$T/live.db' | grep -c ' cmj ' | grep -qx 3"
+check "run: jumps reads them" bash -c "'$J' jumps '$T/live.db' | grep -cE '^[0-9]+ +[0-9.]+ cmj ' | grep -qx 3"
 
 # the real 128 Hz sacrum belt: one CMJ, flight 0.25 to 0.6 s
 BELT=$D/jump_belt_imu_mcginnis/example_cmj.csv
 if need_shared_data "$BELT"; then
   check "belt: import" "$J" import csv "$BELT" -o "$T/belt.db" -q
-  check "belt: filter" "$J" filter "$T/belt.db" -o "$T/beltf.db" -q
+  check "belt: filter" "$J" filter "$T/belt.db" -o "$T/beltf.db" -q --config "$BODY"
   check "belt: one jump, flight 0.25-0.6 s" "$PY" -c "
 import json, sys
 d = json.load(open(sys.argv[1]))

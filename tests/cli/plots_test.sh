@@ -14,7 +14,7 @@ anim="$R/tools/animate_run.py"
 rows="$R/tests/cli/jump_rows_from_truth.py"
 
 "$J" sim jump --seed 5 --jumps 2 -o "$T/j.db" > /dev/null
-"$J" filter "$T/j.db" -o "$T/f.db" -q 2> /dev/null
+"$J" filter "$T/j.db" -o "$T/f.db" -q --config "$R/configs/body-worn.toml" 2> /dev/null
 
 # ---- plot_jumps.py
 offset_rows=0
@@ -34,7 +34,7 @@ import os, sys
 from PIL import Image
 d = sys.argv[1]
 names = sorted(os.listdir(d))
-assert names == ["jump_1.png", "jump_2.png", "jumps_summary.png"], names
+assert names == ["jump_0.png", "jump_1.png", "jumps_summary.png"], names
 for n in names:
     im = Image.open(os.path.join(d, n))
     assert im.format == "PNG" and im.size[0] >= 600 and im.size[1] >= 600, (n, im.format, im.size)
@@ -54,9 +54,9 @@ if [[ $offset_rows == 1 ]]; then
   check "plot_jumps: each jump matched to its truth_jump row, errors +1 cm (the offset given)" \
     test "$(grep -c 'against truth_jump [12]: flight +1.00 cm, velocity +1.00 cm, apex +1.00 cm' "$T/plot.txt")" = 2
 fi
-"$plot" "$T/f.db" -o "$T/p2" --jump 2 > /dev/null
-check "plot_jumps --jump 2: only jump_2.png" test "$(ls "$T/p2")" = jump_2.png
-expect_exit "plot_jumps: an unknown --jump" 2 "its jump_id values are 1, 2" "$plot" "$T/f.db" -o "$T/e" --jump 9
+"$plot" "$T/f.db" -o "$T/p2" --jump 1 > /dev/null
+check "plot_jumps --jump 1: only jump_1.png" test "$(ls "$T/p2")" = jump_1.png
+expect_exit "plot_jumps: an unknown --jump" 2 "its jump_id values are 0, 1" "$plot" "$T/f.db" -o "$T/e" --jump 9
 expect_exit "plot_jumps: a missing file" 2 "no such file" "$plot" "$T/none.db" -o "$T/e"
 expect_exit "plot_jumps: an unknown option" 2 "unrecognized arguments" "$plot" "$T/f.db" -o "$T/e" --bogus
 expect_exit "plot_jumps: no -o" 2 "required: -o" "$plot" "$T/f.db"
@@ -70,13 +70,13 @@ check "plot_jumps without truth: exit 0, no comparison printed" \
 # countermovement (lowest = start) and a saturated landing, ids not 1..n, a jump without truth.
 cp "$T/f.db" "$T/odd.db"
 sqlite3 "$T/odd.db" "update jump set kind = 'fall', height_flight_m = NULL, height_velocity_m = NULL,
-  takeoff_velocity_mps = NULL, sigma_height_velocity_m = NULL where jump_id = 1;
+  takeoff_velocity_mps = NULL, sigma_height_velocity_m = NULL where jump_id = 0;
   update jump set lowest_ns = start_ns, countermovement_depth_m = NULL, landing_saturated = 1,
-  jump_id = 7 where jump_id = 2; delete from truth_jump where jump_id = 2"
+  jump_id = 7 where jump_id = 1; delete from truth_jump where jump_id = 1"
 "$plot" "$T/odd.db" -o "$T/p4" > "$T/plot4.txt" 2>&1
 check "plot_jumps: a fall, no countermovement, id 7, a jump without truth: all plotted" \
-  bash -c "[[ \$(ls '$T/p4' | tr '\n' ' ') == 'jump_1.png jump_7.png jumps_summary.png ' ]] &&
-           grep -q 'jump 1 (fall): .*flight n/a, velocity n/a' '$T/plot4.txt' &&
+  bash -c "[[ \$(ls '$T/p4' | tr '\n' ' ') == 'jump_0.png jump_7.png jumps_summary.png ' ]] &&
+           grep -q 'jump 0 (fall): .*flight n/a, velocity n/a' '$T/plot4.txt' &&
            grep -q 'jump 7 .*no truth_jump row matches' '$T/plot4.txt'"
 
 # ---- animate_run.py
