@@ -324,3 +324,92 @@ TEST(Jumps, FilterWritesJumpRowsAndJumpsReadsThem) {
   CHECK(table.find("cmj") != std::string::npos);
   (void)std::system(("rm -rf " + dir).c_str());
 }
+
+// Every jump type at every simulated mount, 100 and 1000 Hz, sway and wobble on, filtered with
+// configs/body-worn.toml and the sensor errors known: each detected jump against the simulator's
+// truth (JumpEvent, measured on the trajectory of the sensor point).
+TEST_GROUP(JumpsEveryTypeAndMount){};
+
+TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
+  struct Worst {
+    double flight_s = 0, h_flight_m = 0, h_velocity_m = 0, apex_m = 0, contact_s = 0;
+    double sum2_h = 0;
+    int n_h = 0;
+  };
+  std::printf(
+      "\n  type   mount   rate | found/true | flight ms | h_flight cm | h_velocity cm "
+      "| apex cm | contact ms");
+  int failures = 0;
+  for (const char* type : {"cmj", "squat", "hops", "drop"}) {
+    for (const char* mount : {"sacrum", "chest", "phone"}) {
+      for (const double rate_hz : {100.0, 1000.0}) {
+        sim::SimOptions o;
+        o.motion = "jump";
+        o.rate_hz = rate_hz;
+        o.seed = 21;
+        o.jump.type = type;
+        o.jump.mount = mount;
+        o.jump.heights_m = {0.2, 0.5};
+        o.jump.rest_s = 2.5;
+        auto s = sim::simulate(o);
+        CHECK_TEXT(s.ok(), s.message().c_str());
+        const sim::SimResult& r = s.value();
+        AppConfig config = body_worn_config();
+        apply_known_sensor_errors(r.errors, config.filter);
+        JumpCollector collector(r.imu, config, r.gravity_mps2);
+        Pipeline p(config);
+        p.run(
+            r.imu, [&](const rec::EstimateRow& row) { collector.add_estimate(row); },
+            [](const PipelineEvent&) {},
+            [&](const SmoothedSegment& seg) { collector.add_segment(seg); });
+        const std::vector<rec::JumpRow> jumps = collector.measure();
+        Worst w;
+        std::size_t matched = 0;
+        const double g = r.gravity_mps2;
+        for (const sim::JumpEvent& t : r.jumps) {
+          const auto it = std::find_if(jumps.begin(), jumps.end(), [&](const rec::JumpRow& j) {
+            return std::abs(static_cast<double>(j.takeoff_ns) * 1e-9 - t.takeoff_s) < 0.02;
+          });
+          if (it == jumps.end()) continue;
+          ++matched;
+          const rec::JumpRow& j = *it;
+          w.flight_s = std::max(w.flight_s, std::abs(j.flight_time_s - t.flight_time_s));
+          if (t.kind == "fall") continue;
+          const double h_f = g * t.flight_time_s * t.flight_time_s / 8.0;
+          const double h_v = t.takeoff_velocity_mps * t.takeoff_velocity_mps / (2.0 * g);
+          const double e_f = j.height_flight_m - h_f, e_v = j.height_velocity_m - h_v;
+          w.h_flight_m = std::max(w.h_flight_m, std::abs(e_f));
+          w.h_velocity_m = std::max(w.h_velocity_m, std::abs(e_v));
+          w.apex_m = std::max(w.apex_m, std::abs(j.apex_rise_m - t.apex_rise_m));
+          w.sum2_h += e_f * e_f + e_v * e_v;
+          w.n_h += 2;
+          if (std::isfinite(t.contact_time_s))
+            w.contact_s = std::max(w.contact_s, std::abs(j.contact_time_s - t.contact_time_s));
+        }
+        const double rms_h = w.n_h > 0 ? std::sqrt(w.sum2_h / w.n_h) : 0.0;
+        std::printf("\n  %-6s %-6s %5.0f | %4zu/%-4zu  | %9.2f | %11.2f | %13.2f | %7.2f | %10.2f",
+                    type, mount, rate_hz, matched, r.jumps.size(), w.flight_s * 1e3,
+                    w.h_flight_m * 1e2, w.h_velocity_m * 1e2, w.apex_m * 1e2, w.contact_s * 1e3);
+        const bool targets = w.flight_s <= 1.0 / rate_hz + 0.002 && w.h_flight_m <= 0.01 &&
+                             w.h_velocity_m <= 0.01 && rms_h <= 0.005 && w.apex_m <= 0.01 &&
+                             w.contact_s <= 0.01;
+        if (!targets) std::printf("  <- misses a target (RMS of the heights %.2f cm)", rms_h * 1e2);
+        // Every jump found and none extra, everywhere. The targets hold for the
+        // countermovement jumps at every mount and rate; squat jumps at 100 Hz (apex), hops and
+        // drop jumps (take-off of a rebound and of the fall, contact time) do not yet
+        // (docs/jumps.md#every-type-and-mount): for them the test holds what is reached today,
+        // so that it fails if that gets worse.
+        const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
+        const bool cmj = std::string(type) == "cmj";
+        const bool today = w.flight_s <= 0.02 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.02 &&
+                           w.apex_m <= 0.04 && w.contact_s <= 0.02;
+        if (!found || (cmj && !targets) || !today) {
+          ++failures;
+          std::printf("  <- FAILS");
+        }
+      }
+    }
+  }
+  std::printf("\n");
+  LONGS_EQUAL(0, failures);
+}
