@@ -81,7 +81,10 @@ const Vec4d& Trajectory::final_quat() const {
 void Trajectory::add_rotation(double t0_s, double duration_s, const Vec3d& axis_global,
                               double angle_rad) {
   assert(duration_s > 0.0);
-  assert(rotations_.empty() || t0_s >= rotations_.back().t0_s + rotations_.back().duration_s);
+  // One rotation at a time; a rotation that starts where the last ends may compute that instant
+  // a rounding error earlier (t0 + (t1 - t0) != t1 in floating point): 1 ns of slack.
+  assert(rotations_.empty() ||
+         t0_s >= rotations_.back().t0_s + rotations_.back().duration_s - 1e-9);
   Rotation r;
   r.t0_s = t0_s;
   r.duration_s = duration_s;
