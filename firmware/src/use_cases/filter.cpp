@@ -39,6 +39,17 @@ Status input_failure(Status s) {
   return s;
 }
 
+Result<std::int64_t> first_imu_time_ns(const rec::RecordingReader& reader) {
+  std::int64_t t0_ns = 0;
+  if (auto s = reader.for_each_imu([&](const jt::ImuSample& x) {
+        t0_ns = x.time_ns;
+        return false;
+      });
+      !s.ok())
+    return input_failure(s);
+  return t0_ns;
+}
+
 Status with_context(Status s, const std::string& prefix) {
   s.text = prefix + s.message();
   return s;

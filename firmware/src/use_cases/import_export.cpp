@@ -80,12 +80,9 @@ Result<SegmentsReport> segments_of_recording(const std::string& in) {
   auto segments = reader.read_segments();
   if (!segments.ok()) return input_failure(segments);
   report.segments = std::move(segments.value());
-  if (auto s = reader.for_each_imu([&](const jt::ImuSample& x) {
-        report.t0_ns = x.time_ns;
-        return false;
-      });
-      !s.ok())
-    return input_failure(s);
+  auto t0 = first_imu_time_ns(reader);
+  if (!t0.ok()) return Status(t0);
+  report.t0_ns = t0.value();
   return report;
 }
 

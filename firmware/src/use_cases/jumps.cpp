@@ -93,12 +93,9 @@ Result<JumpsReport> jumps_of_recording(const std::string& in) {
   auto truth = reader.read_jumps(rec::Table::kTruthJump);
   if (!truth.ok()) return input_failure(truth);
   report.truth = std::move(truth.value());
-  if (auto s = reader.for_each_imu([&](const jt::ImuSample& x) {
-        report.t0_ns = x.time_ns;
-        return false;
-      });
-      !s.ok())
-    return input_failure(s);
+  auto t0 = first_imu_time_ns(reader);
+  if (!t0.ok()) return Status(t0);
+  report.t0_ns = t0.value();
   return report;
 }
 

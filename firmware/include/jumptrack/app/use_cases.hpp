@@ -42,6 +42,9 @@ rec::WriterOptions derived_output_options(bool overwrite, std::vector<std::strin
 /// A failed read of an input file: kBadInput (exit 3) unless it already has a category other
 /// than kFailed.
 Status input_failure(Status s);
+/// The time of the first IMU sample of an open recording (0 when it has none): the origin of the
+/// times that `segments` and `jumps` print.
+Result<std::int64_t> first_imu_time_ns(const rec::RecordingReader& reader);
 /// `s` with "`prefix`" before its message, its category (and a HAL cause's exit code) kept.
 Status with_context(Status s, const std::string& prefix);
 
