@@ -14,6 +14,8 @@ constexpr std::uint32_t kAccelSaturated =
     kFlagSaturatedAccelX | kFlagSaturatedAccelY | kFlagSaturatedAccelZ;
 float seconds(std::int64_t ns) { return static_cast<float>(static_cast<double>(ns) * 1e-9); }
 std::int64_t nanoseconds(float s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+// How far an edge's zero may lie from the last (first) sample above a quarter of the threshold.
+constexpr float kMaxEdgeExtrapolation_s = 0.02f;
 }  // namespace
 
 JumpDetector::JumpDetector(const JumpDetectorParams& p) {
@@ -75,8 +77,11 @@ std::int64_t JumpDetector::refine_takeoff() const {
   }
   const Point& pi = s[static_cast<std::size_t>(i)];
   const float ei = edge(pi);
+  // The zero lies within two sample periods, or 20 ms at high rates: a push that ends gently
+  // (the force easing off over the last 10 ms) is below `level` for several samples at 1 kHz.
   const int hi = std::min(i + 2, n - 1);
-  const std::int64_t latest = s[static_cast<std::size_t>(hi)].t_ns;
+  const std::int64_t latest = std::max(s[static_cast<std::size_t>(hi)].t_ns,
+                                       pi.t_ns + nanoseconds(kMaxEdgeExtrapolation_s));
   // Three samples about 4 ms apart (i, i - step, i - 2 step): the quadratic through them meets
   // zero where the push's edge, which steepens towards the take-off, does.
   const float dt0_s = i >= 1 ? seconds(pi.t_ns - s[static_cast<std::size_t>(i - 1)].t_ns) : 0.0f;
@@ -123,29 +128,60 @@ std::int64_t JumpDetector::refine_takeoff() const {
 std::int64_t JumpDetector::refine_landing() const {
   const float level = 0.25f * params_.flight_threshold_mps2;
   auto e = [&](int k) { return edge(excursion_[static_cast<std::size_t>(k)]); };
-  // j: the first sample of the rising edge (above `level`, rising up to the excursion).
+  auto t = [&](int k) { return excursion_[static_cast<std::size_t>(k)].t_ns; };
+  // j: the first sample of the rising edge (above `level`, rising up to the excursion; a dip of
+  // sensor noise, a quarter of `level`, does not end a slow edge).
   int j = excursion_before_;
-  while (j >= 1 && e(j - 1) > level && e(j - 1) < e(j)) --j;
-  const Point& pj = excursion_[static_cast<std::size_t>(j)];
+  while (j >= 1 && e(j - 1) > level && e(j - 1) < e(j) + 0.25f * level) --j;
   const float ej = e(j);
+  // The last sample before j that still reads free fall (within a tenth of the threshold: the
+  // noise) bounds the touchdown: it came after it. Without one, two periods or 20 ms.
+  int f = j - 1;
+  while (f >= 0 && e(f) > 0.1f * params_.flight_threshold_mps2) --f;
   const std::int64_t earliest =
-      excursion_[static_cast<std::size_t>(std::max(j - 2, 0))].t_ns;  // at most two samples back
-  auto through = [&](const Point& a, const Point& b) -> std::int64_t {
-    const float dt_s = seconds(b.t_ns - a.t_ns);
-    const float ea = edge(a), eb = edge(b);
-    if (!(dt_s > 0.0f) || !(eb > ea)) return -1;
-    const float slope = (eb - ea) / dt_s;
-    return std::clamp(pj.t_ns - nanoseconds(ej / slope), earliest, pj.t_ns);
+      f >= 0 ? std::max(t(f), t(j) - nanoseconds(kMaxEdgeExtrapolation_s))
+             : std::min(t(std::max(j - 2, 0)), t(j) - nanoseconds(kMaxEdgeExtrapolation_s));
+  // Three samples about 4 ms apart (j, j + step, j + 2 step) while the edge still rises: the
+  // quadratic through them meets zero where a soft contact's force starts (it rises from zero
+  // with a slope that changes: the line through two samples puts it early or late).
+  const float dt0_s = j + 1 < excursion_size_ ? seconds(t(j + 1) - t(j)) : 0.0f;
+  const int step = dt0_s > 0.0f ? std::max(1, static_cast<int>(std::lround(0.004f / dt0_s))) : 1;
+  if (j + 2 * step < excursion_size_) {
+    const float e1 = e(j + step), e2 = e(j + 2 * step);
+    const float x1 = seconds(t(j + step) - t(j)), x2 = seconds(t(j + 2 * step) - t(j));
+    if (e2 > e1 && e1 > ej && x1 > 0.0f && x2 > x1) {
+      // Newton form: e(x) = ej + b x + c x (x - x1); the root nearest below x = 0
+      const float b = (e1 - ej) / x1;
+      const float b2 = (e2 - e1) / (x2 - x1);
+      const float c = (b2 - b) / x2;
+      const float B = b - c * x1;
+      float x = B > 0.0f ? -ej / B : 0.0f;  // linear when c ~ 0
+      if (std::abs(c) > 1e-3f) {
+        const float disc = B * B - 4.0f * c * ej;
+        if (disc >= 0.0f) {
+          const float r = std::sqrt(disc);
+          const float xa = (-B + r) / (2.0f * c), xb = (-B - r) / (2.0f * c);
+          x = xa < 0.0f && (xb >= 0.0f || xa > xb) ? xa : xb;
+        }
+      }
+      if (std::isfinite(x) && x < 0.0f) return std::clamp(t(j) + nanoseconds(x), earliest, t(j));
+    }
+  }
+  auto through = [&](int a, int b) -> std::int64_t {
+    const float dt_s = seconds(t(b) - t(a));
+    if (!(dt_s > 0.0f) || !(e(b) > e(a))) return -1;
+    const float slope = (e(b) - e(a)) / dt_s;
+    return std::clamp(t(j) - nanoseconds(ej / slope), earliest, t(j));
   };
   if (j + 1 < excursion_size_) {
-    const std::int64_t t = through(pj, excursion_[static_cast<std::size_t>(j + 1)]);
-    if (t >= 0) return t;
+    const std::int64_t tl = through(j, j + 1);
+    if (tl >= 0) return tl;
   }
   if (j >= 1) {
-    const std::int64_t t = through(excursion_[static_cast<std::size_t>(j - 1)], pj);
-    if (t >= 0) return t;
+    const std::int64_t tl = through(j - 1, j);
+    if (tl >= 0) return tl;
   }
-  return pj.t_ns;
+  return t(j);
 }
 
 float JumpDetector::edge(const Point& p) const {
@@ -234,7 +270,8 @@ bool JumpDetector::update(std::int64_t time_ns, const float a[3], std::uint32_t 
       pending_.peak_ns = time_ns;
       pending_.landing_saturated = (flags & kAccelSaturated) != 0;
     } else {
-      if (excursion_size_ < kEdge + 2) excursion_[static_cast<std::size_t>(excursion_size_++)] = p;
+      if (excursion_size_ < kEdge + kExcursionHead)
+        excursion_[static_cast<std::size_t>(excursion_size_++)] = p;
       if (f > pending_.peak_landing_mps2) {
         pending_.peak_landing_mps2 = f;
         pending_.peak_ns = time_ns;

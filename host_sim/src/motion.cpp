@@ -540,26 +540,38 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       ev.start_s = t;
       ev.standing_begin_s = events.back().standing_begin_s;
       ev.standing_end_s = events.back().standing_end_s;
-      const PolySegment contact =
-          PolySegment::hermite(t, contact_s, z_touch, -v_landing, -g, zb + zf, v_to, -g);
-      if (!one_reversal(contact)) {
+      // The ground force starts as a spring-mass contact's does (a half sine of the contact's
+      // velocity change: slope pi^2 dv / (2 T^2) at touchdown), for the first sixth of the
+      // contact, then a smooth push into the take-off. (One smooth piece with a = -g at both
+      // ends would let the force creep up from zero, several times slower than a foot lands.)
+      const double dv = v_landing + v_to;
+      const double T_onset = contact_s / 6.0;
+      const PolySegment onset = PolySegment::constant_jerk(
+          t, T_onset, z_touch, -v_landing, -g, kPi * kPi * dv / (2.0 * contact_s * contact_s));
+      double z_on = 0.0, v_on = 0.0, a_on = 0.0;
+      onset.evaluate(T_onset, z_on, v_on, a_on);
+      const PolySegment contact = PolySegment::hermite(onset.end_s(), contact_s - T_onset, z_on,
+                                                       v_on, a_on, zb + zf, v_to, -g);
+      if (!(v_on < 0.0) || !one_reversal(contact)) {
         return Status::failure(std::string("jump: ") +
                                (drop ? "drop_contact_s = " : "hop_contact_s = ") + fmt(contact_s) +
                                " does not give one down-and-up contact before the " + fmt(h) +
                                " m jump; change it");
       }
+      pieces.push_back(onset);
       pieces.push_back(contact);
-      // Lowest point of the contact: where v = 0 (bisection on the one reversal).
-      double lo = 0.0, hi = contact_s;
+      // Lowest point of the contact: where v = 0 (bisection on the one reversal, after the
+      // onset, which is still going down).
+      double lo = 0.0, hi = contact_s - T_onset;
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (lo + hi);
         double z = 0.0, v = 0.0, a = 0.0;
         contact.evaluate(mid, z, v, a);
         (v < 0.0 ? lo : hi) = mid;
       }
-      ev.lowest_s = t + 0.5 * (lo + hi);
+      ev.lowest_s = onset.end_s() + 0.5 * (lo + hi);
       ev.contact_time_s = contact_s;
-      events.back().end_s = t + contact_s;  // the previous hop (or fall) ends at this take-off
+      events.back().end_s = contact.end_s();  // the previous hop (or fall) ends at this take-off
     }
     ev.takeoff_s = pieces.back().end_s();
     const PolySegment flight =

@@ -340,9 +340,15 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
       "\n  type   mount   rate | found/true | flight ms | h_flight cm | h_velocity cm "
       "| apex cm | contact ms");
   int failures = 0;
+  // JT_JUMPS_CASE=type-mount-rate runs one case; JT_JUMPS_DETAIL=1 prints every jump's errors.
+  const char* only = std::getenv("JT_JUMPS_CASE");
+  const bool detail = std::getenv("JT_JUMPS_DETAIL") != nullptr;
   for (const char* type : {"cmj", "squat", "hops", "drop"}) {
     for (const char* mount : {"sacrum", "chest", "phone"}) {
       for (const double rate_hz : {100.0, 1000.0}) {
+        if (only != nullptr && std::string(only) != std::string(type) + "-" + mount + "-" +
+                                                        std::to_string(static_cast<int>(rate_hz)))
+          continue;
         sim::SimOptions o;
         o.motion = "jump";
         o.rate_hz = rate_hz;
@@ -373,6 +379,20 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
           if (it == jumps.end()) continue;
           ++matched;
           const rec::JumpRow& j = *it;
+          if (detail) {
+            std::printf(
+                "\n    %-9s to %8.3f s: d_to %6.2f ms d_land %6.2f ms h_v %6.2f cm apex %6.2f cm "
+                "contact %6.2f ms",
+                t.kind.c_str(), t.takeoff_s,
+                (static_cast<double>(j.takeoff_ns) * 1e-9 - t.takeoff_s) * 1e3,
+                (static_cast<double>(j.landing_ns) * 1e-9 - t.touchdown_s) * 1e3,
+                (j.height_velocity_m -
+                 t.takeoff_velocity_mps * t.takeoff_velocity_mps / (2.0 * r.gravity_mps2)) *
+                    1e2,
+                (j.apex_rise_m - t.apex_rise_m) * 1e2,
+                std::isfinite(t.contact_time_s) ? (j.contact_time_s - t.contact_time_s) * 1e3
+                                                : 0.0);
+          }
           w.flight_s = std::max(w.flight_s, std::abs(j.flight_time_s - t.flight_time_s));
           if (t.kind == "fall") continue;
           const double h_f = g * t.flight_time_s * t.flight_time_s / 8.0;
@@ -394,16 +414,16 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
                              w.h_velocity_m <= 0.01 && rms_h <= 0.005 && w.apex_m <= 0.01 &&
                              w.contact_s <= 0.01;
         if (!targets) std::printf("  <- misses a target (RMS of the heights %.2f cm)", rms_h * 1e2);
-        // Every jump found and none extra, everywhere. The targets hold for the
-        // countermovement jumps at every mount and rate; squat jumps at 100 Hz (apex), hops and
-        // drop jumps (take-off of a rebound and of the fall, contact time) do not yet
+        // Every jump found and none extra, everywhere. The targets hold for every type
+        // at 1 kHz and for countermovement jumps at 100 Hz; at 100 Hz squat jumps (apex), hops
+        // and drop jumps (take-off-velocity height and apex after a contact) do not yet
         // (docs/jumps.md#every-type-and-mount): for them the test holds what is reached today,
         // so that it fails if that gets worse.
         const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
-        const bool cmj = std::string(type) == "cmj";
-        const bool today = w.flight_s <= 0.02 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.02 &&
-                           w.apex_m <= 0.04 && w.contact_s <= 0.02;
-        if (!found || (cmj && !targets) || !today) {
+        const bool must_meet = std::string(type) == "cmj" || rate_hz >= 1000.0;
+        const bool today = w.flight_s <= 0.003 && w.h_flight_m <= 0.005 &&
+                           w.h_velocity_m <= 0.016 && w.apex_m <= 0.03 && w.contact_s <= 0.005;
+        if (!found || (must_meet && !targets) || !today) {
           ++failures;
           std::printf("  <- FAILS");
         }

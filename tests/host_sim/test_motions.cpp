@@ -488,6 +488,15 @@ TEST(SimJump, HopsTurnEachLandingIntoTheNextTakeoff) {
     }
     CHECK_TEXT(peak > 3.0 * g && peak < 10.0 * g, std::to_string(peak / g).c_str());
     CHECK(j.lowest_s > prev.touchdown_s && j.lowest_s < j.takeoff_s);
+    // The ground only pushes (vertical specific force >= 0), and the force starts as a
+    // spring-mass contact's half sine does: slope pi^2 dv / (2 T^2) at touchdown.
+    for (double t = prev.touchdown_s + 1e-4; t < j.takeoff_s; t += 1e-4)
+      CHECK(r.motion->evaluate(t).accel_global_mps2(2) + g > -1e-9);
+    const double dv = prev.takeoff_velocity_mps + j.takeoff_velocity_mps;
+    // (over 10 us: the strap wobble that each landing starts ramps in smoothly from zero)
+    const double slope =
+        (r.motion->evaluate(prev.touchdown_s + 1e-5).accel_global_mps2(2) + g) / 1e-5;
+    DOUBLES_EQUAL(jt::kPi * jt::kPi * dv / (2.0 * 0.2 * 0.2), slope, 1e-3 * slope);
     // Every flight exactly ballistic (no sway, no wobble inside).
     for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 1e-3) {
       const MotionState s = r.motion->evaluate(t);

@@ -49,8 +49,12 @@ struct JumpDetection {
 
 class JumpDetector {
  public:
-  static constexpr int kEdge = 8;         ///< samples kept before a flight and before a landing
-  static constexpr int kFlightHead = 64;  ///< first flight samples kept for the take-off edge
+  /// Samples kept before a flight and before a landing: the edges above a quarter of the
+  /// threshold, which a soft landing (a hop's contact) stretches over 10+ ms (10+ samples at 1
+  /// kHz).
+  static constexpr int kEdge = 32;
+  static constexpr int kExcursionHead = 16;  ///< first samples of an excursion kept
+  static constexpr int kFlightHead = 64;     ///< first flight samples kept for the take-off edge
 
   /// Parameters out of range (not finite, not positive; max_excursion_s and max_contact_s may be
   /// 0) are replaced by the defaults.
@@ -99,7 +103,7 @@ class JumpDetector {
   double floor_sum_[3] = {0.0, 0.0, 0.0};
   float floor_[3] = {0.0f, 0.0f, 0.0f};  ///< mean specific force in flight (set at landing)
   std::uint32_t floor_count_ = 0;
-  std::array<Point, kEdge + 2>
+  std::array<Point, kEdge + kExcursionHead>
       excursion_{};  ///< samples before and of an excursion above threshold
   int excursion_before_ = 0, excursion_size_ = 0;
   bool in_excursion_ = false;
