@@ -104,8 +104,9 @@ Command add_sim(CLI::App& app) {
                   "jump: cmj (default) | squat | hops | drop | series (sim.jump.type)")
       ->check(CLI::IsMember({"cmj", "squat", "hops", "drop", "series"}));
   sub->add_option("--mount", a->mount,
-                  "jump: where the sensor is: sacrum (default) | chest | phone")
-      ->check(CLI::IsMember({"sacrum", "chest", "phone"}));
+                  "jump: where the sensor is: sacrum (default) | chest | phone | shank | foot "
+                  "(shank and foot: cmj, squat, hops)")
+      ->check(CLI::IsMember({"sacrum", "chest", "phone", "shank", "foot"}));
   sub->add_option("--jitter-s", a->jitter_s, "1-sigma timestamp error (default 0)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--drop-probability", a->drop_probability,

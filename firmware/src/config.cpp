@@ -110,7 +110,7 @@ constexpr KeyRange kRanges[] = {
   {"sim.drop_probability", Kind::kNumber, 0, 1, false, true, "1", "a probability; 1 would drop everything"},
   {"sim.accel_range_g", Kind::kNumber, 0, 400, false, false, "g", "0 = the sensor profile's (16 g); chips offer 2 to 400 g (H3LIS331)"},
   {"sim.jump.type", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "cmj, squat, hops, drop or series"},
-  {"sim.jump.mount", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "sacrum, chest or phone"},
+  {"sim.jump.mount", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "sacrum, chest, phone, shank or foot"},
   {"sim.jump.box_height_m", Kind::kNumber, 0.1, 1, false, false, "m", "drop-jump boxes are 0.2 to 0.6 m; from above 1 m a landing injures"},
   {"sim.jump.drop_contact_s", Kind::kNumber, 0.08, 1, false, false, "s", "drop jumps touch the floor 0.2 to 0.3 s; below 0.08 s no athlete rebounds"},
   {"sim.jump.squat_hold_s", Kind::kNumber, 0.1, 10, false, false, "s", "a squat jump holds the bottom about 1 s; 10 s is a wall sit"},

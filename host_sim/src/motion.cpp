@@ -130,6 +130,26 @@ D2 sway_channel(const Overlay& o, int c, double t_s) {
   return out;
 }
 
+// The strap / soft-tissue wobble after each landing (docs/simulator.md), added to out.
+void add_wobble(const Overlay& o, double t_s, MotionState& out) {
+  if (!o.wobble) return;
+  for (const Wobble& wb : o.wobbles) {
+    if (t_s <= wb.t0_s || t_s >= wb.fade_at_s + wb.fade_s) continue;
+    const double tau = t_s - wb.t0_s;
+    const double e = std::exp(-tau / o.wobble_decay_s);
+    const D2 env = D2{o.wobble_amp_m, 0.0, 0.0} * ramp_up(t_s, wb.t0_s, wb.ramp_s) *
+                   ramp_down(t_s, wb.fade_at_s, wb.fade_s) *
+                   D2{e, -e / o.wobble_decay_s, e / (o.wobble_decay_s * o.wobble_decay_s)};
+    const double th = o.wobble_omega * tau;
+    const D2 osc{std::sin(th), o.wobble_omega * std::cos(th),
+                 -o.wobble_omega * o.wobble_omega * std::sin(th)};
+    const D2 x = env * osc;
+    out.pos_global_m += x.v * o.wobble_dir;
+    out.vel_global_mps += x.d * o.wobble_dir;
+    out.accel_global_mps2 += x.dd * o.wobble_dir;
+  }
+}
+
 // A jump motion: the base trajectory plus the sway and the wobble (docs/simulator.md).
 class JumpMotion final : public Motion {
  public:
@@ -216,23 +236,7 @@ class JumpMotion final : public Motion {
       out.vel_global_mps(2) += z.d;
       out.accel_global_mps2(2) += z.dd;
     }
-    if (o.wobble) {
-      for (const Wobble& wb : o.wobbles) {
-        if (t_s <= wb.t0_s || t_s >= wb.fade_at_s + wb.fade_s) continue;
-        const double tau = t_s - wb.t0_s;
-        const double e = std::exp(-tau / o.wobble_decay_s);
-        const D2 env = D2{o.wobble_amp_m, 0.0, 0.0} * ramp_up(t_s, wb.t0_s, wb.ramp_s) *
-                       ramp_down(t_s, wb.fade_at_s, wb.fade_s) *
-                       D2{e, -e / o.wobble_decay_s, e / (o.wobble_decay_s * o.wobble_decay_s)};
-        const double th = o.wobble_omega * tau;
-        const D2 osc{std::sin(th), o.wobble_omega * std::cos(th),
-                     -o.wobble_omega * o.wobble_omega * std::sin(th)};
-        const D2 x = env * osc;
-        out.pos_global_m += x.v * o.wobble_dir;
-        out.vel_global_mps += x.d * o.wobble_dir;
-        out.accel_global_mps2 += x.dd * o.wobble_dir;
-      }
-    }
+    add_wobble(o, t_s, out);
     return out;
   }
 
@@ -243,6 +247,254 @@ class JumpMotion final : public Motion {
   Overlay overlay_;
   std::vector<JumpEvent> jumps_;
 };
+
+// What the leg model needs of each take-off of the body.
+struct LegJump {
+  double takeoff_s;
+  double touchdown_s;
+  double push_s;       // lowest point (or end of the squat hold) to take-off
+  bool first_of_bout;  // from standing: the heel comes off the floor in the push
+  bool last_of_bout;   // ends standing: the heel comes down after landing
+};
+
+// The leg model (docs/simulator.md#shank-and-foot). Geometry while standing, global frame, from
+// the sacrum (the body point, z = 0); the person faces +x, the sensor is on the right leg.
+constexpr double kFloorZ_m = -1.0;                     // sacrum 1 m above the floor
+const Vec3d kToePivot_m(0.13, -0.10, kFloorZ_m);       // ball of the foot, on the floor
+const Vec3d kAnkleFromToe_m(-0.13, 0.0, 0.08);         // ankle joint
+const Vec3d kFootSensorFromToe_m(-0.08, 0.0, 0.06);    // on the instep, 6 cm above the floor
+const Vec3d kShankSensorFromAnkle_m(0.04, 0.0, 0.25);  // front of the shin, 25 cm up
+constexpr double kToeOffPitch_deg = 45.0;              // plantarflexion at take-off, held in flight
+constexpr double kHopPitch_deg = 15.0;                 // a hop's contact stays on the forefoot
+constexpr double kHeelOffMax_s = 0.2;  // heel rise: at most the last 0.2 s of the push
+// The toes leave the floor over the last kToeLift_s before the body's take-off and stop on it
+// within kToeLift_s after touchdown (the same height and speed: a mirrored quintic).
+constexpr double kToeLift_s = 0.04;
+constexpr double kHeelDown_s = 0.12;  // touchdown to the heel flat on the floor
+// Shank tilt phi(d) = a d^4 / (c + d^3) in the body's depth d below standing (0 above it):
+// C3 at d = 0 (upright and still at take-off), about linear below a few cm; 35 deg at 0.3 m.
+constexpr double kShankTiltRef_deg = 35.0;
+constexpr double kShankTiltRefDepth_m = 0.3;
+constexpr double kShankTiltKnee_m = 0.05;  // cbrt(c)
+constexpr double kShankSwayFactor = 0.8;   // ankle-strategy sway: 0.8 x sway_angle_deg
+
+// A sensor on the right shank or foot: the foot is a rigid body pivoting about the ball of the
+// foot (foot_: its position and pitch, flat and exactly still whenever no jump phase needs it);
+// the shank pivots about the ankle by a tilt that follows the body's depth, plus ankle sway
+// and the wobble. In flight both move rigidly with the body (exactly ballistic, no rotation).
+class LegMotion final : public Motion {
+ public:
+  LegMotion(bool shank, Trajectory body, Trajectory foot, double duration_s, Overlay overlay,
+            const Vec4d& mount_quat)
+      : shank_(shank),
+        body_(std::move(body)),
+        foot_(std::move(foot)),
+        duration_s_(duration_s),
+        overlay_(std::move(overlay)),
+        q_mount_(mount_quat),
+        R_mount_(jt::rotation_sensor_to_global(mount_quat)) {
+    const double dr = kShankTiltRefDepth_m, k = kShankTiltKnee_m;
+    tilt_c_ = k * k * k;
+    tilt_a_ = kShankTiltRef_deg * kDegToRad * (tilt_c_ + dr * dr * dr) / (dr * dr * dr * dr);
+    find_level_crossings();
+  }
+  void set_jumps(std::vector<JumpEvent> jumps) { jumps_ = std::move(jumps); }
+  const std::string& name() const override { return name_; }
+  double duration_s() const override { return duration_s_; }
+  // The foot: the stretches where it is exactly still (standing, the squat, the landing once
+  // the heel is down), a true zero-velocity rest. The shank: the body's standing (it sways).
+  std::vector<Interval> rest_intervals() const override {
+    return shank_ ? body_.rest_intervals() : foot_.rest_intervals();
+  }
+  std::vector<JumpEvent> jumps() const override { return jumps_; }
+  std::vector<double> breakpoints() const override {
+    std::vector<double> t = foot_.breakpoints();
+    if (shank_) {
+      for (double b : body_.breakpoints()) t.push_back(b);
+      for (double c : level_crossings_) t.push_back(c);
+      if (overlay_.sway) {
+        for (const Interval& m : overlay_.moving) {
+          t.push_back(m.begin_s - overlay_.fade_s);
+          t.push_back(m.end_s + overlay_.fade_s);
+        }
+      }
+      if (overlay_.wobble) {
+        for (const Wobble& w : overlay_.wobbles) {
+          t.push_back(w.t0_s + w.ramp_s);
+          t.push_back(w.fade_at_s);
+          t.push_back(w.fade_at_s + w.fade_s);
+        }
+      }
+    }
+    std::sort(t.begin(), t.end());
+    t.erase(std::unique(t.begin(), t.end()), t.end());
+    return t;
+  }
+
+  MotionState evaluate(double t_s) const override {
+    const MotionState f = foot_.evaluate(t_s);  // the ball of the foot; quat: the foot's pitch
+    Vec3d w_f, al_f;
+    foot_.angular_global(t_s, w_f, al_f);
+    const Eigen::Matrix3d R_f = jt::rotation_sensor_to_global(f.quat);
+    // A point fixed on the foot, offset r from the pivot while standing.
+    auto on_foot = [&](const Vec3d& r_m, MotionState& p) {
+      const Vec3d r = R_f * r_m;
+      p.pos_global_m = f.pos_global_m + r;
+      p.vel_global_mps = f.vel_global_mps + w_f.cross(r);
+      p.accel_global_mps2 = f.accel_global_mps2 + al_f.cross(r) + w_f.cross(w_f.cross(r));
+    };
+    MotionState out;
+    if (!shank_) {
+      on_foot(kFootSensorFromToe_m, out);
+      out.quat = jt::quat_multiply(f.quat, q_mount_);
+      out.rate_sensor_radps = R_mount_.transpose() * f.rate_sensor_radps;
+      out.at_rest = f.at_rest;
+      return out;
+    }
+    on_foot(kAnkleFromToe_m, out);  // the ankle
+    // Shank: q = qx(alpha) (x) qy(gamma), gamma = tilt(depth) + sway about y; alpha = sway
+    // about x. omega = alpha' e_x + Rx(alpha) gamma' e_y (global).
+    const MotionState b = body_.evaluate(t_s);
+    const D2 d{-b.pos_global_m(2), -b.vel_global_mps(2), -b.accel_global_mps2(2)};
+    D2 gamma = tilt(d);
+    D2 alpha;
+    if (overlay_.sway) {
+      const D2 w = sway_window(overlay_, t_s);
+      if (w.v != 0.0 || w.d != 0.0 || w.dd != 0.0) {
+        alpha = w * sway_channel(overlay_, 3, t_s);
+        const D2 beta = w * sway_channel(overlay_, 4, t_s);
+        gamma = D2{gamma.v + beta.v, gamma.d + beta.d, gamma.dd + beta.dd};
+      }
+    }
+    const Vec4d qx(std::cos(0.5 * alpha.v), std::sin(0.5 * alpha.v), 0.0, 0.0);
+    const Vec4d qy(std::cos(0.5 * gamma.v), 0.0, std::sin(0.5 * gamma.v), 0.0);
+    const Vec4d q_sh = jt::quat_multiply(qx, qy);
+    const Eigen::Matrix3d R_x = jt::rotation_sensor_to_global(qx);
+    const Vec3d ex(1.0, 0.0, 0.0), ey(0.0, 1.0, 0.0);
+    const Vec3d w_a = alpha.d * ex;
+    const Vec3d w = w_a + R_x * (gamma.d * ey);
+    const Vec3d al = alpha.dd * ex + w_a.cross(R_x * (gamma.d * ey)) + R_x * (gamma.dd * ey);
+    const Vec3d r = jt::rotation_sensor_to_global(q_sh) * kShankSensorFromAnkle_m;
+    out.pos_global_m += r;
+    out.vel_global_mps += w.cross(r);
+    out.accel_global_mps2 += al.cross(r) + w.cross(w.cross(r));
+    out.quat = jt::quat_multiply(q_sh, q_mount_);
+    out.rate_sensor_radps = jt::rotation_sensor_to_global(out.quat).transpose() * w;
+    add_wobble(overlay_, t_s, out);
+    out.at_rest = b.at_rest;
+    return out;
+  }
+
+ private:
+  // phi(d) = a d^4 / (c + d^3) for d > 0, else 0, with its time derivatives (chain rule).
+  D2 tilt(const D2& d) const {
+    if (d.v <= 0.0) return D2{};
+    const double x = d.v, x3 = x * x * x, a = tilt_a_, c = tilt_c_, n = c + x3;
+    const double f = a * x3 * x / n;
+    const double f1 = a * x3 * (x3 + 4.0 * c) / (n * n);
+    const double f2 = 6.0 * a * c * x * x * (2.0 * c - x3) / (n * n * n);
+    return D2{f, f1 * d.d, f2 * d.d * d.d + f1 * d.dd};
+  }
+  // Where the body crosses standing height (the tilt's fourth derivative jumps there).
+  void find_level_crossings() {
+    const double step = 1e-3;
+    auto z = [&](double t) { return body_.evaluate(t).pos_global_m(2); };
+    double t0 = 0.0, z0 = z(0.0);
+    for (double t1 = step; t1 <= duration_s_; t1 += step) {
+      const double z1 = z(t1);
+      if ((z0 < 0.0) != (z1 < 0.0)) {
+        double lo = t0, hi = t1;
+        for (int i = 0; i < 60; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          ((z(mid) < 0.0) == (z0 < 0.0) ? lo : hi) = mid;
+        }
+        level_crossings_.push_back(0.5 * (lo + hi));
+      }
+      t0 = t1;
+      z0 = z1;
+    }
+  }
+
+  std::string name_ = "jump";
+  bool shank_;
+  Trajectory body_;  // the sacrum's trajectory: its depth sets the shank's tilt
+  Trajectory foot_;  // the ball of the right foot and the foot's pitch
+  double duration_s_;
+  Overlay overlay_;
+  Vec4d q_mount_;
+  Eigen::Matrix3d R_mount_;
+  double tilt_a_ = 0.0, tilt_c_ = 0.0;
+  std::vector<double> level_crossings_;
+  std::vector<JumpEvent> jumps_;
+};
+
+// The foot's trajectory from the body's take-offs: per jump the heel rises over the end of the
+// push (pitch 0 -> kToeOffPitch_deg about the toes), the toes leave the floor over the last
+// kToeLift_s (a quintic to the body's v and a at take-off), the foot flies the body's parabola,
+// the toes stop on the floor within kToeLift_s of touchdown, the heel comes down. Between the
+// hops of a bout the heel stays up (kHopPitch_deg at mid-contact).
+Result<std::unique_ptr<LegMotion>> make_leg_motion(const JumpOptions& o, Trajectory body,
+                                                   double duration_s, Overlay ov,
+                                                   const std::vector<LegJump>& jumps,
+                                                   const Vec4d& mount_quat) {
+  Trajectory foot(Vec4d(1.0, 0.0, 0.0, 0.0), kToePivot_m);
+  const Vec3d pitch_axis(0.0, 1.0, 0.0);
+  const double pitch_to = kToeOffPitch_deg * kDegToRad, pitch_hop = kHopPitch_deg * kDegToRad;
+  auto monotone = [](const PolySegment& s, double sign) {
+    for (int i = 1; i < 200; ++i) {
+      double z = 0.0, v = 0.0, a = 0.0;
+      s.evaluate(s.duration_s * i / 200.0, z, v, a);
+      if (sign * v < -1e-9) return false;
+    }
+    return true;
+  };
+  for (std::size_t k = 0; k < jumps.size(); ++k) {
+    const LegJump& j = jumps[k];
+    const MotionState to = body.evaluate(j.takeoff_s);  // the flight's first instant
+    const double v_to = to.vel_global_mps(2), a_to = to.accel_global_mps2(2);
+    if (j.first_of_bout) {
+      const double heel_s = std::min(kHeelOffMax_s, j.push_s);
+      foot.add_rotation(j.takeoff_s - heel_s, heel_s, pitch_axis, pitch_to);
+    } else {
+      const double mid = 0.5 * (jumps[k - 1].touchdown_s + j.takeoff_s);
+      foot.add_rotation(mid, j.takeoff_s - mid, pitch_axis, pitch_to - pitch_hop);
+    }
+    const double c = 0.5 * v_to * kToeLift_s;  // toes' height at take-off
+    const PolySegment lift =
+        PolySegment::hermite(j.takeoff_s - kToeLift_s, kToeLift_s, 0.0, 0.0, 0.0, c, v_to, a_to);
+    // The body's own flight shifted up by c: bit for bit the same acceleration (-g).
+    const PolySegment flight =
+        PolySegment::constant_jerk(j.takeoff_s, j.touchdown_s - j.takeoff_s, c, v_to, a_to, 0.0);
+    double z_td = 0.0, v_td = 0.0, a_td = 0.0;
+    flight.evaluate(flight.duration_s, z_td, v_td, a_td);
+    const PolySegment land =
+        PolySegment::hermite(j.touchdown_s, kToeLift_s, z_td, v_td, a_td, 0.0, 0.0, 0.0);
+    if (!monotone(lift, 1.0) || !monotone(land, -1.0)) {
+      return Status::failure("jump: the " + fmt(v_to) + " m/s take-off is too fast for the " +
+                             o.mount + " mount's toe lift; lower the jump height");
+    }
+    foot.add_vertical(lift);
+    foot.add_vertical(flight);
+    foot.add_vertical(land);
+    if (j.last_of_bout) {
+      foot.add_rotation(j.touchdown_s, kHeelDown_s, pitch_axis, -pitch_to);
+    } else {
+      const double mid = 0.5 * (j.touchdown_s + jumps[k + 1].takeoff_s);
+      foot.add_rotation(j.touchdown_s, mid - j.touchdown_s, pitch_axis, pitch_hop - pitch_to);
+    }
+  }
+  foot.finalize(kMinRest_s);
+  const bool shank = o.mount == "shank";
+  if (shank) {  // the ankle strategy: tilts only, the displacement follows from them
+    ov.amp[0] = ov.amp[1] = ov.amp[2] = 0.0;
+    ov.amp[3] = ov.amp[4] = kShankSwayFactor * o.sway_angle_deg * kDegToRad;
+  } else {  // a shoe: no sway, no wobble; still whenever it is on the floor
+    ov.sway = false;
+    ov.wobble = false;
+  }
+  return std::make_unique<LegMotion>(shank, std::move(body), std::move(foot), duration_s,
+                                     std::move(ov), mount_quat);
+}
 
 // The truth_jump metrics of each jump, measured on the full motion (sensor point).
 void measure_jumps(const Motion& m, double g, std::vector<JumpEvent>& events) {
@@ -380,9 +632,17 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     q_named =
         jt::quat_multiply(about(Vec3d(0.0, 0.0, 1.0), 25.0), about(Vec3d(0.0, 1.0, 0.0), -65.0));
     wobble_factor = 2.0;  // a hand is a loose mount
-  } else if (o.mount != "sacrum") {
+  } else if (o.mount != "sacrum" && o.mount != "shank" && o.mount != "foot") {
     return Status::failure("jump.mount = \"" + o.mount +
-                           "\" is not a simulated mount; expected sacrum, chest or phone");
+                           "\" is not a simulated mount; expected sacrum, chest, phone, shank "
+                           "or foot");
+  }
+  const bool leg = o.mount == "shank" || o.mount == "foot";
+  if (leg && (o.type == "drop" || o.type == "series")) {
+    // The leg model has no step off a box (a series contains drop jumps).
+    return Status::failure("sim.jump.mount = \"" + o.mount + "\" with sim.jump.type = \"" + o.type +
+                           "\" is not simulated; the shank and foot mounts support the types "
+                           "cmj, squat and hops (drop and series: use sacrum, chest or phone)");
   }
   const Vec4d mount_value = jt::quat_multiply(q_named, mount_q.value()).normalized();
   Result<Vec4d> mount = mount_value;
@@ -428,6 +688,7 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   // minimum-jerk move (monotone for any depth).
   const double a_bottom_landing = 0.0;
   std::vector<JumpEvent> events;
+  std::vector<LegJump> leg_jumps;  // what the leg model needs of each take-off
 
   // Shape check of a piece: the sign of v must not change inside (no overshoot).
   auto monotone = [](const PolySegment& s, double sign) {
@@ -637,6 +898,7 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     }
     ev.landing_peak_accel_mps2 = A;
     events.push_back(ev);
+    leg_jumps.push_back({ev.takeoff_s, ev.touchdown_s, T_push, first_of_bout, last_of_bout});
     if (last_of_bout) {
       t = ev.end_s + o.rest_s;
       standing_from = ev.end_s;
@@ -694,6 +956,14 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
     w.fade_s = std::min(0.2, 0.5 * (ev.end_s - ev.touchdown_s - w.ramp_s));
     w.fade_at_s = ev.end_s - w.fade_s;
     ov.wobbles.push_back(w);
+  }
+  if (leg) {
+    Result<std::unique_ptr<LegMotion>> lm =
+        make_leg_motion(o, std::move(traj), duration, std::move(ov), leg_jumps, mount_value);
+    if (!lm.ok()) return Status(lm);
+    measure_jumps(*lm.value(), g, events);
+    lm.value()->set_jumps(std::move(events));
+    return std::unique_ptr<Motion>(std::move(lm.value()));
   }
   auto motion = std::make_unique<JumpMotion>(std::move(traj), duration, std::move(ov));
   measure_jumps(*motion, g, events);

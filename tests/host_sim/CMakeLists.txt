@@ -11,7 +11,7 @@ jt_add_cpputest(NAME jt_host_sim_tests
     test_emulated_chip.cpp
   LIBS jt_host_sim
   GROUPS SimRandom SimTrajectory SimKinematics SimCube SimJump SimJumpRealism SimStatic
-         SimErrorModel
+         SimJumpLeg SimErrorModel
          SimSampling SimApi SimDeterminism SimThroughChip
   LONG_GROUPS SimStatisticsLong
 )

@@ -610,3 +610,180 @@ TEST(SimJump, ChestAndPhoneMountsSwingWithTheTrunkAndFlyBallistically) {
   CHECK(!r.ok());
   STRCMP_CONTAINS("jump.mount", r.message().c_str());
 }
+
+// The shank and foot mounts (docs/simulator.md#shank-and-foot): a foot exactly still on the
+// floor, flights that are free fall for the sensor exactly between the body's take-off and
+// touchdown, the shank's tilt with the depth, a harder impact at the foot.
+TEST_GROUP(SimJumpLeg){};
+
+namespace {
+
+double pitch_of_sensor_z_deg(const Vec4d& q) {  // forward tilt of the sensor's z axis
+  const Vec3d z = jt::rotation_sensor_to_global(q) * Vec3d(0.0, 0.0, 1.0);
+  return std::atan2(z(0), z(2)) / jt::kDegToRad;
+}
+
+}  // namespace
+
+TEST(SimJumpLeg, FootIsExactlyStillWhileStandingInTheCountermovementAndTheSquatHold) {
+  for (const char* type : {"cmj", "squat"}) {
+    JumpOptions o;  // sway and wobble on: the body sways, the foot does not
+    o.mount = "foot";
+    o.type = type;
+    o.count = 2;
+    auto m = make_jump_motion(o);
+    CHECK_TEXT(m.ok(), m.message().c_str());
+    const Motion& motion = *m.value();
+    const std::vector<JumpEvent> jumps = motion.jumps();
+    LONGS_EQUAL(2, jumps.size());
+    const Vec3d p_stand = motion.evaluate(0.0).pos_global_m;
+    std::size_t checked = 0;
+    auto still = [&](double t) {
+      const MotionState s = motion.evaluate(t);
+      CHECK_TEXT(s.vel_global_mps.norm() < 1e-9, std::to_string(t).c_str());
+      CHECK_TEXT(s.rate_sensor_radps.norm() < 1e-9, std::to_string(t).c_str());
+      CHECK(s.accel_global_mps2.norm() < 1e-9);
+      CHECK((s.pos_global_m - p_stand).norm() < 1e-12);  // flat on the floor, where it stood
+      CHECK(s.at_rest);                                  // a true rest: the foot's rest intervals
+      ++checked;
+    };
+    for (double t = 0.0; t < jumps[0].start_s; t += 1e-2) still(t);
+    for (const JumpEvent& j : jumps) {
+      // Standing, the squat down and (squat jump) the hold: the body moves, the foot does not.
+      for (double t = j.start_s; t <= j.lowest_s; t += 1e-3) still(t);
+      // Standing again after the landing, once the heel is down (heel down in 0.12 s).
+      for (double t = j.touchdown_s + 0.2; t < j.end_s + o.rest_s; t += 1e-2) still(t);
+      // But it moves in the push and from take-off to touchdown.
+      CHECK(!motion.evaluate(j.takeoff_s - 0.05).at_rest);
+      CHECK(motion.evaluate(j.takeoff_s - 0.05).rate_sensor_radps.norm() > 0.1);
+      // Plantarflexed 45 deg at take-off (the heel up, pitched about the toes).
+      DOUBLES_EQUAL(45.0, pitch_of_sensor_z_deg(motion.evaluate(j.takeoff_s).quat), 1e-9);
+    }
+    CHECK(checked > 1000);
+  }
+}
+
+TEST(SimJumpLeg, FlightIsFreeFallExactlyBetweenTheTruthTakeoffAndTouchdown) {
+  const double g = jt::kStandardGravity_mps2;
+  const Vec3d up(0.0, 0.0, g);
+  for (const double rate_hz : {100.0, 1000.0}) {
+    for (const char* type : {"cmj", "squat", "hops"}) {
+      SimOptions base;
+      base.motion = "jump";
+      base.rate_hz = rate_hz;
+      base.jump.type = type;
+      base.jump.heights_m = {0.15, 0.35};
+      const SimResult sacrum = run_ok(base);
+      for (const char* mount : {"shank", "foot"}) {
+        SimOptions o = base;
+        o.jump.mount = mount;
+        const SimResult r = run_ok(o);
+        const std::string what = std::string(mount) + " " + type + " " + std::to_string(rate_hz);
+        LONGS_EQUAL(sacrum.jumps.size(), r.jumps.size());
+        std::size_t inside = 0;
+        for (std::size_t k = 0; k < r.jumps.size(); ++k) {
+          const JumpEvent& j = r.jumps[k];
+          // The same flight as the body's: the take-off, touchdown and flight time.
+          DOUBLES_EQUAL(sacrum.jumps[k].takeoff_s, j.takeoff_s, 0.0);
+          DOUBLES_EQUAL(sacrum.jumps[k].touchdown_s, j.touchdown_s, 0.0);
+          DOUBLES_EQUAL(sacrum.jumps[k].flight_time_s, j.flight_time_s, 0.0);
+          for (std::size_t i = 0; i < r.truth.size(); ++i) {
+            const double t = static_cast<double>(r.truth[i].time_ns) * 1e-9;
+            if (t <= j.takeoff_s || t >= j.touchdown_s) continue;
+            CHECK_TEXT((acc(r.truth[i]) + up).norm() < 1e-6, what.c_str());
+            CHECK_TEXT(rate(r.truth[i]).norm() < 1e-9, what.c_str());
+            ++inside;
+          }
+          // A few ms outside the flight the sensor is pushed or stopped: more than 1 g.
+          for (double t : {j.takeoff_s - 3e-3, j.touchdown_s + 3e-3}) {
+            const double f = (r.motion->evaluate(t).accel_global_mps2 + up).norm();
+            CHECK_TEXT(f > g, (what + " " + std::to_string(f / g)).c_str());
+          }
+        }
+        CHECK(inside > static_cast<std::size_t>(0.2 * rate_hz));
+      }
+    }
+  }
+}
+
+TEST(SimJumpLeg, ShankTiltsWithTheDepthIsUprightAtTakeoffAndSwaysAtTheAnkle) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 100.0;
+  o.jump.mount = "shank";
+  o.jump.count = 1;
+  o.jump.initial_rest_s = 120.0;  // long enough for the RMS of 0.13 Hz content
+  const SimResult r = run_ok(o);
+  const JumpEvent& j = r.jumps.at(0);
+  // 0.3 m countermovement: 35 deg forward at the bottom (docs/simulator.md#shank-and-foot).
+  DOUBLES_EQUAL(35.0, pitch_of_sensor_z_deg(r.motion->evaluate(j.lowest_s).quat), 0.5);
+  // Upright and still at take-off, through the flight.
+  const MotionState to = r.motion->evaluate(j.takeoff_s);
+  DOUBLES_EQUAL(0.0, pitch_of_sensor_z_deg(to.quat), 1e-9);
+  CHECK(to.rate_sensor_radps.norm() < 1e-9);
+  // Deeper bends tilt more, monotonically in the depth.
+  double prev = -1.0;
+  for (double t = j.start_s; t <= j.lowest_s; t += 1e-2) {
+    const double p = pitch_of_sensor_z_deg(r.motion->evaluate(t).quat);
+    CHECK(p >= prev - 1e-9);
+    prev = p;
+  }
+  // Standing: an ankle-strategy sway of 0.4 deg RMS per axis (0.8 x sway_angle_deg), no
+  // translation other than what the tilt about the ankle gives.
+  const std::size_t n = static_cast<std::size_t>((j.start_s - o.jump.sway_fade_s) * o.rate_hz);
+  double tilt2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    tilt2 += std::pow(std::acos(std::min(1.0, up_in_sensor(quat(r.truth[i]))(2))), 2);
+    CHECK(r.truth[i].at_rest);  // the body's standing
+  }
+  const double tilt_rms_deg = std::sqrt(tilt2 / static_cast<double>(n)) / jt::kDegToRad;
+  // Two axes of 0.4 deg RMS: about 0.57 deg of the vertical.
+  CHECK_TEXT(tilt_rms_deg > 0.4 && tilt_rms_deg < 0.75, std::to_string(tilt_rms_deg).c_str());
+  // The shank's rests are the body's.
+  SimOptions sacrum = o;
+  sacrum.jump.mount = "sacrum";
+  const SimResult s = run_ok(sacrum);
+  for (std::size_t i = 0; i < s.truth.size(); i += 7)
+    CHECK(s.truth[i].at_rest == r.truth[i].at_rest);
+}
+
+TEST(SimJumpLeg, FootImpactIsHarderThanTheTrunksAndTheFootDoesNotSway) {
+  SimOptions o;
+  o.motion = "jump";
+  o.rate_hz = 500.0;
+  o.jump.heights_m = {0.1, 0.3, 0.6};
+  const SimResult sacrum = run_ok(o);
+  o.jump.mount = "foot";
+  const SimResult foot = run_ok(o);
+  const double g = jt::kStandardGravity_mps2;
+  for (std::size_t k = 0; k < foot.jumps.size(); ++k) {
+    const double f = foot.jumps[k].peak_specific_force_mps2;
+    CHECK_TEXT(f > 1.15 * sacrum.jumps[k].peak_specific_force_mps2, std::to_string(f / g).c_str());
+    if (k == 1) CHECK_TEXT(f > 10.0 * g && f < 20.0 * g, std::to_string(f / g).c_str());
+    // The sensor's apex above its standing: the body's rise plus the toe lift and the pitch.
+    CHECK(foot.jumps[k].apex_rise_m > o.jump.heights_m[k]);
+    DOUBLES_EQUAL(0.0, foot.jumps[k].countermovement_depth_m, 1e-12);  // never below standing
+  }
+  for (const auto& s : foot.truth) CHECK(s.pos_global_m[2] >= -0.94 - 1e-12);  // floor + 6 cm
+}
+
+TEST(SimJumpLeg, BadMountsAndUnsupportedTypesAreRejectedWithTheNames) {
+  SimOptions o;
+  o.motion = "jump";
+  o.jump.mount = "knee";
+  Result<SimResult> r = simulate(o);
+  CHECK(!r.ok());
+  STRCMP_CONTAINS("jump.mount", r.message().c_str());
+  STRCMP_CONTAINS("sacrum, chest, phone, shank or foot", r.message().c_str());
+  for (const char* mount : {"shank", "foot"}) {
+    for (const char* type : {"drop", "series"}) {
+      o.jump.mount = mount;
+      o.jump.type = type;
+      r = simulate(o);
+      CHECK(!r.ok());
+      STRCMP_CONTAINS("sim.jump.mount", r.message().c_str());
+      STRCMP_CONTAINS("sim.jump.type", r.message().c_str());
+      STRCMP_CONTAINS("cmj, squat and hops", r.message().c_str());
+    }
+  }
+}

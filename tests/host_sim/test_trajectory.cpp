@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "jumptrack/core/quaternion.hpp"
 #include "jumptrack/host_sim/motion.hpp"
@@ -43,11 +45,14 @@ bool near_any(double t, const std::vector<double>& points, double radius) {
 //   acceleration from the second difference of position, h = 1e-4: h^2/12 * snap -> 1e-4;
 //   rate from the quaternion, h = 1e-5: |q'''| <= 2e3 1/s^3 -> 3e-8 rad/s.
 // Rounding adds eps * |x| / h: 3e-11 m/s, 3e-11 m/s^2, 1e-8 m/s^2 (second difference), 2e-11.
-void check_kinematics(const Motion& m, int samples, std::uint64_t seed, bool still_rests = true) {
+// step_scale shrinks both steps for motions with sharper pieces (the leg mounts' 40 ms toe
+// lift: jerk 1.3e4 m/s^3, snap 8e5 m/s^4; at 0.3 x the steps the truncation is 11 x smaller).
+void check_kinematics(const Motion& m, int samples, std::uint64_t seed, bool still_rests = true,
+                      double step_scale = 1.0) {
   Rng rng(seed);
   const std::vector<double> bps = m.breakpoints();
-  const double h = 1e-5;
-  const double h2 = 1e-4;
+  const double h = 1e-5 * step_scale;
+  const double h2 = 1e-4 * step_scale;
   int checked = 0;
   for (int i = 0; i < samples; ++i) {
     const double t = -1.0 + (m.duration_s() + 2.0) * rng.uniform();
@@ -62,10 +67,13 @@ void check_kinematics(const Motion& m, int samples, std::uint64_t seed, bool sti
     const Vec3d a_fd2 = (sp2.pos_global_m - 2.0 * s.pos_global_m + sm2.pos_global_m) / (h2 * h2);
     const Vec3d w_fd = body_rate_from_quat_derivative(s.quat, (sp.quat - sm.quat) / (2 * h));
 
-    CHECK_TEXT((v_fd - s.vel_global_mps).norm() < 1e-7, "velocity != dp/dt");
-    CHECK_TEXT((a_fd - s.accel_global_mps2).norm() < 1e-5, "acceleration != dv/dt");
-    CHECK_TEXT((a_fd2 - s.accel_global_mps2).norm() < 5e-4, "acceleration != d2p/dt2");
-    CHECK_TEXT((w_fd - s.rate_sensor_radps).norm() < 1e-6, "rate != 2 vec(q* dq/dt)");
+    const std::string at = " at t = " + std::to_string(t) + " s";
+    CHECK_TEXT((v_fd - s.vel_global_mps).norm() < 1e-7, ("velocity != dp/dt" + at).c_str());
+    CHECK_TEXT((a_fd - s.accel_global_mps2).norm() < 1e-5, ("acceleration != dv/dt" + at).c_str());
+    CHECK_TEXT((a_fd2 - s.accel_global_mps2).norm() < 5e-4,
+               ("acceleration != d2p/dt2" + at).c_str());
+    CHECK_TEXT((w_fd - s.rate_sensor_radps).norm() < 1e-6,
+               ("rate != 2 vec(q* dq/dt)" + at).c_str());
     DOUBLES_EQUAL(1.0, s.quat.norm(), 1e-12);
     if (s.at_rest && still_rests) {
       CHECK(s.vel_global_mps == Vec3d::Zero());
@@ -100,8 +108,10 @@ void check_continuity(const Motion& m) {
 // filter's Omega(w) q. Rotations are about one axis at a time, so dtheta is exact up to
 // dt^5 theta^(5) / 2880 per step (< 1e-12 rad here). Rates given in any other frame than the
 // sensor's would compose the six cube tips in the wrong order and miss by radians.
-void check_rates_integrate_to_orientation(const Motion& m) {
-  const double dt = 1e-3;
+// The leg mounts' short pitch ramps (0.1 to 0.2 s) join with jumps in the third derivative of
+// the angle of up to 6e4 rad/s^3; a Simpson step over such a join errs by about J dt^3 / 100
+// (6e-7 rad at 1 ms), so they integrate with dt = 0.25 ms.
+void check_rates_integrate_to_orientation(const Motion& m, double dt = 1e-3) {
   Vec4d q = m.evaluate(0.0).quat;
   double max_err = 0.0;
   const long n = std::lround(m.duration_s() / dt);
@@ -115,7 +125,9 @@ void check_rates_integrate_to_orientation(const Motion& m) {
     w0 = end.rate_sensor_radps;
     max_err = std::max(max_err, jt::quat_angle_between(q, end.quat));
   }
-  CHECK_TEXT(max_err < 1e-7, "integrated rates drift from the orientation");
+  CHECK_TEXT(max_err < 1e-7,
+             ("integrated rates drift from the orientation by " + std::to_string(max_err) + " rad")
+                 .c_str());
 }
 
 }  // namespace
@@ -269,6 +281,35 @@ TEST(SimKinematics, JumpDerivativesMatchFiniteDifferences) {
     check_kinematics(*must(make_jump_motion(m)), 1000, 10, false);
     check_continuity(*must(make_jump_motion(m)));
     check_rates_integrate_to_orientation(*must(make_jump_motion(m)));
+  }
+}
+
+// The shank and foot mounts (leg model): every type they support, two heights, a take-off
+// above standing and a turned sensor. At the foot a rest is exactly still.
+TEST(SimKinematics, LegMountDerivativesMatchFiniteDifferences) {
+  std::uint64_t seed = 20;
+  for (const char* mount : {"shank", "foot"}) {
+    const bool still = std::string(mount) == "foot";
+    for (const char* type : {"cmj", "squat", "hops"}) {
+      JumpOptions m;
+      m.mount = mount;
+      m.type = type;
+      m.heights_m = std::string(type) == "hops" ? std::vector<double>{0.1, 0.3, 0.2}
+                                                : std::vector<double>{0.2, 0.45};
+      m.seed = seed;
+      check_kinematics(*must(make_jump_motion(m)), 1500, ++seed, still, 0.15);
+      check_continuity(*must(make_jump_motion(m)));
+      check_rates_integrate_to_orientation(*must(make_jump_motion(m)), 2.5e-4);
+    }
+    JumpOptions o;
+    o.mount = mount;
+    o.heights_m = {0.25, 0.5};
+    o.takeoff_height_m = 0.05;  // the body crosses standing height inside the push
+    o.mount_quat = {0.9, 0.1, -0.3, 0.2};
+    o.seed = 12;
+    check_kinematics(*must(make_jump_motion(o)), 1500, ++seed, still, 0.15);
+    check_continuity(*must(make_jump_motion(o)));
+    check_rates_integrate_to_orientation(*must(make_jump_motion(o)), 2.5e-4);
   }
 }
 

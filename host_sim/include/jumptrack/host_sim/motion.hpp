@@ -114,8 +114,13 @@ struct JumpOptions {
   std::string type = "cmj";
   /// Where the sensor is: "sacrum" (the body point itself, a belt), "chest" (sternum strap: 12 cm
   /// forward, 35 cm up, tilted 10 deg), "phone" (held at the chest: 30 cm forward, 5 cm left,
-  /// 30 cm up, turned 25 deg about z and 65 deg about y, twice the wobble). The lever arm turns
-  /// with the trunk's lean; mount_quat turns the sensor further.
+  /// 30 cm up, turned 25 deg about z and 65 deg about y, twice the wobble); the lever arm turns
+  /// with the trunk's lean. "shank" (front of the right shin, 25 cm above the ankle: tilts
+  /// forward with the body's depth, 35 deg at 0.3 m, upright at take-off, ankle sway, wobble)
+  /// and "foot" (instep, 6 cm above the floor: exactly still on the floor, heel up about the
+  /// toes in the push, 45 deg at take-off, toes first then heel at landing, no sway or wobble):
+  /// the leg model, types cmj, squat and hops only (docs/simulator.md#shank-and-foot). In flight
+  /// every mount moves rigidly with the body. mount_quat turns the sensor further.
   std::string mount = "sacrum";
   double box_height_m = 0.3;
   double drop_contact_s = 0.25;
