@@ -272,11 +272,12 @@ constexpr double kHeelOffMax_s = 0.2;  // heel rise: at most the last 0.2 s of t
 constexpr double kToeLift_s = 0.04;
 constexpr double kHeelDown_s = 0.12;  // touchdown to the heel flat on the floor
 // Shank tilt phi(d) = a d^4 / (c + d^3) in the body's depth d below standing (0 above it):
-// C3 at d = 0 (upright and still at take-off), about linear below a few cm; 35 deg at 0.3 m.
+// C3 at d = 0 (upright and still at take-off), flat for d << 0.1 m, about linear beyond 0.2 m;
+// 35 deg at 0.3 m (14 deg at 0.15 m).
 constexpr double kShankTiltRef_deg = 35.0;
 constexpr double kShankTiltRefDepth_m = 0.3;
-constexpr double kShankTiltKnee_m = 0.05;  // cbrt(c)
-constexpr double kShankSwayFactor = 0.8;   // ankle-strategy sway: 0.8 x sway_angle_deg
+constexpr double kShankTiltKnee_m = 0.1;  // cbrt(c)
+constexpr double kShankSwayFactor = 0.8;  // ankle-strategy sway: 0.8 x sway_angle_deg
 
 // A sensor on the right shank or foot: the foot is a rigid body pivoting about the ball of the
 // foot (foot_: its position and pitch, flat and exactly still whenever no jump phase needs it);

@@ -46,7 +46,7 @@ struct SmootherConfig {
 /// [sim.jump]: the jump motion's realism and shape (host_sim JumpOptions, docs/simulator.md).
 struct SimJumpConfig {
   std::string type = "cmj";      ///< cmj, squat, hops, drop, series
-  std::string mount = "sacrum";  ///< sacrum, chest, phone
+  std::string mount = "sacrum";  ///< sacrum, chest, phone, shank, foot
   double squat_hold_s = 1.0;
   double hop_contact_s = 0.2;
   double hop_depth_m = 0.08;
