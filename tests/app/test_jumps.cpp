@@ -344,7 +344,9 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
   const char* only = std::getenv("JT_JUMPS_CASE");
   const bool detail = std::getenv("JT_JUMPS_DETAIL") != nullptr;
   for (const char* type : {"cmj", "squat", "hops", "drop"}) {
-    for (const char* mount : {"sacrum", "chest", "phone"}) {
+    for (const char* mount : {"sacrum", "chest", "phone", "shank", "foot"}) {
+      const bool leg = std::string(mount) == "shank" || std::string(mount) == "foot";
+      if (leg && std::string(type) == "drop") continue;  // not simulated (docs/simulator.md)
       for (const double rate_hz : {100.0, 1000.0}) {
         if (only != nullptr && std::string(only) != std::string(type) + "-" + mount + "-" +
                                                         std::to_string(static_cast<int>(rate_hz)))
@@ -415,14 +417,21 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
                              w.contact_s <= 0.01;
         if (!targets) std::printf("  <- misses a target (RMS of the heights %.2f cm)", rms_h * 1e2);
         // Every jump found and none extra, everywhere. The targets hold for every type
-        // at 1 kHz and for countermovement jumps at 100 Hz; at 100 Hz squat jumps (apex), hops
-        // and drop jumps (take-off-velocity height and apex after a contact) do not yet
-        // (docs/jumps.md#every-type-and-mount): for them the test holds what is reached today,
-        // so that it fails if that gets worse.
+        // at the trunk mounts at 1 kHz and for their countermovement jumps at 100 Hz, and for
+        // countermovement and squat jumps at the leg mounts at 1 kHz. The others do not yet
+        // (docs/jumps.md#every-type-and-mount: at 100 Hz squat apex, hop/drop take-off-velocity
+        // height and apex after a contact; leg mounts at 100 Hz and a hop's apex above the
+        // previous touchdown of a raised heel): the test holds what is reached today, so that it
+        // fails if that gets worse.
         const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
-        const bool must_meet = std::string(type) == "cmj" || rate_hz >= 1000.0;
-        const bool today = w.flight_s <= 0.003 && w.h_flight_m <= 0.005 &&
-                           w.h_velocity_m <= 0.016 && w.apex_m <= 0.03 && w.contact_s <= 0.005;
+        const bool hops = std::string(type) == "hops";
+        const bool must_meet =
+            leg ? rate_hz >= 1000.0 && !hops : std::string(type) == "cmj" || rate_hz >= 1000.0;
+        const bool today =
+            leg ? w.flight_s <= 0.015 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.05 &&
+                      w.apex_m <= 0.15 && w.contact_s <= 0.015
+                : w.flight_s <= 0.003 && w.h_flight_m <= 0.005 && w.h_velocity_m <= 0.016 &&
+                      w.apex_m <= 0.03 && w.contact_s <= 0.005;
         if (!found || (must_meet && !targets) || !today) {
           ++failures;
           std::printf("  <- FAILS");
