@@ -5,7 +5,7 @@
 #      lint     scripts/lint.sh build/release: clang-format --dry-run -Werror, clang-tidy
 #   2. asan     ASan+UBSan Debug(-O1) build in build/asan         (ctest -LE long)
 #   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE long)
-#   4. armhf    cross build in build/armhf, built but not run
+#   4. armhf    cross build in build/armhf: library and program, no tests (not run)
 #   (3 and 4 end with the board package: scripts/build-board.sh + tests/install/deb_check.sh)
 #   5. fuzz     scripts/fuzz.sh: build/fuzz (clang, libFuzzer), every fuzz target for
 #               JT_FUZZ_SECONDS (default 6) s each, about a minute in all (docs/fuzzing.md)
@@ -217,7 +217,9 @@ if flag JT_SKIP_CROSS || flag JT_SKIP_ARMHF; then skipped armhf "JT_SKIP_CROSS/J
   command -v arm-linux-gnueabihf-g++ >/dev/null ||
     { echo "[test.sh] arm-linux-gnueabihf-g++ missing (scripts/install-deps.sh --cross)" >&2; exit 1; }
   jt_cross_setup armhf
-  configure build/armhf "${JT_CROSS_ARGS[@]}"
+  # The library, the program and its package; the test binaries are not built (they would not
+  # run here, and compiling them was most of this pass: issue 18, CI time).
+  configure build/armhf "${JT_CROSS_ARGS[@]}" -DJT_BUILD_TESTS=OFF
   build build/armhf
   package_check armhf build/armhf
   end_pass "built only (not run, as intended); $PACKAGE_NOTE"

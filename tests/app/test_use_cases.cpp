@@ -281,8 +281,9 @@ TEST(UseCases, SimDropJumpRowsCarryTheTrueContactTime) {
     const double fall_start = edge(static_cast<double>(fall.start_ns) * 1e-9, true);
     const double touchdown = edge(fall_start + 0.05, false);
     const double takeoff = edge(touchdown, true);
-    DOUBLES_EQUAL(touchdown, static_cast<double>(fall.landing_ns) * 1e-9, 2e-9);
-    DOUBLES_EQUAL(takeoff, static_cast<double>(dj.takeoff_ns) * 1e-9, 2e-9);
+    // (the bisection finds where |f| crosses 1e-6 m/s^2: a few ns from the edge at its slope)
+    DOUBLES_EQUAL(touchdown, static_cast<double>(fall.landing_ns) * 1e-9, 1e-8);
+    DOUBLES_EQUAL(takeoff, static_cast<double>(dj.takeoff_ns) * 1e-9, 1e-8);
     DOUBLES_EQUAL(takeoff - touchdown, dj.contact_time_s, 1e-8);
     DOUBLES_EQUAL(0.22, dj.contact_time_s, 1e-9);
     DOUBLES_EQUAL(dj.height_flight_m / (takeoff - touchdown), dj.rsi, 1e-6);

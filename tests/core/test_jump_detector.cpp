@@ -31,9 +31,10 @@ std::vector<JumpDetection> detect(const std::vector<ImuSample>& imu,
 }
 
 sim::SimResult simulate_jumps(double rate_hz, const std::vector<double>& heights,
-                              std::uint64_t seed) {
+                              std::uint64_t seed, const char* type = "cmj") {
   sim::SimOptions o;
   o.motion = "jump";
+  o.jump.type = type;
   o.rate_hz = rate_hz;
   o.seed = seed;
   o.jump.heights_m = heights;
@@ -79,6 +80,40 @@ TEST(JumpDetector, FindsEverySimulatedJumpWithSubSampleTiming) {
         "\n  %6.0f Hz: %zu jumps, max |error| take-off %.2f ms, touchdown %.2f ms, "
         "flight %.2f ms",
         rate_hz, found.size(), max_to * 1e3, max_td * 1e3, max_ft * 1e3);
+  }
+}
+
+// Contacts: a bout of hops of changing height and drop jumps (the fall off the box, its
+// contact, the rebound), where a landing runs straight into the next take-off and the force
+// rises from zero like a spring's: every edge within one sample period + 2 ms, every contact
+// within 10 ms (the brief's targets; before the edges were fitted, 14 ms at 1 kHz).
+TEST(JumpDetector, HopAndDropContactsAtEveryRate) {
+  for (const char* type : {"hops", "drop"}) {
+    for (const double rate_hz : {100.0, 200.0, 1000.0}) {
+      // Rising heights: a landing much faster than the next take-off makes the simulator's
+      // contact pull the body down just before it (docs/simulator.md), which no ground does.
+      const sim::SimResult r = simulate_jumps(rate_hz, {0.2, 0.3, 0.5}, 21, type);
+      const std::vector<JumpDetection> found = detect(r.imu);
+      LONGS_EQUAL(r.jumps.size(), found.size());
+      double max_edge = 0.0, max_contact = 0.0;
+      for (std::size_t k = 0; k < found.size(); ++k) {
+        const sim::JumpEvent& t = r.jumps[k];
+        const double to_err = static_cast<double>(found[k].takeoff_ns) * 1e-9 - t.takeoff_s;
+        const double td_err = static_cast<double>(found[k].landing_ns) * 1e-9 - t.touchdown_s;
+        max_edge = std::max({max_edge, std::abs(to_err), std::abs(td_err)});
+        const double tolerance_s = 1.0 / rate_hz + 0.002;
+        CHECK_TEXT(std::abs(to_err) <= tolerance_s, "take-off");
+        CHECK_TEXT(std::abs(td_err) <= tolerance_s, "touchdown");
+        CHECK_EQUAL(std::isfinite(t.contact_time_s), found[k].after_contact);
+        if (found[k].after_contact) {
+          const double c_err = static_cast<double>(found[k].contact_time_s) - t.contact_time_s;
+          max_contact = std::max(max_contact, std::abs(c_err));
+          CHECK_TEXT(std::abs(c_err) <= 0.010, "contact time");
+        }
+      }
+      std::printf("\n  %-4s %6.0f Hz: %zu flights, max |error| edge %.2f ms, contact %.2f ms", type,
+                  rate_hz, found.size(), max_edge * 1e3, max_contact * 1e3);
+    }
   }
 }
 
