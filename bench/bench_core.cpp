@@ -5,6 +5,7 @@
 
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/analysis/ekf_reference.hpp"
+#include "jumptrack/core/rest_detector.hpp"
 #include "jumptrack/core/smoother.hpp"
 
 namespace {
@@ -112,6 +113,31 @@ void BM_SmootherStep(benchmark::State& state) {
   state.counters["bytes_per_step"] = static_cast<double>(sizeof(HistoryEntry));
 }
 BENCHMARK(BM_SmootherStep)->Unit(benchmark::kMillisecond);
+
+// One rest-detector update: "shoe" (configs/pyshoe.toml's adaptive SHOE) and "learned" (the
+// logistic regression over 7 features, docs/filter.md#the-learned-rest-detector), at 200 Hz on
+// alternating stance and swing.
+void BM_RestDetector(benchmark::State& state) {
+  RestDetectorParams p;
+  p.window_samples = 5;
+  p.sigma_accel_mps2 = 0.00098;
+  p.sigma_rate_radps = 8.7266463e-5;
+  p.threshold = 3e6;
+  p.adaptive_factor = 3.0;
+  p.min_rest_s = 0.0;
+  p.method = state.range(0) ? RestMethod::kLearned : RestMethod::kShoe;
+  RestDetector d(p);
+  int k = 0;
+  for (auto _ : state) {
+    const float t = static_cast<float>(k) * 0.005f;
+    const float amp = (k / 40) % 2 ? 3.0f : 1e-3f;
+    const Vec3<float> accel(amp * std::sin(7.0f * t), amp * std::cos(5.0f * t), 9.8f);
+    const Vec3<float> rate(amp * std::sin(3.0f * t), 0.1f * amp, -amp * std::cos(t));
+    benchmark::DoNotOptimize(d.update(accel, rate, 0.005f));
+    ++k;
+  }
+}
+BENCHMARK(BM_RestDetector)->Arg(0)->Arg(1)->ArgName("learned");
 
 BENCHMARK_TEMPLATE(BM_Predict, Ekf, float);
 BENCHMARK_TEMPLATE(BM_FuseImu, Ekf, float);

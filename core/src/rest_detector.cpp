@@ -14,6 +14,7 @@ RestDetector::RestDetector(const RestDetectorParams& params) : params_(params) {
   params_.adaptive_window_samples =
       std::clamp(params_.adaptive_window_samples, 1, kMaxAdaptiveWindow);
   params_.adaptive_factor = std::max(params_.adaptive_factor, 0.0);
+  params_.adaptive_cap_ratio = std::max(params_.adaptive_cap_ratio, 0.0);
   window_ = params_.window_samples;
   reset();
 }
@@ -28,23 +29,33 @@ void RestDetector::reset() {
   min_head_ = 0;
   min_size_ = 0;
   count_ = 0;
+  max_head_ = 0;
+  max_size_ = 0;
+  max_count_ = 0;
+}
+
+float RestDetector::push_min(std::array<MinEntry, kMaxAdaptiveWindow>& queue, int& head,
+                             int& size, std::uint32_t index, float value, std::uint32_t window) {
+  // drop entries that left the window (front), then those larger than the new value (back)
+  while (size > 0 && index - queue[static_cast<size_t>(head)].index >= window) {
+    head = (head + 1) % kMaxAdaptiveWindow;
+    --size;
+  }
+  while (size > 0 && queue[static_cast<size_t>((head + size - 1) % kMaxAdaptiveWindow)].value >= value)
+    --size;
+  queue[static_cast<size_t>((head + size) % kMaxAdaptiveWindow)] = {index, value};
+  ++size;
+  return queue[static_cast<size_t>(head)].value;
 }
 
 float RestDetector::rolling_min(float value) {
-  const std::uint32_t now = count_++;
-  const auto window = static_cast<std::uint32_t>(params_.adaptive_window_samples);
-  // drop entries that left the window (front), then those larger than the new value (back)
-  while (min_size_ > 0 && now - min_queue_[static_cast<size_t>(min_head_)].index >= window) {
-    min_head_ = (min_head_ + 1) % kMaxAdaptiveWindow;
-    --min_size_;
-  }
-  while (min_size_ > 0 &&
-         min_queue_[static_cast<size_t>((min_head_ + min_size_ - 1) % kMaxAdaptiveWindow)].value >=
-             value)
-    --min_size_;
-  min_queue_[static_cast<size_t>((min_head_ + min_size_) % kMaxAdaptiveWindow)] = {now, value};
-  ++min_size_;
-  return min_queue_[static_cast<size_t>(min_head_)].value;
+  return push_min(min_queue_, min_head_, min_size_, count_++, value,
+                  static_cast<std::uint32_t>(params_.adaptive_window_samples));
+}
+
+float RestDetector::rolling_max(float value) {
+  return -push_min(max_queue_, max_head_, max_size_, max_count_++, -value,
+                   static_cast<std::uint32_t>(params_.adaptive_window_samples));
 }
 
 bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
@@ -73,9 +84,13 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
   statistic_ = (sum_a * inv_var_a + sum_w * inv_var_w) / static_cast<float>(window_);
 
   threshold_ = static_cast<float>(params_.threshold);
-  if (params_.adaptive_factor > 0.0)
-    threshold_ =
-        std::max(threshold_, static_cast<float>(params_.adaptive_factor) * rolling_min(statistic_));
+  if (params_.adaptive_factor > 0.0) {
+    float adaptive = static_cast<float>(params_.adaptive_factor) * rolling_min(statistic_);
+    if (params_.adaptive_cap_ratio > 0.0)
+      adaptive = std::min(adaptive, rolling_max(statistic_) /
+                                        static_cast<float>(params_.adaptive_cap_ratio));
+    threshold_ = std::max(threshold_, adaptive);
+  }
   const float enter = threshold_;
   const float leave = threshold_ * static_cast<float>(params_.exit_factor);
   if (at_rest_) {

@@ -36,6 +36,11 @@ struct RestDetectorParams {
   double adaptive_factor = 0.0;
   int adaptive_window_samples =
       200;  ///< about one stride (1 s at 200 Hz); at most kMaxAdaptiveWindow
+  /// Cap of the adaptive term (0 = off): min(adaptive_factor x min T, max T / adaptive_cap_ratio)
+  /// over the same window. A stance is far quieter than the stride around it (a run: ~1e7 against
+  /// ~1e10); a slow continuous movement is not (~1e6 against ~1e8), and without the cap its own
+  /// rolling minimum would call it rest.
+  double adaptive_cap_ratio = 0.0;
   /// Used by the caller, not by update(): false = never a (strict) rest. A body's sway is not the
   /// v = 0, w = 0 this detector claims: configs/body-worn.toml turns it off and uses
   /// BodyRestDetector.
@@ -81,7 +86,15 @@ class RestDetector {
   std::array<MinEntry, kMaxAdaptiveWindow> min_queue_{};
   int min_head_ = 0, min_size_ = 0;
   std::uint32_t count_ = 0;
+  // Rolling maximum of T for the adaptive cap (the same queue over -T).
+  std::array<MinEntry, kMaxAdaptiveWindow> max_queue_{};
+  int max_head_ = 0, max_size_ = 0;
+  std::uint32_t max_count_ = 0;
   float rolling_min(float value);
+  float rolling_max(float value);
+  /// Pushes (index, value) into a monotonic queue over `window` entries; returns its minimum.
+  static float push_min(std::array<MinEntry, kMaxAdaptiveWindow>& queue, int& head, int& size,
+                        std::uint32_t index, float value, std::uint32_t window);
 };
 
 }  // namespace jt

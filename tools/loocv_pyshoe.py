@@ -1,0 +1,148 @@
+#!/usr/bin/python3
+"""Leave-one-trial-out cross-validation of the PyShoe rest detector's tuning (issue 16).
+
+What is tuned: the rest detector keys of GRID (configs/pyshoe.toml holds the rest). Every grid
+point runs on every shared trial with the production binary (`jumptrack filter --config
+configs/pyshoe.toml --set ...`, scored by `jumptrack eval`: smoothed 2-D ARMSE), then
+
+  in-sample:        the grid point with the lowest mean over all 21 trials (what ships),
+  cross-validated:  for each trial, the grid point with the lowest mean over the other 20,
+                    scored on the left-out trial (a fold never sees its own trial),
+  labels:           the dataset's zv_shoe_opt labels (--rest-from-truth): the filter alone,
+  shipped:          configs/pyshoe.toml as it is (it should equal in-sample).
+
+Prints the per-trial table in mm with PyShoe's published err_shoe_m, the means, each fold's
+choice, and one `loocv:` summary line (tests/cli/loocv_test.sh reads it).
+
+  tools/loocv_pyshoe.py [BUILD_DIR]         (default build/release; about 3 min on 2 cores)
+  LOOCV_GRID=small tools/loocv_pyshoe.py    (2 x 2 x 1 points, for a quick look; not the tuning)
+
+Data: JT_SHARED_DATA_DIR, /work/shared/data or ../shared/data (pyshoe_vicon_foot/); missing data
+is a skip (exit 0), a missing binary an error (exit 1).
+"""
+import csv
+import itertools
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+# The tuned keys and their candidate values (the rest of [rest_detector] as configs/pyshoe.toml).
+GRID = {
+    "rest_detector.threshold": ["5e5", "1e6", "2e6"],
+    "rest_detector.adaptive_cap_ratio": ["70", "100", "150"],
+    "rest_detector.adaptive_factor": ["2", "3"],
+}
+SMALL_GRID = {
+    "rest_detector.threshold": ["5e5", "2e6"],
+    "rest_detector.adaptive_cap_ratio": ["100", "150"],
+    "rest_detector.adaptive_factor": ["3"],
+}
+
+
+def data_dir():
+    for d in [os.environ.get("JT_SHARED_DATA_DIR", ""), "/work/shared/data",
+              os.path.join(REPO, "..", "shared", "data")]:
+        if d and os.path.isdir(os.path.join(d, "pyshoe_vicon_foot")):
+            return os.path.join(d, "pyshoe_vicon_foot")
+    return None
+
+
+def run(cmd):
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        sys.exit("loocv_pyshoe.py: %s failed (exit %d): %s" % (" ".join(cmd), r.returncode,
+                                                              r.stderr.strip()))
+    return r.stdout
+
+
+def armse_mm(jt, db, work, args):
+    out = os.path.join(work, "f.db")
+    run([jt, "filter", db, "-o", out, "--config", os.path.join(REPO, "configs", "pyshoe.toml"),
+         "--overwrite", "-q"] + args)
+    m = json.loads(run([jt, "eval", out, "--json"]))["dataset"]["metrics"]["armse_2d_m"]
+    return 1000.0 * m["smoothed"]
+
+
+def main():
+    build = sys.argv[1] if len(sys.argv) > 1 else os.path.join(REPO, "build", "release")
+    jt = os.path.join(build, "firmware", "jumptrack")
+    if not os.access(jt, os.X_OK):
+        sys.exit("loocv_pyshoe.py: %s not found: build it first (cmake --build %s -j2 --target "
+                 "jumptrack)" % (jt, build))
+    data = data_dir()
+    if data is None:
+        print("loocv_pyshoe.py: no shared data with pyshoe_vicon_foot (../shared/data, or set "
+              "JT_SHARED_DATA_DIR): skipped")
+        return 0
+    grid = SMALL_GRID if os.environ.get("LOOCV_GRID") == "small" else GRID
+    keys = list(grid)
+    points = list(itertools.product(*(grid[k] for k in keys)))
+    with open(os.path.join(data, "trials_summary.csv")) as f:
+        published = {r["trial"]: 1000.0 * float(r["err_shoe_m"]) for r in csv.DictReader(f)}
+    trials = sorted(published)
+    work = tempfile.mkdtemp(prefix="loocv_pyshoe.")
+    try:
+        score = {}  # (trial, point index) -> mm
+        labels, shipped = {}, {}
+        for t in trials:
+            db = os.path.join(work, t + ".db")
+            run([jt, "import", "pyshoe", os.path.join(data, t + ".csv"), "-o", db, "-q"])
+            labels[t] = armse_mm(jt, db, work, ["--rest-from-truth"])
+            shipped[t] = armse_mm(jt, db, work, [])
+            for i, p in enumerate(points):
+                sets = []
+                for k, v in zip(keys, p):
+                    sets += ["--set", "%s=%s" % (k, v)]
+                score[(t, i)] = armse_mm(jt, db, work, sets)
+            os.remove(db)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+    def best(train):
+        return min(range(len(points)),
+                   key=lambda i: sum(score[(t, i)] for t in train) / len(train))
+
+    def name(i):
+        return " ".join("%s=%s" % (k.split(".")[-1], v) for k, v in zip(keys, points[i]))
+
+    chosen_all = best(trials)
+    print("| trial | PyShoe | ours in-sample | ours cross-validated | ours with labels | "
+          "configs/pyshoe.toml | fold's choice |")
+    print("|---|---|---|---|---|---|---|")
+    n = len(trials)
+    s = {"p": 0.0, "in": 0.0, "cv": 0.0, "lab": 0.0, "ship": 0.0}
+    over, worst, worst_t, le_cv, le_in, le_lab = 0, 0.0, "", 0, 0, 0
+    for t in trials:
+        fold = best([u for u in trials if u != t])
+        p, i_in, cv = published[t], score[(t, chosen_all)], score[(t, fold)]
+        print("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %s |" % (
+            t, p, i_in, cv, labels[t], shipped[t], "same" if fold == chosen_all else name(fold)))
+        s["p"] += p; s["in"] += i_in; s["cv"] += cv; s["lab"] += labels[t]; s["ship"] += shipped[t]
+        over += cv > 2.0 * p
+        le_cv += cv <= p
+        le_in += i_in <= p
+        le_lab += labels[t] <= p
+        if cv / p > worst:
+            worst, worst_t = cv / p, t
+    m = {k: v / n for k, v in s.items()}
+    print("| mean of %d | %.1f | %.1f | %.1f | %.1f | %.1f | |" % (n, m["p"], m["in"], m["cv"],
+                                                                m["lab"], m["ship"]))
+    print()
+    print("in-sample choice (all %d trials): %s" % (n, name(chosen_all)))
+    print("cross-validated: %d/%d trials at or below PyShoe, %d above 2x PyShoe (worst %s, "
+          "%.2fx); in-sample: %d/%d; labels: %d/%d" % (le_cv, n, over, worst_t, worst, le_in, n,
+                                                      le_lab, n))
+    print("in-sample mean %.1f %% below the cross-validated one" % (100.0 * (1 - m["in"] / m["cv"])))
+    print("loocv: trials=%d grid=%d pyshoe_mm=%.2f in_sample_mm=%.2f cv_mm=%.2f labels_mm=%.2f "
+          "shipped_mm=%.2f over_2x=%d worst_ratio=%.3f" % (
+              n, len(points), m["p"], m["in"], m["cv"], m["lab"], m["ship"], over, worst))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
