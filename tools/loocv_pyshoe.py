@@ -9,13 +9,15 @@ configs/pyshoe.toml --set ...`, scored by `jumptrack eval`: smoothed 2-D ARMSE),
   cross-validated:  for each trial, the grid point with the lowest mean over the other 20,
                     scored on the left-out trial (a fold never sees its own trial),
   labels:           the dataset's zv_shoe_opt labels (--rest-from-truth): the filter alone,
-  shipped:          configs/pyshoe.toml as it is (it should equal in-sample).
+  shipped:          configs/pyshoe.toml as it is (it should equal in-sample),
+  before:           the detector before issue 16 (threshold 3e6, no adaptive cap).
 
 Prints the per-trial table in mm with PyShoe's published err_shoe_m, the means, each fold's
 choice, and one `loocv:` summary line (tests/cli/loocv_test.sh reads it).
 
   tools/loocv_pyshoe.py [BUILD_DIR]         (default build/release; about 3 min on 2 cores)
-  LOOCV_GRID=small tools/loocv_pyshoe.py    (2 x 2 x 1 points, for a quick look; not the tuning)
+  LOOCV_GRID=small tools/loocv_pyshoe.py    (2 points, for a quick look; not the tuning)
+  LOOCV_SCORES=FILE ...                     (also writes every run's score as JSON)
 
 Data: JT_SHARED_DATA_DIR, /work/shared/data or ../shared/data (pyshoe_vicon_foot/); missing data
 is a skip (exit 0), a missing binary an error (exit 1).
@@ -35,13 +37,13 @@ REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 GRID = {
     "rest_detector.threshold": ["5e5", "1e6", "2e6"],
     "rest_detector.adaptive_cap_ratio": ["70", "100", "150"],
-    "rest_detector.adaptive_factor": ["2", "3"],
 }
 SMALL_GRID = {
     "rest_detector.threshold": ["5e5", "2e6"],
-    "rest_detector.adaptive_cap_ratio": ["100", "150"],
-    "rest_detector.adaptive_factor": ["3"],
+    "rest_detector.adaptive_cap_ratio": ["100"],
 }
+# The detector before issue 16 (threshold 3e6, no cap), for comparison; not a grid point.
+BEFORE = ["--set", "rest_detector.threshold=3e6", "--set", "rest_detector.adaptive_cap_ratio=0"]
 
 
 def data_dir():
@@ -88,12 +90,13 @@ def main():
     work = tempfile.mkdtemp(prefix="loocv_pyshoe.")
     try:
         score = {}  # (trial, point index) -> mm
-        labels, shipped = {}, {}
+        labels, shipped, before = {}, {}, {}
         for t in trials:
             db = os.path.join(work, t + ".db")
             run([jt, "import", "pyshoe", os.path.join(data, t + ".csv"), "-o", db, "-q"])
             labels[t] = armse_mm(jt, db, work, ["--rest-from-truth"])
             shipped[t] = armse_mm(jt, db, work, [])
+            before[t] = armse_mm(jt, db, work, BEFORE)
             for i, p in enumerate(points):
                 sets = []
                 for k, v in zip(keys, p):
@@ -102,6 +105,12 @@ def main():
             os.remove(db)
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+    if os.environ.get("LOOCV_SCORES"):
+        with open(os.environ["LOOCV_SCORES"], "w") as f:
+            json.dump({"keys": keys, "points": points, "published": published, "labels": labels,
+                       "shipped": shipped, "before": before,
+                       "score": {"%s|%d" % k: v for k, v in score.items()}}, f, indent=1)
 
     def best(train):
         return min(range(len(points)),
@@ -112,17 +121,23 @@ def main():
 
     chosen_all = best(trials)
     print("| trial | PyShoe | ours in-sample | ours cross-validated | ours with labels | "
-          "configs/pyshoe.toml | fold's choice |")
-    print("|---|---|---|---|---|---|---|")
+          "configs/pyshoe.toml | before issue 16 | fold's choice |")
+    print("|---|---|---|---|---|---|---|---|")
     n = len(trials)
-    s = {"p": 0.0, "in": 0.0, "cv": 0.0, "lab": 0.0, "ship": 0.0}
+    s = {"p": 0.0, "in": 0.0, "cv": 0.0, "lab": 0.0, "ship": 0.0, "before": 0.0}
     over, worst, worst_t, le_cv, le_in, le_lab = 0, 0.0, "", 0, 0, 0
     for t in trials:
         fold = best([u for u in trials if u != t])
         p, i_in, cv = published[t], score[(t, chosen_all)], score[(t, fold)]
-        print("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %s |" % (
-            t, p, i_in, cv, labels[t], shipped[t], "same" if fold == chosen_all else name(fold)))
-        s["p"] += p; s["in"] += i_in; s["cv"] += cv; s["lab"] += labels[t]; s["ship"] += shipped[t]
+        print("| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %s |" % (
+            t, p, i_in, cv, labels[t], shipped[t], before[t],
+            "same" if fold == chosen_all else name(fold)))
+        s["p"] += p
+        s["in"] += i_in
+        s["cv"] += cv
+        s["lab"] += labels[t]
+        s["ship"] += shipped[t]
+        s["before"] += before[t]
         over += cv > 2.0 * p
         le_cv += cv <= p
         le_in += i_in <= p
@@ -130,8 +145,8 @@ def main():
         if cv / p > worst:
             worst, worst_t = cv / p, t
     m = {k: v / n for k, v in s.items()}
-    print("| mean of %d | %.1f | %.1f | %.1f | %.1f | %.1f | |" % (n, m["p"], m["in"], m["cv"],
-                                                                m["lab"], m["ship"]))
+    print("| mean of %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | |" % (
+        n, m["p"], m["in"], m["cv"], m["lab"], m["ship"], m["before"]))
     print()
     print("in-sample choice (all %d trials): %s" % (n, name(chosen_all)))
     print("cross-validated: %d/%d trials at or below PyShoe, %d above 2x PyShoe (worst %s, "
@@ -139,8 +154,9 @@ def main():
                                                       le_lab, n))
     print("in-sample mean %.1f %% below the cross-validated one" % (100.0 * (1 - m["in"] / m["cv"])))
     print("loocv: trials=%d grid=%d pyshoe_mm=%.2f in_sample_mm=%.2f cv_mm=%.2f labels_mm=%.2f "
-          "shipped_mm=%.2f over_2x=%d worst_ratio=%.3f" % (
-              n, len(points), m["p"], m["in"], m["cv"], m["lab"], m["ship"], over, worst))
+          "shipped_mm=%.2f before_mm=%.2f over_2x=%d worst_ratio=%.3f" % (
+              n, len(points), m["p"], m["in"], m["cv"], m["lab"], m["ship"], m["before"], over,
+              worst))
     return 0
 
 

@@ -34,14 +34,15 @@ void RestDetector::reset() {
   max_count_ = 0;
 }
 
-float RestDetector::push_min(std::array<MinEntry, kMaxAdaptiveWindow>& queue, int& head,
-                             int& size, std::uint32_t index, float value, std::uint32_t window) {
+float RestDetector::push_min(std::array<MinEntry, kMaxAdaptiveWindow>& queue, int& head, int& size,
+                             std::uint32_t index, float value, std::uint32_t window) {
   // drop entries that left the window (front), then those larger than the new value (back)
   while (size > 0 && index - queue[static_cast<size_t>(head)].index >= window) {
     head = (head + 1) % kMaxAdaptiveWindow;
     --size;
   }
-  while (size > 0 && queue[static_cast<size_t>((head + size - 1) % kMaxAdaptiveWindow)].value >= value)
+  while (size > 0 &&
+         queue[static_cast<size_t>((head + size - 1) % kMaxAdaptiveWindow)].value >= value)
     --size;
   queue[static_cast<size_t>((head + size) % kMaxAdaptiveWindow)] = {index, value};
   ++size;
@@ -87,8 +88,8 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
   if (params_.adaptive_factor > 0.0) {
     float adaptive = static_cast<float>(params_.adaptive_factor) * rolling_min(statistic_);
     if (params_.adaptive_cap_ratio > 0.0)
-      adaptive = std::min(adaptive, rolling_max(statistic_) /
-                                        static_cast<float>(params_.adaptive_cap_ratio));
+      adaptive = std::min(adaptive,
+                          rolling_max(statistic_) / static_cast<float>(params_.adaptive_cap_ratio));
     threshold_ = std::max(threshold_, adaptive);
   }
   const float enter = threshold_;

@@ -55,8 +55,8 @@ PyshoeArmse pyshoe_armse_2d(const std::vector<P3>& est_m, const std::vector<P3>&
 }
 
 namespace {
-// ../shared/data/pyshoe_vicon_foot/trials_summary.csv, column err_shoe_m (all 21 trials). Namespace scope: built
-// before main (a function-local static would count as a leak in the CppUTest runs).
+// ../shared/data/pyshoe_vicon_foot/trials_summary.csv, column err_shoe_m (all 21 trials). Namespace
+// scope: built before main (a function-local static would count as a leak in the CppUTest runs).
 const std::map<std::string, double> kPyshoeErrShoeM = {
     {"2017-11-22-11-22-03", 0.032}, {"2017-11-22-11-22-46", 0.049}, {"2017-11-22-11-23-25", 0.027},
     {"2017-11-22-11-27-30", 0.016}, {"2017-11-22-11-30-14", 0.093}, {"2017-11-22-11-36-45", 0.089},

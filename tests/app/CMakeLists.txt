@@ -4,8 +4,9 @@ jt_add_cpputest(NAME jt_app_tests
           test_json.cpp test_use_cases.cpp test_config_limits.cpp test_jumps.cpp
   LIBS jt_app jt_host_sim
   GROUPS Config Eval Pipeline SegmentSummary CalibrationFile LiveCalibration DatasetMetrics DatasetEndToEnd
-         SeedVsCalibrated DatasetTargets RunLoop Json UseCases ConfigLimits CalibrationLimits Jumps
-  LONG_GROUPS JumpsEveryTypeAndMount)
+         SeedVsCalibrated RunLoop Json UseCases ConfigLimits CalibrationLimits Jumps
+  # DatasetTargets: 42 PyShoe runs, 20-40 s
+  LONG_GROUPS JumpsEveryTypeAndMount DatasetTargets)
 # The end-to-end dataset tests read configs/<dataset>.toml.
 target_compile_definitions(jt_app_tests PRIVATE JT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The real-time thread of `jumptrack run` allocates nothing after start-up (replaced operator

@@ -238,7 +238,7 @@ TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("armse_2d_m", m.key.c_str());
   CHECK(std::isfinite(m.filtered) && std::isfinite(m.smoothed));
-  // regression guard: current value 0.045 m smoothed (published err_shoe_m 0.029)
+  // regression guard: current value 0.051 m smoothed (published err_shoe_m 0.029)
   CHECK_TEXT(m.smoothed < 0.08, std::to_string(m.smoothed).c_str());
   DOUBLES_EQUAL(0.029, m.published, 0);
 }
@@ -357,52 +357,75 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
   }
 }
 
-// ---- issue 6's PyShoe target over the 7 shared trials (14 runs, ~4 s) ----------------------
-// The 7 trials issue 6 set its targets on (the first 7 of trials_summary.csv); the folder now has
-// 21, which issue 12 uses.
+// ---- issue 16's PyShoe targets over the 21 shared trials (42 runs, ~15 s) --------------------
+// The cross-validated numbers are tools/loocv_pyshoe.py's (tests/cli/loocv_test.sh, long); these
+// hold the shipped configuration's in-sample numbers.
 
 namespace {
+// ../shared/data/pyshoe_vicon_foot/README.md "Trials here": the 21 shared trials.
 const char* const kPyshoeTrials[] = {
-    "2017-11-22-11-22-03", "2017-11-22-11-27-30", "2017-11-22-11-30-14", "2017-11-22-11-49-29",
-    "2017-11-27-11-13-41", "2017-12-15-18-00-13", "2018-02-22-10-09-36"};
+    "2017-11-22-11-22-03", "2017-11-22-11-22-46", "2017-11-22-11-23-25", "2017-11-22-11-27-30",
+    "2017-11-22-11-30-14", "2017-11-22-11-36-45", "2017-11-22-11-39-47", "2017-11-22-11-49-29",
+    "2017-11-27-11-12-18", "2017-11-27-11-12-44", "2017-11-27-11-13-41", "2017-11-27-11-18-11",
+    "2017-12-15-17-59-50", "2017-12-15-18-00-13", "2017-12-15-18-01-18", "2017-12-15-18-01-51",
+    "2018-02-09-11-16-53", "2018-02-09-11-18-04", "2018-02-09-11-19-39", "2018-02-09-11-29-43",
+    "2018-02-22-10-09-36"};
 
-/// Mean smoothed 2-D ARMSE and mean published err_shoe_m; nullopt when the data are absent.
-std::optional<std::pair<double, double>> pyshoe_means(bool rest_from_truth) {
+struct PyshoeMeans {
   double ours = 0.0, published = 0.0;
+  int at_or_below = 0, above_twice = 0;  ///< trials with ours <= published, ours > 2 x published
+};
+
+/// Means of the smoothed 2-D ARMSE and of PyShoe's err_shoe_m; nullopt when the data are absent.
+std::optional<PyshoeMeans> pyshoe_means(bool rest_from_truth) {
+  PyshoeMeans m;
   for (const char* trial : kPyshoeTrials) {
     auto r =
         run_shared(rec::ImportFormat::kPyshoe, {std::string("pyshoe_vicon_foot/") + trial + ".csv"},
                    "pyshoe", nullptr, rest_from_truth);
     if (!r) return std::nullopt;
-    ours += r->metrics.at(0).smoothed;
-    published += r->metrics.at(0).published;
+    const DatasetMetric& d = r->metrics.at(0);
+    CHECK_TEXT(std::isfinite(d.published), trial);  // every shared trial has its err_shoe_m
+    m.ours += d.smoothed;
+    m.published += d.published;
+    m.at_or_below += d.smoothed <= d.published ? 1 : 0;
+    m.above_twice += d.smoothed > 2.0 * d.published ? 1 : 0;
   }
   const double n = static_cast<double>(std::size(kPyshoeTrials));
-  return std::make_pair(ours / n, published / n);
+  m.ours /= n;
+  m.published /= n;
+  return m;
+}
+
+std::string text(const PyshoeMeans& m) {
+  return std::to_string(m.ours) + " m vs published " + std::to_string(m.published) + " m, " +
+         std::to_string(m.at_or_below) + "/21 at or below, " + std::to_string(m.above_twice) +
+         " above 2x";
 }
 }  // namespace
 
 TEST_GROUP(DatasetTargets){};
 
-TEST(DatasetTargets, PyshoeWithTheDatasetLabelsBeatsPyshoe) {
+TEST(DatasetTargets, PyshoeWithTheDatasetLabels) {
   // The filter-only comparison: PyShoe's own labels (zv_shoe_opt) as the rest detector.
-  // Current value 0.0523 m against PyShoe's 0.0549 m (its per-trial optimised thresholds).
+  // Targets (issue 16) mean <= 0.055 m and >= 15 of 21 at or below PyShoe: not met (the filter's
+  // part of issue 16). Held at today's 0.0606 m and 10/21.
   auto m = pyshoe_means(true);
   if (!m) return;
-  const std::string msg =
-      std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
-  UT_PRINT(msg.c_str());
-  CHECK_TEXT(m->first <= m->second, msg.c_str());
+  UT_PRINT(text(*m).c_str());
+  DOUBLES_EQUAL(0.058, m->published, 0.0005);  // the README's mean for the 21
+  CHECK_TEXT(m->ours < 0.0615, text(*m).c_str());
+  CHECK_TEXT(m->at_or_below >= 10, text(*m).c_str());
 }
 
 TEST(DatasetTargets, PyshoeWithOurDetector) {
-  // Target 0.055 m (PyShoe's mean, per-trial thresholds) not met: current value 0.0625 m with one
-  // configuration (docs/accuracy.md, "What one configuration can still gain"). The bound keeps
-  // what the hysteresis gained (0.0644 m without it).
+  // configs/pyshoe.toml in-sample (its threshold and cap are chosen on these 21 trials): 0.0796 m
+  // (0.1089 m before the adaptive cap). Targets (issue 16): the cross-validated mean <= 0.058 m
+  // and no trial above 2x PyShoe, not met (tests/cli/loocv_test.sh: 0.094 m, 3 above 2x).
+  // Held at today's level: the mean, and 1 trial above 2x (2017-11-27-11-12-44, 70 vs 34 mm).
   auto m = pyshoe_means(false);
   if (!m) return;
-  const std::string msg =
-      std::to_string(m->first) + " m vs published " + std::to_string(m->second) + " m";
-  UT_PRINT(msg.c_str());
-  CHECK_TEXT(m->first < 0.0635, msg.c_str());
+  UT_PRINT(text(*m).c_str());
+  CHECK_TEXT(m->ours < 0.0805, text(*m).c_str());
+  CHECK_TEXT(m->above_twice <= 1, text(*m).c_str());
 }

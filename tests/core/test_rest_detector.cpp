@@ -112,3 +112,60 @@ TEST(RestDetector, AdaptiveThresholdNeverDropsBelowTheFixedOne) {
   CHECK_FALSE(d.at_rest());
   DOUBLES_EQUAL(p.threshold, d.threshold(), 1e-3);
 }
+
+TEST(RestDetector, AdaptiveCapIsTheRollingMaximumOverTheRatio) {
+  // gamma_k = max(threshold, min(factor * min T, max T / ratio)) over the last 37 samples,
+  // against a brute-force minimum and maximum.
+  RestDetectorParams p = params();
+  p.window_samples = 1;
+  p.adaptive_factor = 3.0;
+  p.adaptive_window_samples = 37;
+  p.adaptive_cap_ratio = 50.0;
+  RestDetector d(p);
+  std::mt19937 rng(3);
+  std::lognormal_distribution<double> stat(std::log(1e4), 1.2);
+  std::vector<double> t;
+  int capped = 0;
+  for (int k = 0; k < 3000; ++k) {
+    t.push_back(stat(rng));
+    feed(d, t.back(), p);
+    double lo = t.back(), hi = t.back();
+    for (int j = std::max(0, k - 36); j <= k; ++j) {
+      lo = std::min(lo, static_cast<double>(static_cast<float>(t[j])));
+      hi = std::max(hi, static_cast<double>(static_cast<float>(t[j])));
+    }
+    const double adaptive = std::min(p.adaptive_factor * lo, hi / p.adaptive_cap_ratio);
+    capped += hi / p.adaptive_cap_ratio < p.adaptive_factor * lo ? 1 : 0;
+    const double want = std::max(p.threshold, adaptive);
+    DOUBLES_EQUAL(want, d.threshold(), 1e-4 * want);
+  }
+  CHECK(capped > 100 && capped < 2900);  // both the cap and the minimum decided
+}
+
+TEST(RestDetector, AdaptiveCapKeepsASlowMovementFromRestButFindsARunnersStance) {
+  // A slow, continuous movement: the statistic wanders between 30x and 100x the fixed threshold
+  // and never gets quiet. Its own rolling minimum (x3) calls it rest; the cap (the loudest moment
+  // / 100) does not. The runner's strides of AdaptiveThresholdFindsARunnersStance (stance 10x,
+  // swing 1e4x) keep their stance with the same cap.
+  RestDetectorParams p = params();
+  p.adaptive_factor = 3.0;
+  p.adaptive_window_samples = 200;
+  for (double ratio : {0.0, 100.0}) {
+    p.adaptive_cap_ratio = ratio;
+    RestDetector slow(p), run(p);
+    int rest_slow = 0, rest_in_stance = 0, rest_in_swing = 0;
+    for (int k = 0; k < 1000; ++k) {
+      const double t = p.threshold * (65.0 + 35.0 * std::sin(2.0 * M_PI * k / 150.0));
+      rest_slow += feed(slow, t, p) && k >= 200 ? 1 : 0;
+      const bool stance = k % 200 < 20;
+      const bool rest = feed(run, stance ? 10.0 * p.threshold : 1e4 * p.threshold, p);
+      if (k >= 200) (stance ? rest_in_stance : rest_in_swing) += rest ? 1 : 0;
+    }
+    if (ratio == 0.0)
+      CHECK(rest_slow > 400);  // without the cap: most of the slow movement is "rest"
+    else
+      LONGS_EQUAL(0, rest_slow);
+    CHECK(rest_in_stance >= 4 * 14);
+    LONGS_EQUAL(0, rest_in_swing);
+  }
+}

@@ -669,7 +669,8 @@ TEST(ImportSharedData, PyshoeTrials) {
     CHECK_TEXT(rest >= 60, f[0].c_str());
     DOUBLES_EQUAL(9.803, mean_norm(d, 60), 0.015);
   }
-  CHECK(!listed.empty());
+  // The README's "21 of the 56 upstream trials are here" (7 before issue 16's data note).
+  LONGS_EQUAL(21, static_cast<long>(listed.size()));
   CHECK_TEXT(listed == files, "trials_summary.csv and the trial CSV files differ");
 }
 
