@@ -114,9 +114,9 @@ void BM_SmootherStep(benchmark::State& state) {
 }
 BENCHMARK(BM_SmootherStep)->Unit(benchmark::kMillisecond);
 
-// One rest-detector update: "shoe" (configs/pyshoe.toml's adaptive SHOE) and "learned" (the
-// logistic regression over 7 features, docs/filter.md#the-learned-rest-detector), at 200 Hz on
-// alternating stance and swing.
+// One rest-detector update as configs/pyshoe.toml runs it (SHOE over 5 samples, the adaptive
+// threshold over 200), without (cap:0) and with (cap:1) the adaptive cap's rolling maximum, at
+// 200 Hz on alternating stance and swing.
 void BM_RestDetector(benchmark::State& state) {
   RestDetectorParams p;
   p.window_samples = 5;
@@ -125,7 +125,7 @@ void BM_RestDetector(benchmark::State& state) {
   p.threshold = 3e6;
   p.adaptive_factor = 3.0;
   p.min_rest_s = 0.0;
-  p.method = state.range(0) ? RestMethod::kLearned : RestMethod::kShoe;
+  p.adaptive_cap_ratio = state.range(0) ? 100.0 : 0.0;
   RestDetector d(p);
   int k = 0;
   for (auto _ : state) {
@@ -137,7 +137,7 @@ void BM_RestDetector(benchmark::State& state) {
     ++k;
   }
 }
-BENCHMARK(BM_RestDetector)->Arg(0)->Arg(1)->ArgName("learned");
+BENCHMARK(BM_RestDetector)->Arg(0)->Arg(1)->ArgName("cap");
 
 BENCHMARK_TEMPLATE(BM_Predict, Ekf, float);
 BENCHMARK_TEMPLATE(BM_FuseImu, Ekf, float);
