@@ -55,12 +55,16 @@ PyshoeArmse pyshoe_armse_2d(const std::vector<P3>& est_m, const std::vector<P3>&
 }
 
 namespace {
-// ../shared/data/pyshoe_vicon_foot/trials_summary.csv, column err_shoe_m. Namespace scope: built
-// before main (a function-local static would count as a leak in the CppUTest runs).
+// ../shared/data/pyshoe_vicon_foot/trials_summary.csv, column err_shoe_m (all 21 trials). Namespace
+// scope: built before main (a function-local static would count as a leak in the CppUTest runs).
 const std::map<std::string, double> kPyshoeErrShoeM = {
-    {"2017-11-22-11-22-03", 0.032}, {"2017-11-22-11-27-30", 0.016}, {"2017-11-22-11-30-14", 0.093},
-    {"2017-11-22-11-49-29", 0.048}, {"2017-11-27-11-13-41", 0.107}, {"2017-12-15-18-00-13", 0.029},
-    {"2018-02-22-10-09-36", 0.059}};
+    {"2017-11-22-11-22-03", 0.032}, {"2017-11-22-11-22-46", 0.049}, {"2017-11-22-11-23-25", 0.027},
+    {"2017-11-22-11-27-30", 0.016}, {"2017-11-22-11-30-14", 0.093}, {"2017-11-22-11-36-45", 0.089},
+    {"2017-11-22-11-39-47", 0.036}, {"2017-11-22-11-49-29", 0.048}, {"2017-11-27-11-12-18", 0.062},
+    {"2017-11-27-11-12-44", 0.034}, {"2017-11-27-11-13-41", 0.107}, {"2017-11-27-11-18-11", 0.136},
+    {"2017-12-15-17-59-50", 0.119}, {"2017-12-15-18-00-13", 0.029}, {"2017-12-15-18-01-18", 0.072},
+    {"2017-12-15-18-01-51", 0.048}, {"2018-02-09-11-16-53", 0.027}, {"2018-02-09-11-18-04", 0.049},
+    {"2018-02-09-11-19-39", 0.033}, {"2018-02-09-11-29-43", 0.054}, {"2018-02-22-10-09-36", 0.059}};
 }  // namespace
 
 std::optional<Published> published_pyshoe(const std::string& trial) {
