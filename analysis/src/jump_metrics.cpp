@@ -228,6 +228,20 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
   // first row after it is up to one sample period of a 2-3 m/s descent lower: 2 cm at 128 Hz).
   double z_ref =
       d.after_contact ? interpolate(rows, search_from, kPosZ, false) : rows[i_start].state[kPosZ];
+  double var_ref = rows[i_start].var[kPosZ];
+  // After a contact in a bout, the bout's standing height carried through it: the previous
+  // jump's apex height less its apex rise. A foot lands heel-up and a shank tilted, several cm
+  // above where they stood, so the touchdown height is only the fallback (no previous apex).
+  if (d.after_contact && previous != nullptr && std::isfinite(previous->apex_rise_m)) {
+    std::size_t i_prev = rows.size();
+    for (std::size_t k = index_at(rows, previous->takeoff_ns);
+         k < rows.size() && rows[k].time_ns <= previous->landing_ns; ++k)
+      if (i_prev == rows.size() || rows[k].state[kPosZ] > rows[i_prev].state[kPosZ]) i_prev = k;
+    if (i_prev < rows.size()) {
+      z_ref = rows[i_prev].state[kPosZ] - previous->apex_rise_m;
+      var_ref = rows[i_prev].var[kPosZ];
+    }
+  }
   if (!d.after_contact) {
     const std::int64_t from = j.start_ns - static_cast<std::int64_t>(o.standing_s * 1e9);
     double sum = 0.0;
@@ -235,7 +249,6 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
     for (std::size_t k = index_at(rows, from); k <= i_start; ++k, ++m) sum += rows[k].state[kPosZ];
     if (m > 0) z_ref = sum / static_cast<double>(m);
   }
-  const double var_ref = rows[i_start].var[kPosZ];
   // From standing, the take-off velocity as a force plate gets it (impulse-momentum): the
   // estimated vertical acceleration integrated (trapezoids) from the quiet start to the refined
   // take-off instant, plus the (near-zero) velocity there. The estimated velocity itself is

@@ -417,19 +417,15 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
                              w.contact_s <= 0.01;
         if (!targets) std::printf("  <- misses a target (RMS of the heights %.2f cm)", rms_h * 1e2);
         // Every jump found and none extra, everywhere. The targets hold for every type
-        // at the trunk mounts at 1 kHz and for their countermovement jumps at 100 Hz, and for
-        // countermovement and squat jumps at the leg mounts at 1 kHz. The others do not yet
-        // (docs/jumps.md#every-type-and-mount: at 100 Hz squat apex, hop/drop take-off-velocity
-        // height and apex after a contact; leg mounts at 100 Hz and a hop's apex above the
-        // previous touchdown of a raised heel): the test holds what is reached today, so that it
-        // fails if that gets worse.
+        // at every mount at 1 kHz and for countermovement jumps at the trunk mounts at 100 Hz.
+        // The others do not yet (docs/jumps.md#every-type-and-mount: at 100 Hz squat apex,
+        // hop/drop take-off-velocity height and drop apex after a contact, the leg mounts' sharp
+        // edges): the test holds what is reached today, so that it fails if that gets worse.
         const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
-        const bool hops = std::string(type) == "hops";
-        const bool must_meet =
-            leg ? rate_hz >= 1000.0 && !hops : std::string(type) == "cmj" || rate_hz >= 1000.0;
+        const bool must_meet = rate_hz >= 1000.0 || (!leg && std::string(type) == "cmj");
         const bool today =
             leg ? w.flight_s <= 0.015 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.05 &&
-                      w.apex_m <= 0.15 && w.contact_s <= 0.015
+                      w.apex_m <= 0.12 && w.contact_s <= 0.015
                 : w.flight_s <= 0.003 && w.h_flight_m <= 0.005 && w.h_velocity_m <= 0.016 &&
                       w.apex_m <= 0.03 && w.contact_s <= 0.005;
         if (!found || (must_meet && !targets) || !today) {
