@@ -35,15 +35,18 @@ REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 
 # The tuned keys and their candidate values (the rest of [rest_detector] as configs/pyshoe.toml).
 GRID = {
-    "rest_detector.threshold": ["5e5", "1e6", "2e6"],
-    "rest_detector.adaptive_cap_ratio": ["70", "100", "150"],
+    "rest_detector.threshold": ["3e5", "5e5", "1e6"],
+    "rest_detector.adaptive_cap_ratio": ["50", "70", "100"],
 }
 SMALL_GRID = {
-    "rest_detector.threshold": ["5e5", "2e6"],
-    "rest_detector.adaptive_cap_ratio": ["100"],
+    "rest_detector.threshold": ["5e5", "1e6"],
+    "rest_detector.adaptive_cap_ratio": ["70"],
 }
-# The detector before issue 16 (threshold 3e6, no cap), for comparison; not a grid point.
-BEFORE = ["--set", "rest_detector.threshold=3e6", "--set", "rest_detector.adaptive_cap_ratio=0"]
+# The detector before issue 16 (threshold 3e6, no cap, a trailing window), for comparison; not a
+# grid point.
+BEFORE = ["--set", "rest_detector.threshold=3e6", "--set", "rest_detector.adaptive_cap_ratio=0",
+          "--set", "rest_detector.adaptive_center_samples=0", "--set",
+          "rest_detector.lookahead_samples=4"]
 
 
 def data_dir():

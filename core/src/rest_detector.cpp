@@ -15,6 +15,8 @@ RestDetector::RestDetector(const RestDetectorParams& params) : params_(params) {
       std::clamp(params_.adaptive_window_samples, 1, kMaxAdaptiveWindow);
   params_.adaptive_factor = std::max(params_.adaptive_factor, 0.0);
   params_.adaptive_cap_ratio = std::max(params_.adaptive_cap_ratio, 0.0);
+  params_.adaptive_center_samples =
+      std::clamp(params_.adaptive_center_samples, 0, kMaxAdaptiveWindow - 1);
   window_ = params_.window_samples;
   reset();
 }
@@ -32,6 +34,8 @@ void RestDetector::reset() {
   max_head_ = 0;
   max_size_ = 0;
   max_count_ = 0;
+  past_head_ = 0;
+  past_filled_ = 0;
 }
 
 float RestDetector::push_min(std::array<MinEntry, kMaxAdaptiveWindow>& queue, int& head, int& size,
@@ -92,14 +96,25 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
                           rolling_max(statistic_) / static_cast<float>(params_.adaptive_cap_ratio));
     threshold_ = std::max(threshold_, adaptive);
   }
+  // Centred context: the decision is for the statistic `adaptive_center_samples` back, so the
+  // rolling window reaches that far past it.
+  float tested = statistic_;
+  if (params_.adaptive_center_samples > 0) {
+    const int c = params_.adaptive_center_samples;
+    past_[static_cast<size_t>(past_head_)] = statistic_;
+    past_head_ = (past_head_ + 1) % (c + 1);
+    past_filled_ = std::min(past_filled_ + 1, c + 1);
+    if (past_filled_ <= c) return at_rest_;
+    tested = past_[static_cast<size_t>(past_head_)];  // the oldest: c updates back
+  }
   const float enter = threshold_;
   const float leave = threshold_ * static_cast<float>(params_.exit_factor);
   if (at_rest_) {
-    if (statistic_ > leave) {
+    if (tested > leave) {
       at_rest_ = false;
       below_s_ = 0.0f;
     }
-  } else if (statistic_ < enter) {
+  } else if (tested < enter) {
     below_s_ += std::max(dt_s, 0.0f);
     if (below_s_ >= static_cast<float>(params_.min_rest_s)) at_rest_ = true;
   } else {

@@ -84,6 +84,7 @@ constexpr KeyRange kRanges[] = {
   {"rest_detector.exit_factor", Kind::kNumber, 1, 1000, false, false, "1", "hysteresis: rest ends above threshold x factor, so >= 1"},
   {"rest_detector.adaptive_factor", Kind::kNumber, 0, 1e6, false, false, "1", "0 = off"},
   {"rest_detector.min_rest_s", Kind::kNumber, 0, 60, false, false, "s", "0 = at once"},
+  {"rest_detector.adaptive_center_samples", Kind::kInteger, 0, 4095, false, false, "samples", "0 = trailing; RestDetector::kMaxAdaptiveWindow - 1; add it to lookahead_samples"},
   {"rest_detector.adaptive_cap_ratio", Kind::kNumber, 0, 1e12, false, false, "1", "0 = off; the adaptive bar stays below max T / ratio"},
   {"init.align_from_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"init.gyro_bias_from_first_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
@@ -468,6 +469,7 @@ std::map<std::string, Binding> make_bindings() {
     m[rd + "adaptive_factor"] = number_key(JT_FIELD(rest.adaptive_factor));
     m[rd + "min_rest_s"] = number_key(JT_FIELD(rest.min_rest_s));
     m[rd + "adaptive_cap_ratio"] = number_key(JT_FIELD(rest.adaptive_cap_ratio));
+    m[rd + "adaptive_center_samples"] = integer_key<int>(JT_FIELD(rest.adaptive_center_samples));
     m["init.align_from_rest"] = bool_key(JT_FIELD(init.align_from_rest));
     m["init.gyro_bias_from_first_rest"] = bool_key(JT_FIELD(init.gyro_bias_from_first_rest));
     m["init.duration_s"] = number_key(JT_FIELD(init.duration_s));

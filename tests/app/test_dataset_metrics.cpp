@@ -238,7 +238,7 @@ TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("armse_2d_m", m.key.c_str());
   CHECK(std::isfinite(m.filtered) && std::isfinite(m.smoothed));
-  // regression guard: current value 0.051 m smoothed (published err_shoe_m 0.029)
+  // regression guard: current value 0.040 m smoothed (published err_shoe_m 0.029)
   CHECK_TEXT(m.smoothed < 0.08, std::to_string(m.smoothed).c_str());
   DOUBLES_EQUAL(0.029, m.published, 0);
 }
@@ -250,7 +250,7 @@ TEST(DatasetEndToEnd, PyshoeRunningTrialNeedsTheAdaptiveDetector) {
                       "pyshoe");
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
-  // regression guard: current value 0.109 m smoothed (published err_shoe_m 0.107)
+  // regression guard: current value 0.086 m smoothed (published err_shoe_m 0.107)
   CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.2, std::to_string(m.smoothed).c_str());
 }
 
@@ -419,13 +419,15 @@ TEST(DatasetTargets, PyshoeWithTheDatasetLabels) {
 }
 
 TEST(DatasetTargets, PyshoeWithOurDetector) {
-  // configs/pyshoe.toml in-sample (its threshold and cap are chosen on these 21 trials): 0.0796 m
-  // (0.1089 m before the adaptive cap). Targets (issue 16): the cross-validated mean <= 0.058 m
-  // and no trial above 2x PyShoe, not met (tests/cli/loocv_test.sh: 0.094 m, 3 above 2x).
-  // Held at today's level: the mean, and 1 trial above 2x (2017-11-27-11-12-44, 70 vs 34 mm).
+  // configs/pyshoe.toml in-sample (its threshold and cap are chosen on these 21 trials): 0.0669 m
+  // (0.1089 m before issue 16), 7/21 at or below PyShoe. Targets (issue 16): the cross-validated
+  // mean <= 0.058 m and no trial above 2x PyShoe, not met (tests/cli/loocv_test.sh: 0.0672 m, 1
+  // above 2x). Held at today's level: the mean, and 1 trial above 2x (2018-02-09-11-16-53, whose
+  // labels call all of its 61 s rest: 94 vs 27 mm).
   auto m = pyshoe_means(false);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
-  CHECK_TEXT(m->ours < 0.0805, text(*m).c_str());
+  CHECK_TEXT(m->ours < 0.0675, text(*m).c_str());
   CHECK_TEXT(m->above_twice <= 1, text(*m).c_str());
+  CHECK_TEXT(m->at_or_below >= 7, text(*m).c_str());
 }

@@ -21,12 +21,14 @@ if need_shared_data "$D/pyshoe_vicon_foot/trials_summary.csv"; then
   check "PyShoe's mean of the 21 is the README's 58 mm" le "$(get pyshoe_mm)" 58.5
   # configs/pyshoe.toml is the in-sample choice: the shipped run reproduces it
   check "shipped == in-sample" awk -v a="$(get shipped_mm)" -v b="$(get in_sample_mm)" 'BEGIN{exit !(a - b < 0.05 && b - a < 0.05)}'
-  check "better than before issue 16 (108.9 mm), cross-validated" le "$(get cv_mm)" "$(get before_mm)"
-  # Targets not met (issue 16: cv <= 58 mm, no trial > 2x, in-sample >= 0.9 x cv): held at today's
-  # 94.3 mm, 3 trials above 2x, in-sample 79.6 mm (15.6 % below).
-  check "cross-validated mean <= 95 mm (target 58)" le "$(get cv_mm)" 95.0
-  check "at most 3 trials above 2x PyShoe (target 0)" le "$(get over_2x)" 3
-  check "in-sample mean <= 80.5 mm" le "$(get in_sample_mm)" 80.5
+  check "cross-validated better than before issue 16 (108.9 mm)" le "$(get cv_mm)" "$(get before_mm)"
+  # Met: in-sample at most 10 % below cross-validated (today 66.9 vs 67.2 mm, 0.5 %).
+  check "in-sample >= 0.9 x cross-validated" awk -v a="$(get in_sample_mm)" -v b="$(get cv_mm)" 'BEGIN{exit !(a >= 0.9 * b)}'
+  # Not met (issue 16: cv <= 58 mm, no trial > 2x): held at today's 67.2 mm and 1 trial above 2x
+  # (2018-02-09-11-16-53, 3.49x).
+  check "cross-validated mean <= 68 mm (target 58)" le "$(get cv_mm)" 68.0
+  check "at most 1 trial above 2x PyShoe (target 0)" le "$(get over_2x)" 1
+  check "in-sample mean <= 67.5 mm" le "$(get in_sample_mm)" 67.5
   check "labels (the filter alone) <= 61.5 mm" le "$(get labels_mm)" 61.5
 fi
 finish loocv_test.sh

@@ -169,3 +169,34 @@ TEST(RestDetector, AdaptiveCapKeepsASlowMovementFromRestButFindsARunnersStance) 
     LONGS_EQUAL(0, rest_in_swing);
   }
 }
+
+TEST(RestDetector, CentredContextDecidesTheStatisticCentreSamplesBack) {
+  // adaptive_center_samples = 10, window 21: after update n the decision is for T[n - 10] against
+  // max(threshold, factor x min T[n - 20 .. n]) -- a window centred on the decided sample.
+  RestDetectorParams p = params();
+  p.window_samples = 1;
+  p.adaptive_factor = 3.0;
+  p.adaptive_window_samples = 21;
+  p.adaptive_center_samples = 10;
+  RestDetector d(p);
+  std::mt19937 rng(5);
+  std::lognormal_distribution<double> stat(std::log(300.0), 1.5);
+  std::vector<double> t;
+  int rests = 0;
+  for (int n = 0; n < 3000; ++n) {
+    t.push_back(static_cast<double>(static_cast<float>(stat(rng))));
+    const bool rest = feed(d, t.back(), p);
+    if (n < 10) {
+      CHECK_FALSE(rest);  // nothing to decide yet
+      continue;
+    }
+    double lo = t.back();
+    for (int j = std::max(0, n - 20); j <= n; ++j) lo = std::min(lo, t[static_cast<size_t>(j)]);
+    const double bar = std::max(p.threshold, p.adaptive_factor * lo);
+    const double tested = t[static_cast<size_t>(n - 10)];
+    if (std::abs(tested - bar) < 1e-3 * bar) continue;  // float rounding at the bar
+    CHECK_EQUAL(tested < bar, rest);
+    rests += rest ? 1 : 0;
+  }
+  CHECK(rests > 300 && rests < 2700);  // both decisions occur
+}

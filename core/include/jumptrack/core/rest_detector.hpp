@@ -37,10 +37,14 @@ struct RestDetectorParams {
   int adaptive_window_samples =
       200;  ///< about one stride (1 s at 200 Hz); at most kMaxAdaptiveWindow
   /// Cap of the adaptive term (0 = off): min(adaptive_factor x min T, max T / adaptive_cap_ratio)
-  /// over the same window. A stance is far quieter than the stride around it (a run: ~1e7 against
-  /// ~1e10); a slow continuous movement is not (~1e6 against ~1e8), and without the cap its own
-  /// rolling minimum would call it rest.
+  /// over the same window. A stance is far quieter than the stride around it (a run's stance is
+  /// quiet only against its swings); a slow continuous movement has no such contrast, and
+  /// without the cap its own rolling minimum would call it rest.
   double adaptive_cap_ratio = 0.0;
+  /// Centred context (0 = trailing): the decision is for the statistic this many samples back,
+  /// so the adaptive window reaches as far past it as before it (adaptive_window_samples / 2
+  /// centres it). The caller adds it to lookahead_samples. At most kMaxAdaptiveWindow - 1.
+  int adaptive_center_samples = 0;
   /// Used by the caller, not by update(): false = never a (strict) rest. A body's sway is not the
   /// v = 0, w = 0 this detector claims: configs/body-worn.toml turns it off and uses
   /// BodyRestDetector.
@@ -90,6 +94,9 @@ class RestDetector {
   std::array<MinEntry, kMaxAdaptiveWindow> max_queue_{};
   int max_head_ = 0, max_size_ = 0;
   std::uint32_t max_count_ = 0;
+  // The last adaptive_center_samples + 1 statistics (centred context).
+  std::array<float, kMaxAdaptiveWindow> past_{};
+  int past_head_ = 0, past_filled_ = 0;
   float rolling_min(float value);
   float rolling_max(float value);
   /// Pushes (index, value) into a monotonic queue over `window` entries; returns its minimum.
