@@ -80,7 +80,7 @@ echo
 echo "| trial | filtered (mm) | smoothed (mm) | published err_shoe_m (mm) |"
 echo "|---|---|---|---|"
 FILTER_FLAGS=(--rest-from-truth)
-lf=() ls=()
+lf=() ls=() lp=()
 for csv in "$data"/pyshoe_vicon_foot/20*.csv; do
   name="pyshoe_labels_$(basename "$csv" .csv)"
   run pyshoe pyshoe "$name" "$csv"
@@ -89,7 +89,8 @@ for csv in "$data"/pyshoe_vicon_foot/20*.csv; do
   p="$(jq '.dataset.metrics.armse_2d_m.published * 1000' "$out/$name.json")"
   lf+=("$(jq '.dataset.metrics.armse_2d_m.filtered' "$out/$name.json")")
   ls+=("$(jq '.dataset.metrics.armse_2d_m.smoothed' "$out/$name.json")")
+  lp+=("$(jq '.dataset.metrics.armse_2d_m.published' "$out/$name.json")")
   printf '| %s | %.1f | %.1f | %.0f |\n' "$(basename "$csv" .csv)" "$f" "$s" "$p"
 done
-((${#lf[@]} > 0)) && printf '| mean of %d | %.1f | %.1f | 54.9 |\n' "${#lf[@]}" "$(mean "${lf[@]}")" "$(mean "${ls[@]}")"
+((${#lf[@]} > 0)) && printf '| mean of %d | %.1f | %.1f | %.1f |\n' "${#lf[@]}" "$(mean "${lf[@]}")" "$(mean "${ls[@]}")" "$(mean "${lp[@]}")"
 FILTER_FLAGS=()
