@@ -16,6 +16,70 @@ float seconds(std::int64_t ns) { return static_cast<float>(static_cast<double>(n
 std::int64_t nanoseconds(float s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 // How far an edge's zero may lie from the last (first) sample above a quarter of the threshold.
 constexpr float kMaxEdgeExtrapolation_s = 0.02f;
+
+// Least-squares quadratic e(x) = c0 + c1 x + c2 x^2 (x in s) through the points accumulated by
+// add(); all of them, not three, so that the sensor noise (0.1 m/s^2 per sample at 1 kHz) does
+// not bend a straight edge into a parabola whose zero lies milliseconds away.
+struct QuadraticFit {
+  double s[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // sums of x^0..x^4
+  double t[3] = {0.0, 0.0, 0.0};            // sums of e x^0..x^2
+  void add(float x_s, float e) {
+    const double x = x_s;
+    double p = 1.0;
+    for (int k = 0; k < 5; ++k, p *= x) {
+      s[k] += p;
+      if (k < 3) t[k] += p * static_cast<double>(e);
+    }
+  }
+  // The zero nearest to x = 0 on the side `sign` (+1: after, -1: before); false if none.
+  // straight: the line instead of the quadratic
+  bool zero(int sign, float& x_out, bool straight = false) const {
+    if (straight) {
+      const double det2 = s[0] * s[2] - s[1] * s[1];
+      if (!(std::abs(det2) > 0.0)) return false;
+      const double c1 = (s[0] * t[1] - s[1] * t[0]) / det2, c0 = (t[0] - c1 * s[1]) / s[0];
+      const double x = -c0 / c1;
+      if (!(std::isfinite(x) && sign * x > 0.0)) return false;
+      x_out = static_cast<float>(x);
+      return true;
+    }
+    const double a[3][3] = {{s[0], s[1], s[2]}, {s[1], s[2], s[3]}, {s[2], s[3], s[4]}};
+    const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+                       a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+                       a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    if (!(std::abs(det) > 0.0)) return false;
+    double c[3];
+    for (int col = 0; col < 3; ++col) {  // Cramer's rule
+      double m[3][3];
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) m[r][q] = q == col ? t[r] : a[r][q];
+      c[col] = (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])) /
+               det;
+    }
+    double best = 0.0;
+    bool found = false;
+    auto consider = [&](double x) {
+      if (std::isfinite(x) && sign * x > 0.0 && (!found || std::abs(x) < std::abs(best))) {
+        best = x;
+        found = true;
+      }
+    };
+    if (std::abs(c[2]) * 1e-3 < std::abs(c[1]) * 1e-6) {  // straight: |c2| x^2 << |c1| x at ms
+      consider(-c[0] / c[1]);
+    } else {
+      const double disc = c[1] * c[1] - 4.0 * c[2] * c[0];
+      if (disc >= 0.0) {
+        const double r = std::sqrt(disc);
+        consider((-c[1] + r) / (2.0 * c[2]));
+        consider((-c[1] - r) / (2.0 * c[2]));
+      }
+    }
+    x_out = static_cast<float>(best);
+    return found;
+  }
+};
 }  // namespace
 
 JumpDetector::JumpDetector(const JumpDetectorParams& p) {
@@ -82,35 +146,17 @@ std::int64_t JumpDetector::refine_takeoff() const {
   const int hi = std::min(i + 2, n - 1);
   const std::int64_t latest = std::max(s[static_cast<std::size_t>(hi)].t_ns,
                                        pi.t_ns + nanoseconds(kMaxEdgeExtrapolation_s));
-  // Three samples about 4 ms apart (i, i - step, i - 2 step): the quadratic through them meets
-  // zero where the push's edge, which steepens towards the take-off, does.
+  // The samples of the last 8 ms of the edge (i - 2 step .. i, step about 4 ms): the quadratic
+  // fitted to them meets zero where the push's edge, which steepens towards the take-off, does.
   const float dt0_s = i >= 1 ? seconds(pi.t_ns - s[static_cast<std::size_t>(i - 1)].t_ns) : 0.0f;
   const int step = dt0_s > 0.0f ? std::max(1, static_cast<int>(std::lround(0.004f / dt0_s))) : 1;
-  if (i >= 2 * step) {
-    const Point& p1 = s[static_cast<std::size_t>(i - step)];
-    const Point& p2 = s[static_cast<std::size_t>(i - 2 * step)];
-    const float e1 = edge(p1), e2 = edge(p2);
-    // in time from pi: x0 = 0, x1 < 0, x2 < x1
-    const float x1 = seconds(p1.t_ns - pi.t_ns), x2 = seconds(p2.t_ns - pi.t_ns);
-    if (e2 > e1 && e1 > ei && x1 < 0.0f && x2 < x1) {
-      // Newton form: e(x) = ei + b x + c x (x - x1)
-      const float b = (e1 - ei) / x1;
-      const float b2 = (e2 - e1) / (x2 - x1);
-      const float c = (b2 - b) / x2;
-      // solve c x^2 + (b - c x1) x + ei = 0 for the smallest x > 0
-      const float B = b - c * x1;
-      float x = -ei / B;  // linear when c ~ 0
-      if (std::abs(c) > 1e-3f) {
-        const float disc = B * B - 4.0f * c * ei;
-        if (disc >= 0.0f) {
-          const float r = std::sqrt(disc);
-          const float xa = (-B + r) / (2.0f * c), xb = (-B - r) / (2.0f * c);
-          x = xa > 0.0f && (xb <= 0.0f || xa < xb) ? xa : xb;
-        }
-      }
-      if (std::isfinite(x) && x > 0.0f)
-        return std::clamp(pi.t_ns + nanoseconds(x), pi.t_ns, latest);
-    }
+  if (i >= 2 * step && edge(s[static_cast<std::size_t>(i - 2 * step)]) > ei) {
+    QuadraticFit fit;
+    for (int k = i - 2 * step; k <= i; ++k)
+      fit.add(seconds(s[static_cast<std::size_t>(k)].t_ns - pi.t_ns),
+              edge(s[static_cast<std::size_t>(k)]));
+    float x = 0.0f;
+    if (fit.zero(+1, x)) return std::clamp(pi.t_ns + nanoseconds(x), pi.t_ns, latest);
   }
   if (i >= 1) {
     const Point& pp = s[static_cast<std::size_t>(i - 1)];
@@ -134,38 +180,27 @@ std::int64_t JumpDetector::refine_landing() const {
   int j = excursion_before_;
   while (j >= 1 && e(j - 1) > level && e(j - 1) < e(j) + 0.25f * level) --j;
   const float ej = e(j);
-  // The last sample before j that still reads free fall (within a tenth of the threshold: the
+  // The last sample before j that still reads free fall (within a twentieth of the threshold: the
   // noise) bounds the touchdown: it came after it. Without one, two periods or 20 ms.
   int f = j - 1;
-  while (f >= 0 && e(f) > 0.1f * params_.flight_threshold_mps2) --f;
+  while (f >= 0 && e(f) > 0.05f * params_.flight_threshold_mps2) --f;
   const std::int64_t earliest =
       f >= 0 ? std::max(t(f), t(j) - nanoseconds(kMaxEdgeExtrapolation_s))
              : std::min(t(std::max(j - 2, 0)), t(j) - nanoseconds(kMaxEdgeExtrapolation_s));
-  // Three samples about 4 ms apart (j, j + step, j + 2 step) while the edge still rises: the
-  // quadratic through them meets zero where a soft contact's force starts (it rises from zero
-  // with a slope that changes: the line through two samples puts it early or late).
+  // The samples of the first 8 ms of the edge (j .. j + 2 step, step about 4 ms) while it still
+  // rises: the quadratic fitted to them meets zero where a soft contact's force starts (it rises
+  // from zero with a slope that changes: the line through two samples puts it early or late).
   const float dt0_s = j + 1 < excursion_size_ ? seconds(t(j + 1) - t(j)) : 0.0f;
   const int step = dt0_s > 0.0f ? std::max(1, static_cast<int>(std::lround(0.004f / dt0_s))) : 1;
-  if (j + 2 * step < excursion_size_) {
-    const float e1 = e(j + step), e2 = e(j + 2 * step);
-    const float x1 = seconds(t(j + step) - t(j)), x2 = seconds(t(j + 2 * step) - t(j));
-    if (e2 > e1 && e1 > ej && x1 > 0.0f && x2 > x1) {
-      // Newton form: e(x) = ej + b x + c x (x - x1); the root nearest below x = 0
-      const float b = (e1 - ej) / x1;
-      const float b2 = (e2 - e1) / (x2 - x1);
-      const float c = (b2 - b) / x2;
-      const float B = b - c * x1;
-      float x = B > 0.0f ? -ej / B : 0.0f;  // linear when c ~ 0
-      if (std::abs(c) > 1e-3f) {
-        const float disc = B * B - 4.0f * c * ej;
-        if (disc >= 0.0f) {
-          const float r = std::sqrt(disc);
-          const float xa = (-B + r) / (2.0f * c), xb = (-B - r) / (2.0f * c);
-          x = xa < 0.0f && (xb >= 0.0f || xa > xb) ? xa : xb;
-        }
-      }
-      if (std::isfinite(x) && x < 0.0f) return std::clamp(t(j) + nanoseconds(x), earliest, t(j));
-    }
+  if (j + 2 * step < excursion_size_ && e(j + 2 * step) > e(j + step) && e(j + step) > ej) {
+    QuadraticFit fit;
+    for (int k = j; k <= j + 2 * step; ++k) fit.add(seconds(t(k) - t(j)), e(k));
+    float x = 0.0f;
+    // With 5+ samples in those 8 ms (>= 375 Hz) the line: a contact's force starts straight
+    // (a spring's half sine) for its first sixth, and the curvature of a quadratic fitted to
+    // noisy samples moves the zero by milliseconds; with three (100 Hz) they span 20 ms, past the
+    // straight start, and the quadratic follows the bend.
+    if (fit.zero(-1, x, step >= 2)) return std::clamp(t(j) + nanoseconds(x), earliest, t(j));
   }
   auto through = [&](int a, int b) -> std::int64_t {
     const float dt_s = seconds(t(b) - t(a));

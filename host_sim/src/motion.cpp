@@ -802,29 +802,48 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       ev.start_s = t;
       ev.standing_begin_s = events.back().standing_begin_s;
       ev.standing_end_s = events.back().standing_end_s;
-      // The ground force starts as a spring-mass contact's does (a half sine of the contact's
-      // velocity change: slope pi^2 dv / (2 T^2) at touchdown), for the first sixth of the
-      // contact, then a smooth push into the take-off. (One smooth piece with a = -g at both
-      // ends would let the force creep up from zero, several times slower than a foot lands.)
+      // The ground force starts and ends as a spring-mass contact's does (a half sine of the
+      // contact's velocity change: slope +-pi^2 dv / (2 T^2) at touchdown and take-off), for a
+      // sixth of the contact at each end; a quintic in between. (One quintic with a = -g at both
+      // ends let the force creep up from zero, several times slower than a foot lands, and
+      // pulled the body down before a take-off slower than the landing.)
       const double dv = v_landing + v_to;
-      const double T_onset = contact_s / 6.0;
-      const PolySegment onset = PolySegment::constant_jerk(
-          t, T_onset, z_touch, -v_landing, -g, kPi * kPi * dv / (2.0 * contact_s * contact_s));
+      const double T_edge = contact_s / 6.0;
+      const double jerk = kPi * kPi * dv / (2.0 * contact_s * contact_s);
+      const PolySegment onset =
+          PolySegment::constant_jerk(t, T_edge, z_touch, -v_landing, -g, jerk);
       double z_on = 0.0, v_on = 0.0, a_on = 0.0;
-      onset.evaluate(T_onset, z_on, v_on, a_on);
-      const PolySegment contact = PolySegment::hermite(onset.end_s(), contact_s - T_onset, z_on,
-                                                       v_on, a_on, zb + zf, v_to, -g);
-      if (!(v_on < 0.0) || !one_reversal(contact)) {
+      onset.evaluate(T_edge, z_on, v_on, a_on);
+      // the toe-off piece, integrated back from the take-off state (zb + zf, v_to, -g)
+      const double a_off = -g + jerk * T_edge;
+      const double v_off = v_to + g * T_edge - 0.5 * jerk * T_edge * T_edge;
+      const double z_off = zb + zf - v_off * T_edge - 0.5 * a_off * T_edge * T_edge +
+                           jerk * T_edge * T_edge * T_edge / 6.0;
+      const PolySegment contact = PolySegment::hermite(onset.end_s(), contact_s - 2.0 * T_edge,
+                                                       z_on, v_on, a_on, z_off, v_off, a_off);
+      const PolySegment toe_off =
+          PolySegment::constant_jerk(contact.end_s(), T_edge, z_off, v_off, a_off, -jerk);
+      bool pushes = true;  // the ground only pushes: a >= -g throughout
+      for (int i = 0; i <= 400 && pushes; ++i) {
+        double z = 0.0, v = 0.0, a = 0.0;
+        contact.evaluate(contact.duration_s * i / 400.0, z, v, a);
+        pushes = a >= -g;
+      }
+      if (!(v_on < 0.0) || !(v_off > 0.0) || !one_reversal(contact) || !pushes) {
         return Status::failure(std::string("jump: ") +
                                (drop ? "drop_contact_s = " : "hop_contact_s = ") + fmt(contact_s) +
-                               " does not give one down-and-up contact before the " + fmt(h) +
-                               " m jump; change it");
+                               " does not give one down-and-up contact with the ground only "
+                               "pushing before the " +
+                               fmt(h) +
+                               " m jump; change it or the heights (a landing much faster than "
+                               "the next take-off needs a longer contact)");
       }
       pieces.push_back(onset);
       pieces.push_back(contact);
-      // Lowest point of the contact: where v = 0 (bisection on the one reversal, after the
-      // onset, which is still going down).
-      double lo = 0.0, hi = contact_s - T_onset;
+      pieces.push_back(toe_off);
+      // Lowest point of the contact: where v = 0 (bisection on the one reversal, in the middle
+      // piece: the onset still goes down, the toe-off already up).
+      double lo = 0.0, hi = contact.duration_s;
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (lo + hi);
         double z = 0.0, v = 0.0, a = 0.0;
@@ -833,7 +852,7 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
       }
       ev.lowest_s = onset.end_s() + 0.5 * (lo + hi);
       ev.contact_time_s = contact_s;
-      events.back().end_s = contact.end_s();  // the previous hop (or fall) ends at this take-off
+      events.back().end_s = toe_off.end_s();  // the previous hop (or fall) ends at this take-off
     }
     ev.takeoff_s = pieces.back().end_s();
     const PolySegment flight =

@@ -90,9 +90,8 @@ TEST(JumpDetector, FindsEverySimulatedJumpWithSubSampleTiming) {
 TEST(JumpDetector, HopAndDropContactsAtEveryRate) {
   for (const char* type : {"hops", "drop"}) {
     for (const double rate_hz : {100.0, 200.0, 1000.0}) {
-      // Rising heights: a landing much faster than the next take-off makes the simulator's
-      // contact pull the body down just before it (docs/simulator.md), which no ground does.
-      const sim::SimResult r = simulate_jumps(rate_hz, {0.2, 0.3, 0.5}, 21, type);
+      // heights up and down: a landing faster or slower than the next take-off
+      const sim::SimResult r = simulate_jumps(rate_hz, {0.2, 0.5, 0.3}, 21, type);
       const std::vector<JumpDetection> found = detect(r.imu);
       LONGS_EQUAL(r.jumps.size(), found.size());
       double max_edge = 0.0, max_contact = 0.0;

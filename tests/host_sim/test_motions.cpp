@@ -489,7 +489,8 @@ TEST(SimJump, HopsTurnEachLandingIntoTheNextTakeoff) {
     CHECK_TEXT(peak > 3.0 * g && peak < 10.0 * g, std::to_string(peak / g).c_str());
     CHECK(j.lowest_s > prev.touchdown_s && j.lowest_s < j.takeoff_s);
     // The ground only pushes (vertical specific force >= 0), and the force starts as a
-    // spring-mass contact's half sine does: slope pi^2 dv / (2 T^2) at touchdown.
+    // spring-mass contact's half sine does: slope pi^2 dv / (2 T^2) at touchdown. Heights up and
+    // down (0.15, 0.2, 0.25, 0.2): a landing slower and faster than the next take-off.
     for (double t = prev.touchdown_s + 1e-4; t < j.takeoff_s; t += 1e-4)
       CHECK(r.motion->evaluate(t).accel_global_mps2(2) + g > -1e-9);
     const double dv = prev.takeoff_velocity_mps + j.takeoff_velocity_mps;
@@ -497,6 +498,11 @@ TEST(SimJump, HopsTurnEachLandingIntoTheNextTakeoff) {
     const double slope =
         (r.motion->evaluate(prev.touchdown_s + 1e-5).accel_global_mps2(2) + g) / 1e-5;
     DOUBLES_EQUAL(jt::kPi * jt::kPi * dv / (2.0 * 0.2 * 0.2), slope, 1e-3 * slope);
+    // ... and ends as one: the same slope, down, into the take-off (within 2 %: the landing's
+    // strap wobble, decayed but not gone, adds its own)
+    const double slope_off =
+        (r.motion->evaluate(j.takeoff_s - 1e-5).accel_global_mps2(2) + g) / 1e-5;
+    DOUBLES_EQUAL(slope, slope_off, 2e-2 * slope);
     // Every flight exactly ballistic (no sway, no wobble inside).
     for (double t = j.takeoff_s + 1e-4; t < j.touchdown_s; t += 1e-3) {
       const MotionState s = r.motion->evaluate(t);
