@@ -150,6 +150,41 @@ void add_wobble(const Overlay& o, double t_s, MotionState& out) {
   }
 }
 
+// Shape check of a piece: the sign of v must not change inside (no overshoot).
+bool monotone(const PolySegment& s, double sign) {
+  for (int i = 1; i < 200; ++i) {
+    double z = 0.0, v = 0.0, a = 0.0;
+    s.evaluate(s.duration_s * i / 200.0, z, v, a);
+    if (sign * v < -1e-9) return false;
+  }
+  return true;
+}
+
+// t plus the overlay's own breakpoints (the sway's fades, the walks', the wobbles' ramps),
+// sorted, without repeats.
+std::vector<double> with_overlay_breakpoints(std::vector<double> t, const Overlay& o) {
+  if (o.sway) {
+    for (const Interval& m : o.moving) {
+      t.push_back(m.begin_s - o.fade_s);
+      t.push_back(m.end_s + o.fade_s);
+    }
+  }
+  for (const Interval& wk : o.walks) {
+    for (double b : {wk.begin_s, wk.begin_s + kWalkFade_s, wk.end_s - kWalkFade_s, wk.end_s})
+      t.push_back(b);
+  }
+  if (o.wobble) {
+    for (const Wobble& w : o.wobbles) {
+      t.push_back(w.t0_s + w.ramp_s);
+      t.push_back(w.fade_at_s);
+      t.push_back(w.fade_at_s + w.fade_s);
+    }
+  }
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  return t;
+}
+
 // A jump motion: the base trajectory plus the sway and the wobble (docs/simulator.md).
 class JumpMotion final : public Motion {
  public:
@@ -161,27 +196,7 @@ class JumpMotion final : public Motion {
   std::vector<Interval> rest_intervals() const override { return base_.rest_intervals(); }
   std::vector<JumpEvent> jumps() const override { return jumps_; }
   std::vector<double> breakpoints() const override {
-    std::vector<double> t = base_.breakpoints();
-    if (overlay_.sway) {
-      for (const Interval& m : overlay_.moving) {
-        t.push_back(m.begin_s - overlay_.fade_s);
-        t.push_back(m.end_s + overlay_.fade_s);
-      }
-    }
-    for (const Interval& wk : overlay_.walks) {
-      for (double b : {wk.begin_s, wk.begin_s + kWalkFade_s, wk.end_s - kWalkFade_s, wk.end_s})
-        t.push_back(b);
-    }
-    if (overlay_.wobble) {
-      for (const Wobble& w : overlay_.wobbles) {
-        t.push_back(w.t0_s + w.ramp_s);
-        t.push_back(w.fade_at_s);
-        t.push_back(w.fade_at_s + w.fade_s);
-      }
-    }
-    std::sort(t.begin(), t.end());
-    t.erase(std::unique(t.begin(), t.end()), t.end());
-    return t;
+    return with_overlay_breakpoints(base_.breakpoints(), overlay_);
   }
 
   MotionState evaluate(double t_s) const override {
@@ -310,26 +325,10 @@ class LegMotion final : public Motion {
   std::vector<JumpEvent> jumps() const override { return jumps_; }
   std::vector<double> breakpoints() const override {
     std::vector<double> t = foot_.breakpoints();
-    if (shank_) {
-      for (double b : body_.breakpoints()) t.push_back(b);
-      for (double c : level_crossings_) t.push_back(c);
-      if (overlay_.sway) {
-        for (const Interval& m : overlay_.moving) {
-          t.push_back(m.begin_s - overlay_.fade_s);
-          t.push_back(m.end_s + overlay_.fade_s);
-        }
-      }
-      if (overlay_.wobble) {
-        for (const Wobble& w : overlay_.wobbles) {
-          t.push_back(w.t0_s + w.ramp_s);
-          t.push_back(w.fade_at_s);
-          t.push_back(w.fade_at_s + w.fade_s);
-        }
-      }
-    }
-    std::sort(t.begin(), t.end());
-    t.erase(std::unique(t.begin(), t.end()), t.end());
-    return t;
+    if (!shank_) return with_overlay_breakpoints(std::move(t), Overlay());  // no sway, no wobble
+    for (double b : body_.breakpoints()) t.push_back(b);
+    for (double c : level_crossings_) t.push_back(c);
+    return with_overlay_breakpoints(std::move(t), overlay_);
   }
 
   MotionState evaluate(double t_s) const override {
@@ -441,14 +440,6 @@ Result<std::unique_ptr<LegMotion>> make_leg_motion(const JumpOptions& o, Traject
   Trajectory foot(Vec4d(1.0, 0.0, 0.0, 0.0), kToePivot_m);
   const Vec3d pitch_axis(0.0, 1.0, 0.0);
   const double pitch_to = kToeOffPitch_deg * kDegToRad, pitch_hop = kHopPitch_deg * kDegToRad;
-  auto monotone = [](const PolySegment& s, double sign) {
-    for (int i = 1; i < 200; ++i) {
-      double z = 0.0, v = 0.0, a = 0.0;
-      s.evaluate(s.duration_s * i / 200.0, z, v, a);
-      if (sign * v < -1e-9) return false;
-    }
-    return true;
-  };
   for (std::size_t k = 0; k < jumps.size(); ++k) {
     const LegJump& j = jumps[k];
     const MotionState to = body.evaluate(j.takeoff_s);  // the flight's first instant
@@ -690,16 +681,6 @@ Result<std::unique_ptr<Motion>> make_jump_motion(const JumpOptions& o, double g)
   const double a_bottom_landing = 0.0;
   std::vector<JumpEvent> events;
   std::vector<LegJump> leg_jumps;  // what the leg model needs of each take-off
-
-  // Shape check of a piece: the sign of v must not change inside (no overshoot).
-  auto monotone = [](const PolySegment& s, double sign) {
-    for (int i = 1; i < 200; ++i) {
-      double z = 0.0, v = 0.0, a = 0.0;
-      s.evaluate(s.duration_s * i / 200.0, z, v, a);
-      if (sign * v < -1e-9) return false;
-    }
-    return true;
-  };
 
   // Velocity changes sign at most once inside the piece (a contact: down, then up).
   auto one_reversal = [](const PolySegment& s) {
