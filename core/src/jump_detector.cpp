@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Dense>
+
 namespace jt {
 
 namespace {
@@ -21,42 +23,26 @@ constexpr float kMaxEdgeExtrapolation_s = 0.02f;
 // add(); all of them, not three, so that the sensor noise (0.1 m/s^2 per sample at 1 kHz) does
 // not bend a straight edge into a parabola whose zero lies milliseconds away.
 struct QuadraticFit {
-  double s[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // sums of x^0..x^4
-  double t[3] = {0.0, 0.0, 0.0};            // sums of e x^0..x^2
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();  // sum of p p^T, p = (1, x, x^2)
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();     // sum of p e
   void add(float x_s, float e) {
     const double x = x_s;
-    double p = 1.0;
-    for (int k = 0; k < 5; ++k, p *= x) {
-      s[k] += p;
-      if (k < 3) t[k] += p * static_cast<double>(e);
-    }
+    const Eigen::Vector3d p(1.0, x, x * x);
+    normal += p * p.transpose();
+    rhs += p * static_cast<double>(e);
   }
   // The zero nearest to x = 0 on the side `sign` (+1: after, -1: before); false if none.
   // straight: the line instead of the quadratic
   bool zero(int sign, float& x_out, bool straight = false) const {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
     if (straight) {
-      const double det2 = s[0] * s[2] - s[1] * s[1];
-      if (!(std::abs(det2) > 0.0)) return false;
-      const double c1 = (s[0] * t[1] - s[1] * t[0]) / det2, c0 = (t[0] - c1 * s[1]) / s[0];
-      const double x = -c0 / c1;
-      if (!(std::isfinite(x) && sign * x > 0.0)) return false;
-      x_out = static_cast<float>(x);
-      return true;
-    }
-    const double a[3][3] = {{s[0], s[1], s[2]}, {s[1], s[2], s[3]}, {s[2], s[3], s[4]}};
-    const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
-                       a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
-                       a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-    if (!(std::abs(det) > 0.0)) return false;
-    double c[3];
-    for (int col = 0; col < 3; ++col) {  // Cramer's rule
-      double m[3][3];
-      for (int r = 0; r < 3; ++r)
-        for (int q = 0; q < 3; ++q) m[r][q] = q == col ? t[r] : a[r][q];
-      c[col] = (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])) /
-               det;
+      const auto lu = normal.topLeftCorner<2, 2>().fullPivLu();
+      if (!lu.isInvertible()) return false;
+      c.head<2>() = lu.solve(rhs.head<2>());
+    } else {
+      const auto lu = normal.fullPivLu();
+      if (!lu.isInvertible()) return false;
+      c = lu.solve(rhs);
     }
     double best = 0.0;
     bool found = false;
