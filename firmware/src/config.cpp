@@ -134,6 +134,7 @@ constexpr KeyRange kRanges[] = {
   {"log.path", Kind::kString, 0, kMaxPathBytes, false, false, "bytes", "PATH_MAX"},
   {"log.dir", Kind::kString, 0, kMaxPathBytes, false, false, "bytes", "PATH_MAX"},
   {"log.synchronous", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "off, normal, full or extra"},
+  {"log.estimate_detail", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "default or full"},
   {"log.commit_interval_s", Kind::kNumber, 0, 60, true, false, "s", "> 0; a crash loses at most one interval"},
   {"log.rotate_size_mb", Kind::kNumber, 0, 1e6, false, false, "MB", "0 = off"},
   {"log.rotate_duration_s", Kind::kNumber, 0, 1e7, false, false, "s", "0 = off"},
@@ -519,6 +520,7 @@ std::map<std::string, Binding> make_bindings() {
     m["log.path"] = string_key(JT_FIELD(log.path));
     m["log.dir"] = string_key(JT_FIELD(log.dir));
     m["log.synchronous"] = string_key(JT_FIELD(log.synchronous));
+    m["log.estimate_detail"] = string_key(JT_FIELD(log.estimate_detail));
     m["log.commit_interval_s"] = number_key(JT_FIELD(log.commit_interval_s));
     m["log.rotate_size_mb"] = number_key(JT_FIELD(log.rotate_size_mb));
     m["log.rotate_duration_s"] = number_key(JT_FIELD(log.rotate_duration_s));
@@ -723,6 +725,10 @@ std::string check_values(const AppConfig& config, const std::string& origin) {
            ": key 'log.synchronous' expects one of \"off\", \"normal\", \"full\", \"extra\", found "
            "\"" +
            config.log.synchronous + "\"";
+  if (config.log.estimate_detail != "default" && config.log.estimate_detail != "full")
+    return origin +
+           ": key 'log.estimate_detail' expects one of \"default\", \"full\", found \"" +
+           config.log.estimate_detail + "\"";
   if (config.has_device) {
     const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
     const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;

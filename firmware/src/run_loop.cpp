@@ -694,6 +694,8 @@ class Logger {
     wo.mode = rec::OpenMode::kCreateNew;
     wo.batch_rows = 0;  // commits only on the interval
     (void)parse_synchronous(sh_.config.log.synchronous, wo.synchronous);
+    wo.estimate_detail = sh_.config.log.estimate_detail == "full" ? rec::EstimateDetail::kFull
+                                                                  : rec::EstimateDetail::kDefault;
     if (!check(w_.open(path, wo))) return false;
     path_ = path;
     opened_ = std::chrono::steady_clock::now();

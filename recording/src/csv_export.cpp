@@ -81,6 +81,34 @@ void write_cell(CsvFile& out, sqlite3_stmt* st, int col) {
   }
 }
 
+void write_real(CsvFile& out, double v) {
+  if (v != v) return;  // NaN: empty cell, as NULL
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.put(std::string_view(buf, static_cast<std::size_t>(r.ptr - buf)));
+}
+
+void write_int(CsvFile& out, std::int64_t v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.put(std::string_view(buf, static_cast<std::size_t>(r.ptr - buf)));
+}
+
+/// One estimate / smoothed row in the columns of the estimate table (either store).
+void write_estimate(CsvFile& out, const EstimateRow& row) {
+  write_int(out, row.time_ns);
+  for (double v : row.state) {
+    out.put(',');
+    write_real(out, v);
+  }
+  for (double v : row.var) {
+    out.put(',');
+    write_real(out, v);
+  }
+  out.put(row.zero_velocity ? ",1," : ",0,");
+  write_int(out, static_cast<std::int64_t>(row.status));
+}
+
 }  // namespace
 
 Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
@@ -110,6 +138,7 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
   std::vector<std::string> files;
   for (Table t : kAllTables) {
     if (!reader.has_table(t)) continue;  // an older file
+    if (is_packed(t)) continue;          // decoded into estimate.csv / smoothed.csv
     if (options.skip_empty_tables) {
       auto n = reader.count_rows(t);
       if (!n.ok()) return Status(n);
@@ -140,6 +169,30 @@ Result<std::vector<std::string>> export_csv(const RecordingReader& reader,
     const std::string name = table_name(t);
     const std::string& file = files[i];
     const auto names = detail::column_names(t);
+    if (t == Table::kEstimate || t == Table::kSmoothed) {
+      std::FILE* f = std::fopen(outputs[i].temp_path().c_str(), "wb");
+      if (f == nullptr) return write_error(context + ": writing " + file, errno);
+      CsvFile out(f);
+      out.put(detail::join(names, ","));
+      out.put('\n');
+      Status s = t == Table::kEstimate ? reader.for_each_estimate([&](const EstimateRow& row) {
+        write_estimate(out, row);
+        out.put('\n');
+        return true;
+      })
+                                       : reader.for_each_smoothed([&](const SmoothedRow& row) {
+                                           write_estimate(out, row.row);
+                                           out.put(',');
+                                           write_int(out, row.segment_id);
+                                           out.put('\n');
+                                           return true;
+                                         });
+      if (!s.ok()) return Status::failure(ErrorCode::kBadInput, s.message());
+      if (const int err = out.finish(); err != 0) {
+        return write_error(context + ": writing " + file, err);
+      }
+      continue;
+    }
     const std::string sql = "SELECT " + detail::join(names, ", ") + " FROM " + name +
                             (t == Table::kMeta ? " ORDER BY key" : " ORDER BY time_ns, rowid");
     auto st = detail::prepare(db, sql, context + ": reading table " + name);

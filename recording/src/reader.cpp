@@ -1,9 +1,12 @@
 #include "jumptrack/recording/reader.hpp"
 
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <system_error>
 
+#include "jumptrack/recording/packed.hpp"
 #include "sqlite_util.hpp"
 
 namespace jt::rec {
@@ -42,6 +45,101 @@ void read_estimate_columns(sqlite3_stmt* s, EstimateRow& row) {
   row.status = static_cast<std::uint32_t>(sqlite3_column_int64(s, c));
 }
 
+/// A blob column's bytes, or nullptr when it holds fewer than `bytes`.
+const unsigned char* blob_of(sqlite3_stmt* s, int col, std::size_t bytes) {
+  const void* p = sqlite3_column_blob(s, col);
+  if (static_cast<std::size_t>(sqlite3_column_bytes(s, col)) < bytes) return nullptr;
+  return static_cast<const unsigned char*>(p);
+}
+
+float f32_at(const unsigned char* p, std::size_t index) {
+  float v = 0.0f;
+  std::memcpy(&v, p + 4 * index, 4);
+  return v;
+}
+
+std::uint16_t u16_at(const unsigned char* p, std::size_t index) {
+  std::uint16_t v = 0;
+  std::memcpy(&v, p + 2 * index, 2);
+  return v;
+}
+
+std::uint32_t u32_at(const unsigned char* p, std::size_t index) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, p + 4 * index, 4);
+  return v;
+}
+
+/// Decodes one block row of a packed table (columns in schema order) and calls `fn` per sample.
+/// False: the row is malformed (`why` says how); `stopped`: fn returned false.
+bool decode_block(sqlite3_stmt* st, const std::function<bool(const EstimateRow&, std::int64_t)>& fn,
+                  std::string& why, bool& stopped) {
+  using namespace packed;
+  const std::int64_t t0_ns = sqlite3_column_int64(st, 0);
+  const std::int64_t n64 = sqlite3_column_int64(st, 2);
+  const std::int64_t segment_id = sqlite3_column_int64(st, 3);
+  const std::int64_t stride = sqlite3_column_int64(st, 4);
+  if (n64 < 1 || n64 > 1'000'000 || stride < 1) {
+    why = "block at time_ns " + std::to_string(t0_ns) + " has samples " + std::to_string(n64) +
+          ", key_stride " + std::to_string(stride) + " (expected samples >= 1, key_stride >= 1)";
+    return false;
+  }
+  const int n = static_cast<int>(n64);
+  const auto un = static_cast<std::size_t>(n);
+  // Key samples: every stride-th and the last.
+  const int k_stride = static_cast<int>(stride);
+  const int keys = (n - 1) / k_stride + 1 + ((n - 1) % k_stride != 0 ? 1 : 0);
+  const unsigned char* off = blob_of(st, 5, un * 4);
+  const unsigned char* flags = blob_of(st, 6, un * 2);
+  const unsigned char* fast = blob_of(st, 7, un * kFastCount * 4);
+  const unsigned char* slow =
+      blob_of(st, 8, static_cast<std::size_t>(keys) * static_cast<std::size_t>(kSlowCount) * 4);
+  if (off == nullptr || flags == nullptr || fast == nullptr || slow == nullptr) {
+    why = "block at time_ns " + std::to_string(t0_ns) + " of " + std::to_string(n) +
+          " samples has a blob shorter than its samples need (offset_ns: 4 bytes per sample, "
+          "flags: 2, fast: " +
+          std::to_string(kFastCount * 4) + ", slow: " + std::to_string(kSlowCount * 4) +
+          " per key sample)";
+    return false;
+  }
+  EstimateRow row;
+  int key = 0;  // the key sample at or before i: index key * stride, or the last
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    row.time_ns = t0_ns + static_cast<std::int64_t>(u32_at(off, ui));
+    const std::uint16_t f = u16_at(flags, ui);
+    row.zero_velocity = (f & kZeroVelocityBit) != 0;
+    row.status = f & kStatusMask;
+    for (int j = 0; j < kFastCount; ++j) {
+      row.state[kFastStates[j]] =
+          static_cast<double>(f32_at(fast, ui * kFastCount + static_cast<std::size_t>(j)));
+    }
+    // Slow values: linear between the key samples around i.
+    if (i >= (key + 1) * k_stride && key + 1 < keys) ++key;
+    const int i0 = key * k_stride;
+    const int i1 = key + 1 < keys ? std::min((key + 1) * k_stride, n - 1) : i0;
+    const double w = i1 > i0 ? static_cast<double>(i - i0) / static_cast<double>(i1 - i0) : 0.0;
+    const std::size_t k0 = static_cast<std::size_t>(key) * kSlowCount;
+    const std::size_t k1 = static_cast<std::size_t>(i1 > i0 ? key + 1 : key) * kSlowCount;
+    auto slow_value = [&](std::size_t j) {
+      const double a = static_cast<double>(f32_at(slow, k0 + j));
+      if (w == 0.0) return a;
+      const double b = static_cast<double>(f32_at(slow, k1 + j));
+      return w == 1.0 ? b : a + w * (b - a);
+    };
+    std::size_t j = 0;
+    for (int s = 0; s < jt::state::kSize; ++s) {
+      if (!is_fast(s)) row.state[s] = slow_value(j++);
+    }
+    for (double& v : row.var) v = slow_value(j++);
+    if (!fn(row, segment_id)) {
+      stopped = true;
+      return true;
+    }
+  }
+  return true;
+}
+
 Status not_open(const char* what) {
   return Status::failure(std::string("RecordingReader::") + what +
                          ": no recording is open (call open(path) first and check its Status)");
@@ -74,6 +172,10 @@ struct RecordingReader::Impl {
       if (!row(st.value().get())) return Status::success();
     }
   }
+
+  /// Decodes the blocks of a packed table in time order.
+  Status query_packed(Table t,
+                      const std::function<bool(const EstimateRow&, std::int64_t)>& fn) const;
 
   Status validate_tables() const {
     for (Table t : kAllTables) {
@@ -314,8 +416,14 @@ Result<std::int64_t> RecordingReader::count_rows(Table table) const {
   if (!is_open()) return not_open("count_rows");
   if (!has_table(table)) return static_cast<std::int64_t>(0);
   const std::string name = table_name(table);
-  auto q = detail::prepare(impl_->db.get(), "SELECT count(*) FROM " + name,
-                           impl_->path + ": counting rows of " + name);
+  // estimate / smoothed: their rows in either store (the packed table's samples)
+  const Table packed = packed_table(table);
+  const std::string sql = packed != table && has_table(packed)
+                              ? "SELECT (SELECT count(*) FROM " + name +
+                                    ") + (SELECT coalesce(sum(samples), 0) FROM " +
+                                    table_name(packed) + ")"
+                              : "SELECT count(*) FROM " + name;
+  auto q = detail::prepare(impl_->db.get(), sql, impl_->path + ": counting rows of " + name);
   if (!q.ok()) return Status(q);
   const int rc = sqlite3_step(q.value().get());
   if (rc != SQLITE_ROW) {
@@ -367,21 +475,49 @@ Status RecordingReader::for_each_truth(
   });
 }
 
+Status RecordingReader::Impl::query_packed(
+    Table t, const std::function<bool(const EstimateRow&, std::int64_t)>& fn) const {
+  bool stopped = false;
+  std::string why;
+  Status s = query(t, [&](sqlite3_stmt* st) {
+    if (!decode_block(st, fn, why, stopped)) return false;
+    return !stopped;
+  });
+  if (!s.ok()) return s;
+  if (!why.empty()) {
+    return Status::failure(path + ": table " + table_name(t) + ": " + why +
+                           ": the file is damaged or was written by an incompatible build");
+  }
+  return Status::success();
+}
+
 Status RecordingReader::for_each_estimate(const std::function<bool(const EstimateRow&)>& fn) const {
   if (!is_open()) return not_open("for_each_estimate");
   EstimateRow row;
-  return impl_->query(Table::kEstimate, [&](sqlite3_stmt* st) {
+  bool go_on = true;
+  Status s = impl_->query(Table::kEstimate, [&](sqlite3_stmt* st) {
     read_estimate_columns(st, row);
-    return fn(row);
+    return go_on = fn(row);
   });
+  if (!s.ok() || !go_on) return s;
+  // A file holds its estimates in one of the two tables (the writer's estimate_detail).
+  return impl_->query_packed(Table::kEstimatePacked,
+                             [&](const EstimateRow& r, std::int64_t) { return fn(r); });
 }
 
 Status RecordingReader::for_each_smoothed(const std::function<bool(const SmoothedRow&)>& fn) const {
   if (!is_open()) return not_open("for_each_smoothed");
   SmoothedRow row;
-  return impl_->query(Table::kSmoothed, [&](sqlite3_stmt* st) {
+  bool go_on = true;
+  Status s = impl_->query(Table::kSmoothed, [&](sqlite3_stmt* st) {
     read_estimate_columns(st, row.row);
     row.segment_id = sqlite3_column_int64(st, 2 * jt::state::kSize + 3);
+    return go_on = fn(row);
+  });
+  if (!s.ok() || !go_on) return s;
+  return impl_->query_packed(Table::kSmoothedPacked, [&](const EstimateRow& r, std::int64_t id) {
+    row.row = r;
+    row.segment_id = id;
     return fn(row);
   });
 }

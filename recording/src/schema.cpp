@@ -54,6 +54,7 @@ Names make_variance_names() {
 Column integer(std::string name) { return Column{std::move(name), ColumnType::kInteger, true}; }
 Column real(std::string name) { return Column{std::move(name), ColumnType::kReal, false}; }
 Column text(std::string name) { return Column{std::move(name), ColumnType::kText, true}; }
+Column blob(std::string name) { return Column{std::move(name), ColumnType::kBlob, true}; }
 
 void add_xyz(std::vector<Column>& cols, const char* prefix, const char* unit) {
   for (const char* axis : {"x", "y", "z"}) {
@@ -96,6 +97,13 @@ std::vector<Column> make_smoothed() {
   std::vector<Column> c = make_estimate();
   c.push_back(integer("segment_id"));
   return c;
+}
+
+// One row per block of packed estimate / smoothed rows (packed.hpp); time_ns is its first sample.
+std::vector<Column> make_packed() {
+  return {integer("time_ns"),    integer("end_ns"),     integer("samples"),
+          integer("segment_id"), integer("key_stride"), blob("offset_ns"),
+          blob("flags"),         blob("fast"),          blob("slow")};
 }
 
 std::vector<Column> make_event() { return {integer("time_ns"), text("kind"), text("text")}; }
@@ -163,6 +171,7 @@ struct Schema {
   std::vector<Column> event = make_event();
   std::vector<Column> segment = make_segment();
   std::vector<Column> jump = make_jump();
+  std::vector<Column> packed = make_packed();
   std::vector<std::string> sensor_error_keys = make_sensor_error_keys();
 };
 
@@ -198,6 +207,10 @@ const char* table_name(Table table) {
       return "jump";
     case Table::kTruthJump:
       return "truth_jump";
+    case Table::kEstimatePacked:
+      return "estimate_packed";
+    case Table::kSmoothedPacked:
+      return "smoothed_packed";
   }
   return "?";
 }
@@ -221,6 +234,9 @@ const std::vector<Column>& columns(Table table) {
     case Table::kJump:
     case Table::kTruthJump:
       return schema().jump;
+    case Table::kEstimatePacked:
+    case Table::kSmoothedPacked:
+      return schema().packed;
   }
   return schema().meta;
 }

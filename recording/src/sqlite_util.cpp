@@ -103,6 +103,9 @@ std::string create_table_sql(Table table) {
       case ColumnType::kText:
         sql += " TEXT";
         break;
+      case ColumnType::kBlob:
+        sql += " BLOB";
+        break;
     }
     if (c.not_null) sql += " NOT NULL";
     if (table == Table::kMeta && i == 0) sql += " PRIMARY KEY";

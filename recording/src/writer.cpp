@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "jumptrack/recording/atomic_file.hpp"
+#include "jumptrack/recording/packed.hpp"
 #include "jumptrack/recording/reader.hpp"
 #include "sqlite_util.hpp"
 
@@ -128,6 +129,52 @@ bool exists(const std::string& p) {
   return std::filesystem::exists(std::filesystem::symlink_status(p, ec));
 }
 
+/// Rows waiting to become one block of a packed table; sized once at open (no heap per row).
+struct PackBuffer {
+  std::int64_t time_ns = 0;  ///< first sample's
+  std::int64_t last_ns = 0;
+  std::int64_t segment_id = 0;
+  int n = 0;
+  std::vector<std::uint32_t> offset_ns;
+  std::vector<std::uint16_t> flags;
+  std::vector<float> fast, slow, keys;  ///< keys: the slow values of the key samples, at flush
+
+  void allocate() {
+    offset_ns.assign(packed::kMaxSamples, 0);
+    flags.assign(packed::kMaxSamples, 0);
+    fast.assign(static_cast<std::size_t>(packed::kMaxSamples * packed::kFastCount), 0.0f);
+    slow.assign(static_cast<std::size_t>(packed::kMaxSamples * packed::kSlowCount), 0.0f);
+    keys.assign(slow.size(), 0.0f);
+  }
+
+  /// Whether `row` can join this block (same segment, time not going back, offset fits 32 bits).
+  bool fits(std::int64_t t_ns, std::int64_t segment) const {
+    if (n == 0) return true;
+    if (n >= packed::kMaxSamples || segment != segment_id || t_ns < last_ns) return false;
+    return static_cast<std::uint64_t>(t_ns - time_ns) <= 0xFFFFFFFFull;
+  }
+
+  void push(const EstimateRow& row, std::int64_t segment) {
+    if (n == 0) {
+      time_ns = row.time_ns;
+      segment_id = segment;
+    }
+    last_ns = row.time_ns;
+    const auto k = static_cast<std::size_t>(n);
+    offset_ns[k] = static_cast<std::uint32_t>(row.time_ns - time_ns);
+    flags[k] = static_cast<std::uint16_t>((row.status & packed::kStatusMask) |
+                                          (row.zero_velocity ? packed::kZeroVelocityBit : 0u));
+    float* f = &fast[k * packed::kFastCount];
+    for (int i : packed::kFastStates) *f++ = static_cast<float>(row.state[i]);
+    float* s = &slow[k * packed::kSlowCount];
+    for (int i = 0; i < jt::state::kSize; ++i) {
+      if (!packed::is_fast(i)) *s++ = static_cast<float>(row.state[i]);
+    }
+    for (double v : row.var) *s++ = static_cast<float>(v);
+    ++n;
+  }
+};
+
 /// Paths SQLite uses beside the database file.
 const char* const kSidecars[] = {"-wal", "-shm", "-journal"};
 
@@ -143,6 +190,7 @@ struct RecordingWriter::Impl {
   Stmt rollback;
   bool in_transaction = false;
   std::uint64_t pending = 0;
+  PackBuffer pack_estimate, pack_smoothed;
   AtomicOutput atomic;  ///< active while an atomic output's temporary is written
 
   bool open() const { return db != nullptr; }
@@ -202,7 +250,7 @@ struct RecordingWriter::Impl {
   }
 
   /// Steps a bound insert statement; commits when a batch is full.
-  Status insert_row(Table t) {
+  Status insert_row(Table t, std::uint64_t rows = 1) {
     sqlite3_stmt* s = insert[index_of(t)].get();
     const int rc = sqlite3_step(s);
     sqlite3_reset(s);
@@ -210,12 +258,62 @@ struct RecordingWriter::Impl {
       in_transaction = sqlite3_get_autocommit(db.get()) == 0;
       return fail(std::string("inserting a row into table ") + table_name(t), rc);
     }
-    ++pending;
+    pending += rows;
     if (options.batch_rows != 0 && pending >= options.batch_rows) return commit_now();
     return Status::success();
   }
 
   sqlite3_stmt* prepared(Table t) { return insert[index_of(t)].get(); }
+
+  /// Writes the buffered rows as one block row of `t` (estimate_packed or smoothed_packed).
+  Status write_block(Table t, PackBuffer& b) {
+    if (b.n == 0) return Status::success();
+    const int n = b.n;
+    b.n = 0;  // whatever happens, these rows are handed over (a failure rolls back)
+    if (auto s = begin_if_needed(); !s.ok()) return s;
+    int keys = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!packed::is_key(i, n)) continue;
+      std::memcpy(&b.keys[static_cast<std::size_t>(keys * packed::kSlowCount)],
+                  &b.slow[static_cast<std::size_t>(i * packed::kSlowCount)],
+                  sizeof(float) * packed::kSlowCount);
+      ++keys;
+    }
+    sqlite3_stmt* st = prepared(t);
+    sqlite3_bind_int64(st, 1, b.time_ns);
+    sqlite3_bind_int64(st, 2, b.last_ns);
+    sqlite3_bind_int(st, 3, n);
+    sqlite3_bind_int64(st, 4, b.segment_id);
+    sqlite3_bind_int(st, 5, packed::kKeyStride);
+    const auto bytes = [](std::size_t count, std::size_t size) {
+      return static_cast<int>(count * size);
+    };
+    const auto un = static_cast<std::size_t>(n);
+    sqlite3_bind_blob(st, 6, b.offset_ns.data(), bytes(un, 4), SQLITE_STATIC);
+    sqlite3_bind_blob(st, 7, b.flags.data(), bytes(un, 2), SQLITE_STATIC);
+    sqlite3_bind_blob(st, 8, b.fast.data(), bytes(un * packed::kFastCount, 4), SQLITE_STATIC);
+    sqlite3_bind_blob(st, 9, b.keys.data(),
+                      bytes(static_cast<std::size_t>(keys) * packed::kSlowCount, 4), SQLITE_STATIC);
+    return insert_row(t, static_cast<std::uint64_t>(n));
+  }
+
+  Status write_blocks() {
+    if (auto s = write_block(Table::kEstimatePacked, pack_estimate); !s.ok()) return s;
+    return write_block(Table::kSmoothedPacked, pack_smoothed);
+  }
+
+  Status add_packed(Table t, PackBuffer& b, const EstimateRow& row, std::int64_t segment_id) {
+    if ((row.status & ~packed::kStatusMask) != 0) {
+      return Status::failure(path + ": status " + std::to_string(row.status) +
+                             " has a bit above 14, which the packed estimate cannot hold: "
+                             "write with estimate_detail full (log.estimate_detail = \"full\")");
+    }
+    if (!b.fits(row.time_ns, segment_id)) {
+      if (auto s = write_block(t, b); !s.ok()) return s;
+    }
+    b.push(row, segment_id);
+    return Status::success();
+  }
 
   void bind_estimate(sqlite3_stmt* s, const EstimateRow& row) {
     sqlite3_bind_int64(s, 1, row.time_ns);
@@ -242,6 +340,8 @@ struct RecordingWriter::Impl {
     db.reset();
     in_transaction = false;
     pending = 0;
+    pack_estimate.n = 0;
+    pack_smoothed.n = 0;
   }
 };
 
@@ -285,7 +385,11 @@ const std::string& RecordingWriter::path() const {
   return impl_ ? impl_->path : kNone;
 }
 
-std::uint64_t RecordingWriter::pending_rows() const { return impl_ ? impl_->pending : 0; }
+std::uint64_t RecordingWriter::pending_rows() const {
+  if (!impl_) return 0;
+  return impl_->pending + static_cast<std::uint64_t>(impl_->pack_estimate.n) +
+         static_cast<std::uint64_t>(impl_->pack_smoothed.n);
+}
 
 Status RecordingWriter::open(const std::string& path, const WriterOptions& options) {
   if (!impl_) impl_ = std::make_unique<Impl>();
@@ -301,6 +405,12 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   w.options = options;
   w.pending = 0;
   w.in_transaction = false;
+  if (options.estimate_detail == EstimateDetail::kDefault && w.pack_estimate.fast.empty()) {
+    w.pack_estimate.allocate();
+    w.pack_smoothed.allocate();
+  }
+  w.pack_estimate.n = 0;
+  w.pack_smoothed.n = 0;
 
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
@@ -534,6 +644,8 @@ Status RecordingWriter::add_estimate(const EstimateRow& row) {
     return impl_ ? impl_->not_open("add_estimate") : Status::failure("moved-from writer");
   }
   Impl& w = *impl_;
+  if (w.options.estimate_detail == EstimateDetail::kDefault)
+    return w.add_packed(Table::kEstimatePacked, w.pack_estimate, row, 0);
   if (auto s = w.begin_if_needed(); !s.ok()) return s;
   w.bind_estimate(w.prepared(Table::kEstimate), row);
   return w.insert_row(Table::kEstimate);
@@ -544,6 +656,8 @@ Status RecordingWriter::add_smoothed(const EstimateRow& row, std::int64_t segmen
     return impl_ ? impl_->not_open("add_smoothed") : Status::failure("moved-from writer");
   }
   Impl& w = *impl_;
+  if (w.options.estimate_detail == EstimateDetail::kDefault)
+    return w.add_packed(Table::kSmoothedPacked, w.pack_smoothed, row, segment_id);
   if (auto s = w.begin_if_needed(); !s.ok()) return s;
   sqlite3_stmt* st = w.prepared(Table::kSmoothed);
   w.bind_estimate(st, row);
@@ -616,6 +730,7 @@ Status RecordingWriter::add_event(std::int64_t time_ns, std::string_view kind,
 
 Status RecordingWriter::flush() {
   if (!is_open()) return impl_ ? impl_->not_open("flush") : Status::failure("moved-from writer");
+  if (auto s = impl_->write_blocks(); !s.ok()) return s;
   return impl_->commit_now();
 }
 
@@ -629,6 +744,8 @@ Status RecordingWriter::rollback() {
   }
   w.in_transaction = sqlite3_get_autocommit(w.db.get()) == 0;
   w.pending = 0;
+  w.pack_estimate.n = 0;
+  w.pack_smoothed.n = 0;
   if (rc != SQLITE_DONE) return w.fail("rolling back", rc);
   return Status::success();
 }
@@ -636,7 +753,8 @@ Status RecordingWriter::rollback() {
 Status RecordingWriter::close() {
   if (!is_open()) return Status::success();
   Impl& w = *impl_;
-  Status result = w.commit_now();
+  Status result = w.write_blocks();
+  if (result.ok()) result = w.commit_now();
   if (!result.ok() && w.in_transaction) {
     sqlite3_step(w.rollback.get());
     sqlite3_reset(w.rollback.get());
@@ -692,7 +810,11 @@ Status RecordingWriter::copy_from(const RecordingReader& source, unsigned tables
                            ": copy_from: source and destination are the same file: "
                            "write the output to a new recording");
   }
+  if (auto s = w.write_blocks(); !s.ok()) return s;
   if (auto s = w.commit_now(); !s.ok()) return s;
+  // The packed tables travel with their row tables.
+  if ((tables & kCopyEstimate) != 0) tables |= 1u << index_of(Table::kEstimatePacked);
+  if ((tables & kCopySmoothed) != 0) tables |= 1u << index_of(Table::kSmoothedPacked);
 
   sqlite3* db = w.db.get();
   const std::string context = w.path + ": copying from " + source.path();

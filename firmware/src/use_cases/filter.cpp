@@ -143,8 +143,10 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   // Destroyed without a successful close() (an error, an exception), the writer removes its
   // temporary: nothing partial reaches a.out.
   rec::RecordingWriter w;
-  if (auto s = w.open(a.out, derived_output_options(a.overwrite, {a.in, a.calibration})); !s.ok())
-    return s;
+  rec::WriterOptions wo = derived_output_options(a.overwrite, {a.in, a.calibration});
+  wo.estimate_detail = cfg.log.estimate_detail == "full" ? rec::EstimateDetail::kFull
+                                                         : rec::EstimateDetail::kDefault;
+  if (auto s = w.open(a.out, wo); !s.ok()) return s;
   if (auto s = w.copy_from(reader); !s.ok()) return s;
   for (const rec::Status& s :
        {w.set_meta("filter_config_toml", to_toml(cfg)),

@@ -89,6 +89,10 @@ struct LogConfig {
   /// not fsynced, only checkpoints are: an SD card sees few syncs; a power cut can lose the
   /// commits since the last sync but never corrupts the file (docs/logging.md).
   std::string synchronous = "normal";
+  /// How `filter` and `run` store estimate and smoothed rows: "default" packs them as float32
+  /// (q, vel, pos per sample, the rest at key samples: docs/recording-format.md), "full" keeps
+  /// every state and variance as a REAL column.
+  std::string estimate_detail = "default";
   double commit_interval_s = 0.1;  ///< batched commits: one transaction per interval
   double rotate_size_mb = 0.0;     ///< a new file past this size (0: off)
   double rotate_duration_s = 0.0;  ///< a new file after this long (0: off)

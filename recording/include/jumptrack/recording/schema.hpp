@@ -13,23 +13,56 @@
 namespace jt::rec {
 
 /// Schema version written to meta.format_version. Readers refuse files with a higher version.
-constexpr int kFormatVersion = 3;  // 2: table segment added; 3: jump, truth_jump
+constexpr int kFormatVersion = 4;  // 2: segment; 3: jump, truth_jump; 4: *_packed
 /// Oldest format_version this build reads.
 constexpr int kOldestReadableFormatVersion = 1;
 
-enum class Table { kMeta, kImu, kTruth, kEstimate, kSmoothed, kEvent, kSegment, kJump, kTruthJump };
-constexpr Table kAllTables[] = {Table::kMeta,     Table::kImu,      Table::kTruth,
-                                Table::kEstimate, Table::kSmoothed, Table::kEvent,
-                                Table::kSegment,  Table::kJump,     Table::kTruthJump};
+enum class Table {
+  kMeta,
+  kImu,
+  kTruth,
+  kEstimate,
+  kSmoothed,
+  kEvent,
+  kSegment,
+  kJump,
+  kTruthJump,
+  kEstimatePacked,  ///< the compact store of estimate rows (format_version 4, packed.hpp)
+  kSmoothedPacked,  ///< the compact store of smoothed rows
+};
+constexpr Table kAllTables[] = {Table::kMeta,           Table::kImu,           Table::kTruth,
+                                Table::kEstimate,       Table::kSmoothed,      Table::kEvent,
+                                Table::kSegment,        Table::kJump,          Table::kTruthJump,
+                                Table::kEstimatePacked, Table::kSmoothedPacked};
 constexpr int kTableCount = static_cast<int>(sizeof kAllTables / sizeof kAllTables[0]);
 
 /// The format_version that introduced a table (files of older versions lack it).
 constexpr int first_format_version(Table table) {
-  return table == Table::kJump || table == Table::kTruthJump ? 3 : table == Table::kSegment ? 2 : 1;
+  return table == Table::kEstimatePacked || table == Table::kSmoothedPacked ? 4
+         : table == Table::kJump || table == Table::kTruthJump              ? 3
+         : table == Table::kSegment                                         ? 2
+                                                                            : 1;
 }
 
+/// The packed table that stores a row table compactly (kEstimate -> kEstimatePacked), or the
+/// table itself.
+constexpr Table packed_table(Table table) {
+  return table == Table::kEstimate   ? Table::kEstimatePacked
+         : table == Table::kSmoothed ? Table::kSmoothedPacked
+                                     : table;
+}
+constexpr bool is_packed(Table table) {
+  return table == Table::kEstimatePacked || table == Table::kSmoothedPacked;
+}
+
+/// How estimate and smoothed rows are stored (log.estimate_detail, docs/recording-format.md).
+enum class EstimateDetail {
+  kFull,     ///< every state and variance as REAL (double) columns of estimate / smoothed
+  kDefault,  ///< packed float32 blocks: q, vel, pos per sample; the rest at key samples
+};
+
 /// SQL type affinity of a column.
-enum class ColumnType { kInteger, kReal, kText };
+enum class ColumnType { kInteger, kReal, kText, kBlob };
 
 struct Column {
   std::string name;  ///< carries the unit as a suffix (_ns, _mps2, _radps, _m2, ...)
@@ -37,7 +70,8 @@ struct Column {
   bool not_null;  ///< REAL columns are nullable: NULL stands for NaN
 };
 
-/// "meta", "imu", "truth", "estimate", "smoothed", "event", "segment", "jump", "truth_jump".
+/// "meta", "imu", "truth", "estimate", "smoothed", "event", "segment", "jump", "truth_jump",
+/// "estimate_packed", "smoothed_packed".
 const char* table_name(Table table);
 
 /// The columns of a table in schema order (without SQLite's implicit rowid).

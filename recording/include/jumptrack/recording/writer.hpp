@@ -49,6 +49,10 @@ struct WriterOptions {
   /// the destructor or a move onto the writer remove it, and `path` keeps what it had. false
   /// (`run`): rows go into `path` itself, so a kill keeps every committed row. kAppend ignores it.
   bool atomic = false;
+  /// How add_estimate() / add_smoothed() store rows: kFull as REAL columns of estimate /
+  /// smoothed (exact doubles), kDefault as float32 blocks in estimate_packed / smoothed_packed
+  /// (packed.hpp; about 10x smaller). Readers return the same EstimateRow either way.
+  EstimateDetail estimate_detail = EstimateDetail::kFull;
   /// The files the output is made from: open() refuses (kOutputRefused) when `path` is one of
   /// them (same device and inode), before anything is opened for writing.
   std::vector<std::string> inputs;
@@ -65,6 +69,7 @@ enum CopyTables : unsigned {
   kCopySegment = 1u << 6,
   kCopyJump = 1u << 7,
   kCopyTruthJump = 1u << 8,
+  // kCopyEstimate / kCopySmoothed also copy their packed tables.
 };
 
 class RecordingWriter {
@@ -129,7 +134,7 @@ class RecordingWriter {
 
   bool is_open() const;
   const std::string& path() const;
-  /// Rows added but not yet committed.
+  /// Rows added but not yet committed (packed rows still buffered included).
   std::uint64_t pending_rows() const;
 
   struct Impl;
