@@ -24,6 +24,8 @@ import sys
 import time
 
 import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from jt_recording import read_table  # noqa: E402  estimate / smoothed from either store
 
 import matplotlib
 
@@ -65,6 +67,11 @@ def box_segments(q, p, scale):
 
 
 def read(con, name, cols):
+    if name in ("estimate", "smoothed"):
+        d = read_table(con, name)
+        if d is None or not len(d["time_ns"]):
+            return None, None
+        return d["time_ns"].astype(np.int64), np.column_stack([d[c] for c in cols])
     try:
         rows = con.execute(f"SELECT time_ns, {', '.join(cols)} FROM {name} ORDER BY time_ns, rowid").fetchall()
     except sqlite3.OperationalError:

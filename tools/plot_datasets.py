@@ -22,6 +22,8 @@ import sqlite3
 import sys
 
 import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from jt_recording import read_table  # noqa: E402  estimate / smoothed from either store
 
 import matplotlib
 
@@ -97,7 +99,8 @@ def plot_f1_gap(trials, out):
 
 def plot_rest(ev, trial, out, seconds=12.0):
     con = sqlite3.connect(f"file:{os.path.join(ev, f'pyshoe_{trial}.f.db')}?mode=ro", uri=True)
-    est = np.array(con.execute("SELECT time_ns, zero_velocity FROM estimate ORDER BY time_ns").fetchall(), dtype=float)
+    d = read_table(con, "estimate")
+    est = np.column_stack([d["time_ns"], d["zero_velocity"]])
     con.close()
     con = sqlite3.connect(f"file:{os.path.join(ev, f'pyshoe_{trial}.db')}?mode=ro", uri=True)
     tru = np.array(con.execute("SELECT time_ns, at_rest FROM truth ORDER BY time_ns").fetchall(), dtype=float)
@@ -122,7 +125,8 @@ def plot_xio(ev, out):
     if not os.path.exists(path):
         return False
     con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    p = np.array(con.execute("SELECT pos_x_m, pos_y_m FROM estimate ORDER BY time_ns").fetchall(), dtype=float)
+    d = read_table(con, "estimate")
+    p = np.column_stack([d["pos_x_m"], d["pos_y_m"]])
     con.close()
     p -= p[0]
     fig, ax = plt.subplots(figsize=(5, 5))

@@ -23,6 +23,8 @@ import sqlite3
 import sys
 
 import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from jt_recording import read_table  # noqa: E402  estimate / smoothed from either store
 
 import matplotlib
 
@@ -57,6 +59,12 @@ def tables(con):
 
 def table(con, name, where="", args=()):
     """All columns of a table as float arrays (NULL -> NaN; text columns stay objects)."""
+    if name in ("estimate", "smoothed"):
+        out = read_table(con, name, where, args)
+        if out is None or not len(out["time_ns"]):
+            return None
+        out["time_ns"] = out["time_ns"].astype(np.int64)
+        return out
     cur = con.execute(f"SELECT * FROM {name} {where} ORDER BY time_ns, rowid", args)
     cols = [d[0] for d in cur.description]
     rows = cur.fetchall()

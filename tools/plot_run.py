@@ -13,6 +13,8 @@ import sqlite3
 import sys
 
 import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from jt_recording import read_table  # noqa: E402  estimate / smoothed from either store
 
 import matplotlib
 
@@ -28,6 +30,9 @@ def fail(msg):
 
 
 def table(con, name):
+    if name in ("estimate", "smoothed"):
+        out = read_table(con, name)
+        return out if out is not None and len(out["time_ns"]) else None
     cur = con.execute(f"SELECT * FROM {name} ORDER BY time_ns")
     cols = [d[0] for d in cur.description]
     rows = cur.fetchall()

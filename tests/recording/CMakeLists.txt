@@ -10,7 +10,8 @@ jt_add_cpputest(NAME jt_recording_tests
     test_crash_safety.cpp
     test_import.cpp
     test_atomic_file.cpp
+    test_packed.cpp
   LIBS jt_recording jt_datasets SQLite::SQLite3
   GROUPS RecordingRoundTrip RecordingMeta RecordingErrors RecordingCopy RecordingCsv RecordingFormatVersion1
          RecordingCrashSafety ImportFormats ImportErrors ImportSharedData
-         AtomicFile)
+         AtomicFile RecordingPacked)

@@ -161,7 +161,8 @@ TEST(RecordingCsv, OneFilePerTableWithUnitsInTheHeader) {
   const std::string out = dir.file("csv");
   auto files = export_csv(in, out);
   CHECK_OK(files);
-  LONGS_EQUAL(kTableCount, files.value().size());  // one per table, segment included
+  // one per table, segment included; the packed tables are in estimate.csv and smoothed.csv
+  LONGS_EQUAL(kTableCount - 2, files.value().size());
 
   const auto imu = read_lines(out + "/imu.csv");
   LONGS_EQUAL(kImuRows + 1, imu.size());
