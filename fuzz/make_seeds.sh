@@ -41,6 +41,8 @@ small() {  # small IN OUT [EXTRA_SQL]
     DELETE FROM truth WHERE rowid NOT IN (SELECT rowid FROM truth ORDER BY time_ns LIMIT 4);
     DELETE FROM estimate WHERE rowid NOT IN (SELECT rowid FROM estimate ORDER BY time_ns LIMIT 3);
     DELETE FROM smoothed WHERE rowid NOT IN (SELECT rowid FROM smoothed ORDER BY time_ns LIMIT 3);
+    DELETE FROM estimate_packed WHERE rowid NOT IN (SELECT rowid FROM estimate_packed ORDER BY time_ns LIMIT 1);
+    DELETE FROM smoothed_packed WHERE rowid NOT IN (SELECT rowid FROM smoothed_packed ORDER BY time_ns LIMIT 1);
     ${3:-}
     PRAGMA journal_mode = DELETE; PRAGMA page_size = 512; VACUUM;" > /dev/null
   cp "$T/s.db" "$C/reader/$2"

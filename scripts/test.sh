@@ -200,7 +200,7 @@ if flag JT_SKIP_CROSS || flag JT_SKIP_AARCH64; then skipped aarch64 "JT_SKIP_CRO
   qemu-aarch64 -L /usr/aarch64-linux-gnu -E LD_LIBRARY_PATH=/usr/aarch64-linux-gnu/lib \
     build/aarch64/firmware/jumptrack run --source sim:cube --as-fast-as-possible \
     --config configs/sim.toml -o "$run_db" --quiet
-  run_check=$(sqlite3 "$run_db" "select (select count(*) from imu) = 34904 and (select count(*) from estimate) = 34904
+  run_check=$(sqlite3 "$run_db" "select (select count(*) from imu) = 34904 and (select count(*) from estimate) + (select coalesce(sum(samples), 0) from estimate_packed) = 34904
     and (select count(*) from truth) = 34904 from meta limit 1; pragma integrity_check;" | tr '\n' ' ')
   if [[ $run_check != "1 ok " ]]; then
     echo "[test.sh] jumptrack run under qemu-aarch64: expected 34904 imu/estimate/truth rows and integrity ok, got '$run_check'" >&2

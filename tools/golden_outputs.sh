@@ -62,7 +62,7 @@ if [[ -f "$data/jump_belt_imu_mcginnis/example_cmj.csv" ]]; then
   "$jt" filter "$work/jump_belt.db" -o "$work/jump_belt.f.db" --overwrite -q 2>/dev/null
   "$jt" segments "$work/jump_belt.f.db" --json >"$out/jump_belt.segments.json"
   # and a digest of every estimate: the sum of each state column and the last row
-  sqlite3 -json "$work/jump_belt.f.db" "select count(*) as rows, sum(q_w) as q_w, sum(vel_x_mps) as vx,
+  /usr/bin/python3 "$repo/tools/jt_recording.py" --json "$work/jump_belt.f.db" "select count(*) as rows, sum(q_w) as q_w, sum(vel_x_mps) as vx,
     sum(vel_z_mps) as vz, sum(pos_x_m) as px, sum(pos_z_m) as pz, sum(bias_accel_x_mps2) as bax,
     sum(scale_accel_z) as saz, sum(status) as status from estimate" >"$out/jump_belt.estimate.json"
 fi

@@ -1,3 +1,4 @@
+#!/usr/bin/python3
 """Read a jumptrack recording's tables into numpy arrays by column name (docs/recording-format.md).
 
     from jt_recording import read_table
@@ -8,7 +9,16 @@
 `estimate_packed` / `smoothed_packed` (the default from format_version 4), decoded the way the C++
 reader decodes them: q, vel, pos per sample; the other states and the variances linear between
 the key samples. NULL reads as NaN. Rows in time order.
+
+As a command, it runs SQL on a recording with `estimate` and `smoothed` decoded into their
+columns, whichever store holds them (output as the sqlite3 tool's: values separated by |):
+
+    tools/jt_recording.py REC.db "SELECT avg(zero_velocity) FROM estimate WHERE time_ns < 5e9"
+    tools/jt_recording.py --json REC.db "SELECT ..."     # as sqlite3 -json: a list of objects
 """
+import sqlite3
+import sys
+
 import numpy as np
 
 FAST_STATES = [0, 1, 2, 3, 7, 8, 9, 10, 11, 12]  # packed.hpp kFastStates: q, vel, pos
@@ -53,16 +63,16 @@ def _decode_packed(con, packed, cols):
         f = np.frombuffer(fast, "<f4", n * len(FAST_STATES)).reshape(n, len(FAST_STATES))
         s = np.frombuffer(slow, "<f4", len(keys) * len(slow_names)).reshape(len(keys), len(slow_names))
         fl = np.frombuffer(flags, "<u2", n).astype(np.int64)
-        parts["time_ns"].append(t0 + np.frombuffer(off, "<u4", n).astype(np.int64))
+        parts["time_ns"].append(np.int64(t0) + np.frombuffer(off, "<u4", n).astype(np.int64))
         for j, i in enumerate(FAST_STATES):
             parts[states[i]].append(f[:, j].astype(float))
         idx = np.arange(n)
         for j, c in enumerate(slow_names):
             parts[c].append(np.interp(idx, keys, s[:, j].astype(float)))
-        parts["zero_velocity"].append(((fl & ZERO_VELOCITY_BIT) != 0).astype(float))
-        parts["status"].append((fl & STATUS_MASK).astype(float))
+        parts["zero_velocity"].append(((fl & ZERO_VELOCITY_BIT) != 0).astype(np.int64))
+        parts["status"].append(fl & STATUS_MASK)
         if "segment_id" in parts:
-            parts["segment_id"].append(np.full(n, float(seg)))
+            parts["segment_id"].append(np.full(n, seg, dtype=np.int64))
     return {c: (np.concatenate(v) if v else np.zeros(0)) for c, v in parts.items()}
 
 
@@ -77,3 +87,59 @@ def read_table(con, name, where="", args=()):
     if name in ("estimate", "smoothed") and packed in tables and len(out.get("time_ns", [])) == 0:
         out = _decode_packed(con, packed, _columns(con, name))
     return out
+
+
+INTEGER_COLUMNS = ("time_ns", "zero_velocity", "status", "segment_id")
+
+
+def open_decoded(path):
+    """An in-memory connection where every table of `path` can be queried by its name, with
+    estimate and smoothed decoded (temporary tables) from whichever store holds them."""
+    con = sqlite3.connect(":memory:")
+    src = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    con.execute(f"ATTACH DATABASE 'file:{path}?mode=ro' AS rec")
+    for (name,) in src.execute("SELECT name FROM sqlite_master WHERE type = 'table'").fetchall():
+        if name in ("estimate", "smoothed"):
+            cols = _columns(src, name)
+            d = read_table(src, name)
+            con.execute(f"CREATE TEMP TABLE {name} ({', '.join(cols)})")
+            n = len(d["time_ns"])
+            data = [d[c].astype(np.int64).tolist() if c in INTEGER_COLUMNS
+                    else [None if v != v else v for v in d[c].tolist()] for c in cols]
+            con.executemany(f"INSERT INTO {name} VALUES ({', '.join('?' * len(cols))})",
+                            zip(*data) if n else [])
+        else:
+            con.execute(f"CREATE TEMP VIEW {name} AS SELECT * FROM rec.{name}")
+    src.close()
+    return con
+
+
+def _cell(v):
+    return "" if v is None else str(v)
+
+
+def main(argv):
+    as_json = len(argv) > 1 and argv[1] == "--json"
+    if as_json:
+        argv = argv[:1] + argv[2:]
+    if len(argv) != 3:
+        print(__doc__, file=sys.stderr)
+        return 2
+    try:
+        con = open_decoded(argv[1])
+        cur = con.execute(argv[2])
+        if as_json:
+            import json
+            names = [d[0] for d in cur.description]
+            print(json.dumps([dict(zip(names, row)) for row in cur]))
+            return 0
+        for row in cur:
+            print("|".join(_cell(v) for v in row))
+    except sqlite3.Error as e:
+        print(f"jt_recording.py: {argv[1]}: {e}", file=sys.stderr)
+        return 3
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -11,12 +11,16 @@ import sqlite3
 import sys
 
 import numpy as np
+import os  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from jt_recording import open_decoded  # noqa: E402  estimate / smoothed from either store
 
 
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
-    con = sqlite3.connect("file:%s?mode=ro" % sys.argv[1], uri=True)
+    con = open_decoded(sys.argv[1])
     tr = np.array(con.execute("select time_ns, pos_x_m, pos_y_m, pos_z_m from truth order by time_ns").fetchall())
     es = np.array(con.execute("select time_ns, pos_x_m, pos_y_m, pos_z_m from estimate order by time_ns").fetchall())
     if len(tr) != len(es) or len(tr) == 0:

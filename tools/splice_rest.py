@@ -17,6 +17,10 @@ import sqlite3
 import sys
 
 import numpy as np
+import os  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from jt_recording import open_decoded  # noqa: E402  estimate / smoothed from either store
 
 
 def main():
@@ -31,7 +35,7 @@ def main():
     if not a.t1 > a.t0:
         sys.exit("splice_rest.py: --to (%g) must be after --from (%g)" % (a.t1, a.t0))
 
-    ours = sqlite3.connect("file:%s?mode=ro" % a.filtered, uri=True)
+    ours = open_decoded(a.filtered)
     try:
         est = np.array(ours.execute("select time_ns, zero_velocity from estimate order by time_ns").fetchall(),
                        dtype=np.int64)

@@ -21,7 +21,7 @@ if need_shared_data "$CSV"; then
     grep -q "no rest found.*configs/body-worn.toml" <<< "$out"
   check "filter --config configs/body-worn.toml" \
     "$J" filter "$T/belt.db" -o "$T/f.db" --config "$SRC/configs/body-worn.toml" -q
-  start=$(q "$T/f.db" "select min(time_ns) / 1e9 from estimate")
+  start=$(qe "$T/f.db" "select min(time_ns) / 1e9 from estimate")
   check "the filter starts after the handling (first estimate at $start s, > 20 s)" \
     awk -v s="$start" 'BEGIN { exit !(s > 20 && s < 41) }'
   check "one init event says the recording starts moving" \
@@ -29,8 +29,8 @@ if need_shared_data "$CSV"; then
   check "no gap event for the samples before the quiet window" \
     test "$(q "$T/f.db" "select count(*) from event where kind = 'gap'")" = 0
   # share of samples with a (soft) zero-velocity update in an interval
-  zv() { q "$T/f.db" "select avg(zero_velocity) from estimate where time_ns between $1e9 and $2e9"; }
-  body() { q "$T/f.db" "select avg((status & 128) != 0) from estimate where time_ns between $1e9 and $2e9"; }
+  zv() { qe "$T/f.db" "select avg(zero_velocity) from estimate where time_ns between $1e9 and $2e9"; }
+  body() { qe "$T/f.db" "select avg((status & 128) != 0) from estimate where time_ns between $1e9 and $2e9"; }
   before=$(zv 80.0 81.0) after=$(zv 86.0 89.5) flight=$(zv 82.28 82.65) quiet=$(zv 42 63)
   echo "zero-velocity share: quiet standing 42-63 s $quiet, before the jump $before, after $after, flight $flight"
   check "quiet standing 42-63 s is rest ($quiet >= 0.9)" awk -v v="$quiet" 'BEGIN { exit !(v >= 0.9) }'

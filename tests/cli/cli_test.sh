@@ -13,13 +13,13 @@ check "sim is deterministic (imu and truth tables identical)" \
        "$(sqlite3 "$T/b.db" 'select * from imu; select * from truth' | md5sum)"
 "$J" filter "$T/a.db" -o "$T/f.db" --calibration-from-truth -q
 check "filter writes one estimate per imu sample" \
-  test "$(sqlite3 "$T/f.db" 'select count(*) from estimate')" = "$(sqlite3 "$T/a.db" 'select count(*) from imu')"
+  test "$(qe "$T/f.db" 'select count(*) from estimate')" = "$(sqlite3 "$T/a.db" 'select count(*) from imu')"
 check "filter copies the truth" \
   test "$(sqlite3 "$T/f.db" 'select count(*) from truth')" = "$(sqlite3 "$T/a.db" 'select count(*) from truth')"
 check "filter smooths the movements (smoothed table has rows)" \
-  test "$(sqlite3 "$T/f.db" 'select count(*) > 0 from smoothed')" = 1
+  test "$(qe "$T/f.db" 'select count(*) > 0 from smoothed')" = 1
 "$J" filter "$T/a.db" -o "$T/n.db" --calibration-from-truth --no-smoother -q
-check "--no-smoother leaves the smoothed table empty" test "$(sqlite3 "$T/n.db" 'select count(*) from smoothed')" = 0
+check "--no-smoother leaves the smoothed table empty" test "$(qe "$T/n.db" 'select count(*) from smoothed')" = 0
 json=$("$J" eval "$T/f.db" --json)
 check "eval --json reports smoothed errors beside filtered" bash -c "[[ '$json' == *'\"smoothed\": {'* ]]"
 check "eval --json has the documented keys" bash -c "[[ '$json' == *'\"orientation_rms_deg\"'* && '$json' == *'\"position_rms_m\"'* && '$json' == *'\"sensor_errors\"'* ]]"
@@ -27,7 +27,7 @@ check "calibrated filter: orientation RMS below 0.5 deg" /usr/bin/python3 -c "im
 "$J" export "$T/f.db" --csv "$T/csv" > /dev/null
 check "export writes imu.csv with a unit header" bash -c "head -1 '$T/csv/imu.csv' | grep -q accel_x_mps2"
 check "export writes one line per estimate plus the header" \
-  test "$(($(wc -l < "$T/csv/estimate.csv") - 1))" = "$(sqlite3 "$T/f.db" 'select count(*) from estimate')"
+  test "$(($(wc -l < "$T/csv/estimate.csv") - 1))" = "$(qe "$T/f.db" 'select count(*) from estimate')"
 "$J" segments "$T/f.db" > "$T/segments.txt"
 check "segments prints one line per segment row" \
   test "$(grep -c ' smoothed' "$T/segments.txt")" = "$(sqlite3 "$T/f.db" 'select count(*) from segment where smoothed = 1')"

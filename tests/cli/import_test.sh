@@ -20,7 +20,7 @@ import_chain() {
   check "$name: $truth truth rows" test "$(q "$T/$name.db" 'select count(*) from truth')" = "$truth"
   check "$name: meta source = import" test "$(q "$T/$name.db" "select value from meta where key='source'")" = import
   check "$name: filter runs" "$J" filter "$T/$name.db" -o "$T/$name.f.db" -q
-  check "$name: one estimate per sample" test "$(q "$T/$name.f.db" 'select count(*) from estimate')" = "$samples"
+  check "$name: one estimate per sample" test "$(qe "$T/$name.f.db" 'select count(*) from estimate')" = "$samples"
   check "$name: export --csv" "$J" export "$T/$name.f.db" --csv "$T/$name.csv" > /dev/null
   check "$name: imu.csv has every sample" test "$(($(wc -l < "$T/$name.csv/imu.csv") - 1))" = "$samples"
 }

@@ -9,6 +9,9 @@
 #   need_shared_data PATH      true when PATH exists; else counts a skip (finish then exits 77:
 #                              ctest "Skipped"), or with JT_REQUIRE_SHARED_DATA=1 exits 1
 #   finish NAME                the closing line; exit 1 on a failure, 77 when a part was skipped
+# qe DB SQL: sqlite3-like query with estimate / smoothed decoded from whichever store holds them
+# (log.estimate_detail: the packed default or the full REAL columns; tools/jt_recording.py)
+qe() { /usr/bin/python3 "$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/tools/jt_recording.py" "$@"; }
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 failures=0

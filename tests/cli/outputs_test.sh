@@ -123,7 +123,7 @@ for round in 1 2 3 4 5 6 7 8 9 10; do
   wait $a || { echo "round $round: writer 1 failed"; bad=$((bad + 1)); }
   wait $b || { echo "round $round: writer 2 failed"; bad=$((bad + 1)); }
   "$J" eval "$T/conc.db" >/dev/null 2>&1 || { echo "round $round: eval failed"; bad=$((bad + 1)); }
-  [[ $(sqlite3 "$T/conc.db" "SELECT count(*) FROM estimate") -eq 12000 ]] ||
+  [[ $(qe "$T/conc.db" "SELECT count(*) FROM estimate") -eq 12000 ]] ||
     { echo "round $round: estimates incomplete"; bad=$((bad + 1)); }
 done
 check "10 rounds of two concurrent writers: all succeed, conc.db complete" test $bad -eq 0

@@ -13,6 +13,8 @@ set -uo pipefail
 J=$1
 RUNS=${2:-20}
 RANDOM=${3:-8}  # reproducible kill moments
+# qe DB SQL: estimate decoded from whichever store holds it (tools/jt_recording.py)
+qe() { /usr/bin/python3 "$(cd "$(dirname "$0")/../.." && pwd)/tools/jt_recording.py" "$@"; }
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 failures=0
@@ -53,10 +55,10 @@ for ((i = 1; i <= RUNS; ++i)); do
   [[ $n == "$distinct" ]] || { echo "FAIL run $i: $n imu rows but $distinct distinct time stamps (duplicates)"; ok=0; }
   [[ $tmin == 0 && $n == "$expected_n" ]] || { echo "FAIL run $i: imu rows $n, time stamps $tmin..$tmax ns: a gap"; ok=0; }
   if [[ -n $last_streamed_ns ]]; then
-    in_file=$(sqlite3 "$db" "select (select count(*) from estimate where time_ns = $last_streamed_ns) + (select count(*) from imu where time_ns = $last_streamed_ns)")
+    in_file=$(qe "$db" "select (select count(*) from estimate where time_ns = $last_streamed_ns) + (select count(*) from imu where time_ns = $last_streamed_ns)")
     [[ $in_file == 2 ]] || { echo "FAIL run $i: the last streamed estimate ($last_streamed_ns ns) and its sample are not both in the file ($n samples committed)"; ok=0; }
   fi
-  est=$(sqlite3 "$db" 'select count(*) = count(distinct time_ns) from estimate')
+  est=$(qe "$db" 'select count(*) = count(distinct time_ns) from estimate')
   [[ $est == 1 ]] || { echo "FAIL run $i: duplicate estimates"; ok=0; }
   printf 'run %2d: SIGKILL at %4d ms: %5d samples committed (last streamed estimate %5d), integrity %s\n' \
     "$i" "$kill_ms" "$n" "$last_streamed" "$integrity"

@@ -24,7 +24,7 @@ sleep 1.5; kill -HUP $pid; wait $pid; rc=$?
 check "SIGHUP: exit 0 (was 129)" test $rc = 0
 check "SIGHUP: integrity ok" test "$(q "$T/hup.db" 'pragma integrity_check')" = ok
 check "SIGHUP: every sample, consecutive" consecutive "$T/hup.db"
-check "SIGHUP: one estimate per sample" test "$(q "$T/hup.db" 'select (select count(*) from estimate) = (select count(*) from imu)')" = 1
+check "SIGHUP: one estimate per sample" test "$(qe "$T/hup.db" 'select (select count(*) from estimate) = (select count(*) from imu)')" = 1
 check "SIGHUP: final meta written" test -n "$(meta "$T/hup.db" run_latency_median_us)"
 check "SIGHUP: truth appended (sim)" test "$(q "$T/hup.db" 'select (select count(*) from truth) = (select count(*) from imu)')" = 1
 
@@ -34,12 +34,12 @@ rc=${PIPESTATUS[0]}
 check "stream | head: run exits 0 (was 141, SIGPIPE)" test "$rc" = 0
 check "stream | head: head got 3 JSON lines" test "$(grep -c '^{"index":' "$T/pipe.head")" = 3
 check "stream | head: all 3 s recorded" test "$(q "$T/pipe.db" 'select count(*) from imu')" = 3000
-check "stream | head: one estimate per sample" test "$(q "$T/pipe.db" 'select count(*) from estimate')" = 3000
+check "stream | head: one estimate per sample" test "$(qe "$T/pipe.db" 'select count(*) from estimate')" = 3000
 check "stream | head: final meta" test -n "$(meta "$T/pipe.db" run_latency_median_us)"
 check "stream | head: event stream_closed" test "$(q "$T/pipe.db" "select count(*) from event where kind = 'stream_closed'")" = 1
 check "stream | head: said so on stderr" grep -q "streaming stopped, recording goes on" "$T/pipe.err"
 check "stream | head: streamed estimates are in the file" \
-  test "$(q "$T/pipe.db" "select count(*) from estimate where time_ns = $(tail -n 1 "$T/pipe.head" | sed -n 's/.*"time_ns":\([0-9]*\),.*/\1/p')")" = 1
+  test "$(qe "$T/pipe.db" "select count(*) from estimate where time_ns = $(tail -n 1 "$T/pipe.head" | sed -n 's/.*"time_ns":\([0-9]*\),.*/\1/p')")" = 1
 
 # --- full disk: as fast as possible keeps what a paced run keeps --------------------------------
 full_disk_run() {  # DIR NAME ARGS...: run into DIR/NAME.db until the disk is full

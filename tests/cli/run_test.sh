@@ -21,13 +21,13 @@ sleep 4.5; kill -INT $pid; wait $pid; rc=$?
 check "SIGINT: exit 0" test $rc = 0
 check "SIGINT: integrity_check ok" test "$(q "$T/int.db" 'pragma integrity_check')" = ok
 check "SIGINT: all samples, consecutive, no duplicates" consecutive "$T/int.db"
-check "SIGINT: one estimate per sample" test "$(q "$T/int.db" 'select (select count(*) from estimate) = (select count(*) from imu)')" = 1
+check "SIGINT: one estimate per sample" test "$(qe "$T/int.db" 'select (select count(*) from estimate) = (select count(*) from imu)')" = 1
 check "SIGINT: stopped inside the movement (3.0 .. 5.25 s)" \
   test "$(q "$T/int.db" 'select max(time_ns) > 3100000000 and max(time_ns) < 5200000000 from imu')" = 1
 check "SIGINT: the open movement was smoothed up to the last sample" \
   test "$(q "$T/int.db" 'select count(*) = 1 and max(end_ns) = (select max(time_ns) from imu) from segment')" = 1
 check "SIGINT: smoothed rows = the segment's samples" \
-  test "$(q "$T/int.db" 'select (select count(*) from smoothed) = (select samples from segment)')" = 1
+  test "$(qe "$T/int.db" 'select (select count(*) from smoothed) = (select samples from segment)')" = 1
 
 # --- SIGTERM: the same drain ------------------------------------------------------------
 "$J" run --source sim:static -o "$T/term.db" -q & pid=$!
@@ -37,9 +37,11 @@ check "SIGTERM: all samples, consecutive" consecutive "$T/term.db"
 
 # --- the threaded run equals the batch filter on the same samples -----------------------
 # sim:* reads through the emulated chip and the real driver; `filter` of the run's own imu
-# table must give the same estimates, smoothed rows and segments.
-"$J" run --source sim:jump --as-fast-as-possible --config "$S/configs/sim.toml" -o "$T/jump_r.db" -q
-"$J" filter "$T/jump_r.db" --config "$S/configs/sim.toml" -o "$T/jump_f.db" -q 2> /dev/null
+# table must give the same estimates, smoothed rows and segments (full detail: every state and
+# variance as REAL columns; the packed default cuts its blocks at run's commits).
+full=(--set 'log.estimate_detail="full"')
+"$J" run --source sim:jump --as-fast-as-possible --config "$S/configs/sim.toml" "${full[@]}" -o "$T/jump_r.db" -q
+"$J" filter "$T/jump_r.db" --config "$S/configs/sim.toml" "${full[@]}" -o "$T/jump_f.db" -q 2> /dev/null
 for t in imu estimate smoothed segment; do
   check "run == filter: table $t identical" \
     test "$(q "$T/jump_f.db" "select * from $t" | md5sum)" = "$(q "$T/jump_r.db" "select * from $t" | md5sum)"
@@ -50,7 +52,7 @@ check "sim run: ground truth appended for eval" \
   test "$(q "$T/jump_r.db" 'select (select count(*) from truth) = (select count(*) from imu)')" = 1
 
 # --- replay: a recording's imu table through the same loop ----------------------------------
-"$J" run --source replay:"$T/jump_r.db" --as-fast-as-possible --config "$S/configs/sim.toml" -o "$T/replay.db" -q
+"$J" run --source replay:"$T/jump_r.db" --as-fast-as-possible --config "$S/configs/sim.toml" "${full[@]}" -o "$T/replay.db" -q
 for t in imu estimate segment; do
   check "replay == the run replayed: table $t identical" \
     test "$(q "$T/jump_r.db" "select * from $t" | md5sum)" = "$(q "$T/replay.db" "select * from $t" | md5sum)"

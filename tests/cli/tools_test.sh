@@ -10,7 +10,7 @@ R=$2
 source "$(dirname "$0")/lib.sh"
 splice="$R/tools/splice_rest.py"
 # est DB > FILE: the estimates that must match, one line per sample
-est() { sqlite3 "$1" "select time_ns, pos_x_m, pos_y_m, pos_z_m, q_w, zero_velocity from estimate order by time_ns"; }
+est() { qe "$1" "select time_ns, pos_x_m, pos_y_m, pos_z_m, q_w, zero_velocity from estimate order by time_ns"; }
 same() { [[ -s "$1" ]] && cmp -s "$1" "$2"; }  # identical and not empty
 
 "$J" sim jump -o "$T/j.db" > /dev/null
@@ -33,10 +33,12 @@ est "$T/mix_labels.f.db" > "$T/mix_labels.txt"
 check "the labels everywhere give the labels' run exactly" same "$T/labels.txt" "$T/mix_labels.txt"
 
 "$splice" "$T/j.db" "$T/ours.db" --from 3 --to 6 --keep-ours-inside -o "$T/mix_win.db" > /dev/null
-check "a window takes ours inside and the truth outside" /usr/bin/python3 - "$T/mix_win.db" "$T/ours.db" "$T/j.db" <<'PY'
-import sqlite3, sys
+check "a window takes ours inside and the truth outside" env R="$R" /usr/bin/python3 - "$T/mix_win.db" "$T/ours.db" "$T/j.db" <<'PY'
+import os, sqlite3, sys
+sys.path.insert(0, os.path.join(os.environ["R"], "tools"))
+from jt_recording import open_decoded
 mix = sqlite3.connect(sys.argv[1]).execute("select time_ns, at_rest from truth order by time_ns").fetchall()
-ours = sqlite3.connect(sys.argv[2]).execute("select zero_velocity from estimate order by time_ns").fetchall()
+ours = open_decoded(sys.argv[2]).execute("select zero_velocity from estimate order by time_ns").fetchall()
 lab = sqlite3.connect(sys.argv[3]).execute("select at_rest from truth order by time_ns").fetchall()
 t0 = mix[0][0]
 for (t, m), (o,), (l,) in zip(mix, ours, lab):
