@@ -1,4 +1,5 @@
 // jumptrack filter as a library function (use_cases.hpp).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <new>
@@ -167,7 +168,14 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
 
   std::size_t done = 0;
   rec::Status write_status;
-  Pipeline pipeline(cfg);
+  // No movement is longer than the recording: a history of its length smooths the same
+  // segments as a longer one and does not zero 1.4 kB x capacity up front (30 000 samples:
+  // 42 MB, most of a short recording's filter time, issue 18).
+  AppConfig run_cfg = cfg;
+  run_cfg.smoother.capacity_samples = static_cast<int>(
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(cfg.smoother.capacity_samples, 1)),
+                            std::max<std::size_t>(imu.value().size(), 1)));
+  Pipeline pipeline(run_cfg);
   pipeline.set_rest_override(std::move(rest_labels));
   FilterReport report;
   report.out = a.out;
