@@ -1,9 +1,12 @@
 // jumptrack filter: the options into app::filter_recording, its report printed.
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
-#include <unistd.h>
 
 #include "commands.hpp"
 #include "jumptrack/app/use_cases.hpp"
@@ -13,7 +16,9 @@ namespace {
 
 struct FilterArgs {
   std::vector<std::string> overrides;  ///< --set KEY=VALUE
-  std::string in, out, config;
+  std::vector<std::string> inputs;     ///< one recording, or several / directories: a batch
+  std::string out, config;
+  unsigned jobs = 0;  ///< --jobs: batch threads (0 = one per core)
   bool overwrite = false;
   bool no_smoother = false;
   bool calibration_from_truth = false;
@@ -25,13 +30,32 @@ struct FilterArgs {
   double max_temperature_diff_c = 10.0;
 };
 
-int run_filter(const FilterArgs& a) {
-  auto cfg = config_or_report(a.config, a.overrides);
-  if (!cfg) return kExitUsage;
+void print_summary(const app::FilterReport& report, bool quiet) {
+  const app::PipelineSummary& summary = report.summary;
+  if (summary.rejected_segments > 0)
+    std::fprintf(stderr,
+                 "jumptrack: warning: smoothing of %zu of %zu segments was rejected as diverged "
+                 "(events 'smoother_rejected' in %s); calibrate the sensor first\n",
+                 summary.rejected_segments, summary.segments, report.out.c_str());
+  if (quiet) return;
+  std::printf(
+      "wrote %s: %zu estimates, %zu at rest, %zu segments (%zu smoothing rejected), %zu rejected "
+      "samples, "
+      "%zu duplicate samples not fused again, %lu inflated / %lu rejected updates\n",
+      report.out.c_str(), summary.samples, summary.rest_samples, summary.segments,
+      summary.rejected_segments, summary.rejected_samples, summary.duplicate_samples,
+      summary.counters.inflated_updates, summary.counters.rejected_updates);
+  if (summary.counters.velocity_resets > 0)
+    std::printf("%lu velocity re-initialisations (events 'velocity_reset')\n",
+                summary.counters.velocity_resets);
+  std::printf("%zu jumps (table jump; see them with `jumptrack jumps %s`)\n", report.jumps.size(),
+              report.out.c_str());
+}
+
+app::FilterRequest request_of(const FilterArgs& a, const app::AppConfig& cfg) {
   app::FilterRequest r;
-  r.in = a.in;
   r.out = a.out;
-  r.config = *cfg;
+  r.config = cfg;
   r.overwrite = a.overwrite;
   r.no_smoother = a.no_smoother;
   r.calibration_from_truth = a.calibration_from_truth;
@@ -40,6 +64,46 @@ int run_filter(const FilterArgs& a) {
   r.calibrate = a.calibrate;
   r.original_derivation = a.original_derivation;
   r.max_temperature_diff_c = a.max_temperature_diff_c;
+  return r;
+}
+
+// Several inputs (or a directory): each into OUT/<its name>, one per thread; every failure
+// named with its exit code, the others still written; the exit code is the first failure's.
+int run_batch(const FilterArgs& a, const app::AppConfig& cfg) {
+  auto inputs = app::batch_filter_inputs(a.inputs);
+  if (!inputs.ok()) return fail(inputs);
+  const unsigned jobs = a.jobs != 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  auto items = app::filter_recordings(request_of(a, cfg), inputs.value(), a.out, jobs);
+  if (!items.ok()) return fail(items);
+  int code = kExitOk;
+  std::size_t written = 0;
+  for (const app::FilterBatchItem& item : items.value()) {
+    for (const std::string& w : item.warnings)
+      std::fprintf(stderr, "jumptrack: warning: %s: %s\n", item.in.c_str(), w.c_str());
+    if (item.result.ok()) {
+      ++written;
+      print_summary(item.result.value(), a.quiet);
+      continue;
+    }
+    const int c = exit_code(item.result);
+    std::fprintf(stderr, "jumptrack: %s: %s (exit %d)\n", item.in.c_str(),
+                 item.result.message().c_str(), c);
+    if (code == kExitOk) code = c;
+  }
+  if (!a.quiet || code != kExitOk)
+    std::fprintf(code != kExitOk ? stderr : stdout, "filtered %zu of %zu recordings into %s\n",
+                 written, items.value().size(), a.out.c_str());
+  return code;
+}
+
+int run_filter(const FilterArgs& a) {
+  auto cfg = config_or_report(a.config, a.overrides);
+  if (!cfg) return kExitUsage;
+  std::error_code ec;
+  if (a.inputs.size() > 1 || std::filesystem::is_directory(a.inputs.front(), ec))
+    return run_batch(a, *cfg);
+  app::FilterRequest r = request_of(a, *cfg);
+  r.in = a.inputs.front();
   if (!a.quiet) r.note = [](const std::string& line) { std::printf("%s\n", line.c_str()); };
   r.warning = [](const std::string& line) {
     std::fprintf(stderr, "jumptrack: warning: %s\n", line.c_str());
@@ -55,26 +119,7 @@ int run_filter(const FilterArgs& a) {
   const auto report = app::filter_recording(r);
   if (progress_shown) std::fprintf(stderr, "\r%30s\r", "");
   if (!report.ok()) return fail(report);
-  const app::PipelineSummary& summary = report.value().summary;
-  if (summary.rejected_segments > 0)
-    std::fprintf(stderr,
-                 "jumptrack: warning: smoothing of %zu of %zu segments was rejected as diverged "
-                 "(events 'smoother_rejected' in %s); calibrate the sensor first\n",
-                 summary.rejected_segments, summary.segments, a.out.c_str());
-  if (!a.quiet) {
-    std::printf(
-        "wrote %s: %zu estimates, %zu at rest, %zu segments (%zu smoothing rejected), %zu rejected "
-        "samples, "
-        "%zu duplicate samples not fused again, %lu inflated / %lu rejected updates\n",
-        a.out.c_str(), summary.samples, summary.rest_samples, summary.segments,
-        summary.rejected_segments, summary.rejected_samples, summary.duplicate_samples,
-        summary.counters.inflated_updates, summary.counters.rejected_updates);
-    if (summary.counters.velocity_resets > 0)
-      std::printf("%lu velocity re-initialisations (events 'velocity_reset')\n",
-                  summary.counters.velocity_resets);
-    std::printf("%zu jumps (table jump; see them with `jumptrack jumps %s`)\n",
-                report.value().jumps.size(), a.out.c_str());
-  }
+  print_summary(report.value(), a.quiet);
   return 0;
 }
 
@@ -84,9 +129,16 @@ Command add_filter(CLI::App& app) {
   auto a = std::make_shared<FilterArgs>();
   CLI::App* sub =
       app.add_subcommand("filter", "Run the EKF over a recording and write its estimates");
-  sub->add_option("input", a->in, "input recording")->required();
-  sub->add_option("-o,--output", a->out, "output recording (input's meta, imu, truth + estimates)")
+  sub->add_option("input", a->inputs,
+                  "input recording; several recordings or a directory (its *.db): a batch, each "
+                  "into -o DIR/<its file name>, on --jobs threads")
       ->required();
+  sub->add_option("-o,--output", a->out,
+                  "output recording (input's meta, imu, truth + estimates); a directory for a "
+                  "batch")
+      ->required();
+  sub->add_option("--jobs", a->jobs, "batch: recordings filtered at once (default: one per core)")
+      ->check(CLI::Range(1u, 256u));
   sub->add_option("--config", a->config, "TOML configuration")->check(CLI::ExistingFile);
   add_set_option(sub, a->overrides);
   sub->add_flag("--calibration-from-truth", a->calibration_from_truth,

@@ -501,7 +501,19 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   sqlite3_extended_result_codes(raw, 1);
   sqlite3_busy_timeout(raw, 2000);
 
-  {
+  if (w.atomic.active()) {
+    // A private temporary that only a successful close() moves into place (after an fsync):
+    // no reader to share it with and nothing to recover after a crash, so no WAL (whose
+    // checkpoint writes every page a second time) and no file locking per transaction; the
+    // rollback journal in memory keeps rollback() working.
+    if (auto s = detail::exec(raw,
+                              "PRAGMA journal_mode=MEMORY; PRAGMA main.locking_mode=EXCLUSIVE; "
+                              "PRAGMA cache_size=-16384",
+                              path + ": setting the journal of a temporary");
+        !s.ok()) {
+      return fail_cleanup(s);
+    }
+  } else {
     auto st = detail::prepare(raw, "PRAGMA journal_mode=WAL", path + ": setting WAL mode");
     if (!st.ok()) return fail_cleanup(st);
     const int prc = sqlite3_step(st.value().get());
@@ -769,7 +781,7 @@ Status RecordingWriter::close() {
   // Best effort: while another connection has the file open the switch is refused (busy) and
   // the file stays in WAL mode, with everything committed. synchronous=FULL first: the
   // checkpoint into the main file is then synced even when the commits were not (kOff).
-  if (result.ok()) {
+  if (result.ok() && !w.atomic.active()) {  // an atomic temporary is fsynced by its commit()
     (void)sqlite3_exec(w.db.get(), "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr);
     (void)sqlite3_exec(w.db.get(), "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
   }

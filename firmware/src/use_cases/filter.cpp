@@ -1,10 +1,17 @@
 // jumptrack filter as a library function (use_cases.hpp).
+#include <malloc.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <new>
 #include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "jumptrack/app/calibration_file.hpp"
@@ -227,6 +234,85 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   }
   if (auto s = w.close(); !s.ok()) return s;
   return report;
+}
+
+Result<std::vector<std::string>> batch_filter_inputs(const std::vector<std::string>& paths) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  for (const std::string& p : paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<std::string> found;
+      for (const auto& e : fs::directory_iterator(p, ec)) {
+        std::error_code ec2;
+        if (e.path().extension() == ".db" && e.is_regular_file(ec2)) found.push_back(e.path());
+      }
+      if (ec)
+        return Status::failure(ErrorCode::kBadInput,
+                               p + ": cannot list the directory: " + ec.message());
+      if (found.empty())
+        return Status::failure(ErrorCode::kBadInput,
+                               p + " is a directory without recordings (*.db): give recordings "
+                                   "or a directory that holds them");
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else {
+      files.push_back(p);  // a missing file fails as that input (named, exit 3)
+    }
+  }
+  return files;
+}
+
+Result<std::vector<FilterBatchItem>> filter_recordings(const FilterRequest& request,
+                                                       const std::vector<std::string>& inputs,
+                                                       const std::string& out_dir, unsigned jobs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec || !fs::is_directory(out_dir, ec))
+    return Status::failure(ErrorCode::kWriteFailed,
+                           "-o " + out_dir + ": cannot make the output directory" +
+                               (ec ? ": " + ec.message() : std::string(": a file has that name")) +
+                               " (several inputs write DIR/<input name>: give a directory)");
+  std::vector<FilterBatchItem> items(inputs.size());
+  std::map<std::string, std::string> by_name;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::string name = fs::path(inputs[i]).filename().string();
+    if (auto [it, fresh] = by_name.emplace(name, inputs[i]); !fresh)
+      return Status::failure(ErrorCode::kUsage, inputs[i] + " and " + it->second +
+                                                    " would both write " + out_dir + "/" + name +
+                                                    ": filter them into different directories");
+    items[i].in = inputs[i];
+    items[i].out = (fs::path(out_dir) / name).string();
+  }
+  // Each recording allocates its smoother history (1.4 kB per sample, up to 42 MB): kept in the
+  // heap when freed, the next recording of the thread reuses the pages instead of faulting in
+  // fresh ones (a fifth of a PyShoe batch's time was page faults).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < items.size(); i = next++) {
+      FilterBatchItem& item = items[i];
+      FilterRequest r = request;
+      r.in = item.in;
+      r.out = item.out;
+      r.note = nullptr;  // one summary per input, printed by the caller
+      r.progress = nullptr;
+      r.warning = [&item](const std::string& line) { item.warnings.push_back(line); };
+      try {
+        item.result = filter_recording(r);
+      } catch (const std::exception& e) {  // e.g. bad_alloc outside the history: this input only
+        item.result = Status::failure(std::string("out of resources: ") + e.what());
+      }
+    }
+  };
+  const unsigned n = std::max(1u, std::min<unsigned>(jobs, static_cast<unsigned>(items.size())));
+  std::vector<std::thread> threads;
+  for (unsigned t = 1; t < n; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  return items;
 }
 
 }  // namespace jt::app

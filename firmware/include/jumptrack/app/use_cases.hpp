@@ -77,6 +77,26 @@ struct FilterReport {
 /// output recording with the input's tables, the estimates and the filter meta.
 Result<FilterReport> filter_recording(const FilterRequest& request);
 
+/// One input of filter_recordings() and what became of it.
+struct FilterBatchItem {
+  std::string in, out;
+  Result<FilterReport> result = Status::failure("not run");
+  std::vector<std::string> warnings;  ///< the run's warnings, in order
+};
+
+/// The recordings a batch filter reads: every file given, and for a directory its *.db files
+/// (sorted by name, not recursive). Fails naming what is neither, or a directory without any.
+Result<std::vector<std::string>> batch_filter_inputs(const std::vector<std::string>& paths);
+
+/// jumptrack filter A.db B.db ... -o DIR: filter_recording() of each input (`request` with in and
+/// out replaced: out = DIR/<input's file name>) on `jobs` threads, one recording per thread.
+/// Creates DIR. Fails (nothing run) when DIR cannot be made or two inputs share a file name;
+/// else one item per input, in input order, each with its own result: a failing input does not
+/// stop the others.
+Result<std::vector<FilterBatchItem>> filter_recordings(const FilterRequest& request,
+                                                       const std::vector<std::string>& inputs,
+                                                       const std::string& out_dir, unsigned jobs);
+
 // ---- sim ------------------------------------------------------------------------------------
 
 struct SimRequest {
