@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include <unistd.h>
 
 #include "jumptrack/app/use_cases.hpp"
+#include "jumptrack/core/state.hpp"
 #include "jumptrack/host_sim/simulator.hpp"
 #include "jumptrack/recording/reader.hpp"
 
@@ -293,4 +295,68 @@ TEST(UseCases, SimDropJumpRowsCarryTheTrueContactTime) {
     CHECK(std::isnan(fall.contact_time_s) && std::isnan(fall.rsi));
   }
   std::remove(path.c_str());
+}
+
+TEST(UseCases, BatchFilterWritesEachInputAsAloneAndNamesTheFailures) {
+  simulate();
+  // the same recording under a second name, and a file that is no recording
+  const std::string dir_in = scratch("batch_in"), dir_out = scratch("batch_out");
+  std::filesystem::remove_all(dir_in);
+  std::filesystem::remove_all(dir_out);
+  std::filesystem::create_directories(dir_in);
+  std::filesystem::copy_file(sim_path, dir_in + "/a.db");
+  std::filesystem::copy_file(sim_path, dir_in + "/b.db");
+  {
+    std::FILE* f = std::fopen((dir_in + "/c.db").c_str(), "w");
+    std::fputs("not sqlite", f);
+    std::fclose(f);
+  }
+  auto inputs = batch_filter_inputs({dir_in, dir_in + "/missing.db"});
+  CHECK_TEXT(inputs.ok(), inputs.ok() ? "" : inputs.message().c_str());
+  LONGS_EQUAL(4, inputs.value().size());  // the directory's three *.db, sorted, then the file
+  STRCMP_EQUAL((dir_in + "/a.db").c_str(), inputs.value()[0].c_str());
+  FilterRequest f;
+  f.calibration_from_truth = true;
+  auto items = filter_recordings(f, inputs.value(), dir_out, 2);
+  CHECK_TEXT(items.ok(), items.ok() ? "" : items.message().c_str());
+  LONGS_EQUAL(4, items.value().size());
+  CHECK(items.value()[0].result.ok() && items.value()[1].result.ok());
+  // the failures: named by the reader, category kBadInput (exit 3), no output left behind
+  for (std::size_t i : {2u, 3u}) {
+    const auto& item = items.value()[i];
+    CHECK_FALSE(item.result.ok());
+    CHECK(item.result.code == ErrorCode::kBadInput);
+    CHECK_TEXT(item.result.message().find(item.in) != std::string::npos,
+               item.result.message().c_str());
+    CHECK_FALSE(std::filesystem::exists(item.out));
+  }
+  // each output is what filter_recording of that input alone writes (threads change nothing)
+  f.in = sim_path;
+  f.out = filtered_path;
+  f.overwrite = true;
+  CHECK(filter_recording(f).ok());
+  rec::RecordingReader alone, a, b;
+  CHECK(alone.open(filtered_path).ok() && a.open(dir_out + "/a.db").ok() &&
+        b.open(dir_out + "/b.db").ok());
+  const auto e0 = alone.read_estimates().value(), ea = a.read_estimates().value(),
+             eb = b.read_estimates().value();
+  LONGS_EQUAL(e0.size(), ea.size());
+  LONGS_EQUAL(e0.size(), eb.size());
+  for (std::size_t k = 0; k < e0.size(); ++k)
+    for (int i = 0; i < jt::state::kSize; ++i) {
+      CHECK(std::memcmp(&e0[k].state[i], &ea[k].state[i], sizeof(double)) == 0);
+      CHECK(std::memcmp(&e0[k].state[i], &eb[k].state[i], sizeof(double)) == 0);
+    }
+  LONGS_EQUAL(alone.read_smoothed().value().size(), b.read_smoothed().value().size());
+  // two inputs of one name would write one output: refused before anything runs
+  auto dup = filter_recordings(f, {dir_in + "/a.db", dir_out + "/a.db"}, scratch("batch_dup"), 2);
+  CHECK_FALSE(dup.ok());
+  CHECK(dup.code == ErrorCode::kUsage);
+  auto empty = batch_filter_inputs({dir_out + "/none"});
+  CHECK(empty.ok());  // a missing path is an input that fails by name, not a listing error
+  std::filesystem::create_directories(dir_out + "/empty");
+  CHECK_FALSE(batch_filter_inputs({dir_out + "/empty"}).ok());
+  std::filesystem::remove_all(dir_in);
+  std::filesystem::remove_all(dir_out);
+  std::filesystem::remove_all(scratch("batch_dup"));
 }

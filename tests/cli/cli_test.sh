@@ -44,6 +44,24 @@ check "--no-smoother: no segment rows, segments says why" bash -c "'$J' segments
 expect_error "segments of an unfiltered recording" "run \`jumptrack filter" "$J" segments "$T/a.db"
 
 expect_error "missing input file" "no such file" "$J" filter "$T/none.db" -o "$T/x.db"
+# batch: several inputs into a directory, both cores; a failing input named with its exit code,
+# the others written, exit = the first failure's (3: an input that cannot be read)
+mkdir "$T/in" && cp "$T/a.db" "$T/in/one.db" && cp "$T/b.db" "$T/in/two.db"
+expect_exit "batch filter: a missing input is named with its exit code" 3 "$T/none.db: no such file: $T/none.db (exit 3)" \
+  "$J" filter "$T/in/one.db" "$T/none.db" "$T/in/two.db" -o "$T/out" --calibration-from-truth -q
+check "batch filter: the other inputs are written, each as filtered alone" \
+  test "$(qe "$T/out/one.db" 'select * from estimate' | md5sum)" = "$(qe "$T/f.db" 'select * from estimate' | md5sum)"
+check "batch filter: a directory filters its recordings" \
+  bash -c "'$J' filter '$T/in' -o '$T/out2' --calibration-from-truth --jobs 2 | grep -q 'filtered 2 of 2 recordings into $T/out2'"
+check "batch filter: two.db from the directory" test -s "$T/out2/two.db"
+# log.estimate_detail: the packed default is a fraction of the full REAL columns, same counts
+"$J" filter "$T/a.db" -o "$T/full.db" --calibration-from-truth -q --set 'log.estimate_detail="full"'
+check "estimate_detail default is at most a fifth of full (estimate bytes)" bash -c \
+  "(( \$(sqlite3 '$T/f.db' \"select sum(pgsize) from dbstat where name like 'estimate%'\") * 5 < \$(sqlite3 '$T/full.db' \"select sum(pgsize) from dbstat where name like 'estimate%'\") ))"
+check "estimate_detail full and default: the same rows" \
+  test "$(qe "$T/f.db" 'select count(*), sum(zero_velocity), sum(status) from estimate')" = "$(sqlite3 "$T/full.db" 'select count(*), sum(zero_velocity), sum(status) from estimate')"
+expect_exit "estimate_detail: a bad value names the key" 2 "log.estimate_detail' expects one of \"default\", \"full\"" \
+  "$J" filter "$T/a.db" -o "$T/bad_detail.db" --set 'log.estimate_detail="some"'
 printf 'hello' > "$T/text.db"
 expect_error "not a recording" "not a jumptrack recording" "$J" eval "$T/text.db"
 expect_error "refuses to overwrite" "already exists" "$J" sim cube -o "$T/a.db"
