@@ -72,11 +72,14 @@ BENCHMARK(BM_WriteImu)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-/// The board's steady state: one imu row and one estimate row per sample.
+/// The board's steady state: one imu row and one estimate row per sample; range(1): the
+/// estimate's detail (0 full REAL columns, 1 the packed default).
 void BM_WriteImuAndEstimate(benchmark::State& state) {
   const auto rows = state.range(0);
   jt::rec::WriterOptions options;
   options.mode = jt::rec::OpenMode::kOverwrite;
+  options.estimate_detail =
+      state.range(1) != 0 ? jt::rec::EstimateDetail::kDefault : jt::rec::EstimateDetail::kFull;
   const std::string path = temp_path("write_est");
   jt::rec::EstimateRow est;
   for (int k = 0; k < jt::state::kSize; ++k) {
@@ -101,7 +104,12 @@ void BM_WriteImuAndEstimate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * rows);  // samples (each = 2 rows)
   remove_recording(path);
 }
-BENCHMARK(BM_WriteImuAndEstimate)->Arg(50'000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_WriteImuAndEstimate)
+    ->ArgNames({"rows", "packed"})
+    ->Args({50'000, 0})
+    ->Args({50'000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 /// Reads range(0) imu rows back (streaming).
 void BM_ReadImu(benchmark::State& state) {
