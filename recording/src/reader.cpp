@@ -433,6 +433,24 @@ Result<std::int64_t> RecordingReader::count_rows(Table table) const {
   return static_cast<std::int64_t>(sqlite3_column_int64(q.value().get(), 0));
 }
 
+Result<std::pair<std::int64_t, std::int64_t>> RecordingReader::time_range(Table table) const {
+  if (!is_open()) return not_open("time_range");
+  using Range = std::pair<std::int64_t, std::int64_t>;
+  if (!has_table(table) || table == Table::kMeta) return Range{0, -1};
+  const std::string name = table_name(table);
+  auto q = detail::prepare(impl_->db.get(),
+                           "SELECT min(time_ns), max(time_ns), count(*) > 0 FROM " + name,
+                           impl_->path + ": time range of " + name);
+  if (!q.ok()) return Status(q);
+  const int rc = sqlite3_step(q.value().get());
+  if (rc != SQLITE_ROW) {
+    return Status::failure(impl_->path + ": time range of " + name + ": " +
+                           detail::sqlite_error(impl_->db.get(), rc));
+  }
+  if (sqlite3_column_int(q.value().get(), 2) == 0) return Range{0, -1};
+  return Range{sqlite3_column_int64(q.value().get(), 0), sqlite3_column_int64(q.value().get(), 1)};
+}
+
 Status RecordingReader::check_imu_not_empty() const {
   auto n = count_rows(Table::kImu);
   if (!n.ok()) return n;

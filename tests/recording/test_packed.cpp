@@ -305,3 +305,25 @@ TEST(RecordingPacked, Version3FileIsReadCopiedAndExportedExactly) {
   CHECK_OK(files);
   LONGS_EQUAL(9, files.value().size());  // the nine tables of version 3
 }
+
+TEST(RecordingPacked, TimeRangeIsTheFirstAndLastRow) {
+  const std::string path = dir.file("t.db");
+  {
+    RecordingWriter w;
+    CHECK_OK(w.open(path));
+    for (int k : {5, 1, 9, 3}) {  // out of order: the range is min and max, not first and last
+      jt::ImuSample s;
+      s.time_ns = 1000LL * k;
+      CHECK_OK(w.add_imu(s));
+    }
+    CHECK_OK(w.close());
+  }
+  RecordingReader r;
+  CHECK_OK(r.open(path));
+  auto range = r.time_range(Table::kImu);
+  CHECK_OK(range);
+  CHECK_TRUE(range.value().first == 1000 && range.value().second == 9000);
+  auto none = r.time_range(Table::kTruth);  // empty: last < first
+  CHECK_OK(none);
+  CHECK_TRUE(none.value().second < none.value().first);
+}

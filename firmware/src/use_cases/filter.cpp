@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -62,6 +65,63 @@ Status with_context(Status s, const std::string& prefix) {
   s.text = prefix + s.message();
   return s;
 }
+
+namespace {
+
+/// What the filter hands to its writer thread: rows in the order of their tables.
+struct WriteChunk {
+  std::vector<rec::EstimateRow> estimates;
+  std::vector<PipelineEvent> events;
+  std::vector<SmoothedSegment> segments;
+  bool empty() const { return estimates.empty() && events.empty() && segments.empty(); }
+};
+
+/// The filter computes on one core while SQLite copies the input's tables and writes the rows
+/// on the other (issue 18: a quarter of `filter` was SQLite). Bounded: the filter waits when
+/// the writer is kMaxChunks behind.
+class WriteQueue {
+ public:
+  static constexpr std::size_t kChunkRows = 4096;
+  static constexpr std::size_t kMaxChunks = 16;
+
+  void push(WriteChunk&& c) {
+    std::unique_lock<std::mutex> lock(m_);
+    room_.wait(lock, [&] { return q_.size() < kMaxChunks || stopped_; });
+    if (stopped_) return;  // the writer failed: the rows have nowhere to go
+    q_.push_back(std::move(c));
+    ready_.notify_one();
+  }
+  void finish() {
+    std::lock_guard<std::mutex> lock(m_);
+    finished_ = true;
+    ready_.notify_one();
+  }
+  /// The writer gave up (a failed write): producers stop waiting.
+  void stop() {
+    std::lock_guard<std::mutex> lock(m_);
+    stopped_ = true;
+    q_.clear();
+    room_.notify_all();
+  }
+  /// false when finished and drained.
+  bool pop(WriteChunk& out) {
+    std::unique_lock<std::mutex> lock(m_);
+    ready_.wait(lock, [&] { return !q_.empty() || finished_; });
+    if (q_.empty()) return false;
+    out = std::move(q_.front());
+    q_.pop_front();
+    room_.notify_one();
+    return true;
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable ready_, room_;
+  std::deque<WriteChunk> q_;
+  bool finished_ = false, stopped_ = false;
+};
+
+}  // namespace
 
 Result<FilterReport> filter_recording(const FilterRequest& a) {
   AppConfig cfg = a.config;
@@ -155,26 +215,53 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
   wo.estimate_detail = cfg.log.estimate_detail == "full" ? rec::EstimateDetail::kFull
                                                          : rec::EstimateDetail::kDefault;
   if (auto s = w.open(a.out, wo); !s.ok()) return s;
-  if (auto s = w.copy_from(reader); !s.ok()) return s;
-  for (const rec::Status& s :
-       {w.set_meta("filter_config_toml", to_toml(cfg)),
-        w.set_meta("filter_software_version", software_version()),
-        w.set_meta("filter_calibration", a.calibration_from_truth ? "truth"
-                                         : a.calibrate            ? "self"
-                                         : !a.calibration.empty() ? a.calibration
-                                                                  : "none"),
-        w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
-        w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")}) {
-    if (!s.ok()) return s;
-  }
 
   // Jumps: the detector over the (corrected) samples, the rows around each kept during the run.
   auto recorded_g = reader.get_meta_double(rec::meta_key::kGravity);
   JumpCollector jumps(imu.value(), cfg,
                       recorded_g.ok() ? recorded_g.value() : cfg.filter.gravity_mps2);
 
-  std::size_t done = 0;
+  // The writer thread: the input's tables and the filter meta first, then the rows as they come.
+  WriteQueue queue;
   rec::Status write_status;
+  std::thread writer([&] {
+    rec::Status st = w.copy_from(reader);
+    for (const rec::Status& s :
+         {w.set_meta("filter_config_toml", to_toml(cfg)),
+          w.set_meta("filter_software_version", software_version()),
+          w.set_meta("filter_calibration", a.calibration_from_truth ? "truth"
+                                           : a.calibrate            ? "self"
+                                           : !a.calibration.empty() ? a.calibration
+                                                                    : "none"),
+          w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
+          w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")})
+      if (st.ok()) st = s;
+    WriteChunk c;
+    while (st.ok() && queue.pop(c)) {
+      for (const rec::EstimateRow& row : c.estimates)
+        if (st.ok()) st = w.add_estimate(row);
+      for (const PipelineEvent& e : c.events)
+        if (st.ok()) st = w.add_event(e.time_ns, e.kind, e.text);
+      for (const SmoothedSegment& seg : c.segments) {
+        if (seg.smoothed)
+          for (const auto& row : seg.rows)
+            if (st.ok()) st = w.add_smoothed(row, seg.id);
+        if (st.ok()) st = w.add_segment(seg.summary);
+      }
+    }
+    if (!st.ok()) queue.stop();
+    write_status = st;
+  });
+
+  std::size_t done = 0;
+  WriteChunk chunk;
+  auto hand_over = [&](bool force) {
+    if (chunk.empty() || (!force && chunk.estimates.size() < WriteQueue::kChunkRows)) return;
+    queue.push(std::move(chunk));
+    chunk = WriteChunk{};
+    chunk.estimates.reserve(WriteQueue::kChunkRows);
+  };
+  chunk.estimates.reserve(WriteQueue::kChunkRows);
   // No movement is longer than the recording: a history of its length smooths the same
   // segments as a longer one and does not zero 1.4 kB x capacity up front (30 000 samples:
   // 42 MB, most of a short recording's filter time, issue 18).
@@ -190,21 +277,21 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     report.summary = pipeline.run(
         imu.value(),
         [&](const rec::EstimateRow& row) {
-          if (write_status.ok()) write_status = w.add_estimate(row);
+          chunk.estimates.push_back(row);
           jumps.add_estimate(row);
+          hand_over(false);
           if (a.progress && (++done % 50000) == 0) a.progress(done, imu.value().size());
         },
-        [&](const PipelineEvent& e) {
-          if (write_status.ok()) write_status = w.add_event(e.time_ns, e.kind, e.text);
-        },
+        [&](const PipelineEvent& e) { chunk.events.push_back(e); },
         [&](const SmoothedSegment& seg) {
-          if (seg.smoothed)
-            for (const auto& row : seg.rows)
-              if (write_status.ok()) write_status = w.add_smoothed(row, seg.id);
-          if (write_status.ok()) write_status = w.add_segment(seg.summary);
           jumps.add_segment(seg);
+          chunk.segments.push_back(seg);
+          hand_over(true);  // the segment's estimates are in this chunk or an earlier one
         });
   } catch (const std::bad_alloc&) {
+    queue.stop();
+    queue.finish();
+    writer.join();
     (void)w.close();
     const double mb = static_cast<double>(cfg.smoother.capacity_samples) *
                       static_cast<double>(sizeof(HistoryEntry)) / 1e6;
@@ -216,6 +303,9 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
             " MB; lower it (--set smoother.capacity_samples=30000) or turn the smoother off "
             "(--no-smoother)");
   }
+  hand_over(true);
+  queue.finish();
+  writer.join();
   // after the smoother has run: each jump from its smoothed rows where there are
   report.jumps = jumps.measure();
   for (const rec::JumpRow& j : report.jumps)

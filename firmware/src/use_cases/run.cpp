@@ -41,15 +41,18 @@ rec::Status append_truth(const std::string& path, const sim::SimResult& sim) {
   {
     rec::RecordingReader reader;
     if (auto s = reader.open(path); !s.ok()) return s;
-    auto imu = reader.read_imu();
-    if (!imu.ok()) return imu;
-    if (imu.value().empty()) return rec::Status{};
-    first_ns = imu.value().front().time_ns;
-    last_ns = imu.value().back().time_ns;
+    auto range = reader.time_range(rec::Table::kImu);  // from the index: no rows read
+    if (!range.ok()) return range;
+    if (range.value().second < range.value().first) return rec::Status{};
+    first_ns = range.value().first;
+    last_ns = range.value().second;
   }
   rec::RecordingWriter w;
   rec::WriterOptions o;
   o.mode = rec::OpenMode::kAppend;
+  // The truth can be simulated again: one transaction, no sync per commit (close() syncs).
+  o.synchronous = rec::Synchronous::kOff;
+  o.batch_rows = 0;
   if (auto s = w.open(path, o); !s.ok()) return s;
   if (auto s = w.set_true_sensor_errors(sim.errors); !s.ok()) return s;
   for (const auto& t : sim.truth) {

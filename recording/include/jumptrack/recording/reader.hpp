@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "jumptrack/core/truth.hpp"
@@ -63,6 +64,8 @@ class RecordingReader {
   Result<jt::SensorErrors> true_sensor_errors() const;
 
   Result<std::int64_t> count_rows(Table table) const;
+  /// The first and last time_ns of a row table (its index: no rows read); {0, -1} when empty.
+  Result<std::pair<std::int64_t, std::int64_t>> time_range(Table table) const;
   /// Fails with "PATH has no IMU samples (table imu is empty) ..." when there is nothing to
   /// process.
   Status check_imu_not_empty() const;
