@@ -726,8 +726,7 @@ std::string check_values(const AppConfig& config, const std::string& origin) {
            "\"" +
            config.log.synchronous + "\"";
   if (config.log.estimate_detail != "default" && config.log.estimate_detail != "full")
-    return origin +
-           ": key 'log.estimate_detail' expects one of \"default\", \"full\", found \"" +
+    return origin + ": key 'log.estimate_detail' expects one of \"default\", \"full\", found \"" +
            config.log.estimate_detail + "\"";
   if (config.has_device) {
     const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
