@@ -54,12 +54,10 @@ def _decode_packed(con, packed, cols):
     variances = cols[1 + N_STATES:1 + 2 * N_STATES]
     slow_names = [s for i, s in enumerate(states) if i not in FAST_STATES] + variances
     parts = {c: [] for c in cols}
-    for t0, n, seg, stride, off, flags, fast, slow in con.execute(
-            f"SELECT time_ns, samples, segment_id, key_stride, offset_ns, flags, fast, slow "
+    for t0, n, seg, key_blob, off, flags, fast, slow in con.execute(
+            f"SELECT time_ns, samples, segment_id, keys, offset_ns, flags, fast, slow "
             f"FROM {packed} ORDER BY time_ns, rowid"):
-        keys = list(range(0, n, stride))
-        if (n - 1) % stride:
-            keys.append(n - 1)
+        keys = np.frombuffer(key_blob, "<u2").astype(np.int64)
         f = np.frombuffer(fast, "<f4", n * len(FAST_STATES)).reshape(n, len(FAST_STATES))
         s = np.frombuffer(slow, "<f4", len(keys) * len(slow_names)).reshape(len(keys), len(slow_names))
         fl = np.frombuffer(flags, "<u2", n).astype(np.int64)

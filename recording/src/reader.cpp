@@ -78,17 +78,27 @@ bool decode_block(sqlite3_stmt* st, const std::function<bool(const EstimateRow&,
   const std::int64_t t0_ns = sqlite3_column_int64(st, 0);
   const std::int64_t n64 = sqlite3_column_int64(st, 2);
   const std::int64_t segment_id = sqlite3_column_int64(st, 3);
-  const std::int64_t stride = sqlite3_column_int64(st, 4);
-  if (n64 < 1 || n64 > 1'000'000 || stride < 1) {
+  if (n64 < 1 || n64 > kMaxSamples) {
     why = "block at time_ns " + std::to_string(t0_ns) + " has samples " + std::to_string(n64) +
-          ", key_stride " + std::to_string(stride) + " (expected samples >= 1, key_stride >= 1)";
+          " (expected 1.." + std::to_string(kMaxSamples) + ")";
     return false;
   }
   const int n = static_cast<int>(n64);
   const auto un = static_cast<std::size_t>(n);
-  // Key samples: every stride-th and the last.
-  const int k_stride = static_cast<int>(stride);
-  const int keys = (n - 1) / k_stride + 1 + ((n - 1) % k_stride != 0 ? 1 : 0);
+  // The key samples' indices: ascending, from 0 to n - 1.
+  const int keys = sqlite3_column_bytes(st, 4) / 2;
+  const unsigned char* key_blob = blob_of(st, 4, static_cast<std::size_t>(keys) * 2);
+  bool keys_ok = keys >= 1 && key_blob != nullptr && u16_at(key_blob, 0) == 0 &&
+                 u16_at(key_blob, static_cast<std::size_t>(keys - 1)) == n - 1;
+  for (int k = 1; keys_ok && k < keys; ++k) {
+    keys_ok = u16_at(key_blob, static_cast<std::size_t>(k)) >
+              u16_at(key_blob, static_cast<std::size_t>(k - 1));
+  }
+  if (!keys_ok) {
+    why = "block at time_ns " + std::to_string(t0_ns) + " of " + std::to_string(n) +
+          " samples has key indices that do not ascend from 0 to " + std::to_string(n - 1);
+    return false;
+  }
   const unsigned char* off = blob_of(st, 5, un * 4);
   const unsigned char* flags = blob_of(st, 6, un * 2);
   const unsigned char* fast = blob_of(st, 7, un * kFastCount * 4);
@@ -103,7 +113,7 @@ bool decode_block(sqlite3_stmt* st, const std::function<bool(const EstimateRow&,
     return false;
   }
   EstimateRow row;
-  int key = 0;  // the key sample at or before i: index key * stride, or the last
+  int key = 0;  // the last key sample at or before i
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     row.time_ns = t0_ns + static_cast<std::int64_t>(u32_at(off, ui));
@@ -115,9 +125,9 @@ bool decode_block(sqlite3_stmt* st, const std::function<bool(const EstimateRow&,
           static_cast<double>(f32_at(fast, ui * kFastCount + static_cast<std::size_t>(j)));
     }
     // Slow values: linear between the key samples around i.
-    if (i >= (key + 1) * k_stride && key + 1 < keys) ++key;
-    const int i0 = key * k_stride;
-    const int i1 = key + 1 < keys ? std::min((key + 1) * k_stride, n - 1) : i0;
+    if (key + 1 < keys && i >= u16_at(key_blob, static_cast<std::size_t>(key + 1))) ++key;
+    const int i0 = u16_at(key_blob, static_cast<std::size_t>(key));
+    const int i1 = key + 1 < keys ? u16_at(key_blob, static_cast<std::size_t>(key + 1)) : i0;
     const double w = i1 > i0 ? static_cast<double>(i - i0) / static_cast<double>(i1 - i0) : 0.0;
     const std::size_t k0 = static_cast<std::size_t>(key) * kSlowCount;
     const std::size_t k1 = static_cast<std::size_t>(i1 > i0 ? key + 1 : key) * kSlowCount;
@@ -125,7 +135,7 @@ bool decode_block(sqlite3_stmt* st, const std::function<bool(const EstimateRow&,
       const double a = static_cast<double>(f32_at(slow, k0 + j));
       if (w == 0.0) return a;
       const double b = static_cast<double>(f32_at(slow, k1 + j));
-      return w == 1.0 ? b : a + w * (b - a);
+      return a + w * (b - a);
     };
     std::size_t j = 0;
     for (int s = 0; s < jt::state::kSize; ++s) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -138,6 +139,7 @@ struct PackBuffer {
   std::vector<std::uint32_t> offset_ns;
   std::vector<std::uint16_t> flags;
   std::vector<float> fast, slow, keys;  ///< keys: the slow values of the key samples, at flush
+  std::vector<std::uint16_t> key_index;
 
   void allocate() {
     offset_ns.assign(packed::kMaxSamples, 0);
@@ -145,6 +147,7 @@ struct PackBuffer {
     fast.assign(static_cast<std::size_t>(packed::kMaxSamples * packed::kFastCount), 0.0f);
     slow.assign(static_cast<std::size_t>(packed::kMaxSamples * packed::kSlowCount), 0.0f);
     keys.assign(slow.size(), 0.0f);
+    key_index.assign(packed::kMaxSamples, 0);
   }
 
   /// Whether `row` can join this block (same segment, time not going back, offset fits 32 bits).
@@ -152,6 +155,36 @@ struct PackBuffer {
     if (n == 0) return true;
     if (n >= packed::kMaxSamples || segment != segment_id || t_ns < last_ns) return false;
     return static_cast<std::uint64_t>(t_ns - time_ns) <= 0xFFFFFFFFull;
+  }
+
+  /// Whether linear interpolation between samples a and e reproduces every variance and every
+  /// bias and scale state in between within the tolerances (packed.hpp; NaN: no).
+  bool interpolates(int a, int e) const {
+    constexpr int kVar0 = packed::kSlowStateCount;  // slow index of var[0]
+    const float* va = &slow[static_cast<std::size_t>(a * packed::kSlowCount)];
+    const float* ve = &slow[static_cast<std::size_t>(e * packed::kSlowCount)];
+    for (int k = a + 1; k < e; ++k) {
+      const float* v = &slow[static_cast<std::size_t>(k * packed::kSlowCount)];
+      const double w = static_cast<double>(k - a) / static_cast<double>(e - a);
+      auto error = [&](int j) {
+        const double lerp = static_cast<double>(va[j]) +
+                            w * (static_cast<double>(ve[j]) - static_cast<double>(va[j]));
+        return std::abs(static_cast<double>(v[j]) - lerp);
+      };
+      for (int j = kVar0; j < packed::kSlowCount; ++j) {
+        if (!(error(j) <= packed::kVarianceTolerance * std::abs(static_cast<double>(v[j]))))
+          return false;
+      }
+      // slow states from the accelerometer bias on (after accel_* and rate_*): within σ
+      for (int j = 0, s = 0; s < jt::state::kSize; ++s) {
+        if (packed::is_fast(s)) continue;
+        if (s >= jt::state::kBiasAccel.offset &&
+            !(error(j) <= packed::kStateTolerance * std::sqrt(static_cast<double>(v[kVar0 + s]))))
+          return false;
+        ++j;
+      }
+    }
+    return true;
   }
 
   void push(const EstimateRow& row, std::int64_t segment) {
@@ -271,23 +304,35 @@ struct RecordingWriter::Impl {
     const int n = b.n;
     b.n = 0;  // whatever happens, these rows are handed over (a failure rolls back)
     if (auto s = begin_if_needed(); !s.ok()) return s;
+    // Key samples: the required ones (is_key), and between two of them as many as linear
+    // interpolation needs to stay within the tolerances (halving the interval).
     int keys = 0;
-    for (int i = 0; i < n; ++i) {
-      if (!packed::is_key(i, n)) continue;
+    auto add_key = [&](int i) {
+      b.key_index[static_cast<std::size_t>(keys)] = static_cast<std::uint16_t>(i);
       std::memcpy(&b.keys[static_cast<std::size_t>(keys * packed::kSlowCount)],
                   &b.slow[static_cast<std::size_t>(i * packed::kSlowCount)],
                   sizeof(float) * packed::kSlowCount);
       ++keys;
+    };
+    add_key(0);
+    for (int a = 0; a < n - 1;) {
+      int next = a + 1;
+      while (!packed::is_key(next, n, b.flags.data())) ++next;
+      int e = next;
+      while (e > a + 1 && !b.interpolates(a, e)) e = a + (e - a) / 2;
+      add_key(e);
+      a = e;
     }
     sqlite3_stmt* st = prepared(t);
     sqlite3_bind_int64(st, 1, b.time_ns);
     sqlite3_bind_int64(st, 2, b.last_ns);
     sqlite3_bind_int(st, 3, n);
     sqlite3_bind_int64(st, 4, b.segment_id);
-    sqlite3_bind_int(st, 5, packed::kKeyStride);
     const auto bytes = [](std::size_t count, std::size_t size) {
       return static_cast<int>(count * size);
     };
+    sqlite3_bind_blob(st, 5, b.key_index.data(), bytes(static_cast<std::size_t>(keys), 2),
+                      SQLITE_STATIC);
     const auto un = static_cast<std::size_t>(n);
     sqlite3_bind_blob(st, 6, b.offset_ns.data(), bytes(un, 4), SQLITE_STATIC);
     sqlite3_bind_blob(st, 7, b.flags.data(), bytes(un, 2), SQLITE_STATIC);

@@ -57,8 +57,8 @@ EstimateRow row_of(int k) {
     r.state[i] = state_value(k, i);
     r.var[i] = var_value(k, i);
   }
-  r.zero_velocity = k % 3 == 0;
-  r.status = static_cast<std::uint32_t>(k % 256);
+  r.zero_velocity = (k / 40) % 3 == 0;                       // rest phases of 40 rows
+  r.status = static_cast<std::uint32_t>((k / 100) % 3) * 4;  // a status that changes rarely
   if (k == 5) r.state[jt::state::kPos.offset] = test::kNaN;
   return r;
 }
@@ -107,9 +107,14 @@ void expected_order(bool segments, std::vector<int>& order, std::vector<bool>& k
   order.clear();
   key.assign(kRows, false);
   for (const auto& [first, last] : blocks) {
+    std::vector<std::uint16_t> flags;
+    for (int k = first; k < last; ++k) {
+      const EstimateRow r = row_of(k);
+      flags.push_back(static_cast<std::uint16_t>(r.status | (r.zero_velocity ? 0x8000u : 0u)));
+    }
     for (int k = first; k < last; ++k) {
       order.push_back(k);
-      key[static_cast<std::size_t>(k)] = packed::is_key(k - first, last - first);
+      key[static_cast<std::size_t>(k)] = packed::is_key(k - first, last - first, flags.data());
     }
   }
 }
@@ -173,6 +178,8 @@ TEST(RecordingPacked, InterpolatesSlowValuesLinearlyBetweenKeySamples) {
       EstimateRow row;
       row.time_ns = k * 1'000'000;
       row.state[jt::state::kBiasAccel.offset] = static_cast<double>(k * k);
+      // σ = 1e5: the chord's error (at most stride^2 / 4 = 1024) is within 0.1 σ
+      row.var[jt::state::kBiasAccel.offset] = 1e10;
       CHECK_OK(w.add_estimate(row));
     }
     CHECK_OK(w.close());
@@ -188,8 +195,64 @@ TEST(RecordingPacked, InterpolatesSlowValuesLinearlyBetweenKeySamples) {
   DOUBLES_EQUAL(static_cast<double>(s * s), est[static_cast<std::size_t>(s)].state[16], 0.0);
 }
 
+TEST(RecordingPacked, KeySamplesAreAddedWhereTheChordWouldMissByMoreThanTheTolerance) {
+  // The same parabola with σ = 1 (and a variance that falls as 1 / (1 + k)): the writer adds key
+  // samples until every row is within 0.1 σ and 2 % of its variance.
+  const std::string path = dir.file("adaptive.db");
+  const int b = jt::state::kBiasAccel.offset;
+  auto value = [](int k) { return 1e-3 * k * k; };
+  auto var = [](int k) { return 1.0 / (1.0 + k); };
+  {
+    RecordingWriter w;
+    CHECK_OK(w.open(path, packed_options()));
+    for (int k = 0; k < 500; ++k) {
+      EstimateRow row;
+      row.time_ns = k * 1'000'000;
+      row.state[b] = value(k);
+      for (double& v : row.var) v = var(k);
+      CHECK_OK(w.add_estimate(row));
+    }
+    CHECK_OK(w.close());
+  }
+  RecordingReader r;
+  CHECK_OK(r.open(path));
+  auto est = r.read_estimates().value();
+  LONGS_EQUAL(500, est.size());
+  for (int k = 0; k < 500; ++k) {
+    const EstimateRow& got = est[static_cast<std::size_t>(k)];
+    DOUBLES_EQUAL(value(k), got.state[b], packed::kStateTolerance * std::sqrt(var(k)) + 1e-6);
+    DOUBLES_EQUAL(var(k), got.var[0], packed::kVarianceTolerance * var(k) * 1.001);
+  }
+}
+
+TEST(RecordingPacked, AVarianceStepAtARestPhaseIsKeptOnBothSides) {
+  // The velocity variance drops by 1e6 when a rest starts at row 37 (not a stride multiple):
+  // both rows around the step are key samples, read back exactly.
+  const std::string path = dir.file("step.db");
+  const int vz = jt::state::kVel.offset + 2;
+  {
+    RecordingWriter w;
+    CHECK_OK(w.open(path, packed_options()));
+    for (int k = 0; k < 100; ++k) {
+      EstimateRow row;
+      row.time_ns = k * 1'000'000;
+      row.zero_velocity = k >= 37;
+      row.var[vz] = k >= 37 ? 1e-8 : 1e-2;
+      CHECK_OK(w.add_estimate(row));
+    }
+    CHECK_OK(w.close());
+  }
+  RecordingReader r;
+  CHECK_OK(r.open(path));
+  auto est = r.read_estimates().value();
+  for (int k = 0; k < 100; ++k)
+    DOUBLES_EQUAL(k >= 37 ? 1e-8 : 1e-2, est[static_cast<std::size_t>(k)].var[vz],
+                  (k >= 37 ? 1e-8 : 1e-2) * 1e-6);
+}
+
 TEST(RecordingPacked, CostsWhatItsLayoutSaysAndAFractionOfTheFullDetail) {
-  // 20 000 rows at 1 kHz in one segment: blocks of 512 with 9 key samples each.
+  // 20 000 rows at 1 kHz in one segment: blocks of 512, a key sample every 64 and at each end
+  // of a rest phase.
   const int rows = 20000;
   const auto write = [&](const std::string& path, EstimateDetail detail) {
     WriterOptions o = packed_options();
@@ -199,6 +262,8 @@ TEST(RecordingPacked, CostsWhatItsLayoutSaysAndAFractionOfTheFullDetail) {
     for (int k = 0; k < rows; ++k) {
       EstimateRow row = row_of(k);
       row.time_ns = k * 1'000'000LL;
+      row.status = 0;
+      row.zero_velocity = (k / 1000) % 2 == 0;  // 1 s rest, 1 s moving
       CHECK_OK(w.add_estimate(row));
     }
     CHECK_OK(w.close());
@@ -215,9 +280,13 @@ TEST(RecordingPacked, CostsWhatItsLayoutSaysAndAFractionOfTheFullDetail) {
   const int blocks = (rows + packed::kMaxSamples - 1) / packed::kMaxSamples;
   double layout = 0;  // bytes the blobs hold: offset 4 + flags 2 + fast 40 per sample, keys 160
   for (int b = 0; b < blocks; ++b) {
-    const int n = std::min(packed::kMaxSamples, rows - b * packed::kMaxSamples);
-    layout += n * (4.0 + 2.0 + 4.0 * packed::kFastCount) +
-              packed::key_count(n) * 4.0 * packed::kSlowCount;
+    const int first = b * packed::kMaxSamples;
+    const int n = std::min(packed::kMaxSamples, rows - first);
+    std::vector<std::uint16_t> flags;
+    for (int k = first; k < first + n; ++k) flags.push_back((k / 1000) % 2 == 0 ? 0x8000 : 0);
+    int keys = 0;
+    for (int i = 0; i < n; ++i) keys += packed::is_key(i, n, flags.data()) ? 1 : 0;
+    layout += n * (4.0 + 2.0 + 4.0 * packed::kFastCount) + keys * (2.0 + 4.0 * packed::kSlowCount);
   }
   const double packed_bytes = size_of(packed_path) - size_of(none);
   // SQLite adds a page's tail per block row (at most 4 KB) and a few bytes per row

@@ -4,9 +4,11 @@
 // One row of `estimate_packed` / `smoothed_packed` holds a block of up to kMaxSamples
 // consecutive rows as little-endian BLOBs: per sample the time offset (uint32 ns from the
 // block's time_ns), the flags (uint16: status, bit 15 = zero_velocity) and the fast states (q, vel,
-// pos as float32); at key samples (every kKeyStride-th and the last of the block) the slow values:
-// the other 15 states and the 25 variances (float32). Between key samples a reader interpolates
-// the slow values linearly. The filter runs in float, so float32 keeps what it computed.
+// pos as float32); at key samples (is_key(): every kKeyStride-th, both sides of a change of the
+// flags, i.e. of a rest phase, where the variances step, and the block's last) the slow values:
+// the other 15 states and the 25 variances (float32), with the key samples' indices (uint16).
+// Between key samples a reader interpolates the slow values linearly. The filter runs in float,
+// so float32 keeps what it computed.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +18,7 @@
 namespace jt::rec::packed {
 
 constexpr int kMaxSamples = 512;  ///< samples per block (one SQLite row, ~26 KB at default)
-constexpr int kKeyStride = 64;    ///< a key sample every 64 samples, and the block's last
+constexpr int kKeyStride = 64;    ///< a key sample at least every 64 samples
 /// flags (uint16 per sample): bit 15 zero_velocity, bits 0-14 the status (jt::FilterStatus uses
 /// bits 0-7; a status with a higher bit is refused: write it with estimate_detail full).
 constexpr std::uint16_t kZeroVelocityBit = 1u << 15;
@@ -36,11 +38,15 @@ constexpr bool is_fast(int state_index) {
   return false;
 }
 
-/// Whether sample i of a block of n samples is a key sample.
-constexpr bool is_key(int i, int n) { return i % kKeyStride == 0 || i == n - 1; }
-/// Key samples in a block of n samples.
-constexpr int key_count(int n) {
-  return n <= 0 ? 0 : (n - 1) / kKeyStride + 1 + ((n - 1) % kKeyStride != 0 ? 1 : 0);
+/// Whether sample i of a block of n samples with these flags must be a key sample: the first,
+/// the last, every kKeyStride-th, and the samples on both sides of a change of the flags (a rest
+/// phase starts or ends: the variances drop or grow there within a sample). The writer adds
+/// key samples between these where linear interpolation would miss a variance by more than
+/// kVarianceTolerance (relative) or a bias or scale state by more than kStateTolerance σ.
+constexpr double kVarianceTolerance = 0.05;
+constexpr double kStateTolerance = 0.25;
+inline bool is_key(int i, int n, const std::uint16_t* flags) {
+  return i % kKeyStride == 0 || i == n - 1 || flags[i] != flags[i - 1] || flags[i + 1] != flags[i];
 }
 
 static_assert(jt::state::kQuat.offset == 0 && jt::state::kVel.offset == 7 &&
