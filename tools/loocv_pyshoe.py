@@ -27,11 +27,19 @@ import itertools
 import json
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 
-REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from loocv_common import REPO, data_dir as shared_dir, run as run_tool  # noqa: E402
+
+
+def data_dir():
+    return shared_dir("pyshoe_vicon_foot")
+
+
+def run(cmd):
+    return run_tool(cmd, "loocv_pyshoe.py")
 
 # The tuned keys and their candidate values (the rest of [rest_detector] as configs/pyshoe.toml).
 GRID = {
@@ -47,22 +55,6 @@ SMALL_GRID = {
 BEFORE = ["--set", "rest_detector.threshold=3e6", "--set", "rest_detector.adaptive_cap_ratio=0",
           "--set", "rest_detector.adaptive_center_samples=0", "--set",
           "rest_detector.lookahead_samples=4"]
-
-
-def data_dir():
-    for d in [os.environ.get("JT_SHARED_DATA_DIR", ""), "/work/shared/data",
-              os.path.join(REPO, "..", "shared", "data")]:
-        if d and os.path.isdir(os.path.join(d, "pyshoe_vicon_foot")):
-            return os.path.join(d, "pyshoe_vicon_foot")
-    return None
-
-
-def run(cmd):
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if r.returncode != 0:
-        sys.exit("loocv_pyshoe.py: %s failed (exit %d): %s" % (" ".join(cmd), r.returncode,
-                                                              r.stderr.strip()))
-    return r.stdout
 
 
 def armse_mm(jt, db, work, args):

@@ -1,6 +1,7 @@
 #include "jumptrack/analysis/ekf_reference.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "jumptrack/core/model.hpp"
@@ -100,8 +101,12 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
   const Eigen::Matrix<double, 3, kSize> H2 = model::J_hrate_x<double>();
   const MeasurementNoise& n = params_.measurement;
   const double sigma1[3] = {n.accel_xy_mps2, n.accel_xy_mps2, n.accel_z_mps2};
+  const double clip = params_.motion.accel_clip_mps2;
   for (int i = 0; i < 3; ++i) {
-    if (skip_accel_axes & (1u << i)) {
+    // the float filter compares the float sample with the float limit
+    const bool clipped = clip > 0.0 && std::abs(static_cast<float>(accel_sensor_mps2(i))) >=
+                                           static_cast<float>(clip);
+    if ((skip_accel_axes & (1u << i)) || clipped) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
       continue;
@@ -126,6 +131,37 @@ void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd&
                             : n.zero_velocity_mps;
     append_row(y, H, r, -h3(i), H3.row(i), s * s);
   }
+}
+
+void EkfReference::append_velocity_bound_rows(double dt_s, VectorXd& y, MatrixXd& H,
+                                              VectorXd& r) const {
+  const MotionAiding& a = params_.motion;
+  if (!(a.velocity_sigma_mps > 0.0) || !(dt_s > 0.0)) return;
+  const double r_var = a.velocity_sigma_mps * a.velocity_sigma_mps * a.velocity_time_s / dt_s;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::RowVectorXd Hi = Eigen::RowVectorXd::Zero(kSize);
+    Hi(kVel.offset + i) = 1.0;
+    append_row(y, H, r, -x_(kVel.offset + i), Hi, r_var);
+  }
+}
+
+unsigned EkfReference::follow_accel_disturbance(const VectorXd& y, const MatrixXd& H,
+                                                const VectorXd& r, Eigen::Index accel_rows) {
+  const double gate = params_.motion.accel_gate_nis;
+  if (!(gate > 0.0)) return kStatusOk;
+  // The smallest isotropic a_g variance q with y_i^2 / (H_i (P + q I_a) H_i^T + r_i) <= gate for
+  // every accelerometer row.
+  double q = 0.0;
+  for (Eigen::Index i = 0; i < accel_rows; ++i) {
+    const double S = H.row(i) * P_ * H.row(i).transpose() + r(i);
+    const double h_a2 = H.row(i).segment<3>(kAccel.offset).squaredNorm();
+    const double needed = y(i) * y(i) / gate - S;
+    if (needed > 0.0 && h_a2 > 0.0) q = std::max(q, needed / h_a2);
+  }
+  if (!(q > 0.0)) return kStatusOk;
+  P_.block<3, 3>(kAccel.offset, kAccel.offset) += q * Mat3<double>::Identity();
+  ++counters_.gated_accel;
+  return kStatusGatedAccel;
 }
 
 unsigned EkfReference::reset_inconsistent_velocity() {
@@ -163,6 +199,7 @@ unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
   MatrixXd H;
   unsigned status = kStatusOk;
   append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
+  status |= follow_accel_disturbance(y, H, r, y.size() - 3);
   return status | update(y, H, r);
 }
 
@@ -189,11 +226,15 @@ unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
   VectorXd y, r;
   MatrixXd H;
   append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
+  status |= follow_accel_disturbance(y, H, r, y.size() - 3);
+  const Eigen::Index before = y.size();
   if (at_rest) {
-    const Eigen::Index before = y.size();
     append_zero_velocity_rows(y, H, r, rest);
     if (y.size() > before)
       status |= kStatusZeroVelocity | (rest == RestKind::kBody ? kStatusBodyRest : 0u);
+  } else {
+    append_velocity_bound_rows(dt_s, y, H, r);
+    if (y.size() > before) status |= kStatusVelocityBound;
   }
   return status | update(y, H, r);
 }

@@ -1,5 +1,6 @@
 #include "jumptrack/core/ekf.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace jt {
@@ -27,6 +28,7 @@ void Ekf::set_params(const FilterParams& params) {
       sq(m.zero_rate_radps), sq(m.zero_rate_radps), sq(m.zero_rate_radps);
   r_body_var_ = sq(m.body_rest_velocity_mps);
   max_ratio_ = static_cast<float>(params.safeguards.max_conditioning_ratio);
+  accel_gate_ = static_cast<float>(params.motion.accel_gate_nis);
   variance_floor_ = static_cast<float>(params.safeguards.variance_floor);
 }
 
@@ -180,9 +182,11 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
   const Vec3<float> h_rate = x_.segment<3>(kRate.offset) + x_.segment<3>(kBiasRate.offset);
 
   // Sparse rows of H1 (q, a_g, b_a,i, s_a,i) and H2 (w_i, b_w,i), all at the prior state.
+  const float clip = static_cast<float>(params_.motion.accel_clip_mps2);
   int count = 0;
   for (int i = 0; i < 3; ++i) {
-    if (skip_accel_axes & (1u << i)) {
+    const bool clipped = clip > 0.0f && std::abs(accel_sensor_mps2(i)) >= clip;
+    if ((skip_accel_axes & (1u << i)) || clipped) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
       continue;
@@ -203,6 +207,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
     row.nnz = 9;
     row.innovation = accel_sensor_mps2(i) - h_accel(i);
     row.r_var = r_imu_var_(i);
+    row.gated = true;
   }
   for (int i = 0; i < 3; ++i) {
     ScalarRow& row = rows[count++];
@@ -213,6 +218,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
     row.nnz = 2;
     row.innovation = rate_sensor_radps(i) - h_rate(i);
     row.r_var = r_imu_var_(3 + i);
+    row.gated = false;
   }
   return count;
 }
@@ -230,8 +236,59 @@ int Ekf::zero_velocity_rows(ScalarRow* rows, RestKind rest) const {
     row.nnz = 1;
     row.innovation = -x_(row.cols[0]);
     row.r_var = body ? r_body_var_ : r_zv_var_(i);
+    row.gated = false;
   }
   return count;
+}
+
+unsigned Ekf::follow_accel_disturbance(const ScalarRow* rows, int count) {
+  // An accelerometer innovation beyond the gate is an acceleration the a_g model did not expect
+  // (a tap, a landing): raise a_g's variance, isotropically, until every row's nu^2 / S is within
+  // the gate, so that a_g follows it and the attitude is not dragged. It is process noise of
+  // this step: the history keeps it for the smoother (HistoryEntry::accel_inflation_var).
+  accel_inflation_var_ = 0.0f;
+  if (!(accel_gate_ > 0.0f)) return kStatusOk;
+  float extra_var = 0.0f;
+  for (int r = 0; r < count; ++r) {
+    const ScalarRow& row = rows[r];
+    if (!row.gated) continue;
+    float hph = 0.0f;
+    for (int a = 0; a < row.nnz; ++a) {
+      float pa = 0.0f;
+      for (int b = 0; b < row.nnz; ++b) pa += P_(row.cols[a], row.cols[b]) * row.h[b];
+      hph += row.h[a] * pa;
+    }
+    const float S = hph + row.r_var;
+    const float needed = row.innovation * row.innovation / accel_gate_ - S;
+    // entries 4..6 of an accelerometer row are its a_g columns (imu_rows): s_i times a unit row
+    // of R_q, which maps an isotropic variance q to s_i^2 q
+    float h_a2 = 0.0f;
+    for (int k = 4; k < 4 + kAccel.size; ++k) h_a2 += row.h[k] * row.h[k];
+    if (needed > 0.0f && h_a2 > 0.0f) extra_var = std::max(extra_var, needed / h_a2);
+  }
+  if (!(extra_var > 0.0f)) return kStatusOk;
+  for (int k = kAccel.offset; k < kAccel.end(); ++k) P_(k, k) += extra_var;
+  accel_inflation_var_ = extra_var;
+  ++counters_.gated_accel;
+  return kStatusGatedAccel;
+}
+
+int Ekf::velocity_bound_rows(float dt_s, ScalarRow* rows) const {
+  const MotionAiding& a = params_.motion;
+  if (!(a.velocity_sigma_mps > 0.0) || !(dt_s > 0.0f)) return 0;
+  // sigma^2 T / dt per sample: the bound's information per second does not depend on the rate.
+  const float r_var = static_cast<float>(a.velocity_sigma_mps * a.velocity_sigma_mps *
+                                         a.velocity_time_s / static_cast<double>(dt_s));
+  for (int i = 0; i < 3; ++i) {
+    ScalarRow& row = rows[i];
+    row.cols[0] = kVel.offset + i;
+    row.h[0] = 1.0f;
+    row.nnz = 1;
+    row.innovation = -x_(row.cols[0]);
+    row.r_var = r_var;
+    row.gated = false;
+  }
+  return 3;
 }
 
 unsigned Ekf::fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
@@ -243,6 +300,7 @@ unsigned Ekf::fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& 
   unsigned status = kStatusOk;
   ScalarRow rows[kMaxRows];
   const int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
+  status |= follow_accel_disturbance(rows, count);
   status |= fuse_rows(rows, count);
   finish_update(status);
   return status;
@@ -289,15 +347,21 @@ unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
     ++counters_.rejected_inputs;
     return kStatusRejectedInput;
   }
+  accel_inflation_var_ = 0.0f;
   unsigned status = predict(dt_s);
   // The velocity reset judges v against the hard zero; a standing body's sway is not hard.
   if (rest == RestKind::kStill) status |= reset_inconsistent_velocity();
   ScalarRow rows[kMaxRows];
   int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
+  status |= follow_accel_disturbance(rows, count);
   if (at_rest) {
     const int zv = zero_velocity_rows(rows + count, rest);
     if (zv > 0) status |= kStatusZeroVelocity | (rest == RestKind::kBody ? kStatusBodyRest : 0u);
     count += zv;
+  } else {
+    const int vb = velocity_bound_rows(dt_s, rows + count);
+    if (vb > 0) status |= kStatusVelocityBound;
+    count += vb;
   }
   status |= fuse_rows(rows, count);
   finish_update(status);

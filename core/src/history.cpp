@@ -49,7 +49,7 @@ bool HistoryRing::note_handed(std::uint64_t first) {
 }
 
 bool HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x,
-                       const Ekf::StateMat& P, std::uint32_t status) {
+                       const Ekf::StateMat& P, std::uint32_t status, float accel_inflation_var) {
   const std::uint64_t index = total_.load(std::memory_order_relaxed);
   const std::uint64_t done = done_.load(std::memory_order_acquire);
   // The entry this slot holds now (index - capacity) may still be read by the smoother.
@@ -65,6 +65,7 @@ bool HistoryRing::push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x,
   e.time_ns = time_ns;
   e.dt_s = dt_s;
   e.status = status;
+  e.accel_inflation_var = accel_inflation_var;
   for (int i = 0; i < kSize; ++i) e.x[i] = x(i);
   pack_upper(P, e.P_packed);
   total_.store(index + 1, std::memory_order_release);

@@ -126,7 +126,8 @@ Eigen::Matrix<float, kSize, 1> RtsSmoother::full_variance(const Vec25d& x, const
 }
 
 void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const ProcessNoise& noise,
-                                  const ErrMat& P_e, TangentPrediction& out, bool velocity_reset) {
+                                  const ErrMat& P_e, TangentPrediction& out, bool velocity_reset,
+                                  double accel_inflation_var) {
   using TL = tangent::Layout;
   // The model's blocks (docs/filter.md#where-the-model-lives); the smoother linearises with the
   // corrected model whatever the forward filter's variant.
@@ -149,6 +150,11 @@ void RtsSmoother::predict_tangent(const Vec25d& x_filt, double dt_s, const Proce
   model::mirror_changed<TL>(Fe, model::KeepPass::kRows, Pp);
   // + T_p Q T_p^T, the blocks of Q in the tangent space.
   model::add_process_noise<TL>(Fe, noise, Pp);
+  // The disturbance gate's a_g variance of this step (MotionAiding::accel_gate_nis) is process
+  // noise the forward filter added after its predict: without it the gain would read the
+  // followed tap as a model violation and move a_g by it.
+  for (int c = 0; c < tangent::kAccel.size; ++c)
+    Pp(tangent::kAccel.offset + c, tangent::kAccel.offset + c) += accel_inflation_var;
   if (velocity_reset) {
     // The forward filter re-initialised v at this step (Safeguards::velocity_reset_nis): v is a
     // new variable, independent of x_k. As a transition, v's rows of F are zero and its process
@@ -176,7 +182,8 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, Vec25d& xs,
   const ErrMat P_e = to_tangent(x_filt, P_filt);
   TangentPrediction pr;
   predict_tangent(x_filt, static_cast<double>(k1.dt_s), params_.process, P_e, pr,
-                  (k1.status & kStatusVelocityReset) != 0);
+                  (k1.status & kStatusVelocityReset) != 0,
+                  static_cast<double>(k1.accel_inflation_var));
   const ErrMat& P_pred = pr.P_pred;
 
   // Gain C = P_e F_e^T P_pred^-1 = PFt P_pred^-1. In the tangent space P_pred is

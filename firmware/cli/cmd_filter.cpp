@@ -72,6 +72,11 @@ int run_filter(const FilterArgs& a) {
     if (summary.counters.velocity_resets > 0)
       std::printf("%lu velocity re-initialisations (events 'velocity_reset')\n",
                   summary.counters.velocity_resets);
+    if (summary.counters.gated_accel > 0 || summary.counters.skipped_saturated > 0)
+      std::printf(
+          "%lu samples with an accelerometer disturbance followed by a_g "
+          "(filter.motion.accel_gate_nis), %lu clipped or saturated axes not fused\n",
+          summary.counters.gated_accel, summary.counters.skipped_saturated);
     std::printf("%zu jumps (table jump; see them with `jumptrack jumps %s`)\n",
                 report.value().jumps.size(), a.out.c_str());
   }

@@ -35,7 +35,7 @@ struct KeyRange {
   const char* why;
 };
 
-constexpr double kMaxSmootherCapacity = 120000;  // 2 min at 1 kHz, 1416 B each: 170 MB
+constexpr double kMaxSmootherCapacity = 120000;  // 2 min at 1 kHz, 1424 B each: 170 MB
 constexpr double kMaxHeadroom = 60000;           // 1 min at 1 kHz: 85 MB
 constexpr double kMaxPathBytes = 4096;           // PATH_MAX on Linux
 constexpr double kMaxNameBytes = 64;
@@ -74,6 +74,10 @@ constexpr KeyRange kRanges[] = {
   {"filter.safeguards.variance_floor", Kind::kNumber, 0, 1e-2, false, false, "(state unit)²", "0 = no floor; larger would swamp the smallest σ"},
   {"filter.safeguards.max_dt_s", Kind::kNumber, 0, 60, true, false, "s", "a step must be > 0; a minute without samples is a gap"},
   {"filter.safeguards.velocity_reset_nis", Kind::kNumber, 0, 1e9, false, false, "1", "0 = off"},
+  {"filter.motion.velocity_sigma_mps", Kind::kNumber, 0, 100, false, false, "m/s", "0 = off"},
+  {"filter.motion.velocity_time_s", Kind::kNumber, 0, 3600, true, false, "s", "a time must be > 0 (it scales the variance)"},
+  {"filter.motion.accel_gate_nis", Kind::kNumber, 0, 1e9, false, false, "1", "0 = off; 10.83 is the 99.9 % point of χ² with 1 degree of freedom"},
+  {"filter.motion.accel_clip_mps2", Kind::kNumber, 0, 2000, false, false, "m/s²", "0 = off; the chip's range, e.g. 156.9 for ±16 g"},
   {"rest_detector.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"rest_detector.window_samples", Kind::kInteger, 1, 256, false, false, "samples", "RestDetector::kMaxWindow, a fixed array"},
   {"rest_detector.lookahead_samples", Kind::kInteger, 0, 256, false, false, "samples", "0 = trailing window; at most RestDetector::kMaxWindow"},
@@ -99,7 +103,7 @@ constexpr KeyRange kRanges[] = {
   {"body_rest.min_rest_s", Kind::kNumber, 0, 60, false, false, "s", "0 = at once"},
   {"body_rest.lookahead_s", Kind::kNumber, 0, 0.25, false, false, "s", "held in the 256-sample delay line: 0.25 s at 1 kHz"},
   {"smoother.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
-  {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1416 B each: 120000 = 170 MB, what a 1 GB board can spare"},
+  {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1424 B each: 120000 = 170 MB, what a 1 GB board can spare"},
   {"smoother.margin_s", Kind::kNumber, 0, 60, false, false, "s", "rest before and after a movement"},
   {"sim.motion", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "a motion name"},
   {"sim.seed", Kind::kInteger, 0, 1e15, false, false, "1", "any seed; 1e15 stays exact in every TOML reader"},
@@ -142,7 +146,7 @@ constexpr KeyRange kRanges[] = {
   {"run.estimate_queue_capacity", Kind::kInteger, 16, 1 << 20, false, false, "estimates", "224 B each: 235 MB at most"},
   {"run.event_queue_capacity", Kind::kInteger, 16, 1 << 16, false, false, "events", "events are rare"},
   {"run.smoothed_queue_capacity", Kind::kInteger, 16, 1 << 20, false, false, "rows", "the smoother waits when full"},
-  {"run.smoother_headroom_samples", Kind::kInteger, 0, kMaxHeadroom, false, false, "samples", "history beyond smoother.capacity_samples, 1416 B each: 85 MB at most"},
+  {"run.smoother_headroom_samples", Kind::kInteger, 0, kMaxHeadroom, false, false, "samples", "history beyond smoother.capacity_samples, 1424 B each: 85 MB at most"},
   {"run.realtime", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"run.realtime_priority", Kind::kInteger, 1, 99, false, false, "1", "SCHED_FIFO priorities"},
   {"run.stream_rate_hz", Kind::kNumber, 0, 1000, true, false, "Hz", "> 0; a terminal reads no more"},
@@ -457,6 +461,11 @@ std::map<std::string, Binding> make_bindings() {
     m[sg + "variance_floor"] = number_key(JT_FIELD(filter.safeguards.variance_floor));
     m[sg + "max_dt_s"] = number_key(JT_FIELD(filter.safeguards.max_dt_s));
     m[sg + "velocity_reset_nis"] = number_key(JT_FIELD(filter.safeguards.velocity_reset_nis));
+    const std::string mo = "filter.motion.";
+    m[mo + "velocity_sigma_mps"] = number_key(JT_FIELD(filter.motion.velocity_sigma_mps));
+    m[mo + "velocity_time_s"] = number_key(JT_FIELD(filter.motion.velocity_time_s));
+    m[mo + "accel_gate_nis"] = number_key(JT_FIELD(filter.motion.accel_gate_nis));
+    m[mo + "accel_clip_mps2"] = number_key(JT_FIELD(filter.motion.accel_clip_mps2));
     const std::string rd = "rest_detector.";
     m[rd + "enabled"] = bool_key(JT_FIELD(rest.enabled));
     m[rd + "window_samples"] = integer_key<int>(JT_FIELD(rest.window_samples));

@@ -384,7 +384,8 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   const std::uint64_t index = history_.total_pushed();
   // a duplicate repeats the status, but the reset happened once, at the previous step
   history_.push(s.time_ns, dt_s, ekf_.x(), ekf_.P(),
-                duplicate ? status & ~kStatusVelocityReset : status);
+                duplicate ? status & ~kStatusVelocityReset : status,
+                duplicate ? 0.0f : ekf_.accel_inflation_var());
   report(segmenter_.update(index, s.time_ns, at_rest, dt_s, history_), sink);
 }
 
@@ -402,6 +403,15 @@ bool smooth_segment(RtsSmoother& smoother, const HistoryRing& history, const Seg
   // that is not finite or lies beyond kMaxSigmas of the filtered one means the forward run was
   // inconsistent (e.g. uncalibrated sensor errors): keep the filtered estimate and say so.
   constexpr double kMaxSigmas = 20.0;
+  // With the moving velocity bound (filter.motion), v and p are held by a pseudo-measurement
+  // that a moving hand only satisfies on average: their filtered sigma is the bound's, not the
+  // motion's, and the smoother moves them by more (docs/filter.md#gravity-aiding-while-moving).
+  // Attitude, a_g and the sensor errors are still guarded.
+  const bool bounded = smoother.params().motion.velocity_sigma_mps > 0.0;
+  auto guarded = [bounded](int i) {
+    if (i < kAccel.offset) return false;
+    return !bounded || i < kVel.offset || i >= kPos.end();
+  };
   bool diverged = false;
   char why[200] = "";
   smoother.smooth(history, first, last, [&](const SmoothedSample& s) {
@@ -414,7 +424,7 @@ bool smooth_segment(RtsSmoother& smoother, const HistoryRing& history, const Seg
       const int diag = i * kSize - i * (i - 1) / 2;  // (i, i) in the packed upper triangle
       const double sigma = std::sqrt(std::max(0.0, static_cast<double>(f.P_packed[diag])));
       const double moved = std::abs(row.state[i] - static_cast<double>(f.x[i]));
-      if (!diverged && i >= kAccel.offset &&
+      if (!diverged && guarded(i) &&
           (!std::isfinite(row.state[i]) || moved > kMaxSigmas * sigma + 1e-6)) {
         diverged = true;
         std::snprintf(why, sizeof why, "%s moved by %.3g, %g filtered sigmas = %.3g",

@@ -49,6 +49,12 @@ class EkfReference {
                                  RestKind rest = RestKind::kStill) const;
   /// Safeguards::velocity_reset_nis, written from its definition (dense H_v, S, NIS).
   unsigned reset_inconsistent_velocity();
+  /// MotionAiding: the v = 0 bound while moving, and the disturbance gate's a_g variance over the
+  /// first `accel_rows` rows (the accelerometer's).
+  void append_velocity_bound_rows(double dt_s, Eigen::VectorXd& y, Eigen::MatrixXd& H,
+                                  Eigen::VectorXd& r) const;
+  unsigned follow_accel_disturbance(const Eigen::VectorXd& y, const Eigen::MatrixXd& H,
+                                    const Eigen::VectorXd& r, Eigen::Index accel_rows);
   /// Dense update z = h + H dx + noise with diagonal R; then floors and normalisation.
   unsigned update(const Eigen::VectorXd& innovation, const Eigen::MatrixXd& H,
                   const Eigen::VectorXd& r_var);

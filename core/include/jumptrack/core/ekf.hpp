@@ -63,6 +63,9 @@ class Ekf {
     P_ = P;
   }
   const FilterCounters& counters() const { return counters_; }
+  /// The variance added to each a_g entry by the disturbance gate at the last step (0: none):
+  /// process noise of that step, which the smoother must add too (HistoryEntry).
+  float accel_inflation_var() const { return accel_inflation_var_; }
   const FilterParams& params() const { return params_; }
 
  private:
@@ -74,11 +77,16 @@ class Ekf {
     int nnz;
     float innovation;  ///< z_i - h_i(x-) at the prior state
     float r_var;
+    bool gated;  ///< an accelerometer row: subject to MotionAiding::accel_gate_nis
   };
   static constexpr int kMaxRows = 12;  // h1, h2 and h3 of one sample at rest
   int imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
                unsigned skip_accel_axes, ScalarRow* rows, unsigned& status);
   int zero_velocity_rows(ScalarRow* rows, RestKind rest = RestKind::kStill) const;
+  /// MotionAiding::accel_gate_nis: a_g's variance raised so that the rows' NIS is within the gate.
+  unsigned follow_accel_disturbance(const ScalarRow* rows, int count);
+  /// The moving velocity bound of MotionAiding (3 rows, or 0 when off).
+  int velocity_bound_rows(float dt_s, ScalarRow* rows) const;
   unsigned fuse_rows(const ScalarRow* rows, int count);
   /// The velocity re-initialisation of Safeguards::velocity_reset_nis, before a zero-velocity
   /// update; returns kStatusVelocityReset when it fired.
@@ -92,7 +100,9 @@ class Ekf {
   Eigen::Matrix<float, 6, 1> r_imu_var_;
   Eigen::Matrix<float, 6, 1> r_zv_var_;
   float r_body_var_ = 0.0f;  ///< body_rest_velocity_mps squared
-  float max_ratio_ = 0.0f;   // set_params() sets both; initialised so no constructor leaves them
+  float max_ratio_ = 0.0f;   // set_params() sets these; initialised so no constructor leaves them
+  float accel_gate_ = 0.0f;  ///< MotionAiding::accel_gate_nis
+  float accel_inflation_var_ = 0.0f;
   float variance_floor_ = 0.0f;
   FilterCounters counters_;
 };

@@ -21,11 +21,17 @@ struct HistoryEntry {
   std::int64_t time_ns;
   float dt_s;  ///< time step from the previous entry to this one (0 for the first)
   /// the forward filter's FilterStatus bits of this step; the backward pass reads
-  /// kStatusVelocityReset (fits in what was padding: the entry stays 1416 bytes)
+  /// kStatusVelocityReset (fits in what was padding)
   std::uint32_t status;
+  /// variance the disturbance gate added to each a_g entry at this step (Ekf::accel_inflation_var,
+  /// MotionAiding::accel_gate_nis): part of this step's process noise, for the backward pass
+  float accel_inflation_var;
   float x[state::kSize];
   float P_packed[kPackedSize];  ///< upper triangle of P, row by row
 };
+
+// The docs and the capacity limits of the configuration quote this size (docs/configuration.md).
+static_assert(sizeof(HistoryEntry) == 1424, "update the 1424 B of docs and config.cpp");
 
 void pack_upper(const Ekf::StateMat& P, float* packed);
 void unpack_upper(const float* packed, Ekf::StateMat& P);
@@ -71,7 +77,7 @@ class HistoryRing {
   void clear();
   /// Appends one entry. false: the slot was pinned and left alone (the index became a hole).
   bool push(std::int64_t time_ns, float dt_s, const Ekf::StateVec& x, const Ekf::StateMat& P,
-            std::uint32_t status = 0);
+            std::uint32_t status = 0, float accel_inflation_var = 0.0f);
   /// The last index not stored because of a pin (valid when has_hole()).
   std::uint64_t hole_last() const { return hole_last_; }
   bool has_hole() const { return has_hole_; }

@@ -135,6 +135,28 @@ struct Safeguards {
   double velocity_reset_nis = 0.0;
 };
 
+/// Aiding while moving, for motion without rests (hand-held, trunk; issue 17,
+/// docs/filter.md#gravity-aiding-while-moving). All off by default: the seed fuses nothing but the
+/// IMU while moving.
+struct MotionAiding {
+  /// 0: off. > 0: while moving, the pseudo-measurement v_g = 0 with this sigma, spread over
+  /// velocity_time_s: each sample fuses it with variance sigma^2 * velocity_time_s / dt_s, so the
+  /// information per second is 1 / (sigma^2 * time), whatever the rate. A hand or a trunk does not
+  /// travel: its velocity stays within about this sigma, so the low-frequency part of the
+  /// specific force is gravity and tilt stays observable.
+  double velocity_sigma_mps = 0.0;
+  /// How long a velocity of velocity_sigma_mps may last (s): the bound's correlation time.
+  double velocity_time_s = 1.0;
+  /// 0: off. > 0: an accelerometer row whose normalised innovation nu^2 / S exceeds this bound
+  /// (chi^2 with 1 degree of freedom: 10.83 is its 99.9 % point) is down-weighted: its variance
+  /// is raised so that nu^2 / S equals the bound (kStatusGatedAccel). A tap, a landing or a
+  /// vibration spike then moves the state by at most sqrt(bound) standard deviations.
+  double accel_gate_nis = 0.0;
+  /// 0: off. > 0: an accelerometer axis reading at least this magnitude is taken as clipped
+  /// (the chip's range) and not fused, as a sample flagged saturated.
+  double accel_clip_mps2 = 0.0;
+};
+
 /// Which Jacobians the filter linearises with (f and h themselves are the same in both).
 enum class ModelVariant {
   kCorrected,  ///< every correction of docs/filter.md#corrections-to-the-seed (the default)
@@ -150,6 +172,7 @@ struct FilterParams {
   MeasurementNoise measurement;
   InitialState initial;
   Safeguards safeguards;
+  MotionAiding motion;
   double gravity_mps2 = kStandardGravity_mps2;
 };
 
@@ -164,6 +187,8 @@ enum FilterStatus : unsigned {
   kStatusZeroVelocity = 1u << 5,      ///< zero-velocity pseudo-measurement fused
   kStatusVelocityReset = 1u << 6,  ///< v re-initialised before it (Safeguards::velocity_reset_nis)
   kStatusBodyRest = 1u << 7,       ///< the zero-velocity update was the soft one of a body at rest
+  kStatusGatedAccel = 1u << 8,     ///< an accelerometer row was down-weighted by the gate
+  kStatusVelocityBound = 1u << 9,  ///< the moving velocity bound was fused (MotionAiding)
 };
 
 /// What the rest detection says of one sample: moving, still (v = 0 and w = 0, RestDetector) or
@@ -178,6 +203,8 @@ struct FilterCounters {
   unsigned long floored_variances = 0;
   unsigned long skipped_saturated = 0;
   unsigned long velocity_resets = 0;
+  unsigned long gated_accel =
+      0;  ///< accelerometer rows down-weighted by MotionAiding::accel_gate_nis
 };
 
 }  // namespace jt

@@ -41,6 +41,7 @@ class RtsSmoother {
  public:
   /// `params` must be those of the forward filter (the backward pass recomputes its predict).
   explicit RtsSmoother(const FilterParams& params);
+  const FilterParams& params() const { return params_; }
 
   /// Smooths entries [first, last] of `ring` (both held). Calls `out` for last..first.
   template <typename Out>
@@ -69,9 +70,10 @@ class RtsSmoother {
   /// and rate columns) and the dt, dt^2/2 blocks of the velocity and position rows.
   /// With velocity_reset (the forward filter re-initialised v at the step predicted into), v's
   /// rows of F_e are zero: v's columns of PFt and v's couplings in P_pred vanish.
+  /// accel_inflation_var is the disturbance gate's a_g variance of that step (HistoryEntry).
   static void predict_tangent(const StateVecD& x_filt, double dt_s, const ProcessNoise& noise,
                               const ErrMat& P_e, TangentPrediction& out,
-                              bool velocity_reset = false);
+                              bool velocity_reset = false, double accel_inflation_var = 0.0);
   /// diag(B Ps B^T): the smoothed variances of the 25 states.
   static Eigen::Matrix<float, state::kSize, 1> full_variance(const StateVecD& x, const ErrMat& Ps);
 

@@ -1,0 +1,245 @@
+// Motion aiding (issue 17, docs/filter.md#gravity-aiding-while-moving): the moving velocity
+// bound, the accelerometer disturbance gate and the clip, in the float filter against the double
+// reference, against the simulated truth, and in the smoother's prediction.
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "jumptrack/analysis/ekf_reference.hpp"
+#include "jumptrack/core/ekf.hpp"
+#include "jumptrack/core/history.hpp"
+#include "jumptrack/core/smoother.hpp"
+#include "synthetic_motion.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace jt;
+using namespace jt::state;
+
+namespace {
+
+// Angle between the true and the estimated up axis in the sensor frame (heading-free).
+double tilt_error_deg(const Vec4<double>& q_true, const Vec4<double>& q_est) {
+  const Vec3<double> up = Vec3<double>::UnitZ();
+  const Vec3<double> a = rotation_global_to_sensor(q_true) * up;
+  const Vec3<double> b = rotation_global_to_sensor(q_est) * up;
+  return std::acos(std::min(1.0, a.dot(b) / (a.norm() * b.norm()))) * 180.0 / kPi;
+}
+
+// Hand-like motion without a rest: back-to-back turns and 0.3 m shifts (the velocity returns to
+// zero every 2 s, so the mean acceleration is zero), and a gyroscope bias the filter must find.
+test::MotionOptions continuous_motion(double duration_s, double rate_hz) {
+  test::MotionOptions o;
+  o.duration_s = duration_s;
+  o.rate_hz = rate_hz;
+  o.rest_s = 0.0;
+  o.move_s = 2.0;
+  o.turn_rad = 0.8;
+  o.bias_rate_radps = Vec3<double>(0.004, -0.003, 0.002);
+  return o;
+}
+
+// Taps: from 1 s on, every 0.7 s a 3-sample zero-mean spike of `peak` m/s^2 on one axis (x, y, z in
+// turn), read through a chip that clips at `clip`.
+void add_taps(std::vector<test::MotionSample>& motion, double rate_hz, double peak, double clip) {
+  const auto every = static_cast<size_t>(0.7 * rate_hz);
+  int axis = 0;
+  for (size_t k = static_cast<size_t>(rate_hz); k + 3 < motion.size(); k += every) {
+    const double shape[3] = {1.0, -0.5, -0.5};  // no net velocity: the hand holds the sensor
+    for (int j = 0; j < 3; ++j) {
+      double& a = motion[k + static_cast<size_t>(j)].accel_meas_mps2(axis);
+      a = std::clamp(a + peak * shape[j], -clip, clip);
+    }
+    axis = (axis + 1) % 3;
+  }
+}
+
+FilterParams aided_params() {
+  FilterParams p;
+  p.motion.velocity_sigma_mps = 0.3;
+  p.motion.velocity_time_s = 1.0;
+  p.motion.accel_gate_nis = 30.0;
+  p.motion.accel_clip_mps2 = 100.0;
+  return p;
+}
+
+struct TiltRun {
+  double max_tilt_deg = 0.0;  ///< over the second half
+  unsigned long gated = 0, skipped = 0;
+};
+
+TiltRun run_tilt(const std::vector<test::MotionSample>& motion, const FilterParams& params) {
+  Ekf ekf(params);
+  TiltRun r;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    const double dt = k == 0 ? 0.0 : s.t_s - motion[k - 1].t_s;
+    ekf.step(static_cast<float>(dt), s.accel_meas_mps2.cast<float>(),
+             s.rate_meas_radps.cast<float>(), s.at_rest);
+    if (2 * k >= motion.size())
+      r.max_tilt_deg =
+          std::max(r.max_tilt_deg, tilt_error_deg(s.quat, ekf.x().segment<4>(0).cast<double>()));
+  }
+  r.gated = ekf.counters().gated_accel;
+  r.skipped = ekf.counters().skipped_saturated;
+  return r;
+}
+
+}  // namespace
+
+TEST_GROUP(MotionAiding){};
+
+TEST(MotionAiding, FloatAgreesWithTheDoubleReferenceThroughTapsAndTheBound) {
+  // Every step: the same status bits (bound fused, gate raised, clipped axes skipped) and the
+  // same state, float against the dense double reference.
+  auto motion = test::make_motion(continuous_motion(10.0, 500.0));
+  add_taps(motion, 500.0, 150.0, 100.0);
+  const FilterParams params = aided_params();
+  Ekf ekf(params);
+  EkfReference ref(params);
+  double max_att_deg = 0.0, max_vel_mps = 0.0;
+  int gated_steps = 0;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    const double dt = k == 0 ? 0.0 : s.t_s - motion[k - 1].t_s;
+    const unsigned sf = ekf.step(static_cast<float>(dt), s.accel_meas_mps2.cast<float>(),
+                                 s.rate_meas_radps.cast<float>(), s.at_rest);
+    const unsigned sd = ref.step(dt, s.accel_meas_mps2, s.rate_meas_radps, s.at_rest);
+    const unsigned bits = kStatusGatedAccel | kStatusVelocityBound | kStatusSkippedSaturated;
+    CHECK_EQUAL(sd & bits, sf & bits);
+    gated_steps += (sf & kStatusGatedAccel) ? 1 : 0;
+    if (k > 0) CHECK((sf & kStatusVelocityBound) != 0);  // moving throughout
+    max_att_deg = std::max(
+        max_att_deg, tilt_error_deg(ref.x().segment<4>(0), ekf.x().segment<4>(0).cast<double>()));
+    max_vel_mps = std::max(
+        max_vel_mps,
+        (ekf.x().segment<3>(kVel.offset).cast<double>() - ref.x().segment<3>(kVel.offset)).norm());
+  }
+  const std::string msg = std::to_string(gated_steps) + " gated steps; float vs double: tilt " +
+                          std::to_string(max_att_deg) + " deg, velocity " +
+                          std::to_string(max_vel_mps * 1e3) + " mm/s";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(gated_steps >= 13, msg.c_str());  // 13 taps of 3 samples in 10 s
+  LONGS_EQUAL(ref.counters().gated_accel, ekf.counters().gated_accel);
+  LONGS_EQUAL(ref.counters().skipped_saturated, ekf.counters().skipped_saturated);
+  CHECK(ekf.counters().skipped_saturated > 0);  // 150 m/s^2 spikes through a 100 m/s^2 clip
+  CHECK_TEXT(max_att_deg < 0.01, msg.c_str());
+  CHECK_TEXT(max_vel_mps < 1e-3, msg.c_str());
+}
+
+TEST(MotionAiding, VelocityBoundKeepsTiltThroughMotionWithoutRest) {
+  // 60 s of motion and no rest: with the seed's model (a free random-walk a_g) tilt is not
+  // observable and follows the gyroscope's errors; with the bound the mean specific force is
+  // gravity. Truth: the analytic motion.
+  const auto motion = test::make_motion(continuous_motion(60.0, 200.0));
+  FilterParams seed;
+  const TiltRun free = run_tilt(motion, seed);
+  FilterParams bounded;
+  bounded.motion.velocity_sigma_mps = 0.3;
+  bounded.motion.velocity_time_s = 1.0;
+  const TiltRun aided = run_tilt(motion, bounded);
+  const std::string msg = "max tilt error over 30-60 s: seed " + std::to_string(free.max_tilt_deg) +
+                          " deg, with the bound " + std::to_string(aided.max_tilt_deg) + " deg";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(aided.max_tilt_deg < 0.5, msg.c_str());
+  CHECK_TEXT(aided.max_tilt_deg < 0.25 * free.max_tilt_deg, msg.c_str());
+}
+
+TEST(MotionAiding, GateKeepsTapsFromDraggingTheAttitude) {
+  // The same motion with taps of 60 m/s^2 (unclipped): without the gate each tap pulls the
+  // attitude; with it a_g follows the tap.
+  auto motion = test::make_motion(continuous_motion(30.0, 500.0));
+  add_taps(motion, 500.0, 60.0, 1e9);
+  FilterParams bound_only = aided_params();
+  bound_only.motion.accel_gate_nis = 0.0;
+  bound_only.motion.accel_clip_mps2 = 0.0;
+  FilterParams gated = bound_only;
+  gated.motion.accel_gate_nis = 30.0;
+  const TiltRun plain = run_tilt(motion, bound_only);
+  const TiltRun with_gate = run_tilt(motion, gated);
+  const std::string msg = "max tilt error over 15-30 s with taps: bound only " +
+                          std::to_string(plain.max_tilt_deg) + " deg, with the gate " +
+                          std::to_string(with_gate.max_tilt_deg) + " deg (" +
+                          std::to_string(with_gate.gated) + " gated rows)";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(with_gate.gated > 0, msg.c_str());
+  // a tap every 0.7 s: 0.68 deg, against 0.29 deg without taps (the test above)
+  CHECK_TEXT(with_gate.max_tilt_deg < 1.0, msg.c_str());
+  CHECK_TEXT(with_gate.max_tilt_deg < 0.1 * plain.max_tilt_deg, msg.c_str());
+}
+
+TEST(MotionAiding, ClippedAxesAreNotFused) {
+  // A reading at the clip is skipped as a flagged saturated axis is: same state either way.
+  FilterParams clip;
+  clip.motion.accel_clip_mps2 = 50.0;
+  Ekf a(clip), b{FilterParams()};
+  const Vec3<float> f(60.0f, 1.0f, 9.8f), w(0.1f, 0.0f, 0.0f);
+  const unsigned sa = a.step(0.001f, f, w, false);
+  const unsigned sb = b.step(0.001f, f, w, false, 1u);  // axis x flagged saturated
+  CHECK((sa & kStatusSkippedSaturated) != 0);
+  CHECK((sb & kStatusSkippedSaturated) != 0);
+  CHECK(a.x() == b.x());
+  CHECK(a.P() == b.P());
+}
+
+TEST(MotionAiding, GateRaisesTheNisToItsBoundExactly) {
+  // After the gate, the largest accelerometer row's nu^2 / S equals the bound: checked on the
+  // dense double reference's own prior (P after predict plus q I on a_g), computed here.
+  FilterParams p;
+  p.motion.accel_gate_nis = 10.83;
+  EkfReference ref(p);
+  ref.step(0.0, Vec3<double>(0, 0, kStandardGravity_mps2), Vec3<double>::Zero(), false);
+  const model::StateVec<double> x0 = ref.x();
+  const model::StateMat<double> P0 = ref.P();
+  EkfReference probe(p);
+  probe.set_state(x0, P0);
+  probe.predict(0.002);
+  const model::StateMat<double> P_prior = probe.P();
+  const Vec3<double> f(30.0, 0.0, kStandardGravity_mps2);
+  const model::StateVec<double> x_prior = probe.x();
+  const Eigen::Matrix<double, 3, kSize> H1 = model::J_haccel_x<double>(x_prior, p.gravity_mps2);
+  const Vec3<double> nu = f - model::h_accel<double>(x_prior, p.gravity_mps2);
+  const double r_x = p.measurement.accel_xy_mps2 * p.measurement.accel_xy_mps2;
+  const double S_x = H1.row(0) * P_prior * H1.row(0).transpose() + r_x;
+  const double h_a2 = H1.row(0).segment<3>(kAccel.offset).squaredNorm();
+  const double q_expected = nu(0) * nu(0) / 10.83 - S_x;  // x is the largest innovation
+  CHECK(q_expected > 0.0);
+  // The reference's posterior a_g variance with the gate equals the ungated update from a prior
+  // with q_expected / h_a2 added on the a_g diagonal.
+  EkfReference gated(p);
+  gated.set_state(x0, P0);
+  gated.step(0.002, f, Vec3<double>::Zero(), false);
+  FilterParams off = p;
+  off.motion.accel_gate_nis = 0.0;
+  EkfReference manual(off);
+  manual.set_state(x0, P0);
+  manual.predict(0.002);
+  Eigen::MatrixXd P_in = manual.P();
+  P_in.block<3, 3>(kAccel.offset, kAccel.offset) += (q_expected / h_a2) * Mat3<double>::Identity();
+  manual.set_state(manual.x(), P_in);
+  manual.fuse_imu(f, Vec3<double>::Zero());
+  CHECK(((gated.x() - manual.x()).cwiseAbs().maxCoeff()) < 1e-9);
+  CHECK(((gated.P() - manual.P()).cwiseAbs().maxCoeff()) < 1e-12);
+  LONGS_EQUAL(1, gated.counters().gated_accel);
+}
+
+TEST(MotionAiding, SmootherPredictionAddsTheGatesVariance) {
+  // The backward pass's P_pred with the gate's variance of a step is its P_pred without it plus
+  // that variance on the a_g diagonal, and nothing else.
+  Ekf ekf;
+  ekf.step(0.0f, Vec3<float>(0.1f, 0.2f, 9.8f), Vec3<float>(0.3f, -0.2f, 0.1f), false);
+  ekf.step(0.002f, Vec3<float>(0.1f, 0.2f, 9.8f), Vec3<float>(0.3f, -0.2f, 0.1f), false);
+  const RtsSmoother::StateVecD x = ekf.x().cast<double>();
+  const RtsSmoother::ErrMat Pe = RtsSmoother::to_tangent(x, ekf.P().cast<double>());
+  RtsSmoother::TangentPrediction plain, inflated;
+  RtsSmoother::predict_tangent(x, 0.002, ProcessNoise(), Pe, plain);
+  RtsSmoother::predict_tangent(x, 0.002, ProcessNoise(), Pe, inflated, false, 4.5);
+  RtsSmoother::ErrMat expected = plain.P_pred;
+  for (int c = 0; c < 3; ++c)
+    expected(tangent::kAccel.offset + c, tangent::kAccel.offset + c) += 4.5;
+  CHECK(inflated.P_pred == expected);
+  CHECK(inflated.PFt == plain.PFt);
+  CHECK(inflated.x_pred == plain.x_pred);
+}
