@@ -58,7 +58,7 @@ EstimateRow row_of(int k) {
     r.var[i] = var_value(k, i);
   }
   r.zero_velocity = (k / 40) % 3 == 0;                       // rest phases of 40 rows
-  r.status = static_cast<std::uint32_t>((k / 100) % 3) * 4;  // a status that changes rarely
+  r.status = static_cast<std::uint32_t>((k / 100) % 3) * 4;  // a status that changes
   if (k == 5) r.state[jt::state::kPos.offset] = test::kNaN;
   return r;
 }

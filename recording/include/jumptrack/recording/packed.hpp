@@ -20,7 +20,7 @@ namespace jt::rec::packed {
 constexpr int kMaxSamples = 512;  ///< samples per block (one SQLite row, ~26 KB at default)
 constexpr int kKeyStride = 64;    ///< a key sample at least every 64 samples
 /// flags (uint16 per sample): bit 15 zero_velocity, bits 0-14 the status (jt::FilterStatus uses
-/// bits 0-7; a status with a higher bit is refused: write it with estimate_detail full).
+/// bits 0-9; a status with a higher bit is refused: write it with estimate_detail full).
 constexpr std::uint16_t kZeroVelocityBit = 1u << 15;
 constexpr std::uint32_t kStatusMask = kZeroVelocityBit - 1u;
 
@@ -39,14 +39,16 @@ constexpr bool is_fast(int state_index) {
 }
 
 /// Whether sample i of a block of n samples with these flags must be a key sample: the first,
-/// the last, every kKeyStride-th, and the samples on both sides of a change of the flags (a rest
-/// phase starts or ends: the variances drop or grow there within a sample). The writer adds
+/// the last, every kKeyStride-th, and the samples on both sides of a change of zero_velocity (a
+/// rest phase starts or ends: the variances drop or grow there within a sample). The writer adds
 /// key samples between these where linear interpolation would miss a variance by more than
 /// kVarianceTolerance (relative) or a bias or scale state by more than kStateTolerance σ.
 constexpr double kVarianceTolerance = 0.05;
 constexpr double kStateTolerance = 0.25;
 inline bool is_key(int i, int n, const std::uint16_t* flags) {
-  return i % kKeyStride == 0 || i == n - 1 || flags[i] != flags[i - 1] || flags[i + 1] != flags[i];
+  constexpr std::uint16_t kZv = kZeroVelocityBit;  // status bits (e.g. a gate) may toggle often
+  return i % kKeyStride == 0 || i == n - 1 || ((flags[i] ^ flags[i - 1]) & kZv) != 0 ||
+         ((flags[i + 1] ^ flags[i]) & kZv) != 0;
 }
 
 static_assert(jt::state::kQuat.offset == 0 && jt::state::kVel.offset == 7 &&
