@@ -31,6 +31,10 @@ t_filter=$(timed "$jt" filter "$out/hour.db" --config "$cfg" --calibration-from-
 t_run=$(timed "$jt" run --source sim:cube --config "$cfg" --duration-s "$duration" --as-fast-as-possible -o "$out/hour.r.db")
 latency=$(grep -o 'per-sample time median [0-9.]* us, 99.9 % [0-9.]* us, max [0-9.]* us' "$out/last.txt" || echo "n/a")
 samples=$(sqlite3 "$out/hour.db" 'select count(*) from imu')
+# what filter wrote (log.estimate_detail default), without the truth it copied, against its imu
+mb() { sqlite3 "$1" "select round(sum(pgsize) / 1e6, 1) from dbstat where $2"; }
+size_out=$(mb "$out/hour.f.db" "name not like 'truth%'")
+size_imu=$(mb "$out/hour.f.db" "name = 'imu'")
 # Paced like the board (the chip's data-ready in real time), 60 s: the per-sample time there.
 "$jt" run --source sim:cube --config "$cfg" --duration-s 60 -o "$out/paced.db" > "$out/paced.txt" 2>&1
 paced=$(grep -o 'per-sample time median [0-9.]* us, 99.9 % [0-9.]* us, max [0-9.]* us' "$out/paced.txt" || echo "n/a")
@@ -43,5 +47,6 @@ printf '| `filter` (smoother on, SQLite in and out) | %s | %.1f | %s |\n' "$samp
 printf '| `run --source sim:cube --as-fast-as-possible` (emulated chip, 3 threads, SQLite) | %s | %.1f | %s |\n' \
   "$samples" "$t_run" "$(ratio "$t_run")"
 echo
+echo "filter output without truth: $size_out MB, table imu: $size_imu MB ($(echo "scale=2; $size_out / $size_imu" | bc -l)x)"
 echo "run as fast as possible, real-time thread: $latency"
 echo "run paced in real time (60 s), real-time thread: $paced"

@@ -47,6 +47,11 @@ else
 fi
 samples=0
 for db in "$out"/2*[0-9].db; do samples=$((samples + $(sqlite3 "$db" 'select count(*) from imu'))); done
-printf 'pyshoe_batch (%s): %d trials, %d samples: import %.2f s, filter %.2f s, total %.2f s wall\n' \
-  "$mode" "${#csvs[@]}" "$samples" "$(echo "$t1 - $t0" | bc -l)" "$(echo "$t2 - $t1" | bc -l)" \
-  "$(echo "$t2 - $t0" | bc -l)"
+if [[ $mode == serial ]]; then
+  printf 'pyshoe_batch (serial): %d trials, %d samples: import + filter %.2f s wall\n' \
+    "${#csvs[@]}" "$samples" "$(echo "$t2 - $t0" | bc -l)"
+else
+  printf 'pyshoe_batch (batch): %d trials, %d samples: import %.2f s, filter %.2f s, total %.2f s wall\n' \
+    "${#csvs[@]}" "$samples" "$(echo "$t1 - $t0" | bc -l)" "$(echo "$t2 - $t1" | bc -l)" \
+    "$(echo "$t2 - $t0" | bc -l)"
+fi
