@@ -101,9 +101,9 @@ std::vector<Column> make_smoothed() {
 
 // One row per block of packed estimate / smoothed rows (packed.hpp); time_ns is its first sample.
 std::vector<Column> make_packed() {
-  return {integer("time_ns"),    integer("end_ns"),     integer("samples"),
-          integer("segment_id"), blob("keys"), blob("offset_ns"),
-          blob("flags"),         blob("fast"),          blob("slow")};
+  return {integer("time_ns"),    integer("end_ns"), integer("samples"),
+          integer("segment_id"), blob("keys"),      blob("offset_ns"),
+          blob("flags"),         blob("fast"),      blob("slow")};
 }
 
 std::vector<Column> make_event() { return {integer("time_ns"), text("kind"), text("text")}; }
