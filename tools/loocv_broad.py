@@ -19,6 +19,7 @@ choice, the in-sample choice and one `loocv:` summary line of mean ratios to the
 
   tools/loocv_broad.py [BUILD_DIR]          (default build/release; about 4 min on 2 cores)
   LOOCV_GRID=small tools/loocv_broad.py     (2 points, a quick look; not the tuning)
+  LOOCV_GRID=rate tools/loocv_broad.py      (36 points with the rate-dependent b_w walk, ~6 min)
 
 Data: JT_SHARED_DATA_DIR, /work/shared/data or ../shared/data (broad_omc/); missing data is a
 skip (exit 0), a missing binary an error (exit 1).
@@ -48,6 +49,13 @@ GRID = {
     "filter.process_noise.bias_rate_walk_radps_per_sqrts": ["1e-5", "3e-5", "1e-4"],
     "filter.motion.accel_gate_nis": ["10.83", "30"],
 }
+# With the rate-dependent b_w walk as a fourth key (docs/accuracy.md: it does not generalise).
+RATE_GRID = {
+    "filter.motion.velocity_sigma_mps": ["0.025", "0.05", "0.1"],
+    "filter.process_noise.bias_rate_walk_radps_per_sqrts": ["1e-5", "3e-5"],
+    "filter.process_noise.bias_rate_walk_per_rate_per_sqrts": ["0", "1e-4", "3e-4"],
+    "filter.motion.accel_gate_nis": ["10.83", "30"],
+}
 SMALL_GRID = {
     "filter.motion.velocity_sigma_mps": ["0.1"],
     "filter.process_noise.bias_rate_walk_radps_per_sqrts": ["3e-5", "1e-4"],
@@ -55,7 +63,8 @@ SMALL_GRID = {
 }
 BEFORE = ["--set", "filter.motion.velocity_sigma_mps=0", "--set", "filter.motion.accel_gate_nis=0",
           "--set", "filter.motion.accel_clip_mps2=0", "--set",
-          "filter.process_noise.bias_rate_walk_radps_per_sqrts=1e-5"]
+          "filter.process_noise.bias_rate_walk_radps_per_sqrts=1e-5", "--set",
+          "filter.process_noise.bias_rate_walk_per_rate_per_sqrts=0"]
 
 
 def score(jt, db, out, args):
@@ -80,7 +89,7 @@ def main():
     with open(os.path.join(data, "published_6d.csv")) as f:
         peers = {r["trial"]: float(r["best_common_deg"]) for r in csv.DictReader(f)}
     trials = sorted(t for t in os.listdir(data) if os.path.isdir(os.path.join(data, t)))
-    grid = SMALL_GRID if os.environ.get("LOOCV_GRID") == "small" else GRID
+    grid = {"small": SMALL_GRID, "rate": RATE_GRID}.get(os.environ.get("LOOCV_GRID", ""), GRID)
     keys = list(grid)
     points = list(itertools.product(*(grid[k] for k in keys)))
     tmp = tempfile.mkdtemp(prefix="loocv_broad.")

@@ -49,6 +49,7 @@ constexpr KeyRange kRanges[] = {
   {"filter.process_noise.vel_walk_mps_per_sqrts", Kind::kNumber, 0, 100, false, false, "m/s/√s", "0 = off"},
   {"filter.process_noise.bias_accel_walk_mps2_per_sqrts", Kind::kNumber, 0, 1, true, false, "m/s²/√s", "a density must be > 0; a bias drifting 1 m/s² per √s is no bias"},
   {"filter.process_noise.bias_rate_walk_radps_per_sqrts", Kind::kNumber, 0, 1, true, false, "rad/s/√s", "a density must be > 0"},
+  {"filter.process_noise.bias_rate_walk_per_rate_per_sqrts", Kind::kNumber, 0, 1, false, false, "1/√s", "0 = off; times the rate's norm: 1 would be a 100 % scale error per √s"},
   {"filter.process_noise.scale_accel_walk_per_sqrts", Kind::kNumber, 0, 1, true, false, "1/√s", "a density must be > 0"},
   {"filter.process_noise.quat_rate_cross_term", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"filter.measurement_noise.accel_xy_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "a σ must be > 0; 100 m/s² is 10 g of noise"},
@@ -419,6 +420,8 @@ std::map<std::string, Binding> make_bindings() {
         number_key(JT_FIELD(filter.process.bias_accel_walk_mps2_per_sqrts));
     m[pn + "bias_rate_walk_radps_per_sqrts"] =
         number_key(JT_FIELD(filter.process.bias_rate_walk_radps_per_sqrts));
+    m[pn + "bias_rate_walk_per_rate_per_sqrts"] =
+        number_key(JT_FIELD(filter.process.bias_rate_walk_per_rate_per_sqrts));
     m[pn + "scale_accel_walk_per_sqrts"] =
         number_key(JT_FIELD(filter.process.scale_accel_walk_per_sqrts));
     m[pn + "quat_rate_cross_term"] = bool_key(JT_FIELD(filter.process.quat_rate_cross_term));

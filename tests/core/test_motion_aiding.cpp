@@ -62,6 +62,7 @@ FilterParams aided_params() {
   p.motion.velocity_time_s = 1.0;
   p.motion.accel_gate_nis = 30.0;
   p.motion.accel_clip_mps2 = 100.0;
+  p.process.bias_rate_walk_per_rate_per_sqrts = 3e-4;
   return p;
 }
 
@@ -165,7 +166,7 @@ TEST(MotionAiding, GateKeepsTapsFromDraggingTheAttitude) {
                           std::to_string(with_gate.gated) + " gated rows)";
   UT_PRINT(msg.c_str());
   CHECK_TEXT(with_gate.gated > 0, msg.c_str());
-  // a tap every 0.7 s: 0.68 deg, against 0.29 deg without taps (the test above)
+  // a tap every 0.7 s: 0.77 deg, against 0.29 deg without taps (the test above)
   CHECK_TEXT(with_gate.max_tilt_deg < 1.0, msg.c_str());
   CHECK_TEXT(with_gate.max_tilt_deg < 0.1 * plain.max_tilt_deg, msg.c_str());
 }
@@ -242,4 +243,29 @@ TEST(MotionAiding, SmootherPredictionAddsTheGatesVariance) {
   CHECK(inflated.P_pred == expected);
   CHECK(inflated.PFt == plain.PFt);
   CHECK(inflated.x_pred == plain.x_pred);
+}
+
+TEST(MotionAiding, GyroBiasWalkFollowsTheRate) {
+  // Q's b_w block is (q_bw^2 + (k |w_s|)^2) dt on the diagonal (the unmodelled gyroscope scale as
+  // a rate-dependent bias walk), written once in model.hpp for the filter, the reference and the
+  // smoother: checked against the formula, and against the same state at rest.
+  ProcessNoise n;
+  n.bias_rate_walk_per_rate_per_sqrts = 2e-3;
+  model::StateVec<double> x = model::StateVec<double>::Zero();
+  x(kQuat.offset) = 1.0;
+  x.segment<3>(kRate.offset) << 3.0, -4.0, 0.0;  // |w| = 5 rad/s
+  const double dt = 0.004;
+  const model::StateMat<double> Q = model::process_noise<double>(x, dt, n);
+  const double q0 = n.bias_rate_walk_radps_per_sqrts, k = n.bias_rate_walk_per_rate_per_sqrts;
+  for (int i = 0; i < 3; ++i) {
+    const int r = kBiasRate.offset + i;
+    DOUBLES_EQUAL((q0 * q0 + k * k * 25.0) * dt, Q(r, r), 1e-18);
+  }
+  x.segment<3>(kRate.offset).setZero();
+  const model::StateMat<double> Q_still = model::process_noise<double>(x, dt, n);
+  DOUBLES_EQUAL(q0 * q0 * dt, Q_still(kBiasRate.offset, kBiasRate.offset), 1e-18);
+  // everything else is the same
+  model::StateMat<double> diff = Q - Q_still;
+  for (int i = 0; i < 3; ++i) diff(kBiasRate.offset + i, kBiasRate.offset + i) = 0.0;
+  DOUBLES_EQUAL(0.0, diff.cwiseAbs().maxCoeff(), 1e-15);
 }

@@ -140,6 +140,7 @@ struct TransitionBlocks {
   T pos_accel = T(0);  ///< dt^2/2, or the seed's printed dt^2 for kOriginalDerivation
                        ///< (docs/filter.md#correction-3)
   T decay = T(1);      ///< accel_decay()
+  T rate_norm = T(0);  ///< |w_s| at the state F was built at (the rate-dependent b_w walk)
 };
 template <typename T>
 using StateTransition = TransitionBlocks<T, state::kQuat.size>;
@@ -162,6 +163,7 @@ StateTransition<T> state_transition(const StateVec<T>& x, T dt_s, ModelVariant v
   const T half_dt2 = T(0.5) * dt_s * dt_s;
   F.pos_accel = variant == ModelVariant::kOriginalDerivation ? dt_s * dt_s : half_dt2;
   F.decay = accel_decay<T>(n, dt_s);
+  F.rate_norm = block3(x, state::kRate).norm();
   return F;
 }
 
@@ -191,6 +193,7 @@ TangentTransition<T> tangent_transition(const StateTransition<T>& F, const Vec4<
   Fe.dt_s = F.dt_s;
   Fe.pos_accel = F.pos_accel;
   Fe.decay = F.decay;
+  Fe.rate_norm = F.rate_norm;
   return Fe;
 }
 
@@ -311,6 +314,10 @@ void add_process_noise(const TransitionBlocks<T, kAttDim>& F, const ProcessNoise
     P.template block<kAttDim, 3>(L::kAtt.offset, L::kRate.offset) += s.rate * F.G_att;
     P.template block<3, kAttDim>(L::kRate.offset, L::kAtt.offset) += s.rate * F.G_att.transpose();
   }
+  // b_w's walk, plus the part that follows the rate
+  // (ProcessNoise::bias_rate_walk_per_rate_per_sqrts)
+  const T rate_walk = static_cast<T>(n.bias_rate_walk_per_rate_per_sqrts) * F.rate_norm;
+  const T bias_rate_var = s.bias_rate + rate_walk * rate_walk * dt_s;
   const T gains[3] = {T(1), dt_s, T(0.5) * dt_s * dt_s};
   const int offs[3] = {L::kAccel.offset, L::kVel.offset, L::kPos.offset};
   for (int i = 0; i < 3; ++i) {
@@ -335,7 +342,7 @@ void add_process_noise(const TransitionBlocks<T, kAttDim>& F, const ProcessNoise
   for (int k = 0; k < 3; ++k) {
     P(L::kRate.offset + k, L::kRate.offset + k) += s.rate;
     P(L::kBiasAccel.offset + k, L::kBiasAccel.offset + k) += s.bias_accel;
-    P(L::kBiasRate.offset + k, L::kBiasRate.offset + k) += s.bias_rate;
+    P(L::kBiasRate.offset + k, L::kBiasRate.offset + k) += bias_rate_var;
     P(L::kScaleAccel.offset + k, L::kScaleAccel.offset + k) += s.scale_accel;
   }
 }

@@ -25,6 +25,10 @@ struct ProcessNoise {
   double vel_walk_mps_per_sqrts = 0.0;
   double bias_accel_walk_mps2_per_sqrts = 1e-4;
   double bias_rate_walk_radps_per_sqrts = 1e-5;
+  /// 0: off. > 0: b_w's walk gains a density of this times |w_s| (1/sqrt(s)): the 25 states have
+  /// no gyroscope scale or misalignment, whose error reads as a bias that changes with the rate
+  /// (issue 17, docs/filter.md#gravity-aiding-while-moving).
+  double bias_rate_walk_per_rate_per_sqrts = 0.0;
   double scale_accel_walk_per_sqrts = 1e-5;
   /// The q-w cross covariance (dt/2) sigma_w^2 Xi(q) that the seed leaves out
   /// (docs/filter.md#correction-8).
