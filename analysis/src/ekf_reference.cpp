@@ -138,11 +138,12 @@ void EkfReference::append_velocity_bound_rows(double dt_s, VectorXd& y, MatrixXd
   const MotionAiding& a = params_.motion;
   if (!(a.velocity_sigma_mps > 0.0) || !(dt_s > 0.0)) return;
   const double r_var = a.velocity_sigma_mps * a.velocity_sigma_mps * a.velocity_time_s / dt_s;
-  for (int i = 0; i < 3; ++i) {
-    Eigen::RowVectorXd Hi = Eigen::RowVectorXd::Zero(kSize);
-    Hi(kVel.offset + i) = 1.0;
-    append_row(y, H, r, -x_(kVel.offset + i), Hi, r_var);
-  }
+  // h = v_g: the velocity rows of h3, whose Jacobian the Jacobians tests check by finite
+  // differences
+  const model::StateVec<double> x = x_;
+  const Eigen::Matrix<double, 6, 1> h3 = model::h_zero_velocity<double>(x);
+  const Eigen::Matrix<double, 6, kSize> H3 = model::J_hzv_x<double>();
+  for (int i = 0; i < 3; ++i) append_row(y, H, r, -h3(i), H3.row(i), r_var);
 }
 
 unsigned EkfReference::follow_accel_disturbance(const VectorXd& y, const MatrixXd& H,
