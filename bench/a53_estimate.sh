@@ -49,7 +49,7 @@ row "filter step (jt::Ekf::step)" "jt::Ekf::step("
 row "pipeline: rest detection, segmenter, history, the step (StreamingPipeline::push)" "jt::app::StreamingPipeline::push("
 row "RTS smoother thread" "smoother_thread("
 row "logger thread (SQLite)" "Logger::run()"
-row "  of which the truth table (the simulator's; not on a board)" "RecordingWriter::add_truth("
+row "truth table (the simulator's; not on a board)" "RecordingWriter::add_truth("
 row "real-time thread (source read + pipeline)" "realtime_thread("
 row "all threads and main" "PROGRAM TOTALS"
 smoother=$(per_s "smoother_thread(")
