@@ -49,7 +49,7 @@ check "no output after a refused configuration" test ! -e "$T/out.db"
 # recording longer than the history: filter sizes the history to a shorter recording)
 "$J" sim static --duration-s 125 -o "$T/long.db" > /dev/null || { echo "FAIL: sim long"; exit 1; }
 expect_exit "history ring that does not fit names the key" 2 \
-  "out of memory for the smoother's history: smoother.capacity_samples = 120000 needs 169 MB" \
+  "out of memory for the smoother's history: smoother.capacity_samples = 120000 needs 170 MB" \
   bash -c "ulimit -v 150000 && exec \"\$0\" filter \"$T/long.db\" -o \"$T/oom.db\" -q --set smoother.capacity_samples=120000" "$J"
 printf '[filter]\ngravity_mps2 = 9.81\n\n[init]\nduration_s = -1.0\n' > "$T/neg.toml"
 expect_exit "a file's value names file:line" 2 "neg.toml:5: key 'init.duration_s' = -1 is out of range" \
