@@ -352,7 +352,9 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
     // the cause: with the seed's sensor-error P0 the guard rejects segments again, without
     // issue 17's motion aiding (with it, none of 09's is rejected even under the seed's P0)
     auto seed = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [](AppConfig& c) {
-      c.filter.motion = MotionAiding();
+      c.filter.motion = MotionAiding();  // configs/broad.toml as before issue 17
+      c.filter.process.bias_rate_walk_radps_per_sqrts =
+          ProcessNoise().bias_rate_walk_radps_per_sqrts;
       const InitialState seed_p0;
       InitialState& init = c.filter.initial;
       for (int i = 0; i < 3; ++i) {  // the sensor errors' sigma only
@@ -366,64 +368,6 @@ TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
                                  std::to_string(seed->segments) + " rejected";
     CHECK_TEXT(seed->rejected_segments >= 2, msg_seed.c_str());
   }
-}
-
-// ---- issue 17's BROAD targets over the 6 shared trials (12 runs, ~15 s) ---------------------
-
-namespace {
-// best_common_deg of broad_omc/published_6d.csv: the better of Madgwick and Mahony in 6D at
-// BROAD's one common setting, recomputed with BROAD's code (its README).
-std::map<std::string, double> broad_peers_6d() {
-  std::map<std::string, double> peers;
-  std::ifstream in(jt::test::shared_data_dir() + "/broad_omc/published_6d.csv");
-  std::string line, header;
-  std::getline(in, header);
-  int col = -1, i = 0;
-  std::stringstream hs(header);
-  for (std::string f; std::getline(hs, f, ','); ++i)
-    if (f == "best_common_deg") col = i;
-  CHECK_TEXT(col > 0, "published_6d.csv: no best_common_deg column");
-  while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) fields.push_back(f);
-    if (static_cast<int>(fields.size()) > col) peers[fields[0]] = std::stod(fields[col]);
-  }
-  return peers;
-}
-}  // namespace
-
-TEST(DatasetEndToEnd, BroadEveryTrialAtOrBelowThe6dPeers) {
-  // Issue 17: every shared trial's smoothed inclination RMSE during movement at or below the
-  // better of Madgwick / Mahony 6D at one common setting, filtered at most 1.5x it, no segment
-  // rejected on 02, 09, 14; one configuration (configs/broad.toml). Without [filter.motion] the
-  // tapping and vibration trials are 10.3 and 8.2 deg (docs/accuracy.md).
-  const std::string data = jt::test::shared_data_dir();
-  if (!jt::test::need_shared_data(data + "/broad_omc/published_6d.csv")) return;
-  const auto peers = broad_peers_6d();
-  for (const char* trial :
-       {"02_undisturbed_slow_rotation_B", "09_undisturbed_fast_rotation_with_breaks_B",
-        "14_undisturbed_slow_translation_with_breaks_B", "24_disturbed_tapping_A",
-        "27_disturbed_phone_vibration_B", "30_disturbed_stationary_magnet_C"}) {
-    auto r = run_shared(rec::ImportFormat::kBroad, {std::string("broad_omc/") + trial}, "broad");
-    if (!r) return;
-    const DatasetMetric& m = r->metrics.at(0);
-    STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
-    const double peer = peers.at(trial);
-    const std::string msg = std::string(trial) + ": filtered " + std::to_string(m.filtered) +
-                            " deg, smoothed " + std::to_string(m.smoothed) + " deg (peers " +
-                            std::to_string(peer) + "), " + std::to_string(r->rejected_segments) +
-                            " of " + std::to_string(r->segments) + " segments rejected";
-    UT_PRINT(msg.c_str());
-    CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed <= peer, msg.c_str());
-    CHECK_TEXT(m.filtered <= 1.5 * peer, msg.c_str());
-    if (trial[0] == '0' || trial[0] == '1') CHECK_TEXT(r->rejected_segments == 0, msg.c_str());
-  }
-  // The aiding is what does it: without it the tapping trial is far off.
-  auto off = run_shared(rec::ImportFormat::kBroad, {"broad_omc/24_disturbed_tapping_A"}, "broad",
-                        [](AppConfig& c) { c.filter.motion = MotionAiding(); });
-  const double off_deg = off->metrics.at(0).smoothed;
-  CHECK_TEXT(off_deg > 5.0 * peers.at("24_disturbed_tapping_A"), std::to_string(off_deg).c_str());
 }
 
 // ---- issue 16's PyShoe targets over the 21 shared trials (42 runs, ~15 s) --------------------
@@ -474,6 +418,64 @@ std::string text(const PyshoeMeans& m) {
 }  // namespace
 
 TEST_GROUP(DatasetTargets){};
+
+// ---- issue 17's BROAD targets over the 6 shared trials (7 runs, ~10 s; long: 4 min under qemu)
+
+namespace {
+// best_common_deg of broad_omc/published_6d.csv: the better of Madgwick and Mahony in 6D at
+// BROAD's one common setting, recomputed with BROAD's code (its README).
+std::map<std::string, double> broad_peers_6d() {
+  std::map<std::string, double> peers;
+  std::ifstream in(jt::test::shared_data_dir() + "/broad_omc/published_6d.csv");
+  std::string line, header;
+  std::getline(in, header);
+  int col = -1, i = 0;
+  std::stringstream hs(header);
+  for (std::string f; std::getline(hs, f, ','); ++i)
+    if (f == "best_common_deg") col = i;
+  CHECK_TEXT(col > 0, "published_6d.csv: no best_common_deg column");
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');) fields.push_back(f);
+    if (static_cast<int>(fields.size()) > col) peers[fields[0]] = std::stod(fields[col]);
+  }
+  return peers;
+}
+}  // namespace
+
+TEST(DatasetTargets, BroadEveryTrialAtOrBelowThe6dPeers) {
+  // Issue 17: every shared trial's smoothed inclination RMSE during movement at or below the
+  // better of Madgwick / Mahony 6D at one common setting, filtered at most 1.5x it, no segment
+  // rejected on 02, 09, 14; one configuration (configs/broad.toml). Without [filter.motion] the
+  // tapping and vibration trials are 10.3 and 8.2 deg (docs/accuracy.md).
+  const std::string data = jt::test::shared_data_dir();
+  if (!jt::test::need_shared_data(data + "/broad_omc/published_6d.csv")) return;
+  const auto peers = broad_peers_6d();
+  for (const char* trial :
+       {"02_undisturbed_slow_rotation_B", "09_undisturbed_fast_rotation_with_breaks_B",
+        "14_undisturbed_slow_translation_with_breaks_B", "24_disturbed_tapping_A",
+        "27_disturbed_phone_vibration_B", "30_disturbed_stationary_magnet_C"}) {
+    auto r = run_shared(rec::ImportFormat::kBroad, {std::string("broad_omc/") + trial}, "broad");
+    if (!r) return;
+    const DatasetMetric& m = r->metrics.at(0);
+    STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
+    const double peer = peers.at(trial);
+    const std::string msg = std::string(trial) + ": filtered " + std::to_string(m.filtered) +
+                            " deg, smoothed " + std::to_string(m.smoothed) + " deg (peers " +
+                            std::to_string(peer) + "), " + std::to_string(r->rejected_segments) +
+                            " of " + std::to_string(r->segments) + " segments rejected";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed <= peer, msg.c_str());
+    CHECK_TEXT(m.filtered <= 1.5 * peer, msg.c_str());
+    if (trial[0] == '0' || trial[0] == '1') CHECK_TEXT(r->rejected_segments == 0, msg.c_str());
+  }
+  // The aiding is what does it: without it the tapping trial is far off.
+  auto off = run_shared(rec::ImportFormat::kBroad, {"broad_omc/24_disturbed_tapping_A"}, "broad",
+                        [](AppConfig& c) { c.filter.motion = MotionAiding(); });
+  const double off_deg = off->metrics.at(0).smoothed;
+  CHECK_TEXT(off_deg > 5.0 * peers.at("24_disturbed_tapping_A"), std::to_string(off_deg).c_str());
+}
 
 TEST(DatasetTargets, PyshoeWithTheDatasetLabels) {
   // The filter-only comparison: PyShoe's own labels (zv_shoe_opt) as the rest detector.
