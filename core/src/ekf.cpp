@@ -207,7 +207,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
     row.nnz = 9;
     row.innovation = accel_sensor_mps2(i) - h_accel(i);
     row.r_var = r_imu_var_(i);
-    row.gated = true;
+    row.is_accel = true;
   }
   for (int i = 0; i < 3; ++i) {
     ScalarRow& row = rows[count++];
@@ -218,7 +218,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
     row.nnz = 2;
     row.innovation = rate_sensor_radps(i) - h_rate(i);
     row.r_var = r_imu_var_(3 + i);
-    row.gated = false;
+    row.is_accel = false;
   }
   return count;
 }
@@ -236,7 +236,7 @@ int Ekf::zero_velocity_rows(ScalarRow* rows, RestKind rest) const {
     row.nnz = 1;
     row.innovation = -x_(row.cols[0]);
     row.r_var = body ? r_body_var_ : r_zv_var_(i);
-    row.gated = false;
+    row.is_accel = false;
   }
   return count;
 }
@@ -251,7 +251,7 @@ unsigned Ekf::follow_accel_disturbance(const ScalarRow* rows, int count) {
   float extra_var = 0.0f;
   for (int r = 0; r < count; ++r) {
     const ScalarRow& row = rows[r];
-    if (!row.gated) continue;
+    if (!row.is_accel) continue;
     float hph = 0.0f;
     for (int a = 0; a < row.nnz; ++a) {
       float pa = 0.0f;
@@ -286,7 +286,7 @@ int Ekf::velocity_bound_rows(float dt_s, ScalarRow* rows) const {
     row.nnz = 1;
     row.innovation = -x_(row.cols[0]);
     row.r_var = r_var;
-    row.gated = false;
+    row.is_accel = false;
   }
   return 3;
 }
@@ -340,6 +340,7 @@ unsigned Ekf::fuse_zero_velocity() {
 
 unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
                    const Vec3<float>& rate_sensor_radps, RestKind rest, unsigned skip_accel_axes) {
+  accel_inflation_var_ = 0.0f;  // also for a rejected sample: the history records this step's 0
   const bool at_rest = rest != RestKind::kMoving;
   // Validate everything first so that a rejected sample leaves the state untouched.
   if (!all_finite(accel_sensor_mps2) || !all_finite(rate_sensor_radps) || !(dt_s >= 0.0f) ||
@@ -347,7 +348,6 @@ unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
     ++counters_.rejected_inputs;
     return kStatusRejectedInput;
   }
-  accel_inflation_var_ = 0.0f;
   unsigned status = predict(dt_s);
   // The velocity reset judges v against the hard zero; a standing body's sway is not hard.
   if (rest == RestKind::kStill) status |= reset_inconsistent_velocity();

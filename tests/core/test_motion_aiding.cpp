@@ -269,3 +269,26 @@ TEST(MotionAiding, GyroBiasWalkFollowsTheRate) {
   for (int i = 0; i < 3; ++i) diff(kBiasRate.offset + i, kBiasRate.offset + i) = 0.0;
   DOUBLES_EQUAL(0.0, diff.cwiseAbs().maxCoeff(), 1e-15);
 }
+
+TEST(MotionAiding, InflationIsThatOfTheLastStepOnly) {
+  // The history records Ekf::accel_inflation_var() for every step: after a gated step, a step
+  // without a disturbance and a rejected sample each report 0 (else the smoother would add the
+  // variance of an earlier step again).
+  FilterParams p;
+  p.motion.accel_gate_nis = 10.83;
+  Ekf ekf(p);
+  const Vec3<float> still(0.0f, 0.0f, 9.80665f), w = Vec3<float>::Zero();
+  ekf.step(0.0f, still, w, false);
+  ekf.step(0.002f, still, w, false);
+  CHECK(ekf.step(0.002f, Vec3<float>(40.0f, 0.0f, 9.8f), w, false) & kStatusGatedAccel);
+  CHECK(ekf.accel_inflation_var() > 0.0f);
+  const float nan = std::nanf("");
+  CHECK(ekf.step(0.002f, Vec3<float>(nan, 0.0f, 9.8f), w, false) & kStatusRejectedInput);
+  DOUBLES_EQUAL(0.0, ekf.accel_inflation_var(), 0.0);
+  // back to still: the return is gated too, then the steps settle and report 0 again
+  int settled_at = -1;
+  for (int k = 0; k < 50 && settled_at < 0; ++k)
+    if (!(ekf.step(0.002f, still, w, false) & kStatusGatedAccel)) settled_at = k;
+  CHECK(settled_at >= 0);
+  DOUBLES_EQUAL(0.0, ekf.accel_inflation_var(), 0.0);
+}

@@ -77,7 +77,7 @@ class Ekf {
     int nnz;
     float innovation;  ///< z_i - h_i(x-) at the prior state
     float r_var;
-    bool gated;  ///< an accelerometer row: subject to MotionAiding::accel_gate_nis
+    bool is_accel;  ///< an accelerometer row (the disturbance gate looks at these)
   };
   static constexpr int kMaxRows = 12;  // h1, h2 and h3 of one sample at rest
   int imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,

@@ -151,10 +151,10 @@ struct MotionAiding {
   double velocity_sigma_mps = 0.0;
   /// How long a velocity of velocity_sigma_mps may last (s): the bound's correlation time.
   double velocity_time_s = 1.0;
-  /// 0: off. > 0: an accelerometer row whose normalised innovation nu^2 / S exceeds this bound
-  /// (chi^2 with 1 degree of freedom: 10.83 is its 99.9 % point) is down-weighted: its variance
-  /// is raised so that nu^2 / S equals the bound (kStatusGatedAccel). A tap, a landing or a
-  /// vibration spike then moves the state by at most sqrt(bound) standard deviations.
+  /// 0: off. > 0: when an accelerometer row's normalised innovation nu^2 / S exceeds this bound
+  /// (chi^2 with 1 degree of freedom: 10.83 is its 99.9 % point), a_g's variance is raised
+  /// isotropically until every row is within it (kStatusGatedAccel): a tap, a landing or a
+  /// vibration spike is followed by a_g instead of dragging the attitude.
   double accel_gate_nis = 0.0;
   /// 0: off. > 0: an accelerometer axis reading at least this magnitude is taken as clipped
   /// (the chip's range) and not fused, as a sample flagged saturated.
@@ -191,7 +191,7 @@ enum FilterStatus : unsigned {
   kStatusZeroVelocity = 1u << 5,      ///< zero-velocity pseudo-measurement fused
   kStatusVelocityReset = 1u << 6,  ///< v re-initialised before it (Safeguards::velocity_reset_nis)
   kStatusBodyRest = 1u << 7,       ///< the zero-velocity update was the soft one of a body at rest
-  kStatusGatedAccel = 1u << 8,     ///< an accelerometer row was down-weighted by the gate
+  kStatusGatedAccel = 1u << 8,     ///< the disturbance gate raised a_g's variance (MotionAiding)
   kStatusVelocityBound = 1u << 9,  ///< the moving velocity bound was fused (MotionAiding)
 };
 
@@ -207,8 +207,8 @@ struct FilterCounters {
   unsigned long floored_variances = 0;
   unsigned long skipped_saturated = 0;
   unsigned long velocity_resets = 0;
-  unsigned long gated_accel =
-      0;  ///< accelerometer rows down-weighted by MotionAiding::accel_gate_nis
+  /// steps at which MotionAiding::accel_gate_nis raised a_g's variance
+  unsigned long gated_accel = 0;
 };
 
 }  // namespace jt
