@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Leave-one-trial-out cross-validation of the PyShoe rest detector's tuning (issue 16).
+"""Leave-one-trial-out cross-validation of configs/pyshoe.toml's tuning (issue 16).
 
-What is tuned: the rest detector keys of GRID (configs/pyshoe.toml holds the rest). Every grid
+What is tuned: the rest detector keys and the IMU's σ of GRID (configs/pyshoe.toml holds the
+rest). Every grid
 point runs on every shared trial with the production binary (`jumptrack filter --config
 configs/pyshoe.toml --set ...`, scored by `jumptrack eval`: smoothed 2-D ARMSE), then
 
@@ -10,18 +11,20 @@ configs/pyshoe.toml --set ...`, scored by `jumptrack eval`: smoothed 2-D ARMSE),
                     scored on the left-out trial (a fold never sees its own trial),
   labels:           the dataset's zv_shoe_opt labels (--rest-from-truth): the filter alone,
   shipped:          configs/pyshoe.toml as it is (it should equal in-sample),
-  before:           the detector before issue 16 (threshold 3e6, no adaptive cap).
+  before:           the detector before issue 16 (threshold 3e6, no adaptive cap), with
+                    today's filter keys.
 
 Prints the per-trial table in mm with PyShoe's published err_shoe_m, the means, each fold's
 choice, and one `loocv:` summary line (tests/cli/loocv_test.sh reads it).
 
-  tools/loocv_pyshoe.py [BUILD_DIR]         (default build/release; about 3 min on 2 cores)
+  tools/loocv_pyshoe.py [BUILD_DIR]         (default build/release; about 4 min on 2 cores)
   LOOCV_GRID=small tools/loocv_pyshoe.py    (2 points, for a quick look; not the tuning)
   LOOCV_SCORES=FILE ...                     (also writes every run's score as JSON)
 
 Data: JT_SHARED_DATA_DIR, /work/shared/data or ../shared/data (pyshoe_vicon_foot/); missing data
 is a skip (exit 0), a missing binary an error (exit 1).
 """
+import concurrent.futures
 import csv
 import itertools
 import json
@@ -41,15 +44,38 @@ def data_dir():
 def run(cmd):
     return run_tool(cmd, "loocv_pyshoe.py")
 
-# The tuned keys and their candidate values (the rest of [rest_detector] as configs/pyshoe.toml).
+# The tuned keys and their candidate values (the rest as configs/pyshoe.toml). The IMU's σ come
+# with their random walks by configs/pyshoe.toml's rule: the largest walk whose update stays under
+# the conditioning cap, W = σ·√(cap / dt) (200 Hz, cap 1e6), to two significant digits.
 GRID = {
     "rest_detector.threshold": ["3e5", "5e5", "1e6"],
     "rest_detector.adaptive_cap_ratio": ["50", "70", "100"],
+    "rate_sigma": ["0.01", "0.02", "0.04"],
+    "accel_sigma": ["0.35", "0.7"],
 }
 SMALL_GRID = {
     "rest_detector.threshold": ["5e5", "1e6"],
-    "rest_detector.adaptive_cap_ratio": ["70"],
+    "rest_detector.adaptive_cap_ratio": ["50"],
+    "rate_sigma": ["0.02"],
+    "accel_sigma": ["0.7"],
 }
+WALK_PER_SIGMA = (1e6 * 200.0) ** 0.5  # √(cap / dt)
+
+
+def sets_of(key, value):
+    """The --set options of one grid coordinate."""
+    if key == "rate_sigma":
+        return ["--set", "filter.measurement_noise.rate_radps=" + value, "--set",
+                "filter.process_noise.rate_walk_radps_per_sqrts=%.2g" % (
+                    float(value) * WALK_PER_SIGMA)]
+    if key == "accel_sigma":
+        return ["--set", "filter.measurement_noise.accel_xy_mps2=" + value, "--set",
+                "filter.measurement_noise.accel_z_mps2=" + value, "--set",
+                "filter.process_noise.accel_walk_mps2_per_sqrts=%.2g" % (
+                    float(value) * WALK_PER_SIGMA)]
+    return ["--set", "%s=%s" % (key, value)]
+
+
 # The detector before issue 16 (threshold 3e6, no cap, a trailing window), for comparison; not a
 # grid point.
 BEFORE = ["--set", "rest_detector.threshold=3e6", "--set", "rest_detector.adaptive_cap_ratio=0",
@@ -58,7 +84,7 @@ BEFORE = ["--set", "rest_detector.threshold=3e6", "--set", "rest_detector.adapti
 
 
 def armse_mm(jt, db, work, args):
-    out = os.path.join(work, "f.db")
+    out = db[:-3] + ".f.db"
     run([jt, "filter", db, "-o", out, "--config", os.path.join(REPO, "configs", "pyshoe.toml"),
          "--overwrite", "-q"] + args)
     m = json.loads(run([jt, "eval", out, "--json"]))["dataset"]["metrics"]["armse_2d_m"]
@@ -86,18 +112,27 @@ def main():
     try:
         score = {}  # (trial, point index) -> mm
         labels, shipped, before = {}, {}, {}
-        for t in trials:
+
+        def one_trial(t):
             db = os.path.join(work, t + ".db")
             run([jt, "import", "pyshoe", os.path.join(data, t + ".csv"), "-o", db, "-q"])
-            labels[t] = armse_mm(jt, db, work, ["--rest-from-truth"])
-            shipped[t] = armse_mm(jt, db, work, [])
-            before[t] = armse_mm(jt, db, work, BEFORE)
+            r = {"labels": armse_mm(jt, db, work, ["--rest-from-truth"]),
+                 "shipped": armse_mm(jt, db, work, []),
+                 "before": armse_mm(jt, db, work, BEFORE)}
             for i, p in enumerate(points):
                 sets = []
                 for k, v in zip(keys, p):
-                    sets += ["--set", "%s=%s" % (k, v)]
-                score[(t, i)] = armse_mm(jt, db, work, sets)
+                    sets += sets_of(k, v)
+                r[i] = armse_mm(jt, db, work, sets)
             os.remove(db)
+            return t, r
+
+        # The trials on every core (each run is its own process).
+        with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
+            for t, r in pool.map(one_trial, trials):
+                labels[t], shipped[t], before[t] = r["labels"], r["shipped"], r["before"]
+                for i in range(len(points)):
+                    score[(t, i)] = r[i]
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -43,7 +43,7 @@ constexpr double kMaxNameBytes = 64;
 // clang-format off
 constexpr KeyRange kRanges[] = {
   {"filter.gravity_mps2", Kind::kNumber, 9.7, 9.9, false, false, "m/s²", "Earth's surface gravity is 9.78..9.83 m/s²"},
-  {"filter.process_noise.rate_walk_radps_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "rad/s/√s", "a density must be > 0; configs/pyshoe.toml uses 1e4 (a free rate on a foot)"},
+  {"filter.process_noise.rate_walk_radps_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "rad/s/√s", "a density must be > 0; above σ·√(max_conditioning_ratio / dt) the cap inflates the gyro rows (docs/filter.md)"},
   {"filter.process_noise.accel_walk_mps2_per_sqrts", Kind::kNumber, 0, 1e5, true, false, "m/s²/√s", "a density must be > 0; 1e5 is far beyond any motion"},
   {"filter.process_noise.accel_time_constant_s", Kind::kNumber, 0, 3600, false, false, "s", "0 = random walk; longer than an hour is a random walk"},
   {"filter.process_noise.vel_walk_mps_per_sqrts", Kind::kNumber, 0, 100, false, false, "m/s/√s", "0 = off"},
