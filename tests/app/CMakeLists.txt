@@ -5,6 +5,8 @@ jt_add_cpputest(NAME jt_app_tests
   LIBS jt_app jt_host_sim
   GROUPS Config Eval Pipeline SegmentSummary CalibrationFile LiveCalibration DatasetMetrics DatasetEndToEnd
          SeedVsCalibrated RunLoop Json UseCases ConfigLimits CalibrationLimits Jumps
+         # PlatformAgreement: 21 PyShoe runs, ~3 s here, ~2-3 min under qemu (issue 16)
+         PlatformAgreement
   # DatasetTargets: 42 PyShoe runs, 20-40 s
   LONG_GROUPS JumpsEveryTypeAndMount DatasetTargets)
 # The end-to-end dataset tests read configs/<dataset>.toml.

@@ -240,7 +240,7 @@ TEST(DatasetEndToEnd, PyshoeWalkingTrialArmse) {
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("armse_2d_m", m.key.c_str());
   CHECK(std::isfinite(m.filtered) && std::isfinite(m.smoothed));
-  // regression guard: current value 0.039 m smoothed (published err_shoe_m 0.029)
+  // regression guard: current value 0.032 m smoothed (published err_shoe_m 0.029)
   CHECK_TEXT(m.smoothed < 0.08, std::to_string(m.smoothed).c_str());
   DOUBLES_EQUAL(0.029, m.published, 0);
 }
@@ -252,7 +252,7 @@ TEST(DatasetEndToEnd, PyshoeRunningTrialNeedsTheAdaptiveDetector) {
                       "pyshoe");
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
-  // regression guard: current value 0.060 m smoothed (published err_shoe_m 0.107)
+  // regression guard: current value 0.053 m smoothed (published err_shoe_m 0.107)
   CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.2, std::to_string(m.smoothed).c_str());
 }
 
@@ -417,6 +417,23 @@ std::string text(const PyshoeMeans& m) {
 }
 }  // namespace
 
+// ---- issue 16: the board and the laptop agree (not long: the aarch64 pass runs it under qemu) --
+TEST_GROUP(PlatformAgreement){};
+
+TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
+  // The 21 trials' mean with configs/pyshoe.toml and our detector as x86-64 computes it
+  // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
+  // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
+  // 0.05998 m (0.07 % off; the largest trial difference 1.7 mm, 2018-02-22-10-09-36).
+  // x-io's short walk does not agree (66.1 vs 92.0 mm): its forward filter amplifies rounding
+  // (docs/accuracy.md, x-io), so it is not asserted here.
+  constexpr double kHostMean_m = 0.05994;
+  auto m = pyshoe_means(false);
+  if (!m) return;
+  UT_PRINT(text(*m).c_str());
+  CHECK_TEXT(std::abs(m->ours - kHostMean_m) <= 0.02 * kHostMean_m, text(*m).c_str());
+}
+
 TEST_GROUP(DatasetTargets){};
 
 // ---- issue 17's BROAD targets over the 6 shared trials (7 runs, ~10 s; long: 4 min under qemu)
@@ -479,27 +496,27 @@ TEST(DatasetTargets, BroadEveryTrialAtOrBelowThe6dPeers) {
 
 TEST(DatasetTargets, PyshoeWithTheDatasetLabels) {
   // The filter-only comparison: PyShoe's own labels (zv_shoe_opt) as the rest detector.
-  // Targets (issue 16) mean <= 0.055 m, met: 0.0541 m (0.0606 m while the IMU rows were inflated
-  // by the conditioning cap, configs/pyshoe.toml); >= 15 of 21 at or below PyShoe, not met: held
-  // at today's 12/21.
+  // Targets (issue 16) mean <= 0.055 m and >= 15 of 21 at or below PyShoe, both met with the
+  // shipped configuration: 0.0525 m, 15/21 (0.0606 m and 10/21 while the IMU rows were inflated by
+  // the conditioning cap and the ZUPT was hard; cross-validated: tests/cli/loocv_test.sh).
   auto m = pyshoe_means(true);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
   DOUBLES_EQUAL(0.058, m->published, 0.0005);  // the README's mean for the 21
   CHECK_TEXT(m->ours <= 0.055, text(*m).c_str());
-  CHECK_TEXT(m->at_or_below >= 12, text(*m).c_str());
+  CHECK_TEXT(m->at_or_below >= 15, text(*m).c_str());
 }
 
 TEST(DatasetTargets, PyshoeWithOurDetector) {
-  // configs/pyshoe.toml in-sample (its threshold, cap and IMU sigmas are chosen on these 21
-  // trials): 0.0623 m (0.0669 m before the sigmas, 0.1089 m before issue 16), 9/21 at or below
+  // configs/pyshoe.toml in-sample (its threshold, cap, IMU and ZUPT sigmas are chosen on these 21
+  // trials): 0.0599 m (0.0669 m before the sigmas, 0.1089 m before issue 16), 9/21 at or below
   // PyShoe. Targets (issue 16): the cross-validated mean <= 0.058 m and no trial above 2x PyShoe,
-  // not met (tests/cli/loocv_test.sh: 0.0647 m, 1 above 2x). Held at today's level: the mean, and
-  // 1 trial above 2x (2018-02-09-11-16-53, whose labels call all of its 61 s rest: 109 vs 27 mm).
+  // not met (tests/cli/loocv_test.sh: 0.0625 m, 1 above 2x). Held at today's level: the mean, and
+  // 1 trial above 2x (2018-02-09-11-16-53, whose labels call all of its 61 s rest).
   auto m = pyshoe_means(false);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
-  CHECK_TEXT(m->ours < 0.063, text(*m).c_str());
+  CHECK_TEXT(m->ours < 0.0605, text(*m).c_str());
   CHECK_TEXT(m->above_twice <= 1, text(*m).c_str());
   CHECK_TEXT(m->at_or_below >= 9, text(*m).c_str());
 }
