@@ -428,10 +428,20 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // x-io's short walk does not agree (66.1 vs 92.0 mm): its forward filter amplifies rounding
   // (docs/accuracy.md, x-io), so it is not asserted here.
   constexpr double kHostMean_m = 0.05994;
+#if defined(__SANITIZE_ADDRESS__)
+  // The 21 trials take minutes under ASan, and the sanitizers' build is x86-64's arithmetic.
+  UT_PRINT("not run under the sanitizers (x86-64 arithmetic, minutes there)");
+  return;
+#endif
+#if defined(__aarch64__) || defined(__arm__)
+  constexpr double kTolerance = 0.02;  // issue 16's bound for the board
+#else
+  constexpr double kTolerance = 0.001;  // the constant is this platform's own value
+#endif
   auto m = pyshoe_means(false);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
-  CHECK_TEXT(std::abs(m->ours - kHostMean_m) <= 0.02 * kHostMean_m, text(*m).c_str());
+  CHECK_TEXT(std::abs(m->ours - kHostMean_m) <= kTolerance * kHostMean_m, text(*m).c_str());
 }
 
 TEST_GROUP(DatasetTargets){};
