@@ -19,7 +19,7 @@ configs/pyshoe.toml --set ...`, scored by `jumptrack eval`: smoothed 2-D ARMSE),
 Prints the per-trial table in mm with PyShoe's published err_shoe_m, the means, each fold's
 choice, and one `loocv:` summary line (tests/cli/loocv_test.sh reads it).
 
-  tools/loocv_pyshoe.py [BUILD_DIR]         (default build/release; about 4-5 min on 2 cores)
+  tools/loocv_pyshoe.py [BUILD_DIR]         (default build/release; about 3 min on 2 cores)
   LOOCV_GRID=small tools/loocv_pyshoe.py    (2 points, for a quick look; not the tuning)
   LOOCV_SCORES=FILE ...                     (also writes every run's score as JSON)
 
@@ -54,9 +54,10 @@ FILTER_GRID = {
     "accel_sigma": ["0.35", "0.7"],
     "filter.measurement_noise.zero_velocity_mps": ["0.01", "0.02", "0.04"],
 }
+# The adaptive cap stays at configs/pyshoe.toml's 50: every fold chose it in the 9- and 48-point
+# grids of issue 16 (cap 50 / 70 / 100), and dropping it halves the run time (CI).
 GRID = dict({
     "rest_detector.threshold": ["5e5", "1e6"],
-    "rest_detector.adaptive_cap_ratio": ["50", "70"],
 }, **FILTER_GRID)
 SMALL_FILTER_GRID = {
     "rate_sigma": ["0.04"],
@@ -65,7 +66,6 @@ SMALL_FILTER_GRID = {
 }
 SMALL_GRID = dict({
     "rest_detector.threshold": ["5e5", "1e6"],
-    "rest_detector.adaptive_cap_ratio": ["50"],
 }, **SMALL_FILTER_GRID)
 WALK_PER_SIGMA = (1e6 * 200.0) ** 0.5  # √(cap / dt)
 

@@ -50,7 +50,7 @@ set_tests_properties(jumptrack_jumps_cli PROPERTIES LABELS "cli" SKIP_RETURN_COD
 # jumptrack sim jump: truth_jump rows per type, 128 Hz series, clipping, same sensor per seed (issue 15).
 add_test(NAME jumptrack_sim_jump_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_jump_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_sim_jump_cli PROPERTIES LABELS "long;cli")
-# Issue 16: leave-one-trial-out cross-validation of configs/pyshoe.toml (tools/loocv_pyshoe.py, ~4-5 min).
+# Issue 16: leave-one-trial-out cross-validation of configs/pyshoe.toml (tools/loocv_pyshoe.py, ~2-3 min).
 add_test(NAME jumptrack_loocv_pyshoe
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loocv_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data ${CMAKE_SOURCE_DIR})
 set_tests_properties(jumptrack_loocv_pyshoe PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77 TIMEOUT 900)

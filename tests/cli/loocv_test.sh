@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Issue 16: the leave-one-trial-out cross-validation of configs/pyshoe.toml's tuning (the rest
-# detector and the filter sigmas; tools/loocv_pyshoe.py, about 4-5 min): the targets that are met are asserted, the others held at
+# detector and the filter sigmas; tools/loocv_pyshoe.py, about 2-3 min): the targets that are met are asserted, the others held at
 # today's measured level (docs/accuracy.md#pyshoe-cross-validated).
 #   loocv_test.sh JUMPTRACK_BINARY SHARED_DATA_DIR SOURCE_DIR
 # Exits 77 (ctest "Skipped") without the PyShoe trials.
@@ -17,7 +17,7 @@ if need_shared_data "$D/pyshoe_vicon_foot/trials_summary.csv"; then
   line=$(grep '^loocv: ' <<<"$out")
   get() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$line"; }
   le() { awk -v a="$1" -v b="$2" 'BEGIN{exit !(a <= b)}'; }
-  check "21 trials, 48 grid points, 12 for the labels" test "$(get trials) $(get grid) $(get labels_grid)" = "21 48 12"
+  check "21 trials, 24 grid points, 12 for the labels" test "$(get trials) $(get grid) $(get labels_grid)" = "21 24 12"
   check "PyShoe's mean of the 21 is the README's 58 mm" le "$(get pyshoe_mm)" 58.5
   # configs/pyshoe.toml is the in-sample choice: the shipped run reproduces it
   check "shipped == in-sample" awk -v a="$(get shipped_mm)" -v b="$(get in_sample_mm)" 'BEGIN{exit !(a - b < 0.05 && b - a < 0.05)}'
