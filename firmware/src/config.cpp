@@ -99,6 +99,7 @@ constexpr KeyRange kRanges[] = {
   {"init.quiet_accel_spread_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "> 0: a spread is >= 0"},
   {"body_rest.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"body_rest.time_constant_s", Kind::kNumber, 0.001, 60, false, false, "s", "at least 1 ms; a minute would never see a movement end"},
+  {"body_rest.window_s", Kind::kNumber, 0, 10, false, false, "s", "0 = the running statistics of time_constant_s; at most 256 samples are held"},
   {"body_rest.accel_std_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "> 0: a standard deviation bound"},
   {"body_rest.rate_std_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "> 0: a standard deviation bound"},
   {"body_rest.min_rest_s", Kind::kNumber, 0, 60, false, false, "s", "0 = at once"},
@@ -491,6 +492,7 @@ std::map<std::string, Binding> make_bindings() {
     m["init.quiet_accel_spread_mps2"] = number_key(JT_FIELD(init.quiet_accel_spread_mps2));
     m["body_rest.enabled"] = bool_key(JT_FIELD(body_rest.enabled));
     m["body_rest.time_constant_s"] = number_key(JT_FIELD(body_rest.time_constant_s));
+    m["body_rest.window_s"] = number_key(JT_FIELD(body_rest.window_s));
     m["body_rest.accel_std_mps2"] = number_key(JT_FIELD(body_rest.accel_std_mps2));
     m["body_rest.rate_std_radps"] = number_key(JT_FIELD(body_rest.rate_std_radps));
     m["body_rest.min_rest_s"] = number_key(JT_FIELD(body_rest.min_rest_s));

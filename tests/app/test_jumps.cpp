@@ -417,12 +417,15 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
                              w.contact_s <= 0.01;
         if (!targets) std::printf("  <- misses a target (RMS of the heights %.2f cm)", rms_h * 1e2);
         // Every jump found and none extra, everywhere. The targets hold for every type
-        // at every mount at 1 kHz and for countermovement jumps at the trunk mounts at 100 Hz.
-        // The others do not yet (docs/jumps.md#every-type-and-mount: at 100 Hz squat apex,
-        // hop/drop take-off-velocity height and drop apex after a contact, the leg mounts' sharp
-        // edges): the test holds what is reached today, so that it fails if that gets worse.
+        // at every mount at 1 kHz and for countermovement and squat jumps at the trunk mounts at
+        // 100 Hz (squats since body_rest.window_s finds the hold). The others do not yet
+        // (docs/jumps.md#every-type-and-mount: at 100 Hz hop/drop take-off-velocity height and
+        // drop apex after a contact, the leg mounts' sharp edges): the test holds what is reached
+        // today, so that it fails if that gets worse.
         const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
-        const bool must_meet = rate_hz >= 1000.0 || (!leg && std::string(type) == "cmj");
+        const bool must_meet =
+            rate_hz >= 1000.0 ||
+            (!leg && (std::string(type) == "cmj" || std::string(type) == "squat"));
         const bool today =
             leg ? w.flight_s <= 0.015 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.05 &&
                       w.apex_m <= 0.12 && w.contact_s <= 0.015

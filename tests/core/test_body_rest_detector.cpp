@@ -122,3 +122,78 @@ TEST(BodyRestDetector, RunningStdIsTheSamplesStd) {
   CHECK_TEXT(std::abs(mean_std - want) < 0.05 * want,
              (std::to_string(mean_std) + " vs " + std::to_string(want)).c_str());
 }
+
+TEST(BodyRestDetector, AWindowForgetsAMovementThatARunningVarianceRemembers) {
+  // 1 s of standing, 0.5 s of a squat's descent (4 m/s^2 at 2 Hz), then a 1 s hold, at 100 Hz:
+  // the 0.2 s window is below its bound once the descent has left it, so standing starts at
+  // 1.5 + 0.2 + min_rest_s = 2.2 s, up to 5 samples earlier (the descent's last samples are
+  // small, so the window is below the bound before they have all left it); the running variance
+  // (tau 0.15 s) needs 2 tau ln(std / bound) more and misses the hold.
+  const double rate_hz = 100.0, dt = 1.0 / rate_hz;
+  auto accel = [](double t) {
+    const double up =
+        9.81 + (t >= 1.0 && t < 1.5 ? 4.0 * std::sin(2 * kPi * 2.0 * (t - 1.0)) : 0.0);
+    return Vec3<float>(static_cast<float>(up), 0.0f, 0.0f);
+  };
+  BodyRestParams windowed;
+  windowed.window_s = 0.2;
+  BodyRestDetector w(windowed), r{BodyRestParams()};
+  double w_start = -1.0, r_start = -1.0;
+  for (int k = 0; k * dt < 2.5; ++k) {
+    const double t = k * dt;
+    const float step = k == 0 ? 0.0f : static_cast<float>(dt);
+    const bool wr = w.update(accel(t), Vec3<float>::Zero(), step);
+    const bool rr = r.update(accel(t), Vec3<float>::Zero(), step);
+    if (t > 1.5 && wr && w_start < 0) w_start = t;
+    if (t > 1.5 && rr && r_start < 0) r_start = t;
+  }
+  UT_PRINT(("windowed standing from " + std::to_string(w_start) + " s, running from " +
+            std::to_string(r_start) + " s")
+               .c_str());
+  CHECK_TEXT(w_start >= 2.2 - 5 * dt && w_start <= 2.2 + dt, std::to_string(w_start).c_str());
+  CHECK_TEXT(r_start < 0, std::to_string(r_start).c_str());  // not within the hold
+}
+
+TEST(BodyRestDetector, WindowedDeviationsAreThoseOfTheLastSamples) {
+  // Against the standard deviation of exactly the last n samples, computed directly in double.
+  BodyRestParams p;
+  p.window_s = 0.05;  // 50 samples at 1 kHz
+  BodyRestDetector d(p);
+  std::vector<Vec3<double>> a, w;
+  unsigned s = 12345u;
+  auto noise = [&s]() {
+    s = s * 1103515245u + 12345u;
+    return static_cast<double>((s >> 8) & 0xffff) / 65536.0 - 0.5;
+  };
+  for (int k = 0; k < 3000; ++k) {
+    const Vec3<double> ak(9.81 + 0.3 * noise(), 0.2 * noise(), 1.0 + noise());
+    const Vec3<double> wk(0.05 * noise(), 0.01 * noise(), 0.02 * noise());
+    // float samples, as the detector sees them
+    a.push_back(ak.cast<float>().cast<double>());
+    w.push_back(wk.cast<float>().cast<double>());
+    d.update(ak.cast<float>(), wk.cast<float>(), k == 0 ? 0.0f : 0.001f);
+    if (k < 60 || k % 250 != 0) continue;
+    auto std_of = [k](const std::vector<Vec3<double>>& v) {
+      Vec3<double> m = Vec3<double>::Zero(), q = Vec3<double>::Zero();
+      for (int i = k - 49; i <= k; ++i) m += v[static_cast<std::size_t>(i)];
+      m /= 50.0;
+      for (int i = k - 49; i <= k; ++i) q += (v[static_cast<std::size_t>(i)] - m).cwiseAbs2();
+      return std::sqrt((q / 50.0).sum());
+    };
+    DOUBLES_EQUAL(std_of(a), d.accel_std_mps2(), 1e-5 * std_of(a));
+    DOUBLES_EQUAL(std_of(w), d.rate_std_radps(), 1e-5 * std_of(w));
+  }
+}
+
+TEST(BodyRestDetector, FreeFallIsNotStanding) {
+  // A long flight (0.7 s of a 0.6 m jump) is as steady as standing; the window saw it as
+  // standing until the detector asked for about g.
+  BodyRestParams p;
+  p.window_s = 0.2;
+  p.min_rest_s = 0.1;
+  BodyRestDetector d(p);
+  bool any = false;
+  for (int k = 0; k < 200; ++k)  // 2 s of free fall at 100 Hz
+    any |= d.update(Vec3<float>(0.05f, 0.0f, 0.0f), Vec3<float>::Zero(), k == 0 ? 0.0f : 0.01f);
+  CHECK_FALSE(any);
+}

@@ -10,13 +10,20 @@
 // Fixed storage, no heap, no exceptions.
 #pragma once
 
+#include <array>
+
 #include "jumptrack/core/quaternion.hpp"
 
 namespace jt {
 
 struct BodyRestParams {
   bool enabled = false;  ///< off by default: a hand moving slowly at constant speed looks the same
-  double time_constant_s = 0.15;  ///< of the running means and variances
+  double time_constant_s = 0.15;  ///< of the running means and variances (window_s = 0)
+  /// > 0: the means and variances over a sliding window of this length (at most kMaxWindow
+  /// samples) instead of the running ones. A window forgets a movement once it has passed; the
+  /// running variance's tail takes 2·τ·ln(ratio) to fall below the bound (0.7 s after a squat's
+  /// descent at τ = 0.15 s), longer than a 1 s squat hold leaves after min_rest_s.
+  double window_s = 0.0;
   /// Standing: a few hundredths of m/s^2 of sway (several mm at 0.1-1 Hz) plus noise; the
   /// slowest countermovement, a step or a landing's wobble: metres per s^2.
   double accel_std_mps2 = 0.3;
@@ -30,6 +37,8 @@ struct BodyRestParams {
 
 class BodyRestDetector {
  public:
+  static constexpr int kMaxWindow = 256;  ///< samples of the sliding window (0.25 s at 1 kHz)
+
   explicit BodyRestDetector(const BodyRestParams& params = BodyRestParams());
   void reset();
 
@@ -47,6 +56,15 @@ class BodyRestDetector {
   BodyRestParams params_;
   Vec3<float> mean_accel_ = Vec3<float>::Zero(), var_accel_ = Vec3<float>::Zero();
   Vec3<float> mean_rate_ = Vec3<float>::Zero(), var_rate_ = Vec3<float>::Zero();
+  // Sliding window (window_s > 0): the last samples and their sums, in double so that adding
+  // and removing a float sample (and its square) is exact enough over any recording length.
+  std::array<Vec3<float>, kMaxWindow> win_accel_{}, win_rate_{};
+  int win_head_ = 0, win_count_ = 0;
+  Vec3<double> sum_accel_ = Vec3<double>::Zero(), sum2_accel_ = Vec3<double>::Zero();
+  Vec3<double> sum_rate_ = Vec3<double>::Zero(), sum2_rate_ = Vec3<double>::Zero();
+  /// Adds the sample to the window, drops the oldest beyond the window's length; false until
+  /// the window is full.
+  bool update_window(const Vec3<float>& accel, const Vec3<float>& rate, float dt_s);
   float settled_s_ = 0.0f;  ///< time since the first sample (the variances start at zero)
   float steady_s_ = 0.0f;   ///< how long both have been below their bounds
   bool any_ = false, at_rest_ = false;
