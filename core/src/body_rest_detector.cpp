@@ -15,6 +15,7 @@ BodyRestDetector::BodyRestDetector(const BodyRestParams& params) : params_(param
 
 void BodyRestDetector::reset() {
   win_head_ = win_count_ = 0;
+  win_length_ = kMaxWindow;
   sum_accel_.setZero();
   sum2_accel_.setZero();
   sum_rate_.setZero();
@@ -38,12 +39,13 @@ float BodyRestDetector::rate_std_radps() const {
 bool BodyRestDetector::update_window(const Vec3<float>& accel, const Vec3<float>& rate,
                                      float dt_s) {
   // The window's length in samples at this sample's rate (jitter shortens or lengthens it by
-  // a sample), at least 2, at most the storage.
-  int length = kMaxWindow;
+  // a sample), at least 2, at most the storage; a sample with dt = 0 (a duplicate time stamp)
+  // keeps the last length.
   if (dt_s > 0.0f) {
     const double n = std::round(params_.window_s / static_cast<double>(dt_s));
-    length = static_cast<int>(std::clamp(n, 2.0, static_cast<double>(kMaxWindow)));
+    win_length_ = static_cast<int>(std::clamp(n, 2.0, static_cast<double>(kMaxWindow)));
   }
+  const int length = win_length_;
   while (win_count_ >= length) {  // drop the oldest
     const int oldest = (win_head_ - win_count_ + kMaxWindow) % kMaxWindow;
     const Vec3<double> a = win_accel_[oldest].cast<double>();

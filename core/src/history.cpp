@@ -30,11 +30,7 @@ void unpack_upper(const float* packed, Eigen::Matrix<double, kSize, kSize>& P) {
 
 HistoryRing::HistoryRing(std::size_t capacity)
     : capacity_(capacity > 0 ? capacity : 1),
-      // Default-initialised, not zeroed (make_unique would memset all of it, 43 MB at the default
-      // capacity, on every recording): an entry is read only after push() wrote it, so the pages
-      // of a short recording's unused slots are never touched. `run` on a board faults them all
-      // in at the start anyway (mlockall(MCL_CURRENT), run.realtime).
-      entries_(new HistoryEntry[capacity_]) {}  // NOLINT(modernize-make-unique)
+      entries_(std::make_unique<HistoryEntry[]>(capacity_)) {}
 
 void HistoryRing::clear() {
   total_.store(0, std::memory_order_release);

@@ -197,3 +197,18 @@ TEST(BodyRestDetector, FreeFallIsNotStanding) {
     any |= d.update(Vec3<float>(0.05f, 0.0f, 0.0f), Vec3<float>::Zero(), k == 0 ? 0.0f : 0.01f);
   CHECK_FALSE(any);
 }
+
+TEST(BodyRestDetector, ADuplicateTimeStampDoesNotEndStanding) {
+  // A sample with dt = 0 (x-io's recording has 205 exact copies) keeps the window's length:
+  // standing goes on through it, with the window and with the running statistics.
+  for (const double window_s : {0.0, 0.2}) {
+    BodyRestParams p;
+    p.window_s = window_s;
+    BodyRestDetector d(p);
+    const Vec3<float> a(9.81f, 0.0f, 0.0f), w = Vec3<float>::Zero();
+    for (int k = 0; k < 200; ++k) d.update(a, w, k == 0 ? 0.0f : 0.01f);  // 2 s of standing
+    CHECK_TRUE(d.at_rest());
+    CHECK_TRUE(d.update(a, w, 0.0f));
+    CHECK_TRUE(d.update(a, w, 0.01f));
+  }
+}

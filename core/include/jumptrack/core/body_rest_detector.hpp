@@ -60,6 +60,7 @@ class BodyRestDetector {
   // and removing a float sample (and its square) is exact enough over any recording length.
   std::array<Vec3<float>, kMaxWindow> win_accel_{}, win_rate_{};
   int win_head_ = 0, win_count_ = 0;
+  int win_length_ = kMaxWindow;  ///< samples, from the last sample with dt > 0
   Vec3<double> sum_accel_ = Vec3<double>::Zero(), sum2_accel_ = Vec3<double>::Zero();
   Vec3<double> sum_rate_ = Vec3<double>::Zero(), sum2_rate_ = Vec3<double>::Zero();
   /// Adds the sample to the window, drops the oldest beyond the window's length; false until
