@@ -3,6 +3,7 @@
 #include "shared_data.hpp"
 
 #include <CppUTest/CommandLineTestRunner.h>
+#include <CppUTest/MemoryLeakWarningPlugin.h>
 #include <CppUTest/TestPlugin.h>
 #include <CppUTest/TestRegistry.h>
 
@@ -25,6 +26,10 @@ class SkipCounter : public TestPlugin {
 // group without its data does not count as passed
 // (docs/building.md#tests-that-need-the-shared-data).
 int main(int argc, char** argv) {
+  // The tests run threads (filter's writer, run's real-time, logger and smoother threads), and
+  // CppUTest's default new/delete overloads keep the leak detector's books without a lock: a
+  // DatasetTargets run once failed with "Deallocating non-allocated memory" and a SEGFAULT.
+  MemoryLeakWarningPlugin::turnOnThreadSafeNewDeleteOverloads();
   SkipCounter counter;
   TestRegistry::getCurrentRegistry()->installPlugin(&counter);
   const int failures = CommandLineTestRunner::RunAllTests(argc, argv);
