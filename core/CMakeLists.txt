@@ -3,6 +3,7 @@
 # Depends on Eigen only: no OS, no I/O, no heap in the per-sample path.
 add_library(jt_core
   src/model.cpp
+  src/downdate.cpp
   src/ekf.cpp
   src/body_rest_detector.cpp
   src/rest_detector.cpp

@@ -1,5 +1,7 @@
 #include "jumptrack/core/ekf.hpp"
 
+#include "jumptrack/core/downdate.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -13,7 +15,7 @@ bool all_finite(const Vec3<float>& v) { return v.allFinite(); }
 
 }  // namespace
 
-Ekf::Ekf(const FilterParams& params) {
+Ekf::Ekf(const FilterParams& params) : downdate_(downdate::six_for_this_cpu()) {
   set_params(params);
   reset();
 }
@@ -117,24 +119,8 @@ unsigned Ekf::fuse_rows(const ScalarRow* rows, int count) {
     dx.noalias() += c * ((row.innovation - h_dx) / S);
     U.col(used++) = u;
   }
-  if (used > 0) {
-    // P -= U U^T over the full square, column by column, in plain loops over the raw
-    // (column-major) storage that the compiler vectorises. Element (i, j) and (j, i) sum the
-    // same products in the same order, so P stays exactly symmetric.
-    float* p = P_.data();
-    for (int first = 0; first < used; first += 6) {
-      const float* u = U.data() + first * kSize;  // six columns of U (unused ones are zero)
-      for (int j = 0; j < kSize; ++j) {
-        const float a0 = u[j], a1 = u[kSize + j], a2 = u[2 * kSize + j], a3 = u[3 * kSize + j],
-                    a4 = u[4 * kSize + j], a5 = u[5 * kSize + j];
-        float* col = p + j * kSize;
-        for (int i = 0; i < kSize; ++i) {
-          col[i] -= u[i] * a0 + u[kSize + i] * a1 + u[2 * kSize + i] * a2 + u[3 * kSize + i] * a3 +
-                    u[4 * kSize + i] * a4 + u[5 * kSize + i] * a5;
-        }
-      }
-    }
-  }
+  // P -= U U^T, six columns of U at a time (unused ones are zero): P touched once per six rows
+  for (int first = 0; first < used; first += 6) downdate_(P_.data(), U.data() + first * kSize);
   x_ += dx;
   return status;
 }

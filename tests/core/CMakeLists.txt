@@ -2,11 +2,11 @@ find_package(Threads REQUIRED)
 jt_add_cpputest(NAME jt_core_tests
   SOURCES test_jacobians.cpp test_ekf.cpp test_smoother.cpp test_rest_detector.cpp test_original_derivation.cpp
           test_body_rest_detector.cpp test_motion_aiding.cpp
-          test_spsc_queue.cpp test_history.cpp test_segmenter.cpp test_jump_detector.cpp
+          test_spsc_queue.cpp test_history.cpp test_segmenter.cpp test_jump_detector.cpp test_downdate.cpp
   LIBS jt_core jt_analysis jt_host_sim Threads::Threads
   GROUPS Jacobians SeedCorrections EkfVsReference EkfSafeguards EkfAlignment Smoother RestDetector OriginalDerivation
          BodyRestDetector MotionAiding
-         SpscQueue History Segmenter JumpDetector
+         SpscQueue History Segmenter JumpDetector Downdate
   LONG_GROUPS EkfLong)
 # Calibration: needs the simulator for its ground truth.
 jt_add_cpputest(NAME jt_calibration_tests

@@ -105,6 +105,7 @@ class Ekf {
   float accel_inflation_var_ = 0.0f;
   float variance_floor_ = 0.0f;
   FilterCounters counters_;
+  void (*downdate_)(float* P, const float* U);  ///< downdate::six_for_this_cpu()
 };
 
 }  // namespace jt
