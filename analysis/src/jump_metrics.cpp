@@ -152,15 +152,17 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
 
   // Take-off velocity: the ballistic parabola z(t) = z_to + v_to u - g u^2 / 2 (u = t - t_to)
   // fitted to the flight's heights (its middle 80 %: the edges carry the estimate's lag at the
-  // jerks of take-off and landing); least squares of z + g u^2 / 2 on u. The heights, not the
-  // velocities: the estimated velocity in flight is offset by about 0.6 sample periods of g (the
-  // acceleration state lags the take-off's jerk), the heights are not (docs/jumps.md#metrics).
-  // Too few rows: the vertical velocity at the take-off instant.
+  // jerks of take-off and landing); least squares of z + g u^2 / 2 on u. This is the impulse-
+  // momentum method too: the estimate integrated the acceleration from the last rest, and read
+  // in flight, where the acceleration is constant, the quadrature's error is only the right
+  // sum's g dt / 2 (below), not the trapezoids' dt^2 / 12 term of the push's jerk at take-off
+  // (which put 100 Hz take-offs 1 cm of height low, docs/jumps.md#metrics). For every jump, from
+  // standing or after a contact. Too few rows: the vertical velocity at the take-off instant.
   const double flight_s = j.flight_time_s;
   const std::int64_t fit_from = to + static_cast<std::int64_t>(0.1 * flight_s * 1e9);
   const std::int64_t fit_to = land - static_cast<std::int64_t>(0.1 * flight_s * 1e9);
   double su = 0.0, sy = 0.0, suu = 0.0, suy = 0.0, syy = 0.0;
-  std::size_t n = 0, first_fit = rows.size(), last_fit = 0;
+  std::size_t n = 0;
   for (std::size_t k = index_at(rows, fit_from); k < rows.size() && rows[k].time_ns <= fit_to;
        ++k) {
     const double u = static_cast<double>(rows[k].time_ns - to) * 1e-9;
@@ -170,22 +172,25 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
     suu += u * u;
     suy += u * y;
     syy += y * y;
-    first_fit = std::min(first_fit, k);
-    last_fit = k;
     ++n;
   }
   double v_to = 0.0, var_v = 0.0;
   const double nn = static_cast<double>(n);
   const double spread = suu - su * su / std::max(nn, 1.0);  // sum of (u - mean u)^2
   if (n >= 3 && spread > 0.0) {
-    v_to = (suy - su * sy / nn) / spread;
-    // the regression's standard error (residual scatter) and the height error the flight adds
-    // across the fit, over the fit's length: the slope's sigma
-    const double sse = std::max(0.0, (syy - sy * sy / nn) - v_to * v_to * spread);
-    const double fit_s =
-        static_cast<double>(rows[last_fit].time_ns - rows[first_fit].time_ns) * 1e-9;
-    const double drift = added_sigma(rows[last_fit].var[kPosZ], rows[first_fit].var[kPosZ]);
-    var_v = sse / (nn - 2.0) / spread + (fit_s > 0.0 ? drift * drift / (fit_s * fit_s) : 0.0);
+    const double slope = (suy - su * sy / nn) / spread;
+    // The model's velocity integrates each interval with the acceleration at its end (Q puts
+    // a_g's walk into v with gain dt: v_k+1 = v_k + dt a_k+1, in the filtered and the smoothed
+    // estimate alike), a right Riemann sum of the sampled accelerations. Against the trapezoids
+    // it is off by (a_k - a_0) dt / 2, a_0 the acceleration where the velocity was anchored
+    // (standing: 0). In free fall that is -g dt / 2 at every sample, whatever came between
+    // (the sum telescopes): 5 cm/s at 100 Hz, 1.2 cm of height at 2.4 m/s
+    // (docs/jumps.md#metrics). The heights' slope in flight carries the same offset.
+    v_to = slope + 0.5 * g * period_s;
+    // sigma: the regression's standard error (residual scatter) and the estimate's own velocity
+    // variance at the take-off (how well the integration from the last rest knows v)
+    const double sse = std::max(0.0, (syy - sy * sy / nn) - slope * slope * spread);
+    var_v = sse / (nn - 2.0) / spread + interpolate(rows, to, kVelZ, true);
   } else {
     v_to = interpolate(rows, to, kVelZ, false);
     var_v = interpolate(rows, to, kVelZ, true);
@@ -226,8 +231,12 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
   // the previous touchdown, the body about as extended as when standing).
   // After a contact the reference is the height at the previous touchdown instant itself (the
   // first row after it is up to one sample period of a 2-3 m/s descent lower: 2 cm at 128 Hz).
-  double z_ref =
-      d.after_contact ? interpolate(rows, search_from, kPosZ, false) : rows[i_start].state[kPosZ];
+  // The touchdown's height less the right sum's height offset there, (dt / 2) v (the velocity
+  // offset above, integrated: zero where v is, at the apex, the lowest point and standing; at a
+  // 2.5 m/s touchdown 1.2 cm at 100 Hz).
+  double z_ref = d.after_contact ? interpolate(rows, search_from, kPosZ, false) -
+                                       0.5 * period_s * interpolate(rows, search_from, kVelZ, false)
+                                 : rows[i_start].state[kPosZ];
   double var_ref = rows[i_start].var[kPosZ];
   // After a contact in a bout, the bout's standing height carried through it: the previous
   // jump's apex height less its apex rise. A foot lands heel-up and a shank tilted, several cm
@@ -248,39 +257,6 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
     std::size_t m = 0;
     for (std::size_t k = index_at(rows, from); k <= i_start; ++k, ++m) sum += rows[k].state[kPosZ];
     if (m > 0) z_ref = sum / static_cast<double>(m);
-  }
-  // From standing, the take-off velocity as a force plate gets it (impulse-momentum): the
-  // estimated vertical acceleration integrated (trapezoids) from the quiet start to the refined
-  // take-off instant, plus the (near-zero) velocity there. The estimated velocity itself is
-  // offset in flight at low rates (about g * 0.4 dt at 100 Hz: the forward model integrates the
-  // acceleration of each interval's start, and the smoother spreads the landing impact's error
-  // back over the flight); the estimated acceleration is not.
-  if (!d.after_contact && i_start < i_to) {
-    constexpr int kAccelZ = jt::state::kAccel.offset + 2;
-    double v = rows[i_start].state[kVelZ];
-    double var_a_sum = 0.0;
-    std::size_t k = i_start;
-    for (; k + 1 < rows.size() && rows[k + 1].time_ns <= to; ++k) {
-      const double dt = static_cast<double>(rows[k + 1].time_ns - rows[k].time_ns) * 1e-9;
-      v += 0.5 * (rows[k].state[kAccelZ] + rows[k + 1].state[kAccelZ]) * dt;
-      var_a_sum += rows[k].var[kAccelZ] * dt * dt;
-    }
-    if (k + 1 < rows.size()) {  // the part-interval up to the take-off instant
-      const double dt = static_cast<double>(to - rows[k].time_ns) * 1e-9;
-      const double a_to = interpolate(rows, to, kAccelZ, false);
-      v += 0.5 * (rows[k].state[kAccelZ] + a_to) * dt;
-    }
-    // sigma: the velocity variance the movement added (the filter's own account of the
-    // integration), and the take-off instant's
-    const double var_added =
-        std::max(0.0, interpolate(rows, to, kVelZ, true) - rows[i_start].var[kVelZ]);
-    (void)var_a_sum;
-    j.takeoff_velocity_mps = v;
-    j.sigma_takeoff_velocity_mps =
-        std::sqrt(var_added + rows[i_start].var[kVelZ] + g * g * sigma_to_s * sigma_to_s);
-    j.height_velocity_m = v * v / (2.0 * g);
-    j.sigma_height_velocity_m = std::abs(v) * j.sigma_takeoff_velocity_mps / g;
-    set_kind(j, d, previous, o);
   }
   j.countermovement_depth_m = z_ref - rows[i_low].state[kPosZ];
   j.sigma_countermovement_depth_m = added_sigma(rows[i_low].var[kPosZ], var_ref);

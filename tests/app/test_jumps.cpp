@@ -165,46 +165,81 @@ TEST(Jumps, WithoutTheSmootherFromTheFilteredEstimate) {
 }
 
 namespace {
-/// Rows at 200 Hz: standing, a push of constant acceleration over the 0.4 s before the take-off at
-/// 2 s (from rest to v_to), then ballistic until back at the take-off height, then standing; a_g
-/// z is the true acceleration.
-std::vector<rec::EstimateRow> ballistic_rows(double v_to, double g, double& landing_s) {
+/// Rows at 200 Hz as the filter writes them: standing, a push over the 0.4 s before the take-off
+/// at 2 s, from rest to v_to, ballistic until back at the take-off height, then standing. The
+/// push's acceleration is continuous, a = A sin(pi s) - g s (s from 0 to 1 over the push: 0 when
+/// it starts, -g at the take-off). The rows integrate the sampled acceleration with the model's
+/// rule (v_k+1 = v_k + dt a_k+1, z_k+1 = z_k + dt v_k + dt^2 a_k+1 / 2: docs/jumps.md#metrics),
+/// so that their velocity carries the model's right-sum offset; the true heights of the motion
+/// come from a fine integration of the same acceleration.
+struct Ballistic {
+  std::vector<rec::EstimateRow> rows;
+  double landing_s = 0.0;
+  double z_standing_m = 0.0;  ///< true height while standing before the push (take-off: 0)
+  double z_at_1_8_s_m = 0.0;  ///< true height 0.2 s before the take-off
+};
+/// flight_s < 0: until back at the take-off height; else a free fall of that length (a step off).
+Ballistic ballistic_rows(double v_to, double g, double flight_s = -1.0) {
   constexpr int kVz = jt::state::kVel.offset + 2, kPz = jt::state::kPos.offset + 2,
                 kAz = jt::state::kAccel.offset + 2;
-  const double to_s = 2.0, push_s = 0.4, a_push = v_to / push_s, flight_s = 2.0 * v_to / g;
-  landing_s = to_s + flight_s;
-  std::vector<rec::EstimateRow> rows;
-  for (int k = 0; k < 1000; ++k) {
-    rec::EstimateRow r;
-    const double t = k * 0.005, u = t - to_s;
-    r.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    const double w = std::clamp(-u, 0.0, push_s);  // time left in the push
-    double z = -0.5 * a_push * w * w, v = v_to - a_push * w,
-           a = u <= 0.0 && w < push_s ? a_push : 0.0;
-    if (u < -push_s) v = 0.0;
-    if (u > 0.0) {
-      const bool flying = u < flight_s;
-      z = flying ? v_to * u - 0.5 * g * u * u : 0.0;
-      v = flying ? v_to - g * u : 0.0;
-      a = flying ? -g : 0.0;
+  const double to_s = 2.0, push_s = 0.4, dt = 0.005;
+  if (flight_s < 0.0) flight_s = 2.0 * v_to / g;
+  const double A = (v_to / push_s + 0.5 * g) * 0.5 * M_PI;
+  auto accel = [&](double t) {
+    const double u = t - to_s;
+    if (u <= -push_s) return 0.0;
+    if (u <= 0.0) {
+      const double s = (u + push_s) / push_s;
+      return A * std::sin(M_PI * s) - g * s;
     }
+    return u < flight_s ? -g : 0.0;
+  };
+  Ballistic b;
+  b.landing_s = to_s + flight_s;
+  // the truth: heights relative to the take-off, by fine trapezoids of the push
+  {
+    double v = 0.0, z = 0.0, z_1_8 = 0.0;
+    const int n = 400000;
+    const double h = push_s / n;
+    for (int i = 0; i < n; ++i) {
+      const double t = to_s - push_s + i * h;
+      const double v_next = v + 0.5 * (accel(t) + accel(t + h)) * h;
+      z += 0.5 * (v + v_next) * h;
+      v = v_next;
+      if (i + 1 == n / 2) z_1_8 = z;
+    }
+    b.z_standing_m = -z;  // z is the rise over the push
+    b.z_at_1_8_s_m = z_1_8 - z;
+  }
+  double v = 0.0, z = b.z_standing_m;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = k * dt;
+    const double a = accel(t);
+    if (k > 0) {
+      z += dt * v + 0.5 * dt * dt * a;
+      v += dt * a;
+    }
+    if (t >= b.landing_s && flight_s > 0.0) v = 0.0;  // landed: standing again
+    rec::EstimateRow r;
+    r.time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     r.state[kPz] = z;
     r.state[kVz] = v;
     r.state[kAz] = a;
     for (double& x : r.var) x = 1e-6;
-    rows.push_back(r);
+    b.rows.push_back(r);
   }
-  return rows;
+  return b;
 }
 }  // namespace
 
-// measure_jump on hand-made rows: a rebound after a contact is a hop (a drop jump after a fall),
-// its take-off velocity from the flight's parabola, contact time and RSI; a step off a box is a
-// fall with no heights.
+// measure_jump on rows made as the filter makes them: a rebound after a contact is a hop (a drop
+// jump after a fall), its take-off velocity from the flight's parabola with the right-sum
+// correction, contact time and RSI; a step off a box is a fall with no heights.
 TEST(Jumps, MetricsOfAHopADropJumpAndAFall) {
   const double g = 9.81, v_to = 2.0;
-  double landing_s = 0.0;
-  const std::vector<rec::EstimateRow> rows = ballistic_rows(v_to, g, landing_s);
+  const Ballistic b = ballistic_rows(v_to, g);
+  const std::vector<rec::EstimateRow>& rows = b.rows;
+  const double landing_s = b.landing_s;
   JumpDetection d;
   d.takeoff_ns = 2'000'000'000;
   d.landing_ns = static_cast<std::int64_t>(std::llround(landing_s * 1e9));
@@ -216,29 +251,32 @@ TEST(Jumps, MetricsOfAHopADropJumpAndAFall) {
   o.gravity_mps2 = g;
   const rec::JumpRow hop = measure_jump(d, rows, true, nullptr, o);
   STRCMP_EQUAL("hop", hop.kind.c_str());
-  DOUBLES_EQUAL(v_to, hop.takeoff_velocity_mps, 1e-6);
-  DOUBLES_EQUAL(v_to * v_to / (2 * g), hop.height_velocity_m, 1e-6);
+  // without the correction the rows' flight velocity is g dt / 2 = 0.0245 m/s low; what remains
+  // is the right sum's dt^2 / 12 term of the push's start (2.5e-4 m/s)
+  DOUBLES_EQUAL(v_to, hop.takeoff_velocity_mps, 1e-3);
+  DOUBLES_EQUAL(v_to * v_to / (2 * g), hop.height_velocity_m, 2e-4);
   DOUBLES_EQUAL(2 * v_to / g, hop.flight_time_s, 1e-9);
   DOUBLES_EQUAL(0.2, hop.contact_time_s, 1e-6);
   DOUBLES_EQUAL(hop.height_flight_m / 0.2, hop.rsi, 1e-5);
   CHECK(hop.sigma_rsi > 0.0 && std::isfinite(hop.sigma_rsi));
-  // above the height at the previous touchdown (0.2 s before the take-off: 0.1 m below it)
-  DOUBLES_EQUAL(v_to * v_to / (2 * g) + 0.1, hop.apex_rise_m, 1e-3);
+  // above the true height at the previous touchdown (0.2 s before the take-off); the rows' height
+  // there is (dt / 2) v lower (1.5 mm at 0.6 m/s), which the reference takes out
+  DOUBLES_EQUAL(v_to * v_to / (2 * g) - b.z_at_1_8_s_m, hop.apex_rise_m, 3e-4);
   CHECK_TRUE(std::isnan(hop.sigma_peak_landing_accel_mps2));
   rec::JumpRow fall;
   fall.kind = "fall";
   STRCMP_EQUAL("drop_jump", measure_jump(d, rows, true, &fall, o).kind.c_str());
-  // from standing, the impulse-momentum integral: the same velocity
+  // from standing: the same flight, the same velocity
   d.after_contact = false;
   const rec::JumpRow cmj = measure_jump(d, rows, true, nullptr, o);
   STRCMP_EQUAL("cmj", cmj.kind.c_str());
-  DOUBLES_EQUAL(v_to, cmj.takeoff_velocity_mps, 0.05);  // the a_g step lies inside one interval
-  DOUBLES_EQUAL(v_to * v_to / (2 * g) + 0.4, cmj.apex_rise_m, 1e-3);  // above standing
-  DOUBLES_EQUAL(0.0, cmj.countermovement_depth_m, 1e-9);              // a push without a dip
+  DOUBLES_EQUAL(v_to, cmj.takeoff_velocity_mps, 1e-3);
+  DOUBLES_EQUAL(v_to * v_to / (2 * g) - b.z_standing_m, cmj.apex_rise_m, 3e-4);  // above standing
+  DOUBLES_EQUAL(0.0, cmj.countermovement_depth_m, 1e-9);  // a push without a dip
   CHECK_TRUE(std::isnan(cmj.contact_time_s));
   CHECK_TRUE(std::isnan(cmj.rsi));
   // stepping off: no upward velocity
-  const std::vector<rec::EstimateRow> off = ballistic_rows(0.0, g, landing_s);
+  const std::vector<rec::EstimateRow> off = ballistic_rows(0.0, g, 0.4).rows;
   d.landing_ns = d.takeoff_ns + 400'000'000;
   const rec::JumpRow step = measure_jump(d, off, true, nullptr, o);
   STRCMP_EQUAL("fall", step.kind.c_str());
@@ -417,20 +455,16 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
                              w.contact_s <= 0.01;
         if (!targets) std::printf("  <- misses a target (RMS of the heights %.2f cm)", rms_h * 1e2);
         // Every jump found and none extra, everywhere. The targets hold for every type
-        // at every mount at 1 kHz and for countermovement and squat jumps at the trunk mounts at
-        // 100 Hz (squats since body_rest.window_s finds the hold). The others do not yet
-        // (docs/jumps.md#every-type-and-mount: at 100 Hz hop/drop take-off-velocity height and
-        // drop apex after a contact, the leg mounts' sharp edges): the test holds what is reached
+        // at every mount at 1 kHz and for every type at the trunk mounts at 100 Hz too (hops and
+        // drop jumps since the right-sum correction of the flight's velocity and the
+        // touchdown's height, docs/jumps.md#metrics). The leg mounts at 100 Hz do not yet (their
+        // sharp edges, docs/jumps.md#every-type-and-mount): the test holds what is reached
         // today, so that it fails if that gets worse.
         const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
-        const bool must_meet =
-            rate_hz >= 1000.0 ||
-            (!leg && (std::string(type) == "cmj" || std::string(type) == "squat"));
+        const bool must_meet = rate_hz >= 1000.0 || !leg;
         const bool today =
-            leg ? w.flight_s <= 0.015 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.05 &&
-                      w.apex_m <= 0.12 && w.contact_s <= 0.015
-                : w.flight_s <= 0.003 && w.h_flight_m <= 0.005 && w.h_velocity_m <= 0.016 &&
-                      w.apex_m <= 0.03 && w.contact_s <= 0.005;
+            !leg || (w.flight_s <= 0.015 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.045 &&
+                     w.apex_m <= 0.12 && w.contact_s <= 0.015);
         if (!found || (must_meet && !targets) || !today) {
           ++failures;
           std::printf("  <- FAILS");
