@@ -100,6 +100,25 @@ class VelocityRing {
     }
     return false;
   }
+  /// The take-off velocity that a flight's held entries imply: the mean of v_z + g (t - takeoff)
+  /// over the entries in [from_ns, to_ns] (in free fall each is the take-off velocity), or false
+  /// when none is held.
+  bool flight_mean(std::int64_t from_ns, std::int64_t to_ns, std::int64_t takeoff_ns,
+                   double gravity_mps2, double& vz_mps) const {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t k = 1; k <= size_; ++k) {  // newest first
+      const Entry& e = entries_[(head_ + entries_.size() - k) % entries_.size()];
+      if (e.time_ns < from_ns) break;
+      if (e.time_ns > to_ns) continue;
+      sum += static_cast<double>(e.vz) +
+             gravity_mps2 * static_cast<double>(e.time_ns - takeoff_ns) * 1e-9;
+      ++n;
+    }
+    if (n == 0) return false;
+    vz_mps = sum / static_cast<double>(n);
+    return true;
+  }
 
  private:
   struct Entry {
@@ -255,7 +274,11 @@ void report_losses(Shared& sh, std::uint64_t& reported_samples, std::uint64_t& r
   }
 }
 
-/// A landed jump to the logger, with the filtered take-off velocity (real-time thread).
+/// A landed jump to the logger, with the filtered take-off velocity (real-time thread): read from
+/// the flight's estimates held so far (the middle 80 % of the flight, as measure_jump reads the
+/// smoothed ones), plus the model's right-sum offset g dt / 2 (docs/jumps.md#metrics); the
+/// estimate at the take-off instant when none of the flight is held yet. Its variance: the
+/// estimate's at the take-off.
 void hand_jump(Shared& sh, const JumpDetection& d) {
   LiveJump j;
   j.detection = d;
@@ -263,6 +286,14 @@ void hand_jump(Shared& sh, const JumpDetection& d) {
     j.takeoff_velocity_mps = std::numeric_limits<float>::quiet_NaN();
     j.var_takeoff_velocity = std::numeric_limits<float>::quiet_NaN();
   }
+  const double g = sh.config.filter.gravity_mps2;
+  const std::int64_t edge_ns = (d.landing_ns - d.takeoff_ns) / 10;
+  double v_flight = 0.0;
+  if (std::isfinite(j.var_takeoff_velocity) &&
+      sh.velocities.flight_mean(d.takeoff_ns + edge_ns, d.landing_ns - edge_ns, d.takeoff_ns, g,
+                                v_flight))
+    j.takeoff_velocity_mps =
+        static_cast<float>(v_flight + 0.5 * g * static_cast<double>(d.sample_period_s));
   if (!sh.jumps.try_push(j)) sh.lost_jumps.fetch_add(1, std::memory_order_relaxed);
 }
 

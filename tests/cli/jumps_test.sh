@@ -66,6 +66,9 @@ jumps = [l for l in lines if l.get('type') == 'jump']
 assert est and all(set(l) == {'index', 'time_ns', 'frame', 'q', 'pos_global_m', 'vel_global_mps', 'at_rest'} for l in est)
 for j in jumps:
     assert j['kind'] == 'cmj' and abs(j['flight_time_ms'] - 494.6) < 7 and abs(j['height_flight_m'] - 0.3) < 0.01, j
+    # the live take-off velocity: from the flight's filtered estimates (within 0.5 cm here; 2.5 cm
+    # off when it was the estimate at the take-off instant)
+    assert abs(j['height_velocity_m'] - 0.3) < 0.015, j
 # in sample time, each jump line comes before the estimate lines of 0.5 s after its landing
 # (the real-time thread hands the jump over before it makes those estimates)
 for i, l in enumerate(lines):
