@@ -130,8 +130,18 @@ std::int64_t JumpDetector::refine_takeoff() const {
   // The zero lies within two sample periods, or 20 ms at high rates: a push that ends gently
   // (the force easing off over the last 10 ms) is below `level` for several samples at 1 kHz.
   const int hi = std::min(i + 2, n - 1);
-  const std::int64_t latest = std::max(s[static_cast<std::size_t>(hi)].t_ns,
-                                       pi.t_ns + nanoseconds(kMaxEdgeExtrapolation_s));
+  std::int64_t latest = std::max(s[static_cast<std::size_t>(hi)].t_ns,
+                                 pi.t_ns + nanoseconds(kMaxEdgeExtrapolation_s));
+  // ... and no later than the first sample after i that reads free fall (within a twentieth of
+  // the threshold, as the landing's bound): the sensor was airborne there. A foot's or shank's
+  // push peaks one sample before the toes leave at 100 Hz, and the line through the edge's
+  // last two samples then lands 10 ms late (docs/jumps.md#every-type-and-mount).
+  for (int k = i + 1; k < n; ++k) {
+    if (edge(s[static_cast<std::size_t>(k)]) <= 0.05f * params_.flight_threshold_mps2) {
+      latest = std::min(latest, s[static_cast<std::size_t>(k)].t_ns);
+      break;
+    }
+  }
   // The samples of the last 8 ms of the edge (i - 2 step .. i, step about 4 ms): the quadratic
   // fitted to them meets zero where the push's edge, which steepens towards the take-off, does.
   const float dt0_s = i >= 1 ? seconds(pi.t_ns - s[static_cast<std::size_t>(i - 1)].t_ns) : 0.0f;

@@ -457,14 +457,16 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
         // Every jump found and none extra, everywhere. The targets hold for every type
         // at every mount at 1 kHz and for every type at the trunk mounts at 100 Hz too (hops and
         // drop jumps since the right-sum correction of the flight's velocity and the
-        // touchdown's height, docs/jumps.md#metrics). The leg mounts at 100 Hz do not yet (their
-        // sharp edges, docs/jumps.md#every-type-and-mount): the test holds what is reached
-        // today, so that it fails if that gets worse.
+        // touchdown's height, docs/jumps.md#metrics). The leg mounts at 100 Hz meet the flight,
+        // flight-height and contact targets (since the take-off is bounded by the first sample
+        // in free fall), not yet the take-off velocity's height and the apex
+        // (docs/jumps.md#every-type-and-mount): the test holds what is reached today, so that it
+        // fails if that gets worse.
         const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
         const bool must_meet = rate_hz >= 1000.0 || !leg;
         const bool today =
-            !leg || (w.flight_s <= 0.015 && w.h_flight_m <= 0.02 && w.h_velocity_m <= 0.045 &&
-                     w.apex_m <= 0.12 && w.contact_s <= 0.015);
+            !leg || (w.flight_s <= 1.0 / rate_hz + 0.002 && w.h_flight_m <= 0.01 &&
+                     w.h_velocity_m <= 0.035 && w.apex_m <= 0.12 && w.contact_s <= 0.01);
         if (!found || (must_meet && !targets) || !today) {
           ++failures;
           std::printf("  <- FAILS");
