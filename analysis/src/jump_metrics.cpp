@@ -260,6 +260,19 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
   }
   j.countermovement_depth_m = z_ref - rows[i_low].state[kPosZ];
   j.sigma_countermovement_depth_m = added_sigma(rows[i_low].var[kPosZ], var_ref);
+  // A squat jump pushes from a held squat: the last quiet stretch (|v_z| below quiet_speed_mps)
+  // before the push lasts squat_hold_s or more and lies below standing by kSquatMinDepth_m. A
+  // countermovement jump's last quiet rows are its standing, or the instant its dip turns.
+  if (j.kind == "cmj" && o.squat_hold_s > 0.0) {
+    std::size_t i_push = i_to;  // back through the push to the last quiet row
+    while (i_push > 0 && std::abs(rows[i_push].state[kVelZ]) >= o.quiet_speed_mps) --i_push;
+    std::size_t i_hold = i_push;  // back through the quiet stretch
+    while (i_hold > 0 && std::abs(rows[i_hold - 1].state[kVelZ]) < o.quiet_speed_mps) --i_hold;
+    const double hold_s = static_cast<double>(rows[i_push].time_ns - rows[i_hold].time_ns) * 1e-9;
+    if (std::abs(rows[i_push].state[kVelZ]) < o.quiet_speed_mps && hold_s >= o.squat_hold_s &&
+        z_ref - rows[i_push].state[kPosZ] > kSquatMinDepth_m)
+      j.kind = "squat_jump";
+  }
   // Apex: the highest row in flight.
   std::size_t i_apex = i_to;
   for (std::size_t k = i_to; k < rows.size() && rows[k].time_ns <= land; ++k)

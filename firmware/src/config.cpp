@@ -165,6 +165,7 @@ constexpr KeyRange kRanges[] = {
   {"jumps.max_contact_s", Kind::kNumber, 0, 5, false, false, "s", "0 = no contacts (every jump from standing)"},
   {"jumps.landing_window_s", Kind::kNumber, 0, 0.4, true, false, "s", "> 0; run --stream reports a jump this long after landing (within 0.5 s)"},
   {"jumps.fall_velocity_mps", Kind::kNumber, -5, 5, false, false, "m/s", "stepping off a box leaves at about 0 m/s"},
+  {"jumps.squat_hold_s", Kind::kNumber, 0, 10, false, false, "s", "a squat jump holds the squat about 1-3 s; 0: never a squat jump"},
   {"device.chip", Kind::kName, 0, 0, false, false, "", "the chips the HAL drives"},
   {"device.bus", Kind::kName, 0, 0, false, false, "", "spi or i2c"},
   {"device.path", Kind::kString, 0, 63, false, false, "bytes", "hal::DeviceConfig's fixed buffer"},
@@ -556,7 +557,8 @@ std::map<std::string, Binding> make_bindings() {
              {"max_excursion_s", &JumpsConfig::max_excursion_s},
              {"max_contact_s", &JumpsConfig::max_contact_s},
              {"landing_window_s", &JumpsConfig::landing_window_s},
-             {"fall_velocity_mps", &JumpsConfig::fall_velocity_mps}}) {
+             {"fall_velocity_mps", &JumpsConfig::fall_velocity_mps},
+             {"squat_hold_s", &JumpsConfig::squat_hold_s}}) {
       const auto member = field;
       m[std::string("jumps.") + name] =
           number_key([member](AppConfig& c) -> double& { return c.jumps.*member; });

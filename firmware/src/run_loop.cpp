@@ -435,6 +435,7 @@ class Logger {
   explicit Logger(Shared& sh) : sh_(sh), q_body_sensor_(mounting_quat(sh.config.mounting)) {
     jump_options_.gravity_mps2 = sh.config.filter.gravity_mps2;
     jump_options_.fall_velocity_mps = sh.config.jumps.fall_velocity_mps;
+    jump_options_.squat_hold_s = sh.config.jumps.squat_hold_s;
   }
 
   void run() {

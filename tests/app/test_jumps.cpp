@@ -373,6 +373,8 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
     double flight_s = 0, h_flight_m = 0, h_velocity_m = 0, apex_m = 0, contact_s = 0;
     double sum2_h = 0;
     int n_h = 0;
+    int wrong_kind =
+        0;  ///< detected kind != the simulator's (cmj, squat_jump, hop, drop_jump, fall)
   };
   std::printf(
       "\n  type   mount   rate | found/true | flight ms | h_flight cm | h_velocity cm "
@@ -419,6 +421,15 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
           if (it == jumps.end()) continue;
           ++matched;
           const rec::JumpRow& j = *it;
+          // A foot stays flat through a squat and its hold: from the foot a squat jump is a
+          // countermovement jump (docs/jumps.md#metrics).
+          const std::string expected_kind =
+              std::string(mount) == "foot" && t.kind == "squat_jump" ? "cmj" : t.kind;
+          if (j.kind != expected_kind) {
+            ++w.wrong_kind;
+            std::printf("\n    kind %s, expected %s (take-off %.3f s)", j.kind.c_str(),
+                        expected_kind.c_str(), t.takeoff_s);
+          }
           if (detail) {
             std::printf(
                 "\n    %-9s to %8.3f s: d_to %6.2f ms d_land %6.2f ms h_v %6.2f cm apex %6.2f cm "
@@ -454,15 +465,16 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
                              w.h_velocity_m <= 0.01 && rms_h <= 0.005 && w.apex_m <= 0.01 &&
                              w.contact_s <= 0.01;
         if (!targets) std::printf("  <- misses a target (RMS of the heights %.2f cm)", rms_h * 1e2);
-        // Every jump found and none extra, everywhere. The targets hold for every type
-        // at every mount at 1 kHz and for every type at the trunk mounts at 100 Hz too (hops and
-        // drop jumps since the right-sum correction of the flight's velocity and the
+        // Every jump found, of its kind, and none extra, everywhere. The targets hold for
+        // every type at every mount at 1 kHz and for every type at the trunk mounts at 100 Hz too
+        // (hops and drop jumps since the right-sum correction of the flight's velocity and the
         // touchdown's height, docs/jumps.md#metrics). The leg mounts at 100 Hz meet the flight,
         // flight-height and contact targets (since the take-off is bounded by the first sample
         // in free fall), not yet the take-off velocity's height and the apex
         // (docs/jumps.md#every-type-and-mount): the test holds what is reached today, so that it
         // fails if that gets worse.
-        const bool found = matched == r.jumps.size() && jumps.size() == r.jumps.size();
+        const bool found =
+            matched == r.jumps.size() && jumps.size() == r.jumps.size() && w.wrong_kind == 0;
         const bool must_meet = rate_hz >= 1000.0 || !leg;
         const bool today =
             !leg || (w.flight_s <= 1.0 / rate_hz + 0.002 && w.h_flight_m <= 0.01 &&

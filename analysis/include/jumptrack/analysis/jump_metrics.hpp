@@ -21,7 +21,13 @@ struct JumpMetricOptions {
   double fall_velocity_mps = 0.3;
   double standing_s = 0.5;        ///< standing averaged for the reference height
   double quiet_speed_mps = 0.05;  ///< |vertical velocity| below this: standing (start, end)
+  /// A jump from standing whose push starts from a quiet hold this long (s), below standing by
+  /// kSquatMinDepth_m: a squat jump (0: never; jumps.squat_hold_s).
+  double squat_hold_s = 0.3;
 };
+/// A held squat lies at least this far below standing (m); a quiet stand before a
+/// countermovement jump does not.
+constexpr double kSquatMinDepth_m = 0.05;
 
 /// Rows measure_jump() reads: from this long before the take-off ...
 constexpr double kJumpRowsBefore_s = 3.0;

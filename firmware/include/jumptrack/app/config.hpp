@@ -124,6 +124,7 @@ struct JumpsConfig {
   double max_contact_s = 0.5;      ///< take-off this soon after a landing: a contact (hop)
   double landing_window_s = 0.15;  ///< landing peak searched this long; reported then
   double fall_velocity_mps = 0.3;  ///< take-off velocity below this: a fall (off a box)
+  double squat_hold_s = 0.3;       ///< a push from a held squat this long: a squat jump
 };
 /// The detector's parameters of a configuration.
 JumpDetectorParams jump_detector_params(const JumpsConfig& jumps);
