@@ -9,6 +9,7 @@ J=$1
 R=$2
 source "$(dirname "$0")/lib.sh"
 splice="$R/tools/splice_rest.py"
+PY=/usr/bin/python3
 # est DB > FILE: the estimates that must match, one line per sample
 est() { qe "$1" "select time_ns, pos_x_m, pos_y_m, pos_z_m, q_w, zero_velocity from estimate order by time_ns"; }
 same() { [[ -s "$1" ]] && cmp -s "$1" "$2"; }  # identical and not empty
@@ -50,6 +51,27 @@ expect_error "splice: --to before --from" "must be after --from" "$splice" "$T/j
 expect_error "splice: an output of another recording" "its own filter output" \
   bash -c "'$J' sim cube -o '$T/c.db' > /dev/null && '$splice' '$T/c.db' '$T/ours.db' --from 0 --to 1 -o '$T/e.db'"
 expect_error "splice: a recording without estimates" "no estimates" "$splice" "$T/j.db" "$T/j.db" --from 0 --to 1 -o "$T/e.db"
+
+# tools/jump_errors_around_takeoff.py: the smoothed estimate against the truth around each
+# take-off; small errors on a calibrated sacrum CMJ at 1 kHz (independent: the simulator's truth)
+jerr="$R/tools/jump_errors_around_takeoff.py"
+"$J" filter "$T/j.db" -o "$T/full.db" -q --calibration-from-truth --config "$R/configs/body-worn.toml" \
+  --set 'log.estimate_detail="full"'
+"$jerr" "$T/full.db" > "$T/jerr.txt"
+check "jump errors: one block per true jump" test "$(grep -c '^true jump' "$T/jerr.txt")" = \
+  "$(qe "$T/j.db" 'select count(*) from truth_jump')"
+check "jump errors: the first row is the tables' own difference; errors plausible" "$PY" -c "
+import sqlite3, sys
+rows = [l.split() for l in open(sys.argv[1]) if l.startswith('  ')]
+assert len(rows) > 20, len(rows)
+db = sqlite3.connect(sys.argv[2])
+to = db.execute('select time_ns from truth_jump order by time_ns').fetchone()[0]
+dv = db.execute('select s.vel_z_mps - t.vel_z_mps from truth t join smoothed s using (time_ns) '
+                'where t.time_ns >= ? order by t.time_ns limit 1', (to - 400000000,)).fetchone()[0]
+assert abs(float(rows[0][2]) - dv) < 1e-4, (rows[0], dv)
+assert all(float(a) < 5.0 and abs(float(v)) < 0.05 for _, a, v in rows), max(rows, key=lambda r: abs(float(r[2])))
+" "$T/jerr.txt" "$T/full.db"
+expect_error "jump errors: packed estimates are named" "estimate_detail" "$jerr" "$T/ours.db"
 
 echo "$pass passed, $failures failed"
 [[ $failures -eq 0 ]]
