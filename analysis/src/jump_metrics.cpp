@@ -186,7 +186,7 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
     // (standing: 0). In free fall that is -g dt / 2 at every sample, whatever came between
     // (the sum telescopes): 5 cm/s at 100 Hz, 1.2 cm of height at 2.4 m/s
     // (docs/jumps.md#metrics). The heights' slope in flight carries the same offset.
-    v_to = slope + 0.5 * g * period_s;
+    v_to = slope + (o.right_sum ? 0.5 * g * period_s : 0.0);
     // sigma: the regression's standard error (residual scatter) and the estimate's own velocity
     // variance at the take-off (how well the integration from the last rest knows v)
     const double sse = std::max(0.0, (syy - sy * sy / nn) - slope * slope * spread);
@@ -234,8 +234,9 @@ rec::JumpRow measure_jump(const JumpDetection& d, const std::vector<rec::Estimat
   // The touchdown's height less the right sum's height offset there, (dt / 2) v (the velocity
   // offset above, integrated: zero where v is, at the apex, the lowest point and standing; at a
   // 2.5 m/s touchdown 1.2 cm at 100 Hz).
+  const double half_step_s = o.right_sum ? 0.5 * period_s : 0.0;
   double z_ref = d.after_contact ? interpolate(rows, search_from, kPosZ, false) -
-                                       0.5 * period_s * interpolate(rows, search_from, kVelZ, false)
+                                       half_step_s * interpolate(rows, search_from, kVelZ, false)
                                  : rows[i_start].state[kPosZ];
   double var_ref = rows[i_start].var[kPosZ];
   // After a contact in a bout, the bout's standing height carried through it: the previous

@@ -52,6 +52,7 @@ constexpr KeyRange kRanges[] = {
   {"filter.process_noise.bias_rate_walk_per_rate_per_sqrts", Kind::kNumber, 0, 1, false, false, "1/√s", "0 = off; times the rate's norm: 1 would be a 100 % scale error per √s"},
   {"filter.process_noise.scale_accel_walk_per_sqrts", Kind::kNumber, 0, 1, true, false, "1/√s", "a density must be > 0"},
   {"filter.process_noise.quat_rate_cross_term", Kind::kBool, 0, 0, false, false, "", "true or false"},
+  {"filter.process_noise.noise_over_step", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"filter.measurement_noise.accel_xy_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "a σ must be > 0; 100 m/s² is 10 g of noise"},
   {"filter.measurement_noise.accel_z_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "a σ must be > 0"},
   {"filter.measurement_noise.rate_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "a σ must be > 0"},
@@ -117,6 +118,7 @@ constexpr KeyRange kRanges[] = {
   {"sim.timestamp_jitter_s", Kind::kNumber, 0, 1, false, false, "s", "0 = exact timestamps"},
   {"sim.drop_probability", Kind::kNumber, 0, 1, false, true, "1", "a probability; 1 would drop everything"},
   {"sim.accel_range_g", Kind::kNumber, 0, 400, false, false, "g", "0 = the sensor profile's (16 g); chips offer 2 to 400 g (H3LIS331)"},
+  {"sim.interval_mean", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"sim.jump.type", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "cmj, squat, hops, drop or series"},
   {"sim.jump.mount", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "sacrum, chest, phone, shank or foot"},
   {"sim.jump.box_height_m", Kind::kNumber, 0.1, 1, false, false, "m", "drop-jump boxes are 0.2 to 0.6 m; from above 1 m a landing injures"},
@@ -428,6 +430,7 @@ std::map<std::string, Binding> make_bindings() {
     m[pn + "scale_accel_walk_per_sqrts"] =
         number_key(JT_FIELD(filter.process.scale_accel_walk_per_sqrts));
     m[pn + "quat_rate_cross_term"] = bool_key(JT_FIELD(filter.process.quat_rate_cross_term));
+    m[pn + "noise_over_step"] = bool_key(JT_FIELD(filter.process.noise_over_step));
     const std::string mn = "filter.measurement_noise.";
     m[mn + "accel_xy_mps2"] = number_key(JT_FIELD(filter.measurement.accel_xy_mps2));
     m[mn + "accel_z_mps2"] = number_key(JT_FIELD(filter.measurement.accel_z_mps2));
@@ -511,6 +514,7 @@ std::map<std::string, Binding> make_bindings() {
     m["sim.timestamp_jitter_s"] = number_key(JT_FIELD(sim.timestamp_jitter_s));
     m["sim.drop_probability"] = number_key(JT_FIELD(sim.drop_probability));
     m["sim.accel_range_g"] = number_key(JT_FIELD(sim.accel_range_g));
+    m["sim.interval_mean"] = bool_key(JT_FIELD(sim.interval_mean));
     const std::string sj = "sim.jump.";
     m[sj + "type"] = string_key(JT_FIELD(sim.jump.type));
     m[sj + "squat_hold_s"] = number_key(JT_FIELD(sim.jump.squat_hold_s));

@@ -276,7 +276,8 @@ void report_losses(Shared& sh, std::uint64_t& reported_samples, std::uint64_t& r
 
 /// A landed jump to the logger, with the filtered take-off velocity (real-time thread): read from
 /// the flight's estimates held so far (the middle 80 % of the flight, as measure_jump reads the
-/// smoothed ones), plus the model's right-sum offset g dt / 2 (docs/jumps.md#metrics); the
+/// smoothed ones), plus the model's right-sum offset g dt / 2 (docs/jumps.md#metrics; none with
+/// filter.process_noise.noise_over_step); the
 /// estimate at the take-off instant when none of the flight is held yet. Its variance: the
 /// estimate's at the take-off.
 void hand_jump(Shared& sh, const JumpDetection& d) {
@@ -289,11 +290,13 @@ void hand_jump(Shared& sh, const JumpDetection& d) {
   const double g = sh.config.filter.gravity_mps2;
   const std::int64_t edge_ns = (d.landing_ns - d.takeoff_ns) / 10;
   double v_flight = 0.0;
+  const double offset_mps = sh.config.filter.process.noise_over_step
+                                ? 0.0
+                                : 0.5 * g * static_cast<double>(d.sample_period_s);
   if (std::isfinite(j.var_takeoff_velocity) &&
       sh.velocities.flight_mean(d.takeoff_ns + edge_ns, d.landing_ns - edge_ns, d.takeoff_ns, g,
                                 v_flight))
-    j.takeoff_velocity_mps =
-        static_cast<float>(v_flight + 0.5 * g * static_cast<double>(d.sample_period_s));
+    j.takeoff_velocity_mps = static_cast<float>(v_flight + offset_mps);
   if (!sh.jumps.try_push(j)) sh.lost_jumps.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -436,6 +439,7 @@ class Logger {
     jump_options_.gravity_mps2 = sh.config.filter.gravity_mps2;
     jump_options_.fall_velocity_mps = sh.config.jumps.fall_velocity_mps;
     jump_options_.squat_hold_s = sh.config.jumps.squat_hold_s;
+    jump_options_.right_sum = !sh.config.filter.process.noise_over_step;
   }
 
   void run() {

@@ -80,6 +80,7 @@ sim::SimOptions sim_options_for_run(const AppConfig& config, const std::string& 
   o.timestamp_jitter_s = config.sim.timestamp_jitter_s;
   o.drop_probability = config.sim.drop_probability;
   o.imu.accel_range_g = config.sim.accel_range_g;
+  o.interval_mean = config.sim.interval_mean;
   const SimJumpConfig& j = config.sim.jump;  // [sim.jump] (docs/simulator.md)
   o.jump.type = j.type;
   o.jump.mount = j.mount;

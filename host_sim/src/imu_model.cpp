@@ -91,6 +91,11 @@ ImuModel::ImuModel(const ImuModelConfig& config, std::uint64_t seed)
       gyro_lsb_(config.gyro_full_scale_radps / std::ldexp(1.0, config.adc_bits - 1)) {}
 
 ImuReading ImuModel::measure(const MotionState& state, double dt_s) {
+  return measure(specific_force_sensor(state, config_.gravity_mps2), state.rate_sensor_radps, dt_s);
+}
+
+ImuReading ImuModel::measure(const Vec3d& force_sensor_mps2, const Vec3d& rate_sensor_radps,
+                             double dt_s) {
   const double sqrt_dt = std::sqrt(std::max(0.0, dt_s));
   for (int i = 0; i < 3; ++i) {
     errors_.bias_accel_mps2[i] +=
@@ -101,7 +106,7 @@ ImuReading ImuModel::measure(const MotionState& state, double dt_s) {
         config_.gyro_bias_walk_radps_per_sqrts * sqrt_dt * walk_rng_.normal();
   }
 
-  const Vec3d f = misalignment_ * specific_force_sensor(state, config_.gravity_mps2);
+  const Vec3d f = misalignment_ * force_sensor_mps2;
   const double code_max = std::ldexp(1.0, config_.adc_bits - 1) - 1.0;
   const double code_min = -std::ldexp(1.0, config_.adc_bits - 1);
   ImuReading r;
@@ -116,8 +121,7 @@ ImuReading ImuModel::measure(const MotionState& state, double dt_s) {
   }
   for (int i = 0; i < 3; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
-    const double rate = errors_.scale_rate[i] * state.rate_sensor_radps(i) +
-                        errors_.bias_rate_radps[i] +
+    const double rate = errors_.scale_rate[i] * rate_sensor_radps(i) + errors_.bias_rate_radps[i] +
                         config_.gyro_noise_sigma_radps[k] * noise_rng_.normal();
     bool sat = false;
     r.rate_sensor_radps[i] = convert(rate, gyro_lsb_, code_min, code_max, config_.quantize,

@@ -1,10 +1,27 @@
 #include "jumptrack/host_sim/simulator.hpp"
 #include "jumptrack/core/constants.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 namespace jt::sim {
+
+namespace {
+// The sample as the mean of the specific force and the rate over (t0, t1]: the midpoint rule on
+// sub-intervals of at most 0.25 ms (a take-off's kink is then off by < 0.25 ms of its step).
+ImuReading measure_interval_mean(ImuModel& model, const Motion& motion, double t0, double t1,
+                                 double gravity_mps2) {
+  const int m = std::clamp(static_cast<int>(std::ceil((t1 - t0) / 0.25e-3)), 1, 4096);
+  Vec3d force = Vec3d::Zero(), rate = Vec3d::Zero();
+  for (int j = 0; j < m; ++j) {
+    const MotionState s = motion.evaluate(t0 + (t1 - t0) * (j + 0.5) / m);
+    force += specific_force_sensor(s, gravity_mps2);
+    rate += s.rate_sensor_radps;
+  }
+  return model.measure(force / m, rate / m, t1 - t0);
+}
+}  // namespace
 
 namespace {
 
@@ -170,7 +187,11 @@ Result<SimResult> simulate(const SimOptions& o) {
     const std::int64_t t_ns = std::llround(static_cast<double>(k) * 1e9 / o.rate_hz);
     const double t = static_cast<double>(t_ns) * 1e-9;
     const MotionState state = r.motion->evaluate(t);
-    const ImuReading reading = model.measure(state, k == 0 ? 0.0 : t - t_prev);
+    const double dt_s = k == 0 ? 0.0 : t - t_prev;
+    const ImuReading reading =
+        o.interval_mean && k > 0
+            ? measure_interval_mean(model, *r.motion, t_prev, t, o.gravity_mps2)
+            : model.measure(state, dt_s);
     t_prev = t;
     // Both streams advance for every sample, dropped or not.
     const double jitter_s = o.timestamp_jitter_s * jitter_rng.normal();

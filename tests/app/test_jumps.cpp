@@ -28,8 +28,20 @@ struct JumpRun {
 };
 
 // configs/body-worn.toml: what a user filters a body-worn sensor with (standing as rest).
+// JT_JUMPS_SET="key=value;key=value" applies --set overrides, sim.interval_mean included (a
+// diagnostic: the numbers of docs/filter.md#process-noise-over-the-step-option and
+// docs/jumps.md#every-type-and-mount); the targets are the shipped file's.
 AppConfig body_worn_config() {
-  auto c = load_config(std::string(JT_SOURCE_DIR) + "/configs/body-worn.toml");
+  std::vector<std::string> overrides;
+  if (const char* set = std::getenv("JT_JUMPS_SET")) {
+    std::string all = set;
+    for (std::size_t from = 0; from <= all.size();) {
+      const std::size_t to = std::min(all.find(';', from), all.size());
+      if (to > from) overrides.push_back(all.substr(from, to - from));
+      from = to + 1;
+    }
+  }
+  auto c = load_config(std::string(JT_SOURCE_DIR) + "/configs/body-worn.toml", overrides);
   CHECK_TEXT(c.ok(), c.message().c_str());
   return c.value();
 }
@@ -43,10 +55,11 @@ JumpRun simulate_and_measure(double rate_hz, const std::vector<double>& heights,
   o.seed = seed;
   o.jump.heights_m = heights;
   o.jump.rest_s = 2.0;
+  AppConfig config = body_worn_config();
+  o.interval_mean = config.sim.interval_mean;  // false unless JT_JUMPS_SET says otherwise
   auto s = sim::simulate(o);
   CHECK_TEXT(s.ok(), s.message().c_str());
   JumpRun run{std::move(s.value()), {}};
-  AppConfig config = body_worn_config();
   config.smoother.enabled = smoother;
   if (calibrated) apply_known_sensor_errors(run.sim.errors, config.filter);
   JumpCollector collector(run.sim.imu, config, run.sim.gravity_mps2);
@@ -258,6 +271,12 @@ TEST(Jumps, MetricsOfAHopADropJumpAndAFall) {
   DOUBLES_EQUAL(2 * v_to / g, hop.flight_time_s, 1e-9);
   DOUBLES_EQUAL(0.2, hop.contact_time_s, 1e-6);
   DOUBLES_EQUAL(hop.height_flight_m / 0.2, hop.rsi, 1e-5);
+  // an estimate whose noise acts over the step has no right-sum offset to add: the same rows
+  // then read g dt / 2 low (they were made with the offset)
+  JumpMetricOptions trapezoid = o;
+  trapezoid.right_sum = false;
+  DOUBLES_EQUAL(v_to - 0.5 * g * 0.005,
+                measure_jump(d, rows, true, nullptr, trapezoid).takeoff_velocity_mps, 1e-3);
   CHECK(hop.sigma_rsi > 0.0 && std::isfinite(hop.sigma_rsi));
   // above the true height at the previous touchdown (0.2 s before the take-off); the rows' height
   // there is (dt / 2) v lower (1.5 mm at 0.6 m/s), which the reference takes out
@@ -399,10 +418,11 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
         o.jump.mount = mount;
         o.jump.heights_m = {0.2, 0.5};
         o.jump.rest_s = 2.5;
+        AppConfig config = body_worn_config();
+        o.interval_mean = config.sim.interval_mean;
         auto s = sim::simulate(o);
         CHECK_TEXT(s.ok(), s.message().c_str());
         const sim::SimResult& r = s.value();
-        AppConfig config = body_worn_config();
         apply_known_sensor_errors(r.errors, config.filter);
         JumpCollector collector(r.imu, config, r.gravity_mps2);
         Pipeline p(config);

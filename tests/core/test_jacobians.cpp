@@ -186,6 +186,76 @@ TEST(Jacobians, VelocityNoiseIsTheExactDiscretisationOfWhiteNoiseOnV) {
                 0.0);
 }
 
+TEST(Jacobians, NoiseOverStepIsTheExactDiscretisationOfWhiteJerk) {
+  // noise_over_step: the jerk noise acts over the step, so Q's [a, v, p] block is exact only if
+  // two half steps through the chain's own transition (a -> v -> p) give one full step, and it
+  // is the limit of many substeps (brute force). The seed's Q (an impulse at the step's start)
+  // fails the composition: that is the right sum the option removes.
+  std::mt19937 rng(9);
+  const SV x = random_state(rng, 1.0);
+  ProcessNoise seed, over;
+  over.noise_over_step = true;
+  const double q = seed.accel_walk_mps2_per_sqrts * seed.accel_walk_mps2_per_sqrts;
+  auto chain = [&](double dt, const ProcessNoise& n) {
+    const model::StateMat<double> Q = model::process_noise<double>(x, dt, n);
+    const int offs[3] = {kAccel.offset, kVel.offset, kPos.offset};
+    Eigen::Matrix3d b;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) b(i, j) = Q(offs[i] + 1, offs[j] + 1);  // the y axis
+    return b;
+  };
+  auto phi = [](double h) {
+    Eigen::Matrix3d f;
+    f << 1, 0, 0, h, 1, 0, h * h / 2, h, 1;
+    return f;
+  };
+  for (double dt : {1e-3, 0.01, 0.1}) {
+    const Eigen::Matrix3d full = chain(dt, over), half = chain(dt / 2, over);
+    const Eigen::Matrix3d composed = phi(dt / 2) * half * phi(dt / 2).transpose() + half;
+    CHECK_TEXT((composed - full).cwiseAbs().maxCoeff() <= 1e-12 * full.cwiseAbs().maxCoeff(),
+               "composition");
+    const Eigen::Matrix3d seed_full = chain(dt, seed), seed_half = chain(dt / 2, seed);
+    const Eigen::Matrix3d seed_composed =
+        phi(dt / 2) * seed_half * phi(dt / 2).transpose() + seed_half;
+    CHECK_TEXT((seed_composed - seed_full).cwiseAbs().maxCoeff() > 0.1 * seed_full(1, 1),
+               "the seed's impulse does not compose");
+    // brute force: N substeps of a += w (var q h), then v += h a, p += h v + h^2/2 a
+    const int N = 20000;
+    const double h = dt / N;
+    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < N; ++k) {
+      P(0, 0) += q * h;
+      P = phi(h) * P * phi(h).transpose();
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        CHECK_TEXT(std::abs(P(i, j) - full(i, j)) <= 1e-3 * std::abs(full(i, j)),
+                   "white-jerk limit");
+  }
+  // the attitude: the q-w cross term halves, the q-q block is a third (w_s's noise over the
+  // step, integrated once and twice), every other block is the seed's
+  const double dt = 0.01;
+  const model::StateMat<double> Qs = model::process_noise<double>(x, dt, seed);
+  const model::StateMat<double> Qo = model::process_noise<double>(x, dt, over);
+  DOUBLES_EQUAL(0.0,
+                (Qo.block<4, 3>(kQuat.offset, kRate.offset) -
+                 0.5 * Qs.block<4, 3>(kQuat.offset, kRate.offset))
+                    .norm(),
+                1e-15);
+  DOUBLES_EQUAL(
+      0.0,
+      (Qo.block<4, 4>(kQuat.offset, kQuat.offset) - Qs.block<4, 4>(kQuat.offset, kQuat.offset) / 3)
+          .norm(),
+      1e-18);
+  model::StateMat<double> d = Qo - Qs;
+  d.block<4, 4>(kQuat.offset, kQuat.offset).setZero();
+  d.block<4, 3>(kQuat.offset, kRate.offset).setZero();
+  d.block<3, 4>(kRate.offset, kQuat.offset).setZero();
+  for (int a : {kAccel.offset, kVel.offset, kPos.offset})
+    for (int b : {kAccel.offset, kVel.offset, kPos.offset}) d.block<3, 3>(a, b).setZero();
+  DOUBLES_EQUAL(0.0, d.cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(Jacobians, TransitionSeriesBranchMatchesClosedForm) {
   // The series of (t cos t - sin t) / t^3 used below t = 0.5 equals the closed form there
   // (in double the closed form is still accurate at these t).

@@ -2,7 +2,9 @@
 // misalignment) in the static means, random errors with the seed's P0 spread, saturation
 // flags exactly where the true reading is out of range, quantisation to the LSB, dropped
 // samples, timestamp jitter.
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "sim_test_support.hpp"
@@ -227,6 +229,56 @@ TEST(SimErrorModel, IdealDeviceAndExplicitNoiseOverrides) {
 }
 
 TEST_GROUP(SimSampling){};
+
+// sim.interval_mean: each sample is the mean of the specific force and the rate over the
+// interval since the previous one (checked against Simpson's rule on 2000 sub-intervals of the
+// motion itself, written here independently), not their value at the instant; the truth stays
+// the instant's. The right sum of interval means is then the exact integral of the rate.
+TEST(SimSampling, IntervalMeansAreTheMeansOverTheInterval) {
+  SimOptions o;
+  o.motion = "cube";
+  o.rate_hz = 100.0;
+  o.duration_s = 20.0;
+  o.imu.random_errors = false;
+  o.imu.noise_scale = 0.0;
+  o.imu.quantize = false;
+  const SimResult instant = run_ok(o);
+  o.interval_mean = true;
+  const SimResult mean = run_ok(o);
+  LONGS_EQUAL(instant.imu.size(), mean.imu.size());
+  const double g = jt::kStandardGravity_mps2;
+  double max_err = 0.0, max_diff = 0.0, max_force = 0.0;
+  for (std::size_t k = 1; k < mean.imu.size(); k += 7) {
+    CHECK(instant.truth[k].time_ns == mean.truth[k].time_ns &&
+          instant.truth[k].pos_global_m[2] == mean.truth[k].pos_global_m[2] &&
+          instant.truth[k].rate_sensor_radps[0] == mean.truth[k].rate_sensor_radps[0]);
+    const double t0 = static_cast<double>(mean.truth[k - 1].time_ns) * 1e-9;
+    const double t1 = static_cast<double>(mean.truth[k].time_ns) * 1e-9;
+    const int n = 2000;  // even
+    Vec3d f = Vec3d::Zero(), w = Vec3d::Zero();
+    for (int j = 0; j <= n; ++j) {
+      const double c = (j == 0 || j == n) ? 1.0 : (j % 2 == 1 ? 4.0 : 2.0);
+      const MotionState s = mean.motion->evaluate(t0 + (t1 - t0) * j / n);
+      f += c * (jt::rotation_sensor_to_global(s.quat).transpose() *
+                (s.accel_global_mps2 + Vec3d(0, 0, g)));
+      w += c * s.rate_sensor_radps;
+    }
+    f /= 3.0 * n;
+    w /= 3.0 * n;
+    for (int i = 0; i < 3; ++i) {
+      max_err = std::max({max_err, std::abs(mean.imu[k].accel_sensor_mps2[i] - f(i)),
+                          std::abs(mean.imu[k].rate_sensor_radps[i] - w(i))});
+      max_diff =
+          std::max(max_diff, std::abs(static_cast<double>(mean.imu[k].accel_sensor_mps2[i]) -
+                                      static_cast<double>(instant.imu[k].accel_sensor_mps2[i])));
+      max_force = std::max(max_force, std::abs(f(i)));
+    }
+  }
+  CHECK_TEXT(max_err < 1e-4, ("interval mean off by " + std::to_string(max_err)).c_str());
+  // the instants differ by far more than that at 100 Hz (the cube turns by radians per second)
+  CHECK_TEXT(max_diff > 0.05, ("instant vs mean only " + std::to_string(max_diff)).c_str());
+  CHECK(max_force > 1.0);
+}
 
 TEST(SimSampling, SaturationFlagsExactlyWhereTheTrueReadingIsOutOfRange) {
   SimOptions o;

@@ -24,6 +24,10 @@ struct JumpMetricOptions {
   /// A jump from standing whose push starts from a quiet hold this long (s), below standing by
   /// kSquatMinDepth_m: a squat jump (0: never; jumps.squat_hold_s).
   double squat_hold_s = 0.3;
+  /// The estimate's velocity integrates the accelerations as a right sum (the seed's Q: add
+  /// g dt / 2 to the flight's velocity, docs/jumps.md#metrics); false with the process noise
+  /// over the step (filter.process_noise.noise_over_step), whose trapezoid has no such offset.
+  bool right_sum = true;
 };
 /// A held squat lies at least this far below standing (m); a quiet stand before a
 /// countermovement jump does not.

@@ -307,22 +307,31 @@ void add_process_noise(const TransitionBlocks<T, kAttDim>& F, const ProcessNoise
   static_assert(L::kAtt.size == kAttDim, "the blocks belong to this layout");
   const T dt_s = F.dt_s;
   const StepNoise<T> s = step_noise<T>(n, dt_s);
-  const Eigen::Matrix<T, kAttDim, kAttDim> Q_att = s.rate * F.G_att * F.G_att.transpose();
+  // Over the step (noise_over_step) a white noise's integral has covariance dt^2/2 with the
+  // state it drives and its double integral dt^3/3 (of dt, dt^2 for an impulse at the start).
+  const bool over = n.noise_over_step;
+  const T c_att = over ? T(1) / T(3) : T(1), c_cross = over ? T(0.5) : T(1);
+  const Eigen::Matrix<T, kAttDim, kAttDim> Q_att = (c_att * s.rate) * F.G_att * F.G_att.transpose();
   P.template block<kAttDim, kAttDim>(L::kAtt.offset, L::kAtt.offset) +=
       T(0.5) * (Q_att + Q_att.transpose());
   if (s.cross_term) {
-    P.template block<kAttDim, 3>(L::kAtt.offset, L::kRate.offset) += s.rate * F.G_att;
-    P.template block<3, kAttDim>(L::kRate.offset, L::kAtt.offset) += s.rate * F.G_att.transpose();
+    P.template block<kAttDim, 3>(L::kAtt.offset, L::kRate.offset) += (c_cross * s.rate) * F.G_att;
+    P.template block<3, kAttDim>(L::kRate.offset, L::kAtt.offset) +=
+        (c_cross * s.rate) * F.G_att.transpose();
   }
   // b_w's walk, plus the part that follows the rate
   // (ProcessNoise::bias_rate_walk_per_rate_per_sqrts)
   const T rate_walk = static_cast<T>(n.bias_rate_walk_per_rate_per_sqrts) * F.rate_norm;
   const T bias_rate_var = s.bias_rate + rate_walk * rate_walk * dt_s;
   const T gains[3] = {T(1), dt_s, T(0.5) * dt_s * dt_s};
+  // Continuous white jerk over the step: E[a v] = q dt^2/2, E[v v] = q dt^3/3, E[a p] = q dt^3/6,
+  // E[v p] = q dt^4/8, E[p p] = q dt^5/20, i.e. the impulse's g_i g_j times these factors.
+  const T over_factor[3][3] = {
+      {T(1), T(0.5), T(1) / T(3)}, {T(0.5), T(1) / T(3), T(0.25)}, {T(1) / T(3), T(0.25), T(0.2)}};
   const int offs[3] = {L::kAccel.offset, L::kVel.offset, L::kPos.offset};
   for (int i = 0; i < 3; ++i) {
     for (int j = i; j < 3; ++j) {
-      const T qij = s.accel * gains[i] * gains[j];  // once per pair
+      const T qij = s.accel * gains[i] * gains[j] * (over ? over_factor[i][j] : T(1));
       for (int k = 0; k < 3; ++k) {
         P(offs[i] + k, offs[j] + k) += qij;
         if (j != i) P(offs[j] + k, offs[i] + k) += qij;

@@ -33,6 +33,12 @@ struct ProcessNoise {
   /// The q-w cross covariance (dt/2) sigma_w^2 Xi(q) that the seed leaves out
   /// (docs/filter.md#correction-8).
   bool quat_rate_cross_term = true;
+  /// false: the seed's Q, the noise of a step acting at its start (Q = G q G^T with G =
+  /// [I; dt I; dt^2/2 I]), so an update's change of a_g or w_s reaches v_g or q in full: the
+  /// estimate integrates the rate and the acceleration as a right sum. true: the exact
+  /// discretisation of a white noise over the step (v-a, q-w blocks halved, v-v a third), so the
+  /// change reaches them by half: a trapezoid (docs/filter.md#process-noise-over-the-step).
+  bool noise_over_step = false;
 };
 
 /// Measurement noise, one standard deviation per sample (docs/filter.md#correction-5: R is 12x12

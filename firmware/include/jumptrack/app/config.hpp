@@ -78,6 +78,7 @@ struct SimConfig {
   double timestamp_jitter_s = 0.0;  ///< 1-sigma error of the IMU timestamps
   double drop_probability = 0.0;    ///< each sample lost with this probability
   double accel_range_g = 0.0;       ///< accelerometer full scale; 0 = the sensor profile's
+  bool interval_mean = false;       ///< samples are their interval's means (a chip's filter)
   SimJumpConfig jump;
 };
 

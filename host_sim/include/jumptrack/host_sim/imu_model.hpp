@@ -70,6 +70,9 @@ class ImuModel {
   /// Advances the bias random walk by dt_s (0 for the first sample), then measures. Draws the
   /// same amount of random numbers whatever the state, so runs stay aligned.
   ImuReading measure(const MotionState& state, double dt_s);
+  /// The same for a specific force and rate given in the sensor frame (their means over the
+  /// sample's interval, SimOptions::interval_mean) instead of the state's at its instant.
+  ImuReading measure(const Vec3d& force_sensor_mps2, const Vec3d& rate_sensor_radps, double dt_s);
 
   /// The errors now (biases move when a random walk is configured).
   const jt::SensorErrors& current_errors() const { return errors_; }

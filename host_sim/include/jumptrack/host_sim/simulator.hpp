@@ -54,6 +54,10 @@ struct SimOptions {
   /// instant; the ImuSample's time_ns carries the error, kept >= 0 and strictly increasing.
   double timestamp_jitter_s = 0.0;
   double drop_probability = 0.0;  ///< each sample lost with this probability (not the first)
+  /// false: each sample reads the specific force and rate at its instant. true: their means over
+  /// the interval since the previous sample (every 0.25 ms or finer), as a chip's decimation
+  /// filter delivers them; the truth stays the state at the instant (docs/simulator.md).
+  bool interval_mean = false;
   double temperature_c = 25.0;
 };
 
