@@ -49,7 +49,9 @@ if [[ ${JT_CCACHE:-1} != 0 ]] && command -v ccache >/dev/null; then
 fi
 [[ ${JT_FRESH:-0} != 1 ]] || rm -rf "$BUILD"
 echo "[fuzz.sh] build: $BUILD ($CXX_FUZZ, -fsanitize=fuzzer,address,undefined)"
+# -g1: line tables for the crash reports, without the variables' debug info (faster to compile)
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$CXX_FUZZ" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
   "${launcher[@]}" -DJT_BUILD_FUZZ=ON -DJT_BUILD_TESTS=OFF -DJT_BUILD_BENCH=OFF > "$BUILD.configure.log" 2>&1 ||
   { cat "$BUILD.configure.log" >&2; echo "fuzz.sh: cmake configure of $BUILD failed" >&2; exit 1; }
 build_targets=()

@@ -173,8 +173,10 @@ fi
 # ---------------------------------------------------------------- 2. asan
 if flag JT_SKIP_ASAN; then skipped asan JT_SKIP_ASAN=1; else
   begin_pass asan "AddressSanitizer + UndefinedBehaviorSanitizer in build/asan, ctest -LE long"
-  # Debug keeps assert() and eigen_assert() on; -O1 keeps Eigen-heavy tests fast.
-  configure build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+  # Debug keeps assert() and eigen_assert() on; -O1 keeps Eigen-heavy tests fast; -g1 (line
+  # tables: the reports' file:line, no variables) compiles the Eigen-heavy files in 0.62x the
+  # time of -g (test_jacobians.cpp 29 s against 47 s; issue 18, CI time).
+  configure build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
     -DJT_SANITIZE=ON -DJT_BUILD_BENCH=OFF
   build build/asan
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1} \
