@@ -115,7 +115,7 @@ void finish_kind(rec::JumpRow& j) {
 }  // namespace
 
 rec::JumpRow quick_jump(const JumpDetection& d, double v_to, double sigma_v,
-                        const rec::JumpRow* previous, const JumpMetricOptions& o) {
+                        const rec::JumpRow* previous, const JumpMetricOptions& o, bool held_squat) {
   rec::JumpRow j;
   j.jump_id = static_cast<std::int64_t>(d.index);
   timing_metrics(j, d, o);
@@ -129,6 +129,7 @@ rec::JumpRow quick_jump(const JumpDetection& d, double v_to, double sigma_v,
   }
   j.smoothed = false;
   set_kind(j, d, previous, o);
+  if (held_squat && j.kind == "cmj") j.kind = "squat_jump";
   finish_kind(j);
   return j;
 }

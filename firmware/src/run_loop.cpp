@@ -70,6 +70,7 @@ struct LiveJump {
   JumpDetection detection;
   float takeoff_velocity_mps = 0.0f;
   float var_takeoff_velocity = 0.0f;
+  bool held_squat = false;  ///< the push started from a held squat (VelocityRing::held_squat)
 };
 
 /// The recent filtered vertical velocities (the real-time thread's, for the take-off velocity of
@@ -77,8 +78,8 @@ struct LiveJump {
 class VelocityRing {
  public:
   explicit VelocityRing(std::size_t capacity) : entries_(std::max<std::size_t>(capacity, 2)) {}
-  void push(std::int64_t time_ns, float vz_mps, float var) {
-    entries_[head_] = {time_ns, vz_mps, var};
+  void push(std::int64_t time_ns, float vz_mps, float var, float z_m, bool at_rest) {
+    entries_[head_] = {time_ns, vz_mps, var, z_m, at_rest};
     head_ = (head_ + 1) % entries_.size();
     size_ = std::min(size_ + 1, entries_.size());
   }
@@ -120,11 +121,50 @@ class VelocityRing {
     return true;
   }
 
+  /// Whether the push before takeoff_ns started from a held squat, as measure_jump decides it
+  /// from the smoothed rows (analysis/src/jump_metrics.cpp): back from the take-off through the
+  /// push (|v_z| >= quiet), the quiet hold before it lasts hold_s or more, and it lies
+  /// kSquatMinDepth_m or more below the standing before it: the mean height over standing_s of
+  /// the latest rest (the filter's at_rest) before the hold. Not a quiet stretch, as the smoothed
+  /// rows allow: the filtered v_z drifts by centimetres per second through a descent and a
+  /// hold's first half second, and crosses the quiet band there. False when the ring does not
+  /// reach back to that rest.
+  bool held_squat(std::int64_t takeoff_ns, const JumpMetricOptions& o) const {
+    if (!(o.squat_hold_s > 0.0) || size_ < 2) return false;
+    const auto quiet = [&](std::size_t k) {
+      return std::abs(static_cast<double>(entry(k).vz)) < o.quiet_speed_mps;
+    };
+    std::size_t k = 1;  // newest first: skip the flight
+    while (k <= size_ && entry(k).time_ns > takeoff_ns) ++k;
+    while (k <= size_ && !quiet(k)) ++k;  // the push
+    if (k > size_) return false;
+    const Entry& hold_end = entry(k);
+    while (k < size_ && quiet(k + 1)) ++k;  // the hold
+    if (static_cast<double>(hold_end.time_ns - entry(k).time_ns) * 1e-9 < o.squat_hold_s)
+      return false;
+    while (k <= size_ && entry(k).rest) ++k;   // the hold's own rest, if it reached back here
+    while (k <= size_ && !entry(k).rest) ++k;  // back to the standing
+    if (k > size_) return false;
+    const std::int64_t standing_end = entry(k).time_ns;
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (; k <= size_ && entry(k).rest &&
+           static_cast<double>(standing_end - entry(k).time_ns) * 1e-9 <= o.standing_s;
+         ++k, ++n)
+      sum += static_cast<double>(entry(k).z);
+    return sum / static_cast<double>(n) - static_cast<double>(hold_end.z) > kSquatMinDepth_m;
+  }
+
  private:
   struct Entry {
     std::int64_t time_ns = 0;
-    float vz = 0.0f, var = 0.0f;
+    float vz = 0.0f, var = 0.0f, z = 0.0f;
+    bool rest = false;  ///< the filter's at_rest (strict or body)
   };
+  /// The k-th newest entry (k = 1: the newest).
+  const Entry& entry(std::size_t k) const {
+    return entries_[(head_ + entries_.size() - k) % entries_.size()];
+  }
   std::vector<Entry> entries_;
   std::size_t head_ = 0, size_ = 0;
 };
@@ -224,7 +264,8 @@ class RtSink : public StreamSink {
     for (int i = 0; i < 3; ++i)
       sh_.live_pos[i].store(e.x[kPos.offset + i], std::memory_order_relaxed);
     sh_.live_rest.store(e.at_rest, std::memory_order_relaxed);
-    sh_.velocities.push(e.time_ns, e.x[kVel.offset + 2], e.var[kVel.offset + 2]);
+    sh_.velocities.push(e.time_ns, e.x[kVel.offset + 2], e.var[kVel.offset + 2],
+                        e.x[kPos.offset + 2], e.at_rest);
   }
   void on_event(const StreamEvent& e) override {
     if (!sh_.events.try_push(e)) sh_.lost_events.fetch_add(1, std::memory_order_relaxed);
@@ -279,10 +320,13 @@ void report_losses(Shared& sh, std::uint64_t& reported_samples, std::uint64_t& r
 /// smoothed ones), plus the model's right-sum offset g dt / 2 (docs/jumps.md#metrics; none with
 /// filter.process_noise.noise_over_step); the
 /// estimate at the take-off instant when none of the flight is held yet. Its variance: the
-/// estimate's at the take-off.
+/// estimate's at the take-off. And whether it was pushed from a held squat.
 void hand_jump(Shared& sh, const JumpDetection& d) {
   LiveJump j;
   j.detection = d;
+  JumpMetricOptions kind_options;
+  kind_options.squat_hold_s = sh.config.jumps.squat_hold_s;
+  j.held_squat = sh.velocities.held_squat(d.takeoff_ns, kind_options);
   if (!sh.velocities.at(d.takeoff_ns, j.takeoff_velocity_mps, j.var_takeoff_velocity)) {
     j.takeoff_velocity_mps = std::numeric_limits<float>::quiet_NaN();
     j.var_takeoff_velocity = std::numeric_limits<float>::quiet_NaN();
@@ -466,8 +510,9 @@ class Logger {
         if (!ok) continue;
         const double v = static_cast<double>(lj.takeoff_velocity_mps);
         const double sigma = std::sqrt(std::max(0.0, static_cast<double>(lj.var_takeoff_velocity)));
-        rec::JumpRow row = quick_jump(lj.detection, v, std::isfinite(v) ? sigma : v,
-                                      any_jump_ ? &previous_jump_ : nullptr, jump_options_);
+        rec::JumpRow row =
+            quick_jump(lj.detection, v, std::isfinite(v) ? sigma : v,
+                       any_jump_ ? &previous_jump_ : nullptr, jump_options_, lj.held_squat);
         previous_jump_ = row;
         any_jump_ = true;
         ++jumps_detected_;

@@ -78,6 +78,11 @@ for i, l in enumerate(lines):
 " "$T/stream.txt"
 check "run: 3 jump rows, filtered" test "$(q "$T/live.db" 'select count(*) from jump where smoothed = 0')" = 3
 check "run: jumps reads them" bash -c "'$J' jumps '$T/live.db' | grep -cE '^[0-9]+ +[0-9.]+ cmj ' | grep -qx 3"
+# live squat jumps (pushed from a held squat) are squat_jump, as the smoothed ones: in the stream and the rows
+check "run --stream of squat jumps" bash -c "'$J' run --source sim:jump --config '$BODY' --set 'sim.jump.type=\"squat\"' \
+  --as-fast-as-possible --stream -o '$T/live_sq.db' > '$T/stream_sq.txt' 2> '$T/run_sq.err'"
+check "run: 3 squat_jump lines" test "$(grep -c '"kind":"squat_jump"' "$T/stream_sq.txt")" = 3
+check "run: 3 squat_jump rows" test "$(q "$T/live_sq.db" "select count(*) from jump where kind = 'squat_jump' and smoothed = 0")" = 3
 
 # the real 128 Hz sacrum belt: one CMJ, flight 0.25 to 0.6 s
 BELT=$D/jump_belt_imu_mcginnis/example_cmj.csv

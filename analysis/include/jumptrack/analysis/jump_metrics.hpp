@@ -48,10 +48,12 @@ rec::JumpRow measure_jump(const JumpDetection& detection, const std::vector<rec:
 
 /// The quick metrics of `jumptrack run` (no rows at hand): flight time, height from flight time,
 /// landing peak and contact; the take-off velocity and its height from `takeoff_velocity_mps`
-/// (the filtered vertical velocity at take-off) when finite.
+/// (the filtered vertical velocity at take-off) when finite; a jump from standing whose push
+/// started from a held squat (`held_squat`, decided by the caller from its estimates) is a
+/// squat_jump.
 rec::JumpRow quick_jump(const JumpDetection& detection, double takeoff_velocity_mps,
                         double sigma_takeoff_velocity_mps, const rec::JumpRow* previous,
-                        const JumpMetricOptions& options);
+                        const JumpMetricOptions& options, bool held_squat = false);
 
 /// A true jump matched to a detected one (index into the detected jumps, -1: missed).
 struct JumpMatch {
