@@ -66,6 +66,18 @@ struct QuadraticFit {
     return found;
   }
 };
+
+// Interval means (JumpDetectorParams::interval_mean_samples): a force that ramps linearly from
+// zero at an instant inside a sample's interval leaves that sample the partial mean
+// s u^2 / (2 dt) (u: the ramp's part of the interval) and the next one, wholly on the ramp, its
+// midpoint value s (u + dt / 2). Their ratio r fixes u = dt (r + sqrt(r^2 + r)); r >= 1/3
+// (u >= dt): the first sample is whole too, returned as -1.
+float ramp_fraction(float partial, float full) {
+  if (!(full > 0.0f) || !(partial > 0.0f)) return 0.0f;
+  const float r = partial / full;
+  if (r >= 1.0f / 3.0f) return -1.0f;
+  return std::min(1.0f, r + std::sqrt(r * r + r));
+}
 }  // namespace
 
 JumpDetector::JumpDetector(const JumpDetectorParams& p) {
@@ -76,6 +88,7 @@ JumpDetector::JumpDetector(const JumpDetectorParams& p) {
   params_.max_excursion_s = non_negative_or(p.max_excursion_s, d.max_excursion_s);
   params_.max_contact_s = non_negative_or(p.max_contact_s, d.max_contact_s);
   params_.landing_window_s = valid_or(p.landing_window_s, d.landing_window_s);
+  params_.interval_mean_samples = p.interval_mean_samples;
   reset();
 }
 
@@ -136,11 +149,31 @@ std::int64_t JumpDetector::refine_takeoff() const {
   // the threshold, as the landing's bound): the sensor was airborne there. A foot's or shank's
   // push peaks one sample before the toes leave at 100 Hz, and the line through the edge's
   // last two samples then lands 10 ms late (docs/jumps.md#every-type-and-mount).
+  int free_fall = -1;
   for (int k = i + 1; k < n; ++k) {
     if (edge(s[static_cast<std::size_t>(k)]) <= 0.05f * params_.flight_threshold_mps2) {
       latest = std::min(latest, s[static_cast<std::size_t>(k)].t_ns);
+      free_fall = k;
       break;
     }
+  }
+  // Interval means: the push ended inside the interval of the last sample b before free fall,
+  // (t_a, t_b], its ramp down to zero leaving b a partial mean (ramp_fraction, mirrored). When b
+  // reads whole, it ended inside the free-fall sample's interval, leaving it a partial mean below
+  // the noise, s w^2 / (2 dt) for a ramp of the slope s of a and b's means: w after t_b.
+  // Only where free fall follows the edge within two samples (a noisy flight, as a belt's, has
+  // none near it: the instants' rule below, with its bounds).
+  if (params_.interval_mean_samples && free_fall >= 2 && free_fall <= i + 2) {
+    const Point& pa = s[static_cast<std::size_t>(free_fall - 2)];
+    const Point& pb = s[static_cast<std::size_t>(free_fall - 1)];
+    const Point& pf = s[static_cast<std::size_t>(free_fall)];
+    const float ea = edge(pa), eb = edge(pb);
+    const float dt_s = seconds(pb.t_ns - pa.t_ns);
+    const float u = ramp_fraction(eb, ea);
+    if (u >= 0.0f) return pa.t_ns + nanoseconds(u * dt_s);
+    if (!(dt_s > 0.0f) || !(ea > eb)) return pb.t_ns;
+    const float w_s = std::sqrt(2.0f * dt_s * dt_s * edge(pf) / (ea - eb));
+    return std::min(pb.t_ns + nanoseconds(w_s), pf.t_ns);
   }
   // The samples of the last 8 ms of the edge (i - 2 step .. i, step about 4 ms): the quadratic
   // fitted to them meets zero where the push's edge, which steepens towards the take-off, does.
@@ -183,6 +216,20 @@ std::int64_t JumpDetector::refine_landing() const {
   const std::int64_t earliest =
       f >= 0 ? std::max(t(f), t(j) - nanoseconds(kMaxEdgeExtrapolation_s))
              : std::min(t(std::max(j - 2, 0)), t(j) - nanoseconds(kMaxEdgeExtrapolation_s));
+  // Interval means: the impact began inside the interval of the first sample p after free fall,
+  // (t_f, t_p], its ramp from zero leaving p a partial mean and p + 1 a whole one. When p reads
+  // whole, it began inside f's interval, leaving f a partial mean below the noise,
+  // s u^2 / (2 dt) for a ramp of the slope s of p and p + 1's means: u before t_f.
+  // Only where free fall precedes the edge within two samples (else the instants' rule below).
+  if (params_.interval_mean_samples && f >= 1 && f >= j - 2 && f + 2 < excursion_size_) {
+    const int p = f + 1;
+    const float dt_s = seconds(t(p) - t(f));
+    const float u = ramp_fraction(e(p), e(p + 1));
+    if (u >= 0.0f) return t(p) - nanoseconds(u * dt_s);
+    if (!(dt_s > 0.0f) || !(e(p + 1) > e(p))) return t(f);
+    const float u_s = std::sqrt(2.0f * dt_s * dt_s * e(f) / (e(p + 1) - e(p)));
+    return std::max(t(f) - nanoseconds(u_s), t(f - 1));
+  }
   // The samples of the first 8 ms of the edge (j .. j + 2 step, step about 4 ms) while it still
   // rises: the quadratic fitted to them meets zero where a soft contact's force starts (it rises
   // from zero with a slope that changes: the line through two samples puts it early or late).

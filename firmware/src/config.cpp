@@ -168,6 +168,7 @@ constexpr KeyRange kRanges[] = {
   {"jumps.landing_window_s", Kind::kNumber, 0, 0.4, true, false, "s", "> 0; run --stream reports a jump this long after landing (within 0.5 s)"},
   {"jumps.fall_velocity_mps", Kind::kNumber, -5, 5, false, false, "m/s", "stepping off a box leaves at about 0 m/s"},
   {"jumps.squat_hold_s", Kind::kNumber, 0, 10, false, false, "s", "a squat jump holds the squat about 1-3 s; 0: never a squat jump"},
+  {"jumps.interval_mean_samples", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"device.chip", Kind::kName, 0, 0, false, false, "", "the chips the HAL drives"},
   {"device.bus", Kind::kName, 0, 0, false, false, "", "spi or i2c"},
   {"device.path", Kind::kString, 0, 63, false, false, "bytes", "hal::DeviceConfig's fixed buffer"},
@@ -567,6 +568,7 @@ std::map<std::string, Binding> make_bindings() {
       m[std::string("jumps.") + name] =
           number_key([member](AppConfig& c) -> double& { return c.jumps.*member; });
     }
+    m["jumps.interval_mean_samples"] = bool_key(JT_FIELD(jumps.interval_mean_samples));
     m["mounting.roll_deg"] = number_key(JT_FIELD(mounting.roll_deg));
     m["mounting.pitch_deg"] = number_key(JT_FIELD(mounting.pitch_deg));
     m["mounting.yaw_deg"] = number_key(JT_FIELD(mounting.yaw_deg));
@@ -886,6 +888,7 @@ JumpDetectorParams jump_detector_params(const JumpsConfig& j) {
   p.max_excursion_s = static_cast<float>(j.max_excursion_s);
   p.max_contact_s = static_cast<float>(j.max_contact_s);
   p.landing_window_s = static_cast<float>(j.landing_window_s);
+  p.interval_mean_samples = j.interval_mean_samples;
   return p;
 }
 

@@ -318,7 +318,7 @@ void report_losses(Shared& sh, std::uint64_t& reported_samples, std::uint64_t& r
 /// A landed jump to the logger, with the filtered take-off velocity (real-time thread): read from
 /// the flight's estimates held so far (the middle 80 % of the flight, as measure_jump reads the
 /// smoothed ones), plus the model's right-sum offset g dt / 2 (docs/jumps.md#metrics; none with
-/// filter.process_noise.noise_over_step); the
+/// right_sum_offset); the
 /// estimate at the take-off instant when none of the flight is held yet. Its variance: the
 /// estimate's at the take-off. And whether it was pushed from a held squat.
 void hand_jump(Shared& sh, const JumpDetection& d) {
@@ -334,9 +334,8 @@ void hand_jump(Shared& sh, const JumpDetection& d) {
   const double g = sh.config.filter.gravity_mps2;
   const std::int64_t edge_ns = (d.landing_ns - d.takeoff_ns) / 10;
   double v_flight = 0.0;
-  const double offset_mps = sh.config.filter.process.noise_over_step
-                                ? 0.0
-                                : 0.5 * g * static_cast<double>(d.sample_period_s);
+  const double offset_mps =
+      right_sum_offset(sh.config) ? 0.5 * g * static_cast<double>(d.sample_period_s) : 0.0;
   if (std::isfinite(j.var_takeoff_velocity) &&
       sh.velocities.flight_mean(d.takeoff_ns + edge_ns, d.landing_ns - edge_ns, d.takeoff_ns, g,
                                 v_flight))
@@ -483,7 +482,7 @@ class Logger {
     jump_options_.gravity_mps2 = sh.config.filter.gravity_mps2;
     jump_options_.fall_velocity_mps = sh.config.jumps.fall_velocity_mps;
     jump_options_.squat_hold_s = sh.config.jumps.squat_hold_s;
-    jump_options_.right_sum = !sh.config.filter.process.noise_over_step;
+    jump_options_.right_sum = right_sum_offset(sh.config);
   }
 
   void run() {

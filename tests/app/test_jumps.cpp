@@ -387,7 +387,11 @@ TEST(Jumps, FilterWritesJumpRowsAndJumpsReadsThem) {
 // truth (JumpEvent, measured on the trajectory of the sensor point).
 TEST_GROUP(JumpsEveryTypeAndMount){};
 
-TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
+namespace {
+// The table and its checks; the number of cases that fail. interval_means: the simulator's
+// samples are their intervals' means (sim.interval_mean) and the detector is told so
+// (jumps.interval_mean_samples).
+int every_type_and_mount(bool interval_means) {
   struct Worst {
     double flight_s = 0, h_flight_m = 0, h_velocity_m = 0, apex_m = 0, contact_s = 0;
     double sum2_h = 0;
@@ -419,6 +423,7 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
         o.jump.heights_m = {0.2, 0.5};
         o.jump.rest_s = 2.5;
         AppConfig config = body_worn_config();
+        if (interval_means) config.sim.interval_mean = config.jumps.interval_mean_samples = true;
         o.interval_mean = config.sim.interval_mean;
         auto s = sim::simulate(o);
         CHECK_TEXT(s.ok(), s.message().c_str());
@@ -492,13 +497,16 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
         // flight-height and contact targets (since the take-off is bounded by the first sample
         // in free fall), not yet the take-off velocity's height and the apex
         // (docs/jumps.md#every-type-and-mount): the test holds what is reached today, so that it
-        // fails if that gets worse.
+        // fails if that gets worse. With interval means the leg mounts' 100 Hz heights are within
+        // 1.2 cm and the apex within 3 cm (a hop lands heel-up).
         const bool found =
             matched == r.jumps.size() && jumps.size() == r.jumps.size() && w.wrong_kind == 0;
         const bool must_meet = rate_hz >= 1000.0 || !leg;
+        const double h_v_today = interval_means ? 0.015 : 0.035;
+        const double apex_today = interval_means ? 0.035 : 0.12;
         const bool today =
             !leg || (w.flight_s <= 1.0 / rate_hz + 0.002 && w.h_flight_m <= 0.01 &&
-                     w.h_velocity_m <= 0.035 && w.apex_m <= 0.12 && w.contact_s <= 0.01);
+                     w.h_velocity_m <= h_v_today && w.apex_m <= apex_today && w.contact_s <= 0.01);
         if (!found || (must_meet && !targets) || !today) {
           ++failures;
           std::printf("  <- FAILS");
@@ -507,5 +515,16 @@ TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
     }
   }
   std::printf("\n");
-  LONGS_EQUAL(0, failures);
+  return failures;
+}
+}  // namespace
+
+TEST(JumpsEveryTypeAndMount, TargetsOnTheRealisticSimulator) {
+  LONGS_EQUAL(0, every_type_and_mount(false));
+}
+
+// The same with samples that are their intervals' means, as a chip that averages or decimates
+// delivers them, and the detector's edge rules for them (docs/jumps.md#every-type-and-mount).
+TEST(JumpsEveryTypeAndMount, TargetsWithIntervalMeanSamples) {
+  LONGS_EQUAL(0, every_type_and_mount(true));
 }

@@ -165,6 +165,52 @@ TEST(JumpDetector, ShortDipsExcursionsAndContacts) {
   CHECK_FALSE(sat[1].landing_saturated);
 }
 
+// Interval means (JumpDetectorParams::interval_mean_samples): each 100 Hz sample is the mean of a
+// piecewise-linear |f| over its interval (integrated here on 2000 sub-steps): standing, a push
+// that ramps down to zero at the take-off, free fall, an impact that ramps up from zero at the
+// touchdown. Take-off and touchdown at five phases inside their intervals: the partial-mean rule
+// recovers them within 0.3 ms; the instants' rule, given the same means, is milliseconds off.
+TEST(JumpDetector, IntervalMeansEdgesFromThePartialMean) {
+  const double dt = 0.01;
+  double worst_means = 0.0, worst_instants = 0.0;
+  for (const double phase : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+    const double t_to = 1.40 + phase * dt, t_td = t_to + 0.4037;
+    auto force = [&](double t) {
+      if (t < 1.0) return 9.81;
+      if (t < t_to - 0.15) return 9.81 + 15.0 * (t - 1.0) / (t_to - 1.15);  // the push builds up
+      if (t < t_to) return 24.81 * (t_to - t) / 0.15;                       // ... and eases off
+      if (t < t_td) return 0.0;                                             // free fall
+      if (t < t_td + 0.03) return 1500.0 * (t - t_td);                      // the impact
+      return 9.81;
+    };
+    std::vector<ImuSample> imu;
+    for (int k = 0; k * dt < 3.0; ++k) {
+      const double t1 = k * dt, t0 = t1 - dt;
+      double sum = 0.0;
+      for (int j = 0; j < 2000; ++j) sum += force(t0 + (j + 0.5) * dt / 2000.0);
+      ImuSample smp;
+      smp.time_ns = static_cast<std::int64_t>(std::llround(t1 * 1e9));
+      smp.accel_sensor_mps2[2] = static_cast<float>(sum / 2000.0);
+      imu.push_back(smp);
+    }
+    for (const bool means : {true, false}) {
+      JumpDetectorParams p;
+      p.interval_mean_samples = means;
+      const std::vector<JumpDetection> found = detect(imu, p);
+      LONGS_EQUAL(1, found.size());
+      const double e = std::max(std::abs(static_cast<double>(found[0].takeoff_ns) * 1e-9 - t_to),
+                                std::abs(static_cast<double>(found[0].landing_ns) * 1e-9 - t_td));
+      (means ? worst_means : worst_instants) = std::max(means ? worst_means : worst_instants, e);
+    }
+  }
+  std::printf(
+      "\n  interval means at 100 Hz: worst edge error %.2f ms with the partial-mean rule, "
+      "%.2f ms with the instants' rule\n",
+      worst_means * 1e3, worst_instants * 1e3);
+  CHECK(worst_means < 0.3e-3);
+  CHECK(worst_instants > 1e-3);
+}
+
 // The real 128 Hz sacrum-belt recording: one CMJ (flight about 82.3-82.7 s); the dips of the
 // countermovement (81.37 s) and after the landing (83.2 s) are no flight.
 TEST(JumpDetector, RealSacrumBeltCmjIsOneFlight) {

@@ -26,7 +26,7 @@ JumpCollector::JumpCollector(const std::vector<jt::ImuSample>& imu, const AppCon
   options_.gravity_mps2 = gravity_mps2;
   options_.fall_velocity_mps = config.jumps.fall_velocity_mps;
   options_.squat_hold_s = config.jumps.squat_hold_s;
-  options_.right_sum = !config.filter.process.noise_over_step;
+  options_.right_sum = right_sum_offset(config);
   for (const JumpDetection& d : detections_) {
     Window w;
     w.from_ns = d.takeoff_ns - static_cast<std::int64_t>(kJumpRowsBefore_s * 1e9);

@@ -26,7 +26,9 @@ struct JumpMetricOptions {
   double squat_hold_s = 0.3;
   /// The estimate's velocity integrates the accelerations as a right sum (the seed's Q: add
   /// g dt / 2 to the flight's velocity, docs/jumps.md#metrics); false with the process noise
-  /// over the step (filter.process_noise.noise_over_step), whose trapezoid has no such offset.
+  /// over the step (filter.process_noise.noise_over_step), whose trapezoid has no such offset,
+  /// and with interval-mean samples (jumps.interval_mean_samples), for which the right sum is
+  /// exact (app::right_sum_offset).
   bool right_sum = true;
 };
 /// A held squat lies at least this far below standing (m); a quiet stand before a

@@ -27,6 +27,11 @@ struct JumpDetectorParams {
   float max_contact_s = 0.5f;
   /// The landing's peak |f| is searched this long after touchdown; the jump is reported then.
   float landing_window_s = 0.15f;
+  /// false: each sample is the specific force at its instant (the simulator's default). true:
+  /// the mean over the interval since the previous sample (a chip that averages or decimates;
+  /// sim.interval_mean): an edge inside an interval leaves a partial mean, from which the edge's
+  /// instant is solved (docs/jumps.md#detection).
+  bool interval_mean_samples = false;
 };
 
 /// One detected flight, reported landing_window_s after its touchdown.

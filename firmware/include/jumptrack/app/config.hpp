@@ -126,6 +126,7 @@ struct JumpsConfig {
   double landing_window_s = 0.15;  ///< landing peak searched this long; reported then
   double fall_velocity_mps = 0.3;  ///< take-off velocity below this: a fall (off a box)
   double squat_hold_s = 0.3;       ///< a push from a held squat this long: a squat jump
+  bool interval_mean_samples = false;  ///< samples are their interval's means (edge timing)
 };
 /// The detector's parameters of a configuration.
 JumpDetectorParams jump_detector_params(const JumpsConfig& jumps);
@@ -151,6 +152,13 @@ struct AppConfig {
   bool has_device = false;  ///< the file has a [device] table
   std::string source_path;  ///< the file it came from ("" for defaults)
 };
+
+/// Whether the estimate's velocity carries the right sum's offset g dt / 2 that the jump metrics
+/// take out (docs/jumps.md#metrics): instantaneous samples under the seed's Q. Interval means
+/// make the right sum exact, noise over the step makes it a trapezoid.
+inline bool right_sum_offset(const AppConfig& c) {
+  return !c.filter.process.noise_over_step && !c.jumps.interval_mean_samples;
+}
 
 /// Bounds on what a configuration file or --set may hold (docs/configuration.md#limits).
 constexpr std::size_t kMaxConfigFileBytes = std::size_t{1} << 20;  ///< 1 MiB; ours are a few kB
