@@ -21,9 +21,6 @@ ImuReading measure_interval_mean(ImuModel& model, const Motion& motion, double t
   }
   return model.measure(force / m, rate / m, t1 - t0);
 }
-}  // namespace
-
-namespace {
 
 // Sub-streams of the user seed (the IMU model derives its own two from the seed as well).
 constexpr std::uint64_t kStreamErrors = 1;
