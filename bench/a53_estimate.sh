@@ -9,12 +9,15 @@
 # instruction count equal to the host's (both are load/store + FP vector code here; no
 # instruction-counting qemu plugin ships in Debian 12).
 #
-#   bench/a53_estimate.sh [BUILD_DIR] [SHORT_S] [LONG_S]     (default build/release, 2, 12; ~2 min)
+#   bench/a53_estimate.sh [BUILD_DIR] [SHORT_S] [LONG_S] [SET...]   (default build/release, 2, 12; ~15 s)
+# SET: configuration overrides passed to `run` as --set, e.g. 'smoother.precision="double"'.
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$repo/build/release}"
 short="${2:-2}"
 long="${3:-12}"
+sets=()
+for kv in "${@:4}"; do sets+=(--set "$kv"); done
 jt="$build/firmware/jumptrack"
 [[ -x "$jt" ]] || { echo "a53_estimate.sh: $jt not found: build it first" >&2; exit 1; }
 command -v valgrind >/dev/null || { echo "a53_estimate.sh: valgrind not found (apt-get install valgrind)" >&2; exit 1; }
@@ -23,7 +26,7 @@ trap 'rm -rf "$out"' EXIT
 
 for d in "$short" "$long"; do
   valgrind --tool=callgrind --callgrind-out-file="$out/cg.$d" "$jt" run --source sim:cube \
-    --config "$repo/configs/sim.toml" --as-fast-as-possible --duration-s "$d" -o "$out/run$d.db" \
+    --config "$repo/configs/sim.toml" --as-fast-as-possible --duration-s "$d" -o "$out/run$d.db" "${sets[@]}" \
     >"$out/log.$d" 2>&1 || { cat "$out/log.$d" >&2; exit 1; }
   callgrind_annotate --inclusive=yes --threshold=100 "$out/cg.$d" >"$out/ann.$d" 2>/dev/null
   # samples in closed segments: what the smoother thread worked on

@@ -85,7 +85,8 @@ void BM_ImuStepZeroVelocity(benchmark::State& state) {
 
 // One backward RTS step (the smoothed state and covariance of one sample), over a 2 s history
 // with a movement and zero-velocity rests. An iteration smooths the whole history (1999
-// steps); the counter time_per_step is the CPU time per backward step.
+// steps); the counter time_per_step is the CPU time per backward step. Argument: 0 runs the
+// backward pass in double, 1 in float (smoother.precision).
 void BM_SmootherStep(benchmark::State& state) {
   constexpr int kSteps = 2000;
   Ekf f;
@@ -100,7 +101,8 @@ void BM_SmootherStep(benchmark::State& state) {
     f.step(dt, accel, rate, rest);
     ring.push(k, dt, f.x(), f.P());
   }
-  RtsSmoother smoother{FilterParams()};
+  RtsSmoother smoother{FilterParams(),
+                       state.range(0) ? SmootherPrecision::kFloat : SmootherPrecision::kDouble};
   float sink = 0.0f;
   for (auto _ : state) {
     smoother.smooth(ring, 0, kSteps - 1, [&](const SmoothedSample& s) { sink += s.x(0); });
@@ -112,7 +114,7 @@ void BM_SmootherStep(benchmark::State& state) {
       kSteps - 1, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["bytes_per_step"] = static_cast<double>(sizeof(HistoryEntry));
 }
-BENCHMARK(BM_SmootherStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SmootherStep)->ArgName("float")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One rest-detector update as configs/pyshoe.toml runs it (SHOE over 5 samples, the adaptive
 // threshold over 200), without (cap:0) and with (cap:1) the adaptive cap's rolling maximum, at

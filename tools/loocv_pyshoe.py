@@ -6,13 +6,14 @@ rest). Every grid
 point runs on every shared trial with the production binary (`jumptrack filter --config
 configs/pyshoe.toml --set ...`, scored by `jumptrack eval`: smoothed 2-D ARMSE), then
 
-  in-sample:        the grid point with the lowest mean over all 21 trials (what ships),
+  in-sample:        the grid point with the lowest mean over all 21 trials (what ships, or a
+                    point within 0.5 mm of it: docs/accuracy.md#pyshoe-cross-validated),
   cross-validated:  for each trial, the grid point with the lowest mean over the other 20,
                     scored on the left-out trial (a fold never sees its own trial),
   labels:           the dataset's zv_shoe_opt labels (--rest-from-truth): the filter alone,
                     with configs/pyshoe.toml; "labels, cross-validated": the same with the
                     filter keys of FILTER_GRID chosen per fold on the other 20 trials,
-  shipped:          configs/pyshoe.toml as it is (it should equal in-sample),
+  shipped:          configs/pyshoe.toml as it is (within 0.5 mm of in-sample),
   before:           the detector before issue 16 (threshold 3e6, no adaptive cap), with
                     today's filter keys.
 

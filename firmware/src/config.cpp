@@ -108,6 +108,7 @@ constexpr KeyRange kRanges[] = {
   {"smoother.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1424 B each: 120000 = 170 MB, what a 1 GB board can spare"},
   {"smoother.margin_s", Kind::kNumber, 0, 60, false, false, "s", "rest before and after a movement"},
+  {"smoother.precision", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "double or float"},
   {"sim.motion", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "a motion name"},
   {"sim.seed", Kind::kInteger, 0, 1e15, false, false, "1", "any seed; 1e15 stays exact in every TOML reader"},
   {"sim.rate_hz", Kind::kNumber, 0, 100000, true, false, "Hz", "> 0; 100 kHz is beyond any MEMS IMU"},
@@ -505,6 +506,7 @@ std::map<std::string, Binding> make_bindings() {
     m["smoother.enabled"] = bool_key(JT_FIELD(smoother.enabled));
     m["smoother.capacity_samples"] = integer_key<int>(JT_FIELD(smoother.capacity_samples));
     m["smoother.margin_s"] = number_key(JT_FIELD(smoother.margin_s));
+    m["smoother.precision"] = string_key(JT_FIELD(smoother.precision));
     m["sim.motion"] = string_key(JT_FIELD(sim.motion));
     m["sim.seed"] = integer_key<std::uint64_t>(JT_FIELD(sim.seed));
     m["sim.rate_hz"] = number_key(JT_FIELD(sim.rate_hz));
@@ -750,6 +752,9 @@ std::string check_values(const AppConfig& config, const std::string& origin) {
   if (config.log.estimate_detail != "default" && config.log.estimate_detail != "full")
     return origin + ": key 'log.estimate_detail' expects one of \"default\", \"full\", found \"" +
            config.log.estimate_detail + "\"";
+  if (config.smoother.precision != "double" && config.smoother.precision != "float")
+    return origin + ": key 'smoother.precision' expects one of \"double\", \"float\", found \"" +
+           config.smoother.precision + "\"";
   if (config.has_device) {
     const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
     const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;

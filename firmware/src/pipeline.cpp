@@ -469,7 +469,7 @@ class BatchSink : public StreamSink {
             const Pipeline::EstimateFn& on_estimate, const Pipeline::EventFn& on_event,
             const Pipeline::SegmentFn& on_segment)
       : pipeline_(pipeline),
-        smoother_(config.filter),
+        smoother_(config.filter, smoother_precision(config)),
         on_estimate_(on_estimate),
         on_event_(on_event),
         on_segment_(on_segment) {}

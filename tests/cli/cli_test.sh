@@ -62,6 +62,12 @@ check "estimate_detail full and default: the same rows" \
   test "$(qe "$T/f.db" 'select count(*), sum(zero_velocity), sum(status) from estimate')" = "$(sqlite3 "$T/full.db" 'select count(*), sum(zero_velocity), sum(status) from estimate')"
 expect_exit "estimate_detail: a bad value names the key" 2 "log.estimate_detail' expects one of \"default\", \"full\"" \
   "$J" filter "$T/a.db" -o "$T/bad_detail.db" --set 'log.estimate_detail="some"'
+# smoother.precision: double runs the same segments; a bad value names the key and the choices
+"$J" filter "$T/a.db" -o "$T/double.db" --calibration-from-truth -q --set 'smoother.precision="double"'
+check "smoother.precision double: the same smoothed rows" \
+  test "$(qe "$T/f.db" 'select count(*) from smoothed')" = "$(qe "$T/double.db" 'select count(*) from smoothed')"
+expect_exit "smoother.precision: a bad value names the key" 2 "smoother.precision' expects one of \"double\", \"float\", found \"half\"" \
+  "$J" filter "$T/a.db" -o "$T/bad_precision.db" --set 'smoother.precision="half"'
 printf 'hello' > "$T/text.db"
 expect_error "not a recording" "not a jumptrack recording" "$J" eval "$T/text.db"
 expect_error "refuses to overwrite" "already exists" "$J" sim cube -o "$T/a.db"

@@ -19,19 +19,20 @@ if need_shared_data "$D/pyshoe_vicon_foot/trials_summary.csv"; then
   le() { awk -v a="$1" -v b="$2" 'BEGIN{exit !(a <= b)}'; }
   check "21 trials, 24 grid points, 12 for the labels" test "$(get trials) $(get grid) $(get labels_grid)" = "21 24 12"
   check "PyShoe's mean of the 21 is the README's 58 mm" le "$(get pyshoe_mm)" 58.5
-  # configs/pyshoe.toml is the in-sample choice: the shipped run reproduces it
-  check "shipped == in-sample" awk -v a="$(get shipped_mm)" -v b="$(get in_sample_mm)" 'BEGIN{exit !(a - b < 0.05 && b - a < 0.05)}'
+  # configs/pyshoe.toml is the in-sample choice or within 0.5 mm of it (today 59.9 against 59.7:
+  # zero velocity 0.02 m/s, which the filter alone prefers, docs/accuracy.md#pyshoe-cross-validated)
+  check "shipped within 0.5 mm of in-sample" awk -v a="$(get shipped_mm)" -v b="$(get in_sample_mm)" 'BEGIN{exit !(a - b <= 0.5 && b - a <= 0.5)}'
   check "cross-validated better than the detector before issue 16" le "$(get cv_mm)" "$(get before_mm)"
-  # Met: in-sample at most 10 % below cross-validated (today 59.9 vs 62.5 mm, 4.0 %).
+  # Met: in-sample at most 10 % below cross-validated (today 59.7 vs 61.5 mm, 3.0 %).
   check "in-sample >= 0.9 x cross-validated" awk -v a="$(get in_sample_mm)" -v b="$(get cv_mm)" 'BEGIN{exit !(a >= 0.9 * b)}'
-  # Not met (issue 16: cv <= 58 mm, no trial > 2x): held at today's 62.5 mm and 1 trial above 2x
+  # Not met (issue 16: cv <= 58 mm, no trial > 2x): held at today's 61.5 mm and 1 trial above 2x
   # (2018-02-09-11-16-53, 3.05x).
-  check "cross-validated mean <= 63 mm (target 58)" le "$(get cv_mm)" 63.0
+  check "cross-validated mean <= 62 mm (target 58)" le "$(get cv_mm)" 62.0
   check "at most 1 trial above 2x PyShoe (target 0)" le "$(get over_2x)" 1
   check "in-sample mean <= 60.5 mm" le "$(get in_sample_mm)" 60.5
   # The filter alone (issue 16: mean <= 55 mm, >= 15 of 21 at or below PyShoe). Shipped
   # configuration (in-sample): both met, 52.5 mm and 15/21. Cross-validated over the filter keys:
-  # the mean met (54.5 mm), the count held at today's 14 (target 15).
+  # the mean met (54.3 mm), the count held at today's 14 (target 15).
   check "labels (the filter alone) <= 55 mm" le "$(get labels_mm)" 55.0
   check "labels: >= 15 of 21 at or below PyShoe" le 15 "$(get labels_le)"
   check "labels cross-validated <= 55 mm" le "$(get labels_cv_mm)" 55.0

@@ -146,37 +146,58 @@ TEST_GROUP(Smoother){};
 
 TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
   // the seed's random-walk a_g, the mean-reverting option (tau = 0.5 s), and velocity noise
-  // (0.5 m/s/sqrt(s), with the mean-reverting a_g as configs/broad.toml combines them)
+  // (0.5 m/s/sqrt(s), with the mean-reverting a_g as configs/broad.toml combines them); the
+  // backward pass in double and in float (smoother.precision), both against the dense
+  // reference, and the float variances against the double ones
   const double cases[][2] = {{0.0, 0.0}, {0.5, 0.0}, {0.5, 0.5}};
   for (const auto& c : cases) {
     const double tau_s = c[0];
     Forward f;
     run_forward(f, 6.0, tau_s, c[1]);               // rest, movement, rest
     const std::uint64_t first = 1500, last = 4800;  // spans a movement with rests both sides
-    std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
-    RtsSmoother smoother(f.params);
-    const SmootherStats stats = smoother.smooth(f.ring, first, last, [&](const SmoothedSample& s) {
-      got[static_cast<size_t>(s.index - first)] = s;
-    });
-    LONGS_EQUAL(last - first, stats.steps);
     const auto ref = reference_smooth(f.ring, first, last, f.params);
-    double worst_pos = 0, worst_att = 0;
-    for (size_t i = 0; i < got.size(); ++i) {
-      const Eigen::VectorXd x = got[i].x.cast<double>();
-      worst_pos =
-          std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
-      worst_att =
-          std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
-      CHECK(got[i].var.minCoeff() >= -1e-6f);
+    std::vector<SmoothedSample> in_double;
+    for (const SmootherPrecision precision :
+         {SmootherPrecision::kDouble, SmootherPrecision::kFloat}) {
+      const bool is_float = precision == SmootherPrecision::kFloat;
+      std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
+      RtsSmoother smoother(f.params, precision);
+      const SmootherStats stats = smoother.smooth(
+          f.ring, first, last,
+          [&](const SmoothedSample& s) { got[static_cast<size_t>(s.index - first)] = s; });
+      LONGS_EQUAL(last - first, stats.steps);
+      double worst_pos = 0, worst_att = 0, worst_sigma = 0;
+      for (size_t i = 0; i < got.size(); ++i) {
+        const Eigen::VectorXd x = got[i].x.cast<double>();
+        worst_pos = std::max(worst_pos,
+                             (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+        worst_att =
+            std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+        CHECK(got[i].var.minCoeff() >= -1e-6f);
+        if (is_float) {
+          // sigma relative to double's, over the states outside the quaternion (its 4 variances
+          // include a zero-variance norm direction)
+          for (int j = kQuat.end(); j < kSize; ++j) {
+            const double sd = std::sqrt(std::max(0.0f, in_double[i].var(j)));
+            const double sf = std::sqrt(std::max(0.0f, got[i].var(j)));
+            worst_sigma = std::max(worst_sigma, std::abs(sf - sd) / std::max(sd, 1e-30));
+          }
+        }
+      }
+      const std::string msg =
+          std::string(is_float ? "float" : "double") + ", tau " + std::to_string(tau_s) +
+          " s, velocity noise " + std::to_string(c[1]) +
+          ": smoother vs double reference: position " + std::to_string(worst_pos * 1e3) +
+          " mm, attitude " + std::to_string(worst_att / kDegToRad) + " deg, singular pivots " +
+          std::to_string(stats.singular_directions) +
+          (is_float ? ", sigma vs the double pass " + std::to_string(worst_sigma * 100) + " %"
+                    : std::string());
+      UT_PRINT(msg.c_str());
+      CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
+      CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
+      if (is_float) CHECK_TEXT(worst_sigma < 0.01, msg.c_str());
+      in_double = got;
     }
-    const std::string msg = "tau " + std::to_string(tau_s) + " s, velocity noise " +
-                            std::to_string(c[1]) + ": smoother vs double reference: position " +
-                            std::to_string(worst_pos * 1e3) + " mm, attitude " +
-                            std::to_string(worst_att / kDegToRad) + " deg, singular pivots " +
-                            std::to_string(stats.singular_directions);
-    UT_PRINT(msg.c_str());
-    CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
-    CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
     // the history does hold hard zero-velocity updates (v variance near R = 1e-8)
     Ekf::StateMat P;
     unpack_upper(f.ring.at(4500).P_packed, P);
@@ -214,58 +235,63 @@ TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
   }
   CHECK(reset_k > 3000 && reset_k < 4100);  // the rest after the 2-4 s movement
   const std::uint64_t first = 1500, last = 4800;
-  std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
-  RtsSmoother smoother(params);
-  smoother.smooth(ring, first, last,
-                  [&](const SmoothedSample& s) { got[static_cast<size_t>(s.index - first)] = s; });
   const auto ref = reference_smooth(ring, first, last, params);
-  double worst_pos = 0, worst_att = 0, worst_vel = 0;
-  for (size_t i = 0; i < got.size(); ++i) {
-    const Eigen::VectorXd x = got[i].x.cast<double>();
-    worst_pos =
-        std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
-    worst_vel =
-        std::max(worst_vel, (x.segment<3>(kVel.offset) - ref[i].segment<3>(kVel.offset)).norm());
-    worst_att =
-        std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
-  }
-  const HistoryEntry& before = ring.at(reset_k - 1);
-  const Vec3<double> v_filt(before.x[kVel.offset], before.x[kVel.offset + 1],
-                            before.x[kVel.offset + 2]);
-  const Vec3<double> v_smooth =
-      got[static_cast<size_t>(reset_k - 1 - first)].x.segment<3>(kVel.offset).cast<double>();
-  const std::string msg = "reset at step " + std::to_string(reset_k) + ", |v| filtered before it " +
-                          std::to_string(v_filt.norm()) + " m/s, smoothed " +
-                          std::to_string(v_smooth.norm()) + " m/s; vs double reference: position " +
-                          std::to_string(worst_pos * 1e3) + " mm, velocity " +
-                          std::to_string(worst_vel * 1e3) + " mm/s, attitude " +
-                          std::to_string(worst_att / kDegToRad) + " deg";
-  UT_PRINT(msg.c_str());
-  CHECK_TEXT(v_filt.norm() > 0.1, msg.c_str());
-  CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
-  CHECK_TEXT(worst_vel < 1e-3, msg.c_str());
-  CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
+  for (const SmootherPrecision precision :
+       {SmootherPrecision::kDouble, SmootherPrecision::kFloat}) {
+    std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
+    RtsSmoother smoother(params, precision);
+    smoother.smooth(ring, first, last, [&](const SmoothedSample& s) {
+      got[static_cast<size_t>(s.index - first)] = s;
+    });
+    double worst_pos = 0, worst_att = 0, worst_vel = 0;
+    for (size_t i = 0; i < got.size(); ++i) {
+      const Eigen::VectorXd x = got[i].x.cast<double>();
+      worst_pos =
+          std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+      worst_vel =
+          std::max(worst_vel, (x.segment<3>(kVel.offset) - ref[i].segment<3>(kVel.offset)).norm());
+      worst_att =
+          std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+    }
+    const HistoryEntry& before = ring.at(reset_k - 1);
+    const Vec3<double> v_filt(before.x[kVel.offset], before.x[kVel.offset + 1],
+                              before.x[kVel.offset + 2]);
+    const Vec3<double> v_smooth =
+        got[static_cast<size_t>(reset_k - 1 - first)].x.segment<3>(kVel.offset).cast<double>();
+    const std::string msg =
+        std::string(precision == SmootherPrecision::kFloat ? "float" : "double") +
+        ": reset at step " + std::to_string(reset_k) + ", |v| filtered before it " +
+        std::to_string(v_filt.norm()) + " m/s, smoothed " + std::to_string(v_smooth.norm()) +
+        " m/s; vs double reference: position " + std::to_string(worst_pos * 1e3) +
+        " mm, velocity " + std::to_string(worst_vel * 1e3) + " mm/s, attitude " +
+        std::to_string(worst_att / kDegToRad) + " deg";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(v_filt.norm() > 0.1, msg.c_str());
+    CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
+    CHECK_TEXT(worst_vel < 1e-3, msg.c_str());
+    CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
 
-  HistoryRing unflagged(ring.size());
-  for (std::uint64_t k = 0; k < ring.total_pushed(); ++k) {
-    const HistoryEntry& e = ring.at(k);
-    Ekf::StateVec x;
-    Ekf::StateMat P;
-    for (int i = 0; i < kSize; ++i) x(i) = e.x[i];
-    unpack_upper(e.P_packed, P);
-    unflagged.push(e.time_ns, e.dt_s, x, P, e.status & ~kStatusVelocityReset);
+    HistoryRing unflagged(ring.size());
+    for (std::uint64_t k = 0; k < ring.total_pushed(); ++k) {
+      const HistoryEntry& e = ring.at(k);
+      Ekf::StateVec x;
+      Ekf::StateMat P;
+      for (int i = 0; i < kSize; ++i) x(i) = e.x[i];
+      unpack_upper(e.P_packed, P);
+      unflagged.push(e.time_ns, e.dt_s, x, P, e.status & ~kStatusVelocityReset);
+    }
+    double moved_m = 0;
+    smoother.smooth(unflagged, first, last, [&](const SmoothedSample& s) {
+      const size_t i = static_cast<size_t>(s.index - first);
+      moved_m = std::max(
+          moved_m,
+          (s.x.segment<3>(kPos.offset).cast<double>() - ref[i].segment<3>(kPos.offset)).norm());
+    });
+    const std::string msg2 = "without the flag: position differs from the reference by " +
+                             std::to_string(moved_m * 1e3) + " mm";
+    UT_PRINT(msg2.c_str());
+    CHECK_TEXT(moved_m > 0.1, msg2.c_str());
   }
-  double moved_m = 0;
-  smoother.smooth(unflagged, first, last, [&](const SmoothedSample& s) {
-    const size_t i = static_cast<size_t>(s.index - first);
-    moved_m = std::max(
-        moved_m,
-        (s.x.segment<3>(kPos.offset).cast<double>() - ref[i].segment<3>(kPos.offset)).norm());
-  });
-  const std::string msg2 = "without the flag: position differs from the reference by " +
-                           std::to_string(moved_m * 1e3) + " mm";
-  UT_PRINT(msg2.c_str());
-  CHECK_TEXT(moved_m > 0.1, msg2.c_str());
 }
 
 TEST(Smoother, ReducesPositionErrorOfTheForwardFilter) {
@@ -363,46 +389,54 @@ TEST(Smoother, RankDeficientPredictionMatchesPseudoInverse) {
     ring.push(e.time_ns, e.dt_s, x, P);
   }
   const std::uint64_t first = 1500, last = 4800;
-  std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
-  RtsSmoother smoother(f.params);
-  const SmootherStats stats = smoother.smooth(ring, first, last, [&](const SmoothedSample& s) {
-    got[static_cast<size_t>(s.index - first)] = s;
-  });
-  LONGS_EQUAL(3 * (last - first), stats.singular_directions);
   const auto ref = reference_smooth(ring, first, last, f.params);
-  double worst_pos = 0, worst_att = 0;
-  for (size_t i = 0; i < got.size(); ++i) {
-    const Eigen::VectorXd x = got[i].x.cast<double>();
-    worst_pos =
-        std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
-    worst_att =
-        std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
-    CHECK(got[i].var.minCoeff() >= -1e-6f);
-    for (int k = 0; k < 3; ++k) {  // no gain: the gyro bias stays the filtered one
-      CHECK(ring.at(first + i).x[kBiasRate.offset + k] == got[i].x(kBiasRate.offset + k));
+  for (const SmootherPrecision precision :
+       {SmootherPrecision::kDouble, SmootherPrecision::kFloat}) {
+    std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
+    RtsSmoother smoother(f.params, precision);
+    const SmootherStats stats = smoother.smooth(ring, first, last, [&](const SmoothedSample& s) {
+      got[static_cast<size_t>(s.index - first)] = s;
+    });
+    LONGS_EQUAL(3 * (last - first), stats.singular_directions);
+    double worst_pos = 0, worst_att = 0;
+    for (size_t i = 0; i < got.size(); ++i) {
+      const Eigen::VectorXd x = got[i].x.cast<double>();
+      worst_pos =
+          std::max(worst_pos, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+      worst_att =
+          std::max(worst_att, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+      CHECK(got[i].var.minCoeff() >= -1e-6f);
+      for (int k = 0; k < 3; ++k) {  // no gain: the gyro bias stays the filtered one
+        CHECK(ring.at(first + i).x[kBiasRate.offset + k] == got[i].x(kBiasRate.offset + k));
+      }
     }
+    const std::string msg =
+        std::string(precision == SmootherPrecision::kFloat ? "float" : "double") +
+        ": rank-deficient smoother vs double reference: position " +
+        std::to_string(worst_pos * 1e3) + " mm, attitude " + std::to_string(worst_att / kDegToRad) +
+        " deg";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
+    CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
   }
-  const std::string msg = "rank-deficient smoother vs double reference: position " +
-                          std::to_string(worst_pos * 1e3) + " mm, attitude " +
-                          std::to_string(worst_att / kDegToRad) + " deg";
-  UT_PRINT(msg.c_str());
-  CHECK_TEXT(worst_pos < 1e-3, msg.c_str());
-  CHECK_TEXT(worst_att < 0.01 * kDegToRad, msg.c_str());
 }
 
 TEST(Smoother, NoHeapAllocationPerStep) {
   Forward f;
   run_forward(f, 3.0);
-  RtsSmoother smoother(f.params);
-  float sink = 0.0f;
-  GlobalMemoryAccountant accountant;
-  accountant.start();
-  Eigen::internal::set_is_malloc_allowed(false);  // Eigen asserts on any allocation
-  const SmootherStats stats =
-      smoother.smooth(f.ring, 1000, 2500, [&](const SmoothedSample& s) { sink += s.x(0); });
-  Eigen::internal::set_is_malloc_allowed(true);
-  accountant.stop();
-  STRCMP_CONTAINS("has not noticed any allocations", accountant.report().asCharString());
-  LONGS_EQUAL(1500, stats.steps);
-  CHECK(std::isfinite(sink));
+  for (const SmootherPrecision precision :
+       {SmootherPrecision::kDouble, SmootherPrecision::kFloat}) {
+    RtsSmoother smoother(f.params, precision);
+    float sink = 0.0f;
+    GlobalMemoryAccountant accountant;
+    accountant.start();
+    Eigen::internal::set_is_malloc_allowed(false);  // Eigen asserts on any allocation
+    const SmootherStats stats =
+        smoother.smooth(f.ring, 1000, 2500, [&](const SmoothedSample& s) { sink += s.x(0); });
+    Eigen::internal::set_is_malloc_allowed(true);
+    accountant.stop();
+    STRCMP_CONTAINS("has not noticed any allocations", accountant.report().asCharString());
+    LONGS_EQUAL(1500, stats.steps);
+    CHECK(std::isfinite(sink));
+  }
 }

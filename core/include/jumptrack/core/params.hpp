@@ -176,6 +176,12 @@ enum class ModelVariant {
   kOriginalDerivation,
 };
 
+/// The arithmetic of the RTS smoother's backward pass (RtsSmoother). The forward filter and its
+/// stored history are float in both cases; kFloat runs the recomputed prediction, the gain and
+/// the covariance recursion in float (twice the SIMD width), kDouble in double
+/// (docs/filter.md#smoother-precision).
+enum class SmootherPrecision { kDouble, kFloat };
+
 struct FilterParams {
   ModelVariant variant = ModelVariant::kCorrected;
   ProcessNoise process;

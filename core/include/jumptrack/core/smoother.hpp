@@ -2,16 +2,16 @@
 //
 // The forward filter pushes, per sample, what the backward pass needs: the time step into
 // this sample, the filtered state and the packed upper triangle of the filtered P (1.4 kB).
-// The backward pass recomputes each prediction in double from the stored state (f, F and Q of
-// the model) and runs in the 24-dimensional tangent space of the state: the quaternion's
-// norm direction carries exactly zero variance after the filter's projection
-// (docs/filter.md#correction-7), and a 25-state RTS divides by it. Attitude differences are
-// 3-vectors (2 Xi(q)^T dq), corrections are applied multiplicatively. F, T, B and Q are never
-// formed: their blocks are applied directly (F_e is I plus the attitude rows and the dt, dt^2/2
-// blocks). The gain solves against the predicted P without inverting it (hard zero-velocity updates
-// make it nearly singular, docs/filter.md#correction-9): a diagonally pivoted LDLT of its
-// unit-diagonal scaling that stops at the first pivot below a relative threshold; directions past
-// that rank get no gain.
+// The backward pass recomputes each prediction from the stored state (f, F and Q of the model),
+// in float by default or in double (SmootherPrecision, docs/filter.md#smoother-precision), and runs
+// in the 24-dimensional tangent space of the state: the quaternion's norm direction carries exactly
+// zero variance after the filter's projection (docs/filter.md#correction-7), and a 25-state RTS
+// divides by it. Attitude differences are 3-vectors (2 Xi(q)^T dq), corrections are applied
+// multiplicatively. F, T, B and Q are never formed: their blocks are applied directly (F_e is I
+// plus the attitude rows and the dt, dt^2/2 blocks). The gain solves against the predicted P
+// without inverting it (hard zero-velocity updates make it nearly singular,
+// docs/filter.md#correction-9): a diagonally pivoted LDLT of its unit-diagonal scaling that stops
+// at the first pivot below a relative threshold; directions past that rank get no gain.
 //
 // The history ring is history.hpp's. Memory: no allocation per pass.
 #pragma once
@@ -40,42 +40,77 @@ struct SmootherStats {
 class RtsSmoother {
  public:
   /// `params` must be those of the forward filter (the backward pass recomputes its predict).
-  explicit RtsSmoother(const FilterParams& params);
+  explicit RtsSmoother(const FilterParams& params,
+                       SmootherPrecision precision = SmootherPrecision::kFloat);
   const FilterParams& params() const { return params_; }
+  SmootherPrecision precision() const { return precision_; }
 
   /// Smooths entries [first, last] of `ring` (both held). Calls `out` for last..first.
   template <typename Out>
-  SmootherStats smooth(const HistoryRing& ring, std::uint64_t first, std::uint64_t last, Out&& out);
+  SmootherStats smooth(const HistoryRing& ring, std::uint64_t first, std::uint64_t last,
+                       Out&& out) {
+    return precision_ == SmootherPrecision::kFloat ? smooth_in<float>(ring, first, last, out)
+                                                   : smooth_in<double>(ring, first, last, out);
+  }
 
   static constexpr int kErr = tangent::kSize;  ///< tangent-space dimension (24, state.hpp)
-  using ErrVec = Eigen::Matrix<double, kErr, 1>;
-  using ErrMat = Eigen::Matrix<double, kErr, kErr>;
-  using StateVecD = Eigen::Matrix<double, state::kSize, 1>;
-  using StateMatD = Eigen::Matrix<double, state::kSize, state::kSize>;
-  /// Relative pivot threshold of the scaled predicted covariance (below: no information).
+  template <typename S>
+  using ErrVecT = Eigen::Matrix<S, kErr, 1>;
+  template <typename S>
+  using ErrMatT = Eigen::Matrix<S, kErr, kErr>;
+  template <typename S>
+  using StateVecT = Eigen::Matrix<S, state::kSize, 1>;
+  template <typename S>
+  using StateMatT = Eigen::Matrix<S, state::kSize, state::kSize>;
+  using ErrVec = ErrVecT<double>;
+  using ErrMat = ErrMatT<double>;
+  using StateVecD = StateVecT<double>;
+  using StateMatD = StateMatT<double>;
+  /// Relative pivot threshold of the scaled predicted covariance (below: no information), per
+  /// precision: about 4500 and 40 units in the last place of the unit diagonal.
+  template <typename S>
+  static constexpr S pivot_threshold() {
+    return sizeof(S) == sizeof(double) ? S(1e-12) : S(5e-6);
+  }
   static constexpr double kPivotThreshold = 1e-12;
 
   /// The prediction of one backward step in the tangent space (F_e = T(x_pred) F B(x_filt)).
-  struct TangentPrediction {
-    StateVecD x_pred;  ///< f(x_filt)
-    ErrMat PFt;        ///< P_e F_e^T, the cross covariance of x_k and x_pred
-    ErrMat P_pred;     ///< F_e P_e F_e^T + T(x_pred) Q T(x_pred)^T
+  template <typename S>
+  struct TangentPredictionT {
+    StateVecT<S> x_pred;  ///< f(x_filt)
+    ErrMatT<S> PFt;       ///< P_e F_e^T, the cross covariance of x_k and x_pred
+    ErrMatT<S> P_pred;    ///< F_e P_e F_e^T + T(x_pred) Q T(x_pred)^T
   };
+  using TangentPrediction = TangentPredictionT<double>;
 
   // The structured products of the backward pass, public so the tests can hold them
-  // against the dense products T P T^T, T F B and B P B^T.
+  // against the dense products T P T^T, T F B and B P B^T. The double overloads call the
+  // templates' double instances.
   /// T(q) P T(q)^T with T = blockdiag(2 Xi(q)^T, I): 25 -> 24.
-  static ErrMat to_tangent(const StateVecD& x, const StateMatD& P);
+  template <typename S>
+  static ErrMatT<S> to_tangent_t(const StateVecT<S>& x, const StateMatT<S>& P);
+  static ErrMat to_tangent(const StateVecD& x, const StateMatD& P) { return to_tangent_t(x, P); }
   /// The prediction from (x_filt, P_e) over dt_s. F_e is I except the attitude rows (attitude
   /// and rate columns) and the dt, dt^2/2 blocks of the velocity and position rows.
   /// With velocity_reset (the forward filter re-initialised v at the step predicted into), v's
   /// rows of F_e are zero: v's columns of PFt and v's couplings in P_pred vanish.
   /// accel_inflation_var is the disturbance gate's a_g variance of that step (HistoryEntry).
+  template <typename S>
+  static void predict_tangent_t(const StateVecT<S>& x_filt, S dt_s, const ProcessNoise& noise,
+                                const ErrMatT<S>& P_e, TangentPredictionT<S>& out,
+                                bool velocity_reset, S accel_inflation_var);
   static void predict_tangent(const StateVecD& x_filt, double dt_s, const ProcessNoise& noise,
                               const ErrMat& P_e, TangentPrediction& out,
-                              bool velocity_reset = false, double accel_inflation_var = 0.0);
+                              bool velocity_reset = false, double accel_inflation_var = 0.0) {
+    predict_tangent_t(x_filt, dt_s, noise, P_e, out, velocity_reset, accel_inflation_var);
+  }
   /// diag(B Ps B^T): the smoothed variances of the 25 states.
-  static Eigen::Matrix<float, state::kSize, 1> full_variance(const StateVecD& x, const ErrMat& Ps);
+  template <typename S>
+  static Eigen::Matrix<float, state::kSize, 1> full_variance_t(const StateVecT<S>& x,
+                                                               const ErrMatT<S>& Ps);
+  static Eigen::Matrix<float, state::kSize, 1> full_variance(const StateVecD& x, const ErrMat& Ps) {
+    return full_variance_t(x, Ps);
+  }
 
  private:
   /// Asks the cache for an entry the next step reads.
@@ -87,36 +122,42 @@ class RtsSmoother {
     (void)e;
 #endif
   }
+  template <typename S, typename Out>
+  SmootherStats smooth_in(const HistoryRing& ring, std::uint64_t first, std::uint64_t last,
+                          Out& out);
   /// One backward step: from the smoothed k+1 to the smoothed k. Returns singular pivots.
-  int step(const HistoryEntry& k, const HistoryEntry& k1, StateVecD& xs, ErrMat& Ps);
+  template <typename S>
+  int step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S>& xs, ErrMatT<S>& Ps);
 
   FilterParams params_;
+  SmootherPrecision precision_;
 };
 
-template <typename Out>
-SmootherStats RtsSmoother::smooth(const HistoryRing& ring, std::uint64_t first, std::uint64_t last,
-                                  Out&& out) {
+template <typename S, typename Out>
+SmootherStats RtsSmoother::smooth_in(const HistoryRing& ring, std::uint64_t first,
+                                     std::uint64_t last, Out& out) {
   SmootherStats stats;
   if (!ring.holds(first) || !ring.holds(last) || last < first) return stats;
-  StateVecD xs;
-  ErrMat Ps;
-  StateMatD Pf;
+  StateVecT<S> xs;
+  ErrMatT<S> Ps;
+  StateMatT<S> Pf;
   const HistoryEntry& end = ring.at(last);
-  for (int i = 0; i < state::kSize; ++i) xs(i) = static_cast<double>(end.x[i]);
+  for (int i = 0; i < state::kSize; ++i) xs(i) = static_cast<S>(end.x[i]);
   unpack_upper(end.P_packed, Pf);
-  Ps = to_tangent(xs, Pf);
+  Ps = to_tangent_t<S>(xs, Pf);
   SmoothedSample s;
   auto emit = [&](std::uint64_t index, const HistoryEntry& e) {
     s.index = index;
     s.time_ns = e.time_ns;
-    s.x = xs.cast<float>();
-    s.var = full_variance(xs, Ps);
+    s.x = xs.template cast<float>();
+    s.var = full_variance_t<S>(xs, Ps);
     out(static_cast<const SmoothedSample&>(s));
   };
   emit(last, end);
   for (std::uint64_t k = last; k > first; --k) {
     if (k - 1 > first) prefetch(ring.at(k - 2));  // the walk runs backwards through memory
-    stats.singular_directions += static_cast<std::size_t>(step(ring.at(k - 1), ring.at(k), xs, Ps));
+    stats.singular_directions +=
+        static_cast<std::size_t>(step<S>(ring.at(k - 1), ring.at(k), xs, Ps));
     ++stats.steps;
     emit(k - 1, ring.at(k - 1));
   }

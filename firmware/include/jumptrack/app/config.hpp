@@ -39,8 +39,9 @@ struct InitOptions {
 /// The deferred RTS pass over each movement (docs/smoother.md).
 struct SmootherConfig {
   bool enabled = true;
-  int capacity_samples = 30000;  ///< history ring: 30 s at 1 kHz, 1.4 kB per sample
-  double margin_s = 0.2;         ///< rest included before and after each movement
+  int capacity_samples = 30000;     ///< history ring: 30 s at 1 kHz, 1.4 kB per sample
+  double margin_s = 0.2;            ///< rest included before and after each movement
+  std::string precision = "float";  ///< float or double: the backward pass's arithmetic
 };
 
 /// [sim.jump]: the jump motion's realism and shape (host_sim JumpOptions, docs/simulator.md).
@@ -156,6 +157,11 @@ struct AppConfig {
 /// Whether the estimate's velocity carries the right sum's offset g dt / 2 that the jump metrics
 /// take out (docs/jumps.md#metrics): instantaneous samples under the seed's Q. Interval means
 /// make the right sum exact, noise over the step makes it a trapezoid.
+/// smoother.precision as the core's enum (checked to be "double" or "float" when read).
+inline SmootherPrecision smoother_precision(const AppConfig& c) {
+  return c.smoother.precision == "float" ? SmootherPrecision::kFloat : SmootherPrecision::kDouble;
+}
+
 inline bool right_sum_offset(const AppConfig& c) {
   return !c.filter.process.noise_over_step && !c.jumps.interval_mean_samples;
 }
