@@ -424,10 +424,10 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // The 21 trials' mean with configs/pyshoe.toml and our detector as x86-64 computes it
   // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
   // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
-  // 0.05998 m (0.07 % off; the largest trial difference 1.7 mm, 2018-02-22-10-09-36).
+  // 0.059914 m (0.06 % off; float smoother).
   // x-io's short walk does not agree (66.1 vs 92.0 mm): its forward filter amplifies rounding
   // (docs/accuracy.md, x-io), so it is not asserted here.
-  constexpr double kHostMean_m = 0.05994;
+  constexpr double kHostMean_m = 0.05995;
 #if defined(__SANITIZE_ADDRESS__)
   // The 21 trials take minutes under ASan, and the sanitizers' build is x86-64's arithmetic.
   UT_PRINT("not run under the sanitizers (x86-64 arithmetic, minutes there)");
