@@ -15,6 +15,7 @@
 #include <string>
 #include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "jumptrack/app/calibration_file.hpp"
@@ -103,6 +104,23 @@ class WriteQueue {
     q_.clear();
     room_.notify_all();
   }
+  /// The output's filter meta (key, value), known once the configuration is final (after the
+  /// calibration); the writer waits for it after copying the input's tables.
+  using Meta = std::vector<std::pair<std::string, std::string>>;
+  void set_meta(Meta meta) {
+    std::lock_guard<std::mutex> lock(m_);
+    meta_ = std::move(meta);
+    has_meta_ = true;
+    ready_.notify_one();
+  }
+  /// false when the run was abandoned before the meta came (stop(), or finish() without it).
+  bool wait_meta(Meta& out) {
+    std::unique_lock<std::mutex> lock(m_);
+    ready_.wait(lock, [&] { return has_meta_ || stopped_ || finished_; });
+    if (!has_meta_ || stopped_) return false;
+    out = std::move(meta_);
+    return true;
+  }
   /// false when finished and drained.
   bool pop(WriteChunk& out) {
     std::unique_lock<std::mutex> lock(m_);
@@ -118,7 +136,28 @@ class WriteQueue {
   std::mutex m_;
   std::condition_variable ready_, room_;
   std::deque<WriteChunk> q_;
-  bool finished_ = false, stopped_ = false;
+  Meta meta_;
+  bool has_meta_ = false, finished_ = false, stopped_ = false;
+};
+
+/// Joins the writer thread on every way out of filter_recording: an early return (a bad input
+/// found after the writer started) stops the queue first, so the writer gives up; the writer's
+/// temporary is then removed with it.
+class WriterJoin {
+ public:
+  WriterJoin(WriteQueue& q, std::thread& t) : q_(q), t_(t) {}
+  WriterJoin(const WriterJoin&) = delete;
+  WriterJoin& operator=(const WriterJoin&) = delete;
+  ~WriterJoin() {
+    if (!t_.joinable()) return;
+    q_.stop();
+    q_.finish();
+    t_.join();
+  }
+
+ private:
+  WriteQueue& q_;
+  std::thread& t_;
 };
 
 }  // namespace
@@ -155,6 +194,46 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
                              " (--calibration-from-truth needs a simulated recording)");
     apply_known_sensor_errors(errors.value(), cfg.filter);
   }
+  // Destroyed without a successful close() (an error, an exception), the writer removes its
+  // temporary: nothing partial reaches a.out.
+  rec::RecordingWriter w;
+  rec::WriterOptions wo = derived_output_options(a.overwrite, {a.in, a.calibration});
+  wo.estimate_detail = cfg.log.estimate_detail == "full" ? rec::EstimateDetail::kFull
+                                                         : rec::EstimateDetail::kDefault;
+  if (auto s = w.open(a.out, wo); !s.ok()) return s;
+
+  // The writer thread starts before the samples are read: SQLite copies the input's tables (a
+  // third of the CPU of `filter`) on the other core while this one reads and prepares them.
+  // Then the filter meta (once the configuration is final), then the rows as they come.
+  WriteQueue queue;
+  rec::Status write_status;
+  std::thread writer([&] {
+    rec::Status st = w.copy_from(reader);
+    WriteQueue::Meta meta;
+    if (!queue.wait_meta(meta)) {  // abandoned: a bad input found while copying
+      write_status = st;
+      return;
+    }
+    for (const auto& [key, value] : meta)
+      if (st.ok()) st = w.set_meta(key, value);
+    WriteChunk c;
+    while (st.ok() && queue.pop(c)) {
+      for (const rec::EstimateRow& row : c.estimates)
+        if (st.ok()) st = w.add_estimate(row);
+      for (const PipelineEvent& e : c.events)
+        if (st.ok()) st = w.add_event(e.time_ns, e.kind, e.text);
+      for (const SmoothedSegment& seg : c.segments) {
+        if (seg.smoothed)
+          for (const auto& row : seg.rows)
+            if (st.ok()) st = w.add_smoothed(row, seg.id);
+        if (st.ok()) st = w.add_segment(seg.summary);
+      }
+    }
+    if (!st.ok()) queue.stop();
+    write_status = st;
+  });
+  const WriterJoin join_writer(queue, writer);
+
   auto imu = reader.read_imu();
   if (!imu.ok()) return input_failure(imu);
   std::vector<bool> rest_labels;
@@ -208,50 +287,19 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
     }
   }
 
-  // Destroyed without a successful close() (an error, an exception), the writer removes its
-  // temporary: nothing partial reaches a.out.
-  rec::RecordingWriter w;
-  rec::WriterOptions wo = derived_output_options(a.overwrite, {a.in, a.calibration});
-  wo.estimate_detail = cfg.log.estimate_detail == "full" ? rec::EstimateDetail::kFull
-                                                         : rec::EstimateDetail::kDefault;
-  if (auto s = w.open(a.out, wo); !s.ok()) return s;
+  queue.set_meta({{"filter_config_toml", to_toml(cfg)},
+                  {"filter_software_version", software_version()},
+                  {"filter_calibration", a.calibration_from_truth ? "truth"
+                                         : a.calibrate            ? "self"
+                                         : !a.calibration.empty() ? a.calibration
+                                                                  : "none"},
+                  {"filter_rest_source", a.rest_from_truth ? "truth" : "detector"},
+                  {"filter_model", a.original_derivation ? "original_derivation" : "corrected"}});
 
   // Jumps: the detector over the (corrected) samples, the rows around each kept during the run.
   auto recorded_g = reader.get_meta_double(rec::meta_key::kGravity);
   JumpCollector jumps(imu.value(), cfg,
                       recorded_g.ok() ? recorded_g.value() : cfg.filter.gravity_mps2);
-
-  // The writer thread: the input's tables and the filter meta first, then the rows as they come.
-  WriteQueue queue;
-  rec::Status write_status;
-  std::thread writer([&] {
-    rec::Status st = w.copy_from(reader);
-    for (const rec::Status& s :
-         {w.set_meta("filter_config_toml", to_toml(cfg)),
-          w.set_meta("filter_software_version", software_version()),
-          w.set_meta("filter_calibration", a.calibration_from_truth ? "truth"
-                                           : a.calibrate            ? "self"
-                                           : !a.calibration.empty() ? a.calibration
-                                                                    : "none"),
-          w.set_meta("filter_rest_source", a.rest_from_truth ? "truth" : "detector"),
-          w.set_meta("filter_model", a.original_derivation ? "original_derivation" : "corrected")})
-      if (st.ok()) st = s;
-    WriteChunk c;
-    while (st.ok() && queue.pop(c)) {
-      for (const rec::EstimateRow& row : c.estimates)
-        if (st.ok()) st = w.add_estimate(row);
-      for (const PipelineEvent& e : c.events)
-        if (st.ok()) st = w.add_event(e.time_ns, e.kind, e.text);
-      for (const SmoothedSegment& seg : c.segments) {
-        if (seg.smoothed)
-          for (const auto& row : seg.rows)
-            if (st.ok()) st = w.add_smoothed(row, seg.id);
-        if (st.ok()) st = w.add_segment(seg.summary);
-      }
-    }
-    if (!st.ok()) queue.stop();
-    write_status = st;
-  });
 
   std::size_t done = 0;
   WriteChunk chunk;
