@@ -7,6 +7,8 @@
 #                                            /work/shared/data or ../shared/data)
 # Work files go to EVAL_OUT (default: a fresh temporary directory, removed at the end unless
 # EVAL_OUT is given).
+# EVAL_SET: configuration overrides for every `filter`, ';'-separated KEY=VALUE as for --set,
+# e.g. EVAL_SET='smoother.precision="double"' (docs/filter.md#smoother-precision).
 set -euo pipefail
 
 source "$(dirname "$0")/lib.sh"
@@ -15,6 +17,11 @@ tool_setup eval_datasets.sh "${1:-}" .
 if [[ -n "${EVAL_OUT:-}" ]]; then out="$EVAL_OUT"; mkdir -p "$out"; else out="$(mktemp -d)"; trap 'rm -rf "$out"' EXIT; fi
 
 FILTER_FLAGS=()
+SET_FLAGS=()
+if [[ -n "${EVAL_SET:-}" ]]; then
+  IFS=';' read -ra sets <<<"$EVAL_SET"
+  for kv in "${sets[@]}"; do SET_FLAGS+=(--set "$kv"); done
+fi
 # run FORMAT CONFIG NAME INPUT...: import, filter, eval --json -> $out/NAME.json
 # FILTER_FLAGS (an array) adds options to `jumptrack filter`, e.g. --rest-from-truth.
 run() {
@@ -22,7 +29,7 @@ run() {
   shift 3
   "$jt" import "$format" "$@" -o "$out/$name.db" --overwrite -q >/dev/null
   "$jt" filter "$out/$name.db" -o "$out/$name.f.db" --config "$repo/configs/$config.toml" --overwrite -q \
-    "${FILTER_FLAGS[@]}" 2>/dev/null
+    "${FILTER_FLAGS[@]}" "${SET_FLAGS[@]}" 2>/dev/null
   "$jt" eval "$out/$name.f.db" --json >"$out/$name.json"
 }
 
