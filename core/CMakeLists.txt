@@ -19,4 +19,8 @@ target_include_directories(jt_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOUR
 target_link_libraries(jt_core PUBLIC Eigen3::Eigen)
 # Lets tests forbid heap use in the per-sample path (Eigen::internal::set_is_malloc_allowed).
 target_compile_definitions(jt_core PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+# The rest decisions must not depend on the platform (issue 16): GCC contracts a*b+c into a fused
+# multiply-add by default on aarch64 (the generic x86-64 build has none), which changes the rest
+# statistic's last bits and so flips decisions at the threshold. Its file is built without.
+set_source_files_properties(src/rest_detector.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 jt_set_warnings(jt_core)

@@ -72,15 +72,28 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
   filled_ = std::min(filled_ + 1, window_);
   if (filled_ < window_) return at_rest_;
 
-  Vec3<float> mean = Vec3<float>::Zero();
-  for (int j = 0; j < window_; ++j) mean += accel_[static_cast<size_t>(j)];
-  const float mean_norm = mean.norm();
-  const Vec3<float> up = mean_norm > 0.0f ? Vec3<float>(mean / mean_norm) : Vec3<float>::UnitZ();
-  const Vec3<float> gravity = static_cast<float>(params_.gravity_mps2) * up;
+  // Plain scalar arithmetic in a fixed order (the order Eigen's unrolled reductions use on
+  // x86-64), and this file is compiled without fused multiply-adds (core/CMakeLists.txt): the
+  // same samples give the same bits, so the same rest decisions, on x86-64 and on the board's
+  // aarch64 (issue 16; docs/accuracy.md#x-io-on-the-board).
+  float mean[3] = {0.0f, 0.0f, 0.0f};
+  for (int j = 0; j < window_; ++j)
+    for (int c = 0; c < 3; ++c) mean[c] += accel_[static_cast<size_t>(j)](c);
+  const auto squared_norm = [](float x, float y, float z) { return x * x + (y * y + z * z); };
+  const float mean_norm = std::sqrt(squared_norm(mean[0], mean[1], mean[2]));
+  float gravity[3] = {0.0f, 0.0f, 0.0f};
+  const float g = static_cast<float>(params_.gravity_mps2);
+  if (mean_norm > 0.0f) {
+    for (int c = 0; c < 3; ++c) gravity[c] = g * (mean[c] / mean_norm);
+  } else {
+    gravity[2] = g;
+  }
   float sum_a = 0.0f, sum_w = 0.0f;
   for (int j = 0; j < window_; ++j) {
-    sum_a += (accel_[static_cast<size_t>(j)] - gravity).squaredNorm();
-    sum_w += rate_[static_cast<size_t>(j)].squaredNorm();
+    const Vec3<float>& a = accel_[static_cast<size_t>(j)];
+    const Vec3<float>& w = rate_[static_cast<size_t>(j)];
+    sum_a += squared_norm(a(0) - gravity[0], a(1) - gravity[1], a(2) - gravity[2]);
+    sum_w += squared_norm(w(0), w(1), w(2));
   }
   const float inv_var_a =
       static_cast<float>(1.0 / (params_.sigma_accel_mps2 * params_.sigma_accel_mps2));

@@ -261,7 +261,7 @@ TEST(DatasetEndToEnd, XioShortWalkLoopClosure) {
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("final_displacement_m", m.key.c_str());
-  // regression guard: current value 0.066 m on x86-64, 0.092 m on aarch64 (x-io's own method:
+  // regression guard: current value 0.066 m on x86-64, 0.065 m on aarch64 (x-io's own method:
   // 0.082 m, README); 0.049-0.092 m over the noise values below.
   CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.12, std::to_string(m.smoothed).c_str());
 
@@ -425,8 +425,9 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
   // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
   // 0.059914 m (0.06 % off; float smoother).
-  // x-io's short walk does not agree (66.1 vs 92.0 mm): its forward filter amplifies rounding
-  // (docs/accuracy.md, x-io), so it is not asserted here.
+  // x-io's short walk is not asserted (66.1 vs 64.6 mm, but 47-90 mm on either platform when one
+  // sigma changes by 0.025 %): its forward filter amplifies rounding
+  // (docs/accuracy.md, x-io).
   constexpr double kHostMean_m = 0.05995;
 #if defined(__SANITIZE_ADDRESS__)
   // The 21 trials take minutes under ASan, and the sanitizers' build is x86-64's arithmetic.
