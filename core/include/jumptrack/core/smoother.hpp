@@ -72,7 +72,6 @@ class RtsSmoother {
   static constexpr S pivot_threshold() {
     return sizeof(S) == sizeof(double) ? S(1e-12) : S(5e-6);
   }
-  static constexpr double kPivotThreshold = 1e-12;
 
   /// The prediction of one backward step in the tangent space (F_e = T(x_pred) F B(x_filt)).
   template <typename S>
