@@ -773,6 +773,10 @@ class Logger {
     rec::WriterOptions wo;
     wo.mode = rec::OpenMode::kCreateNew;
     wo.batch_rows = 0;  // commits only on the interval
+    // Paced, a commit holds a tenth of a second of rows: small pages keep what each commit
+    // rewrites small (the card's writes); as fast as possible, commits are full and 8 KiB
+    // pages save CPU (docs/recording-format.md#journal-batching-and-durability).
+    wo.page_size_bytes = sh_.options.wait_for_queues ? 8192 : 4096;
     (void)parse_synchronous(sh_.config.log.synchronous, wo.synchronous);
     wo.estimate_detail = sh_.config.log.estimate_detail == "full" ? rec::EstimateDetail::kFull
                                                                   : rec::EstimateDetail::kDefault;

@@ -1,7 +1,9 @@
 #include "jumptrack/host_sim/emulated_chip_source.hpp"
 
+#include <chrono>
 #include <optional>
 #include <string>
+#include <thread>
 
 namespace jt::sim {
 
@@ -12,17 +14,22 @@ class NoDelay final : public jt::hal::Delay {
   void sleep_us(std::uint32_t) override {}
 };
 
-/// One output period of the emulated chip: the next simulated reading into the emulator.
+/// One output period of the emulated chip: the next simulated reading into the emulator. The
+/// simulation runs ahead on its own thread; the chip waits for it only when it catches up.
 template <class Emulator>
-EmulatedDataReady::Tick feed(Emulator& emu, std::size_t& next, const SimResult& r,
+EmulatedDataReady::Tick feed(Emulator& emu, std::size_t& next, const Simulation& sim,
                              double temperature_c) {
-  return [&emu, &next, &r, temperature_c](std::int64_t& t) {
-    if (next >= r.imu.size()) return false;
-    const jt::ImuSample& x = r.imu[next];
+  return [&emu, &next, &sim, temperature_c](std::int64_t& t) {
+    while (next >= sim.ready()) {
+      // done() before the last look at ready(): run() publishes the count, then done.
+      if (sim.done() && next >= sim.ready()) return false;
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    const jt::ImuSample& x = sim.imu()[next];
     const double a[3] = {x.accel_sensor_mps2[0], x.accel_sensor_mps2[1], x.accel_sensor_mps2[2]};
     const double w[3] = {x.rate_sensor_radps[0], x.rate_sensor_radps[1], x.rate_sensor_radps[2]};
     emu.push_sample(a, w, temperature_c);
-    t = r.truth[next].time_ns;
+    t = sim.truth()[next].time_ns;
     ++next;
     return true;
   };
@@ -48,7 +55,17 @@ struct EmulatedChipSource::Parts {
   }
 };
 
-EmulatedChipSource::~EmulatedChipSource() = default;
+EmulatedChipSource::~EmulatedChipSource() {
+  if (maker_.joinable()) {
+    sim_->cancel();
+    maker_.join();
+  }
+}
+
+const SimResult& EmulatedChipSource::simulation() const {
+  if (maker_.joinable()) maker_.join();
+  return sim_->result();
+}
 
 Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
     const EmulatedChipOptions& options) {
@@ -82,14 +99,14 @@ Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
   so.imu.quantize = false;
   so.imu.accel_range_g = static_cast<double>(dev.accel_range_g);
   so.imu.gyro_range_dps = static_cast<double>(dev.gyro_range_dps);
-  auto sim = simulate(so);
+  auto sim = Simulation::create(so);
   if (!sim.ok()) return Status::failure(sim.message());
 
   std::unique_ptr<EmulatedChipSource> self(new EmulatedChipSource());
   self->sim_ = std::move(sim.value());
   self->parts_ = std::make_unique<Parts>();
   Parts& p = *self->parts_;
-  const SimResult& r = self->sim_;
+  const Simulation& r = *self->sim_;
   const double temperature_c = so.temperature_c;
   if (icm) {
     p.icm.emplace("emulated ICM-42688-P");
@@ -103,6 +120,9 @@ Result<std::unique_ptr<EmulatedChipSource>> EmulatedChipSource::create(
     p.mpu_source.emplace(*p.mpu, *p.data_ready, p.delay, dev);
   }
   if (options.real_time) p.data_ready->set_real_time(&jt::hal::linux_clock());
+  // The samples are made while the chip is read: an hour's simulation (3 s here) no longer
+  // precedes the run (docs/performance.md#end-to-end).
+  self->maker_ = std::thread([sim = self->sim_.get()] { sim->run(); });
   return R(std::move(self));
 }
 

@@ -2,6 +2,7 @@
 #include "jumptrack/core/constants.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <sstream>
 
@@ -125,7 +126,26 @@ Result<ImuModelConfig> make_imu_config(const SimOptions& o, const SensorProfile&
   return c;
 }
 
-Result<SimResult> simulate(const SimOptions& o) {
+struct Simulation::State {
+  State(const SimOptions& o, const ImuModelConfig& config)
+      : options(o),
+        model(config, o.seed),
+        drop_rng(derive_seed(o.seed, kStreamDrops)),
+        jitter_rng(derive_seed(o.seed, kStreamJitter)) {}
+  SimOptions options;
+  ImuModel model;
+  Rng drop_rng, jitter_rng;
+  bool walking = false;
+  long long n = 0;
+  SimResult r;
+  std::atomic<std::size_t> ready{0};
+  std::atomic<bool> done{false}, cancel{false};
+};
+
+Simulation::Simulation(std::unique_ptr<State> state) : s_(std::move(state)) {}
+Simulation::~Simulation() = default;
+
+Result<std::unique_ptr<Simulation>> Simulation::create(const SimOptions& o) {
   for (const Status& s : {
            check(std::isfinite(o.rate_hz) && o.rate_hz >= 1.0 && o.rate_hz <= 1e5,
                  "rate_hz = " + fmt(o.rate_hz) + " is out of range; expected 1 to 100000"),
@@ -148,7 +168,14 @@ Result<SimResult> simulate(const SimOptions& o) {
   Result<ImuModelConfig> config = make_imu_config(o, profile.value());
   if (!config.ok()) return Status(config);
 
-  SimResult r;
+  const double duration = o.duration_s > 0.0 ? o.duration_s : motion.value()->duration_s();
+  const long long n = std::max(1LL, std::llround(duration * o.rate_hz));
+  if (n > kMaxSamples) {
+    return Status::failure("duration_s * rate_hz = " + std::to_string(n) + " samples, more than " +
+                           std::to_string(kMaxSamples) + "; shorten duration_s or lower rate_hz");
+  }
+  auto st = std::make_unique<State>(o, config.value());
+  SimResult& r = st->r;
   r.profile = profile.value();
   r.imu_config = config.value();
   r.errors = config.value().errors;
@@ -157,42 +184,45 @@ Result<SimResult> simulate(const SimOptions& o) {
   r.motion = std::shared_ptr<const Motion>(std::move(motion.value()));
   r.jumps = r.motion->jumps();
   for (const JumpEvent& j : r.jumps) r.jump_heights_m.push_back(j.apex_height_m);
-
-  const double duration = o.duration_s > 0.0 ? o.duration_s : r.motion->duration_s();
-  const long long n = std::max(1LL, std::llround(duration * o.rate_hz));
-  if (n > kMaxSamples) {
-    return Status::failure("duration_s * rate_hz = " + std::to_string(n) + " samples, more than " +
-                           std::to_string(kMaxSamples) + "; shorten duration_s or lower rate_hz");
-  }
-  ImuModel model(config.value(), o.seed);
-  r.accel_lsb_mps2 = model.accel_lsb_mps2();
-  r.gyro_lsb_radps = model.gyro_lsb_radps();
-  Rng drop_rng(derive_seed(o.seed, kStreamDrops));
-  Rng jitter_rng(derive_seed(o.seed, kStreamJitter));
-  const bool walking = config.value().accel_bias_walk_mps2_per_sqrts > 0.0 ||
-                       config.value().gyro_bias_walk_radps_per_sqrts > 0.0;
-
+  r.accel_lsb_mps2 = st->model.accel_lsb_mps2();
+  r.gyro_lsb_radps = st->model.gyro_lsb_radps();
+  st->walking = config.value().accel_bias_walk_mps2_per_sqrts > 0.0 ||
+                config.value().gyro_bias_walk_radps_per_sqrts > 0.0;
+  st->n = n;
+  // Every sample's room now: run() never reallocates, so imu() and truth() stay valid while a
+  // reader on another thread follows ready().
   const std::size_t expected = static_cast<std::size_t>(n);
   r.imu.reserve(expected);
   r.truth.reserve(expected);
-  if (walking) r.bias_history.reserve(expected);
+  if (st->walking) r.bias_history.reserve(expected);
+  return std::unique_ptr<Simulation>(new Simulation(std::move(st)));
+}
 
+void Simulation::run() {
+  State& st = *s_;
+  const SimOptions& o = st.options;
+  SimResult& r = st.r;
   double t_prev = 0.0;
   bool gap = false;
   std::int64_t last_stamp = -1;  // stamps start at >= 0 and strictly increase
-  for (long long k = 0; k < n; ++k) {
+  for (long long k = 0; k < st.n; ++k) {
+    // Published in steps: a reader waits on the atomic, not on every sample's store.
+    if ((k & 1023) == 0) {
+      st.ready.store(r.imu.size(), std::memory_order_release);
+      if (st.cancel.load(std::memory_order_relaxed)) break;
+    }
     const std::int64_t t_ns = std::llround(static_cast<double>(k) * 1e9 / o.rate_hz);
     const double t = static_cast<double>(t_ns) * 1e-9;
     const MotionState state = r.motion->evaluate(t);
     const double dt_s = k == 0 ? 0.0 : t - t_prev;
     const ImuReading reading =
         o.interval_mean && k > 0
-            ? measure_interval_mean(model, *r.motion, t_prev, t, o.gravity_mps2)
-            : model.measure(state, dt_s);
+            ? measure_interval_mean(st.model, *r.motion, t_prev, t, o.gravity_mps2)
+            : st.model.measure(state, dt_s);
     t_prev = t;
     // Both streams advance for every sample, dropped or not.
-    const double jitter_s = o.timestamp_jitter_s * jitter_rng.normal();
-    const bool dropped = k > 0 && drop_rng.uniform() < o.drop_probability;
+    const double jitter_s = o.timestamp_jitter_s * st.jitter_rng.normal();
+    const bool dropped = k > 0 && st.drop_rng.uniform() < o.drop_probability;
     if (dropped) {
       gap = true;
       ++r.dropped_samples;
@@ -214,9 +244,9 @@ Result<SimResult> simulate(const SimOptions& o) {
     gap = false;
     r.imu.push_back(s);
     r.truth.push_back(to_truth_sample(state, t_ns));
-    if (walking) {
+    if (st.walking) {
       BiasSample b;
-      const jt::SensorErrors& now = model.current_errors();
+      const jt::SensorErrors& now = st.model.current_errors();
       for (int i = 0; i < 3; ++i) {
         b.bias_accel_mps2[i] = now.bias_accel_mps2[i];
         b.bias_rate_radps[i] = now.bias_rate_radps[i];
@@ -236,7 +266,23 @@ Result<SimResult> simulate(const SimOptions& o) {
       }
     }
   }
-  return r;
+  st.ready.store(r.imu.size(), std::memory_order_release);
+  st.done.store(true, std::memory_order_release);
+}
+
+void Simulation::cancel() { s_->cancel.store(true, std::memory_order_relaxed); }
+std::size_t Simulation::ready() const { return s_->ready.load(std::memory_order_acquire); }
+bool Simulation::done() const { return s_->done.load(std::memory_order_acquire); }
+const jt::ImuSample* Simulation::imu() const { return s_->r.imu.data(); }
+const jt::TruthSample* Simulation::truth() const { return s_->r.truth.data(); }
+const SimResult& Simulation::result() const { return s_->r; }
+SimResult Simulation::take() { return std::move(s_->r); }
+
+Result<SimResult> simulate(const SimOptions& o) {
+  auto sim = Simulation::create(o);
+  if (!sim.ok()) return Status(sim);
+  sim.value()->run();
+  return sim.value()->take();
 }
 
 }  // namespace jt::sim

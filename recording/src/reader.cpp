@@ -272,6 +272,7 @@ Status RecordingReader::open(const std::string& path) {
   }
 
   sqlite3* raw = nullptr;
+  detail::configure_sqlite();
   int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
   r.db.reset(raw);
   if (rc != SQLITE_OK) {

@@ -121,6 +121,13 @@ std::string create_index_sql(Table table) {
   return "CREATE INDEX " + t + "_time_ns ON " + t + " (time_ns)";
 }
 
+void configure_sqlite() {
+  // sqlite3_config() must precede sqlite3_initialize(); later calls return SQLITE_MISUSE and
+  // change nothing (e.g. a test that opened a database with the plain API first).
+  static const int once = sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0);
+  (void)once;
+}
+
 std::string file_uri(const std::string& path, const char* mode) {
   std::string uri = "file:";
   static const char* kHex = "0123456789ABCDEF";

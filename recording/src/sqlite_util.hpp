@@ -53,6 +53,10 @@ std::string create_index_sql(Table table);
 /// "file:/abs/path?mode=ro" with the characters URIs reserve percent-encoded.
 std::string file_uri(const std::string& path, const char* mode);
 
+/// Process-wide SQLite settings, once, before the first connection: memory statistics off (no
+/// global mutex around every allocation: 7 % of a row insert; nothing here reads them).
+void configure_sqlite();
+
 /// Binds a double, NaN as NULL.
 inline int bind_real(sqlite3_stmt* s, int index, double v) {
   return v != v ? sqlite3_bind_null(s, index) : sqlite3_bind_double(s, index, v);

@@ -537,6 +537,7 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   // URI filenames are enabled for ATTACH ... ?mode=ro in copy_from(); keep a main path that
   // happens to start with "file:" a plain path.
   const std::string open_name = db_path.rfind("file:", 0) == 0 ? "./" + db_path : db_path;
+  detail::configure_sqlite();
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(
       open_name.c_str(), &raw,
@@ -546,6 +547,19 @@ Status RecordingWriter::open(const std::string& path, const WriterOptions& optio
   sqlite3_extended_result_codes(raw, 1);
   sqlite3_busy_timeout(raw, 2000);
 
+  if (created) {
+    // Before WAL mode and the first table: later it cannot change (docs/recording-format.md).
+    const std::uint32_t page = options.page_size_bytes;
+    if (page < 512 || page > 65536 || (page & (page - 1)) != 0) {
+      return fail_cleanup(Status::failure(path + ": page_size_bytes " + std::to_string(page) +
+                                          " is not a power of 2 from 512 to 65536"));
+    }
+    if (auto s = detail::exec(raw, "PRAGMA page_size=" + std::to_string(page),
+                              path + ": setting the page size");
+        !s.ok()) {
+      return fail_cleanup(s);
+    }
+  }
   if (w.atomic.active()) {
     // A private temporary that only a successful close() moves into place (after an fsync):
     // no reader to share it with and nothing to recover after a crash, so no WAL (whose

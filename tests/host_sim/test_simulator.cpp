@@ -1,7 +1,10 @@
 // The simulate() API: errors for bad names and values, durations, and determinism (the same
-// seed gives bit-identical output, another seed different output).
+// seed gives bit-identical output, another seed different output, a Simulation read while it
+// runs the same output as simulate()).
 #include <cmath>
 #include <cstring>
+#include <thread>
+#include <vector>
 
 #include "sim_test_support.hpp"
 
@@ -168,6 +171,45 @@ TEST(SimDeterminism, SameSeedGivesBitIdenticalOutput) {
   LONGS_EQUAL(a.bias_history.size(), b.bias_history.size());
   CHECK(std::memcmp(a.bias_history.data(), b.bias_history.data(),
                     a.bias_history.size() * sizeof(BiasSample)) == 0);
+}
+
+TEST(SimDeterminism, ASimulationReadWhileItRunsGivesWhatSimulateGives) {
+  // EmulatedChipSource reads the samples while a thread of its own makes them.
+  const SimOptions o = busy_options(123);
+  const SimResult a = run_ok(o);
+  auto created = Simulation::create(o);
+  CHECK_TEXT(created.ok(), created.message().c_str());
+  Simulation& sim = *created.value();
+  const jt::ImuSample* imu = sim.imu();
+  std::vector<jt::ImuSample> seen;
+  seen.reserve(a.imu.size());
+  std::thread maker([&sim] { sim.run(); });
+  for (bool finished = false; !finished;) {
+    finished = sim.done();  // before ready(): run() publishes the count, then done
+    const std::size_t ready = sim.ready();
+    for (std::size_t k = seen.size(); k < ready; ++k) seen.push_back(imu[k]);
+  }
+  maker.join();
+  CHECK(imu == sim.imu());  // never reallocated
+  LONGS_EQUAL(a.imu.size(), seen.size());
+  LONGS_EQUAL(a.dropped_samples, sim.result().dropped_samples);
+  CHECK(a.dropped_samples > 0);
+  for (std::size_t k = 0; k < a.imu.size(); ++k) {
+    CHECK(same_imu(a.imu[k], seen[k]));
+    CHECK(same_truth(a.truth[k], sim.truth()[k]));
+  }
+}
+
+TEST(SimDeterminism, ACancelledSimulationStopsAndSaysDone) {
+  auto created = Simulation::create(busy_options(123));
+  CHECK_TEXT(created.ok(), created.message().c_str());
+  Simulation& sim = *created.value();
+  CHECK_FALSE(sim.done());
+  sim.cancel();
+  sim.run();
+  CHECK_TRUE(sim.done());
+  LONGS_EQUAL(0, sim.ready());
+  CHECK_TRUE(sim.result().imu.empty());
 }
 
 TEST(SimDeterminism, AnotherSeedGivesOtherErrorsAndNoise) {

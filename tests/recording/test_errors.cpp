@@ -111,6 +111,45 @@ TEST(RecordingErrors, AppendModeAddsRows) {
   STRCMP_CONTAINS("no such file: ", s.message().c_str());
 }
 
+TEST(RecordingErrors, PageSizeIsSetOnANewFileAndABadOneIsRefused) {
+  auto page_size = [](const std::string& path) {
+    sqlite3* db = nullptr;
+    LONGS_EQUAL(SQLITE_OK, sqlite3_open(path.c_str(), &db));
+    sqlite3_stmt* st = nullptr;
+    LONGS_EQUAL(SQLITE_OK, sqlite3_prepare_v2(db, "PRAGMA page_size", -1, &st, nullptr));
+    LONGS_EQUAL(SQLITE_ROW, sqlite3_step(st));
+    const long size = static_cast<long>(sqlite3_column_int64(st, 0));
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return size;
+  };
+  make_recording(dir.file("default.db"));
+  LONGS_EQUAL(8192, page_size(dir.file("default.db")));
+  for (const bool atomic : {false, true}) {
+    const std::string path = dir.file(atomic ? "small_atomic.db" : "small.db");
+    RecordingWriter w;
+    WriterOptions o;
+    o.page_size_bytes = 4096;
+    o.atomic = atomic;
+    CHECK_OK(w.open(path, o));
+    CHECK_OK(w.add_imu(test::imu_sample(0)));
+    CHECK_OK(w.close());
+    LONGS_EQUAL(4096, page_size(path));
+    RecordingReader r;
+    CHECK_OK(r.open(path));
+    CHECK_TRUE(r.count_rows(Table::kImu).value() == 1);
+  }
+  RecordingWriter w;
+  WriterOptions o;
+  o.page_size_bytes = 5000;
+  auto s = w.open(dir.file("bad_page.db"), o);
+  CHECK_FALSE(s.ok());
+  STRCMP_CONTAINS("page_size_bytes 5000 is not a power of 2 from 512 to 65536",
+                  s.message().c_str());
+  std::ifstream left(dir.file("bad_page.db"));
+  CHECK_FALSE(left.good());
+}
+
 TEST(RecordingErrors, MissingFile) {
   const std::string path = dir.file("nothing_here.db");
   RecordingReader r;

@@ -19,14 +19,16 @@
 //   jt::hal::SourceRead got;
 //   while (src.read(batch, 128, 100, got).ok() && !got.end_of_data) { /* got.samples */ }
 //
-// The simulation runs once in create() at `device.odr_hz` (SimOptions::rate_hz is replaced),
-// without drops or timestamp jitter (the chip path has its own timing); simulation() gives
-// its truth and errors. Output times are the simulation's sample times: the emulated
-// data-ready edge is the time of the sample that raised it. Host only: allocates in create().
+// The simulation runs once, at `device.odr_hz` (SimOptions::rate_hz is replaced), without drops
+// or timestamp jitter (the chip path has its own timing), on a thread that create() starts and
+// that stays ahead of the chip; simulation() waits for it and gives its truth and errors. Output
+// times are the simulation's sample times: the emulated data-ready edge is the time of the sample
+// that raised it. Host only: allocates in create().
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <thread>
 
 #include "jumptrack/hal/chip_source.hpp"
 #include "jumptrack/hal/device_config.hpp"
@@ -64,8 +66,10 @@ class EmulatedChipSource final : public jt::hal::ImuSource {
   const char* name() const override;
   std::uint64_t lost_samples() const override;
 
-  /// The simulation fed into the emulator (unquantised readings; truth; errors).
-  const SimResult& simulation() const { return sim_; }
+  /// The simulation fed into the emulator (unquantised readings; truth; errors). It is made on
+  /// a thread of its own while the chip is read; this waits for the whole of it. Call it from
+  /// the thread that owns the source.
+  const SimResult& simulation() const;
   /// The emulated chip, for fault injection (EmulatorFaults) in tests.
   EmulatorFaults& faults();
   jt::hal::RegisterBus& emulator();
@@ -73,7 +77,8 @@ class EmulatedChipSource final : public jt::hal::ImuSource {
  private:
   EmulatedChipSource() = default;
   struct Parts;
-  SimResult sim_;
+  std::unique_ptr<Simulation> sim_;
+  mutable std::thread maker_;  ///< runs sim_->run(); joined by simulation() or the destructor
   std::unique_ptr<Parts> parts_;
   bool end_reported_ = false;
   bool end_event_pending_ = false;

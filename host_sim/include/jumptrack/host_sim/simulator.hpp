@@ -92,4 +92,36 @@ Result<ImuModelConfig> make_imu_config(const SimOptions& options, const SensorPr
 
 Result<SimResult> simulate(const SimOptions& options);
 
+/// simulate() in two steps, for a reader that consumes the samples while another thread makes
+/// them (EmulatedChipSource): create() checks the options as simulate() does and reserves every
+/// sample's room; run() makes them in order into result(), publishing ready() as it goes.
+///   auto sim = Simulation::create(options);      // the option errors, here
+///   std::thread maker([&] { sim.value()->run(); });
+///   // reader: imu()[i] and truth()[i] for i < ready(); all of result() once done()
+class Simulation {
+ public:
+  static Result<std::unique_ptr<Simulation>> create(const SimOptions& options);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// Makes the samples (once); stops early after cancel(). Deterministic as simulate().
+  void run();
+  void cancel();
+  /// Samples complete in imu() and truth() (an acquire: read only those while !done()).
+  std::size_t ready() const;
+  bool done() const;
+  /// Stable from create() on (run() never reallocates).
+  const jt::ImuSample* imu() const;
+  const jt::TruthSample* truth() const;
+  /// The whole result: read it only once done() (or run() has returned on this thread).
+  const SimResult& result() const;
+  SimResult take();
+
+ private:
+  struct State;
+  explicit Simulation(std::unique_ptr<State> state);
+  std::unique_ptr<State> s_;
+};
+
 }  // namespace jt::sim

@@ -53,6 +53,10 @@ struct WriterOptions {
   /// smoothed (exact doubles), kDefault as float32 blocks in estimate_packed / smoothed_packed
   /// (packed.hpp; about 10x smaller). Readers return the same EstimateRow either way.
   EstimateDetail estimate_detail = EstimateDetail::kFull;
+  /// SQLite page size of a new file (a power of 2, 512 to 65536). 8 KiB costs about a tenth
+  /// less CPU per row than SQLite's 4 KiB; 4 KiB suits many small commits (a paced `run`),
+  /// each of which rewrites the partly filled last page of every growing table.
+  std::uint32_t page_size_bytes = 8192;
   /// The files the output is made from: open() refuses (kOutputRefused) when `path` is one of
   /// them (same device and inode), before anything is opened for writing.
   std::vector<std::string> inputs;
