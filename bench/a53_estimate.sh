@@ -53,15 +53,16 @@ row "pipeline: rest detection, segmenter, history, the step (StreamingPipeline::
 row "RTS smoother thread" "smoother_thread("
 row "logger thread (SQLite)" "Logger::run()"
 row "truth table (the simulator's; not on a board)" "RecordingWriter::add_truth("
+row "simulation (its own thread; not on a board)" "jt::sim::Simulation::run("
 row "real-time thread (source read + pipeline)" "realtime_thread("
 row "all threads and main" "PROGRAM TOTALS"
 smoother=$(per_s "smoother_thread(")
 seg_per_s=$(calc "($(cat "$out/seg.$long") - $(cat "$out/seg.$short")) / ($long - $short)")
 rts=$(calc "$smoother / $seg_per_s")
 # what a board does not do: the simulated source (simulator + emulated chip) and the truth table
-src=$(calc "$(per_s "realtime_thread(") - $(per_s "jt::app::StreamingPipeline::push(") + $(per_s "RecordingWriter::add_truth(")")
+src=$(calc "$(per_s "realtime_thread(") - $(per_s "jt::app::StreamingPipeline::push(") + $(per_s "RecordingWriter::add_truth(") + $(per_s "jt::sim::Simulation::run(")")
 fwd=$(calc "($total - $smoother - $src) / 1000")
-printf '\nper sample: forward (pipeline, logger, main; not the simulated source nor the truth table) %.1f k instructions;\n' "$(calc "$fwd / 1000")"
+printf '\nper sample: forward (pipeline, logger, main; not the simulated source, its simulation nor the truth table) %.1f k instructions;\n' "$(calc "$fwd / 1000")"
 printf 'per smoothed sample: RTS %.1f k (%.0f samples per s of data were in segments here)\n' "$(calc "$rts / 1000")" "$seg_per_s"
 worst=$(calc "1000 * ($fwd + $rts)")
 printf 'Cortex-A53 at 1.2 GHz, IPC 1.0 .. 0.5, 1 kHz, every sample smoothed once: %.1f %% .. %.1f %% of one core\n' \
