@@ -11,6 +11,8 @@
 #
 #   bench/a53_estimate.sh [BUILD_DIR] [SHORT_S] [LONG_S] [SET...]   (default build/release, 2, 12; ~15 s)
 # SET: configuration overrides passed to `run` as --set, e.g. 'smoother.precision="double"'.
+# A53_SOURCE / A53_CONFIG: the motion and configuration (default sim:cube, configs/sim.toml; e.g.
+# sim:jump with configs/body-worn.toml for a jump session, where standing is not smoothed).
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$repo/build/release}"
@@ -19,14 +21,16 @@ long="${3:-12}"
 sets=()
 for kv in "${@:4}"; do sets+=(--set "$kv"); done
 jt="$build/firmware/jumptrack"
+source_name="${A53_SOURCE:-sim:cube}"
+config="${A53_CONFIG:-$repo/configs/sim.toml}"
 [[ -x "$jt" ]] || { echo "a53_estimate.sh: $jt not found: build it first" >&2; exit 1; }
 command -v valgrind >/dev/null || { echo "a53_estimate.sh: valgrind not found (apt-get install valgrind)" >&2; exit 1; }
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 
 for d in "$short" "$long"; do
-  valgrind --tool=callgrind --callgrind-out-file="$out/cg.$d" "$jt" run --source sim:cube \
-    --config "$repo/configs/sim.toml" --as-fast-as-possible --duration-s "$d" -o "$out/run$d.db" "${sets[@]}" \
+  valgrind --tool=callgrind --callgrind-out-file="$out/cg.$d" "$jt" run --source "$source_name" \
+    --config "$config" --as-fast-as-possible --duration-s "$d" -o "$out/run$d.db" "${sets[@]}" \
     >"$out/log.$d" 2>&1 || { cat "$out/log.$d" >&2; exit 1; }
   callgrind_annotate --inclusive=yes --threshold=100 "$out/cg.$d" >"$out/ann.$d" 2>/dev/null
   # samples in closed segments: what the smoother thread worked on
@@ -46,7 +50,7 @@ row() {
   printf '| %s | %.1f M | %.1f k | %.0f %% |\n' "$1" "$(calc "$v / 1e6")" "$(calc "$v / 1e6")" \
     "$(calc "100 * $v / $total")"
 }
-echo "| part of run (1 kHz, sim:cube) | instructions per s of data | per sample | share |"
+echo "| part of run (1 kHz, $source_name) | instructions per s of data | per sample | share |"
 echo "|---|---|---|---|"
 row "filter step (jt::Ekf::step)" "jt::Ekf::step("
 row "pipeline: rest detection, segmenter, history, the step (StreamingPipeline::push)" "jt::app::StreamingPipeline::push("
@@ -68,3 +72,7 @@ worst=$(calc "1000 * ($fwd + $rts)")
 printf 'Cortex-A53 at 1.2 GHz, IPC 1.0 .. 0.5, 1 kHz, every sample smoothed once: %.1f %% .. %.1f %% of one core\n' \
   "$(calc "100 * $worst / 1.2e9")" "$(calc "100 * $worst / 0.6e9")"
 printf '  of which the forward part alone: %.1f %% .. %.1f %%\n' "$(calc "100 * 1000 * $fwd / 1.2e9")" "$(calc "100 * 1000 * $fwd / 0.6e9")"
+# this motion as it ran: only the samples in closed segments were smoothed
+asrun=$(calc "1000 * $fwd + $smoother")
+printf 'this motion as run (%.0f samples per s in segments): %.1f %% .. %.1f %% of one core\n' "$seg_per_s" \
+  "$(calc "100 * $asrun / 1.2e9")" "$(calc "100 * $asrun / 0.6e9")"
