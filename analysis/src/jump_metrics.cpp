@@ -408,6 +408,17 @@ std::string table_line(const rec::JumpRow& j, std::int64_t t0_ns, bool is_truth)
 
 }  // namespace
 
+HeightAgreement height_agreement(const rec::JumpRow& j) {
+  HeightAgreement a;
+  if (!std::isfinite(j.height_flight_m) || !std::isfinite(j.height_velocity_m)) return a;
+  a.difference_m = j.height_flight_m - j.height_velocity_m;
+  auto var = [](double sigma) { return std::isfinite(sigma) ? sigma * sigma : 0.0; };
+  const double sigma = std::sqrt(var(j.sigma_height_flight_m) + var(j.sigma_height_velocity_m));
+  a.sigmas = sigma > 0.0 ? std::abs(a.difference_m) / sigma : 0.0;
+  a.agree = std::abs(a.difference_m) <= std::max(kHeightsAgree_m, 3.0 * sigma);
+  return a;
+}
+
 std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
                            const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns) {
   std::string out;
@@ -432,6 +443,16 @@ std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
   bool any_saturated = false;
   for (const auto& j : jumps) any_saturated = any_saturated || j.landing_saturated;
   if (any_saturated) out += "landing g with '>': the accelerometer clipped, a lower bound\n";
+  for (const auto& j : jumps) {
+    const HeightAgreement a = height_agreement(j);
+    if (a.agree) continue;
+    std::snprintf(b, sizeof b,
+                  "jump %lld: h_flight and h_velocity disagree by %.1f cm (%.1f σ): the "
+                  "landing posture differed from the take-off's, or the sensor moved against the "
+                  "body (docs/jumps.md#which-height-to-trust)\n",
+                  static_cast<long long>(j.jump_id), a.difference_m * 100.0, a.sigmas);
+    out += b;
+  }
   std::size_t smoothed = 0;
   for (const auto& j : jumps) smoothed += j.smoothed ? 1 : 0;
   std::snprintf(b, sizeof b, "%zu jumps (%zu from the smoothed estimate, %zu filtered)\n",
@@ -481,6 +502,7 @@ std::string jumps_to_json(const std::vector<rec::JumpRow>& jumps,
   for (std::size_t k = 0; k < jumps.size(); ++k) {
     w.begin_object();
     jump_members(w, jumps[k], t0_ns);
+    w.member("heights_agree", height_agreement(jumps[k]).agree);
     for (const JumpMatch& m : matches)
       if (m.detected == static_cast<long>(k))
         w.member("truth_index", static_cast<long long>(m.truth));
@@ -516,7 +538,7 @@ std::string jumps_to_csv(const std::vector<rec::JumpRow>& jumps,
   std::string out = "jump_id,kind,takeoff_s,landing_s,start_s,lowest_s,end_s";
   for (const rec::JumpMetric& m : rec::jump_metrics())
     out += std::string(",") + m.column + ",sigma_" + m.column;
-  out += ",landing_saturated,smoothed";
+  out += ",landing_saturated,smoothed,heights_agree";
   if (!truth.empty()) {
     out += ",truth_kind,truth_takeoff_s";
     for (const rec::JumpMetric& m : rec::jump_metrics()) out += std::string(",truth_") + m.column;
@@ -530,7 +552,8 @@ std::string jumps_to_csv(const std::vector<rec::JumpRow>& jumps,
            "," + value(seconds(j.lowest_ns, t0_ns)) + "," + value(seconds(j.end_ns, t0_ns));
     for (const rec::JumpMetric& m : rec::jump_metrics())
       out += "," + value(j.*m.value) + "," + value(j.*m.sigma);
-    out += std::string(",") + (j.landing_saturated ? "1" : "0") + "," + (j.smoothed ? "1" : "0");
+    out += std::string(",") + (j.landing_saturated ? "1" : "0") + "," + (j.smoothed ? "1" : "0") +
+           "," + (height_agreement(j).agree ? "1" : "0");
     if (!truth.empty()) {
       const rec::JumpRow* t = nullptr;
       for (const JumpMatch& m : matches)

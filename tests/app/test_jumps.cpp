@@ -2,6 +2,7 @@
 // 1000 Hz, heights 0.1 to 0.6 m, fixed seeds; `filter` writes the jump rows, `jumps` reads them.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -301,6 +302,55 @@ TEST(Jumps, MetricsOfAHopADropJumpAndAFall) {
   STRCMP_EQUAL("fall", step.kind.c_str());
   CHECK_TRUE(std::isnan(step.height_flight_m));
   CHECK_TRUE(std::isnan(step.height_velocity_m));
+}
+
+// The two heights of one rise: agreeing within 3 cm or 3 combined sigma, whichever is larger;
+// a disagreement is flagged in the table, the JSON and the CSV (the real belt's 13.0 +- 0.3 cm
+// against 8.2 +- 1.3 cm is such a case: 4.8 cm, 3.6 sigma).
+TEST(Jumps, DisagreeingHeightsAreFlagged) {
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  auto row = [](std::int64_t id, double h_flight, double s_flight, double h_velocity,
+                double s_velocity) {
+    rec::JumpRow j;
+    j.jump_id = id;
+    j.kind = "cmj";
+    j.takeoff_ns = id * 10'000'000'000;
+    j.landing_ns = j.takeoff_ns + 300'000'000;
+    j.height_flight_m = h_flight;
+    j.sigma_height_flight_m = s_flight;
+    j.height_velocity_m = h_velocity;
+    j.sigma_height_velocity_m = s_velocity;
+    return j;
+  };
+  const rec::JumpRow belt = row(0, 0.130, 0.003, 0.082, 0.013);
+  const HeightAgreement a = height_agreement(belt);
+  CHECK_FALSE(a.agree);
+  DOUBLES_EQUAL(0.048, a.difference_m, 1e-12);
+  DOUBLES_EQUAL(0.048 / std::sqrt(0.003 * 0.003 + 0.013 * 0.013), a.sigmas, 1e-9);
+  CHECK_TRUE(height_agreement(row(1, 0.300, 0.002, 0.275, 0.002)).agree);   // 2.5 cm < 3 cm
+  CHECK_FALSE(height_agreement(row(2, 0.300, 0.002, 0.265, 0.002)).agree);  // 3.5 cm, 12 sigma
+  CHECK_TRUE(height_agreement(row(3, 0.300, 0.002, 0.250, 0.020)).agree);   // 5 cm < 3 sigma
+  rec::JumpRow fall = row(4, kNaN, kNaN, kNaN, kNaN);
+  fall.kind = "fall";
+  CHECK_TRUE(height_agreement(fall).agree);
+  const rec::JumpRow no_sigma = row(5, 0.300, kNaN, 0.200, kNaN);  // truth rows: no sigma
+  CHECK_FALSE(height_agreement(no_sigma).agree);
+  DOUBLES_EQUAL(0.0, height_agreement(no_sigma).sigmas, 0.0);
+
+  const std::vector<rec::JumpRow> jumps = {belt, row(1, 0.300, 0.002, 0.275, 0.002), fall};
+  const std::string table = jumps_to_table(jumps, {}, 0);
+  CHECK_TEXT(
+      table.find("jump 0: h_flight and h_velocity disagree by 4.8 cm (3.6 σ)") != std::string::npos,
+      table.c_str());
+  CHECK_TEXT(table.find("jump 1:") == std::string::npos, table.c_str());
+  CHECK_TEXT(table.find("jump 4:") == std::string::npos, table.c_str());
+  const std::string json = jumps_to_json(jumps, {}, 0);
+  CHECK_TEXT(json.find("\"heights_agree\": false") != std::string::npos, json.c_str());
+  CHECK_TEXT(json.find("\"heights_agree\": true") != std::string::npos, json.c_str());
+  const std::string csv = jumps_to_csv(jumps, {}, 0);
+  CHECK_TEXT(csv.find(",smoothed,heights_agree\n") != std::string::npos, csv.c_str());
+  CHECK_TEXT(csv.find(",0,0,0\n") != std::string::npos, csv.c_str());  // belt: not saturated,
+  CHECK_TEXT(csv.find(",0,0,1\n") != std::string::npos, csv.c_str());  // not smoothed
 }
 
 // With truth: each true jump matched to the detected one its flight overlaps, the true values

@@ -96,6 +96,17 @@ assert len(d['jumps']) == 1, d['jumps']
 assert 0.25 < d['jumps'][0]['flight_time_s'] < 0.6, d['jumps'][0]
 assert 82.2 < d['jumps'][0]['takeoff_s'] < 82.4, d['jumps'][0]
 " <("$J" jumps "$T/beltf.db" --json)
+  # the flag follows its rule (within 3 cm or 3 combined sigma), and the table says why
+  check "belt: heights_agree follows the 3 cm / 3 sigma rule" "$PY" -c "
+import json, math, sys
+j = json.load(open(sys.argv[1]))['jumps'][0]
+diff = abs(j['height_flight_m'] - j['height_velocity_m'])
+sigma = math.hypot(j['sigma_height_flight_m'], j['sigma_height_velocity_m'])
+assert j['heights_agree'] == (diff <= max(0.03, 3 * sigma)), (j['heights_agree'], diff, sigma)
+" <("$J" jumps "$T/beltf.db" --json)
+  if [[ "$("$J" jumps "$T/beltf.db" --json)" == *'"heights_agree": false'* ]]; then
+    check "belt: the table names the disagreement" bash -c "'$J' jumps '$T/beltf.db' | grep -q 'jump 0: h_flight and h_velocity disagree by'"
+  fi
 fi
 # no false jump in walking and running (foot-mounted sensors of the shared data)
 RUNF=$D/pyshoe_vicon_foot/2017-11-27-11-13-41.csv

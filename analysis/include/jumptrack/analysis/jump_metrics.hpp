@@ -66,15 +66,29 @@ struct JumpMatch {
 std::vector<JumpMatch> match_jumps(const std::vector<rec::JumpRow>& detected,
                                    const std::vector<rec::JumpRow>& truth);
 
+/// Whether a jump's two heights, from flight time and from take-off velocity, agree: within
+/// kHeightsAgree_m or 3 of their combined σ, whichever is larger. They measure the same rise
+/// of a body that lands in its take-off posture; more apart, the landing posture differed or
+/// the sensor moved against the body (docs/jumps.md#which-height-to-trust). A jump without
+/// both (a fall) agrees.
+constexpr double kHeightsAgree_m = 0.03;
+struct HeightAgreement {
+  bool agree = true;
+  double difference_m = 0.0;  ///< h_flight - h_velocity
+  double sigmas = 0.0;        ///< |difference| over the combined σ (0 when no σ)
+};
+HeightAgreement height_agreement(const rec::JumpRow& jump);
+
 /// `jumptrack jumps`: a table a coach can read; with truth, the true values under each matched
 /// jump and the errors (mean, RMS, max) at the end. Times relative to t0_ns.
 std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
                            const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns);
-/// `jumptrack jumps --json`: {"jumps": [...], "truth": [...], "errors": {...}}.
+/// `jumptrack jumps --json`: {"jumps": [...], "truth": [...], "errors": {...}}; each detected
+/// jump has "heights_agree" (height_agreement).
 std::string jumps_to_json(const std::vector<rec::JumpRow>& jumps,
                           const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns);
 /// `jumptrack jumps --csv`: one line per jump, the columns of table `jump` (times in s from
-/// t0_ns), plus truth_ columns when there is truth.
+/// t0_ns) and heights_agree (1/0), plus truth_ columns when there is truth.
 std::string jumps_to_csv(const std::vector<rec::JumpRow>& jumps,
                          const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns);
 
