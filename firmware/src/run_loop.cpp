@@ -852,7 +852,8 @@ class Logger {
         .member("peak_landing_g", j.peak_landing_accel_mps2 / kStandardGravity_mps2, ms)
         .member("landing_saturated", j.landing_saturated)
         .member("contact_time_ms", j.contact_time_s * 1e3, ms)
-        .member("rsi", j.rsi, metres);
+        .member("rsi", j.rsi, metres)
+        .member("heights_agree", height_agreement(j).agree);
     w.end_object();
     if (std::printf("%s\n", w.str().c_str()) < 0 || std::fflush(stdout) != 0) stream_closed_ = true;
   }

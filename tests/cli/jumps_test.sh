@@ -58,6 +58,7 @@ expect_exit "jumps of a missing file" 3 "no such file" "$J" jumps "$T/none.db"
 check "run --stream" bash -c "'$J' run --source sim:jump --config '$T/sim.toml' --as-fast-as-possible \
   --stream -o '$T/live.db' > '$T/stream.txt' 2> '$T/run.err'"
 check "run: 3 jump lines" test "$(grep -c '"type":"jump"' "$T/stream.txt")" = 3
+check "run: each jump line says its heights agree (simulated: within 1.5 cm)" test "$(grep -c '"heights_agree":true' "$T/stream.txt")" = 3
 check "run: estimate lines unchanged" "$PY" -c "
 import json, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
