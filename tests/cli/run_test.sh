@@ -20,6 +20,7 @@ consecutive() {  # consecutive DB: imu time stamps 0, 1 ms, 2 ms, ... each once
 sleep 4.5; kill -INT $pid; wait $pid; rc=$?
 check "SIGINT: exit 0" test $rc = 0
 check "SIGINT: integrity_check ok" test "$(q "$T/int.db" 'pragma integrity_check')" = ok
+check "paced run: 4 KiB pages (small commits; docs/recording-format.md)" test "$(q "$T/int.db" 'pragma page_size')" = 4096
 check "SIGINT: all samples, consecutive, no duplicates" consecutive "$T/int.db"
 check "SIGINT: one estimate per sample" test "$(qe "$T/int.db" 'select (select count(*) from estimate) = (select count(*) from imu)')" = 1
 check "SIGINT: stopped inside the movement (3.0 .. 5.25 s)" \
@@ -48,6 +49,7 @@ for t in imu estimate smoothed segment; do
 done
 check "sim:jump went through the emulated chip (sensor_model, chip events)" \
   test "$(q "$T/jump_r.db" "select value from meta where key = 'sensor_model'")" = mpu6050
+check "as fast as possible: 8 KiB pages" test "$(q "$T/jump_r.db" 'pragma page_size')" = 8192
 check "sim run: ground truth appended for eval" \
   test "$(q "$T/jump_r.db" 'select (select count(*) from truth) = (select count(*) from imu)')" = 1
 
