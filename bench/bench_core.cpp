@@ -117,8 +117,9 @@ void BM_SmootherStep(benchmark::State& state) {
 BENCHMARK(BM_SmootherStep)->ArgName("float")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One rest-detector update as configs/pyshoe.toml runs it (SHOE over 5 samples, the adaptive
-// threshold over 200), without (cap:0) and with (cap:1) the adaptive cap's rolling maximum, at
-// 200 Hz on alternating stance and swing.
+// threshold over 200), without (cap:0) and with (cap:1) the adaptive cap's rolling maximum, and
+// (cap:2) with the cap and the motion-intensity floor as configs/pyshoe.toml has them, at 200 Hz
+// on alternating stance and swing.
 void BM_RestDetector(benchmark::State& state) {
   RestDetectorParams p;
   p.window_samples = 5;
@@ -128,6 +129,8 @@ void BM_RestDetector(benchmark::State& state) {
   p.adaptive_factor = 3.0;
   p.min_rest_s = 0.0;
   p.adaptive_cap_ratio = state.range(0) ? 100.0 : 0.0;
+  p.threshold_per_radps = state.range(0) == 2 ? 1e6 : 0.0;
+  p.intensity_time_constant_s = 2.0;
   RestDetector d(p);
   int k = 0;
   for (auto _ : state) {
@@ -139,7 +142,7 @@ void BM_RestDetector(benchmark::State& state) {
     ++k;
   }
 }
-BENCHMARK(BM_RestDetector)->Arg(0)->Arg(1)->ArgName("cap");
+BENCHMARK(BM_RestDetector)->Arg(0)->Arg(1)->Arg(2)->ArgName("cap");
 
 BENCHMARK_TEMPLATE(BM_Predict, Ekf, float);
 BENCHMARK_TEMPLATE(BM_FuseImu, Ekf, float);

@@ -59,6 +59,7 @@ FILTER_GRID = {
 # grids of issue 16 (cap 50 / 70 / 100), and dropping it halves the run time (CI).
 GRID = dict({
     "rest_detector.threshold": ["5e5", "1e6"],
+    "rest_detector.threshold_per_radps": ["0", "1e6"],
 }, **FILTER_GRID)
 SMALL_FILTER_GRID = {
     "rate_sigma": ["0.04"],
@@ -67,6 +68,7 @@ SMALL_FILTER_GRID = {
 }
 SMALL_GRID = dict({
     "rest_detector.threshold": ["5e5", "1e6"],
+    "rest_detector.threshold_per_radps": ["1e6"],
 }, **SMALL_FILTER_GRID)
 WALK_PER_SIGMA = (1e6 * 200.0) ** 0.5  # √(cap / dt)
 
@@ -89,7 +91,7 @@ def sets_of(key, value):
 # grid point.
 BEFORE = ["--set", "rest_detector.threshold=3e6", "--set", "rest_detector.adaptive_cap_ratio=0",
           "--set", "rest_detector.adaptive_center_samples=0", "--set",
-          "rest_detector.lookahead_samples=4"]
+          "rest_detector.lookahead_samples=4", "--set", "rest_detector.threshold_per_radps=0"]
 
 
 def armse_mm(jt, db, work, args):

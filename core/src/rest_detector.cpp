@@ -17,6 +17,8 @@ RestDetector::RestDetector(const RestDetectorParams& params) : params_(params) {
   params_.adaptive_cap_ratio = std::max(params_.adaptive_cap_ratio, 0.0);
   params_.adaptive_center_samples =
       std::clamp(params_.adaptive_center_samples, 0, kMaxAdaptiveWindow - 1);
+  params_.threshold_per_radps = std::max(params_.threshold_per_radps, 0.0);
+  params_.intensity_time_constant_s = std::max(params_.intensity_time_constant_s, 1e-3);
   window_ = params_.window_samples;
   reset();
 }
@@ -28,6 +30,7 @@ void RestDetector::reset() {
   statistic_ = std::numeric_limits<float>::quiet_NaN();
   threshold_ = static_cast<float>(params_.threshold);
   at_rest_ = false;
+  intensity_radps_ = 0.0f;
   min_head_ = 0;
   min_size_ = 0;
   count_ = 0;
@@ -70,6 +73,15 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
   rate_[static_cast<size_t>(head_)] = rate_sensor_radps;
   head_ = (head_ + 1) % window_;
   filled_ = std::min(filled_ + 1, window_);
+  const auto squared_norm = [](float x, float y, float z) { return x * x + (y * y + z * z); };
+  if (params_.threshold_per_radps > 0.0) {
+    // A first-order running mean with a rational gain (no exp): the same bits on every target.
+    const float dt = std::max(dt_s, 0.0f);
+    const float gain = dt / (static_cast<float>(params_.intensity_time_constant_s) + dt);
+    const float rate =
+        std::sqrt(squared_norm(rate_sensor_radps(0), rate_sensor_radps(1), rate_sensor_radps(2)));
+    intensity_radps_ += gain * (rate - intensity_radps_);
+  }
   if (filled_ < window_) return at_rest_;
 
   // Plain scalar arithmetic in a fixed order (the order Eigen's unrolled reductions use on
@@ -79,7 +91,6 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
   float mean[3] = {0.0f, 0.0f, 0.0f};
   for (int j = 0; j < window_; ++j)
     for (int c = 0; c < 3; ++c) mean[c] += accel_[static_cast<size_t>(j)](c);
-  const auto squared_norm = [](float x, float y, float z) { return x * x + (y * y + z * z); };
   const float mean_norm = std::sqrt(squared_norm(mean[0], mean[1], mean[2]));
   float gravity[3] = {0.0f, 0.0f, 0.0f};
   const float g = static_cast<float>(params_.gravity_mps2);
@@ -102,6 +113,9 @@ bool RestDetector::update(const Vec3<float>& accel_sensor_mps2,
   statistic_ = (sum_a * inv_var_a + sum_w * inv_var_w) / static_cast<float>(window_);
 
   threshold_ = static_cast<float>(params_.threshold);
+  if (params_.threshold_per_radps > 0.0)
+    threshold_ =
+        std::max(threshold_, static_cast<float>(params_.threshold_per_radps) * intensity_radps_);
   if (params_.adaptive_factor > 0.0) {
     float adaptive = static_cast<float>(params_.adaptive_factor) * rolling_min(statistic_);
     if (params_.adaptive_cap_ratio > 0.0)

@@ -92,6 +92,8 @@ constexpr KeyRange kRanges[] = {
   {"rest_detector.min_rest_s", Kind::kNumber, 0, 60, false, false, "s", "0 = at once"},
   {"rest_detector.adaptive_center_samples", Kind::kInteger, 0, 4095, false, false, "samples", "0 = trailing; RestDetector::kMaxAdaptiveWindow - 1; add it to lookahead_samples"},
   {"rest_detector.adaptive_cap_ratio", Kind::kNumber, 0, 1e12, false, false, "1", "0 = off; the adaptive bar stays below max T / ratio"},
+  {"rest_detector.threshold_per_radps", Kind::kNumber, 0, 1e12, false, false, "1/(rad/s)", "0 = off; the floor rises to this x the running mean of |w|"},
+  {"rest_detector.intensity_time_constant_s", Kind::kNumber, 0, 3600, true, false, "s", "> 0: the running mean's time constant"},
   {"init.align_from_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"init.gyro_bias_from_first_rest", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"init.duration_s", Kind::kNumber, 0, 60, false, false, "s", "the samples are held in memory; a first rest longer than a minute adds nothing"},
@@ -490,6 +492,8 @@ std::map<std::string, Binding> make_bindings() {
     m[rd + "min_rest_s"] = number_key(JT_FIELD(rest.min_rest_s));
     m[rd + "adaptive_cap_ratio"] = number_key(JT_FIELD(rest.adaptive_cap_ratio));
     m[rd + "adaptive_center_samples"] = integer_key<int>(JT_FIELD(rest.adaptive_center_samples));
+    m[rd + "threshold_per_radps"] = number_key(JT_FIELD(rest.threshold_per_radps));
+    m[rd + "intensity_time_constant_s"] = number_key(JT_FIELD(rest.intensity_time_constant_s));
     m["init.align_from_rest"] = bool_key(JT_FIELD(init.align_from_rest));
     m["init.gyro_bias_from_first_rest"] = bool_key(JT_FIELD(init.gyro_bias_from_first_rest));
     m["init.duration_s"] = number_key(JT_FIELD(init.duration_s));

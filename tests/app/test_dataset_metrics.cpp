@@ -424,11 +424,11 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // The 21 trials' mean with configs/pyshoe.toml and our detector as x86-64 computes it
   // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
   // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
-  // 0.059914 m (0.06 % off; float smoother).
+  // 0.059089 m (0.20 % off; float smoother, the motion-intensity floor).
   // x-io's short walk is not asserted (66.1 vs 64.6 mm, but 47-90 mm on either platform when one
   // sigma changes by 0.025 %): its forward filter amplifies rounding
   // (docs/accuracy.md, x-io).
-  constexpr double kHostMean_m = 0.05995;
+  constexpr double kHostMean_m = 0.05897;
 #if defined(__SANITIZE_ADDRESS__)
   // The 21 trials take minutes under ASan, and the sanitizers' build is x86-64's arithmetic.
   UT_PRINT("not run under the sanitizers (x86-64 arithmetic, minutes there)");
@@ -519,15 +519,16 @@ TEST(DatasetTargets, PyshoeWithTheDatasetLabels) {
 }
 
 TEST(DatasetTargets, PyshoeWithOurDetector) {
-  // configs/pyshoe.toml in-sample (its threshold, cap, IMU and ZUPT sigmas are chosen on these 21
-  // trials): 0.0599 m (0.0669 m before the sigmas, 0.1089 m before issue 16), 9/21 at or below
-  // PyShoe. Targets (issue 16): the cross-validated mean <= 0.058 m and no trial above 2x PyShoe,
-  // not met (tests/cli/loocv_test.sh: 0.0625 m, 1 above 2x). Held at today's level: the mean, and
-  // 1 trial above 2x (2018-02-09-11-16-53, whose labels call all of its 61 s rest).
+  // configs/pyshoe.toml in-sample (its threshold, cap, intensity floor, IMU and ZUPT sigmas are
+  // chosen on these 21 trials): 0.0590 m (0.0599 m before the intensity floor, 0.0669 m before
+  // the sigmas, 0.1089 m before issue 16), 9/21 at or below PyShoe. Targets (issue 16): the
+  // cross-validated mean <= 0.058 m and no trial above 2x PyShoe, not met (tests/cli/loocv_test.sh:
+  // 0.0586 m, 1 above 2x). Held at today's level: the mean, and 1 trial above 2x
+  // (2018-02-09-11-16-53, whose labels call all of its 61 s rest).
   auto m = pyshoe_means(false);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
-  CHECK_TEXT(m->ours < 0.0605, text(*m).c_str());
+  CHECK_TEXT(m->ours < 0.0595, text(*m).c_str());
   CHECK_TEXT(m->above_twice <= 1, text(*m).c_str());
   CHECK_TEXT(m->at_or_below >= 9, text(*m).c_str());
 }

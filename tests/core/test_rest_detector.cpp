@@ -76,6 +76,83 @@ TEST(RestDetector, AdaptiveThresholdIsFactorTimesTheRollingMinimum) {
   }
 }
 
+TEST(RestDetector, IntensityFloorIsTheGainTimesTheRunningMeanOfTheRate) {
+  // gamma_k = max(threshold, threshold_per_radps x m_k), m the first-order running mean of |w|
+  // with time constant tau: against the same recurrence in double, and against the continuous
+  // step response (a constant |w| = W for tau seconds gives m = W (1 - 1/e)).
+  RestDetectorParams p = params();
+  p.window_samples = 1;
+  p.threshold_per_radps = 1e4;
+  p.intensity_time_constant_s = 0.5;
+  RestDetector d(p);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> rate(0.0, 8.0);
+  double m = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    const double w[3] = {rate(rng) - 4.0, rate(rng) - 4.0, rate(rng) - 4.0};
+    d.update(
+        Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2)),
+        Vec3<float>(static_cast<float>(w[0]), static_cast<float>(w[1]), static_cast<float>(w[2])),
+        kDt);
+    const double norm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    m += kDt / (p.intensity_time_constant_s + kDt) * (norm - m);
+    DOUBLES_EQUAL(m, d.intensity_radps(), 1e-4 * m);
+    const double want = std::max(p.threshold, p.threshold_per_radps * m);
+    DOUBLES_EQUAL(want, d.threshold(), 1e-4 * want);
+  }
+  RestDetector step(p);
+  const int n = static_cast<int>(std::lround(p.intensity_time_constant_s / kDt));
+  for (int k = 0; k < n; ++k)
+    step.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2)),
+                Vec3<float>(0.0f, 3.0f, 0.0f), kDt);
+  DOUBLES_EQUAL(3.0 * (1.0 - std::exp(-1.0)), step.intensity_radps(), 0.01 * 3.0);
+}
+
+TEST(RestDetector, IntensityFloorFindsARunnersStanceAndForgetsTheRun) {
+  // A runner's stance: the statistic 30x the fixed threshold (the foot still turns at 0.03
+  // rad/s), between swings at 8 rad/s (1e4x). The fixed threshold misses every stance; the floor
+  // (1e3 per rad/s, over 0.5 s: about 5e3 at a stance, 50x the fixed threshold) finds them and
+  // calls no swing rest. What it costs: a slow movement right after the run (0.04 rad/s,
+  // statistic 20x) is rest until the running mean has decayed below 2 rad/s, tau ln(6 / 2) =
+  // 0.55 s, and never after a second.
+  RestDetectorParams p = params();
+  for (double gain : {0.0, 1e3}) {
+    p.threshold_per_radps = gain;
+    p.intensity_time_constant_s = 0.5;
+    RestDetector d(p);
+    const auto sample = [&](double w_radps, double statistic) {
+      // the rate sets |w|, the accelerometer's excess over g the rest of the statistic
+      const double rate_part = w_radps * w_radps / (p.sigma_rate_radps * p.sigma_rate_radps);
+      const double accel = std::sqrt(std::max(statistic - rate_part, 0.0)) * p.sigma_accel_mps2;
+      return d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2 + accel)),
+                      Vec3<float>(static_cast<float>(w_radps), 0.0f, 0.0f), kDt);
+    };
+    int rest_in_stance = 0, rest_in_swing = 0, stances = 0;
+    for (int stride = 0; stride < 8; ++stride)
+      for (int k = 0; k < 140; ++k) {
+        const bool stance = k < 30;
+        const bool rest =
+            stance ? sample(0.03, 30.0 * p.threshold) : sample(8.0, 1e4 * p.threshold);
+        if (stride > 1) {
+          (stance ? rest_in_stance : rest_in_swing) += rest ? 1 : 0;
+          stances += stance ? 1 : 0;
+        }
+      }
+    int last_rest = -1;
+    for (int k = 0; k < 400; ++k)
+      if (sample(0.04, 20.0 * p.threshold)) last_rest = k;
+    LONGS_EQUAL(0, rest_in_swing);
+    if (gain == 0.0) {
+      LONGS_EQUAL(0, rest_in_stance);
+      LONGS_EQUAL(-1, last_rest);
+    } else {
+      CHECK(rest_in_stance >= stances * 3 / 4);
+      const double rest_s = last_rest * static_cast<double>(kDt);
+      CHECK(rest_s > 0.3 && rest_s < 1.0);
+    }
+  }
+}
+
 TEST(RestDetector, AdaptiveThresholdFindsARunnersStance) {
   // Strides of 200 samples: a 20-sample stance whose statistic is 10x the fixed threshold (a
   // runner's foot never gets as quiet as a walker's), then a swing at 1e4x.

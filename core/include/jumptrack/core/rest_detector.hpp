@@ -45,6 +45,11 @@ struct RestDetectorParams {
   /// so the adaptive window reaches as far past it as before it (adaptive_window_samples / 2
   /// centres it). The caller adds it to lookahead_samples. At most kMaxAdaptiveWindow - 1.
   int adaptive_center_samples = 0;
+  /// Motion-intensity floor (0 = off): the floor rises to threshold_per_radps x m, m the running
+  /// mean of |w| (time constant intensity_time_constant_s). A running foot's stance is noisier
+  /// than a walking foot's, in proportion to how hard it moves (issue 16, docs/filter.md).
+  double threshold_per_radps = 0.0;
+  double intensity_time_constant_s = 5.0;
   /// Used by the caller, not by update(): false = never a (strict) rest. A body's sway is not the
   /// v = 0, w = 0 this detector claims: configs/body-worn.toml turns it off and uses
   /// BodyRestDetector.
@@ -70,6 +75,8 @@ class RestDetector {
   /// The threshold the last decision used (the adaptive one when enabled).
   float threshold() const { return threshold_; }
   const RestDetectorParams& params() const { return params_; }
+  /// The running mean of |w| the motion-intensity floor uses (0 while it is off).
+  float intensity_radps() const { return intensity_radps_; }
 
  private:
   RestDetectorParams params_;
@@ -82,6 +89,7 @@ class RestDetector {
   float statistic_ = 0.0f;
   float threshold_ = 0.0f;
   bool at_rest_ = false;
+  float intensity_radps_ = 0.0f;  ///< running mean of |w| (threshold_per_radps)
   // Rolling minimum of T for the adaptive threshold: a monotonic queue in a fixed ring.
   struct MinEntry {
     std::uint32_t index;
