@@ -802,3 +802,65 @@ TEST(SimJumpLeg, BadMountsAndUnsupportedTypesAreRejectedWithTheNames) {
     }
   }
 }
+
+TEST(SimJumpLeg, APushSampledAt100HzIsAliasedForEveryLinearRule) {
+  // The take-off velocity from instantaneous samples: the vertical acceleration of the true
+  // motion sampled on a grid at phase phi of the period T relative to the take-off, integrated
+  // from standing to mid-flight (docs/jumps.md#what-100-hz-samples-of-a-leg-push-hold). Every
+  // linear rule that integrates a constant exactly and treats every sample alike (right sum,
+  // trapezoid, Simpson, splines) sums the same aliases: T sum a(kT + phi) = sum_m A(m / T)
+  // e^(2 pi i m phi), whose m != 0 terms depend on the phase; they differ only by end terms, which
+  // vanish in free fall and nearly in standing (the shank's ankle sway). The trapezoid and the
+  // cubic (Catmull-Rom) rule agree here to 1e-5 m/s. A foot's or shank's 40 ms push onto the toes
+  // has content at 100 Hz: at some phase the height from take-off velocity is more than 1 cm off
+  // for a 0.2 m jump, whatever the rule, while the trunk's push does not (and 200 Hz holds the leg
+  // within 1 cm at every phase).
+  const double g = jt::kStandardGravity_mps2;
+  for (const char* mount : {"foot", "shank", "sacrum"}) {
+    for (const double rate_hz : {100.0, 200.0, 1000.0}) {
+      JumpOptions o;
+      o.mount = mount;
+      o.heights_m = {0.2};
+      auto m = make_jump_motion(o);
+      CHECK_TEXT(m.ok(), m.message().c_str());
+      const Motion& motion = *m.value();
+      const JumpEvent j = motion.jumps().at(0);
+      const double T = 1.0 / rate_hz, v_to = j.takeoff_velocity_mps;
+      double worst_m = 0.0, lo = 1e9, hi = -1e9;
+      for (int p = 0; p < 10; ++p) {
+        const double phi = 0.1 * p;
+        const int first = -static_cast<int>(std::ceil((j.takeoff_s - j.start_s + 0.5) / T));
+        const int last = static_cast<int>(std::floor(0.5 * (j.touchdown_s - j.takeoff_s) / T));
+        auto t_of = [&](int k) { return j.takeoff_s + (k + phi) * T; };
+        auto a_of = [&](int k) { return motion.evaluate(t_of(k)).accel_global_mps2(2); };
+        double trapezoid = 0.0, cubic = 0.0;
+        for (int k = first; k < last; ++k) {
+          trapezoid += 0.5 * T * (a_of(k) + a_of(k + 1));
+          cubic += T * (-a_of(k - 1) + 13.0 * a_of(k) + 13.0 * a_of(k + 1) - a_of(k + 2)) / 24.0;
+        }
+        const double exact = motion.evaluate(t_of(last)).vel_global_mps(2) -
+                             motion.evaluate(t_of(first)).vel_global_mps(2);
+        DOUBLES_EQUAL(trapezoid, cubic, 1e-5);
+        const double dv = trapezoid - exact;
+        const double dh = ((v_to + dv) * (v_to + dv) - v_to * v_to) / (2.0 * g);
+        worst_m = std::max(worst_m, std::abs(dh));
+        lo = std::min(lo, dv);
+        hi = std::max(hi, dv);
+      }
+      const std::string what = std::string(mount) + " at " + std::to_string(rate_hz) +
+                               " Hz: take-off velocity " + std::to_string(lo) + " .. " +
+                               std::to_string(hi) + " m/s off over 10 phases, height up to " +
+                               std::to_string(100.0 * worst_m) + " cm";
+      UT_PRINT(what.c_str());
+      const bool leg = std::string(mount) != "sacrum";
+      if (leg && rate_hz == 100.0) {
+        CHECK_TEXT(worst_m > 0.01, what.c_str());
+        CHECK_TEXT(hi - lo > 0.1, what.c_str());  // the phase alone moves it by 2 cm of height
+      } else if (leg && rate_hz == 200.0) {
+        CHECK_TEXT(worst_m < 0.01, what.c_str());
+      } else {
+        CHECK_TEXT(worst_m < 0.0005, what.c_str());
+      }
+    }
+  }
+}
