@@ -425,9 +425,7 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
   // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
   // 0.059089 m (0.20 % off; float smoother, the motion-intensity floor).
-  // x-io's short walk is not asserted (66.1 vs 64.6 mm, but 47-90 mm on either platform when one
-  // sigma changes by 0.025 %): its forward filter amplifies rounding
-  // (docs/accuracy.md, x-io).
+  // x-io's short walk: XioShortWalkIsTheHostsWithinTenMillimetres (below).
   constexpr double kHostMean_m = 0.05897;
 #if defined(__SANITIZE_ADDRESS__)
   // The 21 trials take minutes under ASan, and the sanitizers' build is x86-64's arithmetic.
@@ -443,6 +441,26 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   if (!m) return;
   UT_PRINT(text(*m).c_str());
   CHECK_TEXT(std::abs(m->ours - kHostMean_m) <= kTolerance * kHostMean_m, text(*m).c_str());
+}
+
+TEST(PlatformAgreement, XioShortWalkIsTheHostsWithinTenMillimetres) {
+  // Issue 16's target for the board: x-io's short walk <= 82 mm (x-io's own result) on both and
+  // within 10 mm of each other. Measured: 66.1 mm on x86-64, 64.6 mm under qemu-aarch64. Met with
+  // configs/xio.toml as shipped, but not robustly: a 0.025 % change of one sigma moves either by
+  // up to 44 mm, because this walk's forward filter amplifies rounding at the conditioning cap
+  // (docs/accuracy.md#x-io-on-the-board). This holds the shipped configuration's agreement.
+  constexpr double kHost_m = 0.0661;
+  auto r = run_shared(rec::ImportFormat::kXio, {"xio_gait_tracking_ngimu/short_walk.csv"}, "xio");
+  if (!r) return;
+  const double got_m = r->metrics.at(0).smoothed;
+  const std::string msg = std::to_string(got_m) + " m (host " + std::to_string(kHost_m) + " m)";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(got_m <= 0.082, msg.c_str());
+#if defined(__aarch64__) || defined(__arm__)
+  CHECK_TEXT(std::abs(got_m - kHost_m) <= 0.010, msg.c_str());
+#else
+  CHECK_TEXT(std::abs(got_m - kHost_m) <= 0.0005, msg.c_str());  // this platform's own value
+#endif
 }
 
 TEST_GROUP(DatasetTargets){};
