@@ -420,7 +420,8 @@ HeightAgreement height_agreement(const rec::JumpRow& j) {
 }
 
 std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
-                           const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns) {
+                           const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns,
+                           double sample_rate_hz) {
   std::string out;
   char b[400];
   std::snprintf(b, sizeof b, "%-5s %8s %-9s %7s %11s %11s %11s %6s %7s %7s %8s %5s\n", "jump",
@@ -451,6 +452,15 @@ std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
                   "landing posture differed from the take-off's, or the sensor moved against the "
                   "body (docs/jumps.md#which-height-to-trust)\n",
                   static_cast<long long>(j.jump_id), a.difference_m * 100.0, a.sigmas);
+    out += b;
+  }
+  if (!jumps.empty() && sample_rate_hz > 0.0 && sample_rate_hz < kLegPushAliasedBelow_hz) {
+    std::snprintf(b, sizeof b,
+                  "sampled at %.0f Hz: from a shank or a foot, h_velocity and the apex can be "
+                  "several cm off (the 40 ms push onto the toes falls between samples; "
+                  "docs/jumps.md#what-100-hz-samples-of-a-leg-push-hold); from the trunk they "
+                  "hold, and h_flight holds at every mount\n",
+                  sample_rate_hz);
     out += b;
   }
   std::size_t smoothed = 0;

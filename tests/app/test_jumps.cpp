@@ -353,6 +353,29 @@ TEST(Jumps, DisagreeingHeightsAreFlagged) {
   CHECK_TEXT(csv.find(",0,0,1\n") != std::string::npos, csv.c_str());  // not smoothed
 }
 
+TEST(Jumps, TableNotesWhatALowRateDoesToLegMounts) {
+  // Below 200 Hz a shank's or foot's push is aliased (SimJumpLeg.
+  // APushSampledAt100HzIsAliasedForEveryLinearRule: up to 2.7 cm of height at 100 Hz, 0.7 cm at
+  // 200 Hz): the table says so, with the rate; at 200 Hz and above, or with no rate, it does not.
+  rec::JumpRow j;
+  j.kind = "cmj";
+  j.flight_time_s = 0.4;
+  j.height_flight_m = 0.196;
+  j.height_velocity_m = 0.199;
+  const std::vector<rec::JumpRow> jumps = {j};
+  const std::string at_100 = jumps_to_table(jumps, {}, 0, 100.0);
+  CHECK_TEXT(at_100.find("sampled at 100 Hz: from a shank or a foot, h_velocity and the apex") !=
+                 std::string::npos,
+             at_100.c_str());
+  CHECK_TEXT(
+      at_100.find("docs/jumps.md#what-100-hz-samples-of-a-leg-push-hold") != std::string::npos,
+      at_100.c_str());
+  CHECK(jumps_to_table(jumps, {}, 0, 128.0).find("sampled at 128 Hz") != std::string::npos);
+  for (const double rate_hz : {200.0, 1000.0, std::numeric_limits<double>::quiet_NaN()})
+    CHECK(jumps_to_table(jumps, {}, 0, rate_hz).find("sampled at") == std::string::npos);
+  CHECK(jumps_to_table({}, {}, 0, 100.0).find("sampled at") == std::string::npos);  // no jumps
+}
+
 // With truth: each true jump matched to the detected one its flight overlaps, the true values
 // under it and the errors line (mean, RMS, max) computed by hand here.
 TEST(Jumps, TableWithTruthShowsTheErrors) {

@@ -98,6 +98,8 @@ Result<JumpsReport> jumps_of_recording(const std::string& in) {
   auto t0 = first_imu_time_ns(reader);
   if (!t0.ok()) return Status(t0);
   report.t0_ns = t0.value();
+  if (auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz); rate.ok())
+    report.nominal_rate_hz = rate.value();
   return report;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -79,10 +80,17 @@ struct HeightAgreement {
 };
 HeightAgreement height_agreement(const rec::JumpRow& jump);
 
+/// Below this rate a shank's or foot's push onto the toes (about 40 ms) is aliased in
+/// instantaneous samples: h_velocity and the apex can be cm off (docs/jumps.md).
+constexpr double kLegPushAliasedBelow_hz = 200.0;
+
 /// `jumptrack jumps`: a table a coach can read; with truth, the true values under each matched
-/// jump and the errors (mean, RMS, max) at the end. Times relative to t0_ns.
+/// jump and the errors (mean, RMS, max) at the end. Times relative to t0_ns. sample_rate_hz
+/// (the recording's nominal rate; NaN: unknown) below kLegPushAliasedBelow_hz adds a note on
+/// what the rate does to leg mounts.
 std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
-                           const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns);
+                           const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns,
+                           double sample_rate_hz = std::numeric_limits<double>::quiet_NaN());
 /// `jumptrack jumps --json`: {"jumps": [...], "truth": [...], "errors": {...}}; each detected
 /// jump has "heights_agree" (height_agreement).
 std::string jumps_to_json(const std::vector<rec::JumpRow>& jumps,

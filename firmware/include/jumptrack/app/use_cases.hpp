@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <map>
 #include <string>
@@ -205,6 +206,7 @@ std::vector<JumpDetection> detect_jumps(const std::vector<jt::ImuSample>& imu,
 struct JumpsReport {
   std::vector<rec::JumpRow> jumps, truth;
   std::int64_t t0_ns = 0;  ///< first imu sample: times are relative to it
+  double nominal_rate_hz = std::numeric_limits<double>::quiet_NaN();  ///< meta; NaN when absent
 };
 
 /// `jumptrack jumps IN`: the jump rows (and truth_jump rows) of a filtered or `run` recording.
