@@ -22,6 +22,7 @@ choice, and one `loocv:` summary line (tests/cli/loocv_test.sh reads it).
 
   tools/loocv_pyshoe.py [BUILD_DIR]         (default build/release; about 3 min on 2 cores)
   LOOCV_GRID=small tools/loocv_pyshoe.py    (2 points, for a quick look; not the tuning)
+  LOOCV_GRID_JSON='{"KEY": ["V1", "V2"]}' ... (replaces or adds grid keys: a study, not the tuning)
   LOOCV_SCORES=FILE ...                     (also writes every run's score as JSON)
 
 Data: JT_SHARED_DATA_DIR, /work/shared/data or ../shared/data (pyshoe_vicon_foot/); missing data
@@ -114,7 +115,11 @@ def main():
               "JT_SHARED_DATA_DIR): skipped")
         return 0
     small = os.environ.get("LOOCV_GRID") == "small"
-    grid = SMALL_GRID if small else GRID
+    grid = dict(SMALL_GRID if small else GRID)
+    # LOOCV_GRID_JSON='{"KEY": ["V", ...], ...}': replaces or adds grid keys (the studies of
+    # docs/accuracy.md#pyshoe-cross-validated); rate_sigma / accel_sigma as in FILTER_GRID
+    if os.environ.get("LOOCV_GRID_JSON"):
+        grid.update(json.loads(os.environ["LOOCV_GRID_JSON"]))
     keys = list(grid)
     points = list(itertools.product(*(grid[k] for k in keys)))
     # The filter alone: the dataset's labels as the detector, the filter keys cross-validated.
