@@ -33,6 +33,15 @@ bool feed(RestDetector& d, double t, const RestDetectorParams& p) {
                   Vec3<float>(rate, 0.0f, 0.0f), kDt);
 }
 
+// A sample with rate w about x and statistic t >= w^2 / sigma_w^2: the accelerometer's excess over
+// g along z makes up the rest.
+bool feed_rate(RestDetector& d, double w_radps, double t, const RestDetectorParams& p) {
+  const double rate_part = w_radps * w_radps / (p.sigma_rate_radps * p.sigma_rate_radps);
+  const double accel = std::sqrt(std::max(t - rate_part, 0.0)) * p.sigma_accel_mps2;
+  return d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2 + accel)),
+                  Vec3<float>(static_cast<float>(w_radps), 0.0f, 0.0f), kDt);
+}
+
 }  // namespace
 
 TEST_GROUP(RestDetector){};
@@ -102,9 +111,7 @@ TEST(RestDetector, IntensityFloorIsTheGainTimesTheRunningMeanOfTheRate) {
   }
   RestDetector step(p);
   const int n = static_cast<int>(std::lround(p.intensity_time_constant_s / kDt));
-  for (int k = 0; k < n; ++k)
-    step.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2)),
-                Vec3<float>(0.0f, 3.0f, 0.0f), kDt);
+  for (int k = 0; k < n; ++k) feed_rate(step, 3.0, 0.0, p);
   DOUBLES_EQUAL(3.0 * (1.0 - std::exp(-1.0)), step.intensity_radps(), 0.01 * 3.0);
 }
 
@@ -120,13 +127,7 @@ TEST(RestDetector, IntensityFloorFindsARunnersStanceAndForgetsTheRun) {
     p.threshold_per_radps = gain;
     p.intensity_time_constant_s = 0.5;
     RestDetector d(p);
-    const auto sample = [&](double w_radps, double statistic) {
-      // the rate sets |w|, the accelerometer's excess over g the rest of the statistic
-      const double rate_part = w_radps * w_radps / (p.sigma_rate_radps * p.sigma_rate_radps);
-      const double accel = std::sqrt(std::max(statistic - rate_part, 0.0)) * p.sigma_accel_mps2;
-      return d.update(Vec3<float>(0.0f, 0.0f, static_cast<float>(p.gravity_mps2 + accel)),
-                      Vec3<float>(static_cast<float>(w_radps), 0.0f, 0.0f), kDt);
-    };
+    const auto sample = [&](double w_radps, double t) { return feed_rate(d, w_radps, t, p); };
     int rest_in_stance = 0, rest_in_swing = 0, stances = 0;
     for (int stride = 0; stride < 8; ++stride)
       for (int k = 0; k < 140; ++k) {
