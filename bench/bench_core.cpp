@@ -101,8 +101,9 @@ void BM_SmootherStep(benchmark::State& state) {
     f.step(dt, accel, rate, rest);
     ring.push(k, dt, f.x(), f.P());
   }
-  RtsSmoother smoother{FilterParams(),
-                       state.range(0) ? SmootherPrecision::kFloat : SmootherPrecision::kDouble};
+  RtsSmoother smoother{
+      FilterParams(), state.range(0) ? SmootherPrecision::kFloat : SmootherPrecision::kDouble,
+      state.range(1) ? SmootherCovariance::kSmoothed : SmootherCovariance::kFiltered};
   float sink = 0.0f;
   for (auto _ : state) {
     smoother.smooth(ring, 0, kSteps - 1, [&](const SmoothedSample& s) { sink += s.x(0); });
@@ -114,7 +115,10 @@ void BM_SmootherStep(benchmark::State& state) {
       kSteps - 1, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["bytes_per_step"] = static_cast<double>(sizeof(HistoryEntry));
 }
-BENCHMARK(BM_SmootherStep)->ArgName("float")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SmootherStep)
+    ->ArgNames({"float", "cov"})
+    ->ArgsProduct({{0, 1}, {1, 0}})
+    ->Unit(benchmark::kMillisecond);
 
 // One rest-detector update as configs/pyshoe.toml runs it (SHOE over 5 samples, the adaptive
 // threshold over 200), without (cap:0) and with (cap:1) the adaptive cap's rolling maximum, and

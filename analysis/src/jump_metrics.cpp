@@ -421,7 +421,8 @@ HeightAgreement height_agreement(const rec::JumpRow& j) {
 
 std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
                            const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns,
-                           double sample_rate_hz) {
+                           const JumpTableContext& context) {
+  const double sample_rate_hz = context.sample_rate_hz;
   std::string out;
   char b[400];
   std::snprintf(b, sizeof b, "%-5s %8s %-9s %7s %11s %11s %11s %6s %7s %7s %8s %5s\n", "jump",
@@ -465,6 +466,10 @@ std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
   }
   std::size_t smoothed = 0;
   for (const auto& j : jumps) smoothed += j.smoothed ? 1 : 0;
+  if (smoothed > 0 && context.sigmas_filtered)
+    out +=
+        "σ of the smoothed jumps: the filter's (smoother.covariance = \"filtered\"), upper "
+        "bounds of the smoothed σ\n";
   std::snprintf(b, sizeof b, "%zu jumps (%zu from the smoothed estimate, %zu filtered)\n",
                 jumps.size(), smoothed, jumps.size() - smoothed);
   out += b;

@@ -4,28 +4,34 @@ namespace jt {
 
 using namespace state;
 
+// P is exactly symmetric (the filter mirrors what it computes, EkfLong.TenMinutesStayConsistent),
+// so row i of the upper triangle is column i of the lower one: contiguous in column-major P.
 void pack_upper(const Ekf::StateMat& P, float* packed) {
   int n = 0;
-  for (int i = 0; i < kSize; ++i)
-    for (int j = i; j < kSize; ++j) packed[n++] = P(i, j);
+  for (int i = 0; i < kSize; ++i) {
+    const int len = kSize - i;
+    Eigen::Map<Eigen::VectorXf>(packed + n, len) = P.col(i).tail(len);
+    n += len;
+  }
 }
 
-void unpack_upper(const float* packed, Ekf::StateMat& P) {
+namespace {
+template <typename S>
+void unpack_upper_into(const float* packed, Eigen::Matrix<S, kSize, kSize>& P) {
   int n = 0;
-  for (int i = 0; i < kSize; ++i)
-    for (int j = i; j < kSize; ++j) {
-      P(i, j) = packed[n];
-      P(j, i) = packed[n++];
-    }
+  for (int i = 0; i < kSize; ++i) {
+    const int len = kSize - i;
+    P.col(i).tail(len) = Eigen::Map<const Eigen::VectorXf>(packed + n, len).template cast<S>();
+    n += len;
+  }
+  P.template triangularView<Eigen::StrictlyUpper>() = P.transpose();
 }
+}  // namespace
+
+void unpack_upper(const float* packed, Ekf::StateMat& P) { unpack_upper_into(packed, P); }
 
 void unpack_upper(const float* packed, Eigen::Matrix<double, kSize, kSize>& P) {
-  int n = 0;
-  for (int i = 0; i < kSize; ++i)
-    for (int j = i; j < kSize; ++j) {
-      P(i, j) = static_cast<double>(packed[n]);
-      P(j, i) = static_cast<double>(packed[n++]);
-    }
+  unpack_upper_into(packed, P);
 }
 
 HistoryRing::HistoryRing(std::size_t capacity)

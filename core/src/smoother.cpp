@@ -10,8 +10,9 @@ namespace jt {
 
 using namespace state;
 
-RtsSmoother::RtsSmoother(const FilterParams& params, SmootherPrecision precision)
-    : params_(params), precision_(precision) {}
+RtsSmoother::RtsSmoother(const FilterParams& params, SmootherPrecision precision,
+                         SmootherCovariance covariance)
+    : params_(params), precision_(precision), covariance_(covariance) {}
 
 namespace {
 
@@ -187,7 +188,7 @@ void RtsSmoother::predict_tangent_t(const StateVecT<S>& x_filt, S dt_s, const Pr
 
 template <typename S>
 int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S>& xs,
-                      ErrMatT<S>& Ps) {
+                      ErrMatT<S>* Ps) {
   // The prediction into k+1, recomputed in S from the stored filtered state.
   Vec25S<S> x_filt;
   for (int i = 0; i < kSize; ++i) x_filt(i) = static_cast<S>(k.x[i]);
@@ -212,26 +213,6 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S
   factor_pivoted_ldlt<S>(d_inv.asDiagonal() * P_pred * d_inv.asDiagonal(), pivot_threshold<S>(), f);
   const int r = f.rank;
 
-  // With the pivot permutation Pi (L D L^T = Pi M Pi^T) and Y = C diag(d) Pi^T, the gain
-  // solves Y L D L^T = R = PFt diag(d_inv) Pi^T over the first r columns: two substitutions
-  // from the right, column by column (contiguous, each accumulated in a local, stored once).
-  // Columns past the rank stay zero in C: no gain.
-  ErrMatS<S> Y;
-  for (int i = 0; i < r; ++i) Y.col(i) = d_inv(f.perm[i]) * pr.PFt.col(f.perm[i]);
-  for (int i = 1; i < r; ++i) {  // Z L^T = R
-    ErrVecS<S> acc = Y.col(i);
-    for (int j = 0; j < i; ++j) acc -= f.LD(i, j) * Y.col(j);
-    Y.col(i) = acc;
-  }
-  for (int i = 0; i < r; ++i) Y.col(i) /= f.LD(i, i);  // D
-  for (int i = r - 2; i >= 0; --i) {                   // Y L = Z D^-1
-    ErrVecS<S> acc = Y.col(i);
-    for (int j = i + 1; j < r; ++j) acc -= f.LD(j, i) * Y.col(j);
-    Y.col(i) = acc;
-  }
-  ErrMatS<S> C = ErrMatS<S>::Zero();
-  for (int i = 0; i < r; ++i) C.col(f.perm[i]) = d_inv(f.perm[i]) * Y.col(i);
-
   // Difference of the smoothed k+1 from the prediction, in the tangent space.
   Vec4<S> q_s = xs.template segment<4>(kQuat.offset);
   const Vec4<S> q_p = pr.x_pred.template segment<4>(kQuat.offset);
@@ -240,7 +221,47 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S
   delta.template head<3>() = S(2) * quat_xi<S>(q_p).transpose() * (q_s - q_p);
   delta.template tail<kErr - 3>() =
       xs.template tail<kSize - 4>() - pr.x_pred.template tail<kSize - 4>();
-  const ErrVecS<S> correction = C * delta;
+
+  // With the pivot permutation Pi (L D L^T = Pi M Pi^T), R = PFt diag(d_inv) Pi^T (its first r
+  // columns) and the gain C = R (L D L^T)^-1 Pi diag(d_inv) over the first r pivots; columns
+  // past the rank stay zero in C: no gain.
+  ErrVecS<S> correction;
+  if (!Ps) {
+    // The state alone needs C delta, not C: three substitutions on one vector instead of two
+    // on 24 columns, and no covariance products (SmootherCovariance::kFiltered).
+    ErrVecS<S> w;
+    for (int i = 0; i < r; ++i) w(i) = d_inv(f.perm[i]) * delta(f.perm[i]);
+    // On L's contiguous columns: the forward pass as updates of the rows below, the backward
+    // one as dot products (a row-by-row recurrence would be one scalar dependency chain).
+    for (int j = 0; j + 1 < r; ++j)  // L u = z
+      w.segment(j + 1, r - j - 1) -= w(j) * f.LD.col(j).segment(j + 1, r - j - 1);
+    for (int i = 0; i < r; ++i) w(i) /= f.LD(i, i);  // D
+    for (int i = r - 2; i >= 0; --i)                 // L^T w = u
+      w(i) -= f.LD.col(i).segment(i + 1, r - i - 1).dot(w.segment(i + 1, r - i - 1));
+    correction.setZero();
+    for (int i = 0; i < r; ++i) correction += (w(i) * d_inv(f.perm[i])) * pr.PFt.col(f.perm[i]);
+  }
+  // Y = C diag(d) Pi^T solves Y L D L^T = R: two substitutions from the right, column by
+  // column (contiguous, each accumulated in a local, stored once).
+  ErrMatS<S> C;
+  if (Ps) {
+    ErrMatS<S> Y;
+    for (int i = 0; i < r; ++i) Y.col(i) = d_inv(f.perm[i]) * pr.PFt.col(f.perm[i]);
+    for (int i = 1; i < r; ++i) {  // Z L^T = R
+      ErrVecS<S> acc = Y.col(i);
+      for (int j = 0; j < i; ++j) acc -= f.LD(i, j) * Y.col(j);
+      Y.col(i) = acc;
+    }
+    for (int i = 0; i < r; ++i) Y.col(i) /= f.LD(i, i);  // D
+    for (int i = r - 2; i >= 0; --i) {                   // Y L = Z D^-1
+      ErrVecS<S> acc = Y.col(i);
+      for (int j = i + 1; j < r; ++j) acc -= f.LD(j, i) * Y.col(j);
+      Y.col(i) = acc;
+    }
+    C.setZero();
+    for (int i = 0; i < r; ++i) C.col(f.perm[i]) = d_inv(f.perm[i]) * Y.col(i);
+    correction = C * delta;
+  }
 
   // Apply: attitude multiplicatively (renormalised), the rest additively.
   const Vec4<S> q = quat_multiply<S>(x_filt.template segment<4>(kQuat.offset),
@@ -248,13 +269,14 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S
   xs.template segment<4>(kQuat.offset) = q.normalized();
   xs.template tail<kSize - 4>() =
       x_filt.template tail<kSize - 4>() + correction.template tail<kErr - 3>();
+  if (!Ps) return kErr - r;
   // P_s = P_e + C (P_s,next - P_pred) C^T: the second product is symmetric, so only its
   // lower triangle is computed, then mirrored.
-  const ErrMatS<S> CD = C * (Ps - P_pred);
-  Ps = P_e;
-  Ps.template triangularView<Eigen::Lower>() += CD * C.transpose();
+  const ErrMatS<S> CD = C * (*Ps - P_pred);
+  *Ps = P_e;
+  Ps->template triangularView<Eigen::Lower>() += CD * C.transpose();
   for (int j = 1; j < kErr; ++j)
-    for (int i = 0; i < j; ++i) Ps(i, j) = Ps(j, i);
+    for (int i = 0; i < j; ++i) (*Ps)(i, j) = (*Ps)(j, i);
   return kErr - r;
 }
 
@@ -267,7 +289,7 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S
                                                   const ErrMatT<S>&, TangentPredictionT<S>&, bool, \
                                                   S);                                              \
   template int RtsSmoother::step<S>(const HistoryEntry&, const HistoryEntry&, StateVecT<S>&,       \
-                                    ErrMatT<S>&);
+                                    ErrMatT<S>*);
 JT_SMOOTHER_INSTANCES(float)
 JT_SMOOTHER_INSTANCES(double)
 #undef JT_SMOOTHER_INSTANCES

@@ -35,7 +35,9 @@ int run_jumps(const JumpsArgs& a) {
         a.in.c_str());
     return kExitOk;
   }
-  std::printf("%s", app::jumps_to_table(r.jumps, r.truth, r.t0_ns, r.nominal_rate_hz).c_str());
+  std::printf("%s",
+              app::jumps_to_table(r.jumps, r.truth, r.t0_ns, {r.nominal_rate_hz, r.sigmas_filtered})
+                  .c_str());
   if (!a.csv.empty()) std::printf("wrote %s\n", a.csv.c_str());
   return kExitOk;
 }

@@ -111,6 +111,8 @@ constexpr KeyRange kRanges[] = {
   {"smoother.capacity_samples", Kind::kInteger, 2, kMaxSmootherCapacity, false, false, "samples", "allocated at start, 1424 B each: 120000 = 170 MB, what a 1 GB board can spare"},
   {"smoother.margin_s", Kind::kNumber, 0, 60, false, false, "s", "rest before and after a movement"},
   {"smoother.precision", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "double or float"},
+  {"smoother.covariance", Kind::kString, 0, kMaxNameBytes, false, false, "bytes",
+   "smoothed or filtered"},
   {"sim.motion", Kind::kString, 0, kMaxNameBytes, false, false, "bytes", "a motion name"},
   {"sim.seed", Kind::kInteger, 0, 1e15, false, false, "1", "any seed; 1e15 stays exact in every TOML reader"},
   {"sim.rate_hz", Kind::kNumber, 0, 100000, true, false, "Hz", "> 0; 100 kHz is beyond any MEMS IMU"},
@@ -511,6 +513,7 @@ std::map<std::string, Binding> make_bindings() {
     m["smoother.capacity_samples"] = integer_key<int>(JT_FIELD(smoother.capacity_samples));
     m["smoother.margin_s"] = number_key(JT_FIELD(smoother.margin_s));
     m["smoother.precision"] = string_key(JT_FIELD(smoother.precision));
+    m["smoother.covariance"] = string_key(JT_FIELD(smoother.covariance));
     m["sim.motion"] = string_key(JT_FIELD(sim.motion));
     m["sim.seed"] = integer_key<std::uint64_t>(JT_FIELD(sim.seed));
     m["sim.rate_hz"] = number_key(JT_FIELD(sim.rate_hz));
@@ -759,6 +762,10 @@ std::string check_values(const AppConfig& config, const std::string& origin) {
   if (config.smoother.precision != "double" && config.smoother.precision != "float")
     return origin + ": key 'smoother.precision' expects one of \"double\", \"float\", found \"" +
            config.smoother.precision + "\"";
+  if (config.smoother.covariance != "smoothed" && config.smoother.covariance != "filtered")
+    return origin +
+           ": key 'smoother.covariance' expects one of \"smoothed\", \"filtered\", found \"" +
+           config.smoother.covariance + "\"";
   if (config.has_device) {
     const bool icm = config.device.chip == hal::ChipKind::kIcm42688;
     const std::uint32_t g = config.device.accel_range_g, dps = config.device.gyro_range_dps;

@@ -421,8 +421,8 @@ bool smooth_segment(RtsSmoother& smoother, const HistoryRing& history, const Seg
     for (int i = 0; i < kSize; ++i) {
       row.state[i] = static_cast<double>(s.x(i));
       row.var[i] = static_cast<double>(s.var(i));
-      const int diag = i * kSize - i * (i - 1) / 2;  // (i, i) in the packed upper triangle
-      const double sigma = std::sqrt(std::max(0.0, static_cast<double>(f.P_packed[diag])));
+      const double sigma =
+          std::sqrt(std::max(0.0, static_cast<double>(f.P_packed[packed_diagonal_index(i)])));
       const double moved = std::abs(row.state[i] - static_cast<double>(f.x[i]));
       if (!diverged && guarded(i) &&
           (!std::isfinite(row.state[i]) || moved > kMaxSigmas * sigma + 1e-6)) {
@@ -445,7 +445,7 @@ bool smooth_segment(RtsSmoother& smoother, const HistoryRing& history, const Seg
       rec::EstimateRow& row = seg.rows[static_cast<std::size_t>(k - first)];
       for (int i = 0; i < kSize; ++i) {
         row.state[i] = static_cast<double>(f.x[i]);
-        row.var[i] = static_cast<double>(f.P_packed[i * kSize - i * (i - 1) / 2]);
+        row.var[i] = static_cast<double>(f.P_packed[packed_diagonal_index(i)]);
       }
     }
   }
@@ -469,7 +469,7 @@ class BatchSink : public StreamSink {
             const Pipeline::EstimateFn& on_estimate, const Pipeline::EventFn& on_event,
             const Pipeline::SegmentFn& on_segment)
       : pipeline_(pipeline),
-        smoother_(config.filter, smoother_precision(config)),
+        smoother_(config.filter, smoother_precision(config), smoother_covariance(config)),
         on_estimate_(on_estimate),
         on_event_(on_event),
         on_segment_(on_segment) {}

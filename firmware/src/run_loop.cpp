@@ -215,7 +215,7 @@ struct Shared {
         events(static_cast<std::size_t>(o.config.run.event_queue_capacity)),
         jobs(HistoryRing::kMaxPinned),
         smoothed(static_cast<std::size_t>(o.config.run.smoothed_queue_capacity)),
-        smoother(o.config.filter, smoother_precision(o.config)),
+        smoother(o.config.filter, smoother_precision(o.config), smoother_covariance(o.config)),
         jump_detector(jump_detector_params(o.config.jumps)),
         jumps(64),
         velocities(8192) {

@@ -363,17 +363,32 @@ TEST(Jumps, TableNotesWhatALowRateDoesToLegMounts) {
   j.height_flight_m = 0.196;
   j.height_velocity_m = 0.199;
   const std::vector<rec::JumpRow> jumps = {j};
-  const std::string at_100 = jumps_to_table(jumps, {}, 0, 100.0);
+  const std::string at_100 = jumps_to_table(jumps, {}, 0, {100.0});
   CHECK_TEXT(at_100.find("sampled at 100 Hz: from a shank or a foot, h_velocity and the apex") !=
                  std::string::npos,
              at_100.c_str());
   CHECK_TEXT(
       at_100.find("docs/jumps.md#what-100-hz-samples-of-a-leg-push-hold") != std::string::npos,
       at_100.c_str());
-  CHECK(jumps_to_table(jumps, {}, 0, 128.0).find("sampled at 128 Hz") != std::string::npos);
+  CHECK(jumps_to_table(jumps, {}, 0, {128.0}).find("sampled at 128 Hz") != std::string::npos);
   for (const double rate_hz : {200.0, 1000.0, std::numeric_limits<double>::quiet_NaN()})
-    CHECK(jumps_to_table(jumps, {}, 0, rate_hz).find("sampled at") == std::string::npos);
-  CHECK(jumps_to_table({}, {}, 0, 100.0).find("sampled at") == std::string::npos);  // no jumps
+    CHECK(jumps_to_table(jumps, {}, 0, {rate_hz}).find("sampled at") == std::string::npos);
+  CHECK(jumps_to_table({}, {}, 0, {100.0}).find("sampled at") == std::string::npos);  // no jumps
+}
+
+TEST(Jumps, TableSaysWhenTheSigmasAreTheFilters) {
+  // smoother.covariance = "filtered" (meta smoother_covariance): the smoothed jumps' sigmas are
+  // the filtered ones, upper bounds; the table says so only then, and only for smoothed jumps.
+  rec::JumpRow j;
+  j.kind = "cmj";
+  j.flight_time_s = 0.4;
+  j.smoothed = true;
+  const std::string note = "σ of the smoothed jumps: the filter's (smoother.covariance";
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  CHECK(jumps_to_table({j}, {}, 0, {kNaN, true}).find(note) != std::string::npos);
+  CHECK(jumps_to_table({j}, {}, 0, {kNaN, false}).find(note) == std::string::npos);
+  j.smoothed = false;
+  CHECK(jumps_to_table({j}, {}, 0, {kNaN, true}).find(note) == std::string::npos);
 }
 
 // With truth: each true jump matched to the detected one its flight overlaps, the true values

@@ -68,6 +68,19 @@ check "smoother.precision double: the same smoothed rows" \
   test "$(qe "$T/f.db" 'select count(*) from smoothed')" = "$(qe "$T/double.db" 'select count(*) from smoothed')"
 expect_exit "smoother.precision: a bad value names the key" 2 "smoother.precision' expects one of \"double\", \"float\", found \"half\"" \
   "$J" filter "$T/a.db" -o "$T/bad_precision.db" --set 'smoother.precision="half"'
+# smoother.covariance: "filtered" smooths the state alone; its rows carry the filter's variance
+"$J" filter "$T/a.db" -o "$T/state_alone.db" --calibration-from-truth -q --set 'smoother.covariance="filtered"' \
+  --set 'log.estimate_detail="full"'
+check "smoother.covariance filtered: the same smoothed rows" \
+  test "$(qe "$T/f.db" 'select count(*) from smoothed')" = "$(qe "$T/state_alone.db" 'select count(*) from smoothed')"
+check "smoother.covariance filtered: the smoothed position RMS within 1 % of the covariance pass's" \
+  /usr/bin/python3 -c "import json,subprocess as s; r=[json.loads(s.check_output(['$J','eval',f,'--json']))['smoothed']['position_rms_m'] for f in ('$T/f.db','$T/state_alone.db')]; print(r); exit(0 if abs(r[0]-r[1]) <= 0.01*r[0] else 1)"
+check "smoother.covariance filtered: every smoothed row's variance is the filtered one" \
+  test "$(qe "$T/state_alone.db" 'select count(*) from smoothed s join estimate e using(time_ns) where s.var_pos_z_m2 != e.var_pos_z_m2 or s.var_q_x != e.var_q_x or s.var_bias_accel_x_m2ps4 != e.var_bias_accel_x_m2ps4')" = 0
+check "smoother.covariance: meta says which" \
+  test "$(qe "$T/state_alone.db" "select value from meta where key = 'smoother_covariance'") $(qe "$T/f.db" "select value from meta where key = 'smoother_covariance'")" = "filtered smoothed"
+expect_exit "smoother.covariance: a bad value names the key" 2 "smoother.covariance' expects one of \"smoothed\", \"filtered\", found \"none\"" \
+  "$J" filter "$T/a.db" -o "$T/bad_covariance.db" --set 'smoother.covariance="none"'
 printf 'hello' > "$T/text.db"
 expect_error "not a recording" "not a jumptrack recording" "$J" eval "$T/text.db"
 expect_error "refuses to overwrite" "already exists" "$J" sim cube -o "$T/a.db"

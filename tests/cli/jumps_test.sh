@@ -45,6 +45,19 @@ check "csv written" bash -c "'$J' jumps '$T/f.db' --csv '$T/j.csv' > /dev/null"
 check "csv: header and 3 lines" test "$(wc -l < "$T/j.csv")" = 4
 expect_exit "csv not overwritten" 4 "already exists" "$J" jumps "$T/f.db" --csv "$T/j.csv"
 check "csv --overwrite" bash -c "'$J' jumps '$T/f.db' --csv '$T/j.csv' --overwrite > /dev/null"
+# smoother.covariance = "filtered": the same heights, sigmas at least the smoothed ones, and a note
+check "filter, state-only smoother" "$J" filter "$T/sim.db" -o "$T/sa.db" -q --config "$BODY" \
+  --set 'smoother.covariance="filtered"'
+check "state-only: the same heights within 1 mm, sigmas not below" test "$(sqlite3 -readonly "$T/f.db" \
+  "attach '$T/sa.db' as b; select count(*) from jump a join b.jump c using(jump_id)
+   where abs(a.height_velocity_m - c.height_velocity_m) < 1e-3
+     and c.sigma_height_velocity_m >= a.sigma_height_velocity_m")" = 3
+echo "state-only / covariance pass, sigma of h_velocity per jump: $(sqlite3 -readonly "$T/f.db" \
+  "attach '$T/sa.db' as b; select group_concat(printf('%.2f', c.sigma_height_velocity_m / a.sigma_height_velocity_m), ' ')
+   from jump a join b.jump c using(jump_id)")"
+check "state-only: the table says where the sigmas come from" \
+  grep -q 'σ of the smoothed jumps: the filter' <<< "$("$J" jumps "$T/sa.db")"
+check "smoothed covariance: no such note" bash -c "! grep -q 'σ of the smoothed jumps' <<< \"\$('$J' jumps '$T/f.db')\""
 # --no-smoother: the filtered estimate
 check "filter --no-smoother" "$J" filter "$T/sim.db" -o "$T/n.db" -q --no-smoother --config "$BODY"
 check "no-smoother: smoothed = 0" test "$(q "$T/n.db" 'select count(*) from jump where smoothed = 0')" = 3

@@ -140,6 +140,23 @@ void run_forward(Forward& f, double duration_s, double accel_time_constant_s = 0
   }
 }
 
+/// Largest position (m) and attitude (rad) difference of smoothed samples from the reference's.
+struct WorstDifference {
+  double pos_m = 0, att_rad = 0;
+};
+WorstDifference worst_vs(const std::vector<SmoothedSample>& got,
+                         const std::vector<Eigen::VectorXd>& ref) {
+  WorstDifference w;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const Eigen::VectorXd x = got[i].x.cast<double>();
+    w.pos_m =
+        std::max(w.pos_m, (x.segment<3>(kPos.offset) - ref[i].segment<3>(kPos.offset)).norm());
+    w.att_rad =
+        std::max(w.att_rad, quat_angle_between<double>(x.segment<4>(0), ref[i].segment<4>(0)));
+  }
+  return w;
+}
+
 }  // namespace
 
 TEST_GROUP(Smoother){};
@@ -205,6 +222,64 @@ TEST(Smoother, MatchesDoubleReferenceWithHardZeroVelocity) {
   }
 }
 
+TEST(Smoother, StateAloneMatchesTheDoubleReferenceAndTheFilteredVarianceBoundsTheSmoothed) {
+  // smoother.covariance = "filtered": the state recursion alone (C delta from one vector solve)
+  // must give the dense double reference's states as closely as the covariance pass does, and
+  // its rows carry the filtered variance. That variance is an upper bound of the smoothed one
+  // (P_s = P + C (P_s,next - P_pred) C^T with P_s,next <= P_pred): checked on the covariance
+  // pass's own output, state by state, outside the quaternion (whose 4 variances include the
+  // zero-variance norm direction).
+  Forward f;
+  run_forward(f, 6.0);  // rest, movement, rest, hard zero-velocity updates
+  const std::uint64_t first = 1500, last = 4800;
+  const auto ref = reference_smooth(f.ring, first, last, f.params);
+  for (const SmootherPrecision precision :
+       {SmootherPrecision::kDouble, SmootherPrecision::kFloat}) {
+    std::vector<SmoothedSample> alone(static_cast<size_t>(last - first + 1)), full = alone;
+    const SmootherStats stats = RtsSmoother(f.params, precision, SmootherCovariance::kFiltered)
+                                    .smooth(f.ring, first, last, [&](const SmoothedSample& s) {
+                                      alone[static_cast<size_t>(s.index - first)] = s;
+                                    });
+    RtsSmoother(f.params, precision, SmootherCovariance::kSmoothed)
+        .smooth(f.ring, first, last,
+                [&](const SmoothedSample& s) { full[static_cast<size_t>(s.index - first)] = s; });
+    LONGS_EQUAL(last - first, stats.steps);
+    const WorstDifference vs_ref = worst_vs(alone, ref);
+    double worst_vs_full = 0, worst_ratio = 0, mean_ratio = 0;
+    int n_ratio = 0;
+    for (size_t i = 0; i < alone.size(); ++i) {
+      worst_vs_full = std::max(
+          worst_vs_full, (alone[i].x.segment<3>(kPos.offset) - full[i].x.segment<3>(kPos.offset))
+                             .cast<double>()
+                             .norm());
+      const HistoryEntry& e = f.ring.at(first + i);
+      for (int j = 0; j < kSize; ++j)
+        CHECK_EQUAL(e.P_packed[packed_diagonal_index(j)], alone[i].var(j));  // the filter's
+      for (int j = kQuat.end(); j < kSize; ++j) {
+        const double filtered = alone[i].var(j), smoothed = full[i].var(j);
+        if (!(filtered > 0.0)) continue;
+        worst_ratio = std::max(worst_ratio, smoothed / filtered);
+        mean_ratio += smoothed / filtered;
+        ++n_ratio;
+      }
+    }
+    mean_ratio /= n_ratio;
+    const std::string msg =
+        std::string(precision == SmootherPrecision::kFloat ? "float" : "double") +
+        ": state alone vs double reference: position " + std::to_string(vs_ref.pos_m * 1e3) +
+        " mm, attitude " + std::to_string(vs_ref.att_rad / kDegToRad) +
+        " deg; vs the covariance pass: position " + std::to_string(worst_vs_full * 1e3) +
+        " mm; smoothed / filtered variance: largest " + std::to_string(worst_ratio) + ", mean " +
+        std::to_string(mean_ratio);
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(vs_ref.pos_m < 1e-3, msg.c_str());
+    CHECK_TEXT(vs_ref.att_rad < 0.01 * kDegToRad, msg.c_str());
+    CHECK_TEXT(worst_vs_full < 1e-3, msg.c_str());
+    CHECK_TEXT(worst_ratio <= 1.0 + 1e-3, msg.c_str());  // a bound (to float rounding)
+    CHECK_TEXT(mean_ratio < 0.9, msg.c_str());           // and one the smoother tightens
+  }
+}
+
 TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
   // An overconfident forward run (accelerometer bias 0.3 m/s^2 off, P0 1e-4) with the NIS
   // reset: the steps that reset carry kStatusVelocityReset in the history. The smoother must
@@ -236,10 +311,12 @@ TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
   CHECK(reset_k > 3000 && reset_k < 4100);  // the rest after the 2-4 s movement
   const std::uint64_t first = 1500, last = 4800;
   const auto ref = reference_smooth(ring, first, last, params);
-  for (const SmootherPrecision precision :
-       {SmootherPrecision::kDouble, SmootherPrecision::kFloat}) {
+  for (const auto& [precision, covariance] :
+       {std::pair{SmootherPrecision::kDouble, SmootherCovariance::kSmoothed},
+        std::pair{SmootherPrecision::kFloat, SmootherCovariance::kSmoothed},
+        std::pair{SmootherPrecision::kFloat, SmootherCovariance::kFiltered}}) {
     std::vector<SmoothedSample> got(static_cast<size_t>(last - first + 1));
-    RtsSmoother smoother(params, precision);
+    RtsSmoother smoother(params, precision, covariance);
     smoother.smooth(ring, first, last, [&](const SmoothedSample& s) {
       got[static_cast<size_t>(s.index - first)] = s;
     });
@@ -260,8 +337,9 @@ TEST(Smoother, VelocityResetCutsTheGainAsTheDoubleReference) {
         got[static_cast<size_t>(reset_k - 1 - first)].x.segment<3>(kVel.offset).cast<double>();
     const std::string msg =
         std::string(precision == SmootherPrecision::kFloat ? "float" : "double") +
-        ": reset at step " + std::to_string(reset_k) + ", |v| filtered before it " +
-        std::to_string(v_filt.norm()) + " m/s, smoothed " + std::to_string(v_smooth.norm()) +
+        (covariance == SmootherCovariance::kFiltered ? ", state alone" : "") + ": reset at step " +
+        std::to_string(reset_k) + ", |v| filtered before it " + std::to_string(v_filt.norm()) +
+        " m/s, smoothed " + std::to_string(v_smooth.norm()) +
         " m/s; vs double reference: position " + std::to_string(worst_pos * 1e3) +
         " mm, velocity " + std::to_string(worst_vel * 1e3) + " mm/s, attitude " +
         std::to_string(worst_att / kDegToRad) + " deg";
@@ -424,9 +502,11 @@ TEST(Smoother, RankDeficientPredictionMatchesPseudoInverse) {
 TEST(Smoother, NoHeapAllocationPerStep) {
   Forward f;
   run_forward(f, 3.0);
-  for (const SmootherPrecision precision :
-       {SmootherPrecision::kDouble, SmootherPrecision::kFloat}) {
-    RtsSmoother smoother(f.params, precision);
+  for (const auto& [precision, covariance] :
+       {std::pair{SmootherPrecision::kDouble, SmootherCovariance::kSmoothed},
+        std::pair{SmootherPrecision::kFloat, SmootherCovariance::kSmoothed},
+        std::pair{SmootherPrecision::kFloat, SmootherCovariance::kFiltered}}) {
+    RtsSmoother smoother(f.params, precision, covariance);
     float sink = 0.0f;
     GlobalMemoryAccountant accountant;
     accountant.start();

@@ -294,7 +294,8 @@ Result<FilterReport> filter_recording(const FilterRequest& a) {
                                          : !a.calibration.empty() ? a.calibration
                                                                   : "none"},
                   {"filter_rest_source", a.rest_from_truth ? "truth" : "detector"},
-                  {"filter_model", a.original_derivation ? "original_derivation" : "corrected"}});
+                  {"filter_model", a.original_derivation ? "original_derivation" : "corrected"},
+                  {rec::meta_key::kSmootherCovariance, cfg.smoother.covariance}});
 
   // Jumps: the detector over the (corrected) samples, the rows around each kept during the run.
   auto recorded_g = reader.get_meta_double(rec::meta_key::kGravity);

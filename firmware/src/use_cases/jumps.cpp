@@ -100,6 +100,8 @@ Result<JumpsReport> jumps_of_recording(const std::string& in) {
   report.t0_ns = t0.value();
   if (auto rate = reader.get_meta_double(rec::meta_key::kNominalRateHz); rate.ok())
     report.nominal_rate_hz = rate.value();
+  if (auto cov = reader.get_meta(rec::meta_key::kSmootherCovariance); cov.ok())
+    report.sigmas_filtered = cov.value() == "filtered";
   return report;
 }
 

@@ -203,6 +203,7 @@ Result<RunReport> run_device(const RunRequest& a) {
           w.set_meta(rec::meta_key::kNominalRateHz, rate_hz),
           w.set_meta(rec::meta_key::kConfigToml, toml),
           w.set_meta(rec::meta_key::kSoftwareVersion, software_version()),
+          w.set_meta(rec::meta_key::kSmootherCovariance, o.config.smoother.covariance),
           w.set_meta("run_boot_id", id), w.set_meta("sim_motion", sim ? motion : std::string())})
       if (!s.ok()) return s;
     return rec::Status{};

@@ -84,13 +84,20 @@ HeightAgreement height_agreement(const rec::JumpRow& jump);
 /// instantaneous samples: h_velocity and the apex can be cm off (docs/jumps.md).
 constexpr double kLegPushAliasedBelow_hz = 200.0;
 
+/// What the recording says about how its jumps were measured, for the notes under the table.
+struct JumpTableContext {
+  /// the recording's nominal rate (NaN: unknown); below kLegPushAliasedBelow_hz a note says
+  /// what the rate does to leg mounts
+  double sample_rate_hz = std::numeric_limits<double>::quiet_NaN();
+  /// smoother.covariance = "filtered": the sigmas are the filter's, upper bounds (a note)
+  bool sigmas_filtered = false;
+};
+
 /// `jumptrack jumps`: a table a coach can read; with truth, the true values under each matched
-/// jump and the errors (mean, RMS, max) at the end. Times relative to t0_ns. sample_rate_hz
-/// (the recording's nominal rate; NaN: unknown) below kLegPushAliasedBelow_hz adds a note on
-/// what the rate does to leg mounts.
+/// jump and the errors (mean, RMS, max) at the end. Times relative to t0_ns.
 std::string jumps_to_table(const std::vector<rec::JumpRow>& jumps,
                            const std::vector<rec::JumpRow>& truth, std::int64_t t0_ns,
-                           double sample_rate_hz = std::numeric_limits<double>::quiet_NaN());
+                           const JumpTableContext& context = {});
 /// `jumptrack jumps --json`: {"jumps": [...], "truth": [...], "errors": {...}}; each detected
 /// jump has "heights_agree" (height_agreement).
 std::string jumps_to_json(const std::vector<rec::JumpRow>& jumps,

@@ -33,6 +33,11 @@ struct HistoryEntry {
 // The docs and the capacity limits of the configuration quote this size (docs/configuration.md).
 static_assert(sizeof(HistoryEntry) == 1424, "update the 1424 B of docs and config.cpp");
 
+/// Where P(i, i) sits in P_packed (the upper triangle row by row: row i starts after
+/// kSize + (kSize - 1) + ... + (kSize - i + 1) entries).
+constexpr int packed_diagonal_index(int i) { return i * state::kSize - i * (i - 1) / 2; }
+static_assert(packed_diagonal_index(state::kSize - 1) == kPackedSize - 1, "last entry is P(n, n)");
+
 void pack_upper(const Ekf::StateMat& P, float* packed);
 void unpack_upper(const float* packed, Ekf::StateMat& P);
 /// The same, widened to double (the backward pass works in double).

@@ -182,6 +182,12 @@ enum class ModelVariant {
 /// (docs/filter.md#smoother-precision).
 enum class SmootherPrecision { kDouble, kFloat };
 
+/// What the RTS smoother's rows carry as variance. kSmoothed runs the covariance recursion
+/// (P_s = P + C (P_s,next - P_pred) C^T, most of the backward step's arithmetic); kFiltered runs
+/// the state recursion alone and reports the filtered variance, an upper bound of the smoothed
+/// one (docs/filter.md#smoother-covariance).
+enum class SmootherCovariance { kSmoothed, kFiltered };
+
 struct FilterParams {
   ModelVariant variant = ModelVariant::kCorrected;
   ProcessNoise process;

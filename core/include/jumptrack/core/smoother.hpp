@@ -29,7 +29,8 @@ struct SmoothedSample {
   std::uint64_t index;
   std::int64_t time_ns;
   Ekf::StateVec x;
-  Eigen::Matrix<float, state::kSize, 1> var;  ///< diagonal of the smoothed P
+  /// diagonal of the smoothed P; of the filtered P with SmootherCovariance::kFiltered
+  Eigen::Matrix<float, state::kSize, 1> var;
 };
 
 struct SmootherStats {
@@ -41,9 +42,11 @@ class RtsSmoother {
  public:
   /// `params` must be those of the forward filter (the backward pass recomputes its predict).
   explicit RtsSmoother(const FilterParams& params,
-                       SmootherPrecision precision = SmootherPrecision::kFloat);
+                       SmootherPrecision precision = SmootherPrecision::kFloat,
+                       SmootherCovariance covariance = SmootherCovariance::kSmoothed);
   const FilterParams& params() const { return params_; }
   SmootherPrecision precision() const { return precision_; }
+  SmootherCovariance covariance() const { return covariance_; }
 
   /// Smooths entries [first, last] of `ring` (both held). Calls `out` for last..first.
   template <typename Out>
@@ -124,12 +127,14 @@ class RtsSmoother {
   template <typename S, typename Out>
   SmootherStats smooth_in(const HistoryRing& ring, std::uint64_t first, std::uint64_t last,
                           Out& out);
-  /// One backward step: from the smoothed k+1 to the smoothed k. Returns singular pivots.
+  /// One backward step: from the smoothed k+1 to the smoothed k, with the smoothed covariance
+  /// when `Ps` is not null (kSmoothed) and the state alone otherwise. Returns singular pivots.
   template <typename S>
-  int step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S>& xs, ErrMatT<S>& Ps);
+  int step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S>& xs, ErrMatT<S>* Ps);
 
   FilterParams params_;
   SmootherPrecision precision_;
+  SmootherCovariance covariance_;
 };
 
 template <typename S, typename Out>
@@ -144,19 +149,24 @@ SmootherStats RtsSmoother::smooth_in(const HistoryRing& ring, std::uint64_t firs
   for (int i = 0; i < state::kSize; ++i) xs(i) = static_cast<S>(end.x[i]);
   unpack_upper(end.P_packed, Pf);
   Ps = to_tangent_t<S>(xs, Pf);
+  const bool smoothed_cov = covariance_ == SmootherCovariance::kSmoothed;
   SmoothedSample s;
   auto emit = [&](std::uint64_t index, const HistoryEntry& e) {
     s.index = index;
     s.time_ns = e.time_ns;
     s.x = xs.template cast<float>();
-    s.var = full_variance_t<S>(xs, Ps);
+    if (smoothed_cov) {
+      s.var = full_variance_t<S>(xs, Ps);
+    } else {
+      for (int i = 0; i < state::kSize; ++i) s.var(i) = e.P_packed[packed_diagonal_index(i)];
+    }
     out(static_cast<const SmoothedSample&>(s));
   };
   emit(last, end);
   for (std::uint64_t k = last; k > first; --k) {
     if (k - 1 > first) prefetch(ring.at(k - 2));  // the walk runs backwards through memory
-    stats.singular_directions +=
-        static_cast<std::size_t>(step<S>(ring.at(k - 1), ring.at(k), xs, Ps));
+    stats.singular_directions += static_cast<std::size_t>(
+        step<S>(ring.at(k - 1), ring.at(k), xs, smoothed_cov ? &Ps : nullptr));
     ++stats.steps;
     emit(k - 1, ring.at(k - 1));
   }

@@ -42,6 +42,9 @@ struct SmootherConfig {
   int capacity_samples = 30000;     ///< history ring: 30 s at 1 kHz, 1.4 kB per sample
   double margin_s = 0.2;            ///< rest included before and after each movement
   std::string precision = "float";  ///< float or double: the backward pass's arithmetic
+  /// smoothed (the covariance recursion) or filtered (the state alone; the rows keep the
+  /// filtered variance, an upper bound)
+  std::string covariance = "smoothed";
 };
 
 /// [sim.jump]: the jump motion's realism and shape (host_sim JumpOptions, docs/simulator.md).
@@ -160,6 +163,11 @@ struct AppConfig {
 /// smoother.precision as the core's enum (checked to be "double" or "float" when read).
 inline SmootherPrecision smoother_precision(const AppConfig& c) {
   return c.smoother.precision == "float" ? SmootherPrecision::kFloat : SmootherPrecision::kDouble;
+}
+/// smoother.covariance as the core's enum (checked to be "smoothed" or "filtered" when read).
+inline SmootherCovariance smoother_covariance(const AppConfig& c) {
+  return c.smoother.covariance == "filtered" ? SmootherCovariance::kFiltered
+                                             : SmootherCovariance::kSmoothed;
 }
 
 inline bool right_sum_offset(const AppConfig& c) {

@@ -207,6 +207,7 @@ struct JumpsReport {
   std::vector<rec::JumpRow> jumps, truth;
   std::int64_t t0_ns = 0;  ///< first imu sample: times are relative to it
   double nominal_rate_hz = std::numeric_limits<double>::quiet_NaN();  ///< meta; NaN when absent
+  bool sigmas_filtered = false;  ///< meta smoother_covariance = "filtered"
 };
 
 /// `jumptrack jumps IN`: the jump rows (and truth_jump rows) of a filtered or `run` recording.

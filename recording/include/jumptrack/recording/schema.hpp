@@ -102,6 +102,9 @@ constexpr const char* kUnits = "units";                     ///< default text wr
 constexpr const char* kAxisConvention = "axis_convention";  ///< default text written by the writer
 constexpr const char* kConfigToml = "config_toml";          ///< the full configuration used (TOML)
 constexpr const char* kSoftwareVersion = "software_version";
+/// smoother.covariance of the run or filter that wrote the smoothed rows: "smoothed", or
+/// "filtered" (their var columns, and the jumps' sigmas, are then the filter's: upper bounds)
+constexpr const char* kSmootherCovariance = "smoother_covariance";
 constexpr const char* kGravity =
     "gravity_mps2";  ///< local gravity the simulator used (imports: the dataset's local g)
 // Written by `jumptrack import` (docs/import.md).
