@@ -1,5 +1,7 @@
 #include "jumptrack/core/history.hpp"
 
+#include <algorithm>  // std::copy_n
+
 namespace jt {
 
 using namespace state;
@@ -10,7 +12,7 @@ void pack_upper(const Ekf::StateMat& P, float* packed) {
   int n = 0;
   for (int i = 0; i < kSize; ++i) {
     const int len = kSize - i;
-    Eigen::Map<Eigen::VectorXf>(packed + n, len) = P.col(i).tail(len);
+    std::copy_n(P.data() + i * kSize + i, len, packed + n);
     n += len;
   }
 }
@@ -21,7 +23,7 @@ void unpack_upper_into(const float* packed, Eigen::Matrix<S, kSize, kSize>& P) {
   int n = 0;
   for (int i = 0; i < kSize; ++i) {
     const int len = kSize - i;
-    P.col(i).tail(len) = Eigen::Map<const Eigen::VectorXf>(packed + n, len).template cast<S>();
+    std::copy_n(packed + n, len, P.data() + i * kSize + i);  // widened to S
     n += len;
   }
   P.template triangularView<Eigen::StrictlyUpper>() = P.transpose();
