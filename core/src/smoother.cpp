@@ -226,25 +226,10 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S
   // columns) and the gain C = R (L D L^T)^-1 Pi diag(d_inv) over the first r pivots; columns
   // past the rank stay zero in C: no gain.
   ErrVecS<S> correction;
-  if (!Ps) {
-    // The state alone needs C delta, not C: three substitutions on one vector instead of two
-    // on 24 columns, and no covariance products (SmootherCovariance::kFiltered).
-    ErrVecS<S> w;
-    for (int i = 0; i < r; ++i) w(i) = d_inv(f.perm[i]) * delta(f.perm[i]);
-    // On L's contiguous columns: the forward pass as updates of the rows below, the backward
-    // one as dot products (a row-by-row recurrence would be one scalar dependency chain).
-    for (int j = 0; j + 1 < r; ++j)  // L u = z
-      w.segment(j + 1, r - j - 1) -= w(j) * f.LD.col(j).segment(j + 1, r - j - 1);
-    for (int i = 0; i < r; ++i) w(i) /= f.LD(i, i);  // D
-    for (int i = r - 2; i >= 0; --i)                 // L^T w = u
-      w(i) -= f.LD.col(i).segment(i + 1, r - i - 1).dot(w.segment(i + 1, r - i - 1));
-    correction.setZero();
-    for (int i = 0; i < r; ++i) correction += (w(i) * d_inv(f.perm[i])) * pr.PFt.col(f.perm[i]);
-  }
-  // Y = C diag(d) Pi^T solves Y L D L^T = R: two substitutions from the right, column by
-  // column (contiguous, each accumulated in a local, stored once).
-  ErrMatS<S> C;
+  ErrMatS<S> C;  // formed only for the covariance recursion
   if (Ps) {
+    // Y = C diag(d) Pi^T solves Y L D L^T = R: two substitutions from the right, column by
+    // column (contiguous, each accumulated in a local, stored once).
     ErrMatS<S> Y;
     for (int i = 0; i < r; ++i) Y.col(i) = d_inv(f.perm[i]) * pr.PFt.col(f.perm[i]);
     for (int i = 1; i < r; ++i) {  // Z L^T = R
@@ -261,6 +246,20 @@ int RtsSmoother::step(const HistoryEntry& k, const HistoryEntry& k1, StateVecT<S
     C.setZero();
     for (int i = 0; i < r; ++i) C.col(f.perm[i]) = d_inv(f.perm[i]) * Y.col(i);
     correction = C * delta;
+  } else {
+    // The state alone needs C delta, not C: three substitutions on one vector instead of two
+    // on 24 columns, and no covariance products (SmootherCovariance::kFiltered).
+    ErrVecS<S> w;
+    for (int i = 0; i < r; ++i) w(i) = d_inv(f.perm[i]) * delta(f.perm[i]);
+    // On L's contiguous columns: the forward pass as updates of the rows below, the backward
+    // one as dot products (a row-by-row recurrence would be one scalar dependency chain).
+    for (int j = 0; j + 1 < r; ++j)  // L u = z
+      w.segment(j + 1, r - j - 1) -= w(j) * f.LD.col(j).segment(j + 1, r - j - 1);
+    for (int i = 0; i < r; ++i) w(i) /= f.LD(i, i);  // D
+    for (int i = r - 2; i >= 0; --i)                 // L^T w = u
+      w(i) -= f.LD.col(i).segment(i + 1, r - i - 1).dot(w.segment(i + 1, r - i - 1));
+    correction.setZero();
+    for (int i = 0; i < r; ++i) correction += (w(i) * d_inv(f.perm[i])) * pr.PFt.col(f.perm[i]);
   }
 
   // Apply: attitude multiplicatively (renormalised), the rest additively.

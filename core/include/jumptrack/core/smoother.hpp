@@ -11,7 +11,9 @@
 // plus the attitude rows and the dt, dt^2/2 blocks). The gain solves against the predicted P
 // without inverting it (hard zero-velocity updates make it nearly singular,
 // docs/filter.md#correction-9): a diagonally pivoted LDLT of its unit-diagonal scaling that stops
-// at the first pivot below a relative threshold; directions past that rank get no gain.
+// at the first pivot below a relative threshold; directions past that rank get no gain. With
+// SmootherCovariance::kFiltered the covariance recursion is skipped: the gain is applied to one
+// vector and the rows keep the filtered variance (docs/filter.md#smoother-covariance).
 //
 // The history ring is history.hpp's. Memory: no allocation per pass.
 #pragma once
