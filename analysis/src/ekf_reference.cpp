@@ -129,7 +129,10 @@ void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd&
     const double s = i >= 3 ? n.zero_rate_radps
                      : body ? n.body_rest_velocity_mps
                             : n.zero_velocity_mps;
-    append_row(y, H, r, -h3(i), H3.row(i), s * s);
+    // a rolling rest: the sensor moves at up to lever |w| (MeasurementNoise::zero_velocity_lever_m)
+    const double rolling =
+        i < 3 && !body ? n.zero_velocity_lever_m * x.segment<3>(kRate.offset).norm() : 0.0;
+    append_row(y, H, r, -h3(i), H3.row(i), s * s + rolling * rolling);
   }
 }
 

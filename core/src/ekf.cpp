@@ -29,6 +29,7 @@ void Ekf::set_params(const FilterParams& params) {
   r_zv_var_ << sq(m.zero_velocity_mps), sq(m.zero_velocity_mps), sq(m.zero_velocity_mps),
       sq(m.zero_rate_radps), sq(m.zero_rate_radps), sq(m.zero_rate_radps);
   r_body_var_ = sq(m.body_rest_velocity_mps);
+  zv_lever_sq_m2_ = sq(m.zero_velocity_lever_m);
   max_ratio_ = static_cast<float>(params.safeguards.max_conditioning_ratio);
   accel_gate_ = static_cast<float>(params.motion.accel_gate_nis);
   variance_floor_ = static_cast<float>(params.safeguards.variance_floor);
@@ -222,6 +223,8 @@ int Ekf::zero_velocity_rows(ScalarRow* rows, RestKind rest) const {
     row.nnz = 1;
     row.innovation = -x_(row.cols[0]);
     row.r_var = body ? r_body_var_ : r_zv_var_(i);
+    if (is_vel && !body && zv_lever_sq_m2_ > 0.0f)  // a rolling rest (MeasurementNoise)
+      row.r_var += zv_lever_sq_m2_ * x_.segment<3>(kRate.offset).squaredNorm();
     row.is_accel = false;
   }
   return count;

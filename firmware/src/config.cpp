@@ -57,6 +57,8 @@ constexpr KeyRange kRanges[] = {
   {"filter.measurement_noise.accel_z_mps2", Kind::kNumber, 0, 100, true, false, "m/s²", "a σ must be > 0"},
   {"filter.measurement_noise.rate_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "a σ must be > 0"},
   {"filter.measurement_noise.zero_velocity_mps", Kind::kNumber, 0, 10, true, false, "m/s", "a σ must be > 0"},
+  {"filter.measurement_noise.zero_velocity_lever_m", Kind::kNumber, 0, 1, false, false, "m",
+   "0 = off; a foot's sensor is a few cm from where it rolls"},
   {"filter.measurement_noise.zero_rate_radps", Kind::kNumber, 0, 10, true, false, "rad/s", "a σ must be > 0"},
   {"filter.measurement_noise.fuse_zero_velocity", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"filter.measurement_noise.fuse_zero_rate", Kind::kBool, 0, 0, false, false, "", "true or false"},
@@ -442,6 +444,8 @@ std::map<std::string, Binding> make_bindings() {
     m[mn + "accel_z_mps2"] = number_key(JT_FIELD(filter.measurement.accel_z_mps2));
     m[mn + "rate_radps"] = number_key(JT_FIELD(filter.measurement.rate_radps));
     m[mn + "zero_velocity_mps"] = number_key(JT_FIELD(filter.measurement.zero_velocity_mps));
+    m[mn + "zero_velocity_lever_m"] =
+        number_key(JT_FIELD(filter.measurement.zero_velocity_lever_m));
     m[mn + "zero_rate_radps"] = number_key(JT_FIELD(filter.measurement.zero_rate_radps));
     m[mn + "body_rest_velocity_mps"] =
         number_key(JT_FIELD(filter.measurement.body_rest_velocity_mps));

@@ -46,6 +46,12 @@ TEST(ConfigLimits, GravityNanRefused) {
   CHECK(with_set("filter.gravity_mps2=9.81").ok());
 }
 
+TEST(ConfigLimits, ZeroVelocityLeverIsALengthFromZeroToOneMetre) {
+  const std::string key = "filter.measurement_noise.zero_velocity_lever_m";
+  for (const char* v : {"-0.01", "nan", "inf", "2"}) check_refused(key, v, v, "[0, 1]");
+  for (const char* v : {"0", "0.05", "1"}) CHECK_TEXT(with_set(key + "=" + v).ok(), v);
+}
+
 TEST(ConfigLimits, EveryNoiseKeyRefusesZeroNegativeNanInfAndHuge) {
   const std::vector<std::string> noise = {
       "filter.process_noise.rate_walk_radps_per_sqrts",

@@ -110,6 +110,13 @@ FilterParams overconfident_params(const test::MotionOptions& o, double velocity_
   return params;
 }
 
+/// The synthetic motion's default sensor, 10 s (rest, movement, rest).
+std::vector<test::MotionSample> ten_seconds_of_motion() {
+  test::MotionOptions o;
+  o.duration_s = 10.0;
+  return test::make_motion(o);
+}
+
 test::MotionOptions reset_motion_options() {
   test::MotionOptions o;
   o.duration_s = 10.0;
@@ -158,6 +165,62 @@ TEST(EkfVsReference, VelocityResetAgreesEveryStep) {
   LONGS_EQUAL(resets, ref.counters().velocity_resets);
   CHECK_TEXT(max_att_deg < 0.01, msg.c_str());
   CHECK_TEXT(max_vel_mps < 1e-3, msg.c_str());
+}
+
+TEST(EkfVsReference, RollingRestAgreesEveryStepAndIsTheRowsVariance) {
+  // MeasurementNoise::zero_velocity_lever_m: each v = 0 row's variance adds (lever |w|)^2, w the
+  // filter's body rate at the row. (1) Over a synthetic motion, float against the dense double
+  // reference, which writes the same variance, with the lever large enough to matter. (2) One
+  // rest step after a moving one: the same as a filter without the lever whose zero-velocity
+  // sigma is sqrt(sigma^2 + (lever |w|)^2) for that w.
+  const auto motion = ten_seconds_of_motion();
+  FilterParams params;
+  params.measurement.zero_velocity_mps = 0.01;
+  // 0.5 m: the synthetic rests are still (|w| is the gyro's noise), so a foot's few cm would
+  // hardly move the estimate
+  params.measurement.zero_velocity_lever_m = 0.5;
+  params.measurement.fuse_zero_rate = false;  // a rolling foot: v = 0 only
+  for (double& sigma : params.initial.bias_rate_radps.sigma) sigma = 1e-4;  // w takes the rate
+  const Comparison c = compare_with_reference(motion, params);
+  FilterParams stiff = params;
+  stiff.measurement.zero_velocity_lever_m = 0.0;
+  Ekf with(params), without(stiff);
+  double moved_mps = 0.0;
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& m = motion[k];
+    const float dt = k ? 1e-3f : 0.0f;
+    with.step(dt, m.accel_meas_mps2.cast<float>(), m.rate_meas_radps.cast<float>(), m.at_rest);
+    without.step(dt, m.accel_meas_mps2.cast<float>(), m.rate_meas_radps.cast<float>(), m.at_rest);
+    moved_mps = std::max(
+        moved_mps,
+        static_cast<double>(
+            (with.x().segment<3>(kVel.offset) - without.x().segment<3>(kVel.offset)).norm()));
+  }
+  const std::string msg = "rolling rest, float vs double: attitude " +
+                          std::to_string(c.max_att_deg) + " deg, position " +
+                          std::to_string(c.max_pos_m * 1e3) + " mm; against no lever: velocity " +
+                          std::to_string(moved_mps * 1e3) + " mm/s apart";
+  UT_PRINT(msg.c_str());
+  CHECK_TEXT(c.max_att_deg <= 0.01, msg.c_str());
+  CHECK_TEXT(c.max_pos_m <= 1e-3, msg.c_str());
+  CHECK_TEXT(moved_mps > 1e-4, msg.c_str());  // the lever does reach the estimate
+
+  Ekf a(params);
+  const Vec3<float> rate(0.8f, -0.5f, 1.5f), accel(0.3f, -0.2f, 9.9f);
+  for (int k = 0; k < 50; ++k) a.step(k ? 1e-3f : 0.0f, accel, rate, false);  // w follows the gyro
+  const double w = a.x().segment<3>(kRate.offset).cast<double>().norm();
+  FilterParams equivalent = stiff;
+  equivalent.measurement.zero_velocity_mps = std::sqrt(0.01 * 0.01 + 0.5 * 0.5 * w * w);
+  Ekf b(equivalent);
+  for (int k = 0; k < 50; ++k) b.step(k ? 1e-3f : 0.0f, accel, rate, false);
+  a.step(1e-3f, accel, rate, true);
+  b.step(1e-3f, accel, rate, true);
+  CHECK_TEXT(w > 1.0, std::to_string(w).c_str());
+  const double dv = (a.x() - b.x()).cast<double>().cwiseAbs().maxCoeff();
+  const double dp = (a.P() - b.P()).cast<double>().cwiseAbs().maxCoeff() /
+                    b.P().cast<double>().cwiseAbs().maxCoeff();
+  CHECK_TEXT(dv < 1e-6 && dp < 1e-5,
+             ("one rest step: x " + std::to_string(dv) + ", P " + std::to_string(dp)).c_str());
 }
 
 // Short version for the sanitizer and qemu passes; the 60 s version is in EkfLong.
@@ -557,9 +620,7 @@ TEST(EkfVsReference, BodyRestSoftZeroVelocityAgreesEveryStep) {
   // Every rest of the motion fused as a standing body's: the soft v = 0 only (sigma
   // body_rest_velocity_mps), no w = 0, no velocity reset. Float against double, and the status
   // bits say which update it was.
-  test::MotionOptions o;
-  o.duration_s = 10.0;
-  const auto motion = test::make_motion(o);
+  const auto motion = ten_seconds_of_motion();
   FilterParams params;
   params.measurement.body_rest_velocity_mps = 0.02;
   params.safeguards.velocity_reset_nis = 1.0;  // would fire on a hard rest; never on a body

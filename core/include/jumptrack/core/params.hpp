@@ -50,6 +50,10 @@ struct MeasurementNoise {
   /// Zero-velocity pseudo-measurement. The seed's 1e-9 is not representable against the
   /// variances of P in float (docs/filter.md#correction-11); 1e-4 costs nothing in accuracy.
   double zero_velocity_mps = 1e-4;
+  /// A rolling rest: a foot in stance rolls from heel to toe about its contact point, so the
+  /// sensor, this far from it, moves at |w x r| <= lever |w|. Each v = 0 row's variance adds
+  /// (lever |w|)^2, w the filter's body rate; 0 = off (docs/filter.md#rest-that-rolls).
+  double zero_velocity_lever_m = 0.0;
   double zero_rate_radps = 1e-4;
   /// The soft v = 0 of a body at rest (quiet standing, BodyRestDetector): postural sway moves
   /// the trunk at about 1 cm/s, so v = 0 holds to this sigma, and w = 0 is not claimed at all
