@@ -3,12 +3,16 @@
 # discovery helper runs binaries without the emulator.
 #
 # jt_add_cpputest(NAME <name> SOURCES <files...> LIBS <targets...>
-#                 [LONG_GROUPS <group...>])
+#                 [LONG_GROUPS <group...>] [NOT_EMULATED_GROUPS <group...>])
 # Each CppUTest TEST_GROUP is one CTest test (-sg <group>), so failures are
 # reported per group. Groups listed in LONG_GROUPS get the CTest label "long"
-# (the sanitizer and qemu passes run `ctest -LE long`).
+# (the sanitizer and qemu passes run `ctest -LE long`). NOT_EMULATED_GROUPS are
+# unit groups labelled "not_emulated" too: double-precision host code (the
+# simulator's kinematics, the seed comparison) that runs 35-40x slower under
+# qemu and whose arithmetic the host and sanitizer passes already check; the
+# aarch64 pass skips them (docs/building.md#scriptstestsh-and-its-flags).
 function(jt_add_cpputest)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;GROUPS;LONG_GROUPS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;GROUPS;LONG_GROUPS;NOT_EMULATED_GROUPS" ${ARGN})
   # find_library rather than pkg-config: it follows CMAKE_LIBRARY_ARCHITECTURE
   # in the cross toolchain files and finds the arm64 copy from multiarch.
   find_library(JT_CPPUTEST_LIB CppUTest REQUIRED)
@@ -26,6 +30,11 @@ function(jt_add_cpputest)
   foreach(group IN LISTS T_GROUPS)
     add_test(NAME ${T_NAME}.${group} COMMAND ${T_NAME} -sg ${group} -v)
     set_tests_properties(${T_NAME}.${group} PROPERTIES LABELS "unit;${T_NAME}" SKIP_RETURN_CODE 77)
+  endforeach()
+  foreach(group IN LISTS T_NOT_EMULATED_GROUPS)
+    add_test(NAME ${T_NAME}.${group} COMMAND ${T_NAME} -sg ${group} -v)
+    set_tests_properties(${T_NAME}.${group} PROPERTIES
+      LABELS "unit;not_emulated;${T_NAME}" SKIP_RETURN_CODE 77)
   endforeach()
   foreach(group IN LISTS T_LONG_GROUPS)
     add_test(NAME ${T_NAME}.${group} COMMAND ${T_NAME} -sg ${group} -v)

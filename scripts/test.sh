@@ -4,7 +4,7 @@
 #   1. host     Release build in build/release, every test       (ctest)
 #      lint     scripts/lint.sh build/release: clang-format --dry-run -Werror, clang-tidy
 #   2. asan     ASan+UBSan Debug(-O1) build in build/asan         (ctest -LE long)
-#   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE long)
+#   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE 'long|not_emulated')
 #   4. armhf    cross build in build/armhf: library and program, no tests (not run)
 #   (3 and 4 end with the board package: scripts/build-board.sh + tests/install/deb_check.sh)
 #   5. fuzz     scripts/fuzz.sh: build/fuzz (clang, libFuzzer), every fuzz target for
@@ -17,7 +17,7 @@
 #   JT_SKIP_CROSS=1    skip passes 3 and 4 (and the cross packages)
 #   JT_SKIP_LINT=1     skip the lint pass (clang-format and clang-tidy; docs/building.md#lint)
 #   JT_SKIP_FUZZ=1     skip pass 5            JT_FUZZ_SECONDS=S  seconds per fuzz target (default 6)
-#   JT_JOBS=N          build/ctest parallelism (default 2)
+#   JT_JOBS=N          build/ctest parallelism (default 2; host ctest N + 1)
 #   JT_FRESH=1         delete each pass's build directory before configuring
 #   JT_CTEST_TIMEOUT=S per-test timeout in seconds for tests without their own (default 900)
 #   JT_CMAKE_ARGS="…"  extra arguments for every cmake configure
@@ -115,12 +115,12 @@ configure() { jt_configure "$@"; }
 
 build() { cmake --build "$1" -j "$JOBS"; }
 
-# run_ctest DIR LOG ARGS...: parallel ctest; a build with no tests is an error.
+# run_ctest DIR LOG JOBS [ctest arguments...]: parallel ctest; a build with no tests is an error.
 run_ctest() {
-  local dir=$1 log=$2; shift 2
+  local dir=$1 log=$2 jobs=$3; shift 3
   CURRENT_LOG=$log
   rm -f "$log"
-  ctest --test-dir "$dir" --output-on-failure -j "$JOBS" --no-tests=error \
+  ctest --test-dir "$dir" --output-on-failure -j "$jobs" --no-tests=error \
     --timeout "$CTEST_TIMEOUT" "$@" 2>&1 | tee "$log"
 }
 
@@ -156,7 +156,9 @@ if flag JT_SKIP_HOST; then skipped host JT_SKIP_HOST=1; else
   begin_pass host "Release build in build/release, all tests"
   configure build/release -DCMAKE_BUILD_TYPE=Release
   build build/release
-  run_ctest build/release build/release/ctest.log
+  # One job more than the cores: the paced and signalled `run` tests (run_signals, run_crash,
+  # run: 80 s of waiting on real time, 10 s of CPU) then wait beside two that compute.
+  run_ctest build/release build/release/ctest.log $((JOBS + 1))
   end_pass
 fi
 
@@ -181,20 +183,21 @@ if flag JT_SKIP_ASAN; then skipped asan JT_SKIP_ASAN=1; else
   build build/asan
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1} \
   UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-    run_ctest build/asan build/asan/ctest.log -LE long
+    run_ctest build/asan build/asan/ctest.log "$JOBS" -LE long
   end_pass
 fi
 
 # ---------------------------------------------------------------- 3. aarch64
 if flag JT_SKIP_CROSS || flag JT_SKIP_AARCH64; then skipped aarch64 "JT_SKIP_CROSS/JT_SKIP_AARCH64"; else
-  begin_pass aarch64 "cross build in build/aarch64, ctest -LE long under qemu-aarch64"
+  begin_pass aarch64 "cross build in build/aarch64, ctest -LE 'long|not_emulated' under qemu-aarch64"
   if ! command -v aarch64-linux-gnu-g++ >/dev/null || ! command -v qemu-aarch64 >/dev/null; then
     echo "[test.sh] aarch64-linux-gnu-g++ or qemu-aarch64 missing (scripts/install-deps.sh --cross)" >&2; exit 1
   fi
   jt_cross_setup aarch64
   configure build/aarch64 "${JT_CROSS_ARGS[@]}"
   build build/aarch64
-  run_ctest build/aarch64 build/aarch64/ctest.log -LE long
+  # not_emulated: double-precision host code 35-40x slower under qemu, checked by the passes above
+  run_ctest build/aarch64 build/aarch64/ctest.log "$JOBS" -LE 'long|not_emulated'
   # The board program itself under qemu (issue 8): its three threads, the emulated chip and
   # the real driver, SQLite; every simulated sample recorded, filtered and the file sound.
   run_db="build/aarch64/run_under_qemu.db"

@@ -3,8 +3,8 @@
 # test per name in the GROUPS / LONG_GROUPS of a jt_add_cpputest() call, so a group that is
 # not listed never runs (a test that cannot fail) and a listed name without a group runs
 # nothing. Checks, for every jt_add_cpputest() in tests/*/CMakeLists.txt, that the groups
-# defined in its SOURCES are exactly its GROUPS + LONG_GROUPS, and that every tests/**/*.cpp
-# defining a group is in some SOURCES list. docs/building.md#tests-that-need-the-shared-data.
+# defined in its SOURCES are exactly its GROUPS + LONG_GROUPS + NOT_EMULATED_GROUPS, and that
+# every tests/**/*.cpp defining a group is in some SOURCES list. docs/building.md#tests-that-need-the-shared-data.
 #   tests/check_groups.sh [SOURCE_DIR]      (default: the repository this script is in)
 set -euo pipefail
 ROOT=${1:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}
@@ -26,10 +26,10 @@ calls() {
       awk -v dir="$(dirname "$f")" '{
         name = ""; src = ""; grp = ""; key = ""
         for (i = 1; i <= NF; i++) {
-          if ($i ~ /^(NAME|SOURCES|LIBS|GROUPS|LONG_GROUPS)$/) { key = $i; continue }
+          if ($i ~ /^(NAME|SOURCES|LIBS|GROUPS|LONG_GROUPS|NOT_EMULATED_GROUPS)$/) { key = $i; continue }
           if (key == "NAME") name = $i
           else if (key == "SOURCES") src = src " " $i
-          else if (key == "GROUPS" || key == "LONG_GROUPS") grp = grp " " $i
+          else if (key ~ /GROUPS$/) grp = grp " " $i
         }
         print dir "|" name "|" src "|" grp
       }' || true  # a CMakeLists.txt without jt_add_cpputest()
@@ -56,7 +56,7 @@ while IFS='|' read -r dir name srcs grps; do
   missing=$(comm -23 <(echo "$defined") <(echo "$listed") | sed '/^$/d')
   extra=$(comm -13 <(echo "$defined") <(echo "$listed") | sed '/^$/d')
   [[ -z $missing ]] ||
-    err "$name ($dir/CMakeLists.txt): never run, add to GROUPS or LONG_GROUPS: $(echo $missing)"
+    err "$name ($dir/CMakeLists.txt): never run, add to GROUPS, LONG_GROUPS or NOT_EMULATED_GROUPS: $(echo $missing)"
   [[ -z $extra ]] ||
     err "$name ($dir/CMakeLists.txt): listed but no TEST_GROUP in its SOURCES: $(echo $extra)"
 done < <(calls)

@@ -4,11 +4,18 @@ jt_add_cpputest(NAME jt_app_tests
           test_json.cpp test_use_cases.cpp test_config_limits.cpp test_jumps.cpp
   LIBS jt_app jt_host_sim
   GROUPS Config Eval Pipeline SegmentSummary CalibrationFile LiveCalibration DatasetMetrics DatasetEndToEnd
-         SeedVsCalibrated RunLoop Json UseCases ConfigLimits CalibrationLimits Jumps
+         RunLoop Json UseCases ConfigLimits CalibrationLimits Jumps
          # PlatformAgreement: 21 PyShoe runs, ~3 s here, ~2-3 min under qemu (issue 16)
          PlatformAgreement
   # DatasetTargets: 42 PyShoe runs, 20-40 s
-  LONG_GROUPS JumpsEveryTypeAndMount DatasetTargets)
+  LONG_GROUPS JumpsEveryTypeAndMount DatasetTargets
+  # SeedVsCalibrated: six simulate-filter-eval runs, 2 s here, 70 s under qemu; the float
+  # filter's aarch64 arithmetic is checked by Pipeline, DatasetEndToEnd and PlatformAgreement
+  NOT_EMULATED_GROUPS SeedVsCalibrated)
+# COST: seconds under qemu-aarch64, where the order matters (tests/cli/CMakeLists.txt).
+set_tests_properties(jt_app_tests.DatasetEndToEnd PROPERTIES COST 110)
+set_tests_properties(jt_app_tests.Pipeline PROPERTIES COST 95)
+set_tests_properties(jt_app_tests.PlatformAgreement PROPERTIES COST 53)
 # The end-to-end dataset tests read configs/<dataset>.toml.
 target_compile_definitions(jt_app_tests PRIVATE JT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The real-time thread of `jumptrack run` allocates nothing after start-up (replaced operator

@@ -53,4 +53,9 @@ set_tests_properties(jumptrack_sim_jump_cli PROPERTIES LABELS "long;cli")
 # Issue 16: leave-one-trial-out cross-validation of configs/pyshoe.toml (tools/loocv_pyshoe.py, ~2-3 min).
 add_test(NAME jumptrack_loocv_pyshoe
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loocv_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data ${CMAKE_SOURCE_DIR})
-set_tests_properties(jumptrack_loocv_pyshoe PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77 TIMEOUT 900)
+# COST (seconds, here and in tests/*/CMakeLists.txt): the order of a fresh clone's first ctest,
+# which has no timings yet (CTestCostData.txt): the longest first, so none starts last alone.
+set_tests_properties(jumptrack_loocv_pyshoe PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77 TIMEOUT 900
+  COST 60)
+set_tests_properties(jumptrack_run_signals_cli PROPERTIES COST 40)
+set_tests_properties(jumptrack_run_crash_cli PROPERTIES COST 30)

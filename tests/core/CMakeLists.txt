@@ -8,6 +8,9 @@ jt_add_cpputest(NAME jt_core_tests
          BodyRestDetector MotionAiding
          SpscQueue History Segmenter JumpDetector Downdate
   LONG_GROUPS EkfLong)
+# COST: seconds under qemu-aarch64 (tests/cli/CMakeLists.txt).
+set_tests_properties(jt_core_tests.Smoother PROPERTIES COST 87)
+set_tests_properties(jt_core_tests.EkfVsReference PROPERTIES COST 53)
 # Calibration: needs the simulator for its ground truth.
 jt_add_cpputest(NAME jt_calibration_tests
   SOURCES test_calibration.cpp

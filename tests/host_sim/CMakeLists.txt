@@ -10,8 +10,10 @@ jt_add_cpputest(NAME jt_host_sim_tests
     test_statistics_long.cpp
     test_emulated_chip.cpp
   LIBS jt_host_sim
-  GROUPS SimRandom SimTrajectory SimKinematics SimCube SimJump SimJumpRealism SimStatic
+  GROUPS SimRandom SimTrajectory SimCube SimJump SimJumpRealism SimStatic
          SimJumpLeg SimErrorModel
          SimSampling SimApi SimDeterminism SimThroughChip
   LONG_GROUPS SimStatisticsLong
+  # finite differences of the double-precision kinematics: 1 s here, 36 s under qemu
+  NOT_EMULATED_GROUPS SimKinematics
 )
