@@ -24,6 +24,6 @@ add_executable(jt_run_alloc_test run_alloc_test.cpp)
 target_link_libraries(jt_run_alloc_test PRIVATE jt_app jt_host_sim)
 jt_set_warnings(jt_run_alloc_test)
 add_test(NAME jt_run_alloc_test COMMAND jt_run_alloc_test 3600)  # issue 8: a 1-hour run at 1 kHz
-set_tests_properties(jt_run_alloc_test PROPERTIES LABELS "long;run")
+set_tests_properties(jt_run_alloc_test PROPERTIES LABELS "long;run" COST 40)
 add_test(NAME jt_run_alloc_test_short COMMAND jt_run_alloc_test 60)
 set_tests_properties(jt_run_alloc_test_short PROPERTIES LABELS "unit;run")

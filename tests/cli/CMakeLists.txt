@@ -55,6 +55,8 @@ add_test(NAME jumptrack_loocv_pyshoe
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loocv_test.sh $<TARGET_FILE:jumptrack> ${CMAKE_SOURCE_DIR}/../shared/data ${CMAKE_SOURCE_DIR})
 # COST (seconds, here and in tests/*/CMakeLists.txt): the order of a fresh clone's first ctest,
 # which has no timings yet (CTestCostData.txt): the longest first, so none starts last alone.
+# (No PROCESSORS 2 for the two-core ones: ctest then holds such a test back until two slots
+# are free at once, which with one-slot tests queued is the end of the run.)
 set_tests_properties(jumptrack_loocv_pyshoe PROPERTIES LABELS "long;cli" SKIP_RETURN_CODE 77 TIMEOUT 900
   COST 60)
 set_tests_properties(jumptrack_run_signals_cli PROPERTIES COST 40)
