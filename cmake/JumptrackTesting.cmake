@@ -10,7 +10,7 @@
 # unit groups labelled "not_emulated" too: double-precision host code (the
 # simulator's kinematics, the seed comparison) that runs 35-40x slower under
 # qemu and whose arithmetic the host and sanitizer passes already check; the
-# aarch64 pass skips them (docs/building.md#scriptstestsh-and-its-flags).
+# aarch64 pass skips them (docs/building.md#running-the-tests-under-qemu).
 function(jt_add_cpputest)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;GROUPS;LONG_GROUPS;NOT_EMULATED_GROUPS" ${ARGN})
   # find_library rather than pkg-config: it follows CMAKE_LIBRARY_ARCHITECTURE

@@ -9,7 +9,7 @@ jt_add_cpputest(NAME jt_app_tests
          PlatformAgreement
   # DatasetTargets: 42 PyShoe runs, 20-40 s
   LONG_GROUPS JumpsEveryTypeAndMount DatasetTargets
-  # SeedVsCalibrated: six simulate-filter-eval runs, 2 s here, 70 s under qemu; the float
+  # SeedVsCalibrated: six simulate-filter-eval runs, 2 s here, 69 s under qemu; the float
   # filter's aarch64 arithmetic is checked by Pipeline, DatasetEndToEnd and PlatformAgreement
   NOT_EMULATED_GROUPS SeedVsCalibrated)
 # COST: seconds under qemu-aarch64, where the order matters (tests/cli/CMakeLists.txt).
