@@ -14,6 +14,6 @@ jt_add_cpputest(NAME jt_host_sim_tests
          SimJumpLeg SimErrorModel
          SimSampling SimApi SimDeterminism SimThroughChip
   LONG_GROUPS SimStatisticsLong
-  # finite differences of the double-precision kinematics: 1 s here, 36 s under qemu
+  # finite differences of the double-precision kinematics: 1 s here, 38 s under qemu
   NOT_EMULATED_GROUPS SimKinematics
 )
