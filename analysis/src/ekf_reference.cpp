@@ -113,8 +113,18 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
     }
     append_row(y, H, r, accel_sensor_mps2(i) - h1(i), H1.row(i), sigma1[i] * sigma1[i]);
   }
-  for (int i = 0; i < 3; ++i)
-    append_row(y, H, r, rate_sensor_radps(i) - h2(i), H2.row(i), n.rate_radps * n.rate_radps);
+  const double rate_clip = params_.motion.rate_clip_radps;
+  for (int i = 0; i < 3; ++i) {
+    const bool rate_clipped =
+        rate_clip > 0.0 &&
+        std::abs(static_cast<float>(rate_sensor_radps(i))) >= static_cast<float>(rate_clip);
+    if (rate_clipped) {
+      ++counters_.skipped_saturated;
+      status |= kStatusSkippedSaturated;
+    }
+    const double sigma = rate_clipped ? params_.motion.rate_clip_sigma_radps : n.rate_radps;
+    append_row(y, H, r, rate_sensor_radps(i) - h2(i), H2.row(i), sigma * sigma);
+  }
 }
 
 void EkfReference::append_zero_velocity_rows(VectorXd& y, MatrixXd& H, VectorXd& r,

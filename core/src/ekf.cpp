@@ -29,6 +29,7 @@ void Ekf::set_params(const FilterParams& params) {
   r_zv_var_ << sq(m.zero_velocity_mps), sq(m.zero_velocity_mps), sq(m.zero_velocity_mps),
       sq(m.zero_rate_radps), sq(m.zero_rate_radps), sq(m.zero_rate_radps);
   r_body_var_ = sq(m.body_rest_velocity_mps);
+  rate_clip_var_ = sq(params.motion.rate_clip_sigma_radps);
   zv_lever_sq_m2_ = sq(m.zero_velocity_lever_m);
   max_ratio_ = static_cast<float>(params.safeguards.max_conditioning_ratio);
   accel_gate_ = static_cast<float>(params.motion.accel_gate_nis);
@@ -196,7 +197,13 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
     row.r_var = r_imu_var_(i);
     row.is_accel = true;
   }
+  const float rate_clip = static_cast<float>(params_.motion.rate_clip_radps);
   for (int i = 0; i < 3; ++i) {
+    const bool rate_clipped = rate_clip > 0.0f && std::abs(rate_sensor_radps(i)) >= rate_clip;
+    if (rate_clipped) {  // a lower bound of the rate: fused with the clip's wide σ
+      ++counters_.skipped_saturated;
+      status |= kStatusSkippedSaturated;
+    }
     ScalarRow& row = rows[count++];
     row.cols[0] = kRate.offset + i;
     row.h[0] = 1.0f;
@@ -204,7 +211,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
     row.h[1] = 1.0f;
     row.nnz = 2;
     row.innovation = rate_sensor_radps(i) - h_rate(i);
-    row.r_var = r_imu_var_(3 + i);
+    row.r_var = rate_clipped ? rate_clip_var_ : r_imu_var_(3 + i);
     row.is_accel = false;
   }
   return count;

@@ -51,7 +51,8 @@ void print_summary(const app::FilterReport& report, bool quiet) {
   if (summary.counters.gated_accel > 0 || summary.counters.skipped_saturated > 0)
     std::printf(
         "%lu samples with an accelerometer disturbance followed by a_g "
-        "(filter.motion.accel_gate_nis), %lu clipped or saturated axes not fused\n",
+        "(filter.motion.accel_gate_nis), %lu clipped or saturated axis readings (accelerometer: "
+        "not fused; gyroscope: fused with filter.motion.rate_clip_sigma_radps)\n",
         summary.counters.gated_accel, summary.counters.skipped_saturated);
   std::printf("%zu jumps (table jump; see them with `jumptrack jumps %s`)\n", report.jumps.size(),
               report.out.c_str());

@@ -82,6 +82,8 @@ constexpr KeyRange kRanges[] = {
   {"filter.motion.velocity_time_s", Kind::kNumber, 0, 3600, true, false, "s", "a time must be > 0 (it scales the variance)"},
   {"filter.motion.accel_gate_nis", Kind::kNumber, 0, 1e9, false, false, "1", "0 = off; 10.83 is the 99.9 % point of χ² with 1 degree of freedom"},
   {"filter.motion.accel_clip_mps2", Kind::kNumber, 0, 2000, false, false, "m/s²", "0 = off; the chip's range, e.g. 156.9 for ±16 g"},
+  {"filter.motion.rate_clip_radps", Kind::kNumber, 0, 1000, false, false, "rad/s", "0 = off; the gyroscope's range, e.g. 34.9 for ±2000 °/s"},
+  {"filter.motion.rate_clip_sigma_radps", Kind::kNumber, 0, 1000, true, false, "rad/s", "σ of a clipped rate row: how far beyond the range the rate may be"},
   {"rest_detector.enabled", Kind::kBool, 0, 0, false, false, "", "true or false"},
   {"rest_detector.window_samples", Kind::kInteger, 1, 256, false, false, "samples", "RestDetector::kMaxWindow, a fixed array"},
   {"rest_detector.lookahead_samples", Kind::kInteger, 0, 256, false, false, "samples", "0 = trailing window; at most RestDetector::kMaxWindow"},
@@ -485,6 +487,8 @@ std::map<std::string, Binding> make_bindings() {
     m[mo + "velocity_time_s"] = number_key(JT_FIELD(filter.motion.velocity_time_s));
     m[mo + "accel_gate_nis"] = number_key(JT_FIELD(filter.motion.accel_gate_nis));
     m[mo + "accel_clip_mps2"] = number_key(JT_FIELD(filter.motion.accel_clip_mps2));
+    m[mo + "rate_clip_radps"] = number_key(JT_FIELD(filter.motion.rate_clip_radps));
+    m[mo + "rate_clip_sigma_radps"] = number_key(JT_FIELD(filter.motion.rate_clip_sigma_radps));
     const std::string rd = "rest_detector.";
     m[rd + "enabled"] = bool_key(JT_FIELD(rest.enabled));
     m[rd + "window_samples"] = integer_key<int>(JT_FIELD(rest.window_samples));

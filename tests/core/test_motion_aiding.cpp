@@ -292,3 +292,119 @@ TEST(MotionAiding, InflationIsThatOfTheLastStepOnly) {
   CHECK(settled_at >= 0);
   DOUBLES_EQUAL(0.0, ekf.accel_inflation_var(), 0.0);
 }
+
+namespace {
+
+// Quick turns through a gyroscope that clips: 1.6 rad in 0.25 s (minimum jerk, peak rate
+// 1.875 x 1.6 / 0.25 = 12 rad/s) read through a 9 rad/s range, each turn between 1 s rests.
+std::vector<test::MotionSample> clipped_turns(double clip_radps) {
+  test::MotionOptions o;
+  o.duration_s = 12.5;
+  o.rate_hz = 1000.0;
+  o.rest_s = 1.0;
+  o.move_s = 0.25;
+  o.turn_rad = 1.6;
+  o.shift_m = 0.1;
+  auto motion = test::make_motion(o);
+  for (auto& s : motion)
+    for (int i = 0; i < 3; ++i)
+      s.rate_meas_radps(i) = std::clamp(s.rate_meas_radps(i), -clip_radps, clip_radps);
+  return motion;
+}
+
+FilterParams quick_turn_params() {
+  FilterParams p;
+  p.process.rate_walk_radps_per_sqrts = 300.0;  // a rate that may change by 150 rad/s^2
+  for (InitialBlock<3>* b :
+       {&p.initial.bias_accel_mps2, &p.initial.bias_rate_radps, &p.initial.scale_accel})
+    for (double& s : b->sigma) s *= 0.01;  // the sensor is calibrated
+  return p;
+}
+
+// The smoothed attitude error (rad) against the truth over the movements, RMS, and the count of
+// clipped rate rows.
+struct ClipRun {
+  double att_rms_rad = 0.0;
+  unsigned long clipped = 0;
+};
+
+ClipRun smoothed_attitude_error(const std::vector<test::MotionSample>& motion,
+                                const FilterParams& params) {
+  Ekf ekf(params);
+  HistoryRing ring(motion.size());
+  for (size_t k = 0; k < motion.size(); ++k) {
+    const auto& s = motion[k];
+    const float dt = k ? 1e-3f : 0.0f;
+    ekf.step(dt, s.accel_meas_mps2.cast<float>(), s.rate_meas_radps.cast<float>(), s.at_rest);
+    ring.push(static_cast<std::int64_t>(k) * 1000000, dt, ekf.x(), ekf.P());
+  }
+  double sum2 = 0.0;
+  long n = 0;
+  RtsSmoother smoother(params);
+  smoother.smooth(ring, 0, ring.total_pushed() - 1, [&](const SmoothedSample& s) {
+    const auto& truth = motion[static_cast<size_t>(s.index)];
+    if (truth.at_rest) return;
+    const double e = quat_angle_between<double>(s.x.segment<4>(0).cast<double>(), truth.quat);
+    sum2 += e * e;
+    ++n;
+  });
+  return {std::sqrt(sum2 / static_cast<double>(std::max(n, 1L))), ekf.counters().skipped_saturated};
+}
+
+}  // namespace
+
+TEST(MotionAiding, ClippedRateIsLeftToTheSmoother) {
+  // A clipped reading fused as a measurement holds w at the limit while the body turns faster:
+  // each turn falls short by the excess (about 0.1 rad here) and the smoother cannot move w
+  // where the rows pinned it. Fused with a wide σ, the rest after the turn reveals the missing
+  // rotation and the smoother puts it where the rate was unknown. Truth: the analytic motion.
+  const auto motion = clipped_turns(9.0);
+  const FilterParams pinned = quick_turn_params();
+  FilterParams soft = pinned;
+  soft.motion.rate_clip_radps = 9.0;
+  soft.motion.rate_clip_sigma_radps = 1.0;
+  const ClipRun a = smoothed_attitude_error(motion, pinned);
+  const ClipRun b = smoothed_attitude_error(motion, soft);
+  // the same turns through a gyroscope that does not clip
+  const ClipRun ideal = smoothed_attitude_error(clipped_turns(1e9), pinned);
+  const std::string msg = "smoothed attitude RMS over the turns: clipped rows fused as measured " +
+                          std::to_string(a.att_rms_rad * 180.0 / kPi) + " deg, with the clip " +
+                          std::to_string(b.att_rms_rad * 180.0 / kPi) + " deg (" +
+                          std::to_string(b.clipped) + " clipped rows), unclipped gyroscope " +
+                          std::to_string(ideal.att_rms_rad * 180.0 / kPi) + " deg";
+  UT_PRINT(msg.c_str());
+  LONGS_EQUAL(0, a.clipped);
+  CHECK_TEXT(b.clipped > 100, msg.c_str());  // about 10 turns of 0.1 s above 9 rad/s
+  CHECK_TEXT(b.att_rms_rad < 0.5 * a.att_rms_rad, msg.c_str());
+}
+
+TEST(MotionAiding, ClippedRateRowsAsTheDoubleReference) {
+  // The float filter softens the same rate rows as the dense double reference, with the same
+  // result. (Skipping them instead, tried: the two part by 139 deg within three turns.)
+  const auto motion = clipped_turns(9.0);
+  for (const double sigma : {1.0, 3.0}) {
+    FilterParams p = quick_turn_params();
+    p.motion.rate_clip_radps = 9.0;
+    p.motion.rate_clip_sigma_radps = sigma;
+    Ekf ekf(p);
+    EkfReference ref(p);
+    double max_att_rad = 0.0;
+    for (size_t k = 0; k < 4000; ++k) {  // the first three turns
+      const auto& s = motion[k];
+      const double dt = k ? 1e-3 : 0.0;
+      const unsigned sf = ekf.step(static_cast<float>(dt), s.accel_meas_mps2.cast<float>(),
+                                   s.rate_meas_radps.cast<float>(), s.at_rest);
+      const unsigned sd = ref.step(dt, s.accel_meas_mps2, s.rate_meas_radps, s.at_rest);
+      CHECK_EQUAL(sd & kStatusSkippedSaturated, sf & kStatusSkippedSaturated);
+      max_att_rad = std::max(
+          max_att_rad,
+          quat_angle_between<double>(ekf.x().segment<4>(0).cast<double>(), ref.x().segment<4>(0)));
+    }
+    const std::string msg = "sigma " + std::to_string(sigma) + ": float vs double attitude " +
+                            std::to_string(max_att_rad * 180.0 / kPi) + " deg";
+    UT_PRINT(msg.c_str());
+    LONGS_EQUAL(ref.counters().skipped_saturated, ekf.counters().skipped_saturated);
+    CHECK(ekf.counters().skipped_saturated > 0);
+    CHECK_TEXT(max_att_rad < 1e-3, msg.c_str());
+  }
+}

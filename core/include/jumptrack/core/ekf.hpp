@@ -99,6 +99,7 @@ class Ekf {
   // Per-sample constants derived from params_ once.
   Eigen::Matrix<float, 6, 1> r_imu_var_;
   Eigen::Matrix<float, 6, 1> r_zv_var_;
+  float rate_clip_var_ = 0.0f;   ///< MotionAiding::rate_clip_sigma_radps squared
   float zv_lever_sq_m2_ = 0.0f;  ///< MeasurementNoise::zero_velocity_lever_m squared
   float r_body_var_ = 0.0f;      ///< body_rest_velocity_mps squared
   float max_ratio_ = 0.0f;   // set_params() sets these; initialised so no constructor leaves them

@@ -169,6 +169,15 @@ struct MotionAiding {
   /// 0: off. > 0: an accelerometer axis reading at least this magnitude is taken as clipped
   /// (the chip's range) and not fused, as a sample flagged saturated.
   double accel_clip_mps2 = 0.0;
+  /// 0: off. > 0: a gyroscope axis reading at least this magnitude (rad/s) is taken as clipped
+  /// and its row fused with rate_clip_sigma_radps instead of MeasurementNoise::rate_radps: the
+  /// true rate is beyond the limit by an unknown amount, and the smoother can give the rotation
+  /// the next rest reveals to that interval (docs/filter.md#gravity-aiding-while-moving).
+  double rate_clip_radps = 0.0;
+  /// σ of a clipped rate row (rad/s, > 0). Not fusing it at all leaves w to its walk: over
+  /// several samples the whole attitude, heading included, then hangs on the accelerometer's
+  /// rows, and the float filter and the double reference part (180° apart in a test).
+  double rate_clip_sigma_radps = 1.0;
 };
 
 /// Which Jacobians the filter linearises with (f and h themselves are the same in both).
@@ -209,7 +218,8 @@ enum FilterStatus : unsigned {
   kStatusInflatedNoise = 1u << 1,     ///< a scalar update exceeded the conditioning ratio
   kStatusRejectedUpdate = 1u << 2,    ///< a scalar update would make a variance negative
   kStatusVarianceFloored = 1u << 3,   ///< a variance was lifted to the floor
-  kStatusSkippedSaturated = 1u << 4,  ///< a saturated accelerometer axis was not fused
+  kStatusSkippedSaturated = 1u << 4,  ///< a saturated accelerometer axis was not fused, or a
+                                      ///< clipped gyroscope axis fused with its wide σ
   kStatusZeroVelocity = 1u << 5,      ///< zero-velocity pseudo-measurement fused
   kStatusVelocityReset = 1u << 6,  ///< v re-initialised before it (Safeguards::velocity_reset_nis)
   kStatusBodyRest = 1u << 7,       ///< the zero-velocity update was the soft one of a body at rest
