@@ -22,8 +22,11 @@ awk 'FNR == NR { live[$0] = 1; next }
     for (f in sum) printf "folder %6.1f s  %3d units  %s\n", sum[f], cnt[f], f
     printf "total %7.1f s  %3d units\n", total, n_units
   }' "$build/.build_times.outputs" "$log" >"$build/.build_times.tmp"
-echo "== the $n longest units (seconds of one core)"
-grep '^unit' "$build/.build_times.tmp" | sort -k2 -rn | head -n "$n" | sed 's/^unit //'
+if ((n > 0)); then
+  echo "== the $n longest units (seconds of one core)"
+  # sed, not head: head would close the pipe early, which pipefail reports as a failure
+  grep '^unit' "$build/.build_times.tmp" | sort -k2 -rn | sed -n "1,${n}s/^unit //p"
+fi
 echo "== per folder"
 grep '^folder' "$build/.build_times.tmp" | sort -k2 -rn | sed 's/^folder //'
 grep '^total' "$build/.build_times.tmp"

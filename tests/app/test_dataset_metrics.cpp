@@ -424,7 +424,8 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // The 21 trials' mean with configs/pyshoe.toml and our detector as x86-64 computes it
   // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
   // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
-  // 0.059089 m against 0.05897 (0.20 % off) before the gyroscope's clip; with it QEMU_MEAN.
+  // 0.059089 m against 0.05897 (0.20 % off) before the gyroscope's clip; with it 0.052318 m
+  // against 0.052188 (0.25 %).
   // x-io's short walk: XioShortWalkIsTheHostsWithinTenMillimetres (below).
   constexpr double kHostMean_m = 0.052188;
 #if defined(__SANITIZE_ADDRESS__)
