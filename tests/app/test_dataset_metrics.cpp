@@ -252,7 +252,7 @@ TEST(DatasetEndToEnd, PyshoeRunningTrialNeedsTheAdaptiveDetector) {
                       "pyshoe");
   if (!r) return;
   const DatasetMetric& m = r->metrics.at(0);
-  // regression guard: current value 0.056 m smoothed (published err_shoe_m 0.107)
+  // regression guard: current value 0.065 m smoothed (published err_shoe_m 0.107)
   CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.2, std::to_string(m.smoothed).c_str());
 }
 
@@ -424,10 +424,10 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // The 21 trials' mean with configs/pyshoe.toml and our detector as x86-64 computes it
   // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
   // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
-  // 0.059089 m against 0.05897 (0.20 % off) before the gyroscope's clip; with it 0.052318 m
-  // against 0.052188 (0.25 %).
+  // 0.059089 m against 0.05897 (0.20 % off) before the gyroscope's clip; with it (sigma 1 rad/s
+  // then) 0.052318 m against 0.052188 (0.25 %).
   // x-io's short walk: XioShortWalkIsTheHostsWithinTenMillimetres (below).
-  constexpr double kHostMean_m = 0.052188;
+  constexpr double kHostMean_m = 0.05378;
 #if defined(__SANITIZE_ADDRESS__)
   // The 21 trials take minutes under ASan, and the sanitizers' build is x86-64's arithmetic.
   UT_PRINT("not run under the sanitizers (x86-64 arithmetic, minutes there)");
@@ -527,28 +527,29 @@ TEST(DatasetTargets, BroadEveryTrialAtOrBelowThe6dPeers) {
 TEST(DatasetTargets, PyshoeWithTheDatasetLabels) {
   // The filter-only comparison: PyShoe's own labels (zv_shoe_opt) as the rest detector.
   // Targets (issue 16) mean <= 0.055 m and >= 15 of 21 at or below PyShoe, both met with the
-  // shipped configuration: 0.0503 m, 16/21 (0.0525 m and 15/21 before the gyroscope's clip,
+  // shipped configuration: 0.0523 m, 15/21 (0.0525 m and 15/21 before the gyroscope's clip,
   // 0.0606 m and 10/21 while the IMU rows were inflated by the conditioning cap and the ZUPT was
   // hard; cross-validated: tests/cli/loocv_test.sh).
   auto m = pyshoe_means(true);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
   DOUBLES_EQUAL(0.058, m->published, 0.0005);  // the README's mean for the 21
-  CHECK_TEXT(m->ours <= 0.051, text(*m).c_str());
-  CHECK_TEXT(m->at_or_below >= 16, text(*m).c_str());
+  CHECK_TEXT(m->ours <= 0.0528, text(*m).c_str());
+  CHECK_TEXT(m->at_or_below >= 15, text(*m).c_str());
 }
 
 TEST(DatasetTargets, PyshoeWithOurDetector) {
-  // configs/pyshoe.toml in-sample (its threshold, cap, intensity floor, IMU and ZUPT sigmas and
-  // the clipped rate's sigma are chosen on these 21 trials): 0.0522 m (0.0590 m before the
-  // gyroscope's clip, 0.0599 m before the intensity floor, 0.0669 m before the sigmas, 0.1089 m
-  // before issue 16), 10/21 at or below PyShoe. Targets (issue 16): the cross-validated mean
-  // <= 0.058 m, met (tests/cli/loocv_test.sh: 0.0551 m), and no trial above 2x PyShoe, not met
+  // configs/pyshoe.toml in-sample (its threshold, cap, intensity floor, IMU and ZUPT sigmas are
+  // chosen on these 21 trials; the clip and its sigma come from the readings): 0.0538 m (0.0590 m
+  // before the gyroscope's clip, 0.0599 m before the intensity floor, 0.0669 m before the sigmas,
+  // 0.1089 m before issue 16), 10/21 at or below PyShoe. Targets (issue 16): the cross-validated
+  // mean
+  // <= 0.058 m, met (tests/cli/loocv_test.sh: 0.0574 m), and no trial above 2x PyShoe, not met
   // (1: 2018-02-09-11-16-53, whose labels call all of its 61 s rest). Held at today's level.
   auto m = pyshoe_means(false);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
-  CHECK_TEXT(m->ours < 0.0527, text(*m).c_str());
+  CHECK_TEXT(m->ours < 0.0543, text(*m).c_str());
   CHECK_TEXT(m->above_twice <= 1, text(*m).c_str());
   CHECK_TEXT(m->at_or_below >= 10, text(*m).c_str());
 }

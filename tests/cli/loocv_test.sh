@@ -20,22 +20,21 @@ if need_shared_data "$D/pyshoe_vicon_foot/trials_summary.csv"; then
   check "21 trials, 48 grid points, 12 for the labels" test "$(get trials) $(get grid) $(get labels_grid)" = "21 48 12"
   check "PyShoe's mean of the 21 is the README's 58 mm" le "$(get pyshoe_mm)" 58.5
   # configs/pyshoe.toml is the in-sample choice or within 0.5 mm of it (today it is the in-sample
-  # point, 52.2 mm; docs/accuracy.md#pyshoe-cross-validated)
+  # point, 53.8 mm; docs/accuracy.md#pyshoe-cross-validated)
   check "shipped within 0.5 mm of in-sample" awk -v a="$(get shipped_mm)" -v b="$(get in_sample_mm)" 'BEGIN{exit !(a - b <= 0.5 && b - a <= 0.5)}'
   check "cross-validated better than the detector before issue 16" le "$(get cv_mm)" "$(get before_mm)"
-  # Met: in-sample at most 10 % below cross-validated (today 52.2 vs 55.1 mm, 5.3 %).
+  # Met: in-sample at most 10 % below cross-validated (today 53.8 vs 57.4 mm, 6.3 %).
   check "in-sample >= 0.9 x cross-validated" awk -v a="$(get in_sample_mm)" -v b="$(get cv_mm)" 'BEGIN{exit !(a >= 0.9 * b)}'
-  # Met (issue 16: cv <= 58 mm): 55.1 mm with the gyroscope's clip (58.6 before it). Its sigma
-  # (filter.motion.rate_clip_sigma_radps = 1) was chosen by looking at all 21 trials, not in this
-  # grid: with 0.5 and 1 in the grid the folds split and cross-validate to 59.5 mm
-  # (docs/accuracy.md#the-gyroscopes-range).
+  # Met (issue 16: cv <= 58 mm): 57.4 mm with the gyroscope's clip (58.6 before it). The clip
+  # (9 rad/s) and its sigma (1.4 rad/s) are read from the recordings' rates, not from the truth
+  # (tools/pyshoe_range_study.py; docs/accuracy.md#the-gyroscopes-range).
   check "cross-validated mean <= 58 mm" le "$(get cv_mm)" 58.0
-  # Not met (issue 16: no trial > 2x): held at 1 (2018-02-09-11-16-53, 2.79x).
+  # Not met (issue 16: no trial > 2x): held at 1 (2018-02-09-11-16-53, 2.79x in-sample).
   check "at most 1 trial above 2x PyShoe (target 0)" le "$(get over_2x)" 1
-  check "in-sample mean <= 53 mm" le "$(get in_sample_mm)" 53.0
+  check "in-sample mean <= 54.5 mm" le "$(get in_sample_mm)" 54.5
   # The filter alone (issue 16: mean <= 55 mm, >= 15 of 21 at or below PyShoe), all met: shipped
-  # configuration (in-sample) 50.3 mm and 16/21; cross-validated over the filter keys 49.1 mm and
-  # 17/21 (54.3 mm and 14/21 before the clip).
+  # configuration (in-sample) 52.3 mm and 15/21; cross-validated over the filter keys 51.2 mm and
+  # 16/21 (54.3 mm and 14/21 before the clip).
   check "labels (the filter alone) <= 55 mm" le "$(get labels_mm)" 55.0
   check "labels: >= 15 of 21 at or below PyShoe" le 15 "$(get labels_le)"
   check "labels cross-validated <= 55 mm" le "$(get labels_cv_mm)" 55.0
