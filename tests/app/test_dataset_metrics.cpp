@@ -543,9 +543,8 @@ TEST(DatasetTargets, PyshoeWithOurDetector) {
   // chosen on these 21 trials; the clip and its sigma come from the readings): 0.0538 m (0.0590 m
   // before the gyroscope's clip, 0.0599 m before the intensity floor, 0.0669 m before the sigmas,
   // 0.1089 m before issue 16), 10/21 at or below PyShoe. Targets (issue 16): the cross-validated
-  // mean
-  // <= 0.058 m, met (tests/cli/loocv_test.sh: 0.0574 m), and no trial above 2x PyShoe, not met
-  // (1: 2018-02-09-11-16-53, whose labels call all of its 61 s rest). Held at today's level.
+  // mean <= 0.058 m, met (tests/cli/loocv_test.sh: 0.0574 m), and no trial above 2x PyShoe, not
+  // met (1: 2018-02-09-11-16-53, whose labels call all of its 61 s rest). Held at today's level.
   auto m = pyshoe_means(false);
   if (!m) return;
   UT_PRINT(text(*m).c_str());
