@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/core/model.hpp"
 
 namespace jt {
@@ -91,7 +92,7 @@ void append_row(VectorXd& y, MatrixXd& H, VectorXd& r, double yi, const Eigen::R
 }  // namespace
 
 void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
-                                   const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes,
+                                   const Vec3<double>& rate_sensor_radps, unsigned saturated_axes,
                                    VectorXd& y, MatrixXd& H, VectorXd& r, unsigned& status) {
   const model::StateVec<double> x = x_;
   const Vec3<double> h1 = model::h_accel<double>(x, params_.gravity_mps2);
@@ -106,7 +107,7 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
     // the float filter compares the float sample with the float limit
     const bool clipped = clip > 0.0 && std::abs(static_cast<float>(accel_sensor_mps2(i))) >=
                                            static_cast<float>(clip);
-    if ((skip_accel_axes & (1u << i)) || clipped) {
+    if ((saturated_axes & (1u << i)) || clipped) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
       continue;
@@ -116,8 +117,9 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
   const double rate_clip = params_.motion.rate_clip_radps;
   for (int i = 0; i < 3; ++i) {
     const bool rate_clipped =
-        rate_clip > 0.0 &&
-        std::abs(static_cast<float>(rate_sensor_radps(i))) >= static_cast<float>(rate_clip);
+        (saturated_axes & (kFlagSaturatedRateX << i)) ||
+        (rate_clip > 0.0 &&
+         std::abs(static_cast<float>(rate_sensor_radps(i))) >= static_cast<float>(rate_clip));
     if (rate_clipped) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
@@ -204,7 +206,7 @@ unsigned EkfReference::reset_inconsistent_velocity() {
 }
 
 unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
-                                const Vec3<double>& rate_sensor_radps, unsigned skip_accel_axes) {
+                                const Vec3<double>& rate_sensor_radps, unsigned saturated_axes) {
   if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite()) {
     ++counters_.rejected_inputs;
     return kStatusRejectedInput;
@@ -212,7 +214,7 @@ unsigned EkfReference::fuse_imu(const Vec3<double>& accel_sensor_mps2,
   VectorXd y, r;
   MatrixXd H;
   unsigned status = kStatusOk;
-  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
+  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, saturated_axes, y, H, r, status);
   status |= follow_accel_disturbance(y, H, r, y.size() - 3);
   return status | update(y, H, r);
 }
@@ -228,7 +230,7 @@ unsigned EkfReference::fuse_zero_velocity() {
 
 unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
                             const Vec3<double>& rate_sensor_radps, RestKind rest,
-                            unsigned skip_accel_axes) {
+                            unsigned saturated_axes) {
   const bool at_rest = rest != RestKind::kMoving;
   if (!accel_sensor_mps2.allFinite() || !rate_sensor_radps.allFinite() || !(dt_s >= 0.0) ||
       !std::isfinite(dt_s) || dt_s > params_.safeguards.max_dt_s) {
@@ -239,7 +241,7 @@ unsigned EkfReference::step(double dt_s, const Vec3<double>& accel_sensor_mps2,
   if (rest == RestKind::kStill) status |= reset_inconsistent_velocity();
   VectorXd y, r;
   MatrixXd H;
-  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, y, H, r, status);
+  append_imu_rows(accel_sensor_mps2, rate_sensor_radps, saturated_axes, y, H, r, status);
   status |= follow_accel_disturbance(y, H, r, y.size() - 3);
   const Eigen::Index before = y.size();
   if (at_rest) {

@@ -1,6 +1,7 @@
 #include "jumptrack/core/ekf.hpp"
 
 #include "jumptrack/core/downdate.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -160,7 +161,7 @@ void Ekf::finish_update(unsigned& status) {
 }
 
 int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
-                  unsigned skip_accel_axes, ScalarRow* rows, unsigned& status) {
+                  unsigned saturated_axes, ScalarRow* rows, unsigned& status) {
   const Vec4<float> q = x_.segment<4>(kQuat.offset);
   const Vec3<float> scale = x_.segment<3>(kScaleAccel.offset);
   const model::SpecificForce<float> sf = model::specific_force<float>(
@@ -174,7 +175,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
   int count = 0;
   for (int i = 0; i < 3; ++i) {
     const bool clipped = clip > 0.0f && std::abs(accel_sensor_mps2(i)) >= clip;
-    if ((skip_accel_axes & (1u << i)) || clipped) {
+    if ((saturated_axes & (1u << i)) || clipped) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
       continue;
@@ -199,7 +200,8 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
   }
   const float rate_clip = static_cast<float>(params_.motion.rate_clip_radps);
   for (int i = 0; i < 3; ++i) {
-    const bool rate_clipped = rate_clip > 0.0f && std::abs(rate_sensor_radps(i)) >= rate_clip;
+    const bool rate_clipped = (saturated_axes & (kFlagSaturatedRateX << i)) ||
+                              (rate_clip > 0.0f && std::abs(rate_sensor_radps(i)) >= rate_clip);
     if (rate_clipped) {  // a lower bound of the rate: fused with the clip's wide σ
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
@@ -288,14 +290,14 @@ int Ekf::velocity_bound_rows(float dt_s, ScalarRow* rows) const {
 }
 
 unsigned Ekf::fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
-                       unsigned skip_accel_axes) {
+                       unsigned saturated_axes) {
   if (!all_finite(accel_sensor_mps2) || !all_finite(rate_sensor_radps)) {
     ++counters_.rejected_inputs;
     return kStatusRejectedInput;
   }
   unsigned status = kStatusOk;
   ScalarRow rows[kMaxRows];
-  const int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
+  const int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, saturated_axes, rows, status);
   status |= follow_accel_disturbance(rows, count);
   status |= fuse_rows(rows, count);
   finish_update(status);
@@ -335,7 +337,7 @@ unsigned Ekf::fuse_zero_velocity() {
 }
 
 unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
-                   const Vec3<float>& rate_sensor_radps, RestKind rest, unsigned skip_accel_axes) {
+                   const Vec3<float>& rate_sensor_radps, RestKind rest, unsigned saturated_axes) {
   accel_inflation_var_ = 0.0f;  // also for a rejected sample: the history records this step's 0
   const bool at_rest = rest != RestKind::kMoving;
   // Validate everything first so that a rejected sample leaves the state untouched.
@@ -348,7 +350,7 @@ unsigned Ekf::step(float dt_s, const Vec3<float>& accel_sensor_mps2,
   // The velocity reset judges v against the hard zero; a standing body's sway is not hard.
   if (rest == RestKind::kStill) status |= reset_inconsistent_velocity();
   ScalarRow rows[kMaxRows];
-  int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, skip_accel_axes, rows, status);
+  int count = imu_rows(accel_sensor_mps2, rate_sensor_radps, saturated_axes, rows, status);
   status |= follow_accel_disturbance(rows, count);
   if (at_rest) {
     const int zv = zero_velocity_rows(rows + count, rest);

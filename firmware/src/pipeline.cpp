@@ -333,8 +333,11 @@ void StreamingPipeline::filter_one(const jt::ImuSample& s, StreamSink& sink) {
   else if (config_.body_rest.enabled && body_detector_.at_rest())
     rest = RestKind::kBody;
   const bool at_rest = rest != RestKind::kMoving;
+  // The driver's saturation flags: an accelerometer axis is not fused, a gyroscope axis is
+  // fused as a clipped one (filter.motion.rate_clip_sigma_radps) whatever rate_clip_radps says.
   const unsigned skip =
-      s.flags & (jt::kFlagSaturatedAccelX | jt::kFlagSaturatedAccelY | jt::kFlagSaturatedAccelZ);
+      s.flags & (jt::kFlagSaturatedAccelX | jt::kFlagSaturatedAccelY | jt::kFlagSaturatedAccelZ |
+                 jt::kFlagSaturatedRateX | jt::kFlagSaturatedRateY | jt::kFlagSaturatedRateZ);
   // An exact copy of the previous sample (same time, same values: a logging artefact, x-io's
   // short_walk has 205) is no new measurement. Fusing it again counts it twice, and with
   // hard zero-velocity updates that drives P indefinite in float (docs/filter.md#correction-9): on

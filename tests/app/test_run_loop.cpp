@@ -198,8 +198,10 @@ TEST(RunLoop, BadSamplesAreFlaggedAndTheFilterStaysFinite) {
   std::vector<jt::ImuSample> imu = sim.value();
   imu[1000].accel_sensor_mps2[0] = std::nanf("");
   imu[1500].flags |= jt::kFlagSaturatedAccelZ;
-  imu[1500].accel_sensor_mps2[2] = 160.0f;  // clipped at full scale: not fused
-  imu[2000].time_ns = imu[1998].time_ns;    // backwards by one period
+  imu[1500].accel_sensor_mps2[2] = 160.0f;     // clipped at full scale: not fused
+  imu[1700].flags |= jt::kFlagSaturatedRateX;  // a clipped rate: fused with the clip's wide σ
+  imu[1700].rate_sensor_radps[0] = 34.9f;
+  imu[2000].time_ns = imu[1998].time_ns;  // backwards by one period
   for (std::size_t k = 2500; k < imu.size(); ++k) imu[k].time_ns += 3'000'000'000;  // a 3 s gap
   imu[2500].flags |= jt::kFlagGapBefore;
   StreamingPipeline p(config, 1000, 0);
@@ -212,6 +214,9 @@ TEST(RunLoop, BadSamplesAreFlaggedAndTheFilterStaysFinite) {
   LONGS_EQUAL(1, sink.count("dropped_samples"));
   CHECK_TRUE((sink.estimates[1000].status & kStatusRejectedInput) != 0);
   CHECK_TRUE((sink.estimates[2000].status & kStatusRejectedInput) != 0);
+  CHECK_TRUE((sink.estimates[1500].status & kStatusSkippedSaturated) != 0);
+  CHECK_TRUE((sink.estimates[1700].status & kStatusSkippedSaturated) != 0);  // the driver's flag
+  CHECK_TRUE((sink.estimates[1699].status & kStatusSkippedSaturated) == 0);
   double worst = 0.0;
   for (const auto& e : sink.estimates) {
     double q2 = 0.0;

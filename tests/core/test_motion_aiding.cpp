@@ -10,6 +10,7 @@
 #include "jumptrack/analysis/ekf_reference.hpp"
 #include "jumptrack/core/ekf.hpp"
 #include "jumptrack/core/history.hpp"
+#include "jumptrack/core/imu_sample.hpp"
 #include "jumptrack/core/smoother.hpp"
 #include "synthetic_motion.hpp"
 
@@ -183,6 +184,30 @@ TEST(MotionAiding, ClippedAxesAreNotFused) {
   CHECK((sb & kStatusSkippedSaturated) != 0);
   CHECK(a.x() == b.x());
   CHECK(a.P() == b.P());
+}
+
+TEST(MotionAiding, FlaggedRateAxisIsAClippedOne) {
+  // The driver's saturation flag of a gyroscope axis (kFlagSaturatedRateX << i) makes the row a
+  // clipped one, as rate_clip_radps does from the value: the same state either way, in the
+  // float filter and in the double reference; an unflagged reading under no clip is another.
+  FilterParams clip;
+  clip.motion.rate_clip_radps = 9.0;
+  const Vec3<float> f(0.5f, 1.0f, 9.8f), w(0.2f, 10.0f, 0.1f);
+  Ekf a(clip), b{FilterParams()}, plain{FilterParams()};
+  const unsigned sa = a.step(0.001f, f, w, false);
+  const unsigned sb = b.step(0.001f, f, w, false, kFlagSaturatedRateY);
+  plain.step(0.001f, f, w, false);
+  CHECK((sa & kStatusSkippedSaturated) != 0);
+  CHECK((sb & kStatusSkippedSaturated) != 0);
+  LONGS_EQUAL(1, b.counters().skipped_saturated);
+  CHECK(a.x() == b.x());
+  CHECK(a.P() == b.P());
+  CHECK(!(plain.P() == b.P()));
+  EkfReference ra(clip), rb{FilterParams()};
+  ra.step(0.001, f.cast<double>(), w.cast<double>(), false);
+  rb.step(0.001, f.cast<double>(), w.cast<double>(), false, kFlagSaturatedRateY);
+  CHECK(((ra.P() - rb.P()).cwiseAbs().maxCoeff()) == 0.0);
+  LONGS_EQUAL(1, rb.counters().skipped_saturated);
 }
 
 TEST(MotionAiding, GateRaisesTheNisToItsBoundExactly) {

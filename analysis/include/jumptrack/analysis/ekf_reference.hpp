@@ -20,16 +20,16 @@ class EkfReference {
   void reset();
   unsigned predict(double dt_s);
   unsigned fuse_imu(const Vec3<double>& accel_sensor_mps2, const Vec3<double>& rate_sensor_radps,
-                    unsigned skip_accel_axes = 0);
+                    unsigned saturated_axes = 0);
   unsigned fuse_zero_velocity();
   unsigned step(double dt_s, const Vec3<double>& accel_sensor_mps2,
-                const Vec3<double>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0) {
+                const Vec3<double>& rate_sensor_radps, bool at_rest, unsigned saturated_axes = 0) {
     return step(dt_s, accel_sensor_mps2, rate_sensor_radps,
-                at_rest ? RestKind::kStill : RestKind::kMoving, skip_accel_axes);
+                at_rest ? RestKind::kStill : RestKind::kMoving, saturated_axes);
   }
   /// kBody: the soft v = 0 of a standing body (body_rest_velocity_mps), no w = 0, no reset.
   unsigned step(double dt_s, const Vec3<double>& accel_sensor_mps2,
-                const Vec3<double>& rate_sensor_radps, RestKind rest, unsigned skip_accel_axes = 0);
+                const Vec3<double>& rate_sensor_radps, RestKind rest, unsigned saturated_axes = 0);
   void align_from_rest(const Vec3<double>& mean_accel_sensor_mps2);
 
   const Eigen::VectorXd& x() const { return x_; }
@@ -43,7 +43,7 @@ class EkfReference {
  private:
   /// Rows of h1, h2 (imu) and h3 (zero velocity) at the current state, appended to y, H, r.
   void append_imu_rows(const Vec3<double>& accel_sensor_mps2, const Vec3<double>& rate_sensor_radps,
-                       unsigned skip_accel_axes, Eigen::VectorXd& y, Eigen::MatrixXd& H,
+                       unsigned saturated_axes, Eigen::VectorXd& y, Eigen::MatrixXd& H,
                        Eigen::VectorXd& r, unsigned& status);
   void append_zero_velocity_rows(Eigen::VectorXd& y, Eigen::MatrixXd& H, Eigen::VectorXd& r,
                                  RestKind rest = RestKind::kStill) const;

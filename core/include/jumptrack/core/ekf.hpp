@@ -31,10 +31,12 @@ class Ekf {
   /// dt > max_dt_s is rejected with kStatusRejectedInput and the state is left untouched.
   unsigned predict(float dt_s);
 
-  /// Fuse one accelerometer + gyroscope sample. Axes with their bit set in
-  /// skip_accel_axes (bit i = axis i, e.g. saturated) are not fused.
+  /// Fuse one accelerometer + gyroscope sample. saturated_axes has the bits of the sample flags
+  /// (kFlagSaturatedAccelX << i, kFlagSaturatedRateX << i): a flagged accelerometer axis is not
+  /// fused, a flagged gyroscope axis is fused as a clipped one
+  /// (MotionAiding::rate_clip_sigma_radps).
   unsigned fuse_imu(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
-                    unsigned skip_accel_axes = 0);
+                    unsigned saturated_axes = 0);
 
   /// Fuse the pseudo-measurement v_g = 0 and/or w_s = 0 (as configured).
   unsigned fuse_zero_velocity();
@@ -42,15 +44,15 @@ class Ekf {
   /// predict + fuse_imu (+ fuse_zero_velocity when at_rest): one sample. At rest the
   /// twelve rows of h1, h2, h3 are fused as one update at one linearisation point.
   unsigned step(float dt_s, const Vec3<float>& accel_sensor_mps2,
-                const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned skip_accel_axes = 0) {
+                const Vec3<float>& rate_sensor_radps, bool at_rest, unsigned saturated_axes = 0) {
     return step(dt_s, accel_sensor_mps2, rate_sensor_radps,
-                at_rest ? RestKind::kStill : RestKind::kMoving, skip_accel_axes);
+                at_rest ? RestKind::kStill : RestKind::kMoving, saturated_axes);
   }
   /// The same with the kind of rest: kBody fuses the soft v = 0 of a standing body
   /// (MeasurementNoise::body_rest_velocity_mps) and no w = 0; status kStatusZeroVelocity |
   /// kStatusBodyRest.
   unsigned step(float dt_s, const Vec3<float>& accel_sensor_mps2,
-                const Vec3<float>& rate_sensor_radps, RestKind rest, unsigned skip_accel_axes = 0);
+                const Vec3<float>& rate_sensor_radps, RestKind rest, unsigned saturated_axes = 0);
 
   /// Initial alignment from a rest period: tilt from the mean accelerometer reading
   /// (corrected by the current b_a and s_a), heading zero. The rest of the state is kept.
@@ -81,7 +83,7 @@ class Ekf {
   };
   static constexpr int kMaxRows = 12;  // h1, h2 and h3 of one sample at rest
   int imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_sensor_radps,
-               unsigned skip_accel_axes, ScalarRow* rows, unsigned& status);
+               unsigned saturated_axes, ScalarRow* rows, unsigned& status);
   int zero_velocity_rows(ScalarRow* rows, RestKind rest = RestKind::kStill) const;
   /// MotionAiding::accel_gate_nis: a_g's variance raised so that the rows' NIS is within the gate.
   unsigned follow_accel_disturbance(const ScalarRow* rows, int count);
