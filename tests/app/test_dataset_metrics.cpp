@@ -425,7 +425,7 @@ TEST(PlatformAgreement, PyshoeMeanIsTheHostsWithinTwoPercent) {
   // (DatasetTargets.PyshoeWithOurDetector prints it): aarch64's FMA contraction and NEON kernels
   // round differently, and the mean must not depend on that. Measured under qemu-aarch64:
   // 0.059089 m against 0.05897 (0.20 % off) before the gyroscope's clip; with it (sigma 1 rad/s
-  // then) 0.052318 m against 0.052188 (0.25 %).
+  // then) 0.052318 m against 0.052188 (0.25 %); with 1.4, 0.053866 m against 0.05378 (0.16 %).
   // x-io's short walk: XioShortWalkIsTheHostsWithinTenMillimetres (below).
   constexpr double kHostMean_m = 0.05378;
 #if defined(__SANITIZE_ADDRESS__)
