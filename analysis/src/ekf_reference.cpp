@@ -107,7 +107,7 @@ void EkfReference::append_imu_rows(const Vec3<double>& accel_sensor_mps2,
     // the float filter compares the float sample with the float limit
     const bool clipped = clip > 0.0 && std::abs(static_cast<float>(accel_sensor_mps2(i))) >=
                                            static_cast<float>(clip);
-    if ((saturated_axes & (1u << i)) || clipped) {
+    if ((saturated_axes & (kFlagSaturatedAccelX << i)) || clipped) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
       continue;

@@ -175,7 +175,7 @@ int Ekf::imu_rows(const Vec3<float>& accel_sensor_mps2, const Vec3<float>& rate_
   int count = 0;
   for (int i = 0; i < 3; ++i) {
     const bool clipped = clip > 0.0f && std::abs(accel_sensor_mps2(i)) >= clip;
-    if ((saturated_axes & (1u << i)) || clipped) {
+    if ((saturated_axes & (kFlagSaturatedAccelX << i)) || clipped) {
       ++counters_.skipped_saturated;
       status |= kStatusSkippedSaturated;
       continue;

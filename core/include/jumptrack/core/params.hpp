@@ -176,7 +176,8 @@ struct MotionAiding {
   double rate_clip_radps = 0.0;
   /// σ of a clipped rate row (rad/s, > 0). Not fusing it at all leaves w to its walk: over
   /// several samples the whole attitude, heading included, then hangs on the accelerometer's
-  /// rows, and the float filter and the double reference part (180° apart in a test).
+  /// rows, and the float filter and the double reference part (139° within three turns in a
+  /// test: docs/filter.md#gravity-aiding-while-moving).
   double rate_clip_sigma_radps = 1.0;
 };
 
