@@ -27,6 +27,7 @@ function(jt_add_cpputest)
   target_compile_definitions(${T_NAME} PRIVATE
     JT_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
   jt_set_warnings(${T_NAME})
+  jt_test_sanitizers(${T_NAME})
   # One ctest test per group, with the labels of its list.
   foreach(list_labels IN ITEMS "GROUPS|unit" "NOT_EMULATED_GROUPS|unit;not_emulated" "LONG_GROUPS|long")
     string(REPLACE "|" ";" pair "${list_labels}")

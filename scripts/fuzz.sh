@@ -15,7 +15,7 @@
 #   JT_FUZZ_TARGETS="config reader"  run only these (names as in fuzz/corpus/)
 #   JT_FUZZ_KEEP=1                   keep the working corpora of a previous run (they grow)
 #   JT_FUZZ_CXX=clang++-14           the compiler (clang)
-#   JT_JOBS=N                        build parallelism (default 2)
+#   JT_JOBS=N                        build parallelism and targets run at once (default 2)
 #   JT_CCACHE=0                      do not use ccache even when it is installed
 #   JT_FRESH=1                       delete build/fuzz before configuring
 set -euo pipefail
@@ -64,39 +64,54 @@ cmake --build "$BUILD" -j "$JOBS" --target "${build_targets[@]}"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 mkdir -p "$RUN_DIR"
-failed=() rows=()
-for t in "${TARGETS[@]}"; do
-  work=$RUN_DIR/$t
+# run_target T: one target's run in $RUN_DIR/T; its table row goes to row.txt, and the file
+# failed exists when it found something. The targets run JOBS at a time (each is one process).
+run_target() {
+  local t=$1 work=$RUN_DIR/$1 rc=0 d execs rate n_corpus status=ok
   [[ ${JT_FUZZ_KEEP:-0} == 1 ]] || rm -rf "$work"
   mkdir -p "$work/corpus" "$work/artifacts"
+  rm -f "$work/row.txt" "$work/failed"
   cp -n fuzz/corpus/"$t"/* "$work/corpus/"
   if [[ -d fuzz/regressions/$t ]]; then
     find "fuzz/regressions/$t" -type f ! -name README.md -exec cp -n {} "$work/corpus/" \;
   fi
-  args=(-max_total_time="$SECONDS_EACH" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
+  local args=(-max_total_time="$SECONDS_EACH" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
         -max_len="$(max_len_of "$t")" -artifact_prefix="$work/artifacts/")
   d=$(dict_of "$t")
   [[ -z $d ]] || args+=(-dict="$d")
   echo "[fuzz.sh] $t: $BUILD/fuzz/fuzz_$t ${args[*]} $work/corpus  (log: $work/fuzz.log)"
-  rc=0
   "$BUILD/fuzz/fuzz_$t" "${args[@]}" "$work/corpus" > "$work/fuzz.log" 2>&1 || rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/fuzz.log" | tail -n 1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$work/fuzz.log" | tail -n 1)
   n_corpus=$(find "$work/corpus" -type f | wc -l)
-  status=ok
   if ((rc != 0)); then
     status="FAILED (exit $rc)"
-    failed+=("$t")
-    echo "[fuzz.sh] $t FAILED (exit $rc); the end of $work/fuzz.log:" >&2
-    grep -E 'ERROR: (libFuzzer|AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer)|runtime error|invariant violated|SUMMARY|Test unit written|deadly signal|timeout|out-of-memory' \
-      "$work/fuzz.log" | head -n 20 >&2 || true
-    for a in "$work"/artifacts/*; do
-      [[ -f $a ]] || continue
-      echo "[fuzz.sh] $t: reproducing input: $a" >&2
-      echo "[fuzz.sh]   rerun: $BUILD/fuzz/fuzz_$t $a   (then save it in fuzz/regressions/$t/)" >&2
-    done
+    touch "$work/failed"
+    {
+      echo "[fuzz.sh] $t FAILED (exit $rc); the end of $work/fuzz.log:"
+      grep -E 'ERROR: (libFuzzer|AddressSanitizer|LeakSanitizer|UndefinedBehaviorSanitizer)|runtime error|invariant violated|SUMMARY|Test unit written|deadly signal|timeout|out-of-memory' \
+        "$work/fuzz.log" | head -n 20 || true
+      for a in "$work"/artifacts/*; do
+        [[ -f $a ]] || continue
+        echo "[fuzz.sh] $t: reproducing input: $a"
+        echo "[fuzz.sh]   rerun: $BUILD/fuzz/fuzz_$t $a   (then save it in fuzz/regressions/$t/)"
+      done
+    } >&2
   fi
-  rows+=("$(printf '%-14s %6s s %14s %10s %8s  %s' "$t" "$SECONDS_EACH" "${execs:-?}" "${rate:-?}" "$n_corpus" "$status")")
+  printf '%-14s %6s s %14s %10s %8s  %s\n' "$t" "$SECONDS_EACH" "${execs:-?}" "${rate:-?}" "$n_corpus" "$status" > "$work/row.txt"
+}
+
+running=0
+for t in "${TARGETS[@]}"; do
+  if ((running >= JOBS)); then wait -n || true; running=$((running - 1)); fi
+  run_target "$t" &
+  running=$((running + 1))
+done
+wait
+failed=() rows=()
+for t in "${TARGETS[@]}"; do
+  rows+=("$(cat "$RUN_DIR/$t/row.txt" 2>/dev/null || printf '%-14s  no result (the run did not finish)' "$t")")
+  [[ -f $RUN_DIR/$t/row.txt && ! -f $RUN_DIR/$t/failed ]] || failed+=("$t")
 done
 
 echo

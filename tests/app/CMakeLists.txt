@@ -7,13 +7,14 @@ jt_add_cpputest(NAME jt_app_tests
          RunLoop Json UseCases ConfigLimits CalibrationLimits Jumps
          # PlatformAgreement: 21 PyShoe runs, ~3 s here, ~2-3 min under qemu (issue 16)
          PlatformAgreement
-  # DatasetTargets: 42 PyShoe runs, 20-40 s
-  LONG_GROUPS JumpsEveryTypeAndMount DatasetTargets
+  # DatasetTargets: 42 PyShoe runs, 20-40 s. DatasetCounterfactuals: the shipped configurations'
+  # choices undone (6 runs, 5 s here, 100 s under qemu); the host pass runs both.
+  LONG_GROUPS JumpsEveryTypeAndMount DatasetTargets DatasetCounterfactuals
   # SeedVsCalibrated: six simulate-filter-eval runs, 2 s here, 69 s under qemu; the float
   # filter's aarch64 arithmetic is checked by Pipeline, DatasetEndToEnd and PlatformAgreement
   NOT_EMULATED_GROUPS SeedVsCalibrated)
 # COST: seconds under qemu-aarch64, where the order matters (tests/cli/CMakeLists.txt).
-set_tests_properties(jt_app_tests.DatasetEndToEnd PROPERTIES COST 110)
+set_tests_properties(jt_app_tests.DatasetEndToEnd PROPERTIES COST 40)
 set_tests_properties(jt_app_tests.Pipeline PROPERTIES COST 95)
 set_tests_properties(jt_app_tests.PlatformAgreement PROPERTIES COST 53)
 # The end-to-end dataset tests read configs/<dataset>.toml.
@@ -23,6 +24,7 @@ target_compile_definitions(jt_app_tests PRIVATE JT_SOURCE_DIR="${CMAKE_SOURCE_DI
 add_executable(jt_run_alloc_test run_alloc_test.cpp)
 target_link_libraries(jt_run_alloc_test PRIVATE jt_app jt_host_sim)
 jt_set_warnings(jt_run_alloc_test)
+jt_test_sanitizers(jt_run_alloc_test)
 add_test(NAME jt_run_alloc_test COMMAND jt_run_alloc_test 3600)  # issue 8: a 1-hour run at 1 kHz
 set_tests_properties(jt_run_alloc_test PROPERTIES LABELS "long;run" COST 40)
 add_test(NAME jt_run_alloc_test_short COMMAND jt_run_alloc_test 60)

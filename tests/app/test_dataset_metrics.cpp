@@ -262,11 +262,51 @@ TEST(DatasetEndToEnd, XioShortWalkLoopClosure) {
   const DatasetMetric& m = r->metrics.at(0);
   STRCMP_EQUAL("final_displacement_m", m.key.c_str());
   // regression guard: current value 0.066 m on x86-64, 0.065 m on aarch64 (x-io's own method:
-  // 0.082 m, README); 0.049-0.092 m over the noise values below.
+  // 0.082 m, README); 0.049-0.092 m over the noise values of DatasetCounterfactuals (below).
   CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed < 0.12, std::to_string(m.smoothed).c_str());
+}
 
-  // The result must not hinge on rounding. Before exact duplicate rows were skipped, a 0.25 %
-  // change of one noise value moved it from 0.12 m to 2.3 m (aarch64's FMA alone: 2.1 m).
+TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
+  // Issue 6's BROAD target: smoothed inclination RMSE during movement <= 1.0 deg, one
+  // configuration for both trials. It needs the calibrated-sensor P0 of configs/broad.toml (the
+  // seed's P0 makes the divergence guard reject segments: DatasetCounterfactuals below). Current
+  // values: 09 0.84 deg (0 of 4 rejected), 14 0.25 deg (0 of 5), filtered 0.88 / 0.37 deg.
+  for (const char* trial : {"broad_omc/09_undisturbed_fast_rotation_with_breaks_B",
+                            "broad_omc/14_undisturbed_slow_translation_with_breaks_B"}) {
+    auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad");
+    if (!r) return;
+    const DatasetMetric& m = r->metrics.at(0);
+    STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
+    const std::string msg = std::string(trial) + ": filtered " + std::to_string(m.filtered) +
+                            " deg, smoothed " + std::to_string(m.smoothed) + " deg, " +
+                            std::to_string(r->rejected_segments) + " of " +
+                            std::to_string(r->segments) + " segments rejected, " +
+                            std::to_string(r->rests.size()) + " rests";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed <= 1.0, msg.c_str());
+    CHECK_TEXT(r->segments >= 4 && r->rejected_segments == 0,
+               msg.c_str());                           // 4 movements, each smoothed
+    CHECK_TEXT(m.smoothed < m.filtered, msg.c_str());  // the smoother does act
+    if (std::string(trial).find("/14_") != std::string::npos) {
+      // regression guard: current value 0.37 deg filtered (BROAD Mahony TAGP 1.61 deg)
+      CHECK_TEXT(std::isfinite(m.filtered) && m.filtered < 1.2, msg.c_str());
+      LONGS_EQUAL(5, r->rests.size());
+    }
+  }
+}
+
+// ---- What the shipped configurations' choices do: the same recordings with one choice undone.
+// Claims about the physics of those choices, so the host pass runs them (label "long"): the
+// sanitizers would run the code paths of the runs above again, and the board's arithmetic is
+// PlatformAgreement's (issue 18, CI time: this was 100 s of the qemu pass and 70 s of asan's).
+TEST_GROUP(DatasetCounterfactuals){};
+
+TEST(DatasetCounterfactuals, XioShortWalkDoesNotHingeOnRounding) {
+  // Before exact duplicate rows were skipped, a 0.25 % change of one noise value moved the
+  // short walk's closure from 0.12 m to 2.3 m (aarch64's FMA alone: 2.1 m).
+  auto r = run_shared(rec::ImportFormat::kXio, {"xio_gait_tracking_ngimu/short_walk.csv"}, "xio");
+  if (!r) return;
+  const DatasetMetric& m = r->metrics.at(0);
   for (const double factor : {0.9975, 1.0025}) {
     auto perturbed =
         run_shared(rec::ImportFormat::kXio, {"xio_gait_tracking_ngimu/short_walk.csv"}, "xio",
@@ -278,39 +318,36 @@ TEST(DatasetEndToEnd, XioShortWalkLoopClosure) {
   }
 }
 
-TEST(DatasetEndToEnd, BroadTrial14Inclination) {
-  auto r = run_shared(rec::ImportFormat::kBroad,
-                      {"broad_omc/14_undisturbed_slow_translation_with_breaks_B"}, "broad");
-  if (!r) return;
-  const DatasetMetric& m = r->metrics.at(0);
-  STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
-  // regression guard: current value 0.84 deg filtered (BROAD Mahony TAGP 1.61 deg)
-  CHECK_TEXT(std::isfinite(m.filtered) && m.filtered < 1.2, std::to_string(m.filtered).c_str());
-  LONGS_EQUAL(5, r->rests.size());
+namespace {
+/// The seed's sensor-error P0 (an uncalibrated MPU-6050's) in place of configs/broad.toml's.
+void seed_sensor_error_p0(AppConfig& c) {
+  const InitialState seed;
+  InitialState& init = c.filter.initial;
+  for (int i = 0; i < 3; ++i) {  // the sensor errors' sigma only
+    init.bias_accel_mps2.sigma[i] = seed.bias_accel_mps2.sigma[i];
+    init.bias_rate_radps.sigma[i] = seed.bias_rate_radps.sigma[i];
+    init.scale_accel.sigma[i] = seed.scale_accel.sigma[i];
+  }
 }
 
-TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
+/// configs/broad.toml as before issue 17: without the motion aiding and with the seed's b_w walk.
+void broad_before_issue_17(AppConfig& c) {
+  c.filter.motion = MotionAiding();
+  c.filter.process.bias_rate_walk_radps_per_sqrts = ProcessNoise().bias_rate_walk_radps_per_sqrts;
+}
+}  // namespace
+
+TEST(DatasetCounterfactuals, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
   // Long fast rotations with the seed's sensor-error P0: with its random-walk a_g (density 30,
   // no time constant) the accelerometer stops observing tilt during motion; the mean-reverting
   // a_g keeps it: 1.00 deg against 1.33 deg (BROAD Mahony TAGP 1.56 deg). With the calibrated
   // P0 of configs/broad.toml the difference almost vanishes (0.949 against 0.952 deg,
   // docs/accuracy.md): the walk of s_a and b_a was most of what the option compensated.
+  // Without the motion aiding, which keeps tilt observable by itself (0.87 against 0.88 deg).
   const char* trial = "broad_omc/09_undisturbed_fast_rotation_with_breaks_B";
-  auto seed_p0 = [](AppConfig& c) {
-    const InitialState seed;
-    InitialState& init = c.filter.initial;
-    for (int i = 0; i < 3; ++i) {  // the sensor errors' sigma only
-      init.bias_accel_mps2.sigma[i] = seed.bias_accel_mps2.sigma[i];
-      init.bias_rate_radps.sigma[i] = seed.bias_rate_radps.sigma[i];
-      init.scale_accel.sigma[i] = seed.scale_accel.sigma[i];
-    }
-  };
-  // configs/broad.toml as before issue 17: without the motion aiding, which keeps tilt
-  // observable by itself (0.87 against 0.88 deg with it on), and with the seed's b_w walk.
-  auto unaided = [&](AppConfig& c) {
-    seed_p0(c);
-    c.filter.motion = MotionAiding();
-    c.filter.process.bias_rate_walk_radps_per_sqrts = ProcessNoise().bias_rate_walk_radps_per_sqrts;
+  auto unaided = [](AppConfig& c) {
+    seed_sensor_error_p0(c);
+    broad_before_issue_17(c);
   };
   auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", unaided);
   if (!r) return;
@@ -327,46 +364,24 @@ TEST(DatasetEndToEnd, BroadTrial09MeanRevertingAccelerationKeepsTilt) {
   CHECK_TEXT(mean_reverting < 0.85 * random_walk, msg.c_str());
 }
 
-TEST(DatasetEndToEnd, BroadSmoothedInclinationWithinOneDegree) {
-  // Issue 6's BROAD target: smoothed inclination RMSE during movement <= 1.0 deg, one
-  // configuration for both trials. It needs the calibrated-sensor P0 of configs/broad.toml: with
-  // the seed's (an uncalibrated MPU-6050's) the filter walks s_a to 1.2-1.5 during the first rest,
-  // the forward run turns inconsistent and the divergence guard rejects most segments (09: 4 of 5,
-  // smoothed = filtered = 1.004 deg). Current values: 09 0.85 deg (0 of 4 rejected), 14 0.25 deg
-  // (0 of 5), filtered 0.95 / 0.84 deg.
+TEST(DatasetCounterfactuals, BroadWithTheSeedsP0TheGuardRejectsSegments) {
+  // Why configs/broad.toml has the calibrated-sensor P0 (DatasetEndToEnd's target above): with
+  // the seed's, and without issue 17's motion aiding, the filter walks s_a to 1.2-1.5 during the
+  // first rest, the forward run turns inconsistent and the divergence guard rejects segments
+  // (09: 4 of 5, smoothed = filtered = 1.004 deg). With the motion aiding, none of 09's is
+  // rejected even under the seed's P0.
   for (const char* trial : {"broad_omc/09_undisturbed_fast_rotation_with_breaks_B",
                             "broad_omc/14_undisturbed_slow_translation_with_breaks_B"}) {
-    auto r = run_shared(rec::ImportFormat::kBroad, {trial}, "broad");
-    if (!r) return;
-    const DatasetMetric& m = r->metrics.at(0);
-    STRCMP_EQUAL("inclination_rmse_deg", m.key.c_str());
-    const std::string msg = std::string(trial) + ": filtered " + std::to_string(m.filtered) +
-                            " deg, smoothed " + std::to_string(m.smoothed) + " deg, " +
-                            std::to_string(r->rejected_segments) + " of " +
-                            std::to_string(r->segments) + " segments rejected";
-    UT_PRINT(msg.c_str());
-    CHECK_TEXT(std::isfinite(m.smoothed) && m.smoothed <= 1.0, msg.c_str());
-    CHECK_TEXT(r->segments >= 4 && r->rejected_segments == 0,
-               msg.c_str());                           // 4 movements, each smoothed
-    CHECK_TEXT(m.smoothed < m.filtered, msg.c_str());  // the smoother does act
-    // the cause: with the seed's sensor-error P0 the guard rejects segments again, without
-    // issue 17's motion aiding (with it, none of 09's is rejected even under the seed's P0)
     auto seed = run_shared(rec::ImportFormat::kBroad, {trial}, "broad", [](AppConfig& c) {
-      c.filter.motion = MotionAiding();  // configs/broad.toml as before issue 17
-      c.filter.process.bias_rate_walk_radps_per_sqrts =
-          ProcessNoise().bias_rate_walk_radps_per_sqrts;
-      const InitialState seed_p0;
-      InitialState& init = c.filter.initial;
-      for (int i = 0; i < 3; ++i) {  // the sensor errors' sigma only
-        init.bias_accel_mps2.sigma[i] = seed_p0.bias_accel_mps2.sigma[i];
-        init.bias_rate_radps.sigma[i] = seed_p0.bias_rate_radps.sigma[i];
-        init.scale_accel.sigma[i] = seed_p0.scale_accel.sigma[i];
-      }
+      broad_before_issue_17(c);
+      seed_sensor_error_p0(c);
     });
-    const std::string msg_seed = msg + "; with the seed's P0 " +
-                                 std::to_string(seed->rejected_segments) + " of " +
-                                 std::to_string(seed->segments) + " rejected";
-    CHECK_TEXT(seed->rejected_segments >= 2, msg_seed.c_str());
+    if (!seed) return;
+    const std::string msg = std::string(trial) + ": with the seed's P0 " +
+                            std::to_string(seed->rejected_segments) + " of " +
+                            std::to_string(seed->segments) + " rejected";
+    UT_PRINT(msg.c_str());
+    CHECK_TEXT(seed->rejected_segments >= 2, msg.c_str());
   }
 }
 
