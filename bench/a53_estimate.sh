@@ -6,8 +6,8 @@
 # smoother, the logger (SQLite) and the source (the simulator and its emulated chip, which a
 # board replaces by SPI reads). The Cortex-A53 estimate scales the count by a documented range of
 # instructions per second: 1.2 GHz (Raspberry Pi 3B) x IPC 0.5..1.0, taking the aarch64 build's
-# instruction count equal to the host's (both are load/store + FP vector code here; no
-# instruction-counting qemu plugin ships in Debian 12).
+# instruction count equal to the host's (both are load/store + FP vector code here). The aarch64
+# build's own count, from qemu's log: bench/a53_qemu_count.sh (0.87x this one, docs/performance.md).
 #
 #   bench/a53_estimate.sh [BUILD_DIR] [SHORT_S] [LONG_S] [SET...]   (default build/release, 2, 12; ~15 s)
 # SET: configuration overrides passed to `run` as --set, e.g. 'smoother.precision="double"'.

@@ -61,3 +61,7 @@ set_tests_properties(jumptrack_loocv_pyshoe PROPERTIES LABELS "long;cli" SKIP_RE
   COST 60)
 set_tests_properties(jumptrack_run_signals_cli PROPERTIES COST 40)
 set_tests_properties(jumptrack_run_crash_cli PROPERTIES COST 30)
+# Issue 18: bench/a53_qemu_count.sh's counter (qemu's in_asm/exec log -> instructions per function)
+# on a hand-made log.
+add_test(NAME bench_qemu_count COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/qemu_count_test.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(bench_qemu_count PROPERTIES LABELS "long;cli")
