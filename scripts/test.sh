@@ -3,7 +3,8 @@
 #
 #   1. host     Release build in build/release, every test       (ctest)
 #      lint     scripts/lint.sh build/release: clang-format --dry-run -Werror, clang-tidy
-#   2. asan     ASan+UBSan Debug(-O1) build in build/asan         (ctest -LE long)
+#   2. asan     ASan+UBSan Debug(-O1) build in build/asan         (ctest -LE long; the test
+#               programs' own files ASan only: docs/building.md#sanitizer-build)
 #   3. aarch64  cross build in build/aarch64, tests under qemu    (ctest -LE 'long|not_emulated')
 #   4. armhf    cross build in build/armhf: library and program, no tests (not run)
 #   (3 and 4 end with the board package: scripts/build-board.sh + tests/install/deb_check.sh)
