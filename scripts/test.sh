@@ -9,7 +9,7 @@
 #   4. armhf    cross build in build/armhf: library and program, no tests (not run)
 #   (3 and 4 end with the board package: scripts/build-board.sh + tests/install/deb_check.sh)
 #   5. fuzz     scripts/fuzz.sh: build/fuzz (clang, libFuzzer), every fuzz target for
-#               JT_FUZZ_SECONDS (default 6) s each, about a minute in all (docs/fuzzing.md)
+#               JT_FUZZ_SECONDS (default 6) s each, JT_JOBS at a time (docs/fuzzing.md)
 #
 # Environment flags (all default to running everything):
 #   JT_SKIP_DEPS=1     do not call scripts/install-deps.sh
