@@ -72,9 +72,9 @@ def read_blocks(path, addrs, names):
     by_part, by_function, total = {}, {}, 0
     with open(path) as f:
         for line in f:
-            pc_hex, _runs, insns = line.split()
+            pc_hex, runs, insns = line.split()
             if pc_hex == "unmatched":
-                print(f"qemu_count.py: {path}: {_runs} block executions had no translation in the log",
+                print(f"qemu_count.py: {path}: {runs} block executions had no translation in the log",
                       file=sys.stderr)
                 continue
             pc, n = int(pc_hex, 16), int(insns)
