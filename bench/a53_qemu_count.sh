@@ -40,7 +40,8 @@ for d in "$short" "$long"; do
   counter=$!
   qemu-aarch64 -L "$sysroot" -E LD_LIBRARY_PATH="$sysroot/lib" -d in_asm,exec,nochain -D "$out/log.$d" \
     "$jt" run --source "$source_name" --config "$config" --as-fast-as-possible --duration-s "$d" \
-    -o "$out/run$d.db" --quiet >"$out/run.$d" 2>&1 || { cat "$out/run.$d" >&2; exit 1; }
+    -o "$out/run$d.db" --quiet >"$out/run.$d" 2>&1 ||
+    { kill "$counter" 2>/dev/null || true; cat "$out/run.$d" >&2; exit 1; }  # awk may wait on the FIFO
   wait "$counter"
   sqlite3 "$out/run$d.db" "select coalesce(sum(samples), 0) from segment" >"$out/seg.$d"
 done
